@@ -1,0 +1,28 @@
+# The two commands of the README: `make study` and `make test`. Both set everything up first.
+PYTHON ?= python3
+VENV ?= .venv
+BIN := $(VENV)/bin
+export PATH := $(abspath $(BIN)):$(PATH)
+
+.PHONY: study test setup demo clean
+
+study: setup
+	$(BIN)/flyover study
+
+test: setup
+	$(BIN)/python -m pytest -n 2 -q
+
+demo: setup
+	$(BIN)/flyover demo
+
+setup: $(VENV)/.installed
+
+# constraints.txt pins every package, so a rerun next year installs the same versions.
+$(VENV)/.installed: pyproject.toml constraints.txt
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install -q --upgrade "pip>=24"
+	$(BIN)/python -m pip install -q -c constraints.txt -e ".[test]"
+	touch $@
+
+clean:
+	rm -rf $(VENV) *.egg-info

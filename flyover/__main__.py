@@ -1,0 +1,5 @@
+import sys
+
+from flyover.cli import main
+
+sys.exit(main())

@@ -1,0 +1,64 @@
+"""The ``flyover`` command: one sub-command per capability, each registered by its package."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from instances.errors import InputError
+
+# Modules that add sub-commands; each has ``register(subparsers)``.
+COMMAND_MODULES = (
+    "instances.cli",
+    "solvers.cli",
+    "solvers.exact.cli",
+    "solvers.emo.cli",
+    "tuning.cli",
+    "reports.cli",
+    "flyover.demo",
+)
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse with a one-line error (usage stays available through --help)."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = Parser(prog="flyover", description=__doc__)
+    parser.add_argument("--version", action="version", version=f"flyover {_version()}")
+    subparsers = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
+    for name in COMMAND_MODULES:
+        try:
+            module = importlib.import_module(name)
+        except ModuleNotFoundError as error:
+            if error.name and name.startswith(error.name):
+                continue  # that capability is not installed in this tree
+            raise
+        module.register(subparsers)
+    return parser
+
+
+def _version() -> str:
+    from flyover import __version__
+
+    return __version__
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.run(args) or 0)
+    except InputError as error:
+        print(f"flyover {args.command}: error: {error}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"flyover {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

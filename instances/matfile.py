@@ -1,0 +1,138 @@
+"""Read and write the dataset's MATLAB v5 layout (SPEC §1) with scipy.io."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import scipy.io
+
+from flyover.io import atomic_path
+from instances.errors import InputError
+from instances.model import Instance
+
+REQUIRED = ("size_mat", "Start", "Goal", "StartAltitude", "Vector_obs", "Maxallowed_Altitude",
+            "risk_mat", "rho", "NonUsedIDX")
+
+
+def load(path) -> Instance:
+    """Load a ``.mat`` test case; any problem is an :class:`InputError` naming the file."""
+    path = Path(path)
+    try:
+        fields = _read_fields(path)
+        return _instance_from_fields(path.stem, fields)
+    except InputError as error:
+        raise error.at(path) from None
+
+
+def save(instance: Instance, path) -> Path:
+    """Write ``instance`` in the dataset's layout, atomically (no half-written file)."""
+    path = Path(path)
+    fields = _fields_from_instance(instance)
+    with atomic_path(path) as tmp:
+        scipy.io.savemat(tmp, fields, do_compression=False, oned_as="row")
+    return path
+
+
+# -- reading --------------------------------------------------------------------------------
+
+def _read_fields(path: Path) -> dict:
+    if not path.exists():
+        raise InputError("no such file")
+    if path.is_dir():
+        raise InputError("is a directory, not a MAT file")
+    try:
+        fields = scipy.io.loadmat(path)
+    except OSError as error:
+        raise InputError(f"cannot read: {error.strerror or error}") from None
+    except Exception:  # scipy raises several types for a file that is not MATLAB v5
+        raise InputError("is not a MATLAB v5 MAT file") from None
+    missing = [name for name in REQUIRED if name not in fields]
+    if missing:
+        raise InputError(f"missing field {', '.join(missing)}")
+    return fields
+
+
+def _integers(fields: dict, name: str, count: int | None = None) -> np.ndarray:
+    values = np.asarray(fields[name], dtype=np.float64).ravel()
+    if count is not None and values.size != count:
+        raise InputError(f"field {name} has {values.size} entries, expected {count}")
+    if not np.all(np.isfinite(values)) or np.any(values != np.round(values)):
+        raise InputError(f"field {name} must hold whole numbers")
+    return values.astype(np.int64)
+
+
+def _instance_from_fields(name: str, fields: dict) -> Instance:
+    size = _integers(fields, "size_mat")
+    if size.size not in (1, 2) or np.any(size < 1):
+        raise InputError(f"field size_mat must be [rows cols] with positive entries, got {size.tolist()}")
+    rows, cols = (int(size[0]), int(size[-1]))
+    n = rows * cols
+    start, goal = _integers(fields, "Start", 2), _integers(fields, "Goal", 2)
+    risk = np.asarray(fields["risk_mat"], dtype=np.float64)
+    rho = np.asarray(fields["rho"], dtype=np.float64).ravel()
+    if risk.ndim != 2 or risk.shape != (n, rho.size):
+        raise InputError(f"field risk_mat has shape {risk.shape}, expected ({n}, {rho.size}) "
+                         "(cells x levels, levels from rho)")
+    unused_idx = _integers(fields, "NonUsedIDX")
+    if np.any((unused_idx < 1) | (unused_idx > n)):
+        raise InputError(f"field NonUsedIDX holds a cell outside 1..{n}")
+    unused = np.zeros(n, dtype=bool)
+    unused[unused_idx - 1] = True
+    return Instance(
+        name=name,
+        shape=(rows, cols),
+        obstacle=_integers(fields, "Vector_obs", n) - 1,
+        ceiling=_integers(fields, "Maxallowed_Altitude", n) - 1,
+        risk=risk,
+        rho=rho,
+        start=tuple(start - 1),
+        goal=tuple(goal - 1),
+        start_level=int(_integers(fields, "StartAltitude", 1)[0]) - 1,
+        unused=unused,
+    )
+
+
+# -- writing --------------------------------------------------------------------------------
+
+def _small_uint(values) -> np.ndarray:
+    values = np.asarray(values)
+    top = int(values.max()) if values.size else 0
+    dtype = np.uint8 if top < 2**8 else np.uint16 if top < 2**16 else np.uint32
+    return values.astype(dtype)
+
+
+def _cell_array(lists) -> np.ndarray:
+    out = np.empty((1, len(lists)), dtype=object)
+    for i, cells in enumerate(lists):
+        out[0, i] = _small_uint(np.array(cells, dtype=np.int64).reshape(1, -1) if cells else np.zeros((1, 0)))
+    return out
+
+
+def _fields_from_instance(inst: Instance) -> dict:
+    rows, cols = inst.shape
+    n = inst.n_cells
+    cell_ids = np.arange(n)
+    row, col = inst.row_col(cell_ids)
+    correct = [[nxt + 1 for _, nxt in inst.neighbours(c)] for c in range(n)]
+    ring = [(-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (-1, 1), (1, -1), (1, 1)]
+    all_eight = [[int(inst.cell(r + dr, c + dc)) + 1 for dr, dc in ring
+                  if 0 <= r + dr < rows and 0 <= c + dc < cols] for r, c in zip(row, col)]
+    return {
+        "size_mat": _small_uint([[rows, cols]]),
+        "Start": _small_uint([[inst.start[0] + 1, inst.start[1] + 1]]),
+        "Goal": _small_uint([[inst.goal[0] + 1, inst.goal[1] + 1]]),
+        "StartAltitude": _small_uint([[inst.start_level + 1]]),
+        "Vector_obs": _small_uint(inst.obstacle.reshape(1, -1) + 1),
+        "Maxallowed_Altitude": _small_uint(inst.ceiling.reshape(1, -1) + 1),
+        "risk_mat": np.asarray(inst.risk, dtype=np.float64),
+        "rho": inst.rho.reshape(1, -1),
+        "matrix_occp": _small_uint((cell_ids + 1).reshape((rows, cols), order="F")),
+        "x_coord": _small_uint(row.reshape(1, -1) + 1),
+        "y_coord": _small_uint(col.reshape(1, -1) + 1),
+        "NonUsedIDX": _small_uint(np.flatnonzero(inst.unused).reshape(1, -1) + 1),
+        "Correct_neighborh": _cell_array(correct),
+        "neighbour_set": _cell_array(all_eight),
+        "filename": np.array([f"{inst.name}.mat"]),
+    }
+

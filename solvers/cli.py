@@ -1,0 +1,44 @@
+"""``flyover evaluate``: feasibility and objectives of paths read from JSON."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+from instances import load
+from solvers.objectives import OBJECTIVES, Objectives, violations
+from solvers.paths import read_paths
+
+
+def register(subparsers):
+    cmd = subparsers.add_parser(
+        "evaluate", help="check paths against the model and compute their objectives",
+        description="Print, per path, {feasible, violations, length, energy, risk} as JSON. "
+                    'The path file holds one path {"cells": [[row, col], ...], "levels": [...]} '
+                    '(1-based) or a front {"solutions": [path, ...]}.')
+    cmd.add_argument("--instance", required=True, help="instance .mat file")
+    cmd.add_argument("--path", required=True, help="path or front JSON file")
+    cmd.set_defaults(run=run_evaluate)
+
+
+def evaluate_report(instance, parsed) -> list[dict]:
+    """One record per parsed path; objectives are null where a step cannot be costed."""
+    objectives = Objectives(instance)
+    out = []
+    for path, problems in parsed:
+        record = {"feasible": False, "violations": list(problems)}
+        if path is not None:
+            record["violations"] += violations(instance, path)
+            record["feasible"] = not record["violations"]
+        costable = (path is not None and len(path) >= 2 and len(path.cells) == len(path.levels)
+                    and np.all((path.levels >= 0) & (path.levels < instance.n_levels)))
+        values = objectives.evaluate(path) if costable else [None] * 3
+        record.update({name: None if v is None else float(v) for name, v in zip(OBJECTIVES, values)})
+        out.append(record)
+    return out
+
+
+def run_evaluate(args):
+    instance = load(args.instance)
+    print(json.dumps(evaluate_report(instance, read_paths(args.path, instance)), indent=1))
