@@ -1,0 +1,2 @@
+"""The study's report: Table I and II, figures, metrics and the assembled reports/README.md,
+plus the parameter file every pipeline stage reads (``reports.params``)."""

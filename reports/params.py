@@ -1,0 +1,258 @@
+"""params.yaml: the study's one parameter file, read and checked by every pipeline stage.
+
+The file has shared sections (``instances``, ``reference``, ``tuning``, ``evaluation``, ``report``)
+and ``profiles.<name>.<section>`` overrides; ``profile`` selects one. A stage reads the merged
+section it needs. Any problem (unknown profile, key or algorithm, a budget that is not a positive
+number) is an InputError naming params.yaml, raised before any work starts.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import yaml
+
+from instances.errors import InputError
+
+ALGORITHMS = ("nsga2", "nsga3", "spea2")
+SECTIONS = ("instances", "reference", "tuning", "evaluation", "report")
+TUNED_PARAMETERS = ("pop_size", "cr", "mp", "mu")
+TUNING_OBJECTIVES = ("hv", "igd+", "count")
+MODES = ("three", "weighted")
+PER = ("test_case", "instance")
+
+
+# ---- the parsed parameters ----------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class InstancesParams:
+    public_dir: str
+    seed: int
+    public: tuple[str, ...]
+    sizes: tuple[int, ...]
+    versions: tuple[int, ...]
+    except_public: bool
+
+
+@dataclass(frozen=True)
+class ReferenceParams:
+    exact_max_cells: int
+    time_limit: float
+    supported_weights: int
+
+
+@dataclass(frozen=True)
+class TuningParams:
+    trials: int
+    evaluations: int
+    per: str
+    objectives: tuple[str, ...]
+    workers: int
+    ranges: dict
+
+
+@dataclass(frozen=True)
+class EvaluationParams:
+    seeds: int
+    evaluations: int
+    mode: str
+    n_jobs: int
+
+
+@dataclass(frozen=True)
+class ReportParams:
+    path_instance: str | None
+    correlation_instance: str | None
+
+
+@dataclass(frozen=True)
+class StudyParams:
+    profile: str
+    algorithms: tuple[str, ...]
+    instances: InstancesParams
+    reference: ReferenceParams
+    tuning: TuningParams
+    evaluation: EvaluationParams
+    report: ReportParams
+    merged: dict  # the merged sections as read, for the report's "exact parameters used"
+
+    def as_dict(self) -> dict:
+        return {"profile": self.profile, "algorithms": list(self.algorithms), **self.merged}
+
+
+# ---- reading ------------------------------------------------------------------------------------
+
+def load(path="params.yaml", profile: str | None = None) -> StudyParams:
+    """Read and check ``path``; ``profile`` overrides the file's ``profile`` key."""
+    path = Path(path)
+    try:
+        raw = yaml.safe_load(path.read_text())
+    except FileNotFoundError:
+        raise InputError("no such file", str(path)) from None
+    except yaml.YAMLError as error:
+        raise InputError(f"not valid YAML ({_first_line(error)})", str(path)) from None
+    try:
+        return parse(raw, profile)
+    except InputError as error:
+        raise error.at(path) from None
+
+
+def parse(raw, profile: str | None = None) -> StudyParams:
+    _require(isinstance(raw, dict), "the file must be a mapping of sections")
+    _no_unknown(raw, {"profile", "algorithms", "profiles", *SECTIONS}, "")
+    profiles = raw.get("profiles") or {}
+    _require(isinstance(profiles, dict) and profiles, "profiles: must map profile names to sections")
+    name = profile if profile is not None else raw.get("profile", "quick")
+    _require(name in profiles, f"unknown profile {name!r} (known: {', '.join(profiles)})")
+    chosen = profiles[name] or {}
+    _require(isinstance(chosen, dict), f"profiles.{name}: must be a mapping")
+    _no_unknown(chosen, set(SECTIONS), f"profiles.{name}.")
+    merged = {section: _merge(raw.get(section) or {}, chosen.get(section) or {}, section)
+              for section in SECTIONS}
+    algorithms = raw.get("algorithms", list(ALGORITHMS))
+    _require(isinstance(algorithms, list) and algorithms, "algorithms: must be a non-empty list")
+    for algorithm in algorithms:
+        _require(algorithm in ALGORITHMS,
+                 f"unknown algorithm {algorithm!r} in algorithms (known: {', '.join(ALGORITHMS)})")
+    _require(len(set(algorithms)) == len(algorithms), "algorithms: listed twice")
+    return StudyParams(profile=name, algorithms=tuple(algorithms),
+                       instances=_instances(merged["instances"]),
+                       reference=_reference(merged["reference"]),
+                       tuning=_tuning(merged["tuning"]),
+                       evaluation=_evaluation(merged["evaluation"]),
+                       report=_report(merged["report"]), merged=merged)
+
+
+def _instances(section: dict) -> InstancesParams:
+    _no_unknown(section, {"public_dir", "seed", "public", "generated", "except_public"}, "instances.")
+    generated = section.get("generated") or {}
+    _require(isinstance(generated, dict), "instances.generated: must be {sizes: [...], versions: [...]}")
+    _no_unknown(generated, {"sizes", "versions"}, "instances.generated.")
+    public = section.get("public") or []
+    _require(isinstance(public, list) and all(isinstance(n, str) for n in public),
+             "instances.public: must be a list of file names (without .mat)")
+    sizes = _int_list(generated.get("sizes") or [], "instances.generated.sizes", minimum=3)
+    versions = _int_list(generated.get("versions") or [], "instances.generated.versions", minimum=1)
+    _require(bool(sizes) == bool(versions),
+             "instances.generated: sizes and versions must both be given (or neither)")
+    _require(public or sizes, "instances: no public files and no generated sizes: nothing to study")
+    return InstancesParams(public_dir=str(section.get("public_dir", "../shared/instances/public")),
+                           seed=_integer(section.get("seed", 0), "instances.seed", minimum=0),
+                           public=tuple(public), sizes=tuple(sizes), versions=tuple(versions),
+                           except_public=bool(section.get("except_public", False)))
+
+
+def _reference(section: dict) -> ReferenceParams:
+    _no_unknown(section, {"exact_max_cells", "time_limit", "supported_weights"}, "reference.")
+    return ReferenceParams(
+        exact_max_cells=_integer(section.get("exact_max_cells", 2500), "reference.exact_max_cells", 0),
+        time_limit=_number(section.get("time_limit", 120), "reference.time_limit"),
+        supported_weights=_integer(section.get("supported_weights", 66), "reference.supported_weights", 1))
+
+
+def _tuning(section: dict) -> TuningParams:
+    _no_unknown(section, {"trials", "evaluations", "per", "objectives", "workers", "ranges"}, "tuning.")
+    per = section.get("per", "test_case")
+    _require(per in PER, f"tuning.per: must be one of {', '.join(PER)}, got {per!r}")
+    objectives = section.get("objectives", ["hv"])
+    _require(isinstance(objectives, list) and objectives
+             and all(o in TUNING_OBJECTIVES for o in objectives),
+             f"tuning.objectives: must be a list drawn from {', '.join(TUNING_OBJECTIVES)}")
+    ranges = section.get("ranges") or {}
+    _require(isinstance(ranges, dict), "tuning.ranges: must map parameter names to [low, high]")
+    _no_unknown(ranges, set(TUNED_PARAMETERS), "tuning.ranges.")
+    for key, bounds in ranges.items():
+        ok = (isinstance(bounds, list) and len(bounds) == 2
+              and all(isinstance(b, (int, float)) and not isinstance(b, bool) for b in bounds)
+              and 0 <= bounds[0] < bounds[1])
+        _require(ok, f"tuning.ranges.{key}: must be [low, high] with 0 <= low < high, got {bounds!r}")
+    return TuningParams(trials=_integer(section.get("trials"), "tuning.trials"),
+                        evaluations=_integer(section.get("evaluations"), "tuning.evaluations"),
+                        per=per, objectives=tuple(objectives),
+                        workers=_integer(section.get("workers", 1), "tuning.workers"),
+                        ranges={k: list(v) for k, v in ranges.items()})
+
+
+def _evaluation(section: dict) -> EvaluationParams:
+    _no_unknown(section, {"seeds", "evaluations", "mode", "n_jobs"}, "evaluation.")
+    mode = section.get("mode", "three")
+    _require(mode in MODES, f"evaluation.mode: must be one of {', '.join(MODES)}, got {mode!r}")
+    return EvaluationParams(seeds=_integer(section.get("seeds"), "evaluation.seeds"),
+                            evaluations=_integer(section.get("evaluations"), "evaluation.evaluations"),
+                            mode=mode, n_jobs=_integer(section.get("n_jobs", 1), "evaluation.n_jobs"))
+
+
+def _report(section: dict) -> ReportParams:
+    _no_unknown(section, {"path_instance", "correlation_instance"}, "report.")
+    return ReportParams(path_instance=section.get("path_instance"),
+                        correlation_instance=section.get("correlation_instance"))
+
+
+# ---- checks -------------------------------------------------------------------------------------
+
+def _require(condition, problem: str):
+    if not condition:
+        raise InputError(problem)
+
+
+def _no_unknown(mapping, known: set, prefix: str):
+    _require(isinstance(mapping, dict), f"{prefix.rstrip('.') or 'file'}: must be a mapping")
+    for key in mapping:
+        _require(key in known, f"unknown key {prefix}{key} (known: {', '.join(sorted(known))})")
+
+
+def _merge(shared: dict, override: dict, where: str) -> dict:
+    _require(isinstance(shared, dict), f"{where}: must be a mapping")
+    _require(isinstance(override, dict), f"profiles.*.{where}: must be a mapping")
+    merged = dict(shared)
+    for key, value in override.items():
+        both_maps = isinstance(value, dict) and isinstance(merged.get(key), dict)
+        merged[key] = _merge(merged[key], value, f"{where}.{key}") if both_maps else value
+    return merged
+
+
+def _integer(value, name: str, minimum: int = 1) -> int:
+    _require(value is not None, f"{name}: missing")
+    ok = isinstance(value, int) and not isinstance(value, bool) and value >= minimum
+    _require(ok, f"{name}: must be an integer >= {minimum}, got {value!r}")
+    return int(value)
+
+
+def _number(value, name: str) -> float:
+    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and value > 0
+    _require(ok, f"{name}: must be a positive number, got {value!r}")
+    return float(value)
+
+
+def _int_list(values, name: str, minimum: int) -> list[int]:
+    _require(isinstance(values, list), f"{name}: must be a list")
+    return [_integer(v, f"{name}[{i}]", minimum) for i, v in enumerate(values)]
+
+
+def _first_line(error) -> str:
+    return str(error).strip().splitlines()[0]
+
+
+# ---- stage entry points -------------------------------------------------------------------------
+
+def run_stage(name: str, work, argv=None) -> int:
+    """Run one pipeline stage: read params.yaml (one-line error and exit 2 if it is bad), then
+    ``work(params, argv)``. Prints the stage's wall-clock time."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    started = time.perf_counter()
+    try:
+        params = load("params.yaml")
+        work(params, argv)
+    except InputError as error:
+        print(f"{name}: error: {error}", file=sys.stderr)
+        return 2
+    print(f"{name}: done in {time.perf_counter() - started:.1f} s")
+    return 0
+
+
+def to_plain(obj):
+    """Dataclass parameters as plain JSON-able values."""
+    return asdict(obj)

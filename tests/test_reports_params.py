@@ -1,0 +1,67 @@
+"""params.yaml: the shipped profiles parse, and each kind of bad file gets a one-line InputError."""
+
+import copy
+from pathlib import Path
+
+import pytest
+import yaml
+
+from instances.errors import InputError
+from reports.params import load, parse
+
+PARAMS = Path(__file__).resolve().parents[1] / "params.yaml"
+RAW = yaml.safe_load(PARAMS.read_text())
+
+
+@pytest.mark.parametrize("profile", ["quick", "paper", "tiny"])
+def test_shipped_profiles_parse(profile):
+    params = load(PARAMS, profile)
+    assert params.profile == profile and params.evaluation.seeds >= 2
+    assert params.tuning.trials >= 1 and params.algorithms == ("spea2", "nsga2", "nsga3")
+
+
+def test_quick_is_the_default_and_paper_is_the_papers_study():
+    assert load(PARAMS).profile == "quick"
+    paper = load(PARAMS, "paper")
+    assert paper.tuning.trials == 100 and paper.evaluation.seeds >= 10
+    assert paper.instances.sizes == (50, 100, 150, 200, 250) and paper.instances.versions == (1, 2, 3, 4)
+
+
+def test_profile_sections_override_the_shared_ones_key_by_key():
+    raw = copy.deepcopy(RAW)
+    raw["profiles"]["quick"]["tuning"]["ranges"] = {"cr": [0.6, 0.9]}
+    params = parse(raw)
+    assert params.tuning.ranges["cr"] == [0.6, 0.9] and params.tuning.ranges["pop_size"] == [20, 300]
+
+
+def _broken(edit):
+    raw = copy.deepcopy(RAW)
+    edit(raw)
+    return raw
+
+
+@pytest.mark.parametrize("edit, message", [
+    (lambda r: r.update(profile="huge"), "unknown profile 'huge'"),
+    (lambda r: r.update(algorithms=["nsga2", "moead"]), "unknown algorithm 'moead'"),
+    (lambda r: r["profiles"]["quick"]["tuning"].update(trials=-3), "tuning.trials: must be an integer >= 1"),
+    (lambda r: r["profiles"]["quick"]["evaluation"].update(evaluations=0), "evaluation.evaluations"),
+    (lambda r: r["profiles"]["quick"]["evaluation"].update(seeds=2.5), "evaluation.seeds"),
+    (lambda r: r["reference"].update(time_limit=-1), "reference.time_limit: must be a positive number"),
+    (lambda r: r["profiles"]["quick"]["tuning"].update(trails=3), "unknown key tuning.trails"),
+    (lambda r: r["tuning"]["ranges"].update(cr=[1.0, 0.5]), "tuning.ranges.cr"),
+    (lambda r: r["profiles"]["quick"]["instances"]["generated"].update(sizes=[-50]), "sizes[0]"),
+    (lambda r: r["evaluation"].update(mode="both"), "evaluation.mode"),
+])
+def test_bad_params_get_one_line_errors(edit, message):
+    with pytest.raises(InputError) as error:
+        parse(_broken(edit))
+    assert message in str(error.value) and "\n" not in str(error.value)
+
+
+def test_unreadable_files_name_the_file(tmp_path):
+    bad = tmp_path / "params.yaml"
+    bad.write_text("profile: [unclosed\n")
+    with pytest.raises(InputError, match="params.yaml: not valid YAML"):
+        load(bad)
+    with pytest.raises(InputError, match="no such file"):
+        load(tmp_path / "missing.yaml")
