@@ -1,0 +1,2 @@
+"""Exact solvers on the state graph (SPEC §4): weighted-sum Dijkstra, exact Pareto fronts by
+label setting (BOA*, NAMOA*dr), supported points, and the paper's MILP for tiny instances."""

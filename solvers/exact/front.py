@@ -1,0 +1,103 @@
+"""Solutions and fronts: the objects the exact solvers return and the front JSON file."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from instances.errors import InputError
+from instances.model import Instance
+from solvers.objectives import OBJECTIVES
+from solvers.paths import Path, path_from_json
+
+# Paths whose objective values agree to this relative tolerance are the same point: sums of the
+# same step costs in another order differ in the last bits (see docs/exact.md).
+FRONT_RTOL = 1e-9
+
+
+@dataclass(frozen=True, eq=False)
+class Solution:
+    path: Path
+    objectives: np.ndarray  # (3,) length, energy, risk from the evaluator
+
+
+@dataclass(eq=False)
+class Front:
+    instance_name: str
+    objectives: tuple[str, ...]
+    exact: bool
+    method: str
+    seconds: float
+    solutions: list[Solution]
+    note: str = ""
+    stats: dict = field(default_factory=dict)
+
+    def points(self, objs=None) -> np.ndarray:
+        columns = [OBJECTIVES.index(o) for o in (objs or self.objectives)]
+        if not self.solutions:
+            return np.zeros((0, len(columns)))
+        return np.array([s.objectives for s in self.solutions])[:, columns]
+
+    def to_json(self, instance: Instance) -> dict:
+        out = {"instance": self.instance_name, "objectives": list(self.objectives),
+               "exact": bool(self.exact), "method": self.method, "seconds": float(self.seconds)}
+        if self.note:
+            out["note"] = self.note
+        if self.stats:
+            out["stats"] = self.stats
+        out["solutions"] = [dict(s.path.to_json(instance), **{name: float(v) for name, v in zip(OBJECTIVES, s.objectives)})
+                            for s in self.solutions]
+        return out
+
+    @classmethod
+    def from_json(cls, obj, instance: Instance) -> "Front":
+        if not isinstance(obj, dict) or not isinstance(obj.get("solutions"), list):
+            raise InputError('a front must be an object with a "solutions" list')
+        solutions = []
+        for i, item in enumerate(obj["solutions"]):
+            path, problems = path_from_json(item, instance, f"solution {i}")
+            if path is None:
+                raise InputError(f"solution {i}: {problems[0]}")
+            try:
+                values = np.array([float(item[name]) for name in OBJECTIVES])
+            except (KeyError, TypeError, ValueError):
+                raise InputError(f"solution {i}: needs numeric length, energy and risk") from None
+            solutions.append(Solution(path, values))
+        objectives = tuple(obj.get("objectives", OBJECTIVES))
+        return cls(instance_name=str(obj.get("instance", instance.name)), objectives=objectives,
+                   exact=bool(obj.get("exact", False)), method=str(obj.get("method", "")),
+                   seconds=float(obj.get("seconds", 0.0)), solutions=solutions,
+                   note=str(obj.get("note", "")), stats=dict(obj.get("stats", {})))
+
+
+# -- non-dominated filtering with a tolerance --------------------------------------------------
+
+def nondominated_tolerant(F: np.ndarray, rtol: float = FRONT_RTOL) -> np.ndarray:
+    """Indices of the points to keep, in lexicographic order: a point is dropped when another is
+    no worse than it (up to ``rtol`` relative) everywhere and better by more than that somewhere,
+    or when an earlier point equals it up to ``rtol`` (one representative per tie)."""
+    F = np.asarray(F, dtype=np.float64)
+    if len(F) == 0:
+        return np.zeros(0, dtype=np.int64)
+    order = np.lexsort(F.T[::-1])
+    F = F[order]
+    slack = rtol * np.maximum(np.abs(F), 1e-300)
+    keep = np.ones(len(F), dtype=bool)
+    for i in range(len(F)):
+        no_worse = np.all(F <= F[i] + slack[i], axis=1)
+        better = np.any(F < F[i] - slack[i], axis=1)
+        equal = no_worse & ~better
+        equal[i:] = False  # only earlier equal points remove this one
+        no_worse[i] = False
+        if np.any(no_worse & better) or np.any(equal):
+            keep[i] = False
+    return order[keep]
+
+
+def sort_and_filter(solutions: list[Solution], objectives: tuple[str, ...], rtol: float = FRONT_RTOL) -> list[Solution]:
+    if not solutions:
+        return []
+    columns = [OBJECTIVES.index(o) for o in objectives]
+    F = np.array([s.objectives for s in solutions])[:, columns]
+    return [solutions[i] for i in nondominated_tolerant(F, rtol)]

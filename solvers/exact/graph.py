@@ -1,0 +1,225 @@
+"""The state graph of SPEC §4, built with numpy (no loop per edge).
+
+Plain states are the (cell, level) pairs a path may occupy: the start cell at the start level
+only, every other used cell at each level between its obstacle level and its ceiling. Plain edges
+are the 5 moves to every allowed arrival level; their (length, energy, risk) costs come from
+:meth:`solvers.objectives.Objectives.step_costs` and nothing else.
+
+Label setting on the plain graph would find walks, and a walk may enter a cell twice (a detour
+north and back can avoid a high-risk band in the departing cell), which SPEC §2 forbids. The
+search graph therefore augments each plain state with a heading: 0 (just entered the column, or
+at the start), 1 (moving north in the column), 2 (moving south). From heading 0 every move is
+allowed; from 1 all but south; from 2 all but north; north leads to heading 1, south to 2, the
+three eastward moves to 0. Columns only advance towards the goal and rows within a column are
+monotone, so every path of the augmented graph is elementary, and every elementary path is a
+path of it: label setting on it is exact for SPEC §2's paths. Augmented node = 3 * state + heading.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from instances.model import MOVES, Instance
+from solvers.objectives import Objectives
+
+NORTH, SOUTH = 0, 1  # move numbers in instances.model.MOVES
+HEADINGS = 3
+COST_CHUNK = 2_000_000  # edges costed per call of step_costs (caps temporary memory)
+
+
+@dataclass(frozen=True, eq=False)
+class StateGraph:
+    """Plain states and edges (with costs) and the heading-augmented search graph."""
+
+    instance: Instance
+    state_cell: np.ndarray  # (states,) int32
+    state_level: np.ndarray  # (states,) int16
+    cell_offset: np.ndarray  # (cells + 1,) first state of each cell (unused cells have none)
+    start_state: int
+    goal_states: np.ndarray  # states of the goal cell
+    # plain graph, CSR by source state
+    indptr: np.ndarray  # (states + 1,) int64
+    target: np.ndarray  # (edges,) int32
+    move: np.ndarray  # (edges,) int8
+    costs: np.ndarray  # (edges + 1, 3) float64; the last row is zero (unused sentinel)
+    # augmented graph, CSR by augmented node
+    aug_indptr: np.ndarray  # (3 * states + 1,) int64
+    aug_target: np.ndarray  # (aug edges,) int32
+    aug_edge: np.ndarray  # (aug edges,) int32: the plain edge each augmented edge copies
+
+    @property
+    def n_states(self) -> int:
+        return len(self.state_cell)
+
+    @property
+    def n_edges(self) -> int:
+        return len(self.target)
+
+    @property
+    def n_nodes(self) -> int:
+        return HEADINGS * self.n_states
+
+    @property
+    def n_aug_edges(self) -> int:
+        return len(self.aug_target)
+
+    @property
+    def start_node(self) -> int:
+        return HEADINGS * self.start_state
+
+    @property
+    def goal_nodes(self) -> np.ndarray:
+        return (HEADINGS * self.goal_states[:, None] + np.arange(HEADINGS)).ravel()
+
+    def aug_costs(self, weights=None) -> np.ndarray:
+        """Costs of the augmented edges: (aug edges, 3), or (aug edges,) for a weight vector."""
+        if weights is None:
+            return self.costs[self.aug_edge]
+        return (self.costs @ np.asarray(weights, dtype=np.float64))[self.aug_edge]
+
+    def node_cells_levels(self, nodes) -> tuple[np.ndarray, np.ndarray]:
+        states = np.asarray(nodes, dtype=np.int64) // HEADINGS
+        return self.state_cell[states].astype(np.int64), self.state_level[states].astype(np.int64)
+
+    def plain_path_cells_levels(self, states) -> tuple[np.ndarray, np.ndarray]:
+        states = np.asarray(states, dtype=np.int64)
+        return self.state_cell[states].astype(np.int64), self.state_level[states].astype(np.int64)
+
+    @classmethod
+    def build(cls, instance: Instance, objectives: Objectives | None = None) -> "StateGraph":
+        return build(instance, objectives or Objectives(instance))
+
+
+# -- build ------------------------------------------------------------------------------------
+
+def _states(instance: Instance):
+    """Levels per cell (0 for unused cells; the start cell holds only the start level)."""
+    low = instance.obstacle.astype(np.int64)
+    count = instance.ceiling.astype(np.int64) - low + 1
+    count[instance.unused] = 0
+    low[instance.start_cell] = instance.start_level
+    count[instance.start_cell] = 1
+    offset = np.zeros(instance.n_cells + 1, dtype=np.int64)
+    np.cumsum(count, out=offset[1:])
+    cell_of_state = np.repeat(np.arange(instance.n_cells, dtype=np.int32), count)
+    level = (np.arange(offset[-1]) - offset[cell_of_state] + low[cell_of_state]).astype(np.int16)
+    return low, count, offset, cell_of_state, level
+
+
+def _cell_moves(instance: Instance, count: np.ndarray):
+    """(source cell, move, target cell) for every allowed move between cells, sorted by source."""
+    rows, cols = instance.shape
+    cells = np.arange(instance.n_cells)
+    row, col = cells % rows, cells // rows
+    out = []
+    for move, (d_row, d_col) in enumerate(MOVES):
+        r, c = row + d_row, col + d_col * instance.east
+        ok = (r >= 0) & (r < rows) & (c >= 0) & (c < cols)
+        src, dst = cells[ok], (r + rows * c)[ok]
+        keep = ((count[src] > 0) & (count[dst] > 0) & (dst != instance.start_cell)
+                & (src != instance.goal_cell))
+        out.append(np.stack([src[keep], np.full(keep.sum(), move), dst[keep]], axis=1))
+    pairs = np.concatenate(out)
+    return pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
+
+
+def _segments(lengths: np.ndarray):
+    """For segments of the given lengths laid end to end: (segment of each item, rank in it)."""
+    owner = np.repeat(np.arange(len(lengths)), lengths)
+    starts = np.zeros(len(lengths), dtype=np.int64)
+    np.cumsum(lengths[:-1], out=starts[1:])
+    return owner, np.arange(owner.size, dtype=np.int64) - starts[owner]
+
+
+def build(instance: Instance, objectives: Objectives) -> StateGraph:
+    low, count, offset, state_cell, state_level = _states(instance)
+    n_cells = instance.n_cells
+    pairs = _cell_moves(instance, count)
+    # per source cell, the list of (target state, move) over its moves: every state of the cell
+    # shares it; edges of state (c, a) are that list, so the plain CSR is ordered (c, a, list).
+    entry_pair, entry_rank = _segments(count[pairs[:, 2]])
+    entry_state = offset[pairs[entry_pair, 2]] + entry_rank
+    entry_move = pairs[entry_pair, 1]
+    entry_cell = pairs[entry_pair, 0]
+    list_len = np.bincount(entry_cell, minlength=n_cells).astype(np.int64)
+    list_start = np.zeros(n_cells + 1, dtype=np.int64)
+    np.cumsum(list_len, out=list_start[1:])
+
+    # plain edges: cell c contributes count[c] * list_len[c] edges
+    block = count * list_len
+    edge_cell, j = _segments(block)
+    a = j // np.maximum(list_len[edge_cell], 1)
+    r = j - a * list_len[edge_cell]
+    entry = list_start[edge_cell] + r
+    source = offset[edge_cell] + a
+    target = entry_state[entry].astype(np.int32)
+    move = entry_move[entry].astype(np.int8)
+    del j, r
+    indptr = np.zeros(len(state_cell) + 1, dtype=np.int64)
+    np.cumsum(np.bincount(source, minlength=len(state_cell)), out=indptr[1:])
+    costs = _costs(objectives, state_cell, state_level, source, target)
+    del source, a
+    plain_block_start = np.zeros(n_cells, dtype=np.int64)
+    np.cumsum(block[:-1], out=plain_block_start[1:])
+    del edge_cell, entry
+
+    aug_indptr, aug_target, aug_edge = _augment(count, offset, list_len, list_start, entry_state,
+                                                entry_move, plain_block_start, state_cell)
+    return StateGraph(instance=instance, state_cell=state_cell, state_level=state_level,
+                      cell_offset=offset, start_state=int(offset[instance.start_cell]),
+                      goal_states=np.arange(offset[instance.goal_cell], offset[instance.goal_cell + 1]),
+                      indptr=indptr, target=target, move=move, costs=costs,
+                      aug_indptr=aug_indptr, aug_target=aug_target, aug_edge=aug_edge)
+
+
+def _costs(objectives, state_cell, state_level, source, target) -> np.ndarray:
+    costs = np.zeros((len(target) + 1, 3))
+    for lo in range(0, len(target), COST_CHUNK):
+        s, t = source[lo:lo + COST_CHUNK], target[lo:lo + COST_CHUNK]
+        costs[lo:lo + len(s)] = objectives.step_costs(
+            state_cell[s].astype(np.int64), state_cell[t].astype(np.int64),
+            state_level[s].astype(np.int64), state_level[t].astype(np.int64))
+    return costs
+
+
+def _augment(count, offset, list_len, list_start, entry_state, entry_move, plain_block_start,
+             state_cell):
+    """Heading-augmented CSR: node (s, h) has the entries of its cell's list allowed from h."""
+    n_cells = len(count)
+    entry_cell = np.repeat(np.arange(n_cells), list_len)
+    entry_pos = np.arange(len(entry_state)) - list_start[entry_cell]  # position in the plain list
+    heading_to = np.where(entry_move == NORTH, 1, np.where(entry_move == SOUTH, 2, 0))
+    # per cell, three sub-lists (h = 0, 1, 2) concatenated: allowed(h) = not (h=1 & S) and not (h=2 & N)
+    sub = []
+    for h in range(HEADINGS):
+        allowed = np.ones(len(entry_state), dtype=bool)
+        if h == 1:
+            allowed = entry_move != SOUTH
+        elif h == 2:
+            allowed = entry_move != NORTH
+        idx = np.flatnonzero(allowed)
+        sub.append((entry_cell[idx], np.full(idx.size, h, dtype=np.int8), idx))
+    cell_all = np.concatenate([s[0] for s in sub])
+    head_all = np.concatenate([s[1] for s in sub])
+    idx_all = np.concatenate([s[2] for s in sub])
+    order = np.lexsort((head_all, cell_all))  # stable: keeps the plain list order inside
+    cell_all, head_all, idx_all = cell_all[order], head_all[order], idx_all[order]
+    del order
+    aug_len = np.bincount(cell_all, minlength=n_cells).astype(np.int64)
+    aug_start = np.zeros(n_cells + 1, dtype=np.int64)
+    np.cumsum(aug_len, out=aug_start[1:])
+    # augmented edges of cell c: count[c] states x aug_len[c] list entries, ordered (a, h, entry)
+    edge_cell, j = _segments(count * aug_len)
+    a = j // np.maximum(aug_len[edge_cell], 1)
+    item = aug_start[edge_cell] + (j - a * aug_len[edge_cell])
+    del j
+    entry = idx_all[item]
+    source_node = HEADINGS * (offset[edge_cell] + a) + head_all[item]
+    aug_target = (HEADINGS * entry_state[entry] + heading_to[entry]).astype(np.int32)
+    aug_edge = (plain_block_start[edge_cell] + a * list_len[edge_cell] + entry_pos[entry]).astype(np.int32)
+    del a, item, entry, edge_cell
+    aug_indptr = np.zeros(HEADINGS * len(state_cell) + 1, dtype=np.int64)
+    np.cumsum(np.bincount(source_node, minlength=HEADINGS * len(state_cell)), out=aug_indptr[1:])
+    return aug_indptr, aug_target, aug_edge
