@@ -1,0 +1,218 @@
+"""Table I (the paper's layout) and Table II (against the reference front) from plain numbers.
+
+Inputs are per-seed indicator values keyed by instance and by (algorithm, variant); this module
+only summarises and formats (Markdown, LaTeX, CSV). Computing the indicators is reports.scoring's.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+from dataclasses import dataclass
+
+import numpy as np
+
+from reports.stats import Comparison, Summary, compare_all, summary
+
+ALGORITHM_LABELS = {"spea2": "SPEA-II", "nsga2": "NSGA-II", "nsga3": "NSGA-III"}
+VARIANTS = ("tuned", "default")
+VARIANT_LABELS = {"tuned": "tuned", "default": "default"}
+
+
+@dataclass(frozen=True)
+class InstanceRow:
+    instance: str      # file name, e.g. TestCase1_1
+    label: str         # the paper's label, e.g. T1-1
+    group: str         # test case, e.g. T1 (rules between groups)
+    generated: bool
+
+
+# ---- Table I ------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class TableI:
+    rows: list[InstanceRow]
+    columns: list[tuple[str, str]]   # (algorithm, variant), tuned block first as in the paper
+    percent: np.ndarray              # (rows, columns): median HV as % of the row's best median
+    median_hv: np.ndarray            # (rows, columns): the medians themselves
+    runs: np.ndarray                 # (rows, columns): seeds that finished
+
+
+def table_one(rows: list[InstanceRow], algorithms, hv: dict) -> TableI:
+    """``hv[instance][(algorithm, variant)]`` = HV per seed (study box, two-objective space)."""
+    columns = [(a, v) for v in VARIANTS for a in algorithms]
+    medians = np.full((len(rows), len(columns)), np.nan)
+    runs = np.zeros_like(medians, dtype=int)
+    for i, row in enumerate(rows):
+        for j, column in enumerate(columns):
+            s = summary(hv.get(row.instance, {}).get(column, []))
+            medians[i, j], runs[i, j] = s.median, s.n
+    best = np.nanmax(np.where(np.isfinite(medians), medians, -np.inf), axis=1, keepdims=True)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        percent = np.where(best > 0, 100.0 * medians / best, np.nan)
+    return TableI(rows, columns, percent, medians, runs)
+
+
+def _percent(value: float) -> str:
+    return "—" if not np.isfinite(value) else f"{value:.2f}%"
+
+
+def table_one_markdown(table: TableI) -> str:
+    head = ["Dataset"] + [f"{ALGORITHM_LABELS[a]} ({VARIANT_LABELS[v]})" for a, v in table.columns]
+    lines = [_md_row(head), _md_row(["---"] + ["---:"] * len(table.columns))]
+    for row, values in zip(table.rows, table.percent):
+        cells = [_bold_best(_percent(x), x) for x in values]
+        lines.append(_md_row([_label(row)] + cells))
+    return "\n".join(lines) + "\n"
+
+
+def table_one_latex(table: TableI) -> str:
+    tuned = [a for a, v in table.columns if v == "tuned"]
+    default = [a for a, v in table.columns if v == "default"]
+    spec = "c " * (1 + len(table.columns))
+    out = [r"\begin{tabular}{" + spec.strip() + "}", r"\hline",
+           rf"& \multicolumn{{{len(tuned)}}}{{c}}{{Algorithms + tuning}} "
+           rf"& \multicolumn{{{len(default)}}}{{c}}{{Algorithms (default)}} \\",
+           rf"\cline{{2-{1 + len(table.columns)}}}",
+           "Dataset & " + " & ".join(ALGORITHM_LABELS[a] for a, _ in table.columns) + r" \\",
+           r"\hline"]
+    previous = None
+    for row, values in zip(table.rows, table.percent):
+        if previous is not None and row.group != previous:
+            out.append(r"\hline")
+        previous = row.group
+        cells = [_percent(x).replace("%", r"\%").replace("—", "--") for x in values]
+        label = row.label + (r"$^\dagger$" if row.generated else "")
+        out.append(" & ".join([label] + cells) + r" \\")
+    out += [r"\hline", r"\end{tabular}"]
+    return "\n".join(out) + "\n"
+
+
+def table_one_csv(table: TableI) -> str:
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(["instance", "label", "generated", "algorithm", "variant", "hv_percent_of_best",
+                     "median_hv", "runs"])
+    for i, row in enumerate(table.rows):
+        for j, (algorithm, variant) in enumerate(table.columns):
+            writer.writerow([row.instance, row.label, int(row.generated), algorithm, variant,
+                             _csv_number(table.percent[i, j]), _csv_number(table.median_hv[i, j]),
+                             table.runs[i, j]])
+    return buffer.getvalue()
+
+
+# ---- Table II -----------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class TableIIRow:
+    row: InstanceRow
+    algorithm: str
+    exact_reference: bool
+    hv_percent: dict[str, Summary]     # variant -> HV as % of the reference front's HV
+    igd_plus: dict[str, Summary]       # variant -> IGD+ to the reference front
+    hv_test: Comparison                # tuned vs default on HV %, Holm over the table
+    igd_test: Comparison               # tuned vs default on IGD+ (smaller is better)
+
+
+def table_two(rows: list[InstanceRow], algorithms, hv_percent: dict, igd_plus: dict,
+              exact: dict) -> list[TableIIRow]:
+    """``hv_percent[instance][(algorithm, variant)]`` and ``igd_plus[...]`` per seed (exact box,
+    three objectives); ``exact[instance]`` says whether the reference front is exact."""
+    keys = [(row, a) for row in rows for a in algorithms]
+
+    def samples(values, row, algorithm):
+        by = values.get(row.instance, {})
+        return by.get((algorithm, "tuned"), []), by.get((algorithm, "default"), [])
+
+    hv_tests = compare_all([samples(hv_percent, r, a) for r, a in keys], larger_is_better=True)
+    igd_tests = compare_all([samples(igd_plus, r, a) for r, a in keys], larger_is_better=False)
+    out = []
+    for (row, algorithm), hv_test, igd_test in zip(keys, hv_tests, igd_tests):
+        hv_by = hv_percent.get(row.instance, {})
+        igd_by = igd_plus.get(row.instance, {})
+        out.append(TableIIRow(
+            row, algorithm, bool(exact.get(row.instance, False)),
+            {v: summary(hv_by.get((algorithm, v), [])) for v in VARIANTS},
+            {v: summary(igd_by.get((algorithm, v), [])) for v in VARIANTS}, hv_test, igd_test))
+    return out
+
+
+def _iqr(s: Summary, digits: int, unit: str = "") -> str:
+    if not s.n:
+        return "—"
+    return f"{s.median:.{digits}f}{unit} [{s.q25:.{digits}f}, {s.q75:.{digits}f}]"
+
+
+def _p(value: float) -> str:
+    return "—" if not np.isfinite(value) else (f"{value:.3f}" if value >= 0.001 else "<0.001")
+
+
+TABLE_TWO_HEAD = ["Dataset", "Reference", "Algorithm", "HV % tuned", "HV % default",
+                  "IGD+ tuned", "IGD+ default", "p (HV, Holm)", "p (IGD+, Holm)", "Better"]
+
+
+def _table_two_cells(r: TableIIRow) -> list[str]:
+    verdicts = {r.hv_test.verdict, r.igd_test.verdict} - {"none"}
+    better = "/".join(sorted(verdicts)) if verdicts else "no difference"
+    return [_label(r.row), "exact" if r.exact_reference else "supported",
+            ALGORITHM_LABELS[r.algorithm],
+            _iqr(r.hv_percent["tuned"], 1, "%"), _iqr(r.hv_percent["default"], 1, "%"),
+            _iqr(r.igd_plus["tuned"], 3), _iqr(r.igd_plus["default"], 3),
+            _p(r.hv_test.p_holm), _p(r.igd_test.p_holm), better]
+
+
+def table_two_markdown(rows: list[TableIIRow]) -> str:
+    lines = [_md_row(TABLE_TWO_HEAD), _md_row(["---"] * 3 + ["---:"] * 6 + ["---"])]
+    lines += [_md_row(_table_two_cells(r)) for r in rows]
+    return "\n".join(lines) + "\n"
+
+
+def table_two_latex(rows: list[TableIIRow]) -> str:
+    out = [r"\begin{tabular}{l l l r r r r r r l}", r"\hline",
+           " & ".join(TABLE_TWO_HEAD).replace("%", r"\%") + r" \\", r"\hline"]
+    previous = None
+    for r in rows:
+        if previous is not None and r.row.group != previous:
+            out.append(r"\hline")
+        previous = r.row.group
+        cells = [c.replace("%", r"\%").replace("—", "--").replace("<", "$<$") for c in _table_two_cells(r)]
+        out.append(" & ".join(cells) + r" \\")
+    out += [r"\hline", r"\end{tabular}"]
+    return "\n".join(out) + "\n"
+
+
+def table_two_csv(rows: list[TableIIRow]) -> str:
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(["instance", "label", "exact_reference", "algorithm", "variant",
+                     "hv_percent_median", "hv_percent_q25", "hv_percent_q75",
+                     "igd_plus_median", "igd_plus_q25", "igd_plus_q75", "runs",
+                     "hv_p", "hv_p_holm", "igd_plus_p", "igd_plus_p_holm", "better"])
+    for r in rows:
+        for variant in VARIANTS:
+            hv, igd = r.hv_percent[variant], r.igd_plus[variant]
+            verdicts = {r.hv_test.verdict, r.igd_test.verdict} - {"none"}
+            writer.writerow([r.row.instance, r.row.label, int(r.exact_reference), r.algorithm, variant,
+                             *map(_csv_number, (hv.median, hv.q25, hv.q75, igd.median, igd.q25, igd.q75)),
+                             hv.n, *map(_csv_number, (r.hv_test.p, r.hv_test.p_holm,
+                                                      r.igd_test.p, r.igd_test.p_holm)),
+                             "/".join(sorted(verdicts)) or "none"])
+    return buffer.getvalue()
+
+
+# ---- formatting helpers -------------------------------------------------------------------------
+
+def _label(row: InstanceRow) -> str:
+    return row.label + ("†" if row.generated else "")
+
+
+def _md_row(cells) -> str:
+    return "| " + " | ".join(cells) + " |"
+
+
+def _bold_best(text: str, value: float) -> str:
+    return f"**{text}**" if np.isfinite(value) and abs(value - 100.0) < 1e-9 else text
+
+
+def _csv_number(value) -> str:
+    return "" if value is None or not np.isfinite(value) else f"{float(value):.6g}"

@@ -1,0 +1,66 @@
+"""Table I and II from hand-made indicator values: percentages, medians, layout."""
+
+import csv
+import io
+
+import numpy as np
+import pytest
+
+from reports.tables import (InstanceRow, table_one, table_one_csv, table_one_latex,
+                            table_one_markdown, table_two, table_two_csv, table_two_markdown,
+                            table_two_latex)
+
+ALGORITHMS = ("spea2", "nsga2", "nsga3")
+ROWS = [InstanceRow("TestCase1_1", "T1-1", "T1", False), InstanceRow("Gen2_4", "T2-4", "T2", True)]
+
+
+def _hv():
+    return {
+        "TestCase1_1": {("spea2", "tuned"): [0.5, 0.6, 0.4], ("nsga2", "tuned"): [0.25, 0.25],
+                        ("nsga3", "tuned"): [0.2], ("spea2", "default"): [0.1, 0.3],
+                        ("nsga2", "default"): [0.0], ("nsga3", "default"): []},
+        "Gen2_4": {(a, v): [0.8] if (a, v) == ("nsga3", "default") else [0.4]
+                   for a in ALGORITHMS for v in ("tuned", "default")},
+    }
+
+
+def test_table_one_is_each_median_as_percent_of_the_rows_best():
+    table = table_one(ROWS, ALGORITHMS, _hv())
+    assert table.columns[:3] == [(a, "tuned") for a in ALGORITHMS]
+    first, second = table.percent
+    assert first[:5] == pytest.approx([100.0, 50.0, 40.0, 40.0, 0.0])
+    assert np.isnan(first[5]) and table.runs[0, 5] == 0
+    assert second == pytest.approx([50.0] * 5 + [100.0])
+    assert np.nanmax(table.percent, axis=1) == pytest.approx([100.0, 100.0])
+
+
+def test_table_one_formats():
+    table = table_one(ROWS, ALGORITHMS, _hv())
+    md = table_one_markdown(table).splitlines()
+    assert len(md) == 2 + len(ROWS) and "**100.00%**" in md[2] and md[3].startswith("| T2-4†")
+    tex = table_one_latex(table)
+    assert r"\multicolumn{3}{c}{Algorithms + tuning}" in tex and r"100.00\%" in tex
+    assert tex.count(r"\hline") == 4  # top, under the header, between test cases, bottom
+    rows = list(csv.DictReader(io.StringIO(table_one_csv(table))))
+    assert len(rows) == 12 and rows[0]["hv_percent_of_best"] == "100"
+
+
+def test_table_one_row_with_no_hv_has_no_best():
+    table = table_one(ROWS[:1], ALGORITHMS, {"TestCase1_1": {("spea2", "tuned"): [0.0]}})
+    assert np.isnan(table.percent).all()
+
+
+def test_table_two_summaries_tests_and_formats():
+    rng = np.random.default_rng(1)
+    hv = {"TestCase1_1": {("nsga2", "tuned"): list(rng.uniform(90, 95, 10)),
+                          ("nsga2", "default"): list(rng.uniform(40, 50, 10))}}
+    igd = {"TestCase1_1": {("nsga2", "tuned"): [0.01] * 10, ("nsga2", "default"): [0.2] * 10}}
+    (row,) = table_two(ROWS[:1], ("nsga2",), hv, igd, {"TestCase1_1": True})
+    assert row.hv_percent["tuned"].median == pytest.approx(np.median(hv["TestCase1_1"][("nsga2", "tuned")]))
+    assert row.hv_test.verdict == "tuned" and row.igd_test.verdict == "tuned"
+    assert row.exact_reference
+    md = table_two_markdown([row])
+    assert "exact" in md and "| tuned |" in md
+    assert r"\%" in table_two_latex([row])
+    lines = list(csv.DictReader(io.StringIO(table_two_csv([row]))))
+    assert [l["variant"] for l in lines] == ["tuned", "default"] and lines[0]["better"] == "tuned"
