@@ -1,0 +1,141 @@
+"""``flyover instances``: generate test cases, describe them, draw them."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from flyover.io import atomic_path
+from instances.errors import InputError
+from instances.generator import PAPER_LEVELS, PAPER_SIZES, SOURCES, generate
+from instances.matfile import load, save
+from instances.stats import as_dict, instance_stats
+
+FIGURE_SUFFIXES = (".png", ".pdf", ".svg")
+
+
+def register(subparsers):
+    group = subparsers.add_parser(
+        "instances", help="generate, describe and draw test cases",
+        description="Test cases: generate look-alikes of the public dataset, describe a .mat file, draw it.")
+    commands = group.add_subparsers(dest="instances_command", required=True, metavar="COMMAND",
+                                    parser_class=type(group))
+    _register_generate(commands)
+    _register_info(commands)
+    _register_show(commands)
+
+
+# -- generate -------------------------------------------------------------------------------
+
+def _register_generate(commands):
+    cmd = commands.add_parser(
+        "generate", help="write a generated test case as a .mat file",
+        description=f"Draw a test case with the dataset's model and write it in the dataset's .mat "
+                    f"layout. The paper's sizes are {', '.join(map(str, PAPER_SIZES))} with versions "
+                    f"1-4; any size, version and level count work. The same arguments give the same file.")
+    cmd.add_argument("--size", type=int, required=True, help="n: the grid is n x n cells")
+    cmd.add_argument("--cols", type=int, default=None, help="columns, for an n x cols grid (default n)")
+    cmd.add_argument("--version", type=int, default=1, help="version number, >= 1 (default 1)")
+    cmd.add_argument("--seed", type=int, default=0, help="seed, >= 0 (default 0)")
+    cmd.add_argument("--levels", type=int, default=PAPER_LEVELS, help=f"altitude levels (default {PAPER_LEVELS})")
+    cmd.add_argument("--source", choices=SOURCES, default="numpy",
+                     help="numpy: draw from a seeded numpy Generator (default); dataset: replay the "
+                          "public dataset's MATLAB stream for the fields (paper sizes, versions 1-4)")
+    cmd.add_argument("--out", required=True, help="output file, ending in .mat")
+    cmd.set_defaults(run=run_generate)
+
+
+def run_generate(args):
+    out = Path(args.out)
+    if out.suffix != ".mat":
+        raise InputError("output file must end in .mat", str(out))
+    size = args.size if args.cols is None else (args.size, args.cols)
+    instance = generate(size, args.version, args.seed, levels=args.levels, source=args.source)
+    _write(out, lambda: save(instance, out))
+    stats = instance_stats(instance)
+    print(f"wrote {out}: {instance.shape[0]}x{instance.shape[1]}, {instance.n_levels} levels, "
+          f"obstacle share {stats.obstacle_share:.3f}, start {stats.placement.start}, goal {stats.placement.goal}")
+
+
+# -- info -------------------------------------------------------------------------------------
+
+def _register_info(commands):
+    cmd = commands.add_parser(
+        "info", help="size, levels, obstacle share, start, goal of a .mat file",
+        description="Describe a test case (1-based rows, columns and levels). With --json, print "
+                    "the summary and the full structure statistics as JSON.")
+    cmd.add_argument("file", help="test case .mat file")
+    cmd.add_argument("--json", action="store_true", help="print JSON")
+    cmd.set_defaults(run=run_info)
+
+
+def info(instance) -> dict:
+    stats = instance_stats(instance)
+    return {"name": instance.name, "rows": instance.shape[0], "cols": instance.shape[1],
+            "levels": instance.n_levels, "obstacle_share": stats.obstacle_share,
+            "start": list(stats.placement.start), "goal": list(stats.placement.goal),
+            "start_level": instance.start_level + 1, "goal_reachable": instance.goal_reachable(),
+            "stats": as_dict(stats)}
+
+
+def run_info(args):
+    summary = info(load(args.file))
+    if args.json:
+        print(json.dumps(summary, indent=1))
+        return
+    stats = summary["stats"]
+    print(f"{summary['name']}: {summary['rows']}x{summary['cols']} cells, {summary['levels']} levels")
+    print(f"obstacle share {summary['obstacle_share']:.3f}; ceiling = obstacle in "
+          f"{stats['ceiling_equals_obstacle']:.3f} of cells; risk mean {stats['risk']['mean']:.3f}")
+    print(f"start {tuple(summary['start'])} at level {summary['start_level']}, goal {tuple(summary['goal'])}; "
+          f"goal reachable: {'yes' if summary['goal_reachable'] else 'no'}")
+
+
+# -- show -------------------------------------------------------------------------------------
+
+def _register_show(commands):
+    cmd = commands.add_parser(
+        "show", help="draw the obstacle and ceiling maps, optionally with paths",
+        description="Draw two maps: obstacle levels and ceilings as colour, start (triangle) and "
+                    "goal (star) marked, unused columns grey; --path draws a path or every path "
+                    "of a front JSON file, markers coloured by the level flown.")
+    cmd.add_argument("file", help="test case .mat file")
+    cmd.add_argument("--out", required=True, help=f"figure file ({', '.join(FIGURE_SUFFIXES)})")
+    cmd.add_argument("--path", default=None, help='path {"cells", "levels"} or front {"solutions"} JSON')
+    cmd.set_defaults(run=run_show)
+
+
+def run_show(args):
+    from instances.show import save_figure  # matplotlib only when drawing
+    from solvers.paths import read_paths
+
+    out = Path(args.out)
+    if out.suffix.lower() not in FIGURE_SUFFIXES:
+        raise InputError(f"figure file must end in {', '.join(FIGURE_SUFFIXES)}", str(out))
+    instance = load(args.file)
+    paths = None
+    if args.path is not None:
+        parsed = read_paths(args.path, instance)
+        outside = [problems for path, problems in parsed if path is None]
+        if outside:
+            raise InputError(outside[0][0], args.path)
+        paths = [path for path, _ in parsed]
+    _write(out, lambda: _save_figure_atomic(save_figure, instance, out, paths))
+    print(f"wrote {out}")
+
+
+def _save_figure_atomic(save_figure, instance, out: Path, paths):
+    with atomic_path(out) as tmp:
+        save_figure(instance, tmp, paths)
+
+
+# -- output -----------------------------------------------------------------------------------
+
+def _write(out: Path, write):
+    """Run a writer; a file-system failure becomes a one-line error naming the file."""
+    if out.is_dir():
+        raise InputError("is a directory", str(out))
+    try:
+        write()
+    except OSError as error:
+        raise InputError(f"cannot write: {error.strerror or error}", str(out)) from None
