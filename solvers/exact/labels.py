@@ -1,0 +1,340 @@
+"""The label-setting kernels (numba): bi-objective A* (BOA*, Hernández et al. 2020) and
+tri-objective NAMOA* with dimensionality reduction (Pulido, Mandow, Pérez de la Cruz 2015) over
+the CSR arrays of the augmented state graph.
+
+Written by hand because no maintained Python library does multi-objective label setting on a
+graph of this size; the kernels are plain array loops so numba compiles them (cached on disk).
+A kernel runs until the open list is empty or ``max_pops`` labels have been popped, and returns a
+status; it never allocates: when an array is full it returns and the caller (pareto.py) grows it
+and calls again, and the caller checks the time budget between calls. The search state lives in
+the arrays of :class:`SearchState` so a call resumes where the last one stopped.
+
+Labels are popped in lexicographic order of f = g + h (h: the exact single-objective distances
+to the goal, consistent). BOA*: a label at node n survives if its g2 is below every g2 popped
+at n before and its f2 below every goal solution's. NAMOA*dr: labels popped earlier at the same
+node are lexicographically no greater, so dominance needs only the last two objectives: each node
+keeps the 2-D non-dominated set of (g2, g3) popped there (sorted by g2) and the goal keeps one
+of (f2, f3); both are checked by binary search. Equal vectors count as dominated (one path per
+cost vector is kept).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+DONE, BUDGET, GROW_OPEN, GROW_CLOSED, GROW_SOLUTIONS, GROW_POOL = 0, 1, 2, 3, 4, 5
+# counters: indices into the int64 array that holds the scalar search state
+HEAP_SIZE, N_ENTRIES, N_FREE, N_CLOSED, N_SOL, POPS, PUSHES, POOL_USED, MAX_CAP = range(9)
+N_COUNTERS = 9
+
+
+class SearchState:
+    """All arrays of a resumable search (grown by the caller when a kernel asks)."""
+
+    def __init__(self, n_nodes: int, dims: int, start_node: int, start_f, open_cap=1 << 16,
+                 closed_cap=1 << 16, sol_cap=1 << 10, pool_cap=1 << 16):
+        self.dims = dims
+        self.counters = np.zeros(N_COUNTERS, dtype=np.int64)
+        self.heap = np.zeros(open_cap, dtype=np.int64)
+        self.ef = np.zeros((open_cap, dims))  # open entries: f, g, node, parent closed label
+        self.eg = np.zeros((open_cap, dims))
+        self.enode = np.zeros(open_cap, dtype=np.int32)
+        self.eparent = np.zeros(open_cap, dtype=np.int64)
+        self.free = np.zeros(open_cap, dtype=np.int64)
+        self.lnode = np.zeros(closed_cap, dtype=np.int32)  # closed labels: node, parent
+        self.lparent = np.zeros(closed_cap, dtype=np.int64)
+        self.sol_label = np.zeros(sol_cap, dtype=np.int64)
+        self.sol_g = np.zeros((sol_cap, dims))
+        self.g2min = np.full(n_nodes, np.inf)  # BOA*
+        self.fstart = np.full(n_nodes + 1, -1, dtype=np.int64)  # NAMOA*dr 2-D sets (last: goal)
+        self.fsize = np.zeros(n_nodes + 1, dtype=np.int64)
+        self.fcap = np.zeros(n_nodes + 1, dtype=np.int64)
+        self.pool = np.zeros((pool_cap, 2))
+        # the start label
+        self.ef[0] = start_f
+        self.eg[0] = 0.0
+        self.enode[0] = start_node
+        self.eparent[0] = -1
+        self.heap[0] = 0
+        self.counters[HEAP_SIZE] = 1
+        self.counters[N_ENTRIES] = 1
+
+    def grow(self, status: int):
+        if status == GROW_OPEN:
+            for name in ("heap", "ef", "eg", "enode", "eparent", "free"):
+                setattr(self, name, _doubled(getattr(self, name)))
+        elif status == GROW_CLOSED:
+            self.lnode, self.lparent = _doubled(self.lnode), _doubled(self.lparent)
+        elif status == GROW_SOLUTIONS:
+            self.sol_label, self.sol_g = _doubled(self.sol_label), _doubled(self.sol_g)
+        elif status == GROW_POOL:
+            self.pool = _doubled(self.pool)
+
+    @property
+    def n_closed(self) -> int:
+        return int(self.counters[N_CLOSED])
+
+    @property
+    def n_solutions(self) -> int:
+        return int(self.counters[N_SOL])
+
+
+def _doubled(array: np.ndarray) -> np.ndarray:
+    out = np.zeros((2 * len(array),) + array.shape[1:], dtype=array.dtype)
+    out[:len(array)] = array
+    return out
+
+
+# -- the open list: a binary heap of entry ids, lexicographic on f ------------------------------
+
+@njit(cache=True, inline="always")
+def _less(ef, a, b):
+    for d in range(ef.shape[1]):
+        if ef[a, d] < ef[b, d]:
+            return True
+        if ef[a, d] > ef[b, d]:
+            return False
+    return False
+
+
+@njit(cache=True)
+def _heap_push(heap, ef, size, entry):
+    i = size
+    while i > 0:
+        parent = (i - 1) >> 1
+        if _less(ef, entry, heap[parent]):
+            heap[i] = heap[parent]
+            i = parent
+        else:
+            break
+    heap[i] = entry
+    return size + 1
+
+
+@njit(cache=True)
+def _heap_pop(heap, ef, size):
+    top = heap[0]
+    size -= 1
+    last = heap[size]
+    i = 0
+    while True:
+        child = 2 * i + 1
+        if child >= size:
+            break
+        if child + 1 < size and _less(ef, heap[child + 1], heap[child]):
+            child += 1
+        if _less(ef, heap[child], last):
+            heap[i] = heap[child]
+            i = child
+        else:
+            break
+    if size > 0:
+        heap[i] = last
+    return top, size
+
+
+@njit(cache=True)
+def _new_entry(c, free):
+    if c[N_FREE] > 0:
+        c[N_FREE] -= 1
+        return free[c[N_FREE]]
+    c[N_ENTRIES] += 1
+    return c[N_ENTRIES] - 1
+
+
+# -- 2-D non-dominated sets in a shared pool (NAMOA*dr) ----------------------------------------
+
+@njit(cache=True)
+def _upper(pool, start, size, a):
+    """Number of elements with first coordinate <= a (they are sorted by it)."""
+    lo, hi = 0, size
+    while lo < hi:
+        mid = (lo + hi) >> 1
+        if pool[start + mid, 0] <= a:
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo
+
+
+@njit(cache=True)
+def _dominated(pool, fstart, fsize, node, a, b):
+    size = fsize[node]
+    if size == 0:
+        return False
+    k = _upper(pool, fstart[node], size, a)
+    return k > 0 and pool[fstart[node] + k - 1, 1] <= b
+
+
+@njit(cache=True)
+def _insert(pool, fstart, fsize, fcap, c, node, a, b):
+    """Insert (a, b), known not to be dominated, removing the elements it dominates."""
+    start, size = fstart[node], fsize[node]
+    lo, hi = 0, size  # first element with first coordinate >= a
+    while lo < hi:
+        mid = (lo + hi) >> 1
+        if pool[start + mid, 0] < a:
+            lo = mid + 1
+        else:
+            hi = mid
+    q = lo
+    while q < size and pool[start + q, 1] >= b:
+        q += 1
+    removed = q - lo
+    if removed == 0 and size == fcap[node]:
+        cap = max(4, 2 * fcap[node])
+        new = c[POOL_USED]
+        for i in range(size):
+            pool[new + i, 0] = pool[start + i, 0]
+            pool[new + i, 1] = pool[start + i, 1]
+        c[POOL_USED] += cap
+        c[MAX_CAP] = max(c[MAX_CAP], cap)
+        fstart[node], fcap[node], start = new, cap, new
+    if removed == 0:
+        for i in range(size, lo, -1):
+            pool[start + i, 0] = pool[start + i - 1, 0]
+            pool[start + i, 1] = pool[start + i - 1, 1]
+    elif removed > 1:
+        for i in range(q, size):
+            pool[start + i - removed + 1, 0] = pool[start + i, 0]
+            pool[start + i - removed + 1, 1] = pool[start + i, 1]
+    pool[start + lo, 0] = a
+    pool[start + lo, 1] = b
+    fsize[node] = size - removed + 1
+
+
+# -- the searches -------------------------------------------------------------------------------
+
+@njit(cache=True)
+def _room(c, heap, lnode, sol_label, max_degree):
+    if c[HEAP_SIZE] + max_degree > len(heap) or c[N_ENTRIES] + max_degree > len(heap):
+        return GROW_OPEN
+    if c[N_CLOSED] >= len(lnode):
+        return GROW_CLOSED
+    if c[N_SOL] >= len(sol_label):
+        return GROW_SOLUTIONS
+    return DONE
+
+
+@njit(cache=True)
+def boa_star(indptr, target, edge, costs, h, is_goal, max_degree, max_pops,
+             c, heap, ef, eg, enode, eparent, free, lnode, lparent, sol_label, sol_g, g2min):
+    """BOA* over the first two cost columns. Returns a status (see the module constants)."""
+    g2_goal = sol_g[c[N_SOL] - 1, 1] if c[N_SOL] > 0 else np.inf
+    while c[HEAP_SIZE] > 0:
+        if c[POPS] >= max_pops:
+            return BUDGET
+        status = _room(c, heap, lnode, sol_label, max_degree)
+        if status != DONE:
+            return status
+        entry, c[HEAP_SIZE] = _heap_pop(heap, ef, c[HEAP_SIZE])
+        free[c[N_FREE]] = entry
+        c[N_FREE] += 1
+        c[POPS] += 1
+        node = enode[entry]
+        g1, g2 = eg[entry, 0], eg[entry, 1]
+        if g2 >= g2min[node] or ef[entry, 1] >= g2_goal:
+            continue
+        g2min[node] = g2
+        label = c[N_CLOSED]
+        lnode[label], lparent[label] = node, eparent[entry]
+        c[N_CLOSED] += 1
+        if is_goal[node]:
+            sol_label[c[N_SOL]] = label
+            sol_g[c[N_SOL], 0], sol_g[c[N_SOL], 1] = g1, g2
+            c[N_SOL] += 1
+            g2_goal = g2
+            continue
+        for e in range(indptr[node], indptr[node + 1]):
+            t = target[e]
+            k = edge[e]
+            n2 = g2 + costs[k, 1]
+            if n2 >= g2min[t]:
+                continue
+            f2 = n2 + h[t, 1]
+            if f2 >= g2_goal:  # also drops nodes that cannot reach the goal (h = inf)
+                continue
+            n1 = g1 + costs[k, 0]
+            new = _new_entry(c, free)
+            ef[new, 0], ef[new, 1] = n1 + h[t, 0], f2
+            eg[new, 0], eg[new, 1] = n1, n2
+            enode[new], eparent[new] = t, label
+            c[HEAP_SIZE] = _heap_push(heap, ef, c[HEAP_SIZE], new)
+            c[PUSHES] += 1
+    return DONE
+
+
+@njit(cache=True)
+def namoa_dr(indptr, target, edge, costs, h, is_goal, max_degree, max_pops,
+             c, heap, ef, eg, enode, eparent, free, lnode, lparent, sol_label, sol_g,
+             fstart, fsize, fcap, pool):
+    """Tri-objective NAMOA* with dimensionality reduction. Returns a status."""
+    goal = len(fstart) - 1
+    while c[HEAP_SIZE] > 0:
+        if c[POPS] >= max_pops:
+            return BUDGET
+        status = _room(c, heap, lnode, sol_label, max_degree)
+        if status != DONE:
+            return status
+        if c[POOL_USED] + 4 * max(c[MAX_CAP], 4) + 8 > len(pool):  # room for two relocations
+            return GROW_POOL
+        entry, c[HEAP_SIZE] = _heap_pop(heap, ef, c[HEAP_SIZE])
+        free[c[N_FREE]] = entry
+        c[N_FREE] += 1
+        c[POPS] += 1
+        node = enode[entry]
+        g1, g2, g3 = eg[entry, 0], eg[entry, 1], eg[entry, 2]
+        if (_dominated(pool, fstart, fsize, node, g2, g3)
+                or _dominated(pool, fstart, fsize, goal, ef[entry, 1], ef[entry, 2])):
+            continue
+        _insert(pool, fstart, fsize, fcap, c, node, g2, g3)
+        label = c[N_CLOSED]
+        lnode[label], lparent[label] = node, eparent[entry]
+        c[N_CLOSED] += 1
+        if is_goal[node]:
+            sol_label[c[N_SOL]] = label
+            sol_g[c[N_SOL], 0], sol_g[c[N_SOL], 1], sol_g[c[N_SOL], 2] = g1, g2, g3
+            c[N_SOL] += 1
+            _insert(pool, fstart, fsize, fcap, c, goal, g2, g3)
+            continue
+        for e in range(indptr[node], indptr[node + 1]):
+            t = target[e]
+            k = edge[e]
+            n2, n3 = g2 + costs[k, 1], g3 + costs[k, 2]
+            if _dominated(pool, fstart, fsize, t, n2, n3):
+                continue
+            f2, f3 = n2 + h[t, 1], n3 + h[t, 2]
+            if f2 == np.inf or _dominated(pool, fstart, fsize, goal, f2, f3):
+                continue
+            n1 = g1 + costs[k, 0]
+            new = _new_entry(c, free)
+            ef[new, 0], ef[new, 1], ef[new, 2] = n1 + h[t, 0], f2, f3
+            eg[new, 0], eg[new, 1], eg[new, 2] = n1, n2, n3
+            enode[new], eparent[new] = t, label
+            c[HEAP_SIZE] = _heap_push(heap, ef, c[HEAP_SIZE], new)
+            c[PUSHES] += 1
+    return DONE
+
+
+@njit(cache=True)
+def trace(lnode, lparent, labels):
+    """Nodes of the paths ending at the given closed labels, flat, with offsets."""
+    lengths = np.zeros(len(labels), dtype=np.int64)
+    for i in range(len(labels)):
+        label = labels[i]
+        while label >= 0:
+            lengths[i] += 1
+            label = lparent[label]
+    offsets = np.zeros(len(labels) + 1, dtype=np.int64)
+    for i in range(len(labels)):
+        offsets[i + 1] = offsets[i] + lengths[i]
+    nodes = np.zeros(offsets[-1], dtype=np.int64)
+    for i in range(len(labels)):
+        label = labels[i]
+        pos = offsets[i + 1] - 1
+        while label >= 0:
+            nodes[pos] = lnode[label]
+            pos -= 1
+            label = lparent[label]
+    return nodes, offsets

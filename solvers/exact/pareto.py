@@ -1,0 +1,129 @@
+"""Exact Pareto fronts by label setting on the heading-augmented state graph: BOA* for a pair of
+objectives, NAMOA*dr for all three. Heuristics are the exact single-objective distances to the
+goal (reverse Dijkstra), which are consistent.
+
+Exactness: every path of the augmented graph is an elementary path of SPEC §2 and every
+elementary path is one of its paths (see graph.py), so the label-setting front over it is the
+front over SPEC §2's paths. The search compares floating-point sums exactly; the final front is
+then filtered with the relative tolerance ``front.FRONT_RTOL`` so that sums of the same steps in
+another order do not leave near-duplicate or near-dominated points (docs/exact.md).
+
+Budget: past ``time_limit`` seconds or ``max_labels`` labels taken from the open list the search
+stops and the front is returned with ``exact = False``. The points found until then are still
+Pareto-optimal (they are found in lexicographic order and none is dominated later), but the
+front may miss points.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from tqdm import tqdm
+
+from instances.errors import InputError
+from instances.model import Instance
+from solvers.exact import labels as L
+from solvers.exact.dijkstra import Search, search_for
+from solvers.exact.front import Front, Solution, sort_and_filter
+from solvers.objectives import OBJECTIVES, violations
+from solvers.paths import Path
+
+CHUNK = 1 << 20  # labels per kernel call between budget checks
+
+
+def parse_objectives(objectives, least: int = 2) -> tuple[str, ...]:
+    """A tuple of distinct objective names; InputError otherwise."""
+    if isinstance(objectives, str):
+        objectives = [o.strip() for o in objectives.split(",") if o.strip()]
+    objectives = tuple(objectives)
+    unknown = [o for o in objectives if o not in OBJECTIVES]
+    if unknown:
+        raise InputError(f"unknown objective {unknown[0]!r} (choose from {', '.join(OBJECTIVES)})")
+    if len(set(objectives)) != len(objectives):
+        raise InputError(f"objectives repeat: {','.join(objectives)}")
+    if len(objectives) < least:
+        raise InputError(f"a front needs at least {least} objectives, got {len(objectives)}")
+    return objectives
+
+
+def pareto_front(instance: Instance, objectives=("length", "risk"), time_limit: float | None = None,
+                 max_labels: int | None = None, progress: bool = False) -> Front:
+    objectives = parse_objectives(objectives)
+    began = time.perf_counter()
+    search = search_for(instance)
+    columns = [OBJECTIVES.index(o) for o in objectives]
+    heuristics = np.ascontiguousarray(search.heuristics(columns))
+    prepared = time.perf_counter()
+    state, complete = _run(search, columns, heuristics, began, time_limit, max_labels, progress)
+    solutions = _solutions(search, state)
+    raw = len(solutions)
+    solutions = sort_and_filter(solutions, objectives)
+    seconds = time.perf_counter() - began
+    graph = search.graph
+    stats = {"states": graph.n_states, "edges": graph.n_edges, "search_edges": graph.n_aug_edges,
+             "prepare_seconds": round(prepared - began, 4),
+             "search_seconds": round(seconds - (prepared - began), 4),
+             "labels_popped": int(state.counters[L.POPS]), "labels_expanded": state.n_closed,
+             "labels_generated": int(state.counters[L.PUSHES]) + 1, "raw_points": raw}
+    method = "boa*" if len(columns) == 2 else "namoa*dr"
+    note = "" if complete else (f"budget reached after {stats['labels_popped']} labels: every point is "
+                                "Pareto-optimal but the front may be incomplete")
+    return Front(instance.name, objectives, complete, method, seconds, solutions, note, stats)
+
+
+def _run(search: Search, columns, heuristics, began, time_limit, max_labels, progress):
+    graph = search.graph
+    costs = np.ascontiguousarray(graph.costs[:, columns])
+    is_goal = np.zeros(graph.n_nodes, dtype=bool)
+    is_goal[graph.goal_nodes] = True
+    max_degree = int(np.diff(graph.aug_indptr).max())
+    state = L.SearchState(graph.n_nodes, len(columns), graph.start_node, heuristics[graph.start_node])
+    bar = tqdm(desc=f"{search.graph.instance.name} front", unit=" labels", disable=not progress,
+               leave=False, mininterval=0.5)
+    complete = True
+    try:
+        while True:
+            limit = state.counters[L.POPS] + CHUNK
+            if max_labels is not None:
+                limit = min(limit, int(max_labels))
+            status = _kernel_call(graph, costs, heuristics, is_goal, max_degree, limit, state)
+            bar.update(int(state.counters[L.POPS]) - bar.n)
+            bar.set_postfix(points=state.n_solutions, open=int(state.counters[L.HEAP_SIZE]), refresh=False)
+            if status == L.DONE:
+                break
+            if status != L.BUDGET:
+                state.grow(status)
+                continue
+            over_time = time_limit is not None and time.perf_counter() - began > time_limit
+            over_labels = max_labels is not None and state.counters[L.POPS] >= max_labels
+            if over_time or over_labels:
+                complete = False
+                break
+    finally:
+        bar.close()
+    return state, complete
+
+
+def _kernel_call(graph, costs, heuristics, is_goal, max_degree, limit, s: L.SearchState) -> int:
+    common = (graph.aug_indptr, graph.aug_target, graph.aug_edge, costs, heuristics, is_goal,
+              max_degree, limit, s.counters, s.heap, s.ef, s.eg, s.enode, s.eparent, s.free,
+              s.lnode, s.lparent, s.sol_label, s.sol_g)
+    if s.dims == 2:
+        return L.boa_star(*common, s.g2min)
+    return L.namoa_dr(*common, s.fstart, s.fsize, s.fcap, s.pool)
+
+
+def _solutions(search: Search, state: L.SearchState) -> list[Solution]:
+    labels = state.sol_label[:state.n_solutions]
+    nodes, offsets = L.trace(state.lnode, state.lparent, labels)
+    cells, levels = search.graph.node_cells_levels(nodes)
+    values = search.objectives.evaluate_flat(cells, levels, offsets) if len(labels) else np.zeros((0, 3))
+    out = []
+    for i in range(len(labels)):
+        path = Path(cells[offsets[i]:offsets[i + 1]], levels[offsets[i]:offsets[i + 1]])
+        problems = violations(search.graph.instance, path)
+        if problems:  # cannot happen for paths of the augmented graph; never return one
+            raise RuntimeError(f"label setting produced an infeasible path: {problems[0]}")
+        out.append(Solution(path, values[i]))
+    return out
