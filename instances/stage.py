@@ -1,0 +1,103 @@
+"""Pipeline stage ``instances``: the study's test cases in ``data/instances/``.
+
+Reads params.yaml's ``instances`` section (merged with the chosen profile's): the public files
+named there, copied from ``public_dir`` (relative to the repository; a missing file or folder is
+skipped with a message), and one generated instance per (size, version). With
+``except_public: true`` a (size, version) whose public file was found is not generated again,
+so the paper profile's 20 slots T1-T5 x versions 1-4 are each filled once. Writes the ``.mat``
+files and ``index.json`` (name, file, Table I label, test case, source, seconds).
+"""
+
+from __future__ import annotations
+
+import re
+import shutil
+import sys
+import time
+from pathlib import Path
+
+from flyover.io import write_json
+from instances.errors import InputError
+from instances.generator import PAPER_SIZES, generate
+from instances.matfile import load, save
+from reports.params import StudyParams, run_stage
+
+OUT = Path("data/instances")
+PUBLIC_NAME = re.compile(r"TestCase(\d+)_(\d+)$")
+
+
+def entry(name: str, file: Path, source: str, rows: int, version: int | None, seed=None) -> dict:
+    group, label = labels(rows, version, name)
+    return {"name": name, "file": str(file), "label": label, "group": group, "source": source,
+            "size": rows, "version": version, "seed": seed}
+
+
+def labels(rows: int, version: int | None, name: str) -> tuple[str, str]:
+    """Test case (``T1`` for 50x50, ... ``T5`` for 250x250, else ``12x12``) and the paper's label."""
+    group = f"T{PAPER_SIZES.index(rows) + 1}" if rows in PAPER_SIZES else f"{rows}x{rows}"
+    return group, (f"{group}-{version}" if version is not None else f"{group}-{name}")
+
+
+def public_instances(params, out: Path) -> tuple[list[dict], list[str]]:
+    folder = Path(params.public_dir)
+    entries, skipped = [], []
+    for name in params.public:
+        source = folder / f"{name}.mat"
+        if not source.exists():
+            skipped.append(f"public file {source} not found: skipped")
+            continue
+        target = out / source.name
+        shutil.copyfile(source, target)
+        instance = load(target)
+        match = PUBLIC_NAME.match(name)
+        version = int(match.group(2)) if match else None
+        entries.append(entry(name, target, "public", instance.shape[0], version))
+    return entries, skipped
+
+
+def generated_instances(params, out: Path, taken: set[tuple[int, int]]) -> list[dict]:
+    entries = []
+    for size in params.sizes:
+        for version in params.versions:
+            if params.except_public and (size, version) in taken:
+                continue
+            instance = generate(size, version, params.seed)
+            target = save(instance, out / f"{instance.name}.mat")
+            entries.append(entry(instance.name, target, "generated", size, version, params.seed))
+    return entries
+
+
+def unique_labels(entries: list[dict]) -> list[dict]:
+    seen = set()
+    for e in entries:
+        if e["label"] in seen:
+            e["label"] = f"{e['label']} ({e['name']})"
+        seen.add(e["label"])
+    return entries
+
+
+def build(params: StudyParams, out: Path = OUT) -> dict:
+    started = time.perf_counter()
+    if out.exists():
+        shutil.rmtree(out)
+    out.mkdir(parents=True)
+    public, skipped = public_instances(params.instances, out)
+    taken = {(e["size"], e["version"]) for e in public}
+    entries = unique_labels(public + generated_instances(params.instances, out, taken))
+    if not entries:
+        raise InputError("no instance to study: every public file is missing and no size is generated")
+    index = {"instances": entries, "skipped": skipped, "seconds": time.perf_counter() - started}
+    write_json(out / "index.json", index)
+    return index
+
+
+def main(params: StudyParams, argv) -> None:
+    index = build(params)
+    for message in index["skipped"]:
+        print(f"instances: {message}")
+    for e in index["instances"]:
+        print(f"instances: {e['label']:>10}  {e['source']:<9} {e['file']}")
+
+
+if __name__ == "__main__":
+    sys.exit(run_stage("instances", main))

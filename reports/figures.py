@@ -1,0 +1,154 @@
+"""The report's figures (seaborn/matplotlib), each saved as PNG and PDF.
+
+Every function takes plain arrays or a tidy DataFrame, so it can be drawn from stored fronts
+without rerunning anything. Colours follow the paper: tuned blue, default red.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+import seaborn as sns  # noqa: E402
+
+from reports.tables import ALGORITHM_LABELS  # noqa: E402
+
+PALETTE = {"tuned": "tab:blue", "default": "tab:red"}
+FORMATS = ("png", "pdf")
+
+
+def save(fig, out_dir, stem: str) -> list[Path]:
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    files = []
+    for fmt in FORMATS:
+        file = out_dir / f"{stem}.{fmt}"
+        fig.savefig(file, dpi=150, bbox_inches="tight")
+        files.append(file)
+    plt.close(fig)
+    return files
+
+
+# ---- Pareto fronts: tuned vs default per algorithm, with the reference front --------------------
+
+def fronts_figure(algorithms, points: dict, reference, title: str):
+    """``points[(algorithm, variant)]``: (n, 2) in the study box's (combined, risk) space, the
+    non-dominated union over seeds; ``reference``: (m, 2) in the same space."""
+    sns.set_theme(style="whitegrid", context="paper")
+    fig, axes = plt.subplots(1, len(algorithms), figsize=(4.2 * len(algorithms), 3.8),
+                             sharex=True, sharey=True, squeeze=False)
+    reference = _sorted(np.asarray(reference, dtype=float).reshape(-1, 2))
+    for ax, algorithm in zip(axes[0], algorithms):
+        if len(reference):
+            ax.plot(reference[:, 0], reference[:, 1], "-", color="0.25", lw=1, drawstyle="steps-post",
+                    label="reference front", zorder=1)
+            ax.scatter(reference[:, 0], reference[:, 1], s=6, color="0.25", zorder=1)
+        for variant in ("default", "tuned"):
+            F = np.asarray(points.get((algorithm, variant), np.zeros((0, 2))), dtype=float).reshape(-1, 2)
+            ax.scatter(F[:, 0], F[:, 1], s=16, color=PALETTE[variant], alpha=0.8, label=variant, zorder=2)
+        ax.set_title(ALGORITHM_LABELS.get(algorithm, algorithm))
+        ax.set_xlabel("combined length/energy (study box)")
+    axes[0, 0].set_ylabel("risk (study box)")
+    axes[0, -1].legend(loc="upper right", fontsize=8)
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def _sorted(F: np.ndarray) -> np.ndarray:
+    return F[np.lexsort(F.T[::-1])] if len(F) else F
+
+
+# ---- HV convergence -----------------------------------------------------------------------------
+
+def convergence_figure(curves: pd.DataFrame, algorithms):
+    """``curves``: columns test_case, algorithm, variant, evaluations, hv (one row per run and
+    grid point). Median over runs with the interquartile band."""
+    sns.set_theme(style="whitegrid", context="paper")
+    data = curves.assign(algorithm=curves["algorithm"].map(lambda a: ALGORITHM_LABELS.get(a, a)))
+    grid = sns.relplot(data=data, x="evaluations", y="hv", hue="variant", palette=PALETTE,
+                       row="test_case", col="algorithm",
+                       col_order=[ALGORITHM_LABELS.get(a, a) for a in algorithms],
+                       kind="line", estimator=np.median, errorbar=("pi", 50),
+                       height=2.8, aspect=1.25, facet_kws={"sharey": "row"})
+    grid.set_axis_labels("function evaluations", "HV (study box, 2-D)")
+    grid.set_titles("{row_name} · {col_name}")
+    return grid.figure
+
+
+# ---- length vs energy (the paper's Fig. 2) ------------------------------------------------------
+
+def correlation_figure(F, title: str):
+    """``F``: (n, 3) length, energy, risk of every solution found on one instance."""
+    sns.set_theme(style="whitegrid", context="paper")
+    F = np.asarray(F, dtype=float).reshape(-1, 3)
+    fig = plt.figure(figsize=(10, 4.2))
+    ax3 = fig.add_subplot(1, 2, 1, projection="3d")
+    ax3.scatter(F[:, 0], F[:, 1], F[:, 2], s=8, c=F[:, 2], cmap="viridis")
+    ax3.set_xlabel("length (m)")
+    ax3.set_ylabel("energy (J)")
+    ax3.set_zlabel("risk")
+    ax2 = fig.add_subplot(1, 2, 2)
+    sns.regplot(x=F[:, 0], y=F[:, 1], ax=ax2, scatter_kws={"s": 8}, line_kws={"color": "k", "lw": 1})
+    r = np.corrcoef(F[:, 0], F[:, 1])[0, 1] if len(F) > 2 and np.ptp(F[:, 0]) > 0 else np.nan
+    ax2.set_xlabel("length (m)")
+    ax2.set_ylabel("energy (J)")
+    ax2.set_title(f"Pearson r = {r:.3f} over {len(F)} solutions")
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig, float(r)
+
+
+# ---- one planned path over the obstacles (the paper's Fig. 3) -----------------------------------
+
+def path_figure(instance, cells, levels, title: str, corridor: int = 3, level_m: float = 5.0):
+    """The path in 3-D over the obstacles within ``corridor`` cells of it, and its altitude
+    profile against each visited cell's lowest and highest allowed altitude."""
+    sns.set_theme(style="whitegrid", context="paper")
+    cells, levels = np.asarray(cells), np.asarray(levels)
+    rows, cols = instance.row_col(cells)
+    altitude = level_m * (levels + 1)
+    fig = plt.figure(figsize=(11, 4.5))
+    ax3 = fig.add_subplot(1, 2, 1, projection="3d")
+    near = _corridor_cells(instance, rows, cols, corridor)
+    r_near, c_near = instance.row_col(near)
+    heights = level_m * instance.obstacle[near].astype(float)
+    blocked = heights > 0
+    ax3.bar3d(c_near[blocked] - 0.5, r_near[blocked] - 0.5, np.zeros(blocked.sum()), 0.9, 0.9,
+              heights[blocked], color="0.7", alpha=0.2, shade=True, edgecolor="none")
+    ax3.plot(cols, rows, altitude, "-o", color="tab:blue", ms=2, lw=2.5, label="path", zorder=10)
+    ax3.scatter([cols[0], cols[-1]], [rows[0], rows[-1]], [altitude[0], altitude[-1]],
+                color=["tab:green", "tab:red"], s=30)
+    ax3.set_xlabel("column")
+    ax3.set_ylabel("row")
+    ax3.set_zlabel("altitude (m)")
+    ax3.set_title(f"obstacles within {corridor} cells of the path")
+    ax = fig.add_subplot(1, 2, 2)
+    steps = np.arange(len(cells))
+    ax.step(steps, level_m * (instance.obstacle[cells] + 1), where="mid", ls="--", color="0.4",
+            label="lowest allowed (obstacle top)")
+    ax.step(steps, level_m * (instance.ceiling[cells] + 1), where="mid", ls=":", color="0.6",
+            label="highest allowed")
+    ax.plot(steps, altitude, "-", color="tab:blue", lw=1.5, label="path altitude")
+    ax.set_xlabel("step")
+    ax.set_ylabel("altitude (m)")
+    ax.legend(fontsize=8, loc="upper right")
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def _corridor_cells(instance, rows, cols, radius: int) -> np.ndarray:
+    n_rows, n_cols = instance.shape
+    mask = np.zeros((n_rows, n_cols), dtype=bool)
+    for r, c in zip(rows, cols):
+        mask[max(0, r - radius):r + radius + 1, max(0, c - radius):c + radius + 1] = True
+    rr, cc = np.nonzero(mask)
+    cells = instance.cell(rr, cc)
+    return cells[~instance.unused[cells]]
