@@ -1,0 +1,47 @@
+"""pymoo's NSGA-II, NSGA-III and SPEA-II wired with the paper's operators (not rewritten)."""
+
+from __future__ import annotations
+
+from math import comb
+
+from pymoo.algorithms.moo.nsga2 import NSGA2
+from pymoo.algorithms.moo.nsga3 import NSGA3
+from pymoo.algorithms.moo.spea2 import SPEA2, SPEA2Survival
+from pymoo.util.ref_dirs import get_reference_directions
+
+from solvers.emo.operators import (ChromosomeDuplicates, Counters, LevelMutation, RandomWalkSampling,
+                                   ShiftCrossover)
+
+ALGORITHMS = ("nsga2", "nsga3", "spea2")
+
+
+def das_dennis_partitions(n_obj: int, pop_size: int) -> int:
+    """The most partitions whose Das-Dennis directions number fewer than the population
+    (3 objectives, population 92 -> 12 partitions, 91 directions as in SPEC §6)."""
+    p = 1
+    while comb(p + 1 + n_obj - 1, n_obj - 1) < pop_size:
+        p += 1
+    return p
+
+
+def reference_directions(n_obj: int, pop_size: int):
+    return get_reference_directions("das-dennis", n_obj, n_partitions=das_dennis_partitions(n_obj, pop_size))
+
+
+def build_algorithm(config, table, counters: Counters, n_obj: int):
+    """The pymoo algorithm of ``config`` (a :class:`solvers.emo.run.RunConfig`)."""
+    operators = dict(
+        pop_size=config.pop_size,
+        sampling=RandomWalkSampling(table, counters),
+        crossover=ShiftCrossover(table, counters, config.cr),
+        mutation=LevelMutation(table, counters, config.mp, config.mu, weighted=config.mode == "weighted"),
+        eliminate_duplicates=ChromosomeDuplicates(),
+    )
+    if config.algorithm == "nsga2":
+        return NSGA2(**operators)
+    if config.algorithm == "nsga3":
+        return NSGA3(ref_dirs=reference_directions(n_obj, config.pop_size), **operators)
+    if config.algorithm == "spea2":
+        # a fresh survival: pymoo's default instance keeps its normalisation between runs
+        return SPEA2(survival=SPEA2Survival(normalize=True), **operators)
+    raise ValueError(f"unknown algorithm {config.algorithm!r}")

@@ -1,0 +1,67 @@
+"""``flyover solve``: one evolutionary run, written as a front file with its history."""
+
+from __future__ import annotations
+
+import json
+
+from flyover.io import write_json
+from instances import load
+from instances.errors import InputError
+from solvers.emo.algorithms import ALGORITHMS
+from solvers.emo.run import MODES, check_budget, default_config, solve
+
+
+def register(subparsers):
+    cmd = subparsers.add_parser(
+        "solve", help="run NSGA-II, NSGA-III or SPEA-II with the paper's operators",
+        description="Run one evolutionary algorithm for a budget of function evaluations and write the "
+                    "non-dominated paths with the run's history, checkpoints and counters as JSON.")
+    cmd.add_argument("--instance", required=True, help="instance .mat file")
+    cmd.add_argument("--algorithm", required=True, help="|".join(ALGORITHMS))
+    cmd.add_argument("--evaluations", required=True, type=int, help="budget in function evaluations")
+    cmd.add_argument("--seed", required=True, type=int)
+    cmd.add_argument("--pop", type=int, help="population size (default per algorithm, SPEC §6)")
+    cmd.add_argument("--cr", type=float, help="crossover probability CR")
+    cmd.add_argument("--mp", type=float, help="probability that an offspring is mutated, MP")
+    cmd.add_argument("--mu", type=float, help="probability that a level gene is redrawn (default 1/path length)")
+    cmd.add_argument("--mode", default="three", help="|".join(MODES) + " (default three)")
+    cmd.add_argument("--reference", help="exact front JSON: IGD+ in the history and its nadir for the box")
+    cmd.add_argument("--no-timing", action="store_true",
+                     help='write "seconds": null so that the file depends only on the inputs and the seed')
+    cmd.add_argument("--quiet", action="store_true", help="no progress bar")
+    cmd.add_argument("--out", required=True, help="output front JSON")
+    cmd.set_defaults(run=run_solve)
+
+
+def _config(args):
+    if args.algorithm not in ALGORITHMS:
+        raise InputError(f"unknown algorithm {args.algorithm!r} (choose from {', '.join(ALGORITHMS)})")
+    if args.mode not in MODES:
+        raise InputError(f"unknown mode {args.mode!r} (choose from {', '.join(MODES)})")
+    config = default_config(args.algorithm, args.mode)
+    changes = {name: value for name, value in (("pop_size", args.pop), ("cr", args.cr), ("mp", args.mp),
+                                               ("mu", args.mu)) if value is not None}
+    return type(config)(**dict(config.to_json(), **changes)).validate()
+
+
+def read_reference(file) -> list[list[float]]:
+    """Objective vectors (length, energy, risk) of a front file's solutions."""
+    try:
+        obj = json.loads(open(file).read())
+        points = [[float(s[name]) for name in ("length", "energy", "risk")] for s in obj["solutions"]]
+    except FileNotFoundError:
+        raise InputError("no such file", str(file)) from None
+    except (OSError, ValueError, KeyError, TypeError) as error:
+        raise InputError(f"not a front file with length, energy and risk per solution ({error})", str(file)) from None
+    if not points:
+        raise InputError("the reference front has no solutions", str(file))
+    return points
+
+
+def run_solve(args):
+    config = _config(args)
+    check_budget(args.evaluations, config)
+    instance = load(args.instance)
+    reference = read_reference(args.reference) if args.reference else None
+    result = solve(instance, config, args.evaluations, args.seed, reference=reference, progress=not args.quiet)
+    write_json(args.out, result.to_json(instance, timing=not args.no_timing))

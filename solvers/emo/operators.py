@@ -1,0 +1,220 @@
+"""The paper's operators (SPEC §6) as pymoo operator classes.
+
+- :class:`RandomWalkSampling`: cells by a random walk over not-yet-used allowed moves until the
+  goal; a walk that dead-ends is discarded and walked again (retry, never repaired), up to
+  ``max_attempts`` times per chromosome; levels by the three equally likely rules.
+- :class:`ShiftCrossover`: one-point crossover on the cell row; when the two parts do not join,
+  the cut is shifted to the right in one parent or in both (the two cases of the paper's Fig. 1b).
+- :class:`LevelMutation`: redraws level genes only; the cell row is never touched.
+- :class:`ChromosomeDuplicates`: pymoo duplicate elimination by exact identity of both rows
+  (and the weight), through hashing rather than pymoo's pairwise element-wise comparison.
+
+Every operator adds to one :class:`Counters` so that runs report how often walks dead-ended and
+crossovers had to shift or failed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from pymoo.core.crossover import Crossover
+from pymoo.core.duplicate import DuplicateElimination
+from pymoo.core.mutation import Mutation
+from pymoo.core.sampling import Sampling
+
+from solvers.emo.chromosome import Chromosome, MoveTable, as_X, chromosomes, draw_levels
+
+
+@dataclass
+class Counters:
+    walks: int = 0  # random walks started (sampling)
+    dead_end_walks: int = 0  # walks that got stuck before the goal and were walked again
+    crossovers: int = 0  # children built by crossover (CR passed)
+    crossover_shift_one: int = 0  # children whose cut moved right in one parent
+    crossover_shift_both: int = 0  # children whose cut moved right in both parents
+    crossover_failed: int = 0  # no join found: the child is a copy of its head parent
+    mutated_offspring: int = 0
+    mutated_genes: int = 0
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+class WalkError(RuntimeError):
+    """No random walk reached the goal within the retry cap."""
+
+
+# -- initialisation -------------------------------------------------------------------------
+
+class _Uniforms:
+    """Uniform numbers drawn from a Generator in blocks (a scalar draw per step is slow)."""
+
+    def __init__(self, rng: np.random.Generator, block: int = 4096):
+        self.rng, self.block = rng, block
+        self.values, self.pos = rng.random(block).tolist(), 0
+
+    def next(self) -> float:
+        if self.pos == self.block:
+            self.values, self.pos = self.rng.random(self.block).tolist(), 0
+        self.pos += 1
+        return self.values[self.pos - 1]
+
+
+def random_walk(table: MoveTable, rng: np.random.Generator, counters: Counters | None = None,
+                max_attempts: int = 1000) -> np.ndarray:
+    """A cell row from Start to Goal, each step uniform over the allowed moves into unused cells."""
+    inst = table.instance
+    start, goal = inst.start_cell, inst.goal_cell
+    succ = table.successor_lists
+    uniforms = _Uniforms(rng, block=256)
+    for _ in range(max_attempts):
+        if counters is not None:
+            counters.walks += 1
+        cells, used, here = [start], {start}, start
+        while here != goal:
+            options = [c for c in succ[here] if c not in used]
+            if not options:
+                break
+            here = options[int(uniforms.next() * len(options))]
+            cells.append(here)
+            used.add(here)
+        if here == goal:
+            return np.array(cells, dtype=np.int64)
+        if counters is not None:
+            counters.dead_end_walks += 1
+    raise WalkError(f"no random walk reached the goal in {max_attempts} attempts")
+
+
+def random_chromosome(table: MoveTable, rng: np.random.Generator, counters: Counters | None = None,
+                      weight: float | None = None) -> Chromosome:
+    cells = random_walk(table, rng, counters)
+    levels = np.full(len(cells), table.instance.start_level, dtype=np.int64)
+    levels = draw_levels(table, cells, levels, np.arange(1, len(cells)), rng)
+    return Chromosome(cells, levels, rng.random() if weight is None else weight)
+
+
+class RandomWalkSampling(Sampling):
+    def __init__(self, table: MoveTable, counters: Counters):
+        super().__init__()
+        self.table, self.counters = table, counters
+
+    def _do(self, problem, n_samples, *args, random_state=None, **kwargs):
+        return as_X([random_chromosome(self.table, random_state, self.counters) for _ in range(n_samples)])
+
+
+# -- crossover ------------------------------------------------------------------------------
+
+ONE, BOTH = "one", "both"
+
+
+def find_join(table: MoveTable, head: np.ndarray, tail: np.ndarray, cut: int):
+    """Where the head parent's cells [:i+1] can be followed by the tail parent's cells [j:].
+
+    Starts from the common cut (i, j) = (cut, cut + 1); if that does not join by an allowed move
+    with no repeated cell, shifts the cut to the right by s = 1, 2, ... and at each s tries, in this
+    order: the tail parent's cut only (i, j + s), the head parent's cut only (i + s, j), both cuts
+    (i + s, j + s). Returns (i, j, kind) with kind None (no shift), "one" or "both"; or None."""
+    n_head, n_tail = len(head) - 1, len(tail)  # i < n_head keeps the goal out of the head
+    candidates = []  # (s, order, i, j) for every (i, j) pair that joins by a move
+    s_tail = np.arange(0, n_tail - cut - 1)
+    ok = table.joins(np.full(len(s_tail), head[cut]), tail[cut + 1 + s_tail])
+    candidates += [(s, 0, cut, cut + 1 + s) for s in s_tail[ok].tolist()]
+    s_head = np.arange(1, n_head - cut)
+    ok = table.joins(head[cut + s_head], np.full(len(s_head), tail[cut + 1]))
+    candidates += [(s, 1, cut + s, cut + 1) for s in s_head[ok].tolist()]
+    s_both = np.arange(1, min(n_head - cut, n_tail - cut - 1))
+    ok = table.joins(head[cut + s_both], tail[cut + 1 + s_both])
+    candidates += [(s, 2, cut + s, cut + 1 + s) for s in s_both[ok].tolist()]
+    for s, order, i, j in sorted(candidates):
+        if not np.isin(tail[j:], head[:i + 1]).any():
+            return i, j, (None if s == 0 else (BOTH if order == 2 else ONE))
+    return None
+
+
+def cross_pair(table: MoveTable, head: Chromosome, tail: Chromosome, cut: int, counters: Counters) -> Chromosome:
+    """One child: the head parent's first part and the tail parent's second part (weight of the
+    head parent, as if the weight were the chromosome's first gene)."""
+    join = find_join(table, head.cells, tail.cells, cut)
+    counters.crossovers += 1
+    if join is None:
+        counters.crossover_failed += 1
+        return head
+    i, j, kind = join
+    counters.crossover_shift_one += kind == ONE
+    counters.crossover_shift_both += kind == BOTH
+    return Chromosome(np.concatenate([head.cells[:i + 1], tail.cells[j:]]),
+                      np.concatenate([head.levels[:i + 1], tail.levels[j:]]), head.weight)
+
+
+class ShiftCrossover(Crossover):
+    """Two parents -> two children (A's head + B's tail, B's head + A's tail) with probability CR;
+    otherwise the children are the parents. CR is applied here, not by pymoo's Crossover.do,
+    so that the counters count only crossovers that happen."""
+
+    def __init__(self, table: MoveTable, counters: Counters, cr: float):
+        super().__init__(n_parents=2, n_offsprings=2, prob=1.0)
+        self.table, self.counters, self.cr = table, counters, cr
+
+    def _do(self, problem, X, *args, random_state=None, **kwargs):
+        n_matings = X.shape[1]
+        out = np.empty((2, n_matings, 1), dtype=object)
+        crossing = random_state.random(n_matings) < self.cr
+        for k in range(n_matings):
+            a, b = X[0, k, 0], X[1, k, 0]
+            shortest = min(len(a.cells), len(b.cells))
+            if crossing[k] and shortest >= 3:
+                cut = int(random_state.integers(1, shortest - 1))  # heads keep >= 2 cells, tails >= 1
+                a, b = (cross_pair(self.table, a, b, cut, self.counters),
+                        cross_pair(self.table, b, a, cut, self.counters))
+            out[0, k, 0], out[1, k, 0] = a, b
+        return out
+
+
+# -- mutation -------------------------------------------------------------------------------
+
+class LevelMutation(Mutation):
+    """With probability MP an offspring is mutated: each of its level genes after the start is
+    redrawn by the initialisation rule with probability mu (None: 1 / number of cells). In the
+    weighted mode the weight is one more gene, redrawn uniformly in [0, 1] with probability mu."""
+
+    def __init__(self, table: MoveTable, counters: Counters, mp: float, mu: float | None,
+                 weighted: bool = False):
+        super().__init__(prob=1.0)  # MP is applied in _do so the counters stay exact
+        self.table, self.counters, self.mp, self.mu, self.weighted = table, counters, mp, mu, weighted
+
+    def _do(self, problem, X, *args, random_state=None, **kwargs):
+        rng = random_state
+        out = np.empty_like(X)
+        mutate = rng.random(len(X)) < self.mp
+        for n, x in enumerate(chromosomes(X)):
+            out[n, 0] = self.mutate(x, rng) if mutate[n] else x
+        return out
+
+    def mutate(self, x: Chromosome, rng: np.random.Generator) -> Chromosome:
+        mu = 1.0 / len(x.cells) if self.mu is None else self.mu
+        genes = 1 + np.flatnonzero(rng.random(len(x.cells) - 1) < mu)
+        weight = x.weight
+        if self.weighted and rng.random() < mu:
+            weight = float(rng.random())
+        self.counters.mutated_offspring += 1
+        self.counters.mutated_genes += len(genes)
+        if len(genes) == 0 and weight == x.weight:
+            return x
+        return x.with_levels(draw_levels(self.table, x.cells, x.levels, genes, rng), weight)
+
+
+# -- duplicates -----------------------------------------------------------------------------
+
+class ChromosomeDuplicates(DuplicateElimination):
+    """Identical chromosomes (same cells, levels and weight) are duplicates."""
+
+    def _do(self, pop, other, is_duplicate):
+        seen = set() if other is None else {ind.X[0].key for ind in other}
+        for i, ind in enumerate(pop):
+            key = ind.X[0].key
+            if key in seen:
+                is_duplicate[i] = True
+            else:
+                seen.add(key)
+        return is_duplicate

@@ -1,0 +1,180 @@
+"""One evolutionary run: configuration, budget in function evaluations, history and result.
+
+``solve`` drives pymoo's algorithm generation by generation (``setup`` + ``next``) so that the
+budget is exact: the last generation asks for only the evaluations that remain. After every
+generation it records HV (and IGD+ when a reference front is given) of the population's
+non-dominated set, measured on the paths' three objectives in the exact box, and at about 20
+checkpoints it stores that set's objective vectors.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+from pymoo.termination.max_eval import MaximumFunctionCallTermination
+from tqdm import tqdm
+
+from instances.errors import InputError
+from instances.model import Instance
+from solvers.emo.algorithms import ALGORITHMS, build_algorithm
+from solvers.emo.chromosome import MoveTable, chromosomes
+from solvers.emo.operators import Counters
+from solvers.emo.problem import THREE, WEIGHTED, PathProblem
+from solvers.indicators import Box, box_for, hypervolume, igd_plus, nondominated
+from solvers.objectives import OBJECTIVES, Objectives
+from solvers.paths import Path
+
+MODES = (THREE, WEIGHTED)
+N_CHECKPOINTS = 20
+
+
+# -- configuration --------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class RunConfig:
+    algorithm: str = "nsga2"
+    pop_size: int = 100
+    cr: float = 0.9
+    mp: float = 1.0
+    mu: float | None = None  # None: 1 / (number of cells of the path)
+    mode: str = THREE
+
+    def validate(self) -> RunConfig:
+        if self.algorithm not in ALGORITHMS:
+            raise InputError(f"unknown algorithm {self.algorithm!r} (choose from {', '.join(ALGORITHMS)})")
+        if self.mode not in MODES:
+            raise InputError(f"unknown mode {self.mode!r} (choose from {', '.join(MODES)})")
+        if isinstance(self.pop_size, bool) or not isinstance(self.pop_size, (int, np.integer)) or self.pop_size < 4:
+            raise InputError(f"population size must be a whole number >= 4, got {self.pop_size}")
+        for name in ("cr", "mp") + (("mu",) if self.mu is not None else ()):
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not 0.0 <= value <= 1.0:
+                raise InputError(f"{name.upper() if name != 'mu' else 'mu'} must lie in [0, 1], got {value}")
+        return self
+
+    def to_json(self) -> dict:
+        return asdict(self)
+
+
+DEFAULTS = {"nsga2": (100, 0.9), "nsga3": (92, 1.0), "spea2": (100, 0.8)}  # SPEC §6: (pop, CR)
+
+
+def default_config(algorithm: str, mode: str = THREE) -> RunConfig:
+    if algorithm not in DEFAULTS:
+        raise InputError(f"unknown algorithm {algorithm!r} (choose from {', '.join(ALGORITHMS)})")
+    pop_size, cr = DEFAULTS[algorithm]
+    return RunConfig(algorithm, pop_size, cr, 1.0, None, mode).validate()
+
+
+# -- result ---------------------------------------------------------------------------------
+
+@dataclass
+class RunResult:
+    instance_name: str
+    config: RunConfig
+    seed: int
+    evaluations: int  # function evaluations used
+    box: Box
+    paths: list[Path]
+    F: np.ndarray  # (n, 3) length, energy, risk of the final non-dominated set
+    history: list[dict] = field(default_factory=list)
+    checkpoints: list[dict] = field(default_factory=list)
+    counters: dict = field(default_factory=dict)
+    seconds: float = 0.0
+
+    def to_json(self, instance: Instance, timing: bool = True) -> dict:
+        """The exact solvers' front file plus the run's record. ``timing=False`` writes
+        ``"seconds": null`` so that the file depends on the seed only."""
+        solutions = [dict(path.to_json(instance), **{name: float(v) for name, v in zip(OBJECTIVES, f)})
+                     for path, f in zip(self.paths, self.F)]
+        return {"instance": self.instance_name, "objectives": list(OBJECTIVES), "exact": False,
+                "method": f"{self.config.algorithm} ({self.config.mode})",
+                "seconds": round(self.seconds, 3) if timing else None, "solutions": solutions,
+                "algorithm": self.config.algorithm, "config": self.config.to_json(), "seed": self.seed,
+                "evaluations": self.evaluations, "box": self.box.to_json(), "history": self.history,
+                "checkpoints": self.checkpoints, "counters": self.counters}
+
+
+# -- the run --------------------------------------------------------------------------------
+
+def _front(xs) -> tuple[list, np.ndarray]:
+    """Non-dominated chromosomes by their three objectives, one per objective vector, sorted."""
+    F = np.array([x.objectives for x in xs])
+    keep = np.flatnonzero(nondominated(F))
+    keep = keep[np.lexsort(F[keep].T[::-1])]
+    return [xs[i] for i in keep], F[keep]
+
+
+def _points(F: np.ndarray) -> list[list[float]]:
+    return [[float(v) for v in f] for f in F]
+
+
+def _reference_points(reference) -> np.ndarray | None:
+    if reference is None:
+        return None
+    points = reference.points() if hasattr(reference, "points") else reference
+    return np.asarray(points, dtype=float).reshape(-1, 3)
+
+
+def check_budget(evaluations, config: RunConfig):
+    if isinstance(evaluations, bool) or not isinstance(evaluations, (int, np.integer)) or evaluations < 1:
+        raise InputError(f"the number of evaluations must be a positive whole number, got {evaluations}")
+    if evaluations < config.pop_size:
+        raise InputError(f"{evaluations} evaluations do not cover the initial population of {config.pop_size}")
+
+
+def solve(instance: Instance, config: RunConfig, evaluations: int, seed: int, box: Box | None = None,
+          reference=None, progress: bool = False) -> RunResult:
+    """Run ``config`` on the instance for exactly ``evaluations`` function evaluations (fewer only
+    if duplicate elimination can no longer produce new offspring).
+
+    ``box`` is the exact box of the indicators (default: :func:`box_for` of the instance and the
+    reference front). The weighted mode normalises by the ideal and payoff nadir,
+    ``box_for(instance)``; a given ``box`` without a reference front is taken to be that box.
+    ``seconds`` counts the run only, not the boxes' exact optima."""
+    config.validate()
+    check_budget(evaluations, config)
+    reference_F = _reference_points(reference)
+    weight_box = None
+    if config.mode == WEIGHTED:
+        weight_box = box if box is not None and reference_F is None else box_for(instance)
+    if box is None:
+        box = box_for(instance, reference_F)
+    started = time.perf_counter()
+    table, counters = MoveTable.build(instance), Counters()
+    problem = PathProblem(Objectives(instance), config.mode, weight_box)
+    algorithm = build_algorithm(config, table, counters, problem.n_obj)
+    algorithm.setup(problem, termination=MaximumFunctionCallTermination(evaluations),
+                    seed=int(seed), verbose=False)
+    default_offspring = algorithm.n_offsprings
+    history, checkpoints = [], []
+    targets = [int(round(evaluations * k / N_CHECKPOINTS)) for k in range(1, N_CHECKPOINTS + 1)]
+    bar = tqdm(total=evaluations, desc=config.algorithm, unit="eval", file=sys.stderr, disable=not progress,
+               leave=False)
+    generations = 0
+    while problem.n_evaluated < evaluations:
+        before = problem.n_evaluated
+        algorithm.n_offsprings = min(default_offspring, evaluations - before)
+        algorithm.next()
+        if problem.n_evaluated == before:
+            break  # no new offspring could be produced
+        generations += 1
+        front, F = _front(chromosomes(algorithm.pop.get("X")))
+        record = {"evaluations": problem.n_evaluated, "hv": hypervolume(F, box),
+                  "igd_plus": None if reference_F is None else igd_plus(F, reference_F, box)}
+        history.append(record)
+        if targets and problem.n_evaluated >= targets[0]:
+            checkpoints.append({"evaluations": problem.n_evaluated, "points": _points(F)})
+            while targets and problem.n_evaluated >= targets[0]:
+                targets.pop(0)
+        bar.update(problem.n_evaluated - before)
+        bar.set_postfix(hv=f"{record['hv']:.4f}", refresh=False)
+    bar.close()
+    if not checkpoints or checkpoints[-1]["evaluations"] != problem.n_evaluated:
+        checkpoints.append({"evaluations": problem.n_evaluated, "points": _points(F)})
+    counters_out = dict(counters.as_dict(), generations=generations, evaluations=problem.n_evaluated)
+    return RunResult(instance.name, config, int(seed), problem.n_evaluated, box, [x.path for x in front], F,
+                     history, checkpoints, counters_out, time.perf_counter() - started)

@@ -1,0 +1,113 @@
+"""SPEC §7's rulers: the exact box, hypervolume and IGD+ (computed by moocore, not here).
+
+Normalisation: f~_i = (Z_i - z*_i) / (z^nad_i - z*_i) with z* the ideal (exact single-objective
+optima) and z^nad the exact front's nadir when a front is known, else the payoff-table nadir.
+Reference point 1.1 in every normalised coordinate; points that do not dominate it add nothing.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import weakref
+
+import moocore
+import numpy as np
+
+REFERENCE_POINT = 1.1
+
+
+@dataclass(frozen=True, eq=False)
+class Box:
+    """Ideal and nadir of (length, energy, risk); a zero range normalises by 1 (no scaling)."""
+
+    ideal: np.ndarray
+    nadir: np.ndarray
+
+    def __post_init__(self):
+        object.__setattr__(self, "ideal", np.asarray(self.ideal, dtype=float))
+        object.__setattr__(self, "nadir", np.asarray(self.nadir, dtype=float))
+
+    @property
+    def scale(self) -> np.ndarray:
+        span = self.nadir - self.ideal
+        return np.where(span > 0, span, 1.0)
+
+    def normalise(self, F) -> np.ndarray:
+        F = np.asarray(F, dtype=float).reshape(-1, len(self.ideal))
+        return (F - self.ideal) / self.scale
+
+    def to_json(self) -> dict:
+        return {"ideal": self.ideal.tolist(), "nadir": self.nadir.tolist()}
+
+
+def _points(front) -> np.ndarray:
+    points = front.points() if hasattr(front, "points") else front
+    return np.asarray(points, dtype=float).reshape(-1, 3)
+
+
+_BOXES: dict[int, tuple] = {}  # id(instance) -> (weak reference, (ideal, payoff nadir))
+
+
+def _reference_box(instance):
+    """``solvers.exact.dijkstra.reference_box``, remembered per live instance object (it costs
+    seconds to minutes on large grids and runs, tuners and studies ask for it repeatedly)."""
+    from solvers.exact.dijkstra import reference_box
+
+    known = _BOXES.get(id(instance))
+    if known is not None and known[0]() is instance:
+        return known[1]
+    value = reference_box(instance)
+    key = id(instance)
+    _BOXES[key] = (weakref.ref(instance, lambda _: _BOXES.pop(key, None)), value)
+    return value
+
+
+def box_for(instance, reference_front=None) -> Box:
+    """The exact box: ideal from the exact single-objective optima, nadir from the front if given
+    (a Front or an (n, 3) array of objective vectors), else the payoff-table nadir."""
+    ideal, payoff_nadir = _reference_box(instance)
+    if reference_front is None:
+        return Box(ideal, payoff_nadir)
+    return Box(ideal, _points(reference_front).max(axis=0))
+
+
+# -- indicators (normalised space) ----------------------------------------------------------
+
+def hypervolume_normalised(Fn) -> float:
+    Fn = np.asarray(Fn, dtype=float)
+    if len(Fn) == 0:
+        return 0.0
+    return float(moocore.hypervolume(Fn, ref=np.full(Fn.shape[1], REFERENCE_POINT)))
+
+
+def igd_plus_normalised(Fn, reference_Fn) -> float:
+    Fn = np.asarray(Fn, dtype=float)
+    if len(Fn) == 0:
+        return float("inf")
+    return float(moocore.igd_plus(Fn, np.asarray(reference_Fn, dtype=float)))
+
+
+def hypervolume(F, box: Box) -> float:
+    """HV of objective vectors F (n, 3) in the box's normalised space, reference point 1.1."""
+    return hypervolume_normalised(box.normalise(F))
+
+
+def igd_plus(F, reference_F, box: Box) -> float:
+    """IGD+ of F to the reference set, both normalised by the box (inf for an empty F)."""
+    return igd_plus_normalised(box.normalise(F), box.normalise(reference_F))
+
+
+def combined_space(Fn) -> np.ndarray:
+    """The paper's two-objective space from normalised (length, energy, risk):
+    (0.5 len~ + 0.5 energy~, risk~)."""
+    Fn = np.asarray(Fn, dtype=float).reshape(-1, 3)
+    return np.column_stack([0.5 * Fn[:, 0] + 0.5 * Fn[:, 1], Fn[:, 2]])
+
+
+def nondominated(F) -> np.ndarray:
+    """Mask of the non-dominated rows (minimisation); of equal rows only the first is kept."""
+    F = np.asarray(F, dtype=float)
+    if len(F) == 0:
+        return np.zeros(0, dtype=bool)
+    return moocore.is_nondominated(F, keep_weakly=False)

@@ -1,0 +1,102 @@
+"""Evolutionary runs: valid non-dominated paths, exact budgets, determinism, the command."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from flyover.cli import main
+from solvers.emo.run import RunConfig, default_config, solve
+from solvers.indicators import box_for, nondominated
+from solvers.objectives import Objectives, violations
+from tests.conftest import tiny_instance, vectors
+
+
+@pytest.fixture(scope="module")
+def t1_box(t1):
+    return box_for(t1)
+
+
+def test_the_box_is_the_exact_ideal_and_payoff_nadir(t1, t1_box):
+    v = vectors("TestCase1_1")
+    assert np.allclose(t1_box.ideal, v["ideal"], rtol=1e-9)
+    assert np.all(t1_box.nadir <= np.array(v["payoff_nadir"]) * (1 + 1e-9))
+    assert np.all(t1_box.nadir > t1_box.ideal)
+
+
+# -- runs -----------------------------------------------------------------------------------
+
+def check_result(instance, result, evaluations):
+    objectives = Objectives(instance)
+    assert result.evaluations == evaluations
+    assert result.paths and len(result.paths) == len(result.F)
+    for path in result.paths:
+        assert violations(instance, path) == []
+    assert np.allclose(objectives.evaluate(result.paths), result.F, rtol=0, atol=0)
+    assert nondominated(result.F).all()
+    assert len({tuple(f) for f in result.F.tolist()}) == len(result.F)
+    assert [h["evaluations"] for h in result.history] == sorted(h["evaluations"] for h in result.history)
+    assert result.history[-1]["evaluations"] == evaluations
+    assert 15 <= len(result.checkpoints) <= 21
+    assert result.checkpoints[-1]["evaluations"] == evaluations
+    assert np.allclose(result.checkpoints[-1]["points"], result.F)
+
+
+@pytest.mark.parametrize("algorithm", ["nsga2", "nsga3", "spea2"])
+@pytest.mark.parametrize("mode", ["three", "weighted"])
+def test_every_algorithm_runs_on_testcase1_1(t1, t1_box, algorithm, mode):
+    config = RunConfig(algorithm, 20, 0.9, 1.0, None, mode)
+    reference = np.array(vectors("TestCase1_1")["fronts"]["length_energy_risk"])
+    result = solve(t1, config, 300, seed=3, box=t1_box, reference=reference)
+    check_result(t1, result, 300)
+    assert all(h["igd_plus"] is not None and h["igd_plus"] > 0 for h in result.history)
+
+
+def test_same_seed_same_file_other_seed_other_file(t1, t1_box):
+    config = RunConfig("nsga2", 12, 0.9, 1.0, None, "weighted")
+    dump = lambda seed: json.dumps(solve(t1, config, 240, seed, box=t1_box).to_json(t1, timing=False))  # noqa: E731
+    assert dump(5) == dump(5)
+    assert dump(5) != dump(6)
+
+
+def test_default_configs_follow_the_paper():
+    assert default_config("nsga2") == RunConfig("nsga2", 100, 0.9, 1.0, None, "three")
+    assert default_config("nsga3").pop_size == 92 and default_config("nsga3").cr == 1.0
+    assert default_config("spea2").cr == 0.8
+
+
+@pytest.mark.parametrize("change, message", [
+    (dict(pop_size=3), "population size"), (dict(cr=1.5), "CR"), (dict(cr=-0.1), "CR"),
+    (dict(algorithm="moead"), "unknown algorithm"), (dict(mu=2.0), "mu"), (dict(mode="four"), "mode")])
+def test_bad_parameters_are_refused(change, message):
+    from instances.errors import InputError
+
+    with pytest.raises(InputError, match=message):
+        RunConfig(**dict(RunConfig().to_json(), **change)).validate()
+
+
+def test_runs_on_tiny_instances_validate():
+    for seed in range(3):
+        instance = tiny_instance(seed, rows=5, cols=6, levels=5)
+        result = solve(instance, RunConfig("nsga2", 8, 0.9, 1.0, None, "three"), 80, seed, box=box_for(instance))
+        assert result.evaluations <= 80
+        for path in result.paths:
+            assert violations(instance, path) == []
+
+
+# -- the command ----------------------------------------------------------------------------
+
+@pytest.mark.parametrize("argv, message", [
+    (["--pop", "2"], "population size"), (["--cr", "1.2"], "CR"), (["--algorithm", "moead"], "unknown algorithm"),
+    (["--evaluations", "0"], "evaluations")])
+def test_command_refuses_bad_parameters_in_one_line(tmp_path, capsys, argv, message):
+    args = {"--instance": str(tmp_path / "none.mat"), "--algorithm": "nsga2", "--evaluations": "100",
+            "--seed": "1", "--out": str(tmp_path / "out.json")}
+    for flag, value in zip(argv[::2], argv[1::2]):
+        args[flag] = value
+    code = main(["solve"] + [item for pair in args.items() for item in pair])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and message in err and "\n" not in err
+    assert not (tmp_path / "out.json").exists()
