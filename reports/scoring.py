@@ -1,0 +1,75 @@
+"""Indicators of stored runs in SPEC §7's two boxes (HV and IGD+ come from solvers.indicators,
+i.e. moocore).
+
+- Study box (Table I, convergence, front figures): per instance, the ideal point and the worst value
+  of each objective over every final solution of every run compared and the reference front;
+  scored in the paper's two-objective space (combined length/energy, risk).
+- Exact box (Table II): the ideal and the reference front's nadir when that front is exact (else
+  the payoff-table nadir), in the three-objective space; HV as a percentage of the reference
+  front's HV, and IGD+ to the reference front.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from solvers.indicators import (Box, combined_space, hypervolume, hypervolume_normalised, igd_plus,
+                                nondominated)
+
+
+def as_points(F) -> np.ndarray:
+    return np.asarray(F, dtype=float).reshape(-1, 3)
+
+
+# ---- study box ----------------------------------------------------------------------------------
+
+def study_box(ideal, fronts) -> Box:
+    """``fronts``: every final front compared on the instance, and the reference front."""
+    stacked = np.vstack([as_points(F) for F in fronts] + [np.asarray(ideal, float).reshape(1, 3)])
+    return Box(np.asarray(ideal, float), stacked.max(axis=0))
+
+
+def study_space(F, box: Box) -> np.ndarray:
+    """Points in the study box's two-objective space (combined, risk)."""
+    return combined_space(box.normalise(as_points(F)))
+
+
+def study_hv(F, box: Box) -> float:
+    F = as_points(F)
+    return hypervolume_normalised(study_space(F, box)) if len(F) else 0.0
+
+
+def front_2d(F, box: Box) -> np.ndarray:
+    """The non-dominated part of F in the study box's two-objective space."""
+    points = study_space(F, box)
+    return points[nondominated(points)] if len(points) else points
+
+
+def convergence(checkpoints, box: Box, grid) -> np.ndarray:
+    """Study-box HV on ``grid`` (evaluations): the HV of the last checkpoint reached (0 before
+    the first)."""
+    reached = [(c["evaluations"], study_hv(c["points"], box)) for c in checkpoints]
+    reached.sort()
+    evaluations = np.array([e for e, _ in reached])
+    values = np.array([h for _, h in reached])
+    position = np.searchsorted(evaluations, grid, side="right") - 1
+    return np.where(position >= 0, values[np.maximum(position, 0)], 0.0)
+
+
+# ---- exact box ----------------------------------------------------------------------------------
+
+def exact_box(ideal, payoff_nadir, reference_F, exact: bool) -> Box:
+    nadir = as_points(reference_F).max(axis=0) if exact and len(as_points(reference_F)) else payoff_nadir
+    return Box(np.asarray(ideal, float), np.asarray(nadir, float))
+
+
+def hv_percent(F, reference_F, box: Box) -> float:
+    """HV of F as a percentage of the reference front's HV (exact box, three objectives)."""
+    reference_hv = hypervolume(as_points(reference_F), box)
+    F = as_points(F)
+    return 100.0 * (hypervolume(F, box) if len(F) else 0.0) / reference_hv if reference_hv > 0 else np.nan
+
+
+def igd_plus_to(F, reference_F, box: Box) -> float:
+    F = as_points(F)
+    return igd_plus(F, as_points(reference_F), box) if len(F) else np.inf
