@@ -1,0 +1,92 @@
+"""``flyover tune``: MAC-style automatic configuration of one algorithm with SMAC3."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from instances.errors import InputError
+
+OBJECTIVE_CHOICES = {"hv,igd+,count": ("hv", "igd+", "count"), "hv": ("hv",)}
+
+
+def register(subparsers):
+    cmd = subparsers.add_parser(
+        "tune", help="tune population size, CR, MP and mu with SMAC3 under a budget of target runs",
+        description="Automatic configuration (SMAC3, MAC-style): HV, IGD+ and the number of "
+                    "non-dominated points as separate objectives (ParEGO), racing over training "
+                    "instances and tuning seeds; writes the Pareto set of configurations and the "
+                    "incumbent picked from it. Rerun with the same --run-dir to continue an "
+                    "interrupted tuning.")
+    cmd.add_argument("--algorithm", required=True, help="nsga2|nsga3|spea2")
+    cmd.add_argument("--instances", required=True, nargs="+", metavar="FILE", help="training instance .mat files")
+    cmd.add_argument("--trials", type=int, default=100, help="budget in target runs (default 100)")
+    cmd.add_argument("--evaluations", type=int, required=True, help="function evaluations per target run")
+    cmd.add_argument("--objectives", default="hv,igd+,count", help="hv,igd+,count (MAC-style) or hv")
+    cmd.add_argument("--workers", type=int, default=2, help="parallel target runs on a local Dask cluster")
+    cmd.add_argument("--dask-scheduler", metavar="ADDRESS", help="use an existing Dask cluster instead")
+    cmd.add_argument("--walltime", type=float, help="wall-clock budget in seconds (besides --trials)")
+    cmd.add_argument("--seeds", type=int, default=5, help="tuning seeds per instance (default 5)")
+    cmd.add_argument("--mode", default="three", help="three|weighted (default three)")
+    cmd.add_argument("--per", default="test_case", help="test_case|instance: the protocol, stated in the output")
+    cmd.add_argument("--references", nargs="*", default=[], metavar="FRONT",
+                     help="front files of the exact solvers; an exact tri-objective front is the IGD+ reference")
+    cmd.add_argument("--params", help="params.yaml whose tuning.ranges bound the space "
+                                      "(default ./params.yaml if present, else pop 20-300, CR 0.5-1, MP 0-1, mu 0-0.5)")
+    cmd.add_argument("--run-dir", help="SMAC3 run folder, journal and seen fronts (default: OUT without .json + .run)")
+    cmd.add_argument("--seen-fronts", metavar="DIR", help="folder of seen-front unions (default RUN_DIR/seen-fronts)")
+    cmd.add_argument("--smac-seed", type=int, default=0, help="SMAC3's own seed (default 0)")
+    cmd.add_argument("--quiet", action="store_true", help="no progress display")
+    cmd.add_argument("--verbose", action="store_true", help="SMAC3's log on stderr")
+    cmd.add_argument("--out", required=True, help="TUNED.json")
+    cmd.set_defaults(run=run_tune)
+
+
+def run_tune(args) -> int:
+    from tuning.seeds import tuning_seeds
+    from tuning.tuner import TuningSettings, tune
+
+    if args.objectives not in OBJECTIVE_CHOICES:
+        raise InputError(f"--objectives must be hv,igd+,count or hv, not {args.objectives!r}")
+    if args.seeds < 1:
+        raise InputError(f"--seeds must be at least 1, not {args.seeds}")
+    if args.dask_scheduler is not None and not args.dask_scheduler.strip():
+        raise InputError("--dask-scheduler needs an address such as tcp://127.0.0.1:8786")
+    out = Path(args.out)
+    settings = TuningSettings(
+        algorithm=args.algorithm, instances=tuple(str(Path(p).resolve()) for p in args.instances),
+        evaluations=args.evaluations, run_dir=str(Path(args.run_dir or out.with_suffix("").as_posix() + ".run").resolve()),
+        trials=args.trials, objectives=OBJECTIVE_CHOICES[args.objectives], seeds=tuple(tuning_seeds(args.seeds)),
+        mode=args.mode, ranges=read_ranges(args.params), per=args.per, walltime=args.walltime,
+        references=tuple(str(Path(p).resolve()) for p in args.references),
+        seen_fronts=str(Path(args.seen_fronts).resolve()) if args.seen_fronts else None,
+        smac_seed=args.smac_seed, workers=args.workers, dask_scheduler=args.dask_scheduler)
+    result = tune(settings, out=out, progress=not args.quiet, verbose=args.verbose)
+    if not args.quiet:
+        best = result.incumbent
+        print(f"flyover tune: {result.trials} trials ({len(result.failed)} failed), incumbent "
+              f"pop {best.config['pop_size']} CR {best.config['cr']:.3f} MP {best.config['mp']:.3f} "
+              f"mu {'1/length' if best.config['mu'] is None else format(best.config['mu'], '.4f')} "
+              f"(HV {100 * best.indicators['hv_ratio']:.2f}%, IGD+ {best.indicators['igd_plus']:.4f}) -> {out}")
+    return 0
+
+
+def read_ranges(params: str | None) -> dict:
+    """``tuning.ranges`` of a params.yaml (``--params``, else ./params.yaml), else the task's ranges."""
+    import yaml
+
+    from tuning.space import TASK_RANGES
+
+    path = Path(params) if params else Path("params.yaml")
+    if not path.exists():
+        if params:
+            raise InputError("no such file", where=params)
+        return dict(TASK_RANGES)
+    try:
+        ranges = (yaml.safe_load(path.read_text()) or {}).get("tuning", {}).get("ranges")
+    except (yaml.YAMLError, AttributeError) as error:
+        raise InputError(f"not a params file: {str(error).splitlines()[0]}", where=str(path)) from None
+    if ranges is None:
+        if params:
+            raise InputError("has no tuning.ranges", where=params)
+        return dict(TASK_RANGES)
+    return ranges

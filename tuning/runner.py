@@ -1,0 +1,163 @@
+"""The one target-algorithm run: a configuration on an instance with a seed, under a fixed number of
+evaluations, scored by the indicators of its final front. The tuner, the study and the command line
+all call ``target`` (SMAC3's ``train(config, instance, seed) -> cost`` shape).
+
+Indicators (SPEC §7's exact box, via ``solvers.indicators``, i.e. moocore/pymoo):
+- ``hv``: hypervolume of the final front in the exact box (reference point 1.1);
+- ``hv_ratio``: ``hv`` over the reference HV: the exact front's HV where the exact front is known,
+  else the HV of the ideal point (1.1**3, a fixed upper bound, so that costs of early and late
+  trials stay comparable while the seen-front union grows);
+- ``igd_plus``: IGD+ to the exact front, else to the union of every front seen on the instance
+  (this run's included), in the same normalised space;
+- ``count``: number of distinct non-dominated points of the final front.
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from instances.errors import InputError
+from tuning.reference import SeenFronts, nondominated_points, read_front_points
+
+# Costs handed to SMAC3 (all minimised) and what a failed run costs: the worst value of each. IGD+
+# is unbounded (weak fronts lie far outside the box), so its cost is the monotone igd/(1+igd) in
+# [0, 1): a failed run can then cost exactly the worst value, 1, without a guessed cap.
+COSTS = {"hv": "1-hv", "igd+": "igd+", "count": "-count"}
+CRASH_COST = {"1-hv": 1.0, "igd+": 1.0, "-count": 0.0}
+
+
+@dataclass(frozen=True)
+class InstanceSetup:
+    """What every run on one instance shares: the instance, its exact box and its reference."""
+    instance: object
+    box: object
+    exact_front: np.ndarray | None
+    hv_reference: float
+
+
+# ---- the runner ---------------------------------------------------------------------------------
+
+def target(config: dict, instance: str, seed: int, *, evaluations: int, exact_front: str | None = None,
+           seen_fronts: str | None = None) -> dict:
+    """Run the RunConfig-shaped ``config`` on the instance file ``instance`` with ``seed`` for
+    ``evaluations`` evaluations; return its indicators (see the module's docstring)."""
+    return evaluate(config, instance, seed, evaluations=evaluations, exact_front=exact_front,
+                    seen_fronts=seen_fronts)[0]
+
+
+def evaluate(config: dict, instance: str, seed: int, *, evaluations: int, exact_front: str | None = None,
+             seen_fronts: str | None = None):
+    """``target``'s indicators together with the solver's RunResult."""
+    from solvers.emo.run import RunConfig, solve
+    from solvers.indicators import hypervolume, igd_plus
+
+    run_config = RunConfig(**config)
+    run_config.validate()
+    setup = instance_setup(str(instance), exact_front)
+    if setup.exact_front is None and seen_fronts is None:
+        raise InputError("no exact front is given, so IGD+ needs a seen-fronts folder", where=str(instance))
+    started = time.perf_counter()
+    result = solve(setup.instance, run_config, evaluations, int(seed), box=setup.box)
+    F = nondominated_points(result.F)
+    reference = setup.exact_front
+    if reference is None:
+        reference = SeenFronts(seen_fronts).merge(setup.instance.name, F)
+    hv = float(hypervolume(F, setup.box)) if len(F) else 0.0
+    indicators = {
+        "hv": hv,
+        "hv_ratio": hv / setup.hv_reference,
+        "igd_plus": float(igd_plus(F, reference, setup.box)) if len(F) else float("inf"),
+        "count": int(len(F)),
+        "reference": "exact" if setup.exact_front is not None else "seen",
+        "seconds": time.perf_counter() - started,
+    }
+    return indicators, result
+
+
+def costs(indicators: dict, objectives: tuple[str, ...]) -> dict[str, float]:
+    """SMAC3's costs for the chosen indicators (``hv``, ``igd+``, ``count``)."""
+    value = {"1-hv": 1.0 - indicators["hv_ratio"], "igd+": _bounded(indicators["igd_plus"]),
+             "-count": -float(indicators["count"])}
+    return {COSTS[name]: value[COSTS[name]] for name in objectives}
+
+
+def _bounded(igd: float) -> float:
+    return 1.0 if not np.isfinite(igd) else igd / (1.0 + igd)
+
+
+# ---- per-process cache of instance setups -------------------------------------------------------
+
+@functools.lru_cache(maxsize=16)
+def instance_setup(path: str, exact_front: str | None = None) -> InstanceSetup:
+    from instances.matfile import load
+    from solvers.indicators import box_for, hypervolume
+
+    try:
+        instance = load(path)
+    except InputError as error:
+        raise error.at(path)
+    points = None
+    if exact_front is not None:
+        name, exact, points = read_front_points(exact_front)
+        if not exact:
+            raise InputError("is not an exact (length, energy, risk) front", where=exact_front)
+        if name != instance.name:
+            raise InputError(f"is the front of {name}, not of {instance.name}", where=exact_front)
+    box = box_for(instance, points)
+    hv_reference = float(hypervolume(points, box)) if points is not None else 1.1 ** 3
+    return InstanceSetup(instance, box, points, hv_reference)
+
+
+# ---- the SMAC3 target ---------------------------------------------------------------------------
+
+KEY_SEPARATOR = "::"
+
+
+@dataclass(frozen=True)
+class TrialSettings:
+    """Everything a SMAC3 trial needs besides (config, instance, seed); a frozen dataclass of strings
+    and tuples, so that its repr (part of SMAC3's run metadata) is the same on every resume."""
+    algorithm: str
+    mode: str
+    evaluations: int
+    objectives: tuple[str, ...]
+    exact_fronts: tuple[tuple[str, str], ...] = ()
+    seen_fronts: str | None = None
+
+
+def instance_key(path: str, seed: int) -> str:
+    """SMAC3 'instance' naming one training instance and one tuning seed: the tuner races
+    configurations over these pairs, so the seeds are ours, not SMAC3's."""
+    return f"{path}{KEY_SEPARATOR}{seed}"
+
+
+def split_key(key: str) -> tuple[str, int]:
+    path, seed = key.rsplit(KEY_SEPARATOR, 1)
+    return path, int(seed)
+
+
+def smac_trial(config, instance: str, seed: int, settings: TrialSettings):
+    """SMAC3's target: ``(costs, additional_info)``. SMAC3's own ``seed`` is ignored (the scenario is
+    deterministic per key); an exception is left to SMAC3, which records the trial as crashed."""
+    from tuning.space import to_run_values
+
+    path, run_seed = split_key(instance)
+    indicators = target(to_run_values(config, settings.algorithm, settings.mode), path, run_seed,
+                        evaluations=settings.evaluations,
+                        exact_front=dict(settings.exact_fronts).get(path),
+                        seen_fronts=settings.seen_fronts)
+    return costs(indicators, settings.objectives), {"indicators": indicators, "pid": os.getpid()}
+
+
+def smac_target(settings: TrialSettings):
+    """``smac_trial`` bound to ``settings`` as SMAC3's ``train(config, instance, seed)``. A closure,
+    not a ``functools.partial``: SMAC3 stores the repr of a partial's function (with its memory
+    address) in the run's metadata, which would make every rerun look like a different run."""
+    def train(config, instance: str, seed: int):
+        return smac_trial(config, instance, seed, settings)
+    return train

@@ -1,0 +1,110 @@
+"""The SMAC3 pieces of the tuner: the facade, a resume-safe optimiser and the callbacks.
+Imported only by ``tuning.tuner.tune`` (SMAC3 is slow to import)."""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+from smac import AlgorithmConfigurationFacade, Scenario
+from smac.callback import Callback
+from smac.main.smbo import SMBO
+from smac.runhistory import StatusType
+
+from instances.errors import InputError
+from tuning.resume import append_journal, journal_entry
+
+
+# ---- optimiser and facade -----------------------------------------------------------------------
+
+class ResumingSMBO(SMBO):
+    """SMAC3's loop, with a one-line error instead of SMAC3's interactive prompt when the folder
+    holds a different run, and the time spent in SMAC3 itself (ask + tell) measured."""
+
+    def __init__(self, *args, **kwargs):
+        self.ask_seconds = self.tell_seconds = 0.0
+        super().__init__(*args, **kwargs)
+
+    def _initialize_state(self) -> None:
+        folder = self._scenario.output_directory
+        if not self._overwrite and self.exists(folder):
+            if not (folder / "scenario.json").exists():
+                self._scenario.save()  # cut short by a kill; tuning settings were checked already
+            try:
+                same = Scenario.load(folder) == self._scenario
+            except Exception:
+                same = False
+            if not same:
+                raise InputError("holds a tuning run with other settings (SMAC3 scenario differs); "
+                                 "use another run folder or remove it", where=str(folder))
+        super()._initialize_state()
+
+    def ask(self):
+        started = time.perf_counter()
+        try:
+            return super().ask()
+        finally:
+            self.ask_seconds += time.perf_counter() - started
+
+    def tell(self, info, value, save: bool = True) -> None:
+        started = time.perf_counter()
+        try:
+            super().tell(info, value, save=save)
+        finally:
+            self.tell_seconds += time.perf_counter() - started
+
+
+class Facade(AlgorithmConfigurationFacade):
+    """SMAC3's algorithm-configuration facade (random forest, racing intensifier over instances)
+    running on ``ResumingSMBO``."""
+
+    def _get_optimizer(self) -> SMBO:
+        return ResumingSMBO(scenario=self._scenario, runner=self._runner, runhistory=self._runhistory,
+                            intensifier=self._intensifier, overwrite=self._overwrite)
+
+
+# ---- callbacks ----------------------------------------------------------------------------------
+
+class Journal(Callback):
+    """Appends every finished trial to the journal before SMAC3 saves its run history."""
+
+    def __init__(self, path: Path):
+        super().__init__()
+        self.path = path
+
+    def on_tell_end(self, smbo, info, value):
+        append_journal(self.path, journal_entry(dict(info.config), info.instance, info.seed, value))
+        return None
+
+
+class Progress(Callback):
+    """One status line per finished trial on stderr: trials done, best so far, time left."""
+
+    def __init__(self, n_trials: int, walltime: float, best, stream=None):
+        super().__init__()
+        self.n_trials, self.walltime, self.best = n_trials, walltime, best
+        self.stream = stream or sys.stderr
+        self.started = time.time()
+        self.finished_at_start = None
+
+    def on_tell_end(self, smbo, info, value):
+        history = smbo.runhistory
+        if self.finished_at_start is None:
+            self.finished_at_start = history.finished - 1
+        done = history.finished
+        failed = sum(1 for v in history.values() if v.status not in (StatusType.SUCCESS, StatusType.RUNNING))
+        elapsed = time.time() - self.started
+        rate = elapsed / max(done - self.finished_at_start, 1)
+        left = min(rate * max(self.n_trials - done, 0), max(smbo.remaining_walltime, 0.0))
+        line = (f"flyover tune: {done}/{self.n_trials} trials ({failed} failed) | best {self.best(smbo)} | "
+                f"{_clock(smbo.used_walltime)} elapsed, ~{_clock(left)} left")
+        end = "\r" if self.stream.isatty() and done < self.n_trials else "\n"
+        print(line, end=end, file=self.stream, flush=True)
+        return None
+
+
+def _clock(seconds: float) -> str:
+    seconds = int(round(seconds))
+    return f"{seconds // 3600}h{seconds // 60 % 60:02d}m{seconds % 60:02d}s" if seconds >= 3600 \
+        else f"{seconds // 60}m{seconds % 60:02d}s"

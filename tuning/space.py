@@ -1,0 +1,145 @@
+"""Configuration spaces (ConfigSpace), one per algorithm: population size, CR, MP and mu.
+
+The ranges come from ``params.yaml`` (``tuning.ranges``); the defaults are SPEC §6's, taken from
+``solvers.emo.run.default_config``. SPEC's default mu, "1/(path length)", is a rule, not a number,
+so mu is two hyperparameters: the categorical ``mu_rule`` in {"per_length", "fixed"} (default
+"per_length") and the float ``mu``, active only when ``mu_rule == "fixed"``. A configuration with
+``mu_rule = "per_length"`` is a ``RunConfig`` with ``mu=None``.
+"""
+
+from __future__ import annotations
+
+import math
+
+from instances.errors import InputError
+
+ALGORITHMS = ("nsga2", "nsga3", "spea2")
+MODES = ("three", "weighted")
+PARAMETERS = ("pop_size", "cr", "mp", "mu")
+PER_LENGTH, FIXED = "per_length", "fixed"
+
+# The command line's fallback when no params.yaml is given; the study reads its own ranges.
+TASK_RANGES = {"pop_size": (20, 300), "cr": (0.5, 1.0), "mp": (0.0, 1.0), "mu": (0.0, 0.5)}
+# Where a fixed mu starts when local search first switches the rule: about 1/(path length) of a
+# shortest path on the 50x50 test cases (~50-80 cells).
+FIXED_MU_START = 0.02
+
+
+# ---- ranges -------------------------------------------------------------------------------------
+
+def check_ranges(ranges: dict) -> dict[str, tuple]:
+    """The four ranges as (low, high) tuples; one-line InputError for anything malformed."""
+    unknown = sorted(set(ranges) - set(PARAMETERS))
+    if unknown:
+        raise InputError(f"unknown tuning range {unknown[0]!r} (expected {', '.join(PARAMETERS)})")
+    checked = {}
+    for name in PARAMETERS:
+        if name not in ranges:
+            raise InputError(f"tuning range {name!r} is missing")
+        bounds = ranges[name]
+        if not isinstance(bounds, (list, tuple)) or len(bounds) != 2:
+            raise InputError(f"tuning range {name} must be [low, high], not {bounds!r}")
+        low, high = bounds
+        if not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+                   for v in (low, high)) or low >= high:
+            raise InputError(f"tuning range {name} must be two finite numbers low < high, not {bounds!r}")
+        checked[name] = (low, high)
+    if checked["pop_size"][0] < 2 or any(not float(v).is_integer() for v in checked["pop_size"]):
+        raise InputError(f"tuning range pop_size must be integers >= 2, not {list(checked['pop_size'])}")
+    for name, (lo, hi) in (("cr", (0, 1)), ("mp", (0, 1)), ("mu", (0, 1))):
+        if checked[name][0] < lo or checked[name][1] > hi:
+            raise InputError(f"tuning range {name} must lie in [{lo}, {hi}], not {list(checked[name])}")
+    return checked
+
+
+# ---- spaces -------------------------------------------------------------------------------------
+
+def config_space(algorithm: str, ranges: dict, mode: str = "three", seed: int = 0):
+    """The ConfigurationSpace of ``algorithm`` over ``ranges``, defaulting to SPEC §6's values."""
+    from ConfigSpace import Categorical, ConfigurationSpace, EqualsCondition, Float, Integer
+
+    check_algorithm(algorithm, mode)
+    bounds = check_ranges(ranges)
+    default = default_values(algorithm, mode)
+    for name in ("pop_size", "cr", "mp"):
+        _check_value(name, default[name], bounds[name], what="default")
+    mu_rule = PER_LENGTH if default["mu"] is None else FIXED
+    mu_start = FIXED_MU_START if default["mu"] is None else default["mu"]
+    mu_start = min(max(mu_start, bounds["mu"][0]), bounds["mu"][1])
+    space = ConfigurationSpace(name=f"{algorithm}-{mode}", seed=seed)
+    mu = Float("mu", bounds["mu"], default=mu_start)
+    rule = Categorical("mu_rule", [PER_LENGTH, FIXED], default=mu_rule)
+    space.add([
+        Integer("pop_size", tuple(int(v) for v in bounds["pop_size"]), default=int(default["pop_size"])),
+        Float("cr", bounds["cr"], default=float(default["cr"])),
+        Float("mp", bounds["mp"], default=float(default["mp"])),
+        rule, mu, EqualsCondition(mu, rule, FIXED),
+    ])
+    return space
+
+
+def check_algorithm(algorithm: str, mode: str = "three") -> None:
+    if algorithm not in ALGORITHMS:
+        raise InputError(f"unknown algorithm {algorithm!r} (expected {', '.join(ALGORITHMS)})")
+    if mode not in MODES:
+        raise InputError(f"unknown mode {mode!r} (expected {', '.join(MODES)})")
+
+
+def default_values(algorithm: str, mode: str = "three") -> dict:
+    """SPEC §6's default configuration as a RunConfig-shaped dict."""
+    from solvers.emo.run import default_config
+
+    return run_config_dict(default_config(algorithm, mode=mode))
+
+
+def run_config_dict(run_config) -> dict:
+    return {"algorithm": run_config.algorithm, "pop_size": int(run_config.pop_size),
+            "cr": float(run_config.cr), "mp": float(run_config.mp),
+            "mu": None if run_config.mu is None else float(run_config.mu), "mode": run_config.mode}
+
+
+# ---- conversions --------------------------------------------------------------------------------
+
+def to_run_values(config, algorithm: str, mode: str = "three") -> dict:
+    """A configuration of the space (or its dict) as RunConfig keyword arguments."""
+    values = dict(config)
+    fixed = values.get("mu_rule", PER_LENGTH) == FIXED
+    return {"algorithm": algorithm, "pop_size": int(values["pop_size"]), "cr": float(values["cr"]),
+            "mp": float(values["mp"]), "mu": float(values["mu"]) if fixed else None, "mode": mode}
+
+
+def from_run_values(space, values: dict):
+    """The space's Configuration for RunConfig-shaped ``values``; one-line InputError when any value
+    lies outside the space (e.g. ``cr = 1.3``)."""
+    from ConfigSpace import Configuration
+
+    for name in ("pop_size", "cr", "mp"):
+        if name not in values:
+            raise InputError(f"configuration lacks {name}")
+        _check_value(name, values[name], _bounds(space, name))
+    items = {name: values[name] for name in ("pop_size", "cr", "mp")}
+    if values.get("mu") is None:
+        items["mu_rule"] = PER_LENGTH
+    else:
+        _check_value("mu", values["mu"], _bounds(space, "mu"))
+        items.update(mu_rule=FIXED, mu=float(values["mu"]))
+    items["pop_size"] = int(items["pop_size"])
+    try:
+        return Configuration(space, values=items)
+    except Exception as error:  # ConfigSpace's messages span lines: keep the first
+        raise InputError(f"invalid configuration: {str(error).splitlines()[0]}") from None
+
+
+def _bounds(space, name: str) -> tuple:
+    hyperparameter = space[name]
+    return hyperparameter.lower, hyperparameter.upper
+
+
+def _check_value(name: str, value, bounds: tuple, what: str = "configuration") -> None:
+    low, high = bounds
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise InputError(f"{what} value {name} = {value!r} is not a number")
+    if name == "pop_size" and not float(value).is_integer():
+        raise InputError(f"{what} value pop_size = {value!r} is not an integer")
+    if not low <= value <= high:
+        raise InputError(f"{what} value {name} = {value!r} is outside [{low}, {high}]")

@@ -1,0 +1,371 @@
+"""MAC-style automatic configuration with SMAC3: the indicators of ``tuning.runner`` as separate
+objectives (ParEGO scalarisation), racing over (training instance, tuning seed) pairs, a budget of
+target runs (and optionally wall-clock), 2 Dask workers, resume from the run folder.
+
+The result is SMAC3's Pareto set of configurations; the configuration carried into the study is
+picked from it by ``RULE``. ``objectives=("hv",)`` is the plain single-objective HV mode.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from flyover.io import write_json
+from instances.errors import InputError
+from tuning.reference import SeenFronts, read_front_points, supported_points
+from tuning.resume import JOURNAL, repair
+from tuning.runner import (COSTS, CRASH_COST, TrialSettings, instance_key, instance_setup, smac_target,
+                           split_key)
+from tuning.seeds import is_tuning_seed, tuning_seeds
+from tuning.space import TASK_RANGES, check_algorithm, check_ranges, config_space, to_run_values
+
+OBJECTIVE_SETS = {("hv", "igd+", "count"), ("hv",)}
+PER = ("test_case", "instance")
+RULE = ("incumbent = the configuration of SMAC3's Pareto set with the highest mean HV ratio over "
+        "its trials; ties broken by the lowest mean IGD+, then by the most trials")
+SMAC_FOLDER = "smac"
+SETTINGS_FILE = "settings.json"
+
+
+@dataclass(frozen=True)
+class TuningSettings:
+    """One tuning: what is tuned, on what, under which budget. ``run_dir`` holds SMAC3's run folder
+    (resume reads it), the trial journal and the seen-fronts union unless ``seen_fronts`` is set.
+    ``references`` are front files of the exact solvers (``flyover exact``, the reference stage):
+    an exact tri-objective front is the IGD+ reference of its instance (and sets the box's nadir);
+    any other front only adds its points to the instance's seen-front union."""
+    algorithm: str
+    instances: tuple[str, ...]
+    evaluations: int
+    run_dir: str
+    trials: int = 100
+    objectives: tuple[str, ...] = ("hv", "igd+", "count")
+    seeds: tuple[int, ...] = tuple(tuning_seeds(5))
+    mode: str = "three"
+    ranges: dict = field(default_factory=lambda: dict(TASK_RANGES))
+    per: str = "test_case"
+    walltime: float | None = None
+    references: tuple[str, ...] = ()
+    seen_fronts: str | None = None
+    smac_seed: int = 0
+    workers: int = 2
+    dask_scheduler: str | None = None
+
+    def identity(self) -> dict:
+        """What must be unchanged for a rerun to continue the same tuning."""
+        same = asdict(self)
+        for name in ("run_dir", "workers", "dask_scheduler"):
+            same.pop(name)
+        same["ranges"] = {k: list(v) for k, v in check_ranges(self.ranges).items()}
+        same["parallel"] = self.parallel
+        return json.loads(json.dumps(same))
+
+    @property
+    def parallel(self) -> bool:
+        return self.workers > 1 or self.dask_scheduler is not None
+
+
+@dataclass
+class ConfigSummary:
+    config: dict
+    indicators: dict
+    trials: int
+
+    def to_json(self) -> dict:
+        return {"config": self.config, "indicators": self.indicators, "trials": self.trials}
+
+
+@dataclass
+class TuningResult:
+    algorithm: str
+    mode: str
+    objectives: tuple[str, ...]
+    default: dict
+    default_indicators: dict | None
+    incumbent: ConfigSummary
+    pareto: list[ConfigSummary]
+    trials: int
+    failed: list[dict]
+    instances: list[str]
+    instance_files: list[str]
+    seeds: list[int]
+    seconds: float
+    per: str
+    evaluations: int
+    smac: dict
+
+    def to_json(self) -> dict:
+        return {
+            "algorithm": self.algorithm, "mode": self.mode, "objectives": list(self.objectives),
+            "default": self.default, "default_indicators": self.default_indicators,
+            "incumbent": self.incumbent.config, "incumbent_indicators": self.incumbent.indicators,
+            "pareto_configs": [summary.to_json() for summary in self.pareto],
+            "rule": RULE, "trials": self.trials, "failed_trials": self.failed,
+            "instances": self.instances, "instance_files": self.instance_files, "seeds": self.seeds,
+            "per": self.per, "evaluations": self.evaluations, "seconds": self.seconds, "smac": self.smac,
+        }
+
+
+# ---- tune ---------------------------------------------------------------------------------------
+
+def tune(settings: TuningSettings, out=None, progress: bool = True, dask_client=None,
+         verbose: bool = False) -> TuningResult:
+    """Run (or continue) the tuning of ``settings``; write TUNED.json to ``out`` when given."""
+    check_settings(settings)
+    exact_fronts, seen_points = _references(settings)
+    names = [instance_setup(path, exact_fronts.get(path)).instance.name for path in settings.instances]
+    space = config_space(settings.algorithm, settings.ranges, settings.mode, seed=settings.smac_seed)
+    _check_same_tuning(Path(settings.run_dir), settings)
+    _start_seen_fronts(settings, exact_fronts, seen_points)
+    client, owned = _client(settings, dask_client)
+    try:
+        facade = _facade(settings, space, client, exact_fronts, progress, verbose)
+        _optimise(facade)
+        result = _collect(facade, settings, names)
+    finally:
+        for resource in owned:
+            resource.close()
+    if out is not None:
+        write_json(out, result.to_json())
+    return result
+
+
+def check_settings(settings: TuningSettings) -> None:
+    check_algorithm(settings.algorithm, settings.mode)
+    check_ranges(settings.ranges)
+    if tuple(settings.objectives) not in OBJECTIVE_SETS:
+        raise InputError(f"objectives must be hv,igd+,count or hv, not {','.join(settings.objectives)}")
+    if settings.per not in PER:
+        raise InputError(f"per must be one of {', '.join(PER)}, not {settings.per!r}")
+    for name, value, low in (("trials", settings.trials, 1), ("evaluations", settings.evaluations, 1),
+                             ("workers", settings.workers, 1)):
+        if isinstance(value, bool) or not isinstance(value, int) or value < low:
+            raise InputError(f"{name} must be an integer >= {low}, not {value!r}")
+    largest_population = check_ranges(settings.ranges)["pop_size"][1]
+    if settings.evaluations < largest_population:
+        raise InputError(f"evaluations ({settings.evaluations}) must cover the largest population of the "
+                         f"space ({largest_population}); raise --evaluations or lower tuning.ranges.pop_size")
+    if settings.walltime is not None and not (settings.walltime > 0 and math.isfinite(settings.walltime)):
+        raise InputError(f"walltime must be a positive number of seconds, not {settings.walltime!r}")
+    if not settings.instances:
+        raise InputError("no training instances given")
+    if len(set(settings.instances)) != len(settings.instances):
+        raise InputError("a training instance is given twice")
+    if settings.per == "instance" and len(settings.instances) != 1:
+        raise InputError(f"per instance tuning takes one instance, not {len(settings.instances)}")
+    if not settings.seeds or len(set(settings.seeds)) != len(settings.seeds):
+        raise InputError("tuning seeds must be distinct and at least one")
+    stray = [s for s in settings.seeds if not is_tuning_seed(s)]
+    if stray:
+        raise InputError(f"seed {stray[0]} is not a tuning seed (see tuning.seeds): it could be an "
+                         "evaluation seed of the study")
+    for path in settings.instances:
+        if not Path(path).is_file():
+            raise InputError("no such instance file", where=path)
+
+
+def _references(settings: TuningSettings) -> tuple[dict[str, str], dict[str, list]]:
+    """{instance file: its exact front file} and {instance file: [points of other fronts]}."""
+    from instances.matfile import load
+
+    by_name = {}
+    for path in settings.instances:
+        try:
+            by_name[load(path).name] = path
+        except InputError as error:
+            raise error.at(path) from None
+    exact, seen = {}, {}
+    for file in settings.references:
+        name, is_exact, points = read_front_points(file)
+        if name not in by_name:
+            raise InputError(f"is the front of {name}, which is not a training instance", where=file)
+        if is_exact:
+            exact[by_name[name]] = str(file)
+        else:
+            seen.setdefault(by_name[name], []).append(points)
+    return exact, seen
+
+
+def _start_seen_fronts(settings: TuningSettings, exact_fronts: dict, seen_points: dict) -> None:
+    """Start each seen-front union (instances without an exact front) from exact supported points
+    and the given non-exact fronts, so that no run is ever its own only reference."""
+    store = SeenFronts(_seen_fronts(settings))
+    for path in settings.instances:
+        if path in exact_fronts:
+            continue
+        setup = instance_setup(path, None)
+        store.merge(setup.instance.name, np.vstack([supported_points(setup.instance), *seen_points.get(path, [])]))
+
+
+def _check_same_tuning(run_dir: Path, settings: TuningSettings) -> None:
+    """A run folder belongs to one tuning: refuse to continue it with other settings."""
+    path = run_dir / SETTINGS_FILE
+    if path.exists():
+        stored = json.loads(path.read_text())
+        if stored != settings.identity():
+            changed = sorted(k for k in set(stored) | set(settings.identity())
+                             if stored.get(k) != settings.identity().get(k))
+            raise InputError(f"holds a tuning with other settings ({', '.join(changed)} differ); "
+                             "use another run folder or the same settings", where=str(run_dir))
+    else:
+        write_json(path, settings.identity())
+    smac_folder = run_dir / SMAC_FOLDER / str(settings.smac_seed)
+    repair(smac_folder, smac_folder / JOURNAL)
+
+
+def _client(settings: TuningSettings, dask_client):
+    """The Dask client SMAC3 hands trials to, and what this call must close afterwards."""
+    if dask_client is not None or not settings.parallel:
+        return dask_client, []
+    import logging
+
+    from distributed import Client, LocalCluster
+
+    if settings.dask_scheduler:
+        try:
+            client = Client(settings.dask_scheduler, timeout="30s")
+            client.wait_for_workers(1, timeout=120)
+        except (OSError, TimeoutError) as error:
+            raise InputError(f"cannot use the Dask scheduler {settings.dask_scheduler}: {error}") from None
+        return client, [client]
+    cluster = LocalCluster(n_workers=settings.workers, threads_per_worker=1, processes=True,
+                           host="127.0.0.1", dashboard_address=":0", silence_logs=logging.ERROR)
+    client = Client(cluster)
+    return client, [client, cluster]
+
+
+def _facade(settings: TuningSettings, space, client, exact_fronts: dict, progress: bool, verbose: bool):
+    from smac import Scenario
+    from smac.multi_objective.parego import ParEGO
+
+    from tuning import smac_parts
+
+    objectives = [COSTS[name] for name in settings.objectives]
+    keys = [instance_key(path, seed) for path in settings.instances for seed in settings.seeds]
+    scenario = Scenario(
+        space, name=SMAC_FOLDER, output_directory=Path(settings.run_dir), deterministic=True,
+        objectives=objectives if len(objectives) > 1 else objectives[0],
+        crash_cost=[CRASH_COST[o] for o in objectives] if len(objectives) > 1 else CRASH_COST[objectives[0]],
+        walltime_limit=settings.walltime if settings.walltime is not None else np.inf,
+        n_trials=settings.trials, instances=keys, seed=settings.smac_seed, n_workers=1)
+    trial = smac_target(TrialSettings(
+        settings.algorithm, settings.mode, settings.evaluations, tuple(settings.objectives),
+        tuple(sorted(exact_fronts.items())), str(_seen_fronts(settings))))
+    facade_class = smac_parts.Facade
+    callbacks = [smac_parts.Journal(scenario.output_directory / JOURNAL)]
+    if progress:
+        callbacks.append(smac_parts.Progress(settings.trials, scenario.walltime_limit,
+                                             lambda smbo: _best_line(smbo, settings)))
+    return facade_class(
+        scenario, trial,
+        intensifier=facade_class.get_intensifier(scenario, max_config_calls=len(keys)),
+        multi_objective_algorithm=ParEGO(scenario) if len(objectives) > 1 else None,
+        logging_level=20 if verbose else 40, callbacks=callbacks, overwrite=False,
+        dask_client=client)
+
+
+def _seen_fronts(settings: TuningSettings) -> Path:
+    return Path(settings.seen_fronts) if settings.seen_fronts else Path(settings.run_dir) / "seen-fronts"
+
+
+def _optimise(facade) -> None:
+    """SMAC3 stops when the very first trial crashes; a crash is a recorded, failed trial here, so
+    the loop is simply continued (the run history already holds the crashed trial)."""
+    from smac.runner import FirstRunCrashedException
+
+    while True:
+        try:
+            facade.optimize()
+            return
+        except FirstRunCrashedException:
+            continue
+
+
+# ---- results ------------------------------------------------------------------------------------
+
+def _trial_indicators(runhistory):
+    """{config_id: [indicators of its successful trials]} and the failed trials."""
+    from smac.runhistory import StatusType
+
+    by_config, failed = {}, []
+    for key in runhistory:
+        value = runhistory[key]
+        if value.status == StatusType.RUNNING:
+            continue
+        if value.status == StatusType.SUCCESS:
+            by_config.setdefault(key.config_id, []).append(value.additional_info["indicators"])
+            continue
+        path, seed = split_key(key.instance)
+        failed.append({"config_id": key.config_id, "instance": path, "seed": seed,
+                       "status": StatusType(value.status).name.lower(),
+                       "error": value.additional_info.get("error", "")})
+    return by_config, failed
+
+
+def _mean_indicators(trials: list[dict]) -> dict:
+    return {name: float(np.mean([t[name] for t in trials])) for name in ("hv", "hv_ratio", "igd_plus", "count")}
+
+
+def _summary(runhistory, config, by_config, settings) -> ConfigSummary | None:
+    trials = by_config.get(runhistory.get_config_id(config), [])
+    if not trials:
+        return None
+    return ConfigSummary(to_run_values(config, settings.algorithm, settings.mode), _mean_indicators(trials),
+                         len(trials))
+
+
+def pick(pareto: list[ConfigSummary]) -> ConfigSummary:
+    """``RULE``: highest mean HV ratio, then lowest mean IGD+, then most trials."""
+    return min(pareto, key=lambda s: (-s.indicators["hv_ratio"], s.indicators["igd_plus"], -s.trials))
+
+
+def _collect(facade, settings: TuningSettings, names: list[str]) -> TuningResult:
+    runhistory = facade.runhistory
+    by_config, failed = _trial_indicators(runhistory)
+    pareto = [s for s in (_summary(runhistory, c, by_config, settings) for c in facade.intensifier.get_incumbents())
+              if s is not None]
+    finished = sum(1 for _ in by_config.values() for _ in _) + len(failed)
+    if not pareto:
+        first = failed[0]["error"] if failed else "no trial finished"
+        raise InputError(f"no configuration could be scored after {finished} trials ({first})")
+    default_config = facade.scenario.configspace.get_default_configuration()
+    default = _summary(runhistory, default_config, by_config, settings) if runhistory.has_config(default_config) \
+        else None
+    optimizer = facade.optimizer
+    target_seconds = [runhistory[k].time for k in runhistory]
+    return TuningResult(
+        algorithm=settings.algorithm, mode=settings.mode, objectives=tuple(settings.objectives),
+        default=to_run_values(default_config, settings.algorithm, settings.mode),
+        default_indicators=None if default is None else default.indicators | {"trials": default.trials},
+        incumbent=pick(pareto), pareto=pareto, trials=finished, failed=failed, instances=names,
+        instance_files=list(settings.instances), seeds=list(settings.seeds),
+        seconds=float(optimizer.used_walltime), per=settings.per, evaluations=settings.evaluations,
+        smac={"version": _smac_version(), "facade": "AlgorithmConfigurationFacade",
+              "multi_objective": "ParEGO" if len(settings.objectives) > 1 else None,
+              "configurations": len(by_config) + len({f['config_id'] for f in failed} - set(by_config)),
+              "session_ask_seconds": optimizer.ask_seconds, "session_tell_seconds": optimizer.tell_seconds,
+              "target_seconds_total": float(np.sum(target_seconds)),
+              "workers": settings.workers if settings.dask_scheduler is None else "scheduler"},
+    )
+
+
+def _best_line(smbo, settings: TuningSettings) -> str:
+    by_config, _ = _trial_indicators(smbo.runhistory)
+    pareto = [s for s in (_summary(smbo.runhistory, c, by_config, settings)
+                          for c in smbo.intensifier.get_incumbents()) if s is not None]
+    if not pareto:
+        return "none yet"
+    best = pick(pareto).indicators
+    return f"HV {100 * best['hv_ratio']:.1f}% IGD+ {best['igd_plus']:.4f} ({len(pareto)} on the front)"
+
+
+def _smac_version() -> str:
+    import smac
+
+    return smac.version
