@@ -5,7 +5,8 @@
 Per size with public files (T1 = 50 x 50, T2 = 100 x 100): the mean of each statistic over the
 public versions and over generated instances (versions 1..4 x seeds 0..S-1, source "numpy"),
 then chi-square two-sample tests of the level histograms (pooled public vs pooled generated),
-and whether source "dataset" gives the public fields exactly.
+a few generated statistics at every paper size, and whether source "dataset" gives the public
+fields exactly.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ import numpy as np
 from scipy.stats import chi2_contingency
 
 from instances import load
-from instances.generator import PAPER_VERSIONS, generate
+from instances.generator import PAPER_SIZES, PAPER_VERSIONS, generate
 from instances.stats import instance_stats, scalars
 
 DEFAULT_PUBLIC = Path(__file__).resolve().parents[2] / "shared" / "instances" / "public"
@@ -28,6 +29,8 @@ ROWS = ("obstacle_share", "obstacle_level_mean", "obstacle_level_q10", "obstacle
         "risk_mean", "risk_std", "risk_q10", "risk_q50", "risk_q90",
         "used_column_share", "row_span", "col_span", "distance", "edge_offset_mean", "edge_offset_max")
 HISTOGRAMS = ("obstacle_hist", "ceiling_obstacle_hist", "ceiling_free_hist")
+EVERY_SIZE_ROWS = ("obstacle_share", "ceiling_equals_obstacle", "risk_mean", "used_column_share",
+                   "distance", "edge_offset_mean")
 
 
 def public_instances(folder: Path, test_case: int):
@@ -89,6 +92,12 @@ def main(argv=None):
     print("|---|" + "---:|" * len(HISTOGRAMS))
     for test_case, p in pvalues:
         print(f"| T{test_case} | " + " | ".join(f"{p[h]:.3g}" for h in HISTOGRAMS) + " |")
+    print()
+    print("| generated, every paper size | " + " | ".join(str(n) for n in PAPER_SIZES) + " |")
+    print("|---|" + "---:|" * len(PAPER_SIZES))
+    every = {n: mean_scalars([instance_stats(i) for i in generated_instances(n, args.seeds)]) for n in PAPER_SIZES}
+    for row in EVERY_SIZE_ROWS:
+        print(f"| {row} | " + " | ".join(f"{every[n][row]:.4g}" for n in PAPER_SIZES) + " |")
     print()
     print("source 'dataset' vs public fields (obstacle, ceiling, risk): " + "; ".join(exact))
     return 0
