@@ -1,0 +1,69 @@
+"""Indicators: moocore's HV checked against pymoo's HV, IGD+ by its definition, the box."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from pymoo.indicators.hv import HV
+from pymoo.indicators.igd_plus import IGDPlus
+
+from solvers.indicators import (REFERENCE_POINT, Box, box_for, combined_space, hypervolume, igd_plus,
+                                nondominated)
+from tests.conftest import vectors
+
+
+@pytest.fixture
+def box():
+    return Box([10.0, 100.0, 1.0], [20.0, 300.0, 3.0])
+
+
+def test_normalise_maps_ideal_to_zero_and_nadir_to_one(box):
+    assert np.allclose(box.normalise([[10.0, 100.0, 1.0], [20.0, 300.0, 3.0], [15.0, 150.0, 2.5]]),
+                       [[0, 0, 0], [1, 1, 1], [0.5, 0.25, 0.75]])
+    flat = Box([1.0, 2.0, 3.0], [1.0, 5.0, 3.0])  # a zero range does not divide by zero
+    assert np.allclose(flat.normalise([[2.0, 5.0, 4.0]]), [[1.0, 1.0, 1.0]])
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_hypervolume_agrees_with_pymoo(box, seed):
+    rng = np.random.default_rng(seed)
+    F = box.ideal + rng.random((40, 3)) * 1.3 * (box.nadir - box.ideal)  # some points outside the box
+    expected = HV(ref_point=np.full(3, REFERENCE_POINT))(box.normalise(F))
+    assert hypervolume(F, box) == pytest.approx(expected, rel=1e-12)
+
+
+def test_hypervolume_of_one_point_and_of_points_outside(box):
+    assert hypervolume([[15.0, 200.0, 2.0]], box) == pytest.approx(0.6 ** 3)
+    assert hypervolume([[25.0, 200.0, 2.0]], box) == 0.0  # beyond 1.1 in length
+    assert hypervolume(np.zeros((0, 3)), box) == 0.0
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_igd_plus_agrees_with_pymoo_and_its_definition(box, seed):
+    rng = np.random.default_rng(seed)
+    F = box.ideal + rng.random((15, 3)) * (box.nadir - box.ideal)
+    R = box.ideal + rng.random((25, 3)) * (box.nadir - box.ideal)
+    Fn, Rn = box.normalise(F), box.normalise(R)
+    by_hand = np.mean([np.min(np.linalg.norm(np.maximum(Fn - r, 0.0), axis=1)) for r in Rn])
+    assert igd_plus(F, R, box) == pytest.approx(by_hand, rel=1e-12)
+    assert igd_plus(F, R, box) == pytest.approx(IGDPlus(Rn)(Fn), rel=1e-12)
+    assert igd_plus(R, R, box) == 0.0
+
+
+def test_combined_space_and_nondominated():
+    Fn = np.array([[0.2, 0.4, 0.5], [0.2, 0.4, 0.5], [0.1, 0.1, 0.9], [0.3, 0.5, 0.6]])
+    assert np.allclose(combined_space(Fn), [[0.3, 0.5], [0.3, 0.5], [0.1, 0.9], [0.4, 0.6]])
+    assert nondominated(Fn).tolist() == [True, False, True, False]
+
+
+def test_exact_front_hypervolume_in_the_exact_box(t1):
+    v = vectors("TestCase1_1")
+    front = np.array(v["fronts"]["length_energy_risk"])
+    box = box_for(t1, front)
+    assert np.allclose(box.ideal, v["ideal"], rtol=1e-9)
+    assert np.allclose(box.nadir, front.max(axis=0))
+    assert box_for(t1) is not None and np.allclose(box_for(t1).ideal, box.ideal)
+    hv = hypervolume(front, box)
+    assert 0.0 < hv < REFERENCE_POINT ** 3
+    assert igd_plus(front, front, box) == 0.0
+    assert hypervolume(front[:10], box) < hv
