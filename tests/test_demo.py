@@ -1,0 +1,24 @@
+"""The newcomer's first command: it runs, every printed walk is feasible, and it draws."""
+
+import json
+
+from flyover.cli import main
+from instances import load
+from solvers.objectives import Objectives, violations
+from solvers.paths import read_paths
+from tests.conftest import public_file
+
+
+def test_demo_on_a_public_file(tmp_path, capsys):
+    file = public_file("TestCase1_1")
+    assert main(["demo", "--instance", str(file), "--paths", "3", "--out-dir", str(tmp_path)]) == 0
+    printed = capsys.readouterr().out
+    assert printed.count("(feasible)") == 3 and "INFEASIBLE" not in printed
+    assert (tmp_path / "demo.png").stat().st_size > 10_000
+    inst = load(file)
+    parsed = read_paths(tmp_path / "demo-paths.json", inst)
+    stored = json.loads((tmp_path / "demo-paths.json").read_text())["solutions"]
+    paths = [p for p, _ in parsed]
+    assert all(violations(inst, p) == [] for p in paths)
+    values = Objectives(inst).evaluate(paths)
+    assert [s["length"] for s in stored] == values[:, 0].tolist()
