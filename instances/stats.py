@@ -135,5 +135,15 @@ def scalars(stats: InstanceStats) -> dict[str, float]:
 
 
 def as_dict(stats: InstanceStats) -> dict:
-    """JSON-ready form (tuples become lists)."""
-    return asdict(stats)
+    """JSON-ready form: tuples become lists, NaN (an empty sample) becomes None."""
+    return _json_ready(asdict(stats))
+
+
+def _json_ready(value):
+    if isinstance(value, dict):
+        return {k: _json_ready(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_ready(v) for v in value]
+    if isinstance(value, float) and math.isnan(value):
+        return None
+    return value

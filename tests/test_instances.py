@@ -1,5 +1,6 @@
 """The loader on the public files, the round trip, and the structure statistics by hand."""
 
+import json
 import math
 
 import numpy as np
@@ -8,9 +9,9 @@ import scipy.io
 
 from instances import Instance, load, save
 from instances.constants import DEFAULT, air_density_ratio
-from instances.generator import generate
+from instances.generator import Model, generate
 from instances.model import unused_columns
-from instances.stats import instance_stats, scalars
+from instances.stats import as_dict, instance_stats, scalars
 from tests.conftest import PUBLIC_NAMES, public_file
 
 
@@ -117,3 +118,11 @@ def test_statistics_by_hand():
     flat = scalars(s)
     assert flat["obstacle_share"] == s.obstacle_share and flat["risk_q50"] == pytest.approx(0.5)
     assert all(isinstance(v, float) for v in flat.values())
+
+
+def test_statistics_of_a_grid_without_obstacles_are_valid_json():
+    inst = generate((2, 3), 1, 0, levels=3, model=Model(obstacle_share=0.0))
+    s = instance_stats(inst)
+    assert s.obstacle_share == 0.0 and math.isnan(s.obstacle_level.mean)
+    text = json.dumps(as_dict(s), allow_nan=False)
+    assert json.loads(text)["obstacle_level"]["mean"] is None

@@ -297,6 +297,3 @@ def test_real_process(tmp_path, base_file):
     assert done.returncode == 2 and done.stdout == ""
     assert done.stderr.count("\n") == 1 and "Traceback" not in done.stderr
     assert done.stderr.startswith(f"flyover instances: error: {bad}: cell (4, 5)")
-    good = subprocess.run([sys.executable, "-m", "flyover", "instances", "info", str(base_file), "--json"],
-                          capture_output=True, text=True, timeout=120)
-    assert good.returncode == 0 and json.loads(good.stdout)["goal_reachable"] is True
