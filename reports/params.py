@@ -50,7 +50,9 @@ class TuningParams:
     evaluations: int
     per: str
     objectives: tuple[str, ...]
+    seeds: int
     workers: int
+    dask_scheduler: str | None
     ranges: dict
 
 
@@ -58,7 +60,6 @@ class TuningParams:
 class EvaluationParams:
     seeds: int
     evaluations: int
-    mode: str
     n_jobs: int
 
 
@@ -72,6 +73,7 @@ class ReportParams:
 class StudyParams:
     profile: str
     algorithms: tuple[str, ...]
+    mode: str
     instances: InstancesParams
     reference: ReferenceParams
     tuning: TuningParams
@@ -80,7 +82,8 @@ class StudyParams:
     merged: dict  # the merged sections as read, for the report's "exact parameters used"
 
     def as_dict(self) -> dict:
-        return {"profile": self.profile, "algorithms": list(self.algorithms), **self.merged}
+        return {"profile": self.profile, "algorithms": list(self.algorithms), "mode": self.mode,
+                **self.merged}
 
 
 # ---- reading ------------------------------------------------------------------------------------
@@ -102,7 +105,7 @@ def load(path="params.yaml", profile: str | None = None) -> StudyParams:
 
 def parse(raw, profile: str | None = None) -> StudyParams:
     _require(isinstance(raw, dict), "the file must be a mapping of sections")
-    _no_unknown(raw, {"profile", "algorithms", "profiles", *SECTIONS}, "")
+    _no_unknown(raw, {"profile", "algorithms", "mode", "profiles", *SECTIONS}, "")
     profiles = raw.get("profiles") or {}
     _require(isinstance(profiles, dict) and profiles, "profiles: must map profile names to sections")
     name = profile if profile is not None else raw.get("profile", "quick")
@@ -118,7 +121,9 @@ def parse(raw, profile: str | None = None) -> StudyParams:
         _require(algorithm in ALGORITHMS,
                  f"unknown algorithm {algorithm!r} in algorithms (known: {', '.join(ALGORITHMS)})")
     _require(len(set(algorithms)) == len(algorithms), "algorithms: listed twice")
-    return StudyParams(profile=name, algorithms=tuple(algorithms),
+    mode = raw.get("mode", "three")
+    _require(mode in MODES, f"mode: must be one of {', '.join(MODES)}, got {mode!r}")
+    return StudyParams(profile=name, algorithms=tuple(algorithms), mode=mode,
                        instances=_instances(merged["instances"]),
                        reference=_reference(merged["reference"]),
                        tuning=_tuning(merged["tuning"]),
@@ -154,7 +159,11 @@ def _reference(section: dict) -> ReferenceParams:
 
 
 def _tuning(section: dict) -> TuningParams:
-    _no_unknown(section, {"trials", "evaluations", "per", "objectives", "workers", "ranges"}, "tuning.")
+    _no_unknown(section, {"trials", "evaluations", "per", "objectives", "seeds", "workers",
+                          "dask_scheduler", "ranges"}, "tuning.")
+    scheduler = section.get("dask_scheduler")
+    _require(scheduler is None or isinstance(scheduler, str),
+             "tuning.dask_scheduler: must be an address like tcp://host:8786, or null")
     per = section.get("per", "test_case")
     _require(per in PER, f"tuning.per: must be one of {', '.join(PER)}, got {per!r}")
     objectives = section.get("objectives", ["hv"])
@@ -172,17 +181,17 @@ def _tuning(section: dict) -> TuningParams:
     return TuningParams(trials=_integer(section.get("trials"), "tuning.trials"),
                         evaluations=_integer(section.get("evaluations"), "tuning.evaluations"),
                         per=per, objectives=tuple(objectives),
+                        seeds=_integer(section.get("seeds", 5), "tuning.seeds"),
                         workers=_integer(section.get("workers", 1), "tuning.workers"),
+                        dask_scheduler=scheduler,
                         ranges={k: list(v) for k, v in ranges.items()})
 
 
 def _evaluation(section: dict) -> EvaluationParams:
-    _no_unknown(section, {"seeds", "evaluations", "mode", "n_jobs"}, "evaluation.")
-    mode = section.get("mode", "three")
-    _require(mode in MODES, f"evaluation.mode: must be one of {', '.join(MODES)}, got {mode!r}")
+    _no_unknown(section, {"seeds", "evaluations", "n_jobs"}, "evaluation.")
     return EvaluationParams(seeds=_integer(section.get("seeds"), "evaluation.seeds"),
                             evaluations=_integer(section.get("evaluations"), "evaluation.evaluations"),
-                            mode=mode, n_jobs=_integer(section.get("n_jobs", 1), "evaluation.n_jobs"))
+                            n_jobs=_integer(section.get("n_jobs", 1), "evaluation.n_jobs"))
 
 
 def _report(section: dict) -> ReportParams:

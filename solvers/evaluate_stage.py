@@ -81,8 +81,8 @@ def plan(params: StudyParams, algorithm: str) -> list[RunSpec]:
         group = item["group"] if params.tuning.per == "test_case" else item["name"]
         ref = reference[item["name"]]
         exact_front = ref["file"] if ref["exact"] else None
-        configs = {"tuned": tuned_config(algorithm, group, evaluation.mode),
-                   "default": default_config(algorithm, evaluation.mode)}
+        configs = {"tuned": tuned_config(algorithm, group, params.mode),
+                   "default": default_config(algorithm, params.mode)}
         for variant in VARIANTS:
             for seed in evaluation_seeds(evaluation.seeds):
                 run_key = key(instance=digest, config=configs[variant], seed=seed,
@@ -134,7 +134,7 @@ def run_all(params: StudyParams, algorithm: str) -> dict:
     for r in failed:
         print(f"evaluate@{algorithm}: FAILED {r['instance']} {r['variant']} seed {r['seed']}: {r['error']}")
     summary = {"algorithm": algorithm, "evaluations": params.evaluation.evaluations,
-               "seeds": params.evaluation.seeds, "mode": params.evaluation.mode,
+               "seeds": params.evaluation.seeds, "mode": params.mode,
                "runs": records, "failed": len(failed),
                "run_seconds": sum(r["seconds"] for r in records if r["status"] == "ok"),
                "seconds": time.perf_counter() - started}

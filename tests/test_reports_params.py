@@ -50,7 +50,8 @@ def _broken(edit):
     (lambda r: r["profiles"]["quick"]["tuning"].update(trails=3), "unknown key tuning.trails"),
     (lambda r: r["tuning"]["ranges"].update(cr=[1.0, 0.5]), "tuning.ranges.cr"),
     (lambda r: r["profiles"]["quick"]["instances"]["generated"].update(sizes=[-50]), "sizes[0]"),
-    (lambda r: r["evaluation"].update(mode="both"), "evaluation.mode"),
+    (lambda r: r.update(mode="both"), "mode: must be one of three, weighted"),
+    (lambda r: r["tuning"].update(objectives=["hv", "speed"]), "tuning.objectives"),
 ])
 def test_bad_params_get_one_line_errors(edit, message):
     with pytest.raises(InputError) as error:

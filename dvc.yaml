@@ -1,0 +1,112 @@
+# The study pipeline: `dvc repro` (or `flyover study`) reruns exactly what changed.
+# Each stage runs one package, reads params.yaml's shared section merged with
+# profiles.<profile>.<section>, and writes only its outputs. data/ is never committed to git.
+stages:
+  instances:
+    cmd: python -m instances.stage
+    params:
+      - profile
+      - instances
+      - profiles.${profile}.instances
+    deps:
+      - instances/stage.py
+      - instances/generator.py
+      - instances/matfile.py
+      - instances/model.py
+    outs:
+      - data/instances
+
+  reference:
+    cmd: python -m solvers.reference_stage
+    params:
+      - profile
+      - reference
+      - profiles.${profile}.reference
+    deps:
+      - data/instances
+      - solvers/reference_stage.py
+      - solvers/exact
+      - solvers/objectives.py
+    outs:
+      - data/reference
+
+  tune:
+    foreach: ${algorithms}
+    do:
+      cmd: python -m tuning.stage ${item}
+      params:
+        - profile
+        - mode
+        - tuning
+        - profiles.${profile}.tuning
+      deps:
+        - data/instances
+        - data/reference
+        - tuning
+        - solvers/emo
+        - solvers/indicators.py
+        - solvers/objectives.py
+      outs:
+        - data/tuning/${item}
+        # SMAC3's run folders: kept across reruns so an interrupted tuning resumes
+        - data/cache/tuning/${item}:
+            persist: true
+            cache: false
+
+  evaluate:
+    foreach: ${algorithms}
+    do:
+      cmd: python -m solvers.evaluate_stage ${item}
+      params:
+        - profile
+        - mode
+        - evaluation
+        - profiles.${profile}.evaluation
+      deps:
+        - data/instances
+        - data/reference
+        - data/tuning/${item}
+        - solvers/evaluate_stage.py
+        - solvers/emo
+        - solvers/indicators.py
+        - solvers/objectives.py
+        - tuning/runner.py
+      outs:
+        - data/evaluation/${item}.json
+        # one file per finished run: kept across reruns so an interrupted stage loses nothing
+        - data/runs/${item}:
+            persist: true
+            cache: false
+
+  report:
+    cmd: python -m reports.stage
+    params:
+      - profile
+      - algorithms
+      - mode
+      - report
+      - profiles.${profile}
+    deps:
+      - data/instances
+      - data/reference
+      - data/tuning
+      - data/evaluation
+      - data/runs
+      - reports/stage.py
+      - reports/scoring.py
+      - reports/tables.py
+      - reports/stats.py
+      - reports/figures.py
+      - reports/readme.py
+      - solvers/indicators.py
+    outs:
+      - reports/out
+      - reports/README.md
+    metrics:
+      - reports/metrics.json
+    plots:
+      - reports/plots/convergence.csv:
+          x: evaluations
+          title: HV convergence (study box, median over instances and seeds)
+          x_label: function evaluations
+          y_label: HV (study box, 2-D)

@@ -1,0 +1,105 @@
+"""Pipeline stage ``tune@ALGORITHM``: tuned configurations of one algorithm in ``data/tuning/``.
+
+Reads params.yaml's ``tuning`` section (and the shared ``mode``). One tuning per test case (its
+instances as the training set) or per instance (``tuning.per``), through ``tuning.tuner.tune``
+with the tuning seeds of ``tuning.seeds.tuning_seeds`` (never used by the evaluation stage).
+
+SMAC3's run folder lives in ``data/cache/tuning/ALGORITHM/GROUP-KEY/`` (a persistent DVC
+output): KEY hashes the settings and the instances' content, so an interrupted tuning resumes from
+its run history, and a finished one is reused as long as nothing it depends on changed. The
+stage's output is ``data/tuning/ALGORITHM/GROUP.json`` (TUNED.json) plus ``index.json``.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import sys
+import time
+from dataclasses import asdict
+from pathlib import Path
+
+from instances.errors import InputError
+from flyover.io import write_json
+from reports.cache import instance_digest, key
+from reports.params import StudyParams, run_stage
+
+INSTANCES = Path("data/instances/index.json")
+REFERENCE = Path("data/reference/index.json")
+CACHE = Path("data/cache/tuning")
+OUT = Path("data/tuning")
+
+
+def groups(params: StudyParams) -> dict[str, list[dict]]:
+    """Training sets: test case -> its instances, or instance -> itself."""
+    out: dict[str, list[dict]] = {}
+    for item in json.loads(INSTANCES.read_text())["instances"]:
+        name = item["group"] if params.tuning.per == "test_case" else item["name"]
+        out.setdefault(name, []).append(item)
+    return out
+
+
+def settings_for(params: StudyParams, algorithm: str, group: str, items: list[dict]):
+    from instances.matfile import load
+    from tuning.seeds import tuning_seeds
+    from tuning.tuner import TuningSettings
+
+    reference = json.loads(REFERENCE.read_text())["instances"]
+    tuning = params.tuning
+    fields = dict(algorithm=algorithm, instances=tuple(i["file"] for i in items),
+                  evaluations=tuning.evaluations, trials=tuning.trials,
+                  objectives=tuple(tuning.objectives), seeds=tuple(tuning_seeds(tuning.seeds)),
+                  mode=params.mode, ranges={k: tuple(v) for k, v in tuning.ranges.items()},
+                  per=tuning.per, references=tuple(reference[i["name"]]["file"] for i in items),
+                  workers=tuning.workers, dask_scheduler=tuning.dask_scheduler)
+    digests = [instance_digest(load(i["file"])) for i in items]
+    exact = [reference[i["name"]]["exact"] for i in items]
+    same = {k: v for k, v in fields.items() if k not in ("workers", "dask_scheduler")}
+    run_dir = CACHE / algorithm / f"{group}-{key(settings=same, instances=digests, exact=exact)}"
+    return TuningSettings(run_dir=str(run_dir), **fields)
+
+
+def tune_group(params: StudyParams, algorithm: str, group: str, items: list[dict]) -> dict:
+    from tuning.tuner import tune
+
+    settings = settings_for(params, algorithm, group, items)
+    finished = Path(settings.run_dir) / "TUNED.json"
+    started = time.perf_counter()
+    cached = finished.exists()
+    if not cached:
+        Path(settings.run_dir).mkdir(parents=True, exist_ok=True)
+        tune(settings, out=finished, progress=sys.stderr.isatty())
+    target = OUT / algorithm / f"{group}.json"
+    target.parent.mkdir(parents=True, exist_ok=True)
+    shutil.copyfile(finished, target)
+    tuned = json.loads(target.read_text())
+    return {"instances": [i["name"] for i in items], "file": str(target), "run_dir": settings.run_dir,
+            "cached": cached, "trials": tuned.get("trials"), "incumbent": tuned.get("incumbent"),
+            "tuning_seconds": tuned.get("seconds"), "seconds": time.perf_counter() - started}
+
+
+def run_all(params: StudyParams, algorithm: str) -> dict:
+    started = time.perf_counter()
+    out = OUT / algorithm
+    if out.exists():
+        shutil.rmtree(out)
+    summary = {}
+    for group, items in groups(params).items():
+        summary[group] = tune_group(params, algorithm, group, items)
+        entry = summary[group]
+        print(f"tune@{algorithm}: {group}: {entry['trials']} trials"
+              f"{' (cached)' if entry['cached'] else ''}, incumbent {entry['incumbent']}")
+    index = {"algorithm": algorithm, "per": params.tuning.per, "mode": params.mode,
+             "tuning": asdict(params.tuning), "groups": summary, "seconds": time.perf_counter() - started}
+    write_json(out / "index.json", index)
+    return index
+
+
+def main(params: StudyParams, argv) -> None:
+    if len(argv) != 1 or argv[0] not in params.algorithms:
+        raise InputError(f"usage: python -m tuning.stage ALGORITHM (one of {', '.join(params.algorithms)})")
+    run_all(params, argv[0])
+
+
+if __name__ == "__main__":
+    sys.exit(run_stage("tune", main))
