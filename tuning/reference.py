@@ -78,16 +78,17 @@ class SeenFronts:
 
 # ---- a head start for the union -----------------------------------------------------------------
 
-def supported_points(instance, partitions: int = 4) -> np.ndarray:
+def supported_points(instance, partitions: int = 6) -> np.ndarray:
     """Exact Pareto-optimal points to start a seen-front union from: the lexicographic
-    single-objective optima and the weighted-sum optima over a simplex lattice of weights (each one
-    Dijkstra on the state graph). Without them the first run on an instance would be its own
+    single-objective optima and the weighted-sum optima for the strictly positive weights of a
+    simplex lattice (a zero weight could return a dominated tie; each point is one Dijkstra on
+    the state graph). Without them the first run on an instance would be its own
     reference (IGD+ = 0), favouring whichever configuration SMAC3 happens to try first."""
     from solvers.exact.dijkstra import optimum, single_objective_optima
 
     points = [s.objectives for s in single_objective_optima(instance)]
-    for i in range(partitions + 1):
-        for j in range(partitions + 1 - i):
+    for i in range(1, partitions):
+        for j in range(1, partitions - i):
             weights = (i / partitions, j / partitions, (partitions - i - j) / partitions)
             points.append(optimum(instance, weights).objectives)
     return np.array(points, dtype=float)

@@ -1,0 +1,129 @@
+"""The target runner: indicators of a real NSGA-II run, recomputed independently with moocore;
+the seen-front union; SMAC3's costs."""
+
+from __future__ import annotations
+
+import json
+import multiprocessing
+
+import moocore
+import numpy as np
+import pytest
+
+from flyover.io import write_json
+from instances.generator import generate
+from instances.matfile import save
+from instances.errors import InputError
+from solvers.emo.run import RunConfig, solve
+from solvers.exact.dijkstra import reference_box
+from solvers.exact.pareto import pareto_front
+from solvers.objectives import OBJECTIVES
+from tuning.reference import SeenFronts, read_front_points, supported_points
+from tuning.runner import CRASH_COST, costs, evaluate, instance_key, split_key, target
+
+CONFIG = {"algorithm": "nsga2", "pop_size": 20, "cr": 0.9, "mp": 1.0, "mu": None, "mode": "three"}
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("runner")
+    instance = generate(10, 1, seed=5, levels=6)
+    path = save(instance, folder / f"{instance.name}.mat")
+    front = pareto_front(instance, OBJECTIVES)
+    assert front.exact
+    front_file = write_json(folder / "tiny.front.json", front.to_json(instance))
+    return instance, str(path), str(front_file), front.points(), folder
+
+
+def _normalised(F, ideal, nadir):
+    span = np.where(nadir - ideal > 0, nadir - ideal, 1.0)
+    return (np.asarray(F) - ideal) / span
+
+
+def test_indicators_against_the_exact_front(tiny):
+    instance, path, front_file, exact, _ = tiny
+    indicators, result = evaluate(CONFIG, path, 2**31, evaluations=400, exact_front=front_file)
+    ideal, _ = reference_box(instance)
+    nadir = exact.max(axis=0)  # exact box: the exact front's nadir
+    F = np.unique(result.F, axis=0)
+    F = F[moocore.is_nondominated(F)]
+    ref = np.full(3, 1.1)
+    hv = moocore.hypervolume(_normalised(F, ideal, nadir), ref=ref)
+    hv_exact = moocore.hypervolume(_normalised(exact, ideal, nadir), ref=ref)
+    assert indicators["hv"] == pytest.approx(hv, abs=1e-12)
+    assert indicators["hv_ratio"] == pytest.approx(hv / hv_exact, abs=1e-12)
+    assert 0.0 <= indicators["hv_ratio"] <= 1.0 + 1e-12
+    assert indicators["igd_plus"] == pytest.approx(
+        moocore.igd_plus(_normalised(F, ideal, nadir), _normalised(exact, ideal, nadir)), abs=1e-12)
+    assert indicators["count"] == len(F) and indicators["reference"] == "exact"
+    again = target(CONFIG, path, 2**31, evaluations=400, exact_front=front_file)  # what the tuner calls
+    assert {k: v for k, v in again.items() if k != "seconds"} == {k: v for k, v in indicators.items() if k != "seconds"}
+
+
+def test_seen_fronts_union_is_the_reference_without_exact_front(tiny, tmp_path):
+    instance, path, _, _, _ = tiny
+    store = SeenFronts(tmp_path / "seen")
+    start = supported_points(instance)
+    store.merge(instance.name, start)
+    first, run1 = evaluate(CONFIG, path, 2**31, evaluations=300, seen_fronts=str(tmp_path / "seen"))
+    second, run2 = evaluate(dict(CONFIG, pop_size=30), path, 2**31 + 1, evaluations=300,
+                            seen_fronts=str(tmp_path / "seen"))
+    everything = np.vstack([start, run1.F, run2.F])
+    expected = np.unique(everything, axis=0)
+    expected = expected[moocore.is_nondominated(expected)]
+    union = store.points(instance.name)
+    assert np.array_equal(np.unique(union, axis=0), expected)
+    assert first["reference"] == second["reference"] == "seen"
+    ideal, payoff_nadir = reference_box(instance)
+    F2 = np.unique(run2.F, axis=0)
+    F2 = F2[moocore.is_nondominated(F2)]
+    assert second["igd_plus"] == pytest.approx(moocore.igd_plus(
+        _normalised(F2, ideal, payoff_nadir), _normalised(union, ideal, payoff_nadir)), abs=1e-12)
+    assert second["hv_ratio"] == pytest.approx(second["hv"] / 1.1 ** 3)
+
+
+def test_supported_points_are_not_dominated_by_the_exact_front(tiny):
+    instance, _, _, exact, _ = tiny
+    points = supported_points(instance)
+    for p in points:  # each supported point is Pareto-optimal: no exact point strictly dominates it
+        assert not np.any(np.all(exact <= p + 1e-9, axis=1) & np.any(exact < p - 1e-9, axis=1))
+
+
+def _merge(args):
+    folder, name, seed = args
+    rng = np.random.default_rng(seed)
+    F = rng.random((40, 3))
+    for row in F:
+        SeenFronts(folder).merge(name, row[None, :])
+    return F
+
+
+def test_parallel_merges_lose_no_point(tmp_path):
+    with multiprocessing.get_context("spawn").Pool(2) as pool:
+        parts = pool.map(_merge, [(str(tmp_path), "x", s) for s in range(2)])
+    everything = np.vstack(parts)
+    expected = everything[moocore.is_nondominated(everything)]
+    union = SeenFronts(tmp_path).points("x")
+    assert np.array_equal(np.unique(union, axis=0), np.unique(expected, axis=0))
+
+
+def test_costs_and_keys():
+    indicators = {"hv": 0.5, "hv_ratio": 0.8, "igd_plus": 3.0, "count": 7}
+    assert costs(indicators, ("hv", "igd+", "count")) == {"1-hv": pytest.approx(0.2), "igd+": 0.75, "-count": -7.0}
+    assert costs(indicators, ("hv",)) == {"1-hv": pytest.approx(0.2)}
+    worst = {"hv": 0.0, "hv_ratio": 0.0, "igd_plus": float("inf"), "count": 0}
+    assert costs(worst, ("hv", "igd+", "count")) == CRASH_COST
+    assert split_key(instance_key("/a/b::c/TestCase1_1.mat", 2**31 + 3)) == ("/a/b::c/TestCase1_1.mat", 2**31 + 3)
+
+
+def test_bad_inputs(tiny, tmp_path):
+    _, path, front_file, _, _ = tiny
+    with pytest.raises(InputError, match="seen-fronts folder"):
+        target(CONFIG, path, 2**31, evaluations=300)
+    with pytest.raises(InputError, match="population size"):
+        target(dict(CONFIG, pop_size=2), path, 2**31, evaluations=300, exact_front=front_file)
+    not_exact = json.loads(open(front_file).read()) | {"exact": False}
+    other = write_json(tmp_path / "not-exact.json", not_exact)
+    with pytest.raises(InputError, match="not an exact"):
+        target(CONFIG, path, 2**31, evaluations=300, exact_front=str(other))
+    assert read_front_points(other)[1] is False

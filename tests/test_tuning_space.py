@@ -1,0 +1,122 @@
+"""Configuration spaces: SPEC §6 defaults, ranges from params, one-line errors out of range."""
+
+from __future__ import annotations
+
+import pytest
+
+from flyover.cli import main
+from instances.errors import InputError
+from solvers.emo.run import RunConfig
+from tuning.seeds import evaluation_seeds, is_evaluation_seed, is_tuning_seed, tuning_seeds
+from tuning.space import (FIXED, PER_LENGTH, TASK_RANGES, check_ranges, config_space, from_run_values,
+                          to_run_values)
+
+SPEC_DEFAULTS = {"nsga2": (100, 0.9), "nsga3": (92, 1.0), "spea2": (100, 0.8)}
+
+
+@pytest.mark.parametrize("algorithm", sorted(SPEC_DEFAULTS))
+def test_defaults_are_spec_6(algorithm):
+    space = config_space(algorithm, TASK_RANGES)
+    default = to_run_values(space.get_default_configuration(), algorithm)
+    pop, cr = SPEC_DEFAULTS[algorithm]
+    assert default == {"algorithm": algorithm, "pop_size": pop, "cr": cr, "mp": 1.0, "mu": None, "mode": "three"}
+    assert space["mu_rule"].default_value == PER_LENGTH
+
+
+def test_space_bounds_follow_the_ranges():
+    ranges = {"pop_size": [30, 200], "cr": [0.6, 1.0], "mp": [0.1, 1.0], "mu": [0.0, 0.3]}
+    space = config_space("nsga2", ranges)
+    for name, (low, high) in ranges.items():
+        assert (space[name].lower, space[name].upper) == (low, high)
+    for config in space.sample_configuration(200):
+        values = to_run_values(config, "nsga2")
+        RunConfig(**values).validate()
+        assert 30 <= values["pop_size"] <= 200 and 0.6 <= values["cr"] <= 1.0 and 0.1 <= values["mp"] <= 1.0
+        assert (values["mu"] is None) == (config["mu_rule"] == PER_LENGTH)
+        if values["mu"] is not None:
+            assert 0.0 <= values["mu"] <= 0.3
+    rules = {c["mu_rule"] for c in space.sample_configuration(50)}
+    assert rules == {PER_LENGTH, FIXED}
+
+
+def test_run_values_round_trip():
+    space = config_space("spea2", TASK_RANGES)
+    for values in ({"pop_size": 20, "cr": 0.5, "mp": 0.0, "mu": None},
+                   {"pop_size": 300, "cr": 1.0, "mp": 1.0, "mu": 0.5},
+                   {"pop_size": 57, "cr": 0.73, "mp": 0.2, "mu": 0.01}):
+        config = from_run_values(space, values)
+        assert to_run_values(config, "spea2") == dict(values, algorithm="spea2", mode="three")
+
+
+@pytest.mark.parametrize("values, words", [
+    ({"pop_size": 301, "cr": 0.9, "mp": 1.0, "mu": None}, "pop_size = 301 is outside [20, 300]"),
+    ({"pop_size": 19, "cr": 0.9, "mp": 1.0, "mu": None}, "pop_size = 19 is outside"),
+    ({"pop_size": 50.5, "cr": 0.9, "mp": 1.0, "mu": None}, "not an integer"),
+    ({"pop_size": 100, "cr": 1.3, "mp": 1.0, "mu": None}, "cr = 1.3 is outside [0.5, 1.0]"),
+    ({"pop_size": 100, "cr": 0.4, "mp": 1.0, "mu": None}, "cr = 0.4 is outside"),
+    ({"pop_size": 100, "cr": 0.9, "mp": -0.1, "mu": None}, "mp = -0.1 is outside [0.0, 1.0]"),
+    ({"pop_size": 100, "cr": 0.9, "mp": 1.0, "mu": 0.7}, "mu = 0.7 is outside [0.0, 0.5]"),
+    ({"pop_size": 100, "cr": "high", "mp": 1.0, "mu": None}, "not a number"),
+    ({"pop_size": 100, "mp": 1.0, "mu": None}, "lacks cr"),
+])
+def test_out_of_range_values_are_one_line_errors(values, words):
+    space = config_space("nsga2", TASK_RANGES)
+    with pytest.raises(InputError) as error:
+        from_run_values(space, values)
+    assert words in str(error.value) and "\n" not in str(error.value)
+
+
+@pytest.mark.parametrize("ranges, words", [
+    ({"pop_size": [20, 300], "cr": [0.5, 1.0], "mp": [0.0, 1.0]}, "'mu' is missing"),
+    (dict(TASK_RANGES, cr=[1.0, 0.5]), "low < high"),
+    (dict(TASK_RANGES, cr=[0.5, 1.3]), "cr must lie in [0, 1]"),
+    (dict(TASK_RANGES, pop_size=[20.5, 300]), "integers"),
+    (dict(TASK_RANGES, seed=[1, 2]), "unknown tuning range 'seed'"),
+    (dict(TASK_RANGES, mu=0.1), "[low, high]"),
+])
+def test_bad_ranges_are_one_line_errors(ranges, words):
+    with pytest.raises(InputError) as error:
+        check_ranges(ranges)
+    assert words in str(error.value) and "\n" not in str(error.value)
+
+
+def test_default_outside_the_ranges_is_refused():
+    with pytest.raises(InputError, match="default value pop_size = 100 is outside"):
+        config_space("nsga2", dict(TASK_RANGES, pop_size=[20, 60]))
+
+
+def test_command_line_errors_are_one_line(tmp_path, capsys):
+    params = tmp_path / "params.yaml"
+    params.write_text("tuning:\n  ranges: {pop_size: [20, 300], cr: [0.5, 1.3], mp: [0, 1], mu: [0, 0.5]}\n")
+    instance = tmp_path / "x.mat"
+    instance.write_bytes(b"")
+    cases = [
+        (["--params", str(params)], "cr must lie in [0, 1]"),
+        (["--algorithm", "nsga4"], "unknown algorithm 'nsga4'"),
+        (["--objectives", "igd+"], "--objectives must be hv,igd+,count or hv"),
+        (["--evaluations", "100"], "evaluations (100) must cover the largest population"),
+        (["--trials", "0"], "trials must be an integer >= 1"),
+        (["--instances", str(tmp_path / "missing.mat")], "no such instance file"),
+    ]
+    for change, words in cases:
+        args = {"--algorithm": "nsga2", "--instances": str(instance), "--evaluations": "500",
+                "--out": str(tmp_path / "t.json"), "--workers": "1"}
+        args.update(dict(zip(change[::2], change[1::2])))
+        assert main(["tune", *[x for kv in args.items() for x in kv]]) == 2
+        err = capsys.readouterr().err
+        assert words in err and err.count("\n") == 1, err
+    assert not (tmp_path / "t.json").exists()
+
+
+# ---- seeds --------------------------------------------------------------------------------------
+
+def test_tuning_and_evaluation_seeds_are_disjoint():
+    tuning, evaluation = tuning_seeds(10_000), evaluation_seeds(10_000)
+    assert len(set(tuning)) == len(tuning) and len(set(evaluation)) == len(evaluation)
+    assert not set(tuning) & set(evaluation)
+    assert all(is_tuning_seed(s) and not is_evaluation_seed(s) for s in tuning)
+    assert all(is_evaluation_seed(s) and not is_tuning_seed(s) for s in evaluation)
+    assert max(tuning) < 2**32  # valid numpy seeds
+    assert tuning_seeds(3) == tuning_seeds(5)[:3] and evaluation_seeds(3) == [0, 1, 2]
+    with pytest.raises(InputError):
+        tuning_seeds(-1)

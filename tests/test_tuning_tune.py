@@ -1,0 +1,190 @@
+"""End-to-end tunings on small generated instances: a valid TUNED.json, the single-objective mode,
+crashed trials, resume after a kill of a real ``flyover tune`` process, a real Dask cluster."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from instances.generator import generate
+from instances.matfile import save
+from tuning.resume import JOURNAL, read_journal
+from tuning.runner import split_key, target
+from tuning.seeds import evaluation_seeds, is_tuning_seed, tuning_seeds
+from tuning.space import TASK_RANGES
+from tuning.tuner import TuningSettings, pick, tune
+
+RANGES = dict(TASK_RANGES, pop_size=[20, 100])
+FLYOVER = str(Path(sys.executable).with_name("flyover"))
+
+
+@pytest.fixture(scope="module")
+def instances(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("train")
+    return tuple(str(save(inst, folder / f"{inst.name}.mat"))
+                 for inst in (generate(10, v, seed=11, levels=6) for v in (1, 2)))
+
+
+def _settings(instances, run_dir, **changes):
+    values = dict(algorithm="nsga2", instances=instances, evaluations=200, run_dir=str(run_dir), trials=6,
+                  seeds=tuple(tuning_seeds(2)), ranges=RANGES, workers=1)
+    return TuningSettings(**(values | changes))
+
+
+def _history(run_dir) -> dict:
+    return json.loads((Path(run_dir) / "smac" / "0" / "runhistory.json").read_text())
+
+
+def _finished(history) -> dict:
+    """{(config values, instance key): cost} of the finished trials."""
+    return {(json.dumps(history["configs"][str(e["config_id"])], sort_keys=True), e["instance"]): e["cost"]
+            for e in history["data"] if e["status"] != 0}
+
+
+def test_tiny_tuning_writes_a_valid_file(instances, tmp_path):
+    out = tmp_path / "TUNED.json"
+    tune(_settings(instances, tmp_path / "run"), out=out, progress=False)
+    tuned = json.loads(out.read_text())
+    assert {"algorithm", "default", "incumbent", "pareto_configs", "trials", "instances", "seeds", "seconds",
+            "mode", "objectives", "failed_trials", "rule"} <= set(tuned)
+    assert tuned["algorithm"] == "nsga2" and tuned["trials"] == 6 and tuned["failed_trials"] == []
+    assert tuned["objectives"] == ["hv", "igd+", "count"] and tuned["smac"]["multi_objective"] == "ParEGO"
+    assert tuned["default"] == {"algorithm": "nsga2", "pop_size": 100, "cr": 0.9, "mp": 1.0, "mu": None,
+                                "mode": "three"}
+    assert tuned["instances"] == [Path(p).stem for p in instances]
+    # honest protocol: only tuning seeds, none of them an evaluation seed
+    assert tuned["seeds"] == tuning_seeds(2) and all(is_tuning_seed(s) for s in tuned["seeds"])
+    assert not set(tuned["seeds"]) & set(evaluation_seeds(1000))
+    history = _history(tmp_path / "run")
+    assert {split_key(e["instance"])[1] for e in history["data"]} <= set(tuned["seeds"])
+    assert len(history["data"]) == 6 == len(read_journal(tmp_path / "run" / "smac" / "0" / JOURNAL))
+    # the incumbent follows the documented rule over the Pareto set, inside the ranges
+    pareto = tuned["pareto_configs"]
+    assert tuned["incumbent"] in [p["config"] for p in pareto]
+    best = max(pareto, key=lambda p: (p["indicators"]["hv_ratio"], -p["indicators"]["igd_plus"], p["trials"]))
+    assert tuned["incumbent"] == best["config"]
+    for p in pareto:
+        c = p["config"]
+        assert 20 <= c["pop_size"] <= 100 and 0.5 <= c["cr"] <= 1 and 0 <= c["mp"] <= 1
+        assert c["mu"] is None or 0 <= c["mu"] <= 0.5
+    # what is reported is what ran: rerun one trial of the incumbent and compare its indicators
+    config_id = next(int(i) for i, values in history["configs"].items()
+                     if values["pop_size"] == tuned["incumbent"]["pop_size"] and values["cr"] == tuned["incumbent"]["cr"])
+    entry = next(e for e in history["data"] if e["config_id"] == config_id)
+    path, seed = split_key(entry["instance"])
+    again = target(tuned["incumbent"], path, seed, evaluations=200, seen_fronts=str(tmp_path / "run" / "seen-fronts"))
+    recorded = entry["additional_info"]["indicators"]
+    assert (again["hv"], again["count"]) == (recorded["hv"], recorded["count"])
+
+
+def test_single_objective_hv_mode(instances, tmp_path):
+    result = tune(_settings(instances, tmp_path / "run", objectives=("hv",), trials=4), out=tmp_path / "t.json",
+                  progress=False)
+    tuned = json.loads((tmp_path / "t.json").read_text())
+    assert tuned["objectives"] == ["hv"] and tuned["smac"]["multi_objective"] is None
+    assert len(tuned["pareto_configs"]) == 1 and tuned["incumbent"] == tuned["pareto_configs"][0]["config"]
+    assert result.trials == 4
+    assert all(isinstance(e["cost"], float) for e in _history(tmp_path / "run")["data"])
+
+
+def test_a_crashing_trial_is_recorded_and_tuning_goes_on(instances, tmp_path, monkeypatch):
+    import solvers.emo.run as run
+
+    real_solve = run.solve
+
+    def solve_failing_for_the_default(instance, config, *args, **kwargs):
+        if config.pop_size == 100:  # the default configuration: the very first trial
+            raise RuntimeError("solver failure for this configuration")
+        return real_solve(instance, config, *args, **kwargs)
+
+    monkeypatch.setattr(run, "solve", solve_failing_for_the_default)
+    out = tmp_path / "t.json"
+    tune(_settings(instances, tmp_path / "run", trials=6), out=out, progress=False)
+    tuned = json.loads(out.read_text())
+    assert tuned["trials"] == 6
+    assert tuned["failed_trials"], "the default's trials crashed"
+    for failed in tuned["failed_trials"]:
+        assert failed["status"] == "crashed" and "solver failure" in failed["error"]
+        assert failed["seed"] in tuned["seeds"]
+    assert tuned["incumbent"]["pop_size"] != 100
+    statuses = [e["status"] for e in _history(tmp_path / "run")["data"]]
+    assert statuses.count(1) == 6 - len(tuned["failed_trials"]) and 0 not in statuses
+
+
+@pytest.mark.parametrize("stop", [signal.SIGKILL, signal.SIGINT])
+def test_resume_after_kill_loses_no_finished_trial(instances, tmp_path, stop):
+    run_dir, out = tmp_path / "run", tmp_path / "TUNED.json"
+    command = [FLYOVER, "tune", "--algorithm", "nsga2", "--instances", *instances, "--trials", "8",
+               "--evaluations", "1500", "--seeds", "3", "--workers", "1", "--run-dir", str(run_dir),
+               "--out", str(out), "--params", str(_params(tmp_path))]
+    journal = run_dir / "smac" / "0" / JOURNAL
+    process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 90
+    while len(read_journal(journal)) < 3 and time.time() < deadline and process.poll() is None:
+        time.sleep(0.02)
+    process.send_signal(stop)
+    _, err = process.communicate(timeout=60)
+    assert process.returncode == (130 if stop == signal.SIGINT else -signal.SIGKILL), err
+    assert not out.exists(), "stopped before the end"
+    try:  # a kill may cut the run history short while SMAC3 writes it: the journal has it all
+        history = _history(run_dir)
+    except json.JSONDecodeError:
+        assert stop == signal.SIGKILL
+        history = {"data": [], "configs": {}}
+    before = _finished(history) | {
+        (json.dumps(e["config"], sort_keys=True), e["instance"]): e["cost"] for e in read_journal(journal)}
+    assert 3 <= len(before) < 8
+    # on SIGINT SMAC3 saves on the way out, the interrupted trial (if one was running) as RUNNING
+    assert [e["status"] for e in history["data"]].count(0) <= (1 if stop == signal.SIGINT else 0)
+    rerun = subprocess.run(command, capture_output=True, text=True, timeout=120)
+    assert rerun.returncode == 0, rerun.stderr
+    after = _finished(_history(run_dir))
+    assert all(after.get(key) == cost for key, cost in before.items()), "a finished trial was lost or changed"
+    assert len(after) == 8 == json.loads(out.read_text())["trials"]
+    assert len(_history(run_dir)["data"]) == 8  # nothing left RUNNING
+    assert len(read_journal(journal)) == 8  # no finished trial ran twice
+
+
+def test_rerun_with_other_settings_is_refused(instances, tmp_path, capsys):
+    from flyover.cli import main
+
+    args = ["tune", "--algorithm", "nsga2", "--instances", *instances, "--trials", "2", "--evaluations", "200",
+            "--seeds", "1", "--workers", "1", "--run-dir", str(tmp_path / "run"), "--out", str(tmp_path / "t.json"),
+            "--params", str(_params(tmp_path)), "--quiet"]
+    assert main(args) == 0
+    assert main(args) == 0  # the same tuning again: already finished, same result
+    args[args.index("--evaluations") + 1] = "300"
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert "other settings (evaluations differ)" in err and err.count("\n") == 1
+
+
+def test_dask_cluster_over_tcp(instances, tmp_path):
+    from distributed import Client, LocalCluster
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1", protocol="tcp",
+                      dashboard_address=":0") as cluster:
+        address = cluster.scheduler_address
+        assert address.startswith("tcp://127.0.0.1:")
+        with Client(address) as client:
+            worker_pids = set(client.run(os.getpid).values())
+        out = tmp_path / "t.json"
+        tune(_settings(instances, tmp_path / "run", trials=6, dask_scheduler=address, workers=2), out=out,
+             progress=False)
+    tuned = json.loads(out.read_text())
+    assert tuned["trials"] == 6 and tuned["smac"]["workers"] == "scheduler"
+    pids = {e["additional_info"]["pid"] for e in _history(tmp_path / "run")["data"]}
+    assert pids <= worker_pids and os.getpid() not in pids
+
+
+def _params(folder: Path) -> Path:
+    path = folder / "params.yaml"
+    path.write_text("tuning:\n  ranges: {pop_size: [20, 100], cr: [0.5, 1.0], mp: [0.0, 1.0], mu: [0.0, 0.5]}\n")
+    return path
