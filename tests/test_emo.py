@@ -61,6 +61,12 @@ def test_same_seed_same_file_other_seed_other_file(t1, t1_box):
     assert dump(5) != dump(6)
 
 
+def test_elementwise_evaluation_gives_the_same_run(t1, t1_box):
+    config = RunConfig("spea2", 10, 0.8, 1.0, None, "three")
+    batch = solve(t1, config, 200, 9, box=t1_box).to_json(t1, timing=False)
+    assert solve(t1, config, 200, 9, box=t1_box, elementwise=True).to_json(t1, timing=False) == batch
+
+
 def test_default_configs_follow_the_paper():
     assert default_config("nsga2") == RunConfig("nsga2", 100, 0.9, 1.0, None, "three")
     assert default_config("nsga3").pop_size == 92 and default_config("nsga3").cr == 1.0

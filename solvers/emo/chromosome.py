@@ -64,6 +64,7 @@ class MoveTable:
     successor_lists: tuple  # successors without the -1s, as Python lists (fast in the walk)
     low: np.ndarray  # (cells,) obstacle level
     high: np.ndarray  # (cells,) ceiling
+    marks: np.ndarray  # (cells,) bool scratch for the crossover's repeated-cell check, kept all False
 
     @classmethod
     def build(cls, instance: Instance) -> MoveTable:
@@ -77,7 +78,8 @@ class MoveTable:
             ok = inside & ~instance.unused[nxt] & ~instance.unused
             succ[ok, m] = nxt[ok]
         lists = tuple([int(v) for v in s if v >= 0] for s in succ)
-        return cls(instance, succ, lists, instance.obstacle.astype(np.int64), instance.ceiling.astype(np.int64))
+        return cls(instance, succ, lists, instance.obstacle.astype(np.int64), instance.ceiling.astype(np.int64),
+                   np.zeros(instance.n_cells, dtype=bool))
 
     def joins(self, c_from: np.ndarray, c_to: np.ndarray) -> np.ndarray:
         """Whether each c_from -> c_to is one allowed move (element-wise)."""

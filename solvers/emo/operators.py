@@ -18,6 +18,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 
 import numpy as np
+from numba import njit
 from pymoo.core.crossover import Crossover
 from pymoo.core.duplicate import DuplicateElimination
 from pymoo.core.mutation import Mutation
@@ -108,28 +109,61 @@ class RandomWalkSampling(Sampling):
 ONE, BOTH = "one", "both"
 
 
+@njit(cache=True)
+def _joins(successors, c_from, c_to) -> bool:
+    for m in range(successors.shape[1]):
+        if successors[c_from, m] == c_to:
+            return True
+    return False
+
+
+@njit(cache=True)
+def _no_repeat(marks, head, i, tail, j) -> bool:
+    for t in range(i + 1):
+        marks[head[t]] = True
+    ok = True
+    for t in range(j, len(tail)):
+        if marks[tail[t]]:
+            ok = False
+            break
+    for t in range(i + 1):
+        marks[head[t]] = False
+    return ok
+
+
+@njit(cache=True)
+def _find_join(successors, marks, head, tail, cut):
+    """(i, j, kind) with kind 0 no shift, 1 one parent, 2 both; kind -1 when nothing joins."""
+    last_i, last_j = len(head) - 2, len(tail) - 1  # the head never holds the goal, the tail does
+    for s in range(max(last_i - cut, last_j - cut - 1) + 1):
+        for kind_order in range(3):
+            if kind_order == 0:
+                i, j = cut, cut + 1 + s
+            elif s == 0:
+                break
+            elif kind_order == 1:
+                i, j = cut + s, cut + 1
+            else:
+                i, j = cut + s, cut + 1 + s
+            if i > last_i or j > last_j:
+                continue
+            if _joins(successors, head[i], tail[j]) and _no_repeat(marks, head, i, tail, j):
+                return i, j, 0 if s == 0 else (2 if kind_order == 2 else 1)
+    return -1, -1, -1
+
+
 def find_join(table: MoveTable, head: np.ndarray, tail: np.ndarray, cut: int):
     """Where the head parent's cells [:i+1] can be followed by the tail parent's cells [j:].
 
     Starts from the common cut (i, j) = (cut, cut + 1); if that does not join by an allowed move
     with no repeated cell, shifts the cut to the right by s = 1, 2, ... and at each s tries, in this
     order: the tail parent's cut only (i, j + s), the head parent's cut only (i + s, j), both cuts
-    (i + s, j + s). Returns (i, j, kind) with kind None (no shift), "one" or "both"; or None."""
-    n_head, n_tail = len(head) - 1, len(tail)  # i < n_head keeps the goal out of the head
-    candidates = []  # (s, order, i, j) for every (i, j) pair that joins by a move
-    s_tail = np.arange(0, n_tail - cut - 1)
-    ok = table.joins(np.full(len(s_tail), head[cut]), tail[cut + 1 + s_tail])
-    candidates += [(s, 0, cut, cut + 1 + s) for s in s_tail[ok].tolist()]
-    s_head = np.arange(1, n_head - cut)
-    ok = table.joins(head[cut + s_head], np.full(len(s_head), tail[cut + 1]))
-    candidates += [(s, 1, cut + s, cut + 1) for s in s_head[ok].tolist()]
-    s_both = np.arange(1, min(n_head - cut, n_tail - cut - 1))
-    ok = table.joins(head[cut + s_both], tail[cut + 1 + s_both])
-    candidates += [(s, 2, cut + s, cut + 1 + s) for s in s_both[ok].tolist()]
-    for s, order, i, j in sorted(candidates):
-        if not np.isin(tail[j:], head[:i + 1]).any():
-            return i, j, (None if s == 0 else (BOTH if order == 2 else ONE))
-    return None
+    (i + s, j + s). Returns (i, j, kind) with kind None (no shift), "one" or "both"; or None.
+    (A numba kernel: it is the hottest part of a run.)"""
+    i, j, kind = _find_join(table.successors, table.marks, head, tail, cut)
+    if kind < 0:
+        return None
+    return int(i), int(j), (None, ONE, BOTH)[kind]
 
 
 def cross_pair(table: MoveTable, head: Chromosome, tail: Chromosome, cut: int, counters: Counters) -> Chromosome:

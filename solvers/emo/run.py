@@ -22,7 +22,7 @@ from instances.model import Instance
 from solvers.emo.algorithms import ALGORITHMS, build_algorithm
 from solvers.emo.chromosome import MoveTable, chromosomes
 from solvers.emo.operators import Counters
-from solvers.emo.problem import THREE, WEIGHTED, PathProblem
+from solvers.emo.problem import THREE, WEIGHTED, ElementwisePathProblem, PathProblem
 from solvers.indicators import Box, box_for, hypervolume, igd_plus, nondominated
 from solvers.objectives import OBJECTIVES, Objectives
 from solvers.paths import Path
@@ -127,14 +127,15 @@ def check_budget(evaluations, config: RunConfig):
 
 
 def solve(instance: Instance, config: RunConfig, evaluations: int, seed: int, box: Box | None = None,
-          reference=None, progress: bool = False) -> RunResult:
+          reference=None, progress: bool = False, elementwise: bool = False) -> RunResult:
     """Run ``config`` on the instance for exactly ``evaluations`` function evaluations (fewer only
     if duplicate elimination can no longer produce new offspring).
 
     ``box`` is the exact box of the indicators (default: :func:`box_for` of the instance and the
     reference front). The weighted mode normalises by the ideal and payoff nadir,
     ``box_for(instance)``; a given ``box`` without a reference front is taken to be that box.
-    ``seconds`` counts the run only, not the boxes' exact optima."""
+    ``seconds`` counts the run only, not the boxes' exact optima. ``elementwise`` evaluates
+    through pymoo's element-wise path, one individual per call (same results; for benchmarks)."""
     config.validate()
     check_budget(evaluations, config)
     reference_F = _reference_points(reference)
@@ -145,7 +146,7 @@ def solve(instance: Instance, config: RunConfig, evaluations: int, seed: int, bo
         box = box_for(instance, reference_F)
     started = time.perf_counter()
     table, counters = MoveTable.build(instance), Counters()
-    problem = PathProblem(Objectives(instance), config.mode, weight_box)
+    problem = (ElementwisePathProblem if elementwise else PathProblem)(Objectives(instance), config.mode, weight_box)
     algorithm = build_algorithm(config, table, counters, problem.n_obj)
     algorithm.setup(problem, termination=MaximumFunctionCallTermination(evaluations),
                     seed=int(seed), verbose=False)
