@@ -106,3 +106,31 @@ def test_command_refuses_bad_parameters_in_one_line(tmp_path, capsys, argv, mess
     err = capsys.readouterr().err.strip()
     assert code == 2 and message in err and "\n" not in err
     assert not (tmp_path / "out.json").exists()
+
+
+def test_command_writes_the_same_file_for_the_same_seed(tmp_path):
+    from instances.matfile import save
+
+    instance = tiny_instance(11, rows=6, cols=7, levels=5)
+    save(instance, tmp_path / "tiny.mat")
+    outs = []
+    for k, extra in enumerate([[], [], ["--mode", "weighted", "--algorithm", "nsga3", "--pop", "8"]]):
+        out = tmp_path / f"front{k}.json"
+        argv = ["solve", "--instance", str(tmp_path / "tiny.mat"), "--algorithm", "spea2", "--evaluations", "120",
+                "--seed", "4", "--pop", "10", "--no-timing", "--quiet", "--out", str(out)] + extra
+        assert main(argv) == 0
+        outs.append(out)
+    assert outs[0].read_bytes() == outs[1].read_bytes()
+    front = json.loads(outs[0].read_text())
+    for key in ("instance", "objectives", "exact", "method", "seconds", "solutions", "algorithm", "config", "seed",
+                "evaluations", "history", "checkpoints", "counters"):
+        assert key in front
+    assert front["exact"] is False and front["seconds"] is None and front["evaluations"] == 120
+    assert front["config"] == {"algorithm": "spea2", "pop_size": 10, "cr": 0.8, "mp": 1.0, "mu": None, "mode": "three"}
+    weighted = json.loads(outs[2].read_text())
+    assert weighted["config"]["mode"] == "weighted" and weighted["config"]["algorithm"] == "nsga3"
+    # a front file as the reference: IGD+ appears in the history
+    out = tmp_path / "with_reference.json"
+    assert main(["solve", "--instance", str(tmp_path / "tiny.mat"), "--algorithm", "nsga2", "--evaluations", "40",
+                 "--seed", "1", "--pop", "8", "--reference", str(outs[0]), "--quiet", "--out", str(out)]) == 0
+    assert all(h["igd_plus"] is not None for h in json.loads(out.read_text())["history"])
