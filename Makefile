@@ -7,7 +7,7 @@ export PATH := $(abspath $(BIN)):$(PATH)
 .PHONY: study test setup demo clean
 
 study: setup
-	$(BIN)/flyover demo
+	$(BIN)/flyover study
 
 test: setup
 	$(BIN)/python -m pytest -n 2 -q

@@ -49,13 +49,14 @@ def fronts_figure(algorithms, points: dict, reference, title: str):
             ax.plot(reference[:, 0], reference[:, 1], "-", color="0.25", lw=1, drawstyle="steps-post",
                     label="reference front", zorder=1)
             ax.scatter(reference[:, 0], reference[:, 1], s=6, color="0.25", zorder=1)
-        for variant in ("default", "tuned"):
+        for variant, size in (("default", 30), ("tuned", 10)):  # tuned drawn smaller, on top
             F = np.asarray(points.get((algorithm, variant), np.zeros((0, 2))), dtype=float).reshape(-1, 2)
-            ax.scatter(F[:, 0], F[:, 1], s=16, color=PALETTE[variant], alpha=0.8, label=variant, zorder=2)
+            ax.scatter(F[:, 0], F[:, 1], s=size, color=PALETTE[variant], alpha=0.85, label=variant, zorder=2)
         ax.set_title(ALGORITHM_LABELS.get(algorithm, algorithm))
         ax.set_xlabel("combined length/energy (study box)")
     axes[0, 0].set_ylabel("risk (study box)")
-    axes[0, -1].legend(loc="upper right", fontsize=8)
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=3, fontsize=8, bbox_to_anchor=(0.5, -0.04))
     fig.suptitle(title)
     fig.tight_layout()
     return fig

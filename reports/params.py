@@ -16,8 +16,7 @@ from pathlib import Path
 import yaml
 
 from instances.errors import InputError
-
-ALGORITHMS = ("nsga2", "nsga3", "spea2")
+from solvers.emo.algorithms import ALGORITHMS  # the solvers' list: adding one there adds it here
 SECTIONS = ("instances", "reference", "tuning", "evaluation", "report")
 TUNED_PARAMETERS = ("pop_size", "cr", "mp", "mu")
 TUNING_OBJECTIVES = ("hv", "igd+", "count")

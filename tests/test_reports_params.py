@@ -66,3 +66,16 @@ def test_unreadable_files_name_the_file(tmp_path):
         load(bad)
     with pytest.raises(InputError, match="no such file"):
         load(tmp_path / "missing.yaml")
+
+
+def test_a_stage_with_a_bad_params_file_stops_with_one_line(tmp_path, monkeypatch, capsys):
+    from reports.params import run_stage
+
+    raw = copy.deepcopy(RAW)
+    raw["profile"] = "huge"
+    (tmp_path / "params.yaml").write_text(yaml.safe_dump(raw))
+    monkeypatch.chdir(tmp_path)
+    worked = []
+    assert run_stage("tune", lambda params, argv: worked.append(1), argv=[]) == 2
+    err = capsys.readouterr().err
+    assert not worked and err.count("\n") == 1 and "tune: error: params.yaml: unknown profile" in err

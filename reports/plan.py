@@ -1,0 +1,156 @@
+"""What a profile will run, and roughly how long it takes, before anything starts.
+
+Run time is modelled as evaluations x seconds per evaluation, the latter growing with the grid
+side n as (n / 50) ** 1.5 (paths get longer and the population's fronts larger). The rate at
+n = 50 is calibrated from the runs already stored in data/runs/ when there are any, else taken
+from a measurement on the development machine (2 cores, quick profile). Tuning adds SMAC3's
+overhead per trial; exact fronts are modelled from the T1 measurement (about 5 s) growing with
+the cell count.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from reports.params import StudyParams
+
+SECONDS_PER_EVALUATION_50 = 8e-4   # measured: 6,000-evaluation runs on T1 take about 5 s
+SIZE_EXPONENT = 1.5
+SMAC_SECONDS_PER_TRIAL = 1.0
+EXACT_SECONDS_50 = 5.0             # tri-objective exact front of a 50x50 case, graph included
+SUPPORTED_SECONDS_PER_WEIGHT_50 = 0.05
+PUBLIC_NAME = re.compile(r"TestCase(\d+)_(\d+)$")
+
+
+@dataclass(frozen=True)
+class PlannedInstance:
+    name: str
+    size: int
+    source: str
+    group: str
+
+
+@dataclass(frozen=True)
+class Plan:
+    instances: list[PlannedInstance]
+    missing_public: list[str]
+    exact_references: int
+    tuning_runs: int
+    evaluation_runs: int
+    seconds: dict          # stage -> estimated seconds
+    rate_50: float         # seconds per evaluation at n = 50 used
+    calibrated: bool
+
+    @property
+    def total_seconds(self) -> float:
+        return float(sum(self.seconds.values()))
+
+
+def planned_instances(params: StudyParams) -> tuple[list[PlannedInstance], list[str]]:
+    from instances.generator import PAPER_SIZES
+
+    p = params.instances
+    out, missing, taken = [], [], set()
+    for name in p.public:
+        file = Path(p.public_dir) / f"{name}.mat"
+        match = PUBLIC_NAME.match(name)
+        if not file.exists():
+            missing.append(str(file))
+            continue
+        size = 50 * int(match.group(1)) if match else _size_of(file)
+        if match:
+            taken.add((size, int(match.group(2))))
+        out.append(PlannedInstance(name, size, "public", _group(size, PAPER_SIZES)))
+    for size in p.sizes:
+        for version in p.versions:
+            if not (p.except_public and (size, version) in taken):
+                out.append(PlannedInstance(f"gen{size}_v{version}", size, "generated",
+                                           _group(size, PAPER_SIZES)))
+    return out, missing
+
+
+def _size_of(file: Path) -> int:
+    from instances.matfile import load
+
+    return load(file).shape[0]
+
+
+def _group(size: int, paper_sizes) -> str:
+    return f"T{paper_sizes.index(size) + 1}" if size in paper_sizes else f"{size}x{size}"
+
+
+def seconds_per_evaluation(runs=Path("data/runs"), index=Path("data/instances/index.json")):
+    """Rate at n = 50 from stored runs (median over runs, scaled by size), else the default."""
+    try:
+        sizes = {i["name"]: i["size"] for i in json.loads(Path(index).read_text())["instances"]}
+    except (OSError, ValueError, KeyError):
+        sizes = {}
+    rates = []
+    for file in Path(runs).glob("*/*/*.json"):
+        size = sizes.get(file.parent.name)
+        try:
+            run = json.loads(file.read_text())
+            rates.append(run["seconds"] / run["evaluations"] / (size / 50) ** SIZE_EXPONENT)
+        except (OSError, ValueError, KeyError, TypeError, ZeroDivisionError):
+            continue
+    if len(rates) >= 3:
+        return float(np.median(rates)), True
+    return SECONDS_PER_EVALUATION_50, False
+
+
+def make_plan(params: StudyParams) -> Plan:
+    instances, missing = planned_instances(params)
+    rate, calibrated = seconds_per_evaluation()
+    scale = {i.name: (i.size / 50) ** SIZE_EXPONENT for i in instances}
+    cells = {i.name: i.size * i.size for i in instances}
+    exact = [i for i in instances if cells[i.name] <= params.reference.exact_max_cells]
+    reference_seconds = sum(min(EXACT_SECONDS_50 * (cells[i.name] / 2500) ** 1.5, params.reference.time_limit)
+                            for i in exact)
+    reference_seconds += sum(SUPPORTED_SECONDS_PER_WEIGHT_50 * params.reference.supported_weights
+                             * cells[i.name] / 2500 for i in instances if i not in exact)
+    t = params.tuning
+    groups: dict[str, list[PlannedInstance]] = {}
+    for i in instances:
+        groups.setdefault(i.group if t.per == "test_case" else i.name, []).append(i)
+    tuning_runs = len(params.algorithms) * len(groups) * t.trials
+    tuning_seconds = sum(
+        len(params.algorithms) * t.trials
+        * (t.evaluations * rate * np.mean([scale[i.name] for i in members]) + SMAC_SECONDS_PER_TRIAL)
+        for members in groups.values()) / max(1, t.workers)
+    e = params.evaluation
+    per_instance = len(params.algorithms) * 2 * e.seeds
+    evaluation_seconds = sum(per_instance * e.evaluations * rate * scale[i.name]
+                             for i in instances) / max(1, e.n_jobs)
+    report_seconds = 5.0 + 1.0 * len(instances) + 0.002 * per_instance * len(instances)
+    return Plan(instances, missing, len(exact), tuning_runs, per_instance * len(instances),
+                {"instances": 0.2 * len(instances), "reference": reference_seconds, "tuning": tuning_seconds,
+                 "evaluation": evaluation_seconds, "report": report_seconds}, rate, calibrated)
+
+
+def describe(params: StudyParams, plan: Plan) -> str:
+    def hours(s):
+        return f"{s / 3600:.1f} h" if s >= 5400 else (f"{s / 60:.0f} min" if s >= 90 else f"{s:.0f} s")
+
+    t, e = params.tuning, params.evaluation
+    lines = [f"profile {params.profile}: {len(plan.instances)} instances "
+             f"({sum(i.source == 'public' for i in plan.instances)} public, "
+             f"{sum(i.source == 'generated' for i in plan.instances)} generated), "
+             f"{len(params.algorithms)} algorithms"]
+    lines += [f"  missing public file (skipped): {m}" for m in plan.missing_public]
+    lines += [f"  reference fronts: {plan.exact_references} exact, "
+              f"{len(plan.instances) - plan.exact_references} supported points  ~{hours(plan.seconds['reference'])}",
+              f"  tuning: {plan.tuning_runs} target runs x {t.evaluations} evaluations "
+              f"on {t.workers} workers  ~{hours(plan.seconds['tuning'])}",
+              f"  evaluation: {plan.evaluation_runs} runs (tuned + default, {e.seeds} seeds) x "
+              f"{e.evaluations} evaluations on {e.n_jobs} workers  ~{hours(plan.seconds['evaluation'])}",
+              f"  report  ~{hours(plan.seconds['report'])}",
+              f"  total from nothing  ~{hours(plan.total_seconds)} "
+              f"({plan.rate_50 * 1e3:.2f} ms per evaluation at 50x50, "
+              f"{'calibrated on the stored runs' if plan.calibrated else 'measured on a 2-core machine'}; "
+              "cached runs and tunings are not redone)"]
+    return "\n".join(lines)

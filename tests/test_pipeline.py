@@ -1,0 +1,127 @@
+"""End to end: `dvc repro` of the tiny profile in a fresh copy of the repository, every output
+checked, then a rerun that does nothing and a resume that redoes only the missing run.
+
+The copy holds git's tracked files only (like a clone of the working tree), in its own git
+repository; data/ starts empty. One test function, so that pytest-xdist runs the pipeline once.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+FIGURES = ("convergence", "correlation", "path")
+
+
+def _copy_repository(target: Path) -> Path:
+    files = subprocess.run(["git", "ls-files", "-z"], cwd=ROOT, check=True, capture_output=True,
+                           text=True).stdout.split("\0")
+    for name in filter(None, files):
+        source = ROOT / name
+        if source.is_file():
+            (target / name).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(source, target / name)
+    git = ["git", "-c", "user.email=test@flyover", "-c", "user.name=test"]
+    subprocess.run(git + ["init", "-q"], cwd=target, check=True)
+    subprocess.run(git + ["add", "-A"], cwd=target, check=True)
+    subprocess.run(git + ["commit", "-q", "-m", "copy"], cwd=target, check=True)
+    return target
+
+
+def _env() -> dict:
+    return dict(os.environ, PATH=os.pathsep.join([str(Path(sys.executable).parent), os.environ["PATH"]]),
+                PYTHONPATH="")
+
+
+def _run(args, cwd, timeout=600) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", *args], cwd=cwd, env=_env(), capture_output=True,
+                          text=True, timeout=timeout)
+
+
+def _select(repo: Path, profile: str, public_dir: str | None = None):
+    text = (repo / "params.yaml").read_text().replace("profile: quick", f"profile: {profile}", 1)
+    if public_dir is not None:
+        text = text.replace("public_dir: ../shared/instances/public", f"public_dir: {public_dir}", 1)
+    (repo / "params.yaml").write_text(text)
+
+
+@pytest.fixture
+def repo(tmp_path):
+    if shutil.which("git") is None:
+        pytest.skip("git is not installed")
+    return _copy_repository(tmp_path / "flyover")
+
+
+def test_bad_params_stop_the_study_before_any_work(repo):
+    text = (repo / "params.yaml").read_text()
+    (repo / "params.yaml").write_text(text.replace("trials: 2\n", "trials: -2\n", 1)
+                                      .replace("profile: quick", "profile: tiny", 1))
+    result = _run(["flyover", "study"], repo, timeout=120)
+    assert result.returncode == 2
+    assert result.stderr.strip().count("\n") == 0 and "tuning.trials" in result.stderr
+    assert not (repo / "data").exists()
+    stage = _run(["tuning.stage", "nsga2"], repo, timeout=120)
+    assert stage.returncode == 2 and "tuning.trials" in stage.stderr
+
+
+@pytest.mark.slow
+def test_dvc_repro_of_the_tiny_profile_writes_every_output(repo):
+    _select(repo, "tiny", public_dir=str(ROOT.parent / "shared" / "instances" / "public"))
+    first = _run(["dvc", "repro"], repo)
+    assert first.returncode == 0, first.stdout[-3000:] + first.stderr[-3000:]
+    instances = json.loads((repo / "data/instances/index.json").read_text())["instances"]
+    names = [i["name"] for i in instances]
+
+    # Table I: one row per instance, each row's best is 100 %
+    rows = list(csv.DictReader((repo / "reports/out/table1.csv").open()))
+    assert sorted({r["instance"] for r in rows}) == sorted(names)
+    for name in names:
+        best = max(float(r["hv_percent_of_best"]) for r in rows if r["instance"] == name)
+        assert best == pytest.approx(100.0)
+    markdown = (repo / "reports/out/table1.md").read_text().strip().splitlines()
+    assert len(markdown) == 2 + len(names)
+    assert r"\begin{tabular}" in (repo / "reports/out/table1.tex").read_text()
+
+    # Table II: against an exact reference no variant exceeds 100 %
+    rows = list(csv.DictReader((repo / "reports/out/table2.csv").open()))
+    assert rows and all(r["exact_reference"] == "1" for r in rows)
+    for r in rows:
+        assert 0 <= float(r["hv_percent_median"]) <= 100 + 1e-9
+        assert float(r["hv_percent_q75"]) <= 100 + 1e-9 and float(r["igd_plus_median"]) >= 0
+
+    # figures, metrics, plots, README
+    figures = repo / "reports/out/figures"
+    for stem in [*FIGURES, *(f"fronts_{n}" for n in names)]:
+        for fmt in ("png", "pdf"):
+            assert (figures / f"{stem}.{fmt}").stat().st_size > 0, f"{stem}.{fmt}"
+    metrics = json.loads((repo / "reports/metrics.json").read_text())
+    assert metrics["instances"] == len(names) and metrics["runs_failed"] == 0
+    assert metrics["runs_ok"] == 3 * 2 * 2 * len(names)
+    header = (repo / "reports/plots/convergence.csv").read_text().splitlines()[0]
+    assert header.startswith("evaluations,spea2_tuned")
+    readme = (repo / "reports/README.md").read_text()
+    assert "Table I" in readme and "Table II" in readme and "profile: tiny" in readme
+    shown = _run(["dvc", "metrics", "show", "--json"], repo, timeout=120)
+    assert shown.returncode == 0 and "runs_ok" in shown.stdout
+
+    # nothing changed: nothing runs
+    again = _run(["dvc", "repro"], repo)
+    assert again.returncode == 0 and "Running stage" not in again.stdout, again.stdout
+    status = _run(["dvc", "status"], repo, timeout=120)
+    assert "up to date" in status.stdout
+
+    # a lost run (as after an interruption) is redone alone; the finished ones are reused
+    lost = sorted((repo / "data/runs/nsga2").glob("*/tuned-s*.json"))[0]
+    lost.unlink()
+    resumed = _run(["dvc", "repro"], repo)
+    assert resumed.returncode == 0, resumed.stdout[-3000:] + resumed.stderr[-3000:]
+    assert "evaluate@nsga2: 4 runs, 3 cached, 1 to run" in resumed.stdout
+    assert "Running stage 'tune@nsga2'" not in resumed.stdout and lost.exists()
