@@ -22,6 +22,8 @@ from reports.params import StudyParams
 SECONDS_PER_EVALUATION_50 = 8e-4   # measured: 6,000-evaluation runs on T1 take about 5 s
 SIZE_EXPONENT = 1.5
 SMAC_SECONDS_PER_TRIAL = 1.0
+TUNE_SECONDS_PER_TUNING = 20.0      # Dask cluster start, SMAC3 set-up, numba compilation
+EVALUATE_SECONDS_PER_STAGE = 15.0   # process start and compilation in each joblib worker
 EXACT_SECONDS_50 = 5.0             # tri-objective exact front of a 50x50 case, graph included
 SUPPORTED_SECONDS_PER_WEIGHT_50 = 0.05
 PUBLIC_NAME = re.compile(r"TestCase(\d+)_(\d+)$")
@@ -122,10 +124,12 @@ def make_plan(params: StudyParams) -> Plan:
         len(params.algorithms) * t.trials
         * (t.evaluations * rate * np.mean([scale[i.name] for i in members]) + SMAC_SECONDS_PER_TRIAL)
         for members in groups.values()) / max(1, t.workers)
+    tuning_seconds += TUNE_SECONDS_PER_TUNING * len(params.algorithms) * len(groups)
     e = params.evaluation
     per_instance = len(params.algorithms) * 2 * e.seeds
     evaluation_seconds = sum(per_instance * e.evaluations * rate * scale[i.name]
                              for i in instances) / max(1, e.n_jobs)
+    evaluation_seconds += EVALUATE_SECONDS_PER_STAGE * len(params.algorithms)
     report_seconds = 5.0 + 1.0 * len(instances) + 0.002 * per_instance * len(instances)
     return Plan(instances, missing, len(exact), tuning_runs, per_instance * len(instances),
                 {"instances": 0.2 * len(instances), "reference": reference_seconds, "tuning": tuning_seconds,

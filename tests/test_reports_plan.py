@@ -1,0 +1,59 @@
+"""flyover plan's counts, and flyover study's profile switch, without running anything."""
+
+from pathlib import Path
+
+import pytest
+
+from reports.cli import select_profile
+from reports.params import load
+from reports.plan import make_plan
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _params(profile, monkeypatch):
+    monkeypatch.chdir(ROOT)  # public_dir is relative to the repository
+    return load(ROOT / "params.yaml", profile)
+
+
+def test_paper_plan_is_the_papers_twenty_instances_and_its_run_counts(monkeypatch):
+    params = _params("paper", monkeypatch)
+    plan = make_plan(params)
+    assert len(plan.instances) == 20
+    assert sorted({(i.size, i.group) for i in plan.instances}) == [
+        (50, "T1"), (100, "T2"), (150, "T3"), (200, "T4"), (250, "T5")]
+    assert plan.evaluation_runs == 20 * 3 * 2 * params.evaluation.seeds
+    assert plan.tuning_runs == 3 * 5 * 100
+    assert plan.total_seconds > 3600
+
+
+def test_quick_plan_counts(monkeypatch):
+    params = _params("quick", monkeypatch)
+    plan = make_plan(params)
+    expected = len(params.instances.sizes) * len(params.instances.versions) + len(params.instances.public)
+    assert len(plan.instances) + len(plan.missing_public) == expected
+    assert plan.evaluation_runs == len(plan.instances) * 3 * 2 * params.evaluation.seeds
+    assert 0 < plan.total_seconds < 15 * 60
+
+
+def test_select_profile_rewrites_only_the_profile_line(tmp_path):
+    file = tmp_path / "params.yaml"
+    file.write_text("# comment\nprofile: quick   # note\nother: 1\n")
+    select_profile(file, "paper")
+    assert file.read_text() == "# comment\nprofile: paper\nother: 1\n"
+
+
+def test_public_files_missing_are_reported_not_fatal(monkeypatch, tmp_path):
+    import copy
+
+    import yaml
+
+    from reports.params import parse
+
+    raw = yaml.safe_load((ROOT / "params.yaml").read_text())
+    raw = copy.deepcopy(raw)
+    raw["instances"]["public_dir"] = str(tmp_path / "nowhere")
+    plan = make_plan(parse(raw, "quick"))
+    assert plan.missing_public and all(i.source == "generated" for i in plan.instances)
+    if not plan.instances:
+        pytest.fail("the quick profile must still have its generated instance")
