@@ -38,7 +38,11 @@ def reference_front(instance, params):
                 "supported points instead of the exact front")
     from solvers.exact.supported import supported_front
 
-    return supported_front(instance, OBJECTIVES, params.supported_weights), note
+    front = supported_front(instance, OBJECTIVES, params.supported_weights)
+    # supported_front's "exact" says only that each point is Pareto-optimal; the file marks the
+    # front as incomplete so that no reader takes it for the whole front.
+    front.exact = False
+    return front, note
 
 
 def build(params: StudyParams, out: Path = OUT) -> dict:

@@ -1,0 +1,88 @@
+"""The stage entry points on tiny inputs, in a scratch folder: public files missing, the
+supported-points fallback, a failing run recorded while the others finish, cached runs reused."""
+
+from __future__ import annotations
+
+import copy
+import json
+from pathlib import Path
+
+import pytest
+import yaml
+
+from reports.params import parse
+
+ROOT = Path(__file__).resolve().parents[1]
+RAW = yaml.safe_load((ROOT / "params.yaml").read_text())
+
+
+def _params(**instances):
+    raw = copy.deepcopy(RAW)
+    raw["profiles"]["tiny"]["instances"].update(instances)
+    raw["instances"]["public_dir"] = str(ROOT.parent / "shared" / "instances" / "public")
+    return parse(raw, "tiny")
+
+
+@pytest.fixture
+def scratch(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    return tmp_path
+
+
+def test_instances_stage_skips_missing_public_files_and_labels_generated(scratch):
+    from instances.stage import build
+
+    index = build(_params(public=["TestCase9_9"], generated={"sizes": [10], "versions": [1, 2]}))
+    assert index["skipped"] and "TestCase9_9" in index["skipped"][0]
+    assert [(e["label"], e["source"]) for e in index["instances"]] == [("10x10-1", "generated"),
+                                                                       ("10x10-2", "generated")]
+    assert all(Path(e["file"]).exists() for e in index["instances"])
+
+
+def test_instances_stage_except_public_fills_each_slot_once(scratch):
+    from instances.stage import build
+    from tests.conftest import public_file
+
+    public_file("TestCase1_1")
+    index = build(_params(public=["TestCase1_1"], generated={"sizes": [50], "versions": [1, 4]},
+                          except_public=True))
+    assert [(e["label"], e["source"]) for e in index["instances"]] == [("T1-1", "public"), ("T1-4", "generated")]
+
+
+def test_reference_stage_falls_back_to_supported_points_and_says_so(scratch):
+    from instances.stage import build as build_instances
+    from solvers.reference_stage import build
+
+    params = _params(generated={"sizes": [8], "versions": [1]})
+    build_instances(params)
+    raw = copy.deepcopy(RAW)
+    raw["reference"]["exact_max_cells"] = 10
+    index = build(parse(raw, "tiny"))
+    (entry,) = index.values()
+    assert entry["exact"] is False and "supported points" in entry["note"]
+    front = json.loads(Path(entry["file"]).read_text())
+    assert front["exact"] is False and front["solutions"]
+
+
+def test_evaluate_stage_records_a_failing_run_and_reuses_finished_ones(scratch):
+    from instances.stage import build as build_instances
+    from solvers.evaluate_stage import RunSpec, cached, execute
+    from solvers.reference_stage import build as build_reference
+
+    params = _params(generated={"sizes": [8], "versions": [1]})
+    (item,) = build_instances(params)["instances"]
+    reference = build_reference(params)[item["name"]]
+    good = RunSpec("nsga2", "default", item["name"], item["file"], 0, 60,
+                   {"algorithm": "nsga2", "pop_size": 20, "cr": 0.9, "mp": 1.0, "mu": None, "mode": "three"},
+                   reference["file"], "k1")
+    bad = RunSpec("nsga2", "tuned", item["name"], item["file"], 0, 60,
+                  dict(good.config, pop_size=2), reference["file"], "k2")
+    ok, failed = execute(good), execute(bad)
+    assert ok["status"] == "ok" and not ok["cached"] and cached(good)
+    assert failed["status"] == "failed" and "population" in failed["error"] and not bad.file.exists()
+    run = json.loads(good.file.read_text())
+    assert run["key"] == "k1" and run["checkpoints"] and run["solutions"]
+    assert execute(good)["cached"] is True
+    stale = RunSpec(*[getattr(good, f) for f in ("algorithm", "variant", "instance", "instance_file",
+                                                 "seed", "evaluations", "config", "exact_front")], "k3")
+    assert not cached(stale)
