@@ -7,7 +7,8 @@ For each instance and algorithm (SPEC §6 defaults), runs seeds 0..N-1 and print
 range) of HV as a percentage of the exact front's HV and of IGD+ to the exact front, in SPEC §7's
 exact box (ideal from the exact optima, nadir of the exact front, reference point 1.1):
 - in the three objectives, against the exact tri-objective front;
-- in the pair length-risk, against the exact length-risk front (the run's points projected).
+- in the pair length-risk, against the exact length-risk front (the run's points projected,
+  then filtered to the non-dominated ones).
 Exact fronts come from /work/shared/vectors when present, else from solvers.exact.pareto.
 """
 
@@ -39,13 +40,13 @@ def exact_fronts(name: str, instance) -> tuple[np.ndarray, np.ndarray, str]:
 
     tri = pareto_front(instance, ("length", "energy", "risk"))
     pair = pareto_front(instance, ("length", "risk"))
-    return tri.points(("length", "energy", "risk")), pair.points(("length", "energy", "risk")), "solvers.exact.pareto"
+    return tri.points(("length", "energy", "risk")), pair.points(("length", "risk")), "solvers.exact.pareto"
 
 
 def scores(F: np.ndarray, box3: Box, tri: np.ndarray, box2: Box, pair: np.ndarray) -> dict:
-    projected = box2.normalise(F)[:, [0, 2]]
+    projected = box2.normalise(F[:, [0, 2]])
     projected = projected[nondominated(projected)]
-    pair_n = box2.normalise(pair)[:, [0, 2]]
+    pair_n = box2.normalise(pair)
     return {"hv3": 100 * hypervolume(F, box3) / hypervolume(tri, box3), "igd3": igd_plus(F, tri, box3),
             "hv2": 100 * hypervolume_normalised(projected) / hypervolume_normalised(pair_n),
             "igd2": igd_plus_normalised(projected, pair_n)}
@@ -56,7 +57,9 @@ def setting(name: str):
     """Instance, exact fronts and boxes, once per worker process."""
     instance = load(SHARED / "instances" / "public" / f"{name}.mat")
     tri, pair, _ = exact_fronts(name, instance)
-    return instance, tri, pair, box_for(instance, tri), box_for(instance, pair)
+    box3 = box_for(instance, tri)
+    box2 = Box(box3.ideal[[0, 2]], pair.max(axis=0))  # the pair's exact box: same ideal, its front's nadir
+    return instance, tri, pair, box3, box2
 
 
 def one_run(task):

@@ -41,9 +41,12 @@ class Box:
         return {"ideal": self.ideal.tolist(), "nadir": self.nadir.tolist()}
 
 
-def _points(front) -> np.ndarray:
-    points = front.points() if hasattr(front, "points") else front
-    return np.asarray(points, dtype=float).reshape(-1, 3)
+def reference_points(front) -> np.ndarray:
+    points = np.asarray(front.points(("length", "energy", "risk")) if hasattr(front, "points") else front,
+                        dtype=float)
+    if points.ndim != 2 or points.shape[1] != 3 or len(points) == 0:
+        raise ValueError(f"a reference front needs (length, energy, risk) rows, got shape {points.shape}")
+    return points
 
 
 _BOXES: dict[int, tuple] = {}  # id(instance) -> (weak reference, (ideal, payoff nadir))
@@ -69,7 +72,7 @@ def box_for(instance, reference_front=None) -> Box:
     ideal, payoff_nadir = _reference_box(instance)
     if reference_front is None:
         return Box(ideal, payoff_nadir)
-    return Box(ideal, _points(reference_front).max(axis=0))
+    return Box(ideal, reference_points(reference_front).max(axis=0))
 
 
 # -- indicators (normalised space) ----------------------------------------------------------

@@ -23,7 +23,7 @@ from solvers.emo.algorithms import ALGORITHMS, build_algorithm
 from solvers.emo.chromosome import MoveTable, chromosomes
 from solvers.emo.operators import Counters
 from solvers.emo.problem import THREE, WEIGHTED, ElementwisePathProblem, PathProblem
-from solvers.indicators import Box, box_for, hypervolume, igd_plus, nondominated
+from solvers.indicators import Box, box_for, hypervolume, igd_plus, nondominated, reference_points
 from solvers.objectives import OBJECTIVES, Objectives
 from solvers.paths import Path
 
@@ -112,13 +112,6 @@ def _points(F: np.ndarray) -> list[list[float]]:
     return [[float(v) for v in f] for f in F]
 
 
-def _reference_points(reference) -> np.ndarray | None:
-    if reference is None:
-        return None
-    points = reference.points() if hasattr(reference, "points") else reference
-    return np.asarray(points, dtype=float).reshape(-1, 3)
-
-
 def check_budget(evaluations, config: RunConfig):
     if isinstance(evaluations, bool) or not isinstance(evaluations, (int, np.integer)) or evaluations < 1:
         raise InputError(f"the number of evaluations must be a positive whole number, got {evaluations}")
@@ -138,7 +131,7 @@ def solve(instance: Instance, config: RunConfig, evaluations: int, seed: int, bo
     through pymoo's element-wise path, one individual per call (same results; for benchmarks)."""
     config.validate()
     check_budget(evaluations, config)
-    reference_F = _reference_points(reference)
+    reference_F = None if reference is None else reference_points(reference)
     weight_box = None
     if config.mode == WEIGHTED:
         weight_box = box if box is not None and reference_F is None else box_for(instance)
