@@ -67,3 +67,21 @@ def test_exact_front_hypervolume_in_the_exact_box(t1):
     assert 0.0 < hv < REFERENCE_POINT ** 3
     assert igd_plus(front, front, box) == 0.0
     assert hypervolume(front[:10], box) < hv
+
+
+def test_reference_fronts_must_hold_three_objectives():
+    from solvers.indicators import reference_points
+
+    with pytest.raises(ValueError):
+        reference_points(np.zeros((6, 2)))  # a length-risk pair front would silently reshape
+    with pytest.raises(ValueError):
+        reference_points(np.zeros((0, 3)))
+    assert reference_points([[1.0, 2.0, 3.0]]).shape == (1, 3)
+
+
+def test_weighted_objectives_combine_normalised_length_and_energy(box):
+    from solvers.emo.problem import weighted_objectives
+
+    F3 = np.array([[15.0, 300.0, 2.0], [20.0, 100.0, 3.0]])
+    out = weighted_objectives(F3, np.array([0.25, 1.0]), box)
+    assert np.allclose(out, [[0.25 * 0.5 + 0.75 * 1.0, 0.5], [1.0, 1.0]])

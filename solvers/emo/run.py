@@ -125,16 +125,14 @@ def solve(instance: Instance, config: RunConfig, evaluations: int, seed: int, bo
     if duplicate elimination can no longer produce new offspring).
 
     ``box`` is the exact box of the indicators (default: :func:`box_for` of the instance and the
-    reference front). The weighted mode normalises by the ideal and payoff nadir,
-    ``box_for(instance)``; a given ``box`` without a reference front is taken to be that box.
+    reference front). The weighted mode always normalises by the ideal and payoff nadir,
+    ``box_for(instance)`` (computed once per instance object and remembered).
     ``seconds`` counts the run only, not the boxes' exact optima. ``elementwise`` evaluates
     through pymoo's element-wise path, one individual per call (same results; for benchmarks)."""
     config.validate()
     check_budget(evaluations, config)
     reference_F = None if reference is None else reference_points(reference)
-    weight_box = None
-    if config.mode == WEIGHTED:
-        weight_box = box if box is not None and reference_F is None else box_for(instance)
+    weight_box = box_for(instance) if config.mode == WEIGHTED else None  # ideal and payoff nadir
     if box is None:
         box = box_for(instance, reference_F)
     started = time.perf_counter()
