@@ -2,6 +2,7 @@
 
     python benchmarks/bench_tuning.py [--instance TestCase1_1.mat] [--trials 100] [--evaluations 5000]
                                       [--workers 2] [--out-dir runs/bench_tuning]
+                                      [--challengers 1000] [--local-searches 5]
     python benchmarks/bench_tuning.py --holdout [--seeds 10] [--tuned TUNED.json] ...
 
 Default: one MAC-style tuning of NSGA-II (HV, IGD+, count with ParEGO) on the instance with a
@@ -41,13 +42,19 @@ def main(argv=None) -> int:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--objectives", default="hv,igd+,count")
     parser.add_argument("--out-dir", default="runs/bench_tuning")
+    parser.add_argument("--challengers", type=int, default=1000, help="SMAC3 acquisition: random configurations "
+                        "per ask (the tuner's default; SMAC3's own is 5000)")
+    parser.add_argument("--local-searches", type=int, default=5, help="SMAC3 acquisition: local-search starts "
+                        "per ask (the tuner's default; SMAC3's own is 10)")
     parser.add_argument("--holdout", action="store_true")
     parser.add_argument("--seeds", type=int, default=10)
     parser.add_argument("--tuned", help="TUNED.json to compare with the default (default: tune first)")
     args = parser.parse_args(argv)
     out_dir = Path(args.out_dir).resolve()
     front = exact_front(Path(args.instance), out_dir)
-    tuned_file = Path(args.tuned) if args.tuned else out_dir / f"{args.algorithm}-{args.evaluations}.json"
+    tuned_file = Path(args.tuned) if args.tuned else out_dir / (
+        f"{args.algorithm}-{args.evaluations}" + ("" if (args.challengers, args.local_searches) == (1000, 5)
+                                                  else f"-c{args.challengers}-l{args.local_searches}") + ".json")
     if not args.tuned:
         bench_tuning(args, front, tuned_file, out_dir)
     if args.holdout:
@@ -84,7 +91,8 @@ def bench_tuning(args, front: Path, tuned_file: Path, out_dir: Path) -> dict:
         algorithm=args.algorithm, instances=(str(Path(args.instance).resolve()),), evaluations=args.evaluations,
         run_dir=str(tuned_file.with_suffix(".run")), trials=args.trials,
         objectives=tuple(args.objectives.split(",")), seeds=tuple(tuning_seeds(5)), per="instance",
-        references=(str(front),), workers=args.workers)
+        references=(str(front),), workers=args.workers, challengers=args.challengers,
+        local_searches=args.local_searches)
     started = time.perf_counter()
     result = tune(settings, out=tuned_file, progress=True)
     wall = time.perf_counter() - started
@@ -93,7 +101,8 @@ def bench_tuning(args, front: Path, tuned_file: Path, out_dir: Path) -> dict:
     smac_seconds = result.smac["session_ask_seconds"] + result.smac["session_tell_seconds"]
     session_trials = max(len(target), 1)
     print(f"\ntuning {args.algorithm} on {Path(args.instance).stem}: {result.trials} trials x "
-          f"{args.evaluations} evaluations, {args.workers} workers, objectives {args.objectives}")
+          f"{args.evaluations} evaluations, {args.workers} workers, objectives {args.objectives}, "
+          f"acquisition search {args.challengers} challengers / {args.local_searches} local searches")
     print(f"  wall-clock this call          {wall:8.1f} s   (SMAC3's used walltime {result.seconds:.1f} s)")
     print(f"  target run, mean (min-max)    {target.mean():8.2f} s   ({target.min():.2f}-{target.max():.2f})")
     print(f"  target time / workers         {target.sum() / args.workers:8.1f} s   (ideal wall-clock)")

@@ -188,3 +188,11 @@ def _params(folder: Path) -> Path:
     path = folder / "params.yaml"
     path.write_text("tuning:\n  ranges: {pop_size: [20, 100], cr: [0.5, 1.0], mp: [0.0, 1.0], mu: [0.0, 0.5]}\n")
     return path
+
+
+def test_walltime_budget_stops_the_tuning(instances, tmp_path):
+    started = time.time()
+    result = tune(_settings(instances, tmp_path / "run", trials=1000, walltime=3.0), out=tmp_path / "t.json",
+                  progress=False)
+    assert 1 <= result.trials < 1000 and time.time() - started < 30
+    assert result.seconds >= 3.0

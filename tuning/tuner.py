@@ -56,6 +56,10 @@ class TuningSettings:
     smac_seed: int = 0
     workers: int = 2
     dask_scheduler: str | None = None
+    # SMAC3's acquisition search: random configurations scored per ask and local-search starts.
+    # SMAC3's defaults are 5000 and 10; these halve SMAC3's own time per trial (docs/tuning.md).
+    challengers: int = 1000
+    local_searches: int = 5
 
     def identity(self) -> dict:
         """What must be unchanged for a rerun to continue the same tuning."""
@@ -242,6 +246,7 @@ def _client(settings: TuningSettings, dask_client):
 
 def _facade(settings: TuningSettings, space, client, exact_fronts: dict, progress: bool, verbose: bool):
     from smac import Scenario
+    from smac.acquisition.maximizer import LocalAndSortedRandomSearch
     from smac.multi_objective.parego import ParEGO
 
     from tuning import smac_parts
@@ -265,6 +270,9 @@ def _facade(settings: TuningSettings, space, client, exact_fronts: dict, progres
     return facade_class(
         scenario, trial,
         intensifier=facade_class.get_intensifier(scenario, max_config_calls=len(keys)),
+        acquisition_maximizer=LocalAndSortedRandomSearch(
+            scenario.configspace, challengers=settings.challengers,
+            local_search_iterations=settings.local_searches, seed=scenario.seed),
         multi_objective_algorithm=ParEGO(scenario) if len(objectives) > 1 else None,
         logging_level=20 if verbose else 40, callbacks=callbacks, overwrite=False,
         dask_client=client)
@@ -277,14 +285,19 @@ def _seen_fronts(settings: TuningSettings) -> Path:
 def _optimise(facade) -> None:
     """SMAC3 stops when the very first trial crashes; a crash is a recorded, failed trial here, so
     the loop is simply continued (the run history already holds the crashed trial)."""
+    import warnings
+
     from smac.runner import FirstRunCrashedException
 
-    while True:
-        try:
-            facade.optimize()
-            return
-        except FirstRunCrashedException:
-            continue
+    with warnings.catch_warnings():  # SMAC3's local search logs np.mean of an empty list
+        for message in ("Mean of empty slice", "invalid value encountered in scalar divide"):
+            warnings.filterwarnings("ignore", message=message, category=RuntimeWarning)
+        while True:
+            try:
+                facade.optimize()
+                return
+            except FirstRunCrashedException:
+                continue
 
 
 # ---- results ------------------------------------------------------------------------------------
