@@ -49,7 +49,8 @@ def scores(F: np.ndarray, box3: Box, tri: np.ndarray, box2: Box, pair: np.ndarra
     pair_n = box2.normalise(pair)
     return {"hv3": 100 * hypervolume(F, box3) / hypervolume(tri, box3), "igd3": igd_plus(F, tri, box3),
             "hv2": 100 * hypervolume_normalised(projected) / hypervolume_normalised(pair_n),
-            "igd2": igd_plus_normalised(projected, pair_n)}
+            "igd2": igd_plus_normalised(projected, pair_n),
+            "length": F[:, 0].min() / box3.ideal[0], "risk": F[:, 2].min() / box3.ideal[2]}
 
 
 @lru_cache(maxsize=None)
@@ -72,7 +73,7 @@ def one_run(task):
 
 def summary(values) -> str:
     values = np.asarray(values)
-    return f"{np.median(values):8.3f} [{values.min():.3f}, {values.max():.3f}]"
+    return f"{np.median(values):.3f} [{values.min():.3f}, {values.max():.3f}]"
 
 
 def main():
@@ -91,14 +92,14 @@ def main():
     print(f"{args.seeds} seeds, {args.evaluations} evaluations, mode {args.mode}, default settings (SPEC §6); "
           f"median [min, max]")
     print("| instance | algorithm | HV % of exact (3 obj) | IGD+ (3 obj) | HV % of exact (length-risk) | "
-          "IGD+ (length-risk) | CPU s/run |")
-    print("|---|---|---|---|---|---|---|")
+          "IGD+ (length-risk) | least length / optimum | least risk / optimum | CPU s/run |")
+    print("|---|---|---|---|---|---|---|---|---|")
     for name in args.instances:
         for algorithm in args.algorithms:
             rows = [(s, t) for n, a, _, s, t in results if n == name and a == algorithm]
             col = lambda key: summary([s[key] for s, _ in rows])  # noqa: E731
             print(f"| {name} | {algorithm} | {col('hv3')} | {col('igd3')} | {col('hv2')} | {col('igd2')} | "
-                  f"{np.median([t for _, t in rows]):.1f} |")
+                  f"{col('length')} | {col('risk')} | {np.median([t for _, t in rows]):.1f} |")
 
 
 if __name__ == "__main__":
