@@ -343,7 +343,7 @@ def _collect(facade, settings: TuningSettings, names: list[str]) -> TuningResult
     by_config, failed = _trial_indicators(runhistory)
     pareto = [s for s in (_summary(runhistory, c, by_config, settings) for c in facade.intensifier.get_incumbents())
               if s is not None]
-    finished = sum(1 for _ in by_config.values() for _ in _) + len(failed)
+    finished = sum(len(trials) for trials in by_config.values()) + len(failed)
     if not pareto:
         first = failed[0]["error"] if failed else "no trial finished"
         raise InputError(f"no configuration could be scored after {finished} trials ({first})")
@@ -361,7 +361,7 @@ def _collect(facade, settings: TuningSettings, names: list[str]) -> TuningResult
         seconds=float(optimizer.used_walltime), per=settings.per, evaluations=settings.evaluations,
         smac={"version": _smac_version(), "facade": "AlgorithmConfigurationFacade",
               "multi_objective": "ParEGO" if len(settings.objectives) > 1 else None,
-              "configurations": len(by_config) + len({f['config_id'] for f in failed} - set(by_config)),
+              "configurations": len(set(by_config) | {f["config_id"] for f in failed}),
               "session_ask_seconds": optimizer.ask_seconds, "session_tell_seconds": optimizer.tell_seconds,
               "target_seconds_total": float(np.sum(target_seconds)),
               "workers": settings.workers if settings.dask_scheduler is None else "scheduler"},
