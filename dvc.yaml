@@ -101,12 +101,18 @@ stages:
       - solvers/indicators.py
     outs:
       - reports/out
+      - reports/plots
       - reports/README.md
     metrics:
       - reports/metrics.json
-    plots:
-      - reports/plots/convergence.csv:
-          x: evaluations
-          title: HV convergence (study box, median over instances and seeds)
-          x_label: function evaluations
-          y_label: HV (study box, 2-D)
+
+# `dvc plots show`: median study-box HV over instances and seeds, per algorithm and variant
+# (add a new algorithm's two columns here).
+plots:
+  - HV convergence (study box, 2-D, median over instances and seeds):
+      x: evaluations
+      y:
+        reports/plots/convergence.csv: [spea2_tuned, spea2_default, nsga2_tuned, nsga2_default,
+                                        nsga3_tuned, nsga3_default]
+      x_label: function evaluations
+      y_label: HV (study box)

@@ -19,6 +19,7 @@ import numpy as np
 import pandas as pd
 
 from flyover.io import atomic_path, write_json
+from instances.errors import InputError
 from reports import figures, scoring
 from reports.machine import machine_info
 from reports.params import StudyParams, run_stage
@@ -191,7 +192,6 @@ def _pick(study: Study, name: str | None) -> dict:
     for item in study.instances:
         if name in (item["name"], item["label"]):
             return item
-    from instances.errors import InputError
     raise InputError(f"report: instance {name!r} is not in the study")
 
 
