@@ -1,11 +1,16 @@
 """What a profile will run, and roughly how long it takes, before anything starts.
 
-Run time is modelled as evaluations x seconds per evaluation, the latter growing with the grid
-side n as (n / 50) ** 1.5 (paths get longer and the population's fronts larger). The rate at
-n = 50 is calibrated from the runs already stored in data/runs/ when there are any, else taken
-from a measurement on the development machine (2 cores, quick profile). Tuning adds SMAC3's
-overhead per trial; exact fronts are modelled from the T1 measurement (about 5 s) growing with
-the cell count.
+The model, from measurements on the development machine (2 cores, shared, 2026-12):
+- a run costs evaluations x seconds per evaluation, the latter growing with the grid side n as
+  (n / 50) ** 0.6 (NSGA-II, 2,000 evaluations: 0.10 ms per evaluation of CPU at n = 50, 0.26 ms
+  at n = 250); the rate at n = 50 is calibrated on the runs already stored in data/runs/ when there
+  are some (it includes the load of the machine), else 0.3 ms (the quick profile's runs);
+- each process that runs on an instance first computes its box (three exact single-objective
+  optima): 1.8 s at 50x50, 17 s at 100x100, 92 s at 250x250, modelled as 1.8 s x (cells /
+  2,500) ** 1.2; the evaluation's and the tuning's 2 workers each pay it once per instance;
+- a supported-points front costs about one box per three weight vectors; the exact tri-objective
+  front of a 50x50 case about 5 s (TestCase2_1, 100x100: 224 s, so larger ones use supported points);
+- tuning adds SMAC3's overhead per trial and a start-up per tuning (Dask cluster, compilation).
 """
 
 from __future__ import annotations
@@ -19,13 +24,14 @@ import numpy as np
 
 from reports.params import StudyParams
 
-SECONDS_PER_EVALUATION_50 = 8e-4   # measured: 6,000-evaluation runs on T1 take about 5 s
-SIZE_EXPONENT = 1.5
+SECONDS_PER_EVALUATION_50 = 3e-4
+SIZE_EXPONENT = 0.6
+BOX_SECONDS_50 = 1.8
+BOX_EXPONENT = 1.2
 SMAC_SECONDS_PER_TRIAL = 1.0
 TUNE_SECONDS_PER_TUNING = 20.0      # Dask cluster start, SMAC3 set-up, numba compilation
 EVALUATE_SECONDS_PER_STAGE = 15.0   # process start and compilation in each joblib worker
 EXACT_SECONDS_50 = 5.0             # tri-objective exact front of a 50x50 case, graph included
-SUPPORTED_SECONDS_PER_WEIGHT_50 = 0.05
 PUBLIC_NAME = re.compile(r"TestCase(\d+)_(\d+)$")
 
 
@@ -111,10 +117,11 @@ def make_plan(params: StudyParams) -> Plan:
     scale = {i.name: (i.size / 50) ** SIZE_EXPONENT for i in instances}
     cells = {i.name: i.size * i.size for i in instances}
     exact = [i for i in instances if cells[i.name] <= params.reference.exact_max_cells]
-    reference_seconds = sum(min(EXACT_SECONDS_50 * (cells[i.name] / 2500) ** 1.5, params.reference.time_limit)
-                            for i in exact)
-    reference_seconds += sum(SUPPORTED_SECONDS_PER_WEIGHT_50 * params.reference.supported_weights
-                             * cells[i.name] / 2500 for i in instances if i not in exact)
+    box = {name: BOX_SECONDS_50 * (c / 2500) ** BOX_EXPONENT for name, c in cells.items()}
+    reference_seconds = sum(box[i.name] + min(EXACT_SECONDS_50 * (cells[i.name] / 2500) ** 1.5,
+                                              params.reference.time_limit) for i in exact)
+    reference_seconds += sum(box[i.name] * (1 + params.reference.supported_weights / 3)
+                             for i in instances if i not in exact)
     t = params.tuning
     groups: dict[str, list[PlannedInstance]] = {}
     for i in instances:
@@ -125,11 +132,13 @@ def make_plan(params: StudyParams) -> Plan:
         * (t.evaluations * rate * np.mean([scale[i.name] for i in members]) + SMAC_SECONDS_PER_TRIAL)
         for members in groups.values()) / max(1, t.workers)
     tuning_seconds += TUNE_SECONDS_PER_TUNING * len(params.algorithms) * len(groups)
+    tuning_seconds += len(params.algorithms) * sum(box.values())  # each of the workers, in parallel
     e = params.evaluation
     per_instance = len(params.algorithms) * 2 * e.seeds
     evaluation_seconds = sum(per_instance * e.evaluations * rate * scale[i.name]
                              for i in instances) / max(1, e.n_jobs)
     evaluation_seconds += EVALUATE_SECONDS_PER_STAGE * len(params.algorithms)
+    evaluation_seconds += len(params.algorithms) * sum(box.values())
     report_seconds = 5.0 + 1.0 * len(instances) + 0.002 * per_instance * len(instances)
     return Plan(instances, missing, len(exact), tuning_runs, per_instance * len(instances),
                 {"instances": 0.2 * len(instances), "reference": reference_seconds, "tuning": tuning_seconds,
