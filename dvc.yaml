@@ -44,8 +44,11 @@ stages:
         - data/reference
         - tuning
         - solvers/emo
+        - solvers/exact
         - solvers/indicators.py
         - solvers/objectives.py
+        - solvers/paths.py
+        - instances/model.py
       outs:
         - data/tuning/${item}
         # SMAC3's run folders: kept across reruns so an interrupted tuning resumes
@@ -68,9 +71,13 @@ stages:
         - data/tuning/${item}
         - solvers/evaluate_stage.py
         - solvers/emo
+        - solvers/exact
         - solvers/indicators.py
         - solvers/objectives.py
+        - solvers/paths.py
+        - instances/model.py
         - tuning/runner.py
+        - tuning/reference.py
       outs:
         - data/evaluation/${item}.json
         # one file per finished run: kept across reruns so an interrupted stage loses nothing

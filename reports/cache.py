@@ -2,14 +2,15 @@
 
 A cached result is reused only when its key matches: the key hashes what the result depends on
 (the instance's content — not its .mat file, whose header carries a date —, the configuration,
-the budget, the seed), so an interrupted stage resumes without redoing finished work and a
-changed input never reuses a stale result.
+the budget, the seed, and the source code that computes it), so an interrupted stage resumes
+without redoing finished work and a changed input or solver never reuses a stale result.
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
+from pathlib import Path
 
 import numpy as np
 
@@ -27,3 +28,16 @@ def instance_digest(instance) -> str:
 def key(**parts) -> str:
     text = json.dumps({"format": FORMAT, **parts}, sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def code_digest(paths, exclude=("stage.py", "cli.py")) -> str:
+    """Hash of the Python sources under ``paths`` (files or folders), stage and CLI modules left
+    out: they orchestrate, they do not change a result."""
+    h = hashlib.sha256()
+    for path in sorted(paths):
+        path = Path(path)
+        files = sorted(path.rglob("*.py")) if path.is_dir() else [path]
+        for file in files:
+            if file.name not in exclude and file.exists():
+                h.update(str(file).encode() + b"\0" + file.read_bytes())
+    return h.hexdigest()[:16]

@@ -23,7 +23,7 @@ from joblib import Parallel, delayed
 
 from flyover.io import write_json
 from instances.errors import InputError
-from reports.cache import instance_digest, key
+from reports.cache import code_digest, instance_digest, key
 from reports.params import TUNED_PARAMETERS, StudyParams, run_stage
 
 INSTANCES = Path("data/instances/index.json")
@@ -32,6 +32,9 @@ TUNING = Path("data/tuning")
 RUNS = Path("data/runs")
 OUT = Path("data/evaluation")
 VARIANTS = ("tuned", "default")
+# The sources a run's result depends on (a change there invalidates the cached runs).
+RUN_CODE = ("solvers/emo", "solvers/objectives.py", "solvers/indicators.py", "solvers/paths.py",
+            "solvers/exact", "tuning/runner.py", "tuning/reference.py", "instances/model.py")
 
 
 @dataclass(frozen=True)
@@ -76,6 +79,7 @@ def plan(params: StudyParams, algorithm: str) -> list[RunSpec]:
     evaluation = params.evaluation
     reference = json.loads(REFERENCE.read_text())["instances"]
     specs = []
+    code = code_digest(RUN_CODE)
     for item in json.loads(INSTANCES.read_text())["instances"]:
         digest = instance_digest(load(item["file"]))
         group = item["group"] if params.tuning.per == "test_case" else item["name"]
@@ -85,7 +89,7 @@ def plan(params: StudyParams, algorithm: str) -> list[RunSpec]:
                    "default": default_config(algorithm, params.mode)}
         for variant in VARIANTS:
             for seed in evaluation_seeds(evaluation.seeds):
-                run_key = key(instance=digest, config=configs[variant], seed=seed,
+                run_key = key(instance=digest, code=code, config=configs[variant], seed=seed,
                               evaluations=evaluation.evaluations, reference=exact_front is not None)
                 specs.append(RunSpec(algorithm, variant, item["name"], item["file"], seed,
                                      evaluation.evaluations, configs[variant], exact_front, run_key))

@@ -86,3 +86,17 @@ def test_evaluate_stage_records_a_failing_run_and_reuses_finished_ones(scratch):
     stale = RunSpec(*[getattr(good, f) for f in ("algorithm", "variant", "instance", "instance_file",
                                                  "seed", "evaluations", "config", "exact_front")], "k3")
     assert not cached(stale)
+
+
+def test_code_digest_changes_with_the_sources_but_not_with_stage_modules(scratch):
+    from reports.cache import code_digest
+
+    package = scratch / "pkg"
+    package.mkdir()
+    (package / "solver.py").write_text("x = 1\n")
+    (package / "stage.py").write_text("y = 1\n")
+    before = code_digest([package])
+    (package / "stage.py").write_text("y = 2\n")
+    assert code_digest([package]) == before
+    (package / "solver.py").write_text("x = 2\n")
+    assert code_digest([package]) != before

@@ -21,13 +21,16 @@ from pathlib import Path
 
 from instances.errors import InputError
 from flyover.io import write_json
-from reports.cache import instance_digest, key
+from reports.cache import code_digest, instance_digest, key
 from reports.params import StudyParams, run_stage
 
 INSTANCES = Path("data/instances/index.json")
 REFERENCE = Path("data/reference/index.json")
 CACHE = Path("data/cache/tuning")
 OUT = Path("data/tuning")
+# The sources a tuning's result depends on (a change there starts a new tuning).
+TUNING_CODE = ("tuning", "solvers/emo", "solvers/objectives.py", "solvers/indicators.py",
+               "solvers/paths.py", "solvers/exact", "instances/model.py")
 
 
 def groups(params: StudyParams) -> dict[str, list[dict]]:
@@ -55,7 +58,8 @@ def settings_for(params: StudyParams, algorithm: str, group: str, items: list[di
     digests = [instance_digest(load(i["file"])) for i in items]
     exact = [reference[i["name"]]["exact"] for i in items]
     same = {k: v for k, v in fields.items() if k not in ("workers", "dask_scheduler")}
-    run_dir = CACHE / algorithm / f"{group}-{key(settings=same, instances=digests, exact=exact)}"
+    run_key = key(settings=same, instances=digests, exact=exact, code=code_digest(TUNING_CODE))
+    run_dir = CACHE / algorithm / f"{group}-{run_key}"
     return TuningSettings(run_dir=str(run_dir), **fields)
 
 
