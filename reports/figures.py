@@ -136,7 +136,7 @@ def path_figure(instance, cells, levels, title: str, corridor: int = 3, level_m:
             label="lowest allowed (obstacle top)")
     ax.step(steps, level_m * (instance.ceiling[cells] + 1), where="mid", ls=":", color="0.6",
             label="highest allowed")
-    ax.plot(steps, altitude, "-", color="tab:blue", lw=1.5, label="path altitude")
+    ax.plot(steps, altitude, "-o", color="tab:blue", lw=1.5, ms=3, label="path altitude (on arrival)")
     ax.set_xlabel("step")
     ax.set_ylabel("altitude (m)")
     ax.legend(fontsize=8, loc="upper right")

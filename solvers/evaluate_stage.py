@@ -66,6 +66,16 @@ def tuned_config(algorithm: str, group: str, mode: str) -> dict:
     return {"algorithm": algorithm, "mode": mode, **config}
 
 
+def tuning_groups(algorithm: str) -> dict[str, str]:
+    """Instance name -> the training set (test case or instance) its tuned configuration is from."""
+    file = TUNING / algorithm / "index.json"
+    try:
+        index = json.loads(file.read_text())["groups"]
+    except (OSError, ValueError, KeyError):
+        raise InputError("no tuning index (run the tuning stage first)", str(file)) from None
+    return {name: group for group, entry in index.items() for name in entry["instances"]}
+
+
 def default_config(algorithm: str, mode: str) -> dict:
     from solvers.emo.run import default_config as solver_default
 
@@ -80,9 +90,13 @@ def plan(params: StudyParams, algorithm: str) -> list[RunSpec]:
     reference = json.loads(REFERENCE.read_text())["instances"]
     specs = []
     code = code_digest(RUN_CODE)
+    groups = tuning_groups(algorithm)
     for item in json.loads(INSTANCES.read_text())["instances"]:
         digest = instance_digest(load(item["file"]))
-        group = item["group"] if params.tuning.per == "test_case" else item["name"]
+        group = groups.get(item["name"])
+        if group is None:
+            raise InputError(f"{item['name']} has no tuned configuration (rerun the tuning stage)",
+                             str(TUNING / algorithm / "index.json"))
         ref = reference[item["name"]]
         exact_front = ref["file"] if ref["exact"] else None
         configs = {"tuned": tuned_config(algorithm, group, params.mode),
