@@ -34,7 +34,7 @@ from solvers.exact.front import Solution
 from solvers.objectives import OBJECTIVES, Objectives, violations
 from solvers.paths import Path
 
-MAX_VARIABLES = 200_000  # the MILP is a cross-check for tiny instances
+MAX_VARIABLES = 50_000  # the MILP is a cross-check for tiny instances (5x5 cells, 4 levels: ~6,500)
 
 
 @dataclass(frozen=True)

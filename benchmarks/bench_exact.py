@@ -1,0 +1,107 @@
+"""Benchmark of the exact solvers: graph build, Dijkstra, exact fronts (BOA*, NAMOA*dr) and
+supported points on the public T1/T2 files and generated 150-250 instances.
+
+    python benchmarks/bench_exact.py [--public TestCase1_1,TestCase2_1] [--sizes 150,200,250]
+        [--fronts length_risk,energy_risk,length_energy_risk] [--time-limit 300] [--out FILE]
+
+Prints one line per (instance, task) and a summary table; --out writes the rows as JSON.
+Times are wall-clock on a shared machine (note the load average printed with them).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from instances import load
+from instances.generator import generate
+from solvers.exact import dijkstra
+from solvers.exact.graph import StateGraph
+from solvers.exact.pareto import pareto_front
+from solvers.exact.supported import supported_front
+from solvers.objectives import Objectives
+
+PUBLIC = Path(__file__).resolve().parents[1].parent / "shared" / "instances" / "public"
+
+
+def instances(public: list[str], sizes: list[int]):
+    for name in public:
+        path = PUBLIC / f"{name}.mat"
+        if path.exists():
+            yield name, lambda path=path: load(path)
+        else:
+            print(f"skip {name}: {path} not found", file=sys.stderr)
+    for size in sizes:
+        yield f"generated_{size}", lambda size=size: generate(size, version=1, seed=0)
+
+
+def bench(name, make, fronts, time_limit, n_weights):
+    rows = []
+    instance = make()
+    began = time.perf_counter()
+    graph = StateGraph.build(instance, Objectives(instance))
+    build = time.perf_counter() - began
+    memory = sum(a.nbytes for a in (graph.target, graph.move, graph.costs, graph.aug_target, graph.aug_edge,
+                                    graph.indptr, graph.aug_indptr))
+    rows.append({"instance": name, "task": "build", "seconds": build, "states": graph.n_states,
+                 "edges": graph.n_edges, "search_edges": graph.n_aug_edges, "graph_MB": memory / 2**20})
+    del graph
+    dijkstra._CACHE.clear()
+    began = time.perf_counter()
+    search = dijkstra.search_for(instance)
+    ideal, nadir = dijkstra.reference_box(instance)
+    rows.append({"instance": name, "task": "reference_box", "seconds": time.perf_counter() - began,
+                 "ideal": ideal.tolist(), "payoff_nadir": nadir.tolist()})
+    for key in fronts:
+        objectives = tuple(key.split("_"))
+        front = pareto_front(instance, objectives, time_limit=time_limit, progress=True)
+        rows.append({"instance": name, "task": key, "seconds": front.seconds, "exact": front.exact,
+                     "points": len(front.solutions), **front.stats})
+        print(_line(rows[-1]), flush=True)
+    supported = supported_front(instance, ("length", "risk"), n_weights)
+    rows.append({"instance": name, "task": "supported_length_risk", "seconds": supported.seconds,
+                 "points": len(supported.solutions), "weights": n_weights})
+    del search
+    dijkstra._CACHE.clear()
+    return rows
+
+
+def _line(row) -> str:
+    keys = ("seconds", "exact", "points", "labels_popped", "labels_expanded", "states", "edges", "search_edges")
+    parts = [f"{k}={row[k]:.2f}" if isinstance(row.get(k), float) else f"{k}={row[k]}" for k in keys if k in row]
+    return f"{row['instance']:>16} {row['task']:<22} " + " ".join(parts)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--public", default="TestCase1_1,TestCase2_1")
+    parser.add_argument("--sizes", default="150,200,250")
+    parser.add_argument("--fronts", default="length_risk,energy_risk,length_energy_risk")
+    parser.add_argument("--time-limit", type=float, default=300.0)
+    parser.add_argument("--n-weights", type=int, default=20)
+    parser.add_argument("--out")
+    args = parser.parse_args(argv)
+    public = [s for s in args.public.split(",") if s]
+    sizes = [int(s) for s in args.sizes.split(",") if s]
+    fronts = [s for s in args.fronts.split(",") if s]
+    print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores", flush=True)
+    rows = []
+    for name, make in instances(public, sizes):
+        for row in bench(name, make, fronts, args.time_limit, args.n_weights):
+            rows.append(row)
+            if row["task"] in ("build", "reference_box", "supported_length_risk"):
+                print(_line(row), flush=True)
+        if args.out:
+            Path(args.out).write_text(json.dumps(rows, indent=1))
+    print(f"load average {os.getloadavg()[0]:.1f}")
+    return rows
+
+
+if __name__ == "__main__":
+    main()

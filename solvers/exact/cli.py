@@ -1,0 +1,99 @@
+"""``flyover exact``: the exact front, the supported points or a MILP optimum of an instance."""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+
+from flyover.io import write_json
+from instances import load
+from instances.errors import InputError
+from solvers.exact.front import Front
+from solvers.objectives import OBJECTIVES
+
+METHODS = ("front", "supported", "milp")
+
+
+def register(subparsers):
+    cmd = subparsers.add_parser(
+        "exact", help="exact Pareto front, supported points or a MILP optimum",
+        description="Write a front file {instance, objectives, exact, method, seconds, solutions} "
+                    "sorted by the first objective. front: BOA* (2 objectives) or NAMOA*dr (3), exact "
+                    "unless the budget is reached. supported: weighted-sum optima only (every point "
+                    "Pareto-optimal, the front incomplete). milp: the paper's model in HiGHS, tiny "
+                    "instances only, one weighted-sum optimum.")
+    cmd.add_argument("--instance", required=True, help="instance .mat file")
+    cmd.add_argument("--objectives", default="length,risk",
+                     help=f"comma-separated, from {','.join(OBJECTIVES)} (default length,risk)")
+    cmd.add_argument("--method", default="front", choices=METHODS)
+    cmd.add_argument("--weights", help="milp: one weight per objective, comma-separated (default all 1)")
+    cmd.add_argument("--n-weights", type=int, default=50, help="supported: number of weight vectors")
+    cmd.add_argument("--time-limit", type=float, help="seconds; past it the front is marked exact: false")
+    cmd.add_argument("--max-labels", type=int, help="front: label budget; past it exact: false")
+    cmd.add_argument("--out", required=True, help="front JSON file to write")
+    cmd.add_argument("--quiet", action="store_true", help="no progress display")
+    cmd.set_defaults(run=run_exact)
+
+
+def _weights(text, objectives) -> np.ndarray:
+    weights = np.zeros(3)
+    if text is None:
+        values = [1.0] * len(objectives)
+    else:
+        try:
+            values = [float(v) for v in text.split(",")]
+        except ValueError:
+            raise InputError(f"--weights must be numbers separated by commas, got {text!r}") from None
+    if len(values) != len(objectives):
+        raise InputError(f"--weights needs {len(objectives)} numbers (one per objective), got {len(values)}")
+    if any(v < 0 or not np.isfinite(v) for v in values) or not any(v > 0 for v in values):
+        raise InputError("--weights must be non-negative and not all zero")
+    weights[[OBJECTIVES.index(o) for o in objectives]] = values
+    return weights
+
+
+def run_exact(args):
+    from solvers.exact.pareto import parse_objectives, pareto_front
+
+    objectives = parse_objectives(args.objectives, least=1 if args.method == "milp" else 2)
+    if args.time_limit is not None and args.time_limit <= 0:
+        raise InputError("--time-limit must be positive")
+    if args.max_labels is not None and args.max_labels <= 0:
+        raise InputError("--max-labels must be positive")
+    if args.n_weights < 1:
+        raise InputError("--n-weights must be at least 1")
+    weights = _weights(args.weights, objectives) if args.method == "milp" else None
+    instance = load(args.instance)
+    progress = not args.quiet
+    if args.method == "front":
+        front = pareto_front(instance, objectives, time_limit=args.time_limit, max_labels=args.max_labels,
+                             progress=progress)
+    elif args.method == "supported":
+        from solvers.exact.supported import supported_front
+
+        front = supported_front(instance, objectives, args.n_weights, progress=progress)
+    else:
+        front = _milp_front(instance, objectives, weights, args.time_limit)
+    write_json(args.out, front.to_json(instance))
+    state = "exact" if front.exact else "NOT exact"
+    print(f"{instance.name}: {len(front.solutions)} points ({front.method}, {state}) in {front.seconds:.2f} s "
+          f"-> {args.out}", file=sys.stderr)
+    return 0
+
+
+def _milp_front(instance, objectives, weights, time_limit) -> Front:
+    from solvers.exact.milp import solve_milp
+
+    began = time.perf_counter()
+    try:
+        result = solve_milp(instance, weights, time_limit=time_limit or 60.0)
+    except InputError as error:
+        raise error.at(instance.name) from None
+    solutions = [result.solution] if result.solution is not None else []
+    size = result.size
+    note = f"weighted-sum optimum of the paper's MILP, weights {weights.tolist()} (length, energy, risk)"
+    return Front(instance.name, objectives, result.solution is not None, "milp", time.perf_counter() - began,
+                 solutions, note, {"status": result.status, "variables": size.variables,
+                                   "binaries": size.binaries, "constraints": size.constraints})
