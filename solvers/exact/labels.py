@@ -37,6 +37,7 @@ class SearchState:
         self.dims = dims
         self.counters = np.zeros(N_COUNTERS, dtype=np.int64)
         self.heap = np.zeros(open_cap, dtype=np.int64)
+        self.hk = np.zeros((open_cap, dims))
         self.ef = np.zeros((open_cap, dims))  # open entries: f, g, node, parent closed label
         self.eg = np.zeros((open_cap, dims))
         self.enode = np.zeros(open_cap, dtype=np.int32)
@@ -57,12 +58,13 @@ class SearchState:
         self.enode[0] = start_node
         self.eparent[0] = -1
         self.heap[0] = 0
+        self.hk[0] = start_f
         self.counters[HEAP_SIZE] = 1
         self.counters[N_ENTRIES] = 1
 
     def grow(self, status: int):
         if status == GROW_OPEN:
-            for name in ("heap", "ef", "eg", "enode", "eparent", "free"):
+            for name in ("heap", "hk", "ef", "eg", "enode", "eparent", "free"):
                 setattr(self, name, _doubled(getattr(self, name)))
         elif status == GROW_CLOSED:
             self.lnode, self.lparent = _doubled(self.lnode), _doubled(self.lparent)
@@ -86,51 +88,59 @@ def _doubled(array: np.ndarray) -> np.ndarray:
     return out
 
 
-# -- the open list: a binary heap of entry ids, lexicographic on f ------------------------------
+# -- the open list: a binary heap of entry ids with their f keys inline, lexicographic -------
 
 @njit(cache=True, inline="always")
-def _less(ef, a, b):
-    for d in range(ef.shape[1]):
-        if ef[a, d] < ef[b, d]:
+def _row_less(a, i, b, j):
+    for d in range(a.shape[1]):
+        if a[i, d] < b[j, d]:
             return True
-        if ef[a, d] > ef[b, d]:
+        if a[i, d] > b[j, d]:
             return False
     return False
 
 
 @njit(cache=True)
-def _heap_push(heap, ef, size, entry):
+def _heap_push(heap, hk, ef, size, entry):
+    """Insert an entry whose key is ef[entry]; keys travel with the ids (fewer cache misses)."""
     i = size
     while i > 0:
         parent = (i - 1) >> 1
-        if _less(ef, entry, heap[parent]):
+        if _row_less(ef, entry, hk, parent):
             heap[i] = heap[parent]
+            for d in range(hk.shape[1]):
+                hk[i, d] = hk[parent, d]
             i = parent
         else:
             break
     heap[i] = entry
+    for d in range(hk.shape[1]):
+        hk[i, d] = ef[entry, d]
     return size + 1
 
 
 @njit(cache=True)
-def _heap_pop(heap, ef, size):
+def _heap_pop(heap, hk, size):
     top = heap[0]
     size -= 1
-    last = heap[size]
     i = 0
     while True:
         child = 2 * i + 1
         if child >= size:
             break
-        if child + 1 < size and _less(ef, heap[child + 1], heap[child]):
+        if child + 1 < size and _row_less(hk, child + 1, hk, child):
             child += 1
-        if _less(ef, heap[child], last):
+        if _row_less(hk, child, hk, size):
             heap[i] = heap[child]
+            for d in range(hk.shape[1]):
+                hk[i, d] = hk[child, d]
             i = child
         else:
             break
     if size > 0:
-        heap[i] = last
+        heap[i] = heap[size]
+        for d in range(hk.shape[1]):
+            hk[i, d] = hk[size, d]
     return top, size
 
 
@@ -219,8 +229,15 @@ def _room(c, heap, lnode, sol_label, max_degree):
 
 @njit(cache=True)
 def boa_star(indptr, target, edge, costs, h, is_goal, max_degree, max_pops,
-             c, heap, ef, eg, enode, eparent, free, lnode, lparent, sol_label, sol_g, g2min):
-    """BOA* over the first two cost columns. Returns a status (see the module constants)."""
+             c, heap, hk, ef, eg, enode, eparent, free, lnode, lparent, sol_label, sol_g, g2min,
+             fstart, fsize, fcap, pool):
+    """BOA* over the first two cost columns. Returns a status (see the module constants).
+
+    Besides BOA*'s g2min test, a generated label is dropped when a label generated earlier at
+    the same node is no worse in both objectives (each node keeps the 2-D non-dominated set of
+    the (g1, g2) it has generated): that label pops first, and whatever prunes or follows it
+    covers the dropped one. This cuts the open list several times on this graph's dense edges.
+    """
     g2_goal = sol_g[c[N_SOL] - 1, 1] if c[N_SOL] > 0 else np.inf
     while c[HEAP_SIZE] > 0:
         if c[POPS] >= max_pops:
@@ -228,7 +245,9 @@ def boa_star(indptr, target, edge, costs, h, is_goal, max_degree, max_pops,
         status = _room(c, heap, lnode, sol_label, max_degree)
         if status != DONE:
             return status
-        entry, c[HEAP_SIZE] = _heap_pop(heap, ef, c[HEAP_SIZE])
+        if c[POOL_USED] + 2 * max(c[MAX_CAP], 4) * 64 + 8 > len(pool):
+            return GROW_POOL
+        entry, c[HEAP_SIZE] = _heap_pop(heap, hk, c[HEAP_SIZE])
         free[c[N_FREE]] = entry
         c[N_FREE] += 1
         c[POPS] += 1
@@ -256,18 +275,22 @@ def boa_star(indptr, target, edge, costs, h, is_goal, max_degree, max_pops,
             if f2 >= g2_goal:  # also drops nodes that cannot reach the goal (h = inf)
                 continue
             n1 = g1 + costs[k, 0]
+            if _dominated(pool, fstart, fsize, t, n1, n2):
+                continue
+            if c[POOL_USED] + 2 * max(c[MAX_CAP], 4) + 8 <= len(pool):
+                _insert(pool, fstart, fsize, fcap, c, t, n1, n2)  # optional: skipped when full
             new = _new_entry(c, free)
             ef[new, 0], ef[new, 1] = n1 + h[t, 0], f2
             eg[new, 0], eg[new, 1] = n1, n2
             enode[new], eparent[new] = t, label
-            c[HEAP_SIZE] = _heap_push(heap, ef, c[HEAP_SIZE], new)
+            c[HEAP_SIZE] = _heap_push(heap, hk, ef, c[HEAP_SIZE], new)
             c[PUSHES] += 1
     return DONE
 
 
 @njit(cache=True)
 def namoa_dr(indptr, target, edge, costs, h, is_goal, max_degree, max_pops,
-             c, heap, ef, eg, enode, eparent, free, lnode, lparent, sol_label, sol_g,
+             c, heap, hk, ef, eg, enode, eparent, free, lnode, lparent, sol_label, sol_g,
              fstart, fsize, fcap, pool):
     """Tri-objective NAMOA* with dimensionality reduction. Returns a status."""
     goal = len(fstart) - 1
@@ -279,7 +302,7 @@ def namoa_dr(indptr, target, edge, costs, h, is_goal, max_degree, max_pops,
             return status
         if c[POOL_USED] + 4 * max(c[MAX_CAP], 4) + 8 > len(pool):  # room for two relocations
             return GROW_POOL
-        entry, c[HEAP_SIZE] = _heap_pop(heap, ef, c[HEAP_SIZE])
+        entry, c[HEAP_SIZE] = _heap_pop(heap, hk, c[HEAP_SIZE])
         free[c[N_FREE]] = entry
         c[N_FREE] += 1
         c[POPS] += 1
@@ -312,7 +335,7 @@ def namoa_dr(indptr, target, edge, costs, h, is_goal, max_degree, max_pops,
             ef[new, 0], ef[new, 1], ef[new, 2] = n1 + h[t, 0], f2, f3
             eg[new, 0], eg[new, 1], eg[new, 2] = n1, n2, n3
             enode[new], eparent[new] = t, label
-            c[HEAP_SIZE] = _heap_push(heap, ef, c[HEAP_SIZE], new)
+            c[HEAP_SIZE] = _heap_push(heap, hk, ef, c[HEAP_SIZE], new)
             c[PUSHES] += 1
     return DONE
 

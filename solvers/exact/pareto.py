@@ -107,10 +107,10 @@ def _run(search: Search, columns, heuristics, began, time_limit, max_labels, pro
 
 def _kernel_call(graph, costs, heuristics, is_goal, max_degree, limit, s: L.SearchState) -> int:
     common = (graph.aug_indptr, graph.aug_target, graph.aug_edge, costs, heuristics, is_goal,
-              max_degree, limit, s.counters, s.heap, s.ef, s.eg, s.enode, s.eparent, s.free,
+              max_degree, limit, s.counters, s.heap, s.hk, s.ef, s.eg, s.enode, s.eparent, s.free,
               s.lnode, s.lparent, s.sol_label, s.sol_g)
     if s.dims == 2:
-        return L.boa_star(*common, s.g2min)
+        return L.boa_star(*common, s.g2min, s.fstart, s.fsize, s.fcap, s.pool)
     return L.namoa_dr(*common, s.fstart, s.fsize, s.fcap, s.pool)
 
 
