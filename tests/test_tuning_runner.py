@@ -122,6 +122,8 @@ def test_bad_inputs(tiny, tmp_path):
         target(CONFIG, path, 2**31, evaluations=300)
     with pytest.raises(InputError, match="population size"):
         target(dict(CONFIG, pop_size=2), path, 2**31, evaluations=300, exact_front=front_file)
+    with pytest.raises(InputError, match="not a run configuration"):
+        target(dict(CONFIG, population=50), path, 2**31, evaluations=300, exact_front=front_file)
     not_exact = json.loads(open(front_file).read()) | {"exact": False}
     other = write_json(tmp_path / "not-exact.json", not_exact)
     with pytest.raises(InputError, match="not an exact"):

@@ -56,7 +56,10 @@ def evaluate(config: dict, instance: str, seed: int, *, evaluations: int, exact_
     from solvers.emo.run import RunConfig, solve
     from solvers.indicators import hypervolume, igd_plus
 
-    run_config = RunConfig(**config)
+    try:
+        run_config = RunConfig(**config)
+    except TypeError as error:
+        raise InputError(f"not a run configuration: {error}") from None
     run_config.validate()
     setup = instance_setup(str(instance), exact_front)
     if setup.exact_front is None and seen_fronts is None:
