@@ -15,6 +15,7 @@ from instances.model import MOVES, Instance
 from solvers.paths import Path, flatten
 
 OBJECTIVES = ("length", "energy", "risk")
+CHUNK_CELLS = 1 << 16  # evaluate_flat works on batches of about this many cells at a time
 
 
 class Objectives:
@@ -72,6 +73,17 @@ class Objectives:
 
     def evaluate_flat(self, cells, levels, offsets) -> np.ndarray:
         """Objectives of paths stored flat (see :func:`solvers.paths.flatten`): (paths, 3)."""
+        if len(cells) <= CHUNK_CELLS:
+            return self._evaluate_batch(cells, levels, offsets)
+        # large batches a few paths at a time: whole-batch temporaries make numpy memory-bound
+        # (about 1.6x slower on 250 x 250 grids); each path's sum is unchanged, bit for bit
+        cuts = np.searchsorted(offsets, np.arange(CHUNK_CELLS, len(cells), CHUNK_CELLS))
+        bounds = np.unique(np.concatenate([[0], np.clip(cuts, 1, len(offsets) - 1), [len(offsets) - 1]]))
+        return np.concatenate([
+            self._evaluate_batch(cells[offsets[a]:offsets[b]], levels[offsets[a]:offsets[b]], offsets[a:b + 1] - offsets[a])
+            for a, b in zip(bounds[:-1], bounds[1:])])
+
+    def _evaluate_batch(self, cells, levels, offsets) -> np.ndarray:
         n_paths = len(offsets) - 1
         is_step = np.ones(len(cells), dtype=bool)
         is_step[offsets[1:] - 1] = False  # the last cell of a path starts no step

@@ -134,3 +134,19 @@ def test_command_writes_the_same_file_for_the_same_seed(tmp_path):
     assert main(["solve", "--instance", str(tmp_path / "tiny.mat"), "--algorithm", "nsga2", "--evaluations", "40",
                  "--seed", "1", "--pop", "8", "--reference", str(outs[0]), "--quiet", "--out", str(out)]) == 0
     assert all(h["igd_plus"] is not None for h in json.loads(out.read_text())["history"])
+
+
+def test_large_batches_evaluate_in_chunks_to_the_same_bits(t1, monkeypatch):
+    import solvers.objectives as objectives_module
+    from solvers.emo.chromosome import MoveTable
+    from solvers.emo.operators import random_chromosome
+    from solvers.paths import flatten
+
+    table, rng = MoveTable.build(t1), np.random.default_rng(0)
+    paths = [random_chromosome(table, rng).path for _ in range(60)]
+    objectives = Objectives(t1)
+    whole = objectives.evaluate_flat(*flatten(paths))
+    monkeypatch.setattr(objectives_module, "CHUNK_CELLS", 97)
+    chunked = objectives.evaluate_flat(*flatten(paths))
+    assert np.array_equal(chunked, whole)
+    assert np.array_equal(np.array([objectives.evaluate(p) for p in paths]), whole)
