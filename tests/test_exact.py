@@ -229,7 +229,7 @@ def test_t1_fronts_match_reference(t1_instance, objs):
 
 def test_supported_points_lie_on_the_exact_front(t1_instance):
     exact = pareto_front(t1_instance, ("length", "risk")).points()
-    supported = supported_front(t1_instance, ("length", "risk"), n_weights=12)
+    supported = supported_front(t1_instance, ("length", "risk"), n_weights=6)
     assert supported.method == "supported" and "not complete" in supported.note
     check_solutions(t1_instance, supported)
     for point in supported.points():

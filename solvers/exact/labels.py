@@ -277,6 +277,8 @@ def boa_star(indptr, target, edge, costs, h, is_goal, max_degree, max_pops,
             n1 = g1 + costs[k, 0]
             if _dominated(pool, fstart, fsize, t, n1, n2):
                 continue
+            if t % 3 != 0 and _dominated(pool, fstart, fsize, t - t % 3, n1, n2):
+                continue  # the same state entered with heading 0 has every continuation of t
             if c[POOL_USED] + 2 * max(c[MAX_CAP], 4) + 8 <= len(pool):
                 _insert(pool, fstart, fsize, fcap, c, t, n1, n2)  # optional: skipped when full
             new = _new_entry(c, free)
