@@ -52,6 +52,7 @@ class SearchState:
         self.fsize = np.zeros(n_nodes + 1, dtype=np.int64)
         self.fcap = np.zeros(n_nodes + 1, dtype=np.int64)
         self.pool = np.zeros((pool_cap, 2))
+        self.recent = np.full((n_nodes * RECENT, 3), np.inf) if dims == 3 else np.zeros((0, 3))
         # the start label
         self.ef[0] = start_f
         self.eg[0] = 0.0
@@ -290,11 +291,27 @@ def boa_star(indptr, target, edge, costs, h, is_goal, max_degree, max_pops,
     return DONE
 
 
+RECENT = 4  # generated labels remembered per node by NAMOA*dr's cheap dominance filter
+
+
+@njit(cache=True, inline="always")
+def _recent_dominates(recent, node, a, b, d):
+    for i in range(node * RECENT, node * RECENT + RECENT):
+        if recent[i, 0] <= a and recent[i, 1] <= b and recent[i, 2] <= d:
+            return True
+    return False
+
+
 @njit(cache=True)
 def namoa_dr(indptr, target, edge, costs, h, is_goal, max_degree, max_pops,
              c, heap, hk, ef, eg, enode, eparent, free, lnode, lparent, sol_label, sol_g,
-             fstart, fsize, fcap, pool):
-    """Tri-objective NAMOA* with dimensionality reduction. Returns a status."""
+             fstart, fsize, fcap, pool, recent):
+    """Tri-objective NAMOA* with dimensionality reduction. Returns a status.
+
+    A generated label is also dropped when one of the last RECENT labels generated at the same
+    node (or at the same state with heading 0, which allows every continuation) is no worse in
+    all three objectives: that label pops first, and whatever prunes or extends it covers this one.
+    """
     goal = len(fstart) - 1
     while c[HEAP_SIZE] > 0:
         if c[POPS] >= max_pops:
@@ -333,6 +350,12 @@ def namoa_dr(indptr, target, edge, costs, h, is_goal, max_degree, max_pops,
             if f2 == np.inf or _dominated(pool, fstart, fsize, goal, f2, f3):
                 continue
             n1 = g1 + costs[k, 0]
+            if _recent_dominates(recent, t, n1, n2, n3):
+                continue
+            if t % 3 != 0 and _recent_dominates(recent, t - t % 3, n1, n2, n3):
+                continue  # heading 0 at the same state has every continuation of t
+            slot = t * RECENT + (c[PUSHES] % RECENT)
+            recent[slot, 0], recent[slot, 1], recent[slot, 2] = n1, n2, n3
             new = _new_entry(c, free)
             ef[new, 0], ef[new, 1], ef[new, 2] = n1 + h[t, 0], f2, f3
             eg[new, 0], eg[new, 1], eg[new, 2] = n1, n2, n3

@@ -111,7 +111,7 @@ def _kernel_call(graph, costs, heuristics, is_goal, max_degree, limit, s: L.Sear
               s.lnode, s.lparent, s.sol_label, s.sol_g)
     if s.dims == 2:
         return L.boa_star(*common, s.g2min, s.fstart, s.fsize, s.fcap, s.pool)
-    return L.namoa_dr(*common, s.fstart, s.fsize, s.fcap, s.pool)
+    return L.namoa_dr(*common, s.fstart, s.fsize, s.fcap, s.pool, s.recent)
 
 
 def _solutions(search: Search, state: L.SearchState) -> list[Solution]:
