@@ -104,7 +104,8 @@ def bench(instance, args):
         assert same.to_json(instance, timing=False) == result.to_json(instance, timing=False)
         eval_batch, eval_elem = totals["evaluation"][1], totals_e["evaluation"][1]
         print(f"element-wise evaluation (pymoo, one individual per call): run {wall_e:.2f} s wall, {cpu_e:.2f} s CPU; "
-              f"evaluation {eval_elem:.2f} s CPU vs {eval_batch:.2f} s batched: x{eval_elem / max(eval_batch, 1e-9):.1f} "
+              f"evaluation {eval_elem:.2f} s CPU vs {eval_batch:.2f} s batched: "
+              f"x{eval_elem / max(eval_batch, 1e-9):.1f} "
               f"(whole run x{cpu_e / max(cpu, 1e-9):.2f}); same front: yes")
 
 

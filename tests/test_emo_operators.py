@@ -153,7 +153,8 @@ def test_crossover_children_always_validate(instance, seed, cr):
     assert out.shape == (2, 4, 1)
     for child in out.reshape(-1):
         assert violations(instance, child.path) == []
-    assert counters.crossover_failed + counters.crossover_shift_one + counters.crossover_shift_both <= counters.crossovers
+    shifted = counters.crossover_shift_one + counters.crossover_shift_both
+    assert counters.crossover_failed + shifted <= counters.crossovers
 
 
 @SETTINGS
