@@ -29,7 +29,7 @@ from solvers.exact.front import Front, Solution, sort_and_filter
 from solvers.objectives import OBJECTIVES, violations
 from solvers.paths import Path
 
-CHUNK = 1 << 20  # labels per kernel call between budget checks
+CHUNK = 1 << 18  # labels per kernel call between budget checks
 
 
 def parse_objectives(objectives, least: int = 2) -> tuple[str, ...]:
@@ -84,6 +84,9 @@ def _run(search: Search, columns, heuristics, began, time_limit, max_labels, pro
     complete = True
     try:
         while True:
+            if time_limit is not None and time.perf_counter() - began > time_limit:
+                complete = False
+                break
             limit = state.counters[L.POPS] + CHUNK
             if max_labels is not None:
                 limit = min(limit, int(max_labels))
@@ -95,9 +98,7 @@ def _run(search: Search, columns, heuristics, began, time_limit, max_labels, pro
             if status != L.BUDGET:
                 state.grow(status)
                 continue
-            over_time = time_limit is not None and time.perf_counter() - began > time_limit
-            over_labels = max_labels is not None and state.counters[L.POPS] >= max_labels
-            if over_time or over_labels:
+            if max_labels is not None and state.counters[L.POPS] >= max_labels:
                 complete = False
                 break
     finally:
