@@ -60,6 +60,7 @@ def bench(name, make, fronts, time_limit, n_weights):
                  "ideal": ideal.tolist(), "payoff_nadir": nadir.tolist()})
     for key in fronts:
         objectives = tuple(key.split("_"))
+        dijkstra._CACHE.clear()  # each front's seconds include the graph build and heuristics
         front = pareto_front(instance, objectives, time_limit=time_limit, progress=True)
         rows.append({"instance": name, "task": key, "seconds": front.seconds, "exact": front.exact,
                      "points": len(front.solutions), **front.stats})
