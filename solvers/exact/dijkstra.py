@@ -43,8 +43,8 @@ class Search:
     def to_goal(self, objective: int) -> np.ndarray:
         """Least cost in one objective from every augmented node to the goal (inf if none)."""
         if objective not in self._to_goal:
-            order, indptr, indices = self._reverse
-            weights = self.graph.aug_costs(np.eye(3)[objective])[order]
+            plain_edge, indptr, indices = self._reverse
+            weights = self.graph.costs[:, objective][plain_edge]
             reverse = sp.csr_matrix((weights, indices, indptr), shape=(self.graph.n_nodes,) * 2)
             self._to_goal[objective] = dijkstra(reverse, directed=True, indices=self.graph.goal_nodes,
                                                 min_only=True)
@@ -52,13 +52,14 @@ class Search:
 
     @cached_property
     def _reverse(self):
-        """The transposed augmented graph's CSR structure (edge order, indptr, indices), once."""
+        """The transposed augmented graph's CSR structure (plain edge of each reversed edge,
+        indptr, indices), built once."""
         graph = self.graph
         order = np.argsort(graph.aug_target, kind="stable")
         indptr = np.zeros(graph.n_nodes + 1, dtype=np.int64)
         np.cumsum(np.bincount(graph.aug_target, minlength=graph.n_nodes), out=indptr[1:])
         source = np.repeat(np.arange(graph.n_nodes, dtype=np.int32), np.diff(graph.aug_indptr))
-        return order, indptr, source[order]
+        return graph.aug_edge[order], indptr, source[order]
 
     def heuristics(self, columns) -> np.ndarray:
         return np.stack([self.to_goal(c) for c in columns], axis=1)
