@@ -17,8 +17,6 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
-
 from instances import load
 from instances.generator import generate
 from solvers.exact import dijkstra

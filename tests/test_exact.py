@@ -15,7 +15,7 @@ from instances.constants import DEFAULT, air_density_ratio
 from instances.matfile import save
 from instances.model import Instance, unused_columns
 from solvers.exact.dijkstra import optimum, reference_box, search_for, single_objective_optima
-from solvers.exact.front import FRONT_RTOL, Front, nondominated_tolerant
+from solvers.exact.front import Front, nondominated_tolerant
 from solvers.exact.graph import StateGraph
 from solvers.exact.pareto import pareto_front
 from solvers.exact.supported import supported_front

@@ -18,10 +18,11 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 
+from instances.errors import InputError
 from instances.model import Instance
 from solvers.exact.front import Solution
 from solvers.exact.graph import StateGraph
-from solvers.objectives import OBJECTIVES, Objectives, violations
+from solvers.objectives import Objectives, violations
 from solvers.paths import Path
 
 TIE_RTOL = 1e-9  # edges within this relative slack of an optimal value count as optimal
@@ -154,8 +155,7 @@ def single_objective_optima(instance: Instance) -> list[Solution]:
 def ideal_point(instance: Instance) -> np.ndarray:
     """Least value of each objective over all paths (one Dijkstra per objective)."""
     search = search_for(instance)
-    goal = search.graph.goal_nodes
-    return np.array([search.to_goal(i)[search.graph.start_node] for i in range(3)]) if len(goal) else None
+    return np.array([search.to_goal(i)[search.graph.start_node] for i in range(3)])
 
 
 def reference_box(instance: Instance) -> tuple[np.ndarray, np.ndarray]:
@@ -170,7 +170,6 @@ def optimum(instance: Instance, weights=(1.0, 1.0, 1.0), normalise: bool = True)
     """The path minimising sum_i w_i Z_i (Z_i / ideal_i when ``normalise``)."""
     weights = np.asarray(weights, dtype=np.float64)
     if weights.shape != (3,) or np.any(weights < 0) or not np.any(weights > 0):
-        from instances.errors import InputError
         raise InputError(f"weights must be 3 non-negative numbers, not all zero (got {weights.tolist()})")
     search = search_for(instance)
     if normalise:
@@ -179,7 +178,3 @@ def optimum(instance: Instance, weights=(1.0, 1.0, 1.0), normalise: bool = True)
     dist, pred = _forward(graph, graph.aug_costs(weights))
     goal = graph.goal_nodes
     return _solution(search, _trace(graph, pred, int(goal[np.argmin(dist[goal])])))
-
-
-def objective_index(name: str) -> int:
-    return OBJECTIVES.index(name)

@@ -83,10 +83,6 @@ class StateGraph:
         states = np.asarray(nodes, dtype=np.int64) // HEADINGS
         return self.state_cell[states].astype(np.int64), self.state_level[states].astype(np.int64)
 
-    def plain_path_cells_levels(self, states) -> tuple[np.ndarray, np.ndarray]:
-        states = np.asarray(states, dtype=np.int64)
-        return self.state_cell[states].astype(np.int64), self.state_level[states].astype(np.int64)
-
     @classmethod
     def build(cls, instance: Instance, objectives: Objectives | None = None) -> "StateGraph":
         return build(instance, objectives or Objectives(instance))
