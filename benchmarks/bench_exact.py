@@ -17,15 +17,34 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
 from instances import load
 from instances.generator import generate
 from solvers.exact import dijkstra
+from solvers.exact.front import nondominated_tolerant
 from solvers.exact.graph import StateGraph
 from solvers.exact.pareto import pareto_front
 from solvers.exact.supported import supported_front
 from solvers.objectives import Objectives
 
-PUBLIC = Path(__file__).resolve().parents[1].parent / "shared" / "instances" / "public"
+SHARED = Path(__file__).resolve().parents[1].parent / "shared"
+PUBLIC = SHARED / "instances" / "public"
+VECTORS = SHARED / "vectors"
+
+
+def reference_check(name: str, key: str, front) -> dict:
+    """Compare with the independent reference front, filtered with the same tolerance."""
+    path = VECTORS / f"{name}.json"
+    if not path.exists() or not front.exact:
+        return {}
+    reference = np.array(json.loads(path.read_text())["fronts"][key])
+    expected = reference[nondominated_tolerant(reference)]
+    found = front.points()
+    if found.shape != expected.shape:
+        return {"reference_points": len(expected), "matches_reference": False}
+    diff = float(np.max(np.abs(found - expected) / np.abs(expected)))
+    return {"reference_points": len(expected), "matches_reference": diff < 1e-6, "max_rel_diff": diff}
 
 
 def instances(public: list[str], sizes: list[int]):
@@ -61,7 +80,7 @@ def bench(name, make, fronts, time_limit, n_weights):
         dijkstra._CACHE.clear()  # each front's seconds include the graph build and heuristics
         front = pareto_front(instance, objectives, time_limit=time_limit, progress=True)
         rows.append({"instance": name, "task": key, "seconds": front.seconds, "exact": front.exact,
-                     "points": len(front.solutions), **front.stats})
+                     "points": len(front.solutions), **front.stats, **reference_check(name, key, front)})
         print(_line(rows[-1]), flush=True)
     supported = supported_front(instance, ("length", "risk"), n_weights)
     rows.append({"instance": name, "task": "supported_length_risk", "seconds": supported.seconds,
@@ -72,7 +91,7 @@ def bench(name, make, fronts, time_limit, n_weights):
 
 
 def _line(row) -> str:
-    keys = ("seconds", "exact", "points", "labels_popped", "labels_expanded", "states", "edges", "search_edges")
+    keys = ("seconds", "exact", "points", "matches_reference", "labels_popped", "labels_expanded", "states", "edges", "search_edges")
     parts = [f"{k}={row[k]:.2f}" if isinstance(row.get(k), float) else f"{k}={row[k]}" for k in keys if k in row]
     return f"{row['instance']:>16} {row['task']:<22} " + " ".join(parts)
 
