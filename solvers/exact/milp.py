@@ -236,7 +236,6 @@ def _build(instance: Instance, objectives: Objectives, weights, epsilon, tighten
     # levels that eqs. 7-8 forbid are fixed to 0 in the bounds too (implied, but presolve and
     # the LP relaxation of the big-M rows are much better for it), and so are their U products
     allowed = (lv[None, :] >= instance.obstacle[dst][:, None]) & (lv[None, :] <= instance.ceiling[dst][:, None])
-    allowed[src == A] &= True
     upper[x0:u0] = allowed.ravel()
     upper[u0:d0] = (allowed[first][:, :, None] & allowed[second][:, None, :]).ravel()
     upper[X(out_a[:, None], lv[None, :]).ravel()] = allowed[out_a].ravel()
