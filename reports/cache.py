@@ -30,9 +30,10 @@ def key(**parts) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
-def code_digest(paths, exclude=("stage.py", "cli.py")) -> str:
-    """Hash of the Python sources under ``paths`` (files or folders), stage and CLI modules left
-    out: they orchestrate, they do not change a result."""
+def code_digest(paths, exclude=("stage.py", "cli.py", "milp.py")) -> str:
+    """Hash of the Python sources under ``paths`` (files or folders). Stage and CLI modules are
+    left out (they orchestrate, they do not change a result), and so is the MILP, which no run
+    uses."""
     h = hashlib.sha256()
     for path in sorted(paths):
         path = Path(path)

@@ -34,7 +34,8 @@ OUT = Path("data/evaluation")
 VARIANTS = ("tuned", "default")
 # The sources a run's result depends on (a change there invalidates the cached runs).
 RUN_CODE = ("solvers/emo", "solvers/objectives.py", "solvers/indicators.py", "solvers/paths.py",
-            "solvers/exact", "tuning/runner.py", "tuning/reference.py", "instances/model.py")
+            "solvers/exact/dijkstra.py", "solvers/exact/graph.py", "solvers/exact/front.py",
+            "tuning/runner.py", "tuning/reference.py", "instances/model.py")
 
 
 @dataclass(frozen=True)
