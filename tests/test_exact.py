@@ -306,3 +306,22 @@ def test_cli_refuses_a_milp_too_large(tmp_path, capsys):
     assert run_cli("exact", "--instance", str(big), "--method", "milp", "--out", str(out), "--quiet") == 2
     err = capsys.readouterr().err.strip()
     assert "tiny instances only" in err and len(err.splitlines()) == 1 and not out.exists()
+
+
+def test_dijkstra_kernel_matches_scipy():
+    from solvers.exact import sssp
+    instance = tiny_instance(4, 5, 6, levels=4)
+    graph = StateGraph.build(instance)
+    rng = np.random.default_rng(0)
+    for weights in [np.eye(3)[0], np.eye(3)[2], rng.random(3)]:
+        plain_cost = graph.costs @ weights
+        matrix = csr_matrix((plain_cost[graph.aug_edge], graph.aug_target, graph.aug_indptr), shape=(graph.n_nodes,) * 2)
+        expected = dijkstra(matrix, indices=graph.start_node)
+        dist, pred = sssp.dijkstra(graph.aug_indptr, graph.aug_target, graph.aug_edge, plain_cost,
+                                   np.array([graph.start_node]))
+        np.testing.assert_allclose(dist, expected, rtol=1e-12)
+        reached = np.flatnonzero(np.isfinite(dist) & (np.arange(graph.n_nodes) != graph.start_node))
+        source = np.repeat(np.arange(graph.n_nodes), np.diff(graph.aug_indptr))
+        for v in reached[:50]:  # the predecessor lies on an arc into v of matching cost
+            arcs = np.flatnonzero((graph.aug_target == v) & (source == pred[v]))
+            assert np.any(np.isclose(dist[pred[v]] + plain_cost[graph.aug_edge[arcs]], dist[v], rtol=1e-12))

@@ -1,4 +1,4 @@
-"""Single-objective and weighted-sum optima by Dijkstra (scipy.sparse.csgraph) on the
+"""Single-objective and weighted-sum optima by Dijkstra (numba kernels in sssp.py) on the
 heading-augmented state graph, whose paths are exactly SPEC §2's elementary paths.
 
 Ties: many paths share an optimal value (levels can change where the risk maximum does not, and
@@ -15,11 +15,10 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
-import scipy.sparse as sp
-from scipy.sparse.csgraph import dijkstra
 
 from instances.errors import InputError
 from instances.model import Instance
+from solvers.exact import sssp
 from solvers.exact.front import Solution
 from solvers.exact.graph import StateGraph
 from solvers.objectives import Objectives, violations
@@ -45,10 +44,9 @@ class Search:
         """Least cost in one objective from every augmented node to the goal (inf if none)."""
         if objective not in self._to_goal:
             plain_edge, indptr, indices = self._reverse
-            weights = self.graph.costs[:, objective][plain_edge]
-            reverse = sp.csr_matrix((weights, indices, indptr), shape=(self.graph.n_nodes,) * 2)
-            self._to_goal[objective] = dijkstra(reverse, directed=True, indices=self.graph.goal_nodes,
-                                                min_only=True)
+            cost = np.ascontiguousarray(self.graph.costs[:, objective])
+            self._to_goal[objective], _ = sssp.dijkstra(indptr, indices, plain_edge, cost,
+                                                        self.graph.goal_nodes.astype(np.int64))
         return self._to_goal[objective]
 
     @cached_property
@@ -84,31 +82,22 @@ def search_for(instance: Instance) -> Search:
 
 # -- Dijkstra on the augmented graph ------------------------------------------------------------
 
-def _matrix(graph: StateGraph, weights: np.ndarray, mask=None) -> sp.csr_matrix:
-    n = graph.n_nodes
-    if mask is None:
-        return sp.csr_matrix((weights, graph.aug_target, graph.aug_indptr), shape=(n, n))
-    source = np.repeat(np.arange(n, dtype=np.int32), np.diff(graph.aug_indptr))
-    return sp.csr_matrix((weights[mask], (source[mask], graph.aug_target[mask])), shape=(n, n))
+def _forward(graph: StateGraph, plain_cost: np.ndarray):
+    """(dist, pred) from the start; plain_cost[k] is the cost of plain edge k."""
+    return sssp.dijkstra(graph.aug_indptr, graph.aug_target, graph.aug_edge,
+                         np.ascontiguousarray(plain_cost, dtype=np.float64), np.array([graph.start_node]))
 
 
-def _forward(graph: StateGraph, weights: np.ndarray, mask=None):
-    return dijkstra(_matrix(graph, weights, mask), directed=True, indices=graph.start_node,
-                    return_predecessors=True)
-
-
-def _backward(graph: StateGraph, weights: np.ndarray, mask=None) -> np.ndarray:
-    return dijkstra(_matrix(graph, weights, mask).T.tocsr(), directed=True,
-                    indices=graph.goal_nodes, min_only=True)
-
-
-def _trace(graph: StateGraph, predecessors: np.ndarray, node: int) -> Path:
+def _trace(graph: StateGraph, predecessors: np.ndarray, node: int, names=None) -> Path:
+    """The path to ``node`` by the predecessor tree; ``names`` maps tree nodes to graph nodes."""
+    start = graph.start_node if names is None else int(np.searchsorted(names, graph.start_node))
     nodes = [node]
-    while nodes[-1] != graph.start_node:
+    while nodes[-1] != start:
         nodes.append(int(predecessors[nodes[-1]]))
         if nodes[-1] < 0:
             raise RuntimeError("broken predecessor chain")
-    cells, levels = graph.node_cells_levels(nodes[::-1])
+    nodes = nodes[::-1] if names is None else names[nodes[::-1]]
+    cells, levels = graph.node_cells_levels(nodes)
     return Path(cells, levels)
 
 
@@ -119,28 +108,67 @@ def _solution(search: Search, path: Path) -> Solution:
     return Solution(path, search.objectives.evaluate(path))
 
 
-def _tight(graph, weights, dist_from, dist_to, best) -> np.ndarray:
-    """Mask of the augmented edges that lie on some optimal path (up to TIE_RTOL)."""
-    source = np.repeat(np.arange(graph.n_nodes), np.diff(graph.aug_indptr))
-    through = dist_from[source] + weights + dist_to[graph.aug_target]
-    return through <= best + TIE_RTOL * abs(best) + 1e-300
+def _bound(best: float) -> float:
+    return best + TIE_RTOL * abs(best) + 1e-300
+
+
+@dataclass(frozen=True)
+class _Subgraph:
+    """The arcs on optimal paths of the stages so far: arc i goes from tail[i] to head[i]
+    (compact node numbers; names[j] is the augmented node of compact node j) over plain edge
+    plain[i]."""
+
+    names: np.ndarray
+    tail: np.ndarray
+    head: np.ndarray
+    plain: np.ndarray
+
+    @classmethod
+    def of_arcs(cls, graph: StateGraph, tail_nodes, arcs):
+        head_nodes = graph.aug_target[arcs]
+        names = np.unique(np.concatenate([tail_nodes, head_nodes, [graph.start_node]]))
+        return cls(names, np.searchsorted(names, tail_nodes), np.searchsorted(names, head_nodes),
+                   graph.aug_edge[arcs].astype(np.int64))
+
+    def restricted(self, keep: np.ndarray) -> "_Subgraph":
+        return _Subgraph(self.names, self.tail[keep], self.head[keep], self.plain[keep])
+
+    def dijkstra(self, cost: np.ndarray, sources, reverse: bool = False):
+        tail, head = (self.head, self.tail) if reverse else (self.tail, self.head)
+        order = np.argsort(tail, kind="stable")
+        indptr = np.zeros(len(self.names) + 1, dtype=np.int64)
+        np.cumsum(np.bincount(tail, minlength=len(self.names)), out=indptr[1:])
+        return sssp.dijkstra(indptr, head[order], order, cost, np.asarray(sources, dtype=np.int64))
 
 
 def lexicographic_optimum(instance: Instance, order, search: Search | None = None) -> Solution:
-    """The path least in objective order[0], then order[1], ... (columns of (length, energy, risk))."""
+    """The path least in objective order[0], then order[1], ... (columns of (length, energy, risk)).
+
+    Stage 0 is a Dijkstra on the whole graph; its optimal arcs (dist_from[u] + w + dist_to[v]
+    within TIE_RTOL of the optimum) form a small subgraph, on which the later stages run."""
     search = search or search_for(instance)
-    graph, mask = search.graph, None
+    graph = search.graph
     goal = graph.goal_nodes
-    for stage, column in enumerate(order):
-        weights = graph.aug_costs(np.eye(3)[column])
-        dist, pred = _forward(graph, weights, mask)
-        best_node = int(goal[np.argmin(dist[goal])])
+    cost = np.ascontiguousarray(graph.costs[:, order[0]])
+    dist, pred = _forward(graph, cost)
+    best_node = int(goal[np.argmin(dist[goal])])
+    if len(order) == 1:
+        return _solution(search, _trace(graph, pred, best_node))
+    bound = _bound(dist[best_node])
+    tails, arcs = sssp.tight_edges(graph.aug_indptr, graph.aug_target, graph.aug_edge, cost, dist,
+                                   search.to_goal(order[0]), bound, bound + 1e-6 * abs(bound))
+    sub = _Subgraph.of_arcs(graph, tails, arcs)
+    start = int(np.searchsorted(sub.names, graph.start_node))
+    sub_goal = np.flatnonzero(np.isin(sub.names, goal))  # in the order of graph.goal_nodes
+    for stage, column in enumerate(order[1:], start=1):
+        weights = graph.costs[sub.plain, column]
+        dist, pred = sub.dijkstra(weights, [start])
+        best_node = int(sub_goal[np.argmin(dist[sub_goal])])
         if stage == len(order) - 1:
             break
-        to_goal = search.to_goal(column) if mask is None else _backward(graph, weights, mask)
-        tight = _tight(graph, weights, dist, to_goal, dist[best_node])
-        mask = tight if mask is None else (mask & tight)
-    return _solution(search, _trace(graph, pred, best_node))
+        to_goal, _ = sub.dijkstra(weights, sub_goal, reverse=True)
+        sub = sub.restricted(dist[sub.tail] + weights + to_goal[sub.head] <= _bound(dist[best_node]))
+    return _solution(search, _trace(graph, pred, best_node, sub.names))
 
 
 # -- the public functions ----------------------------------------------------------------------
@@ -175,6 +203,6 @@ def optimum(instance: Instance, weights=(1.0, 1.0, 1.0), normalise: bool = True)
     if normalise:
         weights = weights / ideal_point(instance)
     graph = search.graph
-    dist, pred = _forward(graph, graph.aug_costs(weights))
+    dist, pred = _forward(graph, graph.costs @ weights)
     goal = graph.goal_nodes
     return _solution(search, _trace(graph, pred, int(goal[np.argmin(dist[goal])])))

@@ -53,7 +53,7 @@ def supported_front(instance, objectives=("length", "risk"), n_weights: int = 50
     for direction in tqdm(weight_vectors(len(columns), n_weights), desc="weighted sums", disable=not progress, leave=False):
         weights = np.zeros(3)
         weights[columns] = direction / scale[columns]
-        dist, pred = _forward(graph, graph.aug_costs(weights))
+        dist, pred = _forward(graph, graph.costs @ weights)
         solutions.append(_solution(search, _trace(graph, pred, int(goal[np.argmin(dist[goal])]))))
     solutions = sort_and_filter(solutions, objectives)
     return Front(instance.name, objectives, True, "supported", time.perf_counter() - began, solutions, NOTE,

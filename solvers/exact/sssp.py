@@ -1,0 +1,112 @@
+"""Single-source shortest paths (Dijkstra) and the optimal-edge test, in numba, over the CSR
+arrays of the augmented state graph.
+
+Written by hand rather than calling scipy.sparse.csgraph because scipy needs one weight per
+augmented edge as a csr matrix for every weight vector (a gather and a validation copy of
+76 M floats on a 250x250 grid, several seconds each), while these kernels read the plain-edge
+costs through the edge index. The sums are the same as scipy's: dist[v] = min over u of
+dist[u] + w(u, v), added in path order.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True, inline="always")
+def _sift_up(heap, key, pos, i):
+    node = heap[i]
+    k = key[node]
+    while i > 0:
+        parent = (i - 1) >> 1
+        if key[heap[parent]] <= k:
+            break
+        heap[i] = heap[parent]
+        pos[heap[i]] = i
+        i = parent
+    heap[i] = node
+    pos[node] = i
+
+
+@njit(cache=True, inline="always")
+def _pop(heap, key, pos, size):
+    top = heap[0]
+    pos[top] = -2  # settled
+    size -= 1
+    if size > 0:
+        node = heap[size]
+        k = key[node]
+        i = 0
+        while True:
+            child = 2 * i + 1
+            if child >= size:
+                break
+            if child + 1 < size and key[heap[child + 1]] < key[heap[child]]:
+                child += 1
+            if key[heap[child]] < k:
+                heap[i] = heap[child]
+                pos[heap[i]] = i
+                i = child
+            else:
+                break
+        heap[i] = node
+        pos[node] = i
+    return top, size
+
+
+@njit(cache=True)
+def dijkstra(indptr, target, edge, cost, sources):
+    """Least cost from any source to every node; arc e costs cost[edge[e]]. Returns (dist,
+    pred) with pred[v] the node before v on a least-cost path (-1 at sources and unreached)."""
+    n = len(indptr) - 1
+    dist = np.full(n, np.inf)
+    pred = np.full(n, -1, dtype=np.int64)
+    pos = np.full(n, -1, dtype=np.int64)  # -1 not seen, -2 settled, else heap position
+    heap = np.zeros(n, dtype=np.int64)
+    size = 0
+    for s in sources:
+        if pos[s] == -1:
+            dist[s] = 0.0
+            heap[size] = s
+            pos[s] = size
+            size += 1
+    while size > 0:
+        u, size = _pop(heap, dist, pos, size)
+        du = dist[u]
+        for e in range(indptr[u], indptr[u + 1]):
+            v = target[e]
+            if pos[v] == -2:
+                continue
+            dv = du + cost[edge[e]]
+            if dv < dist[v]:
+                dist[v] = dv
+                pred[v] = u
+                if pos[v] == -1:
+                    heap[size] = v
+                    pos[v] = size
+                    size += 1
+                _sift_up(heap, dist, pos, pos[v])
+    return dist, pred
+
+
+@njit(cache=True)
+def tight_edges(indptr, target, edge, cost, dist_from, dist_to, bound, node_bound):
+    """(source node, arc) of every arc with dist_from[u] + cost + dist_to[v] <= bound. Only
+    nodes with dist_from[u] + dist_to[u] <= node_bound are scanned (node_bound >= bound plus
+    rounding slack: an arc's end costs at least dist_to[u] from u)."""
+    count = 0
+    out_node = np.zeros(1024, dtype=np.int64)
+    out_arc = np.zeros(1024, dtype=np.int64)
+    for u in range(len(indptr) - 1):
+        if not dist_from[u] + dist_to[u] <= node_bound:
+            continue
+        for e in range(indptr[u], indptr[u + 1]):
+            if dist_from[u] + cost[edge[e]] + dist_to[target[e]] <= bound:
+                if count == len(out_node):
+                    out_node = np.concatenate((out_node, np.zeros(count, dtype=np.int64)))
+                    out_arc = np.concatenate((out_arc, np.zeros(count, dtype=np.int64)))
+                out_node[count] = u
+                out_arc[count] = e
+                count += 1
+    return out_node[:count], out_arc[:count]
