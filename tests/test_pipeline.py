@@ -1,8 +1,8 @@
 """End to end: `dvc repro` of the tiny profile in a fresh copy of the repository, every output
 checked, then a rerun that does nothing and a resume that redoes only the missing run.
 
-The copy holds git's tracked files only (like a clone of the working tree), in its own git
-repository; data/ starts empty. One test function, so that pytest-xdist runs the pipeline once.
+The copy holds the working tree's files that git tracks or would track (not the ignored ones:
+data/, .venv, generated reports), in its own git repository; data/ starts empty. One test function, so that pytest-xdist runs the pipeline once.
 """
 
 from __future__ import annotations
@@ -22,9 +22,11 @@ FIGURES = ("convergence", "correlation", "path")
 
 
 def _copy_repository(target: Path) -> Path:
-    files = subprocess.run(["git", "ls-files", "-z"], cwd=ROOT, check=True, capture_output=True,
+    files = subprocess.run(["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"], cwd=ROOT, check=True, capture_output=True,
                            text=True).stdout.split("\0")
     for name in filter(None, files):
+        if name == "dvc.lock":  # a local run's lock: the copy starts from nothing
+            continue
         source = ROOT / name
         if source.is_file():
             (target / name).parent.mkdir(parents=True, exist_ok=True)
