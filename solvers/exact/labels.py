@@ -25,16 +25,18 @@ from numba import njit
 
 DONE, BUDGET, GROW_OPEN, GROW_CLOSED, GROW_SOLUTIONS, GROW_POOL = 0, 1, 2, 3, 4, 5
 # counters: indices into the int64 array that holds the scalar search state
-HEAP_SIZE, N_ENTRIES, N_FREE, N_CLOSED, N_SOL, POPS, PUSHES, POOL_USED, MAX_CAP = range(9)
-N_COUNTERS = 9
+(HEAP_SIZE, N_ENTRIES, N_FREE, N_CLOSED, N_SOL, POPS, PUSHES, POOL_USED, MAX_CAP, OPOOL_USED,
+ OMAX_CAP) = range(11)
+N_COUNTERS = 11
 
 
 class SearchState:
     """All arrays of a resumable search (grown by the caller when a kernel asks)."""
 
     def __init__(self, n_nodes: int, dims: int, start_node: int, start_f, open_cap=1 << 16,
-                 closed_cap=1 << 16, sol_cap=1 << 10, pool_cap=1 << 16):
+                 closed_cap=1 << 16, sol_cap=1 << 10, pool_cap=1 << 16, max_degree=0):
         self.dims = dims
+        self.max_degree = max_degree
         self.counters = np.zeros(N_COUNTERS, dtype=np.int64)
         self.heap = np.zeros(open_cap, dtype=np.int64)
         self.hk = np.zeros((open_cap, dims))
@@ -62,9 +64,39 @@ class SearchState:
         self.hk[0] = start_f
         self.counters[HEAP_SIZE] = 1
         self.counters[N_ENTRIES] = 1
+        if dims == 2:
+            self._node_queue(n_nodes, start_node, start_f)
+
+    def _node_queue(self, n_nodes: int, start_node: int, start_f):
+        """BOA*'s heap of nodes and per-node open segments, holding the start label."""
+        self.heap = np.zeros(n_nodes, dtype=np.int64)  # replaces the label heap
+        self.npos = np.full(n_nodes, -1, dtype=np.int64)
+        self.k1, self.k2 = np.zeros(n_nodes), np.zeros(n_nodes)
+        self.opool = np.zeros((1 << 16, 2))
+        self.opar = np.zeros(1 << 16, dtype=np.int64)
+        self.ostart = np.zeros(n_nodes, dtype=np.int64)
+        self.osize = np.zeros(n_nodes, dtype=np.int64)
+        self.ocap = np.zeros(n_nodes, dtype=np.int64)
+        self.heap[0], self.npos[start_node] = start_node, 0
+        self.k1[start_node], self.k2[start_node] = start_f
+        self.opar[0] = -1
+        self.osize[start_node], self.ocap[start_node] = 1, 4
+        self.counters[OPOOL_USED] = 4
+
+    def _grow_open_pool(self):
+        live = int(self.osize.sum())
+        reserve = self.max_degree * 2 * max(int(self.counters[OMAX_CAP]), 4) + 8
+        size = max(2 * len(self.opool), 4 * live + 2 * reserve)
+        pool, parent = np.zeros((size, 2)), np.zeros(size, dtype=np.int64)
+        self.counters[OPOOL_USED] = compact_open(self.opool, self.opar, self.ostart, self.osize, self.ocap,
+                                                 pool, parent)
+        self.counters[OMAX_CAP] = int(self.ocap.max())
+        self.opool, self.opar = pool, parent
 
     def grow(self, status: int):
-        if status == GROW_OPEN:
+        if status == GROW_OPEN and self.dims == 2:
+            self._grow_open_pool()
+        elif status == GROW_OPEN:
             for name in ("heap", "hk", "ef", "eg", "enode", "eparent", "free"):
                 setattr(self, name, _doubled(getattr(self, name)))
         elif status == GROW_CLOSED:
@@ -386,3 +418,210 @@ def trace(lnode, lparent, labels):
             pos -= 1
             label = lparent[label]
     return nodes, offsets
+
+
+# -- BOA* with one open-list entry per node -----------------------------------------------------
+# Each node keeps its open labels in a segment of a shared pool, sorted by g1 (so by f, h being
+# fixed per node) and mutually non-dominated (g2 strictly decreasing); the binary heap holds the
+# nodes, keyed by the f of their first open label. The heap thus has at most one entry per node
+# (as in the bi-objective Dijkstra of Maristany de las Casas et al. 2021), and a label dominated
+# by a later one at its node is removed at once instead of being popped and discarded.
+
+@njit(cache=True, inline="always")
+def _key_less(k1, k2, a, b):
+    return k1[a] < k1[b] or (k1[a] == k1[b] and k2[a] < k2[b])
+
+
+@njit(cache=True)
+def _nheap_up(heap, pos, k1, k2, i):
+    node = heap[i]
+    while i > 0:
+        parent = (i - 1) >> 1
+        if not _key_less(k1, k2, node, heap[parent]):
+            break
+        heap[i] = heap[parent]
+        pos[heap[i]] = i
+        i = parent
+    heap[i] = node
+    pos[node] = i
+
+
+@njit(cache=True)
+def _nheap_down(heap, pos, k1, k2, i, size):
+    node = heap[i]
+    while True:
+        child = 2 * i + 1
+        if child >= size:
+            break
+        if child + 1 < size and _key_less(k1, k2, heap[child + 1], heap[child]):
+            child += 1
+        if _key_less(k1, k2, heap[child], node):
+            heap[i] = heap[child]
+            pos[heap[i]] = i
+            i = child
+        else:
+            break
+    heap[i] = node
+    pos[node] = i
+
+
+@njit(cache=True)
+def _open_insert(opool, opar, ostart, osize, ocap, c, node, a, b, parent):
+    """Insert the open label (a, b) of ``node`` unless an open label there is no worse; remove
+    the open labels it dominates. Returns 1 if inserted at the front of the segment, 2 if
+    inserted elsewhere, 0 if dominated."""
+    start, size = ostart[node], osize[node]
+    lo, hi = 0, size  # first element with first coordinate >= a
+    while lo < hi:
+        mid = (lo + hi) >> 1
+        if opool[start + mid, 0] < a:
+            lo = mid + 1
+        else:
+            hi = mid
+    if lo > 0 and opool[start + lo - 1, 1] <= b:
+        return 0
+    if lo < size and opool[start + lo, 0] == a and opool[start + lo, 1] <= b:
+        return 0
+    q = lo
+    while q < size and opool[start + q, 1] >= b:
+        q += 1
+    removed = q - lo
+    if removed == 0 and size == ocap[node]:
+        cap = max(4, 2 * ocap[node])
+        new = c[OPOOL_USED]
+        for i in range(size):
+            opool[new + i, 0] = opool[start + i, 0]
+            opool[new + i, 1] = opool[start + i, 1]
+            opar[new + i] = opar[start + i]
+        c[OPOOL_USED] += cap
+        c[OMAX_CAP] = max(c[OMAX_CAP], cap)
+        ostart[node], ocap[node], start = new, cap, new
+    if removed == 0:
+        for i in range(size, lo, -1):
+            opool[start + i, 0] = opool[start + i - 1, 0]
+            opool[start + i, 1] = opool[start + i - 1, 1]
+            opar[start + i] = opar[start + i - 1]
+    elif removed > 1:
+        for i in range(q, size):
+            opool[start + i - removed + 1, 0] = opool[start + i, 0]
+            opool[start + i - removed + 1, 1] = opool[start + i, 1]
+            opar[start + i - removed + 1] = opar[start + i]
+    opool[start + lo, 0] = a
+    opool[start + lo, 1] = b
+    opar[start + lo] = parent
+    osize[node] = size - removed + 1
+    return 1 if lo == 0 else 2
+
+
+@njit(cache=True)
+def compact_open(opool, opar, ostart, osize, ocap, new_pool, new_par):
+    """Copy every open segment into fresh arrays (room to double each); returns the used size."""
+    used = 0
+    for node in range(len(ostart)):
+        size = osize[node]
+        if size == 0:
+            ostart[node], ocap[node] = 0, 0
+            continue
+        s = ostart[node]
+        for i in range(size):
+            new_pool[used + i, 0] = opool[s + i, 0]
+            new_pool[used + i, 1] = opool[s + i, 1]
+            new_par[used + i] = opar[s + i]
+        ostart[node], ocap[node] = used, 2 * size
+        used += 2 * size
+    return used
+
+
+@njit(cache=True)
+def boa_star_nodes(indptr, target, edge, costs, h, is_goal, max_degree, max_pops,
+                   c, nheap, npos, k1, k2, lnode, lparent, sol_label, sol_g, g2min,
+                   fstart, fsize, fcap, pool, opool, opar, ostart, osize, ocap):
+    """BOA* over the first two cost columns with one heap entry per node. Returns a status.
+
+    Labels at a node pop in lexicographic order, so a label there is dominated by an earlier
+    popped one exactly when its g2 is not below g2min; open labels of the node are filtered
+    against each other on insertion. A label for a state entered northwards or southwards is
+    also dropped when a label of the same state with heading 0 (which has every continuation)
+    is no worse: open ones (its segment) and expanded ones (fstart/fsize: the 2-D staircase of
+    the labels expanded at each node)."""
+    g2_goal = sol_g[c[N_SOL] - 1, 1] if c[N_SOL] > 0 else np.inf
+    while c[HEAP_SIZE] > 0:
+        if c[POPS] >= max_pops:
+            return BUDGET
+        if c[N_CLOSED] >= len(lnode):
+            return GROW_CLOSED
+        if c[N_SOL] >= len(sol_label):
+            return GROW_SOLUTIONS
+        if c[POOL_USED] + 2 * max(c[MAX_CAP], 4) + 8 > len(pool):
+            return GROW_POOL
+        if c[OPOOL_USED] + max_degree * 2 * max(c[OMAX_CAP], 4) + 8 > len(opool):
+            return GROW_OPEN
+        node = nheap[0]
+        i = ostart[node]
+        g1, g2, parent = opool[i, 0], opool[i, 1], opar[i]
+        ostart[node] += 1
+        ocap[node] -= 1
+        osize[node] -= 1
+        if osize[node] > 0:
+            k1[node] = opool[i + 1, 0] + h[node, 0]
+            k2[node] = opool[i + 1, 1] + h[node, 1]
+            _nheap_down(nheap, npos, k1, k2, 0, c[HEAP_SIZE])
+        else:
+            c[HEAP_SIZE] -= 1
+            npos[node] = -1
+            if c[HEAP_SIZE] > 0:
+                nheap[0] = nheap[c[HEAP_SIZE]]
+                npos[nheap[0]] = 0
+                _nheap_down(nheap, npos, k1, k2, 0, c[HEAP_SIZE])
+        c[POPS] += 1
+        if g2 >= g2min[node] or g2 + h[node, 1] >= g2_goal:
+            continue
+        g2min[node] = g2
+        if node % 3 == 0:
+            _insert(pool, fstart, fsize, fcap, c, node, g1, g2)
+        label = c[N_CLOSED]
+        lnode[label], lparent[label] = node, parent
+        c[N_CLOSED] += 1
+        if is_goal[node]:
+            sol_label[c[N_SOL]] = label
+            sol_g[c[N_SOL], 0], sol_g[c[N_SOL], 1] = g1, g2
+            c[N_SOL] += 1
+            g2_goal = g2
+            continue
+        for e in range(indptr[node], indptr[node + 1]):
+            t = target[e]
+            k = edge[e]
+            n2 = g2 + costs[k, 1]
+            if n2 >= g2min[t]:
+                continue
+            f2 = n2 + h[t, 1]
+            if f2 >= g2_goal:  # also drops nodes that cannot reach the goal (h = inf)
+                continue
+            n1 = g1 + costs[k, 0]
+            twin = t - t % 3
+            if twin != t:  # the same state entered with heading 0 has every continuation of t
+                if n2 >= g2min[twin] and _dominated(pool, fstart, fsize, twin, n1, n2):
+                    continue
+                if _open_dominated(opool, ostart, osize, twin, n1, n2):
+                    continue
+            where = _open_insert(opool, opar, ostart, osize, ocap, c, t, n1, n2, label)
+            if where == 0:
+                continue
+            c[PUSHES] += 1
+            if where == 1:
+                k1[t], k2[t] = n1 + h[t, 0], f2
+                if npos[t] < 0:
+                    nheap[c[HEAP_SIZE]] = t
+                    npos[t] = c[HEAP_SIZE]
+                    c[HEAP_SIZE] += 1
+                _nheap_up(nheap, npos, k1, k2, npos[t])
+    return DONE
+
+
+@njit(cache=True)
+def _open_dominated(opool, ostart, osize, node, a, b):
+    size = osize[node]
+    if size == 0:
+        return False
+    k = _upper(opool, ostart[node], size, a)
+    return k > 0 and opool[ostart[node] + k - 1, 1] <= b

@@ -78,7 +78,8 @@ def _run(search: Search, columns, heuristics, began, time_limit, max_labels, pro
     is_goal = np.zeros(graph.n_nodes, dtype=bool)
     is_goal[graph.goal_nodes] = True
     max_degree = int(np.diff(graph.aug_indptr).max())
-    state = L.SearchState(graph.n_nodes, len(columns), graph.start_node, heuristics[graph.start_node])
+    state = L.SearchState(graph.n_nodes, len(columns), graph.start_node, heuristics[graph.start_node],
+                          max_degree=max_degree)
     bar = tqdm(desc=f"{search.graph.instance.name} front", unit=" labels", disable=not progress,
                leave=False, mininterval=0.5)
     complete = True
@@ -107,12 +108,14 @@ def _run(search: Search, columns, heuristics, began, time_limit, max_labels, pro
 
 
 def _kernel_call(graph, costs, heuristics, is_goal, max_degree, limit, s: L.SearchState) -> int:
-    common = (graph.aug_indptr, graph.aug_target, graph.aug_edge, costs, heuristics, is_goal,
-              max_degree, limit, s.counters, s.heap, s.hk, s.ef, s.eg, s.enode, s.eparent, s.free,
-              s.lnode, s.lparent, s.sol_label, s.sol_g)
+    graph_arrays = (graph.aug_indptr, graph.aug_target, graph.aug_edge, costs, heuristics, is_goal,
+                    max_degree, limit, s.counters)
     if s.dims == 2:
-        return L.boa_star(*common, s.g2min, s.fstart, s.fsize, s.fcap, s.pool)
-    return L.namoa_dr(*common, s.fstart, s.fsize, s.fcap, s.pool, s.recent)
+        return L.boa_star_nodes(*graph_arrays, s.heap, s.npos, s.k1, s.k2, s.lnode, s.lparent, s.sol_label,
+                                s.sol_g, s.g2min, s.fstart, s.fsize, s.fcap, s.pool, s.opool, s.opar, s.ostart,
+                                s.osize, s.ocap)
+    return L.namoa_dr(*graph_arrays, s.heap, s.hk, s.ef, s.eg, s.enode, s.eparent, s.free, s.lnode, s.lparent,
+                      s.sol_label, s.sol_g, s.fstart, s.fsize, s.fcap, s.pool, s.recent)
 
 
 def _solutions(search: Search, state: L.SearchState) -> list[Solution]:
