@@ -54,11 +54,8 @@ class Search:
         """The transposed augmented graph's CSR structure (plain edge of each reversed edge,
         indptr, indices), built once."""
         graph = self.graph
-        order = np.argsort(graph.aug_target, kind="stable")
-        indptr = np.zeros(graph.n_nodes + 1, dtype=np.int64)
-        np.cumsum(np.bincount(graph.aug_target, minlength=graph.n_nodes), out=indptr[1:])
-        source = np.repeat(np.arange(graph.n_nodes, dtype=np.int32), np.diff(graph.aug_indptr))
-        return graph.aug_edge[order], indptr, source[order]
+        indptr, source, plain_edge = sssp.reverse_csr(graph.aug_indptr, graph.aug_target, graph.aug_edge)
+        return plain_edge, indptr, source
 
     def heuristics(self, columns) -> np.ndarray:
         return np.stack([self.to_goal(c) for c in columns], axis=1)

@@ -20,6 +20,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from instances.model import MOVES, Instance
 from solvers.objectives import Objectives
@@ -183,39 +184,41 @@ def _costs(objectives, state_cell, state_level, source, target) -> np.ndarray:
 def _augment(count, offset, list_len, list_start, entry_state, entry_move, plain_block_start,
              state_cell):
     """Heading-augmented CSR: node (s, h) has the entries of its cell's list allowed from h."""
+    return _augment_kernel(count, offset, list_len, list_start, entry_state.astype(np.int64),
+                           entry_move.astype(np.int64), plain_block_start, len(state_cell))
+
+
+@njit(cache=True)
+def _augment_kernel(count, offset, list_len, list_start, entry_state, entry_move, plain_block_start,
+                    n_states):
+    """Edges of node (s, h), s the a-th state of cell c: the entries of c's list in order, less
+    south from h = 1 and north from h = 2; entry r is plain edge block(c) + a * len(c) + r."""
     n_cells = len(count)
-    entry_cell = np.repeat(np.arange(n_cells), list_len)
-    entry_pos = np.arange(len(entry_state)) - list_start[entry_cell]  # position in the plain list
-    heading_to = np.where(entry_move == NORTH, 1, np.where(entry_move == SOUTH, 2, 0))
-    # per cell, three sub-lists (h = 0, 1, 2) concatenated: allowed(h) = not (h=1 & S) and not (h=2 & N)
-    sub = []
-    for h in range(HEADINGS):
-        allowed = np.ones(len(entry_state), dtype=bool)
-        if h == 1:
-            allowed = entry_move != SOUTH
-        elif h == 2:
-            allowed = entry_move != NORTH
-        idx = np.flatnonzero(allowed)
-        sub.append((entry_cell[idx], np.full(idx.size, h, dtype=np.int8), idx))
-    cell_all = np.concatenate([s[0] for s in sub])
-    head_all = np.concatenate([s[1] for s in sub])
-    idx_all = np.concatenate([s[2] for s in sub])
-    order = np.lexsort((head_all, cell_all))  # stable: keeps the plain list order inside
-    cell_all, head_all, idx_all = cell_all[order], head_all[order], idx_all[order]
-    del order
-    aug_len = np.bincount(cell_all, minlength=n_cells).astype(np.int64)
-    aug_start = np.zeros(n_cells + 1, dtype=np.int64)
-    np.cumsum(aug_len, out=aug_start[1:])
-    # augmented edges of cell c: count[c] states x aug_len[c] list entries, ordered (a, h, entry)
-    edge_cell, j = _segments(count * aug_len)
-    a = j // np.maximum(aug_len[edge_cell], 1)
-    item = aug_start[edge_cell] + (j - a * aug_len[edge_cell])
-    del j
-    entry = idx_all[item]
-    source_node = HEADINGS * (offset[edge_cell] + a) + head_all[item]
-    aug_target = (HEADINGS * entry_state[entry] + heading_to[entry]).astype(np.int32)
-    aug_edge = (plain_block_start[edge_cell] + a * list_len[edge_cell] + entry_pos[entry]).astype(np.int32)
-    del a, item, entry, edge_cell
-    aug_indptr = np.zeros(HEADINGS * len(state_cell) + 1, dtype=np.int64)
-    np.cumsum(np.bincount(source_node, minlength=HEADINGS * len(state_cell)), out=aug_indptr[1:])
+    aug_indptr = np.zeros(HEADINGS * n_states + 1, dtype=np.int64)
+    for c in range(n_cells):
+        north = south = 0
+        for r in range(list_start[c], list_start[c] + list_len[c]):
+            north += entry_move[r] == NORTH
+            south += entry_move[r] == SOUTH
+        for a in range(count[c]):
+            node = HEADINGS * (offset[c] + a)
+            aug_indptr[node + 1] = list_len[c]
+            aug_indptr[node + 2] = list_len[c] - south
+            aug_indptr[node + 3] = list_len[c] - north
+    for i in range(len(aug_indptr) - 1):
+        aug_indptr[i + 1] += aug_indptr[i]
+    aug_target = np.empty(aug_indptr[-1], dtype=np.int32)
+    aug_edge = np.empty(aug_indptr[-1], dtype=np.int32)
+    pos = 0
+    for c in range(n_cells):
+        for a in range(count[c]):
+            for h in range(HEADINGS):
+                for r in range(list_len[c]):
+                    move = entry_move[list_start[c] + r]
+                    if (h == 1 and move == SOUTH) or (h == 2 and move == NORTH):
+                        continue
+                    heading_to = 1 if move == NORTH else (2 if move == SOUTH else 0)
+                    aug_target[pos] = HEADINGS * entry_state[list_start[c] + r] + heading_to
+                    aug_edge[pos] = plain_block_start[c] + a * list_len[c] + r
+                    pos += 1
     return aug_indptr, aug_target, aug_edge

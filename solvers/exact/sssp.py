@@ -110,3 +110,25 @@ def tight_edges(indptr, target, edge, cost, dist_from, dist_to, bound, node_boun
                 out_arc[count] = e
                 count += 1
     return out_node[:count], out_arc[:count]
+
+
+@njit(cache=True)
+def reverse_csr(indptr, target, edge):
+    """The transposed graph by a counting sort on the targets (stable: arcs into a node keep the
+    order of their sources). Returns (indptr, source, edge) of the reversed arcs."""
+    n = len(indptr) - 1
+    rev_indptr = np.zeros(n + 1, dtype=np.int64)
+    for e in range(len(target)):
+        rev_indptr[target[e] + 1] += 1
+    for i in range(n):
+        rev_indptr[i + 1] += rev_indptr[i]
+    fill = rev_indptr[:-1].copy()
+    source = np.empty(len(target), dtype=np.int32)
+    rev_edge = np.empty(len(target), dtype=edge.dtype)
+    for u in range(n):
+        for e in range(indptr[u], indptr[u + 1]):
+            v = target[e]
+            source[fill[v]] = u
+            rev_edge[fill[v]] = edge[e]
+            fill[v] += 1
+    return rev_indptr, source, rev_edge
