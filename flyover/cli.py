@@ -6,6 +6,7 @@ import argparse
 import importlib
 import sys
 
+from flyover.io import check_output
 from instances.errors import InputError
 
 # Modules that add sub-commands; each has ``register(subparsers)``.
@@ -51,6 +52,8 @@ def _version() -> str:
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
+        if getattr(args, "out", None):  # refuse an unwritable output before any work
+            check_output(args.out)
         return int(args.run(args) or 0)
     except InputError as error:
         print(f"flyover {args.command}: error: {error}", file=sys.stderr)

@@ -9,8 +9,8 @@ from pathlib import Path as FilePath
 
 import numpy as np
 
-from flyover.io import atomic_path, write_json
-from instances import load
+from flyover.io import atomic_path, check_output, write_json
+from instances import InputError, load, save
 from instances.generator import generate
 from instances.show import save_figure
 from solvers.emo.chromosome import MoveTable
@@ -35,10 +35,19 @@ def _row(label: str, values) -> str:
 
 
 def run_demo(args):
-    instance = load(args.instance) if args.instance else generate(50, version=1, seed=args.seed)
+    if args.paths < 1:
+        raise InputError(f"--paths must be at least 1, got {args.paths}")
+    out = FilePath(args.out_dir)
+    figure_file, paths_file = check_output(out / "demo.png"), check_output(out / "demo-paths.json")
+    if args.instance:
+        instance_file = FilePath(args.instance)
+        instance = load(instance_file)
+    else:
+        instance = generate(50, version=1, seed=args.seed)
+        instance_file = save(instance, check_output(out / "demo.mat"))
     rng = np.random.default_rng(args.seed)
     table = MoveTable.build(instance)
-    walks = [random_chromosome(table, rng) for _ in range(max(1, args.paths))]
+    walks = [random_chromosome(table, rng) for _ in range(args.paths)]
     paths = [Path(w.cells, w.levels) for w in walks]
     objectives = Objectives(instance)
     values = objectives.evaluate(paths)
@@ -54,15 +63,14 @@ def run_demo(args):
     for name, optimum in zip(OBJECTIVES, optima):
         print(_row(f"exact least {name}", optimum.objectives))
 
-    out = FilePath(args.out_dir)
     best = int(np.argmin(values[:, 0]))
-    with atomic_path(out / "demo.png") as tmp:
+    with atomic_path(figure_file) as tmp:
         save_figure(instance, tmp, path=[paths[best], optima[0].path])
-    write_json(out / "demo-paths.json",
-               {"instance": instance.name, "solutions": [p.to_json(instance) | dict(zip(OBJECTIVES, map(float, v)))
-                                                         for p, v in zip(paths, values)]})
-    print(f"drew random walk {best + 1} and the shortest path on {out / 'demo.png'}; "
-          f"paths in {out / 'demo-paths.json'} (check them: flyover evaluate --instance ... --path ...)")
+    write_json(paths_file, {"instance": instance.name,
+                            "solutions": [p.to_json(instance) | dict(zip(OBJECTIVES, map(float, v)))
+                                          for p, v in zip(paths, values)]})
+    print(f"drew random walk {best + 1} (black) and the shortest path on {figure_file}")
+    print(f"check the walks yourself: flyover evaluate --instance {instance_file} --path {paths_file}")
     return 0
 
 

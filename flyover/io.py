@@ -1,4 +1,5 @@
-"""Small helpers for writing outputs atomically: a file is either complete or absent."""
+"""Atomic output writing: a file is either complete or absent, and a file-system failure is a
+one-line error naming the file."""
 
 from __future__ import annotations
 
@@ -8,18 +9,45 @@ import tempfile
 from contextlib import contextmanager
 from pathlib import Path
 
+from instances.errors import InputError
+
+_UMASK = os.umask(0)
+os.umask(_UMASK)
+
+
+def check_output(path) -> Path:
+    """Fail early, before any work, if ``path`` cannot be written: it is a directory, or its
+    folder cannot be made or written. Missing folders are created."""
+    path = Path(path)
+    if path.is_dir():
+        raise InputError("is a directory, not a file", str(path))
+    blocking = next((p for p in path.parents if p.exists()), None)
+    if blocking is not None and not blocking.is_dir():
+        raise InputError(f"cannot create its folder: {blocking} is a file", str(path))
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise InputError(f"cannot create its folder: {error.strerror or error}", str(path)) from None
+    if not os.access(path.parent, os.W_OK):
+        raise InputError("its folder is not writable", str(path))
+    return path
+
 
 @contextmanager
 def atomic_path(path):
     """Yield a temporary path next to ``path``; move it into place only if the block succeeds."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent)
+    path = check_output(path)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent)
+    except OSError as error:
+        raise InputError(f"cannot write: {error.strerror or error}", str(path)) from None
     os.close(fd)
     try:
         yield Path(tmp)
-        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give the file the usual mode
+        os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; give the file the usual mode
         os.replace(tmp, path)
+    except OSError as error:
+        raise InputError(f"cannot write: {error.strerror or error}", str(path)) from None
     finally:
         if os.path.exists(tmp):
             os.remove(tmp)
@@ -29,9 +57,3 @@ def write_json(path, obj, indent: int | None = 1) -> Path:
     with atomic_path(path) as tmp:
         tmp.write_text(json.dumps(obj, indent=indent) + "\n")
     return Path(path)
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask

@@ -7,7 +7,6 @@ from pathlib import Path
 import numpy as np
 import scipy.io
 
-from flyover.io import atomic_path
 from instances.errors import InputError
 from instances.model import Instance
 
@@ -27,6 +26,8 @@ def load(path) -> Instance:
 
 def save(instance: Instance, path) -> Path:
     """Write ``instance`` in the dataset's layout, atomically (no half-written file)."""
+    from flyover.io import atomic_path  # here, not at the top: flyover.io imports this package
+
     path = Path(path)
     fields = _fields_from_instance(instance)
     with atomic_path(path) as tmp:
