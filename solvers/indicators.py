@@ -17,6 +17,23 @@ import numpy as np
 REFERENCE_POINT = 1.1
 
 
+def as_points(F, d: int) -> np.ndarray:
+    """F as an (n, d) float array of objective vectors; an empty input gives shape (0, d).
+    Any other shape is a ValueError: a (3, 2) array must not be read as two 3-D points."""
+    points = np.asarray(F, dtype=float)
+    if points.size == 0 and (points.ndim == 1 or (points.ndim == 2 and len(points) == 0)):
+        return points.reshape(0, d)
+    if points.ndim != 2 or points.shape[1] != d:
+        raise ValueError(f"expected objective vectors of shape (n, {d}), got shape {points.shape}")
+    return points
+
+
+def _columns(F) -> int:
+    """The column count of a 2-D array (0 otherwise, which :func:`as_points` then refuses unless empty)."""
+    shape = np.shape(F)
+    return shape[1] if len(shape) == 2 else 0
+
+
 @dataclass(frozen=True, eq=False)
 class Box:
     """Ideal and nadir of (length, energy, risk); a zero range normalises by 1 (no scaling)."""
@@ -34,7 +51,7 @@ class Box:
         return np.where(span > 0, span, 1.0)
 
     def normalise(self, F) -> np.ndarray:
-        F = np.asarray(F, dtype=float).reshape(-1, len(self.ideal))
+        F = as_points(F, len(self.ideal))
         return (F - self.ideal) / self.scale
 
     def to_json(self) -> dict:
@@ -42,10 +59,13 @@ class Box:
 
 
 def reference_points(front) -> np.ndarray:
-    points = np.asarray(front.points(("length", "energy", "risk")) if hasattr(front, "points") else front,
-                        dtype=float)
-    if points.ndim != 2 or points.shape[1] != 3 or len(points) == 0:
-        raise ValueError(f"a reference front needs (length, energy, risk) rows, got shape {points.shape}")
+    points = front.points(("length", "energy", "risk")) if hasattr(front, "points") else front
+    try:
+        points = as_points(points, 3)
+    except ValueError:
+        raise ValueError(f"a reference front needs (length, energy, risk) rows, got shape {np.shape(points)}") from None
+    if len(points) == 0:
+        raise ValueError("a reference front needs at least one (length, energy, risk) row")
     return points
 
 
@@ -78,17 +98,18 @@ def box_for(instance, reference_front=None) -> Box:
 # -- indicators (normalised space) ----------------------------------------------------------
 
 def hypervolume_normalised(Fn) -> float:
-    Fn = np.asarray(Fn, dtype=float)
+    Fn = as_points(Fn, _columns(Fn))
     if len(Fn) == 0:
         return 0.0
     return float(moocore.hypervolume(Fn, ref=np.full(Fn.shape[1], REFERENCE_POINT)))
 
 
 def igd_plus_normalised(Fn, reference_Fn) -> float:
-    Fn = np.asarray(Fn, dtype=float)
+    reference_Fn = as_points(reference_Fn, _columns(reference_Fn))
+    Fn = as_points(Fn, reference_Fn.shape[1])
     if len(Fn) == 0:
         return float("inf")
-    return float(moocore.igd_plus(Fn, np.asarray(reference_Fn, dtype=float)))
+    return float(moocore.igd_plus(Fn, reference_Fn))
 
 
 def hypervolume(F, box: Box) -> float:
@@ -104,13 +125,13 @@ def igd_plus(F, reference_F, box: Box) -> float:
 def combined_space(Fn) -> np.ndarray:
     """The paper's two-objective space from normalised (length, energy, risk):
     (0.5 len~ + 0.5 energy~, risk~)."""
-    Fn = np.asarray(Fn, dtype=float).reshape(-1, 3)
+    Fn = as_points(Fn, 3)
     return np.column_stack([0.5 * Fn[:, 0] + 0.5 * Fn[:, 1], Fn[:, 2]])
 
 
 def nondominated(F) -> np.ndarray:
     """Mask of the non-dominated rows (minimisation); of equal rows only the first is kept."""
-    F = np.asarray(F, dtype=float)
+    F = as_points(F, _columns(F))
     if len(F) == 0:
         return np.zeros(0, dtype=bool)
     return moocore.is_nondominated(F, keep_weakly=False)

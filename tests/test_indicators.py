@@ -7,8 +7,8 @@ import pytest
 from pymoo.indicators.hv import HV
 from pymoo.indicators.igd_plus import IGDPlus
 
-from solvers.indicators import (REFERENCE_POINT, Box, box_for, combined_space, hypervolume, igd_plus,
-                                nondominated)
+from solvers.indicators import (REFERENCE_POINT, Box, as_points, box_for, combined_space, hypervolume,
+                                hypervolume_normalised, igd_plus, igd_plus_normalised, nondominated)
 from tests.conftest import vectors
 
 
@@ -22,6 +22,27 @@ def test_normalise_maps_ideal_to_zero_and_nadir_to_one(box):
                        [[0, 0, 0], [1, 1, 1], [0.5, 0.25, 0.75]])
     flat = Box([1.0, 2.0, 3.0], [1.0, 5.0, 3.0])  # a zero range does not divide by zero
     assert np.allclose(flat.normalise([[2.0, 5.0, 4.0]]), [[1.0, 1.0, 1.0]])
+
+
+def test_as_points_accepts_n_by_d_or_empty_only():
+    assert as_points([[1, 2, 3], [4, 5, 6]], 3).shape == (2, 3)
+    assert as_points([], 3).shape == (0, 3) and as_points(np.zeros((0, 3)), 3).shape == (0, 3)
+    for wrong in (np.zeros((3, 2)), np.zeros(6), np.zeros((2, 3, 1)), [1.0, 2.0, 3.0], 5.0):
+        with pytest.raises(ValueError, match="shape"):
+            as_points(wrong, 3)
+
+
+def test_every_entry_point_refuses_the_wrong_number_of_columns(box):
+    pair = np.array([[0.1, 0.2], [0.3, 0.4], [0.5, 0.6]])  # (3, 2): would reshape into two 3-D points
+    calls = [lambda: box.normalise(pair), lambda: hypervolume(pair, box), lambda: igd_plus(pair, pair, box),
+             lambda: igd_plus(np.zeros((2, 3)), pair, box), lambda: combined_space(pair),
+             lambda: hypervolume_normalised(pair.ravel()), lambda: igd_plus_normalised(pair, np.zeros((2, 3))),
+             lambda: nondominated(pair.ravel())]
+    for call in calls:
+        with pytest.raises(ValueError, match="shape"):
+            call()
+    assert hypervolume_normalised(pair) > 0  # in the normalised space any (n, d) is a point set
+    assert nondominated(pair).tolist() == [True, False, False]
 
 
 @pytest.mark.parametrize("seed", range(5))
