@@ -8,6 +8,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from instances.constants import DEFAULT, air_density_ratio
+from instances.errors import InputError
 from instances.model import Instance, unused_columns
 from solvers.emo.chromosome import Chromosome, MoveTable, as_X, draw_levels
 from solvers.emo.operators import (ChromosomeDuplicates, Counters, LevelMutation, RandomWalkSampling,
@@ -203,5 +204,31 @@ def test_random_walk_gives_up_after_the_retry_cap():
 
     instance = open_grid(rows=3, cols=2, start=(1, 0), goal=(0, 1))
     table = MoveTable.build(instance)
-    with pytest.raises(WalkError):
+    with pytest.raises(WalkError, match=f"instance {instance.name}: none of 0 random walks") as caught:
         random_walk(table, np.random.default_rng(0), max_attempts=0)
+    assert isinstance(caught.value, InputError) and "\n" not in str(caught.value)
+
+
+def test_solve_command_reports_a_walk_that_never_arrives_in_one_line(tmp_path, capsys, monkeypatch):
+    import dataclasses
+
+    from flyover.cli import main
+    from instances.matfile import save
+
+    instance = open_grid(rows=3, cols=3, start=(1, 0), goal=(1, 2))
+    save(instance, tmp_path / "grid.mat")
+    build = MoveTable.build
+
+    def start_is_a_dead_end(inst):  # every walk stops at once
+        table = build(inst)
+        lists = list(table.successor_lists)
+        lists[inst.start_cell] = []
+        return dataclasses.replace(table, successor_lists=tuple(lists))
+
+    monkeypatch.setattr(MoveTable, "build", staticmethod(start_is_a_dead_end))
+    out = tmp_path / "out.json"
+    code = main(["solve", "--instance", str(tmp_path / "grid.mat"), "--algorithm", "nsga2", "--evaluations", "8",
+                 "--seed", "0", "--pop", "4", "--quiet", "--out", str(out)])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and "\n" not in err and "Traceback" not in err
+    assert "instance grid: none of 1000 random walks" in err and not out.exists()  # named after its file

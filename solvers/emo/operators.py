@@ -24,6 +24,7 @@ from pymoo.core.duplicate import DuplicateElimination
 from pymoo.core.mutation import Mutation
 from pymoo.core.sampling import Sampling
 
+from instances.errors import InputError
 from solvers.emo.chromosome import Chromosome, MoveTable, as_X, chromosomes, draw_levels
 
 
@@ -42,8 +43,9 @@ class Counters:
         return asdict(self)
 
 
-class WalkError(RuntimeError):
-    """No random walk reached the goal within the retry cap."""
+class WalkError(InputError):
+    """No random walk reached the goal within the retry cap: the instance (not the code) is the
+    problem, so the command line shows it as one line."""
 
 
 # -- initialisation -------------------------------------------------------------------------
@@ -84,7 +86,8 @@ def random_walk(table: MoveTable, rng: np.random.Generator, counters: Counters |
             return np.array(cells, dtype=np.int64)
         if counters is not None:
             counters.dead_end_walks += 1
-    raise WalkError(f"no random walk reached the goal in {max_attempts} attempts")
+    raise WalkError(f"instance {inst.name}: none of {max_attempts} random walks from start to goal avoided a dead end "
+                    "(the paper's initialisation cannot build a first population here)")
 
 
 def random_chromosome(table: MoveTable, rng: np.random.Generator, counters: Counters | None = None,
