@@ -83,6 +83,18 @@ def test_bad_parameters_are_refused(change, message):
         RunConfig(**dict(RunConfig().to_json(), **change)).validate()
 
 
+def test_the_package_exports_the_names_others_import():
+    import solvers.emo as emo
+    from instances.errors import InputError
+
+    assert emo.ALGORITHMS == ("nsga2", "nsga3", "spea2") and emo.MODES == ("three", "weighted")
+    assert emo.MIN_POPULATION == 4
+    assert RunConfig(pop_size=emo.MIN_POPULATION).validate().pop_size == 4
+    for bad in (emo.MIN_POPULATION - 1, 4.0, True):
+        with pytest.raises(InputError, match=f">= {emo.MIN_POPULATION}"):
+            RunConfig(pop_size=bad).validate()
+
+
 def test_runs_on_tiny_instances_validate():
     for seed in range(3):
         instance = tiny_instance(seed, rows=5, cols=6, levels=5)

@@ -28,6 +28,7 @@ from solvers.objectives import OBJECTIVES, Objectives
 from solvers.paths import Path
 
 MODES = (THREE, WEIGHTED)
+MIN_POPULATION = 4  # the least population the operators and survivals are run with
 N_CHECKPOINTS = 20
 
 
@@ -47,8 +48,9 @@ class RunConfig:
             raise InputError(f"unknown algorithm {self.algorithm!r} (choose from {', '.join(ALGORITHMS)})")
         if self.mode not in MODES:
             raise InputError(f"unknown mode {self.mode!r} (choose from {', '.join(MODES)})")
-        if isinstance(self.pop_size, bool) or not isinstance(self.pop_size, (int, np.integer)) or self.pop_size < 4:
-            raise InputError(f"population size must be a whole number >= 4, got {self.pop_size}")
+        whole = isinstance(self.pop_size, (int, np.integer)) and not isinstance(self.pop_size, bool)
+        if not whole or self.pop_size < MIN_POPULATION:
+            raise InputError(f"population size must be a whole number >= {MIN_POPULATION}, got {self.pop_size}")
         for name in ("cr", "mp") + (("mu",) if self.mu is not None else ()):
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not 0.0 <= value <= 1.0:
