@@ -141,11 +141,61 @@ def test_command_writes_the_same_file_for_the_same_seed(tmp_path):
     assert front["config"] == {"algorithm": "spea2", "pop_size": 10, "cr": 0.8, "mp": 1.0, "mu": None, "mode": "three"}
     weighted = json.loads(outs[2].read_text())
     assert weighted["config"]["mode"] == "weighted" and weighted["config"]["algorithm"] == "nsga3"
-    # a front file as the reference: IGD+ appears in the history
+    assert front["reference"] is None
+    # an earlier run's front as the reference (documented: any front of the three objectives): IGD+
+    # appears in the history, the file says the reference was not exact, the box keeps the payoff nadir
     out = tmp_path / "with_reference.json"
     assert main(["solve", "--instance", str(tmp_path / "tiny.mat"), "--algorithm", "nsga2", "--evaluations", "40",
                  "--seed", "1", "--pop", "8", "--reference", str(outs[0]), "--quiet", "--out", str(out)]) == 0
-    assert all(h["igd_plus"] is not None for h in json.loads(out.read_text())["history"])
+    run = json.loads(out.read_text())
+    assert all(h["igd_plus"] is not None for h in run["history"])
+    assert run["reference"] == {"file": str(outs[0]), "exact": False}
+    assert run["box"] == box_for(instance).to_json()
+
+
+@pytest.fixture(scope="module")
+def tiny_with_exact_front(tmp_path_factory):
+    from instances.matfile import save
+    from solvers.exact.pareto import pareto_front
+    from solvers.objectives import OBJECTIVES
+
+    folder = tmp_path_factory.mktemp("exact")
+    instance = tiny_instance(11, rows=6, cols=7, levels=5)
+    save(instance, folder / "tiny11.mat")  # loaded as "tiny11", the name in the front file
+    front = pareto_front(instance, OBJECTIVES)
+    assert front.exact
+    (folder / "exact.json").write_text(json.dumps(front.to_json(instance)))
+    return instance, folder, front.points()
+
+
+def test_an_exact_reference_gives_the_box_its_nadir(tiny_with_exact_front):
+    instance, folder, exact = tiny_with_exact_front
+    out = folder / "run.json"
+    assert main(["solve", "--instance", str(folder / "tiny11.mat"), "--algorithm", "nsga2", "--evaluations", "40",
+                 "--seed", "1", "--pop", "8", "--reference", str(folder / "exact.json"), "--quiet",
+                 "--out", str(out)]) == 0
+    run = json.loads(out.read_text())
+    assert run["reference"] == {"file": str(folder / "exact.json"), "exact": True}
+    assert run["box"]["nadir"] == exact.max(axis=0).tolist()
+    assert run["box"]["ideal"] == box_for(instance).ideal.tolist()
+
+
+@pytest.mark.parametrize("change, message", [
+    (dict(instance="TestCase1_1"), "is the front of 'TestCase1_1', not of"),
+    (dict(objectives=["length", "risk"]), "not of length, energy, risk"),
+    (dict(objectives=None), "not of length, energy, risk"),
+    (dict(solutions=[{"length": 1.0, "risk": 2.0}]), "numeric length, energy and risk"),
+    (dict(solutions=[]), "no solutions"), (dict(solutions=None), "not a front file")])
+def test_bad_reference_files_are_refused_in_one_line(tiny_with_exact_front, capsys, change, message):
+    instance, folder, _ = tiny_with_exact_front
+    bad = folder / "bad.json"
+    bad.write_text(json.dumps(dict(json.loads((folder / "exact.json").read_text()), **change)))
+    out = folder / "refused.json"
+    code = main(["solve", "--instance", str(folder / "tiny11.mat"), "--algorithm", "nsga2", "--evaluations", "40",
+                 "--seed", "1", "--pop", "8", "--reference", str(bad), "--quiet", "--out", str(out)])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and message in err and str(bad) in err and "\n" not in err
+    assert not out.exists()
 
 
 def test_large_batches_evaluate_in_chunks_to_the_same_bits(t1, monkeypatch):

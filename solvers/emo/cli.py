@@ -3,12 +3,18 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
+
+import numpy as np
 
 from flyover.io import write_json
 from instances import load
 from instances.errors import InputError
+from instances.model import Instance
 from solvers.emo.algorithms import ALGORITHMS
 from solvers.emo.run import MODES, check_budget, default_config, solve
+from solvers.indicators import box_for
+from solvers.objectives import OBJECTIVES
 
 
 def register(subparsers):
@@ -25,7 +31,9 @@ def register(subparsers):
     cmd.add_argument("--mp", type=float, help="probability that an offspring is mutated, MP")
     cmd.add_argument("--mu", type=float, help="probability that a level gene is redrawn (default 1/path length)")
     cmd.add_argument("--mode", default="three", help="|".join(MODES) + " (default three)")
-    cmd.add_argument("--reference", help="exact front JSON: IGD+ in the history and its nadir for the box")
+    cmd.add_argument("--reference",
+                     help="front JSON of the same instance with length, energy and risk (exact or not): IGD+ in "
+                          "the history; only an exact front also gives the box's nadir (else the payoff nadir)")
     cmd.add_argument("--no-timing", action="store_true",
                      help='write "seconds": null so that the file depends only on the inputs and the seed')
     cmd.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -44,24 +52,38 @@ def _config(args):
     return type(config)(**dict(config.to_json(), **changes)).validate()
 
 
-def read_reference(file) -> list[list[float]]:
-    """Objective vectors (length, energy, risk) of a front file's solutions."""
+def read_reference(file, instance: Instance) -> tuple[np.ndarray, bool]:
+    """The (length, energy, risk) rows of a front file of ``instance`` and whether the file says it
+    is exact. Any front file of the three objectives is accepted (an earlier run's front too)."""
     try:
-        obj = json.loads(open(file).read())
-        points = [[float(s[name]) for name in ("length", "energy", "risk")] for s in obj["solutions"]]
+        obj = json.loads(Path(file).read_text())
     except FileNotFoundError:
         raise InputError("no such file", str(file)) from None
-    except (OSError, ValueError, KeyError, TypeError) as error:
-        raise InputError(f"not a front file with length, energy and risk per solution ({error})", str(file)) from None
-    if not points:
+    except (OSError, ValueError) as error:
+        raise InputError(f"not a JSON file ({error})", str(file)) from None
+    if not isinstance(obj, dict) or not isinstance(obj.get("solutions"), list):
+        raise InputError('not a front file (an object with a "solutions" list)', str(file))
+    if obj.get("instance") != instance.name:
+        raise InputError(f"is the front of {obj.get('instance')!r}, not of {instance.name!r}", str(file))
+    objectives = obj.get("objectives")
+    if not isinstance(objectives, list) or sorted(map(str, objectives)) != sorted(OBJECTIVES):
+        raise InputError(f"is a front of {objectives}, not of {', '.join(OBJECTIVES)}", str(file))
+    try:
+        points = np.array([[float(s[name]) for name in OBJECTIVES] for s in obj["solutions"]], dtype=float)
+    except (KeyError, TypeError, ValueError):
+        raise InputError("every solution needs numeric length, energy and risk", str(file)) from None
+    if len(points) == 0:
         raise InputError("the reference front has no solutions", str(file))
-    return points
+    return points.reshape(-1, len(OBJECTIVES)), obj.get("exact") is True
 
 
 def run_solve(args):
     config = _config(args)
     check_budget(args.evaluations, config)
     instance = load(args.instance)
-    reference = read_reference(args.reference) if args.reference else None
-    result = solve(instance, config, args.evaluations, args.seed, reference=reference, progress=not args.quiet)
-    write_json(args.out, result.to_json(instance, timing=not args.no_timing))
+    reference, exact = read_reference(args.reference, instance) if args.reference else (None, False)
+    box = box_for(instance, reference if exact else None)  # a non-exact front's nadir is no ruler
+    result = solve(instance, config, args.evaluations, args.seed, box=box, reference=reference,
+                   progress=not args.quiet)
+    record = {"file": str(args.reference), "exact": exact} if args.reference else None
+    write_json(args.out, dict(result.to_json(instance, timing=not args.no_timing), reference=record))

@@ -126,8 +126,9 @@ def solve(instance: Instance, config: RunConfig, evaluations: int, seed: int, bo
     """Run ``config`` on the instance for exactly ``evaluations`` function evaluations (fewer only
     if duplicate elimination can no longer produce new offspring).
 
-    ``box`` is the exact box of the indicators (default: :func:`box_for` of the instance and the
-    reference front). The weighted mode always normalises by the ideal and payoff nadir,
+    ``box`` is the exact box of the indicators (default: :func:`box_for` of the instance, ideal and
+    payoff nadir; pass ``box_for(instance, exact_front)`` for the exact front's nadir). ``reference``
+    (an (n, 3) array or a Front) is only the set IGD+ is measured to. The weighted mode always normalises by the ideal and payoff nadir,
     ``box_for(instance)`` (computed once per instance object and remembered).
     ``seconds`` counts the run only, not the boxes' exact optima. ``elementwise`` evaluates
     through pymoo's element-wise path, one individual per call (same results; for benchmarks)."""
@@ -136,7 +137,7 @@ def solve(instance: Instance, config: RunConfig, evaluations: int, seed: int, bo
     reference_F = None if reference is None else reference_points(reference)
     weight_box = box_for(instance) if config.mode == WEIGHTED else None  # ideal and payoff nadir
     if box is None:
-        box = box_for(instance, reference_F)
+        box = box_for(instance)
     started = time.perf_counter()
     table, counters = MoveTable.build(instance), Counters()
     problem = (ElementwisePathProblem if elementwise else PathProblem)(Objectives(instance), config.mode, weight_box)
