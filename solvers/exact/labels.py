@@ -16,6 +16,11 @@ node are lexicographically no greater, so dominance needs only the last two obje
 keeps the 2-D non-dominated set of (g2, g3) popped there (sorted by g2) and the goal keeps one
 of (f2, f3); both are checked by binary search. Equal vectors count as dominated (one path per
 cost vector is kept).
+
+The open list holds at most one entry per node (as in the bi-objective Dijkstra of Maristany de
+las Casas et al. 2021): each node keeps its open labels sorted, in a segment of a shared pool,
+and the heap orders the nodes by the f of their first open label. A label dominated by a later
+one at its node is removed from the segment at once instead of being popped and discarded.
 """
 
 from __future__ import annotations
@@ -25,80 +30,65 @@ from numba import njit
 
 DONE, BUDGET, GROW_OPEN, GROW_CLOSED, GROW_SOLUTIONS, GROW_POOL = 0, 1, 2, 3, 4, 5
 # counters: indices into the int64 array that holds the scalar search state
-(HEAP_SIZE, N_ENTRIES, N_FREE, N_CLOSED, N_SOL, POPS, PUSHES, POOL_USED, MAX_CAP, OPOOL_USED,
- OMAX_CAP) = range(11)
-N_COUNTERS = 11
+# (HEAP_SIZE: nodes in the heap; PUSHES: labels put in the open list; *_USED, *MAX_CAP: pools)
+HEAP_SIZE, N_CLOSED, N_SOL, POPS, PUSHES, POOL_USED, MAX_CAP, OPOOL_USED, OMAX_CAP = range(9)
+N_COUNTERS = 9
 
 
 class SearchState:
     """All arrays of a resumable search (grown by the caller when a kernel asks)."""
 
-    def __init__(self, n_nodes: int, dims: int, start_node: int, start_f, open_cap=1 << 16,
-                 closed_cap=1 << 16, sol_cap=1 << 10, pool_cap=1 << 16, max_degree=0):
+    def __init__(self, n_nodes: int, dims: int, start_node: int, start_f, closed_cap=1 << 16,
+                 sol_cap=1 << 10, pool_cap=1 << 16, open_cap=1 << 16, max_degree=0):
         self.dims = dims
         self.max_degree = max_degree
         self.counters = np.zeros(N_COUNTERS, dtype=np.int64)
-        self.heap = np.zeros(open_cap, dtype=np.int64)
-        self.hk = np.zeros((open_cap, dims))
-        self.ef = np.zeros((open_cap, dims))  # open entries: f, g, node, parent closed label
-        self.eg = np.zeros((open_cap, dims))
-        self.enode = np.zeros(open_cap, dtype=np.int32)
-        self.eparent = np.zeros(open_cap, dtype=np.int64)
-        self.free = np.zeros(open_cap, dtype=np.int64)
         self.lnode = np.zeros(closed_cap, dtype=np.int32)  # closed labels: node, parent
         self.lparent = np.zeros(closed_cap, dtype=np.int64)
         self.sol_label = np.zeros(sol_cap, dtype=np.int64)
         self.sol_g = np.zeros((sol_cap, dims))
         self.g2min = np.full(n_nodes, np.inf)  # BOA*
-        self.fstart = np.full(n_nodes + 1, -1, dtype=np.int64)  # NAMOA*dr 2-D sets (last: goal)
+        # 2-D staircases of expanded labels (BOA*: heading-0 nodes' (g1, g2); NAMOA*dr: every
+        # node's (g2, g3), the last one the goal's (f2, f3))
+        self.fstart = np.full(n_nodes + 1, -1, dtype=np.int64)
         self.fsize = np.zeros(n_nodes + 1, dtype=np.int64)
         self.fcap = np.zeros(n_nodes + 1, dtype=np.int64)
         self.pool = np.zeros((pool_cap, 2))
         self.recent = np.full((n_nodes * RECENT, 3), np.inf) if dims == 3 else np.zeros((0, 3))
-        # the start label
-        self.ef[0] = start_f
-        self.eg[0] = 0.0
-        self.enode[0] = start_node
-        self.eparent[0] = -1
-        self.heap[0] = 0
-        self.hk[0] = start_f
-        self.counters[HEAP_SIZE] = 1
-        self.counters[N_ENTRIES] = 1
-        if dims == 2:
-            self._node_queue(n_nodes, start_node, start_f)
-
-    def _node_queue(self, n_nodes: int, start_node: int, start_f):
-        """BOA*'s heap of nodes and per-node open segments, holding the start label."""
-        self.heap = np.zeros(n_nodes, dtype=np.int64)  # replaces the label heap
+        # the open list: a heap of nodes keyed by the f of their first open label
+        self.heap = np.zeros(n_nodes, dtype=np.int64)
         self.npos = np.full(n_nodes, -1, dtype=np.int64)
-        self.k1, self.k2 = np.zeros(n_nodes), np.zeros(n_nodes)
-        self.opool = np.zeros((1 << 16, 2))
-        self.opar = np.zeros(1 << 16, dtype=np.int64)
+        self.k1, self.k2 = np.zeros(n_nodes), np.zeros(n_nodes)  # BOA*
+        self.keys = np.zeros((n_nodes, dims))  # NAMOA*dr
+        # per-node open labels (g, parent closed label) in segments of a shared pool
+        self.opool = np.zeros((open_cap, dims))
+        self.opar = np.zeros(open_cap, dtype=np.int64)
         self.ostart = np.zeros(n_nodes, dtype=np.int64)
         self.osize = np.zeros(n_nodes, dtype=np.int64)
         self.ocap = np.zeros(n_nodes, dtype=np.int64)
+        # the start label
         self.heap[0], self.npos[start_node] = start_node, 0
-        self.k1[start_node], self.k2[start_node] = start_f
+        self.k1[start_node], self.k2[start_node] = start_f[0], start_f[1]
+        self.keys[start_node] = start_f
         self.opar[0] = -1
         self.osize[start_node], self.ocap[start_node] = 1, 4
+        self.counters[HEAP_SIZE] = 1
         self.counters[OPOOL_USED] = 4
 
     def _grow_open_pool(self):
+        """Copy the open segments compactly into a larger pool."""
         live = int(self.osize.sum())
         reserve = self.max_degree * 2 * max(int(self.counters[OMAX_CAP]), 4) + 8
         size = max(2 * len(self.opool), 4 * live + 2 * reserve)
-        pool, parent = np.zeros((size, 2)), np.zeros(size, dtype=np.int64)
+        pool, parent = np.zeros((size, self.dims)), np.zeros(size, dtype=np.int64)
         self.counters[OPOOL_USED] = compact_open(self.opool, self.opar, self.ostart, self.osize, self.ocap,
                                                  pool, parent)
         self.counters[OMAX_CAP] = int(self.ocap.max())
         self.opool, self.opar = pool, parent
 
     def grow(self, status: int):
-        if status == GROW_OPEN and self.dims == 2:
+        if status == GROW_OPEN:
             self._grow_open_pool()
-        elif status == GROW_OPEN:
-            for name in ("heap", "hk", "ef", "eg", "enode", "eparent", "free"):
-                setattr(self, name, _doubled(getattr(self, name)))
         elif status == GROW_CLOSED:
             self.lnode, self.lparent = _doubled(self.lnode), _doubled(self.lparent)
         elif status == GROW_SOLUTIONS:
@@ -119,71 +109,6 @@ def _doubled(array: np.ndarray) -> np.ndarray:
     out = np.zeros((2 * len(array),) + array.shape[1:], dtype=array.dtype)
     out[:len(array)] = array
     return out
-
-
-# -- the open list: a binary heap of entry ids with their f keys inline, lexicographic -------
-
-@njit(cache=True, inline="always")
-def _row_less(a, i, b, j):
-    for d in range(a.shape[1]):
-        if a[i, d] < b[j, d]:
-            return True
-        if a[i, d] > b[j, d]:
-            return False
-    return False
-
-
-@njit(cache=True)
-def _heap_push(heap, hk, ef, size, entry):
-    """Insert an entry whose key is ef[entry]; keys travel with the ids (fewer cache misses)."""
-    i = size
-    while i > 0:
-        parent = (i - 1) >> 1
-        if _row_less(ef, entry, hk, parent):
-            heap[i] = heap[parent]
-            for d in range(hk.shape[1]):
-                hk[i, d] = hk[parent, d]
-            i = parent
-        else:
-            break
-    heap[i] = entry
-    for d in range(hk.shape[1]):
-        hk[i, d] = ef[entry, d]
-    return size + 1
-
-
-@njit(cache=True)
-def _heap_pop(heap, hk, size):
-    top = heap[0]
-    size -= 1
-    i = 0
-    while True:
-        child = 2 * i + 1
-        if child >= size:
-            break
-        if child + 1 < size and _row_less(hk, child + 1, hk, child):
-            child += 1
-        if _row_less(hk, child, hk, size):
-            heap[i] = heap[child]
-            for d in range(hk.shape[1]):
-                hk[i, d] = hk[child, d]
-            i = child
-        else:
-            break
-    if size > 0:
-        heap[i] = heap[size]
-        for d in range(hk.shape[1]):
-            hk[i, d] = hk[size, d]
-    return top, size
-
-
-@njit(cache=True)
-def _new_entry(c, free):
-    if c[N_FREE] > 0:
-        c[N_FREE] -= 1
-        return free[c[N_FREE]]
-    c[N_ENTRIES] += 1
-    return c[N_ENTRIES] - 1
 
 
 # -- 2-D non-dominated sets in a shared pool (NAMOA*dr) ----------------------------------------
@@ -249,80 +174,6 @@ def _insert(pool, fstart, fsize, fcap, c, node, a, b):
 
 # -- the searches -------------------------------------------------------------------------------
 
-@njit(cache=True)
-def _room(c, heap, lnode, sol_label, max_degree):
-    if c[HEAP_SIZE] + max_degree > len(heap) or c[N_ENTRIES] + max_degree > len(heap):
-        return GROW_OPEN
-    if c[N_CLOSED] >= len(lnode):
-        return GROW_CLOSED
-    if c[N_SOL] >= len(sol_label):
-        return GROW_SOLUTIONS
-    return DONE
-
-
-@njit(cache=True)
-def boa_star(indptr, target, edge, costs, h, is_goal, max_degree, max_pops,
-             c, heap, hk, ef, eg, enode, eparent, free, lnode, lparent, sol_label, sol_g, g2min,
-             fstart, fsize, fcap, pool):
-    """BOA* over the first two cost columns. Returns a status (see the module constants).
-
-    Besides BOA*'s g2min test, a generated label is dropped when a label generated earlier at
-    the same node is no worse in both objectives (each node keeps the 2-D non-dominated set of
-    the (g1, g2) it has generated): that label pops first, and whatever prunes or follows it
-    covers the dropped one. This cuts the open list several times on this graph's dense edges.
-    """
-    g2_goal = sol_g[c[N_SOL] - 1, 1] if c[N_SOL] > 0 else np.inf
-    while c[HEAP_SIZE] > 0:
-        if c[POPS] >= max_pops:
-            return BUDGET
-        status = _room(c, heap, lnode, sol_label, max_degree)
-        if status != DONE:
-            return status
-        if c[POOL_USED] + 2 * max(c[MAX_CAP], 4) * 64 + 8 > len(pool):
-            return GROW_POOL
-        entry, c[HEAP_SIZE] = _heap_pop(heap, hk, c[HEAP_SIZE])
-        free[c[N_FREE]] = entry
-        c[N_FREE] += 1
-        c[POPS] += 1
-        node = enode[entry]
-        g1, g2 = eg[entry, 0], eg[entry, 1]
-        if g2 >= g2min[node] or ef[entry, 1] >= g2_goal:
-            continue
-        g2min[node] = g2
-        label = c[N_CLOSED]
-        lnode[label], lparent[label] = node, eparent[entry]
-        c[N_CLOSED] += 1
-        if is_goal[node]:
-            sol_label[c[N_SOL]] = label
-            sol_g[c[N_SOL], 0], sol_g[c[N_SOL], 1] = g1, g2
-            c[N_SOL] += 1
-            g2_goal = g2
-            continue
-        for e in range(indptr[node], indptr[node + 1]):
-            t = target[e]
-            k = edge[e]
-            n2 = g2 + costs[k, 1]
-            if n2 >= g2min[t]:
-                continue
-            f2 = n2 + h[t, 1]
-            if f2 >= g2_goal:  # also drops nodes that cannot reach the goal (h = inf)
-                continue
-            n1 = g1 + costs[k, 0]
-            if _dominated(pool, fstart, fsize, t, n1, n2):
-                continue
-            if t % 3 != 0 and _dominated(pool, fstart, fsize, t - t % 3, n1, n2):
-                continue  # the same state entered with heading 0 has every continuation of t
-            if c[POOL_USED] + 2 * max(c[MAX_CAP], 4) + 8 <= len(pool):
-                _insert(pool, fstart, fsize, fcap, c, t, n1, n2)  # optional: skipped when full
-            new = _new_entry(c, free)
-            ef[new, 0], ef[new, 1] = n1 + h[t, 0], f2
-            eg[new, 0], eg[new, 1] = n1, n2
-            enode[new], eparent[new] = t, label
-            c[HEAP_SIZE] = _heap_push(heap, hk, ef, c[HEAP_SIZE], new)
-            c[PUSHES] += 1
-    return DONE
-
-
 RECENT = 4  # generated labels remembered per node by NAMOA*dr's cheap dominance filter
 
 
@@ -332,69 +183,6 @@ def _recent_dominates(recent, node, a, b, d):
         if recent[i, 0] <= a and recent[i, 1] <= b and recent[i, 2] <= d:
             return True
     return False
-
-
-@njit(cache=True)
-def namoa_dr(indptr, target, edge, costs, h, is_goal, max_degree, max_pops,
-             c, heap, hk, ef, eg, enode, eparent, free, lnode, lparent, sol_label, sol_g,
-             fstart, fsize, fcap, pool, recent):
-    """Tri-objective NAMOA* with dimensionality reduction. Returns a status.
-
-    A generated label is also dropped when one of the last RECENT labels generated at the same
-    node (or at the same state with heading 0, which allows every continuation) is no worse in
-    all three objectives: that label pops first, and whatever prunes or extends it covers this one.
-    """
-    goal = len(fstart) - 1
-    while c[HEAP_SIZE] > 0:
-        if c[POPS] >= max_pops:
-            return BUDGET
-        status = _room(c, heap, lnode, sol_label, max_degree)
-        if status != DONE:
-            return status
-        if c[POOL_USED] + 4 * max(c[MAX_CAP], 4) + 8 > len(pool):  # room for two relocations
-            return GROW_POOL
-        entry, c[HEAP_SIZE] = _heap_pop(heap, hk, c[HEAP_SIZE])
-        free[c[N_FREE]] = entry
-        c[N_FREE] += 1
-        c[POPS] += 1
-        node = enode[entry]
-        g1, g2, g3 = eg[entry, 0], eg[entry, 1], eg[entry, 2]
-        if (_dominated(pool, fstart, fsize, node, g2, g3)
-                or _dominated(pool, fstart, fsize, goal, ef[entry, 1], ef[entry, 2])):
-            continue
-        _insert(pool, fstart, fsize, fcap, c, node, g2, g3)
-        label = c[N_CLOSED]
-        lnode[label], lparent[label] = node, eparent[entry]
-        c[N_CLOSED] += 1
-        if is_goal[node]:
-            sol_label[c[N_SOL]] = label
-            sol_g[c[N_SOL], 0], sol_g[c[N_SOL], 1], sol_g[c[N_SOL], 2] = g1, g2, g3
-            c[N_SOL] += 1
-            _insert(pool, fstart, fsize, fcap, c, goal, g2, g3)
-            continue
-        for e in range(indptr[node], indptr[node + 1]):
-            t = target[e]
-            k = edge[e]
-            n2, n3 = g2 + costs[k, 1], g3 + costs[k, 2]
-            if _dominated(pool, fstart, fsize, t, n2, n3):
-                continue
-            f2, f3 = n2 + h[t, 1], n3 + h[t, 2]
-            if f2 == np.inf or _dominated(pool, fstart, fsize, goal, f2, f3):
-                continue
-            n1 = g1 + costs[k, 0]
-            if _recent_dominates(recent, t, n1, n2, n3):
-                continue
-            if t % 3 != 0 and _recent_dominates(recent, t - t % 3, n1, n2, n3):
-                continue  # heading 0 at the same state has every continuation of t
-            slot = t * RECENT + (c[PUSHES] % RECENT)
-            recent[slot, 0], recent[slot, 1], recent[slot, 2] = n1, n2, n3
-            new = _new_entry(c, free)
-            ef[new, 0], ef[new, 1], ef[new, 2] = n1 + h[t, 0], f2, f3
-            eg[new, 0], eg[new, 1], eg[new, 2] = n1, n2, n3
-            enode[new], eparent[new] = t, label
-            c[HEAP_SIZE] = _heap_push(heap, hk, ef, c[HEAP_SIZE], new)
-            c[PUSHES] += 1
-    return DONE
 
 
 @njit(cache=True)
@@ -421,11 +209,8 @@ def trace(lnode, lparent, labels):
 
 
 # -- BOA* with one open-list entry per node -----------------------------------------------------
-# Each node keeps its open labels in a segment of a shared pool, sorted by g1 (so by f, h being
-# fixed per node) and mutually non-dominated (g2 strictly decreasing); the binary heap holds the
-# nodes, keyed by the f of their first open label. The heap thus has at most one entry per node
-# (as in the bi-objective Dijkstra of Maristany de las Casas et al. 2021), and a label dominated
-# by a later one at its node is removed at once instead of being popped and discarded.
+# A node's open labels are sorted by g1 (so by f, h being fixed per node) and mutually
+# non-dominated (g2 strictly decreasing).
 
 @njit(cache=True, inline="always")
 def _key_less(k1, k2, a, b):
@@ -524,8 +309,8 @@ def compact_open(opool, opar, ostart, osize, ocap, new_pool, new_par):
             continue
         s = ostart[node]
         for i in range(size):
-            new_pool[used + i, 0] = opool[s + i, 0]
-            new_pool[used + i, 1] = opool[s + i, 1]
+            for d in range(opool.shape[1]):
+                new_pool[used + i, d] = opool[s + i, d]
             new_par[used + i] = opar[s + i]
         ostart[node], ocap[node] = used, 2 * size
         used += 2 * size
@@ -533,7 +318,7 @@ def compact_open(opool, opar, ostart, osize, ocap, new_pool, new_par):
 
 
 @njit(cache=True)
-def boa_star_nodes(indptr, target, edge, costs, h, is_goal, max_degree, max_pops,
+def boa_star(indptr, target, edge, costs, h, is_goal, max_degree, max_pops,
                    c, nheap, npos, k1, k2, lnode, lparent, sol_label, sol_g, g2min,
                    fstart, fsize, fcap, pool, opool, opar, ostart, osize, ocap):
     """BOA* over the first two cost columns with one heap entry per node. Returns a status.
@@ -625,3 +410,218 @@ def _open_dominated(opool, ostart, osize, node, a, b):
         return False
     k = _upper(opool, ostart[node], size, a)
     return k > 0 and opool[ostart[node] + k - 1, 1] <= b
+
+
+# -- NAMOA*dr with one open-list entry per node -------------------------------------------------
+# Each node keeps its open labels sorted lexicographically and mutually non-dominated (3-D
+# dominance, checked by a scan of the node's list on insertion); the heap holds the nodes keyed
+# by the f of their first open label, as in the BOA* above.
+
+@njit(cache=True, inline="always")
+def _key3_less(k, a, b):
+    for d in range(3):
+        if k[a, d] < k[b, d]:
+            return True
+        if k[a, d] > k[b, d]:
+            return False
+    return False
+
+
+@njit(cache=True)
+def _heap3_up(heap, pos, k, i):
+    node = heap[i]
+    while i > 0:
+        parent = (i - 1) >> 1
+        if not _key3_less(k, node, heap[parent]):
+            break
+        heap[i] = heap[parent]
+        pos[heap[i]] = i
+        i = parent
+    heap[i] = node
+    pos[node] = i
+
+
+@njit(cache=True)
+def _heap3_down(heap, pos, k, i, size):
+    node = heap[i]
+    while True:
+        child = 2 * i + 1
+        if child >= size:
+            break
+        if child + 1 < size and _key3_less(k, heap[child + 1], heap[child]):
+            child += 1
+        if _key3_less(k, heap[child], node):
+            heap[i] = heap[child]
+            pos[heap[i]] = i
+            i = child
+        else:
+            break
+    heap[i] = node
+    pos[node] = i
+
+
+@njit(cache=True, inline="always")
+def _lex_less3(pool, i, a, b, d):
+    return pool[i, 0] < a or (pool[i, 0] == a and (pool[i, 1] < b or (pool[i, 1] == b and pool[i, 2] < d)))
+
+
+SCAN = 8  # open labels compared with a new one on each side of its place (the filter is optional)
+
+
+@njit(cache=True)
+def _lex_position(opool, start, size, a, b, d):
+    """Number of the node's open labels lexicographically less than (a, b, d)."""
+    lo, hi = 0, size
+    while lo < hi:
+        mid = (lo + hi) >> 1
+        if _lex_less3(opool, start + mid, a, b, d):
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo
+
+
+@njit(cache=True)
+def _open_dominated3(opool, ostart, osize, node, a, b, d):
+    """Is one of the SCAN open labels of ``node`` just before (a, b, d) in lexicographic order
+    no worse than it? (Only labels lexicographically no greater can be.)"""
+    start = ostart[node]
+    p = _lex_position(opool, start, osize[node], a, b, d)
+    for i in range(start + p - 1, max(start - 1, start + p - 1 - SCAN), -1):
+        if opool[i, 1] <= b and opool[i, 2] <= d:
+            return True
+    return p < osize[node] and opool[start + p, 0] == a and opool[start + p, 1] == b and opool[start + p, 2] == d
+
+
+@njit(cache=True)
+def _open_insert3(opool, opar, ostart, osize, ocap, c, node, a, b, d, parent):
+    """Insert (a, b, d) in the node's lexicographically sorted open list unless one of the SCAN
+    labels before it (or an equal one) is no worse; of the SCAN labels after it, drop those it
+    dominates. Returns 1 if it is now first, 2 if elsewhere, 0 if dominated. Labels missed by
+    the bounded scans are dropped when popped instead (the labels that cover them pop first)."""
+    if _open_dominated3(opool, ostart, osize, node, a, b, d):
+        return 0
+    start, size = ostart[node], osize[node]
+    p = _lex_position(opool, start, size, a, b, d)
+    end = min(size, p + SCAN)
+    kept = p
+    for i in range(p, end):
+        if opool[start + i, 1] >= b and opool[start + i, 2] >= d:
+            continue
+        if kept != i:
+            for x in range(3):
+                opool[start + kept, x] = opool[start + i, x]
+            opar[start + kept] = opar[start + i]
+        kept += 1
+    removed = end - kept
+    if removed > 0:
+        for i in range(end, size):
+            for x in range(3):
+                opool[start + i - removed, x] = opool[start + i, x]
+            opar[start + i - removed] = opar[start + i]
+        size -= removed
+    if size == ocap[node]:
+        cap = max(4, 2 * ocap[node])
+        new = c[OPOOL_USED]
+        for i in range(size):
+            for x in range(3):
+                opool[new + i, x] = opool[start + i, x]
+            opar[new + i] = opar[start + i]
+        c[OPOOL_USED] += cap
+        c[OMAX_CAP] = max(c[OMAX_CAP], cap)
+        ostart[node], ocap[node], start = new, cap, new
+    for i in range(size, p, -1):
+        for x in range(3):
+            opool[start + i, x] = opool[start + i - 1, x]
+        opar[start + i] = opar[start + i - 1]
+    opool[start + p, 0], opool[start + p, 1], opool[start + p, 2] = a, b, d
+    opar[start + p] = parent
+    osize[node] = size + 1
+    return 1 if p == 0 else 2
+
+
+@njit(cache=True)
+def namoa_dr(indptr, target, edge, costs, h, is_goal, max_degree, max_pops,
+                   c, nheap, npos, keys, lnode, lparent, sol_label, sol_g,
+                   fstart, fsize, fcap, pool, recent, opool, opar, ostart, osize, ocap):
+    """Tri-objective NAMOA* with dimensionality reduction and one heap entry per node. Returns
+    a status.
+
+    A generated label is dropped when the 2-D (g2, g3) set of the labels expanded at its node
+    or the goal's (f2, f3) set covers it, when an open label of its node is no worse (open
+    labels it dominates are removed), and, for a state entered northwards or southwards, when
+    an open label of the same state with heading 0 (which has every continuation) or one of
+    the last RECENT labels generated there is no worse."""
+    goal = len(fstart) - 1
+    while c[HEAP_SIZE] > 0:
+        if c[POPS] >= max_pops:
+            return BUDGET
+        if c[N_CLOSED] >= len(lnode):
+            return GROW_CLOSED
+        if c[N_SOL] >= len(sol_label):
+            return GROW_SOLUTIONS
+        if c[POOL_USED] + 4 * max(c[MAX_CAP], 4) + 8 > len(pool):  # room for two relocations
+            return GROW_POOL
+        if c[OPOOL_USED] + max_degree * 2 * max(c[OMAX_CAP], 4) + 8 > len(opool):
+            return GROW_OPEN
+        node = nheap[0]
+        i = ostart[node]
+        g1, g2, g3, parent = opool[i, 0], opool[i, 1], opool[i, 2], opar[i]
+        ostart[node] += 1
+        ocap[node] -= 1
+        osize[node] -= 1
+        if osize[node] > 0:
+            for x in range(3):
+                keys[node, x] = opool[i + 1, x] + h[node, x]
+            _heap3_down(nheap, npos, keys, 0, c[HEAP_SIZE])
+        else:
+            c[HEAP_SIZE] -= 1
+            npos[node] = -1
+            if c[HEAP_SIZE] > 0:
+                nheap[0] = nheap[c[HEAP_SIZE]]
+                npos[nheap[0]] = 0
+                _heap3_down(nheap, npos, keys, 0, c[HEAP_SIZE])
+        c[POPS] += 1
+        if (_dominated(pool, fstart, fsize, node, g2, g3)
+                or _dominated(pool, fstart, fsize, goal, g2 + h[node, 1], g3 + h[node, 2])):
+            continue
+        _insert(pool, fstart, fsize, fcap, c, node, g2, g3)
+        label = c[N_CLOSED]
+        lnode[label], lparent[label] = node, parent
+        c[N_CLOSED] += 1
+        if is_goal[node]:
+            sol_label[c[N_SOL]] = label
+            sol_g[c[N_SOL], 0], sol_g[c[N_SOL], 1], sol_g[c[N_SOL], 2] = g1, g2, g3
+            c[N_SOL] += 1
+            _insert(pool, fstart, fsize, fcap, c, goal, g2, g3)
+            continue
+        for e in range(indptr[node], indptr[node + 1]):
+            t = target[e]
+            k = edge[e]
+            n2, n3 = g2 + costs[k, 1], g3 + costs[k, 2]
+            if _dominated(pool, fstart, fsize, t, n2, n3):
+                continue
+            f2, f3 = n2 + h[t, 1], n3 + h[t, 2]
+            if f2 == np.inf or _dominated(pool, fstart, fsize, goal, f2, f3):
+                continue
+            n1 = g1 + costs[k, 0]
+            twin = t - t % 3
+            if twin != t:  # heading 0 at the same state has every continuation of t
+                if _recent_dominates(recent, twin, n1, n2, n3):
+                    continue
+                if _open_dominated3(opool, ostart, osize, twin, n1, n2, n3):
+                    continue
+            where = _open_insert3(opool, opar, ostart, osize, ocap, c, t, n1, n2, n3, label)
+            if where == 0:
+                continue
+            slot = t * RECENT + (c[PUSHES] % RECENT)
+            recent[slot, 0], recent[slot, 1], recent[slot, 2] = n1, n2, n3
+            c[PUSHES] += 1
+            if where == 1:
+                keys[t, 0], keys[t, 1], keys[t, 2] = n1 + h[t, 0], f2, f3
+                if npos[t] < 0:
+                    nheap[c[HEAP_SIZE]] = t
+                    npos[t] = c[HEAP_SIZE]
+                    c[HEAP_SIZE] += 1
+                _heap3_up(nheap, npos, keys, npos[t])
+    return DONE

@@ -93,7 +93,7 @@ def _run(search: Search, columns, heuristics, began, time_limit, max_labels, pro
                 limit = min(limit, int(max_labels))
             status = _kernel_call(graph, costs, heuristics, is_goal, max_degree, limit, state)
             bar.update(int(state.counters[L.POPS]) - bar.n)
-            bar.set_postfix(points=state.n_solutions, open=int(state.counters[L.HEAP_SIZE]), refresh=False)
+            bar.set_postfix(points=state.n_solutions, open_nodes=int(state.counters[L.HEAP_SIZE]), refresh=False)
             if status == L.DONE:
                 break
             if status != L.BUDGET:
@@ -111,11 +111,12 @@ def _kernel_call(graph, costs, heuristics, is_goal, max_degree, limit, s: L.Sear
     graph_arrays = (graph.aug_indptr, graph.aug_target, graph.aug_edge, costs, heuristics, is_goal,
                     max_degree, limit, s.counters)
     if s.dims == 2:
-        return L.boa_star_nodes(*graph_arrays, s.heap, s.npos, s.k1, s.k2, s.lnode, s.lparent, s.sol_label,
+        return L.boa_star(*graph_arrays, s.heap, s.npos, s.k1, s.k2, s.lnode, s.lparent, s.sol_label,
                                 s.sol_g, s.g2min, s.fstart, s.fsize, s.fcap, s.pool, s.opool, s.opar, s.ostart,
                                 s.osize, s.ocap)
-    return L.namoa_dr(*graph_arrays, s.heap, s.hk, s.ef, s.eg, s.enode, s.eparent, s.free, s.lnode, s.lparent,
-                      s.sol_label, s.sol_g, s.fstart, s.fsize, s.fcap, s.pool, s.recent)
+    return L.namoa_dr(*graph_arrays, s.heap, s.npos, s.keys, s.lnode, s.lparent, s.sol_label, s.sol_g,
+                            s.fstart, s.fsize, s.fcap, s.pool, s.recent, s.opool, s.opar, s.ostart, s.osize,
+                            s.ocap)
 
 
 def _solutions(search: Search, state: L.SearchState) -> list[Solution]:
