@@ -12,6 +12,7 @@ from solvers.emo.run import RunConfig, default_config, solve
 from solvers.indicators import box_for, nondominated
 from solvers.objectives import Objectives, violations
 from tests.conftest import tiny_instance, vectors
+from tests.test_indicators import payoff_nadir_bounds
 
 
 @pytest.fixture(scope="module")
@@ -22,8 +23,24 @@ def t1_box(t1):
 def test_the_box_is_the_exact_ideal_and_payoff_nadir(t1, t1_box):
     v = vectors("TestCase1_1")
     assert np.allclose(t1_box.ideal, v["ideal"], rtol=1e-9)
+    # the reference file's own payoff nadir breaks ties among optimal paths differently: an upper bound
     assert np.all(t1_box.nadir <= np.array(v["payoff_nadir"]) * (1 + 1e-9))
-    assert np.all(t1_box.nadir > t1_box.ideal)
+    low, high = payoff_nadir_bounds(np.array(v["fronts"]["length_energy_risk"]), v["ideal"])
+    assert np.all(t1_box.nadir >= low * (1 - 1e-9)) and np.all(t1_box.nadir <= high * (1 + 1e-9))
+
+
+def test_default_nsga3_uses_91_reference_directions_for_92_individuals(t1):
+    from solvers.emo.algorithms import build_algorithm, das_dennis_partitions
+    from solvers.emo.chromosome import MoveTable
+    from solvers.emo.operators import Counters
+
+    config = default_config("nsga3")
+    algorithm = build_algorithm(config, MoveTable.build(t1), Counters(), n_obj=3)
+    assert config.pop_size == algorithm.pop_size == 92 and das_dennis_partitions(3, 92) == 12
+    directions = algorithm.ref_dirs
+    assert directions.shape == (91, 3) and np.allclose(directions.sum(axis=1), 1.0)
+    assert np.allclose(directions * 12, np.round(directions * 12))
+    assert len({tuple(np.round(d * 12).astype(int)) for d in directions}) == 91  # the 12-partition lattice
 
 
 # -- runs -----------------------------------------------------------------------------------

@@ -83,11 +83,28 @@ def test_exact_front_hypervolume_in_the_exact_box(t1):
     box = box_for(t1, front)
     assert np.allclose(box.ideal, v["ideal"], rtol=1e-9)
     assert np.allclose(box.nadir, front.max(axis=0))
-    assert box_for(t1) is not None and np.allclose(box_for(t1).ideal, box.ideal)
+    by_hand = (front - np.array(v["ideal"])) / (front.max(axis=0) - np.array(v["ideal"]))
     hv = hypervolume(front, box)
-    assert 0.0 < hv < REFERENCE_POINT ** 3
+    assert hv == pytest.approx(HV(ref_point=np.full(3, REFERENCE_POINT))(by_hand), rel=1e-9)
     assert igd_plus(front, front, box) == 0.0
     assert hypervolume(front[:10], box) < hv
+
+
+def payoff_nadir_bounds(front: np.ndarray, ideal) -> tuple[np.ndarray, np.ndarray]:
+    """Where the payoff-table nadir must lie when each single-objective optimum is Pareto-optimal
+    (ties broken lexicographically): row j of the table is one of the front's points at ideal_j."""
+    rows = [front[np.isclose(front[:, j], ideal[j], rtol=1e-9)] for j in range(3)]
+    return np.max([r.min(axis=0) for r in rows], axis=0), np.max([r.max(axis=0) for r in rows], axis=0)
+
+
+def test_the_payoff_box_against_the_independent_exact_front(t1):
+    v = vectors("TestCase1_1")
+    front = np.array(v["fronts"]["length_energy_risk"])
+    payoff = box_for(t1)
+    assert np.allclose(payoff.ideal, v["ideal"], rtol=1e-9)
+    low, high = payoff_nadir_bounds(front, v["ideal"])
+    assert np.allclose(low, high, rtol=1e-12)  # on TestCase1_1 the bounds meet: the nadir is known exactly
+    assert np.allclose(payoff.nadir, low, rtol=1e-9)
 
 
 def test_reference_fronts_must_hold_three_objectives():
