@@ -80,6 +80,28 @@ def test_bad_ranges_are_one_line_errors(ranges, words):
     assert words in str(error.value) and "\n" not in str(error.value)
 
 
+def test_population_bound_is_the_solvers_own():
+    from solvers.emo.run import RunConfig
+
+    from tuning.space import MIN_POPULATION
+
+    with pytest.raises(InputError, match=f"integers >= {MIN_POPULATION}"):
+        check_ranges(dict(TASK_RANGES, pop_size=[MIN_POPULATION - 1, 300]))
+    check_ranges(dict(TASK_RANGES, pop_size=[MIN_POPULATION, 300]))
+    RunConfig("nsga2", MIN_POPULATION, 0.9, 1.0, None, "three").validate()
+    with pytest.raises(InputError):
+        RunConfig("nsga2", MIN_POPULATION - 1, 0.9, 1.0, None, "three").validate()
+
+
+def test_algorithms_and_modes_are_the_solvers_lists():
+    from solvers.emo.algorithms import ALGORITHMS as SOLVER_ALGORITHMS
+    from solvers.emo.run import MODES as SOLVER_MODES
+
+    from tuning import space
+
+    assert space.ALGORITHMS is SOLVER_ALGORITHMS and space.MODES is SOLVER_MODES
+
+
 def test_default_outside_the_ranges_is_refused():
     with pytest.raises(InputError, match="default value pop_size = 100 is outside"):
         config_space("nsga2", dict(TASK_RANGES, pop_size=[20, 60]))

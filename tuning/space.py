@@ -12,9 +12,12 @@ from __future__ import annotations
 import math
 
 from instances.errors import InputError
+from solvers.emo.algorithms import ALGORITHMS  # the solvers' lists: adding one there adds it here
+from solvers.emo.run import MODES
 
-ALGORITHMS = ("nsga2", "nsga3", "spea2")
-MODES = ("three", "weighted")
+# The smallest population RunConfig.validate accepts (solvers.emo.run checks pop_size >= 4; it
+# exports no constant, so this one must follow it).
+MIN_POPULATION = 4
 PARAMETERS = ("pop_size", "cr", "mp", "mu")
 PER_LENGTH, FIXED = "per_length", "fixed"
 
@@ -44,8 +47,9 @@ def check_ranges(ranges: dict) -> dict[str, tuple]:
                    for v in (low, high)) or low >= high:
             raise InputError(f"tuning range {name} must be two finite numbers low < high, not {bounds!r}")
         checked[name] = (low, high)
-    if checked["pop_size"][0] < 2 or any(not float(v).is_integer() for v in checked["pop_size"]):
-        raise InputError(f"tuning range pop_size must be integers >= 2, not {list(checked['pop_size'])}")
+    if checked["pop_size"][0] < MIN_POPULATION or any(not float(v).is_integer() for v in checked["pop_size"]):
+        raise InputError(f"tuning range pop_size must be integers >= {MIN_POPULATION}, "
+                         f"not {list(checked['pop_size'])}")
     for name, (lo, hi) in (("cr", (0, 1)), ("mp", (0, 1)), ("mu", (0, 1))):
         if checked[name][0] < lo or checked[name][1] > hi:
             raise InputError(f"tuning range {name} must lie in [{lo}, {hi}], not {list(checked[name])}")
