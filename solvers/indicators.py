@@ -122,11 +122,17 @@ def igd_plus(F, reference_F, box: Box) -> float:
     return igd_plus_normalised(box.normalise(F), box.normalise(reference_F))
 
 
+def weighted_sum(Fn, weights) -> np.ndarray:
+    """(w len~ + (1 - w) energy~, risk~) from normalised (length, energy, risk) rows, ``weights`` one
+    number or one per row: the one formula of the weighted mode and of the paper's 2-D space."""
+    Fn = as_points(Fn, 3)
+    return np.column_stack([weights * Fn[:, 0] + (1.0 - weights) * Fn[:, 1], Fn[:, 2]])
+
+
 def combined_space(Fn) -> np.ndarray:
     """The paper's two-objective space from normalised (length, energy, risk):
     (0.5 len~ + 0.5 energy~, risk~)."""
-    Fn = as_points(Fn, 3)
-    return np.column_stack([0.5 * Fn[:, 0] + 0.5 * Fn[:, 1], Fn[:, 2]])
+    return weighted_sum(Fn, 0.5)
 
 
 def nondominated(F) -> np.ndarray:

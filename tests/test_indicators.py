@@ -123,3 +123,5 @@ def test_weighted_objectives_combine_normalised_length_and_energy(box):
     F3 = np.array([[15.0, 300.0, 2.0], [20.0, 100.0, 3.0]])
     out = weighted_objectives(F3, np.array([0.25, 1.0]), box)
     assert np.allclose(out, [[0.25 * 0.5 + 0.75 * 1.0, 0.5], [1.0, 1.0]])
+    halves = weighted_objectives(F3, np.full(2, 0.5), box)
+    assert np.array_equal(halves, combined_space(box.normalise(F3)))  # one formula for both

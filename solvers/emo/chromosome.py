@@ -81,10 +81,6 @@ class MoveTable:
         return cls(instance, succ, lists, instance.obstacle.astype(np.int64), instance.ceiling.astype(np.int64),
                    np.zeros(instance.n_cells, dtype=bool))
 
-    def joins(self, c_from: np.ndarray, c_to: np.ndarray) -> np.ndarray:
-        """Whether each c_from -> c_to is one allowed move (element-wise)."""
-        return (self.successors[c_from] == np.asarray(c_to)[..., None]).any(axis=-1)
-
 
 # -- the level rule (SPEC §6) ---------------------------------------------------------------
 

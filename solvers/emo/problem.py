@@ -12,7 +12,7 @@ import numpy as np
 from pymoo.core.problem import Problem
 
 from solvers.emo.chromosome import chromosomes
-from solvers.indicators import Box
+from solvers.indicators import Box, weighted_sum
 from solvers.objectives import Objectives
 from solvers.paths import flatten
 
@@ -20,8 +20,7 @@ THREE, WEIGHTED = "three", "weighted"
 
 
 def weighted_objectives(F3: np.ndarray, weights: np.ndarray, box: Box) -> np.ndarray:
-    Fn = box.normalise(F3)
-    return np.column_stack([weights * Fn[:, 0] + (1.0 - weights) * Fn[:, 1], Fn[:, 2]])
+    return weighted_sum(box.normalise(F3), weights)
 
 
 class PathProblem(Problem):
@@ -36,8 +35,7 @@ class PathProblem(Problem):
         self.n_evaluated = 0
 
     def objective_vectors(self, xs) -> np.ndarray:
-        F3 = self.objectives.evaluate_flat(*flatten([x.path for x in xs]))
-        return F3
+        return self.objectives.evaluate_flat(*flatten([x.path for x in xs]))
 
     def finish(self, xs, F3: np.ndarray) -> np.ndarray:
         for x, f in zip(xs, F3):
