@@ -83,7 +83,7 @@ def bench(instance, args):
     totals = defaultdict(lambda: [0.0, 0.0])
     with instrumented(totals):
         result, wall, cpu = timed_run(instance, config, args.evaluations, args.seed, box)
-    generations = result.counters["generations"]
+    generations = result.counters.generations
     steps = sum(len(p) - 1 for p in result.paths) / max(1, len(result.paths))
     print(f"{args.algorithm}, {args.evaluations} evaluations, seed {args.seed}: {wall:.2f} s wall, {cpu:.2f} s CPU "
           f"(instrumented), {generations} generations, final front {len(result.paths)} paths of ~{steps:.0f} steps")

@@ -54,11 +54,12 @@ def check_result(instance, result, evaluations):
     assert np.allclose(objectives.evaluate(result.paths), result.F, rtol=0, atol=0)
     assert nondominated(result.F).all()
     assert len({tuple(f) for f in result.F.tolist()}) == len(result.F)
-    assert [h["evaluations"] for h in result.history] == sorted(h["evaluations"] for h in result.history)
-    assert result.history[-1]["evaluations"] == evaluations
+    assert [h.evaluations for h in result.history] == sorted(h.evaluations for h in result.history)
+    assert result.history[-1].evaluations == evaluations
     assert 15 <= len(result.checkpoints) <= 21
-    assert result.checkpoints[-1]["evaluations"] == evaluations
-    assert np.allclose(result.checkpoints[-1]["points"], result.F)
+    assert result.checkpoints[-1].evaluations == evaluations
+    assert np.array_equal(result.checkpoints[-1].points, result.F)
+    assert result.counters.evaluations == evaluations and result.counters.generations == len(result.history)
 
 
 @pytest.mark.parametrize("algorithm", ["nsga2", "nsga3", "spea2"])
@@ -68,7 +69,7 @@ def test_every_algorithm_runs_on_testcase1_1(t1, t1_box, algorithm, mode):
     reference = np.array(vectors("TestCase1_1")["fronts"]["length_energy_risk"])
     result = solve(t1, config, 300, seed=3, box=t1_box, reference=reference)
     check_result(t1, result, 300)
-    assert all(h["igd_plus"] is not None and h["igd_plus"] > 0 for h in result.history)
+    assert all(h.igd_plus is not None and h.igd_plus > 0 for h in result.history)
 
 
 def test_same_seed_same_file_other_seed_other_file(t1, t1_box):

@@ -73,6 +73,32 @@ def default_config(algorithm: str, mode: str = THREE) -> RunConfig:
 
 # -- result ---------------------------------------------------------------------------------
 
+@dataclass(frozen=True)
+class GenerationRecord:
+    """One generation of the history: HV and IGD+ (None without a reference) in the exact box."""
+    evaluations: int
+    hv: float
+    igd_plus: float | None
+
+
+@dataclass(frozen=True)
+class Checkpoint:
+    """The population's non-dominated objective vectors (n, 3) after ``evaluations``."""
+    evaluations: int
+    points: np.ndarray
+
+    def to_json(self) -> dict:
+        return {"evaluations": self.evaluations, "points": _points(self.points)}
+
+
+@dataclass
+class RunCounters(Counters):
+    """The operators' counters plus the generations (the initial population counts as one) and
+    evaluations of the run."""
+    generations: int = 0
+    evaluations: int = 0
+
+
 @dataclass
 class RunResult:
     instance_name: str
@@ -82,9 +108,9 @@ class RunResult:
     box: Box
     paths: list[Path]
     F: np.ndarray  # (n, 3) length, energy, risk of the final non-dominated set
-    history: list[dict] = field(default_factory=list)
-    checkpoints: list[dict] = field(default_factory=list)
-    counters: dict = field(default_factory=dict)
+    history: list[GenerationRecord] = field(default_factory=list)
+    checkpoints: list[Checkpoint] = field(default_factory=list)
+    counters: RunCounters = field(default_factory=RunCounters)
     seconds: float = 0.0
 
     def to_json(self, instance: Instance, timing: bool = True) -> dict:
@@ -96,8 +122,10 @@ class RunResult:
                 "method": f"{self.config.algorithm} ({self.config.mode})",
                 "seconds": round(self.seconds, 3) if timing else None, "solutions": solutions,
                 "algorithm": self.config.algorithm, "config": self.config.to_json(), "seed": self.seed,
-                "evaluations": self.evaluations, "box": self.box.to_json(), "history": self.history,
-                "checkpoints": self.checkpoints, "counters": self.counters}
+                "evaluations": self.evaluations, "box": self.box.to_json(),
+                "history": [asdict(record) for record in self.history],
+                "checkpoints": [checkpoint.to_json() for checkpoint in self.checkpoints],
+                "counters": self.counters.as_dict()}
 
 
 # -- the run --------------------------------------------------------------------------------
@@ -114,6 +142,33 @@ def _points(F: np.ndarray) -> list[list[float]]:
     return [[float(v) for v in f] for f in F]
 
 
+class _Recorder:
+    """The per-generation record: the population's non-dominated set scored in the box, and its
+    points at about ``N_CHECKPOINTS`` evenly spaced evaluation counts and at the end."""
+
+    def __init__(self, box: Box, reference_F, evaluations: int):
+        self.box, self.reference_F = box, reference_F
+        self.targets = [int(round(evaluations * k / N_CHECKPOINTS)) for k in range(1, N_CHECKPOINTS + 1)]
+        self.history: list[GenerationRecord] = []
+        self.checkpoints: list[Checkpoint] = []
+        self.front, self.F = [], np.zeros((0, 3))
+
+    def record(self, population, n_evaluated: int) -> GenerationRecord:
+        self.front, self.F = _front(chromosomes(population))
+        igd = None if self.reference_F is None else igd_plus(self.F, self.reference_F, self.box)
+        record = GenerationRecord(n_evaluated, hypervolume(self.F, self.box), igd)
+        self.history.append(record)
+        if self.targets and n_evaluated >= self.targets[0]:
+            self.checkpoints.append(Checkpoint(n_evaluated, self.F))
+            while self.targets and n_evaluated >= self.targets[0]:
+                self.targets.pop(0)
+        return record
+
+    def finish(self, n_evaluated: int):
+        if not self.checkpoints or self.checkpoints[-1].evaluations != n_evaluated:
+            self.checkpoints.append(Checkpoint(n_evaluated, self.F))
+
+
 def check_budget(evaluations, config: RunConfig):
     if isinstance(evaluations, bool) or not isinstance(evaluations, (int, np.integer)) or evaluations < 1:
         raise InputError(f"the number of evaluations must be a positive whole number, got {evaluations}")
@@ -128,8 +183,9 @@ def solve(instance: Instance, config: RunConfig, evaluations: int, seed: int, bo
 
     ``box`` is the exact box of the indicators (default: :func:`box_for` of the instance, ideal and
     payoff nadir; pass ``box_for(instance, exact_front)`` for the exact front's nadir). ``reference``
-    (an (n, 3) array or a Front) is only the set IGD+ is measured to. The weighted mode always normalises by the ideal and payoff nadir,
-    ``box_for(instance)`` (computed once per instance object and remembered).
+    (an (n, 3) array or a Front) is only the set IGD+ is measured to. The weighted mode always
+    normalises by the ideal and payoff nadir, ``box_for(instance)`` (computed once per instance
+    object and remembered).
     ``seconds`` counts the run only, not the boxes' exact optima. ``elementwise`` evaluates
     through pymoo's element-wise path, one individual per call (same results; for benchmarks)."""
     config.validate()
@@ -144,11 +200,18 @@ def solve(instance: Instance, config: RunConfig, evaluations: int, seed: int, bo
     algorithm = build_algorithm(config, table, counters, problem.n_obj)
     algorithm.setup(problem, termination=MaximumFunctionCallTermination(evaluations),
                     seed=int(seed), verbose=False)
+    recorder = _Recorder(box, reference_F, evaluations)
+    generations = _generations(algorithm, problem, evaluations, recorder, config.algorithm, progress)
+    counters_out = RunCounters(**counters.as_dict(), generations=generations, evaluations=problem.n_evaluated)
+    return RunResult(instance.name, config, int(seed), problem.n_evaluated, box, [x.path for x in recorder.front],
+                     recorder.F, recorder.history, recorder.checkpoints, counters_out, time.perf_counter() - started)
+
+
+def _generations(algorithm, problem, evaluations: int, recorder: _Recorder, label: str, progress: bool) -> int:
+    """pymoo's generations until the budget is used, each asking only for the evaluations that
+    remain; returns how many ran."""
     default_offspring = algorithm.n_offsprings
-    history, checkpoints = [], []
-    targets = [int(round(evaluations * k / N_CHECKPOINTS)) for k in range(1, N_CHECKPOINTS + 1)]
-    bar = tqdm(total=evaluations, desc=config.algorithm, unit="eval", file=sys.stderr, disable=not progress,
-               leave=False)
+    bar = tqdm(total=evaluations, desc=label, unit="eval", file=sys.stderr, disable=not progress, leave=False)
     generations = 0
     while problem.n_evaluated < evaluations:
         before = problem.n_evaluated
@@ -157,19 +220,9 @@ def solve(instance: Instance, config: RunConfig, evaluations: int, seed: int, bo
         if problem.n_evaluated == before:
             break  # no new offspring could be produced
         generations += 1
-        front, F = _front(chromosomes(algorithm.pop.get("X")))
-        record = {"evaluations": problem.n_evaluated, "hv": hypervolume(F, box),
-                  "igd_plus": None if reference_F is None else igd_plus(F, reference_F, box)}
-        history.append(record)
-        if targets and problem.n_evaluated >= targets[0]:
-            checkpoints.append({"evaluations": problem.n_evaluated, "points": _points(F)})
-            while targets and problem.n_evaluated >= targets[0]:
-                targets.pop(0)
+        record = recorder.record(algorithm.pop.get("X"), problem.n_evaluated)
         bar.update(problem.n_evaluated - before)
-        bar.set_postfix(hv=f"{record['hv']:.4f}", refresh=False)
+        bar.set_postfix(hv=f"{record.hv:.4f}", refresh=False)
     bar.close()
-    if not checkpoints or checkpoints[-1]["evaluations"] != problem.n_evaluated:
-        checkpoints.append({"evaluations": problem.n_evaluated, "points": _points(F)})
-    counters_out = dict(counters.as_dict(), generations=generations, evaluations=problem.n_evaluated)
-    return RunResult(instance.name, config, int(seed), problem.n_evaluated, box, [x.path for x in front], F,
-                     history, checkpoints, counters_out, time.perf_counter() - started)
+    recorder.finish(problem.n_evaluated)
+    return generations
