@@ -130,9 +130,10 @@ def execute(spec: RunSpec) -> dict:
 
     started = time.perf_counter()
     try:
+        # IGD+ only against an exact front (None otherwise): the report recomputes every indicator
+        # from the stored fronts against the fixed references, so no run's file depends on others
         indicators, result = evaluate(spec.config, spec.instance_file, spec.seed,
-                                      evaluations=spec.evaluations, exact_front=spec.exact_front,
-                                      seen_fronts=str(RUNS / spec.algorithm / ".seen-fronts"))
+                                      evaluations=spec.evaluations, exact_front=spec.exact_front)
         instance = instance_setup(spec.instance_file, spec.exact_front).instance
         run = dict(result.to_json(instance), key=spec.key, variant=spec.variant, indicators=indicators)
         write_json(spec.file, run, indent=None)

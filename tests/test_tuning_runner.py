@@ -1,5 +1,5 @@
 """The target runner: indicators of a real NSGA-II run, recomputed independently with moocore;
-the seen-front union; SMAC3's costs."""
+the fixed reference without an exact front; the seen-front union (a report); SMAC3's costs."""
 
 from __future__ import annotations
 
@@ -18,7 +18,7 @@ from solvers.emo.run import RunConfig, solve
 from solvers.exact.dijkstra import reference_box
 from solvers.exact.pareto import pareto_front
 from solvers.objectives import OBJECTIVES
-from tuning.reference import SeenFronts, read_front_points, supported_points
+from tuning.reference import SeenFronts, read_front_points, supported_points, write_points
 from tuning.runner import CRASH_COST, costs, evaluate, instance_key, split_key, target
 
 CONFIG = {"algorithm": "nsga2", "pop_size": 20, "cr": 0.9, "mp": 1.0, "mu": None, "mode": "three"}
@@ -60,26 +60,71 @@ def test_indicators_against_the_exact_front(tiny):
     assert {k: v for k, v in again.items() if k != "seconds"} == {k: v for k, v in indicators.items() if k != "seconds"}
 
 
-def test_seen_fronts_union_is_the_reference_without_exact_front(tiny, tmp_path):
+def test_fixed_reference_without_exact_front_and_the_union_as_report(tiny, tmp_path):
     instance, path, _, _, _ = tiny
-    store = SeenFronts(tmp_path / "seen")
     start = supported_points(instance)
-    store.merge(instance.name, start)
-    first, run1 = evaluate(CONFIG, path, 2**31, evaluations=300, seen_fronts=str(tmp_path / "seen"))
+    reference = str(write_points(tmp_path / "ref.json", instance.name, start))
+    seen = str(tmp_path / "seen")
+    SeenFronts(seen).merge(instance.name, start)
+    first, run1 = evaluate(CONFIG, path, 2**31, evaluations=300, reference=reference, seen_fronts=seen)
     second, run2 = evaluate(dict(CONFIG, pop_size=30), path, 2**31 + 1, evaluations=300,
-                            seen_fronts=str(tmp_path / "seen"))
+                            reference=reference, seen_fronts=seen)
     everything = np.vstack([start, run1.F, run2.F])
     expected = np.unique(everything, axis=0)
     expected = expected[moocore.is_nondominated(expected)]
-    union = store.points(instance.name)
-    assert np.array_equal(np.unique(union, axis=0), expected)
-    assert first["reference"] == second["reference"] == "seen"
+    union = SeenFronts(seen).points(instance.name)
+    assert np.array_equal(np.unique(union, axis=0), expected)  # the report holds every run's points
+    assert first["reference"] == second["reference"] == "fixed"
     ideal, payoff_nadir = reference_box(instance)
+    fixed = np.unique(start, axis=0)
+    fixed = fixed[moocore.is_nondominated(fixed)]
     F2 = np.unique(run2.F, axis=0)
     F2 = F2[moocore.is_nondominated(F2)]
     assert second["igd_plus"] == pytest.approx(moocore.igd_plus(
-        _normalised(F2, ideal, payoff_nadir), _normalised(union, ideal, payoff_nadir)), abs=1e-12)
+        _normalised(F2, ideal, payoff_nadir), _normalised(fixed, ideal, payoff_nadir)), abs=1e-12)
     assert second["hv_ratio"] == pytest.approx(second["hv"] / 1.1 ** 3)
+
+
+def test_costs_do_not_depend_on_which_runs_finished_before(tiny, tmp_path):
+    instance, path, _, _, _ = tiny
+    reference = str(write_points(tmp_path / "ref.json", instance.name, supported_points(instance)))
+    seen = str(tmp_path / "seen")
+    objectives = ("hv", "igd+", "count")
+    before = costs(target(CONFIG, path, 2**31, evaluations=300, reference=reference, seen_fronts=seen), objectives)
+    for seed, pop in ((2**31 + 1, 30), (2**31 + 2, 40)):  # other runs grow the seen-front union
+        target(dict(CONFIG, pop_size=pop), path, seed, evaluations=300, reference=reference, seen_fronts=seen)
+    after = costs(target(CONFIG, path, 2**31, evaluations=300, reference=reference, seen_fronts=seen), objectives)
+    assert len(SeenFronts(seen).points(instance.name)) > 0
+    assert after == before
+
+
+def test_the_exact_front_reaches_the_solver_history(tiny):
+    _, path, front_file, _, _ = tiny
+    _, result = evaluate(CONFIG, path, 2**31, evaluations=400, exact_front=front_file)
+    history = result.to_json(tiny[0])["history"]
+    assert history and all(h["igd_plus"] is not None for h in history)
+
+
+def test_evaluation_without_any_reference_leaves_igd_plus_out(tiny):
+    _, path, _, _, _ = tiny
+    indicators, _ = evaluate(CONFIG, path, 2**31, evaluations=300)
+    assert indicators["igd_plus"] is None and indicators["reference"] == "none"
+    with pytest.raises(InputError, match="no fixed reference"):
+        costs(indicators, ("hv", "igd+", "count"))
+    assert costs(indicators, ("hv",)) == {"1-hv": pytest.approx(1 - indicators["hv_ratio"])}
+
+
+def test_setup_cache_reads_a_rewritten_file_again(tmp_path):
+    import os
+
+    from tuning.runner import instance_setup
+
+    first, second = generate(10, 1, seed=5, levels=6), generate(10, 1, seed=6, levels=6)
+    path = save(first, tmp_path / "x.mat")
+    assert np.array_equal(instance_setup(str(path)).instance.risk, first.risk)
+    save(second, tmp_path / "x.mat")
+    os.utime(path, ns=(0, os.stat(path).st_mtime_ns + 10**9))  # a later write, even on a coarse clock
+    assert np.array_equal(instance_setup(str(path)).instance.risk, second.risk)
 
 
 def test_supported_points_are_not_dominated_by_the_exact_front(tiny):
@@ -118,7 +163,7 @@ def test_costs_and_keys():
 
 def test_bad_inputs(tiny, tmp_path):
     _, path, front_file, _, _ = tiny
-    with pytest.raises(InputError, match="seen-fronts folder"):
+    with pytest.raises(InputError, match="fixed reference-points file"):
         target(CONFIG, path, 2**31, evaluations=300)
     with pytest.raises(InputError, match="population size"):
         target(dict(CONFIG, pop_size=2), path, 2**31, evaluations=300, exact_front=front_file)

@@ -68,7 +68,12 @@ def test_tiny_tuning_writes_a_valid_file(instances, tmp_path):
     # the incumbent follows the documented rule over the Pareto set, inside the ranges
     pareto = tuned["pareto_configs"]
     assert tuned["incumbent"] in [p["config"] for p in pareto]
-    best = max(pareto, key=lambda p: (p["indicators"]["hv_ratio"], -p["indicators"]["igd_plus"], p["trials"]))
+    if all(p["indicators"]["hv_ratio"] == 0 for p in pareto):  # no run reached the exact box
+        best = max(pareto, key=lambda p: (-p["indicators"]["igd_plus"], p["trials"]))
+    else:
+        best = max(pareto, key=lambda p: (p["indicators"]["hv_ratio"], -p["indicators"]["igd_plus"], p["trials"]))
+    history_hv = [e["additional_info"]["indicators"]["hv"] for e in _history(tmp_path / "run")["data"]]
+    assert tuned["hv_all_zero"] == all(hv == 0 for hv in history_hv)
     assert tuned["incumbent"] == best["config"]
     for p in pareto:
         c = p["config"]
@@ -79,9 +84,41 @@ def test_tiny_tuning_writes_a_valid_file(instances, tmp_path):
                      if values["pop_size"] == tuned["incumbent"]["pop_size"] and values["cr"] == tuned["incumbent"]["cr"])
     entry = next(e for e in history["data"] if e["config_id"] == config_id)
     path, seed = split_key(entry["instance"])
-    again = target(tuned["incumbent"], path, seed, evaluations=200, seen_fronts=str(tmp_path / "run" / "seen-fronts"))
+    fixed = tmp_path / "run" / "reference" / f"{Path(path).stem}.json"
+    again = target(tuned["incumbent"], path, seed, evaluations=200, reference=str(fixed))
     recorded = entry["additional_info"]["indicators"]
     assert (again["hv"], again["count"]) == (recorded["hv"], recorded["count"])
+
+
+def test_incumbent_rule_falls_back_to_igd_plus_when_every_hv_is_zero():
+    from tuning.tuner import ConfigSummary, pick
+
+    def summary(hv_ratio, igd, trials, pop):
+        return ConfigSummary({"pop_size": pop}, {"hv": hv_ratio, "hv_ratio": hv_ratio, "igd_plus": igd,
+                                                 "count": 3}, trials)
+
+    all_zero = [summary(0.0, 0.30, 4, 20), summary(0.0, 0.10, 2, 30), summary(0.0, 0.10, 3, 40)]
+    assert pick(all_zero).config == {"pop_size": 40}  # lowest IGD+, then the most trials
+    some_hv = [summary(0.0, 0.01, 4, 20), summary(0.2, 0.50, 1, 30), summary(0.2, 0.40, 1, 40)]
+    assert pick(some_hv).config == {"pop_size": 40}  # highest HV, then lowest IGD+
+
+
+def test_cli_warns_when_every_trial_had_hv_zero(instances, tmp_path, capsys, monkeypatch):
+    import solvers.indicators
+
+    from flyover.cli import main
+
+    params = tmp_path / "params.yaml"
+    params.write_text("tuning:\n  ranges: {pop_size: [20, 100], cr: [0.5, 1.0], mp: [0, 1], mu: [0, 0.5]}\n")
+    monkeypatch.setattr(solvers.indicators, "hypervolume", lambda *args, **kwargs: 0.0)  # no run in the box
+    out = tmp_path / "t.json"
+    code = main(["tune", "--algorithm", "nsga2", "--instances", instances[0], "--trials", "2",
+                 "--evaluations", "120", "--seeds", "1", "--workers", "1", "--params", str(params),
+                 "--out", str(out), "--quiet"])
+    err = capsys.readouterr().err
+    assert code in (0, None), err
+    assert json.loads(out.read_text())["hv_all_zero"] is True
+    assert err.count("flyover tune: warning: every trial had HV 0") == 1 and err.count("\n") == 1, err
 
 
 def test_single_objective_hv_mode(instances, tmp_path):
@@ -160,6 +197,7 @@ def test_rerun_with_other_settings_is_refused(instances, tmp_path, capsys):
             "--params", str(_params(tmp_path)), "--quiet"]
     assert main(args) == 0
     assert main(args) == 0  # the same tuning again: already finished, same result
+    capsys.readouterr()  # (a warning when every trial had HV 0 at this tiny budget)
     args[args.index("--evaluations") + 1] = "300"
     assert main(args) == 2
     err = capsys.readouterr().err

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 from instances.errors import InputError
@@ -33,7 +34,8 @@ def register(subparsers):
     cmd.add_argument("--params", help="params.yaml whose tuning.ranges bound the space "
                                       "(default ./params.yaml if present, else pop 20-300, CR 0.5-1, MP 0-1, mu 0-0.5)")
     cmd.add_argument("--run-dir", help="SMAC3 run folder, journal and seen fronts (default: OUT without .json + .run)")
-    cmd.add_argument("--seen-fronts", metavar="DIR", help="folder of seen-front unions (default RUN_DIR/seen-fronts)")
+    cmd.add_argument("--seen-fronts", metavar="DIR",
+                     help="folder of seen-front unions, a report only (default RUN_DIR/seen-fronts)")
     cmd.add_argument("--smac-seed", type=int, default=0, help="SMAC3's own seed (default 0)")
     cmd.add_argument("--quiet", action="store_true", help="no progress display")
     cmd.add_argument("--verbose", action="store_true", help="SMAC3's log on stderr")
@@ -43,7 +45,7 @@ def register(subparsers):
 
 def run_tune(args) -> int:
     from tuning.seeds import tuning_seeds
-    from tuning.tuner import TuningSettings, tune
+    from tuning.tuner import HV_ZERO_WARNING, TuningSettings, tune
 
     if args.objectives not in OBJECTIVE_CHOICES:
         raise InputError(f"--objectives must be hv,igd+,count or hv, not {args.objectives!r}")
@@ -61,6 +63,8 @@ def run_tune(args) -> int:
         seen_fronts=str(Path(args.seen_fronts).resolve()) if args.seen_fronts else None,
         smac_seed=args.smac_seed, workers=args.workers, dask_scheduler=args.dask_scheduler)
     result = tune(settings, out=out, progress=not args.quiet, verbose=args.verbose)
+    if result.hv_all_zero:
+        print(f"flyover tune: warning: {HV_ZERO_WARNING}", file=sys.stderr)
     if not args.quiet:
         best = result.incumbent
         print(f"flyover tune: {result.trials} trials ({len(result.failed)} failed), incumbent "

@@ -1,7 +1,8 @@
-"""Reference fronts for IGD+: the exact front where one is known, else the union of every front seen
-on that instance, kept up to date on disk.
+"""Reference fronts for IGD+: the exact front where one is known, else a FIXED set of reference
+points made before tuning starts (exact supported points plus any given fronts, ``write_points``).
+IGD+ is never scored against a growing set, so a run's cost does not depend on completion order.
 
-The union is one JSON file per instance (``{"instance", "points": [[length, energy, risk], ...]}``,
+The union of every front seen on an instance is kept as a report (the best points found). The union is one JSON file per instance (``{"instance", "points": [[length, energy, risk], ...]}``,
 non-dominated, sorted) in a folder shared by all workers; updates hold an exclusive ``fcntl`` lock
 so that parallel target runs (Dask workers are separate processes) never lose each other's points.
 """
@@ -33,7 +34,23 @@ def read_front_points(path) -> tuple[str, bool, np.ndarray]:
         raise InputError(f"not a front file: {error}", where=str(path)) from None
 
 
-# ---- the union of seen fronts -------------------------------------------------------------------
+# ---- fixed reference points ---------------------------------------------------------------------
+
+def write_points(path, name: str, points: np.ndarray) -> Path:
+    """The distinct non-dominated ``points`` of instance ``name`` as a reference-points file."""
+    return write_json(path, {"instance": name, "points": nondominated_points(points).tolist()}, indent=None)
+
+
+def read_points(path) -> tuple[str, np.ndarray]:
+    """(instance name, (n,3) points) of a reference-points file (or a seen-fronts union file)."""
+    try:
+        data = json.loads(Path(path).read_text())
+        return str(data["instance"]), np.array(data["points"], dtype=float).reshape(-1, 3)
+    except (OSError, ValueError, KeyError, TypeError) as error:
+        raise InputError(f"not a reference-points file: {error}", where=str(path)) from None
+
+
+# ---- the union of seen fronts (a report) ---------------------------------------------------------
 
 def nondominated_points(F: np.ndarray) -> np.ndarray:
     """The distinct non-dominated rows of F (minimisation), sorted lexicographically."""
@@ -76,14 +93,13 @@ class SeenFronts:
                 fcntl.flock(lock, fcntl.LOCK_UN)
 
 
-# ---- a head start for the union -----------------------------------------------------------------
+# ---- the fixed reference without an exact front --------------------------------------------------
 
 def supported_points(instance, partitions: int = 6) -> np.ndarray:
-    """Exact Pareto-optimal points to start a seen-front union from: the lexicographic
+    """Exact Pareto-optimal points for the fixed reference: the lexicographic
     single-objective optima and the weighted-sum optima for the strictly positive weights of a
     simplex lattice (a zero weight could return a dominated tie; each point is one Dijkstra on
-    the state graph). Without them the first run on an instance would be its own
-    reference (IGD+ = 0), favouring whichever configuration SMAC3 happens to try first."""
+    the state graph)."""
     from solvers.exact.dijkstra import optimum, single_objective_optima
 
     points = [s.objectives for s in single_objective_optima(instance)]

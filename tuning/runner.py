@@ -1,15 +1,19 @@
 """The one target-algorithm run: a configuration on an instance with a seed, under a fixed number of
 evaluations, scored by the indicators of its final front. The tuner, the study and the command line
-all call ``target`` (SMAC3's ``train(config, instance, seed) -> cost`` shape).
+all call ``evaluate`` (``target`` is SMAC3's ``train(config, instance, seed) -> cost`` shape).
 
 Indicators (SPEC §7's exact box, via ``solvers.indicators``, i.e. moocore/pymoo):
 - ``hv``: hypervolume of the final front in the exact box (reference point 1.1);
 - ``hv_ratio``: ``hv`` over the reference HV: the exact front's HV where the exact front is known,
-  else the HV of the ideal point (1.1**3, a fixed upper bound, so that costs of early and late
-  trials stay comparable while the seen-front union grows);
-- ``igd_plus``: IGD+ to the exact front, else to the union of every front seen on the instance
-  (this run's included), in the same normalised space;
+  else the HV of the ideal point (1.1**3, a fixed upper bound);
+- ``igd_plus``: IGD+ to a FIXED reference, made before any run: the exact front, else the
+  reference-points file given (the tuner's: supported points plus any given fronts), in the same
+  normalised space; None when neither is given (the evaluation stage: the report recomputes it).
+  A run's costs therefore never depend on which other runs finished before it;
 - ``count``: number of distinct non-dominated points of the final front.
+
+A seen-fronts folder, when given, receives the run's front in the instance's growing union: a
+report of the best points found, never part of a cost.
 """
 
 from __future__ import annotations
@@ -22,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from instances.errors import InputError
-from tuning.reference import SeenFronts, nondominated_points, read_front_points
+from tuning.reference import SeenFronts, nondominated_points, read_front_points, read_points
 
 # Costs handed to SMAC3 (all minimised) and what a failed run costs: the worst value of each. IGD+
 # is unbounded (weak fronts lie far outside the box), so its cost is the monotone igd/(1+igd) in
@@ -43,16 +47,21 @@ class InstanceSetup:
 # ---- the runner ---------------------------------------------------------------------------------
 
 def target(config: dict, instance: str, seed: int, *, evaluations: int, exact_front: str | None = None,
-           seen_fronts: str | None = None) -> dict:
+           reference: str | None = None, seen_fronts: str | None = None) -> dict:
     """Run the RunConfig-shaped ``config`` on the instance file ``instance`` with ``seed`` for
-    ``evaluations`` evaluations; return its indicators (see the module's docstring)."""
+    ``evaluations`` evaluations; return its indicators (see the module's docstring). The tuner's
+    target: IGD+ is a cost, so a fixed reference (``exact_front`` or ``reference``) is required."""
+    if exact_front is None and reference is None:
+        raise InputError("no exact front is given, so IGD+ needs a fixed reference-points file",
+                         where=str(instance))
     return evaluate(config, instance, seed, evaluations=evaluations, exact_front=exact_front,
-                    seen_fronts=seen_fronts)[0]
+                    reference=reference, seen_fronts=seen_fronts)[0]
 
 
 def evaluate(config: dict, instance: str, seed: int, *, evaluations: int, exact_front: str | None = None,
-             seen_fronts: str | None = None):
-    """``target``'s indicators together with the solver's RunResult."""
+             reference: str | None = None, seen_fronts: str | None = None):
+    """The indicators together with the solver's RunResult. ``reference`` is a file of fixed
+    reference points (``tuning.reference.write_points``), used for IGD+ when no exact front is."""
     from solvers.emo.run import RunConfig, solve
     from solvers.indicators import hypervolume, igd_plus
 
@@ -62,41 +71,74 @@ def evaluate(config: dict, instance: str, seed: int, *, evaluations: int, exact_
         raise InputError(f"not a run configuration: {error}") from None
     run_config.validate()
     setup = instance_setup(str(instance), exact_front)
-    if setup.exact_front is None and seen_fronts is None:
-        raise InputError("no exact front is given, so IGD+ needs a seen-fronts folder", where=str(instance))
+    reference_F, kind = setup.exact_front, "exact"
+    if reference_F is None and reference is not None:
+        reference_F, kind = _reference_points(reference, setup.instance.name), "fixed"
+    elif reference_F is None:
+        kind = "none"
     started = time.perf_counter()
-    result = solve(setup.instance, run_config, evaluations, int(seed), box=setup.box)
+    result = solve(setup.instance, run_config, evaluations, int(seed), box=setup.box,
+                   reference=setup.exact_front)
     F = nondominated_points(result.F)
-    reference = setup.exact_front
-    if reference is None:
-        reference = SeenFronts(seen_fronts).merge(setup.instance.name, F)
+    if seen_fronts is not None:
+        SeenFronts(seen_fronts).merge(setup.instance.name, F)  # a report, never a cost
     hv = float(hypervolume(F, setup.box)) if len(F) else 0.0
+    igd = None
+    if reference_F is not None:
+        igd = float(igd_plus(F, reference_F, setup.box)) if len(F) else float("inf")
     indicators = {
         "hv": hv,
         "hv_ratio": hv / setup.hv_reference,
-        "igd_plus": float(igd_plus(F, reference, setup.box)) if len(F) else float("inf"),
+        "igd_plus": igd,
         "count": int(len(F)),
-        "reference": "exact" if setup.exact_front is not None else "seen",
+        "reference": kind,
         "seconds": time.perf_counter() - started,
     }
     return indicators, result
 
 
+def _reference_points(path: str, name: str) -> np.ndarray:
+    points_name, points = read_points(path)
+    if points_name != name:
+        raise InputError(f"holds the reference points of {points_name}, not of {name}", where=path)
+    return points
+
+
 def costs(indicators: dict, objectives: tuple[str, ...]) -> dict[str, float]:
     """SMAC3's costs for the chosen indicators (``hv``, ``igd+``, ``count``)."""
-    value = {"1-hv": 1.0 - indicators["hv_ratio"], "igd+": _bounded(indicators["igd_plus"]),
-             "-count": -float(indicators["count"])}
-    return {COSTS[name]: value[COSTS[name]] for name in objectives}
+    value = {"1-hv": lambda: 1.0 - indicators["hv_ratio"], "igd+": lambda: _bounded(indicators["igd_plus"]),
+             "-count": lambda: -float(indicators["count"])}
+    return {COSTS[name]: value[COSTS[name]]() for name in objectives}
 
 
-def _bounded(igd: float) -> float:
+def _bounded(igd: float | None) -> float:
+    if igd is None:
+        raise InputError("IGD+ is a cost but the run had no fixed reference")
     return 1.0 if not np.isfinite(igd) else igd / (1.0 + igd)
 
 
 # ---- per-process cache of instance setups -------------------------------------------------------
 
-@functools.lru_cache(maxsize=16)
+def _file_identity(path: str | None) -> tuple:
+    """(path, size, mtime in ns): the setup cache's key, so that a file rewritten in place (a new
+    instance or front under the same name) is read again."""
+    if path is None:
+        return (None, None)
+    try:
+        stat = os.stat(path)
+    except OSError:
+        return (path, None)  # loading reports the missing file
+    return (path, (stat.st_size, stat.st_mtime_ns))
+
+
 def instance_setup(path: str, exact_front: str | None = None) -> InstanceSetup:
+    """The setup of an instance file (and its exact front file), cached per process while neither
+    file changes (size and modification time)."""
+    return _cached_setup(*_file_identity(path), *_file_identity(exact_front))
+
+
+@functools.lru_cache(maxsize=16)
+def _cached_setup(path: str, _path_stamp, exact_front: str | None, _front_stamp) -> InstanceSetup:
     from instances.matfile import load
     from solvers.indicators import box_for, hypervolume
 
@@ -131,6 +173,7 @@ class TrialSettings:
     objectives: tuple[str, ...]
     exact_fronts: tuple[tuple[str, str], ...] = ()
     seen_fronts: str | None = None
+    references: tuple[tuple[str, str], ...] = ()  # instance file -> fixed reference-points file
 
 
 def instance_key(path: str, seed: int) -> str:
@@ -153,7 +196,7 @@ def smac_trial(config, instance: str, seed: int, settings: TrialSettings):
     indicators = target(to_run_values(config, settings.algorithm, settings.mode), path, run_seed,
                         evaluations=settings.evaluations,
                         exact_front=dict(settings.exact_fronts).get(path),
-                        seen_fronts=settings.seen_fronts)
+                        reference=dict(settings.references).get(path), seen_fronts=settings.seen_fronts)
     return costs(indicators, settings.objectives), {"indicators": indicators, "pid": os.getpid()}
 
 

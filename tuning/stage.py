@@ -64,6 +64,7 @@ def settings_for(params: StudyParams, algorithm: str, group: str, items: list[di
 
 
 def tune_group(params: StudyParams, algorithm: str, group: str, items: list[dict]) -> dict:
+    from flyover.io import atomic_path
     from tuning.tuner import tune
 
     settings = settings_for(params, algorithm, group, items)
@@ -75,14 +76,18 @@ def tune_group(params: StudyParams, algorithm: str, group: str, items: list[dict
         tune(settings, out=finished, progress=sys.stderr.isatty())
     target = OUT / algorithm / f"{group}.json"
     target.parent.mkdir(parents=True, exist_ok=True)
-    shutil.copyfile(finished, target)
+    with atomic_path(target) as partial:
+        shutil.copyfile(finished, partial)
     tuned = json.loads(target.read_text())
     return {"instances": [i["name"] for i in items], "file": str(target), "run_dir": settings.run_dir,
             "cached": cached, "trials": tuned.get("trials"), "incumbent": tuned.get("incumbent"),
+            "hv_all_zero": bool(tuned.get("hv_all_zero", False)),
             "tuning_seconds": tuned.get("seconds"), "seconds": time.perf_counter() - started}
 
 
 def run_all(params: StudyParams, algorithm: str) -> dict:
+    from tuning.tuner import HV_ZERO_WARNING
+
     started = time.perf_counter()
     out = OUT / algorithm
     if out.exists():
@@ -93,6 +98,8 @@ def run_all(params: StudyParams, algorithm: str) -> dict:
         entry = summary[group]
         print(f"tune@{algorithm}: {group}: {entry['trials']} trials"
               f"{' (cached)' if entry['cached'] else ''}, incumbent {entry['incumbent']}")
+        if entry["hv_all_zero"]:
+            print(f"tune@{algorithm}: {group}: warning: {HV_ZERO_WARNING}")
     index = {"algorithm": algorithm, "per": params.tuning.per, "mode": params.mode,
              "tuning": asdict(params.tuning), "groups": summary, "seconds": time.perf_counter() - started}
     write_json(out / "index.json", index)

@@ -18,7 +18,7 @@ import numpy as np
 
 from flyover.io import write_json
 from instances.errors import InputError
-from tuning.reference import SeenFronts, read_front_points, supported_points
+from tuning.reference import SeenFronts, read_front_points, supported_points, write_points
 from tuning.resume import JOURNAL, repair
 from tuning.runner import (COSTS, CRASH_COST, TrialSettings, instance_key, instance_setup, smac_target,
                            split_key)
@@ -28,7 +28,12 @@ from tuning.space import TASK_RANGES, check_algorithm, check_ranges, config_spac
 OBJECTIVE_SETS = {("hv", "igd+", "count"), ("hv",)}
 PER = ("test_case", "instance")
 RULE = ("incumbent = the configuration of SMAC3's Pareto set with the highest mean HV ratio over "
-        "its trials; ties broken by the lowest mean IGD+, then by the most trials")
+        "its trials; ties broken by the lowest mean IGD+, then by the most trials; when the mean HV "
+        "is 0 for every configuration of the set (no run reached the exact box), the lowest mean "
+        "IGD+ first, then the most trials")
+HV_ZERO_WARNING = ("every trial had HV 0 in the exact box (no final front reached it): the HV objective "
+                   "told configurations apart nowhere; the incumbent was picked by IGD+. Raise the "
+                   "evaluations per run")
 SMAC_FOLDER = "smac"
 SETTINGS_FILE = "settings.json"
 
@@ -103,6 +108,7 @@ class TuningResult:
     per: str
     evaluations: int
     smac: dict
+    hv_all_zero: bool = False   # every successful trial had HV 0 in the exact box
 
     def to_json(self) -> dict:
         return {
@@ -113,6 +119,7 @@ class TuningResult:
             "rule": RULE, "trials": self.trials, "failed_trials": self.failed,
             "instances": self.instances, "instance_files": self.instance_files, "seeds": self.seeds,
             "per": self.per, "evaluations": self.evaluations, "seconds": self.seconds, "smac": self.smac,
+            "hv_all_zero": self.hv_all_zero,
         }
 
 
@@ -126,10 +133,10 @@ def tune(settings: TuningSettings, out=None, progress: bool = True, dask_client=
     names = [instance_setup(path, exact_fronts.get(path)).instance.name for path in settings.instances]
     space = config_space(settings.algorithm, settings.ranges, settings.mode, seed=settings.smac_seed)
     _check_same_tuning(Path(settings.run_dir), settings)
-    _start_seen_fronts(settings, exact_fronts, seen_points)
+    fixed = _fixed_references(settings, exact_fronts, seen_points)
     client, owned = _client(settings, dask_client)
     try:
-        facade = _facade(settings, space, client, exact_fronts, progress, verbose)
+        facade = _facade(settings, space, client, exact_fronts, fixed, progress, verbose)
         _optimise(facade)
         result = _collect(facade, settings, names)
     finally:
@@ -196,15 +203,25 @@ def _references(settings: TuningSettings) -> tuple[dict[str, str], dict[str, lis
     return exact, seen
 
 
-def _start_seen_fronts(settings: TuningSettings, exact_fronts: dict, seen_points: dict) -> None:
-    """Start each seen-front union (instances without an exact front) from exact supported points
-    and the given non-exact fronts, so that no run is ever its own only reference."""
-    store = SeenFronts(_seen_fronts(settings))
+REFERENCE_FOLDER = "reference"
+
+
+def _fixed_references(settings: TuningSettings, exact_fronts: dict, seen_points: dict) -> dict[str, str]:
+    """{instance file: its fixed reference-points file} for the instances without an exact front:
+    exact supported points plus the given non-exact fronts, written before the first trial (the
+    same points on every resume: they depend only on the instance and the given fronts). Every
+    trial's IGD+ is scored against this file, never against the growing seen-front union, which
+    only starts from the same points and is kept as a report."""
+    fixed, store = {}, SeenFronts(_seen_fronts(settings))
     for path in settings.instances:
         if path in exact_fronts:
             continue
         setup = instance_setup(path, None)
-        store.merge(setup.instance.name, np.vstack([supported_points(setup.instance), *seen_points.get(path, [])]))
+        points = np.vstack([supported_points(setup.instance), *seen_points.get(path, [])])
+        name = setup.instance.name
+        fixed[path] = str(write_points(Path(settings.run_dir) / REFERENCE_FOLDER / f"{name}.json", name, points))
+        store.merge(name, points)
+    return fixed
 
 
 def _check_same_tuning(run_dir: Path, settings: TuningSettings) -> None:
@@ -244,7 +261,8 @@ def _client(settings: TuningSettings, dask_client):
     return client, [client, cluster]
 
 
-def _facade(settings: TuningSettings, space, client, exact_fronts: dict, progress: bool, verbose: bool):
+def _facade(settings: TuningSettings, space, client, exact_fronts: dict, fixed: dict, progress: bool,
+            verbose: bool):
     from smac import Scenario
     from smac.acquisition.maximizer import LocalAndSortedRandomSearch
     from smac.multi_objective.parego import ParEGO
@@ -261,7 +279,7 @@ def _facade(settings: TuningSettings, space, client, exact_fronts: dict, progres
         n_trials=settings.trials, instances=keys, seed=settings.smac_seed, n_workers=1)
     trial = smac_target(TrialSettings(
         settings.algorithm, settings.mode, settings.evaluations, tuple(settings.objectives),
-        tuple(sorted(exact_fronts.items())), str(_seen_fronts(settings))))
+        tuple(sorted(exact_fronts.items())), str(_seen_fronts(settings)), tuple(sorted(fixed.items()))))
     facade_class = smac_parts.Facade
     callbacks = [smac_parts.Journal(scenario.output_directory / JOURNAL)]
     if progress:
@@ -322,7 +340,10 @@ def _trial_indicators(runhistory):
 
 
 def _mean_indicators(trials: list[dict]) -> dict:
-    return {name: float(np.mean([t[name] for t in trials])) for name in ("hv", "hv_ratio", "igd_plus", "count")}
+    means = {name: float(np.mean([t[name] for t in trials])) for name in ("hv", "hv_ratio", "count")}
+    igd = [t["igd_plus"] for t in trials]
+    means["igd_plus"] = None if any(v is None for v in igd) else float(np.mean(igd))
+    return means
 
 
 def _summary(runhistory, config, by_config, settings) -> ConfigSummary | None:
@@ -334,8 +355,16 @@ def _summary(runhistory, config, by_config, settings) -> ConfigSummary | None:
 
 
 def pick(pareto: list[ConfigSummary]) -> ConfigSummary:
-    """``RULE``: highest mean HV ratio, then lowest mean IGD+, then most trials."""
-    return min(pareto, key=lambda s: (-s.indicators["hv_ratio"], s.indicators["igd_plus"], -s.trials))
+    """``RULE``: highest mean HV ratio, then lowest mean IGD+, then most trials; IGD+ first when
+    the HV ratio is 0 for the whole set (small budgets: every front lies outside the exact box)."""
+    if all(s.indicators["hv_ratio"] == 0 for s in pareto):
+        return min(pareto, key=lambda s: (_igd(s), -s.trials))
+    return min(pareto, key=lambda s: (-s.indicators["hv_ratio"], _igd(s), -s.trials))
+
+
+def _igd(summary: ConfigSummary) -> float:
+    igd = summary.indicators["igd_plus"]
+    return np.inf if igd is None or not np.isfinite(igd) else igd
 
 
 def _collect(facade, settings: TuningSettings, names: list[str]) -> TuningResult:
@@ -359,6 +388,7 @@ def _collect(facade, settings: TuningSettings, names: list[str]) -> TuningResult
         incumbent=pick(pareto), pareto=pareto, trials=finished, failed=failed, instances=names,
         instance_files=list(settings.instances), seeds=list(settings.seeds),
         seconds=float(optimizer.used_walltime), per=settings.per, evaluations=settings.evaluations,
+        hv_all_zero=all(t["hv"] == 0 for trials in by_config.values() for t in trials),
         smac={"version": _smac_version(), "facade": "AlgorithmConfigurationFacade",
               "multi_objective": "ParEGO" if len(settings.objectives) > 1 else None,
               "configurations": len(set(by_config) | {f["config_id"] for f in failed}),
