@@ -56,14 +56,22 @@ def run_plan(args) -> int:
     return 0
 
 
+def selected_profile(params_file: Path) -> str | None:
+    match = PROFILE_LINE.search(params_file.read_text())
+    return match.group(0).split(":", 1)[1].split("#", 1)[0].strip() if match else None
+
+
 def select_profile(params_file: Path, profile: str) -> None:
-    """Write ``profile: NAME`` into params.yaml, leaving every other line as it is."""
+    """Write ``profile: NAME`` into params.yaml (atomically), leaving every other line as it is."""
+    from flyover.io import atomic_path
+
     text = params_file.read_text()
     updated, count = PROFILE_LINE.subn(f"profile: {profile}", text, count=1)
     if not count:
         updated = f"profile: {profile}\n" + text
     if updated != text:
-        params_file.write_text(updated)
+        with atomic_path(params_file) as partial:
+            partial.write_text(updated)
         print(f"flyover study: params.yaml now selects profile {profile}")
 
 
@@ -71,9 +79,14 @@ def run_study(args) -> int:
     root = project_root()
     os.chdir(root)
     params = load(root / "params.yaml", args.profile)  # a bad file stops here, before any work
-    if args.profile:
+    if args.profile and not args.dry:
         select_profile(root / "params.yaml", params.profile)
     print(describe(params, make_plan(params)), flush=True)
+    if args.dry and params.profile != selected_profile(root / "params.yaml"):
+        # a dry run changes nothing, and DVC's own dry run reads the profile params.yaml selects
+        print(f"flyover study: dry run: params.yaml left as it is (it selects "
+              f"{selected_profile(root / 'params.yaml')}); rerun without --dry to switch to {params.profile}")
+        return 0
     command = [sys.executable, "-m", "dvc", "repro"]
     if args.force:
         command.append("--force")

@@ -17,6 +17,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 import seaborn as sns  # noqa: E402
 
+from flyover.io import atomic_path  # noqa: E402
 from reports.tables import ALGORITHM_LABELS  # noqa: E402
 
 PALETTE = {"tuned": "tab:blue", "default": "tab:red"}
@@ -29,7 +30,8 @@ def save(fig, out_dir, stem: str) -> list[Path]:
     files = []
     for fmt in FORMATS:
         file = out_dir / f"{stem}.{fmt}"
-        fig.savefig(file, dpi=150, bbox_inches="tight")
+        with atomic_path(file) as partial:  # a killed report leaves no half-written figure
+            fig.savefig(partial, dpi=150, bbox_inches="tight", format=fmt)
         files.append(file)
     plt.close(fig)
     return files

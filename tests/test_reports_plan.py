@@ -57,3 +57,33 @@ def test_public_files_missing_are_reported_not_fatal(monkeypatch, tmp_path):
     assert plan.missing_public and all(i.source == "generated" for i in plan.instances)
     if not plan.instances:
         pytest.fail("the quick profile must still have its generated instance")
+
+
+def test_dry_study_with_a_profile_writes_nothing(tmp_path, monkeypatch, capsys):
+    from flyover.cli import main
+
+    (tmp_path / "dvc.yaml").write_text("stages: {}\n")
+    text = (ROOT / "params.yaml").read_text()
+    (tmp_path / "params.yaml").write_text(text)
+    monkeypatch.chdir(tmp_path)
+    assert main(["study", "--dry", "--profile", "paper"]) in (0, None)
+    assert (tmp_path / "params.yaml").read_text() == text
+    assert "params.yaml left as it is" in capsys.readouterr().out
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["dvc.yaml", "params.yaml"]  # no temporary left
+
+
+def test_select_profile_writes_atomically(tmp_path, monkeypatch):
+    import flyover.io
+
+    file = tmp_path / "params.yaml"
+    file.write_text("profile: quick\n")
+    used = []
+    real = flyover.io.atomic_path
+
+    def spy(path):
+        used.append(Path(path))
+        return real(path)
+
+    monkeypatch.setattr(flyover.io, "atomic_path", spy)
+    select_profile(file, "paper")
+    assert used == [file] and file.read_text() == "profile: paper\n"
