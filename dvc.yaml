@@ -27,8 +27,15 @@ stages:
       - solvers/reference_stage.py
       - solvers/exact
       - solvers/objectives.py
+      - instances/model.py
+      - instances/constants.py
+      - reports/cache.py
     outs:
       - data/reference
+      # one file per finished instance: kept across reruns so an interrupted stage loses nothing
+      - data/cache/reference:
+          persist: true
+          cache: false
 
   tune:
     foreach: ${algorithms}
@@ -49,6 +56,9 @@ stages:
         - solvers/objectives.py
         - solvers/paths.py
         - instances/model.py
+        - instances/constants.py
+        - reports/cache.py
+        - reports/params.py
       outs:
         - data/tuning/${item}
         # SMAC3's run folders: kept across reruns so an interrupted tuning resumes
@@ -76,8 +86,13 @@ stages:
         - solvers/objectives.py
         - solvers/paths.py
         - instances/model.py
+        - instances/constants.py
         - tuning/runner.py
         - tuning/reference.py
+        - tuning/seeds.py
+        - tuning/space.py
+        - reports/cache.py
+        - reports/params.py
       outs:
         - data/evaluation/${item}.json
         # one file per finished run: kept across reruns so an interrupted stage loses nothing

@@ -35,7 +35,8 @@ VARIANTS = ("tuned", "default")
 # The sources a run's result depends on (a change there invalidates the cached runs).
 RUN_CODE = ("solvers/emo", "solvers/objectives.py", "solvers/indicators.py", "solvers/paths.py",
             "solvers/exact/dijkstra.py", "solvers/exact/graph.py", "solvers/exact/front.py",
-            "tuning/runner.py", "tuning/reference.py", "instances/model.py")
+            "tuning/runner.py", "tuning/reference.py", "tuning/seeds.py", "tuning/space.py",
+            "instances/model.py", "instances/constants.py")
 
 
 @dataclass(frozen=True)
@@ -84,6 +85,7 @@ def default_config(algorithm: str, mode: str) -> dict:
 
 
 def plan(params: StudyParams, algorithm: str) -> list[RunSpec]:
+    from instances.constants import DEFAULT
     from instances.matfile import load
     from tuning.seeds import evaluation_seeds
 
@@ -105,7 +107,8 @@ def plan(params: StudyParams, algorithm: str) -> list[RunSpec]:
         for variant in VARIANTS:
             for seed in evaluation_seeds(evaluation.seeds):
                 run_key = key(instance=digest, code=code, config=configs[variant], seed=seed,
-                              evaluations=evaluation.evaluations, reference=exact_front is not None)
+                              evaluations=evaluation.evaluations, reference=exact_front is not None,
+                              constants=DEFAULT.as_dict())
                 specs.append(RunSpec(algorithm, variant, item["name"], item["file"], seed,
                                      evaluation.evaluations, configs[variant], exact_front, run_key))
     return specs

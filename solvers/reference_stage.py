@@ -5,6 +5,11 @@ computed where affordable: instances of at most ``exact_max_cells`` cells, withi
 seconds. Elsewhere, or when the budget runs out, the supported points (a sweep of
 ``supported_weights`` weighted sums) stand in, and the file and the index say so (``"exact":
 false``). Also stores SPEC §7's ideal point and payoff-table nadir, which every box starts from.
+
+Each instance's result is cached in ``data/cache/reference/NAME-KEY.json`` (a persistent DVC
+output): KEY hashes the instance's content, the ``reference`` parameters, the sources that compute
+the front and the vehicle constants. ``data/reference/`` is rebuilt from the cache on every run,
+so an interrupted stage loses no finished instance, and a rerun recomputes only what changed.
 """
 
 from __future__ import annotations
@@ -13,15 +18,22 @@ import json
 import shutil
 import sys
 import time
+from dataclasses import asdict
 from pathlib import Path
 
 from flyover.io import write_json
+from instances.constants import DEFAULT
 from instances.matfile import load
+from reports.cache import code_digest, instance_digest, key
 from reports.params import StudyParams, run_stage
 from solvers.objectives import OBJECTIVES
 
 INSTANCES = Path("data/instances/index.json")
 OUT = Path("data/reference")
+CACHE = Path("data/cache/reference")
+# The sources a reference front depends on (a change there recomputes it).
+REFERENCE_CODE = ("solvers/reference_stage.py", "solvers/exact", "solvers/objectives.py",
+                  "instances/model.py", "instances/constants.py")
 
 
 def reference_front(instance, params):
@@ -45,26 +57,45 @@ def reference_front(instance, params):
     return front, note
 
 
-def build(params: StudyParams, out: Path = OUT) -> dict:
+def cache_file(instance, params: StudyParams, code: str, cache: Path = CACHE) -> Path:
+    content = key(instance=instance_digest(instance), reference=asdict(params.reference), code=code,
+                  constants=DEFAULT.as_dict())
+    return cache / f"{instance.name}-{content}.json"
+
+
+def computed(instance, params: StudyParams) -> dict:
+    """One instance's cache record: its index entry (without the file) and its front file."""
     from solvers.exact.dijkstra import reference_box
 
+    t0 = time.perf_counter()
+    ideal, payoff_nadir = reference_box(instance)
+    front, note = reference_front(instance, params.reference)
+    entry = {"exact": bool(front.exact), "method": front.method, "note": note,
+             "points": len(front.solutions), "ideal": ideal.tolist(),
+             "payoff_nadir": payoff_nadir.tolist(), "seconds": time.perf_counter() - t0}
+    return {"entry": entry, "front": front.to_json(instance)}
+
+
+def build(params: StudyParams, out: Path = OUT, cache: Path = CACHE) -> dict:
     started = time.perf_counter()
     if out.exists():
         shutil.rmtree(out)
     out.mkdir(parents=True)
-    index = {}
+    index, code = {}, code_digest(REFERENCE_CODE)
     for item in json.loads(INSTANCES.read_text())["instances"]:
         instance = load(item["file"])
-        t0 = time.perf_counter()
-        ideal, payoff_nadir = reference_box(instance)
-        front, note = reference_front(instance, params.reference)
-        file = write_json(out / f"{item['name']}.json", front.to_json(instance), indent=None)
-        index[item["name"]] = {"file": str(file), "exact": bool(front.exact), "method": front.method,
-                               "note": note, "points": len(front.solutions),
-                               "ideal": ideal.tolist(), "payoff_nadir": payoff_nadir.tolist(),
-                               "seconds": time.perf_counter() - t0}
-        print(f"reference: {item['label']:>10}  {len(front.solutions):5d} points  "
-              f"{time.perf_counter() - t0:6.1f} s  {note}")
+        stored = cache_file(instance, params, code, cache)
+        was_cached = stored.exists()
+        if was_cached:
+            record = json.loads(stored.read_text())
+        else:
+            record = computed(instance, params)
+            write_json(stored, record, indent=None)  # atomic: a killed stage leaves no partial record
+        file = write_json(out / f"{item['name']}.json", record["front"], indent=None)
+        entry = record["entry"]
+        index[item["name"]] = {"file": str(file), **entry, "cached": was_cached}
+        print(f"reference: {item['label']:>10}  {entry['points']:5d} points  "
+              f"{entry['seconds']:6.1f} s{' (cached)' if was_cached else ''}  {entry['note']}")
     write_json(out / "index.json", {"instances": index, "seconds": time.perf_counter() - started})
     return index
 

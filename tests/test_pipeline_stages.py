@@ -100,3 +100,59 @@ def test_code_digest_changes_with_the_sources_but_not_with_stage_modules(scratch
     assert code_digest([package]) == before
     (package / "solver.py").write_text("x = 2\n")
     assert code_digest([package]) != before
+
+
+def test_reference_stage_keeps_each_finished_instance_across_an_interruption(scratch, monkeypatch):
+    import solvers.reference_stage as stage
+    from instances.constants import Constants
+    from instances.stage import build as build_instances
+
+    params = _params(generated={"sizes": [8], "versions": [1, 2]})
+    first_item, second_item = build_instances(params)["instances"]
+    real = stage.computed
+    done = []
+
+    def interrupted(instance, params):
+        if done:
+            raise KeyboardInterrupt  # killed while computing the second instance
+        done.append(instance.name)
+        return real(instance, params)
+
+    monkeypatch.setattr(stage, "computed", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        stage.build(params)
+    assert done == [first_item["name"]] and len(list(stage.CACHE.glob("*.json"))) == 1
+
+    calls = []
+    monkeypatch.setattr(stage, "computed", lambda instance, params: calls.append(instance.name) or real(instance, params))
+    index = stage.build(params)
+    assert calls == [second_item["name"]]  # the finished instance was not recomputed
+    assert index[first_item["name"]]["cached"] and not index[second_item["name"]]["cached"]
+    again = stage.build(params)
+    assert calls == [second_item["name"]] and all(e["cached"] for e in again.values())
+    for name in (first_item["name"], second_item["name"]):
+        assert json.loads(Path(again[name]["file"]).read_text())["solutions"]
+        assert {k: v for k, v in again[name].items() if k != "cached"} == \
+               {k: v for k, v in index[name].items() if k != "cached"}
+
+    # other vehicle constants or other reference parameters: computed again
+    monkeypatch.setattr(stage, "DEFAULT", Constants(mass_kg=4.0))
+    stage.build(params)
+    assert calls[-2:] == [first_item["name"], second_item["name"]]
+
+
+def test_vehicle_constants_and_shared_modules_are_dependencies():
+    from solvers.evaluate_stage import RUN_CODE
+    from solvers.reference_stage import REFERENCE_CODE
+    from tuning.stage import TUNING_CODE
+
+    assert all("instances/constants.py" in code for code in (RUN_CODE, TUNING_CODE, REFERENCE_CODE))
+    stages = yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"]
+    deps = {name: set(stages[name].get("deps") or stages[name]["do"]["deps"])
+            for name in ("reference", "tune", "evaluate")}
+    assert all("instances/constants.py" in d for d in deps.values())
+    assert {"tuning/seeds.py", "tuning/space.py", "reports/cache.py", "reports/params.py"} <= deps["evaluate"]
+    for name, code in (("reference", REFERENCE_CODE), ("evaluate", RUN_CODE), ("tune", TUNING_CODE)):
+        # every source a cache key hashes is also a DVC dependency of its stage
+        missing = [p for p in code if p not in deps[name] and not any(p.startswith(d + "/") for d in deps[name])]
+        assert not missing, (name, missing)

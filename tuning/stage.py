@@ -30,7 +30,7 @@ CACHE = Path("data/cache/tuning")
 OUT = Path("data/tuning")
 # The sources a tuning's result depends on (a change there starts a new tuning).
 TUNING_CODE = ("tuning", "solvers/emo", "solvers/objectives.py", "solvers/indicators.py",
-               "solvers/paths.py", "solvers/exact", "instances/model.py")
+               "solvers/paths.py", "solvers/exact", "instances/model.py", "instances/constants.py")
 
 
 def groups(params: StudyParams) -> dict[str, list[dict]]:
@@ -43,6 +43,7 @@ def groups(params: StudyParams) -> dict[str, list[dict]]:
 
 
 def settings_for(params: StudyParams, algorithm: str, group: str, items: list[dict]):
+    from instances.constants import DEFAULT
     from instances.matfile import load
     from tuning.seeds import tuning_seeds
     from tuning.tuner import TuningSettings
@@ -58,7 +59,8 @@ def settings_for(params: StudyParams, algorithm: str, group: str, items: list[di
     digests = [instance_digest(load(i["file"])) for i in items]
     exact = [reference[i["name"]]["exact"] for i in items]
     same = {k: v for k, v in fields.items() if k not in ("workers", "dask_scheduler")}
-    run_key = key(settings=same, instances=digests, exact=exact, code=code_digest(TUNING_CODE))
+    run_key = key(settings=same, instances=digests, exact=exact, code=code_digest(TUNING_CODE),
+                  constants=DEFAULT.as_dict())
     run_dir = CACHE / algorithm / f"{group}-{run_key}"
     return TuningSettings(run_dir=str(run_dir), **fields)
 
