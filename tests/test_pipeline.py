@@ -82,6 +82,15 @@ def test_dvc_repro_of_the_tiny_profile_writes_every_output(repo):
     instances = json.loads((repo / "data/instances/index.json").read_text())["instances"]
     names = [i["name"] for i in instances]
 
+    # honest protocol: no evaluation run used a seed that any tuning used
+    tuned_files = sorted((repo / "data/tuning").glob("*/*.json"))
+    tuning_seeds = {seed for f in tuned_files if f.name != "index.json" for seed in json.loads(f.read_text())["seeds"]}
+    evaluation_seeds = {r["seed"] for f in (repo / "data/evaluation").glob("*.json")
+                        for r in json.loads(f.read_text())["runs"]}
+    run_seeds = {json.loads(f.read_text())["seed"] for f in (repo / "data/runs").glob("*/*/*.json")}
+    assert tuning_seeds and evaluation_seeds and not tuning_seeds & evaluation_seeds
+    assert run_seeds == evaluation_seeds
+
     # Table I: one row per instance, each row's best is 100 %
     rows = list(csv.DictReader((repo / "reports/out/table1.csv").open()))
     assert sorted({r["instance"] for r in rows}) == sorted(names)
