@@ -121,6 +121,7 @@ stages:
       - reports/figures.py
       - reports/readme.py
       - solvers/indicators.py
+      - solvers/exact/front.py
     outs:
       - reports/out
       - reports/plots

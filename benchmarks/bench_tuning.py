@@ -129,7 +129,7 @@ def holdout(args, front: Path, tuned_file: Path) -> None:
 
     from reports.scoring import study_box, study_hv
     from solvers.exact.dijkstra import reference_box
-    from tuning.reference import read_front_points
+    from solvers.exact.front import read_front
     from tuning.runner import evaluate, instance_setup
     from tuning.seeds import evaluation_seeds
 
@@ -146,7 +146,7 @@ def holdout(args, front: Path, tuned_file: Path) -> None:
             indicators, result = evaluate(config, instance_file, seed, evaluations=args.evaluations,
                                           exact_front=str(front))
             runs[name].append((indicators, result.F))
-    _, _, exact_points = read_front_points(front)
+    exact_points = read_front(front).points
     ideal, _ = reference_box(setup.instance)
     box = study_box(ideal, [F for name in runs for _, F in runs[name]] + [exact_points])
     print(f"\nheld-out comparison on {setup.instance.name}: {len(seeds)} evaluation seeds {seeds[0]}..{seeds[-1]}, "

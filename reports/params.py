@@ -16,11 +16,11 @@ from pathlib import Path
 import yaml
 
 from instances.errors import InputError
-from solvers.emo.algorithms import ALGORITHMS  # the solvers' list: adding one there adds it here
+from solvers.emo import ALGORITHMS, MODES  # the solvers' lists: adding one there adds it here
+
 SECTIONS = ("instances", "reference", "tuning", "evaluation", "report")
 TUNED_PARAMETERS = ("pop_size", "cr", "mp", "mu")
 TUNING_OBJECTIVES = ("hv", "igd+", "count")
-MODES = ("three", "weighted")
 PER = ("test_case", "instance")
 
 

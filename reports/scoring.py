@@ -13,29 +13,25 @@ from __future__ import annotations
 
 import numpy as np
 
-from solvers.indicators import (Box, combined_space, hypervolume, hypervolume_normalised, igd_plus,
-                                nondominated)
-
-
-def as_points(F) -> np.ndarray:
-    return np.asarray(F, dtype=float).reshape(-1, 3)
+from solvers.indicators import (Box, as_points, combined_space, hypervolume, hypervolume_normalised,
+                                igd_plus, nondominated)
 
 
 # ---- study box ----------------------------------------------------------------------------------
 
 def study_box(ideal, fronts) -> Box:
     """``fronts``: every final front compared on the instance, and the reference front."""
-    stacked = np.vstack([as_points(F) for F in fronts] + [np.asarray(ideal, float).reshape(1, 3)])
+    stacked = np.vstack([as_points(F, 3) for F in fronts] + [np.asarray(ideal, float).reshape(1, 3)])
     return Box(np.asarray(ideal, float), stacked.max(axis=0))
 
 
 def study_space(F, box: Box) -> np.ndarray:
     """Points in the study box's two-objective space (combined, risk)."""
-    return combined_space(box.normalise(as_points(F)))
+    return combined_space(box.normalise(as_points(F, 3)))
 
 
 def study_hv(F, box: Box) -> float:
-    F = as_points(F)
+    F = as_points(F, 3)
     return hypervolume_normalised(study_space(F, box)) if len(F) else 0.0
 
 
@@ -59,17 +55,17 @@ def convergence(checkpoints, box: Box, grid) -> np.ndarray:
 # ---- exact box ----------------------------------------------------------------------------------
 
 def exact_box(ideal, payoff_nadir, reference_F, exact: bool) -> Box:
-    nadir = as_points(reference_F).max(axis=0) if exact and len(as_points(reference_F)) else payoff_nadir
+    nadir = as_points(reference_F, 3).max(axis=0) if exact and len(as_points(reference_F, 3)) else payoff_nadir
     return Box(np.asarray(ideal, float), np.asarray(nadir, float))
 
 
 def hv_percent(F, reference_F, box: Box) -> float:
     """HV of F as a percentage of the reference front's HV (exact box, three objectives)."""
-    reference_hv = hypervolume(as_points(reference_F), box)
-    F = as_points(F)
+    reference_hv = hypervolume(as_points(reference_F, 3), box)
+    F = as_points(F, 3)
     return 100.0 * (hypervolume(F, box) if len(F) else 0.0) / reference_hv if reference_hv > 0 else np.nan
 
 
 def igd_plus_to(F, reference_F, box: Box) -> float:
-    F = as_points(F)
-    return igd_plus(F, as_points(reference_F), box) if len(F) else np.inf
+    F = as_points(F, 3)
+    return igd_plus(F, as_points(reference_F, 3), box) if len(F) else np.inf

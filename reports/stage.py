@@ -26,6 +26,7 @@ from reports.params import StudyParams, run_stage
 from reports.readme import write_readme
 from reports.tables import (InstanceRow, table_one, table_one_csv, table_one_latex, table_one_markdown,
                             table_two, table_two_csv, table_two_latex, table_two_markdown)
+from solvers.exact.front import read_front
 
 DATA = Path("data")
 OUT = Path("reports/out")
@@ -73,8 +74,7 @@ def load_study(params: StudyParams) -> Study:
     study = Study(params, instances["instances"], reference["instances"], {})
     study.stage_seconds = {"instances": instances["seconds"], "reference": reference["seconds"]}
     for name, entry in study.reference.items():
-        study.reference_F[name] = np.array([[s["length"], s["energy"], s["risk"]]
-                                            for s in _json(entry["file"])["solutions"]]).reshape(-1, 3)
+        study.reference_F[name] = read_front(entry["file"], name).points
     for algorithm in params.algorithms:
         study.tuning[algorithm] = _json(DATA / "tuning" / algorithm / "index.json")
         summary = _json(DATA / "evaluation" / f"{algorithm}.json")

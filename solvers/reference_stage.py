@@ -50,11 +50,7 @@ def reference_front(instance, params):
                 "supported points instead of the exact front")
     from solvers.exact.supported import supported_front
 
-    front = supported_front(instance, OBJECTIVES, params.supported_weights)
-    # supported_front's "exact" says only that each point is Pareto-optimal; the file marks the
-    # front as incomplete so that no reader takes it for the whole front.
-    front.exact = False
-    return front, note
+    return supported_front(instance, OBJECTIVES, params.supported_weights), note
 
 
 def cache_file(instance, params: StudyParams, code: str, cache: Path = CACHE) -> Path:

@@ -201,7 +201,7 @@ def test_an_exact_reference_gives_the_box_its_nadir(tiny_with_exact_front):
 @pytest.mark.parametrize("change, message", [
     (dict(instance="TestCase1_1"), "is the front of 'TestCase1_1', not of"),
     (dict(objectives=["length", "risk"]), "not of length, energy, risk"),
-    (dict(objectives=None), "not of length, energy, risk"),
+    (dict(objectives=None), "\"objectives\" must be a list"),
     (dict(solutions=[{"length": 1.0, "risk": 2.0}]), "numeric length, energy and risk"),
     (dict(solutions=[]), "no solutions"), (dict(solutions=None), "not a front file")])
 def test_bad_reference_files_are_refused_in_one_line(tiny_with_exact_front, capsys, change, message):

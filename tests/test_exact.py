@@ -12,10 +12,11 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from instances.constants import DEFAULT, air_density_ratio
+from instances.errors import InputError
 from instances.matfile import save
 from instances.model import Instance, unused_columns
 from solvers.exact.dijkstra import optimum, reference_box, search_for, single_objective_optima
-from solvers.exact.front import Front, nondominated_tolerant
+from solvers.exact.front import Front, nondominated_tolerant, read_front
 from solvers.exact.graph import StateGraph
 from solvers.exact.pareto import pareto_front
 from solvers.exact.supported import supported_front
@@ -282,7 +283,47 @@ def test_cli_writes_a_front(tiny_file, tmp_path):
     out2 = tmp_path / "supported.json"
     assert run_cli("exact", "--instance", str(tiny_file), "--method", "supported", "--n-weights", "5",
                    "--out", str(out2), "--quiet") == 0
-    assert json.loads(out2.read_text())["method"] == "supported"
+    supported = json.loads(out2.read_text())
+    assert supported["method"] == "supported" and supported["exact"] is False
+    assert supported["stats"]["points_pareto_optimal"] is True
+    assert read_front(out).exact and not read_front(out2).exact
+
+
+def test_only_a_complete_method_reads_as_exact(tiny_file, tmp_path):
+    """A supported or MILP file is never an exact front, even if it says so."""
+    out = tmp_path / "supported.json"
+    assert run_cli("exact", "--instance", str(tiny_file), "--objectives", "length,energy,risk",
+                   "--method", "supported", "--n-weights", "5", "--out", str(out), "--quiet") == 0
+    forged = tmp_path / "forged.json"
+    forged.write_text(json.dumps(json.loads(out.read_text()) | {"exact": True}))
+    front = read_front(forged)
+    assert front.method == "supported" and not front.exact and front.points.shape[1] == 3
+
+
+def test_cli_milp_is_one_optimum_not_a_front(tiny_file, tmp_path, capsys):
+    out = tmp_path / "milp.json"
+    assert run_cli("exact", "--instance", str(tiny_file), "--objectives", "length,energy,risk",
+                   "--method", "milp", "--out", str(out), "--quiet") == 0
+    assert capsys.readouterr().out == ""
+    obj = json.loads(out.read_text())
+    assert obj["exact"] is False and obj["stats"]["optimal"] is True and len(obj["solutions"]) == 1
+
+
+@pytest.mark.parametrize("content,message", [
+    ("{", "not a JSON file"),
+    ('{"instance": "x"}', '"solutions" list'),
+    ('{"solutions": []}', '"instance"'),
+    ('{"instance": "x", "objectives": ["noise"], "solutions": []}', '"objectives"'),
+    ('{"instance": "x", "solutions": [{"length": 1}]}', "numeric length, energy and risk"),
+])
+def test_read_front_names_the_file_and_the_problem(tmp_path, content, message):
+    bad = tmp_path / "bad.json"
+    bad.write_text(content)
+    with pytest.raises(InputError, match=message) as error:
+        read_front(bad)
+    assert str(bad) in str(error.value)
+    with pytest.raises(InputError, match="no such file"):
+        read_front(tmp_path / "missing.json")
 
 
 @pytest.mark.parametrize("argv,message", [

@@ -18,7 +18,8 @@ from solvers.emo.run import RunConfig, solve
 from solvers.exact.dijkstra import reference_box
 from solvers.exact.pareto import pareto_front
 from solvers.objectives import OBJECTIVES
-from tuning.reference import SeenFronts, read_front_points, supported_points, write_points
+from solvers.exact.front import read_front
+from tuning.reference import SeenFronts, supported_points, write_points
 from tuning.runner import CRASH_COST, costs, evaluate, instance_key, split_key, target
 
 CONFIG = {"algorithm": "nsga2", "pop_size": 20, "cr": 0.9, "mp": 1.0, "mu": None, "mode": "three"}
@@ -173,4 +174,4 @@ def test_bad_inputs(tiny, tmp_path):
     other = write_json(tmp_path / "not-exact.json", not_exact)
     with pytest.raises(InputError, match="not an exact"):
         target(CONFIG, path, 2**31, evaluations=300, exact_front=str(other))
-    assert read_front_points(other)[1] is False
+    assert read_front(other).exact is False

@@ -234,3 +234,23 @@ def test_walltime_budget_stops_the_tuning(instances, tmp_path):
                   progress=False)
     assert 1 <= result.trials < 1000 and time.time() - started < 30
     assert result.seconds >= 3.0
+
+
+def test_a_supported_front_is_a_reference_not_an_exact_front(instances, tmp_path):
+    """--references with supported points: their points join the fixed reference, but they never
+    stand in for the exact front (whose nadir would set the HV box)."""
+    from instances.matfile import load
+    from solvers.exact.pareto import pareto_front
+    from solvers.exact.supported import supported_front
+    from solvers.objectives import OBJECTIVES
+    from tuning.tuner import _references
+
+    instance = load(instances[0])
+    supported = tmp_path / "supported.json"
+    supported.write_text(json.dumps(supported_front(instance, OBJECTIVES, n_weights=6).to_json(instance)))
+    exact_file = tmp_path / "exact.json"
+    exact_file.write_text(json.dumps(pareto_front(instance, OBJECTIVES).to_json(instance)))
+    exact, seen = _references(_settings(instances, tmp_path / "run", references=(str(supported),)))
+    assert exact == {} and len(seen[instances[0]]) == 1
+    exact, seen = _references(_settings(instances, tmp_path / "run", references=(str(exact_file),)))
+    assert exact == {instances[0]: str(exact_file)} and seen == {}

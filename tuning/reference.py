@@ -18,20 +18,6 @@ import numpy as np
 
 from flyover.io import write_json
 from instances.errors import InputError
-from solvers.objectives import OBJECTIVES
-
-
-# ---- exact fronts -------------------------------------------------------------------------------
-
-def read_front_points(path) -> tuple[str, bool, np.ndarray]:
-    """(instance name, exact flag, (n,3) objective vectors) of a front file of the exact solvers."""
-    try:
-        front = json.loads(Path(path).read_text())
-        points = np.array([[s[name] for name in OBJECTIVES] for s in front["solutions"]], dtype=float)
-        exact = bool(front.get("exact", False)) and tuple(front.get("objectives", ())) == OBJECTIVES
-        return str(front["instance"]), exact, points.reshape(-1, 3)
-    except (OSError, ValueError, KeyError, TypeError) as error:
-        raise InputError(f"not a front file: {error}", where=str(path)) from None
 
 
 # ---- fixed reference points ---------------------------------------------------------------------

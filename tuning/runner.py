@@ -26,7 +26,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from instances.errors import InputError
-from tuning.reference import SeenFronts, nondominated_points, read_front_points, read_points
+from solvers.exact.front import read_front
+from tuning.reference import SeenFronts, nondominated_points, read_points
 
 # Costs handed to SMAC3 (all minimised) and what a failed run costs: the worst value of each. IGD+
 # is unbounded (weak fronts lie far outside the box), so its cost is the monotone igd/(1+igd) in
@@ -148,11 +149,10 @@ def _cached_setup(path: str, _path_stamp, exact_front: str | None, _front_stamp)
         raise error.at(path)
     points = None
     if exact_front is not None:
-        name, exact, points = read_front_points(exact_front)
-        if not exact:
+        front = read_front(exact_front, instance.name)
+        if not front.exact:
             raise InputError("is not an exact (length, energy, risk) front", where=exact_front)
-        if name != instance.name:
-            raise InputError(f"is the front of {name}, not of {instance.name}", where=exact_front)
+        points = front.points
     box = box_for(instance, points)
     hv_reference = float(hypervolume(points, box)) if points is not None else 1.1 ** 3
     return InstanceSetup(instance, box, points, hv_reference)

@@ -18,7 +18,8 @@ import numpy as np
 
 from flyover.io import write_json
 from instances.errors import InputError
-from tuning.reference import SeenFronts, read_front_points, supported_points, write_points
+from solvers.exact.front import read_front
+from tuning.reference import SeenFronts, supported_points, write_points
 from tuning.resume import JOURNAL, repair
 from tuning.runner import (COSTS, CRASH_COST, TrialSettings, instance_key, instance_setup, smac_target,
                            split_key)
@@ -193,13 +194,13 @@ def _references(settings: TuningSettings) -> tuple[dict[str, str], dict[str, lis
             raise error.at(path) from None
     exact, seen = {}, {}
     for file in settings.references:
-        name, is_exact, points = read_front_points(file)
-        if name not in by_name:
-            raise InputError(f"is the front of {name}, which is not a training instance", where=file)
-        if is_exact:
-            exact[by_name[name]] = str(file)
+        front = read_front(file)
+        if front.instance not in by_name:
+            raise InputError(f"is the front of {front.instance}, which is not a training instance", where=file)
+        if front.exact:
+            exact[by_name[front.instance]] = str(file)
         else:
-            seen.setdefault(by_name[name], []).append(points)
+            seen.setdefault(by_name[front.instance], []).append(front.points)
     return exact, seen
 
 

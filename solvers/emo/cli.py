@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-import json
-from pathlib import Path
-
 import numpy as np
 
 from flyover.io import write_json
@@ -13,6 +10,7 @@ from instances.errors import InputError
 from instances.model import Instance
 from solvers.emo.algorithms import ALGORITHMS
 from solvers.emo.run import MODES, check_budget, default_config, solve
+from solvers.exact.front import read_front
 from solvers.indicators import box_for
 from solvers.objectives import OBJECTIVES
 
@@ -55,26 +53,12 @@ def _config(args):
 def read_reference(file, instance: Instance) -> tuple[np.ndarray, bool]:
     """The (length, energy, risk) rows of a front file of ``instance`` and whether the file says it
     is exact. Any front file of the three objectives is accepted (an earlier run's front too)."""
-    try:
-        obj = json.loads(Path(file).read_text())
-    except FileNotFoundError:
-        raise InputError("no such file", str(file)) from None
-    except (OSError, ValueError) as error:
-        raise InputError(f"not a JSON file ({error})", str(file)) from None
-    if not isinstance(obj, dict) or not isinstance(obj.get("solutions"), list):
-        raise InputError('not a front file (an object with a "solutions" list)', str(file))
-    if obj.get("instance") != instance.name:
-        raise InputError(f"is the front of {obj.get('instance')!r}, not of {instance.name!r}", str(file))
-    objectives = obj.get("objectives")
-    if not isinstance(objectives, list) or sorted(map(str, objectives)) != sorted(OBJECTIVES):
-        raise InputError(f"is a front of {objectives}, not of {', '.join(OBJECTIVES)}", str(file))
-    try:
-        points = np.array([[float(s[name]) for name in OBJECTIVES] for s in obj["solutions"]], dtype=float)
-    except (KeyError, TypeError, ValueError):
-        raise InputError("every solution needs numeric length, energy and risk", str(file)) from None
-    if len(points) == 0:
+    front = read_front(file, instance.name)
+    if sorted(front.objectives) != sorted(OBJECTIVES):
+        raise InputError(f"is a front of {list(front.objectives)}, not of {', '.join(OBJECTIVES)}", str(file))
+    if len(front.points) == 0:
         raise InputError("the reference front has no solutions", str(file))
-    return points.reshape(-1, len(OBJECTIVES)), obj.get("exact") is True
+    return front.points, front.exact
 
 
 def run_solve(args):

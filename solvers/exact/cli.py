@@ -94,6 +94,8 @@ def _milp_front(instance, objectives, weights, time_limit) -> Front:
     solutions = [result.solution] if result.solution is not None else []
     size = result.size
     note = f"weighted-sum optimum of the paper's MILP, weights {weights.tolist()} (length, energy, risk)"
-    return Front(instance.name, objectives, result.solution is not None, "milp", time.perf_counter() - began,
-                 solutions, note, {"status": result.status, "variables": size.variables,
-                                   "binaries": size.binaries, "constraints": size.constraints})
+    # One weighted-sum optimum is never the whole front: the file says whether it is optimal.
+    return Front(instance.name, objectives, False, "milp", time.perf_counter() - began,
+                 solutions, note, {"status": result.status, "optimal": result.solution is not None,
+                                   "variables": size.variables, "binaries": size.binaries,
+                                   "constraints": size.constraints})

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, field
+from pathlib import Path as FilePath
 
 import numpy as np
 
@@ -69,6 +71,53 @@ class Front:
                    exact=bool(obj.get("exact", False)), method=str(obj.get("method", "")),
                    seconds=float(obj.get("seconds", 0.0)), solutions=solutions,
                    note=str(obj.get("note", "")), stats=dict(obj.get("stats", {})))
+
+
+# -- reading a front file ---------------------------------------------------------------------
+
+# Methods whose files are never a complete front, whatever their "exact" field says.
+INCOMPLETE_METHODS = ("supported", "milp")
+
+
+@dataclass(frozen=True, eq=False)
+class FrontFile:
+    """What every reader of a front file needs: its instance, whether it is the exact
+    (length, energy, risk) front, and the (n, 3) objective vectors of its solutions."""
+    instance: str
+    objectives: tuple[str, ...]
+    exact: bool
+    method: str
+    points: np.ndarray
+
+
+def read_front(file, instance_name: str | None = None) -> FrontFile:
+    """The front file ``file`` (written by ``Front.to_json`` or by a solver run). ``exact`` is
+    true only for a file that says so, of all three objectives, from a method that can be
+    complete; ``instance_name``, when given, must be the file's instance."""
+    try:
+        obj = json.loads(FilePath(file).read_text())
+    except FileNotFoundError:
+        raise InputError("no such file", str(file)) from None
+    except (OSError, ValueError) as error:
+        raise InputError(f"not a JSON file ({error})", str(file)) from None
+    if not isinstance(obj, dict) or not isinstance(obj.get("solutions"), list):
+        raise InputError('not a front file (an object with a "solutions" list)', str(file))
+    name = obj.get("instance")
+    if not isinstance(name, str):
+        raise InputError('a front file needs the name of its "instance"', str(file))
+    if instance_name is not None and name != instance_name:
+        raise InputError(f"is the front of {name!r}, not of {instance_name!r}", str(file))
+    objectives = obj.get("objectives", list(OBJECTIVES))
+    if not isinstance(objectives, list) or not objectives or not set(map(str, objectives)) <= set(OBJECTIVES):
+        raise InputError(f'"objectives" must be a list from {", ".join(OBJECTIVES)}, got {objectives!r}', str(file))
+    try:
+        points = np.array([[float(s[o]) for o in OBJECTIVES] for s in obj["solutions"]], dtype=float)
+    except (KeyError, TypeError, ValueError):
+        raise InputError("every solution needs numeric length, energy and risk", str(file)) from None
+    method = str(obj.get("method", ""))
+    exact = (obj.get("exact") is True and sorted(objectives) == sorted(OBJECTIVES)
+             and method not in INCOMPLETE_METHODS)
+    return FrontFile(name, tuple(map(str, objectives)), exact, method, points.reshape(-1, len(OBJECTIVES)))
 
 
 # -- non-dominated filtering with a tolerance --------------------------------------------------

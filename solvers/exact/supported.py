@@ -3,8 +3,8 @@
 The cheap alternative where the complete front costs too much. Each weight vector is strictly
 positive on the chosen objectives (objectives scaled by the ideal-to-payoff-nadir range), so its
 optimum is Pareto-optimal; the two (or three) lexicographic optima close the ends. The set is
-NOT the complete front: points in the non-convex parts of the front are missed. ``exact`` on
-such a front means only that every point is Pareto-optimal (``method: "supported"``).
+NOT the complete front: points in the non-convex parts of the front are missed, so the front is
+written ``"exact": false`` and its stats say ``"points_pareto_optimal": true``.
 """
 
 from __future__ import annotations
@@ -56,5 +56,5 @@ def supported_front(instance, objectives=("length", "risk"), n_weights: int = 50
         dist, pred = _forward(graph, graph.costs @ weights)
         solutions.append(_solution(search, _trace(graph, pred, int(goal[np.argmin(dist[goal])]))))
     solutions = sort_and_filter(solutions, objectives)
-    return Front(instance.name, objectives, True, "supported", time.perf_counter() - began, solutions, NOTE,
-                 {"weights": int(n_weights)})
+    return Front(instance.name, objectives, False, "supported", time.perf_counter() - began, solutions, NOTE,
+                 {"weights": int(n_weights), "points_pareto_optimal": True})
