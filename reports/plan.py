@@ -5,11 +5,13 @@ The model, from measurements on the development machine (2 cores, shared, 2026-1
   (n / 50) ** 0.6 (NSGA-II, 2,000 evaluations: 0.10 ms per evaluation of CPU at n = 50, 0.26 ms
   at n = 250); the rate at n = 50 is calibrated on the runs already stored in data/runs/ when there
   are some (it includes the load of the machine), else 0.3 ms (the quick profile's runs);
-- each process that runs on an instance first computes its box (three exact single-objective
-  optima): 1.8 s at 50x50, 17 s at 100x100, 92 s at 250x250, modelled as 1.8 s x (cells /
-  2,500) ** 1.2; the evaluation's and the tuning's 2 workers each pay it once per instance;
-- a supported-points front costs about one box per three weight vectors; the exact tri-objective
-  front of a 50x50 case about 5 s (TestCase2_1, 100x100: 224 s, so larger ones use supported points);
+- each process that runs on an instance first computes its box (graph, three exact
+  single-objective optima; idle machine, 2026-12-15): 0.6 s at 50x50, 2.3 s at 100x100, 6.8 s at
+  150x150, 17 s at 250x250, modelled as 0.8 s x (cells / 2,500) ** 1.05 (a little above, for the
+  process's own start); the evaluation's and the tuning's 2 workers each pay it once per instance;
+- a supported-points front costs about one box per eight weight vectors (16.9 s for 20 at
+  150x150); the exact tri-objective front 0.6 s at 50x50 and 24 s at 100x100 (TestCase2_1),
+  modelled as 1 s x (cells / 2,500) ** 2.3 and capped by the reference time limit;
 - tuning adds SMAC3's overhead per trial and a start-up per tuning (Dask cluster, compilation).
 """
 
@@ -26,12 +28,14 @@ from reports.params import StudyParams
 
 SECONDS_PER_EVALUATION_50 = 3e-4
 SIZE_EXPONENT = 0.6
-BOX_SECONDS_50 = 1.8
-BOX_EXPONENT = 1.2
+BOX_SECONDS_50 = 0.8
+BOX_EXPONENT = 1.05
+WEIGHTS_PER_BOX = 8                 # supported points: weight vectors solved in the time of one box
 SMAC_SECONDS_PER_TRIAL = 1.0
 TUNE_SECONDS_PER_TUNING = 20.0      # Dask cluster start, SMAC3 set-up, numba compilation
 EVALUATE_SECONDS_PER_STAGE = 15.0   # process start and compilation in each joblib worker
-EXACT_SECONDS_50 = 5.0             # tri-objective exact front of a 50x50 case, graph included
+EXACT_SECONDS_50 = 1.0             # tri-objective exact front of a 50x50 case, graph included
+EXACT_EXPONENT = 2.3
 PUBLIC_NAME = re.compile(r"TestCase(\d+)_(\d+)$")
 
 
@@ -118,9 +122,9 @@ def make_plan(params: StudyParams) -> Plan:
     cells = {i.name: i.size * i.size for i in instances}
     exact = [i for i in instances if cells[i.name] <= params.reference.exact_max_cells]
     box = {name: BOX_SECONDS_50 * (c / 2500) ** BOX_EXPONENT for name, c in cells.items()}
-    reference_seconds = sum(box[i.name] + min(EXACT_SECONDS_50 * (cells[i.name] / 2500) ** 1.5,
+    reference_seconds = sum(box[i.name] + min(EXACT_SECONDS_50 * (cells[i.name] / 2500) ** EXACT_EXPONENT,
                                               params.reference.time_limit) for i in exact)
-    reference_seconds += sum(box[i.name] * (1 + params.reference.supported_weights / 3)
+    reference_seconds += sum(box[i.name] * (1 + params.reference.supported_weights / WEIGHTS_PER_BOX)
                              for i in instances if i not in exact)
     t = params.tuning
     groups: dict[str, list[PlannedInstance]] = {}
