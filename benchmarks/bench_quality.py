@@ -9,7 +9,7 @@ exact box (ideal from the exact optima, nadir of the exact front, reference poin
 - in the three objectives, against the exact tri-objective front;
 - in the pair length-risk, against the exact length-risk front (the run's points projected,
   then filtered to the non-dominated ones).
-Exact fronts come from /work/shared/vectors when present, else from solvers.exact.pareto.
+Exact fronts come from ../shared/vectors (beside the repository) when present, else from solvers.exact.pareto.
 """
 
 from __future__ import annotations

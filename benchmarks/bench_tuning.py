@@ -98,16 +98,16 @@ def bench_tuning(args, front: Path, tuned_file: Path, out_dir: Path) -> dict:
     wall = time.perf_counter() - started
     history = json.loads((Path(settings.run_dir) / "smac" / "0" / "runhistory.json").read_text())
     target = np.array([e["time"] for e in history["data"]])
-    smac_seconds = result.smac["session_ask_seconds"] + result.smac["session_tell_seconds"]
-    session_trials = max(len(target), 1)
+    smac_seconds = result.smac["ask_seconds"] + result.smac["tell_seconds"]
+    trials_run = max(len(target), 1)
     print(f"\ntuning {args.algorithm} on {Path(args.instance).stem}: {result.trials} trials x "
           f"{args.evaluations} evaluations, {args.workers} workers, objectives {args.objectives}, "
           f"acquisition search {args.challengers} challengers / {args.local_searches} local searches")
     print(f"  wall-clock this call          {wall:8.1f} s   (SMAC3's used walltime {result.seconds:.1f} s)")
     print(f"  target run, mean (min-max)    {target.mean():8.2f} s   ({target.min():.2f}-{target.max():.2f})")
     print(f"  target time / workers         {target.sum() / args.workers:8.1f} s   (ideal wall-clock)")
-    print(f"  SMAC3 ask+tell per trial      {smac_seconds / session_trials:8.3f} s   "
-          f"(ask {result.smac['session_ask_seconds']:.1f} s, tell {result.smac['session_tell_seconds']:.1f} s)")
+    print(f"  SMAC3 ask+tell per trial      {smac_seconds / trials_run:8.3f} s   "
+          f"(ask {result.smac['ask_seconds']:.1f} s, tell {result.smac['tell_seconds']:.1f} s)")
     print(f"  SMAC3 / target per trial      {smac_seconds / max(target.sum(), 1e-9):8.2%}")
     print(f"  configurations tried          {result.smac['configurations']:8d}")
     print(f"  failed trials                 {len(result.failed):8d}")

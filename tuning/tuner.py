@@ -393,7 +393,7 @@ def _collect(facade, settings: TuningSettings, names: list[str]) -> TuningResult
         smac={"version": _smac_version(), "facade": "AlgorithmConfigurationFacade",
               "multi_objective": "ParEGO" if len(settings.objectives) > 1 else None,
               "configurations": len(set(by_config) | {f["config_id"] for f in failed}),
-              "session_ask_seconds": optimizer.ask_seconds, "session_tell_seconds": optimizer.tell_seconds,
+              "ask_seconds": optimizer.ask_seconds, "tell_seconds": optimizer.tell_seconds,
               "target_seconds_total": float(np.sum(target_seconds)),
               "workers": settings.workers if settings.dask_scheduler is None else "scheduler"},
     )
