@@ -254,3 +254,17 @@ def test_a_supported_front_is_a_reference_not_an_exact_front(instances, tmp_path
     assert exact == {} and len(seen[instances[0]]) == 1
     exact, seen = _references(_settings(instances, tmp_path / "run", references=(str(exact_file),)))
     assert exact == {instances[0]: str(exact_file)} and seen == {}
+
+
+def test_one_worker_tuning_is_reproducible(instances, tmp_path):
+    """workers: 1 runs the trials in order, so the same settings give the same trials and the
+    same incumbent (with 2 workers the order in which results arrive steers SMAC3)."""
+    files = []
+    for attempt in ("a", "b"):
+        out = tmp_path / f"{attempt}.json"
+        tune(_settings(instances, tmp_path / attempt, trials=5), out=out, progress=False)
+        files.append(out)
+    first, second = (json.loads(f.read_text()) for f in files)
+    assert first["incumbent"] == second["incumbent"]
+    assert first["pareto_configs"] == second["pareto_configs"]
+    assert _finished(_history(tmp_path / "a")) == _finished(_history(tmp_path / "b"))
