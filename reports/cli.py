@@ -93,12 +93,26 @@ def run_study(args) -> int:
     if args.dry:
         command.append("--dry")
     env = dict(os.environ, PATH=os.pathsep.join([str(Path(sys.executable).parent), os.environ.get("PATH", "")]))
-    completed = subprocess.run(command, env=env)
-    if completed.returncode:
-        print(f"flyover study: dvc repro failed (exit {completed.returncode}); rerun to continue "
+    returncode = _run_dvc(command, env)
+    if returncode:
+        print(f"flyover study: dvc repro failed (exit {returncode}); rerun to continue "
               "where it stopped", file=sys.stderr)
         return 1
     if not args.dry:
         print("flyover study: report in reports/README.md (tables in reports/out/, figures in "
               "reports/out/figures/)")
     return 0
+
+
+def _run_dvc(command, env) -> int:
+    """dvc repro's exit status. On Ctrl-C (which reaches dvc and its stage too) wait for dvc to
+    finish: the stage stops, and dvc records what finished and releases its locks."""
+    process = subprocess.Popen(command, env=env)
+    try:
+        return process.wait()
+    except KeyboardInterrupt:
+        try:
+            process.wait(timeout=60)
+        except subprocess.TimeoutExpired:
+            process.kill()
+        raise

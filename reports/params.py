@@ -257,6 +257,9 @@ def run_stage(name: str, work, argv=None) -> int:
     except InputError as error:
         print(f"{name}: error: {error}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(f"{name}: interrupted; finished runs are kept, rerun to continue", file=sys.stderr)
+        return 130
     print(f"{name}: done in {time.perf_counter() - started:.1f} s")
     return 0
 

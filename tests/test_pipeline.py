@@ -1,5 +1,5 @@
 """End to end: `dvc repro` of the tiny profile in a fresh copy of the repository, every output
-checked, then a rerun that does nothing and a resume that redoes only the missing run.
+checked, then a rerun that does nothing, a resume that redoes only the missing run, and a Ctrl-C.
 
 The copy holds the working tree's files that git tracks or would track (not the ignored ones:
 data/, .venv, generated reports), in its own git repository; data/ starts empty. One test function, so that pytest-xdist runs the pipeline once.
@@ -11,8 +11,10 @@ import csv
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -136,3 +138,23 @@ def test_dvc_repro_of_the_tiny_profile_writes_every_output(repo):
     assert resumed.returncode == 0, resumed.stdout[-3000:] + resumed.stderr[-3000:]
     assert "evaluate@nsga2: 4 runs, 3 cached, 1 to run" in resumed.stdout
     assert "Running stage 'tune@nsga2'" not in resumed.stdout and lost.exists()
+
+    # Ctrl-C, as a terminal sends it (SIGINT to the whole process group) in the middle of the
+    # evaluation runs: the study stops at once, one line per process and no traceback, and DVC
+    # is left unlocked
+    params = repo / "params.yaml"
+    params.write_text(params.read_text().replace("evaluations: 400\n", "evaluations: 200000\n", 1))
+    study = subprocess.Popen([sys.executable, "-m", "flyover.cli", "study"], cwd=repo, env=_env(), text=True,
+                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, start_new_session=True)
+    printed = []
+    for line in study.stdout:
+        printed.append(line)
+        if "to run on" in line:
+            break
+    time.sleep(2)
+    os.killpg(study.pid, signal.SIGINT)
+    printed.append(study.stdout.read())
+    assert study.wait(timeout=60) == 130, "".join(printed)
+    printed = "".join(printed)
+    assert "evaluate: interrupted" in printed and "Traceback" not in printed, printed
+    assert _run(["dvc", "status"], repo, timeout=120).returncode == 0

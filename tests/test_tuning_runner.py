@@ -17,8 +17,8 @@ from instances.errors import InputError
 from solvers.emo.run import RunConfig, solve
 from solvers.exact.dijkstra import reference_box
 from solvers.exact.pareto import pareto_front
-from solvers.objectives import OBJECTIVES
 from solvers.exact.front import read_front
+from solvers.objectives import OBJECTIVES
 from tuning.reference import SeenFronts, supported_points, write_points
 from tuning.runner import CRASH_COST, costs, evaluate, instance_key, split_key, target
 
@@ -175,3 +175,22 @@ def test_bad_inputs(tiny, tmp_path):
     with pytest.raises(InputError, match="not an exact"):
         target(CONFIG, path, 2**31, evaluations=300, exact_front=str(other))
     assert read_front(other).exact is False
+
+
+def test_worker_processes_leave_ctrl_c_to_the_tuner():
+    """Processes started while the local Dask cluster starts ignore SIGINT (the tuner handles a
+    Ctrl-C and closes them); the tuner's own handler is restored afterwards."""
+    import signal
+    import subprocess
+    import sys
+
+    from tuning.tuner import _sigint_ignored
+
+    before = signal.getsignal(signal.SIGINT)
+    probe = [sys.executable, "-c", "import signal; print(signal.getsignal(signal.SIGINT) == signal.SIG_IGN)"]
+    with _sigint_ignored():
+        inside = subprocess.run(probe, capture_output=True, text=True, check=True).stdout
+    outside = subprocess.run(probe, capture_output=True, text=True, check=True).stdout
+    assert inside.strip() == "True" and outside.strip() == "False"
+    assert signal.getsignal(signal.SIGINT) is before
+

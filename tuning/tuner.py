@@ -10,7 +10,10 @@ from __future__ import annotations
 
 import json
 import math
+import signal
+import threading
 import time
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -256,10 +259,25 @@ def _client(settings: TuningSettings, dask_client):
         except (OSError, TimeoutError) as error:
             raise InputError(f"cannot use the Dask scheduler {settings.dask_scheduler}: {error}") from None
         return client, [client]
-    cluster = LocalCluster(n_workers=settings.workers, threads_per_worker=1, processes=True,
-                           host="127.0.0.1", dashboard_address=":0", silence_logs=logging.ERROR)
+    with _sigint_ignored():  # Ctrl-C reaches this process only, which then closes the workers
+        cluster = LocalCluster(n_workers=settings.workers, threads_per_worker=1, processes=True,
+                               host="127.0.0.1", dashboard_address=":0", silence_logs=logging.ERROR)
     client = Client(cluster)
     return client, [client, cluster]
+
+
+@contextmanager
+def _sigint_ignored():
+    """Processes started inside inherit an ignored SIGINT: a Ctrl-C sent to the whole process
+    group then interrupts the tuner alone instead of every worker printing its traceback."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 def _facade(settings: TuningSettings, space, client, exact_fronts: dict, fixed: dict, progress: bool,
