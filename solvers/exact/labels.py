@@ -128,6 +128,7 @@ def _upper(pool, start, size, a):
 
 @njit(cache=True)
 def _dominated(pool, fstart, fsize, node, a, b):
+    """Is (a, b) no better than an element of ``node``'s staircase (sorted by a, b decreasing)?"""
     size = fsize[node]
     if size == 0:
         return False
@@ -387,7 +388,7 @@ def boa_star(indptr, target, edge, costs, h, is_goal, max_degree, max_pops,
             if twin != t:  # the same state entered with heading 0 has every continuation of t
                 if n2 >= g2min[twin] and _dominated(pool, fstart, fsize, twin, n1, n2):
                     continue
-                if _open_dominated(opool, ostart, osize, twin, n1, n2):
+                if _dominated(opool, ostart, osize, twin, n1, n2):  # open labels: a staircase too
                     continue
             where = _open_insert(opool, opar, ostart, osize, ocap, c, t, n1, n2, label)
             if where == 0:
@@ -401,15 +402,6 @@ def boa_star(indptr, target, edge, costs, h, is_goal, max_degree, max_pops,
                     c[HEAP_SIZE] += 1
                 _nheap_up(nheap, npos, k1, k2, npos[t])
     return DONE
-
-
-@njit(cache=True)
-def _open_dominated(opool, ostart, osize, node, a, b):
-    size = osize[node]
-    if size == 0:
-        return False
-    k = _upper(opool, ostart[node], size, a)
-    return k > 0 and opool[ostart[node] + k - 1, 1] <= b
 
 
 # -- NAMOA*dr with one open-list entry per node -------------------------------------------------
