@@ -126,7 +126,8 @@ def test_runs_on_tiny_instances_validate():
 
 @pytest.mark.parametrize("argv, message", [
     (["--pop", "2"], "population size"), (["--cr", "1.2"], "CR"), (["--algorithm", "moead"], "unknown algorithm"),
-    (["--evaluations", "0"], "evaluations")])
+    (["--evaluations", "0"], "evaluations"), (["--seed", "-1"], "--seed must be between 0 and 2**32 - 1"),
+    (["--seed", str(2**32)], "--seed must be between 0 and 2**32 - 1")])
 def test_command_refuses_bad_parameters_in_one_line(tmp_path, capsys, argv, message):
     args = {"--instance": str(tmp_path / "none.mat"), "--algorithm": "nsga2", "--evaluations": "100",
             "--seed": "1", "--out": str(tmp_path / "out.json")}

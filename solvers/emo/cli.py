@@ -44,6 +44,8 @@ def _config(args):
         raise InputError(f"unknown algorithm {args.algorithm!r} (choose from {', '.join(ALGORITHMS)})")
     if args.mode not in MODES:
         raise InputError(f"unknown mode {args.mode!r} (choose from {', '.join(MODES)})")
+    if not 0 <= args.seed < 2**32:
+        raise InputError(f"--seed must be between 0 and 2**32 - 1, got {args.seed}")
     config = default_config(args.algorithm, args.mode)
     changes = {name: value for name, value in (("pop_size", args.pop), ("cr", args.cr), ("mp", args.mp),
                                                ("mu", args.mu)) if value is not None}
