@@ -37,6 +37,8 @@ def _row(label: str, values) -> str:
 def run_demo(args):
     if args.paths < 1:
         raise InputError(f"--paths must be at least 1, got {args.paths}")
+    if not 0 <= args.seed < 2**32:
+        raise InputError(f"--seed must be between 0 and 2**32 - 1, got {args.seed}")
     out = FilePath(args.out_dir)
     figure_file, paths_file = check_output(out / "demo.png"), check_output(out / "demo-paths.json")
     if args.instance:

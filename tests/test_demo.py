@@ -2,6 +2,8 @@
 
 import json
 
+import pytest
+
 from flyover.cli import main
 from instances import load
 from solvers.objectives import Objectives, violations
@@ -22,3 +24,12 @@ def test_demo_on_a_public_file(tmp_path, capsys):
     assert all(violations(inst, p) == [] for p in paths)
     values = Objectives(inst).evaluate(paths)
     assert [s["length"] for s in stored] == values[:, 0].tolist()
+
+
+@pytest.mark.parametrize("seed", ["-1", str(2**32)])
+def test_demo_refuses_a_seed_outside_the_generator_range(tmp_path, capsys, seed):
+    out = tmp_path / "demo"
+    assert main(["demo", "--seed", seed, "--out-dir", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "--seed must be between 0 and 2**32 - 1" in err and "\n" not in err
+    assert not out.exists()
