@@ -51,6 +51,8 @@ def run_tune(args) -> int:
         raise InputError(f"--objectives must be hv,igd+,count or hv, not {args.objectives!r}")
     if args.seeds < 1:
         raise InputError(f"--seeds must be at least 1, not {args.seeds}")
+    if not 0 <= args.smac_seed < 2**32:
+        raise InputError(f"--smac-seed must be between 0 and 2**32 - 1, not {args.smac_seed}")
     if args.dask_scheduler is not None and not args.dask_scheduler.strip():
         raise InputError("--dask-scheduler needs an address such as tcp://127.0.0.1:8786")
     out = Path(args.out)
