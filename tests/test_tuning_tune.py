@@ -222,6 +222,18 @@ def test_dask_cluster_over_tcp(instances, tmp_path):
     assert pids <= worker_pids and os.getpid() not in pids
 
 
+def test_a_malformed_scheduler_address_is_one_line(instances, tmp_path, capsys):
+    from flyover.cli import main
+
+    out = tmp_path / "t.json"
+    code = main(["tune", "--algorithm", "nsga2", "--instances", *instances, "--trials", "2", "--evaluations", "200",
+                 "--seeds", "1", "--dask-scheduler", "notaurl", "--params", str(_params(tmp_path)), "--quiet",
+                 "--out", str(out)])
+    err = capsys.readouterr().err
+    assert code == 2 and "cannot use the Dask scheduler notaurl" in err and err.count("\n") == 1, err
+    assert not out.exists()
+
+
 def _params(folder: Path) -> Path:
     path = folder / "params.yaml"
     path.write_text("tuning:\n  ranges: {pop_size: [20, 100], cr: [0.5, 1.0], mp: [0.0, 1.0], mu: [0.0, 0.5]}\n")

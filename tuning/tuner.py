@@ -256,7 +256,7 @@ def _client(settings: TuningSettings, dask_client):
         try:
             client = Client(settings.dask_scheduler, timeout="30s")
             client.wait_for_workers(1, timeout=120)
-        except (OSError, TimeoutError) as error:
+        except (OSError, TimeoutError, ValueError) as error:
             raise InputError(f"cannot use the Dask scheduler {settings.dask_scheduler}: {error}") from None
         return client, [client]
     with _sigint_ignored():  # Ctrl-C reaches this process only, which then closes the workers
