@@ -7,7 +7,8 @@ from pathlib import Path
 
 from flyover.io import atomic_path
 from instances.errors import InputError
-from instances.generator import PAPER_LEVELS, PAPER_SIZES, SOURCES, generate
+from instances.constants import DEFAULT
+from instances.generator import MAX_RISK_VALUES, MAX_SIDE, PAPER_LEVELS, PAPER_SIZES, SOURCES, generate
 from instances.matfile import load, save
 from instances.stats import as_dict, instance_stats
 
@@ -49,6 +50,16 @@ def run_generate(args):
     out = Path(args.out)
     if out.suffix != ".mat":
         raise InputError("output file must end in .mat", str(out))
+    for flag, value in (("--size", args.size), ("--cols", args.cols)):
+        if value is not None and not 1 <= value <= MAX_SIDE:
+            raise InputError(f"{flag} must be from 1 to {MAX_SIDE} cells, got {value}")
+    if not 2 <= args.levels <= DEFAULT.max_levels():
+        raise InputError(f"--levels must be from 2 to {DEFAULT.max_levels()} "
+                         f"(above that the top level has no air), got {args.levels}")
+    cells = args.size * (args.size if args.cols is None else args.cols)
+    if cells * args.levels > MAX_RISK_VALUES:
+        raise InputError(f"--size/--cols and --levels give {cells} cells at {args.levels} levels, too "
+                         f"large: the risk table may hold at most {MAX_RISK_VALUES} values")
     size = args.size if args.cols is None else (args.size, args.cols)
     instance = generate(size, args.version, args.seed, levels=args.levels, source=args.source)
     _write(out, lambda: save(instance, out))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
@@ -27,13 +28,20 @@ class Constants:
         weight = self.mass_kg * self.g
         return weight**1.5 / np.sqrt(2.0 * self.rho0 * np.asarray(rho_ratio) * self.disc_area_m2 * self.rotors)
 
+    def max_levels(self) -> int:
+        """The most levels whose top still has air (eq. 2's density is positive below
+        1 / AIR_DENSITY_LAPSE metres)."""
+        return math.ceil(1.0 / (AIR_DENSITY_LAPSE * self.level_m)) - 1
+
     def as_dict(self) -> dict:
         return asdict(self)
 
+
+AIR_DENSITY_LAPSE = 2.2558e-5  # eq. 2, per metre of altitude
 
 DEFAULT = Constants()
 
 
 def air_density_ratio(altitude_m):
     """Eq. 2: air density at an altitude relative to sea level."""
-    return (1.0 - 2.2558e-5 * np.asarray(altitude_m, dtype=np.float64)) ** 4.2577
+    return (1.0 - AIR_DENSITY_LAPSE * np.asarray(altitude_m, dtype=np.float64)) ** 4.2577

@@ -39,6 +39,8 @@ PAPER_VERSIONS = (1, 2, 3, 4)
 PAPER_LEVELS = 41
 SOURCES = ("numpy", "dataset")
 MATLAB_DEFAULT_SEED = 5489  # MATLAB's rng('default') Mersenne Twister state
+MAX_SIDE = 1000  # cells along a grid side (the paper's largest is 250)
+MAX_RISK_VALUES = MAX_SIDE * MAX_SIDE * PAPER_LEVELS  # cells x levels of the risk table (328 MB)
 
 
 @dataclass(frozen=True)
@@ -192,8 +194,14 @@ def _check_arguments(shape, version, seed, levels, source, model):
     rows, cols = shape
     if rows < 1 or cols < 1 or rows * cols < 2:
         raise InputError(f"grid {rows}x{cols} must have positive sides and at least 2 cells")
-    if int(levels) != levels or levels < 2:
-        raise InputError(f"levels must be a whole number >= 2, got {levels}")
+    if max(rows, cols) > MAX_SIDE:
+        raise InputError(f"grid {rows}x{cols} is too large: a side may have at most {MAX_SIDE} cells")
+    if int(levels) != levels or not 2 <= levels <= DEFAULT.max_levels():
+        raise InputError(f"levels must be a whole number from 2 to {DEFAULT.max_levels()} "
+                         f"(above that the top level has no air), got {levels}")
+    if rows * cols * levels > MAX_RISK_VALUES:
+        raise InputError(f"{rows}x{cols} cells at {levels} levels is too large: the risk table may "
+                         f"hold at most {MAX_RISK_VALUES} values")
     if int(version) != version or version < 1:
         raise InputError(f"version must be a whole number >= 1, got {version}")
     if int(seed) != seed or seed < 0:

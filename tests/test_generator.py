@@ -197,7 +197,9 @@ def test_level_ranges_scale_with_the_level_count():
     (dict(size=10, seed=-1), "seed"), (dict(size=10, source="matlab"), "source"),
     (dict(size=60, source="dataset"), "dataset stream"), (dict(size=50, version=5, source="dataset"), "dataset stream"),
     (dict(size=50, levels=20, source="dataset"), "41 levels"),
-    (dict(size=10, model=replace(DATASET_MODEL, start_level=50)), "start level")])
+    (dict(size=10, model=replace(DATASET_MODEL, start_level=50)), "start level"),
+    (dict(size=(10, 100000)), "at most 1000 cells"), (dict(size=10, levels=8867), "from 2 to 8866"),
+    (dict(size=1000, levels=100), "risk table")])
 def test_bad_arguments(kwargs, message):
     with pytest.raises(InputError, match=message):
         generate(**kwargs)

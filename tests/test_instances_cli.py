@@ -96,11 +96,22 @@ def test_generate_custom_grid_and_dataset_source(capsys, tmp_path):
 @pytest.mark.parametrize("args, fragment", [
     (["--size", 1], "at least 2 cells"), (["--size", 10, "--version", 0], "version"),
     (["--size", 10, "--levels", 1], "levels"), (["--size", 60, "--source", "dataset"], "dataset stream"),
-    (["--size", 10, "--seed", -3], "seed")])
+    (["--size", 10, "--seed", -3], "seed"),
+    (["--size", 100000], "--size must be from 1 to 1000 cells, got 100000"),
+    (["--size", 10, "--cols", 5000], "--cols must be from 1 to 1000 cells"),
+    (["--size", 10, "--levels", 9000], "--levels must be from 2 to 8866"),
+    (["--size", 1000, "--levels", 500], "--levels give 1000000 cells at 500 levels, too large")])
 def test_generate_bad_arguments(capsys, tmp_path, args, fragment):
     out = tmp_path / "x.mat"
     assert_one_line_error(*run(capsys, "instances", "generate", *args, "--out", out), fragment)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_generate_at_the_highest_level_count_has_no_warning(capsys, tmp_path, recwarn):
+    out = tmp_path / "x.mat"
+    code, _, err = run(capsys, "instances", "generate", "--size", 3, "--levels", 8866, "--out", out)
+    assert code == 0 and err == "" and len(recwarn) == 0
+    assert load(out).n_levels == 8866 and (load(out).rho > 0).all()
 
 
 def test_generate_bad_output(capsys, tmp_path):
@@ -185,7 +196,6 @@ def edit(fields, **changes):
 def bad_fields(base):
     """name -> (fields of a broken file, a fragment of the expected message)."""
     f = mat_fields(base)
-    n = ROWS * COLS
     obs, ceil, risk = f["Vector_obs"].astype(np.int64), f["Maxallowed_Altitude"].astype(np.int64), f["risk_mat"]
     c = cell_1based(4, 5) - 1
     above = obs.copy()
