@@ -10,16 +10,16 @@ from __future__ import annotations
 
 import sys
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 
 import yaml
 
 from instances.errors import InputError
-from solvers.emo import ALGORITHMS, MODES  # the solvers' lists: adding one there adds it here
+from solvers.emo import ALGORITHMS, MODES, default_config  # the solvers' lists, used as they are
+from tuning.space import PARAMETERS as TUNED_PARAMETERS, check_ranges
 
 SECTIONS = ("instances", "reference", "tuning", "evaluation", "report")
-TUNED_PARAMETERS = ("pop_size", "cr", "mp", "mu")
 TUNING_OBJECTIVES = ("hv", "igd+", "count")
 PER = ("test_case", "instance")
 
@@ -122,12 +122,26 @@ def parse(raw, profile: str | None = None) -> StudyParams:
     _require(len(set(algorithms)) == len(algorithms), "algorithms: listed twice")
     mode = raw.get("mode", "three")
     _require(mode in MODES, f"mode: must be one of {', '.join(MODES)}, got {mode!r}")
+    tuning, evaluation = _tuning(merged["tuning"]), _evaluation(merged["evaluation"])
+    _check_budgets(algorithms, tuning, evaluation)
     return StudyParams(profile=name, algorithms=tuple(algorithms), mode=mode,
                        instances=_instances(merged["instances"]),
                        reference=_reference(merged["reference"]),
-                       tuning=_tuning(merged["tuning"]),
-                       evaluation=_evaluation(merged["evaluation"]),
+                       tuning=tuning, evaluation=evaluation,
                        report=_report(merged["report"]), merged=merged)
+
+
+def _check_budgets(algorithms, tuning: TuningParams, evaluation: EvaluationParams):
+    """Every run must at least evaluate its initial population: a tuning trial may draw the
+    largest population of the range, an evaluation run a tuned one or the default."""
+    largest = int(tuning.ranges["pop_size"][1])
+    _require(tuning.evaluations >= largest,
+             f"tuning.evaluations: {tuning.evaluations} do not cover the largest population of "
+             f"tuning.ranges.pop_size ({largest})")
+    needed = max([largest] + [default_config(a).pop_size for a in algorithms])
+    _require(evaluation.evaluations >= needed,
+             f"evaluation.evaluations: {evaluation.evaluations} do not cover a population of {needed} "
+             f"(the largest default or tunable population)")
 
 
 def _instances(section: dict) -> InstancesParams:
@@ -172,11 +186,10 @@ def _tuning(section: dict) -> TuningParams:
     ranges = section.get("ranges") or {}
     _require(isinstance(ranges, dict), "tuning.ranges: must map parameter names to [low, high]")
     _no_unknown(ranges, set(TUNED_PARAMETERS), "tuning.ranges.")
-    for key, bounds in ranges.items():
-        ok = (isinstance(bounds, list) and len(bounds) == 2
-              and all(isinstance(b, (int, float)) and not isinstance(b, bool) for b in bounds)
-              and 0 <= bounds[0] < bounds[1])
-        _require(ok, f"tuning.ranges.{key}: must be [low, high] with 0 <= low < high, got {bounds!r}")
+    try:  # the tuner's own check, so that a range it would refuse stops the study before any work
+        check_ranges(ranges)
+    except InputError as error:
+        raise InputError(f"tuning.ranges: {error.problem}") from None
     return TuningParams(trials=_integer(section.get("trials"), "tuning.trials"),
                         evaluations=_integer(section.get("evaluations"), "tuning.evaluations"),
                         per=per, objectives=tuple(objectives),
@@ -262,8 +275,3 @@ def run_stage(name: str, work, argv=None) -> int:
         return 130
     print(f"{name}: done in {time.perf_counter() - started:.1f} s")
     return 0
-
-
-def to_plain(obj):
-    """Dataclass parameters as plain JSON-able values."""
-    return asdict(obj)
