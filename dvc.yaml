@@ -13,6 +13,8 @@ stages:
       - instances/generator.py
       - instances/matfile.py
       - instances/model.py
+      - instances/constants.py
+      - reports/params.py
     outs:
       - data/instances
 
@@ -28,8 +30,10 @@ stages:
       - solvers/exact
       - solvers/objectives.py
       - instances/model.py
+      - instances/matfile.py
       - instances/constants.py
       - reports/cache.py
+      - reports/params.py
     outs:
       - data/reference
       # one file per finished instance: kept across reruns so an interrupted stage loses nothing
@@ -56,6 +60,7 @@ stages:
         - solvers/objectives.py
         - solvers/paths.py
         - instances/model.py
+        - instances/matfile.py
         - instances/constants.py
         - reports/cache.py
         - reports/params.py
@@ -86,6 +91,7 @@ stages:
         - solvers/objectives.py
         - solvers/paths.py
         - instances/model.py
+        - instances/matfile.py
         - instances/constants.py
         - tuning/runner.py
         - tuning/reference.py
@@ -120,8 +126,12 @@ stages:
       - reports/stats.py
       - reports/figures.py
       - reports/readme.py
+      - reports/machine.py
+      - reports/params.py
       - solvers/indicators.py
       - solvers/exact/front.py
+      - solvers/paths.py
+      - instances/matfile.py
     outs:
       - reports/out
       - reports/plots
