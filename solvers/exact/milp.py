@@ -12,8 +12,8 @@ climbing term W·g·Δ+ is part of that step cost: eqs. 14-23 force Δ+ = max(Δ
 so the two are equal on every feasible point, and the objective stays one formula.
 
 Elementarity (SPEC §2) needs more than eq. 5's flow balance: every cell is entered at most once
-(the start never). Then the used arcs form the start-goal path plus possibly disjoint cycles. The
-column index never decreases along a move, so a cycle stays inside one column and uses only
+(the start never). Then the used arcs form the start-goal path plus possibly disjoint cycles. No
+move takes the column away from the goal's column, so a cycle stays inside one column and uses only
 north and south moves; in a column (a chain of cells) entering each cell at most once leaves
 only 2-cycles i -> j -> i, which one row per vertical pair forbids (X_ij + X_ji <= 1). So no
 subtour elimination beyond that is needed: the move set makes longer subtours impossible.
