@@ -15,9 +15,7 @@ from instances.errors import InputError
 
 # Moves as (d_row, d_col) with d_col in units of the direction towards the goal's column:
 # north, south, east, north-east, south-east (SPEC §1).
-MOVE_NAMES = ("north", "south", "east", "north-east", "south-east")
 MOVES = np.array([(-1, 0), (1, 0), (0, 1), (-1, 1), (1, 1)], dtype=np.int64)
-DIAGONAL = np.array([False, False, False, True, True])
 
 
 def _frozen(array, dtype) -> np.ndarray:

@@ -146,7 +146,3 @@ def _move_violations(instance: Instance, cells: np.ndarray, rc) -> list[str]:
         allowed |= (d_row == move[0]) & (d_col == move[1])
     return [f"step {t}: {rc(cells[t])} -> {rc(cells[t + 1])} is not one of the 5 moves"
             for t in np.flatnonzero(~allowed)]
-
-
-def is_feasible(instance: Instance, path: Path) -> bool:
-    return not violations(instance, path)

@@ -14,7 +14,6 @@ from flyover.io import write_json
 from instances.generator import generate
 from instances.matfile import save
 from instances.errors import InputError
-from solvers.emo.run import RunConfig, solve
 from solvers.exact.dijkstra import reference_box
 from solvers.exact.pareto import pareto_front
 from solvers.exact.front import read_front

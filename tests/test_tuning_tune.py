@@ -91,7 +91,7 @@ def test_tiny_tuning_writes_a_valid_file(instances, tmp_path):
 
 
 def test_incumbent_rule_falls_back_to_igd_plus_when_every_hv_is_zero():
-    from tuning.tuner import ConfigSummary, pick
+    from tuning.tuner import ConfigSummary
 
     def summary(hv_ratio, igd, trials, pop):
         return ConfigSummary({"pop_size": pop}, {"hv": hv_ratio, "hv_ratio": hv_ratio, "igd_plus": igd,

@@ -12,7 +12,6 @@ import json
 import math
 import signal
 import threading
-import time
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
