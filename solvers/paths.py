@@ -48,9 +48,17 @@ def flatten(paths) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 # -- JSON -----------------------------------------------------------------------------------
 
+# 1-based numbers a path may hold: one less must still fit a 64-bit integer.
+_INT_RANGE = (-(2**63) + 1, 2**63 - 1)
+
+
 def _int_list(value, what: str) -> list[int]:
     if not isinstance(value, list) or not all(isinstance(v, int) and not isinstance(v, bool) for v in value):
         raise InputError(f"{what} must be a list of whole numbers")
+    low, high = _INT_RANGE
+    for v in value:
+        if not low <= v <= high:
+            raise InputError(f"{what} holds {v}, outside the 64-bit integer range")
     return value
 
 
@@ -84,6 +92,8 @@ def read_paths(file, instance: Instance) -> list[tuple[Path | None, list[str]]]:
         raise InputError(f"cannot read: {error}", str(file)) from None
     except json.JSONDecodeError as error:
         raise InputError(f"not valid JSON ({error.msg} at line {error.lineno})", str(file)) from None
+    except RecursionError:
+        raise InputError("not a JSON file (nested too deeply)", str(file)) from None
     try:
         if isinstance(obj, dict) and "solutions" in obj:
             if not isinstance(obj["solutions"], list):

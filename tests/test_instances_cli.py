@@ -182,7 +182,15 @@ def test_show_bad_path_or_output_leaves_no_file(capsys, tmp_path, base_file):
     outside.write_text('{"cells": [[2, 2], [99, 3]], "levels": [1, 1]}')
     assert_one_line_error(*run(capsys, "instances", "show", base_file, "--out", out, "--path", outside), "outside")
     assert_one_line_error(*run(capsys, "instances", "show", base_file, "--out", tmp_path / "fig.gif"), ".png")
-    assert set(tmp_path.iterdir()) == before | {outside}
+    huge = tmp_path / "huge.json"
+    huge.write_text('{"cells": [[2, 2], [%d, 3]], "levels": [1, 1]}' % 2**63)
+    assert_one_line_error(*run(capsys, "instances", "show", base_file, "--out", out, "--path", huge),
+                          "huge.json", "outside the 64-bit integer range")
+    deep = tmp_path / "deep.json"
+    deep.write_text("[" * 100_000 + "]" * 100_000)
+    assert_one_line_error(*run(capsys, "instances", "show", base_file, "--out", out, "--path", deep),
+                          "deep.json", "nested too deeply")
+    assert set(tmp_path.iterdir()) == before | {outside, huge, deep}
 
 
 # -- bad test-case files, through every command that reads one --------------------------------

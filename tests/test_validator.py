@@ -105,3 +105,17 @@ def test_unwritable_or_unreadable_places_are_one_line_errors(command, tmp_path, 
     assert main(args) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "error:" in err
+
+
+@pytest.mark.parametrize("text, words", [
+    ('{"cells": [[1, 1], [%d, 2]], "levels": [1, 1]}' % 2**64, f'"cells" holds {2**64}, outside the 64-bit'),
+    ('{"cells": [[1, 1], [1, 2]], "levels": [1, %d]}' % 2**63, f'"levels" holds {2**63}, outside the 64-bit'),
+    ("[" * 100_000 + "]" * 100_000, "not a JSON file (nested too deeply)")])
+def test_a_path_file_beyond_what_is_read_is_a_one_line_error(text, words, tmp_path, capsys):
+    from tests.conftest import public_file
+
+    file = tmp_path / "p.json"
+    file.write_text(text)
+    assert main(["evaluate", "--instance", str(public_file("TestCase1_1")), "--path", str(file)]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and len(err.strip().splitlines()) == 1 and words in err and str(file) in err
