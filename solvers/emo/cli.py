@@ -10,7 +10,7 @@ from instances.errors import InputError
 from instances.model import Instance
 from solvers.emo.algorithms import ALGORITHMS
 from solvers.emo.run import MODES, check_budget, default_config, solve
-from solvers.exact.front import read_front
+from solvers.exact.front import FRONT_RTOL, read_front
 from solvers.indicators import box_for
 from solvers.objectives import OBJECTIVES
 
@@ -63,12 +63,25 @@ def read_reference(file, instance: Instance) -> tuple[np.ndarray, bool]:
     return front.points, front.exact
 
 
+def check_reference_ideal(file, points: np.ndarray, ideal: np.ndarray) -> None:
+    """Refuse a reference front with a point better than the instance's ideal point (the exact
+    single-objective optima) by more than FRONT_RTOL in some objective: no path reaches it."""
+    ideal = np.asarray(ideal, dtype=float)
+    below = points < ideal - FRONT_RTOL * np.maximum(np.abs(ideal), 1e-300)
+    if below.any():
+        i, j = np.argwhere(below)[0]
+        raise InputError(f"solution {i} has {OBJECTIVES[j]} {points[i, j]!r}, below the least "
+                         f"{OBJECTIVES[j]} of any path of the instance ({ideal[j]!r})", str(file))
+
+
 def run_solve(args):
     config = _config(args)
     check_budget(args.evaluations, config)
     instance = load(args.instance)
     reference, exact = read_reference(args.reference, instance) if args.reference else (None, False)
     box = box_for(instance, reference if exact else None)  # a non-exact front's nadir is no ruler
+    if reference is not None:
+        check_reference_ideal(args.reference, reference, box.ideal)
     result = solve(instance, config, args.evaluations, args.seed, box=box, reference=reference,
                    progress=not args.quiet)
     record = {"file": str(args.reference), "exact": exact} if args.reference else None

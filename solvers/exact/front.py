@@ -100,6 +100,8 @@ def read_front(file, instance_name: str | None = None) -> FrontFile:
         raise InputError("no such file", str(file)) from None
     except (OSError, ValueError) as error:
         raise InputError(f"not a JSON file ({error})", str(file)) from None
+    except RecursionError:
+        raise InputError("not a JSON file (nested too deeply)", str(file)) from None
     if not isinstance(obj, dict) or not isinstance(obj.get("solutions"), list):
         raise InputError('not a front file (an object with a "solutions" list)', str(file))
     name = obj.get("instance")
@@ -114,6 +116,10 @@ def read_front(file, instance_name: str | None = None) -> FrontFile:
         points = np.array([[float(s[o]) for o in OBJECTIVES] for s in obj["solutions"]], dtype=float)
     except (KeyError, TypeError, ValueError):
         raise InputError("every solution needs numeric length, energy and risk", str(file)) from None
+    if not np.all(np.isfinite(points)):
+        i, j = np.argwhere(~np.isfinite(points))[0]
+        raise InputError(f"solution {i} has {OBJECTIVES[j]} {points[i, j]}: objective values must be finite",
+                         str(file))
     method = str(obj.get("method", ""))
     exact = (obj.get("exact") is True and sorted(objectives) == sorted(OBJECTIVES)
              and method not in INCOMPLETE_METHODS)
