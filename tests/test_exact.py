@@ -332,6 +332,11 @@ def test_read_front_names_the_file_and_the_problem(tmp_path, content, message):
     (["--objectives", "risk,risk"], "objectives repeat"),
     (["--method", "milp", "--weights", "1,x"], "--weights must be numbers"),
     (["--method", "milp", "--objectives", "length,risk", "--weights", "1"], "--weights needs 2 numbers"),
+    (["--time-limit", "nan"], "--time-limit must be a finite positive number of seconds, got nan"),
+    (["--time-limit", "inf"], "--time-limit must be a finite positive number of seconds, got inf"),
+    (["--time-limit", "0"], "--time-limit must be a finite positive number of seconds"),
+    (["--weights", "1,1"], "--weights applies to --method milp only, not --method front"),
+    (["--method", "supported", "--weights", "1,1"], "--weights applies to --method milp only"),
 ])
 def test_cli_bad_arguments(tiny_file, tmp_path, capsys, argv, message):
     out = tmp_path / "front.json"

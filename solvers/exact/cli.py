@@ -58,8 +58,10 @@ def run_exact(args):
     from solvers.exact.pareto import parse_objectives, pareto_front
 
     objectives = parse_objectives(args.objectives, least=1 if args.method == "milp" else 2)
-    if args.time_limit is not None and args.time_limit <= 0:
-        raise InputError("--time-limit must be positive")
+    if args.time_limit is not None and not (np.isfinite(args.time_limit) and args.time_limit > 0):
+        raise InputError(f"--time-limit must be a finite positive number of seconds, got {args.time_limit}")
+    if args.weights is not None and args.method != "milp":
+        raise InputError(f"--weights applies to --method milp only, not --method {args.method}")
     if args.max_labels is not None and args.max_labels <= 0:
         raise InputError("--max-labels must be positive")
     if args.n_weights < 1:
