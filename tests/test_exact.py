@@ -300,13 +300,25 @@ def test_only_a_complete_method_reads_as_exact(tiny_file, tmp_path):
     assert front.method == "supported" and not front.exact and front.points.shape[1] == 3
 
 
-def test_cli_milp_is_one_optimum_not_a_front(tiny_file, tmp_path, capsys):
+def test_cli_milp_is_one_optimum_not_a_front(tiny_file, tmp_path, capfd):
     out = tmp_path / "milp.json"
     assert run_cli("exact", "--instance", str(tiny_file), "--objectives", "length,energy,risk",
                    "--method", "milp", "--out", str(out), "--quiet") == 0
-    assert capsys.readouterr().out == ""
+    assert capfd.readouterr().out == ""
     obj = json.loads(out.read_text())
     assert obj["exact"] is False and obj["stats"]["optimal"] is True and len(obj["solutions"]) == 1
+
+
+def test_milp_quiet_prints_nothing_on_stdout_in_a_fresh_process(tiny_file, tmp_path):
+    import subprocess
+    import sys
+
+    out = tmp_path / "milp.json"  # HiGHS prints its banner once per process: a new one would show it
+    done = subprocess.run([sys.executable, "-m", "flyover", "exact", "--instance", str(tiny_file), "--objectives",
+                           "length,risk", "--method", "milp", "--out", str(out), "--quiet"],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0 and done.stdout == "" and "HiGHS" not in done.stderr
+    assert json.loads(out.read_text())["stats"]["optimal"] is True
 
 
 @pytest.mark.parametrize("content,message", [

@@ -21,7 +21,11 @@ subtour elimination beyond that is needed: the move set makes longer subtours im
 
 from __future__ import annotations
 
+import ctypes
+import os
+import sys
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import highspy
@@ -250,6 +254,34 @@ def _build(instance: Instance, objectives: Objectives, weights, epsilon, tighten
 
 # -- solving -------------------------------------------------------------------------------------
 
+@contextmanager
+def _c_stdout_silenced():
+    """Send what C code writes on file descriptor 1 to the null device for the block."""
+    try:
+        sys.stdout.flush()
+        _flush_c_stdio()
+        saved = os.dup(1)
+    except (OSError, ValueError):  # no usable descriptor 1: nothing to silence
+        yield
+        return
+    null = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(null, 1)
+        yield
+    finally:
+        _flush_c_stdio()
+        os.dup2(saved, 1)
+        os.close(saved)
+        os.close(null)
+
+
+def _flush_c_stdio() -> None:
+    try:
+        ctypes.CDLL(None).fflush(None)
+    except (OSError, AttributeError):
+        pass
+
+
 def solve_milp(instance: Instance, weights=None, epsilon: dict | None = None, time_limit: float = 60.0,
                objectives: Objectives | None = None, tighten: bool = True) -> MilpResult:
     """Minimise sum_i weights_i Z_i (default: all 1) subject to Z_name <= epsilon[name].
@@ -265,7 +297,8 @@ def solve_milp(instance: Instance, weights=None, epsilon: dict | None = None, ti
             raise InputError(f"unknown objective {name!r} in epsilon")
     objectives = objectives or Objectives(instance)
     matrix, cost, lower, upper, row_lo, row_hi, integer, step, decode = _build(instance, objectives, weights, epsilon, tighten)
-    highs = highspy.Highs()
+    with _c_stdout_silenced():  # HiGHS prints its banner on creation, before any option applies
+        highs = highspy.Highs()
     highs.setOptionValue("output_flag", False)
     highs.setOptionValue("time_limit", float(time_limit))
     highs.setOptionValue("mip_rel_gap", 0.0)
