@@ -17,19 +17,20 @@ os.umask(_UMASK)
 
 def check_output(path) -> Path:
     """Fail early, before any work, if ``path`` cannot be written: it is a directory, or its
-    folder cannot be made or written. Missing folders are created."""
+    nearest existing folder is a file or not writable. Nothing is created: the missing folders
+    are made only when the file is written (``atomic_path``)."""
     path = Path(path)
     if path.is_dir():
         raise InputError("is a directory, not a file", str(path))
-    blocking = next((p for p in path.parents if p.exists()), None)
-    if blocking is not None and not blocking.is_dir():
-        raise InputError(f"cannot create its folder: {blocking} is a file", str(path))
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-    except OSError as error:
-        raise InputError(f"cannot create its folder: {error.strerror or error}", str(path)) from None
-    if not os.access(path.parent, os.W_OK):
-        raise InputError("its folder is not writable", str(path))
+    existing = next((p for p in path.parents if p.exists()), None)
+    if existing is None:  # not even the root or the working folder: let the write report it
+        return path
+    if not existing.is_dir():
+        raise InputError(f"cannot create its folder: {existing} is a file", str(path))
+    if not os.access(existing, os.W_OK | os.X_OK):
+        if existing == path.parent:
+            raise InputError("its folder is not writable", str(path))
+        raise InputError(f"cannot create its folder: {existing} is not writable", str(path))
     return path
 
 
@@ -37,6 +38,10 @@ def check_output(path) -> Path:
 def atomic_path(path):
     """Yield a temporary path next to ``path``; move it into place only if the block succeeds."""
     path = check_output(path)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise InputError(f"cannot create its folder: {error.strerror or error}", str(path)) from None
     try:
         fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent)
     except OSError as error:

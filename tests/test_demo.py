@@ -33,3 +33,11 @@ def test_demo_refuses_a_seed_outside_the_generator_range(tmp_path, capsys, seed)
     err = capsys.readouterr().err.strip()
     assert "--seed must be between 0 and 2**32 - 1" in err and "\n" not in err
     assert not out.exists()
+
+
+def test_demo_with_a_missing_instance_leaves_no_output_folder(tmp_path, capsys):
+    out = tmp_path / "new" / "demo"
+    assert main(["demo", "--instance", str(tmp_path / "missing.mat"), "--out-dir", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "missing.mat" in err and "\n" not in err
+    assert list(tmp_path.iterdir()) == []

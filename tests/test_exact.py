@@ -383,3 +383,32 @@ def test_dijkstra_kernel_matches_scipy():
         for v in reached[:50]:  # the predecessor lies on an arc into v of matching cost
             arcs = np.flatnonzero((graph.aug_target == v) & (source == pred[v]))
             assert np.any(np.isclose(dist[pred[v]] + plain_cost[graph.aug_edge[arcs]], dist[v], rtol=1e-12))
+
+
+def test_a_refused_input_leaves_no_output_folder(tmp_path, capsys):
+    out = tmp_path / "newdir" / "deeper" / "x.json"
+    assert run_cli("exact", "--instance", str(tmp_path / "missing.mat"), "--out", str(out), "--quiet") == 2
+    err = capsys.readouterr().err.strip()
+    assert "missing.mat" in err and len(err.splitlines()) == 1
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_an_output_below_a_file_or_a_read_only_folder_is_refused_before_any_work(tmp_path, capsys):
+    import os
+
+    blocked = tmp_path / "a-file"
+    blocked.write_text("")
+    assert run_cli("exact", "--instance", str(tmp_path / "missing.mat"), "--out", str(blocked / "d" / "x.json")) == 2
+    assert f"cannot create its folder: {blocked} is a file" in capsys.readouterr().err
+    locked = tmp_path / "locked"
+    locked.mkdir()
+    locked.chmod(0o500)
+    try:
+        if os.access(locked, os.W_OK):
+            pytest.skip("running with permissions that write any folder")
+        assert run_cli("exact", "--instance", str(tmp_path / "missing.mat"), "--out", str(locked / "d" / "x.json")) == 2
+        err = capsys.readouterr().err.strip()
+        assert f"cannot create its folder: {locked} is not writable" in err and len(err.splitlines()) == 1
+        assert list(locked.iterdir()) == []
+    finally:
+        locked.chmod(0o700)

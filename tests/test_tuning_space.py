@@ -130,6 +130,12 @@ def test_command_line_errors_are_one_line(tmp_path, capsys):
         err = capsys.readouterr().err
         assert words in err and err.count("\n") == 1, err
     assert not (tmp_path / "t.json").exists()
+    run_dir = tmp_path / "new" / "run"
+    assert main(["tune", "--algorithm", "nsga2", "--instances", str(tmp_path / "missing.mat"), "--evaluations", "500",
+                 "--workers", "1", "--run-dir", str(run_dir), "--out", str(tmp_path / "out" / "t.json")]) == 2
+    err = capsys.readouterr().err
+    assert "no such instance file" in err and err.count("\n") == 1
+    assert not (tmp_path / "new").exists() and not (tmp_path / "out").exists()
 
 
 # ---- seeds --------------------------------------------------------------------------------------

@@ -231,7 +231,7 @@ def test_a_malformed_scheduler_address_is_one_line(instances, tmp_path, capsys):
                  "--out", str(out)])
     err = capsys.readouterr().err
     assert code == 2 and "cannot use the Dask scheduler notaurl" in err and err.count("\n") == 1, err
-    assert not out.exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["params.yaml"]  # no TUNED.json, no run folder
 
 
 def _params(folder: Path) -> Path:

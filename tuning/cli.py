@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import shutil
 import sys
 from pathlib import Path
 
@@ -64,7 +65,12 @@ def run_tune(args) -> int:
         references=tuple(str(Path(p).resolve()) for p in args.references),
         seen_fronts=str(Path(args.seen_fronts).resolve()) if args.seen_fronts else None,
         smac_seed=args.smac_seed, workers=args.workers, dask_scheduler=args.dask_scheduler)
-    result = tune(settings, out=out, progress=not args.quiet, verbose=args.verbose)
+    new_folders = [Path(f) for f in (settings.run_dir, settings.seen_fronts) if f and not Path(f).exists()]
+    try:
+        result = tune(settings, out=out, progress=not args.quiet, verbose=args.verbose)
+    except InputError:
+        _remove_unused(new_folders)  # refused input (a scheduler found unusable, say) leaves no folder behind
+        raise
     if result.hv_all_zero:
         print(f"flyover tune: warning: {HV_ZERO_WARNING}", file=sys.stderr)
     if not args.quiet:
@@ -74,6 +80,16 @@ def run_tune(args) -> int:
               f"mu {'1/length' if best.config['mu'] is None else format(best.config['mu'], '.4f')} "
               f"(HV {100 * best.indicators['hv_ratio']:.2f}%, IGD+ {best.indicators['igd_plus']:.4f}) -> {out}")
     return 0
+
+
+def _remove_unused(folders) -> None:
+    """Remove the folders this tuning made, unless one holds a finished trial worth resuming."""
+    from tuning.resume import JOURNAL
+
+    if any(journal.stat().st_size > 0 for folder in folders for journal in folder.rglob(JOURNAL)):
+        return
+    for folder in folders:
+        shutil.rmtree(folder, ignore_errors=True)
 
 
 def read_ranges(params: str | None) -> dict:
