@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 
 from flyover.io import check_output
@@ -54,13 +55,29 @@ def main(argv=None) -> int:
     try:
         if getattr(args, "out", None):  # refuse an unwritable output before any work
             check_output(args.out)
-        return int(args.run(args) or 0)
+        code = int(args.run(args) or 0)
+        sys.stdout.flush()  # a closed pipe shows here, not at exit
+        return code
+    except BrokenPipeError:  # the reader stopped early (``flyover plan | head -1``): stop quietly
+        _stdout_to_null()
+        return 141  # 128 + SIGPIPE, as a command the pipe had stopped
     except InputError as error:
         print(f"flyover {args.command}: error: {error}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f"flyover {args.command}: interrupted", file=sys.stderr)
         return 130
+
+
+def _stdout_to_null() -> None:
+    """Point stdout at the null device, so that the interpreter's last flush at exit cannot fail
+    on the closed pipe again."""
+    try:
+        null = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(null, sys.stdout.fileno())
+        os.close(null)
+    except (AttributeError, OSError, ValueError):  # stdout is no file (captured, replaced)
+        pass
 
 
 if __name__ == "__main__":

@@ -87,3 +87,14 @@ def test_select_profile_writes_atomically(tmp_path, monkeypatch):
     monkeypatch.setattr(flyover.io, "atomic_path", spy)
     select_profile(file, "paper")
     assert used == [file] and file.read_text() == "profile: paper\n"
+
+
+def test_plan_into_a_closed_pipe_stops_quietly():
+    import subprocess
+    import sys
+
+    process = subprocess.Popen([sys.executable, "-m", "flyover", "plan"], cwd=ROOT, stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE)
+    process.stdout.close()  # the reader is gone before the first line, as after ``| head -0``
+    _, err = process.communicate(timeout=120)
+    assert process.returncode == 141 and err == b""
