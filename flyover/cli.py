@@ -10,6 +10,9 @@ import sys
 from flyover.io import check_output
 from instances.errors import InputError
 
+DESCRIPTION = ("Multi-objective UAV path planning: test cases, exact and evolutionary solvers, tuning "
+               "and the study's reports, one sub-command each.")
+
 # Modules that add sub-commands; each has ``register(subparsers)``.
 COMMAND_MODULES = (
     "instances.cli",
@@ -30,7 +33,7 @@ class Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = Parser(prog="flyover", description=__doc__)
+    parser = Parser(prog="flyover", description=DESCRIPTION)
     parser.add_argument("--version", action="version", version=f"flyover {_version()}")
     subparsers = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
     for name in COMMAND_MODULES:

@@ -20,9 +20,14 @@ from solvers.objectives import OBJECTIVES, Objectives, violations
 from solvers.paths import Path
 
 
+DESCRIPTION = ("A first thing to run. Generates (or loads) a small instance, draws random feasible paths by "
+               "the paper's initialisation, evaluates and validates them, compares them with the exact "
+               "single-objective optima, and draws the best of them on the obstacle map.")
+
+
 def register(subparsers):
     cmd = subparsers.add_parser("demo", help="a first run: random feasible paths on a small instance, drawn",
-                                description=__doc__)
+                                description=DESCRIPTION)
     cmd.add_argument("--instance", help="a .mat test case (default: a generated 50x50 instance)")
     cmd.add_argument("--paths", type=int, default=5, help="random paths to draw (default 5)")
     cmd.add_argument("--seed", type=int, default=0)

@@ -41,3 +41,13 @@ def test_demo_with_a_missing_instance_leaves_no_output_folder(tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     assert "missing.mat" in err and "\n" not in err
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("argv", [[], ["demo"], ["instances"], ["instances", "generate"], ["evaluate"], ["exact"],
+                                  ["solve"], ["tune"], ["plan"]])
+def test_help_is_plain_text(capsys, argv):
+    with pytest.raises(SystemExit) as exit_info:
+        main([*argv, "--help"])
+    out = capsys.readouterr().out
+    assert exit_info.value.code == 0 and "usage:" in out
+    assert "``" not in out and ":class:" not in out
