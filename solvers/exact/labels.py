@@ -4,6 +4,10 @@ the CSR arrays of the augmented state graph.
 
 Written by hand because no maintained Python library does multi-objective label setting on a
 graph of this size; the kernels are plain array loops so numba compiles them (cached on disk).
+NAMOA*dr and its helpers (and the staircase helpers BOA* shares) are compiled without numba's
+reference counting (``_nrt=False``): they never allocate, and the atomic increments and
+decrements of array reference counts that numba otherwise emits around every helper call took
+a sixth of the tri-objective search time (TestCase2_1: 29 s -> 24 s).
 A kernel runs until the open list is empty or ``max_pops`` labels have been popped, and returns a
 status; it never allocates: when an array is full it returns and the caller (pareto.py) grows it
 and calls again, and the caller checks the time budget between calls. The search state lives in
@@ -113,7 +117,7 @@ def _doubled(array: np.ndarray) -> np.ndarray:
 
 # -- 2-D non-dominated sets in a shared pool (NAMOA*dr) ----------------------------------------
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _upper(pool, start, size, a):
     """Number of elements with first coordinate <= a (they are sorted by it)."""
     lo, hi = 0, size
@@ -126,7 +130,7 @@ def _upper(pool, start, size, a):
     return lo
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _dominated(pool, fstart, fsize, node, a, b):
     """Is (a, b) no better than an element of ``node``'s staircase (sorted by a, b decreasing)?"""
     size = fsize[node]
@@ -136,7 +140,7 @@ def _dominated(pool, fstart, fsize, node, a, b):
     return k > 0 and pool[fstart[node] + k - 1, 1] <= b
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _insert(pool, fstart, fsize, fcap, c, node, a, b):
     """Insert (a, b), known not to be dominated, removing the elements it dominates."""
     start, size = fstart[node], fsize[node]
@@ -178,7 +182,7 @@ def _insert(pool, fstart, fsize, fcap, c, node, a, b):
 RECENT = 4  # generated labels remembered per node by NAMOA*dr's cheap dominance filter
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, _nrt=False, inline="always")
 def _recent_dominates(recent, node, a, b, d):
     for i in range(node * RECENT, node * RECENT + RECENT):
         if recent[i, 0] <= a and recent[i, 1] <= b and recent[i, 2] <= d:
@@ -409,7 +413,7 @@ def boa_star(indptr, target, edge, costs, h, is_goal, max_degree, max_pops,
 # dominance, checked by a scan of the node's list on insertion); the heap holds the nodes keyed
 # by the f of their first open label, as in the BOA* above.
 
-@njit(cache=True, inline="always")
+@njit(cache=True, _nrt=False, inline="always")
 def _key3_less(k, a, b):
     for d in range(3):
         if k[a, d] < k[b, d]:
@@ -419,7 +423,7 @@ def _key3_less(k, a, b):
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _heap3_up(heap, pos, k, i):
     node = heap[i]
     while i > 0:
@@ -433,7 +437,7 @@ def _heap3_up(heap, pos, k, i):
     pos[node] = i
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _heap3_down(heap, pos, k, i, size):
     node = heap[i]
     while True:
@@ -452,7 +456,7 @@ def _heap3_down(heap, pos, k, i, size):
     pos[node] = i
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, _nrt=False, inline="always")
 def _lex_less3(pool, i, a, b, d):
     return pool[i, 0] < a or (pool[i, 0] == a and (pool[i, 1] < b or (pool[i, 1] == b and pool[i, 2] < d)))
 
@@ -460,7 +464,7 @@ def _lex_less3(pool, i, a, b, d):
 SCAN = 8  # open labels compared with a new one on each side of its place (the filter is optional)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _lex_position(opool, start, size, a, b, d):
     """Number of the node's open labels lexicographically less than (a, b, d)."""
     lo, hi = 0, size
@@ -473,7 +477,7 @@ def _lex_position(opool, start, size, a, b, d):
     return lo
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _open_dominated3(opool, ostart, osize, node, a, b, d):
     """Is one of the SCAN open labels of ``node`` just before (a, b, d) in lexicographic order
     no worse than it? (Only labels lexicographically no greater can be.)"""
@@ -485,7 +489,7 @@ def _open_dominated3(opool, ostart, osize, node, a, b, d):
     return p < osize[node] and opool[start + p, 0] == a and opool[start + p, 1] == b and opool[start + p, 2] == d
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _open_insert3(opool, opar, ostart, osize, ocap, c, node, a, b, d, parent):
     """Insert (a, b, d) in the node's lexicographically sorted open list unless one of the SCAN
     labels before it (or an equal one) is no worse; of the SCAN labels after it, drop those it
@@ -532,7 +536,7 @@ def _open_insert3(opool, opar, ostart, osize, ocap, c, node, a, b, d, parent):
     return 1 if p == 0 else 2
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def namoa_dr(indptr, target, edge, costs, h, is_goal, max_degree, max_pops,
                    c, nheap, npos, keys, lnode, lparent, sol_label, sol_g,
                    fstart, fsize, fcap, pool, recent, opool, opar, ostart, osize, ocap):
