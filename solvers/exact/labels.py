@@ -18,8 +18,9 @@ to the goal, consistent). BOA*: a label at node n survives if its g2 is below ev
 at n before and its f2 below every goal solution's. NAMOA*dr: labels popped earlier at the same
 node are lexicographically no greater, so dominance needs only the last two objectives: each node
 keeps the 2-D non-dominated set of (g2, g3) popped there (sorted by g2) and the goal keeps one
-of (f2, f3); both are checked by binary search. Equal vectors count as dominated (one path per
-cost vector is kept).
+of (f2, f3); both are checked by binary search, after a test of the staircase's corners (kept
+per node in one row of ``fmeta``) that decides most cases without touching the segment. Equal
+vectors count as dominated (one path per cost vector is kept).
 
 The open list holds at most one entry per node (as in the bi-objective Dijkstra of Maristany de
 las Casas et al. 2021): each node keeps its open labels sorted, in a segment of a shared pool,
@@ -59,6 +60,10 @@ class SearchState:
         self.fcap = np.zeros(n_nodes + 1, dtype=np.int64)
         self.pool = np.zeros((pool_cap, 2))
         self.recent = np.full((n_nodes * RECENT, 3), np.inf) if dims == 3 else np.zeros((0, 3))
+        # NAMOA*dr, per node (the last row the goal's): the g1 of the last label expanded there
+        # and the staircase's corners (least a, greatest a, least b), so most dominance tests
+        # need neither the segment nor its offsets
+        self.fmeta = np.full((n_nodes + 1 if dims == 3 else 0, 4), np.inf)
         # the open list: a heap of nodes keyed by the f of their first open label
         self.heap = np.zeros(n_nodes, dtype=np.int64)
         self.npos = np.full(n_nodes, -1, dtype=np.int64)
@@ -138,6 +143,33 @@ def _dominated(pool, fstart, fsize, node, a, b):
         return False
     k = _upper(pool, fstart[node], size, a)
     return k > 0 and pool[fstart[node] + k - 1, 1] <= b
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def _dominated_c(pool, fstart, fsize, fmeta, node, a, b):
+    """:func:`_dominated` that first decides from the staircase's corners in ``fmeta`` (least
+    first coordinate, greatest first coordinate, least second coordinate; inf when empty)."""
+    if a < fmeta[node, 1] or b < fmeta[node, 3]:  # (also when the staircase is empty)
+        return False
+    if a >= fmeta[node, 2]:  # the last element (least b) has a no greater
+        return True
+    start = fstart[node]
+    lo, hi = 0, fsize[node]
+    while lo < hi:
+        mid = (lo + hi) >> 1
+        if pool[start + mid, 0] <= a:
+            lo = mid + 1
+        else:
+            hi = mid
+    return pool[start + lo - 1, 1] <= b
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def _insert_c(pool, fstart, fsize, fcap, fmeta, c, node, a, b):
+    """:func:`_insert` that keeps the staircase's corners in ``fmeta`` up to date."""
+    _insert(pool, fstart, fsize, fcap, c, node, a, b)
+    start, last = fstart[node], fstart[node] + fsize[node] - 1
+    fmeta[node, 1], fmeta[node, 2], fmeta[node, 3] = pool[start, 0], pool[last, 0], pool[last, 1]
 
 
 @njit(cache=True, _nrt=False)
@@ -492,13 +524,16 @@ def _open_dominated3(opool, ostart, osize, node, a, b, d):
 @njit(cache=True, _nrt=False)
 def _open_insert3(opool, opar, ostart, osize, ocap, c, node, a, b, d, parent):
     """Insert (a, b, d) in the node's lexicographically sorted open list unless one of the SCAN
-    labels before it (or an equal one) is no worse; of the SCAN labels after it, drop those it
-    dominates. Returns 1 if it is now first, 2 if elsewhere, 0 if dominated. Labels missed by
+    labels before it (or an equal one) is no worse (the test of :func:`_open_dominated3`, on the
+    one binary search); of the SCAN labels after it, drop those it dominates. Returns 1 if it is now first, 2 if elsewhere, 0 if dominated. Labels missed by
     the bounded scans are dropped when popped instead (the labels that cover them pop first)."""
-    if _open_dominated3(opool, ostart, osize, node, a, b, d):
-        return 0
     start, size = ostart[node], osize[node]
     p = _lex_position(opool, start, size, a, b, d)
+    for i in range(start + p - 1, max(start - 1, start + p - 1 - SCAN), -1):
+        if opool[i, 1] <= b and opool[i, 2] <= d:
+            return 0
+    if p < size and opool[start + p, 0] == a and opool[start + p, 1] == b and opool[start + p, 2] == d:
+        return 0
     end = min(size, p + SCAN)
     kept = p
     for i in range(p, end):
@@ -539,7 +574,7 @@ def _open_insert3(opool, opar, ostart, osize, ocap, c, node, a, b, d, parent):
 @njit(cache=True, _nrt=False)
 def namoa_dr(indptr, target, edge, costs, h, is_goal, max_degree, max_pops,
                    c, nheap, npos, keys, lnode, lparent, sol_label, sol_g,
-                   fstart, fsize, fcap, pool, recent, opool, opar, ostart, osize, ocap):
+                   fstart, fsize, fcap, fmeta, pool, recent, opool, opar, ostart, osize, ocap):
     """Tri-objective NAMOA* with dimensionality reduction and one heap entry per node. Returns
     a status.
 
@@ -547,7 +582,18 @@ def namoa_dr(indptr, target, edge, costs, h, is_goal, max_degree, max_pops,
     or the goal's (f2, f3) set covers it, when an open label of its node is no worse (open
     labels it dominates are removed), and, for a state entered northwards or southwards, when
     an open label of the same state with heading 0 (which has every continuation) or one of
-    the last RECENT labels generated there is no worse."""
+    the last RECENT labels generated there is no worse, or when a label expanded there is (only
+    tested when the label's g1 is no less than that of the twin's last expanded label, so that
+    the twin's 2-D staircase decides it: its labels all have a g1 no greater). A popped label is
+    tested again in the same ways. Before the node's open segment is searched, the last RECENT
+    labels generated at the node itself are compared with the new one (a label among them that
+    has left the open list was expanded or is dominated by one that was or is open, so this
+    drops nothing the open-list test would keep). After a pop, the labels now first in the
+    node's segment that these tests drop (the staircases only grow) are taken out before the
+    heap is updated, so they cost no heap operation each.
+
+    The goal's staircase is tested before the node's: it is in cache and rejects more
+    (on TestCase2_1 it rejects 51 % of the relaxations, the node's 40 %)."""
     goal = len(fstart) - 1
     while c[HEAP_SIZE] > 0:
         if c[POPS] >= max_pops:
@@ -561,14 +607,40 @@ def namoa_dr(indptr, target, edge, costs, h, is_goal, max_degree, max_pops,
         if c[OPOOL_USED] + max_degree * 2 * max(c[OMAX_CAP], 4) + 8 > len(opool):
             return GROW_OPEN
         node = nheap[0]
+        twin = node - node % 3
         i = ostart[node]
         g1, g2, g3, parent = opool[i, 0], opool[i, 1], opool[i, 2], opar[i]
         ostart[node] += 1
         ocap[node] -= 1
         osize[node] -= 1
+        c[POPS] += 1
+        h1, h2 = h[node, 1], h[node, 2]
+        expand = not (_dominated_c(pool, fstart, fsize, fmeta, goal, g2 + h1, g3 + h2)
+                      or _dominated_c(pool, fstart, fsize, fmeta, node, g2, g3)
+                      or (twin != node and g1 >= fmeta[twin, 0]
+                          and _dominated_c(pool, fstart, fsize, fmeta, twin, g2, g3)))
+        if expand:
+            fmeta[node, 0] = g1
+            _insert_c(pool, fstart, fsize, fcap, fmeta, c, node, g2, g3)
+            if is_goal[node]:
+                _insert_c(pool, fstart, fsize, fcap, fmeta, c, goal, g2, g3)
+        # the next open labels of the node that would be dropped when popped leave now
+        while osize[node] > 0 and c[POPS] < max_pops:
+            j = ostart[node]
+            a1, a2, a3 = opool[j, 0], opool[j, 1], opool[j, 2]
+            if not (_dominated_c(pool, fstart, fsize, fmeta, goal, a2 + h1, a3 + h2)
+                    or _dominated_c(pool, fstart, fsize, fmeta, node, a2, a3)
+                    or (twin != node and a1 >= fmeta[twin, 0]
+                        and _dominated_c(pool, fstart, fsize, fmeta, twin, a2, a3))):
+                break
+            ostart[node] += 1
+            ocap[node] -= 1
+            osize[node] -= 1
+            c[POPS] += 1
         if osize[node] > 0:
+            j = ostart[node]
             for x in range(3):
-                keys[node, x] = opool[i + 1, x] + h[node, x]
+                keys[node, x] = opool[j, x] + h[node, x]
             _heap3_down(nheap, npos, keys, 0, c[HEAP_SIZE])
         else:
             c[HEAP_SIZE] -= 1
@@ -577,11 +649,8 @@ def namoa_dr(indptr, target, edge, costs, h, is_goal, max_degree, max_pops,
                 nheap[0] = nheap[c[HEAP_SIZE]]
                 npos[nheap[0]] = 0
                 _heap3_down(nheap, npos, keys, 0, c[HEAP_SIZE])
-        c[POPS] += 1
-        if (_dominated(pool, fstart, fsize, node, g2, g3)
-                or _dominated(pool, fstart, fsize, goal, g2 + h[node, 1], g3 + h[node, 2])):
+        if not expand:
             continue
-        _insert(pool, fstart, fsize, fcap, c, node, g2, g3)
         label = c[N_CLOSED]
         lnode[label], lparent[label] = node, parent
         c[N_CLOSED] += 1
@@ -589,24 +658,27 @@ def namoa_dr(indptr, target, edge, costs, h, is_goal, max_degree, max_pops,
             sol_label[c[N_SOL]] = label
             sol_g[c[N_SOL], 0], sol_g[c[N_SOL], 1], sol_g[c[N_SOL], 2] = g1, g2, g3
             c[N_SOL] += 1
-            _insert(pool, fstart, fsize, fcap, c, goal, g2, g3)
             continue
         for e in range(indptr[node], indptr[node + 1]):
             t = target[e]
             k = edge[e]
             n2, n3 = g2 + costs[k, 1], g3 + costs[k, 2]
-            if _dominated(pool, fstart, fsize, t, n2, n3):
-                continue
             f2, f3 = n2 + h[t, 1], n3 + h[t, 2]
-            if f2 == np.inf or _dominated(pool, fstart, fsize, goal, f2, f3):
+            if f2 == np.inf or _dominated_c(pool, fstart, fsize, fmeta, goal, f2, f3):
+                continue
+            if _dominated_c(pool, fstart, fsize, fmeta, t, n2, n3):
                 continue
             n1 = g1 + costs[k, 0]
-            twin = t - t % 3
-            if twin != t:  # heading 0 at the same state has every continuation of t
-                if _recent_dominates(recent, twin, n1, n2, n3):
+            t0 = t - t % 3
+            if t0 != t:  # heading 0 at the same state has every continuation of t
+                if _recent_dominates(recent, t0, n1, n2, n3):
                     continue
-                if _open_dominated3(opool, ostart, osize, twin, n1, n2, n3):
+                if _open_dominated3(opool, ostart, osize, t0, n1, n2, n3):
                     continue
+                if n1 >= fmeta[t0, 0] and _dominated_c(pool, fstart, fsize, fmeta, t0, n2, n3):
+                    continue
+            if _recent_dominates(recent, t, n1, n2, n3):
+                continue
             where = _open_insert3(opool, opar, ostart, osize, ocap, c, t, n1, n2, n3, label)
             if where == 0:
                 continue

@@ -115,7 +115,7 @@ def _kernel_call(graph, costs, heuristics, is_goal, max_degree, limit, s: L.Sear
                                 s.sol_g, s.g2min, s.fstart, s.fsize, s.fcap, s.pool, s.opool, s.opar, s.ostart,
                                 s.osize, s.ocap)
     return L.namoa_dr(*graph_arrays, s.heap, s.npos, s.keys, s.lnode, s.lparent, s.sol_label, s.sol_g,
-                            s.fstart, s.fsize, s.fcap, s.pool, s.recent, s.opool, s.opar, s.ostart, s.osize,
+                            s.fstart, s.fsize, s.fcap, s.fmeta, s.pool, s.recent, s.opool, s.opar, s.ostart, s.osize,
                             s.ocap)
 
 
