@@ -10,8 +10,8 @@ The model, from measurements on the development machine (2 cores, shared, 2026-1
   150x150, 17 s at 250x250, modelled as 0.8 s x (cells / 2,500) ** 1.05 (a little above, for the
   process's own start); the evaluation's and the tuning's 2 workers each pay it once per instance;
 - a supported-points front costs about one box per eight weight vectors (16.9 s for 20 at
-  150x150); the exact tri-objective front 0.6 s at 50x50 and 24 s at 100x100 (TestCase2_1),
-  modelled as 1 s x (cells / 2,500) ** 2.3 and capped by the reference time limit;
+  150x150); the exact tri-objective front 0.5 s at 50x50 and 13 s at 100x100 (TestCase2_1),
+  modelled as 1 s x (cells / 2,500) ** 1.85 and capped by the reference time limit;
 - tuning adds SMAC3's overhead per trial and a start-up per tuning (Dask cluster, compilation).
 """
 
@@ -35,7 +35,7 @@ SMAC_SECONDS_PER_TRIAL = 1.0
 TUNE_SECONDS_PER_TUNING = 20.0      # Dask cluster start, SMAC3 set-up, numba compilation
 EVALUATE_SECONDS_PER_STAGE = 15.0   # process start and compilation in each joblib worker
 EXACT_SECONDS_50 = 1.0             # tri-objective exact front of a 50x50 case, graph included
-EXACT_EXPONENT = 2.3
+EXACT_EXPONENT = 1.85
 PUBLIC_NAME = re.compile(r"TestCase(\d+)_(\d+)$")
 
 
