@@ -209,11 +209,16 @@ def test_bad_reference_files_are_refused_in_one_line(tiny_with_exact_front, caps
     instance, folder, _ = tiny_with_exact_front
     bad = folder / "bad.json"
     bad.write_text(json.dumps(dict(json.loads((folder / "exact.json").read_text()), **change)))
+    _assert_refused(folder, bad, capsys, message)
+
+
+def _assert_refused(folder, reference, capsys, message):
+    """solve with ``reference`` exits 2 with one line naming the file and ``message``, writing nothing."""
     out = folder / "refused.json"
     code = main(["solve", "--instance", str(folder / "tiny11.mat"), "--algorithm", "nsga2", "--evaluations", "40",
-                 "--seed", "1", "--pop", "8", "--reference", str(bad), "--quiet", "--out", str(out)])
+                 "--seed", "1", "--pop", "8", "--reference", str(reference), "--quiet", "--out", str(out)])
     err = capsys.readouterr().err.strip()
-    assert code == 2 and message in err and str(bad) in err and "\n" not in err
+    assert code == 2 and message in err and str(reference) in err and "\n" not in err
     assert not out.exists()
 
 
@@ -227,24 +232,14 @@ def test_reference_points_no_path_reaches_are_refused(tiny_with_exact_front, cap
     front["solutions"][0]["length"] = exact[:, 0].min() / 2 if length == "half" else length
     bad = folder / "unreachable.json"
     bad.write_text(json.dumps(front))
-    out = folder / "refused.json"
-    code = main(["solve", "--instance", str(folder / "tiny11.mat"), "--algorithm", "nsga2", "--evaluations", "40",
-                 "--seed", "1", "--pop", "8", "--reference", str(bad), "--quiet", "--out", str(out)])
-    err = capsys.readouterr().err.strip()
-    assert code == 2 and message in err and str(bad) in err and "\n" not in err
-    assert not out.exists()
+    _assert_refused(folder, bad, capsys, message)
 
 
 def test_a_reference_nested_too_deeply_is_refused(tiny_with_exact_front, capsys):
     _, folder, _ = tiny_with_exact_front
     bad = folder / "deep.json"
     bad.write_text("[" * 100_000 + "]" * 100_000)
-    out = folder / "refused.json"
-    code = main(["solve", "--instance", str(folder / "tiny11.mat"), "--algorithm", "nsga2", "--evaluations", "40",
-                 "--seed", "1", "--pop", "8", "--reference", str(bad), "--quiet", "--out", str(out)])
-    err = capsys.readouterr().err.strip()
-    assert code == 2 and "not a JSON file (nested too deeply)" in err and str(bad) in err and "\n" not in err
-    assert not out.exists()
+    _assert_refused(folder, bad, capsys, "not a JSON file (nested too deeply)")
 
 
 def test_large_batches_evaluate_in_chunks_to_the_same_bits(t1, monkeypatch):

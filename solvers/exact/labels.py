@@ -154,7 +154,7 @@ def _dominated_c(pool, fstart, fsize, fmeta, node, a, b):
     if a >= fmeta[node, 2]:  # the last element (least b) has a no greater
         return True
     start = fstart[node]
-    lo, hi = 0, fsize[node]
+    lo, hi = 0, fsize[node]  # _upper written out: a call here would cost one per relaxation
     while lo < hi:
         mid = (lo + hi) >> 1
         if pool[start + mid, 0] <= a:
