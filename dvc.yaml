@@ -3,37 +3,37 @@
 # profiles.<profile>.<section>, and writes only its outputs. data/ is never committed to git.
 stages:
   instances:
-    cmd: python -m instances.stage
+    cmd: python -m flyover.pipeline.stages.instances
     params:
       - profile
       - instances
       - profiles.${profile}.instances
     deps:
-      - instances/stage.py
+      - flyover/pipeline/stages/instances.py
       - instances/generator.py
       - instances/matfile.py
       - instances/model.py
       - instances/constants.py
-      - reports/params.py
+      - flyover/pipeline/params.py
     outs:
       - data/instances
 
   reference:
-    cmd: python -m solvers.reference_stage
+    cmd: python -m flyover.pipeline.stages.reference
     params:
       - profile
       - reference
       - profiles.${profile}.reference
     deps:
       - data/instances
-      - solvers/reference_stage.py
+      - flyover/pipeline/stages/reference.py
       - solvers/exact
       - solvers/objectives.py
       - instances/model.py
       - instances/matfile.py
       - instances/constants.py
-      - reports/cache.py
-      - reports/params.py
+      - flyover/pipeline/cache.py
+      - flyover/pipeline/params.py
     outs:
       - data/reference
       # one file per finished instance: kept across reruns so an interrupted stage loses nothing
@@ -44,7 +44,7 @@ stages:
   tune:
     foreach: ${algorithms}
     do:
-      cmd: python -m tuning.stage ${item}
+      cmd: python -m flyover.pipeline.stages.tune ${item}
       params:
         - profile
         - mode
@@ -62,8 +62,8 @@ stages:
         - instances/model.py
         - instances/matfile.py
         - instances/constants.py
-        - reports/cache.py
-        - reports/params.py
+        - flyover/pipeline/cache.py
+        - flyover/pipeline/params.py
       outs:
         - data/tuning/${item}
         # SMAC3's run folders: kept across reruns so an interrupted tuning resumes
@@ -74,7 +74,7 @@ stages:
   evaluate:
     foreach: ${algorithms}
     do:
-      cmd: python -m solvers.evaluate_stage ${item}
+      cmd: python -m flyover.pipeline.stages.evaluate ${item}
       params:
         - profile
         - mode
@@ -84,7 +84,7 @@ stages:
         - data/instances
         - data/reference
         - data/tuning/${item}
-        - solvers/evaluate_stage.py
+        - flyover/pipeline/stages/evaluate.py
         - solvers/emo
         - solvers/exact
         - solvers/indicators.py
@@ -97,8 +97,8 @@ stages:
         - tuning/reference.py
         - tuning/seeds.py
         - tuning/space.py
-        - reports/cache.py
-        - reports/params.py
+        - flyover/pipeline/cache.py
+        - flyover/pipeline/params.py
       outs:
         - data/evaluation/${item}.json
         # one file per finished run: kept across reruns so an interrupted stage loses nothing
@@ -107,7 +107,7 @@ stages:
             cache: false
 
   report:
-    cmd: python -m reports.stage
+    cmd: python -m flyover.pipeline.stages.report
     params:
       - profile
       - algorithms
@@ -120,14 +120,14 @@ stages:
       - data/tuning
       - data/evaluation
       - data/runs
-      - reports/stage.py
+      - flyover/pipeline/stages/report.py
       - reports/scoring.py
       - reports/tables.py
       - reports/stats.py
       - reports/figures.py
       - reports/readme.py
       - reports/machine.py
-      - reports/params.py
+      - flyover/pipeline/params.py
       - solvers/indicators.py
       - solvers/exact/front.py
       - solvers/paths.py

@@ -21,12 +21,12 @@ from pymoo.core.problem import Problem
 from pymoo.core.selection import Selection
 from pymoo.core.survival import Survival
 
-import solvers.emo.run as run_module
-from instances import load
-from instances.generator import generate
-from solvers.emo.operators import ChromosomeDuplicates, LevelMutation, RandomWalkSampling, ShiftCrossover
-from solvers.emo.run import default_config, solve
-from solvers.indicators import box_for
+import flyover.solvers.emo.run as run_module
+from flyover.instances import load
+from flyover.instances.generator import generate
+from flyover.solvers.emo.operators import ChromosomeDuplicates, LevelMutation, RandomWalkSampling, ShiftCrossover
+from flyover.solvers.emo.run import default_config, solve
+from flyover.solvers.indicators import box_for
 
 PUBLIC = Path(__file__).resolve().parents[1].parent / "shared" / "instances" / "public"
 

@@ -15,11 +15,11 @@ import time
 
 import numpy as np
 
-from instances.generator import generate
-from solvers.emo.chromosome import MoveTable
-from solvers.emo.operators import random_chromosome
-from solvers.objectives import Objectives
-from solvers.paths import flatten
+from flyover.instances.generator import generate
+from flyover.solvers.emo.chromosome import MoveTable
+from flyover.solvers.emo.operators import random_chromosome
+from flyover.solvers.objectives import Objectives
+from flyover.solvers.paths import flatten
 
 
 def bench(size: int, n_paths: int, repeat: int, seed: int = 0):

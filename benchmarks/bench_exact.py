@@ -19,14 +19,14 @@ from pathlib import Path
 
 import numpy as np
 
-from instances import load
-from instances.generator import generate
-from solvers.exact import dijkstra
-from solvers.exact.front import nondominated_tolerant
-from solvers.exact.graph import StateGraph
-from solvers.exact.pareto import pareto_front
-from solvers.exact.supported import supported_front
-from solvers.objectives import Objectives
+from flyover.instances import load
+from flyover.instances.generator import generate
+from flyover.solvers.exact import dijkstra
+from flyover.solvers.exact.front import nondominated_tolerant
+from flyover.solvers.exact.graph import StateGraph
+from flyover.solvers.exact.pareto import pareto_front
+from flyover.solvers.exact.supported import supported_front
+from flyover.solvers.objectives import Objectives
 
 SHARED = Path(__file__).resolve().parents[1].parent / "shared"
 PUBLIC = SHARED / "instances" / "public"

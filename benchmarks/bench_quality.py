@@ -23,9 +23,9 @@ from pathlib import Path
 
 import numpy as np
 
-from instances import load
-from solvers.emo.run import default_config, solve
-from solvers.indicators import (Box, box_for, hypervolume, hypervolume_normalised, igd_plus, igd_plus_normalised,
+from flyover.instances import load
+from flyover.solvers.emo.run import default_config, solve
+from flyover.solvers.indicators import (Box, box_for, hypervolume, hypervolume_normalised, igd_plus, igd_plus_normalised,
                                 nondominated)
 
 SHARED = Path(__file__).resolve().parents[1].parent / "shared"
@@ -36,7 +36,7 @@ def exact_fronts(name: str, instance) -> tuple[np.ndarray, np.ndarray, str]:
     if vectors.exists():
         fronts = json.loads(vectors.read_text())["fronts"]
         return np.array(fronts["length_energy_risk"]), np.array(fronts["length_risk"]), str(vectors)
-    from solvers.exact.pareto import pareto_front
+    from flyover.solvers.exact.pareto import pareto_front
 
     tri = pareto_front(instance, ("length", "energy", "risk"))
     pair = pareto_front(instance, ("length", "risk"))

@@ -66,9 +66,9 @@ def main(argv=None) -> int:
 
 def exact_front(instance_file: Path, out_dir: Path) -> Path:
     from flyover.io import write_json
-    from instances.matfile import load
-    from solvers.exact.pareto import pareto_front
-    from solvers.objectives import OBJECTIVES
+    from flyover.instances.matfile import load
+    from flyover.solvers.exact.pareto import pareto_front
+    from flyover.solvers.objectives import OBJECTIVES
 
     path = out_dir / f"{instance_file.stem}.front.json"
     if not path.exists():
@@ -84,8 +84,8 @@ def exact_front(instance_file: Path, out_dir: Path) -> Path:
 # ---- tuning cost --------------------------------------------------------------------------------
 
 def bench_tuning(args, front: Path, tuned_file: Path, out_dir: Path) -> dict:
-    from tuning.seeds import tuning_seeds
-    from tuning.tuner import TuningSettings, tune
+    from flyover.tuning.seeds import tuning_seeds
+    from flyover.tuning.tuner import TuningSettings, tune
 
     settings = TuningSettings(
         algorithm=args.algorithm, instances=(str(Path(args.instance).resolve()),), evaluations=args.evaluations,
@@ -127,11 +127,11 @@ def bench_tuning(args, front: Path, tuned_file: Path, out_dir: Path) -> dict:
 def holdout(args, front: Path, tuned_file: Path) -> None:
     from scipy.stats import wilcoxon
 
-    from reports.scoring import study_box, study_hv
-    from solvers.exact.dijkstra import reference_box
-    from solvers.exact.front import read_front
-    from tuning.runner import evaluate, instance_setup
-    from tuning.seeds import evaluation_seeds
+    from flyover.reports.scoring import study_box, study_hv
+    from flyover.solvers.exact.dijkstra import reference_box
+    from flyover.solvers.exact.front import read_front
+    from flyover.tuning.runner import evaluate, instance_setup
+    from flyover.tuning.seeds import evaluation_seeds
 
     tuned = json.loads(tuned_file.read_text())
     variants = {"tuned": tuned["incumbent"], "default": tuned["default"]}

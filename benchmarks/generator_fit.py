@@ -17,9 +17,9 @@ from pathlib import Path
 import numpy as np
 from scipy.stats import chi2_contingency
 
-from instances import load
-from instances.generator import PAPER_SIZES, PAPER_VERSIONS, generate
-from instances.stats import instance_stats, scalars
+from flyover.instances import load
+from flyover.instances.generator import PAPER_SIZES, PAPER_VERSIONS, generate
+from flyover.instances.stats import instance_stats, scalars
 
 DEFAULT_PUBLIC = Path(__file__).resolve().parents[2] / "shared" / "instances" / "public"
 SIZES = {1: 50, 2: 100}

@@ -8,19 +8,19 @@ import os
 import sys
 
 from flyover.io import check_output
-from instances.errors import InputError
+from flyover.errors import InputError
 
 DESCRIPTION = ("Multi-objective UAV path planning: test cases, exact and evolutionary solvers, tuning "
                "and the study's reports, one sub-command each.")
 
 # Modules that add sub-commands; each has ``register(subparsers)``.
 COMMAND_MODULES = (
-    "instances.cli",
-    "solvers.cli",
-    "solvers.exact.cli",
-    "solvers.emo.cli",
-    "tuning.cli",
-    "reports.cli",
+    "flyover.instances.cli",
+    "flyover.solvers.cli",
+    "flyover.solvers.exact.cli",
+    "flyover.solvers.emo.cli",
+    "flyover.tuning.cli",
+    "flyover.pipeline.cli",
     "flyover.demo",
 )
 

@@ -10,14 +10,14 @@ from pathlib import Path as FilePath
 import numpy as np
 
 from flyover.io import atomic_path, check_output, write_json
-from instances import InputError, load, save
-from instances.generator import generate
-from instances.show import save_figure
-from solvers.emo.chromosome import MoveTable
-from solvers.emo.operators import random_chromosome
-from solvers.exact.dijkstra import single_objective_optima
-from solvers.objectives import OBJECTIVES, Objectives, violations
-from solvers.paths import Path
+from flyover.instances import InputError, load, save
+from flyover.instances.generator import generate
+from flyover.instances.show import save_figure
+from flyover.solvers.emo.chromosome import MoveTable
+from flyover.solvers.emo.operators import random_chromosome
+from flyover.solvers.exact.dijkstra import single_objective_optima
+from flyover.solvers.objectives import OBJECTIVES, Objectives, violations
+from flyover.solvers.paths import Path
 
 
 DESCRIPTION = ("A first thing to run. Generates (or loads) a small instance, draws random feasible paths by "

@@ -9,7 +9,7 @@ import tempfile
 from contextlib import contextmanager
 from pathlib import Path
 
-from instances.errors import InputError
+from flyover.errors import InputError
 
 _UMASK = os.umask(0)
 os.umask(_UMASK)

@@ -6,11 +6,11 @@ import json
 from pathlib import Path
 
 from flyover.io import atomic_path
-from instances.errors import InputError
-from instances.constants import DEFAULT
-from instances.generator import MAX_RISK_VALUES, MAX_SIDE, PAPER_LEVELS, PAPER_SIZES, SOURCES, generate
-from instances.matfile import load, save
-from instances.stats import as_dict, instance_stats
+from flyover.errors import InputError
+from flyover.instances.constants import DEFAULT
+from flyover.instances.generator import MAX_RISK_VALUES, MAX_SIDE, PAPER_LEVELS, PAPER_SIZES, SOURCES, generate
+from flyover.instances.matfile import load, save
+from flyover.instances.stats import as_dict, instance_stats
 
 FIGURE_SUFFIXES = (".png", ".pdf", ".svg")
 
@@ -117,8 +117,8 @@ def _register_show(commands):
 
 
 def run_show(args):
-    from instances.show import save_figure  # matplotlib only when drawing
-    from solvers.paths import read_paths
+    from flyover.instances.show import save_figure  # matplotlib only when drawing
+    from flyover.solvers.paths import read_paths
 
     out = Path(args.out)
     if out.suffix.lower() not in FIGURE_SUFFIXES:

@@ -30,9 +30,9 @@ from typing import Callable
 
 import numpy as np
 
-from instances.constants import DEFAULT, air_density_ratio
-from instances.errors import InputError
-from instances.model import Instance, unused_columns
+from flyover.instances.constants import DEFAULT, air_density_ratio
+from flyover.errors import InputError
+from flyover.instances.model import Instance, unused_columns
 
 PAPER_SIZES = (50, 100, 150, 200, 250)  # test cases T1..T5 are n x n
 PAPER_VERSIONS = (1, 2, 3, 4)

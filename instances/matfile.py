@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 import scipy.io
 
-from instances.errors import InputError
-from instances.model import Instance
+from flyover.errors import InputError
+from flyover.instances.model import Instance
 
 REQUIRED = ("size_mat", "Start", "Goal", "StartAltitude", "Vector_obs", "Maxallowed_Altitude",
             "risk_mat", "rho", "NonUsedIDX")

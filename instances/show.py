@@ -13,7 +13,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.colors import Normalize  # noqa: E402
 
-from instances.model import Instance  # noqa: E402
+from flyover.instances.model import Instance  # noqa: E402
 
 LAYERS = ("obstacle", "ceiling")
 COLOURMAP = "viridis"

@@ -11,7 +11,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from instances.model import Instance
+from flyover.instances.model import Instance
 
 QUANTILES = (0.1, 0.25, 0.5, 0.75, 0.9)
 

@@ -1,2 +1,1 @@
-"""The study's report: Table I and II, figures, metrics and the assembled reports/README.md,
-plus the parameter file every pipeline stage reads (``reports.params``)."""
+"""The study's report: Table I and II, figures, metrics and the assembled reports/README.md."""

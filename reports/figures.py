@@ -18,7 +18,7 @@ import pandas as pd  # noqa: E402
 import seaborn as sns  # noqa: E402
 
 from flyover.io import atomic_path  # noqa: E402
-from reports.tables import ALGORITHM_LABELS  # noqa: E402
+from flyover.reports.tables import ALGORITHM_LABELS  # noqa: E402
 
 PALETTE = {"tuned": "tab:blue", "default": "tab:red"}
 FORMATS = ("png", "pdf")

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from solvers.indicators import (Box, as_points, combined_space, hypervolume, hypervolume_normalised,
+from flyover.solvers.indicators import (Box, as_points, combined_space, hypervolume, hypervolume_normalised,
                                 igd_plus, nondominated)
 
 

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from reports.stats import Comparison, Summary, compare_all, summary
+from flyover.reports.stats import Comparison, Summary, compare_all, summary
 
 ALGORITHM_LABELS = {"spea2": "SPEA-II", "nsga2": "NSGA-II", "nsga3": "NSGA-III"}
 VARIANTS = ("tuned", "default")

@@ -6,9 +6,9 @@ import json
 
 import numpy as np
 
-from instances import load
-from solvers.objectives import OBJECTIVES, Objectives, violations
-from solvers.paths import read_paths
+from flyover.instances import load
+from flyover.solvers.objectives import OBJECTIVES, Objectives, violations
+from flyover.solvers.paths import read_paths
 
 
 def register(subparsers):

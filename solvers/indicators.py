@@ -75,7 +75,7 @@ _BOXES: dict[int, tuple] = {}  # id(instance) -> (weak reference, (ideal, payoff
 def _reference_box(instance):
     """``solvers.exact.dijkstra.reference_box``, remembered per live instance object (it costs
     seconds to minutes on large grids and runs, tuners and studies ask for it repeatedly)."""
-    from solvers.exact.dijkstra import reference_box
+    from flyover.solvers.exact.dijkstra import reference_box
 
     known = _BOXES.get(id(instance))
     if known is not None and known[0]() is instance:

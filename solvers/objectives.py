@@ -10,9 +10,9 @@ from functools import cached_property
 
 import numpy as np
 
-from instances.constants import DEFAULT, Constants
-from instances.model import MOVES, Instance
-from solvers.paths import Path, flatten
+from flyover.instances.constants import DEFAULT, Constants
+from flyover.instances.model import MOVES, Instance
+from flyover.solvers.paths import Path, flatten
 
 OBJECTIVES = ("length", "energy", "risk")
 CHUNK_CELLS = 1 << 16  # evaluate_flat works on batches of about this many cells at a time

@@ -8,8 +8,8 @@ from pathlib import Path as FilePath
 
 import numpy as np
 
-from instances.errors import InputError
-from instances.model import Instance
+from flyover.errors import InputError
+from flyover.instances.model import Instance
 
 
 @dataclass(frozen=True, eq=False)

@@ -8,9 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from instances import Instance, load
-from instances.constants import DEFAULT, air_density_ratio
-from instances.model import unused_columns
+from flyover.instances import Instance, load
+from flyover.instances.constants import DEFAULT, air_density_ratio
+from flyover.instances.model import unused_columns
 
 SHARED = Path(__file__).resolve().parents[1].parent / "shared"
 PUBLIC = SHARED / "instances" / "public"

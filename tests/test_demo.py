@@ -5,9 +5,9 @@ import json
 import pytest
 
 from flyover.cli import main
-from instances import load
-from solvers.objectives import Objectives, violations
-from solvers.paths import read_paths
+from flyover.instances import load
+from flyover.solvers.objectives import Objectives, violations
+from flyover.solvers.paths import read_paths
 from tests.conftest import public_file
 
 

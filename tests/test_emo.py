@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from flyover.cli import main
-from solvers.emo.run import RunConfig, default_config, solve
-from solvers.indicators import box_for, nondominated
-from solvers.objectives import Objectives, violations
+from flyover.solvers.emo.run import RunConfig, default_config, solve
+from flyover.solvers.indicators import box_for, nondominated
+from flyover.solvers.objectives import Objectives, violations
 from tests.conftest import tiny_instance, vectors
 from tests.test_indicators import payoff_nadir_bounds
 
@@ -30,9 +30,9 @@ def test_the_box_is_the_exact_ideal_and_payoff_nadir(t1, t1_box):
 
 
 def test_default_nsga3_uses_91_reference_directions_for_92_individuals(t1):
-    from solvers.emo.algorithms import build_algorithm, das_dennis_partitions
-    from solvers.emo.chromosome import MoveTable
-    from solvers.emo.operators import Counters
+    from flyover.solvers.emo.algorithms import build_algorithm, das_dennis_partitions
+    from flyover.solvers.emo.chromosome import MoveTable
+    from flyover.solvers.emo.operators import Counters
 
     config = default_config("nsga3")
     algorithm = build_algorithm(config, MoveTable.build(t1), Counters(), n_obj=3)
@@ -95,15 +95,15 @@ def test_default_configs_follow_the_paper():
     (dict(pop_size=3), "population size"), (dict(cr=1.5), "CR"), (dict(cr=-0.1), "CR"),
     (dict(algorithm="moead"), "unknown algorithm"), (dict(mu=2.0), "mu"), (dict(mode="four"), "mode")])
 def test_bad_parameters_are_refused(change, message):
-    from instances.errors import InputError
+    from flyover.errors import InputError
 
     with pytest.raises(InputError, match=message):
         RunConfig(**dict(RunConfig().to_json(), **change)).validate()
 
 
 def test_the_package_exports_the_names_others_import():
-    import solvers.emo as emo
-    from instances.errors import InputError
+    import flyover.solvers.emo as emo
+    from flyover.errors import InputError
 
     assert emo.ALGORITHMS == ("nsga2", "nsga3", "spea2") and emo.MODES == ("three", "weighted")
     assert emo.MIN_POPULATION == 4
@@ -140,7 +140,7 @@ def test_command_refuses_bad_parameters_in_one_line(tmp_path, capsys, argv, mess
 
 
 def test_command_writes_the_same_file_for_the_same_seed(tmp_path):
-    from instances.matfile import save
+    from flyover.instances.matfile import save
 
     instance = tiny_instance(11, rows=6, cols=7, levels=5)
     save(instance, tmp_path / "tiny.mat")
@@ -174,9 +174,9 @@ def test_command_writes_the_same_file_for_the_same_seed(tmp_path):
 
 @pytest.fixture(scope="module")
 def tiny_with_exact_front(tmp_path_factory):
-    from instances.matfile import save
-    from solvers.exact.pareto import pareto_front
-    from solvers.objectives import OBJECTIVES
+    from flyover.instances.matfile import save
+    from flyover.solvers.exact.pareto import pareto_front
+    from flyover.solvers.objectives import OBJECTIVES
 
     folder = tmp_path_factory.mktemp("exact")
     instance = tiny_instance(11, rows=6, cols=7, levels=5)
@@ -243,10 +243,10 @@ def test_a_reference_nested_too_deeply_is_refused(tiny_with_exact_front, capsys)
 
 
 def test_large_batches_evaluate_in_chunks_to_the_same_bits(t1, monkeypatch):
-    import solvers.objectives as objectives_module
-    from solvers.emo.chromosome import MoveTable
-    from solvers.emo.operators import random_chromosome
-    from solvers.paths import flatten
+    import flyover.solvers.objectives as objectives_module
+    from flyover.solvers.emo.chromosome import MoveTable
+    from flyover.solvers.emo.operators import random_chromosome
+    from flyover.solvers.paths import flatten
 
     table, rng = MoveTable.build(t1), np.random.default_rng(0)
     paths = [random_chromosome(table, rng).path for _ in range(60)]

@@ -7,13 +7,13 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from instances.constants import DEFAULT, air_density_ratio
-from instances.errors import InputError
-from instances.model import Instance, unused_columns
-from solvers.emo.chromosome import Chromosome, MoveTable, as_X, draw_levels
-from solvers.emo.operators import (ChromosomeDuplicates, Counters, LevelMutation, RandomWalkSampling,
+from flyover.instances.constants import DEFAULT, air_density_ratio
+from flyover.errors import InputError
+from flyover.instances.model import Instance, unused_columns
+from flyover.solvers.emo.chromosome import Chromosome, MoveTable, as_X, draw_levels
+from flyover.solvers.emo.operators import (ChromosomeDuplicates, Counters, LevelMutation, RandomWalkSampling,
                                    ShiftCrossover, find_join, random_chromosome, random_walk)
-from solvers.objectives import violations
+from flyover.solvers.objectives import violations
 from tests.conftest import tiny_instance
 
 
@@ -200,7 +200,7 @@ def test_sampling_and_duplicates_are_pymoo_operators():
 
 
 def test_random_walk_gives_up_after_the_retry_cap():
-    from solvers.emo.operators import WalkError
+    from flyover.solvers.emo.operators import WalkError
 
     instance = open_grid(rows=3, cols=2, start=(1, 0), goal=(0, 1))
     table = MoveTable.build(instance)
@@ -213,7 +213,7 @@ def test_solve_command_reports_a_walk_that_never_arrives_in_one_line(tmp_path, c
     import dataclasses
 
     from flyover.cli import main
-    from instances.matfile import save
+    from flyover.instances.matfile import save
 
     instance = open_grid(rows=3, cols=3, start=(1, 0), goal=(1, 2))
     save(instance, tmp_path / "grid.mat")

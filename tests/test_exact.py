@@ -11,17 +11,17 @@ import pytest
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from instances.constants import DEFAULT, air_density_ratio
-from instances.errors import InputError
-from instances.matfile import save
-from instances.model import Instance, unused_columns
-from solvers.exact.dijkstra import optimum, reference_box, search_for, single_objective_optima
-from solvers.exact.front import Front, nondominated_tolerant, read_front
-from solvers.exact.graph import StateGraph
-from solvers.exact.pareto import pareto_front
-from solvers.exact.supported import supported_front
-from solvers.objectives import OBJECTIVES, Objectives, violations
-from solvers.paths import Path, flatten
+from flyover.instances.constants import DEFAULT, air_density_ratio
+from flyover.errors import InputError
+from flyover.instances.matfile import save
+from flyover.instances.model import Instance, unused_columns
+from flyover.solvers.exact.dijkstra import optimum, reference_box, search_for, single_objective_optima
+from flyover.solvers.exact.front import Front, nondominated_tolerant, read_front
+from flyover.solvers.exact.graph import StateGraph
+from flyover.solvers.exact.pareto import pareto_front
+from flyover.solvers.exact.supported import supported_front
+from flyover.solvers.objectives import OBJECTIVES, Objectives, violations
+from flyover.solvers.paths import Path, flatten
 from tests.conftest import public_file, tiny_instance, vectors
 
 PAIRS = [("length", "risk"), ("energy", "risk"), ("length", "energy")]
@@ -169,7 +169,7 @@ def test_graph_edges_and_costs():
 
 @pytest.fixture(scope="module")
 def t1_instance():
-    from instances import load
+    from flyover.instances import load
     return load(public_file("TestCase1_1"))
 
 
@@ -367,7 +367,7 @@ def test_cli_refuses_a_milp_too_large(tmp_path, capsys):
 
 
 def test_dijkstra_kernel_matches_scipy():
-    from solvers.exact import sssp
+    from flyover.solvers.exact import sssp
     instance = tiny_instance(4, 5, 6, levels=4)
     graph = StateGraph.build(instance)
     rng = np.random.default_rng(0)

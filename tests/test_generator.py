@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 from scipy.stats import chi2_contingency
 
-from instances import InputError, load
-from instances.generator import (DATASET_MODEL, PAPER_SIZES, PAPER_VERSIONS, Model, edge_band, generate,
+from flyover.instances import InputError, load
+from flyover.instances.generator import (DATASET_MODEL, PAPER_SIZES, PAPER_VERSIONS, Model, edge_band, generate,
                                  paper_suite, place_start_goal)
-from instances.stats import instance_stats, scalars
+from flyover.instances.stats import instance_stats, scalars
 from tests.conftest import PUBLIC, public_file
 
 SIZE_OF = {1: 50, 2: 100}

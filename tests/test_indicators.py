@@ -7,7 +7,7 @@ import pytest
 from pymoo.indicators.hv import HV
 from pymoo.indicators.igd_plus import IGDPlus
 
-from solvers.indicators import (REFERENCE_POINT, Box, as_points, box_for, combined_space, hypervolume,
+from flyover.solvers.indicators import (REFERENCE_POINT, Box, as_points, box_for, combined_space, hypervolume,
                                 hypervolume_normalised, igd_plus, igd_plus_normalised, nondominated)
 from tests.conftest import vectors
 
@@ -108,7 +108,7 @@ def test_the_payoff_box_against_the_independent_exact_front(t1):
 
 
 def test_reference_fronts_must_hold_three_objectives():
-    from solvers.indicators import reference_points
+    from flyover.solvers.indicators import reference_points
 
     with pytest.raises(ValueError):
         reference_points(np.zeros((6, 2)))  # a length-risk pair front would silently reshape
@@ -118,7 +118,7 @@ def test_reference_fronts_must_hold_three_objectives():
 
 
 def test_weighted_objectives_combine_normalised_length_and_energy(box):
-    from solvers.emo.problem import weighted_objectives
+    from flyover.solvers.emo.problem import weighted_objectives
 
     F3 = np.array([[15.0, 300.0, 2.0], [20.0, 100.0, 3.0]])
     out = weighted_objectives(F3, np.array([0.25, 1.0]), box)

@@ -7,11 +7,11 @@ import numpy as np
 import pytest
 import scipy.io
 
-from instances import Instance, load, save
-from instances.constants import DEFAULT, air_density_ratio
-from instances.generator import Model, generate
-from instances.model import unused_columns
-from instances.stats import as_dict, instance_stats, scalars
+from flyover.instances import Instance, load, save
+from flyover.instances.constants import DEFAULT, air_density_ratio
+from flyover.instances.generator import Model, generate
+from flyover.instances.model import unused_columns
+from flyover.instances.stats import as_dict, instance_stats, scalars
 from tests.conftest import PUBLIC_NAMES, public_file
 
 

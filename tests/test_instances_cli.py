@@ -11,9 +11,9 @@ import pytest
 import scipy.io
 
 from flyover.cli import main
-from instances import load, save
-from instances.generator import generate
-from solvers.paths import Path
+from flyover.instances import load, save
+from flyover.instances.generator import generate
+from flyover.solvers.paths import Path
 from tests.conftest import public_file
 
 ROWS, COLS, LEVELS = 8, 10, 6

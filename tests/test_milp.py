@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from instances.errors import InputError
-from solvers.exact.dijkstra import optimum
-from solvers.exact.milp import model_size, solve_milp
-from solvers.exact.pareto import pareto_front
-from solvers.objectives import violations
+from flyover.errors import InputError
+from flyover.solvers.exact.dijkstra import optimum
+from flyover.solvers.exact.milp import model_size, solve_milp
+from flyover.solvers.exact.pareto import pareto_front
+from flyover.solvers.objectives import violations
 from tests.conftest import tiny_instance
 
 WEIGHTS = [(1.0, 0.0, 0.0), (0.0, 0.0, 1.0), (0.05, 0.001, 1.0)]

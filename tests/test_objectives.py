@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from instances.constants import DEFAULT, Constants
-from solvers.objectives import Objectives, violations
-from solvers.paths import Path, path_from_json
+from flyover.instances.constants import DEFAULT, Constants
+from flyover.solvers.objectives import Objectives, violations
+from flyover.solvers.paths import Path, path_from_json
 from tests.conftest import public_file, tiny_instance, vectors
 
-from instances import load
+from flyover.instances import load
 
 
 def hover(rho_ratio, c: Constants = DEFAULT):

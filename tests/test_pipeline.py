@@ -72,7 +72,7 @@ def test_bad_params_stop_the_study_before_any_work(repo):
     assert result.returncode == 2
     assert result.stderr.strip().count("\n") == 0 and "tuning.trials" in result.stderr
     assert not (repo / "data").exists()
-    stage = _run(["tuning.stage", "nsga2"], repo, timeout=120)
+    stage = _run(["flyover.pipeline.stages.tune", "nsga2"], repo, timeout=120)
     assert stage.returncode == 2 and "tuning.trials" in stage.stderr
 
 

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from reports.params import parse
+from flyover.pipeline.params import parse
 
 ROOT = Path(__file__).resolve().parents[1]
 RAW = yaml.safe_load((ROOT / "params.yaml").read_text())
@@ -30,7 +30,7 @@ def scratch(tmp_path, monkeypatch):
 
 
 def test_instances_stage_skips_missing_public_files_and_labels_generated(scratch):
-    from instances.stage import build
+    from flyover.pipeline.stages.instances import build
 
     index = build(_params(public=["TestCase9_9"], generated={"sizes": [10], "versions": [1, 2]}))
     assert index["skipped"] and "TestCase9_9" in index["skipped"][0]
@@ -40,7 +40,7 @@ def test_instances_stage_skips_missing_public_files_and_labels_generated(scratch
 
 
 def test_instances_stage_except_public_fills_each_slot_once(scratch):
-    from instances.stage import build
+    from flyover.pipeline.stages.instances import build
     from tests.conftest import public_file
 
     public_file("TestCase1_1")
@@ -50,8 +50,8 @@ def test_instances_stage_except_public_fills_each_slot_once(scratch):
 
 
 def test_reference_stage_falls_back_to_supported_points_and_says_so(scratch):
-    from instances.stage import build as build_instances
-    from solvers.reference_stage import build
+    from flyover.pipeline.stages.instances import build as build_instances
+    from flyover.pipeline.stages.reference import build
 
     params = _params(generated={"sizes": [8], "versions": [1]})
     build_instances(params)
@@ -65,9 +65,9 @@ def test_reference_stage_falls_back_to_supported_points_and_says_so(scratch):
 
 
 def test_evaluate_stage_records_a_failing_run_and_reuses_finished_ones(scratch):
-    from instances.stage import build as build_instances
-    from solvers.evaluate_stage import RunSpec, cached, execute
-    from solvers.reference_stage import build as build_reference
+    from flyover.pipeline.stages.instances import build as build_instances
+    from flyover.pipeline.stages.evaluate import RunSpec, cached, execute
+    from flyover.pipeline.stages.reference import build as build_reference
 
     params = _params(generated={"sizes": [8], "versions": [1]})
     (item,) = build_instances(params)["instances"]
@@ -89,7 +89,7 @@ def test_evaluate_stage_records_a_failing_run_and_reuses_finished_ones(scratch):
 
 
 def test_code_digest_changes_with_the_sources_but_not_with_stage_modules(scratch):
-    from reports.cache import code_digest
+    from flyover.pipeline.cache import code_digest
 
     package = scratch / "pkg"
     package.mkdir()
@@ -103,9 +103,9 @@ def test_code_digest_changes_with_the_sources_but_not_with_stage_modules(scratch
 
 
 def test_reference_stage_keeps_each_finished_instance_across_an_interruption(scratch, monkeypatch):
-    import solvers.reference_stage as stage
-    from instances.constants import Constants
-    from instances.stage import build as build_instances
+    import flyover.pipeline.stages.reference as stage
+    from flyover.instances.constants import Constants
+    from flyover.pipeline.stages.instances import build as build_instances
 
     params = _params(generated={"sizes": [8], "versions": [1, 2]})
     first_item, second_item = build_instances(params)["instances"]
@@ -142,16 +142,16 @@ def test_reference_stage_keeps_each_finished_instance_across_an_interruption(scr
 
 
 def test_vehicle_constants_and_shared_modules_are_dependencies():
-    from solvers.evaluate_stage import RUN_CODE
-    from solvers.reference_stage import REFERENCE_CODE
-    from tuning.stage import TUNING_CODE
+    from flyover.pipeline.stages.evaluate import RUN_CODE
+    from flyover.pipeline.stages.reference import REFERENCE_CODE
+    from flyover.pipeline.stages.tune import TUNING_CODE
 
     assert all("instances/constants.py" in code for code in (RUN_CODE, TUNING_CODE, REFERENCE_CODE))
     stages = yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"]
     deps = {name: set(stages[name].get("deps") or stages[name]["do"]["deps"])
             for name in ("reference", "tune", "evaluate")}
     assert all("instances/constants.py" in d for d in deps.values())
-    assert {"tuning/seeds.py", "tuning/space.py", "reports/cache.py", "reports/params.py"} <= deps["evaluate"]
+    assert {"tuning/seeds.py", "tuning/space.py", "flyover/pipeline/cache.py", "flyover/pipeline/params.py"} <= deps["evaluate"]
     for name, code in (("reference", REFERENCE_CODE), ("evaluate", RUN_CODE), ("tune", TUNING_CODE)):
         # every source a cache key hashes is also a DVC dependency of its stage
         missing = [p for p in code if p not in deps[name] and not any(p.startswith(d + "/") for d in deps[name])]

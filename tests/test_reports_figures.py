@@ -3,7 +3,7 @@
 import matplotlib.pyplot as plt
 import pytest
 
-from reports.figures import save
+from flyover.reports.figures import save
 
 
 def test_save_writes_both_formats_and_no_temporary(tmp_path):

@@ -6,8 +6,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from instances.errors import InputError
-from reports.params import load, parse
+from flyover.errors import InputError
+from flyover.pipeline.params import load, parse
 
 PARAMS = Path(__file__).resolve().parents[1] / "params.yaml"
 RAW = yaml.safe_load(PARAMS.read_text())
@@ -73,7 +73,7 @@ def test_unreadable_files_name_the_file(tmp_path):
 
 
 def test_a_stage_with_a_bad_params_file_stops_with_one_line(tmp_path, monkeypatch, capsys):
-    from reports.params import run_stage
+    from flyover.pipeline.params import run_stage
 
     raw = copy.deepcopy(RAW)
     raw["profile"] = "huge"

@@ -4,9 +4,9 @@ from pathlib import Path
 
 import pytest
 
-from reports.cli import select_profile
-from reports.params import load
-from reports.plan import make_plan
+from flyover.pipeline.cli import select_profile
+from flyover.pipeline.params import load
+from flyover.pipeline.plan import make_plan
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -48,7 +48,7 @@ def test_public_files_missing_are_reported_not_fatal(monkeypatch, tmp_path):
 
     import yaml
 
-    from reports.params import parse
+    from flyover.pipeline.params import parse
 
     raw = yaml.safe_load((ROOT / "params.yaml").read_text())
     raw = copy.deepcopy(raw)

@@ -7,8 +7,8 @@ import moocore
 import numpy as np
 import pytest
 
-from reports.stage import Run, Study, instance_rows, score
-from reports.tables import table_one, table_two
+from flyover.pipeline.stages.report import Run, Study, instance_rows, score
+from flyover.reports.tables import table_one, table_two
 
 IDEAL = np.array([10.0, 100.0, 1.0])
 PAYOFF_NADIR = np.array([40.0, 600.0, 9.0])

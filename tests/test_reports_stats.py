@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy import stats as scipy_stats
 
-from reports.stats import compare_all, holm, ranksum, summary
+from flyover.reports.stats import compare_all, holm, ranksum, summary
 
 
 def test_holm_matches_a_hand_computation():

@@ -6,7 +6,7 @@ import io
 import numpy as np
 import pytest
 
-from reports.tables import (InstanceRow, table_one, table_one_csv, table_one_latex,
+from flyover.reports.tables import (InstanceRow, table_one, table_one_csv, table_one_latex,
                             table_one_markdown, table_two, table_two_csv, table_two_markdown,
                             table_two_latex)
 

@@ -11,15 +11,15 @@ import numpy as np
 import pytest
 
 from flyover.io import write_json
-from instances.generator import generate
-from instances.matfile import save
-from instances.errors import InputError
-from solvers.exact.dijkstra import reference_box
-from solvers.exact.pareto import pareto_front
-from solvers.exact.front import read_front
-from solvers.objectives import OBJECTIVES
-from tuning.reference import SeenFronts, supported_points, write_points
-from tuning.runner import CRASH_COST, costs, evaluate, instance_key, split_key, target
+from flyover.instances.generator import generate
+from flyover.instances.matfile import save
+from flyover.errors import InputError
+from flyover.solvers.exact.dijkstra import reference_box
+from flyover.solvers.exact.pareto import pareto_front
+from flyover.solvers.exact.front import read_front
+from flyover.solvers.objectives import OBJECTIVES
+from flyover.tuning.reference import SeenFronts, supported_points, write_points
+from flyover.tuning.runner import CRASH_COST, costs, evaluate, instance_key, split_key, target
 
 CONFIG = {"algorithm": "nsga2", "pop_size": 20, "cr": 0.9, "mp": 1.0, "mu": None, "mode": "three"}
 
@@ -117,7 +117,7 @@ def test_evaluation_without_any_reference_leaves_igd_plus_out(tiny):
 def test_setup_cache_reads_a_rewritten_file_again(tmp_path):
     import os
 
-    from tuning.runner import instance_setup
+    from flyover.tuning.runner import instance_setup
 
     first, second = generate(10, 1, seed=5, levels=6), generate(10, 1, seed=6, levels=6)
     path = save(first, tmp_path / "x.mat")
@@ -183,7 +183,7 @@ def test_worker_processes_leave_ctrl_c_to_the_tuner():
     import subprocess
     import sys
 
-    from tuning.tuner import _sigint_ignored
+    from flyover.tuning.tuner import _sigint_ignored
 
     before = signal.getsignal(signal.SIGINT)
     probe = [sys.executable, "-c", "import signal; print(signal.getsignal(signal.SIGINT) == signal.SIG_IGN)"]

@@ -5,10 +5,10 @@ from __future__ import annotations
 import pytest
 
 from flyover.cli import main
-from instances.errors import InputError
-from solvers.emo.run import RunConfig
-from tuning.seeds import evaluation_seeds, is_evaluation_seed, is_tuning_seed, tuning_seeds
-from tuning.space import (FIXED, PER_LENGTH, TASK_RANGES, check_ranges, config_space, from_run_values,
+from flyover.errors import InputError
+from flyover.solvers.emo.run import RunConfig
+from flyover.tuning.seeds import evaluation_seeds, is_evaluation_seed, is_tuning_seed, tuning_seeds
+from flyover.tuning.space import (FIXED, PER_LENGTH, TASK_RANGES, check_ranges, config_space, from_run_values,
                           to_run_values)
 
 SPEC_DEFAULTS = {"nsga2": (100, 0.9), "nsga3": (92, 1.0), "spea2": (100, 0.8)}
@@ -81,9 +81,9 @@ def test_bad_ranges_are_one_line_errors(ranges, words):
 
 
 def test_population_bound_is_the_solvers_own():
-    from solvers.emo.run import RunConfig
+    from flyover.solvers.emo.run import RunConfig
 
-    from tuning.space import MIN_POPULATION
+    from flyover.tuning.space import MIN_POPULATION
 
     with pytest.raises(InputError, match=f"integers >= {MIN_POPULATION}"):
         check_ranges(dict(TASK_RANGES, pop_size=[MIN_POPULATION - 1, 300]))
@@ -94,10 +94,10 @@ def test_population_bound_is_the_solvers_own():
 
 
 def test_algorithms_and_modes_are_the_solvers_lists():
-    from solvers.emo.algorithms import ALGORITHMS as SOLVER_ALGORITHMS
-    from solvers.emo.run import MODES as SOLVER_MODES
+    from flyover.solvers.emo.algorithms import ALGORITHMS as SOLVER_ALGORITHMS
+    from flyover.solvers.emo.run import MODES as SOLVER_MODES
 
-    from tuning import space
+    from flyover.tuning import space
 
     assert space.ALGORITHMS is SOLVER_ALGORITHMS and space.MODES is SOLVER_MODES
 

@@ -13,13 +13,13 @@ from pathlib import Path
 
 import pytest
 
-from instances.generator import generate
-from instances.matfile import save
-from tuning.resume import JOURNAL, read_journal
-from tuning.runner import split_key, target
-from tuning.seeds import evaluation_seeds, is_tuning_seed, tuning_seeds
-from tuning.space import TASK_RANGES
-from tuning.tuner import TuningSettings, pick, tune
+from flyover.instances.generator import generate
+from flyover.instances.matfile import save
+from flyover.tuning.resume import JOURNAL, read_journal
+from flyover.tuning.runner import split_key, target
+from flyover.tuning.seeds import evaluation_seeds, is_tuning_seed, tuning_seeds
+from flyover.tuning.space import TASK_RANGES
+from flyover.tuning.tuner import TuningSettings, pick, tune
 
 RANGES = dict(TASK_RANGES, pop_size=[20, 100])
 FLYOVER = str(Path(sys.executable).with_name("flyover"))
@@ -91,7 +91,7 @@ def test_tiny_tuning_writes_a_valid_file(instances, tmp_path):
 
 
 def test_incumbent_rule_falls_back_to_igd_plus_when_every_hv_is_zero():
-    from tuning.tuner import ConfigSummary
+    from flyover.tuning.tuner import ConfigSummary
 
     def summary(hv_ratio, igd, trials, pop):
         return ConfigSummary({"pop_size": pop}, {"hv": hv_ratio, "hv_ratio": hv_ratio, "igd_plus": igd,
@@ -104,13 +104,13 @@ def test_incumbent_rule_falls_back_to_igd_plus_when_every_hv_is_zero():
 
 
 def test_cli_warns_when_every_trial_had_hv_zero(instances, tmp_path, capsys, monkeypatch):
-    import solvers.indicators
+    import flyover.solvers.indicators as indicators
 
     from flyover.cli import main
 
     params = tmp_path / "params.yaml"
     params.write_text("tuning:\n  ranges: {pop_size: [20, 100], cr: [0.5, 1.0], mp: [0, 1], mu: [0, 0.5]}\n")
-    monkeypatch.setattr(solvers.indicators, "hypervolume", lambda *args, **kwargs: 0.0)  # no run in the box
+    monkeypatch.setattr(indicators, "hypervolume", lambda *args, **kwargs: 0.0)  # no run in the box
     out = tmp_path / "t.json"
     code = main(["tune", "--algorithm", "nsga2", "--instances", instances[0], "--trials", "2",
                  "--evaluations", "120", "--seeds", "1", "--workers", "1", "--params", str(params),
@@ -132,7 +132,7 @@ def test_single_objective_hv_mode(instances, tmp_path):
 
 
 def test_a_crashing_trial_is_recorded_and_tuning_goes_on(instances, tmp_path, monkeypatch):
-    import solvers.emo.run as run
+    import flyover.solvers.emo.run as run
 
     real_solve = run.solve
 
@@ -251,11 +251,11 @@ def test_walltime_budget_stops_the_tuning(instances, tmp_path):
 def test_a_supported_front_is_a_reference_not_an_exact_front(instances, tmp_path):
     """--references with supported points: their points join the fixed reference, but they never
     stand in for the exact front (whose nadir would set the HV box)."""
-    from instances.matfile import load
-    from solvers.exact.pareto import pareto_front
-    from solvers.exact.supported import supported_front
-    from solvers.objectives import OBJECTIVES
-    from tuning.tuner import _references
+    from flyover.instances.matfile import load
+    from flyover.solvers.exact.pareto import pareto_front
+    from flyover.solvers.exact.supported import supported_front
+    from flyover.solvers.objectives import OBJECTIVES
+    from flyover.tuning.tuner import _references
 
     instance = load(instances[0])
     supported = tmp_path / "supported.json"

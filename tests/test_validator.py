@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from flyover.cli import main
-from instances.model import MOVES
-from solvers.exact.dijkstra import single_objective_optima
-from solvers.objectives import violations
-from solvers.paths import Path
+from flyover.instances.model import MOVES
+from flyover.solvers.exact.dijkstra import single_objective_optima
+from flyover.solvers.objectives import violations
+from flyover.solvers.paths import Path
 
 
 @pytest.fixture(scope="module")

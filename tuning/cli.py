@@ -6,7 +6,7 @@ import shutil
 import sys
 from pathlib import Path
 
-from instances.errors import InputError
+from flyover.errors import InputError
 
 OBJECTIVE_CHOICES = {"hv,igd+,count": ("hv", "igd+", "count"), "hv": ("hv",)}
 
@@ -45,8 +45,8 @@ def register(subparsers):
 
 
 def run_tune(args) -> int:
-    from tuning.seeds import tuning_seeds
-    from tuning.tuner import HV_ZERO_WARNING, TuningSettings, tune
+    from flyover.tuning.seeds import tuning_seeds
+    from flyover.tuning.tuner import HV_ZERO_WARNING, TuningSettings, tune
 
     if args.objectives not in OBJECTIVE_CHOICES:
         raise InputError(f"--objectives must be hv,igd+,count or hv, not {args.objectives!r}")
@@ -84,7 +84,7 @@ def run_tune(args) -> int:
 
 def _remove_unused(folders) -> None:
     """Remove the folders this tuning made, unless one holds a finished trial worth resuming."""
-    from tuning.resume import JOURNAL
+    from flyover.tuning.resume import JOURNAL
 
     if any(journal.stat().st_size > 0 for folder in folders for journal in folder.rglob(JOURNAL)):
         return
@@ -96,7 +96,7 @@ def read_ranges(params: str | None) -> dict:
     """``tuning.ranges`` of a params.yaml (``--params``, else ./params.yaml), else the task's ranges."""
     import yaml
 
-    from tuning.space import TASK_RANGES
+    from flyover.tuning.space import TASK_RANGES
 
     path = Path(params) if params else Path("params.yaml")
     if not path.exists():

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from flyover.io import write_json
-from instances.errors import InputError
+from flyover.errors import InputError
 
 
 # ---- fixed reference points ---------------------------------------------------------------------
@@ -40,7 +40,7 @@ def read_points(path) -> tuple[str, np.ndarray]:
 
 def nondominated_points(F: np.ndarray) -> np.ndarray:
     """The distinct non-dominated rows of F (minimisation), sorted lexicographically."""
-    from solvers.indicators import nondominated
+    from flyover.solvers.indicators import nondominated
 
     F = np.unique(np.asarray(F, dtype=float).reshape(-1, 3), axis=0)
     return F[nondominated(F)] if len(F) else F
@@ -86,7 +86,7 @@ def supported_points(instance, partitions: int = 6) -> np.ndarray:
     single-objective optima and the weighted-sum optima for the strictly positive weights of a
     simplex lattice (a zero weight could return a dominated tie; each point is one Dijkstra on
     the state graph)."""
-    from solvers.exact.dijkstra import optimum, single_objective_optima
+    from flyover.solvers.exact.dijkstra import optimum, single_objective_optima
 
     points = [s.objectives for s in single_objective_optima(instance)]
     for i in range(1, partitions):

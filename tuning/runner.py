@@ -25,9 +25,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from instances.errors import InputError
-from solvers.exact.front import read_front
-from tuning.reference import SeenFronts, nondominated_points, read_points
+from flyover.errors import InputError
+from flyover.solvers.exact.front import read_front
+from flyover.tuning.reference import SeenFronts, nondominated_points, read_points
 
 # Costs handed to SMAC3 (all minimised) and what a failed run costs: the worst value of each. IGD+
 # is unbounded (weak fronts lie far outside the box), so its cost is the monotone igd/(1+igd) in
@@ -63,8 +63,8 @@ def evaluate(config: dict, instance: str, seed: int, *, evaluations: int, exact_
              reference: str | None = None, seen_fronts: str | None = None):
     """The indicators together with the solver's RunResult. ``reference`` is a file of fixed
     reference points (``tuning.reference.write_points``), used for IGD+ when no exact front is."""
-    from solvers.emo.run import RunConfig, solve
-    from solvers.indicators import hypervolume, igd_plus
+    from flyover.solvers.emo.run import RunConfig, solve
+    from flyover.solvers.indicators import hypervolume, igd_plus
 
     try:
         run_config = RunConfig(**config)
@@ -140,8 +140,8 @@ def instance_setup(path: str, exact_front: str | None = None) -> InstanceSetup:
 
 @functools.lru_cache(maxsize=16)
 def _cached_setup(path: str, _path_stamp, exact_front: str | None, _front_stamp) -> InstanceSetup:
-    from instances.matfile import load
-    from solvers.indicators import box_for, hypervolume
+    from flyover.instances.matfile import load
+    from flyover.solvers.indicators import box_for, hypervolume
 
     try:
         instance = load(path)
@@ -190,7 +190,7 @@ def split_key(key: str) -> tuple[str, int]:
 def smac_trial(config, instance: str, seed: int, settings: TrialSettings):
     """SMAC3's target: ``(costs, additional_info)``. SMAC3's own ``seed`` is ignored (the scenario is
     deterministic per key); an exception is left to SMAC3, which records the trial as crashed."""
-    from tuning.space import to_run_values
+    from flyover.tuning.space import to_run_values
 
     path, run_seed = split_key(instance)
     indicators = target(to_run_values(config, settings.algorithm, settings.mode), path, run_seed,

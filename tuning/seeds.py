@@ -7,7 +7,7 @@ study makes fewer than 2**31 runs per variant, no seed can be in both.
 
 from __future__ import annotations
 
-from instances.errors import InputError
+from flyover.errors import InputError
 
 TUNING_BASE = 2**31
 EVALUATION_BASE = 0

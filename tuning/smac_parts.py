@@ -12,8 +12,8 @@ from smac.callback import Callback
 from smac.main.smbo import SMBO
 from smac.runhistory import StatusType
 
-from instances.errors import InputError
-from tuning.resume import append_journal, journal_entry
+from flyover.errors import InputError
+from flyover.tuning.resume import append_journal, journal_entry
 
 
 # ---- optimiser and facade -----------------------------------------------------------------------

@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import math
 
-from instances.errors import InputError
-from solvers.emo.algorithms import ALGORITHMS  # the solvers' lists: adding one there adds it here
-from solvers.emo.run import MODES
+from flyover.errors import InputError
+from flyover.solvers.emo.algorithms import ALGORITHMS  # the solvers' lists: adding one there adds it here
+from flyover.solvers.emo.run import MODES
 
 # The smallest population RunConfig.validate accepts (solvers.emo.run checks pop_size >= 4; it
 # exports no constant, so this one must follow it).
@@ -91,7 +91,7 @@ def check_algorithm(algorithm: str, mode: str = "three") -> None:
 
 def default_values(algorithm: str, mode: str = "three") -> dict:
     """SPEC §6's default configuration as a RunConfig-shaped dict."""
-    from solvers.emo.run import default_config
+    from flyover.solvers.emo.run import default_config
 
     return run_config_dict(default_config(algorithm, mode=mode))
 

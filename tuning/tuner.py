@@ -19,14 +19,14 @@ from pathlib import Path
 import numpy as np
 
 from flyover.io import write_json
-from instances.errors import InputError
-from solvers.exact.front import read_front
-from tuning.reference import SeenFronts, supported_points, write_points
-from tuning.resume import JOURNAL, repair
-from tuning.runner import (COSTS, CRASH_COST, TrialSettings, instance_key, instance_setup, smac_target,
+from flyover.errors import InputError
+from flyover.solvers.exact.front import read_front
+from flyover.tuning.reference import SeenFronts, supported_points, write_points
+from flyover.tuning.resume import JOURNAL, repair
+from flyover.tuning.runner import (COSTS, CRASH_COST, TrialSettings, instance_key, instance_setup, smac_target,
                            split_key)
-from tuning.seeds import is_tuning_seed, tuning_seeds
-from tuning.space import TASK_RANGES, check_algorithm, check_ranges, config_space, to_run_values
+from flyover.tuning.seeds import is_tuning_seed, tuning_seeds
+from flyover.tuning.space import TASK_RANGES, check_algorithm, check_ranges, config_space, to_run_values
 
 OBJECTIVE_SETS = {("hv", "igd+", "count"), ("hv",)}
 PER = ("test_case", "instance")
@@ -186,7 +186,7 @@ def check_settings(settings: TuningSettings) -> None:
 
 def _references(settings: TuningSettings) -> tuple[dict[str, str], dict[str, list]]:
     """{instance file: its exact front file} and {instance file: [points of other fronts]}."""
-    from instances.matfile import load
+    from flyover.instances.matfile import load
 
     by_name = {}
     for path in settings.instances:
@@ -285,7 +285,7 @@ def _facade(settings: TuningSettings, space, client, exact_fronts: dict, fixed: 
     from smac.acquisition.maximizer import LocalAndSortedRandomSearch
     from smac.multi_objective.parego import ParEGO
 
-    from tuning import smac_parts
+    from flyover.tuning import smac_parts
 
     objectives = [COSTS[name] for name in settings.objectives]
     keys = [instance_key(path, seed) for path in settings.instances for seed in settings.seeds]

@@ -4,7 +4,7 @@ NSGA-III and SPEA-II run with them (see docs/emo.md).
 ``ALGORITHMS``, ``MODES`` and ``MIN_POPULATION`` are the one list of algorithm names, of modes and
 the least population size: other modules import them from here."""
 
-from solvers.emo.algorithms import ALGORITHMS
-from solvers.emo.run import MIN_POPULATION, MODES, RunConfig, RunResult, default_config, solve
+from flyover.solvers.emo.algorithms import ALGORITHMS
+from flyover.solvers.emo.run import MIN_POPULATION, MODES, RunConfig, RunResult, default_config, solve
 
 __all__ = ["ALGORITHMS", "MIN_POPULATION", "MODES", "RunConfig", "RunResult", "default_config", "solve"]

@@ -9,7 +9,7 @@ from pymoo.algorithms.moo.nsga3 import NSGA3
 from pymoo.algorithms.moo.spea2 import SPEA2, SPEA2Survival
 from pymoo.util.ref_dirs import get_reference_directions
 
-from solvers.emo.operators import (ChromosomeDuplicates, Counters, LevelMutation, RandomWalkSampling,
+from flyover.solvers.emo.operators import (ChromosomeDuplicates, Counters, LevelMutation, RandomWalkSampling,
                                    ShiftCrossover)
 
 ALGORITHMS = ("nsga2", "nsga3", "spea2")

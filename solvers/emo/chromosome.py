@@ -11,8 +11,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from instances.model import MOVES, Instance
-from solvers.paths import Path
+from flyover.instances.model import MOVES, Instance
+from flyover.solvers.paths import Path
 
 
 @dataclass(eq=False)

@@ -5,14 +5,14 @@ from __future__ import annotations
 import numpy as np
 
 from flyover.io import write_json
-from instances import load
-from instances.errors import InputError
-from instances.model import Instance
-from solvers.emo.algorithms import ALGORITHMS
-from solvers.emo.run import MODES, check_budget, default_config, solve
-from solvers.exact.front import FRONT_RTOL, read_front
-from solvers.indicators import box_for
-from solvers.objectives import OBJECTIVES
+from flyover.instances import load
+from flyover.errors import InputError
+from flyover.instances.model import Instance
+from flyover.solvers.emo.algorithms import ALGORITHMS
+from flyover.solvers.emo.run import MODES, check_budget, default_config, solve
+from flyover.solvers.exact.front import FRONT_RTOL, read_front
+from flyover.solvers.indicators import box_for
+from flyover.solvers.objectives import OBJECTIVES
 
 
 def register(subparsers):

@@ -24,8 +24,8 @@ from pymoo.core.duplicate import DuplicateElimination
 from pymoo.core.mutation import Mutation
 from pymoo.core.sampling import Sampling
 
-from instances.errors import InputError
-from solvers.emo.chromosome import Chromosome, MoveTable, as_X, chromosomes, draw_levels
+from flyover.errors import InputError
+from flyover.solvers.emo.chromosome import Chromosome, MoveTable, as_X, chromosomes, draw_levels
 
 
 @dataclass

@@ -11,10 +11,10 @@ from __future__ import annotations
 import numpy as np
 from pymoo.core.problem import Problem
 
-from solvers.emo.chromosome import chromosomes
-from solvers.indicators import Box, weighted_sum
-from solvers.objectives import Objectives
-from solvers.paths import flatten
+from flyover.solvers.emo.chromosome import chromosomes
+from flyover.solvers.indicators import Box, weighted_sum
+from flyover.solvers.objectives import Objectives
+from flyover.solvers.paths import flatten
 
 THREE, WEIGHTED = "three", "weighted"
 

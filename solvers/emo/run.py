@@ -17,15 +17,15 @@ import numpy as np
 from pymoo.termination.max_eval import MaximumFunctionCallTermination
 from tqdm import tqdm
 
-from instances.errors import InputError
-from instances.model import Instance
-from solvers.emo.algorithms import ALGORITHMS, build_algorithm
-from solvers.emo.chromosome import MoveTable, chromosomes
-from solvers.emo.operators import Counters
-from solvers.emo.problem import THREE, WEIGHTED, ElementwisePathProblem, PathProblem
-from solvers.indicators import Box, box_for, hypervolume, igd_plus, nondominated, reference_points
-from solvers.objectives import OBJECTIVES, Objectives
-from solvers.paths import Path
+from flyover.errors import InputError
+from flyover.instances.model import Instance
+from flyover.solvers.emo.algorithms import ALGORITHMS, build_algorithm
+from flyover.solvers.emo.chromosome import MoveTable, chromosomes
+from flyover.solvers.emo.operators import Counters
+from flyover.solvers.emo.problem import THREE, WEIGHTED, ElementwisePathProblem, PathProblem
+from flyover.solvers.indicators import Box, box_for, hypervolume, igd_plus, nondominated, reference_points
+from flyover.solvers.objectives import OBJECTIVES, Objectives
+from flyover.solvers.paths import Path
 
 MODES = (THREE, WEIGHTED)
 MIN_POPULATION = 4  # the least population the operators and survivals are run with

@@ -8,10 +8,10 @@ import time
 import numpy as np
 
 from flyover.io import write_json
-from instances import load
-from instances.errors import InputError
-from solvers.exact.front import Front
-from solvers.objectives import OBJECTIVES
+from flyover.instances import load
+from flyover.errors import InputError
+from flyover.solvers.exact.front import Front
+from flyover.solvers.objectives import OBJECTIVES
 
 METHODS = ("front", "supported", "milp")
 
@@ -55,7 +55,7 @@ def _weights(text, objectives) -> np.ndarray:
 
 
 def run_exact(args):
-    from solvers.exact.pareto import parse_objectives, pareto_front
+    from flyover.solvers.exact.pareto import parse_objectives, pareto_front
 
     objectives = parse_objectives(args.objectives, least=1 if args.method == "milp" else 2)
     if args.time_limit is not None and not (np.isfinite(args.time_limit) and args.time_limit > 0):
@@ -73,7 +73,7 @@ def run_exact(args):
         front = pareto_front(instance, objectives, time_limit=args.time_limit, max_labels=args.max_labels,
                              progress=progress)
     elif args.method == "supported":
-        from solvers.exact.supported import supported_front
+        from flyover.solvers.exact.supported import supported_front
 
         front = supported_front(instance, objectives, args.n_weights, progress=progress)
     else:
@@ -86,7 +86,7 @@ def run_exact(args):
 
 
 def _milp_front(instance, objectives, weights, time_limit) -> Front:
-    from solvers.exact.milp import solve_milp
+    from flyover.solvers.exact.milp import solve_milp
 
     began = time.perf_counter()
     try:

@@ -16,13 +16,13 @@ from functools import cached_property
 
 import numpy as np
 
-from instances.errors import InputError
-from instances.model import Instance
-from solvers.exact import sssp
-from solvers.exact.front import Solution
-from solvers.exact.graph import StateGraph
-from solvers.objectives import Objectives, violations
-from solvers.paths import Path
+from flyover.errors import InputError
+from flyover.instances.model import Instance
+from flyover.solvers.exact import sssp
+from flyover.solvers.exact.front import Solution
+from flyover.solvers.exact.graph import StateGraph
+from flyover.solvers.objectives import Objectives, violations
+from flyover.solvers.paths import Path
 
 TIE_RTOL = 1e-9  # edges within this relative slack of an optimal value count as optimal
 

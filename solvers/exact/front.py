@@ -8,10 +8,10 @@ from pathlib import Path as FilePath
 
 import numpy as np
 
-from instances.errors import InputError
-from instances.model import Instance
-from solvers.objectives import OBJECTIVES
-from solvers.paths import Path, path_from_json
+from flyover.errors import InputError
+from flyover.instances.model import Instance
+from flyover.solvers.objectives import OBJECTIVES
+from flyover.solvers.paths import Path, path_from_json
 
 # Paths whose objective values agree to this relative tolerance are the same point: sums of the
 # same step costs in another order differ in the last bits (see docs/exact.md).

@@ -22,8 +22,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from instances.model import MOVES, Instance
-from solvers.objectives import Objectives
+from flyover.instances.model import MOVES, Instance
+from flyover.solvers.objectives import Objectives
 
 NORTH, SOUTH = 0, 1  # move numbers in instances.model.MOVES
 HEADINGS = 3

@@ -32,11 +32,11 @@ import highspy
 import numpy as np
 import scipy.sparse as sp
 
-from instances.errors import InputError
-from instances.model import Instance
-from solvers.exact.front import Solution
-from solvers.objectives import OBJECTIVES, Objectives, violations
-from solvers.paths import Path
+from flyover.errors import InputError
+from flyover.instances.model import Instance
+from flyover.solvers.exact.front import Solution
+from flyover.solvers.objectives import OBJECTIVES, Objectives, violations
+from flyover.solvers.paths import Path
 
 MAX_VARIABLES = 50_000  # the MILP is a cross-check for tiny instances (5x5 cells, 4 levels: ~6,500)
 

@@ -21,13 +21,13 @@ import time
 import numpy as np
 from tqdm import tqdm
 
-from instances.errors import InputError
-from instances.model import Instance
-from solvers.exact import labels as L
-from solvers.exact.dijkstra import Search, search_for
-from solvers.exact.front import Front, Solution, sort_and_filter
-from solvers.objectives import OBJECTIVES, violations
-from solvers.paths import Path
+from flyover.errors import InputError
+from flyover.instances.model import Instance
+from flyover.solvers.exact import labels as L
+from flyover.solvers.exact.dijkstra import Search, search_for
+from flyover.solvers.exact.front import Front, Solution, sort_and_filter
+from flyover.solvers.objectives import OBJECTIVES, violations
+from flyover.solvers.paths import Path
 
 CHUNK = 1 << 18  # labels per kernel call between budget checks
 

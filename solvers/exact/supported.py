@@ -16,10 +16,10 @@ import numpy as np
 from pymoo.util.ref_dirs import get_reference_directions
 from tqdm import tqdm
 
-from solvers.exact.dijkstra import _forward, _solution, _trace, lexicographic_optimum, reference_box, search_for
-from solvers.exact.front import Front, sort_and_filter
-from solvers.exact.pareto import parse_objectives
-from solvers.objectives import OBJECTIVES
+from flyover.solvers.exact.dijkstra import _forward, _solution, _trace, lexicographic_optimum, reference_box, search_for
+from flyover.solvers.exact.front import Front, sort_and_filter
+from flyover.solvers.exact.pareto import parse_objectives
+from flyover.solvers.objectives import OBJECTIVES
 
 NOTE = ("supported points only (weighted-sum optima): every point is Pareto-optimal, "
         "but the front is not complete")

@@ -22,23 +22,23 @@ from dataclasses import asdict
 from pathlib import Path
 
 from flyover.io import write_json
-from instances.constants import DEFAULT
-from instances.matfile import load
-from reports.cache import code_digest, instance_digest, key
-from reports.params import StudyParams, run_stage
-from solvers.objectives import OBJECTIVES
+from flyover.instances.constants import DEFAULT
+from flyover.instances.matfile import load
+from flyover.pipeline.cache import code_digest, instance_digest, key
+from flyover.pipeline.params import StudyParams, run_stage
+from flyover.solvers.objectives import OBJECTIVES
 
 INSTANCES = Path("data/instances/index.json")
 OUT = Path("data/reference")
 CACHE = Path("data/cache/reference")
 # The sources a reference front depends on (a change there recomputes it).
-REFERENCE_CODE = ("solvers/reference_stage.py", "solvers/exact", "solvers/objectives.py",
+REFERENCE_CODE = ("flyover/pipeline/stages/reference.py", "solvers/exact", "solvers/objectives.py",
                   "instances/model.py", "instances/constants.py")
 
 
 def reference_front(instance, params):
     """(front, note): exact if affordable, else the supported points."""
-    from solvers.exact.pareto import pareto_front
+    from flyover.solvers.exact.pareto import pareto_front
 
     if instance.n_cells <= params.exact_max_cells:
         front = pareto_front(instance, OBJECTIVES, time_limit=params.time_limit)
@@ -48,7 +48,7 @@ def reference_front(instance, params):
     else:
         note = (f"{instance.n_cells} cells > exact_max_cells = {params.exact_max_cells}: "
                 "supported points instead of the exact front")
-    from solvers.exact.supported import supported_front
+    from flyover.solvers.exact.supported import supported_front
 
     return supported_front(instance, OBJECTIVES, params.supported_weights), note
 
@@ -61,7 +61,7 @@ def cache_file(instance, params: StudyParams, code: str, cache: Path = CACHE) ->
 
 def computed(instance, params: StudyParams) -> dict:
     """One instance's cache record: its index entry (without the file) and its front file."""
-    from solvers.exact.dijkstra import reference_box
+    from flyover.solvers.exact.dijkstra import reference_box
 
     t0 = time.perf_counter()
     ideal, payoff_nadir = reference_box(instance)

@@ -22,9 +22,9 @@ from pathlib import Path
 from joblib import Parallel, delayed
 
 from flyover.io import write_json
-from instances.errors import InputError
-from reports.cache import code_digest, instance_digest, key
-from reports.params import TUNED_PARAMETERS, StudyParams, run_stage
+from flyover.errors import InputError
+from flyover.pipeline.cache import code_digest, instance_digest, key
+from flyover.pipeline.params import TUNED_PARAMETERS, StudyParams, run_stage
 
 INSTANCES = Path("data/instances/index.json")
 REFERENCE = Path("data/reference/index.json")
@@ -79,15 +79,15 @@ def tuning_groups(algorithm: str) -> dict[str, str]:
 
 
 def default_config(algorithm: str, mode: str) -> dict:
-    from solvers.emo.run import default_config as solver_default
+    from flyover.solvers.emo.run import default_config as solver_default
 
     return solver_default(algorithm, mode).to_json()
 
 
 def plan(params: StudyParams, algorithm: str) -> list[RunSpec]:
-    from instances.constants import DEFAULT
-    from instances.matfile import load
-    from tuning.seeds import evaluation_seeds
+    from flyover.instances.constants import DEFAULT
+    from flyover.instances.matfile import load
+    from flyover.tuning.seeds import evaluation_seeds
 
     evaluation = params.evaluation
     reference = json.loads(REFERENCE.read_text())["instances"]
@@ -129,7 +129,7 @@ def execute(spec: RunSpec) -> dict:
               "config": spec.config, "file": str(spec.file), "key": spec.key}
     if cached(spec):
         return dict(record, status="ok", cached=True, seconds=json.loads(spec.file.read_text())["seconds"])
-    from tuning.runner import evaluate, instance_setup
+    from flyover.tuning.runner import evaluate, instance_setup
 
     started = time.perf_counter()
     try:
@@ -167,7 +167,7 @@ def run_all(params: StudyParams, algorithm: str) -> dict:
 
 def main(params: StudyParams, argv) -> None:
     if len(argv) != 1 or argv[0] not in params.algorithms:
-        raise InputError(f"usage: python -m solvers.evaluate_stage ALGORITHM (one of "
+        raise InputError(f"usage: python -m flyover.pipeline.stages.evaluate ALGORITHM (one of "
                          f"{', '.join(params.algorithms)})")
     summary = run_all(params, argv[0])
     print(f"evaluate@{argv[0]}: {len(summary['runs']) - summary['failed']} runs ok, "

@@ -19,10 +19,10 @@ import time
 from dataclasses import asdict
 from pathlib import Path
 
-from instances.errors import InputError
+from flyover.errors import InputError
 from flyover.io import write_json
-from reports.cache import code_digest, instance_digest, key
-from reports.params import StudyParams, run_stage
+from flyover.pipeline.cache import code_digest, instance_digest, key
+from flyover.pipeline.params import StudyParams, run_stage
 
 INSTANCES = Path("data/instances/index.json")
 REFERENCE = Path("data/reference/index.json")
@@ -43,10 +43,10 @@ def groups(params: StudyParams) -> dict[str, list[dict]]:
 
 
 def settings_for(params: StudyParams, algorithm: str, group: str, items: list[dict]):
-    from instances.constants import DEFAULT
-    from instances.matfile import load
-    from tuning.seeds import tuning_seeds
-    from tuning.tuner import TuningSettings
+    from flyover.instances.constants import DEFAULT
+    from flyover.instances.matfile import load
+    from flyover.tuning.seeds import tuning_seeds
+    from flyover.tuning.tuner import TuningSettings
 
     reference = json.loads(REFERENCE.read_text())["instances"]
     tuning = params.tuning
@@ -67,7 +67,7 @@ def settings_for(params: StudyParams, algorithm: str, group: str, items: list[di
 
 def tune_group(params: StudyParams, algorithm: str, group: str, items: list[dict]) -> dict:
     from flyover.io import atomic_path
-    from tuning.tuner import tune
+    from flyover.tuning.tuner import tune
 
     settings = settings_for(params, algorithm, group, items)
     finished = Path(settings.run_dir) / "TUNED.json"
@@ -88,7 +88,7 @@ def tune_group(params: StudyParams, algorithm: str, group: str, items: list[dict
 
 
 def run_all(params: StudyParams, algorithm: str) -> dict:
-    from tuning.tuner import HV_ZERO_WARNING
+    from flyover.tuning.tuner import HV_ZERO_WARNING
 
     started = time.perf_counter()
     out = OUT / algorithm
@@ -110,7 +110,7 @@ def run_all(params: StudyParams, algorithm: str) -> dict:
 
 def main(params: StudyParams, argv) -> None:
     if len(argv) != 1 or argv[0] not in params.algorithms:
-        raise InputError(f"usage: python -m tuning.stage ALGORITHM (one of {', '.join(params.algorithms)})")
+        raise InputError(f"usage: python -m flyover.pipeline.stages.tune ALGORITHM (one of {', '.join(params.algorithms)})")
     run_all(params, argv[0])
 
 

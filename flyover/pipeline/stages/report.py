@@ -19,14 +19,14 @@ import numpy as np
 import pandas as pd
 
 from flyover.io import atomic_path, write_json
-from instances.errors import InputError
-from reports import figures, scoring
-from reports.machine import machine_info
-from reports.params import StudyParams, run_stage
-from reports.readme import write_readme
-from reports.tables import (InstanceRow, table_one, table_one_csv, table_one_latex, table_one_markdown,
+from flyover.errors import InputError
+from flyover.reports import figures, scoring
+from flyover.reports.machine import machine_info
+from flyover.pipeline.params import StudyParams, run_stage
+from flyover.reports.readme import write_readme
+from flyover.reports.tables import (InstanceRow, table_one, table_one_csv, table_one_latex, table_one_markdown,
                             table_two, table_two_csv, table_two_latex, table_two_markdown)
-from solvers.exact.front import read_front
+from flyover.solvers.exact.front import read_front
 
 DATA = Path("data")
 OUT = Path("reports/out")
@@ -197,8 +197,8 @@ def _pick(study: Study, name: str | None) -> dict:
 
 def _path_figure(study: Study, scores: Scores, item: dict) -> Path:
     """The knee (closest to the ideal in the study box) of the best run on the instance."""
-    from instances.matfile import load
-    from solvers.paths import path_from_json
+    from flyover.instances.matfile import load
+    from flyover.solvers.paths import path_from_json
 
     instance = load(item["file"])
     box = scores.study_boxes[item["name"]]

@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from reports.params import StudyParams
+from flyover.pipeline.params import StudyParams
 
 SECONDS_PER_EVALUATION_50 = 3e-4
 SIZE_EXPONENT = 0.6
@@ -64,7 +64,7 @@ class Plan:
 
 
 def planned_instances(params: StudyParams) -> tuple[list[PlannedInstance], list[str]]:
-    from instances.generator import PAPER_SIZES
+    from flyover.instances.generator import PAPER_SIZES
 
     p = params.instances
     out, missing, taken = [], [], set()
@@ -87,7 +87,7 @@ def planned_instances(params: StudyParams) -> tuple[list[PlannedInstance], list[
 
 
 def _size_of(file: Path) -> int:
-    from instances.matfile import load
+    from flyover.instances.matfile import load
 
     return load(file).shape[0]
 

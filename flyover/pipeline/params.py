@@ -15,9 +15,9 @@ from pathlib import Path
 
 import yaml
 
-from instances.errors import InputError
-from solvers.emo import ALGORITHMS, MODES, default_config  # the solvers' lists, used as they are
-from tuning.space import PARAMETERS as TUNED_PARAMETERS, check_ranges
+from flyover.errors import InputError
+from flyover.solvers.emo import ALGORITHMS, MODES, default_config  # the solvers' lists, used as they are
+from flyover.tuning.space import PARAMETERS as TUNED_PARAMETERS, check_ranges
 
 SECTIONS = ("instances", "reference", "tuning", "evaluation", "report")
 TUNING_OBJECTIVES = ("hv", "igd+", "count")

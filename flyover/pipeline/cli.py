@@ -10,9 +10,9 @@ import sys
 from dataclasses import asdict
 from pathlib import Path
 
-from instances.errors import InputError
-from reports.params import load
-from reports.plan import describe, make_plan
+from flyover.errors import InputError
+from flyover.pipeline.params import load
+from flyover.pipeline.plan import describe, make_plan
 
 PROFILE_LINE = re.compile(r"^profile:\s*\S+.*$", re.MULTILINE)
 

@@ -17,10 +17,10 @@ import time
 from pathlib import Path
 
 from flyover.io import write_json
-from instances.errors import InputError
-from instances.generator import PAPER_SIZES, generate
-from instances.matfile import load, save
-from reports.params import StudyParams, run_stage
+from flyover.errors import InputError
+from flyover.instances.generator import PAPER_SIZES, generate
+from flyover.instances.matfile import load, save
+from flyover.pipeline.params import StudyParams, run_stage
 
 OUT = Path("data/instances")
 PUBLIC_NAME = re.compile(r"TestCase(\d+)_(\d+)$")
