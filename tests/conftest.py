@@ -15,6 +15,7 @@ from flyover.instances.model import unused_columns
 SHARED = Path(__file__).resolve().parents[1].parent / "shared"
 PUBLIC = SHARED / "instances" / "public"
 VECTORS = SHARED / "vectors"
+DATA = Path(__file__).resolve().parent / "data"  # small files written by the project's own code
 PUBLIC_NAMES = [f"TestCase{t}_{v}" for t in (1, 2) for v in (1, 2, 3)]
 
 

@@ -9,8 +9,7 @@ from pymoo.algorithms.moo.nsga3 import NSGA3
 from pymoo.algorithms.moo.spea2 import SPEA2, SPEA2Survival
 from pymoo.util.ref_dirs import get_reference_directions
 
-from flyover.solvers.emo.operators import (ChromosomeDuplicates, Counters, LevelMutation, RandomWalkSampling,
-                                   ShiftCrossover)
+from flyover.solvers.emo.operators import ChromosomeDuplicates
 
 ALGORITHMS = ("nsga2", "nsga3", "spea2")
 
@@ -28,15 +27,14 @@ def reference_directions(n_obj: int, pop_size: int):
     return get_reference_directions("das-dennis", n_obj, n_partitions=das_dennis_partitions(n_obj, pop_size))
 
 
-def build_algorithm(config, table, counters: Counters, n_obj: int):
-    """The pymoo algorithm of ``config`` (a :class:`solvers.emo.run.RunConfig`)."""
-    operators = dict(
-        pop_size=config.pop_size,
-        sampling=RandomWalkSampling(table, counters),
-        crossover=ShiftCrossover(table, counters, config.cr),
-        mutation=LevelMutation(table, counters, config.mp, config.mu, weighted=config.mode == "weighted"),
-        eliminate_duplicates=ChromosomeDuplicates(),
-    )
+def build_algorithm(config, n_obj: int):
+    """The pymoo algorithm of ``config`` (a :class:`solvers.emo.run.RunConfig`); its operators
+    read the domain from the problem it is set up with."""
+    from flyover.solvers.emo.components import build_operators
+
+    sampling, crossover, mutation = build_operators(*config.components(), config.cr, config.mp, config.mu)
+    operators = dict(pop_size=config.pop_size, sampling=sampling, crossover=crossover, mutation=mutation,
+                     eliminate_duplicates=ChromosomeDuplicates())
     if config.algorithm == "nsga2":
         return NSGA2(**operators)
     if config.algorithm == "nsga3":

@@ -9,6 +9,8 @@ from flyover.instances import load
 from flyover.errors import InputError
 from flyover.instances.model import Instance
 from flyover.solvers.emo.algorithms import ALGORITHMS
+from flyover.solvers.emo.components import CROSSOVERS, FLYOVER, INITS, MUTATIONS, OPERATOR_SETS, PAPER, SETS
+from flyover.solvers.emo.components import PARAMETERS as COMPONENT_PARAMETERS
 from flyover.solvers.emo.run import MODES, check_budget, default_config, solve
 from flyover.solvers.exact.front import FRONT_RTOL, read_front
 from flyover.solvers.indicators import box_for
@@ -29,6 +31,15 @@ def register(subparsers):
     cmd.add_argument("--mp", type=float, help="probability that an offspring is mutated, MP")
     cmd.add_argument("--mu", type=float, help="probability that a level gene is redrawn (default 1/path length)")
     cmd.add_argument("--mode", default="three", help="|".join(MODES) + " (default three)")
+    cmd.add_argument("--operators", default=PAPER,
+                     help=f"{'|'.join(OPERATOR_SETS)}: the paper's operators (default) or flyover's "
+                          f"({SETS[FLYOVER]['init']}, {SETS[FLYOVER]['mutation']}, {SETS[FLYOVER]['crossover']})")
+    cmd.add_argument("--init", help="|".join(INITS) + " (default: the operator set's)")
+    cmd.add_argument("--mutation", help="|".join(MUTATIONS) + " (default: the operator set's)")
+    cmd.add_argument("--crossover", help="|".join(CROSSOVERS) + " (default: the operator set's)")
+    for name, (default, (slot, owners), kind, _) in COMPONENT_PARAMETERS.items():
+        cmd.add_argument(f"--{name.replace('_', '-')}", type=kind, dest=name,
+                         help=f"with {slot} {'|'.join(owners)} (default {default})")
     cmd.add_argument("--reference",
                      help="front JSON of the same instance with length, energy and risk (exact or not): IGD+ in "
                           "the history; only an exact front also gives the box's nadir (else the payoff nadir)")
@@ -49,6 +60,8 @@ def _config(args):
     config = default_config(args.algorithm, args.mode)
     changes = {name: value for name, value in (("pop_size", args.pop), ("cr", args.cr), ("mp", args.mp),
                                                ("mu", args.mu)) if value is not None}
+    changes.update({name: getattr(args, name) for name in ("operators", "init", "mutation", "crossover",
+                                                           *COMPONENT_PARAMETERS)})
     return type(config)(**dict(config.to_json(), **changes)).validate()
 
 

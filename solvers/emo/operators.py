@@ -9,13 +9,12 @@
 - :class:`ChromosomeDuplicates`: pymoo duplicate elimination by exact identity of both rows
   (and the weight), through hashing rather than pymoo's pairwise element-wise comparison.
 
-Every operator adds to one :class:`Counters` so that runs report how often walks dead-ended and
-crossovers had to shift or failed.
+Operators take only their hyper-parameters and read the move table and the :class:`Counters`
+from the problem (a :class:`solvers.emo.problem.PathProblem`) in ``_do``, as pymoo's own operators
+read the bounds. The counters report how often walks dead-ended and crossovers shifted or failed.
 """
 
 from __future__ import annotations
-
-from dataclasses import asdict, dataclass
 
 import numpy as np
 from numba import njit
@@ -26,21 +25,7 @@ from pymoo.core.sampling import Sampling
 
 from flyover.errors import InputError
 from flyover.solvers.emo.chromosome import Chromosome, MoveTable, as_X, chromosomes, draw_levels
-
-
-@dataclass
-class Counters:
-    walks: int = 0  # random walks started (sampling)
-    dead_end_walks: int = 0  # walks that got stuck before the goal and were walked again
-    crossovers: int = 0  # children built by crossover (CR passed)
-    crossover_shift_one: int = 0  # children whose cut moved right in one parent
-    crossover_shift_both: int = 0  # children whose cut moved right in both parents
-    crossover_failed: int = 0  # no join found: the child is a copy of its head parent
-    mutated_offspring: int = 0
-    mutated_genes: int = 0
-
-    def as_dict(self) -> dict:
-        return asdict(self)
+from flyover.solvers.emo.counters import Counters
 
 
 class WalkError(InputError):
@@ -99,12 +84,8 @@ def random_chromosome(table: MoveTable, rng: np.random.Generator, counters: Coun
 
 
 class RandomWalkSampling(Sampling):
-    def __init__(self, table: MoveTable, counters: Counters):
-        super().__init__()
-        self.table, self.counters = table, counters
-
     def _do(self, problem, n_samples, *args, random_state=None, **kwargs):
-        return as_X([random_chromosome(self.table, random_state, self.counters) for _ in range(n_samples)])
+        return as_X([random_chromosome(problem.table, random_state, problem.counters) for _ in range(n_samples)])
 
 
 # -- crossover ------------------------------------------------------------------------------
@@ -189,9 +170,9 @@ class ShiftCrossover(Crossover):
     otherwise the children are the parents. CR is applied here, not by pymoo's Crossover.do,
     so that the counters count only crossovers that happen."""
 
-    def __init__(self, table: MoveTable, counters: Counters, cr: float):
+    def __init__(self, cr: float):
         super().__init__(n_parents=2, n_offsprings=2, prob=1.0)
-        self.table, self.counters, self.cr = table, counters, cr
+        self.cr = cr
 
     def _do(self, problem, X, *args, random_state=None, **kwargs):
         n_matings = X.shape[1]
@@ -202,8 +183,8 @@ class ShiftCrossover(Crossover):
             shortest = min(len(a.cells), len(b.cells))
             if crossing[k] and shortest >= 3:
                 cut = int(random_state.integers(1, shortest - 1))  # heads keep >= 2 cells, tails >= 1
-                a, b = (cross_pair(self.table, a, b, cut, self.counters),
-                        cross_pair(self.table, b, a, cut, self.counters))
+                a, b = (cross_pair(problem.table, a, b, cut, problem.counters),
+                        cross_pair(problem.table, b, a, cut, problem.counters))
             out[0, k, 0], out[1, k, 0] = a, b
         return out
 
@@ -215,30 +196,29 @@ class LevelMutation(Mutation):
     redrawn by the initialisation rule with probability mu (None: 1 / number of cells). In the
     weighted mode the weight is one more gene, redrawn uniformly in [0, 1] with probability mu."""
 
-    def __init__(self, table: MoveTable, counters: Counters, mp: float, mu: float | None,
-                 weighted: bool = False):
+    def __init__(self, mp: float, mu: float | None):
         super().__init__(prob=1.0)  # MP is applied in _do so the counters stay exact
-        self.table, self.counters, self.mp, self.mu, self.weighted = table, counters, mp, mu, weighted
+        self.mp, self.mu = mp, mu
 
     def _do(self, problem, X, *args, random_state=None, **kwargs):
         rng = random_state
         out = np.empty_like(X)
         mutate = rng.random(len(X)) < self.mp
         for n, x in enumerate(chromosomes(X)):
-            out[n, 0] = self.mutate(x, rng) if mutate[n] else x
+            out[n, 0] = self.mutate(problem, x, rng) if mutate[n] else x
         return out
 
-    def mutate(self, x: Chromosome, rng: np.random.Generator) -> Chromosome:
+    def mutate(self, problem, x: Chromosome, rng: np.random.Generator) -> Chromosome:
         mu = 1.0 / len(x.cells) if self.mu is None else self.mu
         genes = 1 + np.flatnonzero(rng.random(len(x.cells) - 1) < mu)
         weight = x.weight
-        if self.weighted and rng.random() < mu:
+        if problem.mode == "weighted" and rng.random() < mu:
             weight = float(rng.random())
-        self.counters.mutated_offspring += 1
-        self.counters.mutated_genes += len(genes)
+        problem.counters.mutated_offspring += 1
+        problem.counters.mutated_genes += len(genes)
         if len(genes) == 0 and weight == x.weight:
             return x
-        return x.with_levels(draw_levels(self.table, x.cells, x.levels, genes, rng), weight)
+        return x.with_levels(draw_levels(problem.table, x.cells, x.levels, genes, rng), weight)
 
 
 # -- duplicates -----------------------------------------------------------------------------

@@ -4,19 +4,29 @@ Three-objective mode: F = (length, energy, risk). Weighted mode (the paper's Haj
 combination): F = (w len~ + (1 - w) energy~, risk~), with w the chromosome's own weight and
 x~ = (x - ideal) / (payoff nadir - ideal) from the instance's exact box (SPEC §7). Either way
 every chromosome keeps its three true objectives in ``Chromosome.objectives``.
+
+The problem owns what the operators read from it in ``_do`` (as pymoo's operators read
+``problem.xl``): the move table, the state graph (built on first use), the normalisation box and
+the :class:`Counters`. ``pymoo.optimize.minimize`` deep-copies the algorithm but not the problem,
+so the counters of a run are ``problem.counters`` (also ``res.problem.counters``).
 """
 
 from __future__ import annotations
 
+from functools import cached_property
+
 import numpy as np
 from pymoo.core.problem import Problem
 
-from flyover.solvers.emo.chromosome import chromosomes
-from flyover.solvers.indicators import Box, weighted_sum
+from flyover.instances.model import Instance
+from flyover.solvers.emo.chromosome import MoveTable, chromosomes
+from flyover.solvers.emo.counters import Counters
+from flyover.solvers.indicators import Box, box_for, weighted_sum
 from flyover.solvers.objectives import Objectives
 from flyover.solvers.paths import flatten
 
 THREE, WEIGHTED = "three", "weighted"
+MODES = (THREE, WEIGHTED)
 
 
 def weighted_objectives(F3: np.ndarray, weights: np.ndarray, box: Box) -> np.ndarray:
@@ -24,15 +34,33 @@ def weighted_objectives(F3: np.ndarray, weights: np.ndarray, box: Box) -> np.nda
 
 
 class PathProblem(Problem):
-    """Vectorised: ``_evaluate`` flattens every path of the population once and calls
-    :meth:`Objectives.evaluate_flat` once."""
+    """``PathProblem(instance, mode="three"|"weighted", box=None)``. ``box`` normalises the weighted
+    mode and the weight vectors of the searching operators; default ``box_for(instance)`` (ideal
+    and payoff nadir, computed on first use). Vectorised: ``_evaluate`` flattens every path of the
+    population once and calls :meth:`Objectives.evaluate_flat` once."""
 
-    def __init__(self, objectives: Objectives, mode: str = THREE, box: Box | None = None, **kwargs):
-        if mode == WEIGHTED and box is None:
-            raise ValueError("the weighted mode needs the instance's box to normalise length and energy")
+    def __init__(self, instance: Instance, mode: str = THREE, box: Box | None = None, **kwargs):
+        if mode not in MODES:
+            raise ValueError(f"unknown mode {mode!r} (choose from {', '.join(MODES)})")
         super().__init__(n_var=1, n_obj=3 if mode == THREE else 2, vtype=object, **kwargs)
-        self.objectives, self.mode, self.box = objectives, mode, box
+        self.instance, self.mode, self._box = instance, mode, box
+        self.objectives = Objectives(instance)
+        self.table = MoveTable.build(instance)
+        self.counters = Counters()
         self.n_evaluated = 0
+
+    @property
+    def box(self) -> Box:
+        if self._box is None:
+            self._box = box_for(self.instance)
+        return self._box
+
+    @cached_property
+    def graph(self):
+        """The instance's state graph (solvers.exact's, shared with the exact solvers' cache)."""
+        from flyover.solvers.exact.dijkstra import search_for
+
+        return search_for(self.instance).graph
 
     def objective_vectors(self, xs) -> np.ndarray:
         return self.objectives.evaluate_flat(*flatten([x.path for x in xs]))
@@ -54,8 +82,8 @@ class ElementwisePathProblem(PathProblem):
     """The same problem through pymoo's element-wise path (one evaluator call per individual);
     only for measuring what the vectorised evaluation saves."""
 
-    def __init__(self, objectives: Objectives, mode: str = THREE, box: Box | None = None):
-        super().__init__(objectives, mode, box, elementwise=True)
+    def __init__(self, instance: Instance, mode: str = THREE, box: Box | None = None):
+        super().__init__(instance, mode, box, elementwise=True)
 
     def _evaluate(self, x, out, *args, **kwargs):
         x = x[0] if isinstance(x, np.ndarray) else x

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import sys
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 
 import numpy as np
 from pymoo.termination.max_eval import MaximumFunctionCallTermination
@@ -20,11 +20,13 @@ from tqdm import tqdm
 from flyover.errors import InputError
 from flyover.instances.model import Instance
 from flyover.solvers.emo.algorithms import ALGORITHMS, build_algorithm
-from flyover.solvers.emo.chromosome import MoveTable, chromosomes
-from flyover.solvers.emo.operators import Counters
+from flyover.solvers.emo.chromosome import chromosomes
+from flyover.solvers.emo.components import COMPONENTS, PAPER, SETS, resolve
+from flyover.solvers.emo.components import PARAMETERS as COMPONENT_PARAMETERS
+from flyover.solvers.emo.counters import Counters
 from flyover.solvers.emo.problem import THREE, WEIGHTED, ElementwisePathProblem, PathProblem
 from flyover.solvers.indicators import Box, box_for, hypervolume, igd_plus, nondominated, reference_points
-from flyover.solvers.objectives import OBJECTIVES, Objectives
+from flyover.solvers.objectives import OBJECTIVES
 from flyover.solvers.paths import Path
 
 MODES = (THREE, WEIGHTED)
@@ -42,6 +44,16 @@ class RunConfig:
     mp: float = 1.0
     mu: float | None = None  # None: 1 / (number of cells of the path)
     mode: str = THREE
+    # the operator set and its components (solvers.emo.components); None: the set's own
+    operators: str = PAPER
+    init: str | None = None
+    mutation: str | None = None
+    crossover: str | None = None
+    bias: float | None = None
+    seed_share: float | None = None
+    segment: int | None = None
+    window: int | None = None
+    share: float | None = None
 
     def validate(self) -> RunConfig:
         if self.algorithm not in ALGORITHMS:
@@ -55,20 +67,38 @@ class RunConfig:
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not 0.0 <= value <= 1.0:
                 raise InputError(f"{name.upper() if name != 'mu' else 'mu'} must lie in [0, 1], got {value}")
+        self.components()
         return self
 
+    def components(self) -> tuple[dict, dict]:
+        """The resolved components and their active parameters (see solvers.emo.components)."""
+        return resolve(self.operators, {slot: getattr(self, slot) for slot in COMPONENTS},
+                       {name: getattr(self, name) for name in COMPONENT_PARAMETERS})
+
+    @property
+    def is_paper(self) -> bool:
+        chosen, values = self.components()
+        return chosen == SETS[PAPER] and not values
+
     def to_json(self) -> dict:
-        return asdict(self)
+        """Every parameter used; a run of the paper's operators writes the six fields it always
+        wrote (so its files are unchanged), any other run also its set, components and their
+        active parameters."""
+        core = {name: getattr(self, name) for name in ("algorithm", "pop_size", "cr", "mp", "mu", "mode")}
+        if self.is_paper:
+            return core
+        chosen, values = self.components()
+        return dict(core, operators=self.operators, **chosen, **values)
 
 
 DEFAULTS = {"nsga2": (100, 0.9), "nsga3": (92, 1.0), "spea2": (100, 0.8)}  # SPEC §6: (pop, CR)
 
 
-def default_config(algorithm: str, mode: str = THREE) -> RunConfig:
+def default_config(algorithm: str, mode: str = THREE, operators: str = PAPER) -> RunConfig:
     if algorithm not in DEFAULTS:
         raise InputError(f"unknown algorithm {algorithm!r} (choose from {', '.join(ALGORITHMS)})")
     pop_size, cr = DEFAULTS[algorithm]
-    return RunConfig(algorithm, pop_size, cr, 1.0, None, mode).validate()
+    return RunConfig(algorithm, pop_size, cr, 1.0, None, mode, operators).validate()
 
 
 # -- result ---------------------------------------------------------------------------------
@@ -112,6 +142,7 @@ class RunResult:
     checkpoints: list[Checkpoint] = field(default_factory=list)
     counters: RunCounters = field(default_factory=RunCounters)
     seconds: float = 0.0
+    cpu_seconds: float = 0.0  # process CPU time of the run (the searches inside operators included)
 
     def to_json(self, instance: Instance, timing: bool = True) -> dict:
         """The exact solvers' front file plus the run's record. ``timing=False`` writes
@@ -120,7 +151,8 @@ class RunResult:
                      for path, f in zip(self.paths, self.F)]
         return {"instance": self.instance_name, "objectives": list(OBJECTIVES), "exact": False,
                 "method": f"{self.config.algorithm} ({self.config.mode})",
-                "seconds": round(self.seconds, 3) if timing else None, "solutions": solutions,
+                "seconds": round(self.seconds, 3) if timing else None,
+                **({"cpu_seconds": round(self.cpu_seconds, 3)} if timing else {}), "solutions": solutions,
                 "algorithm": self.config.algorithm, "config": self.config.to_json(), "seed": self.seed,
                 "evaluations": self.evaluations, "box": self.box.to_json(),
                 "history": [asdict(record) for record in self.history],
@@ -191,20 +223,22 @@ def solve(instance: Instance, config: RunConfig, evaluations: int, seed: int, bo
     config.validate()
     check_budget(evaluations, config)
     reference_F = None if reference is None else reference_points(reference)
-    weight_box = box_for(instance) if config.mode == WEIGHTED else None  # ideal and payoff nadir
+    operator_box = box_for(instance)  # ideal and payoff nadir: never the reference front's nadir
     if box is None:
         box = box_for(instance)
-    started = time.perf_counter()
-    table, counters = MoveTable.build(instance), Counters()
-    problem = (ElementwisePathProblem if elementwise else PathProblem)(Objectives(instance), config.mode, weight_box)
-    algorithm = build_algorithm(config, table, counters, problem.n_obj)
+    started, cpu_started = time.perf_counter(), time.process_time()
+    problem = (ElementwisePathProblem if elementwise else PathProblem)(instance, config.mode, operator_box)
+    algorithm = build_algorithm(config, problem.n_obj)
     algorithm.setup(problem, termination=MaximumFunctionCallTermination(evaluations),
                     seed=int(seed), verbose=False)
     recorder = _Recorder(box, reference_F, evaluations)
     generations = _generations(algorithm, problem, evaluations, recorder, config.algorithm, progress)
-    counters_out = RunCounters(**counters.as_dict(), generations=generations, evaluations=problem.n_evaluated)
+    counters = problem.counters
+    counters_out = RunCounters(**{f.name: getattr(counters, f.name) for f in fields(Counters)},
+                               generations=generations, evaluations=problem.n_evaluated)
     return RunResult(instance.name, config, int(seed), problem.n_evaluated, box, [x.path for x in recorder.front],
-                     recorder.F, recorder.history, recorder.checkpoints, counters_out, time.perf_counter() - started)
+                     recorder.F, recorder.history, recorder.checkpoints, counters_out, time.perf_counter() - started,
+                     time.process_time() - cpu_started)
 
 
 def _generations(algorithm, problem, evaluations: int, recorder: _Recorder, label: str, progress: bool) -> int:

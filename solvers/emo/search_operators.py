@@ -1,0 +1,329 @@
+"""The flyover operator set: operators that change cells towards the front (docs/emo.md).
+
+- :class:`GuidedSampling` (``init: guided``): a random walk whose moves favour the goal's side
+  (weight exp(-bias x steps-to-goal gained)) and never enter a dead end (a backward reachability
+  mask over (cell, heading)), so every walk reaches the goal at the first attempt.
+- :class:`SeededSampling` (``init: seeded``): a share of the population from weighted-sum optima of
+  the state graph under random weight vectors (solvers.exact's Dijkstra), the rest guided.
+- :class:`SearchMutation` (``mutation``: ``reroute``, ``altitude`` or both with a share): ``reroute``
+  replaces a segment by the best sub-path between its end states under a random weight vector,
+  searched in a window of the state graph; ``altitude`` gives the path's cells their exact best
+  level profile under a random weight vector.
+- :class:`RelinkCrossover` (``crossover: relink``): the children exchange the parts between two
+  cells both parents visit; levels travel with their cells.
+
+The searches run on the heading-augmented state graph of solvers.exact, whose paths are exactly
+the elementary paths; a sub-path that starts in the heading the path had and ends in a heading
+its next move allows keeps the whole path elementary. Weight vectors are uniform on the simplex
+over the objectives normalised by the problem's box. Counts go to ``problem.counters.extra``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pymoo.core.crossover import Crossover
+from pymoo.core.mutation import Mutation
+from pymoo.core.sampling import Sampling
+
+from flyover.instances.model import MOVES
+from flyover.solvers.emo.chromosome import Chromosome, as_X, chromosomes, draw_levels
+from flyover.solvers.emo.kernels import HEADINGS, level_profile, window_dijkstra
+from flyover.solvers.emo.operators import LevelMutation
+
+NORTH, SOUTH = 0, 1  # move numbers in instances.model.MOVES
+
+
+def weight_vector(problem, rng: np.random.Generator) -> np.ndarray:
+    """Uniform on the simplex, scaled so that it weighs the box-normalised objectives."""
+    share = rng.dirichlet(np.ones(3))
+    span = problem.box.nadir - problem.box.ideal
+    return share / np.where(span > 0, span, 1.0)
+
+
+# -- the domain the operators read (built once per problem) ---------------------------------
+
+class Domain:
+    """Per-problem tables of the flyover operators: steps to the goal, the dead-end mask, the
+    state of each (cell, level) and scratch arrays of the searches."""
+
+    def __init__(self, problem):
+        inst, table = problem.instance, problem.table
+        self.instance, self.table = inst, table
+        rows = inst.shape[0]
+        cells = np.arange(inst.n_cells)
+        d_row = np.abs(cells % rows - inst.goal_cell % rows)
+        d_col = np.abs(cells // rows - inst.goal_cell // rows)
+        self.steps_to_goal = d_col + np.maximum(0, d_row - d_col)
+        self.alive = self._alive(table.successors, inst.goal_cell)
+        self._graph_problem = problem
+
+    @staticmethod
+    def _alive(successors, goal) -> np.ndarray:
+        """alive[c, h]: the goal is reachable from cell c entered with heading h (a fixed point)."""
+        n = len(successors)
+        alive = np.zeros((n, HEADINGS), dtype=bool)
+        alive[goal] = True
+        heading_to = np.array([1, 2, 0, 0, 0])
+        while True:
+            reach = np.zeros((n, len(MOVES)), dtype=bool)
+            ok = successors >= 0
+            reach[ok] = alive[successors[ok], np.broadcast_to(heading_to, successors.shape)[ok]]
+            new = np.stack([reach.any(axis=1), np.delete(reach, SOUTH, axis=1).any(axis=1),
+                            np.delete(reach, NORTH, axis=1).any(axis=1)], axis=1) | alive
+            if (new == alive).all():
+                return alive
+            alive = new
+
+    @property
+    def graph(self):
+        return self._graph_problem.graph
+
+    def search_scratch(self):
+        if not hasattr(self, "_dist"):
+            self._dist = np.full(self.graph.n_nodes, np.inf)
+            self._pred = np.full(self.graph.n_nodes, -1, dtype=np.int64)
+        return self._dist, self._pred
+
+    def state_of(self, cells: np.ndarray, levels: np.ndarray) -> np.ndarray:
+        graph = self.graph
+        first = graph.cell_offset[cells]
+        return first + levels - graph.state_level[first]
+
+
+def domain(problem) -> Domain:
+    if getattr(problem, "_flyover_domain", None) is None:
+        problem._flyover_domain = Domain(problem)
+    return problem._flyover_domain
+
+
+def headings(instance, cells: np.ndarray) -> np.ndarray:
+    """The heading of each cell of a path: 0 on entering a column (and at the start), 1 after a
+    north move, 2 after a south move."""
+    rows = instance.shape[0]
+    out = np.zeros(len(cells), dtype=np.int64)
+    same_column = cells[1:] // rows == cells[:-1] // rows
+    d_row = cells[1:] % rows - cells[:-1] % rows
+    out[1:] = np.where(same_column, np.where(d_row < 0, 1, 2), 0)
+    return out
+
+
+# -- initialisation -------------------------------------------------------------------------
+
+def guided_walk(dom: Domain, bias: float, rng: np.random.Generator) -> np.ndarray:
+    inst = dom.instance
+    succ, alive, steps = dom.table.successors, dom.alive, dom.steps_to_goal
+    here, heading = inst.start_cell, 0
+    cells = [here]
+    while here != inst.goal_cell:
+        options, weights = [], []
+        for move in range(len(MOVES)):
+            nxt = succ[here, move]
+            if nxt < 0 or (heading == 1 and move == SOUTH) or (heading == 2 and move == NORTH):
+                continue
+            to = 1 if move == NORTH else (2 if move == SOUTH else 0)
+            if alive[nxt, to]:
+                options.append((nxt, to))
+                weights.append(np.exp(-bias * (steps[nxt] - steps[here])))
+        weights = np.array(weights)
+        here, heading = options[int(rng.choice(len(options), p=weights / weights.sum()))]
+        cells.append(here)
+    return np.array(cells, dtype=np.int64)
+
+
+def guided_chromosome(problem, bias: float, rng: np.random.Generator) -> Chromosome:
+    dom = domain(problem)
+    if not dom.alive[problem.instance.start_cell, 0]:
+        from flyover.solvers.emo.operators import WalkError
+        raise WalkError(f"instance {problem.instance.name}: no path leads from start to goal")
+    cells = guided_walk(dom, bias, rng)
+    problem.counters.add("guided_walks")
+    levels = np.full(len(cells), problem.instance.start_level, dtype=np.int64)
+    levels = draw_levels(problem.table, cells, levels, np.arange(1, len(cells)), rng)
+    return Chromosome(cells, levels, rng.random())
+
+
+class GuidedSampling(Sampling):
+    def __init__(self, bias: float = 1.0):
+        super().__init__()
+        self.bias = bias
+
+    def _do(self, problem, n_samples, *args, random_state=None, **kwargs):
+        return as_X([guided_chromosome(problem, self.bias, random_state) for _ in range(n_samples)])
+
+
+def weighted_optimum(problem, weights: np.ndarray) -> Chromosome:
+    """The least weighted path of the whole state graph (solvers.exact's Dijkstra)."""
+    from flyover.solvers.exact import sssp
+
+    graph = domain(problem).graph
+    cost = np.ascontiguousarray(graph.costs @ weights)
+    dist, pred = sssp.dijkstra(graph.aug_indptr, graph.aug_target, graph.aug_edge, cost,
+                               np.array([graph.start_node]))
+    reached = np.isfinite(dist)  # Dijkstra relaxed every edge out of every node it reached
+    problem.counters.add("relaxed_edges", int(np.diff(graph.aug_indptr)[reached].sum()))
+    goal = graph.goal_nodes
+    nodes = [int(goal[np.argmin(dist[goal])])]
+    while nodes[-1] != graph.start_node:
+        nodes.append(int(pred[nodes[-1]]))
+    cells, levels = graph.node_cells_levels(nodes[::-1])
+    return Chromosome(cells, levels)
+
+
+class SeededSampling(Sampling):
+    """round(share x n) chromosomes from weighted-sum optima (distinct paths only; a repeated one
+    is replaced by a guided walk), the rest guided walks."""
+
+    def __init__(self, share: float = 0.2, bias: float = 1.0):
+        super().__init__()
+        self.share, self.bias = share, bias
+
+    def _do(self, problem, n_samples, *args, random_state=None, **kwargs):
+        rng, out, seen = random_state, [], set()
+        for _ in range(int(round(self.share * n_samples))):
+            x = weighted_optimum(problem, weight_vector(problem, rng))
+            x.weight = float(rng.random())
+            if x.cells.tobytes() + x.levels.tobytes() not in seen:
+                seen.add(x.cells.tobytes() + x.levels.tobytes())
+                problem.counters.add("seeded_paths")
+                out.append(x)
+        while len(out) < n_samples:
+            out.append(guided_chromosome(problem, self.bias, rng))
+        return as_X(out)
+
+
+# -- mutation -------------------------------------------------------------------------------
+
+def reroute(problem, x: Chromosome, i: int, j: int, weights: np.ndarray, margin: int) -> Chromosome:
+    """x with cells i..j replaced by the least weighted sub-path between the states (cells[i],
+    levels[i]) and (cells[j], levels[j]) whose cells lie within ``margin`` rows of the segment's
+    rows and between its end columns; x itself when the best sub-path is the segment."""
+    dom = domain(problem)
+    graph, inst, rows = dom.graph, problem.instance, problem.instance.shape[0]
+    segment = x.cells[i:j + 1]
+    heading = headings(inst, x.cells)
+    states = dom.state_of(x.cells[[i, j]], x.levels[[i, j]])
+    allowed = np.ones(HEADINGS, dtype=np.bool_)
+    if j + 1 < len(x.cells):
+        next_heading = heading[j + 1]  # the move out of cells[j] must not turn back in its column
+        if next_heading == 1:
+            allowed[2] = False
+        elif next_heading == 2:
+            allowed[1] = False
+    seg_rows, seg_cols = segment % rows, segment // rows
+    dist, pred = dom.search_scratch()
+    nodes, relaxed = window_dijkstra(
+        graph.aug_indptr, graph.aug_target, graph.aug_edge, graph.costs, weights, graph.state_cell, rows,
+        HEADINGS * states[0] + heading[i], states[1], allowed, seg_rows.min() - margin, seg_rows.max() + margin,
+        min(seg_cols[0], seg_cols[-1]), max(seg_cols[0], seg_cols[-1]), dist, pred)
+    problem.counters.add("relaxed_edges", relaxed)
+    problem.counters.add("reroutes")
+    if len(nodes) == 0:  # cannot happen: the segment itself lies in the window
+        raise RuntimeError("the windowed search lost the path's own segment")
+    cells, levels = graph.node_cells_levels(nodes)
+    if np.array_equal(cells, segment) and np.array_equal(levels, x.levels[i:j + 1]):
+        return x
+    problem.counters.add("reroutes_changed")
+    return Chromosome(np.concatenate([x.cells[:i], cells, x.cells[j + 1:]]),
+                      np.concatenate([x.levels[:i], levels, x.levels[j + 1:]]), x.weight)
+
+
+def best_levels(problem, cells: np.ndarray, weights: np.ndarray) -> np.ndarray:
+    """The least weighted level row of a fixed cell row (the start keeps the start level)."""
+    dom = domain(problem)
+    graph = dom.graph
+    first = dom.state_of(cells[:1], np.array([problem.instance.start_level]))[0]
+    states, relaxed = level_profile(graph.indptr, graph.target, graph.costs, weights, graph.state_cell,
+                                    graph.cell_offset, cells, first)
+    problem.counters.add("relaxed_edges", relaxed)
+    return graph.state_level[states].astype(np.int64)
+
+
+REROUTE, ALTITUDE, LEVELS = "reroute", "altitude", "levels"
+KINDS = (REROUTE, ALTITUDE, LEVELS)
+
+
+class SearchMutation(Mutation):
+    """With probability MP an offspring is mutated by one of ``kinds``: the first with probability
+    ``share`` when there are two, else the only one. ``reroute`` takes a segment of 2..``segment``
+    steps at a uniform position and a window of ``window`` rows either side; ``levels`` is the
+    paper's level mutation with rate mu."""
+
+    def __init__(self, mp: float = 1.0, kinds=(REROUTE, ALTITUDE), share: float = 0.5, segment: int = 12,
+                 window: int = 3, mu: float | None = None):
+        super().__init__(prob=1.0)
+        unknown = [k for k in kinds if k not in KINDS]
+        if unknown or not 1 <= len(kinds) <= 2:
+            raise ValueError(f"mutation kinds must be one or two of {', '.join(KINDS)}, got {kinds}")
+        self.mp, self.kinds, self.share, self.segment, self.window = mp, tuple(kinds), share, segment, window
+        self.levels = LevelMutation(1.0, mu)
+
+    def _do(self, problem, X, *args, random_state=None, **kwargs):
+        rng = random_state
+        out = np.empty_like(X)
+        mutate = rng.random(len(X)) < self.mp
+        for n, x in enumerate(chromosomes(X)):
+            out[n, 0] = self.mutate(problem, x, rng) if mutate[n] else x
+        return out
+
+    def mutate(self, problem, x: Chromosome, rng: np.random.Generator) -> Chromosome:
+        kind = self.kinds[0] if len(self.kinds) == 1 or rng.random() < self.share else self.kinds[1]
+        problem.counters.add(f"mutated_{kind}")
+        if kind == LEVELS:
+            return self.levels.mutate(problem, x, rng)
+        weights = weight_vector(problem, rng)
+        if kind == ALTITUDE:
+            levels = best_levels(problem, x.cells, weights)
+            return x if np.array_equal(levels, x.levels) else x.with_levels(levels)
+        steps = len(x.cells) - 1
+        length = min(int(rng.integers(2, max(self.segment, 2) + 1)), steps)
+        i = int(rng.integers(0, steps - length + 1))
+        return reroute(problem, x, i, i + length, weights, self.window)
+
+
+# -- crossover ------------------------------------------------------------------------------
+
+def relink_pair(a: Chromosome, b: Chromosome, rng: np.random.Generator, tries: int = 8):
+    """Two children exchanging the parts between two cells p, q visited by both parents in the
+    same order: a[..p) + b[p..q) + a[q..] and b[..p) + a[p..q) + b[q..]; None when no pair of
+    shared cells gives two elementary children within ``tries`` draws."""
+    common, in_a, in_b = np.intersect1d(a.cells, b.cells, assume_unique=True, return_indices=True)
+    if len(common) < 3:  # start and goal only: the exchange would swap the parents
+        return None
+    order = np.argsort(in_a)
+    in_a, in_b = in_a[order], in_b[order]
+    for _ in range(tries):
+        p, q = np.sort(rng.choice(len(in_a), size=2, replace=False))
+        pa, qa, pb, qb = in_a[p], in_a[q], in_b[p], in_b[q]
+        if pb >= qb or (qa - pa == qb - pb and np.array_equal(a.cells[pa:qa], b.cells[pb:qb])
+                        and np.array_equal(a.levels[pa:qa], b.levels[pb:qb])):
+            continue
+        first = (np.concatenate([a.cells[:pa], b.cells[pb:qb], a.cells[qa:]]),
+                 np.concatenate([a.levels[:pa], b.levels[pb:qb], a.levels[qa:]]))
+        second = (np.concatenate([b.cells[:pb], a.cells[pa:qa], b.cells[qb:]]),
+                  np.concatenate([b.levels[:pb], a.levels[pa:qa], b.levels[qb:]]))
+        if len(np.unique(first[0])) == len(first[0]) and len(np.unique(second[0])) == len(second[0]):
+            return Chromosome(*first, a.weight), Chromosome(*second, b.weight)
+    return None
+
+
+class RelinkCrossover(Crossover):
+    """Path relinking with probability CR per mating; a mating without two usable shared cells
+    keeps the parents (counted as ``relink_failed``)."""
+
+    def __init__(self, cr: float = 0.9):
+        super().__init__(n_parents=2, n_offsprings=2, prob=1.0)
+        self.cr = cr
+
+    def _do(self, problem, X, *args, random_state=None, **kwargs):
+        n_matings = X.shape[1]
+        out = np.empty((2, n_matings, 1), dtype=object)
+        crossing = random_state.random(n_matings) < self.cr
+        for k in range(n_matings):
+            a, b = X[0, k, 0], X[1, k, 0]
+            if crossing[k]:
+                children = relink_pair(a, b, random_state)
+                problem.counters.add("relinks" if children is not None else "relink_failed")
+                if children is not None:
+                    a, b = children
+            out[0, k, 0], out[1, k, 0] = a, b
+        return out
