@@ -52,11 +52,12 @@ def _pop(keys, nodes, size):
 
 
 @njit(cache=True)
-def window_dijkstra(aug_indptr, aug_target, aug_edge, costs, weights, state_cell, rows,
-                    source, target_state, target_headings, row_lo, row_hi, col_lo, col_hi, dist, pred):
+def window_dijkstra(aug_indptr, aug_target, aug_edge, costs, weights, state_cell, state_level, rows,
+                    source, target_state, target_headings, row_lo, row_hi, col_lo, col_hi, level_lo, level_hi,
+                    dist, pred):
     """Least weighted path from augmented node ``source`` to state ``target_state`` arriving with
-    a heading h where target_headings[h], through cells with row in [row_lo, row_hi] and column in
-    [col_lo, col_hi] only. ``dist`` (all inf) and ``pred`` are scratch over all nodes; dist is all
+    a heading h where target_headings[h], through states with row in [row_lo, row_hi], column in
+    [col_lo, col_hi] and level in [level_lo, level_hi] only. ``dist`` (all inf) and ``pred`` are scratch over all nodes; dist is all
     inf again on return. Returns (the nodes of the path, or an empty array; edges relaxed)."""
     keys, nodes = np.empty(256, np.float64), np.empty(256, np.int64)
     touched = np.empty(256, np.int64)
@@ -74,6 +75,9 @@ def window_dijkstra(aug_indptr, aug_target, aug_edge, costs, weights, state_cell
             break
         for e in range(aug_indptr[u], aug_indptr[u + 1]):
             v = aug_target[e]
+            level = state_level[v // HEADINGS]
+            if level < level_lo or level > level_hi:
+                continue
             cell = state_cell[v // HEADINGS]
             row, col = cell % rows, cell // rows
             if row < row_lo or row > row_hi or col < col_lo or col > col_hi:
@@ -127,9 +131,11 @@ def level_profile(indptr, target, costs, weights, state_cell, cell_offset, cells
         for a in range(cell_offset[here + 1] - base):
             if best[t, a] == np.inf:
                 continue
-            for e in range(indptr[base + a], indptr[base + a + 1]):
+            e, e_end = indptr[base + a], indptr[base + a + 1]
+            while e < e_end:  # a state's edges come in one block per target cell: skip the others
                 s = target[e]
                 if state_cell[s] != there:
+                    e += cell_offset[state_cell[s] + 1] - cell_offset[state_cell[s]]
                     continue
                 relaxed += 1
                 d = best[t, a] + weights[0] * costs[e, 0] + weights[1] * costs[e, 1] + weights[2] * costs[e, 2]
@@ -137,6 +143,7 @@ def level_profile(indptr, target, costs, weights, state_cell, cell_offset, cells
                 if d < best[t + 1, b]:
                     best[t + 1, b] = d
                     back[t + 1, b] = a
+                e += 1
     last = cells[m - 1]
     end = -1
     for b in range(cell_offset[last + 1] - cell_offset[last]):

@@ -34,10 +34,10 @@ NORTH, SOUTH = 0, 1  # move numbers in instances.model.MOVES
 
 
 def weight_vector(problem, rng: np.random.Generator) -> np.ndarray:
-    """Uniform on the simplex, scaled so that it weighs the box-normalised objectives."""
-    share = rng.dirichlet(np.ones(3))
-    span = problem.box.nadir - problem.box.ideal
-    return share / np.where(span > 0, span, 1.0)
+    """Uniform on the simplex (normalised exponentials), scaled so that it weighs the
+    box-normalised objectives."""
+    share = rng.standard_exponential(3)
+    return share / (share.sum() * domain(problem).span)
 
 
 # -- the domain the operators read (built once per problem) ---------------------------------
@@ -55,6 +55,8 @@ class Domain:
         d_col = np.abs(cells // rows - inst.goal_cell // rows)
         self.steps_to_goal = d_col + np.maximum(0, d_row - d_col)
         self.alive = self._alive(table.successors, inst.goal_cell)
+        span = problem.box.nadir - problem.box.ideal
+        self.span = np.where(span > 0, span, 1.0)
         self._graph_problem = problem
 
     @staticmethod
@@ -195,8 +197,9 @@ class SeededSampling(Sampling):
 
 def reroute(problem, x: Chromosome, i: int, j: int, weights: np.ndarray, margin: int) -> Chromosome:
     """x with cells i..j replaced by the least weighted sub-path between the states (cells[i],
-    levels[i]) and (cells[j], levels[j]) whose cells lie within ``margin`` rows of the segment's
-    rows and between its end columns; x itself when the best sub-path is the segment."""
+    levels[i]) and (cells[j], levels[j]) whose states lie within ``margin`` rows and ``margin``
+    levels of the segment's rows and levels, between its end columns; x itself when the best
+    sub-path is the segment (which always lies in the window)."""
     dom = domain(problem)
     graph, inst, rows = dom.graph, problem.instance, problem.instance.shape[0]
     segment = x.cells[i:j + 1]
@@ -212,9 +215,11 @@ def reroute(problem, x: Chromosome, i: int, j: int, weights: np.ndarray, margin:
     seg_rows, seg_cols = segment % rows, segment // rows
     dist, pred = dom.search_scratch()
     nodes, relaxed = window_dijkstra(
-        graph.aug_indptr, graph.aug_target, graph.aug_edge, graph.costs, weights, graph.state_cell, rows,
-        HEADINGS * states[0] + heading[i], states[1], allowed, seg_rows.min() - margin, seg_rows.max() + margin,
-        min(seg_cols[0], seg_cols[-1]), max(seg_cols[0], seg_cols[-1]), dist, pred)
+        graph.aug_indptr, graph.aug_target, graph.aug_edge, graph.costs, weights, graph.state_cell,
+        graph.state_level, rows, HEADINGS * states[0] + heading[i], states[1], allowed,
+        seg_rows.min() - margin, seg_rows.max() + margin, min(seg_cols[0], seg_cols[-1]),
+        max(seg_cols[0], seg_cols[-1]), x.levels[i:j + 1].min() - margin, x.levels[i:j + 1].max() + margin,
+        dist, pred)
     problem.counters.add("relaxed_edges", relaxed)
     problem.counters.add("reroutes")
     if len(nodes) == 0:  # cannot happen: the segment itself lies in the window
