@@ -31,11 +31,9 @@ def test_the_box_is_the_exact_ideal_and_payoff_nadir(t1, t1_box):
 
 def test_default_nsga3_uses_91_reference_directions_for_92_individuals(t1):
     from flyover.solvers.emo.algorithms import build_algorithm, das_dennis_partitions
-    from flyover.solvers.emo.chromosome import MoveTable
-    from flyover.solvers.emo.operators import Counters
 
     config = default_config("nsga3")
-    algorithm = build_algorithm(config, MoveTable.build(t1), Counters(), n_obj=3)
+    algorithm = build_algorithm(config, n_obj=3)
     assert config.pop_size == algorithm.pop_size == 92 and das_dennis_partitions(3, 92) == 12
     directions = algorithm.ref_dirs
     assert directions.shape == (91, 3) and np.allclose(directions.sum(axis=1), 1.0)

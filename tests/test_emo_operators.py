@@ -11,8 +11,10 @@ from flyover.instances.constants import DEFAULT, air_density_ratio
 from flyover.errors import InputError
 from flyover.instances.model import Instance, unused_columns
 from flyover.solvers.emo.chromosome import Chromosome, MoveTable, as_X, draw_levels
-from flyover.solvers.emo.operators import (ChromosomeDuplicates, Counters, LevelMutation, RandomWalkSampling,
-                                   ShiftCrossover, find_join, random_chromosome, random_walk)
+from flyover.solvers.emo.counters import Counters
+from flyover.solvers.emo.operators import (ChromosomeDuplicates, LevelMutation, RandomWalkSampling, ShiftCrossover,
+                                           find_join, random_chromosome, random_walk)
+from flyover.solvers.emo.problem import PathProblem
 from flyover.solvers.objectives import violations
 from tests.conftest import tiny_instance
 
@@ -74,13 +76,14 @@ def test_crossover_without_a_join_returns_the_head_parent(grid):
     a = chromosome_of(instance, [(2, 0), (1, 1), (0, 2), (0, 3), (1, 3), (2, 3)])
     b = chromosome_of(instance, [(2, 0), (3, 0), (4, 0), (4, 1), (4, 2), (3, 2), (2, 3)])
     assert find_join(table, a.cells, b.cells, 3) is None
-    counters = Counters()
-    crossover = ShiftCrossover(table, counters, cr=1.0)
+    problem = PathProblem(instance)
+    counters = problem.counters
+    crossover = ShiftCrossover(cr=1.0)
     rng = np.random.default_rng(0)
     X = np.empty((2, 1, 1), dtype=object)
     X[0, 0, 0], X[1, 0, 0] = a, b
     # drive the cut: the same generator state gives the cut; check the counts add up
-    out = crossover._do(None, X, random_state=rng)
+    out = crossover._do(problem, X, random_state=rng)
     assert counters.crossovers == 2
     assert counters.crossover_failed + counters.crossover_shift_one + counters.crossover_shift_both <= 2
     for child in out[:, 0, 0]:
@@ -94,7 +97,7 @@ def test_children_take_the_weight_of_their_head_parent(grid):
     b.levels[0] = 0
     X = np.empty((2, 1, 1), dtype=object)
     X[0, 0, 0], X[1, 0, 0] = a, b
-    out = ShiftCrossover(table, Counters(), cr=1.0)._do(None, X, random_state=np.random.default_rng(1))
+    out = ShiftCrossover(cr=1.0)._do(PathProblem(instance), X, random_state=np.random.default_rng(1))
     first, second = out[0, 0, 0], out[1, 0, 0]
     assert first.weight == 0.1 and second.weight == 0.9
     assert first.cells[1] == a.cells[1] and second.cells[1] == b.cells[1]
@@ -145,12 +148,13 @@ def test_random_walks_always_validate(instance, seed):
 @SETTINGS
 @given(instances, st.integers(0, 2**32 - 1), st.floats(0.0, 1.0))
 def test_crossover_children_always_validate(instance, seed, cr):
-    table, rng, counters = MoveTable.build(instance), np.random.default_rng(seed), Counters()
+    problem, rng = PathProblem(instance), np.random.default_rng(seed)
+    table, counters = problem.table, problem.counters
     parents = [random_chromosome(table, rng) for _ in range(8)]
     X = np.empty((2, 4, 1), dtype=object)
     for k in range(4):
         X[0, k, 0], X[1, k, 0] = parents[2 * k], parents[2 * k + 1]
-    out = ShiftCrossover(table, counters, cr)._do(None, X, random_state=rng)
+    out = ShiftCrossover(cr)._do(problem, X, random_state=rng)
     assert out.shape == (2, 4, 1)
     for child in out.reshape(-1):
         assert violations(instance, child.path) == []
@@ -162,10 +166,11 @@ def test_crossover_children_always_validate(instance, seed, cr):
 @given(instances, st.integers(0, 2**32 - 1), st.floats(0.0, 1.0), st.one_of(st.none(), st.floats(0.0, 1.0)),
        st.booleans())
 def test_mutation_keeps_cells_and_validity(instance, seed, mp, mu, weighted):
-    table, rng, counters = MoveTable.build(instance), np.random.default_rng(seed), Counters()
+    problem, rng = PathProblem(instance, mode="weighted" if weighted else "three"), np.random.default_rng(seed)
+    table, counters = problem.table, problem.counters
     parents = [random_chromosome(table, rng) for _ in range(6)]
     before = [(x.cells.copy(), x.levels.copy(), x.weight) for x in parents]
-    out = LevelMutation(table, counters, mp, mu, weighted)._do(None, as_X(parents), random_state=rng)
+    out = LevelMutation(mp, mu)._do(problem, as_X(parents), random_state=rng)
     for child, parent, (cells, levels, weight) in zip(out[:, 0], parents, before):
         assert np.array_equal(child.cells, cells)
         assert np.array_equal(parent.levels, levels) and parent.weight == weight  # parents untouched
@@ -178,9 +183,10 @@ def test_mutation_keeps_cells_and_validity(instance, seed, mp, mu, weighted):
 
 def test_mutation_rate_counts_genes():
     instance = tiny_instance(3, rows=6, cols=8, levels=5)
-    table, rng, counters = MoveTable.build(instance), np.random.default_rng(0), Counters()
+    problem, rng = PathProblem(instance), np.random.default_rng(0)
+    table, counters = problem.table, problem.counters
     parents = [random_chromosome(table, rng) for _ in range(200)]
-    LevelMutation(table, counters, 1.0, 0.5)._do(None, as_X(parents), random_state=rng)
+    LevelMutation(1.0, 0.5)._do(problem, as_X(parents), random_state=rng)
     genes = sum(len(x.cells) - 1 for x in parents)
     assert counters.mutated_offspring == 200
     assert abs(counters.mutated_genes / genes - 0.5) < 0.05
@@ -190,8 +196,7 @@ def test_sampling_and_duplicates_are_pymoo_operators():
     from pymoo.core.population import Population
 
     instance = tiny_instance(5, rows=4, cols=3, levels=2)
-    table, counters = MoveTable.build(instance), Counters()
-    pop = RandomWalkSampling(table, counters).do(None, 40, random_state=np.random.default_rng(2))
+    pop = RandomWalkSampling().do(PathProblem(instance), 40, random_state=np.random.default_rng(2))
     assert len(pop) == 40
     twice = Population.merge(pop, Population.new("X", pop.get("X")))
     unique = ChromosomeDuplicates().do(twice)

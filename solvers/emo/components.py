@@ -85,3 +85,17 @@ def build_operators(chosen: dict, values: dict, cr: float, mp: float, mu):
         mutation = SearchMutation(mp, chosen["mutation"].split("+"), values.get("share", 1.0),
                                   values.get("segment", 2), values.get("window", 0), mu)
     return sampling, crossover, mutation
+
+
+def paper_algorithm(name: str, operators: str = PAPER, **params):
+    """The pymoo algorithm ``name`` (nsga2, nsga3, spea2) with SPEC §6's defaults and the operator
+    set ``operators``; ``params`` are any RunConfig fields (pop_size, cr, mp, mu, mode, init,
+    mutation, crossover and the components' parameters). Pass it with a :class:`PathProblem` of
+    the same mode to ``pymoo.optimize.minimize``."""
+    from dataclasses import replace
+
+    from flyover.solvers.emo.algorithms import build_algorithm
+    from flyover.solvers.emo.run import default_config
+
+    config = replace(default_config(name, params.get("mode", "three"), operators), **params).validate()
+    return build_algorithm(config, 3 if config.mode == "three" else 2)
