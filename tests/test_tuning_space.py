@@ -150,3 +150,48 @@ def test_tuning_and_evaluation_seeds_are_disjoint():
     assert tuning_seeds(3) == tuning_seeds(5)[:3] and evaluation_seeds(3) == [0, 1, 2]
     with pytest.raises(InputError):
         tuning_seeds(-1)
+
+
+# -- the flyover space: components and conditional parameters -------------------------------
+
+def _active(config) -> set:
+    return set(dict(config))
+
+
+def test_flyover_space_parameters_exist_only_with_their_component():
+    from flyover.solvers.emo.components import PARAMETERS as COMPONENT_PARAMETERS
+
+    space = config_space("nsga2", TASK_RANGES, operators="flyover")
+    default = space.get_default_configuration()
+    assert to_run_values(default, "nsga2") == dict(
+        algorithm="nsga2", pop_size=100, cr=0.9, mp=1.0, mu=None, mode="three", operators="flyover", init="seeded",
+        mutation="reroute+altitude", crossover="relink", bias=1.0, seed_share=0.2, segment=8, window=2, share=0.5)
+    seen = set()
+    for config in space.sample_configuration(300):
+        active = _active(config)
+        for name, (_, (slot, owners), _, _) in COMPONENT_PARAMETERS.items():
+            assert (name in active) == (config[slot] in owners), (name, dict(config))
+        levels = "levels" in config["mutation"].split("+")
+        assert ("mu_rule" in active) == levels
+        assert ("mu" in active) == (levels and config["mu_rule"] == FIXED)
+        values = to_run_values(config, "nsga2")
+        RunConfig(**values).validate()  # every configuration is a run the solver accepts
+        assert from_run_values(space, values) == config
+        seen.add((config["init"], config["mutation"], config["crossover"]))
+    assert len(seen) == 3 * 6 * 2
+
+
+def test_paper_space_is_unchanged_by_the_operator_sets():
+    assert config_space("spea2", TASK_RANGES) == config_space("spea2", TASK_RANGES, operators="paper")
+    assert "init" not in config_space("spea2", TASK_RANGES)
+
+
+@pytest.mark.parametrize("ranges, message", [
+    (dict(TASK_RANGES, segment=[1, 10]), "tuning range segment must be integers in"),
+    (dict(TASK_RANGES, share=[0.5, 0.2]), "tuning range share must be two finite numbers low < high"),
+    (dict(TASK_RANGES, shares=[0.1, 0.2]), "unknown tuning range 'shares'"),
+])
+def test_component_ranges_are_checked_in_one_line(ranges, message):
+    with pytest.raises(InputError, match=message) as caught:
+        config_space("nsga2", ranges, operators="flyover")
+    assert "\n" not in str(caught.value)

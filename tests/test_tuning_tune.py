@@ -280,3 +280,15 @@ def test_one_worker_tuning_is_reproducible(instances, tmp_path):
     assert first["incumbent"] == second["incumbent"]
     assert first["pareto_configs"] == second["pareto_configs"]
     assert _finished(_history(tmp_path / "a")) == _finished(_history(tmp_path / "b"))
+
+
+def test_a_tuning_of_the_flyover_set_configures_components(instances, tmp_path):
+    out = tmp_path / "TUNED.json"
+    tune(_settings(instances, tmp_path / "run", operators="flyover", trials=4), out=out, progress=False)
+    tuned = json.loads(out.read_text())
+    assert tuned["default"]["operators"] == "flyover" and tuned["default"]["init"] == "seeded"
+    assert tuned["incumbent"]["operators"] == "flyover"
+    configs = _history(tmp_path / "run")["configs"].values()
+    assert all({"init", "mutation", "crossover"} <= set(c) for c in configs)
+    from flyover.solvers.emo.run import RunConfig
+    RunConfig(**tuned["incumbent"]).validate()

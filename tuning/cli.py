@@ -29,6 +29,9 @@ def register(subparsers):
     cmd.add_argument("--walltime", type=float, help="wall-clock budget in seconds (besides --trials)")
     cmd.add_argument("--seeds", type=int, default=5, help="tuning seeds per instance (default 5)")
     cmd.add_argument("--mode", default="three", help="three|weighted (default three)")
+    cmd.add_argument("--operators", default="paper",
+                     help="paper: tune pop, CR, MP and mu of the paper's operators (default); flyover: also "
+                          "choose the operator components and their parameters")
     cmd.add_argument("--per", default="test_case", help="test_case|instance: the protocol, stated in the output")
     cmd.add_argument("--references", nargs="*", default=[], metavar="FRONT",
                      help="front files of the exact solvers; an exact tri-objective front is the IGD+ reference")
@@ -64,7 +67,8 @@ def run_tune(args) -> int:
         mode=args.mode, ranges=read_ranges(args.params), per=args.per, walltime=args.walltime,
         references=tuple(str(Path(p).resolve()) for p in args.references),
         seen_fronts=str(Path(args.seen_fronts).resolve()) if args.seen_fronts else None,
-        smac_seed=args.smac_seed, workers=args.workers, dask_scheduler=args.dask_scheduler)
+        smac_seed=args.smac_seed, workers=args.workers, dask_scheduler=args.dask_scheduler,
+        operators=args.operators)
     new_folders = [Path(f) for f in (settings.run_dir, settings.seen_fronts) if f and not Path(f).exists()]
     try:
         result = tune(settings, out=out, progress=not args.quiet, verbose=args.verbose)

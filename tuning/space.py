@@ -5,6 +5,15 @@ The ranges come from ``params.yaml`` (``tuning.ranges``); the defaults are SPEC 
 so mu is two hyperparameters: the categorical ``mu_rule`` in {"per_length", "fixed"} (default
 "per_length") and the float ``mu``, active only when ``mu_rule == "fixed"``. A configuration with
 ``mu_rule = "per_length"`` is a ``RunConfig`` with ``mu=None``.
+
+With ``operators="flyover"`` the space also holds the algorithm's design: the categorical
+components ``init``, ``mutation`` and ``crossover`` (solvers.emo.components) and their parameters
+as conditional hyperparameters, each active only when its component is chosen (``bias`` with a
+guided or seeded initialisation, ``seed_share`` with seeded, ``segment`` and ``window`` with a
+mutation that reroutes, ``share`` with a two-kind mutation, ``mu_rule`` with one that redraws
+levels). Their ranges are the optional ``tuning.ranges`` entries of COMPONENT_RANGES (defaults
+below); the space's defaults are the flyover set's. ``operators="paper"`` is the paper's space,
+unchanged.
 """
 
 from __future__ import annotations
@@ -13,6 +22,7 @@ import math
 
 from flyover.errors import InputError
 from flyover.solvers.emo.algorithms import ALGORITHMS  # the solvers' lists: adding one there adds it here
+from flyover.solvers.emo.components import OPERATOR_SETS
 from flyover.solvers.emo.run import MODES
 
 # The smallest population RunConfig.validate accepts (solvers.emo.run checks pop_size >= 4; it
@@ -23,6 +33,9 @@ PER_LENGTH, FIXED = "per_length", "fixed"
 
 # The command line's fallback when no params.yaml is given; the study reads its own ranges.
 TASK_RANGES = {"pop_size": (20, 300), "cr": (0.5, 1.0), "mp": (0.0, 1.0), "mu": (0.0, 0.5)}
+# Ranges of the flyover components' parameters, optional in params.yaml's tuning.ranges.
+COMPONENT_RANGES = {"bias": (0.0, 4.0), "seed_share": (0.0, 0.5), "segment": (3, 30), "window": (0, 6),
+                    "share": (0.1, 0.9)}
 # Where a fixed mu starts when local search first switches the rule: about 1/(path length) of a
 # shortest path on the 50x50 test cases (~50-80 cells).
 FIXED_MU_START = 0.02
@@ -32,9 +45,10 @@ FIXED_MU_START = 0.02
 
 def check_ranges(ranges: dict) -> dict[str, tuple]:
     """The four ranges as (low, high) tuples; one-line InputError for anything malformed."""
-    unknown = sorted(set(ranges) - set(PARAMETERS))
+    unknown = sorted(set(ranges) - set(PARAMETERS) - set(COMPONENT_RANGES))
     if unknown:
-        raise InputError(f"unknown tuning range {unknown[0]!r} (expected {', '.join(PARAMETERS)})")
+        raise InputError(f"unknown tuning range {unknown[0]!r} "
+                         f"(expected {', '.join(PARAMETERS + tuple(COMPONENT_RANGES))})")
     checked = {}
     for name in PARAMETERS:
         if name not in ranges:
@@ -56,13 +70,36 @@ def check_ranges(ranges: dict) -> dict[str, tuple]:
     return checked
 
 
+def component_ranges(ranges: dict) -> dict[str, tuple]:
+    """The flyover components' ranges: params.yaml's where given, else COMPONENT_RANGES; each
+    within what solvers.emo.components accepts."""
+    from flyover.solvers.emo.components import PARAMETERS as COMPONENT_PARAMETERS
+
+    checked = {}
+    for name, fallback in COMPONENT_RANGES.items():
+        bounds = ranges.get(name, fallback)
+        if not isinstance(bounds, (list, tuple)) or len(bounds) != 2 or not all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in bounds) \
+                or bounds[0] >= bounds[1]:
+            raise InputError(f"tuning range {name} must be two finite numbers low < high, not {bounds!r}")
+        _, _, kind, (low, high) = COMPONENT_PARAMETERS[name]
+        if bounds[0] < low or bounds[1] > high or (kind is int and any(not float(v).is_integer() for v in bounds)):
+            raise InputError(f"tuning range {name} must be {'integers' if kind is int else 'numbers'} "
+                             f"in [{low}, {high}], not {list(bounds)}")
+        checked[name] = (kind(bounds[0]), kind(bounds[1]))
+    return checked
+
+
 # ---- spaces -------------------------------------------------------------------------------------
 
-def config_space(algorithm: str, ranges: dict, mode: str = "three", seed: int = 0):
-    """The ConfigurationSpace of ``algorithm`` over ``ranges``, defaulting to SPEC §6's values."""
+def config_space(algorithm: str, ranges: dict, mode: str = "three", seed: int = 0, operators: str = "paper"):
+    """The ConfigurationSpace of ``algorithm`` over ``ranges``, defaulting to SPEC §6's values
+    (``operators="flyover"``: the components too, defaulting to the flyover set)."""
     from ConfigSpace import Categorical, ConfigurationSpace, EqualsCondition, Float, Integer
 
     check_algorithm(algorithm, mode)
+    if operators not in OPERATOR_SETS:
+        raise InputError(f"unknown operator set {operators!r} (expected {', '.join(OPERATOR_SETS)})")
     bounds = check_ranges(ranges)
     default = default_values(algorithm, mode)
     for name in ("pop_size", "cr", "mp"):
@@ -70,7 +107,8 @@ def config_space(algorithm: str, ranges: dict, mode: str = "three", seed: int = 
     mu_rule = PER_LENGTH if default["mu"] is None else FIXED
     mu_start = FIXED_MU_START if default["mu"] is None else default["mu"]
     mu_start = min(max(mu_start, bounds["mu"][0]), bounds["mu"][1])
-    space = ConfigurationSpace(name=f"{algorithm}-{mode}", seed=seed)
+    name = f"{algorithm}-{mode}" if operators == "paper" else f"{algorithm}-{mode}-{operators}"
+    space = ConfigurationSpace(name=name, seed=seed)
     mu = Float("mu", bounds["mu"], default=mu_start)
     rule = Categorical("mu_rule", [PER_LENGTH, FIXED], default=mu_rule)
     space.add([
@@ -79,7 +117,28 @@ def config_space(algorithm: str, ranges: dict, mode: str = "three", seed: int = 
         Float("mp", bounds["mp"], default=float(default["mp"])),
         rule, mu, EqualsCondition(mu, rule, FIXED),
     ])
+    if operators != "paper":
+        _add_components(space, component_ranges(ranges), rule)
     return space
+
+
+def _add_components(space, ranges: dict, mu_rule) -> None:
+    """The categorical components and their conditional parameters (see the module's doc)."""
+    from ConfigSpace import Categorical, Float, InCondition, Integer
+
+    from flyover.solvers.emo.components import COMPONENTS, FLYOVER, PARAMETERS as COMPONENT_PARAMETERS, SETS
+
+    chosen = SETS[FLYOVER]
+    slots = {slot: Categorical(slot, list(choices), default=chosen[slot]) for slot, choices in COMPONENTS.items()}
+    space.add(list(slots.values()))
+    for name, (default, (slot, owners), kind, _) in COMPONENT_PARAMETERS.items():
+        low, high = ranges[name]
+        start = min(max(default, low), high)
+        hyperparameter = (Integer(name, (int(low), int(high)), default=int(start)) if kind is int
+                          else Float(name, (float(low), float(high)), default=float(start)))
+        space.add([hyperparameter, InCondition(hyperparameter, slots[slot], list(owners))])
+    with_levels = [m for m in COMPONENTS["mutation"] if "levels" in m.split("+")]
+    space.add(InCondition(mu_rule, slots["mutation"], with_levels))
 
 
 def check_algorithm(algorithm: str, mode: str = "three") -> None:
@@ -105,11 +164,20 @@ def run_config_dict(run_config) -> dict:
 # ---- conversions --------------------------------------------------------------------------------
 
 def to_run_values(config, algorithm: str, mode: str = "three") -> dict:
-    """A configuration of the space (or its dict) as RunConfig keyword arguments."""
+    """A configuration of the space (or its dict) as RunConfig keyword arguments; a configuration
+    with components runs them (operators "flyover", its inactive parameters absent)."""
+    from flyover.solvers.emo.components import PARAMETERS as COMPONENT_PARAMETERS
+
     values = dict(config)
     fixed = values.get("mu_rule", PER_LENGTH) == FIXED
-    return {"algorithm": algorithm, "pop_size": int(values["pop_size"]), "cr": float(values["cr"]),
-            "mp": float(values["mp"]), "mu": float(values["mu"]) if fixed else None, "mode": mode}
+    run = {"algorithm": algorithm, "pop_size": int(values["pop_size"]), "cr": float(values["cr"]),
+           "mp": float(values["mp"]), "mu": float(values["mu"]) if fixed else None, "mode": mode}
+    if "init" in values:
+        run.update(operators="flyover", init=values["init"], mutation=values["mutation"],
+                   crossover=values["crossover"])
+        run.update({name: COMPONENT_PARAMETERS[name][2](values[name]) for name in COMPONENT_PARAMETERS
+                    if values.get(name) is not None})
+    return run
 
 
 def from_run_values(space, values: dict):
@@ -122,7 +190,17 @@ def from_run_values(space, values: dict):
             raise InputError(f"configuration lacks {name}")
         _check_value(name, values[name], _bounds(space, name))
     items = {name: values[name] for name in ("pop_size", "cr", "mp")}
-    if values.get("mu") is None:
+    levels_mutation = True
+    if values.get("init") is not None and "init" in space:
+        from flyover.solvers.emo.components import active_parameters
+
+        components = {slot: values[slot] for slot in ("init", "mutation", "crossover")}
+        items.update(components)
+        items.update({name: values[name] for name in active_parameters(components)})
+        levels_mutation = "levels" in components["mutation"].split("+")
+    if not levels_mutation:
+        pass
+    elif values.get("mu") is None:
         items["mu_rule"] = PER_LENGTH
     else:
         _check_value("mu", values["mu"], _bounds(space, "mu"))

@@ -26,7 +26,9 @@ from flyover.tuning.resume import JOURNAL, repair
 from flyover.tuning.runner import (COSTS, CRASH_COST, TrialSettings, instance_key, instance_setup, smac_target,
                            split_key)
 from flyover.tuning.seeds import is_tuning_seed, tuning_seeds
-from flyover.tuning.space import TASK_RANGES, check_algorithm, check_ranges, config_space, to_run_values
+from flyover.solvers.emo.components import OPERATOR_SETS
+from flyover.tuning.space import (TASK_RANGES, check_algorithm, check_ranges, component_ranges, config_space,
+                                 to_run_values)
 
 OBJECTIVE_SETS = {("hv", "igd+", "count"), ("hv",)}
 PER = ("test_case", "instance")
@@ -68,12 +70,15 @@ class TuningSettings:
     # SMAC3's defaults are 5000 and 10; these halve SMAC3's own time per trial (docs/tuning.md).
     challengers: int = 1000
     local_searches: int = 5
+    operators: str = "paper"  # paper: pop, CR, MP, mu; flyover: the components too (tuning.space)
 
     def identity(self) -> dict:
         """What must be unchanged for a rerun to continue the same tuning."""
         same = asdict(self)
         for name in ("run_dir", "workers", "dask_scheduler"):
             same.pop(name)
+        if self.operators == "paper":
+            same.pop("operators")  # a paper tuning's identity is what it was before operator sets existed
         same["ranges"] = {k: list(v) for k, v in check_ranges(self.ranges).items()}
         same["parallel"] = self.parallel
         return json.loads(json.dumps(same))
@@ -134,7 +139,8 @@ def tune(settings: TuningSettings, out=None, progress: bool = True, dask_client=
     check_settings(settings)
     exact_fronts, seen_points = _references(settings)
     names = [instance_setup(path, exact_fronts.get(path)).instance.name for path in settings.instances]
-    space = config_space(settings.algorithm, settings.ranges, settings.mode, seed=settings.smac_seed)
+    space = config_space(settings.algorithm, settings.ranges, settings.mode, seed=settings.smac_seed,
+                         operators=settings.operators)
     _check_same_tuning(Path(settings.run_dir), settings)
     fixed = _fixed_references(settings, exact_fronts, seen_points)
     client, owned = _client(settings, dask_client)
@@ -153,6 +159,10 @@ def tune(settings: TuningSettings, out=None, progress: bool = True, dask_client=
 def check_settings(settings: TuningSettings) -> None:
     check_algorithm(settings.algorithm, settings.mode)
     check_ranges(settings.ranges)
+    if settings.operators not in OPERATOR_SETS:
+        raise InputError(f"operators must be one of {', '.join(OPERATOR_SETS)}, not {settings.operators!r}")
+    if settings.operators != "paper":
+        component_ranges(settings.ranges)
     if tuple(settings.objectives) not in OBJECTIVE_SETS:
         raise InputError(f"objectives must be hv,igd+,count or hv, not {','.join(settings.objectives)}")
     if settings.per not in PER:
