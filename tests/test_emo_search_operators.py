@@ -190,3 +190,52 @@ def test_the_documented_pymoo_recipe_runs_and_counts(t1):
     paper = PathProblem(t1)
     minimize(paper, paper_algorithm("spea2", pop_size=20), ("n_eval", 100), seed=1)
     assert paper.counters.walks == 20 + paper.counters.dead_end_walks and paper.counters.mutated_offspring > 0
+
+
+# -- the command line --------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def small_file(tmp_path_factory):
+    from flyover.instances.generator import generate
+    from flyover.instances.matfile import save
+
+    return str(save(generate(12, 1, 3, levels=6), tmp_path_factory.mktemp("ops") / "small.mat"))
+
+
+def solve_args(small_file, out, *extra):
+    return ["solve", "--instance", small_file, "--algorithm", "spea2", "--evaluations", "300", "--seed", "2",
+            "--pop", "20", "--quiet", "--out", str(out), *extra]
+
+
+def test_solve_records_every_component_and_the_run_cost(small_file, tmp_path):
+    import json
+
+    from flyover.cli import main
+
+    out = tmp_path / "front.json"
+    assert main(solve_args(small_file, out, "--operators", "flyover", "--mutation", "reroute", "--segment", "5",
+                           "--init", "guided", "--bias", "2")) in (0, None)
+    front = json.loads(out.read_text())
+    assert front["config"] == {"algorithm": "spea2", "pop_size": 20, "cr": 0.8, "mp": 1.0, "mu": None,
+                               "mode": "three", "operators": "flyover", "init": "guided", "mutation": "reroute",
+                               "crossover": "relink", "bias": 2.0, "segment": 5, "window": 2}
+    assert front["cpu_seconds"] > 0 and front["counters"]["relaxed_edges"] > 0
+    assert len(front["history_cpu_seconds"]) == len(front["history"])
+    assert front["history_cpu_seconds"] == sorted(front["history_cpu_seconds"])
+    from flyover.solvers.emo.run import RunConfig
+    assert RunConfig(**front["config"]).to_json() == front["config"]  # the record reruns the same run
+
+
+@pytest.mark.parametrize("extra, message", [
+    (["--operators", "magic"], "unknown operator set 'magic'"),
+    (["--mutation", "teleport"], "unknown mutation 'teleport'"),
+    (["--segment", "5"], "segment applies only to mutation reroute"),
+    (["--operators", "flyover", "--seed-share", "2"], "seed_share must be a number in [0.0, 1.0], got 2.0"),
+])
+def test_solve_refuses_bad_components_in_one_line(small_file, tmp_path, capsys, extra, message):
+    from flyover.cli import main
+
+    out = tmp_path / "front.json"
+    assert main(solve_args(small_file, out, *extra)) == 2
+    err = capsys.readouterr().err.strip()
+    assert message in err and "\n" not in err and not out.exists()

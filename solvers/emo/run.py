@@ -143,6 +143,7 @@ class RunResult:
     counters: RunCounters = field(default_factory=RunCounters)
     seconds: float = 0.0
     cpu_seconds: float = 0.0  # process CPU time of the run (the searches inside operators included)
+    history_cpu_seconds: list[float] = field(default_factory=list)  # CPU seconds after each generation
 
     def to_json(self, instance: Instance, timing: bool = True) -> dict:
         """The exact solvers' front file plus the run's record. ``timing=False`` writes
@@ -156,6 +157,7 @@ class RunResult:
                 "algorithm": self.config.algorithm, "config": self.config.to_json(), "seed": self.seed,
                 "evaluations": self.evaluations, "box": self.box.to_json(),
                 "history": [asdict(record) for record in self.history],
+                **({"history_cpu_seconds": [round(t, 4) for t in self.history_cpu_seconds]} if timing else {}),
                 "checkpoints": [checkpoint.to_json() for checkpoint in self.checkpoints],
                 "counters": self.counters.as_dict()}
 
@@ -182,6 +184,8 @@ class _Recorder:
         self.box, self.reference_F = box, reference_F
         self.targets = [int(round(evaluations * k / N_CHECKPOINTS)) for k in range(1, N_CHECKPOINTS + 1)]
         self.history: list[GenerationRecord] = []
+        self.cpu_seconds: list[float] = []  # process CPU seconds of the run after each generation
+        self.cpu_started = time.process_time()
         self.checkpoints: list[Checkpoint] = []
         self.front, self.F = [], np.zeros((0, 3))
 
@@ -190,6 +194,7 @@ class _Recorder:
         igd = None if self.reference_F is None else igd_plus(self.F, self.reference_F, self.box)
         record = GenerationRecord(n_evaluated, hypervolume(self.F, self.box), igd)
         self.history.append(record)
+        self.cpu_seconds.append(time.process_time() - self.cpu_started)
         if self.targets and n_evaluated >= self.targets[0]:
             self.checkpoints.append(Checkpoint(n_evaluated, self.F))
             while self.targets and n_evaluated >= self.targets[0]:
@@ -232,13 +237,14 @@ def solve(instance: Instance, config: RunConfig, evaluations: int, seed: int, bo
     algorithm.setup(problem, termination=MaximumFunctionCallTermination(evaluations),
                     seed=int(seed), verbose=False)
     recorder = _Recorder(box, reference_F, evaluations)
+    recorder.cpu_started = cpu_started
     generations = _generations(algorithm, problem, evaluations, recorder, config.algorithm, progress)
     counters = problem.counters
     counters_out = RunCounters(**{f.name: getattr(counters, f.name) for f in fields(Counters)},
                                generations=generations, evaluations=problem.n_evaluated)
     return RunResult(instance.name, config, int(seed), problem.n_evaluated, box, [x.path for x in recorder.front],
                      recorder.F, recorder.history, recorder.checkpoints, counters_out, time.perf_counter() - started,
-                     time.process_time() - cpu_started)
+                     time.process_time() - cpu_started, recorder.cpu_seconds)
 
 
 def _generations(algorithm, problem, evaluations: int, recorder: _Recorder, label: str, progress: bool) -> int:
