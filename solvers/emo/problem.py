@@ -6,8 +6,8 @@ x~ = (x - ideal) / (payoff nadir - ideal) from the instance's exact box (SPEC §
 every chromosome keeps its three true objectives in ``Chromosome.objectives``.
 
 The problem owns what the operators read from it in ``_do`` (as pymoo's operators read
-``problem.xl``): the move table, the state graph (built on first use), the normalisation box and
-the :class:`Counters`. ``pymoo.optimize.minimize`` deep-copies the algorithm but not the problem,
+``problem.xl``): the move table, the state graph and the flyover operators' tables (built on first use), the
+normalisation box and the :class:`Counters`. ``pymoo.optimize.minimize`` deep-copies the algorithm but not the problem,
 so the counters of a run are ``problem.counters`` (also ``res.problem.counters``).
 """
 
@@ -61,6 +61,13 @@ class PathProblem(Problem):
         from flyover.solvers.exact.dijkstra import search_for
 
         return search_for(self.instance).graph
+
+    @cached_property
+    def search_domain(self):
+        """The flyover operators' per-problem tables (steps to goal, dead-end mask, scratch)."""
+        from flyover.solvers.emo.search_operators import Domain
+
+        return Domain(self)
 
     def objective_vectors(self, xs) -> np.ndarray:
         return self.objectives.evaluate_flat(*flatten([x.path for x in xs]))

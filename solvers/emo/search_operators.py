@@ -20,6 +20,8 @@ over the objectives normalised by the problem's box. Counts go to ``problem.coun
 
 from __future__ import annotations
 
+from functools import cached_property
+
 import numpy as np
 from pymoo.core.crossover import Crossover
 from pymoo.core.mutation import Mutation
@@ -55,9 +57,8 @@ class Domain:
         d_col = np.abs(cells // rows - inst.goal_cell // rows)
         self.steps_to_goal = d_col + np.maximum(0, d_row - d_col)
         self.alive = self._alive(table.successors, inst.goal_cell)
-        span = problem.box.nadir - problem.box.ideal
-        self.span = np.where(span > 0, span, 1.0)
-        self._graph_problem = problem
+        self.problem = problem
+        self._dist = self._pred = None
 
     @staticmethod
     def _alive(successors, goal) -> np.ndarray:
@@ -78,10 +79,17 @@ class Domain:
 
     @property
     def graph(self):
-        return self._graph_problem.graph
+        return self.problem.graph
+
+    @cached_property
+    def span(self) -> np.ndarray:
+        """Payoff nadir minus ideal (1 where they agree): the weight vectors' scale."""
+        span = self.problem.box.nadir - self.problem.box.ideal
+        return np.where(span > 0, span, 1.0)
 
     def search_scratch(self):
-        if not hasattr(self, "_dist"):
+        """dist (all inf between searches) and pred arrays over the augmented nodes."""
+        if self._dist is None:
             self._dist = np.full(self.graph.n_nodes, np.inf)
             self._pred = np.full(self.graph.n_nodes, -1, dtype=np.int64)
         return self._dist, self._pred
@@ -93,9 +101,7 @@ class Domain:
 
 
 def domain(problem) -> Domain:
-    if getattr(problem, "_flyover_domain", None) is None:
-        problem._flyover_domain = Domain(problem)
-    return problem._flyover_domain
+    return problem.search_domain
 
 
 def headings(instance, cells: np.ndarray) -> np.ndarray:
