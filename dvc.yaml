@@ -59,6 +59,7 @@ stages:
         - solvers/indicators.py
         - solvers/objectives.py
         - solvers/paths.py
+        - instances/paths.py
         - instances/model.py
         - instances/matfile.py
         - instances/constants.py
@@ -90,6 +91,7 @@ stages:
         - solvers/indicators.py
         - solvers/objectives.py
         - solvers/paths.py
+        - instances/paths.py
         - instances/model.py
         - instances/matfile.py
         - instances/constants.py
@@ -131,6 +133,7 @@ stages:
       - solvers/indicators.py
       - solvers/exact/front.py
       - solvers/paths.py
+      - instances/paths.py
       - instances/matfile.py
     outs:
       - reports/out

@@ -5,19 +5,19 @@ the exact single-objective optima, and draws the best of them on the obstacle ma
 from __future__ import annotations
 
 import json
-from pathlib import Path as FilePath
+from pathlib import Path
 
 import numpy as np
 
 from flyover.io import atomic_path, check_output, write_json
 from flyover.instances import InputError, load, save
 from flyover.instances.generator import generate
+from flyover.instances.paths import FlightPath
 from flyover.instances.show import save_figure
 from flyover.solvers.emo.chromosome import MoveTable
 from flyover.solvers.emo.operators import random_chromosome
 from flyover.solvers.exact.dijkstra import single_objective_optima
 from flyover.solvers.objectives import OBJECTIVES, Objectives, violations
-from flyover.solvers.paths import Path
 
 
 DESCRIPTION = ("A first thing to run. Generates (or loads) a small instance, draws random feasible paths by "
@@ -44,10 +44,10 @@ def run_demo(args):
         raise InputError(f"--paths must be at least 1, got {args.paths}")
     if not 0 <= args.seed < 2**32:
         raise InputError(f"--seed must be between 0 and 2**32 - 1, got {args.seed}")
-    out = FilePath(args.out_dir)
+    out = Path(args.out_dir)
     figure_file, paths_file = check_output(out / "demo.png"), check_output(out / "demo-paths.json")
     if args.instance:
-        instance_file = FilePath(args.instance)
+        instance_file = Path(args.instance)
         instance = load(instance_file)
     else:
         instance = generate(50, version=1, seed=args.seed)
@@ -55,7 +55,7 @@ def run_demo(args):
     rng = np.random.default_rng(args.seed)
     table = MoveTable.build(instance)
     walks = [random_chromosome(table, rng) for _ in range(args.paths)]
-    paths = [Path(w.cells, w.levels) for w in walks]
+    paths = [FlightPath(w.cells, w.levels) for w in walks]
     objectives = Objectives(instance)
     values = objectives.evaluate(paths)
     optima = single_objective_optima(instance)

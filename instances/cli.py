@@ -118,7 +118,7 @@ def _register_show(commands):
 
 def run_show(args):
     from flyover.instances.show import save_figure  # matplotlib only when drawing
-    from flyover.solvers.paths import read_paths
+    from flyover.instances.paths import read_paths
 
     out = Path(args.out)
     if out.suffix.lower() not in FIGURE_SUFFIXES:

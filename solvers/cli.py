@@ -8,7 +8,7 @@ import numpy as np
 
 from flyover.instances import load
 from flyover.solvers.objectives import OBJECTIVES, Objectives, violations
-from flyover.solvers.paths import read_paths
+from flyover.instances.paths import read_paths
 
 
 def register(subparsers):

@@ -12,7 +12,7 @@ import numpy as np
 
 from flyover.instances.constants import DEFAULT, Constants
 from flyover.instances.model import MOVES, Instance
-from flyover.solvers.paths import Path, flatten
+from flyover.instances.paths import FlightPath, flatten
 
 OBJECTIVES = ("length", "energy", "risk")
 CHUNK_CELLS = 1 << 16  # evaluate_flat works on batches of about this many cells at a time
@@ -72,7 +72,7 @@ class Objectives:
         return out
 
     def evaluate_flat(self, cells, levels, offsets) -> np.ndarray:
-        """Objectives of paths stored flat (see :func:`solvers.paths.flatten`): (paths, 3)."""
+        """Objectives of paths stored flat (see :func:`flyover.instances.paths.flatten`): (paths, 3)."""
         if len(cells) <= CHUNK_CELLS:
             return self._evaluate_batch(cells, levels, offsets)
         # large batches a few paths at a time: whole-batch temporaries make numpy memory-bound
@@ -94,14 +94,14 @@ class Objectives:
 
     def evaluate(self, paths) -> np.ndarray:
         """Objectives (length, energy, risk) of each path: (paths, 3)."""
-        if isinstance(paths, Path):
+        if isinstance(paths, FlightPath):
             return self.evaluate([paths])[0]
         return self.evaluate_flat(*flatten(paths))
 
 
 # -- feasibility ----------------------------------------------------------------------------
 
-def violations(instance: Instance, path: Path) -> list[str]:
+def violations(instance: Instance, path: FlightPath) -> list[str]:
     """Every way the path breaks SPEC §2, as readable sentences with 1-based numbers."""
     out: list[str] = []
     cells, levels = path.cells, path.levels

@@ -1,0 +1,139 @@
+"""The house rule of docs/architecture.md, read from the source: one top-level name, imports only downwards.
+
+Every project .py file is parsed (no import runs), and every ``import``/``from ... import`` in it,
+at module top or inside a function, is checked:
+
+- no bare ``import instances|solvers|tuning|reports`` (they install as ``flyover.<name>``);
+- a module of one layer imports only from its own layer or the layers below it:
+  errors/io <- instances <- solvers <- tuning <- reports <- pipeline, cli, demo.
+"""
+
+import ast
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+LIBRARIES = ("instances", "solvers", "tuning", "reports")
+
+# Layer of each importable module prefix, lowest first. The longest matching prefix wins.
+LAYERS = {
+    "flyover.errors": 0, "flyover.io": 0,
+    "flyover.instances": 1,
+    "flyover.solvers": 2,
+    "flyover.tuning": 3,
+    "flyover.reports": 4,
+    "flyover": 5,  # the top: pipeline, cli, demo, __main__
+}
+LAYER_NAMES = ["errors/io", "instances", "solvers", "tuning", "reports", "pipeline/cli/demo"]
+
+
+def project_files() -> list[Path]:
+    skip = {".venv", ".git", "data", "build", ".dvc"}
+    return sorted(p for p in ROOT.rglob("*.py")
+                  if not skip.intersection(p.relative_to(ROOT).parts) and ".egg-info" not in str(p))
+
+
+def module_name(file: Path, root: Path = ROOT) -> str | None:
+    """The dotted name a library file installs as, or None for tests, benchmarks and scripts."""
+    parts = list(file.relative_to(root).with_suffix("").parts)
+    if parts[0] in LIBRARIES:
+        parts = ["flyover", *parts]
+    elif parts[0] != "flyover":
+        return None
+    if parts[-1] == "__init__":
+        parts.pop()
+    return ".".join(parts)
+
+
+def layer_of(module: str) -> int | None:
+    for prefix in sorted(LAYERS, key=len, reverse=True):
+        if module == prefix or module.startswith(prefix + "."):
+            return LAYERS[prefix]
+    return None
+
+
+def imported_modules(file: Path, root: Path = ROOT) -> list[tuple[int, str]]:
+    """(line, absolute module name) of each import in the file; ``from a import b`` yields a.b."""
+    tree = ast.parse(file.read_text(), str(file))
+    package = module_name(file, root)
+    if package is not None and file.name != "__init__.py":
+        package = package.rpartition(".")[0]
+    found = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            found += [(node.lineno, alias.name) for alias in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:  # relative: resolve against the file's package
+                anchor = (package or "").split(".")
+                anchor = anchor[:len(anchor) - node.level + 1]
+                base = ".".join([*anchor, base] if base else anchor)
+            # a.b for each name: the name may be a module (``from flyover import pipeline``)
+            found += [(node.lineno, f"{base}.{alias.name}") for alias in node.names]
+    return found
+
+
+def violations(file: Path, root: Path = ROOT) -> list[str]:
+    where = file.relative_to(root)
+    own = module_name(file, root)
+    own_layer = layer_of(own) if own else None
+    found = {}  # line -> its first problem: one message per import statement
+    for line, module in imported_modules(file, root):
+        if line in found:
+            continue
+        top = module.split(".")[0]
+        if top in LIBRARIES:
+            found[line] = f"{where}:{line}: bare import of {top!r} ({module}); write flyover.{module}"
+            continue
+        target = layer_of(module)
+        if own_layer is not None and target is not None and target > own_layer:
+            found[line] = (f"{where}:{line}: {LAYER_NAMES[own_layer]} imports {module} "
+                           f"({LAYER_NAMES[target]}), which sits above it")
+    return [found[line] for line in sorted(found)]
+
+
+def test_every_project_file_imports_only_downwards():
+    files = project_files()
+    assert len(files) > 50, "the scan found too few files to be looking at the project"
+    problems = [v for file in files for v in violations(file)]
+    assert not problems, "imports against the layers of docs/architecture.md:\n" + "\n".join(problems)
+
+
+# -- the scan itself can fail -----------------------------------------------------------------
+
+@pytest.mark.parametrize("source, rel, expected", [
+    ("import solvers\n", "tests/x.py", "bare import of 'solvers'"),
+    ("from reports.tables import x\n", "benchmarks/x.py", "bare import of 'reports' (reports.tables.x)"),
+    ("from flyover.solvers.paths import read_paths\n", "instances/cli.py", "instances imports flyover.solvers"),
+    ("def f():\n    from flyover.reports import tables\n", "tuning/x.py", "tuning imports flyover.reports"),
+    ("from flyover.pipeline.params import load\n", "reports/x.py", "reports imports flyover.pipeline"),
+    ("from flyover import pipeline\n", "solvers/x.py", "solvers imports flyover.pipeline"),
+    ("from ...tuning import space\n", "solvers/emo/x.py", "solvers imports flyover.tuning"),
+    ("from . import stats\n", "instances/cli.py", None),
+    ("import flyover.instances\n", "flyover/io.py", "errors/io imports flyover.instances"),
+])
+def test_scan_reports_a_backward_import(tmp_path, source, rel, expected):
+    assert_scan(tmp_path, source, rel, expected)
+
+
+@pytest.mark.parametrize("source, rel", [
+    ("from flyover.instances.model import Instance\n", "solvers/x.py"),
+    ("from flyover.errors import InputError\n", "instances/x.py"),
+    ("from flyover.tuning.space import PARAMETERS\n", "flyover/pipeline/params.py"),
+    ("from flyover.solvers.emo import ALGORITHMS\n", "reports/x.py"),
+    ("from flyover.solvers.paths import Path\n", "tests/x.py"),
+])
+def test_scan_accepts_a_downward_import(tmp_path, source, rel):
+    assert_scan(tmp_path, source, rel, None)
+
+
+def assert_scan(root: Path, source: str, rel: str, expected: str | None):
+    file = root / rel
+    file.parent.mkdir(parents=True, exist_ok=True)
+    file.write_text(source)
+    found = violations(file, root)
+    if expected is None:
+        assert found == []
+    else:
+        assert len(found) == 1 and expected in found[0], found
