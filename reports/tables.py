@@ -13,8 +13,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from flyover.reports.stats import Comparison, Summary, compare_all, summary
+from flyover.solvers.emo.table import LABELS
 
-ALGORITHM_LABELS = {"spea2": "SPEA-II", "nsga2": "NSGA-II", "nsga3": "NSGA-III"}
+ALGORITHM_LABELS = LABELS  # from the algorithm table
 VARIANTS = ("tuned", "default")
 VARIANT_LABELS = {"tuned": "tuned", "default": "default"}
 

@@ -12,8 +12,7 @@ from __future__ import annotations
 import math
 
 from flyover.errors import InputError
-from flyover.solvers.emo.algorithms import ALGORITHMS  # the solvers' lists: adding one there adds it here
-from flyover.solvers.emo.run import MODES
+from flyover.solvers.emo.table import ALGORITHMS, MODES  # the algorithm table: adding one there adds it here
 
 # The smallest population RunConfig.validate accepts (solvers.emo.run checks pop_size >= 4; it
 # exports no constant, so this one must follow it).

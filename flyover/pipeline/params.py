@@ -16,7 +16,7 @@ from pathlib import Path
 import yaml
 
 from flyover.errors import InputError
-from flyover.solvers.emo import ALGORITHMS, MODES, default_config  # the solvers' lists, used as they are
+from flyover.solvers.emo.table import ALGORITHMS, MODES, TABLE  # the algorithm table, used as it is
 from flyover.tuning.space import PARAMETERS as TUNED_PARAMETERS, check_ranges
 
 SECTIONS = ("instances", "reference", "tuning", "evaluation", "report")
@@ -138,7 +138,7 @@ def _check_budgets(algorithms, tuning: TuningParams, evaluation: EvaluationParam
     _require(tuning.evaluations >= largest,
              f"tuning.evaluations: {tuning.evaluations} do not cover the largest population of "
              f"tuning.ranges.pop_size ({largest})")
-    needed = max([largest] + [default_config(a).pop_size for a in algorithms])
+    needed = max([largest] + [TABLE[a].pop_size for a in algorithms])
     _require(evaluation.evaluations >= needed,
              f"evaluation.evaluations: {evaluation.evaluations} do not cover a population of {needed} "
              f"(the largest default or tunable population)")

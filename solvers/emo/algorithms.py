@@ -1,18 +1,19 @@
-"""pymoo's NSGA-II, NSGA-III and SPEA-II wired with the paper's operators (not rewritten)."""
+"""pymoo's NSGA-II, NSGA-III and SPEA-II wired with the paper's operators (not rewritten).
+
+Which algorithms there are, and their pymoo classes, is :mod:`flyover.solvers.emo.table`'s."""
 
 from __future__ import annotations
 
 from math import comb
 
-from pymoo.algorithms.moo.nsga2 import NSGA2
-from pymoo.algorithms.moo.nsga3 import NSGA3
-from pymoo.algorithms.moo.spea2 import SPEA2, SPEA2Survival
+from pymoo.algorithms.moo.spea2 import SPEA2Survival
 from pymoo.util.ref_dirs import get_reference_directions
 
 from flyover.solvers.emo.operators import (ChromosomeDuplicates, Counters, LevelMutation, RandomWalkSampling,
                                    ShiftCrossover)
+from flyover.solvers.emo.table import ALGORITHMS, algorithm
 
-ALGORITHMS = ("nsga2", "nsga3", "spea2")
+__all__ = ["ALGORITHMS", "build_algorithm", "das_dennis_partitions", "reference_directions"]
 
 
 def das_dennis_partitions(n_obj: int, pop_size: int) -> int:
@@ -37,11 +38,14 @@ def build_algorithm(config, table, counters: Counters, n_obj: int):
         mutation=LevelMutation(table, counters, config.mp, config.mu, weighted=config.mode == "weighted"),
         eliminate_duplicates=ChromosomeDuplicates(),
     )
-    if config.algorithm == "nsga2":
-        return NSGA2(**operators)
+    return algorithm(config.algorithm).pymoo_type()(**_extra_arguments(config, n_obj), **operators)
+
+
+def _extra_arguments(config, n_obj: int) -> dict:
+    """What an algorithm's pymoo class needs besides the operators."""
     if config.algorithm == "nsga3":
-        return NSGA3(ref_dirs=reference_directions(n_obj, config.pop_size), **operators)
+        return {"ref_dirs": reference_directions(n_obj, config.pop_size)}
     if config.algorithm == "spea2":
         # a fresh survival: pymoo's default instance keeps its normalisation between runs
-        return SPEA2(survival=SPEA2Survival(normalize=True), **operators)
-    raise ValueError(f"unknown algorithm {config.algorithm!r}")
+        return {"survival": SPEA2Survival(normalize=True)}
+    return {}

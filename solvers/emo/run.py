@@ -19,15 +19,15 @@ from tqdm import tqdm
 
 from flyover.errors import InputError
 from flyover.instances.model import Instance
-from flyover.solvers.emo.algorithms import ALGORITHMS, build_algorithm
+from flyover.solvers.emo.algorithms import build_algorithm
 from flyover.solvers.emo.chromosome import MoveTable, chromosomes
 from flyover.solvers.emo.operators import Counters
 from flyover.solvers.emo.problem import THREE, WEIGHTED, ElementwisePathProblem, PathProblem
 from flyover.solvers.indicators import Box, box_for, hypervolume, igd_plus, nondominated, reference_points
 from flyover.solvers.objectives import OBJECTIVES, Objectives
+from flyover.solvers.emo.table import ALGORITHMS, MODES, algorithm as table_entry
 from flyover.solvers.paths import Path
 
-MODES = (THREE, WEIGHTED)
 MIN_POPULATION = 4  # the least population the operators and survivals are run with
 N_CHECKPOINTS = 20
 
@@ -61,14 +61,9 @@ class RunConfig:
         return asdict(self)
 
 
-DEFAULTS = {"nsga2": (100, 0.9), "nsga3": (92, 1.0), "spea2": (100, 0.8)}  # SPEC §6: (pop, CR)
-
-
 def default_config(algorithm: str, mode: str = THREE) -> RunConfig:
-    if algorithm not in DEFAULTS:
-        raise InputError(f"unknown algorithm {algorithm!r} (choose from {', '.join(ALGORITHMS)})")
-    pop_size, cr = DEFAULTS[algorithm]
-    return RunConfig(algorithm, pop_size, cr, 1.0, None, mode).validate()
+    """SPEC §6's configuration of ``algorithm``, from the algorithm table."""
+    return RunConfig(algorithm, **table_entry(algorithm).defaults, mode=mode).validate()
 
 
 # -- result ---------------------------------------------------------------------------------

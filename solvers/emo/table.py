@@ -1,0 +1,63 @@
+"""The algorithm table: every evolutionary algorithm of the study, in one place.
+
+An entry names the algorithm (as params.yaml, the command line and the file names spell it), its
+pymoo class, SPEC §6's default configuration (which is also the default of its configuration
+space, whose ranges come from params.yaml's ``tuning.ranges``), its label in the report's tables
+and figures, and the two columns of ``dvc plots`` it fills. The command line, the tuning space, the
+study's params check and the report read it here; the module imports nothing heavy, so reading it
+costs nothing. Adding an algorithm is one entry here plus its two plot columns in dvc.yaml (and,
+when its pymoo class needs more than the paper's operators, those arguments in
+:func:`flyover.solvers.emo.algorithms.build_algorithm`).
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass
+
+from flyover.errors import InputError
+
+THREE, WEIGHTED = "three", "weighted"
+MODES = (THREE, WEIGHTED)  # three objectives, or (weighted length/energy, risk)
+VARIANTS = ("tuned", "default")
+
+
+@dataclass(frozen=True)
+class Algorithm:
+    name: str
+    pymoo_class: str  # "module:Class", imported only when an algorithm is built
+    label: str  # the report's name for it
+    pop_size: int  # SPEC §6 defaults
+    cr: float
+    mp: float = 1.0
+    mu: float | None = None  # None: 1 / (number of cells of the path)
+
+    @property
+    def defaults(self) -> dict:
+        """The default run parameters, as :class:`flyover.solvers.emo.run.RunConfig` names them."""
+        return {"pop_size": self.pop_size, "cr": self.cr, "mp": self.mp, "mu": self.mu}
+
+    @property
+    def plot_columns(self) -> tuple[str, ...]:
+        """Its columns in reports/plots/convergence.csv (and dvc.yaml's plot)."""
+        return tuple(f"{self.name}_{variant}" for variant in VARIANTS)
+
+    def pymoo_type(self) -> type:
+        module, _, name = self.pymoo_class.partition(":")
+        return getattr(importlib.import_module(module), name)
+
+
+TABLE: dict[str, Algorithm] = {entry.name: entry for entry in (
+    Algorithm("nsga2", "pymoo.algorithms.moo.nsga2:NSGA2", "NSGA-II", pop_size=100, cr=0.9),
+    Algorithm("nsga3", "pymoo.algorithms.moo.nsga3:NSGA3", "NSGA-III", pop_size=92, cr=1.0),
+    Algorithm("spea2", "pymoo.algorithms.moo.spea2:SPEA2", "SPEA-II", pop_size=100, cr=0.8),
+)}
+ALGORITHMS = tuple(TABLE)
+LABELS = {name: entry.label for name, entry in TABLE.items()}
+
+
+def algorithm(name: str) -> Algorithm:
+    """The entry of ``name``; a one-line InputError naming the known ones otherwise."""
+    if name not in TABLE:
+        raise InputError(f"unknown algorithm {name!r} (choose from {', '.join(ALGORITHMS)})")
+    return TABLE[name]

@@ -1,0 +1,65 @@
+"""The algorithm table is the one list the command line, tuning, params check, report and dvc.yaml follow."""
+
+from pathlib import Path
+
+import pytest
+import yaml
+from pymoo.core.algorithm import Algorithm as PymooAlgorithm
+
+from flyover.cli import COMMANDS
+from flyover.errors import InputError
+from flyover.pipeline.params import parse
+from flyover.reports.tables import ALGORITHM_LABELS
+from flyover.solvers.emo import problem
+from flyover.solvers.emo.run import default_config
+from flyover.solvers.emo.table import ALGORITHMS, LABELS, MODES, TABLE
+from flyover.tuning.space import default_values
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_spec_defaults_are_the_tables():
+    # SPEC §6: population and crossover probability per algorithm, MP = 1, mu = 1/(path length)
+    spec = {"nsga2": (100, 0.9), "nsga3": (92, 1.0), "spea2": (100, 0.8)}
+    assert set(TABLE) == set(spec)
+    for name, (pop_size, cr) in spec.items():
+        config = default_config(name)
+        assert (config.pop_size, config.cr, config.mp, config.mu) == (pop_size, cr, 1.0, None)
+        assert {k: default_values(name)[k] for k in ("pop_size", "cr", "mp", "mu")} == TABLE[name].defaults
+
+
+def test_each_entry_names_a_pymoo_algorithm_class():
+    for entry in TABLE.values():
+        cls = entry.pymoo_type()
+        assert issubclass(cls, PymooAlgorithm) and cls.__name__ == entry.pymoo_class.rpartition(":")[2]
+
+
+def test_modes_are_the_problems():
+    assert MODES == (problem.THREE, problem.WEIGHTED)
+
+
+def test_report_labels_and_dvc_plot_columns_follow_the_table():
+    assert ALGORITHM_LABELS == LABELS and set(LABELS) == set(ALGORITHMS)
+    dvc = yaml.safe_load((ROOT / "dvc.yaml").read_text())
+    [plot] = dvc["plots"]
+    [columns] = next(iter(plot.values()))["y"].values()  # reports/plots/convergence.csv
+    assert sorted(columns) == sorted(c for entry in TABLE.values() for c in entry.plot_columns)
+
+
+def test_params_check_refuses_a_name_outside_the_table():
+    raw = yaml.safe_load((ROOT / "params.yaml").read_text())
+    assert parse(raw).algorithms == tuple(raw.get("algorithms", ALGORITHMS))
+    raw["algorithms"] = ["nsga2", "moead"]
+    with pytest.raises(InputError) as refused:
+        parse(raw)
+    assert "moead" in str(refused.value) and all(name in str(refused.value) for name in ALGORITHMS)
+
+
+def test_solve_command_offers_the_tables_names():
+    assert COMMANDS["solve"][0] == "flyover.solvers.emo.cli"
+    from flyover.cli import build_parser
+
+    parser = build_parser(["solve"])
+    [solve] = [a for a in parser._subparsers._group_actions[0].choices.values() if a.prog.endswith("solve")]
+    [option] = [a for a in solve._actions if "--algorithm" in a.option_strings]
+    assert option.help == "|".join(ALGORITHMS)
