@@ -13,16 +13,19 @@ from flyover.errors import InputError
 DESCRIPTION = ("Multi-objective UAV path planning: test cases, exact and evolutionary solvers, tuning "
                "and the study's reports, one sub-command each.")
 
-# Modules that add sub-commands; each has ``register(subparsers)``.
-COMMAND_MODULES = (
-    "flyover.instances.cli",
-    "flyover.solvers.cli",
-    "flyover.solvers.exact.cli",
-    "flyover.solvers.emo.cli",
-    "flyover.tuning.cli",
-    "flyover.pipeline.cli",
-    "flyover.demo",
-)
+# The sub-commands, in the order --help lists them: name -> (module with ``register(subparsers)``,
+# one-line help). Only the module of the command being run is imported, so that ``flyover --help``
+# starts at once; tests/test_cli.py checks that each help line is the one its module registers.
+COMMANDS = {
+    "instances": ("flyover.instances.cli", "generate, describe and draw test cases"),
+    "evaluate": ("flyover.solvers.cli", "check paths against the model and compute their objectives"),
+    "exact": ("flyover.solvers.exact.cli", "exact Pareto front, supported points or a MILP optimum"),
+    "solve": ("flyover.solvers.emo.cli", "run NSGA-II, NSGA-III or SPEA-II with the paper's operators"),
+    "tune": ("flyover.tuning.cli", "tune population size, CR, MP and mu with SMAC3 under a budget of target runs"),
+    "study": ("flyover.pipeline.cli", "run the whole study (dvc repro) with a profile"),
+    "plan": ("flyover.pipeline.cli", "how many runs a profile makes and roughly how long"),
+    "demo": ("flyover.demo", "a first run: random feasible paths on a small instance, drawn"),
+}
 
 
 class Parser(argparse.ArgumentParser):
@@ -32,19 +35,42 @@ class Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
 
 
-def build_parser() -> argparse.ArgumentParser:
+class _OnlyOne:
+    """The sub-parsers action as a module's ``register`` sees it, passing on only the command wanted
+    (a module may register several); the others' parsers are made and dropped."""
+
+    def __init__(self, subparsers, wanted: str):
+        self._subparsers, self._wanted = subparsers, wanted
+
+    def add_parser(self, name, **kwargs):
+        if name == self._wanted:
+            return self._subparsers.add_parser(name, **kwargs)
+        return Parser(prog=name, add_help=False)
+
+
+def build_parser(argv=None) -> argparse.ArgumentParser:
+    """The parser for ``argv``: the full parser of the command it names, a one-line entry for each
+    other command (which is all ``flyover --help`` shows)."""
     parser = Parser(prog="flyover", description=DESCRIPTION)
     parser.add_argument("--version", action="version", version=f"flyover {_version()}")
     subparsers = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
-    for name in COMMAND_MODULES:
-        try:
-            module = importlib.import_module(name)
-        except ModuleNotFoundError as error:
-            if error.name and name.startswith(error.name):
-                continue  # that capability is not installed in this tree
-            raise
-        module.register(subparsers)
+    wanted = command_in(sys.argv[1:] if argv is None else argv)
+    for name, (module, help_line) in COMMANDS.items():
+        if name == wanted:
+            importlib.import_module(module).register(_OnlyOne(subparsers, name))
+        else:
+            subparsers.add_parser(name, help=help_line, add_help=False)
     return parser
+
+
+def command_in(argv) -> str | None:
+    """The sub-command argv names: its first word that is no option (the top level takes no values)."""
+    for word in argv:
+        if word == "--":
+            continue
+        if not word.startswith("-"):
+            return word if word in COMMANDS else None
+    return None
 
 
 def _version() -> str:
@@ -54,7 +80,7 @@ def _version() -> str:
 
 
 def main(argv=None) -> int:
-    args = build_parser().parse_args(argv)
+    args = build_parser(argv).parse_args(argv)
     try:
         if getattr(args, "out", None):  # refuse an unwritable output before any work
             check_output(args.out)

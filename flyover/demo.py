@@ -7,17 +7,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import numpy as np
-
+from flyover.errors import InputError
 from flyover.io import atomic_path, check_output, write_json
-from flyover.instances import InputError, load, save
-from flyover.instances.generator import generate
-from flyover.instances.paths import FlightPath
-from flyover.instances.show import save_figure
-from flyover.solvers.emo.chromosome import MoveTable
-from flyover.solvers.emo.operators import random_chromosome
-from flyover.solvers.exact.dijkstra import single_objective_optima
-from flyover.solvers.objectives import OBJECTIVES, Objectives, violations
 
 
 DESCRIPTION = ("A first thing to run. Generates (or loads) a small instance, draws random feasible paths by "
@@ -40,6 +31,18 @@ def _row(label: str, values) -> str:
 
 
 def run_demo(args):
+    # here, not at the top: `flyover demo --help` answers without numpy, numba and matplotlib
+    import numpy as np
+
+    from flyover.instances import load, save
+    from flyover.instances.generator import generate
+    from flyover.instances.paths import FlightPath
+    from flyover.instances.show import save_figure
+    from flyover.solvers.emo.chromosome import MoveTable
+    from flyover.solvers.emo.operators import random_chromosome
+    from flyover.solvers.exact.dijkstra import single_objective_optima
+    from flyover.solvers.objectives import OBJECTIVES, Objectives, violations
+
     if args.paths < 1:
         raise InputError(f"--paths must be at least 1, got {args.paths}")
     if not 0 <= args.seed < 2**32:

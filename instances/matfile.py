@@ -1,13 +1,16 @@
-"""Read and write the dataset's MATLAB v5 layout (SPEC §1) with scipy.io."""
+"""Read and write the dataset's MATLAB v5 layout (SPEC §1) with scipy.io.
+
+scipy.io is imported when a file is read or written, not with the package: it takes a third of a
+second, which every command's ``--help`` would pay."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 import numpy as np
-import scipy.io
 
 from flyover.errors import InputError
+from flyover.io import atomic_path
 from flyover.instances.model import Instance
 
 REQUIRED = ("size_mat", "Start", "Goal", "StartAltitude", "Vector_obs", "Maxallowed_Altitude",
@@ -26,7 +29,7 @@ def load(path) -> Instance:
 
 def save(instance: Instance, path) -> Path:
     """Write ``instance`` in the dataset's layout, atomically (no half-written file)."""
-    from flyover.io import atomic_path  # here, not at the top: flyover.io imports this package
+    import scipy.io
 
     path = Path(path)
     fields = _fields_from_instance(instance)
@@ -42,6 +45,8 @@ def _read_fields(path: Path) -> dict:
         raise InputError("no such file")
     if path.is_dir():
         raise InputError("is a directory, not a MAT file")
+    import scipy.io
+
     try:
         fields = scipy.io.loadmat(path)
     except OSError as error:

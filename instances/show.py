@@ -1,19 +1,17 @@
 """Maps of a test case: obstacle levels or ceilings as colour, start and goal, optionally paths.
 
 Rows grow downwards (row 1 at the top), columns to the right, so a north move goes up.
+The figures are made without pyplot, so drawing one selects no backend and opens no window.
 """
 
 from __future__ import annotations
 
 import matplotlib
+import numpy as np
+from matplotlib.colors import Normalize
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")  # files only; no display needed
-
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.colors import Normalize  # noqa: E402
-
-from flyover.instances.model import Instance  # noqa: E402
+from flyover.instances.model import Instance
 
 LAYERS = ("obstacle", "ceiling")
 COLOURMAP = "viridis"
@@ -45,13 +43,13 @@ def draw_instance(instance: Instance, path=None, ax=None, layer: str = "obstacle
     ``layer="obstacle"``: obstacle top level as colour, free cells white. ``layer="ceiling"``:
     the highest allowed level as colour; a dot marks cells whose ceiling equals their obstacle
     level (passable at that one level only). Unused columns are greyed, the start is a
-    triangle, the goal a star. ``path`` (a ``solvers.paths.Path`` or a list of them) is drawn
-    as a line whose markers are coloured by the level flown, on the same scale as the map."""
+    triangle, the goal a star. ``path`` (a :class:`~flyover.instances.paths.FlightPath` or a list of
+    them) is drawn as a line whose markers are coloured by the level flown, on the same scale as the map."""
     if ax is None:
-        _, ax = plt.subplots(figsize=(6.4, 6.0))
+        ax = Figure(figsize=(6.4, 6.0)).subplots()
     rows, cols = instance.shape
     norm = Normalize(vmin=1, vmax=instance.n_levels)
-    cmap = plt.get_cmap(COLOURMAP).with_extremes(bad="white")
+    cmap = matplotlib.colormaps[COLOURMAP].with_extremes(bad="white")
     image = ax.imshow(_layer_image(instance, layer), cmap=cmap, norm=norm, interpolation="nearest",
                       origin="upper", extent=(0.5, cols + 0.5, rows + 0.5, 0.5))
     _grey_unused(ax, instance)
@@ -70,18 +68,15 @@ def draw_instance(instance: Instance, path=None, ax=None, layer: str = "obstacle
 
 def figure(instance: Instance, path=None):
     """The two maps side by side (obstacles, ceilings); returns the figure."""
-    fig, axes = plt.subplots(1, 2, figsize=(12.8, 6.0), layout="constrained")
+    fig = Figure(figsize=(12.8, 6.0), layout="constrained")
+    axes = fig.subplots(1, 2)
     for ax, layer in zip(axes, LAYERS):
         draw_instance(instance, path, ax=ax, layer=layer, colorbar=layer == "ceiling")
     return fig
 
 
 def save_figure(instance: Instance, file, path=None) -> None:
-    fig = figure(instance, path)
-    try:
-        fig.savefig(file, dpi=120)
-    finally:
-        plt.close(fig)
+    figure(instance, path).savefig(file, dpi=120)
 
 
 # -- overlays ---------------------------------------------------------------------------------

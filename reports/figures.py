@@ -1,24 +1,21 @@
 """The report's figures (seaborn/matplotlib), each saved as PNG and PDF.
 
 Every function takes plain arrays or a tidy DataFrame, so it can be drawn from stored fronts
-without rerunning anything. Colours follow the paper: tuned blue, default red.
+without rerunning anything. Colours follow the paper: tuned blue, default red. Importing this
+module selects no matplotlib backend; the report stage, which only writes files, selects Agg.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+import seaborn as sns
 
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
-import seaborn as sns  # noqa: E402
-
-from flyover.io import atomic_path  # noqa: E402
-from flyover.reports.tables import ALGORITHM_LABELS  # noqa: E402
+from flyover.io import atomic_path
+from flyover.reports.tables import ALGORITHM_LABELS
 
 PALETTE = {"tuned": "tab:blue", "default": "tab:red"}
 FORMATS = ("png", "pdf")

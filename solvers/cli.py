@@ -4,12 +4,6 @@ from __future__ import annotations
 
 import json
 
-import numpy as np
-
-from flyover.instances import load
-from flyover.solvers.objectives import OBJECTIVES, Objectives, violations
-from flyover.instances.paths import read_paths
-
 
 def register(subparsers):
     cmd = subparsers.add_parser(
@@ -24,6 +18,10 @@ def register(subparsers):
 
 def evaluate_report(instance, parsed) -> list[dict]:
     """One record per parsed path; objectives are null where a step cannot be costed."""
+    import numpy as np
+
+    from flyover.solvers.objectives import OBJECTIVES, Objectives, violations
+
     objectives = Objectives(instance)
     out = []
     for path, problems in parsed:
@@ -40,5 +38,8 @@ def evaluate_report(instance, parsed) -> list[dict]:
 
 
 def run_evaluate(args):
+    from flyover.instances import load
+    from flyover.instances.paths import read_paths
+
     instance = load(args.instance)
     print(json.dumps(evaluate_report(instance, read_paths(args.path, instance)), indent=1))

@@ -1,18 +1,20 @@
-"""``flyover solve``: one evolutionary run, written as a front file with its history."""
+"""``flyover solve``: one evolutionary run, written as a front file with its history.
+
+Only the algorithm table is imported at the top: numpy, pymoo and the solvers load when a run
+starts, so that ``flyover solve --help`` answers at once.
+"""
 
 from __future__ import annotations
 
-import numpy as np
+from typing import TYPE_CHECKING
 
-from flyover.io import write_json
-from flyover.instances import load
 from flyover.errors import InputError
-from flyover.instances.model import Instance
-from flyover.solvers.emo.algorithms import ALGORITHMS
-from flyover.solvers.emo.run import MODES, check_budget, default_config, solve
-from flyover.solvers.exact.front import FRONT_RTOL, read_front
-from flyover.solvers.indicators import box_for
-from flyover.solvers.objectives import OBJECTIVES
+from flyover.solvers.emo.table import ALGORITHMS, MODES
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from flyover.instances.model import Instance
 
 
 def register(subparsers):
@@ -46,6 +48,8 @@ def _config(args):
         raise InputError(f"unknown mode {args.mode!r} (choose from {', '.join(MODES)})")
     if not 0 <= args.seed < 2**32:
         raise InputError(f"--seed must be between 0 and 2**32 - 1, got {args.seed}")
+    from flyover.solvers.emo.run import default_config
+
     config = default_config(args.algorithm, args.mode)
     changes = {name: value for name, value in (("pop_size", args.pop), ("cr", args.cr), ("mp", args.mp),
                                                ("mu", args.mu)) if value is not None}
@@ -55,6 +59,9 @@ def _config(args):
 def read_reference(file, instance: Instance) -> tuple[np.ndarray, bool]:
     """The (length, energy, risk) rows of a front file of ``instance`` and whether the file says it
     is exact. Any front file of the three objectives is accepted (an earlier run's front too)."""
+    from flyover.solvers.exact.front import read_front
+    from flyover.solvers.objectives import OBJECTIVES
+
     front = read_front(file, instance.name)
     if sorted(front.objectives) != sorted(OBJECTIVES):
         raise InputError(f"is a front of {list(front.objectives)}, not of {', '.join(OBJECTIVES)}", str(file))
@@ -66,6 +73,11 @@ def read_reference(file, instance: Instance) -> tuple[np.ndarray, bool]:
 def check_reference_ideal(file, points: np.ndarray, ideal: np.ndarray) -> None:
     """Refuse a reference front with a point better than the instance's ideal point (the exact
     single-objective optima) by more than FRONT_RTOL in some objective: no path reaches it."""
+    import numpy as np
+
+    from flyover.solvers.exact.front import FRONT_RTOL
+    from flyover.solvers.objectives import OBJECTIVES
+
     ideal = np.asarray(ideal, dtype=float)
     below = points < ideal - FRONT_RTOL * np.maximum(np.abs(ideal), 1e-300)
     if below.any():
@@ -75,6 +87,11 @@ def check_reference_ideal(file, points: np.ndarray, ideal: np.ndarray) -> None:
 
 
 def run_solve(args):
+    from flyover.instances import load
+    from flyover.io import write_json
+    from flyover.solvers.emo.run import check_budget, solve
+    from flyover.solvers.indicators import box_for
+
     config = _config(args)
     check_budget(args.evaluations, config)
     instance = load(args.instance)
