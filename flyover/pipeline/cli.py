@@ -11,8 +11,7 @@ from dataclasses import asdict
 from pathlib import Path
 
 from flyover.errors import InputError
-from flyover.pipeline.params import load
-from flyover.pipeline.plan import describe, make_plan
+from flyover.pipeline import layout
 
 PROFILE_LINE = re.compile(r"^profile:\s*\S+.*$", re.MULTILINE)
 
@@ -43,6 +42,9 @@ def project_root() -> Path:
 
 
 def run_plan(args) -> int:
+    from flyover.pipeline.params import load  # here, not at the top: `flyover plan --help` answers at once
+    from flyover.pipeline.plan import describe, make_plan
+
     root = project_root()
     os.chdir(root)
     params = load(root / "params.yaml", args.profile)
@@ -76,6 +78,9 @@ def select_profile(params_file: Path, profile: str) -> None:
 
 
 def run_study(args) -> int:
+    from flyover.pipeline.params import load
+    from flyover.pipeline.plan import describe, make_plan
+
     root = project_root()
     os.chdir(root)
     params = load(root / "params.yaml", args.profile)  # a bad file stops here, before any work
@@ -99,8 +104,8 @@ def run_study(args) -> int:
               "where it stopped", file=sys.stderr)
         return 1
     if not args.dry:
-        print("flyover study: report in reports/README.md (tables in reports/out/, figures in "
-              "reports/out/figures/)")
+        print(f"flyover study: report in {layout.README} (tables in {layout.REPORT_OUT}/, figures in "
+              f"{layout.FIGURES}/)")
     return 0
 
 

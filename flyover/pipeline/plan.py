@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
+from flyover.pipeline import layout
 from flyover.pipeline.params import StudyParams
 
 SECONDS_PER_EVALUATION_50 = 3e-4
@@ -96,7 +97,7 @@ def _group(size: int, paper_sizes) -> str:
     return f"T{paper_sizes.index(size) + 1}" if size in paper_sizes else f"{size}x{size}"
 
 
-def seconds_per_evaluation(runs=Path("data/runs"), index=Path("data/instances/index.json")):
+def seconds_per_evaluation(runs=layout.RUNS, index=layout.index(layout.INSTANCES)):
     """Rate at n = 50 from stored runs (median over runs, scaled by size), else the default."""
     try:
         sizes = {i["name"]: i["size"] for i in json.loads(Path(index).read_text())["instances"]}

@@ -24,19 +24,20 @@ from joblib import Parallel, delayed
 from flyover.io import write_json
 from flyover.errors import InputError
 from flyover.pipeline.cache import code_digest, instance_digest, key
+from flyover.pipeline import layout
 from flyover.pipeline.params import TUNED_PARAMETERS, StudyParams, run_stage
 
-INSTANCES = Path("data/instances/index.json")
-REFERENCE = Path("data/reference/index.json")
-TUNING = Path("data/tuning")
-RUNS = Path("data/runs")
-OUT = Path("data/evaluation")
+INSTANCES = layout.index(layout.INSTANCES)
+REFERENCE = layout.index(layout.REFERENCE)
+TUNING = layout.TUNING
+RUNS = layout.RUNS
+OUT = layout.EVALUATION
 VARIANTS = ("tuned", "default")
 # The sources a run's result depends on (a change there invalidates the cached runs).
 RUN_CODE = ("solvers/emo", "solvers/objectives.py", "solvers/indicators.py", "solvers/paths.py",
             "solvers/exact/dijkstra.py", "solvers/exact/graph.py", "solvers/exact/front.py",
             "tuning/runner.py", "tuning/reference.py", "tuning/seeds.py", "tuning/space.py",
-            "instances/model.py", "instances/constants.py")
+            "instances/model.py", "instances/paths.py", "instances/constants.py")
 
 
 @dataclass(frozen=True)

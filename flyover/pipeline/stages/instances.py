@@ -20,9 +20,10 @@ from flyover.io import write_json
 from flyover.errors import InputError
 from flyover.instances.generator import PAPER_SIZES, generate
 from flyover.instances.matfile import load, save
+from flyover.pipeline import layout
 from flyover.pipeline.params import StudyParams, run_stage
 
-OUT = Path("data/instances")
+OUT = layout.INSTANCES
 PUBLIC_NAME = re.compile(r"TestCase(\d+)_(\d+)$")
 
 

@@ -25,12 +25,13 @@ from flyover.io import write_json
 from flyover.instances.constants import DEFAULT
 from flyover.instances.matfile import load
 from flyover.pipeline.cache import code_digest, instance_digest, key
+from flyover.pipeline import layout
 from flyover.pipeline.params import StudyParams, run_stage
 from flyover.solvers.objectives import OBJECTIVES
 
-INSTANCES = Path("data/instances/index.json")
-OUT = Path("data/reference")
-CACHE = Path("data/cache/reference")
+INSTANCES = layout.index(layout.INSTANCES)
+OUT = layout.REFERENCE
+CACHE = layout.REFERENCE_CACHE
 # The sources a reference front depends on (a change there recomputes it).
 REFERENCE_CODE = ("flyover/pipeline/stages/reference.py", "solvers/exact", "solvers/objectives.py",
                   "instances/model.py", "instances/constants.py")

@@ -22,18 +22,19 @@ from flyover.io import atomic_path, write_json
 from flyover.errors import InputError
 from flyover.reports import figures, scoring
 from flyover.reports.machine import machine_info
+from flyover.pipeline import layout
 from flyover.pipeline.params import StudyParams, run_stage
 from flyover.reports.readme import write_readme
 from flyover.reports.tables import (InstanceRow, table_one, table_one_csv, table_one_latex, table_one_markdown,
                             table_two, table_two_csv, table_two_latex, table_two_markdown)
+from flyover.solvers.emo.table import TABLE
 from flyover.solvers.exact.front import read_front
 
-DATA = Path("data")
-OUT = Path("reports/out")
-FIGURES = OUT / "figures"
-PLOTS = Path("reports/plots")
-METRICS = Path("reports/metrics.json")
-README = Path("reports/README.md")
+OUT = layout.REPORT_OUT
+FIGURES = layout.FIGURES
+PLOTS = layout.PLOTS
+METRICS = layout.METRICS
+README = layout.README
 GRID_POINTS = 21
 
 
@@ -69,15 +70,15 @@ def _json(path):
 
 
 def load_study(params: StudyParams) -> Study:
-    instances = _json(DATA / "instances/index.json")
-    reference = _json(DATA / "reference/index.json")
+    instances = _json(layout.index(layout.INSTANCES))
+    reference = _json(layout.index(layout.REFERENCE))
     study = Study(params, instances["instances"], reference["instances"], {})
     study.stage_seconds = {"instances": instances["seconds"], "reference": reference["seconds"]}
     for name, entry in study.reference.items():
         study.reference_F[name] = read_front(entry["file"], name).points
     for algorithm in params.algorithms:
-        study.tuning[algorithm] = _json(DATA / "tuning" / algorithm / "index.json")
-        summary = _json(DATA / "evaluation" / f"{algorithm}.json")
+        study.tuning[algorithm] = _json(layout.index(layout.tuning_of(algorithm)))
+        summary = _json(layout.evaluation_of(algorithm))
         study.evaluation[algorithm] = summary
         study.stage_seconds[f"tune@{algorithm}"] = study.tuning[algorithm]["seconds"]
         study.stage_seconds[f"evaluate@{algorithm}"] = summary["seconds"]
@@ -198,7 +199,7 @@ def _pick(study: Study, name: str | None) -> dict:
 def _path_figure(study: Study, scores: Scores, item: dict) -> Path:
     """The knee (closest to the ideal in the study box) of the best run on the instance."""
     from flyover.instances.matfile import load
-    from flyover.solvers.paths import path_from_json
+    from flyover.instances.paths import path_from_json
 
     instance = load(item["file"])
     box = scores.study_boxes[item["name"]]
@@ -221,7 +222,7 @@ def write_plots(scores: Scores, algorithms) -> pd.DataFrame:
     curves = pd.DataFrame(scores.curves)
     with atomic_path(OUT / "convergence.csv") as tmp:
         curves.to_csv(tmp, index=False)
-    columns = [f"{a}_{v}" for a in algorithms for v in ("tuned", "default")]
+    columns = [column for a in algorithms for column in TABLE[a].plot_columns]
     if not len(curves):
         wide = pd.DataFrame(columns=["evaluations", *columns])
     else:
@@ -282,6 +283,9 @@ def build(params: StudyParams) -> dict:
 
 
 def main(params: StudyParams, argv) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")  # the stage only writes files: no display, whatever the machine has
     result = build(params)
     print(f"report: {result['instances']} instances, {result['runs_ok']} runs "
           f"({result['runs_failed']} failed): {OUT}/, {METRICS}, {README}")

@@ -22,15 +22,17 @@ from pathlib import Path
 from flyover.errors import InputError
 from flyover.io import write_json
 from flyover.pipeline.cache import code_digest, instance_digest, key
+from flyover.pipeline import layout
 from flyover.pipeline.params import StudyParams, run_stage
 
-INSTANCES = Path("data/instances/index.json")
-REFERENCE = Path("data/reference/index.json")
-CACHE = Path("data/cache/tuning")
-OUT = Path("data/tuning")
+INSTANCES = layout.index(layout.INSTANCES)
+REFERENCE = layout.index(layout.REFERENCE)
+CACHE = layout.TUNING_CACHE
+OUT = layout.TUNING
 # The sources a tuning's result depends on (a change there starts a new tuning).
 TUNING_CODE = ("tuning", "solvers/emo", "solvers/objectives.py", "solvers/indicators.py",
-               "solvers/paths.py", "solvers/exact", "instances/model.py", "instances/constants.py")
+               "solvers/paths.py", "solvers/exact", "instances/model.py", "instances/paths.py",
+               "instances/constants.py")
 
 
 def groups(params: StudyParams) -> dict[str, list[dict]]:
