@@ -4,13 +4,19 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 export PATH := $(abspath $(BIN)):$(PATH)
 
-.PHONY: study test setup demo clean
+.PHONY: study test lint setup demo clean
 
 study: setup
 	$(BIN)/flyover study
 
-test: setup
+test: setup lint
 	$(BIN)/python -m pytest -n 2 -q
+
+# ruff's lint rules are in pyproject.toml. The format check joins once the whole tree has had
+# its formatter pass (ruff format); until then `make lint` runs the rule check only.
+lint: setup
+	$(BIN)/ruff check .
+#	$(BIN)/ruff format --check .
 
 demo: setup
 	$(BIN)/flyover demo

@@ -7,8 +7,8 @@ import importlib
 import os
 import sys
 
-from flyover.io import check_output
 from flyover.errors import InputError
+from flyover.io import check_output
 
 DESCRIPTION = ("Multi-objective UAV path planning: test cases, exact and evolutionary solvers, tuning "
                "and the study's reports, one sub-command each.")

@@ -10,7 +10,6 @@ from pathlib import Path
 from flyover.errors import InputError
 from flyover.io import atomic_path, check_output, write_json
 
-
 DESCRIPTION = ("A first thing to run. Generates (or loads) a small instance, draws random feasible paths by "
                "the paper's initialisation, evaluates and validates them, compares them with the exact "
                "single-objective optima, and draws the best of them on the obstacle map.")

@@ -5,12 +5,12 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from flyover.io import atomic_path
 from flyover.errors import InputError
 from flyover.instances.constants import DEFAULT
 from flyover.instances.generator import MAX_RISK_VALUES, MAX_SIDE, PAPER_LEVELS, PAPER_SIZES, SOURCES, generate
 from flyover.instances.matfile import load, save
 from flyover.instances.stats import as_dict, instance_stats
+from flyover.io import atomic_path
 
 FIGURE_SUFFIXES = (".png", ".pdf", ".svg")
 
@@ -117,8 +117,8 @@ def _register_show(commands):
 
 
 def run_show(args):
-    from flyover.instances.show import save_figure  # matplotlib only when drawing
     from flyover.instances.paths import read_paths
+    from flyover.instances.show import save_figure  # matplotlib only when drawing
 
     out = Path(args.out)
     if out.suffix.lower() not in FIGURE_SUFFIXES:

@@ -10,8 +10,8 @@ from pathlib import Path
 import numpy as np
 
 from flyover.errors import InputError
-from flyover.io import atomic_path
 from flyover.instances.model import Instance
+from flyover.io import atomic_path
 
 REQUIRED = ("size_mat", "Start", "Goal", "StartAltitude", "Vector_obs", "Maxallowed_Altitude",
             "risk_mat", "rho", "NonUsedIDX")

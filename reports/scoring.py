@@ -13,9 +13,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from flyover.solvers.indicators import (Box, as_points, combined_space, hypervolume, hypervolume_normalised,
-                                igd_plus, nondominated)
-
+from flyover.solvers.indicators import (
+    Box,
+    as_points,
+    combined_space,
+    hypervolume,
+    hypervolume_normalised,
+    igd_plus,
+    nondominated,
+)
 
 # ---- study box ----------------------------------------------------------------------------------
 

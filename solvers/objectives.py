@@ -80,7 +80,8 @@ class Objectives:
         cuts = np.searchsorted(offsets, np.arange(CHUNK_CELLS, len(cells), CHUNK_CELLS))
         bounds = np.unique(np.concatenate([[0], np.clip(cuts, 1, len(offsets) - 1), [len(offsets) - 1]]))
         return np.concatenate([
-            self._evaluate_batch(cells[offsets[a]:offsets[b]], levels[offsets[a]:offsets[b]], offsets[a:b + 1] - offsets[a])
+            self._evaluate_batch(cells[offsets[a]:offsets[b]], levels[offsets[a]:offsets[b]],
+                                 offsets[a:b + 1] - offsets[a])
             for a, b in zip(bounds[:-1], bounds[1:])])
 
     def _evaluate_batch(self, cells, levels, offsets) -> np.ndarray:
@@ -105,7 +106,7 @@ def violations(instance: Instance, path: FlightPath) -> list[str]:
     """Every way the path breaks SPEC §2, as readable sentences with 1-based numbers."""
     out: list[str] = []
     cells, levels = path.cells, path.levels
-    rc = lambda c: "(%d, %d)" % tuple(int(v) + 1 for v in instance.row_col(c))  # noqa: E731
+    rc = lambda c: "({}, {})".format(*(int(v) + 1 for v in instance.row_col(c)))  # noqa: E731
     if len(cells) != len(levels):
         return [f"{len(cells)} cells but {len(levels)} levels"]
     if len(cells) < 2:

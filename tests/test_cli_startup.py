@@ -30,15 +30,18 @@ def test_the_table_gives_each_command_its_modules_help_line(name):
 
 
 def test_every_module_registers_only_commands_of_the_table():
+    class Recorder:
+        def __init__(self):
+            self.names = []
+
+        def add_parser(self, name, **kwargs):
+            self.names.append(name)
+            return argparse.ArgumentParser(prog=name)
+
     for module in {module for module, _ in COMMANDS.values()}:
-        seen = []
-
-        class Recorder:
-            def add_parser(self, name, **kwargs):
-                seen.append(name)
-                return argparse.ArgumentParser(prog=name)
-
-        importlib.import_module(module).register(Recorder())
+        recorder = Recorder()
+        importlib.import_module(module).register(recorder)
+        seen = recorder.names
         assert seen and all(COMMANDS[name][0] == module for name in seen), (module, seen)
 
 

@@ -17,7 +17,8 @@ import yaml
 
 from flyover.errors import InputError
 from flyover.solvers.emo.table import ALGORITHMS, MODES, TABLE  # the algorithm table, used as it is
-from flyover.tuning.space import PARAMETERS as TUNED_PARAMETERS, check_ranges
+from flyover.tuning.space import PARAMETERS as TUNED_PARAMETERS
+from flyover.tuning.space import check_ranges
 
 SECTIONS = ("instances", "reference", "tuning", "evaluation", "report")
 TUNING_OBJECTIVES = ("hv", "igd+", "count")

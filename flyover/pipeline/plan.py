@@ -97,7 +97,10 @@ def _group(size: int, paper_sizes) -> str:
     return f"T{paper_sizes.index(size) + 1}" if size in paper_sizes else f"{size}x{size}"
 
 
-def seconds_per_evaluation(runs=layout.RUNS, index=layout.index(layout.INSTANCES)):
+INSTANCE_INDEX = layout.index(layout.INSTANCES)
+
+
+def seconds_per_evaluation(runs=layout.RUNS, index=INSTANCE_INDEX):
     """Rate at n = 50 from stored runs (median over runs, scaled by size), else the default."""
     try:
         sizes = {i["name"]: i["size"] for i in json.loads(Path(index).read_text())["instances"]}

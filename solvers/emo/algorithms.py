@@ -9,8 +9,13 @@ from math import comb
 from pymoo.algorithms.moo.spea2 import SPEA2Survival
 from pymoo.util.ref_dirs import get_reference_directions
 
-from flyover.solvers.emo.operators import (ChromosomeDuplicates, Counters, LevelMutation, RandomWalkSampling,
-                                   ShiftCrossover)
+from flyover.solvers.emo.operators import (
+    ChromosomeDuplicates,
+    Counters,
+    LevelMutation,
+    RandomWalkSampling,
+    ShiftCrossover,
+)
 from flyover.solvers.emo.table import ALGORITHMS, algorithm
 
 __all__ = ["ALGORITHMS", "build_algorithm", "das_dennis_partitions", "reference_directions"]

@@ -23,9 +23,10 @@ from flyover.solvers.emo.algorithms import build_algorithm
 from flyover.solvers.emo.chromosome import MoveTable, chromosomes
 from flyover.solvers.emo.operators import Counters
 from flyover.solvers.emo.problem import THREE, WEIGHTED, ElementwisePathProblem, PathProblem
+from flyover.solvers.emo.table import ALGORITHMS, MODES
+from flyover.solvers.emo.table import algorithm as table_entry
 from flyover.solvers.indicators import Box, box_for, hypervolume, igd_plus, nondominated, reference_points
 from flyover.solvers.objectives import OBJECTIVES, Objectives
-from flyover.solvers.emo.table import ALGORITHMS, MODES, algorithm as table_entry
 from flyover.solvers.paths import Path
 
 MIN_POPULATION = 4  # the least population the operators and survivals are run with

@@ -21,10 +21,10 @@ from pathlib import Path
 
 from joblib import Parallel, delayed
 
-from flyover.io import write_json
 from flyover.errors import InputError
-from flyover.pipeline.cache import code_digest, instance_digest, key
+from flyover.io import write_json
 from flyover.pipeline import layout
+from flyover.pipeline.cache import code_digest, instance_digest, key
 from flyover.pipeline.params import TUNED_PARAMETERS, StudyParams, run_stage
 
 INSTANCES = layout.index(layout.INSTANCES)

@@ -16,10 +16,10 @@ import sys
 import time
 from pathlib import Path
 
-from flyover.io import write_json
 from flyover.errors import InputError
 from flyover.instances.generator import PAPER_SIZES, generate
 from flyover.instances.matfile import load, save
+from flyover.io import write_json
 from flyover.pipeline import layout
 from flyover.pipeline.params import StudyParams, run_stage
 

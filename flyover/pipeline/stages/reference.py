@@ -21,11 +21,11 @@ import time
 from dataclasses import asdict
 from pathlib import Path
 
-from flyover.io import write_json
 from flyover.instances.constants import DEFAULT
 from flyover.instances.matfile import load
-from flyover.pipeline.cache import code_digest, instance_digest, key
+from flyover.io import write_json
 from flyover.pipeline import layout
+from flyover.pipeline.cache import code_digest, instance_digest, key
 from flyover.pipeline.params import StudyParams, run_stage
 from flyover.solvers.objectives import OBJECTIVES
 

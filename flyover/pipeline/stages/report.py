@@ -18,15 +18,24 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from flyover.io import atomic_path, write_json
 from flyover.errors import InputError
-from flyover.reports import figures, scoring
-from flyover.reports.machine import machine_info
+from flyover.io import atomic_path, write_json
 from flyover.pipeline import layout
 from flyover.pipeline.params import StudyParams, run_stage
+from flyover.reports import figures, scoring
+from flyover.reports.machine import machine_info
 from flyover.reports.readme import write_readme
-from flyover.reports.tables import (InstanceRow, table_one, table_one_csv, table_one_latex, table_one_markdown,
-                            table_two, table_two_csv, table_two_latex, table_two_markdown)
+from flyover.reports.tables import (
+    InstanceRow,
+    table_one,
+    table_one_csv,
+    table_one_latex,
+    table_one_markdown,
+    table_two,
+    table_two_csv,
+    table_two_latex,
+    table_two_markdown,
+)
 from flyover.solvers.emo.table import TABLE
 from flyover.solvers.exact.front import read_front
 

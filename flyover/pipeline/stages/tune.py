@@ -21,8 +21,8 @@ from pathlib import Path
 
 from flyover.errors import InputError
 from flyover.io import write_json
-from flyover.pipeline.cache import code_digest, instance_digest, key
 from flyover.pipeline import layout
+from flyover.pipeline.cache import code_digest, instance_digest, key
 from flyover.pipeline.params import StudyParams, run_stage
 
 INSTANCES = layout.index(layout.INSTANCES)
@@ -112,7 +112,8 @@ def run_all(params: StudyParams, algorithm: str) -> dict:
 
 def main(params: StudyParams, argv) -> None:
     if len(argv) != 1 or argv[0] not in params.algorithms:
-        raise InputError(f"usage: python -m flyover.pipeline.stages.tune ALGORITHM (one of {', '.join(params.algorithms)})")
+        raise InputError(f"usage: python -m flyover.pipeline.stages.tune ALGORITHM "
+                         f"(one of {', '.join(params.algorithms)})")
     run_all(params, argv[0])
 
 
