@@ -81,16 +81,14 @@ class SeenFronts:
 
 # ---- the fixed reference without an exact front --------------------------------------------------
 
-def supported_points(instance, partitions: int = 6) -> np.ndarray:
-    """Exact Pareto-optimal points for the fixed reference: the lexicographic
-    single-objective optima and the weighted-sum optima for the strictly positive weights of a
-    simplex lattice (a zero weight could return a dominated tie; each point is one Dijkstra on
-    the state graph)."""
-    from flyover.solvers.exact.dijkstra import optimum, single_objective_optima
+SUPPORTED_WEIGHTS = 10  # weighted sums of the sweep: with the 6 lexicographic optima, 16 Dijkstra runs
 
-    points = [s.objectives for s in single_objective_optima(instance)]
-    for i in range(1, partitions):
-        for j in range(1, partitions - i):
-            weights = (i / partitions, j / partitions, (partitions - i - j) / partitions)
-            points.append(optimum(instance, weights).objectives)
-    return np.array(points, dtype=float)
+
+def supported_points(instance, n_weights: int = SUPPORTED_WEIGHTS) -> np.ndarray:
+    """Exact Pareto-optimal (length, energy, risk) points for the fixed reference: the exact
+    solvers' supported-points sweep (:func:`flyover.solvers.exact.supported.supported_front`),
+    the one generator of supported points, over the three objectives."""
+    from flyover.solvers.exact.supported import supported_front
+    from flyover.solvers.objectives import OBJECTIVES
+
+    return supported_front(instance, OBJECTIVES, n_weights).points()
