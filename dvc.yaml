@@ -15,6 +15,7 @@ stages:
       - instances/model.py
       - instances/constants.py
       - flyover/pipeline/params.py
+      - flyover/pipeline/layout.py
     outs:
       - data/instances
 
@@ -34,6 +35,7 @@ stages:
       - instances/constants.py
       - flyover/pipeline/cache.py
       - flyover/pipeline/params.py
+      - flyover/pipeline/layout.py
     outs:
       - data/reference
       # one file per finished instance: kept across reruns so an interrupted stage loses nothing
@@ -65,6 +67,7 @@ stages:
         - instances/constants.py
         - flyover/pipeline/cache.py
         - flyover/pipeline/params.py
+        - flyover/pipeline/layout.py
       outs:
         - data/tuning/${item}
         # SMAC3's run folders: kept across reruns so an interrupted tuning resumes
@@ -101,6 +104,7 @@ stages:
         - tuning/space.py
         - flyover/pipeline/cache.py
         - flyover/pipeline/params.py
+        - flyover/pipeline/layout.py
       outs:
         - data/evaluation/${item}.json
         # one file per finished run: kept across reruns so an interrupted stage loses nothing
@@ -123,6 +127,7 @@ stages:
       - data/evaluation
       - data/runs
       - flyover/pipeline/stages/report.py
+      - flyover/pipeline/study.py
       - reports/scoring.py
       - reports/tables.py
       - reports/stats.py
@@ -130,6 +135,7 @@ stages:
       - reports/readme.py
       - reports/machine.py
       - flyover/pipeline/params.py
+      - flyover/pipeline/layout.py
       - solvers/indicators.py
       - solvers/exact/front.py
       - solvers/paths.py

@@ -1,18 +1,17 @@
 """Pipeline stage ``report``: Table I and II, the figures, metrics and reports/README.md.
 
 Reads only stored results (instances, reference fronts, tuned configurations, the runs' fronts
-and checkpoints) and params.yaml's ``report`` section; recomputes every indicator here, in the
-box each table names (reports.scoring). Everything it writes is generated: rerun the stage
-rather than edit it.
+and checkpoints) and params.yaml's ``report`` section; recomputes every indicator, in the box
+each table names (loading and scoring: flyover.pipeline.study; the indicators: reports.scoring).
+This module writes the outputs. Everything it writes is generated: rerun the stage rather than
+edit it.
 """
 
 from __future__ import annotations
 
-import json
 import shutil
 import sys
 import time
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -22,11 +21,19 @@ from flyover.errors import InputError
 from flyover.io import atomic_path, write_json
 from flyover.pipeline import layout
 from flyover.pipeline.params import StudyParams, run_stage
+from flyover.pipeline.study import (  # noqa: F401 (Run, load_study, instance_rows: importable from here too)
+    Run,
+    Scores,
+    Study,
+    instance_rows,
+    load_study,
+    read_json,
+    score,
+)
 from flyover.reports import figures, scoring
 from flyover.reports.machine import machine_info
 from flyover.reports.readme import write_readme
 from flyover.reports.tables import (
-    InstanceRow,
     table_one,
     table_one_csv,
     table_one_latex,
@@ -37,117 +44,12 @@ from flyover.reports.tables import (
     table_two_markdown,
 )
 from flyover.solvers.emo.table import TABLE
-from flyover.solvers.exact.front import read_front
 
 OUT = layout.REPORT_OUT
 FIGURES = layout.FIGURES
 PLOTS = layout.PLOTS
 METRICS = layout.METRICS
 README = layout.README
-GRID_POINTS = 21
-
-
-# ---- what was stored ----------------------------------------------------------------------------
-
-@dataclass
-class Run:
-    algorithm: str
-    variant: str
-    instance: str
-    seed: int
-    evaluations: int
-    F: np.ndarray
-    solutions: list
-    checkpoints: list
-
-
-@dataclass
-class Study:
-    params: StudyParams
-    instances: list[dict]
-    reference: dict                     # name -> reference index entry
-    reference_F: dict                   # name -> (m, 3)
-    runs: dict = field(default_factory=dict)   # name -> [Run]
-    failed: list = field(default_factory=list)
-    tuning: dict = field(default_factory=dict)  # algorithm -> tuning index
-    evaluation: dict = field(default_factory=dict)  # algorithm -> evaluation summary
-    stage_seconds: dict = field(default_factory=dict)
-
-
-def _json(path):
-    return json.loads(Path(path).read_text())
-
-
-def load_study(params: StudyParams) -> Study:
-    instances = _json(layout.index(layout.INSTANCES))
-    reference = _json(layout.index(layout.REFERENCE))
-    study = Study(params, instances["instances"], reference["instances"], {})
-    study.stage_seconds = {"instances": instances["seconds"], "reference": reference["seconds"]}
-    for name, entry in study.reference.items():
-        study.reference_F[name] = read_front(entry["file"], name).points
-    for algorithm in params.algorithms:
-        study.tuning[algorithm] = _json(layout.index(layout.tuning_of(algorithm)))
-        summary = _json(layout.evaluation_of(algorithm))
-        study.evaluation[algorithm] = summary
-        study.stage_seconds[f"tune@{algorithm}"] = study.tuning[algorithm]["seconds"]
-        study.stage_seconds[f"evaluate@{algorithm}"] = summary["seconds"]
-        for record in summary["runs"]:
-            if record["status"] != "ok":
-                study.failed.append(dict(record, algorithm=algorithm))
-                continue
-            run = _json(record["file"])
-            F = np.array([[s["length"], s["energy"], s["risk"]] for s in run["solutions"]]).reshape(-1, 3)
-            study.runs.setdefault(record["instance"], []).append(Run(
-                algorithm, record["variant"], record["instance"], record["seed"], run["evaluations"],
-                F, run["solutions"], run["checkpoints"]))
-    return study
-
-
-def instance_rows(study: Study) -> list[InstanceRow]:
-    return [InstanceRow(i["name"], i["label"], i["group"], i["source"] == "generated")
-            for i in study.instances]
-
-
-# ---- scores -------------------------------------------------------------------------------------
-
-@dataclass
-class Scores:
-    study_hv: dict = field(default_factory=dict)     # name -> (alg, variant) -> [HV]
-    hv_percent: dict = field(default_factory=dict)   # name -> (alg, variant) -> [%]
-    igd_plus: dict = field(default_factory=dict)
-    fronts_2d: dict = field(default_factory=dict)    # name -> (alg, variant) -> (n, 2)
-    reference_2d: dict = field(default_factory=dict)
-    study_boxes: dict = field(default_factory=dict)
-    curves: list = field(default_factory=list)       # tidy rows for the convergence figure
-
-
-def score(study: Study) -> Scores:
-    scores = Scores()
-    for item in study.instances:
-        name, runs = item["name"], study.runs.get(item["name"], [])
-        ref = study.reference[name]
-        reference_F = study.reference_F[name]
-        box = scoring.study_box(ref["ideal"], [r.F for r in runs] + [reference_F])
-        exact = scoring.exact_box(ref["ideal"], ref["payoff_nadir"], reference_F, ref["exact"])
-        scores.study_boxes[name] = box
-        scores.reference_2d[name] = scoring.front_2d(reference_F, box)
-        by_variant: dict = {}
-        for run in runs:
-            column = (run.algorithm, run.variant)
-            scores.study_hv.setdefault(name, {}).setdefault(column, []).append(scoring.study_hv(run.F, box))
-            scores.hv_percent.setdefault(name, {}).setdefault(column, []).append(
-                scoring.hv_percent(run.F, reference_F, exact))
-            scores.igd_plus.setdefault(name, {}).setdefault(column, []).append(
-                scoring.igd_plus_to(run.F, reference_F, exact))
-            by_variant.setdefault(column, []).append(run.F)
-            grid = np.linspace(0, run.evaluations, GRID_POINTS).round()
-            for evaluations, hv in zip(grid, scoring.convergence(run.checkpoints, box, grid)):
-                scores.curves.append({"test_case": item["group"], "instance": name,
-                                      "algorithm": run.algorithm, "variant": run.variant,
-                                      "seed": run.seed, "evaluations": int(evaluations), "hv": hv})
-        scores.fronts_2d[name] = {column: scoring.front_2d(np.vstack(Fs), box)
-                                  for column, Fs in by_variant.items()}
-    return scores
 
 
 # ---- outputs ------------------------------------------------------------------------------------
@@ -217,7 +119,7 @@ def _path_figure(study: Study, scores: Scores, item: dict) -> Path:
         best = max(runs, key=lambda r: scoring.study_hv(r.F, box))
         solutions, what = best.solutions, f"{best.algorithm} ({best.variant}, seed {best.seed})"
     else:
-        solutions, what = _json(study.reference[item["name"]]["file"])["solutions"], "reference front"
+        solutions, what = read_json(study.reference[item["name"]]["file"])["solutions"], "reference front"
     F = np.array([[s["length"], s["energy"], s["risk"]] for s in solutions])
     knee = solutions[int(np.argmin(np.linalg.norm(box.normalise(F), axis=1)))]
     path, _ = path_from_json(knee, instance)

@@ -1,0 +1,123 @@
+"""The study as the report sees it: every stored result loaded (:func:`load_study`) and scored
+in the boxes the tables name (:func:`score`). Reads files only; writes nothing.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from flyover.pipeline import layout
+from flyover.pipeline.params import StudyParams
+from flyover.reports import scoring
+from flyover.reports.tables import InstanceRow
+from flyover.solvers.exact.front import read_front
+
+GRID_POINTS = 21  # evaluation counts at which each run's HV convergence is read
+
+
+# ---- what was stored ----------------------------------------------------------------------------
+
+@dataclass
+class Run:
+    algorithm: str
+    variant: str
+    instance: str
+    seed: int
+    evaluations: int
+    F: np.ndarray
+    solutions: list
+    checkpoints: list
+
+
+@dataclass
+class Study:
+    params: StudyParams
+    instances: list[dict]
+    reference: dict                     # name -> reference index entry
+    reference_F: dict                   # name -> (m, 3)
+    runs: dict = field(default_factory=dict)   # name -> [Run]
+    failed: list = field(default_factory=list)
+    tuning: dict = field(default_factory=dict)  # algorithm -> tuning index
+    evaluation: dict = field(default_factory=dict)  # algorithm -> evaluation summary
+    stage_seconds: dict = field(default_factory=dict)
+
+
+def read_json(path):
+    """A JSON file the study wrote."""
+    return json.loads(Path(path).read_text())
+
+
+def load_study(params: StudyParams) -> Study:
+    instances = read_json(layout.index(layout.INSTANCES))
+    reference = read_json(layout.index(layout.REFERENCE))
+    study = Study(params, instances["instances"], reference["instances"], {})
+    study.stage_seconds = {"instances": instances["seconds"], "reference": reference["seconds"]}
+    for name, entry in study.reference.items():
+        study.reference_F[name] = read_front(entry["file"], name).points
+    for algorithm in params.algorithms:
+        study.tuning[algorithm] = read_json(layout.index(layout.tuning_of(algorithm)))
+        summary = read_json(layout.evaluation_of(algorithm))
+        study.evaluation[algorithm] = summary
+        study.stage_seconds[f"tune@{algorithm}"] = study.tuning[algorithm]["seconds"]
+        study.stage_seconds[f"evaluate@{algorithm}"] = summary["seconds"]
+        for record in summary["runs"]:
+            if record["status"] != "ok":
+                study.failed.append(dict(record, algorithm=algorithm))
+                continue
+            run = read_json(record["file"])
+            F = np.array([[s["length"], s["energy"], s["risk"]] for s in run["solutions"]]).reshape(-1, 3)
+            study.runs.setdefault(record["instance"], []).append(Run(
+                algorithm, record["variant"], record["instance"], record["seed"], run["evaluations"],
+                F, run["solutions"], run["checkpoints"]))
+    return study
+
+
+def instance_rows(study: Study) -> list[InstanceRow]:
+    return [InstanceRow(i["name"], i["label"], i["group"], i["source"] == "generated")
+            for i in study.instances]
+
+
+# ---- scores -------------------------------------------------------------------------------------
+
+@dataclass
+class Scores:
+    study_hv: dict = field(default_factory=dict)     # name -> (alg, variant) -> [HV]
+    hv_percent: dict = field(default_factory=dict)   # name -> (alg, variant) -> [%]
+    igd_plus: dict = field(default_factory=dict)
+    fronts_2d: dict = field(default_factory=dict)    # name -> (alg, variant) -> (n, 2)
+    reference_2d: dict = field(default_factory=dict)
+    study_boxes: dict = field(default_factory=dict)
+    curves: list = field(default_factory=list)       # tidy rows for the convergence figure
+
+
+def score(study: Study) -> Scores:
+    scores = Scores()
+    for item in study.instances:
+        name, runs = item["name"], study.runs.get(item["name"], [])
+        ref = study.reference[name]
+        reference_F = study.reference_F[name]
+        box = scoring.study_box(ref["ideal"], [r.F for r in runs] + [reference_F])
+        exact = scoring.exact_box(ref["ideal"], ref["payoff_nadir"], reference_F, ref["exact"])
+        scores.study_boxes[name] = box
+        scores.reference_2d[name] = scoring.front_2d(reference_F, box)
+        by_variant: dict = {}
+        for run in runs:
+            column = (run.algorithm, run.variant)
+            scores.study_hv.setdefault(name, {}).setdefault(column, []).append(scoring.study_hv(run.F, box))
+            scores.hv_percent.setdefault(name, {}).setdefault(column, []).append(
+                scoring.hv_percent(run.F, reference_F, exact))
+            scores.igd_plus.setdefault(name, {}).setdefault(column, []).append(
+                scoring.igd_plus_to(run.F, reference_F, exact))
+            by_variant.setdefault(column, []).append(run.F)
+            grid = np.linspace(0, run.evaluations, GRID_POINTS).round()
+            for evaluations, hv in zip(grid, scoring.convergence(run.checkpoints, box, grid)):
+                scores.curves.append({"test_case": item["group"], "instance": name,
+                                      "algorithm": run.algorithm, "variant": run.variant,
+                                      "seed": run.seed, "evaluations": int(evaluations), "hv": hv})
+        scores.fronts_2d[name] = {column: scoring.front_2d(np.vstack(Fs), box)
+                                  for column, Fs in by_variant.items()}
+    return scores
