@@ -29,6 +29,8 @@ $(VENV)/.installed: pyproject.toml constraints.txt
 	  { echo "flyover needs Python 3.11 or newer: run make PYTHON=/path/to/python3.11 ..."; exit 1; }
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install -q --upgrade "pip>=24"
+	@# an environment made before the distribution was renamed holds it as `flyover`: drop it
+	$(BIN)/python -m pip uninstall -q -y flyover 2>/dev/null || true
 	$(BIN)/python -m pip install -q -c constraints.txt -e ".[test]"
 	touch $@
 
