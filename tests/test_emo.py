@@ -117,7 +117,8 @@ def test_runs_on_tiny_instances_validate():
     for seed in range(3):
         instance = tiny_instance(seed, rows=5, cols=6, levels=5)
         result = solve(instance, RunConfig("nsga2", 8, 0.9, 1.0, None, "three"), 80, seed, box=box_for(instance))
-        assert result.evaluations <= 80
+        # the budget is exact: a 5x6 grid has far more distinct paths than duplicate elimination could run out of
+        assert result.evaluations == result.counters.evaluations == 80
         for path in result.paths:
             assert violations(instance, path) == []
 

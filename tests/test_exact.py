@@ -393,7 +393,7 @@ def test_a_refused_input_leaves_no_output_folder(tmp_path, capsys):
     assert list(tmp_path.iterdir()) == []
 
 
-def test_an_output_below_a_file_or_a_read_only_folder_is_refused_before_any_work(tmp_path, capsys):
+def test_an_output_below_a_file_or_a_read_only_folder_is_refused_before_any_work(tmp_path, capsys, monkeypatch):
     import os
 
     blocked = tmp_path / "a-file"
@@ -404,8 +404,10 @@ def test_an_output_below_a_file_or_a_read_only_folder_is_refused_before_any_work
     locked.mkdir()
     locked.chmod(0o500)
     try:
-        if os.access(locked, os.W_OK):
-            pytest.skip("running with permissions that write any folder")
+        if os.access(locked, os.W_OK):  # root writes anywhere: the check sees the folder as others do
+            real_access = os.access
+            monkeypatch.setattr(os, "access", lambda path, mode, **kw: (
+                False if os.path.samefile(path, locked) and mode & os.W_OK else real_access(path, mode, **kw)))
         assert run_cli("exact", "--instance", str(tmp_path / "missing.mat"), "--out", str(locked / "d" / "x.json")) == 2
         err = capsys.readouterr().err.strip()
         assert f"cannot create its folder: {locked} is not writable" in err and len(err.splitlines()) == 1

@@ -247,6 +247,21 @@ def commands_reading(file, tmp_path):
             (["evaluate", "--instance", file, "--path", path_json], None)]
 
 
+def deny_reading(monkeypatch, file):
+    """Make reading ``file`` fail as an unreadable file does, for a user (root) whom the mode bits
+    do not stop."""
+    import errno
+
+    real = scipy.io.loadmat
+
+    def loadmat(path, *args, **kwargs):
+        if os.path.samefile(path, file):
+            raise PermissionError(errno.EACCES, os.strerror(errno.EACCES), str(path))
+        return real(path, *args, **kwargs)
+
+    monkeypatch.setattr(scipy.io, "loadmat", loadmat)
+
+
 def assert_every_command_refuses(capsys, tmp_path, file, *fragments):
     for argv, output in commands_reading(file, tmp_path):
         before = set(tmp_path.iterdir())
@@ -268,7 +283,7 @@ def test_every_broken_file_is_tested(base_file):
 
 
 @pytest.mark.parametrize("kind", ["missing", "directory", "text", "empty", "truncated", "unreadable"])
-def test_file_that_cannot_be_read(capsys, tmp_path, base_file, kind):
+def test_file_that_cannot_be_read(capsys, tmp_path, base_file, kind, monkeypatch):
     target = tmp_path / f"{kind}.mat"
     if kind == "directory":
         target.mkdir()
@@ -281,8 +296,8 @@ def test_file_that_cannot_be_read(capsys, tmp_path, base_file, kind):
     elif kind == "unreadable":
         target.write_bytes(base_file.read_bytes())
         target.chmod(0)
-        if os.access(target, os.R_OK):
-            pytest.skip("running with permissions that read any file")
+        if os.access(target, os.R_OK):  # root reads any file: refuse it as the system would anyone else
+            deny_reading(monkeypatch, target)
     fragment = {"missing": "no such file", "directory": "directory", "unreadable": "cannot read",
                 "truncated": "cannot read"}.get(kind, "not a MATLAB")
     assert_every_command_refuses(capsys, tmp_path, target, fragment)
