@@ -10,18 +10,36 @@ As a pymoo API::
     problem.counters                                     # the same object as res.problem.counters
 
 ``ALGORITHMS``, ``MODES`` and ``MIN_POPULATION`` are the one list of algorithm names, of modes and
-the least population size: other modules import them from here."""
+the least population size: other modules import them from here (the names and modes come from
+the algorithm table, :mod:`flyover.solvers.emo.table`). The names below load on first use, so
+that reading the table does not import pymoo."""
 
-from flyover.solvers.emo.algorithms import ALGORITHMS
-from flyover.solvers.emo.components import OPERATOR_SETS, paper_algorithm
-from flyover.solvers.emo.counters import Counters
-from flyover.solvers.emo.operators import ChromosomeDuplicates, LevelMutation, RandomWalkSampling, ShiftCrossover
-from flyover.solvers.emo.problem import PathProblem
-from flyover.solvers.emo.run import MIN_POPULATION, MODES, RunConfig, RunResult, default_config, solve
-from flyover.solvers.emo.search_operators import (GuidedSampling, RelinkCrossover, SearchMutation,
-                                                  SeededSampling)
+from importlib import import_module
 
-__all__ = ["ALGORITHMS", "MIN_POPULATION", "MODES", "OPERATOR_SETS", "ChromosomeDuplicates", "Counters",
-           "GuidedSampling", "LevelMutation", "PathProblem", "RandomWalkSampling", "RelinkCrossover", "RunConfig",
-           "RunResult", "SearchMutation", "SeededSampling", "ShiftCrossover", "default_config", "paper_algorithm",
-           "solve"]
+_EXPORTS = {
+    "ALGORITHMS": "flyover.solvers.emo.table", "MODES": "flyover.solvers.emo.table",
+    "TABLE": "flyover.solvers.emo.table",
+    "MIN_POPULATION": "flyover.solvers.emo.run", "RunConfig": "flyover.solvers.emo.run",
+    "RunResult": "flyover.solvers.emo.run", "default_config": "flyover.solvers.emo.run",
+    "solve": "flyover.solvers.emo.run",
+    "PathProblem": "flyover.solvers.emo.problem", "Counters": "flyover.solvers.emo.counters",
+    "OPERATOR_SETS": "flyover.solvers.emo.components", "paper_algorithm": "flyover.solvers.emo.components",
+    "ChromosomeDuplicates": "flyover.solvers.emo.operators", "LevelMutation": "flyover.solvers.emo.operators",
+    "RandomWalkSampling": "flyover.solvers.emo.operators", "ShiftCrossover": "flyover.solvers.emo.operators",
+    "GuidedSampling": "flyover.solvers.emo.search_operators",
+    "SeededSampling": "flyover.solvers.emo.search_operators",
+    "SearchMutation": "flyover.solvers.emo.search_operators",
+    "RelinkCrossover": "flyover.solvers.emo.search_operators",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name):
+    if name in _EXPORTS:
+        return getattr(import_module(_EXPORTS[name]), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted([*globals(), *_EXPORTS])

@@ -6,9 +6,10 @@ x~ = (x - ideal) / (payoff nadir - ideal) from the instance's exact box (SPEC §
 every chromosome keeps its three true objectives in ``Chromosome.objectives``.
 
 The problem owns what the operators read from it in ``_do`` (as pymoo's operators read
-``problem.xl``): the move table, the state graph and the flyover operators' tables (built on first use), the
-normalisation box and the :class:`Counters`. ``pymoo.optimize.minimize`` deep-copies the algorithm but not the problem,
-so the counters of a run are ``problem.counters`` (also ``res.problem.counters``).
+``problem.xl``): the move table, the state graph and the flyover operators' tables (built on first
+use), the normalisation box and the :class:`Counters`. ``pymoo.optimize.minimize`` deep-copies the
+algorithm but not the problem, so the counters of a run are ``problem.counters`` (also
+``res.problem.counters``).
 """
 
 from __future__ import annotations
@@ -21,12 +22,11 @@ from pymoo.core.problem import Problem
 from flyover.instances.model import Instance
 from flyover.solvers.emo.chromosome import MoveTable, chromosomes
 from flyover.solvers.emo.counters import Counters
+from flyover.solvers.emo.table import MODES, THREE, WEIGHTED
 from flyover.solvers.indicators import Box, box_for, weighted_sum
 from flyover.solvers.objectives import Objectives
 from flyover.solvers.paths import flatten
 
-THREE, WEIGHTED = "three", "weighted"
-MODES = (THREE, WEIGHTED)
 
 
 def weighted_objectives(F3: np.ndarray, weights: np.ndarray, box: Box) -> np.ndarray:

@@ -19,17 +19,18 @@ from tqdm import tqdm
 
 from flyover.errors import InputError
 from flyover.instances.model import Instance
-from flyover.solvers.emo.algorithms import ALGORITHMS, build_algorithm
+from flyover.solvers.emo.algorithms import build_algorithm
 from flyover.solvers.emo.chromosome import chromosomes
 from flyover.solvers.emo.components import COMPONENTS, PAPER, SETS, resolve
 from flyover.solvers.emo.components import PARAMETERS as COMPONENT_PARAMETERS
 from flyover.solvers.emo.counters import Counters
 from flyover.solvers.emo.problem import THREE, WEIGHTED, ElementwisePathProblem, PathProblem
+from flyover.solvers.emo.table import ALGORITHMS, MODES
+from flyover.solvers.emo.table import algorithm as table_entry
 from flyover.solvers.indicators import Box, box_for, hypervolume, igd_plus, nondominated, reference_points
 from flyover.solvers.objectives import OBJECTIVES
 from flyover.solvers.paths import Path
 
-MODES = (THREE, WEIGHTED)
 MIN_POPULATION = 4  # the least population the operators and survivals are run with
 N_CHECKPOINTS = 20
 
@@ -91,14 +92,10 @@ class RunConfig:
         return dict(core, operators=self.operators, **chosen, **values)
 
 
-DEFAULTS = {"nsga2": (100, 0.9), "nsga3": (92, 1.0), "spea2": (100, 0.8)}  # SPEC §6: (pop, CR)
-
-
 def default_config(algorithm: str, mode: str = THREE, operators: str = PAPER) -> RunConfig:
-    if algorithm not in DEFAULTS:
-        raise InputError(f"unknown algorithm {algorithm!r} (choose from {', '.join(ALGORITHMS)})")
-    pop_size, cr = DEFAULTS[algorithm]
-    return RunConfig(algorithm, pop_size, cr, 1.0, None, mode, operators).validate()
+    """SPEC §6's configuration of ``algorithm``, from the algorithm table, with the operator set
+    ``operators`` (its components' defaults)."""
+    return RunConfig(algorithm, **table_entry(algorithm).defaults, mode=mode, operators=operators).validate()
 
 
 # -- result ---------------------------------------------------------------------------------
