@@ -64,8 +64,13 @@ def main():
     tasks = [(name, algorithm, operators, changes if operators != "paper" else (), seed, args.evaluations)
              for name in args.instances for algorithm in args.algorithms for operators in args.operators
              for seed in range(args.seeds)]
+    results = []
     with ProcessPoolExecutor(args.jobs) as pool:
-        results = list(pool.map(one_run, tasks))
+        for result in pool.map(one_run, tasks):  # one line per run on stderr, as they come
+            results.append(result)
+            name, algorithm, operators, seed, score, cpu, edges = result
+            print(f"{name} {algorithm} {operators} seed {seed}: HV3 {score['hv3']:.2f} % HV2 {score['hv2']:.2f} % "
+                  f"CPU {cpu:.2f} s, {edges} edges", file=sys.stderr, flush=True)
     print(f"{args.seeds} seeds, {args.evaluations} evaluations; flyover changes {dict(changes) or 'none'}; "
           f"median [min, max]")
     print("| instance | algorithm | operators | HV % of exact (3 obj) | HV % of exact (length-risk) | "
