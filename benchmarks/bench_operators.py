@@ -80,8 +80,8 @@ def main():
         for algorithm in args.algorithms:
             for operators in args.operators:
                 rows = [(s, t, e) for n, a, o, _, s, t, e in results if (n, a, o) == (name, algorithm, operators)]
-                col = lambda key: summary([s[key] for s, _, _ in rows])  # noqa: E731
-                print(f"| {name} | {algorithm} | {operators} | {col('hv3')} | {col('hv2')} | {col('length')} | "
+                hv3, hv2, length = (summary([s[key] for s, _, _ in rows]) for key in ("hv3", "hv2", "length"))
+                print(f"| {name} | {algorithm} | {operators} | {hv3} | {hv2} | {length} | "
                       f"{summary([t for _, t, _ in rows])} | {np.median([e for _, _, e in rows]):.3g} |")
 
 

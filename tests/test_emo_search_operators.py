@@ -12,8 +12,16 @@ from hypothesis import strategies as st
 
 from flyover.solvers.emo.chromosome import Chromosome, as_X
 from flyover.solvers.emo.problem import PathProblem
-from flyover.solvers.emo.search_operators import (GuidedSampling, RelinkCrossover, SearchMutation, SeededSampling,
-                                                  best_levels, guided_chromosome, reroute, weight_vector)
+from flyover.solvers.emo.search_operators import (
+    GuidedSampling,
+    RelinkCrossover,
+    SearchMutation,
+    SeededSampling,
+    best_levels,
+    guided_chromosome,
+    reroute,
+    weight_vector,
+)
 from flyover.solvers.exact.dijkstra import optimum
 from flyover.solvers.objectives import violations
 from tests.conftest import tiny_instance
@@ -90,8 +98,10 @@ def test_relink_exchanges_the_part_between_two_shared_cells():
     # shared cells at (a, b) positions: start (0, 0), (2, 2) at (2, 2), goal (3, 3)
     expected = {}
     for pa, qa in [(0, 2), (0, 3), (2, 3)]:
-        first = (np.r_[a.cells[:pa], b.cells[pa:qa], a.cells[qa:]], np.r_[a.levels[:pa], b.levels[pa:qa], a.levels[qa:]])
-        second = (np.r_[b.cells[:pa], a.cells[pa:qa], b.cells[qa:]], np.r_[b.levels[:pa], a.levels[pa:qa], b.levels[qa:]])
+        first = (np.r_[a.cells[:pa], b.cells[pa:qa], a.cells[qa:]],
+                 np.r_[a.levels[:pa], b.levels[pa:qa], a.levels[qa:]])
+        second = (np.r_[b.cells[:pa], a.cells[pa:qa], b.cells[qa:]],
+                  np.r_[b.levels[:pa], a.levels[pa:qa], b.levels[qa:]])
         expected[(pa, qa)] = tuple(tuple(map(tuple, child)) for child in (first, second))
     seen = set()
     for seed in range(40):
@@ -178,7 +188,8 @@ def test_the_documented_pymoo_recipe_runs_and_counts(t1):
     """docs/emo.md's three lines: the counters are the problem's, which minimize does not copy."""
     from pymoo.optimize import minimize
 
-    from flyover.solvers.emo import PathProblem as Exported, paper_algorithm
+    from flyover.solvers.emo import PathProblem as Exported
+    from flyover.solvers.emo import paper_algorithm
 
     problem = Exported(t1)
     res = minimize(problem, paper_algorithm("nsga2", operators="flyover", pop_size=20), ("n_eval", 200), seed=1)

@@ -125,7 +125,8 @@ def _add_components(space, ranges: dict, mu_rule) -> None:
     """The categorical components and their conditional parameters (see the module's doc)."""
     from ConfigSpace import Categorical, Float, InCondition, Integer
 
-    from flyover.solvers.emo.components import COMPONENTS, FLYOVER, PARAMETERS as COMPONENT_PARAMETERS, SETS
+    from flyover.solvers.emo.components import COMPONENTS, FLYOVER, SETS
+    from flyover.solvers.emo.components import PARAMETERS as COMPONENT_PARAMETERS
 
     chosen = SETS[FLYOVER]
     slots = {slot: Categorical(slot, list(choices), default=chosen[slot]) for slot, choices in COMPONENTS.items()}

@@ -72,8 +72,7 @@ def resolve(operators: str, components: dict, parameters: dict) -> tuple[dict, d
 def build_operators(chosen: dict, values: dict, cr: float, mp: float, mu):
     """(sampling, crossover, mutation) for resolved components."""
     from flyover.solvers.emo.operators import LevelMutation, RandomWalkSampling, ShiftCrossover
-    from flyover.solvers.emo.search_operators import (GuidedSampling, RelinkCrossover, SearchMutation,
-                                                      SeededSampling)
+    from flyover.solvers.emo.search_operators import GuidedSampling, RelinkCrossover, SearchMutation, SeededSampling
 
     init = chosen["init"]
     sampling = (RandomWalkSampling() if init == "walk" else GuidedSampling(values["bias"]) if init == "guided"

@@ -57,8 +57,9 @@ def window_dijkstra(aug_indptr, aug_target, aug_edge, costs, weights, state_cell
                     dist, pred):
     """Least weighted path from augmented node ``source`` to state ``target_state`` arriving with
     a heading h where target_headings[h], through states with row in [row_lo, row_hi], column in
-    [col_lo, col_hi] and level in [level_lo, level_hi] only. ``dist`` (all inf) and ``pred`` are scratch over all nodes; dist is all
-    inf again on return. Returns (the nodes of the path, or an empty array; edges relaxed)."""
+    [col_lo, col_hi] and level in [level_lo, level_hi] only. ``dist`` (all inf) and ``pred`` are
+    scratch over all nodes; dist is all inf again on return. Returns (the nodes of the path, or an
+    empty array; edges relaxed)."""
     keys, nodes = np.empty(256, np.float64), np.empty(256, np.int64)
     touched = np.empty(256, np.int64)
     n_touched, size, relaxed, found = 1, 0, 0, -1

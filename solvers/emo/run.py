@@ -24,7 +24,7 @@ from flyover.solvers.emo.chromosome import chromosomes
 from flyover.solvers.emo.components import COMPONENTS, PAPER, SETS, resolve
 from flyover.solvers.emo.components import PARAMETERS as COMPONENT_PARAMETERS
 from flyover.solvers.emo.counters import Counters
-from flyover.solvers.emo.problem import THREE, WEIGHTED, ElementwisePathProblem, PathProblem
+from flyover.solvers.emo.problem import THREE, ElementwisePathProblem, PathProblem
 from flyover.solvers.emo.table import ALGORITHMS, MODES
 from flyover.solvers.emo.table import algorithm as table_entry
 from flyover.solvers.indicators import Box, box_for, hypervolume, igd_plus, nondominated, reference_points
