@@ -179,7 +179,8 @@ def weighted_optimum(problem, weights: np.ndarray) -> Chromosome:
 
 class SeededSampling(Sampling):
     """round(share x n) chromosomes from weighted-sum optima (distinct paths only; a repeated one
-    is replaced by a guided walk), the rest guided walks."""
+    is replaced by a guided walk), the rest guided walks. The first three weight vectors are the
+    unit vectors, so the population starts with an optimum of each objective (up to ties)."""
 
     def __init__(self, share: float = 0.2, bias: float = 1.0):
         super().__init__()
@@ -187,8 +188,9 @@ class SeededSampling(Sampling):
 
     def _do(self, problem, n_samples, *args, random_state=None, **kwargs):
         rng, out, seen = random_state, [], set()
-        for _ in range(int(round(self.share * n_samples))):
-            x = weighted_optimum(problem, weight_vector(problem, rng))
+        corners = np.eye(3) / domain(problem).span  # each objective's own optimum first
+        for k in range(int(round(self.share * n_samples))):
+            x = weighted_optimum(problem, corners[k] if k < 3 else weight_vector(problem, rng))
             x.weight = float(rng.random())
             if x.cells.tobytes() + x.levels.tobytes() not in seen:
                 seen.add(x.cells.tobytes() + x.levels.tobytes())
