@@ -22,10 +22,12 @@ from pymoo.core.problem import Problem
 from flyover.instances.model import Instance
 from flyover.solvers.emo.chromosome import MoveTable, chromosomes
 from flyover.solvers.emo.counters import Counters
-from flyover.solvers.emo.table import MODES, THREE
+from flyover.solvers.emo.table import MODES, THREE, WEIGHTED
 from flyover.solvers.indicators import Box, box_for, weighted_sum
 from flyover.solvers.objectives import Objectives
 from flyover.solvers.paths import flatten
+
+__all__ = ["MODES", "THREE", "WEIGHTED", "ElementwisePathProblem", "PathProblem", "weighted_objectives"]
 
 
 def weighted_objectives(F3: np.ndarray, weights: np.ndarray, box: Box) -> np.ndarray:
