@@ -4,11 +4,10 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import os
 import sys
 
+from flyover.guarded import guarded_run
 from flyover.io import check_output
-from flyover.errors import InputError
 
 DESCRIPTION = ("Multi-objective UAV path planning: test cases, exact and evolutionary solvers, tuning "
                "and the study's reports, one sub-command each.")
@@ -55,32 +54,13 @@ def _version() -> str:
 
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
-    try:
-        if getattr(args, "out", None):  # refuse an unwritable output before any work
+
+    def work():
+        if getattr(args, "out", None) is not None:  # refuse an unwritable output before any work
             check_output(args.out)
-        code = int(args.run(args) or 0)
-        sys.stdout.flush()  # a closed pipe shows here, not at exit
-        return code
-    except BrokenPipeError:  # the reader stopped early (``flyover plan | head -1``): stop quietly
-        _stdout_to_null()
-        return 141  # 128 + SIGPIPE, as a command the pipe had stopped
-    except InputError as error:
-        print(f"flyover {args.command}: error: {error}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print(f"flyover {args.command}: interrupted", file=sys.stderr)
-        return 130
+        return args.run(args)
 
-
-def _stdout_to_null() -> None:
-    """Point stdout at the null device, so that the interpreter's last flush at exit cannot fail
-    on the closed pipe again."""
-    try:
-        null = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(null, sys.stdout.fileno())
-        os.close(null)
-    except (AttributeError, OSError, ValueError):  # stdout is no file (captured, replaced)
-        pass
+    return guarded_run(f"flyover {args.command}", work)
 
 
 if __name__ == "__main__":

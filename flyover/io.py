@@ -1,61 +1,155 @@
-"""Atomic output writing: a file is either complete or absent, and a file-system failure is a
-one-line error naming the file."""
+"""Output writing, one rule for every command: a file is either complete or absent, and a problem
+is a one-line error naming the file.
+
+What ``--out PATH`` (and every other output) does, by what PATH is:
+
+- a regular file or a missing one: written atomically (a temporary file next to it, moved into
+  place once complete); an existing file keeps its permission bits; a read-only one is refused;
+- a symbolic link: followed, and its final target written by the rule above (the link stays);
+- a standard stream named as a file (``/dev/stdout``, ``/dev/stderr``, ``/dev/fd/N``,
+  ``/proc/self/fd/N``, as in ``--out >(gzip > f.gz)``): streaming is what is asked for, so the
+  complete output is written to that open stream once it is finished;
+- the null device: the output is made and discarded (the device is left alone);
+- any other device (``/dev/full``, a disk, a terminal), a named pipe (FIFO), a socket, a directory:
+  refused before any work, since a device or pipe cannot take a complete-or-absent file.
+"""
 
 from __future__ import annotations
 
 import json
 import os
+import re
+import stat
+import sys
 import tempfile
 from contextlib import contextmanager
+from dataclasses import dataclass
 from pathlib import Path
 
 from flyover.errors import InputError
 
 _UMASK = os.umask(0)
 os.umask(_UMASK)
+_STREAM_NAME = re.compile(r"^/(?:dev/(?:stdout|stderr|fd/\d+)|proc/self/fd/\d+)$")
+_STREAM_FDS = {"/dev/stdout": 1, "/dev/stderr": 2}
+
+
+@dataclass(frozen=True)
+class _Target:
+    """Where an output goes: ``kind`` is "file" (``path`` the regular file to replace or create,
+    ``mode`` the permission bits it keeps, None for a new file), "stream" (``fd``) or "null"."""
+    kind: str
+    path: Path | None = None
+    mode: int | None = None
+    fd: int | None = None
 
 
 def check_output(path) -> Path:
-    """Fail early, before any work, if ``path`` cannot be written: it is a directory, or its
-    nearest existing folder is a file or not writable. Nothing is created: the missing folders
-    are made only when the file is written (``atomic_path``)."""
-    path = Path(path)
-    if path.is_dir():
-        raise InputError("is a directory, not a file", str(path))
-    existing = next((p for p in path.parents if p.exists()), None)
-    if existing is None:  # not even the root or the working folder: let the write report it
-        return path
-    if not existing.is_dir():
-        raise InputError(f"cannot create its folder: {existing} is a file", str(path))
-    if not os.access(existing, os.W_OK | os.X_OK):
-        if existing == path.parent:
-            raise InputError("its folder is not writable", str(path))
-        raise InputError(f"cannot create its folder: {existing} is not writable", str(path))
-    return path
+    """Fail early, before any work, if ``path`` cannot take an output by the module's rule.
+    Nothing is created: the missing folders are made only when the file is written."""
+    _target(path)
+    return Path(path)
+
+
+def _target(path) -> _Target:
+    name = str(path)
+    if not name:
+        raise InputError("an empty output file name")
+    if _STREAM_NAME.match(name):
+        return _stream(name)
+    real = Path(os.path.realpath(name))
+    try:
+        info = os.stat(real)
+    except (FileNotFoundError, NotADirectoryError):
+        return _new_file(real, name)
+    except OSError as error:
+        raise InputError(f"cannot write: {error.strerror or error}", name) from None
+    if stat.S_ISREG(info.st_mode):
+        if not info.st_mode & 0o222 or not os.access(real, os.W_OK):
+            raise InputError("is read-only", name)
+        _check_folder(real, name)
+        return _Target("file", real, mode=stat.S_IMODE(info.st_mode))
+    if stat.S_ISDIR(info.st_mode):
+        raise InputError("is a directory, not a file", name)
+    if stat.S_ISCHR(info.st_mode) and _is_null_device(info):
+        return _Target("null")
+    kind = ("a device" if stat.S_ISCHR(info.st_mode) or stat.S_ISBLK(info.st_mode)
+            else "a named pipe (FIFO)" if stat.S_ISFIFO(info.st_mode)
+            else "a socket" if stat.S_ISSOCK(info.st_mode) else "not a regular file")
+    raise InputError(f"is {kind}, not a regular file: write to a file instead", name)
+
+
+def _stream(name: str) -> _Target:
+    fd = _STREAM_FDS.get(name) or int(name.rsplit("/", 1)[1])
+    try:
+        os.fstat(fd)
+    except OSError:
+        raise InputError("names no open stream of this process", name) from None
+    return _Target("stream", fd=fd)
+
+
+def _is_null_device(info: os.stat_result) -> bool:
+    try:
+        return info.st_rdev == os.stat(os.devnull).st_rdev
+    except OSError:
+        return False
+
+
+def _new_file(real: Path, name: str) -> _Target:
+    existing = next((p for p in real.parents if p.exists()), None)
+    if existing is not None and not existing.is_dir():
+        raise InputError(f"cannot create its folder: {existing} is a file", name)
+    if existing is not None and not os.access(existing, os.W_OK | os.X_OK):
+        if existing == real.parent:
+            raise InputError("its folder is not writable", name)
+        raise InputError(f"cannot create its folder: {existing} is not writable", name)
+    return _Target("file", real)
+
+
+def _check_folder(real: Path, name: str) -> None:
+    """Replacing a file needs its folder writable, as creating one does."""
+    if not os.access(real.parent, os.W_OK | os.X_OK):
+        raise InputError("its folder is not writable", name)
 
 
 @contextmanager
 def atomic_path(path):
-    """Yield a temporary path next to ``path``; move it into place only if the block succeeds."""
-    path = check_output(path)
+    """Yield a temporary path to write the output to; it takes the place ``path`` names (by the
+    module's rule) only if the block succeeds, and is removed in every case."""
+    name = str(path)
+    target = _target(path)
+    folder = target.path.parent if target.kind == "file" else None
+    if folder is not None:
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+        except OSError as error:
+            raise InputError(f"cannot create its folder: {error.strerror or error}", name) from None
+    suffix = Path(name).suffix
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{Path(name).name}.", suffix=suffix, dir=folder)
     except OSError as error:
-        raise InputError(f"cannot create its folder: {error.strerror or error}", str(path)) from None
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent)
-    except OSError as error:
-        raise InputError(f"cannot write: {error.strerror or error}", str(path)) from None
+        raise InputError(f"cannot write: {error.strerror or error}", name) from None
     os.close(fd)
     try:
         yield Path(tmp)
-        os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; give the file the usual mode
-        os.replace(tmp, path)
+        _deliver(Path(tmp), target)
     except OSError as error:
-        raise InputError(f"cannot write: {error.strerror or error}", str(path)) from None
+        raise InputError(f"cannot write: {error.strerror or error}", name) from None
     finally:
         if os.path.exists(tmp):
             os.remove(tmp)
+
+
+def _deliver(tmp: Path, target: _Target) -> None:
+    if target.kind == "file":
+        os.chmod(tmp, target.mode if target.mode is not None else 0o666 & ~_UMASK)
+        os.replace(tmp, target.path)
+    elif target.kind == "stream":
+        for stream in (sys.stdout, sys.stderr):  # what was printed before comes first
+            stream.flush()
+        data = memoryview(tmp.read_bytes())
+        while data:
+            data = data[os.write(target.fd, data):]
 
 
 def write_json(path, obj, indent: int | None = 1) -> Path:

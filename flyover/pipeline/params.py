@@ -261,17 +261,14 @@ def _first_line(error) -> str:
 
 def run_stage(name: str, work, argv=None) -> int:
     """Run one pipeline stage: read params.yaml (one-line error and exit 2 if it is bad), then
-    ``work(params, argv)``. Prints the stage's wall-clock time."""
+    ``work(params, argv)``, guarded as every command is. Prints the stage's wall-clock time."""
+    from flyover.guarded import guarded_run
+
     argv = list(sys.argv[1:] if argv is None else argv)
     started = time.perf_counter()
-    try:
-        params = load("params.yaml")
-        work(params, argv)
-    except InputError as error:
-        print(f"{name}: error: {error}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print(f"{name}: interrupted; finished runs are kept, rerun to continue", file=sys.stderr)
-        return 130
-    print(f"{name}: done in {time.perf_counter() - started:.1f} s")
-    return 0
+
+    def stage():
+        work(load("params.yaml"), argv)
+        print(f"{name}: done in {time.perf_counter() - started:.1f} s")
+
+    return guarded_run(name, stage, interrupted="interrupted; finished runs are kept, rerun to continue")
