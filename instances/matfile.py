@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import scipy.io
+import scipy.sparse
 
 from flyover.errors import InputError
 from flyover.instances.model import Instance
@@ -43,23 +44,53 @@ def _read_fields(path: Path) -> dict:
     if path.is_dir():
         raise InputError("is a directory, not a MAT file")
     try:
-        fields = scipy.io.loadmat(path)
-    except OSError as error:
+        with open(path, "rb") as file:
+            fields = _parse(file)
+    except OSError as error:  # opening it: permission denied, a vanished file
         raise InputError(f"cannot read: {error.strerror or error}") from None
-    except Exception:  # scipy raises several types for a file that is not MATLAB v5
-        raise InputError("is not a MATLAB v5 MAT file") from None
     missing = [name for name in REQUIRED if name not in fields]
     if missing:
         raise InputError(f"missing field {', '.join(missing)}")
     return fields
 
 
+def _parse(file) -> dict:
+    try:
+        return scipy.io.loadmat(file)
+    except Exception:  # scipy raises several types for a file that is not MATLAB v5, or is cut short
+        if file.tell() > 128:  # past the 128-byte header: a MATLAB file that ends too early
+            raise InputError("cannot read: the file is cut short or damaged") from None
+        raise InputError("is not a MATLAB v5 MAT file") from None
+
+
+# MATLAB classes by numpy kind, for the message when a field is not a plain numeric array.
+_NOT_NUMERIC = {"U": "text (char)", "S": "text (char)", "O": "a cell array", "V": "a struct",
+                "c": "complex", "b": "logical", "M": "a date", "m": "a duration"}
+# Integers beyond this cannot be held exactly once read as float64: refused rather than rounded.
+_LARGEST_WHOLE = 2**53
+
+
+def _numbers(fields: dict, name: str) -> np.ndarray:
+    """Field ``name`` as a float64 array, refused (one line) unless it is a full real numeric
+    array: MATLAB char, cell, struct, logical, complex and sparse fields are not numbers."""
+    value = fields[name]
+    if scipy.sparse.issparse(value):
+        raise InputError(f"field {name} is a sparse matrix, expected a full numeric array")
+    value = np.asarray(value)
+    if value.dtype.kind not in "iuf":
+        kind = _NOT_NUMERIC.get(value.dtype.kind, f"of type {value.dtype}")
+        raise InputError(f"field {name} is {kind}, expected a numeric array")
+    return value.astype(np.float64)
+
+
 def _integers(fields: dict, name: str, count: int | None = None) -> np.ndarray:
-    values = np.asarray(fields[name], dtype=np.float64).ravel()
+    values = _numbers(fields, name).ravel()
     if count is not None and values.size != count:
         raise InputError(f"field {name} has {values.size} entries, expected {count}")
     if not np.all(np.isfinite(values)) or np.any(values != np.round(values)):
         raise InputError(f"field {name} must hold whole numbers")
+    if np.any(np.abs(values) > _LARGEST_WHOLE):
+        raise InputError(f"field {name} holds a number too large to be a count or an index")
     return values.astype(np.int64)
 
 
@@ -70,8 +101,8 @@ def _instance_from_fields(name: str, fields: dict) -> Instance:
     rows, cols = (int(size[0]), int(size[-1]))
     n = rows * cols
     start, goal = _integers(fields, "Start", 2), _integers(fields, "Goal", 2)
-    risk = np.asarray(fields["risk_mat"], dtype=np.float64)
-    rho = np.asarray(fields["rho"], dtype=np.float64).ravel()
+    risk = _numbers(fields, "risk_mat")
+    rho = _numbers(fields, "rho").ravel()
     if risk.ndim != 2 or risk.shape != (n, rho.size):
         raise InputError(f"field risk_mat has shape {risk.shape}, expected ({n}, {rho.size}) "
                          "(cells x levels, levels from rho)")

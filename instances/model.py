@@ -24,6 +24,27 @@ def _frozen(array, dtype) -> np.ndarray:
     return out
 
 
+# Levels are stored as int16: more levels than this cannot be held (nor would fit in memory as risk).
+MAX_LEVELS = np.iinfo(np.int16).max
+
+
+def _levels(values, name: str, n_levels: int) -> np.ndarray:
+    """0-based levels as int16, refused before the cast when a value would not survive it: a
+    value read as 65537 must not become level 1."""
+    values = np.asarray(values)
+    whole = values.dtype.kind == "f" and np.all(np.isfinite(values)) and np.all(values == np.round(values))
+    if values.dtype.kind not in "iu" and not whole:
+        raise InputError(f"{name} levels must be whole numbers")
+    if n_levels > MAX_LEVELS:
+        raise InputError(f"{n_levels} levels: at most {MAX_LEVELS} are supported")
+    outside = np.flatnonzero((values < 0) | (values >= n_levels)) if n_levels >= 1 else []
+    if len(outside):
+        level = int(values.flat[outside[0]]) + 1
+        raise InputError(f"{name} level {level} is outside 1..{n_levels} (obstacle and ceiling levels "
+                         f"must lie in 1..{n_levels})")
+    return _frozen(values, np.int16)
+
+
 @dataclass(frozen=True, eq=False)
 class Instance:
     """One test case. Arrays are read-only; build a new instance to change anything."""
@@ -46,9 +67,10 @@ class Instance:
         object.__setattr__(self, "start", tuple(int(v) for v in self.start))
         object.__setattr__(self, "goal", tuple(int(v) for v in self.goal))
         object.__setattr__(self, "start_level", int(self.start_level))
-        for name, dtype in (("obstacle", np.int16), ("ceiling", np.int16), ("risk", np.float64),
-                            ("rho", np.float64), ("unused", bool)):
+        for name, dtype in (("risk", np.float64), ("rho", np.float64), ("unused", bool)):
             object.__setattr__(self, name, _frozen(getattr(self, name), dtype))
+        for name in ("obstacle", "ceiling"):  # checked on the values given, then stored small
+            object.__setattr__(self, name, _levels(getattr(self, name), name, self.n_levels))
         object.__setattr__(self, "east", 1 if self.goal[1] >= self.start[1] else -1)
         self._validate()
 
