@@ -8,6 +8,7 @@ import time
 from pathlib import Path
 
 from smac import AlgorithmConfigurationFacade, Scenario
+from smac.acquisition.maximizer import LocalAndSortedRandomSearch, LocalSearch
 from smac.callback import Callback
 from smac.main.smbo import SMBO
 from smac.runhistory import StatusType
@@ -62,6 +63,28 @@ class Facade(AlgorithmConfigurationFacade):
     def _get_optimizer(self) -> SMBO:
         return ResumingSMBO(scenario=self._scenario, runner=self._runner, runhistory=self._runhistory,
                             intensifier=self._intensifier, overwrite=self._overwrite)
+
+
+class OrderedLocalSearch(LocalSearch):
+    """SMAC3's local search with its start points in a fixed order. SMAC3 removes duplicate start
+    points through a set of Configurations, which hash by their text, so the order of the local
+    searches (and the random numbers each one draws) followed PYTHONHASHSEED: a one-worker tuning
+    picked other configurations in every process. Kept here: the order of first occurrence among
+    the run history's configurations, then the additional start points."""
+
+    def _get_init_points_from_previous_configs(self, previous_configs, n_points, additional_start_points):
+        points = super()._get_init_points_from_previous_configs(previous_configs, n_points,
+                                                                additional_start_points)
+        known = list(previous_configs) + [config for _, config in additional_start_points or ()]
+        return sorted(points, key=known.index)
+
+
+class SearchInOrder(LocalAndSortedRandomSearch):
+    """SMAC3's acquisition maximiser (random and local search) with the ordered local search."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._local_search.__class__ = OrderedLocalSearch  # same state, one method changed
 
 
 # ---- callbacks ----------------------------------------------------------------------------------

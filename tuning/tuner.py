@@ -282,7 +282,6 @@ def _sigint_ignored():
 def _facade(settings: TuningSettings, space, client, exact_fronts: dict, fixed: dict, progress: bool,
             verbose: bool):
     from smac import Scenario
-    from smac.acquisition.maximizer import LocalAndSortedRandomSearch
     from smac.multi_objective.parego import ParEGO
 
     from flyover.tuning import smac_parts
@@ -306,7 +305,7 @@ def _facade(settings: TuningSettings, space, client, exact_fronts: dict, fixed: 
     return facade_class(
         scenario, trial,
         intensifier=facade_class.get_intensifier(scenario, max_config_calls=len(keys)),
-        acquisition_maximizer=LocalAndSortedRandomSearch(
+        acquisition_maximizer=smac_parts.SearchInOrder(
             scenario.configspace, challengers=settings.challengers,
             local_search_iterations=settings.local_searches, seed=scenario.seed),
         multi_objective_algorithm=ParEGO(scenario) if len(objectives) > 1 else None,
