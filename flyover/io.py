@@ -16,6 +16,7 @@ What ``--out PATH`` (and every other output) does, by what PATH is:
 
 from __future__ import annotations
 
+import fcntl
 import json
 import os
 import re
@@ -156,3 +157,40 @@ def write_json(path, obj, indent: int | None = 1) -> Path:
     with atomic_path(path) as tmp:
         tmp.write_text(json.dumps(obj, indent=indent) + "\n")
     return Path(path)
+
+
+LOCK_FILE = ".lock"
+
+
+class FolderInUse(InputError):
+    """Another process holds the folder: refused, and the folder is not this process's to clean."""
+
+
+@contextmanager
+def locked_folder(folder):
+    """Hold ``folder`` for this process while the block runs; a second process (or a second
+    holder in this one) is refused in one line naming the holder's PID. The lock is the kernel's
+    (flock), so a killed holder leaves no stale lock behind."""
+    folder = Path(folder)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        lock = open(folder / LOCK_FILE, "a+")
+    except OSError as error:
+        raise InputError(f"cannot use the folder: {error.strerror or error}", str(folder)) from None
+    with lock:
+        try:
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            lock.seek(0)
+            holder = lock.read().strip() or "unknown"
+            raise FolderInUse(f"in use by PID {holder} (another run works in this folder)", str(folder)) from None
+        lock.seek(0)
+        lock.truncate()
+        lock.write(f"{os.getpid()}\n")
+        lock.flush()
+        try:
+            yield folder
+        finally:
+            lock.seek(0)
+            lock.truncate()
+            fcntl.flock(lock, fcntl.LOCK_UN)

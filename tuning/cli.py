@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 from flyover.errors import InputError
+from flyover.io import FolderInUse
 
 OBJECTIVE_CHOICES = {"hv,igd+,count": ("hv", "igd+", "count"), "hv": ("hv",)}
 
@@ -68,6 +69,8 @@ def run_tune(args) -> int:
     new_folders = [Path(f) for f in (settings.run_dir, settings.seen_fronts) if f and not Path(f).exists()]
     try:
         result = tune(settings, out=out, progress=not args.quiet, verbose=args.verbose)
+    except FolderInUse:  # another tuning's folder: not this one's to remove
+        raise
     except InputError:
         _remove_unused(new_folders)  # refused input (a scheduler found unusable, say) leaves no folder behind
         raise

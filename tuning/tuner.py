@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from flyover.io import write_json
+from flyover.io import locked_folder, write_json
 from flyover.errors import InputError
 from flyover.solvers.exact.front import read_front
 from flyover.tuning.reference import SeenFronts, supported_points, write_points
@@ -135,16 +135,17 @@ def tune(settings: TuningSettings, out=None, progress: bool = True, dask_client=
     exact_fronts, seen_points = _references(settings)
     names = [instance_setup(path, exact_fronts.get(path)).instance.name for path in settings.instances]
     space = config_space(settings.algorithm, settings.ranges, settings.mode, seed=settings.smac_seed)
-    _check_same_tuning(Path(settings.run_dir), settings)
-    fixed = _fixed_references(settings, exact_fronts, seen_points)
-    client, owned = _client(settings, dask_client)
-    try:
-        facade = _facade(settings, space, client, exact_fronts, fixed, progress, verbose)
-        _optimise(facade)
-        result = _collect(facade, settings, names)
-    finally:
-        for resource in owned:
-            resource.close()
+    with locked_folder(settings.run_dir):  # two tunings in one folder would mix their trials
+        _check_same_tuning(Path(settings.run_dir), settings)
+        fixed = _fixed_references(settings, exact_fronts, seen_points)
+        client, owned = _client(settings, dask_client)
+        try:
+            facade = _facade(settings, space, client, exact_fronts, fixed, progress, verbose)
+            _optimise(facade)
+            result = _collect(facade, settings, names)
+        finally:
+            for resource in owned:
+                resource.close()
     if out is not None:
         write_json(out, result.to_json())
     return result
