@@ -180,6 +180,12 @@ def place_start_goal(rng: np.random.Generator, shape: tuple[int, int],
 
 # -- argument checks ------------------------------------------------------------------------
 
+def check_generate(size, version: int = 1, seed: int = 0, *, levels: int = PAPER_LEVELS,
+                   source: str = "numpy", model: Model = DATASET_MODEL) -> None:
+    """What ``generate`` would refuse, refused without drawing anything (one-line InputError)."""
+    _check_arguments(_shape(size), version, seed, levels, source, model)
+
+
 def _shape(size) -> tuple[int, int]:
     try:
         rows, cols = (size, size) if np.isscalar(size) else tuple(size)

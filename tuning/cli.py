@@ -9,8 +9,6 @@ from pathlib import Path
 from flyover.errors import InputError
 from flyover.io import FolderInUse
 
-OBJECTIVE_CHOICES = {"hv,igd+,count": ("hv", "igd+", "count"), "hv": ("hv",)}
-
 
 def register(subparsers):
     cmd = subparsers.add_parser(
@@ -49,8 +47,12 @@ def run_tune(args) -> int:
     from flyover.tuning.seeds import tuning_seeds
     from flyover.tuning.tuner import HV_ZERO_WARNING, TuningSettings, tune
 
-    if args.objectives not in OBJECTIVE_CHOICES:
-        raise InputError(f"--objectives must be hv,igd+,count or hv, not {args.objectives!r}")
+    from flyover.tuning.space import check_objectives
+
+    try:
+        objectives = check_objectives(tuple(args.objectives.split(",")))
+    except InputError:
+        raise InputError(f"--objectives must be hv,igd+,count or hv, not {args.objectives!r}") from None
     if args.seeds < 1:
         raise InputError(f"--seeds must be at least 1, not {args.seeds}")
     if not 0 <= args.smac_seed < 2**32:
@@ -61,7 +63,7 @@ def run_tune(args) -> int:
     settings = TuningSettings(
         algorithm=args.algorithm, instances=tuple(str(Path(p).resolve()) for p in args.instances),
         evaluations=args.evaluations, run_dir=str(Path(args.run_dir or out.with_suffix("").as_posix() + ".run").resolve()),
-        trials=args.trials, objectives=OBJECTIVE_CHOICES[args.objectives], seeds=tuple(tuning_seeds(args.seeds)),
+        trials=args.trials, objectives=objectives, seeds=tuple(tuning_seeds(args.seeds)),
         mode=args.mode, ranges=read_ranges(args.params), per=args.per, walltime=args.walltime,
         references=tuple(str(Path(p).resolve()) for p in args.references),
         seen_fronts=str(Path(args.seen_fronts).resolve()) if args.seen_fronts else None,
@@ -96,22 +98,22 @@ def _remove_unused(folders) -> None:
 
 
 def read_ranges(params: str | None) -> dict:
-    """``tuning.ranges`` of a params.yaml (``--params``, else ./params.yaml), else the task's ranges."""
-    import yaml
-
-    from flyover.tuning.space import TASK_RANGES
+    """``tuning.ranges`` of a params.yaml (``--params``, else ./params.yaml), merged with its
+    profile's overrides as the study reads it, and checked; else the task's ranges."""
+    from flyover.paramsfile import read
+    from flyover.tuning.space import TASK_RANGES, check_ranges
 
     path = Path(params) if params else Path("params.yaml")
-    if not path.exists():
-        if params:
-            raise InputError("no such file", where=params)
+    if not params and not path.exists():
         return dict(TASK_RANGES)
-    try:
-        ranges = (yaml.safe_load(path.read_text()) or {}).get("tuning", {}).get("ranges")
-    except (yaml.YAMLError, AttributeError) as error:
-        raise InputError(f"not a params file: {str(error).splitlines()[0]}", where=str(path)) from None
+    profile, sections, _ = read(path)
+    ranges = sections["tuning"].get("ranges")
     if ranges is None:
         if params:
-            raise InputError("has no tuning.ranges", where=params)
+            raise InputError("has no tuning.ranges" + (f" (profile {profile})" if profile else ""), where=str(path))
         return dict(TASK_RANGES)
+    try:
+        check_ranges(ranges)
+    except InputError as error:
+        raise InputError(f"tuning.ranges: {error.problem}", where=str(path)) from None
     return ranges

@@ -19,6 +19,9 @@ from flyover.solvers.emo.run import MODES
 # exports no constant, so this one must follow it).
 MIN_POPULATION = 4
 PARAMETERS = ("pop_size", "cr", "mp", "mu")
+# What a tuning minimises: HV, IGD+ and the count together (MAC-style, ParEGO), or HV alone.
+OBJECTIVE_SETS = (("hv", "igd+", "count"), ("hv",))
+PER = ("test_case", "instance")  # one tuning per test case (its instances) or per instance
 PER_LENGTH, FIXED = "per_length", "fixed"
 
 # The command line's fallback when no params.yaml is given; the study reads its own ranges.
@@ -28,10 +31,27 @@ TASK_RANGES = {"pop_size": (20, 300), "cr": (0.5, 1.0), "mp": (0.0, 1.0), "mu": 
 FIXED_MU_START = 0.02
 
 
+# ---- objectives ---------------------------------------------------------------------------------
+
+def check_objectives(objectives) -> tuple[str, ...]:
+    """The tuning objectives as a tuple, one of ``OBJECTIVE_SETS`` in its order; else InputError."""
+    if isinstance(objectives, str) or not isinstance(objectives, (list, tuple)) \
+            or tuple(objectives) not in OBJECTIVE_SETS:
+        choices = " or ".join("[" + ", ".join(names) + "]" for names in OBJECTIVE_SETS)
+        raise InputError(f"objectives must be {choices}, not {_plain(objectives)}")
+    return tuple(objectives)
+
+
+def _plain(value) -> str:
+    return "[" + ", ".join(map(str, value)) + "]" if isinstance(value, (list, tuple)) else repr(value)
+
+
 # ---- ranges -------------------------------------------------------------------------------------
 
 def check_ranges(ranges: dict) -> dict[str, tuple]:
     """The four ranges as (low, high) tuples; one-line InputError for anything malformed."""
+    if not isinstance(ranges, dict):
+        raise InputError(f"tuning ranges must map {', '.join(PARAMETERS)} to [low, high], not {ranges!r}")
     unknown = sorted(set(ranges) - set(PARAMETERS))
     if unknown:
         raise InputError(f"unknown tuning range {unknown[0]!r} (expected {', '.join(PARAMETERS)})")

@@ -26,10 +26,9 @@ from flyover.tuning.resume import JOURNAL, repair
 from flyover.tuning.runner import (COSTS, CRASH_COST, TrialSettings, instance_key, instance_setup, smac_target,
                            split_key)
 from flyover.tuning.seeds import is_tuning_seed, tuning_seeds
-from flyover.tuning.space import TASK_RANGES, check_algorithm, check_ranges, config_space, to_run_values
+from flyover.tuning.space import (PER, TASK_RANGES, check_algorithm, check_objectives, check_ranges, config_space,
+                                  to_run_values)
 
-OBJECTIVE_SETS = {("hv", "igd+", "count"), ("hv",)}
-PER = ("test_case", "instance")
 RULE = ("incumbent = the configuration of SMAC3's Pareto set with the highest mean HV ratio over "
         "its trials; ties broken by the lowest mean IGD+, then by the most trials; when the mean HV "
         "is 0 for every configuration of the set (no run reached the exact box), the lowest mean "
@@ -154,8 +153,7 @@ def tune(settings: TuningSettings, out=None, progress: bool = True, dask_client=
 def check_settings(settings: TuningSettings) -> None:
     check_algorithm(settings.algorithm, settings.mode)
     check_ranges(settings.ranges)
-    if tuple(settings.objectives) not in OBJECTIVE_SETS:
-        raise InputError(f"objectives must be hv,igd+,count or hv, not {','.join(settings.objectives)}")
+    check_objectives(settings.objectives)
     if settings.per not in PER:
         raise InputError(f"per must be one of {', '.join(PER)}, not {settings.per!r}")
     for name, value, low in (("trials", settings.trials, 1), ("evaluations", settings.evaluations, 1),

@@ -11,17 +11,13 @@ from __future__ import annotations
 import sys
 import time
 from dataclasses import dataclass
-from pathlib import Path
-
-import yaml
-
 from flyover.errors import InputError
+from flyover.instances.generator import check_generate
+from flyover.paramsfile import SECTIONS, merged_sections, read_yaml  # noqa: F401 (SECTIONS: re-exported)
 from flyover.solvers.emo import ALGORITHMS, MODES, default_config  # the solvers' lists, used as they are
-from flyover.tuning.space import PARAMETERS as TUNED_PARAMETERS, check_ranges
+from flyover.tuning.space import PARAMETERS as TUNED_PARAMETERS, PER as TUNING_PER, check_objectives, check_ranges
 
-SECTIONS = ("instances", "reference", "tuning", "evaluation", "report")
-TUNING_OBJECTIVES = ("hv", "igd+", "count")
-PER = ("test_case", "instance")
+PER = TUNING_PER
 
 
 # ---- the parsed parameters ----------------------------------------------------------------------
@@ -89,13 +85,7 @@ class StudyParams:
 
 def load(path="params.yaml", profile: str | None = None) -> StudyParams:
     """Read and check ``path``; ``profile`` overrides the file's ``profile`` key."""
-    path = Path(path)
-    try:
-        raw = yaml.safe_load(path.read_text())
-    except FileNotFoundError:
-        raise InputError("no such file", str(path)) from None
-    except yaml.YAMLError as error:
-        raise InputError(f"not valid YAML ({_first_line(error)})", str(path)) from None
+    raw = read_yaml(path)
     try:
         return parse(raw, profile)
     except InputError as error:
@@ -103,25 +93,16 @@ def load(path="params.yaml", profile: str | None = None) -> StudyParams:
 
 
 def parse(raw, profile: str | None = None) -> StudyParams:
-    _require(isinstance(raw, dict), "the file must be a mapping of sections")
-    _no_unknown(raw, {"profile", "algorithms", "mode", "profiles", *SECTIONS}, "")
-    profiles = raw.get("profiles") or {}
-    _require(isinstance(profiles, dict) and profiles, "profiles: must map profile names to sections")
-    name = profile if profile is not None else raw.get("profile", "quick")
-    _require(name in profiles, f"unknown profile {name!r} (known: {', '.join(profiles)})")
-    chosen = profiles[name] or {}
-    _require(isinstance(chosen, dict), f"profiles.{name}: must be a mapping")
-    _no_unknown(chosen, set(SECTIONS), f"profiles.{name}.")
-    merged = {section: _merge(raw.get(section) or {}, chosen.get(section) or {}, section)
-              for section in SECTIONS}
+    name, merged = merged_sections(raw, profile)
+    _require(name is not None, "profiles: must map profile names to sections")
     algorithms = raw.get("algorithms", list(ALGORITHMS))
     _require(isinstance(algorithms, list) and algorithms, "algorithms: must be a non-empty list")
     for algorithm in algorithms:
-        _require(algorithm in ALGORITHMS,
+        _require(isinstance(algorithm, str) and algorithm in ALGORITHMS,
                  f"unknown algorithm {algorithm!r} in algorithms (known: {', '.join(ALGORITHMS)})")
     _require(len(set(algorithms)) == len(algorithms), "algorithms: listed twice")
     mode = raw.get("mode", "three")
-    _require(mode in MODES, f"mode: must be one of {', '.join(MODES)}, got {mode!r}")
+    _require(isinstance(mode, str) and mode in MODES, f"mode: must be one of {', '.join(MODES)}, got {mode!r}")
     tuning, evaluation = _tuning(merged["tuning"]), _evaluation(merged["evaluation"])
     _check_budgets(algorithms, tuning, evaluation)
     return StudyParams(profile=name, algorithms=tuple(algorithms), mode=mode,
@@ -157,8 +138,13 @@ def _instances(section: dict) -> InstancesParams:
     _require(bool(sizes) == bool(versions),
              "instances.generated: sizes and versions must both be given (or neither)")
     _require(public or sizes, "instances: no public files and no generated sizes: nothing to study")
+    seed = _integer(section.get("seed", 0), "instances.seed", minimum=0)
+    for size in sizes:  # the generator's own check, before the stage writes any instance
+        for version in versions:
+            _as_setting(f"instances.generated (size {size}, version {version})", check_generate,
+                        size, version, seed)
     return InstancesParams(public_dir=str(section.get("public_dir", "../shared/instances/public")),
-                           seed=_integer(section.get("seed", 0), "instances.seed", minimum=0),
+                           seed=seed,
                            public=tuple(public), sizes=tuple(sizes), versions=tuple(versions),
                            except_public=bool(section.get("except_public", False)))
 
@@ -178,21 +164,18 @@ def _tuning(section: dict) -> TuningParams:
     _require(scheduler is None or isinstance(scheduler, str),
              "tuning.dask_scheduler: must be an address like tcp://host:8786, or null")
     per = section.get("per", "test_case")
-    _require(per in PER, f"tuning.per: must be one of {', '.join(PER)}, got {per!r}")
+    _require(isinstance(per, str) and per in PER, f"tuning.per: must be one of {', '.join(PER)}, got {per!r}")
     objectives = section.get("objectives", ["hv"])
-    _require(isinstance(objectives, list) and objectives
-             and all(o in TUNING_OBJECTIVES for o in objectives),
-             f"tuning.objectives: must be a list drawn from {', '.join(TUNING_OBJECTIVES)}")
+    _require(isinstance(objectives, list), f"tuning.objectives: must be a list, got {objectives!r}")
     ranges = section.get("ranges") or {}
     _require(isinstance(ranges, dict), "tuning.ranges: must map parameter names to [low, high]")
     _no_unknown(ranges, set(TUNED_PARAMETERS), "tuning.ranges.")
-    try:  # the tuner's own check, so that a range it would refuse stops the study before any work
-        check_ranges(ranges)
-    except InputError as error:
-        raise InputError(f"tuning.ranges: {error.problem}") from None
+    # the tuner's own checks, so that what it would refuse stops the study before any work
+    objectives = _as_setting("tuning.objectives", check_objectives, objectives)
+    _as_setting("tuning.ranges", check_ranges, ranges)
     return TuningParams(trials=_integer(section.get("trials"), "tuning.trials"),
                         evaluations=_integer(section.get("evaluations"), "tuning.evaluations"),
-                        per=per, objectives=tuple(objectives),
+                        per=per, objectives=objectives,
                         seeds=_integer(section.get("seeds", 5), "tuning.seeds"),
                         workers=_integer(section.get("workers", 1), "tuning.workers"),
                         dask_scheduler=scheduler,
@@ -214,6 +197,14 @@ def _report(section: dict) -> ReportParams:
 
 # ---- checks -------------------------------------------------------------------------------------
 
+def _as_setting(name: str, check, *values):
+    """``check(*values)`` (a library's rule for the setting), its refusal named as the setting."""
+    try:
+        return check(*values)
+    except InputError as error:
+        raise InputError(f"{name}: {error.problem}") from None
+
+
 def _require(condition, problem: str):
     if not condition:
         raise InputError(problem)
@@ -223,16 +214,6 @@ def _no_unknown(mapping, known: set, prefix: str):
     _require(isinstance(mapping, dict), f"{prefix.rstrip('.') or 'file'}: must be a mapping")
     for key in mapping:
         _require(key in known, f"unknown key {prefix}{key} (known: {', '.join(sorted(known))})")
-
-
-def _merge(shared: dict, override: dict, where: str) -> dict:
-    _require(isinstance(shared, dict), f"{where}: must be a mapping")
-    _require(isinstance(override, dict), f"profiles.*.{where}: must be a mapping")
-    merged = dict(shared)
-    for key, value in override.items():
-        both_maps = isinstance(value, dict) and isinstance(merged.get(key), dict)
-        merged[key] = _merge(merged[key], value, f"{where}.{key}") if both_maps else value
-    return merged
 
 
 def _integer(value, name: str, minimum: int = 1) -> int:
@@ -251,10 +232,6 @@ def _number(value, name: str) -> float:
 def _int_list(values, name: str, minimum: int) -> list[int]:
     _require(isinstance(values, list), f"{name}: must be a list")
     return [_integer(v, f"{name}[{i}]", minimum) for i, v in enumerate(values)]
-
-
-def _first_line(error) -> str:
-    return str(error).strip().splitlines()[0]
 
 
 # ---- stage entry points -------------------------------------------------------------------------

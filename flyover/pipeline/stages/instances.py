@@ -81,13 +81,17 @@ def build(params: StudyParams, out: Path = OUT) -> dict:
     if out.exists():
         shutil.rmtree(out)
     out.mkdir(parents=True)
-    public, skipped = public_instances(params.instances, out)
-    taken = {(e["size"], e["version"]) for e in public}
-    entries = unique_labels(public + generated_instances(params.instances, out, taken))
-    if not entries:
-        raise InputError("no instance to study: every public file is missing and no size is generated")
-    index = {"instances": entries, "skipped": skipped, "seconds": time.perf_counter() - started}
-    write_json(out / "index.json", index)
+    try:
+        public, skipped = public_instances(params.instances, out)
+        taken = {(e["size"], e["version"]) for e in public}
+        entries = unique_labels(public + generated_instances(params.instances, out, taken))
+        if not entries:
+            raise InputError("no instance to study: every public file is missing and no size is generated")
+        index = {"instances": entries, "skipped": skipped, "seconds": time.perf_counter() - started}
+        write_json(out / "index.json", index)
+    except BaseException:  # refused, interrupted or failed: no half-written instance folder
+        shutil.rmtree(out, ignore_errors=True)
+        raise
     return index
 
 

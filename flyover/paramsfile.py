@@ -1,0 +1,84 @@
+"""The one reader of params.yaml: the YAML document, the chosen profile and its sections merged
+over the shared ones. Every command and stage that reads the file reads it here; what each
+setting may hold is checked by the module that uses it (``flyover.pipeline.params`` for the
+whole file before a study, ``flyover.tuning.space`` for the tuning ranges and objectives).
+
+Layout: shared sections (``instances``, ``reference``, ``tuning``, ``evaluation``, ``report``),
+``profiles.<name>.<section>`` overrides, and ``profile`` naming the default profile.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import yaml
+
+from flyover.errors import InputError
+
+SECTIONS = ("instances", "reference", "tuning", "evaluation", "report")
+TOP_KEYS = ("profile", "algorithms", "mode", "profiles", *SECTIONS)
+DEFAULT_PROFILE = "quick"
+
+
+def read_yaml(path) -> object:
+    """The parsed document; a missing, unreadable or invalid file is a one-line error naming it."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise InputError("no such file", str(path)) from None
+    except IsADirectoryError:
+        raise InputError("is a directory, not a params file", str(path)) from None
+    except (OSError, UnicodeDecodeError) as error:
+        raise InputError(f"cannot read: {getattr(error, 'strerror', None) or error}", str(path)) from None
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as error:
+        raise InputError(f"not valid YAML ({str(error).strip().splitlines()[0]})", str(path)) from None
+
+
+def merged_sections(raw, profile: str | None = None) -> tuple[str | None, dict]:
+    """(profile name, {section: the shared section with the profile's overrides merged in}); a
+    file without profiles is its shared sections (profile None)."""
+    _require(isinstance(raw, dict), "the file must be a mapping of sections")
+    for key in raw:
+        _require(key in TOP_KEYS, f"unknown key {key} (known: {', '.join(sorted(TOP_KEYS))})")
+    if "profiles" not in raw and "profile" not in raw and profile is None:  # a file of shared sections only
+        return None, {section: _merge(raw.get(section) or {}, {}, section) for section in SECTIONS}
+    profiles = raw.get("profiles") or {}
+    _require(isinstance(profiles, dict) and profiles, "profiles: must map profile names to sections")
+    name = profile if profile is not None else raw.get("profile", DEFAULT_PROFILE)
+    _require(isinstance(name, str) and name in profiles,
+             f"unknown profile {name!r} (known: {', '.join(map(str, profiles))})")
+    chosen = profiles[name] or {}
+    _require(isinstance(chosen, dict), f"profiles.{name}: must be a mapping")
+    for key in chosen:
+        _require(key in SECTIONS, f"unknown key profiles.{name}.{key} (known: {', '.join(sorted(SECTIONS))})")
+    sections = {section: _merge(raw.get(section) or {}, chosen.get(section) or {}, section)
+                for section in SECTIONS}
+    return name, sections
+
+
+def read(path, profile: str | None = None) -> tuple[str | None, dict, dict]:
+    """(profile name, merged sections, the document) of the file at ``path``."""
+    raw = read_yaml(path)
+    try:
+        name, sections = merged_sections(raw, profile)
+    except InputError as error:
+        raise error.at(path) from None
+    return name, sections, raw
+
+
+def _merge(shared, override, where: str) -> dict:
+    _require(isinstance(shared, dict), f"{where}: must be a mapping")
+    _require(isinstance(override, dict), f"profiles.*.{where}: must be a mapping")
+    merged = dict(shared)
+    for key, value in override.items():
+        both_maps = isinstance(value, dict) and isinstance(merged.get(key), dict)
+        merged[key] = _merge(merged[key], value, f"{where}.{key}") if both_maps else value
+    return merged
+
+
+def _require(condition, problem: str) -> None:
+    if not condition:
+        raise InputError(problem)
