@@ -38,10 +38,13 @@ def register(subparsers):
 def _row(label: str, values) -> str:
     return f"{label:<24}" + "".join(f"{v:>14.2f}" for v in values)
 
+# A first run draws a handful; ten thousand paths already take a minute and a crowded figure.
+MAX_PATHS = 10_000
+
 
 def run_demo(args):
-    if args.paths < 1:
-        raise InputError(f"--paths must be at least 1, got {args.paths}")
+    if not 1 <= args.paths <= MAX_PATHS:
+        raise InputError(f"--paths must be between 1 and {MAX_PATHS}, got {args.paths}")
     if not 0 <= args.seed < 2**32:
         raise InputError(f"--seed must be between 0 and 2**32 - 1, got {args.seed}")
     out = FilePath(args.out_dir)

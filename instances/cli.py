@@ -131,6 +131,11 @@ def run_show(args):
         if outside:
             raise InputError(outside[0][0], args.path)
         paths = [path for path, _ in parsed]
+        for number, path in enumerate(paths):
+            if len(path.cells) != len(path.levels):
+                what = "the path" if len(paths) == 1 else f"solution {number}"
+                raise InputError(f"{what} has {len(path.cells)} cells but {len(path.levels)} levels: "
+                                 "cannot draw it", args.path)
     _write(out, lambda: _save_figure_atomic(save_figure, instance, out, paths))
     print(f"wrote {out}")
 

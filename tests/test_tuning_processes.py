@@ -61,3 +61,24 @@ def test_a_run_folder_in_use_is_refused_and_left_alone(tmp_path, capsys):
         holder.wait()
     with locked_folder(run_dir):  # a killed holder leaves no stale lock
         pass
+
+
+def test_ctrl_c_during_a_two_worker_tuning_is_one_line(tmp_path):
+    """Ctrl-C (SIGINT to the whole process group, as a terminal sends it) once trials run on two
+    Dask workers: exit 130 and "interrupted", no worker's traceback, no lost interrupt."""
+    import signal
+
+    instance = str(save(generate(10, 1, seed=11, levels=6), tmp_path / "train.mat"))
+    argv = [FLYOVER, "tune", "--algorithm", "nsga2", "--instances", instance, "--trials", "200", "--evaluations",
+            "300", "--seeds", "2", "--workers", "2", "--out", str(tmp_path / "t.json")]
+    process = subprocess.Popen(argv, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        first = process.stderr.readline()  # the first trial's progress line: the cluster is up
+        assert first.startswith("flyover tune: 1/200 trials"), first
+        os.killpg(process.pid, signal.SIGINT)
+        _, rest = process.communicate(timeout=120)
+    finally:
+        if process.poll() is None:
+            os.killpg(process.pid, signal.SIGKILL)
+    lines = [line for line in rest.splitlines() if not line.startswith("flyover tune: ") or "interrupted" in line]
+    assert process.returncode == 130 and lines == ["flyover tune: interrupted"], rest

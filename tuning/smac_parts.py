@@ -101,6 +101,20 @@ class Journal(Callback):
         return None
 
 
+class StopWhenInterrupted(Callback):
+    """Ends the loop at the next iteration once Ctrl-C was seen: a KeyboardInterrupt raised while
+    the interpreter runs a garbage-collection callback (distributed registers one) is swallowed
+    there, and the tuning would otherwise go on to its end as if nothing had been pressed."""
+
+    def __init__(self, interrupted):
+        super().__init__()
+        self.interrupted = interrupted
+
+    def on_iteration_start(self, smbo) -> None:
+        if self.interrupted():
+            raise KeyboardInterrupt
+
+
 class Progress(Callback):
     """One status line per finished trial on stderr: trials done, best so far, time left."""
 

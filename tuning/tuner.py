@@ -137,14 +137,17 @@ def tune(settings: TuningSettings, out=None, progress: bool = True, dask_client=
     with locked_folder(settings.run_dir):  # two tunings in one folder would mix their trials
         _check_same_tuning(Path(settings.run_dir), settings)
         fixed = _fixed_references(settings, exact_fronts, seen_points)
-        client, owned = _client(settings, dask_client)
-        try:
-            facade = _facade(settings, space, client, exact_fronts, fixed, progress, verbose)
-            _optimise(facade)
-            result = _collect(facade, settings, names)
-        finally:
-            for resource in owned:
-                resource.close()
+        with _interrupts_noted() as interrupted:
+            client, owned = _client(settings, dask_client)
+            try:
+                facade = _facade(settings, space, client, exact_fronts, fixed, progress, verbose, interrupted)
+                _optimise(facade)
+                if interrupted():
+                    raise KeyboardInterrupt
+                result = _collect(facade, settings, names)
+            finally:
+                for resource in owned:
+                    resource.close()
     if out is not None:
         write_json(out, result.to_json())
     return result
@@ -259,9 +262,29 @@ def _client(settings: TuningSettings, dask_client):
         return client, [client]
     with _sigint_ignored():  # Ctrl-C reaches this process only, which then closes the workers
         cluster = LocalCluster(n_workers=settings.workers, threads_per_worker=1, processes=True,
-                               host="127.0.0.1", dashboard_address=":0", silence_logs=logging.ERROR)
+                               host="127.0.0.1", dashboard_address=":0", silence_logs=logging.CRITICAL)
     client = Client(cluster)
     return client, [client, cluster]
+
+
+@contextmanager
+def _interrupts_noted():
+    """Yield a function telling whether Ctrl-C was pressed; the interrupt still raises at once,
+    and is raised again where the loop checks, should something in between swallow it."""
+    seen = []
+    if threading.current_thread() is not threading.main_thread():
+        yield lambda: False
+        return
+
+    def note(signum, frame):
+        seen.append(signum)
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGINT, note)
+    try:
+        yield lambda: bool(seen)
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 @contextmanager
@@ -279,7 +302,7 @@ def _sigint_ignored():
 
 
 def _facade(settings: TuningSettings, space, client, exact_fronts: dict, fixed: dict, progress: bool,
-            verbose: bool):
+            verbose: bool, interrupted=lambda: False):
     from smac import Scenario
     from smac.multi_objective.parego import ParEGO
 
@@ -297,7 +320,7 @@ def _facade(settings: TuningSettings, space, client, exact_fronts: dict, fixed: 
         settings.algorithm, settings.mode, settings.evaluations, tuple(settings.objectives),
         tuple(sorted(exact_fronts.items())), str(_seen_fronts(settings)), tuple(sorted(fixed.items()))))
     facade_class = smac_parts.Facade
-    callbacks = [smac_parts.Journal(scenario.output_directory / JOURNAL)]
+    callbacks = [smac_parts.Journal(scenario.output_directory / JOURNAL), smac_parts.StopWhenInterrupted(interrupted)]
     if progress:
         callbacks.append(smac_parts.Progress(settings.trials, scenario.walltime_limit,
                                              lambda smbo: _best_line(smbo, settings)))

@@ -14,6 +14,9 @@ from flyover.solvers.exact.front import Front
 from flyover.solvers.objectives import OBJECTIVES
 
 METHODS = ("front", "supported", "milp")
+# More weighted sums than this find no more supported points on any grid the study uses, and the
+# lattice of directions alone would need gigabytes long before (99999999999 ran out of memory).
+MAX_WEIGHTS = 100_000
 
 
 def register(subparsers):
@@ -29,7 +32,10 @@ def register(subparsers):
                      help=f"comma-separated, from {','.join(OBJECTIVES)} (default length,risk)")
     cmd.add_argument("--method", default="front", choices=METHODS)
     cmd.add_argument("--weights", help="milp: one weight per objective, comma-separated (default all 1)")
-    cmd.add_argument("--n-weights", type=int, default=50, help="supported: number of weight vectors")
+    cmd.add_argument("--n-weights", type=int, default=50,
+                     help=f"supported: number of weight vectors (1 to {MAX_WEIGHTS})")
+    cmd.add_argument("--no-timing", action="store_true",
+                     help='write the times as null, so that the file depends only on the inputs')
     cmd.add_argument("--time-limit", type=float, help="seconds; past it the front is marked exact: false")
     cmd.add_argument("--max-labels", type=int, help="front: label budget; past it exact: false")
     cmd.add_argument("--out", required=True, help="front JSON file to write")
@@ -64,8 +70,8 @@ def run_exact(args):
         raise InputError(f"--weights applies to --method milp only, not --method {args.method}")
     if args.max_labels is not None and args.max_labels <= 0:
         raise InputError("--max-labels must be positive")
-    if args.n_weights < 1:
-        raise InputError("--n-weights must be at least 1")
+    if not 1 <= args.n_weights <= MAX_WEIGHTS:
+        raise InputError(f"--n-weights must be between 1 and {MAX_WEIGHTS}, not {args.n_weights}")
     weights = _weights(args.weights, objectives) if args.method == "milp" else None
     instance = load(args.instance)
     progress = not args.quiet
@@ -78,11 +84,17 @@ def run_exact(args):
         front = supported_front(instance, objectives, args.n_weights, progress=progress)
     else:
         front = _milp_front(instance, objectives, weights, args.time_limit)
-    write_json(args.out, front.to_json(instance))
+    write_json(args.out, _without_timing(front.to_json(instance)) if args.no_timing else front.to_json(instance))
     state = "exact" if front.exact else "NOT exact"
     print(f"{instance.name}: {len(front.solutions)} points ({front.method}, {state}) in {front.seconds:.2f} s "
           f"-> {args.out}", file=sys.stderr)
     return 0
+
+
+def _without_timing(obj: dict) -> dict:
+    """The front file with every time (``seconds``, ``stats.*_seconds``) as null."""
+    stats = {k: None if k.endswith("seconds") else v for k, v in obj.get("stats", {}).items()}
+    return dict(obj, seconds=None, **({"stats": stats} if "stats" in obj else {}))
 
 
 def _milp_front(instance, objectives, weights, time_limit) -> Front:

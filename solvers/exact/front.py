@@ -69,7 +69,7 @@ class Front:
         objectives = tuple(obj.get("objectives", OBJECTIVES))
         return cls(instance_name=str(obj.get("instance", instance.name)), objectives=objectives,
                    exact=bool(obj.get("exact", False)), method=str(obj.get("method", "")),
-                   seconds=float(obj.get("seconds", 0.0)), solutions=solutions,
+                   seconds=float(obj.get("seconds") or 0.0), solutions=solutions,
                    note=str(obj.get("note", "")), stats=dict(obj.get("stats", {})))
 
 
