@@ -143,10 +143,11 @@ def _instances(section: dict) -> InstancesParams:
         for version in versions:
             _as_setting(f"instances.generated (size {size}, version {version})", check_generate,
                         size, version, seed)
-    return InstancesParams(public_dir=str(section.get("public_dir", "../shared/instances/public")),
+    return InstancesParams(public_dir=_text(section.get("public_dir", "../shared/instances/public"),
+                                            "instances.public_dir"),
                            seed=seed,
                            public=tuple(public), sizes=tuple(sizes), versions=tuple(versions),
-                           except_public=bool(section.get("except_public", False)))
+                           except_public=_flag(section.get("except_public", False), "instances.except_public"))
 
 
 def _reference(section: dict) -> ReferenceParams:
@@ -191,8 +192,9 @@ def _evaluation(section: dict) -> EvaluationParams:
 
 def _report(section: dict) -> ReportParams:
     _no_unknown(section, {"path_instance", "correlation_instance"}, "report.")
-    return ReportParams(path_instance=section.get("path_instance"),
-                        correlation_instance=section.get("correlation_instance"))
+    return ReportParams(path_instance=_text(section.get("path_instance"), "report.path_instance", optional=True),
+                        correlation_instance=_text(section.get("correlation_instance"), "report.correlation_instance",
+                                                   optional=True))
 
 
 # ---- checks -------------------------------------------------------------------------------------
@@ -227,6 +229,17 @@ def _number(value, name: str) -> float:
     ok = isinstance(value, (int, float)) and not isinstance(value, bool) and value > 0
     _require(ok, f"{name}: must be a positive number, got {value!r}")
     return float(value)
+
+
+def _text(value, name: str, optional: bool = False) -> str | None:
+    _require(isinstance(value, str) and value or (optional and value is None),
+             f"{name}: must be a name{' or null' if optional else ''}, got {value!r}")
+    return value
+
+
+def _flag(value, name: str) -> bool:
+    _require(isinstance(value, bool), f"{name}: must be true or false, got {value!r}")
+    return value
 
 
 def _int_list(values, name: str, minimum: int) -> list[int]:
