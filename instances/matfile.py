@@ -1,15 +1,17 @@
-"""Read and write the dataset's MATLAB v5 layout (SPEC §1) with scipy.io."""
+"""Read and write the dataset's MATLAB v5 layout (SPEC §1) with scipy.io.
+
+scipy.io is imported when a file is read or written, not with the package: it takes a third of a
+second, which every command's ``--help`` would pay."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 import numpy as np
-import scipy.io
-import scipy.sparse
 
 from flyover.errors import InputError
 from flyover.instances.model import Instance
+from flyover.io import atomic_path
 
 REQUIRED = ("size_mat", "Start", "Goal", "StartAltitude", "Vector_obs", "Maxallowed_Altitude",
             "risk_mat", "rho", "NonUsedIDX")
@@ -27,7 +29,7 @@ def load(path) -> Instance:
 
 def save(instance: Instance, path) -> Path:
     """Write ``instance`` in the dataset's layout, atomically (no half-written file)."""
-    from flyover.io import atomic_path  # here, not at the top: flyover.io imports this package
+    import scipy.io
 
     path = Path(path)
     fields = _fields_from_instance(instance)
@@ -55,6 +57,8 @@ def _read_fields(path: Path) -> dict:
 
 
 def _parse(file) -> dict:
+    import scipy.io
+
     try:
         return scipy.io.loadmat(file)
     except Exception:  # scipy raises several types for a file that is not MATLAB v5, or is cut short
@@ -73,6 +77,8 @@ _LARGEST_WHOLE = 2**53
 def _numbers(fields: dict, name: str) -> np.ndarray:
     """Field ``name`` as a float64 array, refused (one line) unless it is a full real numeric
     array: MATLAB char, cell, struct, logical, complex and sparse fields are not numbers."""
+    import scipy.sparse
+
     value = fields[name]
     if scipy.sparse.issparse(value):
         raise InputError(f"field {name} is a sparse matrix, expected a full numeric array")
