@@ -17,8 +17,8 @@ from hypothesis import strategies as st
 
 from flyover.cli import main
 from flyover.instances import load, save
-from flyover.instances.matfile import REQUIRED
 from flyover.instances.generator import generate
+from flyover.instances.matfile import REQUIRED
 
 BASE = generate((5, 7), 1, 0, levels=6)  # columns 1 and 7 unused: NonUsedIDX is not empty
 FOLDER = Path(tempfile.mkdtemp(prefix="fuzz-mat-"))
@@ -67,9 +67,11 @@ def edits(draw):
     if how == "shape":
         flat = value.ravel()
         shape = draw(st.sampled_from(("column", "3-d", "one less", "one more", "empty", "scalar")))
+        scalar = flat[:1] if flat.size else np.ones(1)
         new = {"column": lambda: flat.reshape(-1, 1), "3-d": lambda: flat.reshape(1, 1, -1),
-               "one less": lambda: flat[:-1].reshape(1, -1), "one more": lambda: np.append(flat, flat[:1]).reshape(1, -1),
-               "empty": lambda: np.zeros((0, 0)), "scalar": lambda: (flat[:1] if flat.size else np.ones(1)).reshape(1, 1)}[shape]()
+               "one less": lambda: flat[:-1].reshape(1, -1),
+               "one more": lambda: np.append(flat, flat[:1]).reshape(1, -1),
+               "empty": lambda: np.zeros((0, 0)), "scalar": lambda: scalar.reshape(1, 1)}[shape]()
         return name, f"shape {shape}", new
     number = draw(st.sampled_from(ODD_NUMBERS) | st.integers(-70000, 70000))
     changed = value.astype(np.float64).copy()

@@ -12,11 +12,9 @@ from pathlib import Path
 import pytest
 
 import flyover.io
-
 from flyover.errors import InputError
-from flyover.io import atomic_path, check_output, write_json
-
 from flyover.instances import save
+from flyover.io import atomic_path, check_output, write_json
 from tests.conftest import tiny_instance
 
 ROOT = os.geteuid() == 0

@@ -45,9 +45,8 @@ def register(subparsers):
 
 def run_tune(args) -> int:
     from flyover.tuning.seeds import tuning_seeds
-    from flyover.tuning.tuner import HV_ZERO_WARNING, TuningSettings, tune
-
     from flyover.tuning.space import check_objectives
+    from flyover.tuning.tuner import HV_ZERO_WARNING, TuningSettings, tune
 
     try:
         objectives = check_objectives(tuple(args.objectives.split(",")))

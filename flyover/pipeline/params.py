@@ -17,7 +17,8 @@ from flyover.instances.generator import check_generate
 from flyover.paramsfile import SECTIONS, merged_sections, read_yaml  # noqa: F401 (SECTIONS: re-exported)
 from flyover.solvers.emo.table import ALGORITHMS, MODES, TABLE  # the algorithm table, used as it is
 from flyover.tuning.space import PARAMETERS as TUNED_PARAMETERS
-from flyover.tuning.space import PER as TUNING_PER, check_objectives, check_ranges
+from flyover.tuning.space import PER as TUNING_PER
+from flyover.tuning.space import check_objectives, check_ranges
 
 PER = TUNING_PER
 
