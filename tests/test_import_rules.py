@@ -18,7 +18,7 @@ LIBRARIES = ("instances", "solvers", "tuning", "reports")
 
 # Layer of each importable module prefix, lowest first. The longest matching prefix wins.
 LAYERS = {
-    "flyover.errors": 0, "flyover.io": 0,
+    "flyover.errors": 0, "flyover.io": 0, "flyover.paramsfile": 0, "flyover.guarded": 0,
     "flyover.instances": 1,
     "flyover.solvers": 2,
     "flyover.tuning": 3,

@@ -248,18 +248,18 @@ def commands_reading(file, tmp_path):
 
 
 def deny_reading(monkeypatch, file):
-    """Make reading ``file`` fail as an unreadable file does, for a user (root) whom the mode bits
+    """Make opening ``file`` fail as an unreadable file does, for a user (root) whom the mode bits
     do not stop."""
     import errno
 
-    real = scipy.io.loadmat
+    import flyover.instances.matfile as matfile
 
-    def loadmat(path, *args, **kwargs):
+    def denied(path, *args, **kwargs):
         if os.path.samefile(path, file):
             raise PermissionError(errno.EACCES, os.strerror(errno.EACCES), str(path))
-        return real(path, *args, **kwargs)
+        return open(path, *args, **kwargs)
 
-    monkeypatch.setattr(scipy.io, "loadmat", loadmat)
+    monkeypatch.setattr(matfile, "open", denied, raising=False)
 
 
 def assert_every_command_refuses(capsys, tmp_path, file, *fragments):
