@@ -11,6 +11,8 @@ stages:
     deps:
       - flyover/pipeline/stages/instances.py
       - instances/generator.py
+      - instances/dataset.py
+      - instances/published.py
       - instances/matfile.py
       - instances/model.py
       - instances/constants.py

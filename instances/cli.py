@@ -10,6 +10,7 @@ from flyover.errors import InputError
 from flyover.instances.constants import DEFAULT
 from flyover.instances.generator import MAX_RISK_VALUES, MAX_SIDE, PAPER_LEVELS, PAPER_SIZES, SOURCES, generate
 from flyover.instances.matfile import load, save
+from flyover.instances.published import SOURCE as PUBLISHED_SOURCE
 from flyover.instances.stats import as_dict, instance_stats
 
 FIGURE_SUFFIXES = (".png", ".pdf", ".svg")
@@ -22,6 +23,7 @@ def register(subparsers):
     commands = group.add_subparsers(dest="instances_command", required=True, metavar="COMMAND",
                                     parser_class=type(group))
     _register_generate(commands)
+    _register_dataset(commands)
     _register_info(commands)
     _register_show(commands)
 
@@ -66,6 +68,35 @@ def run_generate(args):
     stats = instance_stats(instance)
     print(f"wrote {out}: {instance.shape[0]}x{instance.shape[1]}, {instance.n_levels} levels, "
           f"obstacle share {stats.obstacle_share:.3f}, start {stats.placement.start}, goal {stats.placement.goal}")
+
+
+# -- dataset ----------------------------------------------------------------------------------
+
+def _register_dataset(commands):
+    cmd = commands.add_parser(
+        "dataset", help="rebuild the published dataset (TestCase1_1 ... TestCase2_4)",
+        description="Write the paper's published test cases TestCase1_1.mat ... TestCase2_4.mat, "
+                    "rebuilt from the dataset's random stream and the committed start/goal/rho facts "
+                    f"(source: {PUBLISHED_SOURCE}); each equals the published file field for field. "
+                    "With --with-reconstructed, also T3-T5 (150-250 cells, never published) as "
+                    "TestCase{3,4,5}_{1..4}_reconstructed.mat: the stream's fields, start and goal "
+                    "placed by the rule fitted to the published files (docs/instances.md).")
+    cmd.add_argument("--out", required=True, help="output folder (created if missing)")
+    cmd.add_argument("--with-reconstructed", action="store_true",
+                     help="also write the reconstructed T3-T5 files (0.25 GB with the published ones)")
+    cmd.set_defaults(run=run_dataset)
+
+
+def run_dataset(args):
+    from flyover.instances import dataset
+
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise InputError("is not a folder", str(out))
+    for name in dataset.dataset(args.with_reconstructed):
+        target = out / f"{name}.mat"
+        _write(target, lambda: dataset.write(out, [name]))
+        print(f"wrote {target}")
 
 
 # -- info -------------------------------------------------------------------------------------

@@ -17,7 +17,9 @@ TestCase1_1 starts at MATLAB's default state (Mersenne Twister, seed 5489) and e
 MATLAB's ``rand`` for the same Mersenne Twister seed) and so gives the public files' fields
 exactly — and, if the dataset's script went on in the same order, those of the files that could
 not be brought here. Start and goal are not drawn from that stream (they look chosen by hand:
-near opposite corners); both sources place them with a model fitted to the twelve public points.
+near opposite corners); both sources place them with a model fitted to the public points, and
+``source="dataset"`` also follows the dataset's rule for the corners: the version fixes the start
+corner (``DATASET_START_CORNER``; docs/instances.md).
 ``source="numpy"`` (the default) draws the same model from a numpy ``Generator`` seeded by
 (seed, grid, levels, version), for any grid size and level count.
 """
@@ -89,7 +91,11 @@ def generate(size, version: int = 1, seed: int = 0, *, levels: int = PAPER_LEVEL
     else:
         uniform = np.random.default_rng(fields_seed).random
     fields = draw_fields(uniform, shape[0] * shape[1], levels, model)
-    start, goal = place_start_goal(np.random.default_rng(placement_seed), shape, model.corner_band)
+    placement_rng = np.random.default_rng(placement_seed)
+    if source == "dataset":
+        start, goal = place_for_version(placement_rng, shape, version, model.corner_band)
+    else:
+        start, goal = place_start_goal(placement_rng, shape, model.corner_band)
     return Instance(
         name=instance_name(shape, levels, version, seed, source),
         shape=shape,
@@ -171,6 +177,25 @@ def place_start_goal(rng: np.random.Generator, shape: tuple[int, int],
         start_low = bool(rng.integers(2))
         band = edge_band(side, corner_band)
         offsets = rng.integers(0, band, size=2)  # 0-based distance from the edge
+        start = offsets[0] if start_low else side - 1 - offsets[0]
+        goal = side - 1 - offsets[1] if start_low else offsets[1]
+        ends.append((int(start), int(goal)))
+    (start_row, goal_row), (start_col, goal_col) = ends
+    return (start_row, start_col), (goal_row, goal_col)
+
+
+# Where the dataset puts the start, per version: (near the first row?, near the first column?).
+# All eight public files follow it, T1 and T2 alike (docs/instances.md); the goal is opposite.
+DATASET_START_CORNER = {1: (True, False), 2: (True, True), 3: (False, False), 4: (False, True)}
+
+
+def place_for_version(rng: np.random.Generator, shape: tuple[int, int], version: int,
+                      corner_band: float) -> tuple[tuple[int, int], tuple[int, int]]:
+    """Start near the version's corner (``DATASET_START_CORNER``), goal near the opposite one,
+    each a uniform 1..band cells from its edges as in :func:`place_start_goal`."""
+    ends = []
+    for side, start_low in zip(shape, DATASET_START_CORNER[version]):
+        offsets = rng.integers(0, edge_band(side, corner_band), size=2)
         start = offsets[0] if start_low else side - 1 - offsets[0]
         goal = side - 1 - offsets[1] if start_low else offsets[1]
         ends.append((int(start), int(goal)))

@@ -62,7 +62,8 @@ def write_readme(path: Path, study, one, two, written: dict, machine: dict) -> P
              f"Median over {seeds} seeds of each variant's hypervolume, as a percentage of the best median "
              "on the instance (the best is 100 %). Study box (SPEC §7: ideal point to the worst value of "
              "each objective over every run compared and the reference front), paper's two-objective "
-             "space (½ length~ + ½ energy~, risk~), reference point 1.1. † generated look-alike instance.",
+             "space (½ length~ + ½ energy~, risk~), reference point 1.1. † generated look-alike instance; ‡ reconstructed "
+             "from the dataset's own random stream (the file was never published; docs/instances.md).",
              "", table_one_markdown(one),
              "## Table II — against the reference front", "",
              "HV as a percentage of the reference front's HV, and IGD+ to it, in the exact box (ideal to "

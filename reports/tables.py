@@ -25,6 +25,7 @@ class InstanceRow:
     label: str         # the paper's label, e.g. T1-1
     group: str         # test case, e.g. T1 (rules between groups)
     generated: bool
+    reconstructed: bool = False   # rebuilt from the dataset's stream, the file was never published
 
 
 # ---- Table I ------------------------------------------------------------------------------------
@@ -82,7 +83,7 @@ def table_one_latex(table: TableI) -> str:
             out.append(r"\hline")
         previous = row.group
         cells = [_percent(x).replace("%", r"\%").replace("—", "--") for x in values]
-        label = row.label + (r"$^\dagger$" if row.generated else "")
+        label = row.label + (r"$^\dagger$" if row.generated else r"$^\ddagger$" if row.reconstructed else "")
         out.append(" & ".join([label] + cells) + r" \\")
     out += [r"\hline", r"\end{tabular}"]
     return "\n".join(out) + "\n"
@@ -92,12 +93,12 @@ def table_one_csv(table: TableI) -> str:
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
     writer.writerow(["instance", "label", "generated", "algorithm", "variant", "hv_percent_of_best",
-                     "median_hv", "runs"])
+                     "median_hv", "runs", "reconstructed"])
     for i, row in enumerate(table.rows):
         for j, (algorithm, variant) in enumerate(table.columns):
             writer.writerow([row.instance, row.label, int(row.generated), algorithm, variant,
                              _csv_number(table.percent[i, j]), _csv_number(table.median_hv[i, j]),
-                             table.runs[i, j]])
+                             table.runs[i, j], int(row.reconstructed)])
     return buffer.getvalue()
 
 
@@ -203,7 +204,7 @@ def table_two_csv(rows: list[TableIIRow]) -> str:
 # ---- formatting helpers -------------------------------------------------------------------------
 
 def _label(row: InstanceRow) -> str:
-    return row.label + ("†" if row.generated else "")
+    return row.label + ("†" if row.generated else "‡" if row.reconstructed else "")
 
 
 def _md_row(cells) -> str:

@@ -7,6 +7,7 @@ import copy
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -47,6 +48,37 @@ def test_instances_stage_except_public_fills_each_slot_once(scratch):
     index = build(_params(public=["TestCase1_1"], generated={"sizes": [50], "versions": [1, 4]},
                           except_public=True))
     assert [(e["label"], e["source"]) for e in index["instances"]] == [("T1-1", "public"), ("T1-4", "generated")]
+
+
+def test_instances_stage_rebuilds_published_files_missing_from_public_dir(scratch):
+    from flyover.instances import dataset, load
+    from flyover.pipeline.stages.instances import build
+
+    raw = copy.deepcopy(RAW)
+    raw["instances"]["public_dir"] = str(scratch / "empty")
+    raw["profiles"]["tiny"]["instances"].update(public=["TestCase1_2"], generated={},
+                                                 reconstructed={"sizes": [150], "versions": [3]})
+    index = build(parse(raw, "tiny"))
+    assert [(e["label"], e["source"], e["origin"]) for e in index["instances"]] == [
+        ("T1-2", "public", "rebuilt"), ("T3-3", "reconstructed", None)]
+    assert load(index["instances"][0]["file"]) == dataset.rebuild("TestCase1_2")
+    assert load(index["instances"][1]["file"]).name == "TestCase3_3_reconstructed"
+
+
+def test_instances_stage_prefers_the_users_own_file(scratch):
+    from flyover.instances import load
+    from flyover.instances.generator import generate
+    from flyover.instances.matfile import save
+    from flyover.pipeline.stages.instances import build
+
+    own = scratch / "mine"
+    save(generate(50, 2, seed=7), own / "TestCase1_2.mat")
+    raw = copy.deepcopy(RAW)
+    raw["instances"]["public_dir"] = str(own)
+    raw["profiles"]["tiny"]["instances"].update(public=["TestCase1_2"], generated={})
+    index = build(parse(raw, "tiny"))
+    assert [(e["source"], e["origin"]) for e in index["instances"]] == [("public", str(own / "TestCase1_2.mat"))]
+    assert np.array_equal(load(index["instances"][0]["file"]).risk, generate(50, 2, seed=7).risk)
 
 
 def test_reference_stage_falls_back_to_supported_points_and_says_so(scratch):

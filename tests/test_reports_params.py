@@ -24,7 +24,9 @@ def test_quick_is_the_default_and_paper_is_the_papers_study():
     assert load(PARAMS).profile == "quick"
     paper = load(PARAMS, "paper")
     assert paper.tuning.trials == 100 and paper.evaluation.seeds >= 10
-    assert paper.instances.sizes == (50, 100, 150, 200, 250) and paper.instances.versions == (1, 2, 3, 4)
+    assert len(paper.instances.public) == 8 and not paper.instances.sizes
+    assert paper.instances.reconstructed_sizes == (150, 200, 250)
+    assert paper.instances.reconstructed_versions == (1, 2, 3, 4)
 
 
 def test_profile_sections_override_the_shared_ones_key_by_key():
@@ -54,6 +56,8 @@ def _broken(edit):
     (lambda r: r["profiles"]["quick"]["tuning"].update(evaluations=200), "tuning.evaluations: 200 do not cover"),
     (lambda r: r["profiles"]["quick"]["evaluation"].update(evaluations=50), "evaluation.evaluations: 50 do not cover"),
     (lambda r: r["profiles"]["quick"]["instances"]["generated"].update(sizes=[-50]), "sizes[0]"),
+    (lambda r: r["profiles"]["quick"]["instances"].update(reconstructed={"sizes": [100], "versions": [1]}),
+     "reconstructed: sizes must be among"),
     (lambda r: r.update(mode="both"), "mode: must be one of three, weighted"),
     (lambda r: r["tuning"].update(objectives=["hv", "speed"]), "tuning.objectives"),
 ])

@@ -43,20 +43,35 @@ def test_select_profile_rewrites_only_the_profile_line(tmp_path):
     assert file.read_text() == "# comment\nprofile: paper\nother: 1\n"
 
 
-def test_public_files_missing_are_reported_not_fatal(monkeypatch, tmp_path):
+def test_public_files_missing_are_rebuilt_or_reported_not_fatal(monkeypatch, tmp_path):
     import copy
 
     import yaml
 
     from flyover.pipeline.params import parse
+    from flyover.pipeline.plan import describe
 
     raw = yaml.safe_load((ROOT / "params.yaml").read_text())
     raw = copy.deepcopy(raw)
     raw["instances"]["public_dir"] = str(tmp_path / "nowhere")
+    params = parse(raw, "quick")
+    plan = make_plan(params)
+    assert not plan.missing_public
+    assert [(i.name, i.source, i.rebuilt) for i in plan.instances] == [
+        ("TestCase1_1", "public", True), ("gen50_v2", "generated", False)]
+    assert "rebuilt from the dataset's stream" in describe(params, plan)
+    raw["profiles"]["quick"]["instances"]["public"] = ["TestCase1_1", "MyCity"]
     plan = make_plan(parse(raw, "quick"))
-    assert plan.missing_public and all(i.source == "generated" for i in plan.instances)
-    if not plan.instances:
-        pytest.fail("the quick profile must still have its generated instance")
+    assert plan.missing_public == [str(tmp_path / "nowhere" / "MyCity.mat")]
+    assert [i.name for i in plan.instances] == ["TestCase1_1", "gen50_v2"]
+
+
+def test_paper_profile_plans_the_eight_published_files_and_twelve_reconstructed():
+    plan = make_plan(load(ROOT / "params.yaml", "paper"))
+    sources = [(i.group, i.source) for i in plan.instances]
+    assert len(sources) == 20
+    assert sources.count(("T1", "public")) == sources.count(("T2", "public")) == 4
+    assert all(sources.count((t, "reconstructed")) == 4 for t in ("T3", "T4", "T5"))
 
 
 def test_dry_study_with_a_profile_writes_nothing(tmp_path, monkeypatch, capsys):

@@ -16,6 +16,8 @@ from pathlib import Path
 import yaml
 
 from flyover.errors import InputError
+from flyover.instances.dataset import RECONSTRUCTED_SIZES
+from flyover.instances.generator import PAPER_VERSIONS
 from flyover.solvers.emo import ALGORITHMS, MODES, default_config  # the solvers' lists, used as they are
 from flyover.tuning.space import PARAMETERS as TUNED_PARAMETERS, check_ranges
 
@@ -34,6 +36,8 @@ class InstancesParams:
     sizes: tuple[int, ...]
     versions: tuple[int, ...]
     except_public: bool
+    reconstructed_sizes: tuple[int, ...] = ()     # T3-T5 rebuilt from the dataset's stream
+    reconstructed_versions: tuple[int, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -145,7 +149,8 @@ def _check_budgets(algorithms, tuning: TuningParams, evaluation: EvaluationParam
 
 
 def _instances(section: dict) -> InstancesParams:
-    _no_unknown(section, {"public_dir", "seed", "public", "generated", "except_public"}, "instances.")
+    _no_unknown(section, {"public_dir", "seed", "public", "generated", "except_public", "reconstructed"},
+                "instances.")
     generated = section.get("generated") or {}
     _require(isinstance(generated, dict), "instances.generated: must be {sizes: [...], versions: [...]}")
     _no_unknown(generated, {"sizes", "versions"}, "instances.generated.")
@@ -156,11 +161,27 @@ def _instances(section: dict) -> InstancesParams:
     versions = _int_list(generated.get("versions") or [], "instances.generated.versions", minimum=1)
     _require(bool(sizes) == bool(versions),
              "instances.generated: sizes and versions must both be given (or neither)")
-    _require(public or sizes, "instances: no public files and no generated sizes: nothing to study")
+    rebuilt_sizes, rebuilt_versions = _reconstructed(section.get("reconstructed") or {})
+    _require(public or sizes or rebuilt_sizes,
+             "instances: no public files and no generated sizes: nothing to study")
     return InstancesParams(public_dir=str(section.get("public_dir", "../shared/instances/public")),
                            seed=_integer(section.get("seed", 0), "instances.seed", minimum=0),
                            public=tuple(public), sizes=tuple(sizes), versions=tuple(versions),
-                           except_public=bool(section.get("except_public", False)))
+                           except_public=bool(section.get("except_public", False)),
+                           reconstructed_sizes=rebuilt_sizes, reconstructed_versions=rebuilt_versions)
+
+
+def _reconstructed(section) -> tuple[tuple[int, ...], tuple[int, ...]]:
+    _require(isinstance(section, dict), "instances.reconstructed: must be {sizes: [...], versions: [...]}")
+    _no_unknown(section, {"sizes", "versions"}, "instances.reconstructed.")
+    sizes = _int_list(section.get("sizes") or [], "instances.reconstructed.sizes", minimum=1)
+    versions = _int_list(section.get("versions") or [], "instances.reconstructed.versions", minimum=1)
+    _require(bool(sizes) == bool(versions),
+             "instances.reconstructed: sizes and versions must both be given (or neither)")
+    _require(set(sizes) <= set(RECONSTRUCTED_SIZES) and set(versions) <= set(PAPER_VERSIONS),
+             f"instances.reconstructed: sizes must be among {list(RECONSTRUCTED_SIZES)} and versions "
+             f"among {list(PAPER_VERSIONS)}")
+    return tuple(sizes), tuple(versions)
 
 
 def _reference(section: dict) -> ReferenceParams:

@@ -45,6 +45,7 @@ class PlannedInstance:
     size: int
     source: str
     group: str
+    rebuilt: bool = False  # a published file not in public_dir, rebuilt from the dataset's stream
 
 
 @dataclass(frozen=True)
@@ -64,6 +65,7 @@ class Plan:
 
 
 def planned_instances(params: StudyParams) -> tuple[list[PlannedInstance], list[str]]:
+    from flyover.instances.dataset import PUBLISHED, reconstructed_name
     from flyover.instances.generator import PAPER_SIZES
 
     p = params.instances
@@ -71,13 +73,19 @@ def planned_instances(params: StudyParams) -> tuple[list[PlannedInstance], list[
     for name in p.public:
         file = Path(p.public_dir) / f"{name}.mat"
         match = PUBLIC_NAME.match(name)
-        if not file.exists():
+        rebuilt = not file.exists()
+        if rebuilt and name not in PUBLISHED:
             missing.append(str(file))
             continue
-        size = 50 * int(match.group(1)) if match else _size_of(file)
+        size = PUBLISHED[name].size if rebuilt else 50 * int(match.group(1)) if match else _size_of(file)
         if match:
             taken.add((size, int(match.group(2))))
-        out.append(PlannedInstance(name, size, "public", _group(size, PAPER_SIZES)))
+        out.append(PlannedInstance(name, size, "public", _group(size, PAPER_SIZES), rebuilt))
+    for size in p.reconstructed_sizes:
+        for version in p.reconstructed_versions:
+            taken.add((size, version))
+            out.append(PlannedInstance(reconstructed_name(size, version), size, "reconstructed",
+                                       _group(size, PAPER_SIZES)))
     for size in p.sizes:
         for version in p.versions:
             if not (p.except_public and (size, version) in taken):
@@ -156,8 +164,13 @@ def describe(params: StudyParams, plan: Plan) -> str:
     t, e = params.tuning, params.evaluation
     lines = [f"profile {params.profile}: {len(plan.instances)} instances "
              f"({sum(i.source == 'public' for i in plan.instances)} public, "
+             f"{sum(i.source == 'reconstructed' for i in plan.instances)} reconstructed, "
              f"{sum(i.source == 'generated' for i in plan.instances)} generated), "
              f"{len(params.algorithms)} algorithms"]
+    rebuilt = [i.name for i in plan.instances if i.rebuilt]
+    if rebuilt:
+        lines.append(f"  rebuilt from the dataset's stream (not in {params.instances.public_dir}): "
+                     + ", ".join(rebuilt))
     lines += [f"  missing public file (skipped): {m}" for m in plan.missing_public]
     lines += [f"  reference fronts: {plan.exact_references} exact, "
               f"{len(plan.instances) - plan.exact_references} supported points  ~{hours(plan.seconds['reference'])}",

@@ -1,11 +1,13 @@
 """Pipeline stage ``instances``: the study's test cases in ``data/instances/``.
 
 Reads params.yaml's ``instances`` section (merged with the chosen profile's): the public files
-named there, copied from ``public_dir`` (relative to the repository; a missing file or folder is
-skipped with a message), and one generated instance per (size, version). With
+named there, copied from ``public_dir`` (relative to the repository) when it holds them, else
+rebuilt from the dataset's stream when they are published dataset files (``instances.dataset``;
+any other missing file is skipped with a message); the reconstructed T3-T5 files named by
+``reconstructed: {sizes, versions}``; and one generated instance per (size, version). With
 ``except_public: true`` a (size, version) whose public file was found is not generated again,
 so the paper profile's 20 slots T1-T5 x versions 1-4 are each filled once. Writes the ``.mat``
-files and ``index.json`` (name, file, Table I label, test case, source, seconds).
+files and ``index.json`` (name, file, Table I label, test case, source, origin, seconds).
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ from pathlib import Path
 
 from flyover.io import write_json
 from flyover.errors import InputError
+from flyover.instances import dataset
 from flyover.instances.generator import PAPER_SIZES, generate
 from flyover.instances.matfile import load, save
 from flyover.pipeline.params import StudyParams, run_stage
@@ -26,10 +29,12 @@ OUT = Path("data/instances")
 PUBLIC_NAME = re.compile(r"TestCase(\d+)_(\d+)$")
 
 
-def entry(name: str, file: Path, source: str, rows: int, version: int | None, seed=None) -> dict:
+def entry(name: str, file: Path, source: str, rows: int, version: int | None, seed=None, origin=None) -> dict:
+    """``source``: public, reconstructed or generated; ``origin``: where a public file came from
+    (copied from public_dir, or rebuilt from the dataset's stream)."""
     group, label = labels(rows, version, name)
     return {"name": name, "file": str(file), "label": label, "group": group, "source": source,
-            "size": rows, "version": version, "seed": seed}
+            "origin": origin, "size": rows, "version": version, "seed": seed}
 
 
 def labels(rows: int, version: int | None, name: str) -> tuple[str, str]:
@@ -42,17 +47,30 @@ def public_instances(params, out: Path) -> tuple[list[dict], list[str]]:
     folder = Path(params.public_dir)
     entries, skipped = [], []
     for name in params.public:
-        source = folder / f"{name}.mat"
-        if not source.exists():
+        source, target = folder / f"{name}.mat", out / f"{name}.mat"
+        if source.exists():
+            shutil.copyfile(source, target)
+            instance, origin = load(target), str(source)
+        elif name in dataset.PUBLISHED:
+            instance, origin = dataset.rebuild(name), "rebuilt"
+            save(instance, target)
+        else:
             skipped.append(f"public file {source} not found: skipped")
             continue
-        target = out / source.name
-        shutil.copyfile(source, target)
-        instance = load(target)
         match = PUBLIC_NAME.match(name)
         version = int(match.group(2)) if match else None
-        entries.append(entry(name, target, "public", instance.shape[0], version))
+        entries.append(entry(name, target, "public", instance.shape[0], version, origin=origin))
     return entries, skipped
+
+
+def reconstructed_instances(params, out: Path) -> list[dict]:
+    entries = []
+    for size in params.reconstructed_sizes:
+        for version in params.reconstructed_versions:
+            instance = dataset.reconstructed(size, version)
+            target = save(instance, out / f"{instance.name}.mat")
+            entries.append(entry(instance.name, target, "reconstructed", size, version, dataset.PLACEMENT_SEED))
+    return entries
 
 
 def generated_instances(params, out: Path, taken: set[tuple[int, int]]) -> list[dict]:
@@ -82,8 +100,9 @@ def build(params: StudyParams, out: Path = OUT) -> dict:
         shutil.rmtree(out)
     out.mkdir(parents=True)
     public, skipped = public_instances(params.instances, out)
-    taken = {(e["size"], e["version"]) for e in public}
-    entries = unique_labels(public + generated_instances(params.instances, out, taken))
+    reconstructed = reconstructed_instances(params.instances, out)
+    taken = {(e["size"], e["version"]) for e in public + reconstructed}
+    entries = unique_labels(public + reconstructed + generated_instances(params.instances, out, taken))
     if not entries:
         raise InputError("no instance to study: every public file is missing and no size is generated")
     index = {"instances": entries, "skipped": skipped, "seconds": time.perf_counter() - started}
@@ -96,7 +115,8 @@ def main(params: StudyParams, argv) -> None:
     for message in index["skipped"]:
         print(f"instances: {message}")
     for e in index["instances"]:
-        print(f"instances: {e['label']:>10}  {e['source']:<9} {e['file']}")
+        rebuilt = " (rebuilt from the dataset's stream)" if e["origin"] == "rebuilt" else ""
+        print(f"instances: {e['label']:>10}  {e['source']:<13} {e['file']}{rebuilt}")
 
 
 if __name__ == "__main__":

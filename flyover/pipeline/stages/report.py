@@ -94,8 +94,8 @@ def load_study(params: StudyParams) -> Study:
 
 
 def instance_rows(study: Study) -> list[InstanceRow]:
-    return [InstanceRow(i["name"], i["label"], i["group"], i["source"] == "generated")
-            for i in study.instances]
+    return [InstanceRow(i["name"], i["label"], i["group"], i["source"] == "generated",
+                        i["source"] == "reconstructed") for i in study.instances]
 
 
 # ---- scores -------------------------------------------------------------------------------------
