@@ -125,6 +125,8 @@ stages:
       - flyover/pipeline/stages/report.py
       - reports/scoring.py
       - reports/tables.py
+      - reports/paper.py
+      - reports/data/paper_table1.csv
       - reports/stats.py
       - reports/figures.py
       - reports/readme.py

@@ -10,6 +10,7 @@ from pathlib import Path
 import yaml
 
 from flyover.io import atomic_path
+from flyover.reports.paper import paper_tables
 from flyover.reports.tables import ALGORITHM_LABELS, table_one_markdown, table_two_markdown
 
 
@@ -65,6 +66,11 @@ def write_readme(path: Path, study, one, two, written: dict, machine: dict) -> P
              "space (½ length~ + ½ energy~, risk~), reference point 1.1. † generated look-alike instance; ‡ reconstructed "
              "from the dataset's own random stream (the file was never published; docs/instances.md).",
              "", table_one_markdown(one),
+             "## Table I beside the paper's", "",
+             "Each cell: ours | the paper's Table I (single runs; ours are medians over seeds), HV as a "
+             "percentage of the row's best; the best tuned and the best default algorithm per row; how "
+             "often tuned beats default; the spread of the values (out/table1_paper.{md,csv,tex}).", "",
+             paper_tables(one)[0],
              "## Table II — against the reference front", "",
              "HV as a percentage of the reference front's HV, and IGD+ to it, in the exact box (ideal to "
              "the exact front's nadir; payoff-table nadir where the reference is only the supported "

@@ -102,6 +102,7 @@ def test_dvc_repro_of_the_tiny_profile_writes_every_output(repo):
     markdown = (repo / "reports/out/table1.md").read_text().strip().splitlines()
     assert len(markdown) == 2 + len(names)
     assert r"\begin{tabular}" in (repo / "reports/out/table1.tex").read_text()
+    assert "ours" in (repo / "reports/out/table1_paper.md").read_text()  # beside the paper's (no shared row here)
 
     # Table II: against an exact reference no variant exceeds 100 %
     rows = list(csv.DictReader((repo / "reports/out/table2.csv").open()))

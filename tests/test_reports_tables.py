@@ -45,6 +45,15 @@ def test_table_one_formats():
     assert len(rows) == 12 and rows[0]["hv_percent_of_best"] == "100"
 
 
+def test_table_one_marks_reconstructed_rows_apart_from_generated_ones():
+    rows = [ROWS[0], InstanceRow("Gen2_4", "T3-4", "T3", False, reconstructed=True)]
+    table = table_one(rows, ALGORITHMS, _hv())
+    assert table_one_markdown(table).splitlines()[3].startswith("| T3-4‡ |")
+    assert r"T3-4$^\ddagger$ &" in table_one_latex(table) and r"\dagger" not in table_one_latex(table)
+    flags = [(r["label"], r["generated"], r["reconstructed"]) for r in csv.DictReader(io.StringIO(table_one_csv(table)))]
+    assert set(flags) == {("T1-1", "0", "0"), ("T3-4", "0", "1")}
+
+
 def test_table_one_row_with_no_hv_has_no_best():
     table = table_one(ROWS[:1], ALGORITHMS, {"TestCase1_1": {("spea2", "tuned"): [0.0]}})
     assert np.isnan(table.percent).all()

@@ -24,6 +24,7 @@ from flyover.reports import figures, scoring
 from flyover.reports.machine import machine_info
 from flyover.pipeline.params import StudyParams, run_stage
 from flyover.reports.readme import write_readme
+from flyover.reports.paper import paper_tables
 from flyover.reports.tables import (InstanceRow, table_one, table_one_csv, table_one_latex, table_one_markdown,
                             table_two, table_two_csv, table_two_latex, table_two_markdown)
 from flyover.solvers.exact.front import read_front
@@ -154,6 +155,7 @@ def write_tables(study: Study, scores: Scores):
     exact = {name: entry["exact"] for name, entry in study.reference.items()}
     two = table_two(rows, study.params.algorithms, scores.hv_percent, scores.igd_plus, exact)
     for stem, (md, tex, csv) in {"table1": (table_one_markdown(one), table_one_latex(one), table_one_csv(one)),
+                                 "table1_paper": paper_tables(one),
                                  "table2": (table_two_markdown(two), table_two_latex(two), table_two_csv(two))
                                  }.items():
         write_text(OUT / f"{stem}.md", md)

@@ -1,0 +1,92 @@
+"""The paper's Table I: the committed transcription against the paper's LaTeX, and the
+side-by-side comparison on a small synthetic table whose answers are counted by hand."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from flyover.reports.paper import PAPER_TABLE, compare, comparison_csv, comparison_latex, comparison_markdown, \
+    read_paper_table
+from flyover.reports.tables import InstanceRow, TableI
+from tests.conftest import SHARED
+
+PAPER_TEX = SHARED / "paper" / "golabi2021-bypassing-or-flying-above.tex"
+ALGORITHMS = ("spea2", "nsga2", "nsga3")
+COLUMNS = [(a, v) for v in ("tuned", "default") for a in ALGORITHMS]
+
+
+def latex_table_one(tex: str) -> dict[str, list[float]]:
+    """Rows ``T<t>-<v> & x\\% & ... \\\\`` of the table labelled Tab:table1."""
+    end = tex.index(r"\label{Tab:table1}")
+    begin = tex.rindex(r"\begin{tabular}", 0, end)
+    rows = {}
+    for label, cells in re.findall(r"^\s*(T\d-\d)\s*&(.*?)\\\\", tex[begin:end], re.M):
+        rows[label] = [float(c.strip().replace(r"\%", "")) for c in cells.split("&")]
+    return rows
+
+
+def test_transcription_matches_the_papers_latex():
+    if not PAPER_TEX.exists():
+        pytest.skip(f"the paper's LaTeX {PAPER_TEX} is not available")
+    from_tex = latex_table_one(PAPER_TEX.read_text())
+    table = read_paper_table()
+    assert len(from_tex) == 20 and table.labels == list(from_tex)
+    assert table.columns == COLUMNS
+    np.testing.assert_array_equal(table.percent, np.array(list(from_tex.values())))
+
+
+def test_transcription_names_its_source_and_is_well_formed():
+    text = PAPER_TABLE.read_text()
+    assert "Source:" in text and "Table I" in text
+    table = read_paper_table()
+    assert table.percent.shape == (20, 6)
+    assert table.labels == [f"T{t}-{v}" for t in range(1, 6) for v in range(1, 5)]
+    assert np.all(np.isclose(table.percent.max(axis=1), 100.0))  # each row's best is 100 %
+
+
+def synthetic(tmp_path: Path):
+    """Three of our rows (one not in the paper's table) and a paper table of two rows."""
+    paper_file = tmp_path / "paper.csv"
+    paper_file.write_text("# Source: a test\nlabel," + ",".join(f"{a}_{v}" for a, v in COLUMNS) + "\n"
+                          "T1-1,100,90,100,80,95,70\n"
+                          "T3-2,99,100,98,97,96,100\n")
+    rows = [InstanceRow("TestCase1_1", "T1-1", "T1", False),
+            InstanceRow("gen12_v1", "12x12-1", "12x12", True),
+            InstanceRow("TestCase3_2_reconstructed", "T3-2", "T3", False, reconstructed=True)]
+    percent = np.array([[90.0, 100.0, 80.0, 95.0, 85.0, np.nan],
+                        [1, 2, 3, 4, 5, 6],
+                        [100.0, 97.0, 99.0, 99.5, 60.0, 66.0]])
+    ours = TableI(rows, COLUMNS, percent, percent.copy(), np.full(percent.shape, 3))
+    return compare(ours, read_paper_table(paper_file))
+
+
+def test_comparison_counts_winners_and_tuned_against_default(tmp_path):
+    c = synthetic(tmp_path)
+    assert [r.label for r in c.rows] == ["T1-1", "T3-2"]  # rows in both only
+    assert c.ours.winners["tuned"] == [("nsga2",), ("spea2",)]
+    assert c.paper.winners["tuned"] == [("spea2", "nsga3"), ("nsga2",)]  # a tie shares the win
+    assert c.ours.winners["default"] == [("spea2",), ("spea2",)]
+    assert c.paper.winners["default"] == [("nsga2",), ("nsga3",)]
+    # ours: T1-1 90>95 no, 100>85 yes, nsga3 default missing; T3-2 100>99.5, 97>60, 99>66
+    assert (c.ours.tuned_beats_default, c.ours.pairs) == (4, 5)
+    # paper: T1-1 100>80, 90>95 no, 100>70; T3-2 99>97, 100>96, 98>100 no
+    assert (c.paper.tuned_beats_default, c.paper.pairs) == (4, 6)
+    assert c.ours.spread == (60.0, 100.0) and c.paper.spread == (70.0, 100.0)
+    assert c.winners_agree("tuned") == 0 and c.winners_agree("default") == 0
+
+
+def test_comparison_formats_show_both_sides_and_the_marks(tmp_path):
+    c = synthetic(tmp_path)
+    md = comparison_markdown(c)
+    assert "| T1-1 | 90.00 \\| 100.00 |" in md and "T3-2‡" in md and "—" in md
+    assert "NSGA-II \\| SPEA-II/NSGA-III" in md
+    assert "tuned beats default in 4 of 5" in md and "from 60.00 % to 100.00 %" in md
+    tex = comparison_latex(c)
+    assert r"T3-2$^\ddagger$" in tex and tex.count(r"\hline") == 4  # a rule between T1 and T3
+    lines = comparison_csv(c).splitlines()
+    assert len(lines) == 1 + 2 * 6
+    assert lines[1].startswith("TestCase1_1,T1-1,0,0,spea2,tuned,90,100,0,1")
