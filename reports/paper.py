@@ -2,8 +2,9 @@
 
 The paper's Table I (``data/paper_table1.csv``, transcribed from the paper's LaTeX source) gives,
 per instance T1-1 .. T5-4, each variant's HV as a percentage of the best of the six; ours is the
-same quantity on medians over seeds (``reports.tables.table_one``). Only rows present in both
-and the paper's six columns are compared.
+same quantity on medians over seeds (``reports.tables.table_one``). Only the paper's instances
+are compared — our rows whose label is in the paper's table, published or reconstructed (a
+generated look-alike labelled T1-2 is not the paper's T1-2) — and only the paper's six columns.
 """
 
 from __future__ import annotations
@@ -70,7 +71,7 @@ class Comparison:
 def compare(ours: TableI, paper: PaperTable) -> Comparison:
     shared_columns = [c for c in paper.columns if c in ours.columns]
     index = {label: i for i, label in enumerate(paper.labels)}
-    rows = [(i, row) for i, row in enumerate(ours.rows) if row.label in index]
+    rows = [(i, row) for i, row in enumerate(ours.rows) if row.label in index and not row.generated]
     our_cols = [ours.columns.index(c) for c in shared_columns]
     paper_cols = [paper.columns.index(c) for c in shared_columns]
     ours_percent = ours.percent[np.ix_([i for i, _ in rows], our_cols)] if rows else np.zeros((0, len(our_cols)))

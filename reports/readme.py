@@ -67,9 +67,10 @@ def write_readme(path: Path, study, one, two, written: dict, machine: dict) -> P
              "from the dataset's own random stream (the file was never published; docs/instances.md).",
              "", table_one_markdown(one),
              "## Table I beside the paper's", "",
-             "Each cell: ours | the paper's Table I (single runs; ours are medians over seeds), HV as a "
-             "percentage of the row's best; the best tuned and the best default algorithm per row; how "
-             "often tuned beats default; the spread of the values (out/table1_paper.{md,csv,tex}).", "",
+             "The paper's instances only (published and reconstructed; generated look-alikes are left "
+             "out). Each cell: ours | the paper's Table I (single runs; ours are medians over seeds), HV "
+             "as a percentage of the row's best; the best tuned and the best default algorithm per row; "
+             "how often tuned beats default; the spread of the values (out/table1_paper.{md,csv,tex}).", "",
              paper_tables(one)[0],
              "## Table II — against the reference front", "",
              "HV as a percentage of the reference front's HV, and IGD+ to it, in the exact box (ideal to "

@@ -49,13 +49,15 @@ def test_transcription_names_its_source_and_is_well_formed():
 
 
 def synthetic(tmp_path: Path):
-    """Three of our rows (one not in the paper's table) and a paper table of two rows."""
+    """Three of our rows (one a generated look-alike, so not the paper's instance) and a paper
+    table of three rows."""
     paper_file = tmp_path / "paper.csv"
     paper_file.write_text("# Source: a test\nlabel," + ",".join(f"{a}_{v}" for a, v in COLUMNS) + "\n"
                           "T1-1,100,90,100,80,95,70\n"
+                          "T2-3,100,100,100,100,100,100\n"
                           "T3-2,99,100,98,97,96,100\n")
     rows = [InstanceRow("TestCase1_1", "T1-1", "T1", False),
-            InstanceRow("gen12_v1", "12x12-1", "12x12", True),
+            InstanceRow("gen100_v3", "T2-3", "T2", True),
             InstanceRow("TestCase3_2_reconstructed", "T3-2", "T3", False, reconstructed=True)]
     percent = np.array([[90.0, 100.0, 80.0, 95.0, 85.0, np.nan],
                         [1, 2, 3, 4, 5, 6],
@@ -66,7 +68,7 @@ def synthetic(tmp_path: Path):
 
 def test_comparison_counts_winners_and_tuned_against_default(tmp_path):
     c = synthetic(tmp_path)
-    assert [r.label for r in c.rows] == ["T1-1", "T3-2"]  # rows in both only
+    assert [r.label for r in c.rows] == ["T1-1", "T3-2"]  # the paper's instances only
     assert c.ours.winners["tuned"] == [("nsga2",), ("spea2",)]
     assert c.paper.winners["tuned"] == [("spea2", "nsga3"), ("nsga2",)]  # a tie shares the win
     assert c.ours.winners["default"] == [("spea2",), ("spea2",)]
