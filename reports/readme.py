@@ -63,8 +63,9 @@ def write_readme(path: Path, study, one, two, written: dict, machine: dict) -> P
              f"Median over {seeds} seeds of each variant's hypervolume, as a percentage of the best median "
              "on the instance (the best is 100 %). Study box (SPEC §7: ideal point to the worst value of "
              "each objective over every run compared and the reference front), paper's two-objective "
-             "space (½ length~ + ½ energy~, risk~), reference point 1.1. † generated look-alike instance; ‡ reconstructed "
-             "from the dataset's own random stream (the file was never published; docs/instances.md).",
+             "space (½ length~ + ½ energy~, risk~), reference point 1.1. † generated look-alike instance; "
+             "‡ reconstructed from the dataset's own random stream (the file was never published; "
+             "docs/instances.md).",
              "", table_one_markdown(one),
              "## Table I beside the paper's", "",
              "The paper's instances only (published and reconstructed; generated look-alikes are left "

@@ -50,7 +50,8 @@ def test_table_one_marks_reconstructed_rows_apart_from_generated_ones():
     table = table_one(rows, ALGORITHMS, _hv())
     assert table_one_markdown(table).splitlines()[3].startswith("| T3-4‡ |")
     assert r"T3-4$^\ddagger$ &" in table_one_latex(table) and r"\dagger" not in table_one_latex(table)
-    flags = [(r["label"], r["generated"], r["reconstructed"]) for r in csv.DictReader(io.StringIO(table_one_csv(table)))]
+    csv_rows = csv.DictReader(io.StringIO(table_one_csv(table)))
+    flags = [(r["label"], r["generated"], r["reconstructed"]) for r in csv_rows]
     assert set(flags) == {("T1-1", "0", "0"), ("T3-4", "0", "1")}
 
 
