@@ -3,15 +3,16 @@
 from __future__ import annotations
 
 import json
+from functools import partial
 from pathlib import Path
 
-from flyover.io import atomic_path
 from flyover.errors import InputError
 from flyover.instances.constants import DEFAULT
 from flyover.instances.generator import MAX_RISK_VALUES, MAX_SIDE, PAPER_LEVELS, PAPER_SIZES, SOURCES, generate
 from flyover.instances.matfile import load, save
 from flyover.instances.published import SOURCE as PUBLISHED_SOURCE
 from flyover.instances.stats import as_dict, instance_stats
+from flyover.io import atomic_path
 
 FIGURE_SUFFIXES = (".png", ".pdf", ".svg")
 
@@ -95,7 +96,7 @@ def run_dataset(args):
         raise InputError("is not a folder", str(out))
     for name in dataset.dataset(args.with_reconstructed):
         target = out / f"{name}.mat"
-        _write(target, lambda: dataset.write(out, [name]))
+        _write(target, partial(dataset.write, out, [name]))
         print(f"wrote {target}")
 
 
@@ -148,8 +149,8 @@ def _register_show(commands):
 
 
 def run_show(args):
+    from flyover.instances.paths import read_paths
     from flyover.instances.show import save_figure  # matplotlib only when drawing
-    from flyover.solvers.paths import read_paths
 
     out = Path(args.out)
     if out.suffix.lower() not in FIGURE_SUFFIXES:

@@ -12,7 +12,7 @@ import numpy as np
 
 from flyover.instances.constants import DEFAULT, Constants
 from flyover.instances.model import MOVES, Instance
-from flyover.solvers.paths import Path, flatten
+from flyover.instances.paths import FlightPath, flatten
 
 OBJECTIVES = ("length", "energy", "risk")
 CHUNK_CELLS = 1 << 16  # evaluate_flat works on batches of about this many cells at a time
@@ -72,7 +72,7 @@ class Objectives:
         return out
 
     def evaluate_flat(self, cells, levels, offsets) -> np.ndarray:
-        """Objectives of paths stored flat (see :func:`solvers.paths.flatten`): (paths, 3)."""
+        """Objectives of paths stored flat (see :func:`flyover.instances.paths.flatten`): (paths, 3)."""
         if len(cells) <= CHUNK_CELLS:
             return self._evaluate_batch(cells, levels, offsets)
         # large batches a few paths at a time: whole-batch temporaries make numpy memory-bound
@@ -80,7 +80,8 @@ class Objectives:
         cuts = np.searchsorted(offsets, np.arange(CHUNK_CELLS, len(cells), CHUNK_CELLS))
         bounds = np.unique(np.concatenate([[0], np.clip(cuts, 1, len(offsets) - 1), [len(offsets) - 1]]))
         return np.concatenate([
-            self._evaluate_batch(cells[offsets[a]:offsets[b]], levels[offsets[a]:offsets[b]], offsets[a:b + 1] - offsets[a])
+            self._evaluate_batch(cells[offsets[a]:offsets[b]], levels[offsets[a]:offsets[b]],
+                                 offsets[a:b + 1] - offsets[a])
             for a, b in zip(bounds[:-1], bounds[1:])])
 
     def _evaluate_batch(self, cells, levels, offsets) -> np.ndarray:
@@ -94,18 +95,18 @@ class Objectives:
 
     def evaluate(self, paths) -> np.ndarray:
         """Objectives (length, energy, risk) of each path: (paths, 3)."""
-        if isinstance(paths, Path):
+        if isinstance(paths, FlightPath):
             return self.evaluate([paths])[0]
         return self.evaluate_flat(*flatten(paths))
 
 
 # -- feasibility ----------------------------------------------------------------------------
 
-def violations(instance: Instance, path: Path) -> list[str]:
+def violations(instance: Instance, path: FlightPath) -> list[str]:
     """Every way the path breaks SPEC §2, as readable sentences with 1-based numbers."""
     out: list[str] = []
     cells, levels = path.cells, path.levels
-    rc = lambda c: "(%d, %d)" % tuple(int(v) + 1 for v in instance.row_col(c))  # noqa: E731
+    rc = lambda c: "({}, {})".format(*(int(v) + 1 for v in instance.row_col(c)))  # noqa: E731
     if len(cells) != len(levels):
         return [f"{len(cells)} cells but {len(levels)} levels"]
     if len(cells) < 2:

@@ -11,8 +11,7 @@ import pytest
 
 from flyover.instances import dataset, load
 from flyover.instances.constants import DEFAULT, air_density_ratio
-from flyover.instances.generator import (DATASET_MODEL, DATASET_START_CORNER, PAPER_VERSIONS, edge_band,
-                                         generate)
+from flyover.instances.generator import DATASET_MODEL, DATASET_START_CORNER, PAPER_VERSIONS, edge_band, generate
 from flyover.instances.matfile import save
 from flyover.instances.published import PUBLISHED
 from tests.conftest import public_file

@@ -9,8 +9,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from flyover.reports.paper import PAPER_TABLE, compare, comparison_csv, comparison_latex, comparison_markdown, \
-    read_paper_table
+from flyover.reports.paper import (
+    PAPER_TABLE,
+    compare,
+    comparison_csv,
+    comparison_latex,
+    comparison_markdown,
+    read_paper_table,
+)
 from flyover.reports.tables import InstanceRow, TableI
 from tests.conftest import SHARED
 

@@ -2,8 +2,6 @@
 
 from pathlib import Path
 
-import pytest
-
 from flyover.pipeline.cli import select_profile
 from flyover.pipeline.params import load
 from flyover.pipeline.plan import make_plan
