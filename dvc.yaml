@@ -11,6 +11,8 @@ stages:
     deps:
       - flyover/pipeline/stages/instances.py
       - instances/generator.py
+      - instances/dataset.py
+      - instances/published.py
       - instances/matfile.py
       - instances/model.py
       - instances/constants.py
@@ -130,6 +132,8 @@ stages:
       - flyover/pipeline/study.py
       - reports/scoring.py
       - reports/tables.py
+      - reports/paper.py
+      - reports/data/paper_table1.csv
       - reports/stats.py
       - reports/figures.py
       - reports/readme.py

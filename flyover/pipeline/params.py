@@ -13,7 +13,8 @@ import time
 from dataclasses import dataclass
 
 from flyover.errors import InputError
-from flyover.instances.generator import check_generate
+from flyover.instances.dataset import RECONSTRUCTED_SIZES
+from flyover.instances.generator import PAPER_VERSIONS, check_generate
 from flyover.paramsfile import SECTIONS, merged_sections, read_yaml  # noqa: F401 (SECTIONS: re-exported)
 from flyover.solvers.emo.table import ALGORITHMS, MODES, TABLE  # the algorithm table, used as it is
 from flyover.tuning.space import PARAMETERS as TUNED_PARAMETERS
@@ -33,6 +34,8 @@ class InstancesParams:
     sizes: tuple[int, ...]
     versions: tuple[int, ...]
     except_public: bool
+    reconstructed_sizes: tuple[int, ...] = ()     # T3-T5 rebuilt from the dataset's stream
+    reconstructed_versions: tuple[int, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -129,7 +132,8 @@ def _check_budgets(algorithms, tuning: TuningParams, evaluation: EvaluationParam
 
 
 def _instances(section: dict) -> InstancesParams:
-    _no_unknown(section, {"public_dir", "seed", "public", "generated", "except_public"}, "instances.")
+    _no_unknown(section, {"public_dir", "seed", "public", "generated", "except_public", "reconstructed"},
+                "instances.")
     generated = section.get("generated") or {}
     _require(isinstance(generated, dict), "instances.generated: must be {sizes: [...], versions: [...]}")
     _no_unknown(generated, {"sizes", "versions"}, "instances.generated.")
@@ -140,7 +144,9 @@ def _instances(section: dict) -> InstancesParams:
     versions = _int_list(generated.get("versions") or [], "instances.generated.versions", minimum=1)
     _require(bool(sizes) == bool(versions),
              "instances.generated: sizes and versions must both be given (or neither)")
-    _require(public or sizes, "instances: no public files and no generated sizes: nothing to study")
+    rebuilt_sizes, rebuilt_versions = _reconstructed(section.get("reconstructed") or {})
+    _require(public or sizes or rebuilt_sizes,
+             "instances: no public files and no generated sizes: nothing to study")
     seed = _integer(section.get("seed", 0), "instances.seed", minimum=0)
     for size in sizes:  # the generator's own check, before the stage writes any instance
         for version in versions:
@@ -150,7 +156,20 @@ def _instances(section: dict) -> InstancesParams:
                                             "instances.public_dir"),
                            seed=seed,
                            public=tuple(public), sizes=tuple(sizes), versions=tuple(versions),
-                           except_public=_flag(section.get("except_public", False), "instances.except_public"))
+                           except_public=_flag(section.get("except_public", False), "instances.except_public"),
+                           reconstructed_sizes=rebuilt_sizes, reconstructed_versions=rebuilt_versions)
+
+def _reconstructed(section) -> tuple[tuple[int, ...], tuple[int, ...]]:
+    _require(isinstance(section, dict), "instances.reconstructed: must be {sizes: [...], versions: [...]}")
+    _no_unknown(section, {"sizes", "versions"}, "instances.reconstructed.")
+    sizes = _int_list(section.get("sizes") or [], "instances.reconstructed.sizes", minimum=1)
+    versions = _int_list(section.get("versions") or [], "instances.reconstructed.versions", minimum=1)
+    _require(bool(sizes) == bool(versions),
+             "instances.reconstructed: sizes and versions must both be given (or neither)")
+    _require(set(sizes) <= set(RECONSTRUCTED_SIZES) and set(versions) <= set(PAPER_VERSIONS),
+             f"instances.reconstructed: sizes must be among {list(RECONSTRUCTED_SIZES)} and versions "
+             f"among {list(PAPER_VERSIONS)}")
+    return tuple(sizes), tuple(versions)
 
 
 def _reference(section: dict) -> ReferenceParams:
