@@ -52,6 +52,7 @@ stages:
       params:
         - profile
         - mode
+        - operators
         - tuning
         - profiles.${profile}.tuning
       deps:
@@ -84,6 +85,7 @@ stages:
       params:
         - profile
         - mode
+        - operators
         - evaluation
         - profiles.${profile}.evaluation
       deps:
@@ -91,6 +93,7 @@ stages:
         - data/reference
         - data/tuning/${item}
         - flyover/pipeline/stages/evaluate.py
+        - reports/variants.py
         - solvers/emo
         - solvers/exact
         - solvers/indicators.py
@@ -119,6 +122,7 @@ stages:
     params:
       - profile
       - algorithms
+      - operators
       - mode
       - report
       - profiles.${profile}
@@ -138,6 +142,7 @@ stages:
       - reports/figures.py
       - reports/readme.py
       - reports/machine.py
+      - reports/variants.py
       - flyover/pipeline/params.py
       - flyover/pipeline/layout.py
       - solvers/indicators.py
@@ -152,13 +157,15 @@ stages:
     metrics:
       - reports/metrics.json
 
-# `dvc plots show`: median study-box HV over instances and seeds, per algorithm and variant
-# (add a new algorithm's two columns here).
+# `dvc plots show`: median study-box HV over instances and seeds, per algorithm and variant (add a
+# new algorithm's columns here). The file also holds each column's median CPU seconds (NAME_cpu);
+# the report's convergence_cpu figure draws HV against them.
 plots:
   - HV convergence (study box, 2-D, median over instances and seeds):
       x: evaluations
       y:
-        reports/plots/convergence.csv: [spea2_tuned, spea2_default, nsga2_tuned, nsga2_default,
-                                        nsga3_tuned, nsga3_default]
+        reports/plots/convergence.csv: [spea2_tuned, spea2_default, spea2_flyover_tuned, spea2_flyover_default,
+                                        nsga2_tuned, nsga2_default, nsga2_flyover_tuned, nsga2_flyover_default,
+                                        nsga3_tuned, nsga3_default, nsga3_flyover_tuned, nsga3_flyover_default]
       x_label: function evaluations
       y_label: HV (study box)

@@ -16,7 +16,7 @@ import yaml
 from flyover.errors import InputError
 
 SECTIONS = ("instances", "reference", "tuning", "evaluation", "report")
-TOP_KEYS = ("profile", "algorithms", "mode", "profiles", *SECTIONS)
+TOP_KEYS = ("profile", "algorithms", "operators", "mode", "profiles", *SECTIONS)
 DEFAULT_PROFILE = "quick"
 
 

@@ -1,7 +1,8 @@
 """The report's figures (seaborn/matplotlib), each saved as PNG and PDF.
 
 Every function takes plain arrays or a tidy DataFrame, so it can be drawn from stored fronts
-without rerunning anything. Colours follow the paper: tuned blue, default red. Importing this
+without rerunning anything. Colours follow the paper: tuned blue, default red (the flyover
+operators: tuned green, default orange). Importing this
 module selects no matplotlib backend; the report stage, which only writes files, selects Agg.
 """
 
@@ -15,9 +16,10 @@ import pandas as pd
 import seaborn as sns
 
 from flyover.io import atomic_path
-from flyover.reports.tables import ALGORITHM_LABELS
+from flyover.reports.tables import ALGORITHM_LABELS, VARIANT_LABELS
 
-PALETTE = {"tuned": "tab:blue", "default": "tab:red"}
+PALETTE = {"tuned": "tab:blue", "default": "tab:red", "flyover_tuned": "tab:green", "flyover_default": "tab:orange"}
+SIZES = {"default": 30, "tuned": 10, "flyover_default": 22, "flyover_tuned": 8}  # the paper's tuned on top
 FORMATS = ("png", "pdf")
 
 
@@ -48,9 +50,11 @@ def fronts_figure(algorithms, points: dict, reference, title: str):
             ax.plot(reference[:, 0], reference[:, 1], "-", color="0.25", lw=1, drawstyle="steps-post",
                     label="reference front", zorder=1)
             ax.scatter(reference[:, 0], reference[:, 1], s=6, color="0.25", zorder=1)
-        for variant, size in (("default", 30), ("tuned", 10)):  # tuned drawn smaller, on top
-            F = np.asarray(points.get((algorithm, variant), np.zeros((0, 2))), dtype=float).reshape(-1, 2)
-            ax.scatter(F[:, 0], F[:, 1], s=size, color=PALETTE[variant], alpha=0.85, label=variant, zorder=2)
+        drawn = sorted({v for a, v in points if a == algorithm}, key=lambda v: -SIZES.get(v, 10))
+        for variant in drawn:  # larger markers first, smaller on top
+            F = np.asarray(points[(algorithm, variant)], dtype=float).reshape(-1, 2)
+            ax.scatter(F[:, 0], F[:, 1], s=SIZES.get(variant, 10), color=PALETTE.get(variant), alpha=0.85,
+                       label=VARIANT_LABELS.get(variant, variant), zorder=2)
         ax.set_title(ALGORITHM_LABELS.get(algorithm, algorithm))
         ax.set_xlabel("combined length/energy (study box)")
     axes[0, 0].set_ylabel("risk (study box)")
@@ -67,17 +71,24 @@ def _sorted(F: np.ndarray) -> np.ndarray:
 
 # ---- HV convergence -----------------------------------------------------------------------------
 
-def convergence_figure(curves: pd.DataFrame, algorithms):
-    """``curves``: columns test_case, algorithm, variant, evaluations, hv (one row per run and
-    grid point). Median over runs with the interquartile band."""
+X_LABELS = {"evaluations": "function evaluations", "cpu_seconds": "CPU seconds of the run"}
+
+
+def convergence_figure(curves: pd.DataFrame, algorithms, x: str = "evaluations"):
+    """``curves``: columns test_case, algorithm, variant, evaluations, cpu_seconds, hv (one row per
+    run and grid point). Median over runs with the interquartile band, against ``x``
+    (``evaluations``, or ``cpu_seconds``: the median CPU time at each grid point)."""
     sns.set_theme(style="whitegrid", context="paper")
     data = curves.assign(algorithm=curves["algorithm"].map(lambda a: ALGORITHM_LABELS.get(a, a)))
-    grid = sns.relplot(data=data, x="evaluations", y="hv", hue="variant", palette=PALETTE,
+    if x != "evaluations":  # runs reach a grid point at different times: the median time of each point
+        keys = ["test_case", "algorithm", "variant", "evaluations"]
+        data = data.assign(**{x: data.groupby(keys)[x].transform("median")})
+    grid = sns.relplot(data=data, x=x, y="hv", hue="variant", palette=PALETTE,
                        row="test_case", col="algorithm",
                        col_order=[ALGORITHM_LABELS.get(a, a) for a in algorithms],
                        kind="line", estimator=np.median, errorbar=("pi", 50),
                        height=2.8, aspect=1.25, facet_kws={"sharey": "row"})
-    grid.set_axis_labels("function evaluations", "HV (study box, 2-D)")
+    grid.set_axis_labels(X_LABELS.get(x, x), "HV (study box, 2-D)")
     grid.set_titles("{row_name} · {col_name}")
     return grid.figure
 

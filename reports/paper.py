@@ -74,11 +74,21 @@ def compare(ours: TableI, paper: PaperTable) -> Comparison:
     rows = [(i, row) for i, row in enumerate(ours.rows) if row.label in index and not row.generated]
     our_cols = [ours.columns.index(c) for c in shared_columns]
     paper_cols = [paper.columns.index(c) for c in shared_columns]
-    ours_percent = ours.percent[np.ix_([i for i, _ in rows], our_cols)] if rows else np.zeros((0, len(our_cols)))
+    ours_percent = _of_best(ours.median_hv[np.ix_([i for i, _ in rows], our_cols)]) if rows \
+        else np.zeros((0, len(our_cols)))
     paper_percent = paper.percent[np.ix_([index[r.label] for _, r in rows], paper_cols)] if rows \
         else np.zeros((0, len(paper_cols)))
     return Comparison([r for _, r in rows], shared_columns, _side(ours_percent, shared_columns),
                       _side(paper_percent, shared_columns))
+
+
+def _of_best(medians: np.ndarray) -> np.ndarray:
+    """Each row's medians as a percentage of its best over the paper's columns only (our Table I
+    may hold more columns, e.g. another operator set, whose best would shift the percentages)."""
+    finite = np.where(np.isfinite(medians), medians, -np.inf)
+    best = np.max(finite, axis=1, keepdims=True) if medians.size else np.zeros((len(medians), 1))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(best > 0, 100.0 * medians / best, np.nan)
 
 
 def _side(percent: np.ndarray, columns) -> Side:

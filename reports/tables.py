@@ -12,12 +12,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from flyover.reports import variants as variant_names
 from flyover.reports.stats import Comparison, Summary, compare_all, summary
 from flyover.solvers.emo.table import LABELS
 
 ALGORITHM_LABELS = LABELS  # from the algorithm table
-VARIANTS = ("tuned", "default")
-VARIANT_LABELS = {"tuned": "tuned", "default": "default"}
+VARIANTS = ("tuned", "default")  # the paper's six columns: each algorithm tuned, then default
+VARIANT_LABELS = variant_names.LABELS
+BLOCK_LABELS = {"tuned": "Algorithms + tuning", "default": "Algorithms (default)"}
 
 
 @dataclass(frozen=True)
@@ -40,9 +42,10 @@ class TableI:
     runs: np.ndarray                 # (rows, columns): seeds that finished
 
 
-def table_one(rows: list[InstanceRow], algorithms, hv: dict) -> TableI:
-    """``hv[instance][(algorithm, variant)]`` = HV per seed (study box, two-objective space)."""
-    columns = [(a, v) for v in VARIANTS for a in algorithms]
+def table_one(rows: list[InstanceRow], algorithms, hv: dict, variants=VARIANTS) -> TableI:
+    """``hv[instance][(algorithm, variant)]`` = HV per seed (study box, two-objective space); one
+    block of columns per variant, in the order of ``variants``."""
+    columns = [(a, v) for v in variants for a in algorithms]
     medians = np.full((len(rows), len(columns)), np.nan)
     runs = np.zeros_like(medians, dtype=int)
     for i, row in enumerate(rows):
@@ -69,12 +72,11 @@ def table_one_markdown(table: TableI) -> str:
 
 
 def table_one_latex(table: TableI) -> str:
-    tuned = [a for a, v in table.columns if v == "tuned"]
-    default = [a for a, v in table.columns if v == "default"]
+    blocks = list(dict.fromkeys(v for _, v in table.columns))
     spec = "c " * (1 + len(table.columns))
     out = [r"\begin{tabular}{" + spec.strip() + "}", r"\hline",
-           rf"& \multicolumn{{{len(tuned)}}}{{c}}{{Algorithms + tuning}} "
-           rf"& \multicolumn{{{len(default)}}}{{c}}{{Algorithms (default)}} \\",
+           "".join(rf"& \multicolumn{{{sum(v == b for _, v in table.columns)}}}{{c}}{{{_block_label(b)}}} "
+                   for b in blocks) + r"\\",
            rf"\cline{{2-{1 + len(table.columns)}}}",
            "Dataset & " + " & ".join(ALGORITHM_LABELS[a] for a, _ in table.columns) + r" \\",
            r"\hline"]
@@ -88,6 +90,13 @@ def table_one_latex(table: TableI) -> str:
         out.append(" & ".join([label] + cells) + r" \\")
     out += [r"\hline", r"\end{tabular}"]
     return "\n".join(out) + "\n"
+
+
+def _block_label(variant: str) -> str:
+    if variant in BLOCK_LABELS:
+        return BLOCK_LABELS[variant]
+    operators, kind = variant_names.operators_of(variant), variant_names.kind_of(variant)
+    return f"{operators.capitalize()} operators" + (" + tuning" if kind == "tuned" else " (default)")
 
 
 def table_one_csv(table: TableI) -> str:
@@ -114,28 +123,31 @@ class TableIIRow:
     igd_plus: dict[str, Summary]       # variant -> IGD+ to the reference front
     hv_test: Comparison                # tuned vs default on HV %, Holm over the table
     igd_test: Comparison               # tuned vs default on IGD+ (smaller is better)
+    operators: str = "paper"           # the operator set of the row's two variants
 
 
 def table_two(rows: list[InstanceRow], algorithms, hv_percent: dict, igd_plus: dict,
-              exact: dict) -> list[TableIIRow]:
+              exact: dict, operator_sets=("paper",)) -> list[TableIIRow]:
     """``hv_percent[instance][(algorithm, variant)]`` and ``igd_plus[...]`` per seed (exact box,
-    three objectives); ``exact[instance]`` says whether the reference front is exact."""
-    keys = [(row, a) for row in rows for a in algorithms]
+    three objectives); ``exact[instance]`` says whether the reference front is exact. One row per
+    instance, algorithm and operator set (its tuned and default variants, reports.variants)."""
+    keys = [(row, a, o) for row in rows for a in algorithms for o in operator_sets]
 
-    def samples(values, row, algorithm):
+    def samples(values, row, algorithm, operators):
         by = values.get(row.instance, {})
-        return by.get((algorithm, "tuned"), []), by.get((algorithm, "default"), [])
+        return tuple(by.get((algorithm, variant_names.variant(operators, kind)), [])
+                     for kind in variant_names.KINDS)
 
-    hv_tests = compare_all([samples(hv_percent, r, a) for r, a in keys], larger_is_better=True)
-    igd_tests = compare_all([samples(igd_plus, r, a) for r, a in keys], larger_is_better=False)
+    hv_tests = compare_all([samples(hv_percent, *k) for k in keys], larger_is_better=True)
+    igd_tests = compare_all([samples(igd_plus, *k) for k in keys], larger_is_better=False)
     out = []
-    for (row, algorithm), hv_test, igd_test in zip(keys, hv_tests, igd_tests):
-        hv_by = hv_percent.get(row.instance, {})
-        igd_by = igd_plus.get(row.instance, {})
+    for (row, algorithm, operators), hv_test, igd_test in zip(keys, hv_tests, igd_tests):
+        hv_runs, igd_runs = samples(hv_percent, row, algorithm, operators), samples(igd_plus, row, algorithm, operators)
         out.append(TableIIRow(
             row, algorithm, bool(exact.get(row.instance, False)),
-            {v: summary(hv_by.get((algorithm, v), [])) for v in VARIANTS},
-            {v: summary(igd_by.get((algorithm, v), [])) for v in VARIANTS}, hv_test, igd_test))
+            {kind: summary(hv) for kind, hv in zip(variant_names.KINDS, hv_runs)},
+            {kind: summary(igd) for kind, igd in zip(variant_names.KINDS, igd_runs)}, hv_test, igd_test,
+            operators))
     return out
 
 
@@ -149,7 +161,7 @@ def _p(value: float) -> str:
     return "—" if not np.isfinite(value) else (f"{value:.3f}" if value >= 0.001 else "<0.001")
 
 
-TABLE_TWO_HEAD = ["Dataset", "Reference", "Algorithm", "HV % tuned", "HV % default",
+TABLE_TWO_HEAD = ["Dataset", "Reference", "Algorithm", "Operators", "HV % tuned", "HV % default",
                   "IGD+ tuned", "IGD+ default", "p (HV, Holm)", "p (IGD+, Holm)", "Better"]
 
 
@@ -157,20 +169,20 @@ def _table_two_cells(r: TableIIRow) -> list[str]:
     verdicts = {r.hv_test.verdict, r.igd_test.verdict} - {"none"}
     better = "/".join(sorted(verdicts)) if verdicts else "no difference"
     return [_label(r.row), "exact" if r.exact_reference else "supported",
-            ALGORITHM_LABELS[r.algorithm],
+            ALGORITHM_LABELS[r.algorithm], r.operators,
             _iqr(r.hv_percent["tuned"], 1, "%"), _iqr(r.hv_percent["default"], 1, "%"),
             _iqr(r.igd_plus["tuned"], 3), _iqr(r.igd_plus["default"], 3),
             _p(r.hv_test.p_holm), _p(r.igd_test.p_holm), better]
 
 
 def table_two_markdown(rows: list[TableIIRow]) -> str:
-    lines = [_md_row(TABLE_TWO_HEAD), _md_row(["---"] * 3 + ["---:"] * 6 + ["---"])]
+    lines = [_md_row(TABLE_TWO_HEAD), _md_row(["---"] * 4 + ["---:"] * 6 + ["---"])]
     lines += [_md_row(_table_two_cells(r)) for r in rows]
     return "\n".join(lines) + "\n"
 
 
 def table_two_latex(rows: list[TableIIRow]) -> str:
-    out = [r"\begin{tabular}{l l l r r r r r r l}", r"\hline",
+    out = [r"\begin{tabular}{l l l l r r r r r r l}", r"\hline",
            " & ".join(TABLE_TWO_HEAD).replace("%", r"\%") + r" \\", r"\hline"]
     previous = None
     for r in rows:
@@ -191,10 +203,11 @@ def table_two_csv(rows: list[TableIIRow]) -> str:
                      "igd_plus_median", "igd_plus_q25", "igd_plus_q75", "runs",
                      "hv_p", "hv_p_holm", "igd_plus_p", "igd_plus_p_holm", "better"])
     for r in rows:
-        for variant in VARIANTS:
-            hv, igd = r.hv_percent[variant], r.igd_plus[variant]
+        for kind in variant_names.KINDS:
+            hv, igd = r.hv_percent[kind], r.igd_plus[kind]
             verdicts = {r.hv_test.verdict, r.igd_test.verdict} - {"none"}
-            writer.writerow([r.row.instance, r.row.label, int(r.exact_reference), r.algorithm, variant,
+            writer.writerow([r.row.instance, r.row.label, int(r.exact_reference), r.algorithm,
+                             variant_names.variant(r.operators, kind),
                              *map(_csv_number, (hv.median, hv.q25, hv.q75, igd.median, igd.q25, igd.q75)),
                              hv.n, *map(_csv_number, (r.hv_test.p, r.hv_test.p_holm,
                                                       r.igd_test.p, r.igd_test.p_holm)),

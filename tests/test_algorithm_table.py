@@ -43,7 +43,12 @@ def test_report_labels_and_dvc_plot_columns_follow_the_table():
     dvc = yaml.safe_load((ROOT / "dvc.yaml").read_text())
     [plot] = dvc["plots"]
     [columns] = next(iter(plot.values()))["y"].values()  # reports/plots/convergence.csv
-    assert sorted(columns) == sorted(c for entry in TABLE.values() for c in entry.plot_columns)
+    from flyover.pipeline.stages.report import plot_columns
+    from flyover.solvers.emo.components import OPERATOR_SETS
+
+    assert sorted(columns) == sorted(plot_columns(ALGORITHMS, OPERATOR_SETS))
+    paper = [c for c in columns if "flyover" not in c]  # the paper's operators: the table's own columns
+    assert sorted(paper) == sorted(c for entry in TABLE.values() for c in entry.plot_columns)
 
 
 def test_params_check_refuses_a_name_outside_the_table():

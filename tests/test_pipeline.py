@@ -20,7 +20,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-FIGURES = ("convergence", "correlation", "path")
+FIGURES = ("convergence", "convergence_cpu", "correlation", "path")
 
 
 def _copy_repository(target: Path) -> Path:
@@ -93,9 +93,26 @@ def test_dvc_repro_of_the_tiny_profile_writes_every_output(repo):
     assert tuning_seeds and evaluation_seeds and not tuning_seeds & evaluation_seeds
     assert run_seeds == evaluation_seeds
 
-    # Table I: one row per instance, each row's best is 100 %
+    # both operator sets tuned: the paper's under the old names, the flyover set's components too
+    for algorithm in ("spea2", "nsga2", "nsga3"):
+        index = json.loads((repo / f"data/tuning/{algorithm}/index.json").read_text())
+        assert sorted(index["operators"]) == ["flyover", "paper"]
+        for group in index["operators"]["flyover"]:
+            flyover = json.loads((repo / f"data/tuning/{algorithm}/{group}.flyover.json").read_text())
+            assert flyover["incumbent"]["operators"] == "flyover" and "init" in flyover["incumbent"]
+            assert "operators" not in json.loads((repo / f"data/tuning/{algorithm}/{group}.json").read_text())["incumbent"]
+    variants = ("tuned", "default", "flyover_tuned", "flyover_default")
+    for file in (repo / "data/runs").glob("*/*/*.json"):
+        run = json.loads(file.read_text())
+        assert run["variant"] in variants and file.name.startswith(f"{run['variant']}-s")
+        assert run["config"].get("operators", "paper") == ("flyover" if "flyover" in run["variant"] else "paper")
+
+    # Table I: one row per instance, each row's best is 100 %; the paper's six columns, then the
+    # tuned flyover columns
     rows = list(csv.DictReader((repo / "reports/out/table1.csv").open()))
     assert sorted({r["instance"] for r in rows}) == sorted(names)
+    assert [r["variant"] for r in rows if r["instance"] == names[0]] == ["tuned"] * 3 + ["default"] * 3 + \
+        ["flyover_tuned"] * 3
     for name in names:
         best = max(float(r["hv_percent_of_best"]) for r in rows if r["instance"] == name)
         assert best == pytest.approx(100.0)
@@ -107,6 +124,7 @@ def test_dvc_repro_of_the_tiny_profile_writes_every_output(repo):
     # Table II: against an exact reference no variant exceeds 100 %
     rows = list(csv.DictReader((repo / "reports/out/table2.csv").open()))
     assert rows and all(r["exact_reference"] == "1" for r in rows)
+    assert {r["variant"] for r in rows} == set(variants) and len(rows) == 3 * 4 * len(names)
     for r in rows:
         assert 0 <= float(r["hv_percent_median"]) <= 100 + 1e-9
         assert float(r["hv_percent_q75"]) <= 100 + 1e-9 and float(r["igd_plus_median"]) >= 0
@@ -118,9 +136,13 @@ def test_dvc_repro_of_the_tiny_profile_writes_every_output(repo):
             assert (figures / f"{stem}.{fmt}").stat().st_size > 0, f"{stem}.{fmt}"
     metrics = json.loads((repo / "reports/metrics.json").read_text())
     assert metrics["instances"] == len(names) and metrics["runs_failed"] == 0
-    assert metrics["runs_ok"] == 3 * 2 * 2 * len(names)
-    header = (repo / "reports/plots/convergence.csv").read_text().splitlines()[0]
-    assert header.startswith("evaluations,spea2_tuned")
+    assert metrics["runs_ok"] == 3 * 4 * 2 * len(names)
+    assert {"hv_percent_tuned", "flyover_hv_percent_tuned", "flyover_hv_percent_default"} <= \
+        set(metrics["table2"][instances[0]["label"]]["nsga2"])
+    plots = list(csv.DictReader((repo / "reports/plots/convergence.csv").open()))
+    assert list(plots[0])[:5] == ["evaluations", "spea2_tuned", "spea2_default", "spea2_flyover_tuned",
+                                  "spea2_flyover_default"]
+    assert float(plots[-1]["nsga2_flyover_tuned_cpu"]) > 0
     readme = (repo / "reports/README.md").read_text()
     assert "Table I" in readme and "Table II" in readme and "profile: tiny" in readme
     shown = _run(["dvc", "metrics", "show", "--json"], repo, timeout=120)
@@ -137,7 +159,7 @@ def test_dvc_repro_of_the_tiny_profile_writes_every_output(repo):
     lost.unlink()
     resumed = _run(["dvc", "repro"], repo)
     assert resumed.returncode == 0, resumed.stdout[-3000:] + resumed.stderr[-3000:]
-    assert "evaluate@nsga2: 4 runs, 3 cached, 1 to run" in resumed.stdout
+    assert "evaluate@nsga2: 8 runs, 7 cached, 1 to run" in resumed.stdout
     assert "Running stage 'tune@nsga2'" not in resumed.stdout and lost.exists()
 
     # Ctrl-C, as a terminal sends it (SIGINT to the whole process group) in the middle of the

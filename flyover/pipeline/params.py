@@ -16,6 +16,7 @@ from flyover.errors import InputError
 from flyover.instances.dataset import RECONSTRUCTED_SIZES
 from flyover.instances.generator import PAPER_VERSIONS, check_generate
 from flyover.paramsfile import SECTIONS, merged_sections, read_yaml  # noqa: F401 (SECTIONS: re-exported)
+from flyover.solvers.emo.components import OPERATOR_SETS
 from flyover.solvers.emo.table import ALGORITHMS, MODES, TABLE  # the algorithm table, used as it is
 from flyover.tuning.space import PARAMETERS as TUNED_PARAMETERS
 from flyover.tuning.space import PER as TUNING_PER
@@ -81,10 +82,11 @@ class StudyParams:
     evaluation: EvaluationParams
     report: ReportParams
     merged: dict  # the merged sections as read, for the report's "exact parameters used"
+    operators: tuple[str, ...] = ("paper",)  # the operator sets each algorithm is tuned and evaluated with
 
     def as_dict(self) -> dict:
-        return {"profile": self.profile, "algorithms": list(self.algorithms), "mode": self.mode,
-                **self.merged}
+        return {"profile": self.profile, "algorithms": list(self.algorithms),
+                "operators": list(self.operators), "mode": self.mode, **self.merged}
 
 
 # ---- reading ------------------------------------------------------------------------------------
@@ -107,15 +109,25 @@ def parse(raw, profile: str | None = None) -> StudyParams:
         _require(isinstance(algorithm, str) and algorithm in ALGORITHMS,
                  f"unknown algorithm {algorithm!r} in algorithms (known: {', '.join(ALGORITHMS)})")
     _require(len(set(algorithms)) == len(algorithms), "algorithms: listed twice")
+    operators = _operators(raw.get("operators", ["paper"]))
     mode = raw.get("mode", "three")
     _require(isinstance(mode, str) and mode in MODES, f"mode: must be one of {', '.join(MODES)}, got {mode!r}")
     tuning, evaluation = _tuning(merged["tuning"]), _evaluation(merged["evaluation"])
     _check_budgets(algorithms, tuning, evaluation)
-    return StudyParams(profile=name, algorithms=tuple(algorithms), mode=mode,
+    return StudyParams(profile=name, algorithms=tuple(algorithms), mode=mode, operators=operators,
                        instances=_instances(merged["instances"]),
                        reference=_reference(merged["reference"]),
                        tuning=tuning, evaluation=evaluation,
                        report=_report(merged["report"]), merged=merged)
+
+
+def _operators(operators) -> tuple[str, ...]:
+    _require(isinstance(operators, list) and operators, "operators: must be a non-empty list")
+    for name in operators:
+        _require(isinstance(name, str) and name in OPERATOR_SETS,
+                 f"unknown operator set {name!r} in operators (known: {', '.join(OPERATOR_SETS)})")
+    _require(len(set(operators)) == len(operators), "operators: listed twice")
+    return tuple(operators)
 
 
 def _check_budgets(algorithms, tuning: TuningParams, evaluation: EvaluationParams):

@@ -31,6 +31,14 @@ class Run:
     F: np.ndarray
     solutions: list
     checkpoints: list
+    cpu_curve: tuple = ((), ())  # (evaluations, CPU seconds) after each generation, where recorded
+
+    def cpu_seconds_at(self, evaluations) -> np.ndarray:
+        """The run's process CPU seconds when it had made ``evaluations`` (NaN where not recorded)."""
+        done, seconds = self.cpu_curve
+        if not len(seconds):
+            return np.full(len(evaluations), np.nan)
+        return np.interp(evaluations, done, seconds)
 
 
 @dataclass
@@ -72,8 +80,14 @@ def load_study(params: StudyParams) -> Study:
             F = np.array([[s["length"], s["energy"], s["risk"]] for s in run["solutions"]]).reshape(-1, 3)
             study.runs.setdefault(record["instance"], []).append(Run(
                 algorithm, record["variant"], record["instance"], record["seed"], run["evaluations"],
-                F, run["solutions"], run["checkpoints"]))
+                F, run["solutions"], run["checkpoints"], _cpu_curve(run)))
     return study
+
+
+def _cpu_curve(run: dict) -> tuple:
+    seconds = run.get("history_cpu_seconds") or []
+    done = [g["evaluations"] for g in run.get("history", [])]
+    return (tuple(done), tuple(seconds)) if len(done) == len(seconds) else ((), ())
 
 
 def instance_rows(study: Study) -> list[InstanceRow]:
@@ -114,10 +128,12 @@ def score(study: Study) -> Scores:
                 scoring.igd_plus_to(run.F, reference_F, exact))
             by_variant.setdefault(column, []).append(run.F)
             grid = np.linspace(0, run.evaluations, GRID_POINTS).round()
-            for evaluations, hv in zip(grid, scoring.convergence(run.checkpoints, box, grid)):
+            hvs, cpu = scoring.convergence(run.checkpoints, box, grid), run.cpu_seconds_at(grid)
+            for evaluations, hv, seconds in zip(grid, hvs, cpu):
                 scores.curves.append({"test_case": item["group"], "instance": name,
                                       "algorithm": run.algorithm, "variant": run.variant,
-                                      "seed": run.seed, "evaluations": int(evaluations), "hv": hv})
+                                      "seed": run.seed, "evaluations": int(evaluations),
+                                      "cpu_seconds": float(seconds), "hv": hv})
         scores.fronts_2d[name] = {column: scoring.front_2d(np.vstack(Fs), box)
                                   for column, Fs in by_variant.items()}
     return scores

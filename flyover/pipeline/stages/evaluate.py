@@ -9,6 +9,10 @@ Each finished run is a file ``data/runs/ALGORITHM/INSTANCE/VARIANT-sSEED.json`` 
 front file plus its indicators and a content key). The folder is a persistent DVC output: an
 interrupted stage reruns only the runs whose file is missing or whose key no longer matches. A
 run that fails is recorded as failed in ``data/evaluation/ALGORITHM.json`` and the study goes on.
+
+With each operator set of params.yaml's ``operators``: the paper's as the variants ``tuned`` and
+``default`` (their files and keys are what they were before operator sets existed), another set as
+``SET_tuned`` and ``SET_default`` (reports.variants), from the tuning stage's ``GROUP.SET.json``.
 """
 
 from __future__ import annotations
@@ -26,13 +30,13 @@ from flyover.io import write_json
 from flyover.pipeline import layout
 from flyover.pipeline.cache import code_digest, instance_digest, key
 from flyover.pipeline.params import TUNED_PARAMETERS, StudyParams, run_stage
+from flyover.reports.variants import variant
 
 INSTANCES = layout.index(layout.INSTANCES)
 REFERENCE = layout.index(layout.REFERENCE)
 TUNING = layout.TUNING
 RUNS = layout.RUNS
 OUT = layout.EVALUATION
-VARIANTS = ("tuned", "default")
 # The sources a run's result depends on (a change there invalidates the cached runs).
 RUN_CODE = ("solvers/emo", "solvers/objectives.py", "solvers/indicators.py", "solvers/paths.py",
             "solvers/exact/dijkstra.py", "solvers/exact/graph.py", "solvers/exact/front.py",
@@ -59,30 +63,35 @@ class RunSpec:
 
 # ---- what to run --------------------------------------------------------------------------------
 
-def tuned_config(algorithm: str, group: str, mode: str) -> dict:
-    file = TUNING / algorithm / f"{group}.json"
+def tuned_config(algorithm: str, group: str, mode: str, operators: str = "paper") -> dict:
+    from flyover.pipeline.stages.tune import tuned_file
+
+    file = tuned_file(algorithm, group, operators)
     try:
         incumbent = json.loads(file.read_text())["incumbent"]
     except (OSError, ValueError, KeyError):
         raise InputError("no tuned configuration (run the tuning stage first)", str(file)) from None
-    config = {name: incumbent[name] for name in TUNED_PARAMETERS if name in incumbent}
+    if operators == "paper":
+        config = {name: incumbent[name] for name in TUNED_PARAMETERS if name in incumbent}
+    else:  # the components and their active parameters too, as the tuner recorded them
+        config = {name: value for name, value in incumbent.items() if name not in ("algorithm", "mode")}
     return {"algorithm": algorithm, "mode": mode, **config}
 
 
-def tuning_groups(algorithm: str) -> dict[str, str]:
+def tuning_groups(algorithm: str, operators: str = "paper") -> dict[str, str]:
     """Instance name -> the training set (test case or instance) its tuned configuration is from."""
     file = TUNING / algorithm / "index.json"
     try:
-        index = json.loads(file.read_text())["groups"]
+        index = json.loads(file.read_text())["operators"][operators]
     except (OSError, ValueError, KeyError):
-        raise InputError("no tuning index (run the tuning stage first)", str(file)) from None
+        raise InputError(f"no tuning of the {operators} operators (run the tuning stage first)", str(file)) from None
     return {name: group for group, entry in index.items() for name in entry["instances"]}
 
 
-def default_config(algorithm: str, mode: str) -> dict:
+def default_config(algorithm: str, mode: str, operators: str = "paper") -> dict:
     from flyover.solvers.emo.run import default_config as solver_default
 
-    return solver_default(algorithm, mode).to_json()
+    return solver_default(algorithm, mode, operators).to_json()
 
 
 def plan(params: StudyParams, algorithm: str) -> list[RunSpec]:
@@ -94,24 +103,26 @@ def plan(params: StudyParams, algorithm: str) -> list[RunSpec]:
     reference = json.loads(REFERENCE.read_text())["instances"]
     specs = []
     code = code_digest(RUN_CODE)
-    groups = tuning_groups(algorithm)
+    groups = {operators: tuning_groups(algorithm, operators) for operators in params.operators}
     for item in json.loads(INSTANCES.read_text())["instances"]:
         digest = instance_digest(load(item["file"]))
-        group = groups.get(item["name"])
-        if group is None:
-            raise InputError(f"{item['name']} has no tuned configuration (rerun the tuning stage)",
-                             str(TUNING / algorithm / "index.json"))
         ref = reference[item["name"]]
         exact_front = ref["file"] if ref["exact"] else None
-        configs = {"tuned": tuned_config(algorithm, group, params.mode),
-                   "default": default_config(algorithm, params.mode)}
-        for variant in VARIANTS:
+        configs = {}
+        for operators in params.operators:
+            group = groups[operators].get(item["name"])
+            if group is None:
+                raise InputError(f"{item['name']} has no tuned configuration (rerun the tuning stage)",
+                                 str(TUNING / algorithm / "index.json"))
+            configs[variant(operators, "tuned")] = tuned_config(algorithm, group, params.mode, operators)
+            configs[variant(operators, "default")] = default_config(algorithm, params.mode, operators)
+        for name in configs:
             for seed in evaluation_seeds(evaluation.seeds):
-                run_key = key(instance=digest, code=code, config=configs[variant], seed=seed,
+                run_key = key(instance=digest, code=code, config=configs[name], seed=seed,
                               evaluations=evaluation.evaluations, reference=exact_front is not None,
                               constants=DEFAULT.as_dict())
-                specs.append(RunSpec(algorithm, variant, item["name"], item["file"], seed,
-                                     evaluation.evaluations, configs[variant], exact_front, run_key))
+                specs.append(RunSpec(algorithm, name, item["name"], item["file"], seed,
+                                     evaluation.evaluations, configs[name], exact_front, run_key))
     return specs
 
 

@@ -34,6 +34,7 @@ from flyover.reports import figures, scoring
 from flyover.reports.machine import machine_info
 from flyover.reports.paper import paper_tables
 from flyover.reports.readme import write_readme
+from flyover.reports.variants import variant, variants
 from flyover.reports.tables import (
     table_one,
     table_one_csv,
@@ -44,7 +45,6 @@ from flyover.reports.tables import (
     table_two_latex,
     table_two_markdown,
 )
-from flyover.solvers.emo.table import TABLE
 
 OUT = layout.REPORT_OUT
 FIGURES = layout.FIGURES
@@ -63,9 +63,10 @@ def write_text(path: Path, text: str) -> Path:
 
 def write_tables(study: Study, scores: Scores):
     rows = instance_rows(study)
-    one = table_one(rows, study.params.algorithms, scores.study_hv)
+    one = table_one(rows, study.params.algorithms, scores.study_hv, table_one_variants(study.params.operators))
     exact = {name: entry["exact"] for name, entry in study.reference.items()}
-    two = table_two(rows, study.params.algorithms, scores.hv_percent, scores.igd_plus, exact)
+    two = table_two(rows, study.params.algorithms, scores.hv_percent, scores.igd_plus, exact,
+                    study.params.operators)
     for stem, (md, tex, csv) in {"table1": (table_one_markdown(one), table_one_latex(one), table_one_csv(one)),
                                  "table1_paper": paper_tables(one),
                                  "table2": (table_two_markdown(two), table_two_latex(two), table_two_csv(two))
@@ -74,6 +75,13 @@ def write_tables(study: Study, scores: Scores):
         write_text(OUT / f"{stem}.tex", tex)
         write_text(OUT / f"{stem}.csv", csv)
     return one, two
+
+
+def table_one_variants(operator_sets) -> tuple[str, ...]:
+    """The paper's columns (tuned, default) where its operators are studied, then every other
+    operator set's tuned columns."""
+    paper = ("tuned", "default") if "paper" in operator_sets else ()
+    return paper + tuple(variant(o, "tuned") for o in operator_sets if o != "paper")
 
 
 def write_figures(study: Study, scores: Scores) -> dict:
@@ -89,6 +97,9 @@ def write_figures(study: Study, scores: Scores) -> dict:
     if len(curves):
         written["convergence"] = figures.save(figures.convergence_figure(curves, algorithms),
                                               FIGURES, "convergence")[0]
+        if curves["cpu_seconds"].notna().any():
+            written["convergence_cpu"] = figures.save(
+                figures.convergence_figure(curves, algorithms, x="cpu_seconds"), FIGURES, "convergence_cpu")[0]
     chosen = _pick(study, study.params.report.correlation_instance)
     everything = np.vstack([r.F for r in study.runs.get(chosen["name"], [])]
                            + [study.reference_F[chosen["name"]]])
@@ -130,22 +141,34 @@ def _path_figure(study: Study, scores: Scores, item: dict) -> Path:
     return figures.save(figures.path_figure(instance, path.cells, path.levels, title), FIGURES, "path")[0]
 
 
-def write_plots(scores: Scores, algorithms) -> pd.DataFrame:
-    """Convergence data for ``dvc plots show``: median study-box HV over instances and seeds."""
+def plot_columns(algorithms, operator_sets) -> list[str]:
+    """The columns of reports/plots/convergence.csv (and dvc.yaml's plots) after the x columns."""
+    return [f"{a}_{v}" for a in algorithms for v in variants(operator_sets)]
+
+
+def write_plots(scores: Scores, algorithms, operator_sets=("paper",)) -> pd.DataFrame:
+    """Convergence data for ``dvc plots show``: median study-box HV over instances and seeds at
+    each grid point, by evaluations (the first column) and by CPU seconds (``ALG_VARIANT_cpu``:
+    the median CPU seconds of the runs at that point)."""
     curves = pd.DataFrame(scores.curves)
     with atomic_path(OUT / "convergence.csv") as tmp:
         curves.to_csv(tmp, index=False)
-    columns = [column for a in algorithms for column in TABLE[a].plot_columns]
+    columns = plot_columns(algorithms, operator_sets)
+    names = ["evaluations", *columns, *(f"{c}_cpu" for c in columns)]
     if not len(curves):
-        wide = pd.DataFrame(columns=["evaluations", *columns])
+        wide = pd.DataFrame(columns=names)
     else:
         curves = curves.assign(step=curves.groupby(["instance", "algorithm", "variant", "seed"]).cumcount())
-        median = curves.groupby(["algorithm", "variant", "step"]).agg(evaluations=("evaluations", "median"),
-                                                                        hv=("hv", "median")).reset_index()
+        median = curves.groupby(["algorithm", "variant", "step"]).agg(
+            evaluations=("evaluations", "median"), hv=("hv", "median"),
+            cpu_seconds=("cpu_seconds", "median")).reset_index()
         wide = median.pivot_table(index="step", columns=["algorithm", "variant"], values="hv")
         wide.columns = [f"{a}_{v}" for a, v in wide.columns]
+        cpu = median.pivot_table(index="step", columns=["algorithm", "variant"], values="cpu_seconds", dropna=False)
+        cpu.columns = [f"{a}_{v}_cpu" for a, v in cpu.columns]
+        wide = wide.join(cpu)
         wide.insert(0, "evaluations", median.groupby("step")["evaluations"].median())
-        wide = wide.reindex(columns=["evaluations", *columns])
+        wide = wide.reindex(columns=names)
     with atomic_path(PLOTS / "convergence.csv") as tmp:
         wide.to_csv(tmp, index=False, float_format="%.6g")
     return wide
@@ -155,13 +178,14 @@ def metrics(study: Study, one, two, written) -> dict:
     table1 = {row.label: {f"{a}_{v}": _number(one.percent[i, j]) for j, (a, v) in enumerate(one.columns)}
               for i, row in enumerate(one.rows)}
     table2 = {}
-    for r in two:
-        table2.setdefault(r.row.label, {})[r.algorithm] = {
-            "hv_percent_tuned": _number(r.hv_percent["tuned"].median),
-            "hv_percent_default": _number(r.hv_percent["default"].median),
-            "igd_plus_tuned": _number(r.igd_plus["tuned"].median),
-            "igd_plus_default": _number(r.igd_plus["default"].median),
-            "p_hv_holm": _number(r.hv_test.p_holm), "better": r.hv_test.verdict}
+    for r in two:  # the paper's operators under their old keys, another set's prefixed with its name
+        prefix = "" if r.operators == "paper" else f"{r.operators}_"
+        table2.setdefault(r.row.label, {}).setdefault(r.algorithm, {}).update({
+            f"{prefix}hv_percent_tuned": _number(r.hv_percent["tuned"].median),
+            f"{prefix}hv_percent_default": _number(r.hv_percent["default"].median),
+            f"{prefix}igd_plus_tuned": _number(r.igd_plus["tuned"].median),
+            f"{prefix}igd_plus_default": _number(r.igd_plus["default"].median),
+            f"{prefix}p_hv_holm": _number(r.hv_test.p_holm), f"{prefix}better": r.hv_test.verdict})
     runs = sum(len(v) for v in study.runs.values())
     return {"profile": study.params.profile, "instances": len(study.instances), "runs_ok": runs,
             "runs_failed": len(study.failed),
@@ -187,7 +211,7 @@ def build(params: StudyParams) -> dict:
     scores = score(study)
     one, two = write_tables(study, scores)
     written = write_figures(study, scores)
-    write_plots(scores, params.algorithms)
+    write_plots(scores, params.algorithms, params.operators)
     study.stage_seconds["report"] = time.perf_counter() - started
     result = metrics(study, one, two, written)
     write_json(METRICS, result)

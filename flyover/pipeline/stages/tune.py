@@ -8,6 +8,12 @@ SMAC3's run folder lives in ``data/cache/tuning/ALGORITHM/GROUP-KEY/`` (a persis
 output): KEY hashes the settings and the instances' content, so an interrupted tuning resumes from
 its run history, and a finished one is reused as long as nothing it depends on changed. The
 stage's output is ``data/tuning/ALGORITHM/GROUP.json`` (TUNED.json) plus ``index.json``.
+
+Each operator set of params.yaml's ``operators`` is tuned in turn: the paper's operators as
+above (their keys are what they were before operator sets existed, so their finished tunings are
+reused), another set over its components too (``TuningSettings.operators``), its run folder
+``GROUP-OPERATORS-KEY/`` and its output ``GROUP.OPERATORS.json``; ``index.json`` lists them by
+operator set.
 """
 
 from __future__ import annotations
@@ -44,7 +50,7 @@ def groups(params: StudyParams) -> dict[str, list[dict]]:
     return out
 
 
-def settings_for(params: StudyParams, algorithm: str, group: str, items: list[dict]):
+def settings_for(params: StudyParams, algorithm: str, group: str, items: list[dict], operators: str = "paper"):
     from flyover.instances.constants import DEFAULT
     from flyover.instances.matfile import load
     from flyover.tuning.seeds import tuning_seeds
@@ -58,27 +64,34 @@ def settings_for(params: StudyParams, algorithm: str, group: str, items: list[di
                   mode=params.mode, ranges={k: tuple(v) for k, v in tuning.ranges.items()},
                   per=tuning.per, references=tuple(reference[i["name"]]["file"] for i in items),
                   workers=tuning.workers, dask_scheduler=tuning.dask_scheduler)
+    if operators != "paper":  # a paper tuning's key is what it was before operator sets existed
+        fields["operators"] = operators
     digests = [instance_digest(load(i["file"])) for i in items]
     exact = [reference[i["name"]]["exact"] for i in items]
     same = {k: v for k, v in fields.items() if k not in ("workers", "dask_scheduler")}
     run_key = key(settings=same, instances=digests, exact=exact, code=code_digest(TUNING_CODE),
                   constants=DEFAULT.as_dict())
-    run_dir = CACHE / algorithm / f"{group}-{run_key}"
+    run_dir = CACHE / algorithm / ("-".join([group, run_key] if operators == "paper" else [group, operators, run_key]))
     return TuningSettings(run_dir=str(run_dir), **fields)
 
 
-def tune_group(params: StudyParams, algorithm: str, group: str, items: list[dict]) -> dict:
+def tuned_file(algorithm: str, group: str, operators: str = "paper") -> Path:
+    """The stage's output for one training set and operator set."""
+    return OUT / algorithm / (f"{group}.json" if operators == "paper" else f"{group}.{operators}.json")
+
+
+def tune_group(params: StudyParams, algorithm: str, group: str, items: list[dict], operators: str = "paper") -> dict:
     from flyover.io import atomic_path
     from flyover.tuning.tuner import tune
 
-    settings = settings_for(params, algorithm, group, items)
+    settings = settings_for(params, algorithm, group, items, operators)
     finished = Path(settings.run_dir) / "TUNED.json"
     started = time.perf_counter()
     cached = finished.exists()
     if not cached:
         Path(settings.run_dir).mkdir(parents=True, exist_ok=True)
         tune(settings, out=finished, progress=sys.stderr.isatty())
-    target = OUT / algorithm / f"{group}.json"
+    target = tuned_file(algorithm, group, operators)
     target.parent.mkdir(parents=True, exist_ok=True)
     with atomic_path(target) as partial:
         shutil.copyfile(finished, partial)
@@ -96,16 +109,18 @@ def run_all(params: StudyParams, algorithm: str) -> dict:
     out = OUT / algorithm
     if out.exists():
         shutil.rmtree(out)
-    summary = {}
-    for group, items in groups(params).items():
-        summary[group] = tune_group(params, algorithm, group, items)
-        entry = summary[group]
-        print(f"tune@{algorithm}: {group}: {entry['trials']} trials"
-              f"{' (cached)' if entry['cached'] else ''}, incumbent {entry['incumbent']}")
-        if entry["hv_all_zero"]:
-            print(f"tune@{algorithm}: {group}: warning: {HV_ZERO_WARNING}")
+    by_operators = {}
+    for operators in params.operators:
+        summary = by_operators[operators] = {}
+        for group, items in groups(params).items():
+            summary[group] = tune_group(params, algorithm, group, items, operators)
+            entry, what = summary[group], f"tune@{algorithm}: {group} ({operators} operators)"
+            print(f"{what}: {entry['trials']} trials{' (cached)' if entry['cached'] else ''}, "
+                  f"incumbent {entry['incumbent']}")
+            if entry["hv_all_zero"]:
+                print(f"{what}: warning: {HV_ZERO_WARNING}")
     index = {"algorithm": algorithm, "per": params.tuning.per, "mode": params.mode,
-             "tuning": asdict(params.tuning), "groups": summary, "seconds": time.perf_counter() - started}
+             "tuning": asdict(params.tuning), "operators": by_operators, "seconds": time.perf_counter() - started}
     write_json(out / "index.json", index)
     return index
 
