@@ -34,7 +34,6 @@ from flyover.reports import figures, scoring
 from flyover.reports.machine import machine_info
 from flyover.reports.paper import paper_tables
 from flyover.reports.readme import write_readme
-from flyover.reports.variants import variant, variants
 from flyover.reports.tables import (
     table_one,
     table_one_csv,
@@ -45,6 +44,7 @@ from flyover.reports.tables import (
     table_two_latex,
     table_two_markdown,
 )
+from flyover.reports.variants import variant, variants
 
 OUT = layout.REPORT_OUT
 FIGURES = layout.FIGURES
