@@ -188,3 +188,48 @@ def test_vehicle_constants_and_shared_modules_are_dependencies():
         # every source a cache key hashes is also a DVC dependency of its stage
         missing = [p for p in code if p not in deps[name] and not any(p.startswith(d + "/") for d in deps[name])]
         assert not missing, (name, missing)
+
+
+def _with_operators(params, operators):
+    from dataclasses import replace
+
+    return replace(params, operators=tuple(operators))
+
+
+def test_the_paper_operators_keep_their_keys_beside_another_set(scratch):
+    """Adding the flyover set to a study leaves the paper's tunings and runs where and as they
+    were (same run folder, same run files and keys), and gives the flyover set its own."""
+    from flyover.io import write_json
+    from flyover.pipeline.stages.evaluate import plan
+    from flyover.pipeline.stages.instances import build as build_instances
+    from flyover.pipeline.stages.reference import build as build_reference
+    from flyover.pipeline.stages.tune import groups, settings_for, tuned_file
+
+    params = _params(generated={"sizes": [8], "versions": [1]})
+    (item,) = build_instances(params)["instances"]
+    build_reference(params)
+    paper_only, both = _with_operators(params, ["paper"]), _with_operators(params, ["paper", "flyover"])
+    ((group, items),) = groups(both).items()
+    paper = settings_for(both, "nsga2", group, items, "paper")
+    flyover = settings_for(both, "nsga2", group, items, "flyover")
+    assert paper == settings_for(paper_only, "nsga2", group, items)
+    assert paper.operators == "paper" and flyover.operators == "flyover"
+    assert Path(paper.run_dir).name.startswith(f"{group}-") and "-flyover-" in Path(flyover.run_dir).name
+    incumbents = {"paper": {"algorithm": "nsga2", "pop_size": 30, "cr": 0.8, "mp": 0.5, "mu": None, "mode": "three"},
+                  "flyover": {"algorithm": "nsga2", "pop_size": 30, "cr": 0.8, "mp": 0.5, "mu": None,
+                              "mode": "three", "operators": "flyover", "init": "guided", "bias": 2.0,
+                              "mutation": "altitude", "crossover": "relink"}}
+    index = {"operators": {}}
+    for operators, incumbent in incumbents.items():
+        write_json(tuned_file("nsga2", group, operators), {"incumbent": incumbent})
+        index["operators"][operators] = {group: {"instances": [item["name"]]}}
+    write_json(Path("data/tuning/nsga2/index.json"), index)
+    before, after = plan(paper_only, "nsga2"), plan(both, "nsga2")
+    assert after[:len(before)] == before
+    added = after[len(before):]
+    assert {s.variant for s in added} == {"flyover_tuned", "flyover_default"}
+    assert {s.key for s in added}.isdisjoint(s.key for s in before)
+    tuned = next(s for s in added if s.variant == "flyover_tuned")
+    assert tuned.config["init"] == "guided" and tuned.config["bias"] == 2.0 and tuned.file.name.startswith("flyover_tuned-s")
+    default = next(s for s in added if s.variant == "flyover_default")
+    assert default.config["operators"] == "flyover" and default.config["init"] == "seeded"

@@ -98,3 +98,16 @@ def test_comparison_formats_show_both_sides_and_the_marks(tmp_path):
     lines = comparison_csv(c).splitlines()
     assert len(lines) == 1 + 2 * 6
     assert lines[1].startswith("TestCase1_1,T1-1,0,0,spea2,tuned,90,100,0,1")
+
+
+def test_comparison_reads_only_the_papers_columns_of_a_wider_table(tmp_path):
+    """A flyover column that beats every paper column must not shift our side's percentages."""
+    synthetic(tmp_path)  # writes the paper table
+    rows = [InstanceRow("TestCase1_1", "T1-1", "T1", False)]
+    medians = np.array([[0.45, 0.5, 0.4, 0.475, 0.425, 0.3, 5.0, 5.0, 5.0]])  # the last three: flyover
+    columns = COLUMNS + [(a, "flyover_tuned") for a in ALGORITHMS]
+    percent = 100 * medians / medians.max(axis=1, keepdims=True)
+    ours = TableI(rows, columns, percent, medians, np.full(medians.shape, 3))
+    shown = compare(ours, read_paper_table(tmp_path / "paper.csv"))
+    assert shown.columns == COLUMNS
+    np.testing.assert_allclose(shown.ours.percent[0], 100 * medians[0, :6] / 0.5)

@@ -59,12 +59,22 @@ def _broken(edit):
     (lambda r: r["profiles"]["quick"]["instances"].update(reconstructed={"sizes": [100], "versions": [1]}),
      "reconstructed: sizes must be among"),
     (lambda r: r.update(mode="both"), "mode: must be one of three, weighted"),
+    (lambda r: r.update(operators=["paper", "genetic"]), "unknown operator set 'genetic' in operators"),
+    (lambda r: r.update(operators=["flyover", "flyover"]), "operators: listed twice"),
+    (lambda r: r.update(operators=[]), "operators: must be a non-empty list"),
+    (lambda r: r.update(operators="paper"), "operators: must be a non-empty list"),
     (lambda r: r["tuning"].update(objectives=["hv", "speed"]), "tuning.objectives"),
 ])
 def test_bad_params_get_one_line_errors(edit, message):
     with pytest.raises(InputError) as error:
         parse(_broken(edit))
     assert message in str(error.value) and "\n" not in str(error.value)
+
+
+def test_operator_sets_are_read_and_default_to_the_papers():
+    assert parse(RAW).operators == ("paper", "flyover")
+    assert parse(_broken(lambda r: r.pop("operators"))).operators == ("paper",)
+    assert parse(_broken(lambda r: r.update(operators=["flyover"]))).as_dict()["operators"] == ["flyover"]
 
 
 def test_unreadable_files_name_the_file(tmp_path):

@@ -20,8 +20,10 @@ def test_paper_plan_is_the_papers_twenty_instances_and_its_run_counts(monkeypatc
     assert len(plan.instances) == 20
     assert sorted({(i.size, i.group) for i in plan.instances}) == [
         (50, "T1"), (100, "T2"), (150, "T3"), (200, "T4"), (250, "T5")]
-    assert plan.evaluation_runs == 20 * 3 * 2 * params.evaluation.seeds
-    assert plan.tuning_runs == 3 * 5 * 100
+    sets = len(params.operators)  # each algorithm tuned and evaluated with each operator set
+    assert sets == 2
+    assert plan.evaluation_runs == 20 * 3 * sets * 2 * params.evaluation.seeds
+    assert plan.tuning_runs == 3 * sets * 5 * 100
     assert plan.total_seconds > 3600
 
 
@@ -30,7 +32,7 @@ def test_quick_plan_counts(monkeypatch):
     plan = make_plan(params)
     expected = len(params.instances.sizes) * len(params.instances.versions) + len(params.instances.public)
     assert len(plan.instances) + len(plan.missing_public) == expected
-    assert plan.evaluation_runs == len(plan.instances) * 3 * 2 * params.evaluation.seeds
+    assert plan.evaluation_runs == len(plan.instances) * 3 * len(params.operators) * 2 * params.evaluation.seeds
     assert 0 < plan.total_seconds < 15 * 60
 
 

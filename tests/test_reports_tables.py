@@ -74,3 +74,34 @@ def test_table_two_summaries_tests_and_formats():
     assert r"\%" in table_two_latex([row])
     lines = list(csv.DictReader(io.StringIO(table_two_csv([row]))))
     assert [l["variant"] for l in lines] == ["tuned", "default"] and lines[0]["better"] == "tuned"
+
+
+def test_table_one_adds_the_flyover_tuned_columns_after_the_papers_six():
+    hv = _hv()
+    hv["TestCase1_1"].update({(a, "flyover_tuned"): [1.0] for a in ALGORITHMS})
+    table = table_one(ROWS[:1], ALGORITHMS, hv, ("tuned", "default", "flyover_tuned"))
+    assert table.columns[6:] == [(a, "flyover_tuned") for a in ALGORITHMS]
+    # the row's best is now a flyover column: the paper's columns are a share of it
+    assert table.percent[0] == pytest.approx([50.0, 25.0, 20.0, 20.0, 0.0, np.nan, 100.0, 100.0, 100.0],
+                                             nan_ok=True)
+    tex = table_one_latex(table)
+    assert r"\multicolumn{3}{c}{Flyover operators + tuning}" in tex and tex.count(r"\multicolumn") == 3
+    assert "NSGA-II (flyover, tuned)" in table_one_markdown(table)
+
+
+def test_table_two_has_a_row_per_operator_set_tested_within_the_set():
+    rng = np.random.default_rng(2)
+    hv = {"TestCase1_1": {("nsga2", "tuned"): list(rng.uniform(0, 1, 10)),
+                          ("nsga2", "default"): list(rng.uniform(0, 1, 10)),
+                          ("nsga2", "flyover_tuned"): list(rng.uniform(98, 99, 10)),
+                          ("nsga2", "flyover_default"): list(rng.uniform(90, 91, 10))}}
+    igd = {"TestCase1_1": {column: [0.1] * 10 for column in hv["TestCase1_1"]}}
+    paper, flyover = table_two(ROWS[:1], ("nsga2",), hv, igd, {"TestCase1_1": True}, ("paper", "flyover"))
+    assert (paper.operators, flyover.operators) == ("paper", "flyover")
+    assert flyover.hv_percent["tuned"].median == pytest.approx(np.median(hv["TestCase1_1"][("nsga2", "flyover_tuned")]))
+    assert flyover.hv_percent["default"].median == pytest.approx(
+        np.median(hv["TestCase1_1"][("nsga2", "flyover_default")]))
+    assert flyover.hv_test.verdict == "tuned" and paper.hv_test.verdict == "none"
+    assert "| NSGA-II | flyover |" in table_two_markdown([paper, flyover])
+    lines = list(csv.DictReader(io.StringIO(table_two_csv([paper, flyover]))))
+    assert [l["variant"] for l in lines] == ["tuned", "default", "flyover_tuned", "flyover_default"]

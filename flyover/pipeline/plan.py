@@ -142,19 +142,20 @@ def make_plan(params: StudyParams) -> Plan:
     groups: dict[str, list[PlannedInstance]] = {}
     for i in instances:
         groups.setdefault(i.group if t.per == "test_case" else i.name, []).append(i)
-    tuning_runs = len(params.algorithms) * len(groups) * t.trials
+    tunings = len(params.algorithms) * len(params.operators)  # one tuning per algorithm and operator set
+    tuning_runs = tunings * len(groups) * t.trials
     tuning_seconds = sum(
-        len(params.algorithms) * t.trials
+        tunings * t.trials
         * (t.evaluations * rate * np.mean([scale[i.name] for i in members]) + SMAC_SECONDS_PER_TRIAL)
         for members in groups.values()) / max(1, t.workers)
-    tuning_seconds += TUNE_SECONDS_PER_TUNING * len(params.algorithms) * len(groups)
-    tuning_seconds += len(params.algorithms) * sum(box.values())  # each of the workers, in parallel
+    tuning_seconds += TUNE_SECONDS_PER_TUNING * tunings * len(groups)
+    tuning_seconds += tunings * sum(box.values())  # each of the workers, in parallel
     e = params.evaluation
-    per_instance = len(params.algorithms) * 2 * e.seeds
+    per_instance = tunings * 2 * e.seeds
     evaluation_seconds = sum(per_instance * e.evaluations * rate * scale[i.name]
                              for i in instances) / max(1, e.n_jobs)
-    evaluation_seconds += EVALUATE_SECONDS_PER_STAGE * len(params.algorithms)
-    evaluation_seconds += len(params.algorithms) * sum(box.values())
+    evaluation_seconds += EVALUATE_SECONDS_PER_STAGE * tunings
+    evaluation_seconds += tunings * sum(box.values())
     report_seconds = 5.0 + 1.0 * len(instances) + 0.002 * per_instance * len(instances)
     return Plan(instances, missing, len(exact), tuning_runs, per_instance * len(instances),
                 {"instances": 0.2 * len(instances), "reference": reference_seconds, "tuning": tuning_seconds,
@@ -170,7 +171,7 @@ def describe(params: StudyParams, plan: Plan) -> str:
              f"({sum(i.source == 'public' for i in plan.instances)} public, "
              f"{sum(i.source == 'reconstructed' for i in plan.instances)} reconstructed, "
              f"{sum(i.source == 'generated' for i in plan.instances)} generated), "
-             f"{len(params.algorithms)} algorithms"]
+             f"{len(params.algorithms)} algorithms x operators ({', '.join(params.operators)})"]
     rebuilt = [i.name for i in plan.instances if i.rebuilt]
     if rebuilt:
         lines.append(f"  rebuilt from the dataset's stream (not in {params.instances.public_dir}): "
