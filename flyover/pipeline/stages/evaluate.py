@@ -3,7 +3,8 @@
 Reads params.yaml's ``evaluation`` section. For every instance, the tuned configuration (from the
 tuning stage's file for the instance's test case) and the default one (SPEC §6) each run with
 the K evaluation seeds of ``tuning.seeds.evaluation_seeds`` — disjoint from the tuning seeds —
-through the one runner ``tuning.runner.evaluate``, ``n_jobs`` at a time (joblib).
+through the one runner ``tuning.runner.evaluate``, ``n_jobs`` at a time (joblib), or on the Dask
+cluster of ``tuning.dask_scheduler`` when it is set (the same files either way).
 
 Each finished run is a file ``data/runs/ALGORITHM/INSTANCE/VARIANT-sSEED.json`` (the solver's
 front file plus its indicators and a content key). The folder is a persistent DVC output: an
@@ -16,7 +17,7 @@ from __future__ import annotations
 import json
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from joblib import Parallel, delayed
@@ -24,7 +25,9 @@ from joblib import Parallel, delayed
 from flyover.io import write_json
 from flyover.errors import InputError
 from flyover.pipeline.cache import code_digest, instance_digest, key
+from flyover.pipeline.cluster import absolute, map_unordered
 from flyover.pipeline.params import TUNED_PARAMETERS, StudyParams, run_stage
+from flyover.pipeline.progress import stage_progress
 
 INSTANCES = Path("data/instances/index.json")
 REFERENCE = Path("data/reference/index.json")
@@ -125,10 +128,14 @@ def cached(spec: RunSpec) -> bool:
 
 def execute(spec: RunSpec) -> dict:
     """Run one spec unless its result is cached; never raises (a failure is a record)."""
-    record = {"instance": spec.instance, "variant": spec.variant, "seed": spec.seed,
-              "config": spec.config, "file": str(spec.file), "key": spec.key}
     if cached(spec):
-        return dict(record, status="ok", cached=True, seconds=json.loads(spec.file.read_text())["seconds"])
+        return dict(_record(spec), status="ok", cached=True, seconds=json.loads(spec.file.read_text())["seconds"])
+    return finish(spec, compute(spec))
+
+
+def compute(spec: RunSpec) -> dict:
+    """The run's file content (``run``) or its error, with its seconds; writes nothing, so it may
+    run on any Dask worker that sees the spec's files."""
     from flyover.tuning.runner import evaluate, instance_setup
 
     started = time.perf_counter()
@@ -139,20 +146,60 @@ def execute(spec: RunSpec) -> dict:
                                       evaluations=spec.evaluations, exact_front=spec.exact_front)
         instance = instance_setup(spec.instance_file, spec.exact_front).instance
         run = dict(result.to_json(instance), key=spec.key, variant=spec.variant, indicators=indicators)
-        write_json(spec.file, run, indent=None)
     except Exception as error:  # noqa: BLE001 - a failed run is recorded, the study goes on
         message = " ".join(f"{type(error).__name__}: {error}".split())
-        return dict(record, status="failed", error=message, seconds=time.perf_counter() - started)
-    return dict(record, status="ok", cached=False, seconds=time.perf_counter() - started)
+        return {"error": message, "seconds": time.perf_counter() - started}
+    return {"run": run, "seconds": time.perf_counter() - started}
+
+
+def finish(spec: RunSpec, outcome: dict) -> dict:
+    """Store a computed run's file (atomically) and return its record."""
+    if "error" in outcome:
+        return dict(_record(spec), status="failed", error=outcome["error"], seconds=outcome["seconds"])
+    write_json(spec.file, outcome["run"], indent=None)
+    return dict(_record(spec), status="ok", cached=False, seconds=outcome["seconds"])
+
+
+def _record(spec: RunSpec) -> dict:
+    return {"instance": spec.instance, "variant": spec.variant, "seed": spec.seed,
+            "config": spec.config, "file": str(spec.file), "key": spec.key}
+
+
+def _portable(spec: RunSpec) -> RunSpec:
+    """The spec with absolute file paths, for a worker whose folder is not the study's."""
+    return replace(spec, instance_file=absolute(spec.instance_file), exact_front=absolute(spec.exact_front))
+
+
+def records_in_order(params: StudyParams, specs: list[RunSpec], progress) -> list[dict]:
+    """Every spec's record, in the specs' order: ``n_jobs`` local processes (joblib), or the Dask
+    cluster of ``tuning.dask_scheduler`` for the runs not cached."""
+    scheduler = params.tuning.dask_scheduler
+    if scheduler is None:
+        records = []
+        runs = Parallel(n_jobs=params.evaluation.n_jobs, return_as="generator")(delayed(execute)(s) for s in specs)
+        for record in runs:
+            records.append(record)
+            progress.advance()
+        return records
+    records = [execute(s) if cached(s) else None for s in specs]
+    progress.advance(sum(r is not None for r in records))
+    todo = [i for i, r in enumerate(records) if r is None]
+    for position, outcome in map_unordered(compute, [_portable(specs[i]) for i in todo], scheduler):
+        records[todo[position]] = finish(specs[todo[position]], outcome)
+        progress.advance()
+    return records
 
 
 def run_all(params: StudyParams, algorithm: str) -> dict:
     started = time.perf_counter()
     specs = plan(params, algorithm)
     todo = sum(not cached(s) for s in specs)
-    print(f"evaluate@{algorithm}: {len(specs)} runs, {len(specs) - todo} cached, {todo} to run "
-          f"on {params.evaluation.n_jobs} workers")
-    records = Parallel(n_jobs=params.evaluation.n_jobs, verbose=0)(delayed(execute)(s) for s in specs)
+    where = (f"the Dask scheduler {params.tuning.dask_scheduler}" if params.tuning.dask_scheduler
+             else f"{params.evaluation.n_jobs} workers")
+    print(f"evaluate@{algorithm}: {len(specs)} runs, {len(specs) - todo} cached, {todo} to run on {where}",
+          flush=True)
+    with stage_progress(params, f"evaluate@{algorithm}", len(specs)) as progress:
+        records = records_in_order(params, specs, progress)
     failed = [r for r in records if r["status"] != "ok"]
     for r in failed:
         print(f"evaluate@{algorithm}: FAILED {r['instance']} {r['variant']} seed {r['seed']}: {r['error']}")

@@ -10,6 +10,7 @@ Each instance's result is cached in ``data/cache/reference/NAME-KEY.json`` (a pe
 output): KEY hashes the instance's content, the ``reference`` parameters, the sources that compute
 the front and the vehicle constants. ``data/reference/`` is rebuilt from the cache on every run,
 so an interrupted stage loses no finished instance, and a rerun recomputes only what changed.
+With ``tuning.dask_scheduler`` set, the missing instances are computed on that Dask cluster.
 """
 
 from __future__ import annotations
@@ -25,7 +26,9 @@ from flyover.io import write_json
 from flyover.instances.constants import DEFAULT
 from flyover.instances.matfile import load
 from flyover.pipeline.cache import code_digest, instance_digest, key
+from flyover.pipeline.cluster import map_unordered
 from flyover.pipeline.params import StudyParams, run_stage
+from flyover.pipeline.progress import stage_progress
 from flyover.solvers.objectives import OBJECTIVES
 
 INSTANCES = Path("data/instances/index.json")
@@ -78,22 +81,42 @@ def build(params: StudyParams, out: Path = OUT, cache: Path = CACHE) -> dict:
         shutil.rmtree(out)
     out.mkdir(parents=True)
     index, code = {}, code_digest(REFERENCE_CODE)
-    for item in json.loads(INSTANCES.read_text())["instances"]:
-        instance = load(item["file"])
-        stored = cache_file(instance, params, code, cache)
-        was_cached = stored.exists()
-        if was_cached:
-            record = json.loads(stored.read_text())
-        else:
-            record = computed(instance, params)
-            write_json(stored, record, indent=None)  # atomic: a killed stage leaves no partial record
-        file = write_json(out / f"{item['name']}.json", record["front"], indent=None)
+    items = json.loads(INSTANCES.read_text())["instances"]
+    instances = [load(item["file"]) for item in items]
+    stored = [cache_file(instance, params, code, cache) for instance in instances]
+    was_cached = [file.exists() for file in stored]
+    with stage_progress(params, "reference", len(items)) as progress:
+        progress.advance(sum(was_cached))
+        for _ in compute_missing(params, [i for i, hit in enumerate(was_cached) if not hit], instances, cache):
+            progress.advance()
+    for item, file, hit in zip(items, stored, was_cached):
+        record = json.loads(file.read_text())
+        front_file = write_json(out / f"{item['name']}.json", record["front"], indent=None)
         entry = record["entry"]
-        index[item["name"]] = {"file": str(file), **entry, "cached": was_cached}
+        index[item["name"]] = {"file": str(front_file), **entry, "cached": hit}
         print(f"reference: {item['label']:>10}  {entry['points']:5d} points  "
-              f"{entry['seconds']:6.1f} s{' (cached)' if was_cached else ''}  {entry['note']}")
+              f"{entry['seconds']:6.1f} s{' (cached)' if hit else ''}  {entry['note']}")
     write_json(out / "index.json", {"instances": index, "seconds": time.perf_counter() - started})
     return index
+
+
+def compute_missing(params: StudyParams, todo: list[int], instances: list, cache: Path = CACHE):
+    """Compute and cache the records of ``instances[i]`` for i in ``todo``, yielding each i once
+    its record is stored (atomically: a killed stage keeps it): one after another here, or on the
+    Dask cluster of ``tuning.dask_scheduler``."""
+    code = code_digest(REFERENCE_CODE)
+    if params.tuning.dask_scheduler is None:
+        done = ((i, computed(instances[i], params)) for i in todo)
+    else:
+        arrived = map_unordered(_computed, [(instances[i], params) for i in todo], params.tuning.dask_scheduler)
+        done = ((todo[position], record) for position, record in arrived)
+    for i, record in done:
+        write_json(cache_file(instances[i], params, code, cache), record, indent=None)
+        yield i
+
+
+def _computed(job):
+    return computed(*job)
 
 
 def main(params: StudyParams, argv) -> None:
