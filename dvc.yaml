@@ -6,6 +6,7 @@ stages:
     cmd: python -m flyover.pipeline.stages.instances
     params:
       - profile
+      - only
       - instances
       - profiles.${profile}.instances
     deps:

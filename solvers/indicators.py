@@ -86,6 +86,14 @@ def _reference_box(instance):
     return value
 
 
+def remember_box(instance, ideal, payoff_nadir) -> None:
+    """Take ``reference_box(instance)`` as already known (computed once per instance, e.g. by the
+    study's reference stage) instead of computing it again in every process that runs on it."""
+    key = id(instance)
+    value = (np.asarray(ideal, dtype=float).copy(), np.asarray(payoff_nadir, dtype=float).copy())
+    _BOXES[key] = (weakref.ref(instance, lambda _: _BOXES.pop(key, None)), value)
+
+
 def box_for(instance, reference_front=None) -> Box:
     """The exact box: ideal from the exact single-objective optima, nadir from the front if given
     (a Front or an (n, 3) array of objective vectors), else the payoff-table nadir."""

@@ -60,9 +60,10 @@ def target(config: dict, instance: str, seed: int, *, evaluations: int, exact_fr
 
 
 def evaluate(config: dict, instance: str, seed: int, *, evaluations: int, exact_front: str | None = None,
-             reference: str | None = None, seen_fronts: str | None = None):
+             reference: str | None = None, seen_fronts: str | None = None, known_box=None):
     """The indicators together with the solver's RunResult. ``reference`` is a file of fixed
-    reference points (``tuning.reference.write_points``), used for IGD+ when no exact front is."""
+    reference points (``tuning.reference.write_points``), used for IGD+ when no exact front is.
+    ``known_box``: the instance's (ideal, payoff nadir) when already computed (see ``instance_setup``)."""
     from flyover.solvers.emo.run import RunConfig, solve
     from flyover.solvers.indicators import hypervolume, igd_plus
 
@@ -71,7 +72,7 @@ def evaluate(config: dict, instance: str, seed: int, *, evaluations: int, exact_
     except TypeError as error:
         raise InputError(f"not a run configuration: {error}") from None
     run_config.validate()
-    setup = instance_setup(str(instance), exact_front)
+    setup = instance_setup(str(instance), exact_front, known_box)
     reference_F, kind = setup.exact_front, "exact"
     if reference_F is None and reference is not None:
         reference_F, kind = _reference_points(reference, setup.instance.name), "fixed"
@@ -132,21 +133,26 @@ def _file_identity(path: str | None) -> tuple:
     return (path, (stat.st_size, stat.st_mtime_ns))
 
 
-def instance_setup(path: str, exact_front: str | None = None) -> InstanceSetup:
+def instance_setup(path: str, exact_front: str | None = None, known_box=None) -> InstanceSetup:
     """The setup of an instance file (and its exact front file), cached per process while neither
-    file changes (size and modification time)."""
-    return _cached_setup(*_file_identity(path), *_file_identity(exact_front))
+    file changes (size and modification time). ``known_box`` is the instance's (ideal, payoff
+    nadir) of ``solvers.exact.dijkstra.reference_box`` when already computed (the study's
+    reference stage stores it): on a 250x250 grid it costs far more than a run."""
+    known = None if known_box is None else tuple(tuple(map(float, v)) for v in known_box)
+    return _cached_setup(*_file_identity(path), *_file_identity(exact_front), known)
 
 
 @functools.lru_cache(maxsize=16)
-def _cached_setup(path: str, _path_stamp, exact_front: str | None, _front_stamp) -> InstanceSetup:
+def _cached_setup(path: str, _path_stamp, exact_front: str | None, _front_stamp, known_box=None) -> InstanceSetup:
     from flyover.instances.matfile import load
-    from flyover.solvers.indicators import box_for, hypervolume
+    from flyover.solvers.indicators import box_for, hypervolume, remember_box
 
     try:
         instance = load(path)
     except InputError as error:
         raise error.at(path)
+    if known_box is not None:
+        remember_box(instance, *known_box)
     points = None
     if exact_front is not None:
         front = read_front(exact_front, instance.name)

@@ -15,6 +15,10 @@ from flyover.pipeline.params import load
 from flyover.pipeline.plan import describe, make_plan
 
 PROFILE_LINE = re.compile(r"^profile:\s*\S+.*$", re.MULTILINE)
+ONLY_LINE = re.compile(r"^only:.*$", re.MULTILINE)
+ONLY_HELP = ("a part of the study: test cases or instances, comma-separated (T1,T2 or TestCase1_1), or "
+             "all; written into params.yaml's `only:` line. Parts reuse each other's runs, so the "
+             "parts run one after another add up to the whole study")
 
 
 def register(subparsers) -> None:
@@ -23,12 +27,14 @@ def register(subparsers) -> None:
                                               "Only what changed since the last run is redone.")
     study.add_argument("--profile", help="profile of params.yaml to use (written into its "
                                          "`profile:` line); default: the file's")
+    study.add_argument("--only", metavar="NAMES", help=ONLY_HELP)
     study.add_argument("--force", action="store_true", help="rerun every stage (cached runs are still reused)")
     study.add_argument("--dry", action="store_true", help="only print the plan and what dvc would run")
     study.set_defaults(run=run_study)
     plan = subparsers.add_parser("plan", help="how many runs a profile makes and roughly how long",
                                  description="Check params.yaml and estimate the study's runs and time.")
     plan.add_argument("--profile", help="profile to plan (default: params.yaml's)")
+    plan.add_argument("--only", metavar="NAMES", help="plan a part of the study: test cases or instances (T1,T2)")
     plan.add_argument("--json", action="store_true", help="print the plan as JSON")
     plan.set_defaults(run=run_plan)
 
@@ -45,7 +51,7 @@ def project_root() -> Path:
 def run_plan(args) -> int:
     root = project_root()
     os.chdir(root)
-    params = load(root / "params.yaml", args.profile)
+    params = with_only(load(root / "params.yaml", args.profile), args.only)
     plan = make_plan(params)
     if args.json:
         out = asdict(plan)
@@ -75,18 +81,54 @@ def select_profile(params_file: Path, profile: str) -> None:
         print(f"flyover study: params.yaml now selects profile {profile}")
 
 
+def with_only(params, only: str | None):
+    """``params`` with the ``--only`` of the command line, if given (checked like the file's)."""
+    if only is None:
+        return params
+    from dataclasses import replace
+
+    from flyover.pipeline.params import parse_only
+
+    try:
+        return replace(params, only=parse_only(only))
+    except InputError as error:
+        raise InputError(f"--only: {error.problem}") from None
+
+
+def select_only(params_file: Path, only: tuple[str, ...]) -> None:
+    """Write ``only: ...`` into params.yaml (atomically), leaving every other line as it is."""
+    from flyover.io import atomic_path
+
+    text = params_file.read_text()
+    line = f"only: [{', '.join(only)}]" if only else "only: all"
+    updated, count = ONLY_LINE.subn(line, text, count=1)
+    if not count:
+        updated = PROFILE_LINE.sub(lambda m: f"{m.group(0)}\n{line}", text, count=1)
+    if updated != text:
+        with atomic_path(params_file) as partial:
+            partial.write_text(updated)
+        print(f"flyover study: params.yaml now studies {', '.join(only) if only else 'every instance'}")
+
+
 def run_study(args) -> int:
+    from flyover.pipeline import progress
+
     root = project_root()
     os.chdir(root)
-    params = load(root / "params.yaml", args.profile)  # a bad file stops here, before any work
+    params = with_only(load(root / "params.yaml", args.profile), args.only)  # a bad file stops here
+    plan = make_plan(params)  # so does an unknown name in --only
     if args.profile and not args.dry:
         select_profile(root / "params.yaml", params.profile)
-    print(describe(params, make_plan(params)), flush=True)
+    if args.only is not None and not args.dry:
+        select_only(root / "params.yaml", params.only)
+    print(describe(params, plan), flush=True)
     if args.dry and params.profile != selected_profile(root / "params.yaml"):
         # a dry run changes nothing, and DVC's own dry run reads the profile params.yaml selects
         print(f"flyover study: dry run: params.yaml left as it is (it selects "
               f"{selected_profile(root / 'params.yaml')}); rerun without --dry to switch to {params.profile}")
         return 0
+    if not args.dry:
+        progress.start(params, plan)
     command = [sys.executable, "-m", "dvc", "repro"]
     if args.force:
         command.append("--force")

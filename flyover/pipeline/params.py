@@ -79,10 +79,11 @@ class StudyParams:
     evaluation: EvaluationParams
     report: ReportParams
     merged: dict  # the merged sections as read, for the report's "exact parameters used"
+    only: tuple[str, ...] = ()  # a part of the study: test cases or instances (empty: all of them)
 
     def as_dict(self) -> dict:
         return {"profile": self.profile, "algorithms": list(self.algorithms), "mode": self.mode,
-                **self.merged}
+                "only": list(self.only) or "all", **self.merged}
 
 
 # ---- reading ------------------------------------------------------------------------------------
@@ -104,7 +105,7 @@ def load(path="params.yaml", profile: str | None = None) -> StudyParams:
 
 def parse(raw, profile: str | None = None) -> StudyParams:
     _require(isinstance(raw, dict), "the file must be a mapping of sections")
-    _no_unknown(raw, {"profile", "algorithms", "mode", "profiles", *SECTIONS}, "")
+    _no_unknown(raw, {"profile", "algorithms", "mode", "only", "profiles", *SECTIONS}, "")
     profiles = raw.get("profiles") or {}
     _require(isinstance(profiles, dict) and profiles, "profiles: must map profile names to sections")
     name = profile if profile is not None else raw.get("profile", "quick")
@@ -128,7 +129,19 @@ def parse(raw, profile: str | None = None) -> StudyParams:
                        instances=_instances(merged["instances"]),
                        reference=_reference(merged["reference"]),
                        tuning=tuning, evaluation=evaluation,
-                       report=_report(merged["report"]), merged=merged)
+                       report=_report(merged["report"]), merged=merged, only=parse_only(raw.get("only")))
+
+
+def parse_only(value) -> tuple[str, ...]:
+    """``only``: ``all`` (or nothing) for the whole study, else test cases or instance names, as a
+    list or one comma-separated string (``T1,T2``). Which names exist is checked against the
+    profile's instances by ``flyover.pipeline.plan.select``."""
+    if value is None or value == "all" or value == []:
+        return ()
+    names = value.split(",") if isinstance(value, str) else value
+    _require(isinstance(names, list) and all(isinstance(n, str) and n.strip() for n in names),
+             f"only: must be all, or test cases or instance names (T1,T2 or [T1, TestCase2_1]), got {value!r}")
+    return tuple(dict.fromkeys(n.strip() for n in names))
 
 
 def _check_budgets(algorithms, tuning: TuningParams, evaluation: EvaluationParams):

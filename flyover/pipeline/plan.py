@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
+from flyover.errors import InputError
 from flyover.pipeline.params import StudyParams
 
 SECONDS_PER_EVALUATION_50 = 3e-4
@@ -45,12 +46,14 @@ class PlannedInstance:
     size: int
     source: str
     group: str
+    label: str = ""
 
 
 @dataclass(frozen=True)
 class Plan:
-    instances: list[PlannedInstance]
+    instances: list[PlannedInstance]     # the instances studied (all, or those of ``only``)
     missing_public: list[str]
+    references: int                      # reference fronts: every instance of a studied test case
     exact_references: int
     tuning_runs: int
     evaluation_runs: int
@@ -64,7 +67,7 @@ class Plan:
 
 
 def planned_instances(params: StudyParams) -> tuple[list[PlannedInstance], list[str]]:
-    from flyover.instances.generator import PAPER_SIZES
+    from flyover.instances.generator import PAPER_LEVELS, PAPER_SIZES, instance_name
 
     p = params.instances
     out, missing, taken = [], [], set()
@@ -77,13 +80,38 @@ def planned_instances(params: StudyParams) -> tuple[list[PlannedInstance], list[
         size = 50 * int(match.group(1)) if match else _size_of(file)
         if match:
             taken.add((size, int(match.group(2))))
-        out.append(PlannedInstance(name, size, "public", _group(size, PAPER_SIZES)))
+        group = _group(size, PAPER_SIZES)
+        out.append(PlannedInstance(name, size, "public", group, f"{group}-{match.group(2) if match else name}"))
     for size in p.sizes:
         for version in p.versions:
             if not (p.except_public and (size, version) in taken):
-                out.append(PlannedInstance(f"gen{size}_v{version}", size, "generated",
-                                           _group(size, PAPER_SIZES)))
+                group = _group(size, PAPER_SIZES)
+                name = instance_name((size, size), PAPER_LEVELS, version, p.seed, "numpy")
+                out.append(PlannedInstance(name, size, "generated", group, f"{group}-{version}"))
     return out, missing
+
+
+def select(entries, only: tuple[str, ...]) -> tuple[set[str], set[str]]:
+    """(studied, kept): the names of the instances ``only`` asks for, each test case (``T1``),
+    instance name or label (``T1-2``) matching, and of every instance of their test cases, which
+    the tuning of a test case trains on (and the reference stage therefore computes). ``entries``
+    are (name, group, label) triples; no ``only`` selects all. An unknown name is an InputError."""
+    names = {name for name, _, _ in entries}
+    if not only:
+        return names, names
+    studied, unknown = set(), []
+    for token in only:
+        hits = {name for name, group, label in entries if token in (name, group, label)}
+        studied |= hits
+        if not hits:
+            unknown.append(token)
+    if unknown:
+        groups = sorted({group for _, group, _ in entries})
+        raise InputError(f"only: no test case or instance {', '.join(unknown)} in this profile "
+                         f"(test cases: {', '.join(groups)}; or an instance name or label such as "
+                         f"{entries[0][0]} or {entries[0][2]})")
+    groups = {group for name, group, _ in entries if name in studied}
+    return studied, {name for name, group, _ in entries if group in groups}
 
 
 def _size_of(file: Path) -> int:
@@ -116,19 +144,22 @@ def seconds_per_evaluation(runs=Path("data/runs"), index=Path("data/instances/in
 
 
 def make_plan(params: StudyParams) -> Plan:
-    instances, missing = planned_instances(params)
+    everything, missing = planned_instances(params)
+    studied, kept = select([(i.name, i.group, i.label) for i in everything], params.only)
+    instances = [i for i in everything if i.name in studied]
+    trained = [i for i in everything if i.name in kept]  # their test cases: reference fronts, tuning
     rate, calibrated = seconds_per_evaluation()
-    scale = {i.name: (i.size / 50) ** SIZE_EXPONENT for i in instances}
-    cells = {i.name: i.size * i.size for i in instances}
-    exact = [i for i in instances if cells[i.name] <= params.reference.exact_max_cells]
+    scale = {i.name: (i.size / 50) ** SIZE_EXPONENT for i in trained}
+    cells = {i.name: i.size * i.size for i in trained}
+    exact = [i for i in trained if cells[i.name] <= params.reference.exact_max_cells]
     box = {name: BOX_SECONDS_50 * (c / 2500) ** BOX_EXPONENT for name, c in cells.items()}
     reference_seconds = sum(box[i.name] + min(EXACT_SECONDS_50 * (cells[i.name] / 2500) ** EXACT_EXPONENT,
                                               params.reference.time_limit) for i in exact)
     reference_seconds += sum(box[i.name] * (1 + params.reference.supported_weights / WEIGHTS_PER_BOX)
-                             for i in instances if i not in exact)
+                             for i in trained if i not in exact)
     t = params.tuning
     groups: dict[str, list[PlannedInstance]] = {}
-    for i in instances:
+    for i in trained if t.per == "test_case" else instances:
         groups.setdefault(i.group if t.per == "test_case" else i.name, []).append(i)
     tuning_runs = len(params.algorithms) * len(groups) * t.trials
     tuning_seconds = sum(
@@ -136,15 +167,15 @@ def make_plan(params: StudyParams) -> Plan:
         * (t.evaluations * rate * np.mean([scale[i.name] for i in members]) + SMAC_SECONDS_PER_TRIAL)
         for members in groups.values()) / max(1, t.workers)
     tuning_seconds += TUNE_SECONDS_PER_TUNING * len(params.algorithms) * len(groups)
-    tuning_seconds += len(params.algorithms) * sum(box.values())  # each of the workers, in parallel
+    tuning_seconds += len(params.algorithms) * sum(box[i.name] for members in groups.values() for i in members)
     e = params.evaluation
     per_instance = len(params.algorithms) * 2 * e.seeds
     evaluation_seconds = sum(per_instance * e.evaluations * rate * scale[i.name]
                              for i in instances) / max(1, e.n_jobs)
     evaluation_seconds += EVALUATE_SECONDS_PER_STAGE * len(params.algorithms)
-    evaluation_seconds += len(params.algorithms) * sum(box.values())
+    evaluation_seconds += len(params.algorithms) * sum(box[i.name] for i in instances)
     report_seconds = 5.0 + 1.0 * len(instances) + 0.002 * per_instance * len(instances)
-    return Plan(instances, missing, len(exact), tuning_runs, per_instance * len(instances),
+    return Plan(instances, missing, len(trained), len(exact), tuning_runs, per_instance * len(instances),
                 {"instances": 0.2 * len(instances), "reference": reference_seconds, "tuning": tuning_seconds,
                  "evaluation": evaluation_seconds, "report": report_seconds}, rate, calibrated)
 
@@ -157,10 +188,11 @@ def describe(params: StudyParams, plan: Plan) -> str:
     lines = [f"profile {params.profile}: {len(plan.instances)} instances "
              f"({sum(i.source == 'public' for i in plan.instances)} public, "
              f"{sum(i.source == 'generated' for i in plan.instances)} generated), "
-             f"{len(params.algorithms)} algorithms"]
+             f"{len(params.algorithms)} algorithms"
+             + (f" (only {', '.join(params.only)} of this profile)" if params.only else "")]
     lines += [f"  missing public file (skipped): {m}" for m in plan.missing_public]
     lines += [f"  reference fronts: {plan.exact_references} exact, "
-              f"{len(plan.instances) - plan.exact_references} supported points  ~{hours(plan.seconds['reference'])}",
+              f"{plan.references - plan.exact_references} supported points  ~{hours(plan.seconds['reference'])}",
               f"  tuning: {plan.tuning_runs} target runs x {t.evaluations} evaluations "
               f"on {t.workers} workers  ~{hours(plan.seconds['tuning'])}",
               f"  evaluation: {plan.evaluation_runs} runs (tuned + default, {e.seeds} seeds) x "

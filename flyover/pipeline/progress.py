@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import json
 import sys
+import threading
 import time
 from contextlib import contextmanager
 from pathlib import Path
@@ -35,7 +36,7 @@ def fingerprint(params) -> dict:
 def planned_stages(params, plan) -> dict:
     """Stage -> {"total": units, "seconds": model seconds, "done": 0}, in dvc.yaml's order."""
     n = len(params.algorithms)
-    stages = {"reference": (len(plan.instances), plan.seconds["reference"])}
+    stages = {"reference": (plan.references, plan.seconds["reference"])}
     stages.update({f"tune@{a}": (plan.tuning_runs // n, plan.seconds["tuning"] / n) for a in params.algorithms})
     stages.update({f"evaluate@{a}": (plan.evaluation_runs // n, plan.seconds["evaluation"] / n)
                    for a in params.algorithms})
@@ -92,11 +93,18 @@ class StageProgress:
         planned.update(total=int(total), done=0)
         self.terminal = bool(getattr(stream, "isatty", lambda: False)())
         self.last_printed = None
+        self.lock = threading.Lock()  # a stage may count from a second thread
         self._update()
 
+    @property
+    def done(self) -> int:
+        return self.state["stages"][self.stage]["done"]
+
     def advance(self, units: int = 1) -> None:
-        self.state["stages"][self.stage]["done"] += units
-        self._update()
+        if units:
+            with self.lock:
+                self.state["stages"][self.stage]["done"] += units
+                self._update()
 
     def close(self) -> None:
         stages = self.state["stages"]

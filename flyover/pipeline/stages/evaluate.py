@@ -53,6 +53,7 @@ class RunSpec:
     config: dict        # RunConfig fields
     exact_front: str | None
     key: str
+    known_box: tuple | None = None  # (ideal, payoff nadir) from the reference stage: not recomputed per process
 
     @property
     def file(self) -> Path:
@@ -98,6 +99,8 @@ def plan(params: StudyParams, algorithm: str) -> list[RunSpec]:
     code = code_digest(RUN_CODE)
     groups = tuning_groups(algorithm)
     for item in json.loads(INSTANCES.read_text())["instances"]:
+        if not item.get("studied", True):
+            continue  # only a training instance of its test case's tuning
         digest = instance_digest(load(item["file"]))
         group = groups.get(item["name"])
         if group is None:
@@ -113,7 +116,8 @@ def plan(params: StudyParams, algorithm: str) -> list[RunSpec]:
                               evaluations=evaluation.evaluations, reference=exact_front is not None,
                               constants=DEFAULT.as_dict())
                 specs.append(RunSpec(algorithm, variant, item["name"], item["file"], seed,
-                                     evaluation.evaluations, configs[variant], exact_front, run_key))
+                                     evaluation.evaluations, configs[variant], exact_front, run_key,
+                                     (tuple(ref["ideal"]), tuple(ref["payoff_nadir"]))))
     return specs
 
 
@@ -142,9 +146,9 @@ def compute(spec: RunSpec) -> dict:
     try:
         # IGD+ only against an exact front (None otherwise): the report recomputes every indicator
         # from the stored fronts against the fixed references, so no run's file depends on others
-        indicators, result = evaluate(spec.config, spec.instance_file, spec.seed,
-                                      evaluations=spec.evaluations, exact_front=spec.exact_front)
-        instance = instance_setup(spec.instance_file, spec.exact_front).instance
+        indicators, result = evaluate(spec.config, spec.instance_file, spec.seed, evaluations=spec.evaluations,
+                                      exact_front=spec.exact_front, known_box=spec.known_box)
+        instance = instance_setup(spec.instance_file, spec.exact_front, spec.known_box).instance
         run = dict(result.to_json(instance), key=spec.key, variant=spec.variant, indicators=indicators)
     except Exception as error:  # noqa: BLE001 - a failed run is recorded, the study goes on
         message = " ".join(f"{type(error).__name__}: {error}".split())
@@ -171,23 +175,26 @@ def _portable(spec: RunSpec) -> RunSpec:
 
 
 def records_in_order(params: StudyParams, specs: list[RunSpec], progress) -> list[dict]:
-    """Every spec's record, in the specs' order: ``n_jobs`` local processes (joblib), or the Dask
-    cluster of ``tuning.dask_scheduler`` for the runs not cached."""
-    scheduler = params.tuning.dask_scheduler
-    if scheduler is None:
-        records = []
-        runs = Parallel(n_jobs=params.evaluation.n_jobs, return_as="generator")(delayed(execute)(s) for s in specs)
-        for record in runs:
-            records.append(record)
-            progress.advance()
-        return records
+    """Every spec's record, in the specs' order. The runs not cached are computed by ``n_jobs``
+    local processes (joblib) or on the Dask cluster of ``tuning.dask_scheduler``; this process
+    writes each run's file as it arrives (an interrupted stage keeps every finished run)."""
     records = [execute(s) if cached(s) else None for s in specs]
     progress.advance(sum(r is not None for r in records))
     todo = [i for i, r in enumerate(records) if r is None]
-    for position, outcome in map_unordered(compute, [_portable(specs[i]) for i in todo], scheduler):
+    portable = [_portable(specs[i]) for i in todo]
+    if params.tuning.dask_scheduler is None:
+        outcomes = Parallel(n_jobs=params.evaluation.n_jobs, return_as="generator_unordered")(
+            delayed(_numbered)(position, spec) for position, spec in enumerate(portable))
+    else:
+        outcomes = map_unordered(compute, portable, params.tuning.dask_scheduler)
+    for position, outcome in outcomes:
         records[todo[position]] = finish(specs[todo[position]], outcome)
         progress.advance()
     return records
+
+
+def _numbered(position: int, spec: RunSpec) -> tuple[int, dict]:
+    return position, compute(spec)
 
 
 def run_all(params: StudyParams, algorithm: str) -> dict:

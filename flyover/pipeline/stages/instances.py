@@ -4,8 +4,10 @@ Reads params.yaml's ``instances`` section (merged with the chosen profile's): th
 named there, copied from ``public_dir`` (relative to the repository; a missing file or folder is
 skipped with a message), and one generated instance per (size, version). With
 ``except_public: true`` a (size, version) whose public file was found is not generated again,
-so the paper profile's 20 slots T1-T5 x versions 1-4 are each filled once. Writes the ``.mat``
-files and ``index.json`` (name, file, Table I label, test case, source, seconds).
+so the paper profile's 20 slots T1-T5 x versions 1-4 are each filled once. With ``only`` (test
+cases or instances) the index holds the test cases of those instances only, each instance marked
+``studied`` or not (the others are still their test case's training set). Writes the ``.mat``
+files and ``index.json`` (name, file, Table I label, test case, source, studied, seconds).
 """
 
 from __future__ import annotations
@@ -76,6 +78,18 @@ def unique_labels(entries: list[dict]) -> list[dict]:
     return entries
 
 
+def selected(entries: list[dict], only: tuple[str, ...], out: Path) -> list[dict]:
+    """The instances of ``only``'s test cases (each marked ``studied`` or not: the others are their
+    test case's training instances); the other files are removed again."""
+    from flyover.pipeline.plan import select
+
+    studied, kept = select([(e["name"], e["group"], e["label"]) for e in entries], only)
+    for e in entries:
+        if e["name"] not in kept:
+            Path(e["file"]).unlink()
+    return [dict(e, studied=e["name"] in studied) for e in entries if e["name"] in kept]
+
+
 def build(params: StudyParams, out: Path = OUT) -> dict:
     started = time.perf_counter()
     if out.exists():
@@ -86,7 +100,9 @@ def build(params: StudyParams, out: Path = OUT) -> dict:
     entries = unique_labels(public + generated_instances(params.instances, out, taken))
     if not entries:
         raise InputError("no instance to study: every public file is missing and no size is generated")
-    index = {"instances": entries, "skipped": skipped, "seconds": time.perf_counter() - started}
+    entries = selected(entries, params.only, out)
+    index = {"instances": entries, "skipped": skipped, "only": list(params.only) or "all",
+             "seconds": time.perf_counter() - started}
     write_json(out / "index.json", index)
     return index
 
@@ -96,7 +112,8 @@ def main(params: StudyParams, argv) -> None:
     for message in index["skipped"]:
         print(f"instances: {message}")
     for e in index["instances"]:
-        print(f"instances: {e['label']:>10}  {e['source']:<9} {e['file']}")
+        role = "" if e["studied"] else "  (trains its test case's tuning only)"
+        print(f"instances: {e['label']:>10}  {e['source']:<9} {e['file']}{role}")
 
 
 if __name__ == "__main__":

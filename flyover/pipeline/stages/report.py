@@ -23,6 +23,7 @@ from flyover.errors import InputError
 from flyover.reports import figures, scoring
 from flyover.reports.machine import machine_info
 from flyover.pipeline.params import StudyParams, run_stage
+from flyover.pipeline.progress import stage_progress
 from flyover.reports.readme import write_readme
 from flyover.reports.tables import (InstanceRow, table_one, table_one_csv, table_one_latex, table_one_markdown,
                             table_two, table_two_csv, table_two_latex, table_two_markdown)
@@ -71,7 +72,8 @@ def _json(path):
 def load_study(params: StudyParams) -> Study:
     instances = _json(DATA / "instances/index.json")
     reference = _json(DATA / "reference/index.json")
-    study = Study(params, instances["instances"], reference["instances"], {})
+    studied = [i for i in instances["instances"] if i.get("studied", True)]  # not a training-only one
+    study = Study(params, studied, {i["name"]: reference["instances"][i["name"]] for i in studied}, {})
     study.stage_seconds = {"instances": instances["seconds"], "reference": reference["seconds"]}
     for name, entry in study.reference.items():
         study.reference_F[name] = read_front(entry["file"], name).points
@@ -282,7 +284,8 @@ def build(params: StudyParams) -> dict:
 
 
 def main(params: StudyParams, argv) -> None:
-    result = build(params)
+    with stage_progress(params, "report", 1):
+        result = build(params)
     print(f"report: {result['instances']} instances, {result['runs_ok']} runs "
           f"({result['runs_failed']} failed): {OUT}/, {METRICS}, {README}")
 

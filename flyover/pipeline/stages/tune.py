@@ -15,7 +15,9 @@ from __future__ import annotations
 import json
 import shutil
 import sys
+import threading
 import time
+from contextlib import contextmanager
 from dataclasses import asdict
 from pathlib import Path
 
@@ -23,6 +25,7 @@ from flyover.errors import InputError
 from flyover.io import write_json
 from flyover.pipeline.cache import code_digest, instance_digest, key
 from flyover.pipeline.params import StudyParams, run_stage
+from flyover.pipeline.progress import stage_progress
 
 INSTANCES = Path("data/instances/index.json")
 REFERENCE = Path("data/reference/index.json")
@@ -34,12 +37,13 @@ TUNING_CODE = ("tuning", "solvers/emo", "solvers/objectives.py", "solvers/indica
 
 
 def groups(params: StudyParams) -> dict[str, list[dict]]:
-    """Training sets: test case -> its instances, or instance -> itself."""
+    """Training sets: test case -> its instances, or instance -> itself; only those holding an
+    instance studied (all, or those of ``only``)."""
     out: dict[str, list[dict]] = {}
     for item in json.loads(INSTANCES.read_text())["instances"]:
         name = item["group"] if params.tuning.per == "test_case" else item["name"]
         out.setdefault(name, []).append(item)
-    return out
+    return {name: items for name, items in out.items() if any(i.get("studied", True) for i in items)}
 
 
 def settings_for(params: StudyParams, algorithm: str, group: str, items: list[dict]):
@@ -65,7 +69,7 @@ def settings_for(params: StudyParams, algorithm: str, group: str, items: list[di
     return TuningSettings(run_dir=str(run_dir), **fields)
 
 
-def tune_group(params: StudyParams, algorithm: str, group: str, items: list[dict]) -> dict:
+def tune_group(params: StudyParams, algorithm: str, group: str, items: list[dict], progress=None) -> dict:
     from flyover.io import atomic_path
     from flyover.tuning.tuner import tune
 
@@ -75,7 +79,11 @@ def tune_group(params: StudyParams, algorithm: str, group: str, items: list[dict
     cached = finished.exists()
     if not cached:
         Path(settings.run_dir).mkdir(parents=True, exist_ok=True)
-        tune(settings, out=finished, progress=sys.stderr.isatty())
+        if progress is None:
+            tune(settings, out=finished, progress=sys.stderr.isatty())
+        else:
+            with _trials_followed(settings, progress):  # the study's line stands for the tuner's
+                tune(settings, out=finished, progress=False)
     target = OUT / algorithm / f"{group}.json"
     target.parent.mkdir(parents=True, exist_ok=True)
     with atomic_path(target) as partial:
@@ -87,6 +95,32 @@ def tune_group(params: StudyParams, algorithm: str, group: str, items: list[dict
             "tuning_seconds": tuned.get("seconds"), "seconds": time.perf_counter() - started}
 
 
+@contextmanager
+def _trials_followed(settings, progress, every: float = 2.0):
+    """Count the tuning's finished trials (the lines of its journal) into ``progress`` while it runs."""
+    from flyover.tuning.tuner import JOURNAL, SMAC_FOLDER
+
+    journal = Path(settings.run_dir) / SMAC_FOLDER / str(settings.smac_seed) / JOURNAL
+    stop, base = threading.Event(), progress.done
+
+    def follow():
+        while not stop.wait(every):
+            try:
+                with journal.open("rb") as lines:
+                    trials = sum(1 for _ in lines)
+            except OSError:
+                continue
+            progress.advance(min(trials, settings.trials) - (progress.done - base))
+
+    thread = threading.Thread(target=follow, daemon=True)
+    thread.start()
+    try:
+        yield
+    finally:
+        stop.set()
+        thread.join()
+
+
 def run_all(params: StudyParams, algorithm: str) -> dict:
     from flyover.tuning.tuner import HV_ZERO_WARNING
 
@@ -94,14 +128,17 @@ def run_all(params: StudyParams, algorithm: str) -> dict:
     out = OUT / algorithm
     if out.exists():
         shutil.rmtree(out)
-    summary = {}
-    for group, items in groups(params).items():
-        summary[group] = tune_group(params, algorithm, group, items)
-        entry = summary[group]
-        print(f"tune@{algorithm}: {group}: {entry['trials']} trials"
-              f"{' (cached)' if entry['cached'] else ''}, incumbent {entry['incumbent']}")
-        if entry["hv_all_zero"]:
-            print(f"tune@{algorithm}: {group}: warning: {HV_ZERO_WARNING}")
+    summary, training_sets = {}, groups(params)
+    with stage_progress(params, f"tune@{algorithm}", params.tuning.trials * len(training_sets)) as progress:
+        for group, items in training_sets.items():
+            before = progress.done
+            summary[group] = tune_group(params, algorithm, group, items, progress)
+            progress.advance(params.tuning.trials - (progress.done - before))
+            entry = summary[group]
+            print(f"tune@{algorithm}: {group}: {entry['trials']} trials"
+                  f"{' (cached)' if entry['cached'] else ''}, incumbent {entry['incumbent']}")
+            if entry["hv_all_zero"]:
+                print(f"tune@{algorithm}: {group}: warning: {HV_ZERO_WARNING}")
     index = {"algorithm": algorithm, "per": params.tuning.per, "mode": params.mode,
              "tuning": asdict(params.tuning), "groups": summary, "seconds": time.perf_counter() - started}
     write_json(out / "index.json", index)
