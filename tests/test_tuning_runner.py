@@ -193,3 +193,24 @@ def test_worker_processes_leave_ctrl_c_to_the_tuner():
     assert inside.strip() == "True" and outside.strip() == "False"
     assert signal.getsignal(signal.SIGINT) is before
 
+
+
+@pytest.mark.parametrize("mode", ["three", "weighted"])
+def test_a_known_box_is_used_as_is_and_gives_the_same_run(tiny, tmp_path, monkeypatch, mode):
+    """A run given its instance's (ideal, payoff nadir) computes no single-objective optimum and
+    returns the same front and indicators as one that computes them itself."""
+    import flyover.solvers.exact.dijkstra as dijkstra
+
+    instance, _, front_file, _, _ = tiny
+    (tmp_path / "a").mkdir(), (tmp_path / "b").mkdir()
+    path = str(save(instance, tmp_path / "a" / f"{instance.name}.mat"))  # files no process has set up yet
+    config = dict(CONFIG, mode=mode)
+    computed, computed_run = evaluate(config, path, 3, evaluations=200, exact_front=front_file)
+    ideal, payoff_nadir = reference_box(instance)
+    copy = str(save(instance, tmp_path / "b" / f"{instance.name}.mat"))
+    monkeypatch.setattr(dijkstra, "reference_box", lambda _: pytest.fail("the box was computed again"))
+    given, given_run = evaluate(config, copy, 3, evaluations=200, exact_front=front_file,
+                                known_box=(ideal.tolist(), payoff_nadir.tolist()))
+    assert {k: v for k, v in given.items() if k != "seconds"} == {k: v for k, v in computed.items() if k != "seconds"}
+    assert np.array_equal(given_run.F, computed_run.F)
+    assert given_run.box.ideal.tolist() == computed_run.box.ideal.tolist()

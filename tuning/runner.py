@@ -48,7 +48,7 @@ class InstanceSetup:
 # ---- the runner ---------------------------------------------------------------------------------
 
 def target(config: dict, instance: str, seed: int, *, evaluations: int, exact_front: str | None = None,
-           reference: str | None = None, seen_fronts: str | None = None) -> dict:
+           reference: str | None = None, seen_fronts: str | None = None, known_box=None) -> dict:
     """Run the RunConfig-shaped ``config`` on the instance file ``instance`` with ``seed`` for
     ``evaluations`` evaluations; return its indicators (see the module's docstring). The tuner's
     target: IGD+ is a cost, so a fixed reference (``exact_front`` or ``reference``) is required."""
@@ -56,7 +56,7 @@ def target(config: dict, instance: str, seed: int, *, evaluations: int, exact_fr
         raise InputError("no exact front is given, so IGD+ needs a fixed reference-points file",
                          where=str(instance))
     return evaluate(config, instance, seed, evaluations=evaluations, exact_front=exact_front,
-                    reference=reference, seen_fronts=seen_fronts)[0]
+                    reference=reference, seen_fronts=seen_fronts, known_box=known_box)[0]
 
 
 def evaluate(config: dict, instance: str, seed: int, *, evaluations: int, exact_front: str | None = None,
@@ -180,6 +180,7 @@ class TrialSettings:
     exact_fronts: tuple[tuple[str, str], ...] = ()
     seen_fronts: str | None = None
     references: tuple[tuple[str, str], ...] = ()  # instance file -> fixed reference-points file
+    boxes: tuple = ()  # instance file -> its (ideal, payoff nadir), when known beforehand
 
 
 def instance_key(path: str, seed: int) -> str:
@@ -202,7 +203,8 @@ def smac_trial(config, instance: str, seed: int, settings: TrialSettings):
     indicators = target(to_run_values(config, settings.algorithm, settings.mode), path, run_seed,
                         evaluations=settings.evaluations,
                         exact_front=dict(settings.exact_fronts).get(path),
-                        reference=dict(settings.references).get(path), seen_fronts=settings.seen_fronts)
+                        reference=dict(settings.references).get(path), seen_fronts=settings.seen_fronts,
+                        known_box=dict(settings.boxes).get(path))
     return costs(indicators, settings.objectives), {"indicators": indicators, "pid": os.getpid()}
 
 

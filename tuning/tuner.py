@@ -64,6 +64,9 @@ class TuningSettings:
     smac_seed: int = 0
     workers: int = 2
     dask_scheduler: str | None = None
+    # (instance file, (ideal, payoff nadir)) already computed (the study's reference stage): no
+    # process recomputes them; derived from the instances, so not part of the tuning's identity
+    boxes: tuple = ()
     # SMAC3's acquisition search: random configurations scored per ask and local-search starts.
     # SMAC3's defaults are 5000 and 10; these halve SMAC3's own time per trial (docs/tuning.md).
     challengers: int = 1000
@@ -72,7 +75,7 @@ class TuningSettings:
     def identity(self) -> dict:
         """What must be unchanged for a rerun to continue the same tuning."""
         same = asdict(self)
-        for name in ("run_dir", "workers", "dask_scheduler"):
+        for name in ("run_dir", "workers", "dask_scheduler", "boxes"):
             same.pop(name)
         same["ranges"] = {k: list(v) for k, v in check_ranges(self.ranges).items()}
         same["parallel"] = self.parallel
@@ -133,7 +136,8 @@ def tune(settings: TuningSettings, out=None, progress: bool = True, dask_client=
     """Run (or continue) the tuning of ``settings``; write TUNED.json to ``out`` when given."""
     check_settings(settings)
     exact_fronts, seen_points = _references(settings)
-    names = [instance_setup(path, exact_fronts.get(path)).instance.name for path in settings.instances]
+    boxes = dict(settings.boxes)
+    names = [instance_setup(path, exact_fronts.get(path), boxes.get(path)).instance.name for path in settings.instances]
     space = config_space(settings.algorithm, settings.ranges, settings.mode, seed=settings.smac_seed)
     _check_same_tuning(Path(settings.run_dir), settings)
     fixed = _fixed_references(settings, exact_fronts, seen_points)
@@ -219,7 +223,7 @@ def _fixed_references(settings: TuningSettings, exact_fronts: dict, seen_points:
     for path in settings.instances:
         if path in exact_fronts:
             continue
-        setup = instance_setup(path, None)
+        setup = instance_setup(path, None, dict(settings.boxes).get(path))
         points = np.vstack([supported_points(setup.instance), *seen_points.get(path, [])])
         name = setup.instance.name
         fixed[path] = str(write_points(Path(settings.run_dir) / REFERENCE_FOLDER / f"{name}.json", name, points))
@@ -297,7 +301,8 @@ def _facade(settings: TuningSettings, space, client, exact_fronts: dict, fixed: 
         n_trials=settings.trials, instances=keys, seed=settings.smac_seed, n_workers=1)
     trial = smac_target(TrialSettings(
         settings.algorithm, settings.mode, settings.evaluations, tuple(settings.objectives),
-        tuple(sorted(exact_fronts.items())), str(_seen_fronts(settings)), tuple(sorted(fixed.items()))))
+        tuple(sorted(exact_fronts.items())), str(_seen_fronts(settings)), tuple(sorted(fixed.items())),
+        tuple(settings.boxes)))
     facade_class = smac_parts.Facade
     callbacks = [smac_parts.Journal(scenario.output_directory / JOURNAL)]
     if progress:

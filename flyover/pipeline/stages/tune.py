@@ -59,10 +59,12 @@ def settings_for(params: StudyParams, algorithm: str, group: str, items: list[di
                   objectives=tuple(tuning.objectives), seeds=tuple(tuning_seeds(tuning.seeds)),
                   mode=params.mode, ranges={k: tuple(v) for k, v in tuning.ranges.items()},
                   per=tuning.per, references=tuple(reference[i["name"]]["file"] for i in items),
-                  workers=tuning.workers, dask_scheduler=tuning.dask_scheduler)
+                  workers=tuning.workers, dask_scheduler=tuning.dask_scheduler,
+                  boxes=tuple((i["file"], (tuple(reference[i["name"]]["ideal"]),
+                                           tuple(reference[i["name"]]["payoff_nadir"]))) for i in items))
     digests = [instance_digest(load(i["file"])) for i in items]
     exact = [reference[i["name"]]["exact"] for i in items]
-    same = {k: v for k, v in fields.items() if k not in ("workers", "dask_scheduler")}
+    same = {k: v for k, v in fields.items() if k not in ("workers", "dask_scheduler", "boxes")}
     run_key = key(settings=same, instances=digests, exact=exact, code=code_digest(TUNING_CODE),
                   constants=DEFAULT.as_dict())
     run_dir = CACHE / algorithm / f"{group}-{run_key}"
