@@ -129,9 +129,9 @@ class StageProgress:
 
 
 @contextmanager
-def stage_progress(params, stage: str, total: int, state_file: Path = STATE, stream=None):
+def stage_progress(params, stage: str, total: int, state_file: Path = STATE, stream=None, clock=time.time):
     """The study's progress while ``stage`` finishes its ``total`` units (printed on stderr)."""
     progress = StageProgress(current(params, state_file), stage, total, Path(state_file),
-                             sys.stderr if stream is None else stream)
+                             sys.stderr if stream is None else stream, clock)
     yield progress
     progress.close()
