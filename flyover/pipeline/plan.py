@@ -5,10 +5,13 @@ The model, from measurements on the development machine (2 cores, shared, 2026-1
   (n / 50) ** 0.6 (NSGA-II, 2,000 evaluations: 0.10 ms per evaluation of CPU at n = 50, 0.26 ms
   at n = 250); the rate at n = 50 is calibrated on the runs already stored in data/runs/ when there
   are some (it includes the load of the machine), else 0.3 ms (the quick profile's runs);
-- each process that runs on an instance first computes its box (graph, three exact
-  single-objective optima; idle machine, 2026-12-15): 0.6 s at 50x50, 2.3 s at 100x100, 6.8 s at
-  150x150, 17 s at 250x250, modelled as 0.8 s x (cells / 2,500) ** 1.05 (a little above, for the
-  process's own start); the evaluation's and the tuning's 2 workers each pay it once per instance;
+- an instance's box (graph, three exact single-objective optima; idle machine, 2026-12-15):
+  0.6 s at 50x50, 2.3 s at 100x100, 6.8 s at 150x150, 17 s at 250x250, modelled as
+  0.8 s x (cells / 2,500) ** 1.05, is computed once, by the reference stage, which hands it to
+  every run (it was paid by every process of every tuning and evaluation stage before);
+- a tuning without an exact front first makes its fixed IGD+ reference (supported points, in
+  the tuner's own process, before the first trial): about 1.8 boxes (CPU 0.86 s at 50x50, 11 s at
+  150x150, 44 s at 250x250; benchmarks/bench_study_run.py), per algorithm and instance;
 - a supported-points front costs about one box per eight weight vectors (16.9 s for 20 at
   150x150); the exact tri-objective front 0.5 s at 50x50 and 13 s at 100x100 (TestCase2_1),
   modelled as 1 s x (cells / 2,500) ** 1.85 and capped by the reference time limit;
@@ -32,6 +35,7 @@ SIZE_EXPONENT = 0.6
 BOX_SECONDS_50 = 0.8
 BOX_EXPONENT = 1.05
 WEIGHTS_PER_BOX = 8                 # supported points: weight vectors solved in the time of one box
+FIXED_REFERENCE_BOXES = 1.8         # the tuner's fixed reference points of an instance, in boxes
 SMAC_SECONDS_PER_TRIAL = 1.0
 TUNE_SECONDS_PER_TUNING = 20.0      # Dask cluster start, SMAC3 set-up, numba compilation
 EVALUATE_SECONDS_PER_STAGE = 15.0   # process start and compilation in each joblib worker
@@ -167,13 +171,13 @@ def make_plan(params: StudyParams) -> Plan:
         * (t.evaluations * rate * np.mean([scale[i.name] for i in members]) + SMAC_SECONDS_PER_TRIAL)
         for members in groups.values()) / max(1, t.workers)
     tuning_seconds += TUNE_SECONDS_PER_TUNING * len(params.algorithms) * len(groups)
-    tuning_seconds += len(params.algorithms) * sum(box[i.name] for members in groups.values() for i in members)
+    tuning_seconds += len(params.algorithms) * FIXED_REFERENCE_BOXES * sum(
+        box[i.name] for members in groups.values() for i in members if i not in exact)
     e = params.evaluation
     per_instance = len(params.algorithms) * 2 * e.seeds
     evaluation_seconds = sum(per_instance * e.evaluations * rate * scale[i.name]
                              for i in instances) / max(1, e.n_jobs)
     evaluation_seconds += EVALUATE_SECONDS_PER_STAGE * len(params.algorithms)
-    evaluation_seconds += len(params.algorithms) * sum(box[i.name] for i in instances)
     report_seconds = 5.0 + 1.0 * len(instances) + 0.002 * per_instance * len(instances)
     return Plan(instances, missing, len(trained), len(exact), tuning_runs, per_instance * len(instances),
                 {"instances": 0.2 * len(instances), "reference": reference_seconds, "tuning": tuning_seconds,
