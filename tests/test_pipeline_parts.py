@@ -122,3 +122,7 @@ def test_flyover_study_writes_the_only_line_and_plan_takes_only(tmp_path, monkey
     assert main(["plan", "--profile", "paper", "--only", "T7"]) == 2
     err = capsys.readouterr().err
     assert "no test case or instance T7" in err and err.count("\n") == 1
+    select_only(params_file, ("T7",))
+    assert main(["plan", "--profile", "paper"]) == 2
+    err = capsys.readouterr().err
+    assert "params.yaml: only: no test case or instance T7" in err and err.count("\n") == 1

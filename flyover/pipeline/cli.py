@@ -48,11 +48,19 @@ def project_root() -> Path:
     raise InputError("no dvc.yaml and params.yaml here or above: run inside the flyover repository")
 
 
+def planned(params, only: str | None, params_file: Path):
+    """The plan; an unknown name in ``only`` is located in params.yaml unless --only gave it."""
+    try:
+        return make_plan(params)
+    except InputError as error:
+        raise (error if only is not None else error.at(params_file)) from None
+
+
 def run_plan(args) -> int:
     root = project_root()
     os.chdir(root)
     params = with_only(load(root / "params.yaml", args.profile), args.only)
-    plan = make_plan(params)
+    plan = planned(params, args.only, root / "params.yaml")
     if args.json:
         out = asdict(plan)
         out["total_seconds"] = plan.total_seconds
@@ -116,7 +124,7 @@ def run_study(args) -> int:
     root = project_root()
     os.chdir(root)
     params = with_only(load(root / "params.yaml", args.profile), args.only)  # a bad file stops here
-    plan = make_plan(params)  # so does an unknown name in --only
+    plan = planned(params, args.only, root / "params.yaml")  # so does an unknown name in only
     if args.profile and not args.dry:
         select_profile(root / "params.yaml", params.profile)
     if args.only is not None and not args.dry:

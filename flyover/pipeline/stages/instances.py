@@ -83,7 +83,10 @@ def selected(entries: list[dict], only: tuple[str, ...], out: Path) -> list[dict
     test case's training instances); the other files are removed again."""
     from flyover.pipeline.plan import select
 
-    studied, kept = select([(e["name"], e["group"], e["label"]) for e in entries], only)
+    try:
+        studied, kept = select([(e["name"], e["group"], e["label"]) for e in entries], only)
+    except InputError as error:
+        raise error.at("params.yaml") from None
     for e in entries:
         if e["name"] not in kept:
             Path(e["file"]).unlink()
