@@ -59,6 +59,10 @@ def test_the_line_counts_runs_of_the_plan_and_the_eta_follows_its_model(tmp_path
     with progress.stage_progress(params, "evaluate@nsga2", 40, state_file, terminal) as stage:
         stage.advance(40)
     assert terminal.getvalue().count("\r") == 3 and terminal.getvalue().endswith("\n")
+    terminal = Terminal()
+    with progress.stage_progress(params, "evaluate@nsga2", 40, state_file, terminal) as stage:
+        stage.say("a line of the stage's own")  # clears the progress line, which follows it again
+    assert "\r\033[K" in terminal.getvalue() and terminal.getvalue().count("\r") == 4
     assert "study 50/100 runs | evaluate@nsga2 40/40" in terminal.getvalue()
 
 

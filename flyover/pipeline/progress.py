@@ -106,6 +106,16 @@ class StageProgress:
                 self.state["stages"][self.stage]["done"] += units
                 self._update()
 
+    def say(self, message: str) -> None:
+        """Print one line of the stage's own (stdout) above the progress line."""
+        with self.lock:
+            if self.terminal:
+                self.stream.write("\r\033[K")
+                self.stream.flush()
+            print(message, flush=True)
+            if self.terminal:
+                self._update()
+
     def close(self) -> None:
         stages = self.state["stages"]
         stages[self.stage]["done"] = max(stages[self.stage]["done"], stages[self.stage]["total"])

@@ -137,10 +137,10 @@ def run_all(params: StudyParams, algorithm: str) -> dict:
             summary[group] = tune_group(params, algorithm, group, items, progress)
             progress.advance(params.tuning.trials - (progress.done - before))
             entry = summary[group]
-            print(f"tune@{algorithm}: {group}: {entry['trials']} trials"
-                  f"{' (cached)' if entry['cached'] else ''}, incumbent {entry['incumbent']}")
+            progress.say(f"tune@{algorithm}: {group}: {entry['trials']} trials"
+                         f"{' (cached)' if entry['cached'] else ''}, incumbent {entry['incumbent']}")
             if entry["hv_all_zero"]:
-                print(f"tune@{algorithm}: {group}: warning: {HV_ZERO_WARNING}")
+                progress.say(f"tune@{algorithm}: {group}: warning: {HV_ZERO_WARNING}")
     index = {"algorithm": algorithm, "per": params.tuning.per, "mode": params.mode,
              "tuning": asdict(params.tuning), "groups": summary, "seconds": time.perf_counter() - started}
     write_json(out / "index.json", index)
