@@ -4,13 +4,19 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 export PATH := $(abspath $(BIN)):$(PATH)
 
-.PHONY: study test setup demo clean
+.PHONY: study test lint setup demo clean
 
 study: setup
 	$(BIN)/flyover study
 
-test: setup
+test: setup lint
 	$(BIN)/python -m pytest -n 2 -q
+
+# ruff's lint rules are in pyproject.toml. The format check joins once the whole tree has had
+# its formatter pass (ruff format); until then `make lint` runs the rule check only.
+lint: setup
+	$(BIN)/ruff check .
+#	$(BIN)/ruff format --check .
 
 demo: setup
 	$(BIN)/flyover demo
@@ -23,6 +29,8 @@ $(VENV)/.installed: pyproject.toml constraints.txt
 	  { echo "flyover needs Python 3.11 or newer: run make PYTHON=/path/to/python3.11 ..."; exit 1; }
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install -q --upgrade "pip>=24"
+	@# an environment made before the distribution was renamed holds it as `flyover`: drop it
+	$(BIN)/python -m pip uninstall -q -y flyover 2>/dev/null || true
 	$(BIN)/python -m pip install -q -c constraints.txt -e ".[test]"
 	touch $@
 

@@ -16,6 +16,7 @@ stages:
       - instances/model.py
       - instances/constants.py
       - flyover/pipeline/params.py
+      - flyover/pipeline/layout.py
     outs:
       - data/instances
 
@@ -35,6 +36,7 @@ stages:
       - instances/constants.py
       - flyover/pipeline/cache.py
       - flyover/pipeline/params.py
+      - flyover/pipeline/layout.py
     outs:
       - data/reference
       # one file per finished instance: kept across reruns so an interrupted stage loses nothing
@@ -60,11 +62,13 @@ stages:
         - solvers/indicators.py
         - solvers/objectives.py
         - solvers/paths.py
+        - instances/paths.py
         - instances/model.py
         - instances/matfile.py
         - instances/constants.py
         - flyover/pipeline/cache.py
         - flyover/pipeline/params.py
+        - flyover/pipeline/layout.py
       outs:
         - data/tuning/${item}
         # SMAC3's run folders: kept across reruns so an interrupted tuning resumes
@@ -91,6 +95,7 @@ stages:
         - solvers/indicators.py
         - solvers/objectives.py
         - solvers/paths.py
+        - instances/paths.py
         - instances/model.py
         - instances/matfile.py
         - instances/constants.py
@@ -100,6 +105,7 @@ stages:
         - tuning/space.py
         - flyover/pipeline/cache.py
         - flyover/pipeline/params.py
+        - flyover/pipeline/layout.py
       outs:
         - data/evaluation/${item}.json
         # one file per finished run: kept across reruns so an interrupted stage loses nothing
@@ -122,6 +128,7 @@ stages:
       - data/evaluation
       - data/runs
       - flyover/pipeline/stages/report.py
+      - flyover/pipeline/study.py
       - reports/scoring.py
       - reports/tables.py
       - reports/stats.py
@@ -129,9 +136,11 @@ stages:
       - reports/readme.py
       - reports/machine.py
       - flyover/pipeline/params.py
+      - flyover/pipeline/layout.py
       - solvers/indicators.py
       - solvers/exact/front.py
       - solvers/paths.py
+      - instances/paths.py
       - instances/matfile.py
     outs:
       - reports/out

@@ -45,7 +45,8 @@ def main(size: int, evaluations: int, algorithm: str) -> None:
     timed("instance set-up, box known", lambda: instance_setup(file, None, known))
     indicators = timed(f"evaluation run, {evaluations} evaluations",
                        lambda: evaluate(config, file, 0, evaluations=evaluations, known_box=known)[0])
-    points = timed("fixed reference (supported points)", lambda: supported_points(instance_setup(file, None, known).instance))
+    setup = instance_setup(file, None, known)
+    points = timed("fixed reference (supported points)", lambda: supported_points(setup.instance))
     reference = str(write_points(folder / "reference.json", instance.name, points))
     timed(f"tuning target run, {evaluations} evaluations",
           lambda: target(config, file, 2**31, evaluations=evaluations, reference=reference, known_box=known))

@@ -11,8 +11,7 @@ from dataclasses import asdict
 from pathlib import Path
 
 from flyover.errors import InputError
-from flyover.pipeline.params import load
-from flyover.pipeline.plan import describe, make_plan
+from flyover.pipeline import layout
 
 PROFILE_LINE = re.compile(r"^profile:\s*\S+.*$", re.MULTILINE)
 ONLY_LINE = re.compile(r"^only:.*$", re.MULTILINE)
@@ -50,6 +49,8 @@ def project_root() -> Path:
 
 def planned(params, only: str | None, params_file: Path):
     """The plan; an unknown name in ``only`` is located in params.yaml unless --only gave it."""
+    from flyover.pipeline.plan import make_plan
+
     try:
         return make_plan(params)
     except InputError as error:
@@ -57,6 +58,9 @@ def planned(params, only: str | None, params_file: Path):
 
 
 def run_plan(args) -> int:
+    from flyover.pipeline.params import load  # here, not at the top: `flyover plan --help` answers at once
+    from flyover.pipeline.plan import describe
+
     root = project_root()
     os.chdir(root)
     params = with_only(load(root / "params.yaml", args.profile), args.only)
@@ -120,6 +124,8 @@ def select_only(params_file: Path, only: tuple[str, ...]) -> None:
 
 def run_study(args) -> int:
     from flyover.pipeline import progress
+    from flyover.pipeline.params import load
+    from flyover.pipeline.plan import describe
 
     root = project_root()
     os.chdir(root)
@@ -149,8 +155,8 @@ def run_study(args) -> int:
               "where it stopped", file=sys.stderr)
         return 1
     if not args.dry:
-        print("flyover study: report in reports/README.md (tables in reports/out/, figures in "
-              "reports/out/figures/)")
+        print(f"flyover study: report in {layout.README} (tables in {layout.REPORT_OUT}/, figures in "
+              f"{layout.FIGURES}/)")
     return 0
 
 

@@ -22,8 +22,9 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from flyover.io import write_json
+from flyover.pipeline import layout
 
-STATE = Path("data/progress.json")
+STATE = layout.PROGRESS
 LOG_SECONDS = 60.0          # without a terminal: a line at most this often (and at each stage's end)
 RUN_STAGES = ("tune", "evaluate")  # the stages whose units are target runs
 
