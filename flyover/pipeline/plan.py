@@ -10,8 +10,9 @@ The model, from measurements on the development machine (2 cores, shared, 2026-1
   0.8 s x (cells / 2,500) ** 1.05, is computed once, by the reference stage, which hands it to
   every run (it was paid by every process of every tuning and evaluation stage before);
 - a tuning without an exact front first makes its fixed IGD+ reference (supported points, in
-  the tuner's own process, before the first trial): about 1.8 boxes (CPU 0.86 s at 50x50, 11 s at
-  150x150, 44 s at 250x250; benchmarks/bench_study_run.py), per algorithm and instance;
+  the tuner's own process, before the first trial; 16 Dijkstra runs): about 2.5 boxes (CPU
+  0.84 s at 50x50, 15 s at 150x150, 60 s at 250x250; benchmarks/bench_study_run.py), per
+  algorithm and instance;
 - a supported-points front costs about one box per eight weight vectors (16.9 s for 20 at
   150x150); the exact tri-objective front 0.5 s at 50x50 and 13 s at 100x100 (TestCase2_1),
   modelled as 1 s x (cells / 2,500) ** 1.85 and capped by the reference time limit;
@@ -36,7 +37,7 @@ SIZE_EXPONENT = 0.6
 BOX_SECONDS_50 = 0.8
 BOX_EXPONENT = 1.05
 WEIGHTS_PER_BOX = 8                 # supported points: weight vectors solved in the time of one box
-FIXED_REFERENCE_BOXES = 1.8         # the tuner's fixed reference points of an instance, in boxes
+FIXED_REFERENCE_BOXES = 2.5         # the tuner's fixed reference points of an instance, in boxes
 SMAC_SECONDS_PER_TRIAL = 1.0
 TUNE_SECONDS_PER_TUNING = 20.0      # Dask cluster start, SMAC3 set-up, numba compilation
 EVALUATE_SECONDS_PER_STAGE = 15.0   # process start and compilation in each joblib worker
