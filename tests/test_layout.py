@@ -25,9 +25,10 @@ def stages() -> dict:
 
 
 def data(paths: set[str]) -> set[str]:
-    """The data paths among a stage's paths (not its source files)."""
+    """The data paths among a stage's paths (not its source files, nor the committed inputs in
+    reports/data/ such as the paper's Table I)."""
     return {p for p in paths if p.startswith(f"{layout.DATA}/") or p.startswith(f"{layout.REPORTS}/")
-            and not p.endswith(".py")}
+            and not p.endswith(".py") and not p.startswith(f"{layout.REPORTS}/data/")}
 
 
 def test_dvc_outputs_are_the_layouts():
