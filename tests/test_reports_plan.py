@@ -56,12 +56,12 @@ def test_public_files_missing_are_rebuilt_or_reported_not_fatal(monkeypatch, tmp
     plan = make_plan(params)
     assert not plan.missing_public
     assert [(i.name, i.source, i.rebuilt) for i in plan.instances] == [
-        ("TestCase1_1", "public", True), ("gen50_v2", "generated", False)]
+        ("TestCase1_1", "public", True), ("gen50_v2_s2021", "generated", False)]
     assert "rebuilt from the dataset's stream" in describe(params, plan)
     raw["profiles"]["quick"]["instances"]["public"] = ["TestCase1_1", "MyCity"]
     plan = make_plan(parse(raw, "quick"))
     assert plan.missing_public == [str(tmp_path / "nowhere" / "MyCity.mat")]
-    assert [i.name for i in plan.instances] == ["TestCase1_1", "gen50_v2"]
+    assert [i.name for i in plan.instances] == ["TestCase1_1", "gen50_v2_s2021"]
 
 
 def test_paper_profile_plans_the_eight_published_files_and_twelve_reconstructed():

@@ -91,7 +91,7 @@ def planned_instances(params: StudyParams) -> tuple[list[PlannedInstance], list[
             taken.add((size, int(match.group(2))))
         group = _group(size, PAPER_SIZES)
         out.append(PlannedInstance(name, size, "public", group, rebuilt,
-                                   f"{group}-{match.group(2) if match else name}"))
+                                   label=f"{group}-{match.group(2) if match else name}"))
     for size in p.reconstructed_sizes:
         for version in p.reconstructed_versions:
             taken.add((size, version))
@@ -103,7 +103,7 @@ def planned_instances(params: StudyParams) -> tuple[list[PlannedInstance], list[
             if not (p.except_public and (size, version) in taken):
                 group = _group(size, PAPER_SIZES)
                 name = instance_name((size, size), PAPER_LEVELS, version, p.seed, "numpy")
-                out.append(PlannedInstance(name, size, "generated", group, f"{group}-{version}"))
+                out.append(PlannedInstance(name, size, "generated", group, label=f"{group}-{version}"))
     return out, missing
 
 

@@ -15,6 +15,7 @@ run that fails is recorded as failed in ``data/evaluation/ALGORITHM.json`` and t
 from __future__ import annotations
 
 import json
+import signal
 import sys
 import time
 from dataclasses import dataclass, replace
@@ -195,6 +196,9 @@ def records_in_order(params: StudyParams, specs: list[RunSpec], progress) -> lis
 
 
 def _numbered(position: int, spec: RunSpec) -> tuple[int, dict]:
+    # a Ctrl-C reaches every process of the terminal: the stage's own process stops the study
+    # (and its workers); a worker interrupted mid-compilation would print a traceback instead
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     return position, compute(spec)
 
 
