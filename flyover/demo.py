@@ -28,6 +28,9 @@ def register(subparsers):
 def _row(label: str, values) -> str:
     return f"{label:<24}" + "".join(f"{v:>14.2f}" for v in values)
 
+# A first run draws a handful; ten thousand paths already take a minute and a crowded figure.
+MAX_PATHS = 10_000
+
 
 def run_demo(args):
     # here, not at the top: `flyover demo --help` answers without numpy, numba and matplotlib
@@ -42,8 +45,8 @@ def run_demo(args):
     from flyover.solvers.exact.dijkstra import single_objective_optima
     from flyover.solvers.objectives import OBJECTIVES, Objectives, violations
 
-    if args.paths < 1:
-        raise InputError(f"--paths must be at least 1, got {args.paths}")
+    if not 1 <= args.paths <= MAX_PATHS:
+        raise InputError(f"--paths must be between 1 and {MAX_PATHS}, got {args.paths}")
     if not 0 <= args.seed < 2**32:
         raise InputError(f"--seed must be between 0 and 2**32 - 1, got {args.seed}")
     out = Path(args.out_dir)

@@ -11,20 +11,17 @@ from __future__ import annotations
 import sys
 import time
 from dataclasses import dataclass
-from pathlib import Path
-
-import yaml
 
 from flyover.errors import InputError
 from flyover.instances.dataset import RECONSTRUCTED_SIZES
-from flyover.instances.generator import PAPER_VERSIONS
+from flyover.instances.generator import PAPER_VERSIONS, check_generate
+from flyover.paramsfile import SECTIONS, merged_sections, read_yaml  # noqa: F401 (SECTIONS: re-exported)
 from flyover.solvers.emo.table import ALGORITHMS, MODES, TABLE  # the algorithm table, used as it is
 from flyover.tuning.space import PARAMETERS as TUNED_PARAMETERS
-from flyover.tuning.space import check_ranges
+from flyover.tuning.space import PER as TUNING_PER
+from flyover.tuning.space import check_objectives, check_ranges
 
-SECTIONS = ("instances", "reference", "tuning", "evaluation", "report")
-TUNING_OBJECTIVES = ("hv", "igd+", "count")
-PER = ("test_case", "instance")
+PER = TUNING_PER
 
 
 # ---- the parsed parameters ----------------------------------------------------------------------
@@ -95,13 +92,7 @@ class StudyParams:
 
 def load(path="params.yaml", profile: str | None = None) -> StudyParams:
     """Read and check ``path``; ``profile`` overrides the file's ``profile`` key."""
-    path = Path(path)
-    try:
-        raw = yaml.safe_load(path.read_text())
-    except FileNotFoundError:
-        raise InputError("no such file", str(path)) from None
-    except yaml.YAMLError as error:
-        raise InputError(f"not valid YAML ({_first_line(error)})", str(path)) from None
+    raw = read_yaml(path)
     try:
         return parse(raw, profile)
     except InputError as error:
@@ -109,25 +100,16 @@ def load(path="params.yaml", profile: str | None = None) -> StudyParams:
 
 
 def parse(raw, profile: str | None = None) -> StudyParams:
-    _require(isinstance(raw, dict), "the file must be a mapping of sections")
-    _no_unknown(raw, {"profile", "algorithms", "mode", "only", "profiles", *SECTIONS}, "")
-    profiles = raw.get("profiles") or {}
-    _require(isinstance(profiles, dict) and profiles, "profiles: must map profile names to sections")
-    name = profile if profile is not None else raw.get("profile", "quick")
-    _require(name in profiles, f"unknown profile {name!r} (known: {', '.join(profiles)})")
-    chosen = profiles[name] or {}
-    _require(isinstance(chosen, dict), f"profiles.{name}: must be a mapping")
-    _no_unknown(chosen, set(SECTIONS), f"profiles.{name}.")
-    merged = {section: _merge(raw.get(section) or {}, chosen.get(section) or {}, section)
-              for section in SECTIONS}
+    name, merged = merged_sections(raw, profile)
+    _require(name is not None, "profiles: must map profile names to sections")
     algorithms = raw.get("algorithms", list(ALGORITHMS))
     _require(isinstance(algorithms, list) and algorithms, "algorithms: must be a non-empty list")
     for algorithm in algorithms:
-        _require(algorithm in ALGORITHMS,
+        _require(isinstance(algorithm, str) and algorithm in ALGORITHMS,
                  f"unknown algorithm {algorithm!r} in algorithms (known: {', '.join(ALGORITHMS)})")
     _require(len(set(algorithms)) == len(algorithms), "algorithms: listed twice")
     mode = raw.get("mode", "three")
-    _require(mode in MODES, f"mode: must be one of {', '.join(MODES)}, got {mode!r}")
+    _require(isinstance(mode, str) and mode in MODES, f"mode: must be one of {', '.join(MODES)}, got {mode!r}")
     tuning, evaluation = _tuning(merged["tuning"]), _evaluation(merged["evaluation"])
     _check_budgets(algorithms, tuning, evaluation)
     return StudyParams(profile=name, algorithms=tuple(algorithms), mode=mode,
@@ -178,12 +160,17 @@ def _instances(section: dict) -> InstancesParams:
     rebuilt_sizes, rebuilt_versions = _reconstructed(section.get("reconstructed") or {})
     _require(public or sizes or rebuilt_sizes,
              "instances: no public files and no generated sizes: nothing to study")
-    return InstancesParams(public_dir=str(section.get("public_dir", "../shared/instances/public")),
-                           seed=_integer(section.get("seed", 0), "instances.seed", minimum=0),
+    seed = _integer(section.get("seed", 0), "instances.seed", minimum=0)
+    for size in sizes:  # the generator's own check, before the stage writes any instance
+        for version in versions:
+            _as_setting(f"instances.generated (size {size}, version {version})", check_generate,
+                        size, version, seed)
+    return InstancesParams(public_dir=_text(section.get("public_dir", "../shared/instances/public"),
+                                            "instances.public_dir"),
+                           seed=seed,
                            public=tuple(public), sizes=tuple(sizes), versions=tuple(versions),
-                           except_public=bool(section.get("except_public", False)),
+                           except_public=_flag(section.get("except_public", False), "instances.except_public"),
                            reconstructed_sizes=rebuilt_sizes, reconstructed_versions=rebuilt_versions)
-
 
 def _reconstructed(section) -> tuple[tuple[int, ...], tuple[int, ...]]:
     _require(isinstance(section, dict), "instances.reconstructed: must be {sizes: [...], versions: [...]}")
@@ -213,21 +200,18 @@ def _tuning(section: dict) -> TuningParams:
     _require(scheduler is None or isinstance(scheduler, str),
              "tuning.dask_scheduler: must be an address like tcp://host:8786, or null")
     per = section.get("per", "test_case")
-    _require(per in PER, f"tuning.per: must be one of {', '.join(PER)}, got {per!r}")
+    _require(isinstance(per, str) and per in PER, f"tuning.per: must be one of {', '.join(PER)}, got {per!r}")
     objectives = section.get("objectives", ["hv"])
-    _require(isinstance(objectives, list) and objectives
-             and all(o in TUNING_OBJECTIVES for o in objectives),
-             f"tuning.objectives: must be a list drawn from {', '.join(TUNING_OBJECTIVES)}")
+    _require(isinstance(objectives, list), f"tuning.objectives: must be a list, got {objectives!r}")
     ranges = section.get("ranges") or {}
     _require(isinstance(ranges, dict), "tuning.ranges: must map parameter names to [low, high]")
     _no_unknown(ranges, set(TUNED_PARAMETERS), "tuning.ranges.")
-    try:  # the tuner's own check, so that a range it would refuse stops the study before any work
-        check_ranges(ranges)
-    except InputError as error:
-        raise InputError(f"tuning.ranges: {error.problem}") from None
+    # the tuner's own checks, so that what it would refuse stops the study before any work
+    objectives = _as_setting("tuning.objectives", check_objectives, objectives)
+    _as_setting("tuning.ranges", check_ranges, ranges)
     return TuningParams(trials=_integer(section.get("trials"), "tuning.trials"),
                         evaluations=_integer(section.get("evaluations"), "tuning.evaluations"),
-                        per=per, objectives=tuple(objectives),
+                        per=per, objectives=objectives,
                         seeds=_integer(section.get("seeds", 5), "tuning.seeds"),
                         workers=_integer(section.get("workers", 1), "tuning.workers"),
                         dask_scheduler=scheduler,
@@ -243,11 +227,20 @@ def _evaluation(section: dict) -> EvaluationParams:
 
 def _report(section: dict) -> ReportParams:
     _no_unknown(section, {"path_instance", "correlation_instance"}, "report.")
-    return ReportParams(path_instance=section.get("path_instance"),
-                        correlation_instance=section.get("correlation_instance"))
+    return ReportParams(path_instance=_text(section.get("path_instance"), "report.path_instance", optional=True),
+                        correlation_instance=_text(section.get("correlation_instance"), "report.correlation_instance",
+                                                   optional=True))
 
 
 # ---- checks -------------------------------------------------------------------------------------
+
+def _as_setting(name: str, check, *values):
+    """``check(*values)`` (a library's rule for the setting), its refusal named as the setting."""
+    try:
+        return check(*values)
+    except InputError as error:
+        raise InputError(f"{name}: {error.problem}") from None
+
 
 def _require(condition, problem: str):
     if not condition:
@@ -258,16 +251,6 @@ def _no_unknown(mapping, known: set, prefix: str):
     _require(isinstance(mapping, dict), f"{prefix.rstrip('.') or 'file'}: must be a mapping")
     for key in mapping:
         _require(key in known, f"unknown key {prefix}{key} (known: {', '.join(sorted(known))})")
-
-
-def _merge(shared: dict, override: dict, where: str) -> dict:
-    _require(isinstance(shared, dict), f"{where}: must be a mapping")
-    _require(isinstance(override, dict), f"profiles.*.{where}: must be a mapping")
-    merged = dict(shared)
-    for key, value in override.items():
-        both_maps = isinstance(value, dict) and isinstance(merged.get(key), dict)
-        merged[key] = _merge(merged[key], value, f"{where}.{key}") if both_maps else value
-    return merged
 
 
 def _integer(value, name: str, minimum: int = 1) -> int:
@@ -283,30 +266,34 @@ def _number(value, name: str) -> float:
     return float(value)
 
 
+def _text(value, name: str, optional: bool = False) -> str | None:
+    _require(isinstance(value, str) and value or (optional and value is None),
+             f"{name}: must be a name{' or null' if optional else ''}, got {value!r}")
+    return value
+
+
+def _flag(value, name: str) -> bool:
+    _require(isinstance(value, bool), f"{name}: must be true or false, got {value!r}")
+    return value
+
+
 def _int_list(values, name: str, minimum: int) -> list[int]:
     _require(isinstance(values, list), f"{name}: must be a list")
     return [_integer(v, f"{name}[{i}]", minimum) for i, v in enumerate(values)]
-
-
-def _first_line(error) -> str:
-    return str(error).strip().splitlines()[0]
 
 
 # ---- stage entry points -------------------------------------------------------------------------
 
 def run_stage(name: str, work, argv=None) -> int:
     """Run one pipeline stage: read params.yaml (one-line error and exit 2 if it is bad), then
-    ``work(params, argv)``. Prints the stage's wall-clock time."""
+    ``work(params, argv)``, guarded as every command is. Prints the stage's wall-clock time."""
+    from flyover.guarded import guarded_run
+
     argv = list(sys.argv[1:] if argv is None else argv)
     started = time.perf_counter()
-    try:
-        params = load("params.yaml")
-        work(params, argv)
-    except InputError as error:
-        print(f"{name}: error: {error}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print(f"{name}: interrupted; finished runs are kept, rerun to continue", file=sys.stderr)
-        return 130
-    print(f"{name}: done in {time.perf_counter() - started:.1f} s")
-    return 0
+
+    def stage():
+        work(load("params.yaml"), argv)
+        print(f"{name}: done in {time.perf_counter() - started:.1f} s")
+
+    return guarded_run(name, stage, interrupted="interrupted; finished runs are kept, rerun to continue")
