@@ -33,9 +33,12 @@ from flyover.tuning.results import (  # noqa: F401 (RULE, HV_ZERO_WARNING, pick,
     collect,
     pick,
 )
+from flyover.solvers.emo.components import OPERATOR_SETS
 from flyover.tuning.runner import COSTS, CRASH_COST, TrialSettings, instance_key, instance_setup, smac_target
 from flyover.tuning.seeds import is_tuning_seed, tuning_seeds
-from flyover.tuning.space import PER, TASK_RANGES, check_algorithm, check_objectives, check_ranges, config_space
+from flyover.tuning.space import (PER, TASK_RANGES, check_algorithm, check_objectives, check_ranges,
+                                  component_ranges, config_space)
+
 SMAC_FOLDER = "smac"
 SETTINGS_FILE = "settings.json"
 
@@ -70,12 +73,15 @@ class TuningSettings:
     # SMAC3's defaults are 5000 and 10; these halve SMAC3's own time per trial (docs/tuning.md).
     challengers: int = 1000
     local_searches: int = 5
+    operators: str = "paper"  # paper: pop, CR, MP, mu; flyover: the components too (tuning.space)
 
     def identity(self) -> dict:
         """What must be unchanged for a rerun to continue the same tuning."""
         same = asdict(self)
         for name in ("run_dir", "workers", "dask_scheduler", "boxes"):
             same.pop(name)
+        if self.operators == "paper":
+            same.pop("operators")  # a paper tuning's identity is what it was before operator sets existed
         same["ranges"] = {k: list(v) for k, v in check_ranges(self.ranges).items()}
         same["parallel"] = self.parallel
         return json.loads(json.dumps(same))
@@ -94,7 +100,8 @@ def tune(settings: TuningSettings, out=None, progress: bool = True, dask_client=
     exact_fronts, seen_points = _references(settings)
     boxes = dict(settings.boxes)
     names = [instance_setup(path, exact_fronts.get(path), boxes.get(path)).instance.name for path in settings.instances]
-    space = config_space(settings.algorithm, settings.ranges, settings.mode, seed=settings.smac_seed)
+    space = config_space(settings.algorithm, settings.ranges, settings.mode, seed=settings.smac_seed,
+                         operators=settings.operators)
     with locked_folder(settings.run_dir):  # two tunings in one folder would mix their trials
         _check_same_tuning(Path(settings.run_dir), settings)
         fixed = _fixed_references(settings, exact_fronts, seen_points)
@@ -117,6 +124,10 @@ def tune(settings: TuningSettings, out=None, progress: bool = True, dask_client=
 def check_settings(settings: TuningSettings) -> None:
     check_algorithm(settings.algorithm, settings.mode)
     check_ranges(settings.ranges)
+    if settings.operators not in OPERATOR_SETS:
+        raise InputError(f"operators must be one of {', '.join(OPERATOR_SETS)}, not {settings.operators!r}")
+    if settings.operators != "paper":
+        component_ranges(settings.ranges)
     check_objectives(settings.objectives)
     if settings.per not in PER:
         raise InputError(f"per must be one of {', '.join(PER)}, not {settings.per!r}")
