@@ -78,11 +78,14 @@ def _register_dataset(commands):
         "dataset", help="rebuild the published dataset (TestCase1_1 ... TestCase2_4)",
         description="Write the paper's published test cases TestCase1_1.mat ... TestCase2_4.mat, "
                     "rebuilt from the dataset's random stream and the committed start/goal/rho facts "
-                    f"(source: {PUBLISHED_SOURCE}); each equals the published file field for field. "
+                    f"(source: {PUBLISHED_SOURCE}); "
+                    "each loads to the same model as the published file, every field the model reads bit for bit. "
                     "With --with-reconstructed, also T3-T5 (150-250 cells, never published) as "
                     "TestCase{3,4,5}_{1..4}_reconstructed.mat: the stream's fields, start and goal "
                     "placed by the rule fitted to the published files (docs/instances.md).")
-    cmd.add_argument("--out", required=True, help="output folder (created if missing)")
+    # dest out_dir: a folder, so not the file check every command's --out gets
+    cmd.add_argument("--out", dest="out_dir", required=True, help="output folder (created if missing; "
+                     "files already in it are replaced)")
     cmd.add_argument("--with-reconstructed", action="store_true",
                      help="also write the reconstructed T3-T5 files (0.25 GB with the published ones)")
     cmd.set_defaults(run=run_dataset)
@@ -91,7 +94,7 @@ def _register_dataset(commands):
 def run_dataset(args):
     from flyover.instances import dataset
 
-    out = Path(args.out)
+    out = Path(args.out_dir)
     if out.exists() and not out.is_dir():
         raise InputError("is not a folder", str(out))
     for name in dataset.dataset(args.with_reconstructed):

@@ -3,7 +3,9 @@
 A published file is the generator's replay of the dataset's random stream (obstacles, ceilings,
 risks; ``generate(..., source="dataset")``) with the facts the stream does not hold, committed in
 ``instances.published`` (start, goal, start altitude, the exact ``rho`` row). The rebuilt
-``Instance`` equals the one loaded from the published file, field for field.
+``Instance`` equals the one loaded from the published file, field for field. The file's derived
+neighbour lists (``NonUsedIDX``, ``neighbour_set``, ``Correct_neighborh``), which the loader does not
+read, are written in the writer's own order, not the published files'.
 
 The 150x150 to 250x250 files were never published. ``reconstructed(size, version)`` gives the
 dataset's stream for them with start and goal placed by the rule fitted to the eight public

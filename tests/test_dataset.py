@@ -23,6 +23,7 @@ def assert_equal_with_rho_to_one_ulp(rebuilt, published):
     rho_gap = np.abs(rebuilt.rho - published.rho)
     assert np.all(rho_gap <= np.spacing(np.abs(published.rho))), rho_gap.max()
     assert replace(rebuilt, rho=published.rho) == published
+    assert rebuilt.rho.tobytes() == published.rho.tobytes()  # the committed row is the published one, bit for bit
 
 
 # -- against the published files, where they are at hand --------------------------------------
@@ -79,6 +80,17 @@ def test_dataset_command_writes_every_published_file(tmp_path, capsys):
     for name in PUBLISHED_NAMES:
         assert load(out / f"{name}.mat") == dataset.rebuild(name)
     assert "TestCase2_4.mat" in capsys.readouterr().out
+
+
+def test_dataset_command_writes_into_an_existing_folder_and_again(tmp_path, capsys):
+    from flyover.cli import main
+
+    out = tmp_path / "dataset"
+    out.mkdir()
+    for _ in range(2):  # an empty folder, then its own earlier output
+        assert main(["instances", "dataset", "--out", str(out)]) in (0, None), capsys.readouterr().err
+    assert sorted(f.stem for f in out.glob("*.mat")) == sorted(PUBLISHED_NAMES)
+    assert load(out / "TestCase1_1.mat") == dataset.rebuild("TestCase1_1")
 
 
 def test_dataset_command_refuses_a_file_as_folder(tmp_path, capsys):

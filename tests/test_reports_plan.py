@@ -85,6 +85,23 @@ def test_dry_study_with_a_profile_writes_nothing(tmp_path, monkeypatch, capsys):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["dvc.yaml", "params.yaml"]  # no temporary left
 
 
+def test_dry_study_on_a_fresh_clone_names_the_stages_and_builds_nothing(tmp_path, monkeypatch, capsys):
+    import shutil
+    import subprocess
+
+    from flyover.cli import main
+
+    for name in ("dvc.yaml", "params.yaml", ".dvcignore"):
+        shutil.copy2(ROOT / name, tmp_path / name)
+    shutil.copytree(ROOT / ".dvc", tmp_path / ".dvc", ignore=shutil.ignore_patterns("tmp", "cache"))
+    subprocess.run(["git", "init", "-q"], cwd=tmp_path, check=True)
+    monkeypatch.chdir(tmp_path)
+    assert main(["study", "--dry"]) == 0, capsys.readouterr().err
+    out = capsys.readouterr().out
+    assert "would run instances, reference, tune@" in out and "report" in out.splitlines()[-1]
+    assert not (tmp_path / "data").exists()
+
+
 def test_select_profile_writes_atomically(tmp_path, monkeypatch):
     import flyover.io
 

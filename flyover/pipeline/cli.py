@@ -92,11 +92,11 @@ def run_study(args) -> int:
         print(f"flyover study: dry run: params.yaml left as it is (it selects "
               f"{selected_profile(root / 'params.yaml')}); rerun without --dry to switch to {params.profile}")
         return 0
+    if args.dry:
+        return _dry_run(args.force)
     command = [sys.executable, "-m", "dvc", "repro"]
     if args.force:
         command.append("--force")
-    if args.dry:
-        command.append("--dry")
     env = dict(os.environ, PATH=os.pathsep.join([str(Path(sys.executable).parent), os.environ.get("PATH", "")]))
     returncode = _run_dvc(command, env)
     if returncode:
@@ -107,6 +107,31 @@ def run_study(args) -> int:
         print(f"flyover study: report in {layout.README} (tables in {layout.REPORT_OUT}/, figures in "
               f"{layout.FIGURES}/)")
     return 0
+
+
+def _dry_run(force: bool) -> int:
+    """Name the stages `dvc repro` would run. ``dvc status`` answers from what is on disk, so a
+    fresh clone (no stage inputs yet) gets an answer too, where ``dvc repro --dry`` fails."""
+    result = subprocess.run([sys.executable, "-m", "dvc", "status", "--json"], capture_output=True, text=True)
+    if result.returncode:
+        print(f"flyover study: dry run: dvc status failed: {_last_line(result.stderr)}", file=sys.stderr)
+        return 1
+    changed = list(json.loads(result.stdout or "{}"))
+    if force:
+        changed = _stage_names()
+    print("flyover study: dry run: would run " + (", ".join(changed) if changed else "nothing (all up to date)"))
+    return 0
+
+
+def _stage_names() -> list[str]:
+    result = subprocess.run([sys.executable, "-m", "dvc", "stage", "list", "--name-only"], capture_output=True,
+                            text=True)
+    return result.stdout.split()
+
+
+def _last_line(text: str) -> str:
+    lines = [line for line in text.strip().splitlines() if line.strip()]
+    return lines[-1] if lines else "no message"
 
 
 def _run_dvc(command, env) -> int:
