@@ -18,6 +18,7 @@ def test_tuning_reference_points_are_the_supported_sweep_and_lie_on_the_exact_fr
     assert np.array_equal(points, sweep)
     exact = pareto_front(instance, OBJECTIVES).points()
     assert len(points) >= 1
+    assert np.allclose(points.min(axis=0), exact.min(axis=0), rtol=1e-12, atol=0.0)  # the sweep's corners: the ideal
     for p in points:  # a supported point is Pareto-optimal: it is one of the exact front's vectors
         close = np.all(np.isclose(exact, p, rtol=1e-9, atol=0.0), axis=1)
         assert close.any(), p
