@@ -82,11 +82,19 @@ def test_crossover_without_a_join_returns_the_head_parent(grid):
     rng = np.random.default_rng(0)
     X = np.empty((2, 1, 1), dtype=object)
     X[0, 0, 0], X[1, 0, 0] = a, b
-    # drive the cut: the same generator state gives the cut; check the counts add up
     out = crossover._do(problem, X, random_state=rng)
+    replay = np.random.default_rng(0)  # the operator's draws: the crossing test, then the cut
+    replay.random(1)
+    cut = int(replay.integers(1, min(len(a.cells), len(b.cells)) - 1))
+    joins = [find_join(table, a.cells, b.cells, cut), find_join(table, b.cells, a.cells, cut)]
+    assert joins[0] is None  # the case this test is about: A's head finds no join in B's tail
     assert counters.crossovers == 2
-    assert counters.crossover_failed + counters.crossover_shift_one + counters.crossover_shift_both <= 2
-    for child in out[:, 0, 0]:
+    assert counters.crossover_failed == sum(join is None for join in joins)
+    assert counters.crossover_shift_one == sum(join is not None and join[2] == "one" for join in joins)
+    assert counters.crossover_shift_both == sum(join is not None and join[2] == "both" for join in joins)
+    for child, head, join in zip(out[:, 0, 0], (a, b), joins, strict=True):
+        if join is None:  # no join: the child is its head parent itself
+            assert child is head
         assert violations(instance, child.path) == []
 
 
