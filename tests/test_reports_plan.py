@@ -58,12 +58,12 @@ def test_public_files_missing_are_rebuilt_or_reported_not_fatal(monkeypatch, tmp
     plan = make_plan(params)
     assert not plan.missing_public
     assert [(i.name, i.source, i.rebuilt) for i in plan.instances] == [
-        ("TestCase1_1", "public", True), ("gen50_v2", "generated", False)]
+        ("TestCase1_1", "public", True), ("gen50_v2_s2021", "generated", False)]
     assert "rebuilt from the dataset's stream" in describe(params, plan)
     raw["profiles"]["quick"]["instances"]["public"] = ["TestCase1_1", "MyCity"]
     plan = make_plan(parse(raw, "quick"))
     assert plan.missing_public == [str(tmp_path / "nowhere" / "MyCity.mat")]
-    assert [i.name for i in plan.instances] == ["TestCase1_1", "gen50_v2"]
+    assert [i.name for i in plan.instances] == ["TestCase1_1", "gen50_v2_s2021"]
 
 
 def test_paper_profile_plans_the_eight_published_files_and_twelve_reconstructed():
@@ -85,6 +85,23 @@ def test_dry_study_with_a_profile_writes_nothing(tmp_path, monkeypatch, capsys):
     assert (tmp_path / "params.yaml").read_text() == text
     assert "params.yaml left as it is" in capsys.readouterr().out
     assert sorted(p.name for p in tmp_path.iterdir()) == ["dvc.yaml", "params.yaml"]  # no temporary left
+
+
+def test_dry_study_on_a_fresh_clone_names_the_stages_and_builds_nothing(tmp_path, monkeypatch, capsys):
+    import shutil
+    import subprocess
+
+    from flyover.cli import main
+
+    for name in ("dvc.yaml", "params.yaml", ".dvcignore"):
+        shutil.copy2(ROOT / name, tmp_path / name)
+    shutil.copytree(ROOT / ".dvc", tmp_path / ".dvc", ignore=shutil.ignore_patterns("tmp", "cache"))
+    subprocess.run(["git", "init", "-q"], cwd=tmp_path, check=True)
+    monkeypatch.chdir(tmp_path)
+    assert main(["study", "--dry"]) == 0, capsys.readouterr().err
+    out = capsys.readouterr().out
+    assert "would run instances, reference, tune@" in out and "report" in out.splitlines()[-1]
+    assert not (tmp_path / "data").exists()
 
 
 def test_select_profile_writes_atomically(tmp_path, monkeypatch):

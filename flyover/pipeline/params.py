@@ -82,11 +82,13 @@ class StudyParams:
     evaluation: EvaluationParams
     report: ReportParams
     merged: dict  # the merged sections as read, for the report's "exact parameters used"
+    only: tuple[str, ...] = ()  # a part of the study: test cases or instances (empty: all of them)
     operators: tuple[str, ...] = ("paper",)  # the operator sets each algorithm is tuned and evaluated with
 
     def as_dict(self) -> dict:
         return {"profile": self.profile, "algorithms": list(self.algorithms),
-                "operators": list(self.operators), "mode": self.mode, **self.merged}
+                "operators": list(self.operators), "mode": self.mode,
+                "only": list(self.only) or "all", **self.merged}
 
 
 # ---- reading ------------------------------------------------------------------------------------
@@ -118,7 +120,19 @@ def parse(raw, profile: str | None = None) -> StudyParams:
                        instances=_instances(merged["instances"]),
                        reference=_reference(merged["reference"]),
                        tuning=tuning, evaluation=evaluation,
-                       report=_report(merged["report"]), merged=merged)
+                       report=_report(merged["report"]), merged=merged, only=parse_only(raw.get("only")))
+
+
+def parse_only(value) -> tuple[str, ...]:
+    """``only``: ``all`` (or nothing) for the whole study, else test cases or instance names, as a
+    list or one comma-separated string (``T1,T2``). Which names exist is checked against the
+    profile's instances by ``flyover.pipeline.plan.select``."""
+    if value is None or value == "all" or value == []:
+        return ()
+    names = value.split(",") if isinstance(value, str) else value
+    _require(isinstance(names, list) and all(isinstance(n, str) and n.strip() for n in names),
+             f"only: must be all, or test cases or instance names (T1,T2 or [T1, TestCase2_1]), got {value!r}")
+    return tuple(dict.fromkeys(n.strip() for n in names))
 
 
 def _operators(operators) -> tuple[str, ...]:

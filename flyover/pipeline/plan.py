@@ -5,10 +5,14 @@ The model, from measurements on the development machine (2 cores, shared, 2026-1
   (n / 50) ** 0.6 (NSGA-II, 2,000 evaluations: 0.10 ms per evaluation of CPU at n = 50, 0.26 ms
   at n = 250); the rate at n = 50 is calibrated on the runs already stored in data/runs/ when there
   are some (it includes the load of the machine), else 0.3 ms (the quick profile's runs);
-- each process that runs on an instance first computes its box (graph, three exact
-  single-objective optima; idle machine, 2026-12-15): 0.6 s at 50x50, 2.3 s at 100x100, 6.8 s at
-  150x150, 17 s at 250x250, modelled as 0.8 s x (cells / 2,500) ** 1.05 (a little above, for the
-  process's own start); the evaluation's and the tuning's 2 workers each pay it once per instance;
+- an instance's box (graph, three exact single-objective optima; idle machine, 2026-12-15):
+  0.6 s at 50x50, 2.3 s at 100x100, 6.8 s at 150x150, 17 s at 250x250, modelled as
+  0.8 s x (cells / 2,500) ** 1.05, is computed once, by the reference stage, which hands it to
+  every run (it was paid by every process of every tuning and evaluation stage before);
+- a tuning without an exact front first makes its fixed IGD+ reference (supported points, in
+  the tuner's own process, before the first trial; 16 Dijkstra runs): about 2.5 boxes (CPU
+  0.84 s at 50x50, 15 s at 150x150, 60 s at 250x250; benchmarks/bench_study_run.py), per
+  algorithm and instance;
 - a supported-points front costs about one box per eight weight vectors (16.9 s for 20 at
   150x150); the exact tri-objective front 0.5 s at 50x50 and 13 s at 100x100 (TestCase2_1),
   modelled as 1 s x (cells / 2,500) ** 1.85 and capped by the reference time limit;
@@ -24,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from flyover.errors import InputError
 from flyover.pipeline import layout
 from flyover.pipeline.params import StudyParams
 
@@ -32,6 +37,7 @@ SIZE_EXPONENT = 0.6
 BOX_SECONDS_50 = 0.8
 BOX_EXPONENT = 1.05
 WEIGHTS_PER_BOX = 8                 # supported points: weight vectors solved in the time of one box
+FIXED_REFERENCE_BOXES = 2.5         # the tuner's fixed reference points of an instance, in boxes
 SMAC_SECONDS_PER_TRIAL = 1.0
 TUNE_SECONDS_PER_TUNING = 20.0      # Dask cluster start, SMAC3 set-up, numba compilation
 EVALUATE_SECONDS_PER_STAGE = 15.0   # process start and compilation in each joblib worker
@@ -47,12 +53,14 @@ class PlannedInstance:
     source: str
     group: str
     rebuilt: bool = False  # a published file not in public_dir, rebuilt from the dataset's stream
+    label: str = ""        # as in Table I (T1-2)
 
 
 @dataclass(frozen=True)
 class Plan:
-    instances: list[PlannedInstance]
+    instances: list[PlannedInstance]     # the instances studied (all, or those of ``only``)
     missing_public: list[str]
+    references: int                      # reference fronts: every instance of a studied test case
     exact_references: int
     tuning_runs: int
     evaluation_runs: int
@@ -67,7 +75,7 @@ class Plan:
 
 def planned_instances(params: StudyParams) -> tuple[list[PlannedInstance], list[str]]:
     from flyover.instances.dataset import PUBLISHED, reconstructed_name
-    from flyover.instances.generator import PAPER_SIZES
+    from flyover.instances.generator import PAPER_LEVELS, PAPER_SIZES, instance_name
 
     p = params.instances
     out, missing, taken = [], [], set()
@@ -81,18 +89,45 @@ def planned_instances(params: StudyParams) -> tuple[list[PlannedInstance], list[
         size = PUBLISHED[name].size if rebuilt else 50 * int(match.group(1)) if match else _size_of(file)
         if match:
             taken.add((size, int(match.group(2))))
-        out.append(PlannedInstance(name, size, "public", _group(size, PAPER_SIZES), rebuilt))
+        group = _group(size, PAPER_SIZES)
+        out.append(PlannedInstance(name, size, "public", group, rebuilt,
+                                   label=f"{group}-{match.group(2) if match else name}"))
     for size in p.reconstructed_sizes:
         for version in p.reconstructed_versions:
             taken.add((size, version))
-            out.append(PlannedInstance(reconstructed_name(size, version), size, "reconstructed",
-                                       _group(size, PAPER_SIZES)))
+            group = _group(size, PAPER_SIZES)
+            out.append(PlannedInstance(reconstructed_name(size, version), size, "reconstructed", group,
+                                       label=f"{group}-{version}"))
     for size in p.sizes:
         for version in p.versions:
             if not (p.except_public and (size, version) in taken):
-                out.append(PlannedInstance(f"gen{size}_v{version}", size, "generated",
-                                           _group(size, PAPER_SIZES)))
+                group = _group(size, PAPER_SIZES)
+                name = instance_name((size, size), PAPER_LEVELS, version, p.seed, "numpy")
+                out.append(PlannedInstance(name, size, "generated", group, label=f"{group}-{version}"))
     return out, missing
+
+
+def select(entries, only: tuple[str, ...]) -> tuple[set[str], set[str]]:
+    """(studied, kept): the names of the instances ``only`` asks for, each test case (``T1``),
+    instance name or label (``T1-2``) matching, and of every instance of their test cases, which
+    the tuning of a test case trains on (and the reference stage therefore computes). ``entries``
+    are (name, group, label) triples; no ``only`` selects all. An unknown name is an InputError."""
+    names = {name for name, _, _ in entries}
+    if not only:
+        return names, names
+    studied, unknown = set(), []
+    for token in only:
+        hits = {name for name, group, label in entries if token in (name, group, label)}
+        studied |= hits
+        if not hits:
+            unknown.append(token)
+    if unknown:
+        groups = sorted({group for _, group, _ in entries})
+        raise InputError(f"only: no test case or instance {', '.join(unknown)} in this profile "
+                         f"(test cases: {', '.join(groups)}; or an instance name or label such as "
+                         f"{entries[0][0]} or {entries[0][2]})")
+    groups = {group for name, group, _ in entries if name in studied}
+    return studied, {name for name, group, _ in entries if group in groups}
 
 
 def _size_of(file: Path) -> int:
@@ -128,19 +163,22 @@ def seconds_per_evaluation(runs=layout.RUNS, index=INSTANCE_INDEX):
 
 
 def make_plan(params: StudyParams) -> Plan:
-    instances, missing = planned_instances(params)
+    everything, missing = planned_instances(params)
+    studied, kept = select([(i.name, i.group, i.label) for i in everything], params.only)
+    instances = [i for i in everything if i.name in studied]
+    trained = [i for i in everything if i.name in kept]  # their test cases: reference fronts, tuning
     rate, calibrated = seconds_per_evaluation()
-    scale = {i.name: (i.size / 50) ** SIZE_EXPONENT for i in instances}
-    cells = {i.name: i.size * i.size for i in instances}
-    exact = [i for i in instances if cells[i.name] <= params.reference.exact_max_cells]
+    scale = {i.name: (i.size / 50) ** SIZE_EXPONENT for i in trained}
+    cells = {i.name: i.size * i.size for i in trained}
+    exact = [i for i in trained if cells[i.name] <= params.reference.exact_max_cells]
     box = {name: BOX_SECONDS_50 * (c / 2500) ** BOX_EXPONENT for name, c in cells.items()}
     reference_seconds = sum(box[i.name] + min(EXACT_SECONDS_50 * (cells[i.name] / 2500) ** EXACT_EXPONENT,
                                               params.reference.time_limit) for i in exact)
     reference_seconds += sum(box[i.name] * (1 + params.reference.supported_weights / WEIGHTS_PER_BOX)
-                             for i in instances if i not in exact)
+                             for i in trained if i not in exact)
     t = params.tuning
     groups: dict[str, list[PlannedInstance]] = {}
-    for i in instances:
+    for i in trained if t.per == "test_case" else instances:
         groups.setdefault(i.group if t.per == "test_case" else i.name, []).append(i)
     tunings = len(params.algorithms) * len(params.operators)  # one tuning per algorithm and operator set
     tuning_runs = tunings * len(groups) * t.trials
@@ -149,15 +187,15 @@ def make_plan(params: StudyParams) -> Plan:
         * (t.evaluations * rate * np.mean([scale[i.name] for i in members]) + SMAC_SECONDS_PER_TRIAL)
         for members in groups.values()) / max(1, t.workers)
     tuning_seconds += TUNE_SECONDS_PER_TUNING * tunings * len(groups)
-    tuning_seconds += tunings * sum(box.values())  # each of the workers, in parallel
+    tuning_seconds += tunings * FIXED_REFERENCE_BOXES * sum(
+        box[i.name] for members in groups.values() for i in members if i not in exact)
     e = params.evaluation
     per_instance = tunings * 2 * e.seeds
     evaluation_seconds = sum(per_instance * e.evaluations * rate * scale[i.name]
                              for i in instances) / max(1, e.n_jobs)
-    evaluation_seconds += EVALUATE_SECONDS_PER_STAGE * tunings
-    evaluation_seconds += tunings * sum(box.values())
+    evaluation_seconds += EVALUATE_SECONDS_PER_STAGE * len(params.algorithms)
     report_seconds = 5.0 + 1.0 * len(instances) + 0.002 * per_instance * len(instances)
-    return Plan(instances, missing, len(exact), tuning_runs, per_instance * len(instances),
+    return Plan(instances, missing, len(trained), len(exact), tuning_runs, per_instance * len(instances),
                 {"instances": 0.2 * len(instances), "reference": reference_seconds, "tuning": tuning_seconds,
                  "evaluation": evaluation_seconds, "report": report_seconds}, rate, calibrated)
 
@@ -171,14 +209,15 @@ def describe(params: StudyParams, plan: Plan) -> str:
              f"({sum(i.source == 'public' for i in plan.instances)} public, "
              f"{sum(i.source == 'reconstructed' for i in plan.instances)} reconstructed, "
              f"{sum(i.source == 'generated' for i in plan.instances)} generated), "
-             f"{len(params.algorithms)} algorithms x operators ({', '.join(params.operators)})"]
+             f"{len(params.algorithms)} algorithms x operators ({', '.join(params.operators)})"
+             + (f" (only {', '.join(params.only)} of this profile)" if params.only else "")]
     rebuilt = [i.name for i in plan.instances if i.rebuilt]
     if rebuilt:
         lines.append(f"  rebuilt from the dataset's stream (not in {params.instances.public_dir}): "
                      + ", ".join(rebuilt))
     lines += [f"  missing public file (skipped): {m}" for m in plan.missing_public]
     lines += [f"  reference fronts: {plan.exact_references} exact, "
-              f"{len(plan.instances) - plan.exact_references} supported points  ~{hours(plan.seconds['reference'])}",
+              f"{plan.references - plan.exact_references} supported points  ~{hours(plan.seconds['reference'])}",
               f"  tuning: {plan.tuning_runs} target runs x {t.evaluations} evaluations "
               f"on {t.workers} workers  ~{hours(plan.seconds['tuning'])}",
               f"  evaluation: {plan.evaluation_runs} runs (tuned + default, {e.seeds} seeds) x "

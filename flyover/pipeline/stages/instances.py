@@ -6,8 +6,10 @@ rebuilt from the dataset's stream when they are published dataset files (``insta
 any other missing file is skipped with a message); the reconstructed T3-T5 files named by
 ``reconstructed: {sizes, versions}``; and one generated instance per (size, version). With
 ``except_public: true`` a (size, version) whose public file was found is not generated again,
-so the paper profile's 20 slots T1-T5 x versions 1-4 are each filled once. Writes the ``.mat``
-files and ``index.json`` (name, file, Table I label, test case, source, origin, seconds).
+so the paper profile's 20 slots T1-T5 x versions 1-4 are each filled once. With ``only`` (test
+cases or instances) the index holds the test cases of those instances only, each instance marked
+``studied`` or not (the others are still their test case's training set). Writes the ``.mat``
+files and ``index.json`` (name, file, Table I label, test case, source, origin, studied, seconds).
 """
 
 from __future__ import annotations
@@ -95,6 +97,21 @@ def unique_labels(entries: list[dict]) -> list[dict]:
     return entries
 
 
+def selected(entries: list[dict], only: tuple[str, ...], out: Path) -> list[dict]:
+    """The instances of ``only``'s test cases (each marked ``studied`` or not: the others are their
+    test case's training instances); the other files are removed again."""
+    from flyover.pipeline.plan import select
+
+    try:
+        studied, kept = select([(e["name"], e["group"], e["label"]) for e in entries], only)
+    except InputError as error:
+        raise error.at("params.yaml") from None
+    for e in entries:
+        if e["name"] not in kept:
+            Path(e["file"]).unlink()
+    return [dict(e, studied=e["name"] in studied) for e in entries if e["name"] in kept]
+
+
 def build(params: StudyParams, out: Path = OUT) -> dict:
     started = time.perf_counter()
     if out.exists():
@@ -107,7 +124,9 @@ def build(params: StudyParams, out: Path = OUT) -> dict:
         entries = unique_labels(public + reconstructed + generated_instances(params.instances, out, taken))
         if not entries:
             raise InputError("no instance to study: every public file is missing and no size is generated")
-        index = {"instances": entries, "skipped": skipped, "seconds": time.perf_counter() - started}
+        entries = selected(entries, params.only, out)
+        index = {"instances": entries, "skipped": skipped, "only": list(params.only) or "all",
+                 "seconds": time.perf_counter() - started}
         write_json(out / "index.json", index)
     except BaseException:  # refused, interrupted or failed: no half-written instance folder
         shutil.rmtree(out, ignore_errors=True)
@@ -121,7 +140,8 @@ def main(params: StudyParams, argv) -> None:
         print(f"instances: {message}")
     for e in index["instances"]:
         rebuilt = " (rebuilt from the dataset's stream)" if e["origin"] == "rebuilt" else ""
-        print(f"instances: {e['label']:>10}  {e['source']:<13} {e['file']}{rebuilt}")
+        role = "" if e["studied"] else "  (trains its test case's tuning only)"
+        print(f"instances: {e['label']:>10}  {e['source']:<13} {e['file']}{rebuilt}{role}")
 
 
 if __name__ == "__main__":

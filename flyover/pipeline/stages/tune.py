@@ -21,7 +21,9 @@ from __future__ import annotations
 import json
 import shutil
 import sys
+import threading
 import time
+from contextlib import contextmanager
 from dataclasses import asdict
 from pathlib import Path
 
@@ -30,6 +32,7 @@ from flyover.io import write_json
 from flyover.pipeline import layout
 from flyover.pipeline.cache import code_digest, instance_digest, key
 from flyover.pipeline.params import StudyParams, run_stage
+from flyover.pipeline.progress import stage_progress
 
 INSTANCES = layout.index(layout.INSTANCES)
 REFERENCE = layout.index(layout.REFERENCE)
@@ -42,12 +45,13 @@ TUNING_CODE = ("tuning", "solvers/emo", "solvers/objectives.py", "solvers/indica
 
 
 def groups(params: StudyParams) -> dict[str, list[dict]]:
-    """Training sets: test case -> its instances, or instance -> itself."""
+    """Training sets: test case -> its instances, or instance -> itself; only those holding an
+    instance studied (all, or those of ``only``)."""
     out: dict[str, list[dict]] = {}
     for item in json.loads(INSTANCES.read_text())["instances"]:
         name = item["group"] if params.tuning.per == "test_case" else item["name"]
         out.setdefault(name, []).append(item)
-    return out
+    return {name: items for name, items in out.items() if any(i.get("studied", True) for i in items)}
 
 
 def settings_for(params: StudyParams, algorithm: str, group: str, items: list[dict], operators: str = "paper"):
@@ -63,12 +67,14 @@ def settings_for(params: StudyParams, algorithm: str, group: str, items: list[di
                   objectives=tuple(tuning.objectives), seeds=tuple(tuning_seeds(tuning.seeds)),
                   mode=params.mode, ranges={k: tuple(v) for k, v in tuning.ranges.items()},
                   per=tuning.per, references=tuple(reference[i["name"]]["file"] for i in items),
-                  workers=tuning.workers, dask_scheduler=tuning.dask_scheduler)
+                  workers=tuning.workers, dask_scheduler=tuning.dask_scheduler,
+                  boxes=tuple((i["file"], (tuple(reference[i["name"]]["ideal"]),
+                                           tuple(reference[i["name"]]["payoff_nadir"]))) for i in items))
     if operators != "paper":  # a paper tuning's key is what it was before operator sets existed
         fields["operators"] = operators
     digests = [instance_digest(load(i["file"])) for i in items]
     exact = [reference[i["name"]]["exact"] for i in items]
-    same = {k: v for k, v in fields.items() if k not in ("workers", "dask_scheduler")}
+    same = {k: v for k, v in fields.items() if k not in ("workers", "dask_scheduler", "boxes")}
     run_key = key(settings=same, instances=digests, exact=exact, code=code_digest(TUNING_CODE),
                   constants=DEFAULT.as_dict())
     run_dir = CACHE / algorithm / ("-".join([group, run_key] if operators == "paper" else [group, operators, run_key]))
@@ -80,7 +86,8 @@ def tuned_file(algorithm: str, group: str, operators: str = "paper") -> Path:
     return OUT / algorithm / (f"{group}.json" if operators == "paper" else f"{group}.{operators}.json")
 
 
-def tune_group(params: StudyParams, algorithm: str, group: str, items: list[dict], operators: str = "paper") -> dict:
+def tune_group(params: StudyParams, algorithm: str, group: str, items: list[dict], progress=None,
+               operators: str = "paper") -> dict:
     from flyover.io import atomic_path
     from flyover.tuning.tuner import tune
 
@@ -90,7 +97,11 @@ def tune_group(params: StudyParams, algorithm: str, group: str, items: list[dict
     cached = finished.exists()
     if not cached:
         Path(settings.run_dir).mkdir(parents=True, exist_ok=True)
-        tune(settings, out=finished, progress=sys.stderr.isatty())
+        if progress is None:
+            tune(settings, out=finished, progress=sys.stderr.isatty())
+        else:
+            with _trials_followed(settings, progress):  # the study's line stands for the tuner's
+                tune(settings, out=finished, progress=False)
     target = tuned_file(algorithm, group, operators)
     target.parent.mkdir(parents=True, exist_ok=True)
     with atomic_path(target) as partial:
@@ -102,6 +113,32 @@ def tune_group(params: StudyParams, algorithm: str, group: str, items: list[dict
             "tuning_seconds": tuned.get("seconds"), "seconds": time.perf_counter() - started}
 
 
+@contextmanager
+def _trials_followed(settings, progress, every: float = 2.0):
+    """Count the tuning's finished trials (the lines of its journal) into ``progress`` while it runs."""
+    from flyover.tuning.tuner import JOURNAL, SMAC_FOLDER
+
+    journal = Path(settings.run_dir) / SMAC_FOLDER / str(settings.smac_seed) / JOURNAL
+    stop, base = threading.Event(), progress.done
+
+    def follow():
+        while not stop.wait(every):
+            try:
+                with journal.open("rb") as lines:
+                    trials = sum(1 for _ in lines)
+            except OSError:
+                continue
+            progress.advance(min(trials, settings.trials) - (progress.done - base))
+
+    thread = threading.Thread(target=follow, daemon=True)
+    thread.start()
+    try:
+        yield
+    finally:
+        stop.set()
+        thread.join()
+
+
 def run_all(params: StudyParams, algorithm: str) -> dict:
     from flyover.tuning.tuner import HV_ZERO_WARNING
 
@@ -109,16 +146,20 @@ def run_all(params: StudyParams, algorithm: str) -> dict:
     out = OUT / algorithm
     if out.exists():
         shutil.rmtree(out)
-    by_operators = {}
-    for operators in params.operators:
-        summary = by_operators[operators] = {}
-        for group, items in groups(params).items():
-            summary[group] = tune_group(params, algorithm, group, items, operators)
-            entry, what = summary[group], f"tune@{algorithm}: {group} ({operators} operators)"
-            print(f"{what}: {entry['trials']} trials{' (cached)' if entry['cached'] else ''}, "
-                  f"incumbent {entry['incumbent']}")
-            if entry["hv_all_zero"]:
-                print(f"{what}: warning: {HV_ZERO_WARNING}")
+    by_operators, training_sets = {}, groups(params)
+    trials = params.tuning.trials * len(training_sets) * len(params.operators)
+    with stage_progress(params, f"tune@{algorithm}", trials) as progress:
+        for operators in params.operators:
+            summary = by_operators[operators] = {}
+            for group, items in training_sets.items():
+                before = progress.done
+                summary[group] = tune_group(params, algorithm, group, items, progress, operators)
+                progress.advance(params.tuning.trials - (progress.done - before))
+                entry, what = summary[group], f"tune@{algorithm}: {group} ({operators} operators)"
+                progress.say(f"{what}: {entry['trials']} trials{' (cached)' if entry['cached'] else ''}, "
+                             f"incumbent {entry['incumbent']}")
+                if entry["hv_all_zero"]:
+                    progress.say(f"{what}: warning: {HV_ZERO_WARNING}")
     index = {"algorithm": algorithm, "per": params.tuning.per, "mode": params.mode,
              "tuning": asdict(params.tuning), "operators": by_operators, "seconds": time.perf_counter() - started}
     write_json(out / "index.json", index)
