@@ -21,6 +21,7 @@ def _params(scheduler=None):
     raw = copy.deepcopy(RAW)
     raw["profiles"]["tiny"]["instances"]["generated"] = {"sizes": [8], "versions": [1, 2]}
     raw["tuning"]["dask_scheduler"] = scheduler
+    raw["operators"] = ["paper"]  # the cluster runs any run alike; one operator set keeps the test short
     return parse(raw, "tiny")
 
 
@@ -31,7 +32,8 @@ def _tuned_by_hand(algorithm: str, items: list[dict]) -> None:
     group = items[0]["group"]
     (folder / f"{group}.json").write_text(json.dumps({"incumbent": {"pop_size": 30, "cr": 0.7, "mp": 0.5,
                                                                      "mu": 0.2}}))
-    (folder / "index.json").write_text(json.dumps({"groups": {group: {"instances": [i["name"] for i in items]}}}))
+    (folder / "index.json").write_text(json.dumps(
+        {"operators": {"paper": {group: {"instances": [i["name"] for i in items]}}}}))
 
 
 def _without_timings(value):

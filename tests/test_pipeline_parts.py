@@ -21,7 +21,7 @@ RAW = yaml.safe_load((ROOT / "params.yaml").read_text())
 
 def _params(only=None):
     raw = copy.deepcopy(RAW)
-    raw.update(algorithms=["nsga2"], only=only)
+    raw.update(algorithms=["nsga2"], only=only, operators=["paper"])  # the parts do not depend on the set
     tiny = raw["profiles"]["tiny"]
     tiny["instances"]["generated"] = {"sizes": [8, 10], "versions": [1, 2]}
     tiny["tuning"]["workers"] = 1  # one trial after another: the tuning repeats exactly
@@ -38,14 +38,16 @@ def _study(params) -> dict:
     runs = evaluate.run_all(params, "nsga2")
     report.build(params)
     return {"reference": sorted(n for n, e in fronts.items() if not e["cached"]),
-            "tuning": sorted(g for g, e in tunings["groups"].items() if not e["cached"]),
+            "tuning": sorted(g for g, e in tunings["operators"]["paper"].items() if not e["cached"]),
             "runs": sum(not r["cached"] for r in runs["runs"]),
-            "run_dirs": {g: e["run_dir"] for g, e in tunings["groups"].items()}}
+            "run_dirs": {g: e["run_dir"] for g, e in tunings["operators"]["paper"].items()}}
 
 
 def _report() -> dict:
     out = Path("reports/out")
     tables = {f.name: list(csv.DictReader(f.open())) for f in sorted(out.glob("*.csv"))}
+    for row in tables["convergence.csv"]:
+        row.pop("cpu_seconds")  # a measurement of the machine, as the stages' seconds are
     metrics = json.loads(Path("reports/metrics.json").read_text())
     metrics.pop("stage_seconds")
     return {"tables": tables, "metrics": metrics}
