@@ -3,8 +3,11 @@ supported points on the public T1/T2 files and generated 150-250 instances.
 
     python benchmarks/bench_exact.py [--public TestCase1_1,TestCase2_1] [--sizes 150,200,250]
         [--fronts length_risk,energy_risk,length_energy_risk] [--time-limit 300] [--out FILE]
+        [--save-fronts DIR]
 
-Prints one line per (instance, task) and a summary table; --out writes the rows as JSON.
+Prints one line per (instance, task) and a summary table; --out writes the rows as JSON;
+--save-fronts writes each front's objective vectors (DIR/INSTANCE-TASK.json), so that two
+versions of the code can be compared front for front.
 Times are wall-clock on a shared machine (note the load average printed with them).
 """
 
@@ -58,7 +61,7 @@ def instances(public: list[str], sizes: list[int]):
         yield f"generated_{size}", lambda size=size: generate(size, version=1, seed=0)
 
 
-def bench(name, make, fronts, time_limit, n_weights):
+def bench(name, make, fronts, time_limit, n_weights, save_fronts=None):
     rows = []
     instance = make()
     began = time.perf_counter()
@@ -82,6 +85,9 @@ def bench(name, make, fronts, time_limit, n_weights):
         rows.append({"instance": name, "task": key, "seconds": front.seconds, "exact": front.exact,
                      "points": len(front.solutions), **front.stats, **reference_check(name, key, front)})
         print(_line(rows[-1]), flush=True)
+        if save_fronts:
+            Path(save_fronts).mkdir(parents=True, exist_ok=True)
+            (Path(save_fronts) / f"{name}-{key}.json").write_text(json.dumps(front.points().tolist()))
     supported = supported_front(instance, ("length", "risk"), n_weights)
     rows.append({"instance": name, "task": "supported_length_risk", "seconds": supported.seconds,
                  "points": len(supported.solutions), "weights": n_weights})
@@ -104,6 +110,7 @@ def main(argv=None):
     parser.add_argument("--time-limit", type=float, default=300.0)
     parser.add_argument("--n-weights", type=int, default=20)
     parser.add_argument("--out")
+    parser.add_argument("--save-fronts", metavar="DIR")
     args = parser.parse_args(argv)
     public = [s for s in args.public.split(",") if s]
     sizes = [int(s) for s in args.sizes.split(",") if s]
@@ -111,7 +118,7 @@ def main(argv=None):
     print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores", flush=True)
     rows = []
     for name, make in instances(public, sizes):
-        for row in bench(name, make, fronts, args.time_limit, args.n_weights):
+        for row in bench(name, make, fronts, args.time_limit, args.n_weights, args.save_fronts):
             rows.append(row)
             if row["task"] in ("build", "reference_box", "supported_length_risk"):
                 print(_line(row), flush=True)

@@ -23,7 +23,9 @@ from tqdm import tqdm
 
 from flyover.errors import InputError
 from flyover.instances.model import Instance
-from flyover.solvers.exact import labels as L
+from flyover.solvers.exact import search_state as L
+from flyover.solvers.exact.boa import boa_star
+from flyover.solvers.exact.namoa import namoa_dr
 from flyover.solvers.exact.dijkstra import Search, search_for
 from flyover.solvers.exact.front import Front, Solution, sort_and_filter
 from flyover.solvers.objectives import OBJECTIVES, violations
@@ -111,12 +113,10 @@ def _kernel_call(graph, costs, heuristics, is_goal, max_degree, limit, s: L.Sear
     graph_arrays = (graph.aug_indptr, graph.aug_target, graph.aug_edge, costs, heuristics, is_goal,
                     max_degree, limit, s.counters)
     if s.dims == 2:
-        return L.boa_star(*graph_arrays, s.heap, s.npos, s.k1, s.k2, s.lnode, s.lparent, s.sol_label,
-                                s.sol_g, s.g2min, s.fstart, s.fsize, s.fcap, s.pool, s.opool, s.opar, s.ostart,
-                                s.osize, s.ocap)
-    return L.namoa_dr(*graph_arrays, s.heap, s.npos, s.keys, s.lnode, s.lparent, s.sol_label, s.sol_g,
-                            s.fstart, s.fsize, s.fcap, s.fmeta, s.pool, s.recent, s.opool, s.opar, s.ostart, s.osize,
-                            s.ocap)
+        return boa_star(*graph_arrays, s.heap, s.npos, s.keys, s.lnode, s.lparent, s.sol_label, s.sol_g, s.g2min,
+                        s.fstart, s.fsize, s.fcap, s.pool, s.opool, s.opar, s.ostart, s.osize, s.ocap)
+    return namoa_dr(*graph_arrays, s.heap, s.npos, s.keys, s.lnode, s.lparent, s.sol_label, s.sol_g,
+                    s.fstart, s.fsize, s.fcap, s.fmeta, s.pool, s.recent, s.opool, s.opar, s.ostart, s.osize, s.ocap)
 
 
 def _solutions(search: Search, state: L.SearchState) -> list[Solution]:

@@ -13,46 +13,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from flyover.solvers.exact.heap import pop_top, push_or_lower
 
-@njit(cache=True, inline="always")
-def _sift_up(heap, key, pos, i):
-    node = heap[i]
-    k = key[node]
-    while i > 0:
-        parent = (i - 1) >> 1
-        if key[heap[parent]] <= k:
-            break
-        heap[i] = heap[parent]
-        pos[heap[i]] = i
-        i = parent
-    heap[i] = node
-    pos[node] = i
-
-
-@njit(cache=True, inline="always")
-def _pop(heap, key, pos, size):
-    top = heap[0]
-    pos[top] = -2  # settled
-    size -= 1
-    if size > 0:
-        node = heap[size]
-        k = key[node]
-        i = 0
-        while True:
-            child = 2 * i + 1
-            if child >= size:
-                break
-            if child + 1 < size and key[heap[child + 1]] < key[heap[child]]:
-                child += 1
-            if key[heap[child]] < k:
-                heap[i] = heap[child]
-                pos[heap[i]] = i
-                i = child
-            else:
-                break
-        heap[i] = node
-        pos[node] = i
-    return top, size
+SETTLED = -2  # pos[] mark of a node whose distance is final
 
 
 @njit(cache=True)
@@ -62,31 +25,28 @@ def dijkstra(indptr, target, edge, cost, sources):
     n = len(indptr) - 1
     dist = np.full(n, np.inf)
     pred = np.full(n, -1, dtype=np.int64)
-    pos = np.full(n, -1, dtype=np.int64)  # -1 not seen, -2 settled, else heap position
+    keys = dist.reshape((n, 1))  # the heap's keys: a view of dist
+    pos = np.full(n, -1, dtype=np.int64)  # -1 not seen, SETTLED, else heap position
     heap = np.zeros(n, dtype=np.int64)
     size = 0
     for s in sources:
         if pos[s] == -1:
             dist[s] = 0.0
-            heap[size] = s
-            pos[s] = size
-            size += 1
+            size = push_or_lower(heap, pos, keys, s, size)
     while size > 0:
-        u, size = _pop(heap, dist, pos, size)
+        u = heap[0]
+        size = pop_top(heap, pos, keys, size)
+        pos[u] = SETTLED
         du = dist[u]
         for e in range(indptr[u], indptr[u + 1]):
             v = target[e]
-            if pos[v] == -2:
+            if pos[v] == SETTLED:
                 continue
             dv = du + cost[edge[e]]
             if dv < dist[v]:
                 dist[v] = dv
                 pred[v] = u
-                if pos[v] == -1:
-                    heap[size] = v
-                    pos[v] = size
-                    size += 1
-                _sift_up(heap, dist, pos, pos[v])
+                size = push_or_lower(heap, pos, keys, v, size)
     return dist, pred
 
 

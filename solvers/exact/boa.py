@@ -1,0 +1,98 @@
+"""Bi-objective A* (BOA*, Hernández, Yeoh, Baier, Zhang, Felner, Koenig 2020) over the CSR arrays
+of the augmented state graph, with one open-list entry per node (numba).
+
+Labels are popped in lexicographic order of f = g + h (h: the exact single-objective distances
+to the goal, consistent). A label at node n survives if its g2 is below every g2 popped at n
+before and its f2 below every goal solution's. Equal vectors count as dominated (one path per
+cost vector is kept). A node's open labels are sorted by g1 (so by f, h being fixed per node)
+and mutually non-dominated (g2 strictly decreasing).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from flyover.solvers.exact.heap import pop_top, push_or_lower, sift_down
+from flyover.solvers.exact.open_lists import open_insert
+from flyover.solvers.exact.search_state import (BUDGET, DONE, GROW_CLOSED, GROW_OPEN, GROW_POOL, GROW_SOLUTIONS,
+                                                HEAP_SIZE, MAX_CAP, N_CLOSED, N_SOL, OMAX_CAP, OPOOL_USED, POOL_USED,
+                                                POPS, PUSHES)
+from flyover.solvers.exact.staircase import dominated, insert
+
+
+@njit(cache=True)
+def boa_star(indptr, target, edge, costs, h, is_goal, max_degree, max_pops,
+                   c, nheap, npos, keys, lnode, lparent, sol_label, sol_g, g2min,
+                   fstart, fsize, fcap, pool, opool, opar, ostart, osize, ocap):
+    """BOA* over the first two cost columns with one heap entry per node. Returns a status.
+
+    Labels at a node pop in lexicographic order, so a label there is dominated by an earlier
+    popped one exactly when its g2 is not below g2min; open labels of the node are filtered
+    against each other on insertion. A label for a state entered northwards or southwards is
+    also dropped when a label of the same state with heading 0 (which has every continuation)
+    is no worse: open ones (its segment) and expanded ones (fstart/fsize: the 2-D staircase of
+    the labels expanded at each node)."""
+    g2_goal = sol_g[c[N_SOL] - 1, 1] if c[N_SOL] > 0 else np.inf
+    while c[HEAP_SIZE] > 0:
+        if c[POPS] >= max_pops:
+            return BUDGET
+        if c[N_CLOSED] >= len(lnode):
+            return GROW_CLOSED
+        if c[N_SOL] >= len(sol_label):
+            return GROW_SOLUTIONS
+        if c[POOL_USED] + 2 * max(c[MAX_CAP], 4) + 8 > len(pool):
+            return GROW_POOL
+        if c[OPOOL_USED] + max_degree * 2 * max(c[OMAX_CAP], 4) + 8 > len(opool):
+            return GROW_OPEN
+        node = nheap[0]
+        i = ostart[node]
+        g1, g2, parent = opool[i, 0], opool[i, 1], opar[i]
+        ostart[node] += 1
+        ocap[node] -= 1
+        osize[node] -= 1
+        if osize[node] > 0:
+            keys[node, 0] = opool[i + 1, 0] + h[node, 0]
+            keys[node, 1] = opool[i + 1, 1] + h[node, 1]
+            sift_down(nheap, npos, keys, 0, c[HEAP_SIZE])
+        else:
+            c[HEAP_SIZE] = pop_top(nheap, npos, keys, c[HEAP_SIZE])
+        c[POPS] += 1
+        if g2 >= g2min[node] or g2 + h[node, 1] >= g2_goal:
+            continue
+        g2min[node] = g2
+        if node % 3 == 0:
+            insert(pool, fstart, fsize, fcap, c, node, g1, g2)
+        label = c[N_CLOSED]
+        lnode[label], lparent[label] = node, parent
+        c[N_CLOSED] += 1
+        if is_goal[node]:
+            sol_label[c[N_SOL]] = label
+            sol_g[c[N_SOL], 0], sol_g[c[N_SOL], 1] = g1, g2
+            c[N_SOL] += 1
+            g2_goal = g2
+            continue
+        for e in range(indptr[node], indptr[node + 1]):
+            t = target[e]
+            k = edge[e]
+            n2 = g2 + costs[k, 1]
+            if n2 >= g2min[t]:
+                continue
+            f2 = n2 + h[t, 1]
+            if f2 >= g2_goal:  # also drops nodes that cannot reach the goal (h = inf)
+                continue
+            n1 = g1 + costs[k, 0]
+            twin = t - t % 3
+            if twin != t:  # the same state entered with heading 0 has every continuation of t
+                if n2 >= g2min[twin] and dominated(pool, fstart, fsize, twin, n1, n2):
+                    continue
+                if dominated(opool, ostart, osize, twin, n1, n2):  # open labels: a staircase too
+                    continue
+            where = open_insert(opool, opar, ostart, osize, ocap, c, t, n1, n2, label)
+            if where == 0:
+                continue
+            c[PUSHES] += 1
+            if where == 1:
+                keys[t, 0], keys[t, 1] = n1 + h[t, 0], f2
+                c[HEAP_SIZE] = push_or_lower(nheap, npos, keys, t, c[HEAP_SIZE])
+    return DONE

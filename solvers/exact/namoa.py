@@ -1,0 +1,149 @@
+"""Tri-objective NAMOA* with dimensionality reduction (NAMOA*dr, Pulido, Mandow, Pérez de la Cruz
+2015) over the CSR arrays of the augmented state graph, with one open-list entry per node (numba).
+
+Labels are popped in lexicographic order of f = g + h (h: the exact single-objective distances
+to the goal, consistent). Labels popped earlier at the same node are lexicographically no
+greater, so dominance needs only the last two objectives: each node keeps the 2-D non-dominated
+set of (g2, g3) popped there and the goal one of (f2, f3) (staircase.py), both checked by binary
+search after a test of the staircase's corners. Equal vectors count as dominated.
+
+The kernel and its helpers are compiled without numba's reference counting (``_nrt=False``):
+they never allocate, and the atomic increments and decrements of array reference counts that
+numba otherwise emits around every helper call took a sixth of the search time (TestCase2_1:
+29 s -> 24 s).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from flyover.solvers.exact.heap import pop_top, push_or_lower, sift_down
+from flyover.solvers.exact.open_lists import open_dominated3, open_insert3
+from flyover.solvers.exact.search_state import (BUDGET, DONE, GROW_CLOSED, GROW_OPEN, GROW_POOL, GROW_SOLUTIONS,
+                                                HEAP_SIZE, MAX_CAP, N_CLOSED, N_SOL, OMAX_CAP, OPOOL_USED, POOL_USED,
+                                                POPS, PUSHES, RECENT)
+from flyover.solvers.exact.staircase import dominated_c, insert_c
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def _recent_dominates(recent, node, a, b, d):
+    for i in range(node * RECENT, node * RECENT + RECENT):
+        if recent[i, 0] <= a and recent[i, 1] <= b and recent[i, 2] <= d:
+            return True
+    return False
+
+
+@njit(cache=True, _nrt=False)
+def namoa_dr(indptr, target, edge, costs, h, is_goal, max_degree, max_pops,
+                   c, nheap, npos, keys, lnode, lparent, sol_label, sol_g,
+                   fstart, fsize, fcap, fmeta, pool, recent, opool, opar, ostart, osize, ocap):
+    """Tri-objective NAMOA* with dimensionality reduction and one heap entry per node. Returns
+    a status.
+
+    A generated label is dropped when the 2-D (g2, g3) set of the labels expanded at its node
+    or the goal's (f2, f3) set covers it, when an open label of its node is no worse (open
+    labels it dominates are removed), and, for a state entered northwards or southwards, when
+    an open label of the same state with heading 0 (which has every continuation) or one of
+    the last RECENT labels generated there is no worse, or when a label expanded there is (only
+    tested when the label's g1 is no less than that of the twin's last expanded label, so that
+    the twin's 2-D staircase decides it: its labels all have a g1 no greater). A popped label is
+    tested again in the same ways. Before the node's open segment is searched, the last RECENT
+    labels generated at the node itself are compared with the new one (a label among them that
+    has left the open list was expanded or is dominated by one that was or is open, so this
+    drops nothing the open-list test would keep). After a pop, the labels now first in the
+    node's segment that these tests drop (the staircases only grow) are taken out before the
+    heap is updated, so they cost no heap operation each.
+
+    The goal's staircase is tested before the node's: it is in cache and rejects more
+    (on TestCase2_1 it rejects 51 % of the relaxations, the node's 40 %)."""
+    goal = len(fstart) - 1
+    while c[HEAP_SIZE] > 0:
+        if c[POPS] >= max_pops:
+            return BUDGET
+        if c[N_CLOSED] >= len(lnode):
+            return GROW_CLOSED
+        if c[N_SOL] >= len(sol_label):
+            return GROW_SOLUTIONS
+        if c[POOL_USED] + 4 * max(c[MAX_CAP], 4) + 8 > len(pool):  # room for two relocations
+            return GROW_POOL
+        if c[OPOOL_USED] + max_degree * 2 * max(c[OMAX_CAP], 4) + 8 > len(opool):
+            return GROW_OPEN
+        node = nheap[0]
+        twin = node - node % 3
+        i = ostart[node]
+        g1, g2, g3, parent = opool[i, 0], opool[i, 1], opool[i, 2], opar[i]
+        ostart[node] += 1
+        ocap[node] -= 1
+        osize[node] -= 1
+        c[POPS] += 1
+        h1, h2 = h[node, 1], h[node, 2]
+        expand = not (dominated_c(pool, fstart, fsize, fmeta, goal, g2 + h1, g3 + h2)
+                      or dominated_c(pool, fstart, fsize, fmeta, node, g2, g3)
+                      or (twin != node and g1 >= fmeta[twin, 0]
+                          and dominated_c(pool, fstart, fsize, fmeta, twin, g2, g3)))
+        if expand:
+            fmeta[node, 0] = g1
+            insert_c(pool, fstart, fsize, fcap, fmeta, c, node, g2, g3)
+            if is_goal[node]:
+                insert_c(pool, fstart, fsize, fcap, fmeta, c, goal, g2, g3)
+        # the next open labels of the node that would be dropped when popped leave now
+        while osize[node] > 0 and c[POPS] < max_pops:
+            j = ostart[node]
+            a1, a2, a3 = opool[j, 0], opool[j, 1], opool[j, 2]
+            if not (dominated_c(pool, fstart, fsize, fmeta, goal, a2 + h1, a3 + h2)
+                    or dominated_c(pool, fstart, fsize, fmeta, node, a2, a3)
+                    or (twin != node and a1 >= fmeta[twin, 0]
+                        and dominated_c(pool, fstart, fsize, fmeta, twin, a2, a3))):
+                break
+            ostart[node] += 1
+            ocap[node] -= 1
+            osize[node] -= 1
+            c[POPS] += 1
+        if osize[node] > 0:
+            j = ostart[node]
+            for x in range(3):
+                keys[node, x] = opool[j, x] + h[node, x]
+            sift_down(nheap, npos, keys, 0, c[HEAP_SIZE])
+        else:
+            c[HEAP_SIZE] = pop_top(nheap, npos, keys, c[HEAP_SIZE])
+        if not expand:
+            continue
+        label = c[N_CLOSED]
+        lnode[label], lparent[label] = node, parent
+        c[N_CLOSED] += 1
+        if is_goal[node]:
+            sol_label[c[N_SOL]] = label
+            sol_g[c[N_SOL], 0], sol_g[c[N_SOL], 1], sol_g[c[N_SOL], 2] = g1, g2, g3
+            c[N_SOL] += 1
+            continue
+        for e in range(indptr[node], indptr[node + 1]):
+            t = target[e]
+            k = edge[e]
+            n2, n3 = g2 + costs[k, 1], g3 + costs[k, 2]
+            f2, f3 = n2 + h[t, 1], n3 + h[t, 2]
+            if f2 == np.inf or dominated_c(pool, fstart, fsize, fmeta, goal, f2, f3):
+                continue
+            if dominated_c(pool, fstart, fsize, fmeta, t, n2, n3):
+                continue
+            n1 = g1 + costs[k, 0]
+            t0 = t - t % 3
+            if t0 != t:  # heading 0 at the same state has every continuation of t
+                if _recent_dominates(recent, t0, n1, n2, n3):
+                    continue
+                if open_dominated3(opool, ostart, osize, t0, n1, n2, n3):
+                    continue
+                if n1 >= fmeta[t0, 0] and dominated_c(pool, fstart, fsize, fmeta, t0, n2, n3):
+                    continue
+            if _recent_dominates(recent, t, n1, n2, n3):
+                continue
+            where = open_insert3(opool, opar, ostart, osize, ocap, c, t, n1, n2, n3, label)
+            if where == 0:
+                continue
+            slot = t * RECENT + (c[PUSHES] % RECENT)
+            recent[slot, 0], recent[slot, 1], recent[slot, 2] = n1, n2, n3
+            c[PUSHES] += 1
+            if where == 1:
+                keys[t, 0], keys[t, 1], keys[t, 2] = n1 + h[t, 0], f2, f3
+                c[HEAP_SIZE] = push_or_lower(nheap, npos, keys, t, c[HEAP_SIZE])
+    return DONE

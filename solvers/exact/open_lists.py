@@ -1,0 +1,147 @@
+"""Per-node open lists of the label-setting searches (numba): each node's open labels (g, parent
+closed label) sorted lexicographically in a segment of a shared pool, so that the heap holds
+one entry per node (as in the bi-objective Dijkstra of Maristany de las Casas et al. 2021),
+keyed by the f of the node's first open label, and a label dominated by a later one at its node
+leaves the segment at once instead of being popped and discarded.
+
+Two objectives: a node's open labels are mutually non-dominated (g2 strictly decreasing), kept
+so by binary search on insertion. Three: the insertion compares the new label with the SCAN
+labels on each side of its place only; a dominated label the scan misses is dropped when popped.
+"""
+
+from __future__ import annotations
+
+from numba import njit
+
+from flyover.solvers.exact.search_state import OMAX_CAP, OPOOL_USED
+
+
+@njit(cache=True)
+def open_insert(opool, opar, ostart, osize, ocap, c, node, a, b, parent):
+    """Insert the open label (a, b) of ``node`` unless an open label there is no worse; remove
+    the open labels it dominates. Returns 1 if inserted at the front of the segment, 2 if
+    inserted elsewhere, 0 if dominated."""
+    start, size = ostart[node], osize[node]
+    lo, hi = 0, size  # first element with first coordinate >= a
+    while lo < hi:
+        mid = (lo + hi) >> 1
+        if opool[start + mid, 0] < a:
+            lo = mid + 1
+        else:
+            hi = mid
+    if lo > 0 and opool[start + lo - 1, 1] <= b:
+        return 0
+    if lo < size and opool[start + lo, 0] == a and opool[start + lo, 1] <= b:
+        return 0
+    q = lo
+    while q < size and opool[start + q, 1] >= b:
+        q += 1
+    removed = q - lo
+    if removed == 0 and size == ocap[node]:
+        cap = max(4, 2 * ocap[node])
+        new = c[OPOOL_USED]
+        for i in range(size):
+            opool[new + i, 0] = opool[start + i, 0]
+            opool[new + i, 1] = opool[start + i, 1]
+            opar[new + i] = opar[start + i]
+        c[OPOOL_USED] += cap
+        c[OMAX_CAP] = max(c[OMAX_CAP], cap)
+        ostart[node], ocap[node], start = new, cap, new
+    if removed == 0:
+        for i in range(size, lo, -1):
+            opool[start + i, 0] = opool[start + i - 1, 0]
+            opool[start + i, 1] = opool[start + i - 1, 1]
+            opar[start + i] = opar[start + i - 1]
+    elif removed > 1:
+        for i in range(q, size):
+            opool[start + i - removed + 1, 0] = opool[start + i, 0]
+            opool[start + i - removed + 1, 1] = opool[start + i, 1]
+            opar[start + i - removed + 1] = opar[start + i]
+    opool[start + lo, 0] = a
+    opool[start + lo, 1] = b
+    opar[start + lo] = parent
+    osize[node] = size - removed + 1
+    return 1 if lo == 0 else 2
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def _lex_less3(pool, i, a, b, d):
+    return pool[i, 0] < a or (pool[i, 0] == a and (pool[i, 1] < b or (pool[i, 1] == b and pool[i, 2] < d)))
+
+
+SCAN = 8  # open labels compared with a new one on each side of its place (the filter is optional)
+
+
+@njit(cache=True, _nrt=False)
+def _lex_position(opool, start, size, a, b, d):
+    """Number of the node's open labels lexicographically less than (a, b, d)."""
+    lo, hi = 0, size
+    while lo < hi:
+        mid = (lo + hi) >> 1
+        if _lex_less3(opool, start + mid, a, b, d):
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo
+
+
+@njit(cache=True, _nrt=False)
+def open_dominated3(opool, ostart, osize, node, a, b, d):
+    """Is one of the SCAN open labels of ``node`` just before (a, b, d) in lexicographic order
+    no worse than it? (Only labels lexicographically no greater can be.)"""
+    start = ostart[node]
+    p = _lex_position(opool, start, osize[node], a, b, d)
+    for i in range(start + p - 1, max(start - 1, start + p - 1 - SCAN), -1):
+        if opool[i, 1] <= b and opool[i, 2] <= d:
+            return True
+    return p < osize[node] and opool[start + p, 0] == a and opool[start + p, 1] == b and opool[start + p, 2] == d
+
+
+@njit(cache=True, _nrt=False)
+def open_insert3(opool, opar, ostart, osize, ocap, c, node, a, b, d, parent):
+    """Insert (a, b, d) in the node's lexicographically sorted open list unless one of the SCAN
+    labels before it (or an equal one) is no worse (the test of :func:`_open_dominated3`, on the
+    one binary search); of the SCAN labels after it, drop those it dominates. Returns 1 if it is now first, 2 if elsewhere, 0 if dominated. Labels missed by
+    the bounded scans are dropped when popped instead (the labels that cover them pop first)."""
+    start, size = ostart[node], osize[node]
+    p = _lex_position(opool, start, size, a, b, d)
+    for i in range(start + p - 1, max(start - 1, start + p - 1 - SCAN), -1):
+        if opool[i, 1] <= b and opool[i, 2] <= d:
+            return 0
+    if p < size and opool[start + p, 0] == a and opool[start + p, 1] == b and opool[start + p, 2] == d:
+        return 0
+    end = min(size, p + SCAN)
+    kept = p
+    for i in range(p, end):
+        if opool[start + i, 1] >= b and opool[start + i, 2] >= d:
+            continue
+        if kept != i:
+            for x in range(3):
+                opool[start + kept, x] = opool[start + i, x]
+            opar[start + kept] = opar[start + i]
+        kept += 1
+    removed = end - kept
+    if removed > 0:
+        for i in range(end, size):
+            for x in range(3):
+                opool[start + i - removed, x] = opool[start + i, x]
+            opar[start + i - removed] = opar[start + i]
+        size -= removed
+    if size == ocap[node]:
+        cap = max(4, 2 * ocap[node])
+        new = c[OPOOL_USED]
+        for i in range(size):
+            for x in range(3):
+                opool[new + i, x] = opool[start + i, x]
+            opar[new + i] = opar[start + i]
+        c[OPOOL_USED] += cap
+        c[OMAX_CAP] = max(c[OMAX_CAP], cap)
+        ostart[node], ocap[node], start = new, cap, new
+    for i in range(size, p, -1):
+        for x in range(3):
+            opool[start + i, x] = opool[start + i - 1, x]
+        opar[start + i] = opar[start + i - 1]
+    opool[start + p, 0], opool[start + p, 1], opool[start + p, 2] = a, b, d
+    opar[start + p] = parent
+    osize[node] = size + 1
+    return 1 if p == 0 else 2

@@ -1,0 +1,102 @@
+"""2-D non-dominated sets ("staircases") in segments of a shared pool, one per node (numba).
+
+A node's staircase holds points (a, b) sorted by a, b strictly decreasing. BOA* keeps one of
+the (g1, g2) expanded at each heading-0 node; NAMOA*dr one of the (g2, g3) expanded at every
+node and one of the goal's (f2, f3). Membership tests and insertions are binary searches; a
+segment that is full moves to the end of the pool with twice the room (the caller grows the
+pool between kernel calls, see search_state.py). NAMOA*dr also keeps each staircase's corners
+in a row of ``fmeta`` (``_c`` variants), which decides most tests without the segment.
+"""
+
+from __future__ import annotations
+
+from numba import njit
+
+from flyover.solvers.exact.search_state import MAX_CAP, POOL_USED
+
+
+@njit(cache=True, _nrt=False)
+def _upper(pool, start, size, a):
+    """Number of elements with first coordinate <= a (they are sorted by it)."""
+    lo, hi = 0, size
+    while lo < hi:
+        mid = (lo + hi) >> 1
+        if pool[start + mid, 0] <= a:
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo
+
+
+@njit(cache=True, _nrt=False)
+def dominated(pool, fstart, fsize, node, a, b):
+    """Is (a, b) no better than an element of ``node``'s staircase (sorted by a, b decreasing)?"""
+    size = fsize[node]
+    if size == 0:
+        return False
+    k = _upper(pool, fstart[node], size, a)
+    return k > 0 and pool[fstart[node] + k - 1, 1] <= b
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def dominated_c(pool, fstart, fsize, fmeta, node, a, b):
+    """:func:`_dominated` that first decides from the staircase's corners in ``fmeta`` (least
+    first coordinate, greatest first coordinate, least second coordinate; inf when empty)."""
+    if a < fmeta[node, 1] or b < fmeta[node, 3]:  # (also when the staircase is empty)
+        return False
+    if a >= fmeta[node, 2]:  # the last element (least b) has a no greater
+        return True
+    start = fstart[node]
+    lo, hi = 0, fsize[node]  # _upper written out: a call here would cost one per relaxation
+    while lo < hi:
+        mid = (lo + hi) >> 1
+        if pool[start + mid, 0] <= a:
+            lo = mid + 1
+        else:
+            hi = mid
+    return pool[start + lo - 1, 1] <= b
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def insert_c(pool, fstart, fsize, fcap, fmeta, c, node, a, b):
+    """:func:`_insert` that keeps the staircase's corners in ``fmeta`` up to date."""
+    insert(pool, fstart, fsize, fcap, c, node, a, b)
+    start, last = fstart[node], fstart[node] + fsize[node] - 1
+    fmeta[node, 1], fmeta[node, 2], fmeta[node, 3] = pool[start, 0], pool[last, 0], pool[last, 1]
+
+
+@njit(cache=True, _nrt=False)
+def insert(pool, fstart, fsize, fcap, c, node, a, b):
+    """Insert (a, b), known not to be dominated, removing the elements it dominates."""
+    start, size = fstart[node], fsize[node]
+    lo, hi = 0, size  # first element with first coordinate >= a
+    while lo < hi:
+        mid = (lo + hi) >> 1
+        if pool[start + mid, 0] < a:
+            lo = mid + 1
+        else:
+            hi = mid
+    q = lo
+    while q < size and pool[start + q, 1] >= b:
+        q += 1
+    removed = q - lo
+    if removed == 0 and size == fcap[node]:
+        cap = max(4, 2 * fcap[node])
+        new = c[POOL_USED]
+        for i in range(size):
+            pool[new + i, 0] = pool[start + i, 0]
+            pool[new + i, 1] = pool[start + i, 1]
+        c[POOL_USED] += cap
+        c[MAX_CAP] = max(c[MAX_CAP], cap)
+        fstart[node], fcap[node], start = new, cap, new
+    if removed == 0:
+        for i in range(size, lo, -1):
+            pool[start + i, 0] = pool[start + i - 1, 0]
+            pool[start + i, 1] = pool[start + i - 1, 1]
+    elif removed > 1:
+        for i in range(q, size):
+            pool[start + i - removed + 1, 0] = pool[start + i, 0]
+            pool[start + i - removed + 1, 1] = pool[start + i, 1]
+    pool[start + lo, 0] = a
+    pool[start + lo, 1] = b
+    fsize[node] = size - removed + 1
