@@ -13,7 +13,8 @@ from flyover.errors import InputError
 from flyover.solvers.exact.front import Front
 from flyover.solvers.objectives import OBJECTIVES
 
-METHODS = ("front", "supported", "milp")
+METHODS = ("front", "approx", "supported", "milp")
+DEFAULT_EPS = 0.01
 
 
 def register(subparsers):
@@ -21,17 +22,23 @@ def register(subparsers):
         "exact", help="exact Pareto front, supported points or a MILP optimum",
         description="Write a front file {instance, objectives, exact, method, seconds, solutions} "
                     "sorted by the first objective. front: BOA* (2 objectives) or NAMOA*dr (3), exact "
-                    "unless the budget is reached. supported: weighted-sum optima only (every point "
+                    "unless the budget is reached. approx: a (1+eps)-approximate front by the same searches with "
+                    "eps-pruning at the goal: every Pareto-optimal point is (1+eps)-dominated by a point of the "
+                    "file, every point of which is Pareto-optimal; the file says \"exact\": false, \"eps\": eps. "
+                    "Cut off by the budget, front and approx still write the points found (all Pareto-optimal) "
+                    "and stats.open_bound, below which nothing is missing. supported: weighted-sum optima only (every point "
                     "Pareto-optimal, the front incomplete). milp: the paper's model in HiGHS, tiny "
                     "instances only, one weighted-sum optimum.")
     cmd.add_argument("--instance", required=True, help="instance .mat file")
     cmd.add_argument("--objectives", default="length,risk",
                      help=f"comma-separated, from {','.join(OBJECTIVES)} (default length,risk)")
     cmd.add_argument("--method", default="front", choices=METHODS)
+    cmd.add_argument("--eps", type=float,
+                     help=f"approx: the approximation factor is 1 + eps (default {DEFAULT_EPS}; 0.01 = 1 %%)")
     cmd.add_argument("--weights", help="milp: one weight per objective, comma-separated (default all 1)")
     cmd.add_argument("--n-weights", type=int, default=50, help="supported: number of weight vectors")
     cmd.add_argument("--time-limit", type=float, help="seconds; past it the front is marked exact: false")
-    cmd.add_argument("--max-labels", type=int, help="front: label budget; past it exact: false")
+    cmd.add_argument("--max-labels", type=int, help="front, approx: label budget; past it exact: false")
     cmd.add_argument("--out", required=True, help="front JSON file to write")
     cmd.add_argument("--quiet", action="store_true", help="no progress display")
     cmd.set_defaults(run=run_exact)
@@ -62,6 +69,11 @@ def run_exact(args):
         raise InputError(f"--time-limit must be a finite positive number of seconds, got {args.time_limit}")
     if args.weights is not None and args.method != "milp":
         raise InputError(f"--weights applies to --method milp only, not --method {args.method}")
+    if args.eps is not None and args.method != "approx":
+        raise InputError(f"--eps applies to --method approx only, not --method {args.method}")
+    eps = DEFAULT_EPS if args.eps is None else args.eps
+    if args.method == "approx" and not (np.isfinite(eps) and eps > 0):
+        raise InputError(f"--eps must be a finite positive number, got {args.eps}")
     if args.max_labels is not None and args.max_labels <= 0:
         raise InputError("--max-labels must be positive")
     if args.n_weights < 1:
@@ -69,9 +81,9 @@ def run_exact(args):
     weights = _weights(args.weights, objectives) if args.method == "milp" else None
     instance = load(args.instance)
     progress = not args.quiet
-    if args.method == "front":
+    if args.method in ("front", "approx"):
         front = pareto_front(instance, objectives, time_limit=args.time_limit, max_labels=args.max_labels,
-                             progress=progress)
+                             progress=progress, eps=eps if args.method == "approx" else 0.0)
     elif args.method == "supported":
         from flyover.solvers.exact.supported import supported_front
 
@@ -79,7 +91,7 @@ def run_exact(args):
     else:
         front = _milp_front(instance, objectives, weights, args.time_limit)
     write_json(args.out, front.to_json(instance))
-    state = "exact" if front.exact else "NOT exact"
+    state = "exact" if front.exact else (f"(1+{front.eps:g})-approximate" if front.eps else "NOT exact")
     print(f"{instance.name}: {len(front.solutions)} points ({front.method}, {state}) in {front.seconds:.2f} s "
           f"-> {args.out}", file=sys.stderr)
     return 0

@@ -34,6 +34,8 @@ class Front:
     solutions: list[Solution]
     note: str = ""
     stats: dict = field(default_factory=dict)
+    eps: float | None = None  # a (1 + eps)-approximate front: every Pareto-optimal point is
+    #                           (1 + eps)-dominated by one of its points
 
     def points(self, objs=None) -> np.ndarray:
         columns = [OBJECTIVES.index(o) for o in (objs or self.objectives)]
@@ -44,6 +46,8 @@ class Front:
     def to_json(self, instance: Instance) -> dict:
         out = {"instance": self.instance_name, "objectives": list(self.objectives),
                "exact": bool(self.exact), "method": self.method, "seconds": float(self.seconds)}
+        if self.eps is not None:
+            out["eps"] = float(self.eps)
         if self.note:
             out["note"] = self.note
         if self.stats:
@@ -70,13 +74,14 @@ class Front:
         return cls(instance_name=str(obj.get("instance", instance.name)), objectives=objectives,
                    exact=bool(obj.get("exact", False)), method=str(obj.get("method", "")),
                    seconds=float(obj.get("seconds", 0.0)), solutions=solutions,
-                   note=str(obj.get("note", "")), stats=dict(obj.get("stats", {})))
+                   note=str(obj.get("note", "")), stats=dict(obj.get("stats", {})),
+                   eps=None if obj.get("eps") is None else float(obj["eps"]))
 
 
 # -- reading a front file ---------------------------------------------------------------------
 
 # Methods whose files are never a complete front, whatever their "exact" field says.
-INCOMPLETE_METHODS = ("supported", "milp")
+INCOMPLETE_METHODS = ("supported", "milp", "approx")
 
 
 @dataclass(frozen=True, eq=False)
@@ -88,6 +93,7 @@ class FrontFile:
     exact: bool
     method: str
     points: np.ndarray
+    eps: float | None = None  # set for a (1 + eps)-approximate front (then exact is false)
 
 
 def read_front(file, instance_name: str | None = None) -> FrontFile:
@@ -123,7 +129,12 @@ def read_front(file, instance_name: str | None = None) -> FrontFile:
     method = str(obj.get("method", ""))
     exact = (obj.get("exact") is True and sorted(objectives) == sorted(OBJECTIVES)
              and method not in INCOMPLETE_METHODS)
-    return FrontFile(name, tuple(map(str, objectives)), exact, method, points.reshape(-1, len(OBJECTIVES)))
+    eps = obj.get("eps")
+    if eps is not None and (isinstance(eps, bool) or not isinstance(eps, (int, float)) or not eps > 0
+                            or not np.isfinite(eps)):
+        raise InputError(f'"eps" must be a positive number, got {eps!r}', str(file))
+    return FrontFile(name, tuple(map(str, objectives)), exact, method, points.reshape(-1, len(OBJECTIVES)),
+                     None if eps is None or exact else float(eps))
 
 
 # -- non-dominated filtering with a tolerance --------------------------------------------------

@@ -8,10 +8,21 @@ front over SPEC §2's paths. The search compares floating-point sums exactly; th
 then filtered with the relative tolerance ``front.FRONT_RTOL`` so that sums of the same steps in
 another order do not leave near-duplicate or near-dominated points (docs/exact.md).
 
+Approximation (``eps`` > 0, after the ε-pruning of BOA*ε / A*pex, Goldin & Salzman 2021, Zhang
+et al. 2022): a label is also dropped when a goal solution already found is no worse than its
+f = g + h times 1 + ε. Solutions are found in lexicographic order, so such a solution is no
+worse in the first objective either, and with consistent heuristics f is no worse than the cost
+of any completion: every Pareto-optimal point whose every covering label was dropped this way is
+(1 + ε)-dominated by a returned point. Dominance between labels stays exact, so the returned
+points are themselves Pareto-optimal (a point dominating one of them would have been found first
+and could not have been dropped, since it would drop that one). Hence, for any reference point,
+HV(returned) <= HV(exact front) <= HV(returned / (1 + ε)).
+
 Budget: past ``time_limit`` seconds or ``max_labels`` labels taken from the open list the search
 stops and the front is returned with ``exact = False``. The points found until then are still
-Pareto-optimal (they are found in lexicographic order and none is dominated later), but the
-front may miss points.
+Pareto-optimal (they are found in lexicographic order and none is dominated later), and the
+open labels bound what is missing (``open_bound``): every Pareto-optimal point not found is no
+less than the f of an open label.
 """
 
 from __future__ import annotations
@@ -50,14 +61,19 @@ def parse_objectives(objectives, least: int = 2) -> tuple[str, ...]:
 
 
 def pareto_front(instance: Instance, objectives=("length", "risk"), time_limit: float | None = None,
-                 max_labels: int | None = None, progress: bool = False) -> Front:
+                 max_labels: int | None = None, progress: bool = False, eps: float = 0.0) -> Front:
+    """The exact front (``eps`` = 0) or a (1 + eps)-approximate one (``eps`` > 0: see the module
+    docstring for the guarantee); past the budget, the points proved Pareto-optimal so far and
+    the open bound (``stats["open_bound"]``)."""
     objectives = parse_objectives(objectives)
+    if not (np.isfinite(eps) and eps >= 0):
+        raise InputError(f"eps must be a finite number >= 0, got {eps}")
     began = time.perf_counter()
     search = search_for(instance)
     columns = [OBJECTIVES.index(o) for o in objectives]
     heuristics = np.ascontiguousarray(search.heuristics(columns))
     prepared = time.perf_counter()
-    state, complete = _run(search, columns, heuristics, began, time_limit, max_labels, progress)
+    state, complete = _run(search, columns, heuristics, began, time_limit, max_labels, progress, 1.0 + eps)
     solutions = _solutions(search, state)
     raw = len(solutions)
     solutions = sort_and_filter(solutions, objectives)
@@ -67,14 +83,42 @@ def pareto_front(instance: Instance, objectives=("length", "risk"), time_limit: 
              "prepare_seconds": round(prepared - began, 4),
              "search_seconds": round(seconds - (prepared - began), 4),
              "labels_popped": int(state.counters[L.POPS]), "labels_expanded": state.n_closed,
-             "labels_generated": int(state.counters[L.PUSHES]) + 1, "raw_points": raw}
-    method = "boa*" if len(columns) == 2 else "namoa*dr"
-    note = "" if complete else (f"budget reached after {stats['labels_popped']} labels: every point is "
-                                "Pareto-optimal but the front may be incomplete")
-    return Front(instance.name, objectives, complete, method, seconds, solutions, note, stats)
+             "labels_generated": int(state.counters[L.PUSHES]) + 1, "raw_points": raw,
+             "points_pareto_optimal": True}
+    search_name = "boa*" if len(columns) == 2 else "namoa*dr"
+    if eps > 0:
+        stats["search"] = search_name
+    method = "approx" if eps > 0 else search_name
+    if complete:
+        note = "" if eps == 0 else (f"(1+{eps:g})-approximate front: every Pareto-optimal point is "
+                                     f"(1+{eps:g})-dominated by a point of this file")
+        return Front(instance.name, objectives, eps == 0, method, seconds, solutions, note, stats,
+                     eps=eps if eps > 0 else None)
+    stats["open_bound"] = open_bound(state, heuristics, objectives)
+    covered = "missing" if eps == 0 else "not (1+eps)-dominated by a point here"
+    note = (f"budget reached after {stats['labels_popped']} labels: every point is Pareto-optimal; every "
+            f"Pareto-optimal point {covered} has {objectives[0]} >= open_bound.least_f[0] "
+            f"= {stats['open_bound']['least_f'][0]:.10g} and no objective below open_bound.least_f")
+    return Front(instance.name, objectives, False, method, seconds, solutions, note, stats)
 
 
-def _run(search: Search, columns, heuristics, began, time_limit, max_labels, progress):
+def open_bound(state: L.SearchState, heuristics: np.ndarray, objectives) -> dict:
+    """What the open labels left by a cut-off search bound: ``least_f``, per objective, the least
+    f = g + h over the open labels (the first entry is the heap's top key). Every Pareto-optimal
+    point the search has not found is no less than f of some open label, so it has no
+    objective below ``least_f``; the front is complete below ``least_f[0]`` in the first."""
+    size = int(state.counters[L.HEAP_SIZE])
+    nodes = state.heap[:size]
+    counts = state.osize[nodes]
+    if counts.sum() == 0:
+        return {"open_labels": 0, "least_f": [float("inf")] * len(objectives)}
+    owner = np.repeat(nodes, counts)
+    rank = np.arange(len(owner)) - np.repeat(np.cumsum(counts) - counts, counts)
+    f = state.opool[state.ostart[owner] + rank] + heuristics[owner]
+    return {"open_labels": int(len(owner)), "least_f": f.min(axis=0).tolist()}
+
+
+def _run(search: Search, columns, heuristics, began, time_limit, max_labels, progress, eps_scale):
     graph = search.graph
     costs = np.ascontiguousarray(graph.costs[:, columns])
     is_goal = np.zeros(graph.n_nodes, dtype=bool)
@@ -93,7 +137,7 @@ def _run(search: Search, columns, heuristics, began, time_limit, max_labels, pro
             limit = state.counters[L.POPS] + CHUNK
             if max_labels is not None:
                 limit = min(limit, int(max_labels))
-            status = _kernel_call(graph, costs, heuristics, is_goal, max_degree, limit, state)
+            status = _kernel_call(graph, costs, heuristics, is_goal, max_degree, limit, eps_scale, state)
             bar.update(int(state.counters[L.POPS]) - bar.n)
             bar.set_postfix(points=state.n_solutions, open_nodes=int(state.counters[L.HEAP_SIZE]), refresh=False)
             if status == L.DONE:
@@ -109,9 +153,9 @@ def _run(search: Search, columns, heuristics, began, time_limit, max_labels, pro
     return state, complete
 
 
-def _kernel_call(graph, costs, heuristics, is_goal, max_degree, limit, s: L.SearchState) -> int:
+def _kernel_call(graph, costs, heuristics, is_goal, max_degree, limit, eps_scale, s: L.SearchState) -> int:
     graph_arrays = (graph.aug_indptr, graph.aug_target, graph.aug_edge, costs, heuristics, is_goal,
-                    max_degree, limit, s.counters)
+                    max_degree, limit, float(eps_scale), s.counters)
     if s.dims == 2:
         return boa_star(*graph_arrays, s.heap, s.npos, s.keys, s.lnode, s.lparent, s.sol_label, s.sol_g, s.g2min,
                         s.fstart, s.fsize, s.fcap, s.pool, s.opool, s.opar, s.ostart, s.osize, s.ocap)
