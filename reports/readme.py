@@ -25,11 +25,13 @@ def _stage_table(seconds: dict) -> list[str]:
 
 
 def _reference_table(study) -> list[str]:
-    lines = ["| instance | reference | method | points | seconds | note |", "|---|---|---|---:|---:|---|"]
+    lines = ["| instance | reference | method | ε | points | seconds | note |", "|---|---|---|---:|---:|---:|---|"]
     for item in study.instances:
         e = study.reference[item["name"]]
-        lines.append(f"| {item['label']} ({item['name']}) | {'exact' if e['exact'] else 'supported'} | "
-                     f"{e['method']} | {e['points']} | {e['seconds']:.1f} | {e['note']} |")
+        kind = "exact" if e["exact"] else ("(1+ε)-approximate" if e.get("eps") else "supported")
+        eps = f"{e['eps']:g}" if e.get("eps") else "–"
+        lines.append(f"| {item['label']} ({item['name']}) | {kind} | {e['method']} | {eps} | {e['points']} | "
+                     f"{e['seconds']:.1f} | {e['note']} |")
     return lines
 
 
@@ -65,9 +67,13 @@ def write_readme(path: Path, study, one, two, written: dict, machine: dict) -> P
              "space (½ length~ + ½ energy~, risk~), reference point 1.1. † generated look-alike instance.",
              "", table_one_markdown(one),
              "## Table II — against the reference front", "",
-             "HV as a percentage of the reference front's HV, and IGD+ to it, in the exact box (ideal to "
-             "the exact front's nadir; payoff-table nadir where the reference is only the supported "
-             "points), three objectives; median [interquartile range] over seeds. p: two-sided Wilcoxon "
+             "HV % of the exact front where the reference is exact; where it is a (1+ε)-approximate front "
+             "A (every Pareto-optimal point (1+ε)-dominated by a point of A), HV % of A, with the true HV % "
+             "of the exact front within [ρ·value, value], ρ = HV(A) / HV(A/(1+ε)) (shown for the median); "
+             "where it is only the supported points, HV % of them (an upper estimate, unbounded). IGD+ to "
+             "the reference. Exact box (ideal to the exact front's nadir; payoff-table nadir where the "
+             "reference is not exact), three objectives; median [interquartile range] over seeds. "
+             "p: two-sided Wilcoxon "
              "rank-sum test of tuned against default, Holm-corrected over the table's tests; Better: "
              "the variant significantly better at α = 0.05 on HV or IGD+.", "",
              table_two_markdown(two),

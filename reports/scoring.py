@@ -66,6 +66,16 @@ def hv_percent(F, reference_F, box: Box) -> float:
     return 100.0 * (hypervolume(F, box) if len(F) else 0.0) / reference_hv if reference_hv > 0 else np.nan
 
 
+def hv_true_factor(reference_F, eps: float, box: Box) -> float:
+    """For a (1 + eps)-approximate reference front A (every Pareto-optimal point is
+    (1 + eps)-dominated by a point of A, every point of A feasible): rho = HV(A) / HV(A / (1 + eps)).
+    HV(A) <= HV(exact front) <= HV(A / (1 + eps)), so an HV % of A, p, is the true HV % within
+    [rho * p, p]."""
+    A = as_points(reference_F, 3)
+    upper = hypervolume(A / (1.0 + eps), box)
+    return hypervolume(A, box) / upper if upper > 0 else np.nan
+
+
 def igd_plus_to(F, reference_F, box: Box) -> float:
     F = as_points(F, 3)
     return igd_plus(F, as_points(reference_F, 3), box) if len(F) else np.inf

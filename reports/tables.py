@@ -112,12 +112,17 @@ class TableIIRow:
     igd_plus: dict[str, Summary]       # variant -> IGD+ to the reference front
     hv_test: Comparison                # tuned vs default on HV %, Holm over the table
     igd_test: Comparison               # tuned vs default on IGD+ (smaller is better)
+    reference_eps: float | None = None   # the reference is a (1 + eps)-approximate front ...
+    hv_true_factor: float | None = None  # ... and a true HV % lies within [factor * HV %, HV %]
 
 
 def table_two(rows: list[InstanceRow], algorithms, hv_percent: dict, igd_plus: dict,
-              exact: dict) -> list[TableIIRow]:
+              exact: dict, approximate: dict | None = None) -> list[TableIIRow]:
     """``hv_percent[instance][(algorithm, variant)]`` and ``igd_plus[...]`` per seed (exact box,
-    three objectives); ``exact[instance]`` says whether the reference front is exact."""
+    three objectives); ``exact[instance]`` says whether the reference front is exact;
+    ``approximate[instance]`` = (eps, factor) for a (1 + eps)-approximate one (see
+    :func:`reports.scoring.hv_true_factor`)."""
+    approximate = approximate or {}
     keys = [(row, a) for row in rows for a in algorithms]
 
     def samples(values, row, algorithm):
@@ -133,7 +138,8 @@ def table_two(rows: list[InstanceRow], algorithms, hv_percent: dict, igd_plus: d
         out.append(TableIIRow(
             row, algorithm, bool(exact.get(row.instance, False)),
             {v: summary(hv_by.get((algorithm, v), [])) for v in VARIANTS},
-            {v: summary(igd_by.get((algorithm, v), [])) for v in VARIANTS}, hv_test, igd_test))
+            {v: summary(igd_by.get((algorithm, v), [])) for v in VARIANTS}, hv_test, igd_test,
+            *approximate.get(row.instance, (None, None))))
     return out
 
 
@@ -151,12 +157,27 @@ TABLE_TWO_HEAD = ["Dataset", "Reference", "Algorithm", "HV % tuned", "HV % defau
                   "IGD+ tuned", "IGD+ default", "p (HV, Holm)", "p (IGD+, Holm)", "Better"]
 
 
+def _reference_kind(r: TableIIRow) -> str:
+    if r.exact_reference:
+        return "exact"
+    return f"(1+{r.reference_eps:g})-approximate" if r.reference_eps is not None else "supported"
+
+
+def _hv_cell(r: TableIIRow, variant: str) -> str:
+    """HV % (median [IQR]); of an approximate reference, with the interval of the true median."""
+    s = r.hv_percent[variant]
+    cell = _iqr(s, 1, "%")
+    if s.n and r.hv_true_factor is not None and np.isfinite(r.hv_true_factor):
+        cell += f", true {r.hv_true_factor * s.median:.1f}–{s.median:.1f}%"
+    return cell
+
+
 def _table_two_cells(r: TableIIRow) -> list[str]:
     verdicts = {r.hv_test.verdict, r.igd_test.verdict} - {"none"}
     better = "/".join(sorted(verdicts)) if verdicts else "no difference"
-    return [_label(r.row), "exact" if r.exact_reference else "supported",
+    return [_label(r.row), _reference_kind(r),
             ALGORITHM_LABELS[r.algorithm],
-            _iqr(r.hv_percent["tuned"], 1, "%"), _iqr(r.hv_percent["default"], 1, "%"),
+            _hv_cell(r, "tuned"), _hv_cell(r, "default"),
             _iqr(r.igd_plus["tuned"], 3), _iqr(r.igd_plus["default"], 3),
             _p(r.hv_test.p_holm), _p(r.igd_test.p_holm), better]
 
@@ -187,7 +208,8 @@ def table_two_csv(rows: list[TableIIRow]) -> str:
     writer.writerow(["instance", "label", "exact_reference", "algorithm", "variant",
                      "hv_percent_median", "hv_percent_q25", "hv_percent_q75",
                      "igd_plus_median", "igd_plus_q25", "igd_plus_q75", "runs",
-                     "hv_p", "hv_p_holm", "igd_plus_p", "igd_plus_p_holm", "better"])
+                     "hv_p", "hv_p_holm", "igd_plus_p", "igd_plus_p_holm", "better",
+                     "reference_eps", "hv_true_factor"])
     for r in rows:
         for variant in VARIANTS:
             hv, igd = r.hv_percent[variant], r.igd_plus[variant]
@@ -196,7 +218,8 @@ def table_two_csv(rows: list[TableIIRow]) -> str:
                              *map(_csv_number, (hv.median, hv.q25, hv.q75, igd.median, igd.q25, igd.q75)),
                              hv.n, *map(_csv_number, (r.hv_test.p, r.hv_test.p_holm,
                                                       r.igd_test.p, r.igd_test.p_holm)),
-                             "/".join(sorted(verdicts)) or "none"])
+                             "/".join(sorted(verdicts)) or "none",
+                             *("" if v is None else _csv_number(v) for v in (r.reference_eps, r.hv_true_factor))])
     return buffer.getvalue()
 
 

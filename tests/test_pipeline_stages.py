@@ -49,6 +49,22 @@ def test_instances_stage_except_public_fills_each_slot_once(scratch):
     assert [(e["label"], e["source"]) for e in index["instances"]] == [("T1-1", "public"), ("T1-4", "generated")]
 
 
+def test_reference_stage_uses_an_approximate_front_beyond_exact_max_cells_and_says_so(scratch):
+    from flyover.pipeline.stages.instances import build as build_instances
+    from flyover.pipeline.stages.reference import build
+
+    params = _params(generated={"sizes": [8], "versions": [1]})
+    build_instances(params)
+    raw = copy.deepcopy(RAW)
+    raw["reference"].update(exact_max_cells=10, eps=0.05)
+    index = build(parse(raw, "tiny"))
+    (entry,) = index.values()
+    assert entry["exact"] is False and entry["eps"] == 0.05 and entry["method"] == "approx"
+    assert "(1+0.05)-approximate" in entry["note"]
+    front = json.loads(Path(entry["file"]).read_text())
+    assert front["exact"] is False and front["eps"] == 0.05 and front["solutions"]
+
+
 def test_reference_stage_falls_back_to_supported_points_and_says_so(scratch):
     from flyover.pipeline.stages.instances import build as build_instances
     from flyover.pipeline.stages.reference import build
@@ -56,12 +72,12 @@ def test_reference_stage_falls_back_to_supported_points_and_says_so(scratch):
     params = _params(generated={"sizes": [8], "versions": [1]})
     build_instances(params)
     raw = copy.deepcopy(RAW)
-    raw["reference"]["exact_max_cells"] = 10
+    raw["reference"].update(exact_max_cells=10, time_limit=1e-9)
     index = build(parse(raw, "tiny"))
     (entry,) = index.values()
-    assert entry["exact"] is False and "supported points" in entry["note"]
+    assert entry["exact"] is False and entry["eps"] is None and "supported points" in entry["note"]
     front = json.loads(Path(entry["file"]).read_text())
-    assert front["exact"] is False and front["solutions"]
+    assert front["exact"] is False and front["method"] == "supported" and front["solutions"]
 
 
 def test_evaluate_stage_records_a_failing_run_and_reuses_finished_ones(scratch):

@@ -41,6 +41,7 @@ class ReferenceParams:
     exact_max_cells: int
     time_limit: float
     supported_weights: int
+    eps: float = 0.01  # elsewhere a (1 + eps)-approximate front, if it finishes within time_limit
 
 
 @dataclass(frozen=True)
@@ -164,11 +165,12 @@ def _instances(section: dict) -> InstancesParams:
 
 
 def _reference(section: dict) -> ReferenceParams:
-    _no_unknown(section, {"exact_max_cells", "time_limit", "supported_weights"}, "reference.")
+    _no_unknown(section, {"exact_max_cells", "time_limit", "supported_weights", "eps"}, "reference.")
     return ReferenceParams(
         exact_max_cells=_integer(section.get("exact_max_cells", 2500), "reference.exact_max_cells", 0),
         time_limit=_number(section.get("time_limit", 120), "reference.time_limit"),
-        supported_weights=_integer(section.get("supported_weights", 66), "reference.supported_weights", 1))
+        supported_weights=_integer(section.get("supported_weights", 66), "reference.supported_weights", 1),
+        eps=_number(section.get("eps", 0.01), "reference.eps"))
 
 
 def _tuning(section: dict) -> TuningParams:

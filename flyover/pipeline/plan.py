@@ -11,7 +11,9 @@ The model, from measurements on the development machine (2 cores, shared, 2026-1
   process's own start); the evaluation's and the tuning's 2 workers each pay it once per instance;
 - a supported-points front costs about one box per eight weight vectors (16.9 s for 20 at
   150x150); the exact tri-objective front 0.5 s at 50x50 and 13 s at 100x100 (TestCase2_1),
-  modelled as 1 s x (cells / 2,500) ** 1.85 and capped by the reference time limit;
+  modelled as 1 s x (cells / 2,500) ** 1.85 and capped by the reference time limit; a
+  (1 + 0.01)-approximate one about 0.9 of that (TestCase1_1: 117 k against 132 k labels popped),
+  planned where it fits the time limit, the supported points elsewhere (after the time limit);
 - tuning adds SMAC3's overhead per trial and a start-up per tuning (Dask cluster, compilation).
 """
 
@@ -36,6 +38,7 @@ TUNE_SECONDS_PER_TUNING = 20.0      # Dask cluster start, SMAC3 set-up, numba co
 EVALUATE_SECONDS_PER_STAGE = 15.0   # process start and compilation in each joblib worker
 EXACT_SECONDS_50 = 1.0             # tri-objective exact front of a 50x50 case, graph included
 EXACT_EXPONENT = 1.85
+APPROX_SHARE = 0.9                  # a (1 + 0.01)-approximate front: about 0.9 of the exact time
 PUBLIC_NAME = re.compile(r"TestCase(\d+)_(\d+)$")
 
 
@@ -52,6 +55,7 @@ class Plan:
     instances: list[PlannedInstance]
     missing_public: list[str]
     exact_references: int
+    approximate_references: int
     tuning_runs: int
     evaluation_runs: int
     seconds: dict          # stage -> estimated seconds
@@ -120,12 +124,15 @@ def make_plan(params: StudyParams) -> Plan:
     rate, calibrated = seconds_per_evaluation()
     scale = {i.name: (i.size / 50) ** SIZE_EXPONENT for i in instances}
     cells = {i.name: i.size * i.size for i in instances}
-    exact = [i for i in instances if cells[i.name] <= params.reference.exact_max_cells]
+    r = params.reference
+    exact = [i for i in instances if cells[i.name] <= r.exact_max_cells]
     box = {name: BOX_SECONDS_50 * (c / 2500) ** BOX_EXPONENT for name, c in cells.items()}
-    reference_seconds = sum(box[i.name] + min(EXACT_SECONDS_50 * (cells[i.name] / 2500) ** EXACT_EXPONENT,
-                                              params.reference.time_limit) for i in exact)
-    reference_seconds += sum(box[i.name] * (1 + params.reference.supported_weights / WEIGHTS_PER_BOX)
-                             for i in instances if i not in exact)
+    search = {name: APPROX_SHARE * EXACT_SECONDS_50 * (c / 2500) ** EXACT_EXPONENT for name, c in cells.items()}
+    approximate = [i for i in instances if i not in exact and search[i.name] <= r.time_limit]
+    reference_seconds = sum(box[i.name] + min(search[i.name] / APPROX_SHARE, r.time_limit) for i in exact)
+    reference_seconds += sum(box[i.name] + search[i.name] for i in approximate)
+    reference_seconds += sum(box[i.name] * (1 + r.supported_weights / WEIGHTS_PER_BOX) + r.time_limit
+                             for i in instances if i not in exact and i not in approximate)
     t = params.tuning
     groups: dict[str, list[PlannedInstance]] = {}
     for i in instances:
@@ -144,7 +151,7 @@ def make_plan(params: StudyParams) -> Plan:
     evaluation_seconds += EVALUATE_SECONDS_PER_STAGE * len(params.algorithms)
     evaluation_seconds += len(params.algorithms) * sum(box.values())
     report_seconds = 5.0 + 1.0 * len(instances) + 0.002 * per_instance * len(instances)
-    return Plan(instances, missing, len(exact), tuning_runs, per_instance * len(instances),
+    return Plan(instances, missing, len(exact), len(approximate), tuning_runs, per_instance * len(instances),
                 {"instances": 0.2 * len(instances), "reference": reference_seconds, "tuning": tuning_seconds,
                  "evaluation": evaluation_seconds, "report": report_seconds}, rate, calibrated)
 
@@ -159,8 +166,10 @@ def describe(params: StudyParams, plan: Plan) -> str:
              f"{sum(i.source == 'generated' for i in plan.instances)} generated), "
              f"{len(params.algorithms)} algorithms"]
     lines += [f"  missing public file (skipped): {m}" for m in plan.missing_public]
-    lines += [f"  reference fronts: {plan.exact_references} exact, "
-              f"{len(plan.instances) - plan.exact_references} supported points  ~{hours(plan.seconds['reference'])}",
+    supported = len(plan.instances) - plan.exact_references - plan.approximate_references
+    lines += [f"  reference fronts: {plan.exact_references} exact, {plan.approximate_references} "
+              f"(1+{params.reference.eps:g})-approximate, {supported} supported points  "
+              f"~{hours(plan.seconds['reference'])}",
               f"  tuning: {plan.tuning_runs} target runs x {t.evaluations} evaluations "
               f"on {t.workers} workers  ~{hours(plan.seconds['tuning'])}",
               f"  evaluation: {plan.evaluation_runs} runs (tuned + default, {e.seeds} seeds) x "

@@ -2,9 +2,10 @@
 
 Reads params.yaml's ``reference`` section. The exact tri-objective front (length, energy, risk) is
 computed where affordable: instances of at most ``exact_max_cells`` cells, within ``time_limit``
-seconds. Elsewhere, or when the budget runs out, the supported points (a sweep of
-``supported_weights`` weighted sums) stand in, and the file and the index say so (``"exact":
-false``). Also stores SPEC §7's ideal point and payoff-table nadir, which every box starts from.
+seconds. Elsewhere, or when the budget runs out, a (1 + ``eps``)-approximate front (every
+Pareto-optimal point (1 + eps)-dominated by one of its points), within ``time_limit`` seconds
+too; when that does not finish either, the supported points (a sweep of ``supported_weights``
+weighted sums) stand in. The file and the index say which (``"exact"``, ``"method"``, ``"eps"``). Also stores SPEC §7's ideal point and payoff-table nadir, which every box starts from.
 
 Each instance's result is cached in ``data/cache/reference/NAME-KEY.json`` (a persistent DVC
 output): KEY hashes the instance's content, the ``reference`` parameters, the sources that compute
@@ -37,17 +38,21 @@ REFERENCE_CODE = ("flyover/pipeline/stages/reference.py", "solvers/exact", "solv
 
 
 def reference_front(instance, params):
-    """(front, note): exact if affordable, else the supported points."""
+    """(front, note): the exact front where it is affordable, else a (1 + eps)-approximate one,
+    else (neither finished within the time limit) the supported points."""
     from flyover.solvers.exact.pareto import pareto_front
 
     if instance.n_cells <= params.exact_max_cells:
         front = pareto_front(instance, OBJECTIVES, time_limit=params.time_limit)
         if front.exact:
             return front, "exact tri-objective front"
-        note = f"exact front not finished within {params.time_limit:g} s: supported points instead"
+        why = f"exact front not finished within {params.time_limit:g} s"
     else:
-        note = (f"{instance.n_cells} cells > exact_max_cells = {params.exact_max_cells}: "
-                "supported points instead of the exact front")
+        why = f"{instance.n_cells} cells > exact_max_cells = {params.exact_max_cells}"
+    front = pareto_front(instance, OBJECTIVES, time_limit=params.time_limit, eps=params.eps)
+    if front.eps is not None:
+        return front, f"{why}: (1+{params.eps:g})-approximate front instead"
+    note = f"{why}, nor the (1+{params.eps:g})-approximate one: supported points instead"
     from flyover.solvers.exact.supported import supported_front
 
     return supported_front(instance, OBJECTIVES, params.supported_weights), note
@@ -66,7 +71,7 @@ def computed(instance, params: StudyParams) -> dict:
     t0 = time.perf_counter()
     ideal, payoff_nadir = reference_box(instance)
     front, note = reference_front(instance, params.reference)
-    entry = {"exact": bool(front.exact), "method": front.method, "note": note,
+    entry = {"exact": bool(front.exact), "method": front.method, "eps": front.eps, "note": note,
              "points": len(front.solutions), "ideal": ideal.tolist(),
              "payoff_nadir": payoff_nadir.tolist(), "seconds": time.perf_counter() - t0}
     return {"entry": entry, "front": front.to_json(instance)}

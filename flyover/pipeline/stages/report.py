@@ -107,6 +107,7 @@ class Scores:
     igd_plus: dict = field(default_factory=dict)
     fronts_2d: dict = field(default_factory=dict)    # name -> (alg, variant) -> (n, 2)
     reference_2d: dict = field(default_factory=dict)
+    approximate: dict = field(default_factory=dict)  # name -> (eps, true-HV factor) of an approximate reference
     study_boxes: dict = field(default_factory=dict)
     curves: list = field(default_factory=list)       # tidy rows for the convergence figure
 
@@ -120,6 +121,8 @@ def score(study: Study) -> Scores:
         box = scoring.study_box(ref["ideal"], [r.F for r in runs] + [reference_F])
         exact = scoring.exact_box(ref["ideal"], ref["payoff_nadir"], reference_F, ref["exact"])
         scores.study_boxes[name] = box
+        if not ref["exact"] and ref.get("eps"):
+            scores.approximate[name] = (ref["eps"], scoring.hv_true_factor(reference_F, ref["eps"], exact))
         scores.reference_2d[name] = scoring.front_2d(reference_F, box)
         by_variant: dict = {}
         for run in runs:
@@ -152,7 +155,7 @@ def write_tables(study: Study, scores: Scores):
     rows = instance_rows(study)
     one = table_one(rows, study.params.algorithms, scores.study_hv)
     exact = {name: entry["exact"] for name, entry in study.reference.items()}
-    two = table_two(rows, study.params.algorithms, scores.hv_percent, scores.igd_plus, exact)
+    two = table_two(rows, study.params.algorithms, scores.hv_percent, scores.igd_plus, exact, scores.approximate)
     for stem, (md, tex, csv) in {"table1": (table_one_markdown(one), table_one_latex(one), table_one_csv(one)),
                                  "table2": (table_two_markdown(two), table_two_latex(two), table_two_csv(two))
                                  }.items():
