@@ -29,11 +29,16 @@ def covered(exact: np.ndarray, approx: np.ndarray, eps: float) -> np.ndarray:
 
 
 def assert_eps_front(front: Front, exact: np.ndarray, eps: float):
-    """The guarantee, and that every returned point is Pareto-optimal, and the HV sandwich."""
+    """The guarantee, the HV sandwich, and (two objectives, where only the goal test is relaxed)
+    that every returned point is Pareto-optimal."""
     assert not front.exact and front.eps == eps and front.method == "approx"
     found = front.points()
     assert np.all(covered(exact, found, eps)), "a Pareto-optimal point is not (1+eps)-dominated"
-    assert np.all(on_front(found, exact)), "a returned point is not Pareto-optimal"
+    if exact.shape[1] == 2:
+        assert front.stats["points_pareto_optimal"] and front.stats["search"] == "boa*"
+        assert np.all(on_front(found, exact)), "a returned point is not Pareto-optimal"
+    else:
+        assert not front.stats["points_pareto_optimal"] and front.stats["search"] == "namoa*dr-apex"
     box = Box(exact.min(axis=0), exact.max(axis=0))
     if exact.shape[1] == 3 and len(exact) > 1:
         assert hypervolume(found, box) <= hypervolume(exact, box) * (1 + SLACK)
@@ -69,14 +74,14 @@ def t1_fronts():
 def test_eps_fronts_keep_the_guarantee_on_t1(t1_fronts, objs):
     instance, fronts = t1_fronts
     exact = fronts[objs].points()
-    sizes = []
+    popped = []
     for eps in (0.002, 0.02, 0.1):
         front = pareto_front(instance, objs, eps=eps)
         check_solutions(instance, front)
         assert_eps_front(front, exact, eps)
-        assert front.stats["labels_popped"] <= fronts[objs].stats["labels_popped"]
-        sizes.append(len(front.solutions))
-    assert sizes[0] < len(exact) and sizes == sorted(sizes, reverse=True)  # the pruning does prune
+        assert len(front.solutions) < len(exact)
+        popped.append(front.stats["labels_popped"])
+    assert popped == sorted(popped, reverse=True) and popped[0] < fronts[objs].stats["labels_popped"]
 
 
 @pytest.mark.parametrize("objs", [("length", "risk"), TRIPLE])

@@ -36,6 +36,7 @@ from flyover.errors import InputError
 from flyover.instances.model import Instance
 from flyover.solvers.exact import search_state as L
 from flyover.solvers.exact.boa import boa_star
+from flyover.solvers.exact.apex import WIDTH, namoa_apex
 from flyover.solvers.exact.namoa import namoa_dr
 from flyover.solvers.exact.dijkstra import Search, search_for
 from flyover.solvers.exact.front import Front, Solution, sort_and_filter
@@ -84,8 +85,8 @@ def pareto_front(instance: Instance, objectives=("length", "risk"), time_limit: 
              "search_seconds": round(seconds - (prepared - began), 4),
              "labels_popped": int(state.counters[L.POPS]), "labels_expanded": state.n_closed,
              "labels_generated": int(state.counters[L.PUSHES]) + 1, "raw_points": raw,
-             "points_pareto_optimal": True}
-    search_name = "boa*" if len(columns) == 2 else "namoa*dr"
+             "points_pareto_optimal": eps == 0 or len(columns) == 2}
+    search_name = "boa*" if len(columns) == 2 else ("namoa*dr" if eps == 0 else "namoa*dr-apex")
     if eps > 0:
         stats["search"] = search_name
     method = "approx" if eps > 0 else search_name
@@ -114,7 +115,7 @@ def open_bound(state: L.SearchState, heuristics: np.ndarray, objectives) -> dict
         return {"open_labels": 0, "least_f": [float("inf")] * len(objectives)}
     owner = np.repeat(nodes, counts)
     rank = np.arange(len(owner)) - np.repeat(np.cumsum(counts) - counts, counts)
-    f = state.opool[state.ostart[owner] + rank] + heuristics[owner]
+    f = state.opool[state.ostart[owner] + rank, :len(objectives)] + heuristics[owner]
     return {"open_labels": int(len(owner)), "least_f": f.min(axis=0).tolist()}
 
 
@@ -124,8 +125,9 @@ def _run(search: Search, columns, heuristics, began, time_limit, max_labels, pro
     is_goal = np.zeros(graph.n_nodes, dtype=bool)
     is_goal[graph.goal_nodes] = True
     max_degree = int(np.diff(graph.aug_indptr).max())
+    apex = eps_scale > 1 and len(columns) == 3
     state = L.SearchState(graph.n_nodes, len(columns), graph.start_node, heuristics[graph.start_node],
-                          max_degree=max_degree)
+                          max_degree=max_degree, open_columns=WIDTH if apex else None)
     bar = tqdm(desc=f"{search.graph.instance.name} front", unit=" labels", disable=not progress,
                leave=False, mininterval=0.5)
     complete = True
@@ -156,6 +158,10 @@ def _run(search: Search, columns, heuristics, began, time_limit, max_labels, pro
 def _kernel_call(graph, costs, heuristics, is_goal, max_degree, limit, eps_scale, s: L.SearchState) -> int:
     graph_arrays = (graph.aug_indptr, graph.aug_target, graph.aug_edge, costs, heuristics, is_goal,
                     max_degree, limit, float(eps_scale), s.counters)
+    if s.opool.shape[1] == WIDTH:
+        return namoa_apex(*graph_arrays, s.heap, s.npos, s.keys, s.lnode, s.lparent, s.sol_label, s.sol_g,
+                          s.fstart, s.fsize, s.fcap, s.fmeta, s.pool, s.recent, s.opool, s.opar, s.ostart, s.osize,
+                          s.ocap, np.zeros(WIDTH))
     if s.dims == 2:
         return boa_star(*graph_arrays, s.heap, s.npos, s.keys, s.lnode, s.lparent, s.sol_label, s.sol_g, s.g2min,
                         s.fstart, s.fsize, s.fcap, s.pool, s.opool, s.opar, s.ostart, s.osize, s.ocap)

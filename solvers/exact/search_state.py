@@ -25,7 +25,8 @@ class SearchState:
     """All arrays of a resumable search (grown by the caller when a kernel asks)."""
 
     def __init__(self, n_nodes: int, dims: int, start_node: int, start_f, closed_cap=1 << 16,
-                 sol_cap=1 << 10, pool_cap=1 << 16, open_cap=1 << 16, max_degree=0):
+                 sol_cap=1 << 10, pool_cap=1 << 16, open_cap=1 << 16, max_degree=0,
+                 open_columns=None):
         self.dims = dims
         self.max_degree = max_degree
         self.counters = np.zeros(N_COUNTERS, dtype=np.int64)
@@ -50,7 +51,8 @@ class SearchState:
         self.npos = np.full(n_nodes, -1, dtype=np.int64)
         self.keys = np.zeros((n_nodes, dims))
         # per-node open labels (g, parent closed label) in segments of a shared pool
-        self.opool = np.zeros((open_cap, dims))
+        # (apex searches: each open label's apex, then its representative path's cost)
+        self.opool = np.zeros((open_cap, open_columns or dims))
         self.opar = np.zeros(open_cap, dtype=np.int64)
         self.ostart = np.zeros(n_nodes, dtype=np.int64)
         self.osize = np.zeros(n_nodes, dtype=np.int64)
@@ -68,7 +70,7 @@ class SearchState:
         live = int(self.osize.sum())
         reserve = self.max_degree * 2 * max(int(self.counters[OMAX_CAP]), 4) + 8
         size = max(2 * len(self.opool), 4 * live + 2 * reserve)
-        pool, parent = np.zeros((size, self.dims)), np.zeros(size, dtype=np.int64)
+        pool, parent = np.zeros((size, self.opool.shape[1])), np.zeros(size, dtype=np.int64)
         self.counters[OPOOL_USED] = compact_open(self.opool, self.opar, self.ostart, self.osize, self.ocap,
                                                  pool, parent)
         self.counters[OMAX_CAP] = int(self.ocap.max())
