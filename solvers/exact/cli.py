@@ -22,12 +22,14 @@ def register(subparsers):
         "exact", help="exact Pareto front, supported points or a MILP optimum",
         description="Write a front file {instance, objectives, exact, method, seconds, solutions} "
                     "sorted by the first objective. front: BOA* (2 objectives) or NAMOA*dr (3), exact "
-                    "unless the budget is reached. approx: a (1+eps)-approximate front by the same searches with "
-                    "eps-pruning at the goal: every Pareto-optimal point is (1+eps)-dominated by a point of the "
-                    "file, every point of which is Pareto-optimal; the file says \"exact\": false, \"eps\": eps. "
-                    "Cut off by the budget, front and approx still write the points found (all Pareto-optimal) "
-                    "and stats.open_bound, below which nothing is missing. supported: weighted-sum optima only (every point "
-                    "Pareto-optimal, the front incomplete). milp: the paper's model in HiGHS, tiny "
+                    "unless the budget is reached. approx (with --eps E, default 0.01): a (1+E)-approximate front: "
+                    "every Pareto-optimal point is (1+E)-dominated by a point of the file; the file says "
+                    "\"exact\": false, \"eps\": E (2 objectives: BOA* with E-pruning at the goal, every point "
+                    "Pareto-optimal; 3: NAMOA*dr over apex-path pairs as in A*pex, every point feasible). Cut "
+                    "off by the budget, front and approx write the points found and stats.open_bound (no "
+                    "Pareto-optimal point is missing below its first coordinate). supported: weighted-sum "
+                    "optima only (every point Pareto-optimal, the front incomplete). milp: the paper's model in "
+                    "HiGHS, tiny "
                     "instances only, one weighted-sum optimum.")
     cmd.add_argument("--instance", required=True, help="instance .mat file")
     cmd.add_argument("--objectives", default="length,risk",

@@ -16,7 +16,10 @@ of any completion: every Pareto-optimal point whose every covering label was dro
 (1 + ε)-dominated by a returned point. Dominance between labels stays exact, so the returned
 points are themselves Pareto-optimal (a point dominating one of them would have been found first
 and could not have been dropped, since it would drop that one). Hence, for any reference point,
-HV(returned) <= HV(exact front) <= HV(returned / (1 + ε)).
+HV(returned) <= HV(exact front) <= HV(returned / (1 + ε)). That is the bi-objective method; for
+three objectives the same goal test runs on apex-path pairs that merge at nodes (apex.py), far
+fewer labels (TestCase2_1, ε = 0.01: 0.65 M labels popped against 4.25 M), the points then
+feasible but not all Pareto-optimal; the guarantee and the HV bounds are the same.
 
 Budget: past ``time_limit`` seconds or ``max_labels`` labels taken from the open list the search
 stops and the front is returned with ``exact = False``. The points found until then are still
@@ -97,7 +100,8 @@ def pareto_front(instance: Instance, objectives=("length", "risk"), time_limit: 
                      eps=eps if eps > 0 else None)
     stats["open_bound"] = open_bound(state, heuristics, objectives)
     covered = "missing" if eps == 0 else "not (1+eps)-dominated by a point here"
-    note = (f"budget reached after {stats['labels_popped']} labels: every point is Pareto-optimal; every "
+    proved = "Pareto-optimal" if stats["points_pareto_optimal"] else "feasible"
+    note = (f"budget reached after {stats['labels_popped']} labels: every point is {proved}; every "
             f"Pareto-optimal point {covered} has {objectives[0]} >= open_bound.least_f[0] "
             f"= {stats['open_bound']['least_f'][0]:.10g} and no objective below open_bound.least_f")
     return Front(instance.name, objectives, False, method, seconds, solutions, note, stats)

@@ -5,7 +5,8 @@ computed where affordable: instances of at most ``exact_max_cells`` cells, withi
 seconds. Elsewhere, or when the budget runs out, a (1 + ``eps``)-approximate front (every
 Pareto-optimal point (1 + eps)-dominated by one of its points), within ``time_limit`` seconds
 too; when that does not finish either, the supported points (a sweep of ``supported_weights``
-weighted sums) stand in. The file and the index say which (``"exact"``, ``"method"``, ``"eps"``). Also stores SPEC §7's ideal point and payoff-table nadir, which every box starts from.
+weighted sums) stand in. The file and the index say which (``"exact"``, ``"method"``, ``"eps"``).
+Also stores SPEC §7's ideal point and payoff-table nadir, which every box starts from.
 
 Each instance's result is cached in ``data/cache/reference/NAME-KEY.json`` (a persistent DVC
 output): KEY hashes the instance's content, the ``reference`` parameters, the sources that compute
