@@ -3,11 +3,12 @@ supported points on the public T1/T2 files and generated 150-250 instances.
 
     python benchmarks/bench_exact.py [--public TestCase1_1,TestCase2_1] [--sizes 150,200,250]
         [--fronts length_risk,energy_risk,length_energy_risk] [--time-limit 300] [--out FILE]
-        [--save-fronts DIR]
+        [--save-fronts DIR] [--eps E]
 
 Prints one line per (instance, task) and a summary table; --out writes the rows as JSON;
 --save-fronts writes each front's objective vectors (DIR/INSTANCE-TASK.json), so that two
-versions of the code can be compared front for front.
+versions of the code can be compared front for front; --eps E computes (1+E)-approximate
+fronts instead of exact ones.
 Times are wall-clock on a shared machine (note the load average printed with them).
 """
 
@@ -39,10 +40,14 @@ VECTORS = SHARED / "vectors"
 def reference_check(name: str, key: str, front) -> dict:
     """Compare with the independent reference front, filtered with the same tolerance."""
     path = VECTORS / f"{name}.json"
-    if not path.exists() or not front.exact:
+    if not path.exists() or not (front.exact or front.eps):
         return {}
     reference = np.array(json.loads(path.read_text())["fronts"][key])
     expected = reference[nondominated_tolerant(reference)]
+    if front.eps:  # the guarantee: every reference point (1+eps)-dominated by a point found
+        found, bound = front.points(), (1 + front.eps) * (1 + 1e-9)
+        held = all(np.any(np.all(found <= bound * z, axis=1)) for z in expected)
+        return {"reference_points": len(expected), "eps_guarantee_holds": held}
     found = front.points()
     if found.shape != expected.shape:
         return {"reference_points": len(expected), "matches_reference": False}
@@ -61,7 +66,7 @@ def instances(public: list[str], sizes: list[int]):
         yield f"generated_{size}", lambda size=size: generate(size, version=1, seed=0)
 
 
-def bench(name, make, fronts, time_limit, n_weights, save_fronts=None):
+def bench(name, make, fronts, time_limit, n_weights, save_fronts=None, eps=0.0):
     rows = []
     instance = make()
     began = time.perf_counter()
@@ -81,8 +86,8 @@ def bench(name, make, fronts, time_limit, n_weights, save_fronts=None):
     for key in fronts:
         objectives = tuple(key.split("_"))
         dijkstra._CACHE.clear()  # each front's seconds include the graph build and heuristics
-        front = pareto_front(instance, objectives, time_limit=time_limit, progress=True)
-        rows.append({"instance": name, "task": key, "seconds": front.seconds, "exact": front.exact,
+        front = pareto_front(instance, objectives, time_limit=time_limit, progress=True, eps=eps)
+        rows.append({"instance": name, "task": key, "seconds": front.seconds, "exact": front.exact, "eps": front.eps,
                      "points": len(front.solutions), **front.stats, **reference_check(name, key, front)})
         print(_line(rows[-1]), flush=True)
         if save_fronts:
@@ -97,7 +102,8 @@ def bench(name, make, fronts, time_limit, n_weights, save_fronts=None):
 
 
 def _line(row) -> str:
-    keys = ("seconds", "exact", "points", "matches_reference", "labels_popped", "labels_expanded", "states", "edges", "search_edges")
+    keys = ("seconds", "exact", "eps", "points", "matches_reference", "eps_guarantee_holds", "labels_popped",
+            "labels_expanded", "states", "edges", "search_edges")
     parts = [f"{k}={row[k]:.2f}" if isinstance(row.get(k), float) else f"{k}={row[k]}" for k in keys if k in row]
     return f"{row['instance']:>16} {row['task']:<22} " + " ".join(parts)
 
@@ -111,6 +117,7 @@ def main(argv=None):
     parser.add_argument("--n-weights", type=int, default=20)
     parser.add_argument("--out")
     parser.add_argument("--save-fronts", metavar="DIR")
+    parser.add_argument("--eps", type=float, default=0.0)
     args = parser.parse_args(argv)
     public = [s for s in args.public.split(",") if s]
     sizes = [int(s) for s in args.sizes.split(",") if s]
@@ -118,7 +125,7 @@ def main(argv=None):
     print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores", flush=True)
     rows = []
     for name, make in instances(public, sizes):
-        for row in bench(name, make, fronts, args.time_limit, args.n_weights, args.save_fronts):
+        for row in bench(name, make, fronts, args.time_limit, args.n_weights, args.save_fronts, args.eps):
             rows.append(row)
             if row["task"] in ("build", "reference_box", "supported_length_risk"):
                 print(_line(row), flush=True)

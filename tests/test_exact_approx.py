@@ -29,20 +29,16 @@ def covered(exact: np.ndarray, approx: np.ndarray, eps: float) -> np.ndarray:
 
 
 def assert_eps_front(front: Front, exact: np.ndarray, eps: float):
-    """The guarantee, the HV sandwich, and (two objectives, where only the goal test is relaxed)
-    that every returned point is Pareto-optimal."""
+    """The guarantee and the HV sandwich (the points are feasible paths: check_solutions)."""
     assert not front.exact and front.eps == eps and front.method == "approx"
+    assert not front.stats["points_pareto_optimal"] and front.stats["search"] == "namoa*dr-apex"
     found = front.points()
     assert np.all(covered(exact, found, eps)), "a Pareto-optimal point is not (1+eps)-dominated"
-    if exact.shape[1] == 2:
-        assert front.stats["points_pareto_optimal"] and front.stats["search"] == "boa*"
-        assert np.all(on_front(found, exact)), "a returned point is not Pareto-optimal"
-    else:
-        assert not front.stats["points_pareto_optimal"] and front.stats["search"] == "namoa*dr-apex"
-    box = Box(exact.min(axis=0), exact.max(axis=0))
-    if exact.shape[1] == 3 and len(exact) > 1:
-        assert hypervolume(found, box) <= hypervolume(exact, box) * (1 + SLACK)
-        assert hypervolume(exact, box) <= hypervolume(found / (1 + eps), box) * (1 + SLACK)
+    if len(exact) > 1:
+        three = [np.column_stack([F, np.zeros(len(F))]) if F.shape[1] == 2 else F for F in (exact, found)]
+        box = Box(three[0].min(axis=0), np.maximum(three[0].max(axis=0), three[0].min(axis=0) + 1))
+        assert hypervolume(three[1], box) <= hypervolume(three[0], box) * (1 + SLACK)
+        assert hypervolume(three[0], box) <= hypervolume(three[1] / (1 + eps), box) * (1 + SLACK)
 
 
 def exact_points(instance, objs) -> np.ndarray:

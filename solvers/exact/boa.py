@@ -22,13 +22,10 @@ from flyover.solvers.exact.staircase import dominated, insert
 
 
 @njit(cache=True)
-def boa_star(indptr, target, edge, costs, h, is_goal, max_degree, max_pops, eps_scale,
+def boa_star(indptr, target, edge, costs, h, is_goal, max_degree, max_pops,
                    c, nheap, npos, keys, lnode, lparent, sol_label, sol_g, g2min,
                    fstart, fsize, fcap, pool, opool, opar, ostart, osize, ocap):
     """BOA* over the first two cost columns with one heap entry per node. Returns a status.
-
-    ``eps_scale`` = 1 + ε: a label is also dropped when a goal solution found is no worse than
-    its f times 1 + ε (1 for the exact front; see pareto.py for what the front then guarantees).
 
     Labels at a node pop in lexicographic order, so a label there is dominated by an earlier
     popped one exactly when its g2 is not below g2min; open labels of the node are filtered
@@ -61,7 +58,7 @@ def boa_star(indptr, target, edge, costs, h, is_goal, max_degree, max_pops, eps_
         else:
             c[HEAP_SIZE] = pop_top(nheap, npos, keys, c[HEAP_SIZE])
         c[POPS] += 1
-        if g2 >= g2min[node] or (g2 + h[node, 1]) * eps_scale >= g2_goal:
+        if g2 >= g2min[node] or g2 + h[node, 1] >= g2_goal:
             continue
         g2min[node] = g2
         if node % 3 == 0:
@@ -82,7 +79,7 @@ def boa_star(indptr, target, edge, costs, h, is_goal, max_degree, max_pops, eps_
             if n2 >= g2min[t]:
                 continue
             f2 = n2 + h[t, 1]
-            if f2 * eps_scale >= g2_goal:  # also drops nodes that cannot reach the goal (h = inf)
+            if f2 >= g2_goal:  # also drops nodes that cannot reach the goal (h = inf)
                 continue
             n1 = g1 + costs[k, 0]
             twin = t - t % 3

@@ -35,11 +35,11 @@ def _recent_dominates(recent, node, a, b, d):
 
 
 @njit(cache=True, _nrt=False)
-def namoa_dr(indptr, target, edge, costs, h, is_goal, max_degree, max_pops, eps_scale,
+def namoa_dr(indptr, target, edge, costs, h, is_goal, max_degree, max_pops,
                    c, nheap, npos, keys, lnode, lparent, sol_label, sol_g,
                    fstart, fsize, fcap, fmeta, pool, recent, opool, opar, ostart, osize, ocap):
     """Tri-objective NAMOA* with dimensionality reduction and one heap entry per node. Returns
-    a status. ``eps_scale`` = 1 + ε scales f before the goal's staircase tests (1: exact).
+    a status.
 
     A generated label is dropped when the 2-D (g2, g3) set of the labels expanded at its node
     or the goal's (f2, f3) set covers it, when an open label of its node is no worse (open
@@ -78,7 +78,7 @@ def namoa_dr(indptr, target, edge, costs, h, is_goal, max_degree, max_pops, eps_
         osize[node] -= 1
         c[POPS] += 1
         h1, h2 = h[node, 1], h[node, 2]
-        expand = not (dominated_c(pool, fstart, fsize, fmeta, goal, (g2 + h1) * eps_scale, (g3 + h2) * eps_scale)
+        expand = not (dominated_c(pool, fstart, fsize, fmeta, goal, g2 + h1, g3 + h2)
                       or dominated_c(pool, fstart, fsize, fmeta, node, g2, g3)
                       or (twin != node and g1 >= fmeta[twin, 0]
                           and dominated_c(pool, fstart, fsize, fmeta, twin, g2, g3)))
@@ -91,8 +91,7 @@ def namoa_dr(indptr, target, edge, costs, h, is_goal, max_degree, max_pops, eps_
         while osize[node] > 0 and c[POPS] < max_pops:
             j = ostart[node]
             a1, a2, a3 = opool[j, 0], opool[j, 1], opool[j, 2]
-            if not (dominated_c(pool, fstart, fsize, fmeta, goal, (a2 + h1) * eps_scale,
-                                       (a3 + h2) * eps_scale)
+            if not (dominated_c(pool, fstart, fsize, fmeta, goal, a2 + h1, a3 + h2)
                     or dominated_c(pool, fstart, fsize, fmeta, node, a2, a3)
                     or (twin != node and a1 >= fmeta[twin, 0]
                         and dominated_c(pool, fstart, fsize, fmeta, twin, a2, a3))):
@@ -123,7 +122,7 @@ def namoa_dr(indptr, target, edge, costs, h, is_goal, max_degree, max_pops, eps_
             k = edge[e]
             n2, n3 = g2 + costs[k, 1], g3 + costs[k, 2]
             f2, f3 = n2 + h[t, 1], n3 + h[t, 2]
-            if f2 == np.inf or dominated_c(pool, fstart, fsize, fmeta, goal, f2 * eps_scale, f3 * eps_scale):
+            if f2 == np.inf or dominated_c(pool, fstart, fsize, fmeta, goal, f2, f3):
                 continue
             if dominated_c(pool, fstart, fsize, fmeta, t, n2, n3):
                 continue

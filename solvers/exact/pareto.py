@@ -8,18 +8,11 @@ front over SPEC §2's paths. The search compares floating-point sums exactly; th
 then filtered with the relative tolerance ``front.FRONT_RTOL`` so that sums of the same steps in
 another order do not leave near-duplicate or near-dominated points (docs/exact.md).
 
-Approximation (``eps`` > 0, after the ε-pruning of BOA*ε / A*pex, Goldin & Salzman 2021, Zhang
-et al. 2022): a label is also dropped when a goal solution already found is no worse than its
-f = g + h times 1 + ε. Solutions are found in lexicographic order, so such a solution is no
-worse in the first objective either, and with consistent heuristics f is no worse than the cost
-of any completion: every Pareto-optimal point whose every covering label was dropped this way is
-(1 + ε)-dominated by a returned point. Dominance between labels stays exact, so the returned
-points are themselves Pareto-optimal (a point dominating one of them would have been found first
-and could not have been dropped, since it would drop that one). Hence, for any reference point,
-HV(returned) <= HV(exact front) <= HV(returned / (1 + ε)). That is the bi-objective method; for
-three objectives the same goal test runs on apex-path pairs that merge at nodes (apex.py), far
-fewer labels (TestCase2_1, ε = 0.01: 0.65 M labels popped against 4.25 M), the points then
-feasible but not all Pareto-optimal; the guarantee and the HV bounds are the same.
+Approximation (``eps`` > 0): NAMOA*dr over apex-path pairs (apex.py, after A*pex, Zhang et al.
+2022; two objectives run it with a zero third), which returns feasible paths such that every
+Pareto-optimal point is (1 + ε)-dominated by one of them. Hence, for any reference point,
+HV(returned) <= HV(exact front) <= HV(returned / (1 + ε)). TestCase2_1 tri-objective, ε = 0.01:
+0.65 M labels popped against 4.25 M for the exact front.
 
 Budget: past ``time_limit`` seconds or ``max_labels`` labels taken from the open list the search
 stops and the front is returned with ``exact = False``. The points found until then are still
@@ -88,8 +81,8 @@ def pareto_front(instance: Instance, objectives=("length", "risk"), time_limit: 
              "search_seconds": round(seconds - (prepared - began), 4),
              "labels_popped": int(state.counters[L.POPS]), "labels_expanded": state.n_closed,
              "labels_generated": int(state.counters[L.PUSHES]) + 1, "raw_points": raw,
-             "points_pareto_optimal": eps == 0 or len(columns) == 2}
-    search_name = "boa*" if len(columns) == 2 else ("namoa*dr" if eps == 0 else "namoa*dr-apex")
+             "points_pareto_optimal": eps == 0}
+    search_name = "namoa*dr-apex" if eps > 0 else ("boa*" if len(columns) == 2 else "namoa*dr")
     if eps > 0:
         stats["search"] = search_name
     method = "approx" if eps > 0 else search_name
@@ -129,8 +122,11 @@ def _run(search: Search, columns, heuristics, began, time_limit, max_labels, pro
     is_goal = np.zeros(graph.n_nodes, dtype=bool)
     is_goal[graph.goal_nodes] = True
     max_degree = int(np.diff(graph.aug_indptr).max())
-    apex = eps_scale > 1 and len(columns) == 3
-    state = L.SearchState(graph.n_nodes, len(columns), graph.start_node, heuristics[graph.start_node],
+    apex = eps_scale > 1
+    if apex and len(columns) == 2:  # a zero third objective: the tri-objective apex search is bi-objective
+        costs = np.ascontiguousarray(np.column_stack([costs, np.zeros(len(costs))]))
+        heuristics = np.ascontiguousarray(np.column_stack([heuristics, np.zeros(len(heuristics))]))
+    state = L.SearchState(graph.n_nodes, heuristics.shape[1], graph.start_node, heuristics[graph.start_node],
                           max_degree=max_degree, open_columns=WIDTH if apex else None)
     bar = tqdm(desc=f"{search.graph.instance.name} front", unit=" labels", disable=not progress,
                leave=False, mininterval=0.5)
@@ -160,16 +156,15 @@ def _run(search: Search, columns, heuristics, began, time_limit, max_labels, pro
 
 
 def _kernel_call(graph, costs, heuristics, is_goal, max_degree, limit, eps_scale, s: L.SearchState) -> int:
-    graph_arrays = (graph.aug_indptr, graph.aug_target, graph.aug_edge, costs, heuristics, is_goal,
-                    max_degree, limit, float(eps_scale), s.counters)
+    head = (graph.aug_indptr, graph.aug_target, graph.aug_edge, costs, heuristics, is_goal, max_degree, limit)
     if s.opool.shape[1] == WIDTH:
-        return namoa_apex(*graph_arrays, s.heap, s.npos, s.keys, s.lnode, s.lparent, s.sol_label, s.sol_g,
-                          s.fstart, s.fsize, s.fcap, s.fmeta, s.pool, s.recent, s.opool, s.opar, s.ostart, s.osize,
-                          s.ocap, np.zeros(WIDTH))
+        return namoa_apex(*head, float(eps_scale), s.counters, s.heap, s.npos, s.keys, s.lnode, s.lparent,
+                          s.sol_label, s.sol_g, s.fstart, s.fsize, s.fcap, s.fmeta, s.pool, s.recent, s.opool,
+                          s.opar, s.ostart, s.osize, s.ocap, np.zeros(WIDTH))
     if s.dims == 2:
-        return boa_star(*graph_arrays, s.heap, s.npos, s.keys, s.lnode, s.lparent, s.sol_label, s.sol_g, s.g2min,
-                        s.fstart, s.fsize, s.fcap, s.pool, s.opool, s.opar, s.ostart, s.osize, s.ocap)
-    return namoa_dr(*graph_arrays, s.heap, s.npos, s.keys, s.lnode, s.lparent, s.sol_label, s.sol_g,
+        return boa_star(*head, s.counters, s.heap, s.npos, s.keys, s.lnode, s.lparent, s.sol_label, s.sol_g,
+                        s.g2min, s.fstart, s.fsize, s.fcap, s.pool, s.opool, s.opar, s.ostart, s.osize, s.ocap)
+    return namoa_dr(*head, s.counters, s.heap, s.npos, s.keys, s.lnode, s.lparent, s.sol_label, s.sol_g,
                     s.fstart, s.fsize, s.fcap, s.fmeta, s.pool, s.recent, s.opool, s.opar, s.ostart, s.osize, s.ocap)
 
 
