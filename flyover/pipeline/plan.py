@@ -12,8 +12,9 @@ The model, from measurements on the development machine (2 cores, shared, 2026-1
 - a supported-points front costs about one box per eight weight vectors (16.9 s for 20 at
   150x150); the exact tri-objective front 0.5 s at 50x50 and 13 s at 100x100 (TestCase2_1),
   modelled as 1 s x (cells / 2,500) ** 1.85 and capped by the reference time limit; a
-  (1 + 0.01)-approximate one about 0.9 of that (TestCase1_1: 117 k against 132 k labels popped),
-  planned where it fits the time limit, the supported points elsewhere (after the time limit);
+  (1 + 0.01)-approximate one, modelled as 0.7 s x (cells / 2,500) ** 1.3 (TestCase1_1 and
+  TestCase2_1 pop 0.45 and 0.15 times the exact search's labels; sizes above 100x100 are
+  extrapolated), where it fits the time limit, else the supported points (after the time limit);
 - tuning adds SMAC3's overhead per trial and a start-up per tuning (Dask cluster, compilation).
 """
 
@@ -39,7 +40,8 @@ TUNE_SECONDS_PER_TUNING = 20.0      # Dask cluster start, SMAC3 set-up, numba co
 EVALUATE_SECONDS_PER_STAGE = 15.0   # process start and compilation in each joblib worker
 EXACT_SECONDS_50 = 1.0             # tri-objective exact front of a 50x50 case, graph included
 EXACT_EXPONENT = 1.85
-APPROX_SHARE = 0.9                  # a (1 + 0.01)-approximate front: about 0.9 of the exact time
+APPROX_SECONDS_50 = 0.7            # (1 + 0.01)-approximate tri-objective front of a 50x50 case, graph included
+APPROX_EXPONENT = 1.3
 PUBLIC_NAME = re.compile(r"TestCase(\d+)_(\d+)$")
 
 
@@ -131,9 +133,10 @@ def make_plan(params: StudyParams) -> Plan:
     r = params.reference
     exact = [i for i in instances if cells[i.name] <= r.exact_max_cells]
     box = {name: BOX_SECONDS_50 * (c / 2500) ** BOX_EXPONENT for name, c in cells.items()}
-    search = {name: APPROX_SHARE * EXACT_SECONDS_50 * (c / 2500) ** EXACT_EXPONENT for name, c in cells.items()}
+    exact_search = {name: EXACT_SECONDS_50 * (c / 2500) ** EXACT_EXPONENT for name, c in cells.items()}
+    search = {name: APPROX_SECONDS_50 * (c / 2500) ** APPROX_EXPONENT for name, c in cells.items()}
     approximate = [i for i in instances if i not in exact and search[i.name] <= r.time_limit]
-    reference_seconds = sum(box[i.name] + min(search[i.name] / APPROX_SHARE, r.time_limit) for i in exact)
+    reference_seconds = sum(box[i.name] + min(exact_search[i.name], r.time_limit) for i in exact)
     reference_seconds += sum(box[i.name] + search[i.name] for i in approximate)
     reference_seconds += sum(box[i.name] * (1 + r.supported_weights / WEIGHTS_PER_BOX) + r.time_limit
                              for i in instances if i not in exact and i not in approximate)
