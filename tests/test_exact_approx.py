@@ -157,3 +157,11 @@ def test_read_front_refuses_a_bad_eps(tmp_path):
     file.write_text(json.dumps({"instance": "x", "exact": False, "eps": -1, "solutions": []}))
     with pytest.raises(InputError, match='"eps" must be a positive number'):
         read_front(file)
+
+
+def test_cli_says_where_a_cut_off_front_is_complete(tiny_file, tmp_path, capsys):
+    out = tmp_path / "cut.json"
+    assert run_cli("exact", "--instance", str(tiny_file), "--max-labels", "5", "--out", str(out), "--quiet") == 0
+    obj = json.loads(out.read_text())
+    bound = obj["stats"]["open_bound"]["least_f"][0]
+    assert obj["exact"] is False and f"nothing missing below length = {bound:.6g}" in capsys.readouterr().err

@@ -94,6 +94,9 @@ def run_exact(args):
         front = _milp_front(instance, objectives, weights, args.time_limit)
     write_json(args.out, front.to_json(instance))
     state = "exact" if front.exact else (f"(1+{front.eps:g})-approximate" if front.eps else "NOT exact")
+    bound = front.stats.get("open_bound")
+    if bound and bound["open_labels"]:
+        state += f"; nothing missing below {objectives[0]} = {bound['least_f'][0]:.6g}"
     print(f"{instance.name}: {len(front.solutions)} points ({front.method}, {state}) in {front.seconds:.2f} s "
           f"-> {args.out}", file=sys.stderr)
     return 0
