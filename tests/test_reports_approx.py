@@ -69,3 +69,18 @@ def test_table_two_names_an_approximate_reference_and_bounds_the_median():
     assert table_two_csv([row]).splitlines()[1].split(",")[-2:] == ["0.05", f"{factor:.6g}"]
     (plain,) = table_two(instance_rows(study), ("nsga2",), scores.hv_percent, scores.igd_plus, {"X": False})
     assert "supported" in table_two_markdown([plain]) and "true" not in table_two_markdown([plain])
+
+
+def test_the_reference_table_names_method_and_eps():
+    from types import SimpleNamespace
+
+    from flyover.reports.readme import _reference_table
+
+    entries = {"A": {"exact": True, "method": "namoa*dr", "points": 231, "seconds": 0.5, "note": "exact"},
+               "B": {"exact": False, "method": "approx", "eps": 0.01, "points": 101, "seconds": 6.0, "note": "n"},
+               "C": {"exact": False, "method": "supported", "points": 21, "seconds": 60.0, "note": "s"}}
+    study = SimpleNamespace(instances=[{"name": n, "label": n + "-1"} for n in entries], reference=entries)
+    rows = _reference_table(study)[2:]
+    assert rows[0].startswith("| A-1 (A) | exact | namoa*dr | – | 231 |")
+    assert rows[1].startswith("| B-1 (B) | (1+ε)-approximate | approx | 0.01 | 101 |")
+    assert rows[2].startswith("| C-1 (C) | supported | supported | – | 21 |")
