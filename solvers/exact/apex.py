@@ -28,8 +28,8 @@ import numpy as np
 from numba import njit
 
 from flyover.solvers.exact.heap import pop_top, push_or_lower, sift_down
-from flyover.solvers.exact.namoa import _recent_dominates
-from flyover.solvers.exact.open_lists import SCAN, _lex_less3, _lex_position, open_dominated3
+from flyover.solvers.exact.namoa import recent_dominates
+from flyover.solvers.exact.open_lists import SCAN, lex_less3, lex_position, open_dominated3
 from flyover.solvers.exact.search_state import (BUDGET, DONE, GROW_CLOSED, GROW_OPEN, GROW_POOL, GROW_SOLUTIONS,
                                                 HEAP_SIZE, MAX_CAP, N_CLOSED, N_SOL, OMAX_CAP, OPOOL_USED, POOL_USED,
                                                 POPS, PUSHES, RECENT)
@@ -65,7 +65,7 @@ def _try_merge(opool, opar, row, new, parent, eps_scale):
 def _settle(opool, opar, start, size, q):
     """After row q's apex was lowered: move it left to its lexicographic place, then drop the
     SCAN rows after it that its apex dominates. Returns (its place, the new size)."""
-    while q > 0 and _lex_less3(opool, start + q, opool[start + q - 1, 0], opool[start + q - 1, 1],
+    while q > 0 and lex_less3(opool, start + q, opool[start + q - 1, 0], opool[start + q - 1, 1],
                                opool[start + q - 1, 2]):
         for x in range(WIDTH):
             opool[start + q, x], opool[start + q - 1, x] = opool[start + q - 1, x], opool[start + q, x]
@@ -95,7 +95,7 @@ def apex_insert(opool, opar, ostart, osize, ocap, c, node, new, parent, eps_scal
     the node's first entry changed, 2 if another did, 0 if nothing changed."""
     a, b, d = new[0], new[1], new[2]
     start, size = ostart[node], osize[node]
-    p = _lex_position(opool, start, size, a, b, d)
+    p = lex_position(opool, start, size, a, b, d)
     for i in range(start + p - 1, max(start - 1, start + p - 1 - SCAN), -1):
         if opool[i, 1] <= b and opool[i, 2] <= d:
             return 0
@@ -215,13 +215,13 @@ def namoa_apex(indptr, target, edge, costs, h, is_goal, max_degree, max_pops, ep
             n1 = g1 + costs[k, 0]
             t0 = t - t % 3
             if t0 != t:  # heading 0 at the same state has every continuation of t
-                if _recent_dominates(recent, t0, n1, n2, n3):
+                if recent_dominates(recent, t0, n1, n2, n3):
                     continue
                 if open_dominated3(opool, ostart, osize, t0, n1, n2, n3):
                     continue
                 if n1 >= fmeta[t0, 0] and dominated_c(pool, fstart, fsize, fmeta, t0, n2, n3):
                     continue
-            if _recent_dominates(recent, t, n1, n2, n3):
+            if recent_dominates(recent, t, n1, n2, n3):
                 continue
             new[0], new[1], new[2] = n1, n2, n3
             new[3], new[4], new[5] = r1 + costs[k, 0], r2 + costs[k, 1], r3 + costs[k, 2]

@@ -27,7 +27,7 @@ from flyover.solvers.exact.staircase import dominated_c, insert_c
 
 
 @njit(cache=True, _nrt=False, inline="always")
-def _recent_dominates(recent, node, a, b, d):
+def recent_dominates(recent, node, a, b, d):
     for i in range(node * RECENT, node * RECENT + RECENT):
         if recent[i, 0] <= a and recent[i, 1] <= b and recent[i, 2] <= d:
             return True
@@ -129,13 +129,13 @@ def namoa_dr(indptr, target, edge, costs, h, is_goal, max_degree, max_pops,
             n1 = g1 + costs[k, 0]
             t0 = t - t % 3
             if t0 != t:  # heading 0 at the same state has every continuation of t
-                if _recent_dominates(recent, t0, n1, n2, n3):
+                if recent_dominates(recent, t0, n1, n2, n3):
                     continue
                 if open_dominated3(opool, ostart, osize, t0, n1, n2, n3):
                     continue
                 if n1 >= fmeta[t0, 0] and dominated_c(pool, fstart, fsize, fmeta, t0, n2, n3):
                     continue
-            if _recent_dominates(recent, t, n1, n2, n3):
+            if recent_dominates(recent, t, n1, n2, n3):
                 continue
             where = open_insert3(opool, opar, ostart, osize, ocap, c, t, n1, n2, n3, label)
             if where == 0:

@@ -65,7 +65,7 @@ def open_insert(opool, opar, ostart, osize, ocap, c, node, a, b, parent):
 
 
 @njit(cache=True, _nrt=False, inline="always")
-def _lex_less3(pool, i, a, b, d):
+def lex_less3(pool, i, a, b, d):
     return pool[i, 0] < a or (pool[i, 0] == a and (pool[i, 1] < b or (pool[i, 1] == b and pool[i, 2] < d)))
 
 
@@ -73,12 +73,12 @@ SCAN = 8  # open labels compared with a new one on each side of its place (the f
 
 
 @njit(cache=True, _nrt=False)
-def _lex_position(opool, start, size, a, b, d):
+def lex_position(opool, start, size, a, b, d):
     """Number of the node's open labels lexicographically less than (a, b, d)."""
     lo, hi = 0, size
     while lo < hi:
         mid = (lo + hi) >> 1
-        if _lex_less3(opool, start + mid, a, b, d):
+        if lex_less3(opool, start + mid, a, b, d):
             lo = mid + 1
         else:
             hi = mid
@@ -90,7 +90,7 @@ def open_dominated3(opool, ostart, osize, node, a, b, d):
     """Is one of the SCAN open labels of ``node`` just before (a, b, d) in lexicographic order
     no worse than it? (Only labels lexicographically no greater can be.)"""
     start = ostart[node]
-    p = _lex_position(opool, start, osize[node], a, b, d)
+    p = lex_position(opool, start, osize[node], a, b, d)
     for i in range(start + p - 1, max(start - 1, start + p - 1 - SCAN), -1):
         if opool[i, 1] <= b and opool[i, 2] <= d:
             return True
@@ -100,11 +100,12 @@ def open_dominated3(opool, ostart, osize, node, a, b, d):
 @njit(cache=True, _nrt=False)
 def open_insert3(opool, opar, ostart, osize, ocap, c, node, a, b, d, parent):
     """Insert (a, b, d) in the node's lexicographically sorted open list unless one of the SCAN
-    labels before it (or an equal one) is no worse (the test of :func:`_open_dominated3`, on the
-    one binary search); of the SCAN labels after it, drop those it dominates. Returns 1 if it is now first, 2 if elsewhere, 0 if dominated. Labels missed by
-    the bounded scans are dropped when popped instead (the labels that cover them pop first)."""
+    labels before it (or an equal one) is no worse (the test of :func:`open_dominated3`, on the
+    one binary search); of the SCAN labels after it, drop those it dominates. Returns 1 if it is
+    now first, 2 if elsewhere, 0 if dominated. Labels missed by the bounded scans are dropped
+    when popped instead (the labels that cover them pop first)."""
     start, size = ostart[node], osize[node]
-    p = _lex_position(opool, start, size, a, b, d)
+    p = lex_position(opool, start, size, a, b, d)
     for i in range(start + p - 1, max(start - 1, start + p - 1 - SCAN), -1):
         if opool[i, 1] <= b and opool[i, 2] <= d:
             return 0
