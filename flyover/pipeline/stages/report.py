@@ -32,6 +32,7 @@ from flyover.pipeline.study import (  # noqa: F401 (Run, load_study, instance_ro
 )
 from flyover.reports import figures, scoring
 from flyover.reports.machine import machine_info
+from flyover.reports.paper import paper_tables
 from flyover.reports.readme import write_readme
 from flyover.reports.tables import (
     table_one,
@@ -66,6 +67,7 @@ def write_tables(study: Study, scores: Scores):
     exact = {name: entry["exact"] for name, entry in study.reference.items()}
     two = table_two(rows, study.params.algorithms, scores.hv_percent, scores.igd_plus, exact, scores.approximate)
     for stem, (md, tex, csv) in {"table1": (table_one_markdown(one), table_one_latex(one), table_one_csv(one)),
+                                 "table1_paper": paper_tables(one),
                                  "table2": (table_two_markdown(two), table_two_latex(two), table_two_csv(two))
                                  }.items():
         write_text(OUT / f"{stem}.md", md)
