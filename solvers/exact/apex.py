@@ -30,9 +30,24 @@ from numba import njit
 from flyover.solvers.exact.heap import pop_top, push_or_lower, sift_down
 from flyover.solvers.exact.namoa import recent_dominates
 from flyover.solvers.exact.open_lists import SCAN, lex_less3, lex_position, open_dominated3
-from flyover.solvers.exact.search_state import (BUDGET, DONE, GROW_CLOSED, GROW_OPEN, GROW_POOL, GROW_SOLUTIONS,
-                                                HEAP_SIZE, MAX_CAP, N_CLOSED, N_SOL, OMAX_CAP, OPOOL_USED, POOL_USED,
-                                                POPS, PUSHES, RECENT)
+from flyover.solvers.exact.search_state import (
+    BUDGET,
+    DONE,
+    GROW_CLOSED,
+    GROW_OPEN,
+    GROW_POOL,
+    GROW_SOLUTIONS,
+    HEAP_SIZE,
+    MAX_CAP,
+    N_CLOSED,
+    N_SOL,
+    OMAX_CAP,
+    OPOOL_USED,
+    POOL_USED,
+    POPS,
+    PUSHES,
+    RECENT,
+)
 from flyover.solvers.exact.staircase import dominated_c, insert_c
 
 WIDTH = 6

@@ -15,9 +15,23 @@ from numba import njit
 
 from flyover.solvers.exact.heap import pop_top, push_or_lower, sift_down
 from flyover.solvers.exact.open_lists import open_insert
-from flyover.solvers.exact.search_state import (BUDGET, DONE, GROW_CLOSED, GROW_OPEN, GROW_POOL, GROW_SOLUTIONS,
-                                                HEAP_SIZE, MAX_CAP, N_CLOSED, N_SOL, OMAX_CAP, OPOOL_USED, POOL_USED,
-                                                POPS, PUSHES)
+from flyover.solvers.exact.search_state import (
+    BUDGET,
+    DONE,
+    GROW_CLOSED,
+    GROW_OPEN,
+    GROW_POOL,
+    GROW_SOLUTIONS,
+    HEAP_SIZE,
+    MAX_CAP,
+    N_CLOSED,
+    N_SOL,
+    OMAX_CAP,
+    OPOOL_USED,
+    POOL_USED,
+    POPS,
+    PUSHES,
+)
 from flyover.solvers.exact.staircase import dominated, insert
 
 

@@ -31,11 +31,11 @@ from tqdm import tqdm
 from flyover.errors import InputError
 from flyover.instances.model import Instance
 from flyover.solvers.exact import search_state as L
-from flyover.solvers.exact.boa import boa_star
 from flyover.solvers.exact.apex import WIDTH, namoa_apex
-from flyover.solvers.exact.namoa import namoa_dr
+from flyover.solvers.exact.boa import boa_star
 from flyover.solvers.exact.dijkstra import Search, search_for
 from flyover.solvers.exact.front import Front, Solution, sort_and_filter
+from flyover.solvers.exact.namoa import namoa_dr
 from flyover.solvers.objectives import OBJECTIVES, violations
 from flyover.solvers.paths import Path
 
