@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from flyover.io import write_json
+from flyover.io import locked_folder, write_json
 from flyover.errors import InputError
 from flyover.solvers.exact.front import read_front
 from flyover.tuning.reference import SeenFronts, supported_points, write_points
@@ -35,10 +35,7 @@ from flyover.tuning.results import (  # noqa: F401 (RULE, HV_ZERO_WARNING, pick,
 )
 from flyover.tuning.runner import COSTS, CRASH_COST, TrialSettings, instance_key, instance_setup, smac_target
 from flyover.tuning.seeds import is_tuning_seed, tuning_seeds
-from flyover.tuning.space import TASK_RANGES, check_algorithm, check_ranges, config_space
-
-OBJECTIVE_SETS = {("hv", "igd+", "count"), ("hv",)}
-PER = ("test_case", "instance")
+from flyover.tuning.space import PER, TASK_RANGES, check_algorithm, check_objectives, check_ranges, config_space
 SMAC_FOLDER = "smac"
 SETTINGS_FILE = "settings.json"
 
@@ -94,16 +91,20 @@ def tune(settings: TuningSettings, out=None, progress: bool = True, dask_client=
     exact_fronts, seen_points = _references(settings)
     names = [instance_setup(path, exact_fronts.get(path)).instance.name for path in settings.instances]
     space = config_space(settings.algorithm, settings.ranges, settings.mode, seed=settings.smac_seed)
-    _check_same_tuning(Path(settings.run_dir), settings)
-    fixed = _fixed_references(settings, exact_fronts, seen_points)
-    client, owned = _client(settings, dask_client)
-    try:
-        facade = _facade(settings, space, client, exact_fronts, fixed, progress, verbose)
-        _optimise(facade)
-        result = collect(facade, settings, names)
-    finally:
-        for resource in owned:
-            resource.close()
+    with locked_folder(settings.run_dir):  # two tunings in one folder would mix their trials
+        _check_same_tuning(Path(settings.run_dir), settings)
+        fixed = _fixed_references(settings, exact_fronts, seen_points)
+        with _interrupts_noted() as interrupted:
+            client, owned = _client(settings, dask_client)
+            try:
+                facade = _facade(settings, space, client, exact_fronts, fixed, progress, verbose, interrupted)
+                _optimise(facade)
+                if interrupted():
+                    raise KeyboardInterrupt
+                result = collect(facade, settings, names)
+            finally:
+                for resource in owned:
+                    resource.close()
     if out is not None:
         write_json(out, result.to_json())
     return result
@@ -112,8 +113,7 @@ def tune(settings: TuningSettings, out=None, progress: bool = True, dask_client=
 def check_settings(settings: TuningSettings) -> None:
     check_algorithm(settings.algorithm, settings.mode)
     check_ranges(settings.ranges)
-    if tuple(settings.objectives) not in OBJECTIVE_SETS:
-        raise InputError(f"objectives must be hv,igd+,count or hv, not {','.join(settings.objectives)}")
+    check_objectives(settings.objectives)
     if settings.per not in PER:
         raise InputError(f"per must be one of {', '.join(PER)}, not {settings.per!r}")
     for name, value, low in (("trials", settings.trials, 1), ("evaluations", settings.evaluations, 1),
@@ -219,9 +219,29 @@ def _client(settings: TuningSettings, dask_client):
         return client, [client]
     with _sigint_ignored():  # Ctrl-C reaches this process only, which then closes the workers
         cluster = LocalCluster(n_workers=settings.workers, threads_per_worker=1, processes=True,
-                               host="127.0.0.1", dashboard_address=":0", silence_logs=logging.ERROR)
+                               host="127.0.0.1", dashboard_address=":0", silence_logs=logging.CRITICAL)
     client = Client(cluster)
     return client, [client, cluster]
+
+
+@contextmanager
+def _interrupts_noted():
+    """Yield a function telling whether Ctrl-C was pressed; the interrupt still raises at once,
+    and is raised again where the loop checks, should something in between swallow it."""
+    seen = []
+    if threading.current_thread() is not threading.main_thread():
+        yield lambda: False
+        return
+
+    def note(signum, frame):
+        seen.append(signum)
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGINT, note)
+    try:
+        yield lambda: bool(seen)
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 @contextmanager
@@ -239,9 +259,8 @@ def _sigint_ignored():
 
 
 def _facade(settings: TuningSettings, space, client, exact_fronts: dict, fixed: dict, progress: bool,
-            verbose: bool):
+            verbose: bool, interrupted=lambda: False):
     from smac import Scenario
-    from smac.acquisition.maximizer import LocalAndSortedRandomSearch
     from smac.multi_objective.parego import ParEGO
 
     from flyover.tuning import smac_parts
@@ -258,14 +277,14 @@ def _facade(settings: TuningSettings, space, client, exact_fronts: dict, fixed: 
         settings.algorithm, settings.mode, settings.evaluations, tuple(settings.objectives),
         tuple(sorted(exact_fronts.items())), str(_seen_fronts(settings)), tuple(sorted(fixed.items()))))
     facade_class = smac_parts.Facade
-    callbacks = [smac_parts.Journal(scenario.output_directory / JOURNAL)]
+    callbacks = [smac_parts.Journal(scenario.output_directory / JOURNAL), smac_parts.StopWhenInterrupted(interrupted)]
     if progress:
         callbacks.append(smac_parts.Progress(settings.trials, scenario.walltime_limit,
                                              lambda smbo: best_line(smbo, settings)))
     return facade_class(
         scenario, trial,
         intensifier=facade_class.get_intensifier(scenario, max_config_calls=len(keys)),
-        acquisition_maximizer=LocalAndSortedRandomSearch(
+        acquisition_maximizer=smac_parts.SearchInOrder(
             scenario.configspace, challengers=settings.challengers,
             local_search_iterations=settings.local_searches, seed=scenario.seed),
         multi_objective_algorithm=ParEGO(scenario) if len(objectives) > 1 else None,
