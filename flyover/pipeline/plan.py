@@ -12,9 +12,9 @@ The model, from measurements on the development machine (2 cores, shared, 2026-1
 - a supported-points front costs about one box per eight weight vectors (16.9 s for 20 at
   150x150); the exact tri-objective front 0.5 s at 50x50 and 13 s at 100x100 (TestCase2_1),
   modelled as 1 s x (cells / 2,500) ** 1.85 and capped by the reference time limit; a
-  (1 + 0.01)-approximate one, modelled as 0.7 s x (cells / 2,500) ** 2 (TestCase1_1 about
-  0.7 s; generated 150x150: 64 s of CPU, 9.3 M labels popped), where it fits the time limit, else
-  the supported points (after the time limit);
+  (1 + 0.01)-approximate one, modelled as 0.7 s x (cells / 2,500) ** 2.25 (TestCase1_1 about
+  0.7 s; generated 150x150: 64 s of CPU; 250x250: not done after 962 s of CPU), where it fits the
+  time limit, else the supported points (after the time limit);
 - tuning adds SMAC3's overhead per trial and a start-up per tuning (Dask cluster, compilation).
 """
 
@@ -41,7 +41,7 @@ EVALUATE_SECONDS_PER_STAGE = 15.0   # process start and compilation in each jobl
 EXACT_SECONDS_50 = 1.0             # tri-objective exact front of a 50x50 case, graph included
 EXACT_EXPONENT = 1.85
 APPROX_SECONDS_50 = 0.7            # (1 + 0.01)-approximate tri-objective front of a 50x50 case, graph included
-APPROX_EXPONENT = 2.0
+APPROX_EXPONENT = 2.25
 PUBLIC_NAME = re.compile(r"TestCase(\d+)_(\d+)$")
 
 
