@@ -33,9 +33,12 @@ from flyover.tuning.results import (  # noqa: F401 (RULE, HV_ZERO_WARNING, pick,
     collect,
     pick,
 )
+from flyover.solvers.emo.components import OPERATOR_SETS
 from flyover.tuning.runner import COSTS, CRASH_COST, TrialSettings, instance_key, instance_setup, smac_target
 from flyover.tuning.seeds import is_tuning_seed, tuning_seeds
-from flyover.tuning.space import PER, TASK_RANGES, check_algorithm, check_objectives, check_ranges, config_space
+from flyover.tuning.space import (PER, TASK_RANGES, check_algorithm, check_objectives, check_ranges,
+                                  component_ranges, config_space)
+
 SMAC_FOLDER = "smac"
 SETTINGS_FILE = "settings.json"
 
@@ -63,16 +66,22 @@ class TuningSettings:
     smac_seed: int = 0
     workers: int = 2
     dask_scheduler: str | None = None
+    # (instance file, (ideal, payoff nadir)) already computed (the study's reference stage): no
+    # process recomputes them; derived from the instances, so not part of the tuning's identity
+    boxes: tuple = ()
     # SMAC3's acquisition search: random configurations scored per ask and local-search starts.
     # SMAC3's defaults are 5000 and 10; these halve SMAC3's own time per trial (docs/tuning.md).
     challengers: int = 1000
     local_searches: int = 5
+    operators: str = "paper"  # paper: pop, CR, MP, mu; flyover: the components too (tuning.space)
 
     def identity(self) -> dict:
         """What must be unchanged for a rerun to continue the same tuning."""
         same = asdict(self)
-        for name in ("run_dir", "workers", "dask_scheduler"):
+        for name in ("run_dir", "workers", "dask_scheduler", "boxes"):
             same.pop(name)
+        if self.operators == "paper":
+            same.pop("operators")  # a paper tuning's identity is what it was before operator sets existed
         same["ranges"] = {k: list(v) for k, v in check_ranges(self.ranges).items()}
         same["parallel"] = self.parallel
         return json.loads(json.dumps(same))
@@ -89,8 +98,10 @@ def tune(settings: TuningSettings, out=None, progress: bool = True, dask_client=
     """Run (or continue) the tuning of ``settings``; write TUNED.json to ``out`` when given."""
     check_settings(settings)
     exact_fronts, seen_points = _references(settings)
-    names = [instance_setup(path, exact_fronts.get(path)).instance.name for path in settings.instances]
-    space = config_space(settings.algorithm, settings.ranges, settings.mode, seed=settings.smac_seed)
+    boxes = dict(settings.boxes)
+    names = [instance_setup(path, exact_fronts.get(path), boxes.get(path)).instance.name for path in settings.instances]
+    space = config_space(settings.algorithm, settings.ranges, settings.mode, seed=settings.smac_seed,
+                         operators=settings.operators)
     with locked_folder(settings.run_dir):  # two tunings in one folder would mix their trials
         _check_same_tuning(Path(settings.run_dir), settings)
         fixed = _fixed_references(settings, exact_fronts, seen_points)
@@ -113,6 +124,10 @@ def tune(settings: TuningSettings, out=None, progress: bool = True, dask_client=
 def check_settings(settings: TuningSettings) -> None:
     check_algorithm(settings.algorithm, settings.mode)
     check_ranges(settings.ranges)
+    if settings.operators not in OPERATOR_SETS:
+        raise InputError(f"operators must be one of {', '.join(OPERATOR_SETS)}, not {settings.operators!r}")
+    if settings.operators != "paper":
+        component_ranges(settings.ranges)
     check_objectives(settings.objectives)
     if settings.per not in PER:
         raise InputError(f"per must be one of {', '.join(PER)}, not {settings.per!r}")
@@ -178,7 +193,7 @@ def _fixed_references(settings: TuningSettings, exact_fronts: dict, seen_points:
     for path in settings.instances:
         if path in exact_fronts:
             continue
-        setup = instance_setup(path, None)
+        setup = instance_setup(path, None, dict(settings.boxes).get(path))
         points = np.vstack([supported_points(setup.instance), *seen_points.get(path, [])])
         name = setup.instance.name
         fixed[path] = str(write_points(Path(settings.run_dir) / REFERENCE_FOLDER / f"{name}.json", name, points))
@@ -275,7 +290,8 @@ def _facade(settings: TuningSettings, space, client, exact_fronts: dict, fixed: 
         n_trials=settings.trials, instances=keys, seed=settings.smac_seed, n_workers=1)
     trial = smac_target(TrialSettings(
         settings.algorithm, settings.mode, settings.evaluations, tuple(settings.objectives),
-        tuple(sorted(exact_fronts.items())), str(_seen_fronts(settings)), tuple(sorted(fixed.items()))))
+        tuple(sorted(exact_fronts.items())), str(_seen_fronts(settings)), tuple(sorted(fixed.items())),
+        tuple(settings.boxes)))
     facade_class = smac_parts.Facade
     callbacks = [smac_parts.Journal(scenario.output_directory / JOURNAL), smac_parts.StopWhenInterrupted(interrupted)]
     if progress:

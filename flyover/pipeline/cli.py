@@ -14,6 +14,10 @@ from flyover.errors import InputError
 from flyover.pipeline import layout
 
 PROFILE_LINE = re.compile(r"^profile:\s*\S+.*$", re.MULTILINE)
+ONLY_LINE = re.compile(r"^only:.*$", re.MULTILINE)
+ONLY_HELP = ("a part of the study: test cases or instances, comma-separated (T1,T2 or TestCase1_1), or "
+             "all; written into params.yaml's `only:` line. Parts reuse each other's runs, so the "
+             "parts run one after another add up to the whole study")
 
 
 def register(subparsers) -> None:
@@ -22,12 +26,14 @@ def register(subparsers) -> None:
                                               "Only what changed since the last run is redone.")
     study.add_argument("--profile", help="profile of params.yaml to use (written into its "
                                          "`profile:` line); default: the file's")
+    study.add_argument("--only", metavar="NAMES", help=ONLY_HELP)
     study.add_argument("--force", action="store_true", help="rerun every stage (cached runs are still reused)")
     study.add_argument("--dry", action="store_true", help="only print the plan and what dvc would run")
     study.set_defaults(run=run_study)
     plan = subparsers.add_parser("plan", help="how many runs a profile makes and roughly how long",
                                  description="Check params.yaml and estimate the study's runs and time.")
     plan.add_argument("--profile", help="profile to plan (default: params.yaml's)")
+    plan.add_argument("--only", metavar="NAMES", help="plan a part of the study: test cases or instances (T1,T2)")
     plan.add_argument("--json", action="store_true", help="print the plan as JSON")
     plan.set_defaults(run=run_plan)
 
@@ -41,14 +47,24 @@ def project_root() -> Path:
     raise InputError("no dvc.yaml and params.yaml here or above: run inside the flyover repository")
 
 
+def planned(params, only: str | None, params_file: Path):
+    """The plan; an unknown name in ``only`` is located in params.yaml unless --only gave it."""
+    from flyover.pipeline.plan import make_plan
+
+    try:
+        return make_plan(params)
+    except InputError as error:
+        raise (error if only is not None else error.at(params_file)) from None
+
+
 def run_plan(args) -> int:
     from flyover.pipeline.params import load  # here, not at the top: `flyover plan --help` answers at once
-    from flyover.pipeline.plan import describe, make_plan
+    from flyover.pipeline.plan import describe
 
     root = project_root()
     os.chdir(root)
-    params = load(root / "params.yaml", args.profile)
-    plan = make_plan(params)
+    params = with_only(load(root / "params.yaml", args.profile), args.only)
+    plan = planned(params, args.only, root / "params.yaml")
     if args.json:
         out = asdict(plan)
         out["total_seconds"] = plan.total_seconds
@@ -77,26 +93,60 @@ def select_profile(params_file: Path, profile: str) -> None:
         print(f"flyover study: params.yaml now selects profile {profile}")
 
 
+def with_only(params, only: str | None):
+    """``params`` with the ``--only`` of the command line, if given (checked like the file's)."""
+    if only is None:
+        return params
+    from dataclasses import replace
+
+    from flyover.pipeline.params import parse_only
+
+    try:
+        return replace(params, only=parse_only(only))
+    except InputError as error:
+        raise InputError(f"--only: {error.problem}") from None
+
+
+def select_only(params_file: Path, only: tuple[str, ...]) -> None:
+    """Write ``only: ...`` into params.yaml (atomically), leaving every other line as it is."""
+    from flyover.io import atomic_path
+
+    text = params_file.read_text()
+    line = f"only: [{', '.join(only)}]" if only else "only: all"
+    updated, count = ONLY_LINE.subn(line, text, count=1)
+    if not count:
+        updated = PROFILE_LINE.sub(lambda m: f"{m.group(0)}\n{line}", text, count=1)
+    if updated != text:
+        with atomic_path(params_file) as partial:
+            partial.write_text(updated)
+        print(f"flyover study: params.yaml now studies {', '.join(only) if only else 'every instance'}")
+
+
 def run_study(args) -> int:
+    from flyover.pipeline import progress
     from flyover.pipeline.params import load
-    from flyover.pipeline.plan import describe, make_plan
+    from flyover.pipeline.plan import describe
 
     root = project_root()
     os.chdir(root)
-    params = load(root / "params.yaml", args.profile)  # a bad file stops here, before any work
+    params = with_only(load(root / "params.yaml", args.profile), args.only)  # a bad file stops here
+    plan = planned(params, args.only, root / "params.yaml")  # so does an unknown name in only
     if args.profile and not args.dry:
         select_profile(root / "params.yaml", params.profile)
-    print(describe(params, make_plan(params)), flush=True)
+    if args.only is not None and not args.dry:
+        select_only(root / "params.yaml", params.only)
+    print(describe(params, plan), flush=True)
     if args.dry and params.profile != selected_profile(root / "params.yaml"):
         # a dry run changes nothing, and DVC's own dry run reads the profile params.yaml selects
         print(f"flyover study: dry run: params.yaml left as it is (it selects "
               f"{selected_profile(root / 'params.yaml')}); rerun without --dry to switch to {params.profile}")
         return 0
+    if args.dry:
+        return _dry_run(args.force)
+    progress.start(params, plan)
     command = [sys.executable, "-m", "dvc", "repro"]
     if args.force:
         command.append("--force")
-    if args.dry:
-        command.append("--dry")
     env = dict(os.environ, PATH=os.pathsep.join([str(Path(sys.executable).parent), os.environ.get("PATH", "")]))
     returncode = _run_dvc(command, env)
     if returncode:
@@ -107,6 +157,31 @@ def run_study(args) -> int:
         print(f"flyover study: report in {layout.README} (tables in {layout.REPORT_OUT}/, figures in "
               f"{layout.FIGURES}/)")
     return 0
+
+
+def _dry_run(force: bool) -> int:
+    """Name the stages `dvc repro` would run. ``dvc status`` answers from what is on disk, so a
+    fresh clone (no stage inputs yet) gets an answer too, where ``dvc repro --dry`` fails."""
+    result = subprocess.run([sys.executable, "-m", "dvc", "status", "--json"], capture_output=True, text=True)
+    if result.returncode:
+        print(f"flyover study: dry run: dvc status failed: {_last_line(result.stderr)}", file=sys.stderr)
+        return 1
+    changed = list(json.loads(result.stdout or "{}"))
+    if force:
+        changed = _stage_names()
+    print("flyover study: dry run: would run " + (", ".join(changed) if changed else "nothing (all up to date)"))
+    return 0
+
+
+def _stage_names() -> list[str]:
+    result = subprocess.run([sys.executable, "-m", "dvc", "stage", "list", "--name-only"], capture_output=True,
+                            text=True)
+    return result.stdout.split()
+
+
+def _last_line(text: str) -> str:
+    lines = [line for line in text.strip().splitlines() if line.strip()]
+    return lines[-1] if lines else "no message"
 
 
 def _run_dvc(command, env) -> int:

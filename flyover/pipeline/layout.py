@@ -16,6 +16,7 @@ RUNS = DATA / "runs"  # RUNS/ALGORITHM/INSTANCE/VARIANT-sSEED.json, one per fini
 CACHE = DATA / "cache"
 REFERENCE_CACHE = CACHE / "reference"  # one file per finished instance (kept across reruns)
 TUNING_CACHE = CACHE / "tuning"  # SMAC3's run folders, TUNING_CACHE/ALGORITHM/GROUP-KEY/
+PROGRESS = DATA / "progress.json"  # the running study's progress (flyover.pipeline.progress), no DVC output
 
 REPORTS = Path("reports")
 REPORT_OUT = REPORTS / "out"  # tables (md, csv, tex) and figures/

@@ -54,7 +54,8 @@ def read_json(path):
 def load_study(params: StudyParams) -> Study:
     instances = read_json(layout.index(layout.INSTANCES))
     reference = read_json(layout.index(layout.REFERENCE))
-    study = Study(params, instances["instances"], reference["instances"], {})
+    studied = [i for i in instances["instances"] if i.get("studied", True)]  # not a training-only one
+    study = Study(params, studied, {i["name"]: reference["instances"][i["name"]] for i in studied}, {})
     study.stage_seconds = {"instances": instances["seconds"], "reference": reference["seconds"]}
     for name, entry in study.reference.items():
         study.reference_F[name] = read_front(entry["file"], name).points

@@ -21,6 +21,7 @@ from flyover.errors import InputError
 from flyover.io import atomic_path, write_json
 from flyover.pipeline import layout
 from flyover.pipeline.params import StudyParams, run_stage
+from flyover.pipeline.progress import stage_progress
 from flyover.pipeline.study import (  # noqa: F401 (Run, load_study, instance_rows: importable from here too)
     Run,
     Scores,
@@ -199,7 +200,8 @@ def main(params: StudyParams, argv) -> None:
     import matplotlib
 
     matplotlib.use("Agg")  # the stage only writes files: no display, whatever the machine has
-    result = build(params)
+    with stage_progress(params, "report", 1):
+        result = build(params)
     print(f"report: {result['instances']} instances, {result['runs_ok']} runs "
           f"({result['runs_failed']} failed): {OUT}/, {METRICS}, {README}")
 
