@@ -26,8 +26,8 @@ def _params(only=None):
 
 def _plan() -> Plan:
     # 2 algorithms: 10 tuning runs and 40 evaluation runs each; the model's seconds per stage
-    return Plan(instances=[], missing_public=[], references=3, exact_references=3, tuning_runs=20,
-                evaluation_runs=80, seconds={"instances": 1.0, "reference": 60.0, "tuning": 1200.0,
+    return Plan(instances=[], missing_public=[], references=3, exact_references=3, approximate_references=0,
+                tuning_runs=20, evaluation_runs=80, seconds={"instances": 1.0, "reference": 60.0, "tuning": 1200.0,
                                              "evaluation": 2400.0, "report": 40.0},
                 rate_50=3e-4, calibrated=False)
 
