@@ -123,14 +123,19 @@ class TableIIRow:
     igd_plus: dict[str, Summary]       # variant -> IGD+ to the reference front
     hv_test: Comparison                # tuned vs default on HV %, Holm over the table
     igd_test: Comparison               # tuned vs default on IGD+ (smaller is better)
-    operators: str = "paper"           # the operator set of the row's two variants
+    reference_eps: float | None = None   # the reference is a (1 + eps)-approximate front ...
+    hv_true_factor: float | None = None  # ... and a true HV % lies within [factor * HV %, HV %]
+    operators: str = "paper"             # the operator set of the row's two variants
 
 
 def table_two(rows: list[InstanceRow], algorithms, hv_percent: dict, igd_plus: dict,
-              exact: dict, operator_sets=("paper",)) -> list[TableIIRow]:
+              exact: dict, approximate: dict | None = None, operator_sets=("paper",)) -> list[TableIIRow]:
     """``hv_percent[instance][(algorithm, variant)]`` and ``igd_plus[...]`` per seed (exact box,
-    three objectives); ``exact[instance]`` says whether the reference front is exact. One row per
-    instance, algorithm and operator set (its tuned and default variants, reports.variants)."""
+    three objectives); ``exact[instance]`` says whether the reference front is exact;
+    ``approximate[instance]`` = (eps, factor) for a (1 + eps)-approximate one (see
+    :func:`reports.scoring.hv_true_factor`). One row per instance, algorithm and operator set (its
+    tuned and default variants, reports.variants)."""
+    approximate = approximate or {}
     keys = [(row, a, o) for row in rows for a in algorithms for o in operator_sets]
 
     def samples(values, row, algorithm, operators):
@@ -147,7 +152,7 @@ def table_two(rows: list[InstanceRow], algorithms, hv_percent: dict, igd_plus: d
             row, algorithm, bool(exact.get(row.instance, False)),
             {kind: summary(hv) for kind, hv in zip(variant_names.KINDS, hv_runs)},
             {kind: summary(igd) for kind, igd in zip(variant_names.KINDS, igd_runs)}, hv_test, igd_test,
-            operators))
+            *approximate.get(row.instance, (None, None)), operators))
     return out
 
 
@@ -165,12 +170,27 @@ TABLE_TWO_HEAD = ["Dataset", "Reference", "Algorithm", "Operators", "HV % tuned"
                   "IGD+ tuned", "IGD+ default", "p (HV, Holm)", "p (IGD+, Holm)", "Better"]
 
 
+def _reference_kind(r: TableIIRow) -> str:
+    if r.exact_reference:
+        return "exact"
+    return f"(1+{r.reference_eps:g})-approximate" if r.reference_eps is not None else "supported"
+
+
+def _hv_cell(r: TableIIRow, variant: str) -> str:
+    """HV % (median [IQR]); of an approximate reference, with the interval of the true median."""
+    s = r.hv_percent[variant]
+    cell = _iqr(s, 1, "%")
+    if s.n and r.hv_true_factor is not None and np.isfinite(r.hv_true_factor):
+        cell += f", true {r.hv_true_factor * s.median:.1f}–{s.median:.1f}%"
+    return cell
+
+
 def _table_two_cells(r: TableIIRow) -> list[str]:
     verdicts = {r.hv_test.verdict, r.igd_test.verdict} - {"none"}
     better = "/".join(sorted(verdicts)) if verdicts else "no difference"
-    return [_label(r.row), "exact" if r.exact_reference else "supported",
+    return [_label(r.row), _reference_kind(r),
             ALGORITHM_LABELS[r.algorithm], r.operators,
-            _iqr(r.hv_percent["tuned"], 1, "%"), _iqr(r.hv_percent["default"], 1, "%"),
+            _hv_cell(r, "tuned"), _hv_cell(r, "default"),
             _iqr(r.igd_plus["tuned"], 3), _iqr(r.igd_plus["default"], 3),
             _p(r.hv_test.p_holm), _p(r.igd_test.p_holm), better]
 
@@ -201,7 +221,8 @@ def table_two_csv(rows: list[TableIIRow]) -> str:
     writer.writerow(["instance", "label", "exact_reference", "algorithm", "variant",
                      "hv_percent_median", "hv_percent_q25", "hv_percent_q75",
                      "igd_plus_median", "igd_plus_q25", "igd_plus_q75", "runs",
-                     "hv_p", "hv_p_holm", "igd_plus_p", "igd_plus_p_holm", "better"])
+                     "hv_p", "hv_p_holm", "igd_plus_p", "igd_plus_p_holm", "better",
+                     "reference_eps", "hv_true_factor"])
     for r in rows:
         for kind in variant_names.KINDS:
             hv, igd = r.hv_percent[kind], r.igd_plus[kind]
@@ -211,7 +232,8 @@ def table_two_csv(rows: list[TableIIRow]) -> str:
                              *map(_csv_number, (hv.median, hv.q25, hv.q75, igd.median, igd.q25, igd.q75)),
                              hv.n, *map(_csv_number, (r.hv_test.p, r.hv_test.p_holm,
                                                       r.igd_test.p, r.igd_test.p_holm)),
-                             "/".join(sorted(verdicts)) or "none"])
+                             "/".join(sorted(verdicts)) or "none",
+                             *("" if v is None else _csv_number(v) for v in (r.reference_eps, r.hv_true_factor))])
     return buffer.getvalue()
 
 

@@ -96,7 +96,8 @@ def test_table_two_has_a_row_per_operator_set_tested_within_the_set():
                           ("nsga2", "flyover_tuned"): list(rng.uniform(98, 99, 10)),
                           ("nsga2", "flyover_default"): list(rng.uniform(90, 91, 10))}}
     igd = {"TestCase1_1": {column: [0.1] * 10 for column in hv["TestCase1_1"]}}
-    paper, flyover = table_two(ROWS[:1], ("nsga2",), hv, igd, {"TestCase1_1": True}, ("paper", "flyover"))
+    paper, flyover = table_two(ROWS[:1], ("nsga2",), hv, igd, {"TestCase1_1": True},
+                              operator_sets=("paper", "flyover"))
     assert (paper.operators, flyover.operators) == ("paper", "flyover")
     assert flyover.hv_percent["tuned"].median == pytest.approx(np.median(hv["TestCase1_1"][("nsga2", "flyover_tuned")]))
     assert flyover.hv_percent["default"].median == pytest.approx(

@@ -105,6 +105,7 @@ class Scores:
     igd_plus: dict = field(default_factory=dict)
     fronts_2d: dict = field(default_factory=dict)    # name -> (alg, variant) -> (n, 2)
     reference_2d: dict = field(default_factory=dict)
+    approximate: dict = field(default_factory=dict)  # name -> (eps, true-HV factor) of an approximate reference
     study_boxes: dict = field(default_factory=dict)
     curves: list = field(default_factory=list)       # tidy rows for the convergence figure
 
@@ -118,6 +119,8 @@ def score(study: Study) -> Scores:
         box = scoring.study_box(ref["ideal"], [r.F for r in runs] + [reference_F])
         exact = scoring.exact_box(ref["ideal"], ref["payoff_nadir"], reference_F, ref["exact"])
         scores.study_boxes[name] = box
+        if not ref["exact"] and ref.get("eps"):
+            scores.approximate[name] = (ref["eps"], scoring.hv_true_factor(reference_F, ref["eps"], exact))
         scores.reference_2d[name] = scoring.front_2d(reference_F, box)
         by_variant: dict = {}
         for run in runs:

@@ -66,7 +66,7 @@ def write_tables(study: Study, scores: Scores):
     rows = instance_rows(study)
     one = table_one(rows, study.params.algorithms, scores.study_hv, table_one_variants(study.params.operators))
     exact = {name: entry["exact"] for name, entry in study.reference.items()}
-    two = table_two(rows, study.params.algorithms, scores.hv_percent, scores.igd_plus, exact,
+    two = table_two(rows, study.params.algorithms, scores.hv_percent, scores.igd_plus, exact, scores.approximate,
                     study.params.operators)
     for stem, (md, tex, csv) in {"table1": (table_one_markdown(one), table_one_latex(one), table_one_csv(one)),
                                  "table1_paper": paper_tables(one),
