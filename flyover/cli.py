@@ -14,7 +14,7 @@ DESCRIPTION = ("Multi-objective UAV path planning: test cases, exact and evoluti
 
 # The sub-commands, in the order --help lists them: name -> (module with ``register(subparsers)``,
 # one-line help). Only the module of the command being run is imported, so that ``flyover --help``
-# starts at once; tests/test_cli.py checks that each help line is the one its module registers.
+# starts at once; tests/flyover/test_cli_startup.py checks that each help line is the one its module registers.
 COMMANDS = {
     "instances": ("flyover.instances.cli", "generate, describe and draw test cases"),
     "evaluate": ("flyover.solvers.cli", "check paths against the model and compute their objectives"),

@@ -1,7 +1,7 @@
 """Where the study keeps its files, relative to the project folder (the stages run there).
 
 The one list of the study's data paths: the stages, the plan and ``flyover study`` read them here.
-``dvc.yaml`` names the same paths literally (DVC reads no Python); tests/test_layout.py checks
+``dvc.yaml`` names the same paths literally (DVC reads no Python); tests/pipeline/test_layout.py checks
 that the two agree.
 """
 

@@ -16,7 +16,7 @@ from flyover.pipeline.params import parse
 from flyover.tuning.space import OBJECTIVE_SETS, check_objectives
 from flyover.tuning.tuner import TuningSettings, check_settings
 
-RAW = yaml.safe_load((Path(__file__).resolve().parents[1] / "params.yaml").read_text())
+RAW = yaml.safe_load((Path(__file__).resolve().parents[2] / "params.yaml").read_text())
 
 
 def edited(**tuning):
@@ -53,7 +53,7 @@ def test_generated_sizes_the_generator_refuses_are_refused_up_front(sizes, fragm
 def test_the_plan_refuses_the_objectives_before_any_work(tmp_path, monkeypatch, capsys):
     raw = edited(objectives=["igd+"])
     (tmp_path / "params.yaml").write_text(yaml.safe_dump(raw))
-    (tmp_path / "dvc.yaml").write_text((Path(__file__).resolve().parents[1] / "dvc.yaml").read_text())
+    (tmp_path / "dvc.yaml").write_text((Path(__file__).resolve().parents[2] / "dvc.yaml").read_text())
     monkeypatch.chdir(tmp_path)
     assert main(["plan"]) == 2
     err = capsys.readouterr().err

@@ -14,7 +14,7 @@ from flyover.pipeline import progress
 from flyover.pipeline.params import parse
 from flyover.pipeline.plan import Plan
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 RAW = yaml.safe_load((ROOT / "params.yaml").read_text())
 
 

@@ -6,7 +6,7 @@ import yaml
 
 from flyover.pipeline import layout
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def stage_paths(stage: dict, key: str, item: str = "ALG") -> set[str]:

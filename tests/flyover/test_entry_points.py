@@ -13,7 +13,7 @@ from flyover.cli import main
 from flyover.instances import save
 from tests.conftest import tiny_instance
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture(scope="module")

@@ -17,7 +17,7 @@ from flyover.errors import InputError
 from flyover.paramsfile import merged_sections
 from flyover.pipeline.params import load
 
-SHIPPED = yaml.safe_load((Path(__file__).resolve().parents[1] / "params.yaml").read_text())
+SHIPPED = yaml.safe_load((Path(__file__).resolve().parents[2] / "params.yaml").read_text())
 FOLDER = Path(tempfile.mkdtemp(prefix="fuzz-params-"))
 ODD_VALUES = (None, True, False, 0, 1, -1, 2, 3, 7, 2.5, -0.5, 1e12, 10**12, math.nan, math.inf, -math.inf, "",
               "text", "3", "yes", [], [0], [1, 2], ["hv"], ["igd+"], ["count"], ["x", 1], [[20, 300]], {},
@@ -105,4 +105,4 @@ def test_a_malformed_params_file_is_refused_in_one_line_or_read_as_it_is(documen
 
 
 def test_the_shipped_file_is_read_as_it_is():
-    assert_settings_are_the_file(load(Path(__file__).resolve().parents[1] / "params.yaml"), SHIPPED)
+    assert_settings_are_the_file(load(Path(__file__).resolve().parents[2] / "params.yaml"), SHIPPED)

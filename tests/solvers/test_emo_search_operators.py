@@ -90,7 +90,7 @@ def test_relink_children_validate(instance, seed, cr):
 
 def test_relink_exchanges_the_part_between_two_shared_cells():
     from flyover.solvers.emo.search_operators import relink_pair
-    from tests.test_emo_operators import cells_of, open_grid
+    from tests.solvers.test_emo_operators import cells_of, open_grid
 
     instance = open_grid(rows=5, cols=4)
     a = Chromosome(cells_of(instance, [(2, 0), (2, 1), (2, 2), (2, 3)]), np.array([0, 1, 1, 1]), 0.1)

@@ -12,7 +12,7 @@ from flyover.solvers.emo.run import RunConfig, default_config, solve
 from flyover.solvers.indicators import box_for, nondominated
 from flyover.solvers.objectives import Objectives, violations
 from tests.conftest import tiny_instance, vectors
-from tests.test_indicators import payoff_nadir_bounds
+from tests.solvers.test_indicators import payoff_nadir_bounds
 
 
 @pytest.fixture(scope="module")

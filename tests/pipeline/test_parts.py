@@ -15,7 +15,7 @@ import yaml
 from flyover.errors import InputError
 from flyover.pipeline.params import parse
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 RAW = yaml.safe_load((ROOT / "params.yaml").read_text())
 
 

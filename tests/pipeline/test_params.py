@@ -9,7 +9,7 @@ import yaml
 from flyover.errors import InputError
 from flyover.pipeline.params import load, parse
 
-PARAMS = Path(__file__).resolve().parents[1] / "params.yaml"
+PARAMS = Path(__file__).resolve().parents[2] / "params.yaml"
 RAW = yaml.safe_load(PARAMS.read_text())
 
 

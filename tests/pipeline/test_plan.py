@@ -6,7 +6,7 @@ from flyover.pipeline.cli import select_profile
 from flyover.pipeline.params import load
 from flyover.pipeline.plan import make_plan
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _params(profile, monkeypatch):

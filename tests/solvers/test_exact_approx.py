@@ -13,7 +13,7 @@ from flyover.solvers.exact.pareto import pareto_front
 from flyover.solvers.indicators import Box, hypervolume
 from flyover.solvers.objectives import OBJECTIVES
 from tests.conftest import tiny_instance
-from tests.test_exact import PAIRS, TINY, TRIPLE, brute_force_points, check_solutions, run_cli
+from tests.solvers.test_exact import PAIRS, TINY, TRIPLE, brute_force_points, check_solutions, run_cli
 
 SLACK = 1e-9  # relative: sums of the same steps in another order differ in the last bits
 

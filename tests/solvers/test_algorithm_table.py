@@ -15,7 +15,7 @@ from flyover.solvers.emo.run import default_config
 from flyover.solvers.emo.table import ALGORITHMS, LABELS, MODES, TABLE
 from flyover.tuning.space import default_values
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_spec_defaults_are_the_tables():

@@ -1,0 +1,1 @@
+"""Tests of the flyover command, its writer and its import rules."""
