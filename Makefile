@@ -12,11 +12,10 @@ study: setup
 test: setup lint
 	$(BIN)/python -m pytest -n 2 -q
 
-# ruff's lint rules are in pyproject.toml. The format check joins once the whole tree has had
-# its formatter pass (ruff format); until then `make lint` runs the rule check only.
+# ruff's lint rules and format are in pyproject.toml; `ruff format .` fixes what the check finds.
 lint: setup
 	$(BIN)/ruff check .
-#	$(BIN)/ruff format --check .
+	$(BIN)/ruff format --check .
 
 demo: setup
 	$(BIN)/flyover demo

@@ -31,10 +31,15 @@ from flyover.solvers.indicators import box_for
 PUBLIC = Path(__file__).resolve().parents[1].parent / "shared" / "instances" / "public"
 
 # (label, owner class, method) of every part timed
-PARTS = [("sampling", RandomWalkSampling, "_do"), ("selection", Selection, "do"),
-         ("crossover", ShiftCrossover, "_do"), ("mutation", LevelMutation, "_do"),
-         ("duplicates", ChromosomeDuplicates, "_do"), ("evaluation", Problem, "evaluate"),
-         ("survival", Survival, "do")]
+PARTS = [
+    ("sampling", RandomWalkSampling, "_do"),
+    ("selection", Selection, "do"),
+    ("crossover", ShiftCrossover, "_do"),
+    ("mutation", LevelMutation, "_do"),
+    ("duplicates", ChromosomeDuplicates, "_do"),
+    ("evaluation", Problem, "evaluate"),
+    ("survival", Survival, "do"),
+]
 
 
 @contextmanager
@@ -50,6 +55,7 @@ def instrumented(totals):
             finally:
                 totals[label][0] += time.perf_counter() - wall
                 totals[label][1] += time.process_time() - cpu
+
         return timed
 
     for label, owner, name in PARTS:
@@ -85,8 +91,10 @@ def bench(instance, args):
         result, wall, cpu = timed_run(instance, config, args.evaluations, args.seed, box)
     generations = result.counters.generations
     steps = sum(len(p) - 1 for p in result.paths) / max(1, len(result.paths))
-    print(f"{args.algorithm}, {args.evaluations} evaluations, seed {args.seed}: {wall:.2f} s wall, {cpu:.2f} s CPU "
-          f"(instrumented), {generations} generations, final front {len(result.paths)} paths of ~{steps:.0f} steps")
+    print(
+        f"{args.algorithm}, {args.evaluations} evaluations, seed {args.seed}: {wall:.2f} s wall, {cpu:.2f} s CPU "
+        f"(instrumented), {generations} generations, final front {len(result.paths)} paths of ~{steps:.0f} steps"
+    )
     print("part                     wall s   CPU s   ms/generation (CPU)")
     for label in [p[0] for p in PARTS] + ["history (front, HV)"]:
         w, c = totals[label]
@@ -103,10 +111,12 @@ def bench(instance, args):
             same, wall_e, cpu_e = timed_run(instance, config, args.evaluations, args.seed, box, elementwise=True)
         assert same.to_json(instance, timing=False) == result.to_json(instance, timing=False)
         eval_batch, eval_elem = totals["evaluation"][1], totals_e["evaluation"][1]
-        print(f"element-wise evaluation (pymoo, one individual per call): run {wall_e:.2f} s wall, {cpu_e:.2f} s CPU; "
-              f"evaluation {eval_elem:.2f} s CPU vs {eval_batch:.2f} s batched: "
-              f"x{eval_elem / max(eval_batch, 1e-9):.1f} "
-              f"(whole run x{cpu_e / max(cpu, 1e-9):.2f}); same front: yes")
+        print(
+            f"element-wise evaluation (pymoo, one individual per call): run {wall_e:.2f} s wall, {cpu_e:.2f} s CPU; "
+            f"evaluation {eval_elem:.2f} s CPU vs {eval_batch:.2f} s batched: "
+            f"x{eval_elem / max(eval_batch, 1e-9):.1f} "
+            f"(whole run x{cpu_e / max(cpu, 1e-9):.2f}); same front: yes"
+        )
 
 
 def main():

@@ -31,7 +31,7 @@ def bench(size: int, n_paths: int, repeat: int, seed: int = 0):
     objectives = Objectives(instance)
     cells, levels, offsets = flatten(paths)
     steps = len(cells) - n_paths
-    objectives.evaluate_flat(cells[:offsets[10]], levels[:offsets[10]], offsets[:11])  # warm-up
+    objectives.evaluate_flat(cells[: offsets[10]], levels[: offsets[10]], offsets[:11])  # warm-up
     best = best_cpu = np.inf
     for _ in range(repeat):
         t, c = time.perf_counter(), time.process_time()
@@ -41,10 +41,12 @@ def bench(size: int, n_paths: int, repeat: int, seed: int = 0):
     flatten(paths)
     flattening = time.perf_counter() - t
     assert np.all(np.isfinite(F))
-    print(f"{instance.name}: {n_paths} paths, {steps} steps (mean {steps / n_paths:.0f}/path); "
-          f"evaluate_flat best of {repeat}: {best * 1000:.1f} ms wall = {steps / best / 1e6:.1f} M steps/s "
-          f"({steps / best_cpu / 1e6:.1f} M steps/s by CPU time); "
-          f"flatten {flattening * 1000:.1f} ms; sampling the paths {sampling:.1f} s")
+    print(
+        f"{instance.name}: {n_paths} paths, {steps} steps (mean {steps / n_paths:.0f}/path); "
+        f"evaluate_flat best of {repeat}: {best * 1000:.1f} ms wall = {steps / best / 1e6:.1f} M steps/s "
+        f"({steps / best_cpu / 1e6:.1f} M steps/s by CPU time); "
+        f"flatten {flattening * 1000:.1f} ms; sampling the paths {sampling:.1f} s"
+    )
 
 
 def main():

@@ -72,38 +72,92 @@ def bench(name, make, fronts, time_limit, n_weights, save_fronts=None, eps=0.0):
     began = time.perf_counter()
     graph = StateGraph.build(instance, Objectives(instance))
     build = time.perf_counter() - began
-    memory = sum(a.nbytes for a in (graph.target, graph.move, graph.costs, graph.aug_target, graph.aug_edge,
-                                    graph.indptr, graph.aug_indptr))
-    rows.append({"instance": name, "task": "build", "seconds": build, "states": graph.n_states,
-                 "edges": graph.n_edges, "search_edges": graph.n_aug_edges, "graph_MB": memory / 2**20})
+    memory = sum(
+        a.nbytes
+        for a in (
+            graph.target,
+            graph.move,
+            graph.costs,
+            graph.aug_target,
+            graph.aug_edge,
+            graph.indptr,
+            graph.aug_indptr,
+        )
+    )
+    rows.append(
+        {
+            "instance": name,
+            "task": "build",
+            "seconds": build,
+            "states": graph.n_states,
+            "edges": graph.n_edges,
+            "search_edges": graph.n_aug_edges,
+            "graph_MB": memory / 2**20,
+        }
+    )
     del graph
     dijkstra._CACHE.clear()
     began = time.perf_counter()
     search = dijkstra.search_for(instance)
     ideal, nadir = dijkstra.reference_box(instance)
-    rows.append({"instance": name, "task": "reference_box", "seconds": time.perf_counter() - began,
-                 "ideal": ideal.tolist(), "payoff_nadir": nadir.tolist()})
+    rows.append(
+        {
+            "instance": name,
+            "task": "reference_box",
+            "seconds": time.perf_counter() - began,
+            "ideal": ideal.tolist(),
+            "payoff_nadir": nadir.tolist(),
+        }
+    )
     for key in fronts:
         objectives = tuple(key.split("_"))
         dijkstra._CACHE.clear()  # each front's seconds include the graph build and heuristics
         front = pareto_front(instance, objectives, time_limit=time_limit, progress=True, eps=eps)
-        rows.append({"instance": name, "task": key, "seconds": front.seconds, "exact": front.exact, "eps": front.eps,
-                     "points": len(front.solutions), **front.stats, **reference_check(name, key, front)})
+        rows.append(
+            {
+                "instance": name,
+                "task": key,
+                "seconds": front.seconds,
+                "exact": front.exact,
+                "eps": front.eps,
+                "points": len(front.solutions),
+                **front.stats,
+                **reference_check(name, key, front),
+            }
+        )
         print(_line(rows[-1]), flush=True)
         if save_fronts:
             Path(save_fronts).mkdir(parents=True, exist_ok=True)
             (Path(save_fronts) / f"{name}-{key}.json").write_text(json.dumps(front.points().tolist()))
     supported = supported_front(instance, ("length", "risk"), n_weights)
-    rows.append({"instance": name, "task": "supported_length_risk", "seconds": supported.seconds,
-                 "points": len(supported.solutions), "weights": n_weights})
+    rows.append(
+        {
+            "instance": name,
+            "task": "supported_length_risk",
+            "seconds": supported.seconds,
+            "points": len(supported.solutions),
+            "weights": n_weights,
+        }
+    )
     del search
     dijkstra._CACHE.clear()
     return rows
 
 
 def _line(row) -> str:
-    keys = ("seconds", "exact", "eps", "points", "matches_reference", "eps_guarantee_holds", "labels_popped",
-            "labels_expanded", "states", "edges", "search_edges")
+    keys = (
+        "seconds",
+        "exact",
+        "eps",
+        "points",
+        "matches_reference",
+        "eps_guarantee_holds",
+        "labels_popped",
+        "labels_expanded",
+        "states",
+        "edges",
+        "search_edges",
+    )
     parts = [f"{k}={row[k]:.2f}" if isinstance(row.get(k), float) else f"{k}={row[k]}" for k in keys if k in row]
     return f"{row['instance']:>16} {row['task']:<22} " + " ".join(parts)
 

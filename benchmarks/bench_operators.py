@@ -32,8 +32,15 @@ def one_run(task):
     instance, tri, pair, box3, box2 = setting(name)
     config = dataclasses.replace(default_config(algorithm, operators=operators), **dict(changes)).validate()
     result = solve(instance, config, evaluations, seed, box=box3)
-    return (name, algorithm, operators, seed, scores(result.F, box3, tri, box2, pair), result.cpu_seconds,
-            result.counters.extra.get("relaxed_edges", 0))
+    return (
+        name,
+        algorithm,
+        operators,
+        seed,
+        scores(result.F, box3, tri, box2, pair),
+        result.cpu_seconds,
+        result.counters.extra.get("relaxed_edges", 0),
+    )
 
 
 def parse_changes(items) -> tuple:
@@ -45,8 +52,9 @@ def parse_changes(items) -> tuple:
 
 
 def type_of(key: str):
-    return {"pop_size": int, "segment": int, "window": int}.get(key, lambda v: v if v.isalpha() or "+" in v
-                                                                 else float(v))
+    return {"pop_size": int, "segment": int, "window": int}.get(
+        key, lambda v: v if v.isalpha() or "+" in v else float(v)
+    )
 
 
 def main():
@@ -57,32 +65,51 @@ def main():
     parser.add_argument("--seeds", type=int, default=10)
     parser.add_argument("--evaluations", type=int, default=20000)
     parser.add_argument("--jobs", type=int, default=1)
-    parser.add_argument("--set", nargs="*", default=[], metavar="FIELD=VALUE",
-                        help="RunConfig fields for the flyover runs (e.g. segment=6 seed_share=0.1)")
+    parser.add_argument(
+        "--set",
+        nargs="*",
+        default=[],
+        metavar="FIELD=VALUE",
+        help="RunConfig fields for the flyover runs (e.g. segment=6 seed_share=0.1)",
+    )
     args = parser.parse_args()
     changes = parse_changes(args.set)
-    tasks = [(name, algorithm, operators, changes if operators != "paper" else (), seed, args.evaluations)
-             for name in args.instances for algorithm in args.algorithms for operators in args.operators
-             for seed in range(args.seeds)]
+    tasks = [
+        (name, algorithm, operators, changes if operators != "paper" else (), seed, args.evaluations)
+        for name in args.instances
+        for algorithm in args.algorithms
+        for operators in args.operators
+        for seed in range(args.seeds)
+    ]
     results = []
     with ProcessPoolExecutor(args.jobs) as pool:
         for result in pool.map(one_run, tasks):  # one line per run on stderr, as they come
             results.append(result)
             name, algorithm, operators, seed, score, cpu, edges = result
-            print(f"{name} {algorithm} {operators} seed {seed}: HV3 {score['hv3']:.2f} % HV2 {score['hv2']:.2f} % "
-                  f"CPU {cpu:.2f} s, {edges} edges", file=sys.stderr, flush=True)
-    print(f"{args.seeds} seeds, {args.evaluations} evaluations; flyover changes {dict(changes) or 'none'}; "
-          f"median [min, max]")
-    print("| instance | algorithm | operators | HV % of exact (3 obj) | HV % of exact (length-risk) | "
-          "least length / optimum | CPU s/run | relaxed edges/run |")
+            print(
+                f"{name} {algorithm} {operators} seed {seed}: HV3 {score['hv3']:.2f} % HV2 {score['hv2']:.2f} % "
+                f"CPU {cpu:.2f} s, {edges} edges",
+                file=sys.stderr,
+                flush=True,
+            )
+    print(
+        f"{args.seeds} seeds, {args.evaluations} evaluations; flyover changes {dict(changes) or 'none'}; "
+        f"median [min, max]"
+    )
+    print(
+        "| instance | algorithm | operators | HV % of exact (3 obj) | HV % of exact (length-risk) | "
+        "least length / optimum | CPU s/run | relaxed edges/run |"
+    )
     print("|---|---|---|---|---|---|---|---|")
     for name in args.instances:
         for algorithm in args.algorithms:
             for operators in args.operators:
                 rows = [(s, t, e) for n, a, o, _, s, t, e in results if (n, a, o) == (name, algorithm, operators)]
                 hv3, hv2, length = (summary([s[key] for s, _, _ in rows]) for key in ("hv3", "hv2", "length"))
-                print(f"| {name} | {algorithm} | {operators} | {hv3} | {hv2} | {length} | "
-                      f"{summary([t for _, t, _ in rows])} | {np.median([e for _, _, e in rows]):.3g} |")
+                print(
+                    f"| {name} | {algorithm} | {operators} | {hv3} | {hv2} | {length} | "
+                    f"{summary([t for _, t, _ in rows])} | {np.median([e for _, _, e in rows]):.3g} |"
+                )
 
 
 if __name__ == "__main__":

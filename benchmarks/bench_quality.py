@@ -17,16 +17,23 @@ from __future__ import annotations
 import argparse
 import json
 import time
-from functools import lru_cache
 from concurrent.futures import ProcessPoolExecutor
+from functools import cache
 from pathlib import Path
 
 import numpy as np
 
 from flyover.instances import load
 from flyover.solvers.emo.run import default_config, solve
-from flyover.solvers.indicators import (Box, box_for, hypervolume, hypervolume_normalised, igd_plus, igd_plus_normalised,
-                                nondominated)
+from flyover.solvers.indicators import (
+    Box,
+    box_for,
+    hypervolume,
+    hypervolume_normalised,
+    igd_plus,
+    igd_plus_normalised,
+    nondominated,
+)
 
 SHARED = Path(__file__).resolve().parents[1].parent / "shared"
 
@@ -47,13 +54,17 @@ def scores(F: np.ndarray, box3: Box, tri: np.ndarray, box2: Box, pair: np.ndarra
     projected = box2.normalise(F[:, [0, 2]])
     projected = projected[nondominated(projected)]
     pair_n = box2.normalise(pair)
-    return {"hv3": 100 * hypervolume(F, box3) / hypervolume(tri, box3), "igd3": igd_plus(F, tri, box3),
-            "hv2": 100 * hypervolume_normalised(projected) / hypervolume_normalised(pair_n),
-            "igd2": igd_plus_normalised(projected, pair_n),
-            "length": F[:, 0].min() / box3.ideal[0], "risk": F[:, 2].min() / box3.ideal[2]}
+    return {
+        "hv3": 100 * hypervolume(F, box3) / hypervolume(tri, box3),
+        "igd3": igd_plus(F, tri, box3),
+        "hv2": 100 * hypervolume_normalised(projected) / hypervolume_normalised(pair_n),
+        "igd2": igd_plus_normalised(projected, pair_n),
+        "length": F[:, 0].min() / box3.ideal[0],
+        "risk": F[:, 2].min() / box3.ideal[2],
+    }
 
 
-@lru_cache(maxsize=None)
+@cache
 def setting(name: str):
     """Instance, exact fronts and boxes, once per worker process."""
     instance = load(SHARED / "instances" / "public" / f"{name}.mat")
@@ -85,21 +96,31 @@ def main():
     parser.add_argument("--mode", default="three")
     parser.add_argument("--jobs", type=int, default=1)
     args = parser.parse_args()
-    tasks = [(name, algorithm, args.mode, seed, args.evaluations)
-             for name in args.instances for algorithm in args.algorithms for seed in range(args.seeds)]
+    tasks = [
+        (name, algorithm, args.mode, seed, args.evaluations)
+        for name in args.instances
+        for algorithm in args.algorithms
+        for seed in range(args.seeds)
+    ]
     with ProcessPoolExecutor(args.jobs) as pool:
         results = list(pool.map(one_run, tasks))
-    print(f"{args.seeds} seeds, {args.evaluations} evaluations, mode {args.mode}, default settings (SPEC §6); "
-          f"median [min, max]")
-    print("| instance | algorithm | HV % of exact (3 obj) | IGD+ (3 obj) | HV % of exact (length-risk) | "
-          "IGD+ (length-risk) | least length / optimum | least risk / optimum | CPU s/run |")
+    print(
+        f"{args.seeds} seeds, {args.evaluations} evaluations, mode {args.mode}, default settings (SPEC §6); "
+        f"median [min, max]"
+    )
+    print(
+        "| instance | algorithm | HV % of exact (3 obj) | IGD+ (3 obj) | HV % of exact (length-risk) | "
+        "IGD+ (length-risk) | least length / optimum | least risk / optimum | CPU s/run |"
+    )
     print("|---|---|---|---|---|---|---|---|---|")
     for name in args.instances:
         for algorithm in args.algorithms:
             rows = [(s, t) for n, a, _, s, t in results if n == name and a == algorithm]
-            col = lambda key: summary([s[key] for s, _ in rows])  # noqa: E731
-            print(f"| {name} | {algorithm} | {col('hv3')} | {col('igd3')} | {col('hv2')} | {col('igd2')} | "
-                  f"{col('length')} | {col('risk')} | {np.median([t for _, t in rows]):.1f} |")
+            col = lambda key, rows=rows: summary([s[key] for s, _ in rows])  # noqa: E731
+            print(
+                f"| {name} | {algorithm} | {col('hv3')} | {col('igd3')} | {col('hv2')} | {col('igd2')} | "
+                f"{col('length')} | {col('risk')} | {np.median([t for _, t in rows]):.1f} |"
+            )
 
 
 if __name__ == "__main__":

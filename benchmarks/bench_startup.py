@@ -46,16 +46,20 @@ def main() -> int:
     parser.add_argument("--repeats", type=int, default=7)
     args = parser.parse_args()
     base = flyover_command()
-    print(f"load average {' '.join(f'{v:.2f}' for v in os.getloadavg())}, {os.cpu_count()} cores, "
-          f"{args.repeats} runs each")
+    print(
+        f"load average {' '.join(f'{v:.2f}' for v in os.getloadavg())}, {os.cpu_count()} cores, "
+        f"{args.repeats} runs each"
+    )
     print(f"{'command':<24} {'median s':>9} {'best s':>8} {'aim s':>6}")
     slow = 0
     for words, aim in [([], AIM_TOP), *(([name], AIM_COMMAND) for name in COMMANDS)]:
         times = seconds([*base, *words, "--help"], args.repeats)
         median = statistics.median(times)
         slow += median > aim
-        print(f"{' '.join(['flyover', *words, '--help']):<24} {median:9.3f} {min(times):8.3f} {aim:6.2f}"
-              f"{'  (over the aim)' if median > aim else ''}")
+        print(
+            f"{' '.join(['flyover', *words, '--help']):<24} {median:9.3f} {min(times):8.3f} {aim:6.2f}"
+            f"{'  (over the aim)' if median > aim else ''}"
+        )
     print(f"load average {' '.join(f'{v:.2f}' for v in os.getloadavg())} at the end")
     return 1 if slow else 0
 

@@ -43,13 +43,17 @@ def main(size: int, evaluations: int, algorithm: str) -> None:
     ideal, payoff_nadir = timed(f"box of {size}x{size} (reference_box)", lambda: reference_box(instance))
     known = (ideal.tolist(), payoff_nadir.tolist())
     timed("instance set-up, box known", lambda: instance_setup(file, None, known))
-    indicators = timed(f"evaluation run, {evaluations} evaluations",
-                       lambda: evaluate(config, file, 0, evaluations=evaluations, known_box=known)[0])
+    indicators = timed(
+        f"evaluation run, {evaluations} evaluations",
+        lambda: evaluate(config, file, 0, evaluations=evaluations, known_box=known)[0],
+    )
     setup = instance_setup(file, None, known)
     points = timed("fixed reference (supported points)", lambda: supported_points(setup.instance))
     reference = str(write_points(folder / "reference.json", instance.name, points))
-    timed(f"tuning target run, {evaluations} evaluations",
-          lambda: target(config, file, 2**31, evaluations=evaluations, reference=reference, known_box=known))
+    timed(
+        f"tuning target run, {evaluations} evaluations",
+        lambda: target(config, file, 2**31, evaluations=evaluations, reference=reference, known_box=known),
+    )
     print(f"(evaluation run: HV {indicators['hv']:.4f} in the exact box, {indicators['count']} points)")
 
 

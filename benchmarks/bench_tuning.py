@@ -42,19 +42,38 @@ def main(argv=None) -> int:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--objectives", default="hv,igd+,count")
     parser.add_argument("--out-dir", default="runs/bench_tuning")
-    parser.add_argument("--challengers", type=int, default=1000, help="SMAC3 acquisition: random configurations "
-                        "per ask (the tuner's default; SMAC3's own is 5000)")
-    parser.add_argument("--local-searches", type=int, default=5, help="SMAC3 acquisition: local-search starts "
-                        "per ask (the tuner's default; SMAC3's own is 10)")
+    parser.add_argument(
+        "--challengers",
+        type=int,
+        default=1000,
+        help="SMAC3 acquisition: random configurations per ask (the tuner's default; SMAC3's own is 5000)",
+    )
+    parser.add_argument(
+        "--local-searches",
+        type=int,
+        default=5,
+        help="SMAC3 acquisition: local-search starts per ask (the tuner's default; SMAC3's own is 10)",
+    )
     parser.add_argument("--holdout", action="store_true")
     parser.add_argument("--seeds", type=int, default=10)
     parser.add_argument("--tuned", help="TUNED.json to compare with the default (default: tune first)")
     args = parser.parse_args(argv)
     out_dir = Path(args.out_dir).resolve()
     front = exact_front(Path(args.instance), out_dir)
-    tuned_file = Path(args.tuned) if args.tuned else out_dir / (
-        f"{args.algorithm}-{args.evaluations}" + ("" if (args.challengers, args.local_searches) == (1000, 5)
-                                                  else f"-c{args.challengers}-l{args.local_searches}") + ".json")
+    tuned_file = (
+        Path(args.tuned)
+        if args.tuned
+        else out_dir
+        / (
+            f"{args.algorithm}-{args.evaluations}"
+            + (
+                ""
+                if (args.challengers, args.local_searches) == (1000, 5)
+                else f"-c{args.challengers}-l{args.local_searches}"
+            )
+            + ".json"
+        )
+    )
     if not args.tuned:
         bench_tuning(args, front, tuned_file, out_dir)
     if args.holdout:
@@ -64,9 +83,10 @@ def main(argv=None) -> int:
 
 # ---- the exact reference ------------------------------------------------------------------------
 
+
 def exact_front(instance_file: Path, out_dir: Path) -> Path:
-    from flyover.io import write_json
     from flyover.instances.matfile import load
+    from flyover.io import write_json
     from flyover.solvers.exact.pareto import pareto_front
     from flyover.solvers.objectives import OBJECTIVES
 
@@ -83,16 +103,25 @@ def exact_front(instance_file: Path, out_dir: Path) -> Path:
 
 # ---- tuning cost --------------------------------------------------------------------------------
 
+
 def bench_tuning(args, front: Path, tuned_file: Path, out_dir: Path) -> dict:
     from flyover.tuning.seeds import tuning_seeds
     from flyover.tuning.tuner import TuningSettings, tune
 
     settings = TuningSettings(
-        algorithm=args.algorithm, instances=(str(Path(args.instance).resolve()),), evaluations=args.evaluations,
-        run_dir=str(tuned_file.with_suffix(".run")), trials=args.trials,
-        objectives=tuple(args.objectives.split(",")), seeds=tuple(tuning_seeds(5)), per="instance",
-        references=(str(front),), workers=args.workers, challengers=args.challengers,
-        local_searches=args.local_searches)
+        algorithm=args.algorithm,
+        instances=(str(Path(args.instance).resolve()),),
+        evaluations=args.evaluations,
+        run_dir=str(tuned_file.with_suffix(".run")),
+        trials=args.trials,
+        objectives=tuple(args.objectives.split(",")),
+        seeds=tuple(tuning_seeds(5)),
+        per="instance",
+        references=(str(front),),
+        workers=args.workers,
+        challengers=args.challengers,
+        local_searches=args.local_searches,
+    )
     started = time.perf_counter()
     result = tune(settings, out=tuned_file, progress=True)
     wall = time.perf_counter() - started
@@ -100,29 +129,38 @@ def bench_tuning(args, front: Path, tuned_file: Path, out_dir: Path) -> dict:
     target = np.array([e["time"] for e in history["data"]])
     smac_seconds = result.smac["ask_seconds"] + result.smac["tell_seconds"]
     trials_run = max(len(target), 1)
-    print(f"\ntuning {args.algorithm} on {Path(args.instance).stem}: {result.trials} trials x "
-          f"{args.evaluations} evaluations, {args.workers} workers, objectives {args.objectives}, "
-          f"acquisition search {args.challengers} challengers / {args.local_searches} local searches")
+    print(
+        f"\ntuning {args.algorithm} on {Path(args.instance).stem}: {result.trials} trials x "
+        f"{args.evaluations} evaluations, {args.workers} workers, objectives {args.objectives}, "
+        f"acquisition search {args.challengers} challengers / {args.local_searches} local searches"
+    )
     print(f"  wall-clock this call          {wall:8.1f} s   (SMAC3's used walltime {result.seconds:.1f} s)")
     print(f"  target run, mean (min-max)    {target.mean():8.2f} s   ({target.min():.2f}-{target.max():.2f})")
     print(f"  target time / workers         {target.sum() / args.workers:8.1f} s   (ideal wall-clock)")
-    print(f"  SMAC3 ask+tell per trial      {smac_seconds / trials_run:8.3f} s   "
-          f"(ask {result.smac['ask_seconds']:.1f} s, tell {result.smac['tell_seconds']:.1f} s)")
+    print(
+        f"  SMAC3 ask+tell per trial      {smac_seconds / trials_run:8.3f} s   "
+        f"(ask {result.smac['ask_seconds']:.1f} s, tell {result.smac['tell_seconds']:.1f} s)"
+    )
     print(f"  SMAC3 / target per trial      {smac_seconds / max(target.sum(), 1e-9):8.2%}")
     print(f"  configurations tried          {result.smac['configurations']:8d}")
     print(f"  failed trials                 {len(result.failed):8d}")
     inc = result.incumbent
-    print(f"  incumbent {inc.config} over {inc.trials} trials: HV {100 * inc.indicators['hv_ratio']:.2f} %, "
-          f"IGD+ {inc.indicators['igd_plus']:.4f}, {inc.indicators['count']:.1f} points")
+    print(
+        f"  incumbent {inc.config} over {inc.trials} trials: HV {100 * inc.indicators['hv_ratio']:.2f} %, "
+        f"IGD+ {inc.indicators['igd_plus']:.4f}, {inc.indicators['count']:.1f} points"
+    )
     if result.default_indicators:
         d = result.default_indicators
-        print(f"  default over {d['trials']} trials: HV {100 * d['hv_ratio']:.2f} %, IGD+ {d['igd_plus']:.4f}, "
-              f"{d['count']:.1f} points")
+        print(
+            f"  default over {d['trials']} trials: HV {100 * d['hv_ratio']:.2f} %, IGD+ {d['igd_plus']:.4f}, "
+            f"{d['count']:.1f} points"
+        )
     print(f"  -> {tuned_file}")
     return result.to_json()
 
 
 # ---- held-out comparison ------------------------------------------------------------------------
+
 
 def holdout(args, front: Path, tuned_file: Path) -> None:
     from scipy.stats import wilcoxon
@@ -143,14 +181,17 @@ def holdout(args, front: Path, tuned_file: Path) -> None:
     started = time.perf_counter()
     for name, config in variants.items():
         for seed in seeds:
-            indicators, result = evaluate(config, instance_file, seed, evaluations=args.evaluations,
-                                          exact_front=str(front))
+            indicators, result = evaluate(
+                config, instance_file, seed, evaluations=args.evaluations, exact_front=str(front)
+            )
             runs[name].append((indicators, result.F))
     exact_points = read_front(front).points
     ideal, _ = reference_box(setup.instance)
     box = study_box(ideal, [F for name in runs for _, F in runs[name]] + [exact_points])
-    print(f"\nheld-out comparison on {setup.instance.name}: {len(seeds)} evaluation seeds {seeds[0]}..{seeds[-1]}, "
-          f"{args.evaluations} evaluations per run ({time.perf_counter() - started:.0f} s)")
+    print(
+        f"\nheld-out comparison on {setup.instance.name}: {len(seeds)} evaluation seeds {seeds[0]}..{seeds[-1]}, "
+        f"{args.evaluations} evaluations per run ({time.perf_counter() - started:.0f} s)"
+    )
     print(f"  tuned   = {variants['tuned']}")
     print(f"  default = {variants['default']}")
     table = {}
@@ -160,19 +201,26 @@ def holdout(args, front: Path, tuned_file: Path) -> None:
         hv_study = np.array([study_hv(F, box) for _, F in runs[name]])
         count = np.array([i["count"] for i, _ in runs[name]])
         table[name] = (hv_exact, igd, hv_study, count)
-        print(f"  {name:8s} exact-box HV {np.median(hv_exact):6.2f} % (median) | IGD+ median {np.median(igd):.4f} "
-              f"mean {igd.mean():.4f} | study-box HV median {np.median(hv_study):.4f} mean {hv_study.mean():.4f} "
-              f"| points {count.mean():.1f}")
+        print(
+            f"  {name:8s} exact-box HV {np.median(hv_exact):6.2f} % (median) | IGD+ median {np.median(igd):.4f} "
+            f"mean {igd.mean():.4f} | study-box HV median {np.median(hv_study):.4f} mean {hv_study.mean():.4f} "
+            f"| points {count.mean():.1f}"
+        )
     reference_hv = study_hv(exact_points, box)
     for label, index, better in (("IGD+", 1, "lower"), ("study-box HV", 2, "higher")):
         a, b = table["tuned"][index], table["default"][index]
         p = wilcoxon(a, b).pvalue if np.any(a != b) else 1.0
-        print(f"  {label}: tuned {'better' if (a.mean() < b.mean()) == (better == 'lower') else 'worse'} "
-              f"on average ({better} is better); tuned wins on {int(np.sum(a < b if better == 'lower' else a > b))}"
-              f"/{len(a)} seeds; Wilcoxon signed-rank p = {p:.3g}")
+        print(
+            f"  {label}: tuned {'better' if (a.mean() < b.mean()) == (better == 'lower') else 'worse'} "
+            f"on average ({better} is better); tuned wins on {int(np.sum(a < b if better == 'lower' else a > b))}"
+            f"/{len(a)} seeds; Wilcoxon signed-rank p = {p:.3g}"
+        )
     tuned_hv, default_hv = table["tuned"][2].mean(), table["default"][2].mean()
-    print(f"  study-box HV as % of the better variant (Table I style): tuned {100 * tuned_hv / max(tuned_hv, default_hv):.1f} %, "
-          f"default {100 * default_hv / max(tuned_hv, default_hv):.1f} %; exact front {reference_hv:.4f}")
+    print(
+        "  study-box HV as % of the better variant (Table I style): "
+        f"tuned {100 * tuned_hv / max(tuned_hv, default_hv):.1f} %, "
+        f"default {100 * default_hv / max(tuned_hv, default_hv):.1f} %; exact front {reference_hv:.4f}"
+    )
 
 
 if __name__ == "__main__":

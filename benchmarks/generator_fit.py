@@ -23,14 +23,38 @@ from flyover.instances.stats import instance_stats, scalars
 
 DEFAULT_PUBLIC = Path(__file__).resolve().parents[2] / "shared" / "instances" / "public"
 SIZES = {1: 50, 2: 100}
-ROWS = ("obstacle_share", "obstacle_level_mean", "obstacle_level_q10", "obstacle_level_q90",
-        "ceiling_equals_obstacle", "ceiling_equals_obstacle_obstacles", "free_ground_only",
-        "raised_ceiling_mean", "raised_ceiling_q10", "raised_ceiling_q90",
-        "risk_mean", "risk_std", "risk_q10", "risk_q50", "risk_q90",
-        "used_column_share", "row_span", "col_span", "distance", "edge_offset_mean", "edge_offset_max")
+ROWS = (
+    "obstacle_share",
+    "obstacle_level_mean",
+    "obstacle_level_q10",
+    "obstacle_level_q90",
+    "ceiling_equals_obstacle",
+    "ceiling_equals_obstacle_obstacles",
+    "free_ground_only",
+    "raised_ceiling_mean",
+    "raised_ceiling_q10",
+    "raised_ceiling_q90",
+    "risk_mean",
+    "risk_std",
+    "risk_q10",
+    "risk_q50",
+    "risk_q90",
+    "used_column_share",
+    "row_span",
+    "col_span",
+    "distance",
+    "edge_offset_mean",
+    "edge_offset_max",
+)
 HISTOGRAMS = ("obstacle_hist", "ceiling_obstacle_hist", "ceiling_free_hist")
-EVERY_SIZE_ROWS = ("obstacle_share", "ceiling_equals_obstacle", "risk_mean", "used_column_share",
-                   "distance", "edge_offset_mean")
+EVERY_SIZE_ROWS = (
+    "obstacle_share",
+    "ceiling_equals_obstacle",
+    "risk_mean",
+    "used_column_share",
+    "distance",
+    "edge_offset_mean",
+)
 
 
 def public_instances(folder: Path, test_case: int):
@@ -48,8 +72,9 @@ def mean_scalars(stats) -> dict[str, float]:
 
 
 def chi2_p(public_stats, generated_stats, hist: str) -> float:
-    observed = np.array([np.sum([getattr(s, hist) for s in group], axis=0)
-                         for group in (public_stats, generated_stats)])
+    observed = np.array(
+        [np.sum([getattr(s, hist) for s in group], axis=0) for group in (public_stats, generated_stats)]
+    )
     observed = observed[:, observed.sum(axis=0) > 0]
     return float(chi2_contingency(observed)[1])
 

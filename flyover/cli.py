@@ -9,8 +9,10 @@ import sys
 from flyover.guarded import guarded_run
 from flyover.io import check_output
 
-DESCRIPTION = ("Multi-objective UAV path planning: test cases, exact and evolutionary solvers, tuning "
-               "and the study's reports, one sub-command each.")
+DESCRIPTION = (
+    "Multi-objective UAV path planning: test cases, exact and evolutionary solvers, tuning "
+    "and the study's reports, one sub-command each."
+)
 
 # The sub-commands, in the order --help lists them: name -> (module with ``register(subparsers)``,
 # one-line help). Only the module of the command being run is imported, so that ``flyover --help``

@@ -10,14 +10,17 @@ from pathlib import Path
 from flyover.errors import InputError
 from flyover.io import atomic_path, check_output, write_json
 
-DESCRIPTION = ("A first thing to run. Generates (or loads) a small instance, draws random feasible paths by "
-               "the paper's initialisation, evaluates and validates them, compares them with the exact "
-               "single-objective optima, and draws the best of them on the obstacle map.")
+DESCRIPTION = (
+    "A first thing to run. Generates (or loads) a small instance, draws random feasible paths by "
+    "the paper's initialisation, evaluates and validates them, compares them with the exact "
+    "single-objective optima, and draws the best of them on the obstacle map."
+)
 
 
 def register(subparsers):
-    cmd = subparsers.add_parser("demo", help="a first run: random feasible paths on a small instance, drawn",
-                                description=DESCRIPTION)
+    cmd = subparsers.add_parser(
+        "demo", help="a first run: random feasible paths on a small instance, drawn", description=DESCRIPTION
+    )
     cmd.add_argument("--instance", help="a .mat test case (default: a generated 50x50 instance)")
     cmd.add_argument("--paths", type=int, default=5, help="random paths to draw (default 5)")
     cmd.add_argument("--seed", type=int, default=0)
@@ -27,6 +30,7 @@ def register(subparsers):
 
 def _row(label: str, values) -> str:
     return f"{label:<24}" + "".join(f"{v:>14.2f}" for v in values)
+
 
 # A first run draws a handful; ten thousand paths already take a minute and a crowded figure.
 MAX_PATHS = 10_000
@@ -66,8 +70,10 @@ def run_demo(args):
     optima = single_objective_optima(instance)
 
     rows, cols = instance.shape
-    print(f"instance {instance.name}: {rows}x{cols} cells, {instance.n_levels} levels, "
-          f"start {_one_based(instance.start)}, goal {_one_based(instance.goal)}")
+    print(
+        f"instance {instance.name}: {rows}x{cols} cells, {instance.n_levels} levels, "
+        f"start {_one_based(instance.start)}, goal {_one_based(instance.goal)}"
+    )
     print(f"{'':<24}" + "".join(f"{name:>14}" for name in OBJECTIVES))
     for i, (path, value) in enumerate(zip(paths, values)):
         status = "feasible" if not violations(instance, path) else "INFEASIBLE"
@@ -78,9 +84,13 @@ def run_demo(args):
     best = int(np.argmin(values[:, 0]))
     with atomic_path(figure_file) as tmp:
         save_figure(instance, tmp, path=[paths[best], optima[0].path])
-    write_json(paths_file, {"instance": instance.name,
-                            "solutions": [p.to_json(instance) | dict(zip(OBJECTIVES, map(float, v)))
-                                          for p, v in zip(paths, values)]})
+    write_json(
+        paths_file,
+        {
+            "instance": instance.name,
+            "solutions": [p.to_json(instance) | dict(zip(OBJECTIVES, map(float, v))) for p, v in zip(paths, values)],
+        },
+    )
     print(f"drew random walk {best + 1} (black) and the shortest path on {figure_file}")
     print(f"check the walks yourself: flyover evaluate --instance {instance_file} --path {paths_file}")
     return 0

@@ -39,6 +39,7 @@ _STREAM_FDS = {"/dev/stdout": 1, "/dev/stderr": 2}
 class _Target:
     """Where an output goes: ``kind`` is "file" (``path`` the regular file to replace or create,
     ``mode`` the permission bits it keeps, None for a new file), "stream" (``fd``) or "null"."""
+
     kind: str
     path: Path | None = None
     mode: int | None = None
@@ -74,9 +75,15 @@ def _target(path) -> _Target:
         raise InputError("is a directory, not a file", name)
     if stat.S_ISCHR(info.st_mode) and _is_null_device(info):
         return _Target("null")
-    kind = ("a device" if stat.S_ISCHR(info.st_mode) or stat.S_ISBLK(info.st_mode)
-            else "a named pipe (FIFO)" if stat.S_ISFIFO(info.st_mode)
-            else "a socket" if stat.S_ISSOCK(info.st_mode) else "not a regular file")
+    kind = (
+        "a device"
+        if stat.S_ISCHR(info.st_mode) or stat.S_ISBLK(info.st_mode)
+        else "a named pipe (FIFO)"
+        if stat.S_ISFIFO(info.st_mode)
+        else "a socket"
+        if stat.S_ISSOCK(info.st_mode)
+        else "not a regular file"
+    )
     raise InputError(f"is {kind}, not a regular file: write to a file instead", name)
 
 
@@ -150,7 +157,7 @@ def _deliver(tmp: Path, target: _Target) -> None:
             stream.flush()
         data = memoryview(tmp.read_bytes())
         while data:
-            data = data[os.write(target.fd, data):]
+            data = data[os.write(target.fd, data) :]
 
 
 def write_json(path, obj, indent: int | None = 1) -> Path:

@@ -48,14 +48,14 @@ def merged_sections(raw, profile: str | None = None) -> tuple[str | None, dict]:
     profiles = raw.get("profiles") or {}
     _require(isinstance(profiles, dict) and profiles, "profiles: must map profile names to sections")
     name = profile if profile is not None else raw.get("profile", DEFAULT_PROFILE)
-    _require(isinstance(name, str) and name in profiles,
-             f"unknown profile {name!r} (known: {', '.join(map(str, profiles))})")
+    _require(
+        isinstance(name, str) and name in profiles, f"unknown profile {name!r} (known: {', '.join(map(str, profiles))})"
+    )
     chosen = profiles[name] or {}
     _require(isinstance(chosen, dict), f"profiles.{name}: must be a mapping")
     for key in chosen:
         _require(key in SECTIONS, f"unknown key profiles.{name}.{key} (known: {', '.join(sorted(SECTIONS))})")
-    sections = {section: _merge(raw.get(section) or {}, chosen.get(section) or {}, section)
-                for section in SECTIONS}
+    sections = {section: _merge(raw.get(section) or {}, chosen.get(section) or {}, section) for section in SECTIONS}
     return name, sections
 
 

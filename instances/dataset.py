@@ -48,16 +48,25 @@ def rebuild(name: str) -> Instance:
     fields = generate(fact.size, fact.version, source="dataset")
     start = (fact.start[0] - 1, fact.start[1] - 1)
     goal = (fact.goal[0] - 1, fact.goal[1] - 1)
-    return replace(fields, name=name, rho=published_rho(), start=start, goal=goal,
-                   start_level=fact.start_altitude - 1, unused=unused_columns(fields.shape, start, goal))
+    return replace(
+        fields,
+        name=name,
+        rho=published_rho(),
+        start=start,
+        goal=goal,
+        start_level=fact.start_altitude - 1,
+        unused=unused_columns(fields.shape, start, goal),
+    )
 
 
 def reconstructed(size: int, version: int) -> Instance:
     """Test case (size, version) of the unpublished sizes: the stream's fields, start and goal by
     the fitted rule, the published ``rho`` row and start altitude."""
     if size not in RECONSTRUCTED_SIZES or version not in PAPER_VERSIONS:
-        raise InputError(f"reconstructed test cases are sizes {RECONSTRUCTED_SIZES} and versions "
-                         f"{PAPER_VERSIONS}, not {size} version {version}")
+        raise InputError(
+            f"reconstructed test cases are sizes {RECONSTRUCTED_SIZES} and versions "
+            f"{PAPER_VERSIONS}, not {size} version {version}"
+        )
     instance = generate(size, version, PLACEMENT_SEED, source="dataset")
     return replace(instance, name=reconstructed_name(size, version), rho=published_rho())
 

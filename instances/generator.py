@@ -27,13 +27,13 @@ corner (``DATASET_START_CORNER``; docs/instances.md).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 
-from flyover.instances.constants import DEFAULT, air_density_ratio
 from flyover.errors import InputError
+from flyover.instances.constants import DEFAULT, air_density_ratio
 from flyover.instances.model import Instance, unused_columns
 
 PAPER_SIZES = (50, 100, 150, 200, 250)  # test cases T1..T5 are n x n
@@ -59,8 +59,10 @@ class Model:
     def level_ranges(self, levels: int) -> tuple[int, int]:
         """1-based lowest obstacle level and lowest raised ceiling for ``levels`` levels: the
         dataset's values at 41 levels, scaled in proportion for other counts (at least 2)."""
+
         def scaled(low):
             return min(levels, max(2, round(low * levels / PAPER_LEVELS)))
+
         return scaled(self.obstacle_low), scaled(self.raised_low)
 
 
@@ -78,14 +80,21 @@ class Fields:
 
 # -- the public interface -------------------------------------------------------------------
 
-def generate(size, version: int = 1, seed: int = 0, *, levels: int = PAPER_LEVELS,
-             source: str = "numpy", model: Model = DATASET_MODEL) -> Instance:
+
+def generate(
+    size,
+    version: int = 1,
+    seed: int = 0,
+    *,
+    levels: int = PAPER_LEVELS,
+    source: str = "numpy",
+    model: Model = DATASET_MODEL,
+) -> Instance:
     """One test case. ``size`` is n (an n x n grid) or (rows, cols). The same arguments give
     the identical instance. Bad arguments raise :class:`InputError`."""
     shape = _shape(size)
     _check_arguments(shape, version, seed, levels, source, model)
-    fields_seed, placement_seed = np.random.SeedSequence(
-        [seed, shape[0], shape[1], levels, version]).spawn(2)
+    fields_seed, placement_seed = np.random.SeedSequence([seed, shape[0], shape[1], levels, version]).spawn(2)
     if source == "dataset":
         uniform = _dataset_stream(shape[0], version)
     else:
@@ -112,8 +121,11 @@ def generate(size, version: int = 1, seed: int = 0, *, levels: int = PAPER_LEVEL
 
 def paper_suite(seed: int = 0, source: str = "numpy") -> dict[str, Instance]:
     """All 20 test cases of the paper's sizes, keyed ``T{t}_{v}`` (T1 = 50 x 50, ... T5 = 250)."""
-    return {f"T{t}_{v}": generate(n, v, seed, source=source)
-            for t, n in enumerate(PAPER_SIZES, start=1) for v in PAPER_VERSIONS}
+    return {
+        f"T{t}_{v}": generate(n, v, seed, source=source)
+        for t, n in enumerate(PAPER_SIZES, start=1)
+        for v in PAPER_VERSIONS
+    }
 
 
 def instance_name(shape, levels, version, seed, source) -> str:
@@ -126,13 +138,15 @@ def instance_name(shape, levels, version, seed, source) -> str:
 
 # -- drawing the fields ---------------------------------------------------------------------
 
+
 def _randi(u: np.ndarray, low: int, high: int) -> np.ndarray:
     """MATLAB's randi([low, high]) from uniforms in [0, 1): one uniform per integer."""
     return low + np.floor(u * (high - low + 1)).astype(np.int64)
 
 
-def draw_fields(uniform: Callable[[int], np.ndarray], n_cells: int, levels: int,
-                model: Model = DATASET_MODEL) -> Fields:
+def draw_fields(
+    uniform: Callable[[int], np.ndarray], n_cells: int, levels: int, model: Model = DATASET_MODEL
+) -> Fields:
     """Obstacles, ceilings and risks from a source of uniforms, in the dataset's draw order."""
     obstacle_low, raised_low = model.level_ranges(levels)
     risk = uniform(n_cells * levels).reshape(levels, n_cells).T  # rand(cells, L), column-major
@@ -163,14 +177,16 @@ def _dataset_stream(size: int, version: int) -> Callable[[int], np.ndarray]:
 
 # -- start and goal -------------------------------------------------------------------------
 
+
 def edge_band(side: int, corner_band: float) -> int:
     """How far (in cells, 1-based) from an edge start and goal may lie on an axis of ``side``
     cells; at most half the axis, so the two ends never share a coordinate band."""
     return max(1, min(math.ceil(corner_band * math.sqrt(side)), side // 2))
 
 
-def place_start_goal(rng: np.random.Generator, shape: tuple[int, int],
-                     corner_band: float) -> tuple[tuple[int, int], tuple[int, int]]:
+def place_start_goal(
+    rng: np.random.Generator, shape: tuple[int, int], corner_band: float
+) -> tuple[tuple[int, int], tuple[int, int]]:
     """Start near a random corner, goal near the opposite one (0-based (row, col) each)."""
     ends = []
     for side in shape:
@@ -189,8 +205,9 @@ def place_start_goal(rng: np.random.Generator, shape: tuple[int, int],
 DATASET_START_CORNER = {1: (True, False), 2: (True, True), 3: (False, False), 4: (False, True)}
 
 
-def place_for_version(rng: np.random.Generator, shape: tuple[int, int], version: int,
-                      corner_band: float) -> tuple[tuple[int, int], tuple[int, int]]:
+def place_for_version(
+    rng: np.random.Generator, shape: tuple[int, int], version: int, corner_band: float
+) -> tuple[tuple[int, int], tuple[int, int]]:
     """Start near the version's corner (``DATASET_START_CORNER``), goal near the opposite one,
     each a uniform 1..band cells from its edges as in :func:`place_start_goal`."""
     ends = []
@@ -205,8 +222,16 @@ def place_for_version(rng: np.random.Generator, shape: tuple[int, int], version:
 
 # -- argument checks ------------------------------------------------------------------------
 
-def check_generate(size, version: int = 1, seed: int = 0, *, levels: int = PAPER_LEVELS,
-                   source: str = "numpy", model: Model = DATASET_MODEL) -> None:
+
+def check_generate(
+    size,
+    version: int = 1,
+    seed: int = 0,
+    *,
+    levels: int = PAPER_LEVELS,
+    source: str = "numpy",
+    model: Model = DATASET_MODEL,
+) -> None:
     """What ``generate`` would refuse, refused without drawing anything (one-line InputError)."""
     _check_arguments(_shape(size), version, seed, levels, source, model)
 
@@ -228,11 +253,15 @@ def _check_arguments(shape, version, seed, levels, source, model):
     if max(rows, cols) > MAX_SIDE:
         raise InputError(f"grid {rows}x{cols} is too large: a side may have at most {MAX_SIDE} cells")
     if int(levels) != levels or not 2 <= levels <= DEFAULT.max_levels():
-        raise InputError(f"levels must be a whole number from 2 to {DEFAULT.max_levels()} "
-                         f"(above that the top level has no air), got {levels}")
+        raise InputError(
+            f"levels must be a whole number from 2 to {DEFAULT.max_levels()} "
+            f"(above that the top level has no air), got {levels}"
+        )
     if rows * cols * levels > MAX_RISK_VALUES:
-        raise InputError(f"{rows}x{cols} cells at {levels} levels is too large: the risk table may "
-                         f"hold at most {MAX_RISK_VALUES} values")
+        raise InputError(
+            f"{rows}x{cols} cells at {levels} levels is too large: the risk table may "
+            f"hold at most {MAX_RISK_VALUES} values"
+        )
     if int(version) != version or version < 1:
         raise InputError(f"version must be a whole number >= 1, got {version}")
     if int(seed) != seed or seed < 0:
@@ -243,7 +272,9 @@ def _check_arguments(shape, version, seed, levels, source, model):
         raise InputError(f"start level {model.start_level} is outside 1..{levels}")
     if source == "dataset":
         if rows != cols or rows not in PAPER_SIZES or version not in PAPER_VERSIONS:
-            raise InputError(f"the dataset stream holds only sizes {PAPER_SIZES} and versions "
-                             f"{PAPER_VERSIONS}, not {rows}x{cols} version {version}")
+            raise InputError(
+                f"the dataset stream holds only sizes {PAPER_SIZES} and versions "
+                f"{PAPER_VERSIONS}, not {rows}x{cols} version {version}"
+            )
         if levels != PAPER_LEVELS or model != DATASET_MODEL:
             raise InputError(f"the dataset stream needs {PAPER_LEVELS} levels and the dataset's model")

@@ -13,8 +13,17 @@ from flyover.errors import InputError
 from flyover.instances.model import Instance
 from flyover.io import atomic_path
 
-REQUIRED = ("size_mat", "Start", "Goal", "StartAltitude", "Vector_obs", "Maxallowed_Altitude",
-            "risk_mat", "rho", "NonUsedIDX")
+REQUIRED = (
+    "size_mat",
+    "Start",
+    "Goal",
+    "StartAltitude",
+    "Vector_obs",
+    "Maxallowed_Altitude",
+    "risk_mat",
+    "rho",
+    "NonUsedIDX",
+)
 
 
 def load(path) -> Instance:
@@ -39,6 +48,7 @@ def save(instance: Instance, path) -> Path:
 
 
 # -- reading --------------------------------------------------------------------------------
+
 
 def _read_fields(path: Path) -> dict:
     if not path.exists():
@@ -68,8 +78,16 @@ def _parse(file) -> dict:
 
 
 # MATLAB classes by numpy kind, for the message when a field is not a plain numeric array.
-_NOT_NUMERIC = {"U": "text (char)", "S": "text (char)", "O": "a cell array", "V": "a struct",
-                "c": "complex", "b": "logical", "M": "a date", "m": "a duration"}
+_NOT_NUMERIC = {
+    "U": "text (char)",
+    "S": "text (char)",
+    "O": "a cell array",
+    "V": "a struct",
+    "c": "complex",
+    "b": "logical",
+    "M": "a date",
+    "m": "a duration",
+}
 # Integers beyond this cannot be held exactly once read as float64: refused rather than rounded.
 _LARGEST_WHOLE = 2**53
 
@@ -110,8 +128,9 @@ def _instance_from_fields(name: str, fields: dict) -> Instance:
     risk = _numbers(fields, "risk_mat")
     rho = _numbers(fields, "rho").ravel()
     if risk.ndim != 2 or risk.shape != (n, rho.size):
-        raise InputError(f"field risk_mat has shape {risk.shape}, expected ({n}, {rho.size}) "
-                         "(cells x levels, levels from rho)")
+        raise InputError(
+            f"field risk_mat has shape {risk.shape}, expected ({n}, {rho.size}) (cells x levels, levels from rho)"
+        )
     unused_idx = _integers(fields, "NonUsedIDX")
     if np.any((unused_idx < 1) | (unused_idx > n)):
         raise InputError(f"field NonUsedIDX holds a cell outside 1..{n}")
@@ -132,6 +151,7 @@ def _instance_from_fields(name: str, fields: dict) -> Instance:
 
 
 # -- writing --------------------------------------------------------------------------------
+
 
 def _small_uint(values) -> np.ndarray:
     values = np.asarray(values)
@@ -154,8 +174,10 @@ def _fields_from_instance(inst: Instance) -> dict:
     row, col = inst.row_col(cell_ids)
     correct = [[nxt + 1 for _, nxt in inst.neighbours(c)] for c in range(n)]
     ring = [(-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (-1, 1), (1, -1), (1, 1)]
-    all_eight = [[int(inst.cell(r + dr, c + dc)) + 1 for dr, dc in ring
-                  if 0 <= r + dr < rows and 0 <= c + dc < cols] for r, c in zip(row, col)]
+    all_eight = [
+        [int(inst.cell(r + dr, c + dc)) + 1 for dr, dc in ring if 0 <= r + dr < rows and 0 <= c + dc < cols]
+        for r, c in zip(row, col)
+    ]
     return {
         "size_mat": _small_uint([[rows, cols]]),
         "Start": _small_uint([[inst.start[0] + 1, inst.start[1] + 1]]),
@@ -173,4 +195,3 @@ def _fields_from_instance(inst: Instance) -> dict:
         "neighbour_set": _cell_array(all_eight),
         "filename": np.array([f"{inst.name}.mat"]),
     }
-

@@ -40,8 +40,9 @@ def _levels(values, name: str, n_levels: int) -> np.ndarray:
     outside = np.flatnonzero((values < 0) | (values >= n_levels)) if n_levels >= 1 else []
     if len(outside):
         level = int(values.flat[outside[0]]) + 1
-        raise InputError(f"{name} level {level} is outside 1..{n_levels} (obstacle and ceiling levels "
-                         f"must lie in 1..{n_levels})")
+        raise InputError(
+            f"{name} level {level} is outside 1..{n_levels} (obstacle and ceiling levels must lie in 1..{n_levels})"
+        )
     return _frozen(values, np.int16)
 
 
@@ -138,8 +139,10 @@ class Instance:
         above = np.flatnonzero(self.obstacle > self.ceiling)
         if above.size:
             r, c = self.row_col(above[0])
-            raise InputError(f"cell ({r + 1}, {c + 1}): obstacle level {self.obstacle[above[0]] + 1} "
-                             f"is above its ceiling {self.ceiling[above[0]] + 1}")
+            raise InputError(
+                f"cell ({r + 1}, {c + 1}): obstacle level {self.obstacle[above[0]] + 1} "
+                f"is above its ceiling {self.ceiling[above[0]] + 1}"
+            )
         for label, (r, c) in (("Start", self.start), ("Goal", self.goal)):
             if not (0 <= r < rows and 0 <= c < cols):
                 raise InputError(f"{label} ({r + 1}, {c + 1}) is outside the {rows}x{cols} grid")
@@ -182,8 +185,9 @@ class Instance:
             return NotImplemented
         scalars = ("name", "shape", "start", "goal", "start_level")
         arrays = ("obstacle", "ceiling", "risk", "rho", "unused")
-        return (all(getattr(self, a) == getattr(other, a) for a in scalars)
-                and all(np.array_equal(getattr(self, a), getattr(other, a)) for a in arrays))
+        return all(getattr(self, a) == getattr(other, a) for a in scalars) and all(
+            np.array_equal(getattr(self, a), getattr(other, a)) for a in arrays
+        )
 
     __hash__ = None
 

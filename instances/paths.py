@@ -27,13 +27,18 @@ class FlightPath:
         return len(self.cells)
 
     def __eq__(self, other):
-        return (isinstance(other, FlightPath) and np.array_equal(self.cells, other.cells)
-                and np.array_equal(self.levels, other.levels))
+        return (
+            isinstance(other, FlightPath)
+            and np.array_equal(self.cells, other.cells)
+            and np.array_equal(self.levels, other.levels)
+        )
 
     def to_json(self, instance: Instance) -> dict:
         rows, cols = instance.row_col(self.cells)
-        return {"cells": [[int(r) + 1, int(c) + 1] for r, c in zip(rows, cols)],
-                "levels": [int(k) + 1 for k in self.levels]}
+        return {
+            "cells": [[int(r) + 1, int(c) + 1] for r, c in zip(rows, cols)],
+            "levels": [int(k) + 1 for k in self.levels],
+        }
 
 
 def flatten(paths) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -74,8 +79,11 @@ def path_from_json(obj, instance: Instance, what: str = "path") -> tuple[FlightP
     levels = _int_list(levels, f'{what}: "levels"')
     rows_cols = np.array(flat, dtype=np.int64).reshape(-1, 2) - 1
     rows, cols = instance.shape
-    outside = [f"cell {t} ({r + 1}, {c + 1}) is outside the {rows}x{cols} grid"
-               for t, (r, c) in enumerate(rows_cols) if not (0 <= r < rows and 0 <= c < cols)]
+    outside = [
+        f"cell {t} ({r + 1}, {c + 1}) is outside the {rows}x{cols} grid"
+        for t, (r, c) in enumerate(rows_cols)
+        if not (0 <= r < rows and 0 <= c < cols)
+    ]
     if outside:
         return None, outside
     return FlightPath(instance.cell(rows_cols[:, 0], rows_cols[:, 1]), np.array(levels, dtype=np.int64) - 1), []

@@ -50,8 +50,14 @@ def draw_instance(instance: Instance, path=None, ax=None, layer: str = "obstacle
     rows, cols = instance.shape
     norm = Normalize(vmin=1, vmax=instance.n_levels)
     cmap = matplotlib.colormaps[COLOURMAP].with_extremes(bad="white")
-    image = ax.imshow(_layer_image(instance, layer), cmap=cmap, norm=norm, interpolation="nearest",
-                      origin="upper", extent=(0.5, cols + 0.5, rows + 0.5, 0.5))
+    image = ax.imshow(
+        _layer_image(instance, layer),
+        cmap=cmap,
+        norm=norm,
+        interpolation="nearest",
+        origin="upper",
+        extent=(0.5, cols + 0.5, rows + 0.5, 0.5),
+    )
     _grey_unused(ax, instance)
     if layer == "ceiling":
         _mark_capped(ax, instance)
@@ -81,13 +87,21 @@ def save_figure(instance: Instance, file, path=None) -> None:
 
 # -- overlays ---------------------------------------------------------------------------------
 
+
 def _grey_unused(ax, instance: Instance):
     unused = _grid(instance, instance.unused)
     if unused.any():
         rows, cols = instance.shape
-        ax.imshow(np.ma.masked_where(~unused, np.ones(unused.shape)), cmap="Greys", vmin=0, vmax=2,
-                  alpha=0.6, interpolation="nearest", origin="upper",
-                  extent=(0.5, cols + 0.5, rows + 0.5, 0.5))
+        ax.imshow(
+            np.ma.masked_where(~unused, np.ones(unused.shape)),
+            cmap="Greys",
+            vmin=0,
+            vmax=2,
+            alpha=0.6,
+            interpolation="nearest",
+            origin="upper",
+            extent=(0.5, cols + 0.5, rows + 0.5, 0.5),
+        )
 
 
 def _mark_capped(ax, instance: Instance):
@@ -99,8 +113,17 @@ def _mark_capped(ax, instance: Instance):
 def _draw_path(ax, instance: Instance, path, cmap, norm):
     rows, cols = instance.row_col(np.asarray(path.cells))
     ax.plot(cols + 1, rows + 1, color="black", linewidth=1.2, zorder=3)
-    ax.scatter(cols + 1, rows + 1, c=np.asarray(path.levels) + 1, cmap=cmap, norm=norm, s=14,
-               edgecolors="black", linewidths=0.4, zorder=4)
+    ax.scatter(
+        cols + 1,
+        rows + 1,
+        c=np.asarray(path.levels) + 1,
+        cmap=cmap,
+        norm=norm,
+        s=14,
+        edgecolors="black",
+        linewidths=0.4,
+        zorder=4,
+    )
 
 
 def _mark_ends(ax, instance: Instance):

@@ -25,12 +25,11 @@ class Summary:
     quantiles: tuple[float, ...]
 
     @classmethod
-    def of(cls, values) -> "Summary":
+    def of(cls, values) -> Summary:
         values = np.asarray(values, dtype=np.float64).ravel()
         if values.size == 0:
             return cls(math.nan, math.nan, tuple(math.nan for _ in QUANTILES))
-        return cls(float(values.mean()), float(values.std()),
-                   tuple(float(q) for q in np.quantile(values, QUANTILES)))
+        return cls(float(values.mean()), float(values.std()), tuple(float(q) for q in np.quantile(values, QUANTILES)))
 
 
 @dataclass(frozen=True)
@@ -42,7 +41,9 @@ class Placement:
     row_span: float  # |goal row - start row| / rows
     col_span: float  # |goal col - start col| / cols
     distance: float  # hypot(row_span, col_span): the straight-line distance relative to n
-    edge_offsets: tuple[int, int, int, int]  # start row, start col, goal row, goal col: cells to the nearest edge (1 = on it)
+    edge_offsets: tuple[
+        int, int, int, int
+    ]  # start row, start col, goal row, goal col: cells to the nearest edge (1 = on it)
 
 
 @dataclass(frozen=True)
@@ -67,7 +68,7 @@ class InstanceStats:
 
 
 def _hist(values, levels: int) -> tuple[int, ...]:
-    return tuple(int(v) for v in np.bincount(values, minlength=levels + 1)[1:levels + 1])
+    return tuple(int(v) for v in np.bincount(values, minlength=levels + 1)[1 : levels + 1])
 
 
 def _placement(inst: Instance) -> Placement:
@@ -78,9 +79,14 @@ def _placement(inst: Instance) -> Placement:
     def offset(value, side):
         return int(min(value, side - 1 - value)) + 1
 
-    return Placement(start=(sr + 1, sc + 1), goal=(gr + 1, gc + 1), row_span=row_span,
-                     col_span=col_span, distance=math.hypot(row_span, col_span),
-                     edge_offsets=(offset(sr, rows), offset(sc, cols), offset(gr, rows), offset(gc, cols)))
+    return Placement(
+        start=(sr + 1, sc + 1),
+        goal=(gr + 1, gc + 1),
+        row_span=row_span,
+        col_span=col_span,
+        distance=math.hypot(row_span, col_span),
+        edge_offsets=(offset(sr, rows), offset(sc, cols), offset(gr, rows), offset(gc, cols)),
+    )
 
 
 def instance_stats(inst: Instance) -> InstanceStats:
@@ -92,7 +98,10 @@ def instance_stats(inst: Instance) -> InstanceStats:
     free = ~has_obstacle
     level_means = inst.risk.mean(axis=0)
     return InstanceStats(
-        name=inst.name, rows=inst.shape[0], cols=inst.shape[1], levels=levels,
+        name=inst.name,
+        rows=inst.shape[0],
+        cols=inst.shape[1],
+        levels=levels,
         obstacle_share=float(has_obstacle.mean()),
         obstacle_level=Summary.of(obstacle[has_obstacle]),
         obstacle_hist=_hist(obstacle[has_obstacle], levels),
@@ -120,17 +129,27 @@ def scalars(stats: InstanceStats) -> dict[str, float]:
     p = stats.placement
     out = {"obstacle_share": stats.obstacle_share}
     out.update(_flatten("obstacle_level", stats.obstacle_level))
-    out.update({"ceiling_equals_obstacle": stats.ceiling_equals_obstacle,
-                "ceiling_equals_obstacle_obstacles": stats.ceiling_equals_obstacle_obstacles,
-                "free_ground_only": stats.free_ground_only})
+    out.update(
+        {
+            "ceiling_equals_obstacle": stats.ceiling_equals_obstacle,
+            "ceiling_equals_obstacle_obstacles": stats.ceiling_equals_obstacle_obstacles,
+            "free_ground_only": stats.free_ground_only,
+        }
+    )
     out.update(_flatten("raised_ceiling", stats.raised_ceiling))
     out.update(_flatten("risk", stats.risk))
-    out.update({"risk_level_mean_min": stats.risk_level_mean_range[0],
-                "risk_level_mean_max": stats.risk_level_mean_range[1],
-                "used_column_share": stats.used_column_share,
-                "row_span": p.row_span, "col_span": p.col_span, "distance": p.distance,
-                "edge_offset_mean": float(np.mean(p.edge_offsets)),
-                "edge_offset_max": float(max(p.edge_offsets))})
+    out.update(
+        {
+            "risk_level_mean_min": stats.risk_level_mean_range[0],
+            "risk_level_mean_max": stats.risk_level_mean_range[1],
+            "used_column_share": stats.used_column_share,
+            "row_span": p.row_span,
+            "col_span": p.col_span,
+            "distance": p.distance,
+            "edge_offset_mean": float(np.mean(p.edge_offsets)),
+            "edge_offset_max": float(max(p.edge_offsets)),
+        }
+    )
     return out
 
 

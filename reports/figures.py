@@ -38,23 +38,40 @@ def save(fig, out_dir, stem: str) -> list[Path]:
 
 # ---- Pareto fronts: tuned vs default per algorithm, with the reference front --------------------
 
+
 def fronts_figure(algorithms, points: dict, reference, title: str):
     """``points[(algorithm, variant)]``: (n, 2) in the study box's (combined, risk) space, the
     non-dominated union over seeds; ``reference``: (m, 2) in the same space."""
     sns.set_theme(style="whitegrid", context="paper")
-    fig, axes = plt.subplots(1, len(algorithms), figsize=(4.2 * len(algorithms), 3.8),
-                             sharex=True, sharey=True, squeeze=False)
+    fig, axes = plt.subplots(
+        1, len(algorithms), figsize=(4.2 * len(algorithms), 3.8), sharex=True, sharey=True, squeeze=False
+    )
     reference = _sorted(np.asarray(reference, dtype=float).reshape(-1, 2))
     for ax, algorithm in zip(axes[0], algorithms):
         if len(reference):
-            ax.plot(reference[:, 0], reference[:, 1], "-", color="0.25", lw=1, drawstyle="steps-post",
-                    label="reference front", zorder=1)
+            ax.plot(
+                reference[:, 0],
+                reference[:, 1],
+                "-",
+                color="0.25",
+                lw=1,
+                drawstyle="steps-post",
+                label="reference front",
+                zorder=1,
+            )
             ax.scatter(reference[:, 0], reference[:, 1], s=6, color="0.25", zorder=1)
         drawn = sorted({v for a, v in points if a == algorithm}, key=lambda v: -SIZES.get(v, 10))
         for variant in drawn:  # larger markers first, smaller on top
             F = np.asarray(points[(algorithm, variant)], dtype=float).reshape(-1, 2)
-            ax.scatter(F[:, 0], F[:, 1], s=SIZES.get(variant, 10), color=PALETTE.get(variant), alpha=0.85,
-                       label=VARIANT_LABELS.get(variant, variant), zorder=2)
+            ax.scatter(
+                F[:, 0],
+                F[:, 1],
+                s=SIZES.get(variant, 10),
+                color=PALETTE.get(variant),
+                alpha=0.85,
+                label=VARIANT_LABELS.get(variant, variant),
+                zorder=2,
+            )
         ax.set_title(ALGORITHM_LABELS.get(algorithm, algorithm))
         ax.set_xlabel("combined length/energy (study box)")
     axes[0, 0].set_ylabel("risk (study box)")
@@ -83,17 +100,29 @@ def convergence_figure(curves: pd.DataFrame, algorithms, x: str = "evaluations")
     if x != "evaluations":  # runs reach a grid point at different times: the median time of each point
         keys = ["test_case", "algorithm", "variant", "evaluations"]
         data = data.assign(**{x: data.groupby(keys)[x].transform("median")})
-    grid = sns.relplot(data=data, x=x, y="hv", hue="variant", palette=PALETTE,
-                       row="test_case", col="algorithm",
-                       col_order=[ALGORITHM_LABELS.get(a, a) for a in algorithms],
-                       kind="line", estimator=np.median, errorbar=("pi", 50),
-                       height=2.8, aspect=1.25, facet_kws={"sharey": "row"})
+    grid = sns.relplot(
+        data=data,
+        x=x,
+        y="hv",
+        hue="variant",
+        palette=PALETTE,
+        row="test_case",
+        col="algorithm",
+        col_order=[ALGORITHM_LABELS.get(a, a) for a in algorithms],
+        kind="line",
+        estimator=np.median,
+        errorbar=("pi", 50),
+        height=2.8,
+        aspect=1.25,
+        facet_kws={"sharey": "row"},
+    )
     grid.set_axis_labels(X_LABELS.get(x, x), "HV (study box, 2-D)")
     grid.set_titles("{row_name} · {col_name}")
     return grid.figure
 
 
 # ---- length vs energy (the paper's Fig. 2) ------------------------------------------------------
+
 
 def correlation_figure(F, title: str):
     """``F``: (n, 3) length, energy, risk of every solution found on one instance."""
@@ -118,6 +147,7 @@ def correlation_figure(F, title: str):
 
 # ---- one planned path over the obstacles (the paper's Fig. 3) -----------------------------------
 
+
 def path_figure(instance, cells, levels, title: str, corridor: int = 3, level_m: float = 5.0):
     """The path in 3-D over the obstacles within ``corridor`` cells of it, and its altitude
     profile against each visited cell's lowest and highest allowed altitude."""
@@ -131,21 +161,37 @@ def path_figure(instance, cells, levels, title: str, corridor: int = 3, level_m:
     r_near, c_near = instance.row_col(near)
     heights = level_m * instance.obstacle[near].astype(float)
     blocked = heights > 0
-    ax3.bar3d(c_near[blocked] - 0.5, r_near[blocked] - 0.5, np.zeros(blocked.sum()), 0.9, 0.9,
-              heights[blocked], color="0.7", alpha=0.2, shade=True, edgecolor="none")
+    ax3.bar3d(
+        c_near[blocked] - 0.5,
+        r_near[blocked] - 0.5,
+        np.zeros(blocked.sum()),
+        0.9,
+        0.9,
+        heights[blocked],
+        color="0.7",
+        alpha=0.2,
+        shade=True,
+        edgecolor="none",
+    )
     ax3.plot(cols, rows, altitude, "-o", color="tab:blue", ms=2, lw=2.5, label="path", zorder=10)
-    ax3.scatter([cols[0], cols[-1]], [rows[0], rows[-1]], [altitude[0], altitude[-1]],
-                color=["tab:green", "tab:red"], s=30)
+    ax3.scatter(
+        [cols[0], cols[-1]], [rows[0], rows[-1]], [altitude[0], altitude[-1]], color=["tab:green", "tab:red"], s=30
+    )
     ax3.set_xlabel("column")
     ax3.set_ylabel("row")
     ax3.set_zlabel("altitude (m)")
     ax3.set_title(f"obstacles within {corridor} cells of the path")
     ax = fig.add_subplot(1, 2, 2)
     steps = np.arange(len(cells))
-    ax.step(steps, level_m * (instance.obstacle[cells] + 1), where="mid", ls="--", color="0.4",
-            label="lowest allowed (obstacle top)")
-    ax.step(steps, level_m * (instance.ceiling[cells] + 1), where="mid", ls=":", color="0.6",
-            label="highest allowed")
+    ax.step(
+        steps,
+        level_m * (instance.obstacle[cells] + 1),
+        where="mid",
+        ls="--",
+        color="0.4",
+        label="lowest allowed (obstacle top)",
+    )
+    ax.step(steps, level_m * (instance.ceiling[cells] + 1), where="mid", ls=":", color="0.6", label="highest allowed")
     ax.plot(steps, altitude, "-o", color="tab:blue", lw=1.5, ms=3, label="path altitude (on arrival)")
     ax.set_xlabel("step")
     ax.set_ylabel("altitude (m)")
@@ -159,7 +205,7 @@ def _corridor_cells(instance, rows, cols, radius: int) -> np.ndarray:
     n_rows, n_cols = instance.shape
     mask = np.zeros((n_rows, n_cols), dtype=bool)
     for r, c in zip(rows, cols):
-        mask[max(0, r - radius):r + radius + 1, max(0, c - radius):c + radius + 1] = True
+        mask[max(0, r - radius) : r + radius + 1, max(0, c - radius) : c + radius + 1] = True
     rr, cc = np.nonzero(mask)
     cells = instance.cell(rr, cc)
     return cells[~instance.unused[cells]]

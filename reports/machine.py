@@ -38,6 +38,11 @@ def _version(name: str) -> str:
 
 
 def machine_info() -> dict:
-    return {"platform": platform.platform(), "cpu": _cpu_model(), "cores": os.cpu_count(),
-            "memory_gib": _memory_gib(), "python": platform.python_version(),
-            "packages": {name: _version(name) for name in PACKAGES}}
+    return {
+        "platform": platform.platform(),
+        "cpu": _cpu_model(),
+        "cores": os.cpu_count(),
+        "memory_gib": _memory_gib(),
+        "python": platform.python_version(),
+        "packages": {name: _version(name) for name in PACKAGES},
+    }

@@ -24,9 +24,9 @@ TIE = 1e-9  # percentages this close to a row's best share the win
 
 @dataclass(frozen=True)
 class PaperTable:
-    labels: list[str]                  # T1-1 ... T5-4
-    columns: list[tuple[str, str]]     # (algorithm, variant), as in the file's header
-    percent: np.ndarray                # (rows, columns)
+    labels: list[str]  # T1-1 ... T5-4
+    columns: list[tuple[str, str]]  # (algorithm, variant), as in the file's header
+    percent: np.ndarray  # (rows, columns)
 
 
 def read_paper_table(path=PAPER_TABLE) -> PaperTable:
@@ -45,10 +45,11 @@ def read_paper_table(path=PAPER_TABLE) -> PaperTable:
 @dataclass(frozen=True)
 class Side:
     """One side (ours or the paper's) of the comparison, on the shared rows and columns."""
-    percent: np.ndarray                        # (rows, columns)
+
+    percent: np.ndarray  # (rows, columns)
     winners: dict[str, list[tuple[str, ...]]]  # variant -> per row, the best algorithms of that variant
-    tuned_beats_default: int                   # (row, algorithm) pairs where tuned > default
-    pairs: int                                 # (row, algorithm) pairs compared
+    tuned_beats_default: int  # (row, algorithm) pairs where tuned > default
+    pairs: int  # (row, algorithm) pairs compared
 
     @property
     def spread(self) -> tuple[float, float]:
@@ -74,12 +75,15 @@ def compare(ours: TableI, paper: PaperTable) -> Comparison:
     rows = [(i, row) for i, row in enumerate(ours.rows) if row.label in index and not row.generated]
     our_cols = [ours.columns.index(c) for c in shared_columns]
     paper_cols = [paper.columns.index(c) for c in shared_columns]
-    ours_percent = _of_best(ours.median_hv[np.ix_([i for i, _ in rows], our_cols)]) if rows \
-        else np.zeros((0, len(our_cols)))
-    paper_percent = paper.percent[np.ix_([index[r.label] for _, r in rows], paper_cols)] if rows \
-        else np.zeros((0, len(paper_cols)))
-    return Comparison([r for _, r in rows], shared_columns, _side(ours_percent, shared_columns),
-                      _side(paper_percent, shared_columns))
+    ours_percent = (
+        _of_best(ours.median_hv[np.ix_([i for i, _ in rows], our_cols)]) if rows else np.zeros((0, len(our_cols)))
+    )
+    paper_percent = (
+        paper.percent[np.ix_([index[r.label] for _, r in rows], paper_cols)] if rows else np.zeros((0, len(paper_cols)))
+    )
+    return Comparison(
+        [r for _, r in rows], shared_columns, _side(ours_percent, shared_columns), _side(paper_percent, shared_columns)
+    )
 
 
 def _of_best(medians: np.ndarray) -> np.ndarray:
@@ -116,6 +120,7 @@ def _best(algorithms: list[str], values: np.ndarray) -> tuple[str, ...]:
 
 # ---- formatting -----------------------------------------------------------------------------
 
+
 def _percent(value: float) -> str:
     return "—" if not np.isfinite(value) else f"{value:.2f}"
 
@@ -132,21 +137,29 @@ def _summary_lines(c: Comparison) -> list[str]:
     out = []
     for name, side in (("ours", c.ours), ("paper", c.paper)):
         low, high = side.spread
-        out.append(f"{name}: tuned beats default in {side.tuned_beats_default} of {side.pairs} "
-                   f"(instance, algorithm) pairs; values from {_percent(low)} % to {_percent(high)} %")
+        out.append(
+            f"{name}: tuned beats default in {side.tuned_beats_default} of {side.pairs} "
+            f"(instance, algorithm) pairs; values from {_percent(low)} % to {_percent(high)} %"
+        )
     for variant in VARIANTS:
-        out.append(f"winner among the {variant} variants: the same as the paper's on "
-                   f"{c.winners_agree(variant)} of {len(c.rows)} instances")
+        out.append(
+            f"winner among the {variant} variants: the same as the paper's on "
+            f"{c.winners_agree(variant)} of {len(c.rows)} instances"
+        )
     return out
 
 
 def comparison_markdown(c: Comparison) -> str:
-    head = ["Dataset"] + [f"{ALGORITHM_LABELS.get(a, a)} ({v})" for a, v in c.columns] \
+    head = (
+        ["Dataset"]
+        + [f"{ALGORITHM_LABELS.get(a, a)} ({v})" for a, v in c.columns]
         + [f"best {v}: ours \\| paper" for v in VARIANTS]
+    )
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" + "---:|" * len(c.columns) + "---|" * len(VARIANTS)]
     for i, row in enumerate(c.rows):
-        cells = [f"{_percent(c.ours.percent[i, j])} \\| {_percent(c.paper.percent[i, j])}"
-                 for j in range(len(c.columns))]
+        cells = [
+            f"{_percent(c.ours.percent[i, j])} \\| {_percent(c.paper.percent[i, j])}" for j in range(len(c.columns))
+        ]
         winners = [f"{_names(c.ours.winners[v][i])} \\| {_names(c.paper.winners[v][i])}" for v in VARIANTS]
         lines.append("| " + " | ".join([_label(row)] + cells + winners) + " |")
     return "\n".join(lines) + "\n\n" + "\n".join(f"- {line}" for line in _summary_lines(c)) + "\n"
@@ -154,20 +167,29 @@ def comparison_markdown(c: Comparison) -> str:
 
 def comparison_latex(c: Comparison) -> str:
     spec = "l " + "r " * len(c.columns) + "l " * len(VARIANTS)
-    out = [r"\begin{tabular}{" + spec.strip() + "}", r"\hline",
-           "Dataset & " + " & ".join(f"{ALGORITHM_LABELS.get(a, a)} ({v})" for a, v in c.columns)
-           + " & " + " & ".join(f"best {v}" for v in VARIANTS) + r" \\",
-           r"\hline"]
+    out = [
+        r"\begin{tabular}{" + spec.strip() + "}",
+        r"\hline",
+        "Dataset & "
+        + " & ".join(f"{ALGORITHM_LABELS.get(a, a)} ({v})" for a, v in c.columns)
+        + " & "
+        + " & ".join(f"best {v}" for v in VARIANTS)
+        + r" \\",
+        r"\hline",
+    ]
     previous = None
     for i, row in enumerate(c.rows):
         if previous is not None and row.group != previous:
             out.append(r"\hline")
         previous = row.group
         label = row.label + (r"$^\dagger$" if row.generated else r"$^\ddagger$" if row.reconstructed else "")
-        cells = [f"{_percent(c.ours.percent[i, j])} | {_percent(c.paper.percent[i, j])}".replace("—", "--")
-                 for j in range(len(c.columns))]
-        winners = [f"{_names(c.ours.winners[v][i])} | {_names(c.paper.winners[v][i])}".replace("—", "--")
-                   for v in VARIANTS]
+        cells = [
+            f"{_percent(c.ours.percent[i, j])} | {_percent(c.paper.percent[i, j])}".replace("—", "--")
+            for j in range(len(c.columns))
+        ]
+        winners = [
+            f"{_names(c.ours.winners[v][i])} | {_names(c.paper.winners[v][i])}".replace("—", "--") for v in VARIANTS
+        ]
         out.append(" & ".join([label] + cells + winners) + r" \\")
     out += [r"\hline", r"\end{tabular}"]
     out += ["% " + line.replace("%", r"\%") for line in _summary_lines(c)]
@@ -177,14 +199,36 @@ def comparison_latex(c: Comparison) -> str:
 def comparison_csv(c: Comparison) -> str:
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
-    writer.writerow(["instance", "label", "generated", "reconstructed", "algorithm", "variant",
-                     "ours_percent", "paper_percent", "ours_best_of_variant", "paper_best_of_variant"])
+    writer.writerow(
+        [
+            "instance",
+            "label",
+            "generated",
+            "reconstructed",
+            "algorithm",
+            "variant",
+            "ours_percent",
+            "paper_percent",
+            "ours_best_of_variant",
+            "paper_best_of_variant",
+        ]
+    )
     for i, row in enumerate(c.rows):
         for j, (algorithm, variant) in enumerate(c.columns):
-            writer.writerow([row.instance, row.label, int(row.generated), int(row.reconstructed), algorithm,
-                             variant, _csv(c.ours.percent[i, j]), _csv(c.paper.percent[i, j]),
-                             int(algorithm in c.ours.winners[variant][i]),
-                             int(algorithm in c.paper.winners[variant][i])])
+            writer.writerow(
+                [
+                    row.instance,
+                    row.label,
+                    int(row.generated),
+                    int(row.reconstructed),
+                    algorithm,
+                    variant,
+                    _csv(c.ours.percent[i, j]),
+                    _csv(c.paper.percent[i, j]),
+                    int(algorithm in c.ours.winners[variant][i]),
+                    int(algorithm in c.paper.winners[variant][i]),
+                ]
+            )
     return buffer.getvalue()
 
 

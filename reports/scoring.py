@@ -25,6 +25,7 @@ from flyover.solvers.indicators import (
 
 # ---- study box ----------------------------------------------------------------------------------
 
+
 def study_box(ideal, fronts) -> Box:
     """``fronts``: every final front compared on the instance, and the reference front."""
     stacked = np.vstack([as_points(F, 3) for F in fronts] + [np.asarray(ideal, float).reshape(1, 3)])
@@ -59,6 +60,7 @@ def convergence(checkpoints, box: Box, grid) -> np.ndarray:
 
 
 # ---- exact box ----------------------------------------------------------------------------------
+
 
 def exact_box(ideal, payoff_nadir, reference_F, exact: bool) -> Box:
     nadir = as_points(reference_F, 3).max(axis=0) if exact and len(as_points(reference_F, 3)) else payoff_nadir

@@ -26,9 +26,9 @@ class Summary:
 @dataclass(frozen=True)
 class Comparison:
     statistic: float  # Wilcoxon rank-sum z of tuned against default (positive: tuned larger)
-    p: float          # two-sided p-value
-    p_holm: float     # Holm-adjusted within its family (set by ``compare_all``)
-    verdict: str      # "tuned", "default" (the significantly better one) or "none"
+    p: float  # two-sided p-value
+    p_holm: float  # Holm-adjusted within its family (set by ``compare_all``)
+    verdict: str  # "tuned", "default" (the significantly better one) or "none"
 
 
 def summary(values) -> Summary:

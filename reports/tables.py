@@ -24,22 +24,23 @@ BLOCK_LABELS = {"tuned": "Algorithms + tuning", "default": "Algorithms (default)
 
 @dataclass(frozen=True)
 class InstanceRow:
-    instance: str      # file name, e.g. TestCase1_1
-    label: str         # the paper's label, e.g. T1-1
-    group: str         # test case, e.g. T1 (rules between groups)
+    instance: str  # file name, e.g. TestCase1_1
+    label: str  # the paper's label, e.g. T1-1
+    group: str  # test case, e.g. T1 (rules between groups)
     generated: bool
-    reconstructed: bool = False   # rebuilt from the dataset's stream, the file was never published
+    reconstructed: bool = False  # rebuilt from the dataset's stream, the file was never published
 
 
 # ---- Table I ------------------------------------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class TableI:
     rows: list[InstanceRow]
-    columns: list[tuple[str, str]]   # (algorithm, variant), tuned block first as in the paper
-    percent: np.ndarray              # (rows, columns): median HV as % of the row's best median
-    median_hv: np.ndarray            # (rows, columns): the medians themselves
-    runs: np.ndarray                 # (rows, columns): seeds that finished
+    columns: list[tuple[str, str]]  # (algorithm, variant), tuned block first as in the paper
+    percent: np.ndarray  # (rows, columns): median HV as % of the row's best median
+    median_hv: np.ndarray  # (rows, columns): the medians themselves
+    runs: np.ndarray  # (rows, columns): seeds that finished
 
 
 def table_one(rows: list[InstanceRow], algorithms, hv: dict, variants=VARIANTS) -> TableI:
@@ -74,12 +75,17 @@ def table_one_markdown(table: TableI) -> str:
 def table_one_latex(table: TableI) -> str:
     blocks = list(dict.fromkeys(v for _, v in table.columns))
     spec = "c " * (1 + len(table.columns))
-    out = [r"\begin{tabular}{" + spec.strip() + "}", r"\hline",
-           "".join(rf"& \multicolumn{{{sum(v == b for _, v in table.columns)}}}{{c}}{{{_block_label(b)}}} "
-                   for b in blocks) + r"\\",
-           rf"\cline{{2-{1 + len(table.columns)}}}",
-           "Dataset & " + " & ".join(ALGORITHM_LABELS[a] for a, _ in table.columns) + r" \\",
-           r"\hline"]
+    out = [
+        r"\begin{tabular}{" + spec.strip() + "}",
+        r"\hline",
+        "".join(
+            rf"& \multicolumn{{{sum(v == b for _, v in table.columns)}}}{{c}}{{{_block_label(b)}}} " for b in blocks
+        )
+        + r"\\",
+        rf"\cline{{2-{1 + len(table.columns)}}}",
+        "Dataset & " + " & ".join(ALGORITHM_LABELS[a] for a, _ in table.columns) + r" \\",
+        r"\hline",
+    ]
     previous = None
     for row, values in zip(table.rows, table.percent):
         if previous is not None and row.group != previous:
@@ -102,34 +108,63 @@ def _block_label(variant: str) -> str:
 def table_one_csv(table: TableI) -> str:
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
-    writer.writerow(["instance", "label", "generated", "algorithm", "variant", "hv_percent_of_best",
-                     "median_hv", "runs", "reconstructed"])
+    writer.writerow(
+        [
+            "instance",
+            "label",
+            "generated",
+            "algorithm",
+            "variant",
+            "hv_percent_of_best",
+            "median_hv",
+            "runs",
+            "reconstructed",
+        ]
+    )
     for i, row in enumerate(table.rows):
         for j, (algorithm, variant) in enumerate(table.columns):
-            writer.writerow([row.instance, row.label, int(row.generated), algorithm, variant,
-                             _csv_number(table.percent[i, j]), _csv_number(table.median_hv[i, j]),
-                             table.runs[i, j], int(row.reconstructed)])
+            writer.writerow(
+                [
+                    row.instance,
+                    row.label,
+                    int(row.generated),
+                    algorithm,
+                    variant,
+                    _csv_number(table.percent[i, j]),
+                    _csv_number(table.median_hv[i, j]),
+                    table.runs[i, j],
+                    int(row.reconstructed),
+                ]
+            )
     return buffer.getvalue()
 
 
 # ---- Table II -----------------------------------------------------------------------------------
+
 
 @dataclass(frozen=True)
 class TableIIRow:
     row: InstanceRow
     algorithm: str
     exact_reference: bool
-    hv_percent: dict[str, Summary]     # variant -> HV as % of the reference front's HV
-    igd_plus: dict[str, Summary]       # variant -> IGD+ to the reference front
-    hv_test: Comparison                # tuned vs default on HV %, Holm over the table
-    igd_test: Comparison               # tuned vs default on IGD+ (smaller is better)
-    reference_eps: float | None = None   # the reference is a (1 + eps)-approximate front ...
+    hv_percent: dict[str, Summary]  # variant -> HV as % of the reference front's HV
+    igd_plus: dict[str, Summary]  # variant -> IGD+ to the reference front
+    hv_test: Comparison  # tuned vs default on HV %, Holm over the table
+    igd_test: Comparison  # tuned vs default on IGD+ (smaller is better)
+    reference_eps: float | None = None  # the reference is a (1 + eps)-approximate front ...
     hv_true_factor: float | None = None  # ... and a true HV % lies within [factor * HV %, HV %]
-    operators: str = "paper"             # the operator set of the row's two variants
+    operators: str = "paper"  # the operator set of the row's two variants
 
 
-def table_two(rows: list[InstanceRow], algorithms, hv_percent: dict, igd_plus: dict,
-              exact: dict, approximate: dict | None = None, operator_sets=("paper",)) -> list[TableIIRow]:
+def table_two(
+    rows: list[InstanceRow],
+    algorithms,
+    hv_percent: dict,
+    igd_plus: dict,
+    exact: dict,
+    approximate: dict | None = None,
+    operator_sets=("paper",),
+) -> list[TableIIRow]:
     """``hv_percent[instance][(algorithm, variant)]`` and ``igd_plus[...]`` per seed (exact box,
     three objectives); ``exact[instance]`` says whether the reference front is exact;
     ``approximate[instance]`` = (eps, factor) for a (1 + eps)-approximate one (see
@@ -140,19 +175,26 @@ def table_two(rows: list[InstanceRow], algorithms, hv_percent: dict, igd_plus: d
 
     def samples(values, row, algorithm, operators):
         by = values.get(row.instance, {})
-        return tuple(by.get((algorithm, variant_names.variant(operators, kind)), [])
-                     for kind in variant_names.KINDS)
+        return tuple(by.get((algorithm, variant_names.variant(operators, kind)), []) for kind in variant_names.KINDS)
 
     hv_tests = compare_all([samples(hv_percent, *k) for k in keys], larger_is_better=True)
     igd_tests = compare_all([samples(igd_plus, *k) for k in keys], larger_is_better=False)
     out = []
     for (row, algorithm, operators), hv_test, igd_test in zip(keys, hv_tests, igd_tests):
         hv_runs, igd_runs = samples(hv_percent, row, algorithm, operators), samples(igd_plus, row, algorithm, operators)
-        out.append(TableIIRow(
-            row, algorithm, bool(exact.get(row.instance, False)),
-            {kind: summary(hv) for kind, hv in zip(variant_names.KINDS, hv_runs)},
-            {kind: summary(igd) for kind, igd in zip(variant_names.KINDS, igd_runs)}, hv_test, igd_test,
-            *approximate.get(row.instance, (None, None)), operators))
+        out.append(
+            TableIIRow(
+                row,
+                algorithm,
+                bool(exact.get(row.instance, False)),
+                {kind: summary(hv) for kind, hv in zip(variant_names.KINDS, hv_runs)},
+                {kind: summary(igd) for kind, igd in zip(variant_names.KINDS, igd_runs)},
+                hv_test,
+                igd_test,
+                *approximate.get(row.instance, (None, None)),
+                operators,
+            )
+        )
     return out
 
 
@@ -166,8 +208,19 @@ def _p(value: float) -> str:
     return "—" if not np.isfinite(value) else (f"{value:.3f}" if value >= 0.001 else "<0.001")
 
 
-TABLE_TWO_HEAD = ["Dataset", "Reference", "Algorithm", "Operators", "HV % tuned", "HV % default",
-                  "IGD+ tuned", "IGD+ default", "p (HV, Holm)", "p (IGD+, Holm)", "Better"]
+TABLE_TWO_HEAD = [
+    "Dataset",
+    "Reference",
+    "Algorithm",
+    "Operators",
+    "HV % tuned",
+    "HV % default",
+    "IGD+ tuned",
+    "IGD+ default",
+    "p (HV, Holm)",
+    "p (IGD+, Holm)",
+    "Better",
+]
 
 
 def _reference_kind(r: TableIIRow) -> str:
@@ -188,11 +241,19 @@ def _hv_cell(r: TableIIRow, variant: str) -> str:
 def _table_two_cells(r: TableIIRow) -> list[str]:
     verdicts = {r.hv_test.verdict, r.igd_test.verdict} - {"none"}
     better = "/".join(sorted(verdicts)) if verdicts else "no difference"
-    return [_label(r.row), _reference_kind(r),
-            ALGORITHM_LABELS[r.algorithm], r.operators,
-            _hv_cell(r, "tuned"), _hv_cell(r, "default"),
-            _iqr(r.igd_plus["tuned"], 3), _iqr(r.igd_plus["default"], 3),
-            _p(r.hv_test.p_holm), _p(r.igd_test.p_holm), better]
+    return [
+        _label(r.row),
+        _reference_kind(r),
+        ALGORITHM_LABELS[r.algorithm],
+        r.operators,
+        _hv_cell(r, "tuned"),
+        _hv_cell(r, "default"),
+        _iqr(r.igd_plus["tuned"], 3),
+        _iqr(r.igd_plus["default"], 3),
+        _p(r.hv_test.p_holm),
+        _p(r.igd_test.p_holm),
+        better,
+    ]
 
 
 def table_two_markdown(rows: list[TableIIRow]) -> str:
@@ -202,8 +263,12 @@ def table_two_markdown(rows: list[TableIIRow]) -> str:
 
 
 def table_two_latex(rows: list[TableIIRow]) -> str:
-    out = [r"\begin{tabular}{l l l l r r r r r r l}", r"\hline",
-           " & ".join(TABLE_TWO_HEAD).replace("%", r"\%") + r" \\", r"\hline"]
+    out = [
+        r"\begin{tabular}{l l l l r r r r r r l}",
+        r"\hline",
+        " & ".join(TABLE_TWO_HEAD).replace("%", r"\%") + r" \\",
+        r"\hline",
+    ]
     previous = None
     for r in rows:
         if previous is not None and r.row.group != previous:
@@ -218,26 +283,52 @@ def table_two_latex(rows: list[TableIIRow]) -> str:
 def table_two_csv(rows: list[TableIIRow]) -> str:
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
-    writer.writerow(["instance", "label", "exact_reference", "algorithm", "variant",
-                     "hv_percent_median", "hv_percent_q25", "hv_percent_q75",
-                     "igd_plus_median", "igd_plus_q25", "igd_plus_q75", "runs",
-                     "hv_p", "hv_p_holm", "igd_plus_p", "igd_plus_p_holm", "better",
-                     "reference_eps", "hv_true_factor"])
+    writer.writerow(
+        [
+            "instance",
+            "label",
+            "exact_reference",
+            "algorithm",
+            "variant",
+            "hv_percent_median",
+            "hv_percent_q25",
+            "hv_percent_q75",
+            "igd_plus_median",
+            "igd_plus_q25",
+            "igd_plus_q75",
+            "runs",
+            "hv_p",
+            "hv_p_holm",
+            "igd_plus_p",
+            "igd_plus_p_holm",
+            "better",
+            "reference_eps",
+            "hv_true_factor",
+        ]
+    )
     for r in rows:
         for kind in variant_names.KINDS:
             hv, igd = r.hv_percent[kind], r.igd_plus[kind]
             verdicts = {r.hv_test.verdict, r.igd_test.verdict} - {"none"}
-            writer.writerow([r.row.instance, r.row.label, int(r.exact_reference), r.algorithm,
-                             variant_names.variant(r.operators, kind),
-                             *map(_csv_number, (hv.median, hv.q25, hv.q75, igd.median, igd.q25, igd.q75)),
-                             hv.n, *map(_csv_number, (r.hv_test.p, r.hv_test.p_holm,
-                                                      r.igd_test.p, r.igd_test.p_holm)),
-                             "/".join(sorted(verdicts)) or "none",
-                             *("" if v is None else _csv_number(v) for v in (r.reference_eps, r.hv_true_factor))])
+            writer.writerow(
+                [
+                    r.row.instance,
+                    r.row.label,
+                    int(r.exact_reference),
+                    r.algorithm,
+                    variant_names.variant(r.operators, kind),
+                    *map(_csv_number, (hv.median, hv.q25, hv.q75, igd.median, igd.q25, igd.q75)),
+                    hv.n,
+                    *map(_csv_number, (r.hv_test.p, r.hv_test.p_holm, r.igd_test.p, r.igd_test.p_holm)),
+                    "/".join(sorted(verdicts)) or "none",
+                    *("" if v is None else _csv_number(v) for v in (r.reference_eps, r.hv_true_factor)),
+                ]
+            )
     return buffer.getvalue()
 
 
 # ---- formatting helpers -------------------------------------------------------------------------
+
 
 def _label(row: InstanceRow) -> str:
     return row.label + ("†" if row.generated else "‡" if row.reconstructed else "")

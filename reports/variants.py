@@ -10,8 +10,12 @@ from __future__ import annotations
 
 PAPER = "paper"
 KINDS = ("tuned", "default")
-LABELS = {"tuned": "tuned", "default": "default", "flyover_tuned": "flyover, tuned",
-          "flyover_default": "flyover, default"}
+LABELS = {
+    "tuned": "tuned",
+    "default": "default",
+    "flyover_tuned": "flyover, tuned",
+    "flyover_default": "flyover, default",
+}
 
 
 def variant(operators: str, kind: str) -> str:

@@ -7,10 +7,12 @@ import json
 
 def register(subparsers):
     cmd = subparsers.add_parser(
-        "evaluate", help="check paths against the model and compute their objectives",
+        "evaluate",
+        help="check paths against the model and compute their objectives",
         description="Print, per path, {feasible, violations, length, energy, risk} as JSON. "
-                    'The path file holds one path {"cells": [[row, col], ...], "levels": [...]} '
-                    '(1-based) or a front {"solutions": [path, ...]}.')
+        'The path file holds one path {"cells": [[row, col], ...], "levels": [...]} '
+        '(1-based) or a front {"solutions": [path, ...]}.',
+    )
     cmd.add_argument("--instance", required=True, help="instance .mat file")
     cmd.add_argument("--path", required=True, help="path or front JSON file")
     cmd.set_defaults(run=run_evaluate)
@@ -29,8 +31,12 @@ def evaluate_report(instance, parsed) -> list[dict]:
         if path is not None:
             record["violations"] += violations(instance, path)
             record["feasible"] = not record["violations"]
-        costable = (path is not None and len(path) >= 2 and len(path.cells) == len(path.levels)
-                    and np.all((path.levels >= 0) & (path.levels < instance.n_levels)))
+        costable = (
+            path is not None
+            and len(path) >= 2
+            and len(path.cells) == len(path.levels)
+            and np.all((path.levels >= 0) & (path.levels < instance.n_levels))
+        )
         values = objectives.evaluate(path) if costable else [None] * 3
         record.update({name: None if v is None else float(v) for name, v in zip(OBJECTIVES, values)})
         out.append(record)

@@ -7,9 +7,8 @@ Reference point 1.1 in every normalised coordinate; points that do not dominate 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import weakref
+from dataclasses import dataclass
 
 import moocore
 import numpy as np
@@ -104,6 +103,7 @@ def box_for(instance, reference_front=None) -> Box:
 
 
 # -- indicators (normalised space) ----------------------------------------------------------
+
 
 def hypervolume_normalised(Fn) -> float:
     Fn = as_points(Fn, _columns(Fn))

@@ -66,8 +66,9 @@ class Objectives:
         climb = self.altitude[k_to] - self.altitude[k_from]
         out = np.empty((len(climb), 3))
         out[:, 0] = np.sqrt(horizontal_sq + climb * climb)
-        out[:, 1] = (self.power[k_from, k_to] * out[:, 0] / const.speed_mps
-                     + const.mass_kg * const.g * np.maximum(climb, 0.0))
+        out[:, 1] = self.power[k_from, k_to] * out[:, 0] / const.speed_mps + const.mass_kg * const.g * np.maximum(
+            climb, 0.0
+        )
         out[:, 2] = self.risk_span(c_from, k_from, k_to)
         return out
 
@@ -79,10 +80,14 @@ class Objectives:
         # (about 1.6x slower on 250 x 250 grids); each path's sum is unchanged, bit for bit
         cuts = np.searchsorted(offsets, np.arange(CHUNK_CELLS, len(cells), CHUNK_CELLS))
         bounds = np.unique(np.concatenate([[0], np.clip(cuts, 1, len(offsets) - 1), [len(offsets) - 1]]))
-        return np.concatenate([
-            self._evaluate_batch(cells[offsets[a]:offsets[b]], levels[offsets[a]:offsets[b]],
-                                 offsets[a:b + 1] - offsets[a])
-            for a, b in zip(bounds[:-1], bounds[1:])])
+        return np.concatenate(
+            [
+                self._evaluate_batch(
+                    cells[offsets[a] : offsets[b]], levels[offsets[a] : offsets[b]], offsets[a : b + 1] - offsets[a]
+                )
+                for a, b in zip(bounds[:-1], bounds[1:])
+            ]
+        )
 
     def _evaluate_batch(self, cells, levels, offsets) -> np.ndarray:
         n_paths = len(offsets) - 1
@@ -101,6 +106,7 @@ class Objectives:
 
 
 # -- feasibility ----------------------------------------------------------------------------
+
 
 def violations(instance: Instance, path: FlightPath) -> list[str]:
     """Every way the path breaks SPEC §2, as readable sentences with 1-based numbers."""
@@ -145,5 +151,6 @@ def _move_violations(instance: Instance, cells: np.ndarray, rc) -> list[str]:
     allowed = np.zeros(len(d_row), dtype=bool)
     for move in MOVES:
         allowed |= (d_row == move[0]) & (d_col == move[1])
-    return [f"step {t}: {rc(cells[t])} -> {rc(cells[t + 1])} is not one of the 5 moves"
-            for t in np.flatnonzero(~allowed)]
+    return [
+        f"step {t}: {rc(cells[t])} -> {rc(cells[t + 1])} is not one of the 5 moves" for t in np.flatnonzero(~allowed)
+    ]

@@ -33,8 +33,7 @@ def vectors(name: str) -> dict:
     return json.loads(path.read_text())
 
 
-def tiny_instance(seed: int, rows: int = 4, cols: int = 4, levels: int = 4,
-                  obstacle_share: float = 0.4) -> Instance:
+def tiny_instance(seed: int, rows: int = 4, cols: int = 4, levels: int = 4, obstacle_share: float = 0.4) -> Instance:
     """A small random instance for brute-force checks: start in the first column, goal in the last."""
     rng = np.random.default_rng(seed)
     n = rows * cols
@@ -44,11 +43,18 @@ def tiny_instance(seed: int, rows: int = 4, cols: int = 4, levels: int = 4,
         start = (int(rng.integers(rows)), 0)
         goal = (int(rng.integers(rows)), cols - 1)
         try:
-            return Instance(name=f"tiny{seed}", shape=(rows, cols), obstacle=obstacle, ceiling=ceiling,
-                            risk=rng.random((n, levels)),
-                            rho=air_density_ratio(DEFAULT.altitudes(levels)),
-                            start=start, goal=goal, start_level=0,
-                            unused=unused_columns((rows, cols), start, goal))
+            return Instance(
+                name=f"tiny{seed}",
+                shape=(rows, cols),
+                obstacle=obstacle,
+                ceiling=ceiling,
+                risk=rng.random((n, levels)),
+                rho=air_density_ratio(DEFAULT.altitudes(levels)),
+                start=start,
+                goal=goal,
+                start_level=0,
+                unused=unused_columns((rows, cols), start, goal),
+            )
         except Exception:  # unreachable goal: draw again
             seed += 1000
             rng = np.random.default_rng(seed)

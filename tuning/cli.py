@@ -12,12 +12,14 @@ from flyover.io import FolderInUse
 
 def register(subparsers):
     cmd = subparsers.add_parser(
-        "tune", help="tune population size, CR, MP and mu with SMAC3 under a budget of target runs",
+        "tune",
+        help="tune population size, CR, MP and mu with SMAC3 under a budget of target runs",
         description="Automatic configuration (SMAC3, MAC-style): HV, IGD+ and the number of "
-                    "non-dominated points as separate objectives (ParEGO), racing over training "
-                    "instances and tuning seeds; writes the Pareto set of configurations and the "
-                    "incumbent picked from it. Rerun with the same --run-dir to continue an "
-                    "interrupted tuning.")
+        "non-dominated points as separate objectives (ParEGO), racing over training "
+        "instances and tuning seeds; writes the Pareto set of configurations and the "
+        "incumbent picked from it. Rerun with the same --run-dir to continue an "
+        "interrupted tuning.",
+    )
     cmd.add_argument("--algorithm", required=True, help="nsga2|nsga3|spea2")
     cmd.add_argument("--instances", required=True, nargs="+", metavar="FILE", help="training instance .mat files")
     cmd.add_argument("--trials", type=int, default=100, help="budget in target runs (default 100)")
@@ -28,17 +30,29 @@ def register(subparsers):
     cmd.add_argument("--walltime", type=float, help="wall-clock budget in seconds (besides --trials)")
     cmd.add_argument("--seeds", type=int, default=5, help="tuning seeds per instance (default 5)")
     cmd.add_argument("--mode", default="three", help="three|weighted (default three)")
-    cmd.add_argument("--operators", default="paper",
-                     help="paper: tune pop, CR, MP and mu of the paper's operators (default); flyover: also "
-                          "choose the operator components and their parameters")
+    cmd.add_argument(
+        "--operators",
+        default="paper",
+        help="paper: tune pop, CR, MP and mu of the paper's operators (default); flyover: also "
+        "choose the operator components and their parameters",
+    )
     cmd.add_argument("--per", default="test_case", help="test_case|instance: the protocol, stated in the output")
-    cmd.add_argument("--references", nargs="*", default=[], metavar="FRONT",
-                     help="front files of the exact solvers; an exact tri-objective front is the IGD+ reference")
-    cmd.add_argument("--params", help="params.yaml whose tuning.ranges bound the space "
-                                      "(default ./params.yaml if present, else pop 20-300, CR 0.5-1, MP 0-1, mu 0-0.5)")
+    cmd.add_argument(
+        "--references",
+        nargs="*",
+        default=[],
+        metavar="FRONT",
+        help="front files of the exact solvers; an exact tri-objective front is the IGD+ reference",
+    )
+    cmd.add_argument(
+        "--params",
+        help="params.yaml whose tuning.ranges bound the space "
+        "(default ./params.yaml if present, else pop 20-300, CR 0.5-1, MP 0-1, mu 0-0.5)",
+    )
     cmd.add_argument("--run-dir", help="SMAC3 run folder, journal and seen fronts (default: OUT without .json + .run)")
-    cmd.add_argument("--seen-fronts", metavar="DIR",
-                     help="folder of seen-front unions, a report only (default RUN_DIR/seen-fronts)")
+    cmd.add_argument(
+        "--seen-fronts", metavar="DIR", help="folder of seen-front unions, a report only (default RUN_DIR/seen-fronts)"
+    )
     cmd.add_argument("--smac-seed", type=int, default=0, help="SMAC3's own seed (default 0)")
     cmd.add_argument("--quiet", action="store_true", help="no progress display")
     cmd.add_argument("--verbose", action="store_true", help="SMAC3's log on stderr")
@@ -63,14 +77,24 @@ def run_tune(args) -> int:
         raise InputError("--dask-scheduler needs an address such as tcp://127.0.0.1:8786")
     out = Path(args.out)
     settings = TuningSettings(
-        algorithm=args.algorithm, instances=tuple(str(Path(p).resolve()) for p in args.instances),
-        evaluations=args.evaluations, run_dir=str(Path(args.run_dir or out.with_suffix("").as_posix() + ".run").resolve()),
-        trials=args.trials, objectives=objectives, seeds=tuple(tuning_seeds(args.seeds)),
-        mode=args.mode, ranges=read_ranges(args.params), per=args.per, walltime=args.walltime,
+        algorithm=args.algorithm,
+        instances=tuple(str(Path(p).resolve()) for p in args.instances),
+        evaluations=args.evaluations,
+        run_dir=str(Path(args.run_dir or out.with_suffix("").as_posix() + ".run").resolve()),
+        trials=args.trials,
+        objectives=objectives,
+        seeds=tuple(tuning_seeds(args.seeds)),
+        mode=args.mode,
+        ranges=read_ranges(args.params),
+        per=args.per,
+        walltime=args.walltime,
         references=tuple(str(Path(p).resolve()) for p in args.references),
         seen_fronts=str(Path(args.seen_fronts).resolve()) if args.seen_fronts else None,
-        smac_seed=args.smac_seed, workers=args.workers, dask_scheduler=args.dask_scheduler,
-        operators=args.operators)
+        smac_seed=args.smac_seed,
+        workers=args.workers,
+        dask_scheduler=args.dask_scheduler,
+        operators=args.operators,
+    )
     new_folders = [Path(f) for f in (settings.run_dir, settings.seen_fronts) if f and not Path(f).exists()]
     try:
         result = tune(settings, out=out, progress=not args.quiet, verbose=args.verbose)
@@ -83,10 +107,12 @@ def run_tune(args) -> int:
         print(f"flyover tune: warning: {HV_ZERO_WARNING}", file=sys.stderr)
     if not args.quiet:
         best = result.incumbent
-        print(f"flyover tune: {result.trials} trials ({len(result.failed)} failed), incumbent "
-              f"pop {best.config['pop_size']} CR {best.config['cr']:.3f} MP {best.config['mp']:.3f} "
-              f"mu {'1/length' if best.config['mu'] is None else format(best.config['mu'], '.4f')} "
-              f"(HV {100 * best.indicators['hv_ratio']:.2f}%, IGD+ {best.indicators['igd_plus']:.4f}) -> {out}")
+        print(
+            f"flyover tune: {result.trials} trials ({len(result.failed)} failed), incumbent "
+            f"pop {best.config['pop_size']} CR {best.config['cr']:.3f} MP {best.config['mp']:.3f} "
+            f"mu {'1/length' if best.config['mu'] is None else format(best.config['mu'], '.4f')} "
+            f"(HV {100 * best.indicators['hv_ratio']:.2f}%, IGD+ {best.indicators['igd_plus']:.4f}) -> {out}"
+        )
     return 0
 
 

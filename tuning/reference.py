@@ -2,7 +2,8 @@
 points made before tuning starts (exact supported points plus any given fronts, ``write_points``).
 IGD+ is never scored against a growing set, so a run's cost does not depend on completion order.
 
-The union of every front seen on an instance is kept as a report (the best points found). The union is one JSON file per instance (``{"instance", "points": [[length, energy, risk], ...]}``,
+The union of every front seen on an instance is kept as a report (the best points found). The union
+is one JSON file per instance (``{"instance", "points": [[length, energy, risk], ...]}``,
 non-dominated, sorted) in a folder shared by all workers; updates hold an exclusive ``fcntl`` lock
 so that parallel target runs (Dask workers are separate processes) never lose each other's points.
 """
@@ -16,11 +17,11 @@ from pathlib import Path
 
 import numpy as np
 
-from flyover.io import write_json
 from flyover.errors import InputError
-
+from flyover.io import write_json
 
 # ---- fixed reference points ---------------------------------------------------------------------
+
 
 def write_points(path, name: str, points: np.ndarray) -> Path:
     """The distinct non-dominated ``points`` of instance ``name`` as a reference-points file."""
@@ -37,6 +38,7 @@ def read_points(path) -> tuple[str, np.ndarray]:
 
 
 # ---- the union of seen fronts (a report) ---------------------------------------------------------
+
 
 def nondominated_points(F: np.ndarray) -> np.ndarray:
     """The distinct non-dominated rows of F (minimisation), sorted lexicographically."""

@@ -25,11 +25,21 @@ JOURNAL = "trials.jsonl"
 
 # ---- the journal --------------------------------------------------------------------------------
 
+
 def journal_entry(config: dict, instance: str, seed: int, value) -> dict:
-    return {"config": config, "instance": instance, "seed": seed, "budget": None,
-            "cost": value.cost, "time": value.time, "cpu_time": value.cpu_time,
-            "status": int(value.status), "starttime": value.starttime, "endtime": value.endtime,
-            "additional_info": value.additional_info}
+    return {
+        "config": config,
+        "instance": instance,
+        "seed": seed,
+        "budget": None,
+        "cost": value.cost,
+        "time": value.time,
+        "cpu_time": value.cpu_time,
+        "status": int(value.status),
+        "starttime": value.starttime,
+        "endtime": value.endtime,
+        "additional_info": value.additional_info,
+    }
 
 
 def append_journal(path: Path, entry: dict) -> None:
@@ -53,6 +63,7 @@ def read_journal(path: Path) -> list[dict]:
 
 
 # ---- repair -------------------------------------------------------------------------------------
+
 
 @dataclass
 class Repair:
@@ -90,10 +101,20 @@ def repair(smac_folder: Path, journal: Path) -> Repair:
 
 def _replace_unreadable(smac_folder: Path) -> tuple[str, ...]:
     empty = {
-        "intensifier.json": {"incumbent_ids": [], "rejected_config_ids": [], "incumbents_changed": 0,
-                             "trajectory": [], "state": {"queue": []}},
-        "optimization.json": {"used_walltime": 0.0, "used_target_function_walltime": 0.0,
-                              "used_target_function_cputime": 0.0, "last_update": 0.0, "finished": False},
+        "intensifier.json": {
+            "incumbent_ids": [],
+            "rejected_config_ids": [],
+            "incumbents_changed": 0,
+            "trajectory": [],
+            "state": {"queue": []},
+        },
+        "optimization.json": {
+            "used_walltime": 0.0,
+            "used_target_function_walltime": 0.0,
+            "used_target_function_cputime": 0.0,
+            "last_update": 0.0,
+            "finished": False,
+        },
     }
     replaced = []
     for name, state in empty.items():

@@ -39,6 +39,7 @@ CRASH_COST = {"1-hv": 1.0, "igd+": 1.0, "-count": 0.0}
 @dataclass(frozen=True)
 class InstanceSetup:
     """What every run on one instance shares: the instance, its exact box and its reference."""
+
     instance: object
     box: object
     exact_front: np.ndarray | None
@@ -47,20 +48,46 @@ class InstanceSetup:
 
 # ---- the runner ---------------------------------------------------------------------------------
 
-def target(config: dict, instance: str, seed: int, *, evaluations: int, exact_front: str | None = None,
-           reference: str | None = None, seen_fronts: str | None = None, known_box=None) -> dict:
+
+def target(
+    config: dict,
+    instance: str,
+    seed: int,
+    *,
+    evaluations: int,
+    exact_front: str | None = None,
+    reference: str | None = None,
+    seen_fronts: str | None = None,
+    known_box=None,
+) -> dict:
     """Run the RunConfig-shaped ``config`` on the instance file ``instance`` with ``seed`` for
     ``evaluations`` evaluations; return its indicators (see the module's docstring). The tuner's
     target: IGD+ is a cost, so a fixed reference (``exact_front`` or ``reference``) is required."""
     if exact_front is None and reference is None:
-        raise InputError("no exact front is given, so IGD+ needs a fixed reference-points file",
-                         where=str(instance))
-    return evaluate(config, instance, seed, evaluations=evaluations, exact_front=exact_front,
-                    reference=reference, seen_fronts=seen_fronts, known_box=known_box)[0]
+        raise InputError("no exact front is given, so IGD+ needs a fixed reference-points file", where=str(instance))
+    return evaluate(
+        config,
+        instance,
+        seed,
+        evaluations=evaluations,
+        exact_front=exact_front,
+        reference=reference,
+        seen_fronts=seen_fronts,
+        known_box=known_box,
+    )[0]
 
 
-def evaluate(config: dict, instance: str, seed: int, *, evaluations: int, exact_front: str | None = None,
-             reference: str | None = None, seen_fronts: str | None = None, known_box=None):
+def evaluate(
+    config: dict,
+    instance: str,
+    seed: int,
+    *,
+    evaluations: int,
+    exact_front: str | None = None,
+    reference: str | None = None,
+    seen_fronts: str | None = None,
+    known_box=None,
+):
     """The indicators together with the solver's RunResult. ``reference`` is a file of fixed
     reference points (``tuning.reference.write_points``), used for IGD+ when no exact front is.
     ``known_box``: the instance's (ideal, payoff nadir) when already computed (see ``instance_setup``)."""
@@ -79,8 +106,7 @@ def evaluate(config: dict, instance: str, seed: int, *, evaluations: int, exact_
     elif reference_F is None:
         kind = "none"
     started = time.perf_counter()
-    result = solve(setup.instance, run_config, evaluations, int(seed), box=setup.box,
-                   reference=setup.exact_front)
+    result = solve(setup.instance, run_config, evaluations, int(seed), box=setup.box, reference=setup.exact_front)
     F = nondominated_points(result.F)
     if seen_fronts is not None:
         SeenFronts(seen_fronts).merge(setup.instance.name, F)  # a report, never a cost
@@ -108,8 +134,11 @@ def _reference_points(path: str, name: str) -> np.ndarray:
 
 def costs(indicators: dict, objectives: tuple[str, ...]) -> dict[str, float]:
     """SMAC3's costs for the chosen indicators (``hv``, ``igd+``, ``count``)."""
-    value = {"1-hv": lambda: 1.0 - indicators["hv_ratio"], "igd+": lambda: _bounded(indicators["igd_plus"]),
-             "-count": lambda: -float(indicators["count"])}
+    value = {
+        "1-hv": lambda: 1.0 - indicators["hv_ratio"],
+        "igd+": lambda: _bounded(indicators["igd_plus"]),
+        "-count": lambda: -float(indicators["count"]),
+    }
     return {COSTS[name]: value[COSTS[name]]() for name in objectives}
 
 
@@ -120,6 +149,7 @@ def _bounded(igd: float | None) -> float:
 
 
 # ---- per-process cache of instance setups -------------------------------------------------------
+
 
 def _file_identity(path: str | None) -> tuple:
     """(path, size, mtime in ns): the setup cache's key, so that a file rewritten in place (a new
@@ -150,7 +180,7 @@ def _cached_setup(path: str, _path_stamp, exact_front: str | None, _front_stamp,
     try:
         instance = load(path)
     except InputError as error:
-        raise error.at(path)
+        raise error.at(path) from None
     if known_box is not None:
         remember_box(instance, *known_box)
     points = None
@@ -160,7 +190,7 @@ def _cached_setup(path: str, _path_stamp, exact_front: str | None, _front_stamp,
             raise InputError("is not an exact (length, energy, risk) front", where=exact_front)
         points = front.points
     box = box_for(instance, points)
-    hv_reference = float(hypervolume(points, box)) if points is not None else 1.1 ** 3
+    hv_reference = float(hypervolume(points, box)) if points is not None else 1.1**3
     return InstanceSetup(instance, box, points, hv_reference)
 
 
@@ -173,6 +203,7 @@ KEY_SEPARATOR = "::"
 class TrialSettings:
     """Everything a SMAC3 trial needs besides (config, instance, seed); a frozen dataclass of strings
     and tuples, so that its repr (part of SMAC3's run metadata) is the same on every resume."""
+
     algorithm: str
     mode: str
     evaluations: int
@@ -200,11 +231,16 @@ def smac_trial(config, instance: str, seed: int, settings: TrialSettings):
     from flyover.tuning.space import to_run_values
 
     path, run_seed = split_key(instance)
-    indicators = target(to_run_values(config, settings.algorithm, settings.mode), path, run_seed,
-                        evaluations=settings.evaluations,
-                        exact_front=dict(settings.exact_fronts).get(path),
-                        reference=dict(settings.references).get(path), seen_fronts=settings.seen_fronts,
-                        known_box=dict(settings.boxes).get(path))
+    indicators = target(
+        to_run_values(config, settings.algorithm, settings.mode),
+        path,
+        run_seed,
+        evaluations=settings.evaluations,
+        exact_front=dict(settings.exact_fronts).get(path),
+        reference=dict(settings.references).get(path),
+        seen_fronts=settings.seen_fronts,
+        known_box=dict(settings.boxes).get(path),
+    )
     return costs(indicators, settings.objectives), {"indicators": indicators, "pid": os.getpid()}
 
 
@@ -212,6 +248,8 @@ def smac_target(settings: TrialSettings):
     """``smac_trial`` bound to ``settings`` as SMAC3's ``train(config, instance, seed)``. A closure,
     not a ``functools.partial``: SMAC3 stores the repr of a partial's function (with its memory
     address) in the run's metadata, which would make every rerun look like a different run."""
+
     def train(config, instance: str, seed: int):
         return smac_trial(config, instance, seed, settings)
+
     return train

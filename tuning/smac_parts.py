@@ -16,8 +16,8 @@ from smac.runhistory import StatusType
 from flyover.errors import InputError
 from flyover.tuning.resume import append_journal, journal_entry
 
-
 # ---- optimiser and facade -----------------------------------------------------------------------
+
 
 class ResumingSMBO(SMBO):
     """SMAC3's loop, with a one-line error instead of SMAC3's interactive prompt when the folder
@@ -37,8 +37,11 @@ class ResumingSMBO(SMBO):
             except Exception:
                 same = False
             if not same:
-                raise InputError("holds a tuning run with other settings (SMAC3 scenario differs); "
-                                 "use another run folder or remove it", where=str(folder))
+                raise InputError(
+                    "holds a tuning run with other settings (SMAC3 scenario differs); "
+                    "use another run folder or remove it",
+                    where=str(folder),
+                )
         super()._initialize_state()
 
     def ask(self):
@@ -61,8 +64,13 @@ class Facade(AlgorithmConfigurationFacade):
     running on ``ResumingSMBO``."""
 
     def _get_optimizer(self) -> SMBO:
-        return ResumingSMBO(scenario=self._scenario, runner=self._runner, runhistory=self._runhistory,
-                            intensifier=self._intensifier, overwrite=self._overwrite)
+        return ResumingSMBO(
+            scenario=self._scenario,
+            runner=self._runner,
+            runhistory=self._runhistory,
+            intensifier=self._intensifier,
+            overwrite=self._overwrite,
+        )
 
 
 class OrderedLocalSearch(LocalSearch):
@@ -73,8 +81,7 @@ class OrderedLocalSearch(LocalSearch):
     the run history's configurations, then the additional start points."""
 
     def _get_init_points_from_previous_configs(self, previous_configs, n_points, additional_start_points):
-        points = super()._get_init_points_from_previous_configs(previous_configs, n_points,
-                                                                additional_start_points)
+        points = super()._get_init_points_from_previous_configs(previous_configs, n_points, additional_start_points)
         known = list(previous_configs) + [config for _, config in additional_start_points or ()]
         return sorted(points, key=known.index)
 
@@ -88,6 +95,7 @@ class SearchInOrder(LocalAndSortedRandomSearch):
 
 
 # ---- callbacks ----------------------------------------------------------------------------------
+
 
 class Journal(Callback):
     """Appends every finished trial to the journal before SMAC3 saves its run history."""
@@ -134,8 +142,10 @@ class Progress(Callback):
         elapsed = time.time() - self.started
         rate = elapsed / max(done - self.finished_at_start, 1)
         left = min(rate * max(self.n_trials - done, 0), max(smbo.remaining_walltime, 0.0))
-        line = (f"flyover tune: {done}/{self.n_trials} trials ({failed} failed) | best {self.best(smbo)} | "
-                f"{_clock(smbo.used_walltime)} elapsed, ~{_clock(left)} left")
+        line = (
+            f"flyover tune: {done}/{self.n_trials} trials ({failed} failed) | best {self.best(smbo)} | "
+            f"{_clock(smbo.used_walltime)} elapsed, ~{_clock(left)} left"
+        )
         end = "\r" if self.stream.isatty() and done < self.n_trials else "\n"
         print(line, end=end, file=self.stream, flush=True)
         return None
@@ -143,5 +153,8 @@ class Progress(Callback):
 
 def _clock(seconds: float) -> str:
     seconds = int(round(seconds))
-    return f"{seconds // 3600}h{seconds // 60 % 60:02d}m{seconds % 60:02d}s" if seconds >= 3600 \
+    return (
+        f"{seconds // 3600}h{seconds // 60 % 60:02d}m{seconds % 60:02d}s"
+        if seconds >= 3600
         else f"{seconds // 60}m{seconds % 60:02d}s"
+    )

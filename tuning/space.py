@@ -36,8 +36,13 @@ PER_LENGTH, FIXED = "per_length", "fixed"
 # The command line's fallback when no params.yaml is given; the study reads its own ranges.
 TASK_RANGES = {"pop_size": (20, 300), "cr": (0.5, 1.0), "mp": (0.0, 1.0), "mu": (0.0, 0.5)}
 # Ranges of the flyover components' parameters, optional in params.yaml's tuning.ranges.
-COMPONENT_RANGES = {"bias": (0.0, 4.0), "seed_share": (0.0, 0.5), "segment": (3, 30), "window": (0, 6),
-                    "share": (0.1, 0.9)}
+COMPONENT_RANGES = {
+    "bias": (0.0, 4.0),
+    "seed_share": (0.0, 0.5),
+    "segment": (3, 30),
+    "window": (0, 6),
+    "share": (0.1, 0.9),
+}
 # Where a fixed mu starts when local search first switches the rule: about 1/(path length) of a
 # shortest path on the 50x50 test cases (~50-80 cells).
 FIXED_MU_START = 0.02
@@ -45,10 +50,14 @@ FIXED_MU_START = 0.02
 
 # ---- objectives ---------------------------------------------------------------------------------
 
+
 def check_objectives(objectives) -> tuple[str, ...]:
     """The tuning objectives as a tuple, one of ``OBJECTIVE_SETS`` in its order; else InputError."""
-    if isinstance(objectives, str) or not isinstance(objectives, (list, tuple)) \
-            or tuple(objectives) not in OBJECTIVE_SETS:
+    if (
+        isinstance(objectives, str)
+        or not isinstance(objectives, (list, tuple))
+        or tuple(objectives) not in OBJECTIVE_SETS
+    ):
         choices = " or ".join("[" + ", ".join(names) + "]" for names in OBJECTIVE_SETS)
         raise InputError(f"objectives must be {choices}, not {_plain(objectives)}")
     return tuple(objectives)
@@ -60,14 +69,16 @@ def _plain(value) -> str:
 
 # ---- ranges -------------------------------------------------------------------------------------
 
+
 def check_ranges(ranges: dict) -> dict[str, tuple]:
     """The four ranges as (low, high) tuples; one-line InputError for anything malformed."""
     if not isinstance(ranges, dict):
         raise InputError(f"tuning ranges must map {', '.join(PARAMETERS)} to [low, high], not {ranges!r}")
     unknown = sorted(set(ranges) - set(PARAMETERS) - set(COMPONENT_RANGES))
     if unknown:
-        raise InputError(f"unknown tuning range {unknown[0]!r} "
-                         f"(expected {', '.join(PARAMETERS + tuple(COMPONENT_RANGES))})")
+        raise InputError(
+            f"unknown tuning range {unknown[0]!r} (expected {', '.join(PARAMETERS + tuple(COMPONENT_RANGES))})"
+        )
     checked = {}
     for name in PARAMETERS:
         if name not in ranges:
@@ -76,13 +87,14 @@ def check_ranges(ranges: dict) -> dict[str, tuple]:
         if not isinstance(bounds, (list, tuple)) or len(bounds) != 2:
             raise InputError(f"tuning range {name} must be [low, high], not {bounds!r}")
         low, high = bounds
-        if not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-                   for v in (low, high)) or low >= high:
+        if (
+            not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in (low, high))
+            or low >= high
+        ):
             raise InputError(f"tuning range {name} must be two finite numbers low < high, not {bounds!r}")
         checked[name] = (low, high)
     if checked["pop_size"][0] < MIN_POPULATION or any(not float(v).is_integer() for v in checked["pop_size"]):
-        raise InputError(f"tuning range pop_size must be integers >= {MIN_POPULATION}, "
-                         f"not {list(checked['pop_size'])}")
+        raise InputError(f"tuning range pop_size must be integers >= {MIN_POPULATION}, not {list(checked['pop_size'])}")
     for name, (lo, hi) in (("cr", (0, 1)), ("mp", (0, 1)), ("mu", (0, 1))):
         if checked[name][0] < lo or checked[name][1] > hi:
             raise InputError(f"tuning range {name} must lie in [{lo}, {hi}], not {list(checked[name])}")
@@ -97,19 +109,25 @@ def component_ranges(ranges: dict) -> dict[str, tuple]:
     checked = {}
     for name, fallback in COMPONENT_RANGES.items():
         bounds = ranges.get(name, fallback)
-        if not isinstance(bounds, (list, tuple)) or len(bounds) != 2 or not all(
-                isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in bounds) \
-                or bounds[0] >= bounds[1]:
+        if (
+            not isinstance(bounds, (list, tuple))
+            or len(bounds) != 2
+            or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in bounds)
+            or bounds[0] >= bounds[1]
+        ):
             raise InputError(f"tuning range {name} must be two finite numbers low < high, not {bounds!r}")
         _, _, kind, (low, high) = COMPONENT_PARAMETERS[name]
         if bounds[0] < low or bounds[1] > high or (kind is int and any(not float(v).is_integer() for v in bounds)):
-            raise InputError(f"tuning range {name} must be {'integers' if kind is int else 'numbers'} "
-                             f"in [{low}, {high}], not {list(bounds)}")
+            raise InputError(
+                f"tuning range {name} must be {'integers' if kind is int else 'numbers'} "
+                f"in [{low}, {high}], not {list(bounds)}"
+            )
         checked[name] = (kind(bounds[0]), kind(bounds[1]))
     return checked
 
 
 # ---- spaces -------------------------------------------------------------------------------------
+
 
 def config_space(algorithm: str, ranges: dict, mode: str = "three", seed: int = 0, operators: str = "paper"):
     """The ConfigurationSpace of ``algorithm`` over ``ranges``, defaulting to SPEC §6's values
@@ -130,12 +148,16 @@ def config_space(algorithm: str, ranges: dict, mode: str = "three", seed: int = 
     space = ConfigurationSpace(name=name, seed=seed)
     mu = Float("mu", bounds["mu"], default=mu_start)
     rule = Categorical("mu_rule", [PER_LENGTH, FIXED], default=mu_rule)
-    space.add([
-        Integer("pop_size", tuple(int(v) for v in bounds["pop_size"]), default=int(default["pop_size"])),
-        Float("cr", bounds["cr"], default=float(default["cr"])),
-        Float("mp", bounds["mp"], default=float(default["mp"])),
-        rule, mu, EqualsCondition(mu, rule, FIXED),
-    ])
+    space.add(
+        [
+            Integer("pop_size", tuple(int(v) for v in bounds["pop_size"]), default=int(default["pop_size"])),
+            Float("cr", bounds["cr"], default=float(default["cr"])),
+            Float("mp", bounds["mp"], default=float(default["mp"])),
+            rule,
+            mu,
+            EqualsCondition(mu, rule, FIXED),
+        ]
+    )
     if operators != "paper":
         _add_components(space, component_ranges(ranges), rule)
     return space
@@ -154,8 +176,11 @@ def _add_components(space, ranges: dict, mu_rule) -> None:
     for name, (default, (slot, owners), kind, _) in COMPONENT_PARAMETERS.items():
         low, high = ranges[name]
         start = min(max(default, low), high)
-        hyperparameter = (Integer(name, (int(low), int(high)), default=int(start)) if kind is int
-                          else Float(name, (float(low), float(high)), default=float(start)))
+        hyperparameter = (
+            Integer(name, (int(low), int(high)), default=int(start))
+            if kind is int
+            else Float(name, (float(low), float(high)), default=float(start))
+        )
         space.add([hyperparameter, InCondition(hyperparameter, slots[slot], list(owners))])
     with_levels = [m for m in COMPONENTS["mutation"] if "levels" in m.split("+")]
     space.add(InCondition(mu_rule, slots["mutation"], with_levels))
@@ -176,12 +201,18 @@ def default_values(algorithm: str, mode: str = "three") -> dict:
 
 
 def run_config_dict(run_config) -> dict:
-    return {"algorithm": run_config.algorithm, "pop_size": int(run_config.pop_size),
-            "cr": float(run_config.cr), "mp": float(run_config.mp),
-            "mu": None if run_config.mu is None else float(run_config.mu), "mode": run_config.mode}
+    return {
+        "algorithm": run_config.algorithm,
+        "pop_size": int(run_config.pop_size),
+        "cr": float(run_config.cr),
+        "mp": float(run_config.mp),
+        "mu": None if run_config.mu is None else float(run_config.mu),
+        "mode": run_config.mode,
+    }
 
 
 # ---- conversions --------------------------------------------------------------------------------
+
 
 def to_run_values(config, algorithm: str, mode: str = "three") -> dict:
     """A configuration of the space (or its dict) as RunConfig keyword arguments; a configuration
@@ -190,13 +221,23 @@ def to_run_values(config, algorithm: str, mode: str = "three") -> dict:
 
     values = dict(config)
     fixed = values.get("mu_rule", PER_LENGTH) == FIXED
-    run = {"algorithm": algorithm, "pop_size": int(values["pop_size"]), "cr": float(values["cr"]),
-           "mp": float(values["mp"]), "mu": float(values["mu"]) if fixed else None, "mode": mode}
+    run = {
+        "algorithm": algorithm,
+        "pop_size": int(values["pop_size"]),
+        "cr": float(values["cr"]),
+        "mp": float(values["mp"]),
+        "mu": float(values["mu"]) if fixed else None,
+        "mode": mode,
+    }
     if "init" in values:
-        run.update(operators="flyover", init=values["init"], mutation=values["mutation"],
-                   crossover=values["crossover"])
-        run.update({name: COMPONENT_PARAMETERS[name][2](values[name]) for name in COMPONENT_PARAMETERS
-                    if values.get(name) is not None})
+        run.update(operators="flyover", init=values["init"], mutation=values["mutation"], crossover=values["crossover"])
+        run.update(
+            {
+                name: COMPONENT_PARAMETERS[name][2](values[name])
+                for name in COMPONENT_PARAMETERS
+                if values.get(name) is not None
+            }
+        )
     return run
 
 

@@ -19,11 +19,11 @@ from pathlib import Path
 
 import numpy as np
 
-from flyover.io import locked_folder, write_json
 from flyover.errors import InputError
+from flyover.io import locked_folder, write_json
+from flyover.solvers.emo.components import OPERATOR_SETS
 from flyover.solvers.exact.front import read_front
 from flyover.tuning.reference import SeenFronts, supported_points, write_points
-from flyover.tuning.resume import JOURNAL, repair
 from flyover.tuning.results import (  # noqa: F401 (RULE, HV_ZERO_WARNING, pick, ConfigSummary: the public names)
     HV_ZERO_WARNING,
     RULE,
@@ -33,11 +33,18 @@ from flyover.tuning.results import (  # noqa: F401 (RULE, HV_ZERO_WARNING, pick,
     collect,
     pick,
 )
-from flyover.solvers.emo.components import OPERATOR_SETS
+from flyover.tuning.resume import JOURNAL, repair
 from flyover.tuning.runner import COSTS, CRASH_COST, TrialSettings, instance_key, instance_setup, smac_target
 from flyover.tuning.seeds import is_tuning_seed, tuning_seeds
-from flyover.tuning.space import (PER, TASK_RANGES, check_algorithm, check_objectives, check_ranges,
-                                  component_ranges, config_space)
+from flyover.tuning.space import (
+    PER,
+    TASK_RANGES,
+    check_algorithm,
+    check_objectives,
+    check_ranges,
+    component_ranges,
+    config_space,
+)
 
 SMAC_FOLDER = "smac"
 SETTINGS_FILE = "settings.json"
@@ -50,6 +57,7 @@ class TuningSettings:
     ``references`` are front files of the exact solvers (``flyover exact``, the reference stage):
     an exact tri-objective front is the IGD+ reference of its instance (and sets the box's nadir);
     any other front only adds its points to the instance's seen-front union."""
+
     algorithm: str
     instances: tuple[str, ...]
     evaluations: int
@@ -93,15 +101,18 @@ class TuningSettings:
 
 # ---- tune ---------------------------------------------------------------------------------------
 
-def tune(settings: TuningSettings, out=None, progress: bool = True, dask_client=None,
-         verbose: bool = False) -> TuningResult:
+
+def tune(
+    settings: TuningSettings, out=None, progress: bool = True, dask_client=None, verbose: bool = False
+) -> TuningResult:
     """Run (or continue) the tuning of ``settings``; write TUNED.json to ``out`` when given."""
     check_settings(settings)
     exact_fronts, seen_points = _references(settings)
     boxes = dict(settings.boxes)
     names = [instance_setup(path, exact_fronts.get(path), boxes.get(path)).instance.name for path in settings.instances]
-    space = config_space(settings.algorithm, settings.ranges, settings.mode, seed=settings.smac_seed,
-                         operators=settings.operators)
+    space = config_space(
+        settings.algorithm, settings.ranges, settings.mode, seed=settings.smac_seed, operators=settings.operators
+    )
     with locked_folder(settings.run_dir):  # two tunings in one folder would mix their trials
         _check_same_tuning(Path(settings.run_dir), settings)
         fixed = _fixed_references(settings, exact_fronts, seen_points)
@@ -131,14 +142,19 @@ def check_settings(settings: TuningSettings) -> None:
     check_objectives(settings.objectives)
     if settings.per not in PER:
         raise InputError(f"per must be one of {', '.join(PER)}, not {settings.per!r}")
-    for name, value, low in (("trials", settings.trials, 1), ("evaluations", settings.evaluations, 1),
-                             ("workers", settings.workers, 1)):
+    for name, value, low in (
+        ("trials", settings.trials, 1),
+        ("evaluations", settings.evaluations, 1),
+        ("workers", settings.workers, 1),
+    ):
         if isinstance(value, bool) or not isinstance(value, int) or value < low:
             raise InputError(f"{name} must be an integer >= {low}, not {value!r}")
     largest_population = check_ranges(settings.ranges)["pop_size"][1]
     if settings.evaluations < largest_population:
-        raise InputError(f"evaluations ({settings.evaluations}) must cover the largest population of the "
-                         f"space ({largest_population}); raise --evaluations or lower tuning.ranges.pop_size")
+        raise InputError(
+            f"evaluations ({settings.evaluations}) must cover the largest population of the "
+            f"space ({largest_population}); raise --evaluations or lower tuning.ranges.pop_size"
+        )
     if settings.walltime is not None and not (settings.walltime > 0 and math.isfinite(settings.walltime)):
         raise InputError(f"walltime must be a positive number of seconds, not {settings.walltime!r}")
     if not settings.instances:
@@ -151,8 +167,9 @@ def check_settings(settings: TuningSettings) -> None:
         raise InputError("tuning seeds must be distinct and at least one")
     stray = [s for s in settings.seeds if not is_tuning_seed(s)]
     if stray:
-        raise InputError(f"seed {stray[0]} is not a tuning seed (see tuning.seeds): it could be an "
-                         "evaluation seed of the study")
+        raise InputError(
+            f"seed {stray[0]} is not a tuning seed (see tuning.seeds): it could be an evaluation seed of the study"
+        )
     for path in settings.instances:
         if not Path(path).is_file():
             raise InputError("no such instance file", where=path)
@@ -207,10 +224,14 @@ def _check_same_tuning(run_dir: Path, settings: TuningSettings) -> None:
     if path.exists():
         stored = json.loads(path.read_text())
         if stored != settings.identity():
-            changed = sorted(k for k in set(stored) | set(settings.identity())
-                             if stored.get(k) != settings.identity().get(k))
-            raise InputError(f"holds a tuning with other settings ({', '.join(changed)} differ); "
-                             "use another run folder or the same settings", where=str(run_dir))
+            changed = sorted(
+                k for k in set(stored) | set(settings.identity()) if stored.get(k) != settings.identity().get(k)
+            )
+            raise InputError(
+                f"holds a tuning with other settings ({', '.join(changed)} differ); "
+                "use another run folder or the same settings",
+                where=str(run_dir),
+            )
     else:
         write_json(path, settings.identity())
     smac_folder = run_dir / SMAC_FOLDER / str(settings.smac_seed)
@@ -233,8 +254,14 @@ def _client(settings: TuningSettings, dask_client):
             raise InputError(f"cannot use the Dask scheduler {settings.dask_scheduler}: {error}") from None
         return client, [client]
     with _sigint_ignored():  # Ctrl-C reaches this process only, which then closes the workers
-        cluster = LocalCluster(n_workers=settings.workers, threads_per_worker=1, processes=True,
-                               host="127.0.0.1", dashboard_address=":0", silence_logs=logging.CRITICAL)
+        cluster = LocalCluster(
+            n_workers=settings.workers,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address=":0",
+            silence_logs=logging.CRITICAL,
+        )
     client = Client(cluster)
     return client, [client, cluster]
 
@@ -273,8 +300,16 @@ def _sigint_ignored():
         signal.signal(signal.SIGINT, previous)
 
 
-def _facade(settings: TuningSettings, space, client, exact_fronts: dict, fixed: dict, progress: bool,
-            verbose: bool, interrupted=lambda: False):
+def _facade(
+    settings: TuningSettings,
+    space,
+    client,
+    exact_fronts: dict,
+    fixed: dict,
+    progress: bool,
+    verbose: bool,
+    interrupted=lambda: False,
+):
     from smac import Scenario
     from smac.multi_objective.parego import ParEGO
 
@@ -283,29 +318,52 @@ def _facade(settings: TuningSettings, space, client, exact_fronts: dict, fixed: 
     objectives = [COSTS[name] for name in settings.objectives]
     keys = [instance_key(path, seed) for path in settings.instances for seed in settings.seeds]
     scenario = Scenario(
-        space, name=SMAC_FOLDER, output_directory=Path(settings.run_dir), deterministic=True,
+        space,
+        name=SMAC_FOLDER,
+        output_directory=Path(settings.run_dir),
+        deterministic=True,
         objectives=objectives if len(objectives) > 1 else objectives[0],
         crash_cost=[CRASH_COST[o] for o in objectives] if len(objectives) > 1 else CRASH_COST[objectives[0]],
         walltime_limit=settings.walltime if settings.walltime is not None else np.inf,
-        n_trials=settings.trials, instances=keys, seed=settings.smac_seed, n_workers=1)
-    trial = smac_target(TrialSettings(
-        settings.algorithm, settings.mode, settings.evaluations, tuple(settings.objectives),
-        tuple(sorted(exact_fronts.items())), str(_seen_fronts(settings)), tuple(sorted(fixed.items())),
-        tuple(settings.boxes)))
+        n_trials=settings.trials,
+        instances=keys,
+        seed=settings.smac_seed,
+        n_workers=1,
+    )
+    trial = smac_target(
+        TrialSettings(
+            settings.algorithm,
+            settings.mode,
+            settings.evaluations,
+            tuple(settings.objectives),
+            tuple(sorted(exact_fronts.items())),
+            str(_seen_fronts(settings)),
+            tuple(sorted(fixed.items())),
+            tuple(settings.boxes),
+        )
+    )
     facade_class = smac_parts.Facade
     callbacks = [smac_parts.Journal(scenario.output_directory / JOURNAL), smac_parts.StopWhenInterrupted(interrupted)]
     if progress:
-        callbacks.append(smac_parts.Progress(settings.trials, scenario.walltime_limit,
-                                             lambda smbo: best_line(smbo, settings)))
+        callbacks.append(
+            smac_parts.Progress(settings.trials, scenario.walltime_limit, lambda smbo: best_line(smbo, settings))
+        )
     return facade_class(
-        scenario, trial,
+        scenario,
+        trial,
         intensifier=facade_class.get_intensifier(scenario, max_config_calls=len(keys)),
         acquisition_maximizer=smac_parts.SearchInOrder(
-            scenario.configspace, challengers=settings.challengers,
-            local_search_iterations=settings.local_searches, seed=scenario.seed),
+            scenario.configspace,
+            challengers=settings.challengers,
+            local_search_iterations=settings.local_searches,
+            seed=scenario.seed,
+        ),
         multi_objective_algorithm=ParEGO(scenario) if len(objectives) > 1 else None,
-        logging_level=20 if verbose else 40, callbacks=callbacks, overwrite=False,
-        dask_client=client)
+        logging_level=20 if verbose else 40,
+        callbacks=callbacks,
+        overwrite=False,
+        dask_client=client,
+    )
 
 
 def _seen_fronts(settings: TuningSettings) -> Path:

@@ -15,23 +15,32 @@ from flyover.pipeline import layout
 
 PROFILE_LINE = re.compile(r"^profile:\s*\S+.*$", re.MULTILINE)
 ONLY_LINE = re.compile(r"^only:.*$", re.MULTILINE)
-ONLY_HELP = ("a part of the study: test cases or instances, comma-separated (T1,T2 or TestCase1_1), or "
-             "all; written into params.yaml's `only:` line. Parts reuse each other's runs, so the "
-             "parts run one after another add up to the whole study")
+ONLY_HELP = (
+    "a part of the study: test cases or instances, comma-separated (T1,T2 or TestCase1_1), or "
+    "all; written into params.yaml's `only:` line. Parts reuse each other's runs, so the "
+    "parts run one after another add up to the whole study"
+)
 
 
 def register(subparsers) -> None:
-    study = subparsers.add_parser("study", help="run the whole study (dvc repro) with a profile",
-                                  description="Check params.yaml, say what will run, then `dvc repro`. "
-                                              "Only what changed since the last run is redone.")
-    study.add_argument("--profile", help="profile of params.yaml to use (written into its "
-                                         "`profile:` line); default: the file's")
+    study = subparsers.add_parser(
+        "study",
+        help="run the whole study (dvc repro) with a profile",
+        description="Check params.yaml, say what will run, then `dvc repro`. "
+        "Only what changed since the last run is redone.",
+    )
+    study.add_argument(
+        "--profile", help="profile of params.yaml to use (written into its `profile:` line); default: the file's"
+    )
     study.add_argument("--only", metavar="NAMES", help=ONLY_HELP)
     study.add_argument("--force", action="store_true", help="rerun every stage (cached runs are still reused)")
     study.add_argument("--dry", action="store_true", help="only print the plan and what dvc would run")
     study.set_defaults(run=run_study)
-    plan = subparsers.add_parser("plan", help="how many runs a profile makes and roughly how long",
-                                 description="Check params.yaml and estimate the study's runs and time.")
+    plan = subparsers.add_parser(
+        "plan",
+        help="how many runs a profile makes and roughly how long",
+        description="Check params.yaml and estimate the study's runs and time.",
+    )
     plan.add_argument("--profile", help="profile to plan (default: params.yaml's)")
     plan.add_argument("--only", metavar="NAMES", help="plan a part of the study: test cases or instances (T1,T2)")
     plan.add_argument("--json", action="store_true", help="print the plan as JSON")
@@ -138,8 +147,10 @@ def run_study(args) -> int:
     print(describe(params, plan), flush=True)
     if args.dry and params.profile != selected_profile(root / "params.yaml"):
         # a dry run changes nothing, and DVC's own dry run reads the profile params.yaml selects
-        print(f"flyover study: dry run: params.yaml left as it is (it selects "
-              f"{selected_profile(root / 'params.yaml')}); rerun without --dry to switch to {params.profile}")
+        print(
+            f"flyover study: dry run: params.yaml left as it is (it selects "
+            f"{selected_profile(root / 'params.yaml')}); rerun without --dry to switch to {params.profile}"
+        )
         return 0
     if args.dry:
         return _dry_run(args.force)
@@ -150,12 +161,14 @@ def run_study(args) -> int:
     env = dict(os.environ, PATH=os.pathsep.join([str(Path(sys.executable).parent), os.environ.get("PATH", "")]))
     returncode = _run_dvc(command, env)
     if returncode:
-        print(f"flyover study: dvc repro failed (exit {returncode}); rerun to continue "
-              "where it stopped", file=sys.stderr)
+        print(
+            f"flyover study: dvc repro failed (exit {returncode}); rerun to continue where it stopped", file=sys.stderr
+        )
         return 1
     if not args.dry:
-        print(f"flyover study: report in {layout.README} (tables in {layout.REPORT_OUT}/, figures in "
-              f"{layout.FIGURES}/)")
+        print(
+            f"flyover study: report in {layout.README} (tables in {layout.REPORT_OUT}/, figures in {layout.FIGURES}/)"
+        )
     return 0
 
 
@@ -174,8 +187,9 @@ def _dry_run(force: bool) -> int:
 
 
 def _stage_names() -> list[str]:
-    result = subprocess.run([sys.executable, "-m", "dvc", "stage", "list", "--name-only"], capture_output=True,
-                            text=True)
+    result = subprocess.run(
+        [sys.executable, "-m", "dvc", "stage", "list", "--name-only"], capture_output=True, text=True
+    )
     return result.stdout.split()
 
 

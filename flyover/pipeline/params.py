@@ -27,6 +27,7 @@ PER = TUNING_PER
 
 # ---- the parsed parameters ----------------------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class InstancesParams:
     public_dir: str
@@ -35,7 +36,7 @@ class InstancesParams:
     sizes: tuple[int, ...]
     versions: tuple[int, ...]
     except_public: bool
-    reconstructed_sizes: tuple[int, ...] = ()     # T3-T5 rebuilt from the dataset's stream
+    reconstructed_sizes: tuple[int, ...] = ()  # T3-T5 rebuilt from the dataset's stream
     reconstructed_versions: tuple[int, ...] = ()
 
 
@@ -87,12 +88,18 @@ class StudyParams:
     operators: tuple[str, ...] = ("paper",)  # the operator sets each algorithm is tuned and evaluated with
 
     def as_dict(self) -> dict:
-        return {"profile": self.profile, "algorithms": list(self.algorithms),
-                "operators": list(self.operators), "mode": self.mode,
-                "only": list(self.only) or "all", **self.merged}
+        return {
+            "profile": self.profile,
+            "algorithms": list(self.algorithms),
+            "operators": list(self.operators),
+            "mode": self.mode,
+            "only": list(self.only) or "all",
+            **self.merged,
+        }
 
 
 # ---- reading ------------------------------------------------------------------------------------
+
 
 def load(path="params.yaml", profile: str | None = None) -> StudyParams:
     """Read and check ``path``; ``profile`` overrides the file's ``profile`` key."""
@@ -109,19 +116,29 @@ def parse(raw, profile: str | None = None) -> StudyParams:
     algorithms = raw.get("algorithms", list(ALGORITHMS))
     _require(isinstance(algorithms, list) and algorithms, "algorithms: must be a non-empty list")
     for algorithm in algorithms:
-        _require(isinstance(algorithm, str) and algorithm in ALGORITHMS,
-                 f"unknown algorithm {algorithm!r} in algorithms (known: {', '.join(ALGORITHMS)})")
+        _require(
+            isinstance(algorithm, str) and algorithm in ALGORITHMS,
+            f"unknown algorithm {algorithm!r} in algorithms (known: {', '.join(ALGORITHMS)})",
+        )
     _require(len(set(algorithms)) == len(algorithms), "algorithms: listed twice")
     operators = _operators(raw.get("operators", ["paper"]))
     mode = raw.get("mode", "three")
     _require(isinstance(mode, str) and mode in MODES, f"mode: must be one of {', '.join(MODES)}, got {mode!r}")
     tuning, evaluation = _tuning(merged["tuning"]), _evaluation(merged["evaluation"])
     _check_budgets(algorithms, tuning, evaluation)
-    return StudyParams(profile=name, algorithms=tuple(algorithms), mode=mode, operators=operators,
-                       instances=_instances(merged["instances"]),
-                       reference=_reference(merged["reference"]),
-                       tuning=tuning, evaluation=evaluation,
-                       report=_report(merged["report"]), merged=merged, only=parse_only(raw.get("only")))
+    return StudyParams(
+        profile=name,
+        algorithms=tuple(algorithms),
+        mode=mode,
+        operators=operators,
+        instances=_instances(merged["instances"]),
+        reference=_reference(merged["reference"]),
+        tuning=tuning,
+        evaluation=evaluation,
+        report=_report(merged["report"]),
+        merged=merged,
+        only=parse_only(raw.get("only")),
+    )
 
 
 def parse_only(value) -> tuple[str, ...]:
@@ -131,16 +148,20 @@ def parse_only(value) -> tuple[str, ...]:
     if value is None or value == "all" or value == []:
         return ()
     names = value.split(",") if isinstance(value, str) else value
-    _require(isinstance(names, list) and all(isinstance(n, str) and n.strip() for n in names),
-             f"only: must be all, or test cases or instance names (T1,T2 or [T1, TestCase2_1]), got {value!r}")
+    _require(
+        isinstance(names, list) and all(isinstance(n, str) and n.strip() for n in names),
+        f"only: must be all, or test cases or instance names (T1,T2 or [T1, TestCase2_1]), got {value!r}",
+    )
     return tuple(dict.fromkeys(n.strip() for n in names))
 
 
 def _operators(operators) -> tuple[str, ...]:
     _require(isinstance(operators, list) and operators, "operators: must be a non-empty list")
     for name in operators:
-        _require(isinstance(name, str) and name in OPERATOR_SETS,
-                 f"unknown operator set {name!r} in operators (known: {', '.join(OPERATOR_SETS)})")
+        _require(
+            isinstance(name, str) and name in OPERATOR_SETS,
+            f"unknown operator set {name!r} in operators (known: {', '.join(OPERATOR_SETS)})",
+        )
     _require(len(set(operators)) == len(operators), "operators: listed twice")
     return tuple(operators)
 
@@ -149,53 +170,63 @@ def _check_budgets(algorithms, tuning: TuningParams, evaluation: EvaluationParam
     """Every run must at least evaluate its initial population: a tuning trial may draw the
     largest population of the range, an evaluation run a tuned one or the default."""
     largest = int(tuning.ranges["pop_size"][1])
-    _require(tuning.evaluations >= largest,
-             f"tuning.evaluations: {tuning.evaluations} do not cover the largest population of "
-             f"tuning.ranges.pop_size ({largest})")
+    _require(
+        tuning.evaluations >= largest,
+        f"tuning.evaluations: {tuning.evaluations} do not cover the largest population of "
+        f"tuning.ranges.pop_size ({largest})",
+    )
     needed = max([largest] + [TABLE[a].pop_size for a in algorithms])
-    _require(evaluation.evaluations >= needed,
-             f"evaluation.evaluations: {evaluation.evaluations} do not cover a population of {needed} "
-             f"(the largest default or tunable population)")
+    _require(
+        evaluation.evaluations >= needed,
+        f"evaluation.evaluations: {evaluation.evaluations} do not cover a population of {needed} "
+        f"(the largest default or tunable population)",
+    )
 
 
 def _instances(section: dict) -> InstancesParams:
-    _no_unknown(section, {"public_dir", "seed", "public", "generated", "except_public", "reconstructed"},
-                "instances.")
+    _no_unknown(section, {"public_dir", "seed", "public", "generated", "except_public", "reconstructed"}, "instances.")
     generated = section.get("generated") or {}
     _require(isinstance(generated, dict), "instances.generated: must be {sizes: [...], versions: [...]}")
     _no_unknown(generated, {"sizes", "versions"}, "instances.generated.")
     public = section.get("public") or []
-    _require(isinstance(public, list) and all(isinstance(n, str) for n in public),
-             "instances.public: must be a list of file names (without .mat)")
+    _require(
+        isinstance(public, list) and all(isinstance(n, str) for n in public),
+        "instances.public: must be a list of file names (without .mat)",
+    )
     sizes = _int_list(generated.get("sizes") or [], "instances.generated.sizes", minimum=3)
     versions = _int_list(generated.get("versions") or [], "instances.generated.versions", minimum=1)
-    _require(bool(sizes) == bool(versions),
-             "instances.generated: sizes and versions must both be given (or neither)")
+    _require(bool(sizes) == bool(versions), "instances.generated: sizes and versions must both be given (or neither)")
     rebuilt_sizes, rebuilt_versions = _reconstructed(section.get("reconstructed") or {})
-    _require(public or sizes or rebuilt_sizes,
-             "instances: no public files and no generated sizes: nothing to study")
+    _require(public or sizes or rebuilt_sizes, "instances: no public files and no generated sizes: nothing to study")
     seed = _integer(section.get("seed", 0), "instances.seed", minimum=0)
     for size in sizes:  # the generator's own check, before the stage writes any instance
         for version in versions:
-            _as_setting(f"instances.generated (size {size}, version {version})", check_generate,
-                        size, version, seed)
-    return InstancesParams(public_dir=_text(section.get("public_dir", "../shared/instances/public"),
-                                            "instances.public_dir"),
-                           seed=seed,
-                           public=tuple(public), sizes=tuple(sizes), versions=tuple(versions),
-                           except_public=_flag(section.get("except_public", False), "instances.except_public"),
-                           reconstructed_sizes=rebuilt_sizes, reconstructed_versions=rebuilt_versions)
+            _as_setting(f"instances.generated (size {size}, version {version})", check_generate, size, version, seed)
+    return InstancesParams(
+        public_dir=_text(section.get("public_dir", "../shared/instances/public"), "instances.public_dir"),
+        seed=seed,
+        public=tuple(public),
+        sizes=tuple(sizes),
+        versions=tuple(versions),
+        except_public=_flag(section.get("except_public", False), "instances.except_public"),
+        reconstructed_sizes=rebuilt_sizes,
+        reconstructed_versions=rebuilt_versions,
+    )
+
 
 def _reconstructed(section) -> tuple[tuple[int, ...], tuple[int, ...]]:
     _require(isinstance(section, dict), "instances.reconstructed: must be {sizes: [...], versions: [...]}")
     _no_unknown(section, {"sizes", "versions"}, "instances.reconstructed.")
     sizes = _int_list(section.get("sizes") or [], "instances.reconstructed.sizes", minimum=1)
     versions = _int_list(section.get("versions") or [], "instances.reconstructed.versions", minimum=1)
-    _require(bool(sizes) == bool(versions),
-             "instances.reconstructed: sizes and versions must both be given (or neither)")
-    _require(set(sizes) <= set(RECONSTRUCTED_SIZES) and set(versions) <= set(PAPER_VERSIONS),
-             f"instances.reconstructed: sizes must be among {list(RECONSTRUCTED_SIZES)} and versions "
-             f"among {list(PAPER_VERSIONS)}")
+    _require(
+        bool(sizes) == bool(versions), "instances.reconstructed: sizes and versions must both be given (or neither)"
+    )
+    _require(
+        set(sizes) <= set(RECONSTRUCTED_SIZES) and set(versions) <= set(PAPER_VERSIONS),
+        f"instances.reconstructed: sizes must be among {list(RECONSTRUCTED_SIZES)} and versions "
+        f"among {list(PAPER_VERSIONS)}",
+    )
     return tuple(sizes), tuple(versions)
 
 
@@ -205,15 +236,21 @@ def _reference(section: dict) -> ReferenceParams:
         exact_max_cells=_integer(section.get("exact_max_cells", 2500), "reference.exact_max_cells", 0),
         time_limit=_number(section.get("time_limit", 120), "reference.time_limit"),
         supported_weights=_integer(section.get("supported_weights", 66), "reference.supported_weights", 1),
-        eps=_number(section.get("eps", 0.01), "reference.eps"))
+        eps=_number(section.get("eps", 0.01), "reference.eps"),
+    )
 
 
 def _tuning(section: dict) -> TuningParams:
-    _no_unknown(section, {"trials", "evaluations", "per", "objectives", "seeds", "workers",
-                          "dask_scheduler", "ranges"}, "tuning.")
+    _no_unknown(
+        section,
+        {"trials", "evaluations", "per", "objectives", "seeds", "workers", "dask_scheduler", "ranges"},
+        "tuning.",
+    )
     scheduler = section.get("dask_scheduler")
-    _require(scheduler is None or isinstance(scheduler, str),
-             "tuning.dask_scheduler: must be an address like tcp://host:8786, or null")
+    _require(
+        scheduler is None or isinstance(scheduler, str),
+        "tuning.dask_scheduler: must be an address like tcp://host:8786, or null",
+    )
     per = section.get("per", "test_case")
     _require(isinstance(per, str) and per in PER, f"tuning.per: must be one of {', '.join(PER)}, got {per!r}")
     objectives = section.get("objectives", ["hv"])
@@ -224,30 +261,37 @@ def _tuning(section: dict) -> TuningParams:
     # the tuner's own checks, so that what it would refuse stops the study before any work
     objectives = _as_setting("tuning.objectives", check_objectives, objectives)
     _as_setting("tuning.ranges", check_ranges, ranges)
-    return TuningParams(trials=_integer(section.get("trials"), "tuning.trials"),
-                        evaluations=_integer(section.get("evaluations"), "tuning.evaluations"),
-                        per=per, objectives=objectives,
-                        seeds=_integer(section.get("seeds", 5), "tuning.seeds"),
-                        workers=_integer(section.get("workers", 1), "tuning.workers"),
-                        dask_scheduler=scheduler,
-                        ranges={k: list(v) for k, v in ranges.items()})
+    return TuningParams(
+        trials=_integer(section.get("trials"), "tuning.trials"),
+        evaluations=_integer(section.get("evaluations"), "tuning.evaluations"),
+        per=per,
+        objectives=objectives,
+        seeds=_integer(section.get("seeds", 5), "tuning.seeds"),
+        workers=_integer(section.get("workers", 1), "tuning.workers"),
+        dask_scheduler=scheduler,
+        ranges={k: list(v) for k, v in ranges.items()},
+    )
 
 
 def _evaluation(section: dict) -> EvaluationParams:
     _no_unknown(section, {"seeds", "evaluations", "n_jobs"}, "evaluation.")
-    return EvaluationParams(seeds=_integer(section.get("seeds"), "evaluation.seeds"),
-                            evaluations=_integer(section.get("evaluations"), "evaluation.evaluations"),
-                            n_jobs=_integer(section.get("n_jobs", 1), "evaluation.n_jobs"))
+    return EvaluationParams(
+        seeds=_integer(section.get("seeds"), "evaluation.seeds"),
+        evaluations=_integer(section.get("evaluations"), "evaluation.evaluations"),
+        n_jobs=_integer(section.get("n_jobs", 1), "evaluation.n_jobs"),
+    )
 
 
 def _report(section: dict) -> ReportParams:
     _no_unknown(section, {"path_instance", "correlation_instance"}, "report.")
-    return ReportParams(path_instance=_text(section.get("path_instance"), "report.path_instance", optional=True),
-                        correlation_instance=_text(section.get("correlation_instance"), "report.correlation_instance",
-                                                   optional=True))
+    return ReportParams(
+        path_instance=_text(section.get("path_instance"), "report.path_instance", optional=True),
+        correlation_instance=_text(section.get("correlation_instance"), "report.correlation_instance", optional=True),
+    )
 
 
 # ---- checks -------------------------------------------------------------------------------------
+
 
 def _as_setting(name: str, check, *values):
     """``check(*values)`` (a library's rule for the setting), its refusal named as the setting."""
@@ -282,8 +326,10 @@ def _number(value, name: str) -> float:
 
 
 def _text(value, name: str, optional: bool = False) -> str | None:
-    _require(isinstance(value, str) and value or (optional and value is None),
-             f"{name}: must be a name{' or null' if optional else ''}, got {value!r}")
+    _require(
+        isinstance(value, str) and value or (optional and value is None),
+        f"{name}: must be a name{' or null' if optional else ''}, got {value!r}",
+    )
     return value
 
 
@@ -298,6 +344,7 @@ def _int_list(values, name: str, minimum: int) -> list[int]:
 
 
 # ---- stage entry points -------------------------------------------------------------------------
+
 
 def run_stage(name: str, work, argv=None) -> int:
     """Run one pipeline stage: read params.yaml (one-line error and exit 2 if it is bad), then

@@ -39,14 +39,14 @@ SECONDS_PER_EVALUATION_50 = 3e-4
 SIZE_EXPONENT = 0.6
 BOX_SECONDS_50 = 0.8
 BOX_EXPONENT = 1.05
-WEIGHTS_PER_BOX = 8                 # supported points: weight vectors solved in the time of one box
-FIXED_REFERENCE_BOXES = 2.5         # the tuner's fixed reference points of an instance, in boxes
+WEIGHTS_PER_BOX = 8  # supported points: weight vectors solved in the time of one box
+FIXED_REFERENCE_BOXES = 2.5  # the tuner's fixed reference points of an instance, in boxes
 SMAC_SECONDS_PER_TRIAL = 1.0
-TUNE_SECONDS_PER_TUNING = 20.0      # Dask cluster start, SMAC3 set-up, numba compilation
-EVALUATE_SECONDS_PER_STAGE = 15.0   # process start and compilation in each joblib worker
-EXACT_SECONDS_50 = 1.0             # tri-objective exact front of a 50x50 case, graph included
+TUNE_SECONDS_PER_TUNING = 20.0  # Dask cluster start, SMAC3 set-up, numba compilation
+EVALUATE_SECONDS_PER_STAGE = 15.0  # process start and compilation in each joblib worker
+EXACT_SECONDS_50 = 1.0  # tri-objective exact front of a 50x50 case, graph included
 EXACT_EXPONENT = 1.85
-APPROX_SECONDS_50 = 0.7            # (1 + 0.01)-approximate tri-objective front of a 50x50 case, graph included
+APPROX_SECONDS_50 = 0.7  # (1 + 0.01)-approximate tri-objective front of a 50x50 case, graph included
 APPROX_EXPONENT = 2.25
 PUBLIC_NAME = re.compile(r"TestCase(\d+)_(\d+)$")
 
@@ -58,20 +58,20 @@ class PlannedInstance:
     source: str
     group: str
     rebuilt: bool = False  # a published file not in public_dir, rebuilt from the dataset's stream
-    label: str = ""        # as in Table I (T1-2)
+    label: str = ""  # as in Table I (T1-2)
 
 
 @dataclass(frozen=True)
 class Plan:
-    instances: list[PlannedInstance]     # the instances studied (all, or those of ``only``)
+    instances: list[PlannedInstance]  # the instances studied (all, or those of ``only``)
     missing_public: list[str]
-    references: int                      # reference fronts: every instance of a studied test case
+    references: int  # reference fronts: every instance of a studied test case
     exact_references: int
     approximate_references: int
     tuning_runs: int
     evaluation_runs: int
-    seconds: dict          # stage -> estimated seconds
-    rate_50: float         # seconds per evaluation at n = 50 used
+    seconds: dict  # stage -> estimated seconds
+    rate_50: float  # seconds per evaluation at n = 50 used
     calibrated: bool
 
     @property
@@ -96,14 +96,18 @@ def planned_instances(params: StudyParams) -> tuple[list[PlannedInstance], list[
         if match:
             taken.add((size, int(match.group(2))))
         group = _group(size, PAPER_SIZES)
-        out.append(PlannedInstance(name, size, "public", group, rebuilt,
-                                   label=f"{group}-{match.group(2) if match else name}"))
+        out.append(
+            PlannedInstance(name, size, "public", group, rebuilt, label=f"{group}-{match.group(2) if match else name}")
+        )
     for size in p.reconstructed_sizes:
         for version in p.reconstructed_versions:
             taken.add((size, version))
             group = _group(size, PAPER_SIZES)
-            out.append(PlannedInstance(reconstructed_name(size, version), size, "reconstructed", group,
-                                       label=f"{group}-{version}"))
+            out.append(
+                PlannedInstance(
+                    reconstructed_name(size, version), size, "reconstructed", group, label=f"{group}-{version}"
+                )
+            )
     for size in p.sizes:
         for version in p.versions:
             if not (p.except_public and (size, version) in taken):
@@ -129,9 +133,11 @@ def select(entries, only: tuple[str, ...]) -> tuple[set[str], set[str]]:
             unknown.append(token)
     if unknown:
         groups = sorted({group for _, group, _ in entries})
-        raise InputError(f"only: no test case or instance {', '.join(unknown)} in this profile "
-                         f"(test cases: {', '.join(groups)}; or an instance name or label such as "
-                         f"{entries[0][0]} or {entries[0][2]})")
+        raise InputError(
+            f"only: no test case or instance {', '.join(unknown)} in this profile "
+            f"(test cases: {', '.join(groups)}; or an instance name or label such as "
+            f"{entries[0][0]} or {entries[0][2]})"
+        )
     groups = {group for name, group, _ in entries if name in studied}
     return studied, {name for name, group, _ in entries if group in groups}
 
@@ -184,8 +190,11 @@ def make_plan(params: StudyParams) -> Plan:
     approximate = [i for i in trained if i not in exact and search[i.name] <= r.time_limit]
     reference_seconds = sum(box[i.name] + min(exact_search[i.name], r.time_limit) for i in exact)
     reference_seconds += sum(box[i.name] + search[i.name] for i in approximate)
-    reference_seconds += sum(box[i.name] * (1 + r.supported_weights / WEIGHTS_PER_BOX) + r.time_limit
-                             for i in trained if i not in exact and i not in approximate)
+    reference_seconds += sum(
+        box[i.name] * (1 + r.supported_weights / WEIGHTS_PER_BOX) + r.time_limit
+        for i in trained
+        if i not in exact and i not in approximate
+    )
     t = params.tuning
     groups: dict[str, list[PlannedInstance]] = {}
     for i in trained if t.per == "test_case" else instances:
@@ -193,22 +202,38 @@ def make_plan(params: StudyParams) -> Plan:
     tunings = len(params.algorithms) * len(params.operators)  # one tuning per algorithm and operator set
     tuning_runs = tunings * len(groups) * t.trials
     tuning_seconds = sum(
-        tunings * t.trials
-        * (t.evaluations * rate * np.mean([scale[i.name] for i in members]) + SMAC_SECONDS_PER_TRIAL)
-        for members in groups.values()) / max(1, t.workers)
+        tunings * t.trials * (t.evaluations * rate * np.mean([scale[i.name] for i in members]) + SMAC_SECONDS_PER_TRIAL)
+        for members in groups.values()
+    ) / max(1, t.workers)
     tuning_seconds += TUNE_SECONDS_PER_TUNING * tunings * len(groups)
-    tuning_seconds += tunings * FIXED_REFERENCE_BOXES * sum(
-        box[i.name] for members in groups.values() for i in members if i not in exact)
+    tuning_seconds += (
+        tunings
+        * FIXED_REFERENCE_BOXES
+        * sum(box[i.name] for members in groups.values() for i in members if i not in exact)
+    )
     e = params.evaluation
     per_instance = tunings * 2 * e.seeds
-    evaluation_seconds = sum(per_instance * e.evaluations * rate * scale[i.name]
-                             for i in instances) / max(1, e.n_jobs)
+    evaluation_seconds = sum(per_instance * e.evaluations * rate * scale[i.name] for i in instances) / max(1, e.n_jobs)
     evaluation_seconds += EVALUATE_SECONDS_PER_STAGE * len(params.algorithms)
     report_seconds = 5.0 + 1.0 * len(instances) + 0.002 * per_instance * len(instances)
-    return Plan(instances, missing, len(trained), len(exact), len(approximate), tuning_runs,
-                per_instance * len(instances),
-                {"instances": 0.2 * len(instances), "reference": reference_seconds, "tuning": tuning_seconds,
-                 "evaluation": evaluation_seconds, "report": report_seconds}, rate, calibrated)
+    return Plan(
+        instances,
+        missing,
+        len(trained),
+        len(exact),
+        len(approximate),
+        tuning_runs,
+        per_instance * len(instances),
+        {
+            "instances": 0.2 * len(instances),
+            "reference": reference_seconds,
+            "tuning": tuning_seconds,
+            "evaluation": evaluation_seconds,
+            "report": report_seconds,
+        },
+        rate,
+        calibrated,
+    )
 
 
 def describe(params: StudyParams, plan: Plan) -> str:
@@ -216,28 +241,33 @@ def describe(params: StudyParams, plan: Plan) -> str:
         return f"{s / 3600:.1f} h" if s >= 5400 else (f"{s / 60:.0f} min" if s >= 90 else f"{s:.0f} s")
 
     t, e = params.tuning, params.evaluation
-    lines = [f"profile {params.profile}: {len(plan.instances)} instances "
-             f"({sum(i.source == 'public' for i in plan.instances)} public, "
-             f"{sum(i.source == 'reconstructed' for i in plan.instances)} reconstructed, "
-             f"{sum(i.source == 'generated' for i in plan.instances)} generated), "
-             f"{len(params.algorithms)} algorithms x operators ({', '.join(params.operators)})"
-             + (f" (only {', '.join(params.only)} of this profile)" if params.only else "")]
+    lines = [
+        f"profile {params.profile}: {len(plan.instances)} instances "
+        f"({sum(i.source == 'public' for i in plan.instances)} public, "
+        f"{sum(i.source == 'reconstructed' for i in plan.instances)} reconstructed, "
+        f"{sum(i.source == 'generated' for i in plan.instances)} generated), "
+        f"{len(params.algorithms)} algorithms x operators ({', '.join(params.operators)})"
+        + (f" (only {', '.join(params.only)} of this profile)" if params.only else "")
+    ]
     rebuilt = [i.name for i in plan.instances if i.rebuilt]
     if rebuilt:
-        lines.append(f"  rebuilt from the dataset's stream (not in {params.instances.public_dir}): "
-                     + ", ".join(rebuilt))
+        lines.append(
+            f"  rebuilt from the dataset's stream (not in {params.instances.public_dir}): " + ", ".join(rebuilt)
+        )
     lines += [f"  missing public file (skipped): {m}" for m in plan.missing_public]
     supported = plan.references - plan.exact_references - plan.approximate_references
-    lines += [f"  reference fronts: {plan.exact_references} exact, {plan.approximate_references} "
-              f"(1+{params.reference.eps:g})-approximate, {supported} supported points  "
-              f"~{hours(plan.seconds['reference'])}",
-              f"  tuning: {plan.tuning_runs} target runs x {t.evaluations} evaluations "
-              f"on {t.workers} workers  ~{hours(plan.seconds['tuning'])}",
-              f"  evaluation: {plan.evaluation_runs} runs (tuned + default, {e.seeds} seeds) x "
-              f"{e.evaluations} evaluations on {e.n_jobs} workers  ~{hours(plan.seconds['evaluation'])}",
-              f"  report  ~{hours(plan.seconds['report'])}",
-              f"  total from nothing  ~{hours(plan.total_seconds)} "
-              f"({plan.rate_50 * 1e3:.2f} ms per evaluation at 50x50, "
-              f"{'calibrated on the stored runs' if plan.calibrated else 'measured on a 2-core machine'}; "
-              "cached runs and tunings are not redone)"]
+    lines += [
+        f"  reference fronts: {plan.exact_references} exact, {plan.approximate_references} "
+        f"(1+{params.reference.eps:g})-approximate, {supported} supported points  "
+        f"~{hours(plan.seconds['reference'])}",
+        f"  tuning: {plan.tuning_runs} target runs x {t.evaluations} evaluations "
+        f"on {t.workers} workers  ~{hours(plan.seconds['tuning'])}",
+        f"  evaluation: {plan.evaluation_runs} runs (tuned + default, {e.seeds} seeds) x "
+        f"{e.evaluations} evaluations on {e.n_jobs} workers  ~{hours(plan.seconds['evaluation'])}",
+        f"  report  ~{hours(plan.seconds['report'])}",
+        f"  total from nothing  ~{hours(plan.total_seconds)} "
+        f"({plan.rate_50 * 1e3:.2f} ms per evaluation at 50x50, "
+        f"{'calibrated on the stored runs' if plan.calibrated else 'measured on a 2-core machine'}; "
+        "cached runs and tunings are not redone)",
+    ]
     return "\n".join(lines)

@@ -25,13 +25,12 @@ from flyover.io import write_json
 from flyover.pipeline import layout
 
 STATE = layout.PROGRESS
-LOG_SECONDS = 60.0          # without a terminal: a line at most this often (and at each stage's end)
+LOG_SECONDS = 60.0  # without a terminal: a line at most this often (and at each stage's end)
 RUN_STAGES = ("tune", "evaluate")  # the stages whose units are target runs
 
 
 def fingerprint(params) -> dict:
-    return {"profile": params.profile, "only": list(getattr(params, "only", ())),
-            "algorithms": list(params.algorithms)}
+    return {"profile": params.profile, "only": list(getattr(params, "only", ())), "algorithms": list(params.algorithms)}
 
 
 def planned_stages(params, plan) -> dict:
@@ -39,16 +38,22 @@ def planned_stages(params, plan) -> dict:
     n = len(params.algorithms)
     stages = {"reference": (plan.references, plan.seconds["reference"])}
     stages.update({f"tune@{a}": (plan.tuning_runs // n, plan.seconds["tuning"] / n) for a in params.algorithms})
-    stages.update({f"evaluate@{a}": (plan.evaluation_runs // n, plan.seconds["evaluation"] / n)
-                   for a in params.algorithms})
+    stages.update(
+        {f"evaluate@{a}": (plan.evaluation_runs // n, plan.seconds["evaluation"] / n) for a in params.algorithms}
+    )
     stages["report"] = (1, plan.seconds["report"])
-    return {name: {"total": int(total), "seconds": float(seconds), "done": 0}
-            for name, (total, seconds) in stages.items()}
+    return {
+        name: {"total": int(total), "seconds": float(seconds), "done": 0} for name, (total, seconds) in stages.items()
+    }
 
 
 def start(params, plan, state_file: Path = STATE, now: float | None = None) -> dict:
-    state = {"study": fingerprint(params), "started": time.time() if now is None else now,
-             "finished": False, "stages": planned_stages(params, plan)}
+    state = {
+        "study": fingerprint(params),
+        "started": time.time() if now is None else now,
+        "finished": False,
+        "stages": planned_stages(params, plan),
+    }
     write_json(state_file, state)
     return state
 
@@ -70,11 +75,12 @@ def line(state: dict, stage: str, now: float) -> str:
     stages = state["stages"]
     runs = {name: s for name, s in stages.items() if name.split("@")[0] in RUN_STAGES}
     done = sum(min(s["done"], s["total"]) for s in runs.values())
-    left = sum(s["seconds"] * max(0.0, 1 - s["done"] / s["total"]) if s["total"] else 0.0
-               for s in stages.values())
+    left = sum(s["seconds"] * max(0.0, 1 - s["done"] / s["total"]) if s["total"] else 0.0 for s in stages.values())
     this = stages.get(stage, {"done": 0, "total": 0})
-    return (f"study {done}/{sum(s['total'] for s in runs.values())} runs | {stage} {this['done']}/{this['total']} | "
-            f"elapsed {duration(now - state['started'])} | ETA {duration(left)}")
+    return (
+        f"study {done}/{sum(s['total'] for s in runs.values())} runs | {stage} {this['done']}/{this['total']} | "
+        f"elapsed {duration(now - state['started'])} | ETA {duration(left)}"
+    )
 
 
 def duration(seconds: float) -> str:
@@ -142,7 +148,8 @@ class StageProgress:
 @contextmanager
 def stage_progress(params, stage: str, total: int, state_file: Path = STATE, stream=None, clock=time.time):
     """The study's progress while ``stage`` finishes its ``total`` units (printed on stderr)."""
-    progress = StageProgress(current(params, state_file), stage, total, Path(state_file),
-                             sys.stderr if stream is None else stream, clock)
+    progress = StageProgress(
+        current(params, state_file), stage, total, Path(state_file), sys.stderr if stream is None else stream, clock
+    )
     yield progress
     progress.close()

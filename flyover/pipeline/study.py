@@ -21,6 +21,7 @@ GRID_POINTS = 21  # evaluation counts at which each run's HV convergence is read
 
 # ---- what was stored ----------------------------------------------------------------------------
 
+
 @dataclass
 class Run:
     algorithm: str
@@ -45,9 +46,9 @@ class Run:
 class Study:
     params: StudyParams
     instances: list[dict]
-    reference: dict                     # name -> reference index entry
-    reference_F: dict                   # name -> (m, 3)
-    runs: dict = field(default_factory=dict)   # name -> [Run]
+    reference: dict  # name -> reference index entry
+    reference_F: dict  # name -> (m, 3)
+    runs: dict = field(default_factory=dict)  # name -> [Run]
     failed: list = field(default_factory=list)
     tuning: dict = field(default_factory=dict)  # algorithm -> tuning index
     evaluation: dict = field(default_factory=dict)  # algorithm -> evaluation summary
@@ -79,9 +80,19 @@ def load_study(params: StudyParams) -> Study:
                 continue
             run = read_json(record["file"])
             F = np.array([[s["length"], s["energy"], s["risk"]] for s in run["solutions"]]).reshape(-1, 3)
-            study.runs.setdefault(record["instance"], []).append(Run(
-                algorithm, record["variant"], record["instance"], record["seed"], run["evaluations"],
-                F, run["solutions"], run["checkpoints"], _cpu_curve(run)))
+            study.runs.setdefault(record["instance"], []).append(
+                Run(
+                    algorithm,
+                    record["variant"],
+                    record["instance"],
+                    record["seed"],
+                    run["evaluations"],
+                    F,
+                    run["solutions"],
+                    run["checkpoints"],
+                    _cpu_curve(run),
+                )
+            )
     return study
 
 
@@ -92,22 +103,25 @@ def _cpu_curve(run: dict) -> tuple:
 
 
 def instance_rows(study: Study) -> list[InstanceRow]:
-    return [InstanceRow(i["name"], i["label"], i["group"], i["source"] == "generated",
-                        i["source"] == "reconstructed") for i in study.instances]
+    return [
+        InstanceRow(i["name"], i["label"], i["group"], i["source"] == "generated", i["source"] == "reconstructed")
+        for i in study.instances
+    ]
 
 
 # ---- scores -------------------------------------------------------------------------------------
 
+
 @dataclass
 class Scores:
-    study_hv: dict = field(default_factory=dict)     # name -> (alg, variant) -> [HV]
-    hv_percent: dict = field(default_factory=dict)   # name -> (alg, variant) -> [%]
+    study_hv: dict = field(default_factory=dict)  # name -> (alg, variant) -> [HV]
+    hv_percent: dict = field(default_factory=dict)  # name -> (alg, variant) -> [%]
     igd_plus: dict = field(default_factory=dict)
-    fronts_2d: dict = field(default_factory=dict)    # name -> (alg, variant) -> (n, 2)
+    fronts_2d: dict = field(default_factory=dict)  # name -> (alg, variant) -> (n, 2)
     reference_2d: dict = field(default_factory=dict)
     approximate: dict = field(default_factory=dict)  # name -> (eps, true-HV factor) of an approximate reference
     study_boxes: dict = field(default_factory=dict)
-    curves: list = field(default_factory=list)       # tidy rows for the convergence figure
+    curves: list = field(default_factory=list)  # tidy rows for the convergence figure
 
 
 def score(study: Study) -> Scores:
@@ -127,17 +141,26 @@ def score(study: Study) -> Scores:
             column = (run.algorithm, run.variant)
             scores.study_hv.setdefault(name, {}).setdefault(column, []).append(scoring.study_hv(run.F, box))
             scores.hv_percent.setdefault(name, {}).setdefault(column, []).append(
-                scoring.hv_percent(run.F, reference_F, exact))
+                scoring.hv_percent(run.F, reference_F, exact)
+            )
             scores.igd_plus.setdefault(name, {}).setdefault(column, []).append(
-                scoring.igd_plus_to(run.F, reference_F, exact))
+                scoring.igd_plus_to(run.F, reference_F, exact)
+            )
             by_variant.setdefault(column, []).append(run.F)
             grid = np.linspace(0, run.evaluations, GRID_POINTS).round()
             hvs, cpu = scoring.convergence(run.checkpoints, box, grid), run.cpu_seconds_at(grid)
             for evaluations, hv, seconds in zip(grid, hvs, cpu):
-                scores.curves.append({"test_case": item["group"], "instance": name,
-                                      "algorithm": run.algorithm, "variant": run.variant,
-                                      "seed": run.seed, "evaluations": int(evaluations),
-                                      "cpu_seconds": float(seconds), "hv": hv})
-        scores.fronts_2d[name] = {column: scoring.front_2d(np.vstack(Fs), box)
-                                  for column, Fs in by_variant.items()}
+                scores.curves.append(
+                    {
+                        "test_case": item["group"],
+                        "instance": name,
+                        "algorithm": run.algorithm,
+                        "variant": run.variant,
+                        "seed": run.seed,
+                        "evaluations": int(evaluations),
+                        "cpu_seconds": float(seconds),
+                        "hv": hv,
+                    }
+                )
+        scores.fronts_2d[name] = {column: scoring.front_2d(np.vstack(Fs), box) for column, Fs in by_variant.items()}
     return scores

@@ -34,8 +34,13 @@ def build_algorithm(config, n_obj: int):
     from flyover.solvers.emo.components import build_operators
 
     sampling, crossover, mutation = build_operators(*config.components(), config.cr, config.mp, config.mu)
-    operators = dict(pop_size=config.pop_size, sampling=sampling, crossover=crossover, mutation=mutation,
-                     eliminate_duplicates=ChromosomeDuplicates())
+    operators = dict(
+        pop_size=config.pop_size,
+        sampling=sampling,
+        crossover=crossover,
+        mutation=mutation,
+        eliminate_duplicates=ChromosomeDuplicates(),
+    )
     return algorithm(config.algorithm).pymoo_type()(**_extra_arguments(config, n_obj), **operators)
 
 

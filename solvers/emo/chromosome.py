@@ -54,6 +54,7 @@ def as_X(items) -> np.ndarray:
 
 # -- move tables ----------------------------------------------------------------------------
 
+
 @dataclass(frozen=True, eq=False)
 class MoveTable:
     """successors[c] = the cells one allowed move away from c (-1 where the move leaves the grid or
@@ -78,8 +79,14 @@ class MoveTable:
             ok = inside & ~instance.unused[nxt] & ~instance.unused
             succ[ok, m] = nxt[ok]
         lists = tuple([int(v) for v in s if v >= 0] for s in succ)
-        return cls(instance, succ, lists, instance.obstacle.astype(np.int64), instance.ceiling.astype(np.int64),
-                   np.zeros(instance.n_cells, dtype=bool))
+        return cls(
+            instance,
+            succ,
+            lists,
+            instance.obstacle.astype(np.int64),
+            instance.ceiling.astype(np.int64),
+            np.zeros(instance.n_cells, dtype=bool),
+        )
 
 
 # -- the level rule (SPEC §6) ---------------------------------------------------------------
@@ -87,8 +94,9 @@ class MoveTable:
 OBSTACLE, KEEP, UNIFORM = 0, 1, 2
 
 
-def draw_levels(table: MoveTable, cells: np.ndarray, levels: np.ndarray, genes: np.ndarray,
-                rng: np.random.Generator) -> np.ndarray:
+def draw_levels(
+    table: MoveTable, cells: np.ndarray, levels: np.ndarray, genes: np.ndarray, rng: np.random.Generator
+) -> np.ndarray:
     """New level row where each gene in ``genes`` (increasing positions >= 1) is redrawn by one of
     the three equally likely rules: (a) the entered cell's obstacle level, (b) the previous level,
     kept if the cell allows it, else the nearest allowed level, (c) uniform in [obstacle, ceiling].

@@ -21,9 +21,11 @@ if TYPE_CHECKING:
 
 def register(subparsers):
     cmd = subparsers.add_parser(
-        "solve", help="run NSGA-II, NSGA-III or SPEA-II with the paper's operators",
+        "solve",
+        help="run NSGA-II, NSGA-III or SPEA-II with the paper's operators",
         description="Run one evolutionary algorithm for a budget of function evaluations and write the "
-                    "non-dominated paths with the run's history, checkpoints and counters as JSON.")
+        "non-dominated paths with the run's history, checkpoints and counters as JSON.",
+    )
     cmd.add_argument("--instance", required=True, help="instance .mat file")
     cmd.add_argument("--algorithm", required=True, help="|".join(ALGORITHMS))
     cmd.add_argument("--evaluations", required=True, type=int, help="budget in function evaluations")
@@ -33,20 +35,32 @@ def register(subparsers):
     cmd.add_argument("--mp", type=float, help="probability that an offspring is mutated, MP")
     cmd.add_argument("--mu", type=float, help="probability that a level gene is redrawn (default 1/path length)")
     cmd.add_argument("--mode", default="three", help="|".join(MODES) + " (default three)")
-    cmd.add_argument("--operators", default=PAPER,
-                     help=f"{'|'.join(OPERATOR_SETS)}: the paper's operators (default) or flyover's "
-                          f"({SETS[FLYOVER]['init']}, {SETS[FLYOVER]['mutation']}, {SETS[FLYOVER]['crossover']})")
+    cmd.add_argument(
+        "--operators",
+        default=PAPER,
+        help=f"{'|'.join(OPERATOR_SETS)}: the paper's operators (default) or flyover's "
+        f"({SETS[FLYOVER]['init']}, {SETS[FLYOVER]['mutation']}, {SETS[FLYOVER]['crossover']})",
+    )
     cmd.add_argument("--init", help="|".join(INITS) + " (default: the operator set's)")
     cmd.add_argument("--mutation", help="|".join(MUTATIONS) + " (default: the operator set's)")
     cmd.add_argument("--crossover", help="|".join(CROSSOVERS) + " (default: the operator set's)")
     for name, (default, (slot, owners), kind, _) in COMPONENT_PARAMETERS.items():
-        cmd.add_argument(f"--{name.replace('_', '-')}", type=kind, dest=name,
-                         help=f"with {slot} {'|'.join(owners)} (default {default})")
-    cmd.add_argument("--reference",
-                     help="front JSON of the same instance with length, energy and risk (exact or not): IGD+ in "
-                          "the history; only an exact front also gives the box's nadir (else the payoff nadir)")
-    cmd.add_argument("--no-timing", action="store_true",
-                     help='write "seconds": null so that the file depends only on the inputs and the seed')
+        cmd.add_argument(
+            f"--{name.replace('_', '-')}",
+            type=kind,
+            dest=name,
+            help=f"with {slot} {'|'.join(owners)} (default {default})",
+        )
+    cmd.add_argument(
+        "--reference",
+        help="front JSON of the same instance with length, energy and risk (exact or not): IGD+ in "
+        "the history; only an exact front also gives the box's nadir (else the payoff nadir)",
+    )
+    cmd.add_argument(
+        "--no-timing",
+        action="store_true",
+        help='write "seconds": null so that the file depends only on the inputs and the seed',
+    )
     cmd.add_argument("--quiet", action="store_true", help="no progress bar")
     cmd.add_argument("--out", required=True, help="output front JSON")
     cmd.set_defaults(run=run_solve)
@@ -62,10 +76,14 @@ def _config(args):
     from flyover.solvers.emo.run import default_config
 
     config = default_config(args.algorithm, args.mode)
-    changes = {name: value for name, value in (("pop_size", args.pop), ("cr", args.cr), ("mp", args.mp),
-                                               ("mu", args.mu)) if value is not None}
-    changes.update({name: getattr(args, name) for name in ("operators", "init", "mutation", "crossover",
-                                                           *COMPONENT_PARAMETERS)})
+    changes = {
+        name: value
+        for name, value in (("pop_size", args.pop), ("cr", args.cr), ("mp", args.mp), ("mu", args.mu))
+        if value is not None
+    }
+    changes.update(
+        {name: getattr(args, name) for name in ("operators", "init", "mutation", "crossover", *COMPONENT_PARAMETERS)}
+    )
     return type(config)(**dict(config.to_json(), **changes)).validate()
 
 
@@ -95,8 +113,11 @@ def check_reference_ideal(file, points: np.ndarray, ideal: np.ndarray) -> None:
     below = points < ideal - FRONT_RTOL * np.maximum(np.abs(ideal), 1e-300)
     if below.any():
         i, j = np.argwhere(below)[0]
-        raise InputError(f"solution {i} has {OBJECTIVES[j]} {points[i, j]!r}, below the least "
-                         f"{OBJECTIVES[j]} of any path of the instance ({ideal[j]!r})", str(file))
+        raise InputError(
+            f"solution {i} has {OBJECTIVES[j]} {points[i, j]!r}, below the least "
+            f"{OBJECTIVES[j]} of any path of the instance ({ideal[j]!r})",
+            str(file),
+        )
 
 
 def run_solve(args):
@@ -112,7 +133,6 @@ def run_solve(args):
     box = box_for(instance, reference if exact else None)  # a non-exact front's nadir is no ruler
     if reference is not None:
         check_reference_ideal(args.reference, reference, box.ideal)
-    result = solve(instance, config, args.evaluations, args.seed, box=box, reference=reference,
-                   progress=not args.quiet)
+    result = solve(instance, config, args.evaluations, args.seed, box=box, reference=reference, progress=not args.quiet)
     record = {"file": str(args.reference), "exact": exact} if args.reference else None
     write_json(args.out, dict(result.to_json(instance, timing=not args.no_timing), reference=record))

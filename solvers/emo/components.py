@@ -17,8 +17,10 @@ MUTATIONS = ("levels", "reroute", "altitude", "reroute+altitude", "reroute+level
 CROSSOVERS = ("shift", "relink")
 COMPONENTS = {"init": INITS, "mutation": MUTATIONS, "crossover": CROSSOVERS}
 
-SETS = {PAPER: {"init": "walk", "mutation": "levels", "crossover": "shift"},
-        FLYOVER: {"init": "seeded", "mutation": "reroute+altitude", "crossover": "relink"}}
+SETS = {
+    PAPER: {"init": "walk", "mutation": "levels", "crossover": "shift"},
+    FLYOVER: {"init": "seeded", "mutation": "reroute+altitude", "crossover": "relink"},
+}
 # component parameters: name -> (default, the components it belongs to, kind, allowed range)
 PARAMETERS = {
     "bias": (1.0, ("init", ("guided", "seeded")), float, (0.0, 10.0)),
@@ -61,10 +63,15 @@ def resolve(operators: str, components: dict, parameters: dict) -> tuple[dict, d
         default, _, kind, (low, high) = PARAMETERS[name]
         value = parameters.get(name)
         value = default if value is None else value
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or (kind is int and value != int(value)) \
-                or not low <= value <= high:
-            raise InputError(f"{name} must be {'a whole number' if kind is int else 'a number'} "
-                             f"in [{low}, {high}], got {value}")
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, (int, float))
+            or (kind is int and value != int(value))
+            or not low <= value <= high
+        ):
+            raise InputError(
+                f"{name} must be {'a whole number' if kind is int else 'a number'} in [{low}, {high}], got {value}"
+            )
         values[name] = kind(value)
     return chosen, values
 
@@ -75,14 +82,25 @@ def build_operators(chosen: dict, values: dict, cr: float, mp: float, mu):
     from flyover.solvers.emo.search_operators import GuidedSampling, RelinkCrossover, SearchMutation, SeededSampling
 
     init = chosen["init"]
-    sampling = (RandomWalkSampling() if init == "walk" else GuidedSampling(values["bias"]) if init == "guided"
-                else SeededSampling(values["seed_share"], values["bias"]))
+    sampling = (
+        RandomWalkSampling()
+        if init == "walk"
+        else GuidedSampling(values["bias"])
+        if init == "guided"
+        else SeededSampling(values["seed_share"], values["bias"])
+    )
     crossover = ShiftCrossover(cr) if chosen["crossover"] == "shift" else RelinkCrossover(cr)
     if chosen["mutation"] == "levels":
         mutation = LevelMutation(mp, mu)
     else:
-        mutation = SearchMutation(mp, chosen["mutation"].split("+"), values.get("share", 1.0),
-                                  values.get("segment", 2), values.get("window", 0), mu)
+        mutation = SearchMutation(
+            mp,
+            chosen["mutation"].split("+"),
+            values.get("share", 1.0),
+            values.get("segment", 2),
+            values.get("window", 0),
+            mu,
+        )
     return sampling, crossover, mutation
 
 

@@ -52,9 +52,27 @@ def _pop(keys, nodes, size):
 
 
 @njit(cache=True)
-def window_dijkstra(aug_indptr, aug_target, aug_edge, costs, weights, state_cell, state_level, rows,
-                    source, target_state, target_headings, row_lo, row_hi, col_lo, col_hi, level_lo, level_hi,
-                    dist, pred):
+def window_dijkstra(
+    aug_indptr,
+    aug_target,
+    aug_edge,
+    costs,
+    weights,
+    state_cell,
+    state_level,
+    rows,
+    source,
+    target_state,
+    target_headings,
+    row_lo,
+    row_hi,
+    col_lo,
+    col_hi,
+    level_lo,
+    level_hi,
+    dist,
+    pred,
+):
     """Least weighted path from augmented node ``source`` to state ``target_state`` arriving with
     a heading h where target_headings[h], through states with row in [row_lo, row_hi], column in
     [col_lo, col_hi] and level in [level_lo, level_hi] only. ``dist`` (all inf) and ``pred`` are

@@ -35,6 +35,7 @@ class WalkError(InputError):
 
 # -- initialisation -------------------------------------------------------------------------
 
+
 class _Uniforms:
     """Uniform numbers drawn from a Generator in blocks (a scalar draw per step is slow)."""
 
@@ -49,8 +50,9 @@ class _Uniforms:
         return self.values[self.pos - 1]
 
 
-def random_walk(table: MoveTable, rng: np.random.Generator, counters: Counters | None = None,
-                max_attempts: int = 1000) -> np.ndarray:
+def random_walk(
+    table: MoveTable, rng: np.random.Generator, counters: Counters | None = None, max_attempts: int = 1000
+) -> np.ndarray:
     """A cell row from Start to Goal, each step uniform over the allowed moves into unused cells."""
     inst = table.instance
     start, goal = inst.start_cell, inst.goal_cell
@@ -71,12 +73,15 @@ def random_walk(table: MoveTable, rng: np.random.Generator, counters: Counters |
             return np.array(cells, dtype=np.int64)
         if counters is not None:
             counters.dead_end_walks += 1
-    raise WalkError(f"instance {inst.name}: none of {max_attempts} random walks from start to goal avoided a dead end "
-                    "(the paper's initialisation cannot build a first population here)")
+    raise WalkError(
+        f"instance {inst.name}: none of {max_attempts} random walks from start to goal avoided a dead end "
+        "(the paper's initialisation cannot build a first population here)"
+    )
 
 
-def random_chromosome(table: MoveTable, rng: np.random.Generator, counters: Counters | None = None,
-                      weight: float | None = None) -> Chromosome:
+def random_chromosome(
+    table: MoveTable, rng: np.random.Generator, counters: Counters | None = None, weight: float | None = None
+) -> Chromosome:
     cells = random_walk(table, rng, counters)
     levels = np.full(len(cells), table.instance.start_level, dtype=np.int64)
     levels = draw_levels(table, cells, levels, np.arange(1, len(cells)), rng)
@@ -161,8 +166,11 @@ def cross_pair(table: MoveTable, head: Chromosome, tail: Chromosome, cut: int, c
     i, j, kind = join
     counters.crossover_shift_one += kind == ONE
     counters.crossover_shift_both += kind == BOTH
-    return Chromosome(np.concatenate([head.cells[:i + 1], tail.cells[j:]]),
-                      np.concatenate([head.levels[:i + 1], tail.levels[j:]]), head.weight)
+    return Chromosome(
+        np.concatenate([head.cells[: i + 1], tail.cells[j:]]),
+        np.concatenate([head.levels[: i + 1], tail.levels[j:]]),
+        head.weight,
+    )
 
 
 class ShiftCrossover(Crossover):
@@ -183,13 +191,16 @@ class ShiftCrossover(Crossover):
             shortest = min(len(a.cells), len(b.cells))
             if crossing[k] and shortest >= 3:
                 cut = int(random_state.integers(1, shortest - 1))  # heads keep >= 2 cells, tails >= 1
-                a, b = (cross_pair(problem.table, a, b, cut, problem.counters),
-                        cross_pair(problem.table, b, a, cut, problem.counters))
+                a, b = (
+                    cross_pair(problem.table, a, b, cut, problem.counters),
+                    cross_pair(problem.table, b, a, cut, problem.counters),
+                )
             out[0, k, 0], out[1, k, 0] = a, b
         return out
 
 
 # -- mutation -------------------------------------------------------------------------------
+
 
 class LevelMutation(Mutation):
     """With probability MP an offspring is mutated: each of its level genes after the start is
@@ -222,6 +233,7 @@ class LevelMutation(Mutation):
 
 
 # -- duplicates -----------------------------------------------------------------------------
+
 
 class ChromosomeDuplicates(DuplicateElimination):
     """Identical chromosomes (same cells, levels and weight) are duplicates."""

@@ -37,6 +37,7 @@ N_CHECKPOINTS = 20
 
 # -- configuration --------------------------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class RunConfig:
     algorithm: str = "nsga2"
@@ -73,8 +74,11 @@ class RunConfig:
 
     def components(self) -> tuple[dict, dict]:
         """The resolved components and their active parameters (see solvers.emo.components)."""
-        return resolve(self.operators, {slot: getattr(self, slot) for slot in COMPONENTS},
-                       {name: getattr(self, name) for name in COMPONENT_PARAMETERS})
+        return resolve(
+            self.operators,
+            {slot: getattr(self, slot) for slot in COMPONENTS},
+            {name: getattr(self, name) for name in COMPONENT_PARAMETERS},
+        )
 
     @property
     def is_paper(self) -> bool:
@@ -100,9 +104,11 @@ def default_config(algorithm: str, mode: str = THREE, operators: str = PAPER) ->
 
 # -- result ---------------------------------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class GenerationRecord:
     """One generation of the history: HV and IGD+ (None without a reference) in the exact box."""
+
     evaluations: int
     hv: float
     igd_plus: float | None
@@ -111,6 +117,7 @@ class GenerationRecord:
 @dataclass(frozen=True)
 class Checkpoint:
     """The population's non-dominated objective vectors (n, 3) after ``evaluations``."""
+
     evaluations: int
     points: np.ndarray
 
@@ -122,6 +129,7 @@ class Checkpoint:
 class RunCounters(Counters):
     """The operators' counters plus the generations (the initial population counts as one) and
     evaluations of the run."""
+
     generations: int = 0
     evaluations: int = 0
 
@@ -145,21 +153,32 @@ class RunResult:
     def to_json(self, instance: Instance, timing: bool = True) -> dict:
         """The exact solvers' front file plus the run's record. ``timing=False`` writes
         ``"seconds": null`` so that the file depends on the seed only."""
-        solutions = [dict(path.to_json(instance), **{name: float(v) for name, v in zip(OBJECTIVES, f)})
-                     for path, f in zip(self.paths, self.F)]
-        return {"instance": self.instance_name, "objectives": list(OBJECTIVES), "exact": False,
-                "method": f"{self.config.algorithm} ({self.config.mode})",
-                "seconds": round(self.seconds, 3) if timing else None,
-                **({"cpu_seconds": round(self.cpu_seconds, 3)} if timing else {}), "solutions": solutions,
-                "algorithm": self.config.algorithm, "config": self.config.to_json(), "seed": self.seed,
-                "evaluations": self.evaluations, "box": self.box.to_json(),
-                "history": [asdict(record) for record in self.history],
-                **({"history_cpu_seconds": [round(t, 4) for t in self.history_cpu_seconds]} if timing else {}),
-                "checkpoints": [checkpoint.to_json() for checkpoint in self.checkpoints],
-                "counters": self.counters.as_dict()}
+        solutions = [
+            dict(path.to_json(instance), **{name: float(v) for name, v in zip(OBJECTIVES, f)})
+            for path, f in zip(self.paths, self.F)
+        ]
+        return {
+            "instance": self.instance_name,
+            "objectives": list(OBJECTIVES),
+            "exact": False,
+            "method": f"{self.config.algorithm} ({self.config.mode})",
+            "seconds": round(self.seconds, 3) if timing else None,
+            **({"cpu_seconds": round(self.cpu_seconds, 3)} if timing else {}),
+            "solutions": solutions,
+            "algorithm": self.config.algorithm,
+            "config": self.config.to_json(),
+            "seed": self.seed,
+            "evaluations": self.evaluations,
+            "box": self.box.to_json(),
+            "history": [asdict(record) for record in self.history],
+            **({"history_cpu_seconds": [round(t, 4) for t in self.history_cpu_seconds]} if timing else {}),
+            "checkpoints": [checkpoint.to_json() for checkpoint in self.checkpoints],
+            "counters": self.counters.as_dict(),
+        }
 
 
 # -- the run --------------------------------------------------------------------------------
+
 
 def _front(xs) -> tuple[list, np.ndarray]:
     """Non-dominated chromosomes by their three objectives, one per objective vector, sorted."""
@@ -210,8 +229,16 @@ def check_budget(evaluations, config: RunConfig):
         raise InputError(f"{evaluations} evaluations do not cover the initial population of {config.pop_size}")
 
 
-def solve(instance: Instance, config: RunConfig, evaluations: int, seed: int, box: Box | None = None,
-          reference=None, progress: bool = False, elementwise: bool = False) -> RunResult:
+def solve(
+    instance: Instance,
+    config: RunConfig,
+    evaluations: int,
+    seed: int,
+    box: Box | None = None,
+    reference=None,
+    progress: bool = False,
+    elementwise: bool = False,
+) -> RunResult:
     """Run ``config`` on the instance for exactly ``evaluations`` function evaluations (fewer only
     if duplicate elimination can no longer produce new offspring).
 
@@ -231,17 +258,31 @@ def solve(instance: Instance, config: RunConfig, evaluations: int, seed: int, bo
     started, cpu_started = time.perf_counter(), time.process_time()
     problem = (ElementwisePathProblem if elementwise else PathProblem)(instance, config.mode, operator_box)
     algorithm = build_algorithm(config, problem.n_obj)
-    algorithm.setup(problem, termination=MaximumFunctionCallTermination(evaluations),
-                    seed=int(seed), verbose=False)
+    algorithm.setup(problem, termination=MaximumFunctionCallTermination(evaluations), seed=int(seed), verbose=False)
     recorder = _Recorder(box, reference_F, evaluations)
     recorder.cpu_started = cpu_started
     generations = _generations(algorithm, problem, evaluations, recorder, config.algorithm, progress)
     counters = problem.counters
-    counters_out = RunCounters(**{f.name: getattr(counters, f.name) for f in fields(Counters)},
-                               generations=generations, evaluations=problem.n_evaluated)
-    return RunResult(instance.name, config, int(seed), problem.n_evaluated, box, [x.path for x in recorder.front],
-                     recorder.F, recorder.history, recorder.checkpoints, counters_out, time.perf_counter() - started,
-                     time.process_time() - cpu_started, recorder.cpu_seconds)
+    counters_out = RunCounters(
+        **{f.name: getattr(counters, f.name) for f in fields(Counters)},
+        generations=generations,
+        evaluations=problem.n_evaluated,
+    )
+    return RunResult(
+        instance.name,
+        config,
+        int(seed),
+        problem.n_evaluated,
+        box,
+        [x.path for x in recorder.front],
+        recorder.F,
+        recorder.history,
+        recorder.checkpoints,
+        counters_out,
+        time.perf_counter() - started,
+        time.process_time() - cpu_started,
+        recorder.cpu_seconds,
+    )
 
 
 def _generations(algorithm, problem, evaluations: int, recorder: _Recorder, label: str, progress: bool) -> int:

@@ -44,6 +44,7 @@ def weight_vector(problem, rng: np.random.Generator) -> np.ndarray:
 
 # -- the domain the operators read (built once per problem) ---------------------------------
 
+
 class Domain:
     """Per-problem tables of the flyover operators: steps to the goal, the dead-end mask, the
     state of each (cell, level) and scratch arrays of the searches."""
@@ -71,8 +72,17 @@ class Domain:
             reach = np.zeros((n, len(MOVES)), dtype=bool)
             ok = successors >= 0
             reach[ok] = alive[successors[ok], np.broadcast_to(heading_to, successors.shape)[ok]]
-            new = np.stack([reach.any(axis=1), np.delete(reach, SOUTH, axis=1).any(axis=1),
-                            np.delete(reach, NORTH, axis=1).any(axis=1)], axis=1) | alive
+            new = (
+                np.stack(
+                    [
+                        reach.any(axis=1),
+                        np.delete(reach, SOUTH, axis=1).any(axis=1),
+                        np.delete(reach, NORTH, axis=1).any(axis=1),
+                    ],
+                    axis=1,
+                )
+                | alive
+            )
             if (new == alive).all():
                 return alive
             alive = new
@@ -117,6 +127,7 @@ def headings(instance, cells: np.ndarray) -> np.ndarray:
 
 # -- initialisation -------------------------------------------------------------------------
 
+
 def guided_walk(dom: Domain, bias: float, rng: np.random.Generator) -> np.ndarray:
     inst = dom.instance
     succ, alive, steps = dom.table.successors, dom.alive, dom.steps_to_goal
@@ -142,6 +153,7 @@ def guided_chromosome(problem, bias: float, rng: np.random.Generator) -> Chromos
     dom = domain(problem)
     if not dom.alive[problem.instance.start_cell, 0]:
         from flyover.solvers.emo.operators import WalkError
+
         raise WalkError(f"instance {problem.instance.name}: no path leads from start to goal")
     cells = guided_walk(dom, bias, rng)
     problem.counters.add("guided_walks")
@@ -165,8 +177,7 @@ def weighted_optimum(problem, weights: np.ndarray) -> Chromosome:
 
     graph = domain(problem).graph
     cost = np.ascontiguousarray(graph.costs @ weights)
-    dist, pred = sssp.dijkstra(graph.aug_indptr, graph.aug_target, graph.aug_edge, cost,
-                               np.array([graph.start_node]))
+    dist, pred = sssp.dijkstra(graph.aug_indptr, graph.aug_target, graph.aug_edge, cost, np.array([graph.start_node]))
     reached = np.isfinite(dist)  # Dijkstra relaxed every edge out of every node it reached
     problem.counters.add("relaxed_edges", int(np.diff(graph.aug_indptr)[reached].sum()))
     goal = graph.goal_nodes
@@ -203,6 +214,7 @@ class SeededSampling(Sampling):
 
 # -- mutation -------------------------------------------------------------------------------
 
+
 def reroute(problem, x: Chromosome, i: int, j: int, weights: np.ndarray, margin: int) -> Chromosome:
     """x with cells i..j replaced by the least weighted sub-path between the states (cells[i],
     levels[i]) and (cells[j], levels[j]) whose states lie within ``margin`` rows and ``margin``
@@ -210,7 +222,7 @@ def reroute(problem, x: Chromosome, i: int, j: int, weights: np.ndarray, margin:
     sub-path is the segment (which always lies in the window)."""
     dom = domain(problem)
     graph, inst, rows = dom.graph, problem.instance, problem.instance.shape[0]
-    segment = x.cells[i:j + 1]
+    segment = x.cells[i : j + 1]
     heading = headings(inst, x.cells)
     states = dom.state_of(x.cells[[i, j]], x.levels[[i, j]])
     allowed = np.ones(HEADINGS, dtype=np.bool_)
@@ -223,21 +235,39 @@ def reroute(problem, x: Chromosome, i: int, j: int, weights: np.ndarray, margin:
     seg_rows, seg_cols = segment % rows, segment // rows
     dist, pred = dom.search_scratch()
     nodes, relaxed = window_dijkstra(
-        graph.aug_indptr, graph.aug_target, graph.aug_edge, graph.costs, weights, graph.state_cell,
-        graph.state_level, rows, HEADINGS * states[0] + heading[i], states[1], allowed,
-        seg_rows.min() - margin, seg_rows.max() + margin, min(seg_cols[0], seg_cols[-1]),
-        max(seg_cols[0], seg_cols[-1]), x.levels[i:j + 1].min() - margin, x.levels[i:j + 1].max() + margin,
-        dist, pred)
+        graph.aug_indptr,
+        graph.aug_target,
+        graph.aug_edge,
+        graph.costs,
+        weights,
+        graph.state_cell,
+        graph.state_level,
+        rows,
+        HEADINGS * states[0] + heading[i],
+        states[1],
+        allowed,
+        seg_rows.min() - margin,
+        seg_rows.max() + margin,
+        min(seg_cols[0], seg_cols[-1]),
+        max(seg_cols[0], seg_cols[-1]),
+        x.levels[i : j + 1].min() - margin,
+        x.levels[i : j + 1].max() + margin,
+        dist,
+        pred,
+    )
     problem.counters.add("relaxed_edges", relaxed)
     problem.counters.add("reroutes")
     if len(nodes) == 0:  # cannot happen: the segment itself lies in the window
         raise RuntimeError("the windowed search lost the path's own segment")
     cells, levels = graph.node_cells_levels(nodes)
-    if np.array_equal(cells, segment) and np.array_equal(levels, x.levels[i:j + 1]):
+    if np.array_equal(cells, segment) and np.array_equal(levels, x.levels[i : j + 1]):
         return x
     problem.counters.add("reroutes_changed")
-    return Chromosome(np.concatenate([x.cells[:i], cells, x.cells[j + 1:]]),
-                      np.concatenate([x.levels[:i], levels, x.levels[j + 1:]]), x.weight)
+    return Chromosome(
+        np.concatenate([x.cells[:i], cells, x.cells[j + 1 :]]),
+        np.concatenate([x.levels[:i], levels, x.levels[j + 1 :]]),
+        x.weight,
+    )
 
 
 def best_levels(problem, cells: np.ndarray, weights: np.ndarray) -> np.ndarray:
@@ -245,8 +275,9 @@ def best_levels(problem, cells: np.ndarray, weights: np.ndarray) -> np.ndarray:
     dom = domain(problem)
     graph = dom.graph
     first = dom.state_of(cells[:1], np.array([problem.instance.start_level]))[0]
-    states, relaxed = level_profile(graph.indptr, graph.target, graph.costs, weights, graph.state_cell,
-                                    graph.cell_offset, cells, first)
+    states, relaxed = level_profile(
+        graph.indptr, graph.target, graph.costs, weights, graph.state_cell, graph.cell_offset, cells, first
+    )
     problem.counters.add("relaxed_edges", relaxed)
     return graph.state_level[states].astype(np.int64)
 
@@ -261,8 +292,15 @@ class SearchMutation(Mutation):
     steps at a uniform position and a window of ``window`` rows either side; ``levels`` is the
     paper's level mutation with rate mu."""
 
-    def __init__(self, mp: float = 1.0, kinds=(REROUTE, ALTITUDE), share: float = 0.5, segment: int = 12,
-                 window: int = 3, mu: float | None = None):
+    def __init__(
+        self,
+        mp: float = 1.0,
+        kinds=(REROUTE, ALTITUDE),
+        share: float = 0.5,
+        segment: int = 12,
+        window: int = 3,
+        mu: float | None = None,
+    ):
         super().__init__(prob=1.0)
         unknown = [k for k in kinds if k not in KINDS]
         if unknown or not 1 <= len(kinds) <= 2:
@@ -295,6 +333,7 @@ class SearchMutation(Mutation):
 
 # -- crossover ------------------------------------------------------------------------------
 
+
 def relink_pair(a: Chromosome, b: Chromosome, rng: np.random.Generator, tries: int = 8):
     """Two children exchanging the parts between two cells p, q visited by both parents in the
     same order: a[..p) + b[p..q) + a[q..] and b[..p) + a[p..q) + b[q..]; None when no pair of
@@ -307,13 +346,20 @@ def relink_pair(a: Chromosome, b: Chromosome, rng: np.random.Generator, tries: i
     for _ in range(tries):
         p, q = np.sort(rng.choice(len(in_a), size=2, replace=False))
         pa, qa, pb, qb = in_a[p], in_a[q], in_b[p], in_b[q]
-        if pb >= qb or (qa - pa == qb - pb and np.array_equal(a.cells[pa:qa], b.cells[pb:qb])
-                        and np.array_equal(a.levels[pa:qa], b.levels[pb:qb])):
+        if pb >= qb or (
+            qa - pa == qb - pb
+            and np.array_equal(a.cells[pa:qa], b.cells[pb:qb])
+            and np.array_equal(a.levels[pa:qa], b.levels[pb:qb])
+        ):
             continue
-        first = (np.concatenate([a.cells[:pa], b.cells[pb:qb], a.cells[qa:]]),
-                 np.concatenate([a.levels[:pa], b.levels[pb:qb], a.levels[qa:]]))
-        second = (np.concatenate([b.cells[:pb], a.cells[pa:qa], b.cells[qb:]]),
-                  np.concatenate([b.levels[:pb], a.levels[pa:qa], b.levels[qb:]]))
+        first = (
+            np.concatenate([a.cells[:pa], b.cells[pb:qb], a.cells[qa:]]),
+            np.concatenate([a.levels[:pa], b.levels[pb:qb], a.levels[qa:]]),
+        )
+        second = (
+            np.concatenate([b.cells[:pb], a.cells[pa:qa], b.cells[qb:]]),
+            np.concatenate([b.levels[:pb], a.levels[pa:qa], b.levels[qb:]]),
+        )
         if len(np.unique(first[0])) == len(first[0]) and len(np.unique(second[0])) == len(second[0]):
             return Chromosome(*first, a.weight), Chromosome(*second, b.weight)
     return None

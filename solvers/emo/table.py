@@ -47,11 +47,14 @@ class Algorithm:
         return getattr(importlib.import_module(module), name)
 
 
-TABLE: dict[str, Algorithm] = {entry.name: entry for entry in (
-    Algorithm("nsga2", "pymoo.algorithms.moo.nsga2:NSGA2", "NSGA-II", pop_size=100, cr=0.9),
-    Algorithm("nsga3", "pymoo.algorithms.moo.nsga3:NSGA3", "NSGA-III", pop_size=92, cr=1.0),
-    Algorithm("spea2", "pymoo.algorithms.moo.spea2:SPEA2", "SPEA-II", pop_size=100, cr=0.8),
-)}
+TABLE: dict[str, Algorithm] = {
+    entry.name: entry
+    for entry in (
+        Algorithm("nsga2", "pymoo.algorithms.moo.nsga2:NSGA2", "NSGA-II", pop_size=100, cr=0.9),
+        Algorithm("nsga3", "pymoo.algorithms.moo.nsga3:NSGA3", "NSGA-III", pop_size=92, cr=1.0),
+        Algorithm("spea2", "pymoo.algorithms.moo.spea2:SPEA2", "SPEA-II", pop_size=100, cr=0.8),
+    )
+}
 ALGORITHMS = tuple(TABLE)
 LABELS = {name: entry.label for name, entry in TABLE.items()}
 

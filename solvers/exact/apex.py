@@ -80,8 +80,9 @@ def _try_merge(opool, opar, row, new, parent, eps_scale):
 def _settle(opool, opar, start, size, q):
     """After row q's apex was lowered: move it left to its lexicographic place, then drop the
     SCAN rows after it that its apex dominates. Returns (its place, the new size)."""
-    while q > 0 and lex_less3(opool, start + q, opool[start + q - 1, 0], opool[start + q - 1, 1],
-                               opool[start + q - 1, 2]):
+    while q > 0 and lex_less3(
+        opool, start + q, opool[start + q - 1, 0], opool[start + q - 1, 1], opool[start + q - 1, 2]
+    ):
         for x in range(WIDTH):
             opool[start + q, x], opool[start + q - 1, x] = opool[start + q - 1, x], opool[start + q, x]
         opar[start + q], opar[start + q - 1] = opar[start + q - 1], opar[start + q]
@@ -151,9 +152,37 @@ def apex_insert(opool, opar, ostart, osize, ocap, c, node, new, parent, eps_scal
 
 
 @njit(cache=True, _nrt=False)
-def namoa_apex(indptr, target, edge, costs, h, is_goal, max_degree, max_pops, eps_scale,
-               c, nheap, npos, keys, lnode, lparent, sol_label, sol_g,
-               fstart, fsize, fcap, fmeta, pool, recent, opool, opar, ostart, osize, ocap, new):
+def namoa_apex(
+    indptr,
+    target,
+    edge,
+    costs,
+    h,
+    is_goal,
+    max_degree,
+    max_pops,
+    eps_scale,
+    c,
+    nheap,
+    npos,
+    keys,
+    lnode,
+    lparent,
+    sol_label,
+    sol_g,
+    fstart,
+    fsize,
+    fcap,
+    fmeta,
+    pool,
+    recent,
+    opool,
+    opar,
+    ostart,
+    osize,
+    ocap,
+    new,
+):
     """NAMOA*dr (namoa.py) over apex-path pairs; ``new`` is a scratch row of WIDTH floats. The
     tests on apexes are NAMOA*dr's; a goal solution is the representative path, and the goal's
     staircase holds the (f2, f3) of the solutions (a solution another one dominates is not put
@@ -180,10 +209,11 @@ def namoa_apex(indptr, target, edge, costs, h, is_goal, max_degree, max_pops, ep
         osize[node] -= 1
         c[POPS] += 1
         h1, h2 = h[node, 1], h[node, 2]
-        expand = not (dominated_c(pool, fstart, fsize, fmeta, goal, (g2 + h1) * eps_scale, (g3 + h2) * eps_scale)
-                      or dominated_c(pool, fstart, fsize, fmeta, node, g2, g3)
-                      or (twin != node and g1 >= fmeta[twin, 0]
-                          and dominated_c(pool, fstart, fsize, fmeta, twin, g2, g3)))
+        expand = not (
+            dominated_c(pool, fstart, fsize, fmeta, goal, (g2 + h1) * eps_scale, (g3 + h2) * eps_scale)
+            or dominated_c(pool, fstart, fsize, fmeta, node, g2, g3)
+            or (twin != node and g1 >= fmeta[twin, 0] and dominated_c(pool, fstart, fsize, fmeta, twin, g2, g3))
+        )
         if expand:
             fmeta[node, 0] = g1
             insert_c(pool, fstart, fsize, fcap, fmeta, c, node, g2, g3)
@@ -192,10 +222,11 @@ def namoa_apex(indptr, target, edge, costs, h, is_goal, max_degree, max_pops, ep
         while osize[node] > 0 and c[POPS] < max_pops:
             j = ostart[node]
             a1, a2, a3 = opool[j, 0], opool[j, 1], opool[j, 2]
-            if not (dominated_c(pool, fstart, fsize, fmeta, goal, (a2 + h1) * eps_scale, (a3 + h2) * eps_scale)
-                    or dominated_c(pool, fstart, fsize, fmeta, node, a2, a3)
-                    or (twin != node and a1 >= fmeta[twin, 0]
-                        and dominated_c(pool, fstart, fsize, fmeta, twin, a2, a3))):
+            if not (
+                dominated_c(pool, fstart, fsize, fmeta, goal, (a2 + h1) * eps_scale, (a3 + h2) * eps_scale)
+                or dominated_c(pool, fstart, fsize, fmeta, node, a2, a3)
+                or (twin != node and a1 >= fmeta[twin, 0] and dominated_c(pool, fstart, fsize, fmeta, twin, a2, a3))
+            ):
                 break
             ostart[node] += 1
             ocap[node] -= 1

@@ -36,9 +36,34 @@ from flyover.solvers.exact.staircase import dominated, insert
 
 
 @njit(cache=True)
-def boa_star(indptr, target, edge, costs, h, is_goal, max_degree, max_pops,
-                   c, nheap, npos, keys, lnode, lparent, sol_label, sol_g, g2min,
-                   fstart, fsize, fcap, pool, opool, opar, ostart, osize, ocap):
+def boa_star(
+    indptr,
+    target,
+    edge,
+    costs,
+    h,
+    is_goal,
+    max_degree,
+    max_pops,
+    c,
+    nheap,
+    npos,
+    keys,
+    lnode,
+    lparent,
+    sol_label,
+    sol_g,
+    g2min,
+    fstart,
+    fsize,
+    fcap,
+    pool,
+    opool,
+    opar,
+    ostart,
+    osize,
+    ocap,
+):
     """BOA* over the first two cost columns with one heap entry per node. Returns a status.
 
     Labels at a node pop in lexicographic order, so a label there is dominated by an earlier

@@ -7,9 +7,9 @@ import time
 
 import numpy as np
 
-from flyover.io import write_json
-from flyover.instances import load
 from flyover.errors import InputError
+from flyover.instances import load
+from flyover.io import write_json
 from flyover.solvers.exact.front import Front
 from flyover.solvers.objectives import OBJECTIVES
 
@@ -22,29 +22,37 @@ MAX_WEIGHTS = 100_000
 
 def register(subparsers):
     cmd = subparsers.add_parser(
-        "exact", help="exact Pareto front, supported points or a MILP optimum",
+        "exact",
+        help="exact Pareto front, supported points or a MILP optimum",
         description="Write a front file {instance, objectives, exact, method, seconds, solutions} "
-                    "sorted by the first objective. front: BOA* (2 objectives) or NAMOA*dr (3), exact "
-                    "unless the budget is reached. approx (with --eps E, default 0.01): a (1+E)-approximate front: "
-                    "every Pareto-optimal point is (1+E)-dominated by a point of the file; the file says "
-                    "\"exact\": false, \"eps\": E (NAMOA*dr over apex-path pairs as in A*pex; every point a "
-                    "feasible path, not necessarily Pareto-optimal). Cut "
-                    "off by the budget, front and approx write the points found and stats.open_bound (no "
-                    "Pareto-optimal point is missing below its first coordinate). supported: weighted-sum "
-                    "optima only (every point Pareto-optimal, the front incomplete). milp: the paper's model in "
-                    "HiGHS, tiny "
-                    "instances only, one weighted-sum optimum.")
+        "sorted by the first objective. front: BOA* (2 objectives) or NAMOA*dr (3), exact "
+        "unless the budget is reached. approx (with --eps E, default 0.01): a (1+E)-approximate front: "
+        "every Pareto-optimal point is (1+E)-dominated by a point of the file; the file says "
+        '"exact": false, "eps": E (NAMOA*dr over apex-path pairs as in A*pex; every point a '
+        "feasible path, not necessarily Pareto-optimal). Cut "
+        "off by the budget, front and approx write the points found and stats.open_bound (no "
+        "Pareto-optimal point is missing below its first coordinate). supported: weighted-sum "
+        "optima only (every point Pareto-optimal, the front incomplete). milp: the paper's model in "
+        "HiGHS, tiny "
+        "instances only, one weighted-sum optimum.",
+    )
     cmd.add_argument("--instance", required=True, help="instance .mat file")
-    cmd.add_argument("--objectives", default="length,risk",
-                     help=f"comma-separated, from {','.join(OBJECTIVES)} (default length,risk)")
+    cmd.add_argument(
+        "--objectives",
+        default="length,risk",
+        help=f"comma-separated, from {','.join(OBJECTIVES)} (default length,risk)",
+    )
     cmd.add_argument("--method", default="front", choices=METHODS)
-    cmd.add_argument("--eps", type=float,
-                     help=f"approx: the approximation factor is 1 + eps (default {DEFAULT_EPS}; 0.01 = 1 %%)")
+    cmd.add_argument(
+        "--eps", type=float, help=f"approx: the approximation factor is 1 + eps (default {DEFAULT_EPS}; 0.01 = 1 %%)"
+    )
     cmd.add_argument("--weights", help="milp: one weight per objective, comma-separated (default all 1)")
-    cmd.add_argument("--n-weights", type=int, default=50,
-                     help=f"supported: number of weight vectors (1 to {MAX_WEIGHTS})")
-    cmd.add_argument("--no-timing", action="store_true",
-                     help='write the times as null, so that the file depends only on the inputs')
+    cmd.add_argument(
+        "--n-weights", type=int, default=50, help=f"supported: number of weight vectors (1 to {MAX_WEIGHTS})"
+    )
+    cmd.add_argument(
+        "--no-timing", action="store_true", help="write the times as null, so that the file depends only on the inputs"
+    )
     cmd.add_argument("--time-limit", type=float, help="seconds; past it the front is marked exact: false")
     cmd.add_argument("--max-labels", type=int, help="front, approx: label budget; past it exact: false")
     cmd.add_argument("--out", required=True, help="front JSON file to write")
@@ -70,7 +78,7 @@ def _weights(text, objectives) -> np.ndarray:
 
 
 def run_exact(args):
-    from flyover.solvers.exact.pareto import parse_objectives, pareto_front
+    from flyover.solvers.exact.pareto import pareto_front, parse_objectives
 
     objectives = parse_objectives(args.objectives, least=1 if args.method == "milp" else 2)
     if args.time_limit is not None and not (np.isfinite(args.time_limit) and args.time_limit > 0):
@@ -90,8 +98,14 @@ def run_exact(args):
     instance = load(args.instance)
     progress = not args.quiet
     if args.method in ("front", "approx"):
-        front = pareto_front(instance, objectives, time_limit=args.time_limit, max_labels=args.max_labels,
-                             progress=progress, eps=eps if args.method == "approx" else 0.0)
+        front = pareto_front(
+            instance,
+            objectives,
+            time_limit=args.time_limit,
+            max_labels=args.max_labels,
+            progress=progress,
+            eps=eps if args.method == "approx" else 0.0,
+        )
     elif args.method == "supported":
         from flyover.solvers.exact.supported import supported_front
 
@@ -103,8 +117,11 @@ def run_exact(args):
     bound = front.stats.get("open_bound")
     if bound and bound["open_labels"]:
         state += f"; nothing missing below {objectives[0]} = {bound['least_f'][0]:.6g}"
-    print(f"{instance.name}: {len(front.solutions)} points ({front.method}, {state}) in {front.seconds:.2f} s "
-          f"-> {args.out}", file=sys.stderr)
+    print(
+        f"{instance.name}: {len(front.solutions)} points ({front.method}, {state}) in {front.seconds:.2f} s "
+        f"-> {args.out}",
+        file=sys.stderr,
+    )
     return 0
 
 
@@ -126,7 +143,19 @@ def _milp_front(instance, objectives, weights, time_limit) -> Front:
     size = result.size
     note = f"weighted-sum optimum of the paper's MILP, weights {weights.tolist()} (length, energy, risk)"
     # One weighted-sum optimum is never the whole front: the file says whether it is optimal.
-    return Front(instance.name, objectives, False, "milp", time.perf_counter() - began,
-                 solutions, note, {"status": result.status, "optimal": result.solution is not None,
-                                   "variables": size.variables, "binaries": size.binaries,
-                                   "constraints": size.constraints})
+    return Front(
+        instance.name,
+        objectives,
+        False,
+        "milp",
+        time.perf_counter() - began,
+        solutions,
+        note,
+        {
+            "status": result.status,
+            "optimal": result.solution is not None,
+            "variables": size.variables,
+            "binaries": size.binaries,
+            "constraints": size.constraints,
+        },
+    )

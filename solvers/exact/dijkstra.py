@@ -29,6 +29,7 @@ TIE_RTOL = 1e-9  # edges within this relative slack of an optimal value count as
 
 # -- one graph (and its distances) per instance -------------------------------------------------
 
+
 @dataclass(eq=False)
 class Search:
     """A state graph with the single-objective distances to the goal (the A* heuristics)."""
@@ -45,8 +46,9 @@ class Search:
         if objective not in self._to_goal:
             plain_edge, indptr, indices = self._reverse
             cost = np.ascontiguousarray(self.graph.costs[:, objective])
-            self._to_goal[objective], _ = sssp.dijkstra(indptr, indices, plain_edge, cost,
-                                                        self.graph.goal_nodes.astype(np.int64))
+            self._to_goal[objective], _ = sssp.dijkstra(
+                indptr, indices, plain_edge, cost, self.graph.goal_nodes.astype(np.int64)
+            )
         return self._to_goal[objective]
 
     @cached_property
@@ -79,10 +81,16 @@ def search_for(instance: Instance) -> Search:
 
 # -- Dijkstra on the augmented graph ------------------------------------------------------------
 
+
 def _forward(graph: StateGraph, plain_cost: np.ndarray):
     """(dist, pred) from the start; plain_cost[k] is the cost of plain edge k."""
-    return sssp.dijkstra(graph.aug_indptr, graph.aug_target, graph.aug_edge,
-                         np.ascontiguousarray(plain_cost, dtype=np.float64), np.array([graph.start_node]))
+    return sssp.dijkstra(
+        graph.aug_indptr,
+        graph.aug_target,
+        graph.aug_edge,
+        np.ascontiguousarray(plain_cost, dtype=np.float64),
+        np.array([graph.start_node]),
+    )
 
 
 def _trace(graph: StateGraph, predecessors: np.ndarray, node: int, names=None) -> Path:
@@ -124,10 +132,14 @@ class _Subgraph:
     def of_arcs(cls, graph: StateGraph, tail_nodes, arcs):
         head_nodes = graph.aug_target[arcs]
         names = np.unique(np.concatenate([tail_nodes, head_nodes, [graph.start_node]]))
-        return cls(names, np.searchsorted(names, tail_nodes), np.searchsorted(names, head_nodes),
-                   graph.aug_edge[arcs].astype(np.int64))
+        return cls(
+            names,
+            np.searchsorted(names, tail_nodes),
+            np.searchsorted(names, head_nodes),
+            graph.aug_edge[arcs].astype(np.int64),
+        )
 
-    def restricted(self, keep: np.ndarray) -> "_Subgraph":
+    def restricted(self, keep: np.ndarray) -> _Subgraph:
         return _Subgraph(self.names, self.tail[keep], self.head[keep], self.plain[keep])
 
     def dijkstra(self, cost: np.ndarray, sources, reverse: bool = False):
@@ -152,8 +164,16 @@ def lexicographic_optimum(instance: Instance, order, search: Search | None = Non
     if len(order) == 1:
         return _solution(search, _trace(graph, pred, best_node))
     bound = _bound(dist[best_node])
-    tails, arcs = sssp.tight_edges(graph.aug_indptr, graph.aug_target, graph.aug_edge, cost, dist,
-                                   search.to_goal(order[0]), bound, bound + 1e-6 * abs(bound))
+    tails, arcs = sssp.tight_edges(
+        graph.aug_indptr,
+        graph.aug_target,
+        graph.aug_edge,
+        cost,
+        dist,
+        search.to_goal(order[0]),
+        bound,
+        bound + 1e-6 * abs(bound),
+    )
     sub = _Subgraph.of_arcs(graph, tails, arcs)
     start = int(np.searchsorted(sub.names, graph.start_node))
     sub_goal = np.flatnonzero(np.isin(sub.names, goal))  # in the order of graph.goal_nodes
@@ -170,11 +190,11 @@ def lexicographic_optimum(instance: Instance, order, search: Search | None = Non
 
 # -- the public functions ----------------------------------------------------------------------
 
+
 def single_objective_optima(instance: Instance) -> list[Solution]:
     """Per objective (length, energy, risk), its lexicographic optimum (see the module doc)."""
     search = search_for(instance)
-    return [lexicographic_optimum(instance, [i] + [j for j in range(3) if j != i], search)
-            for i in range(3)]
+    return [lexicographic_optimum(instance, [i] + [j for j in range(3) if j != i], search) for i in range(3)]
 
 
 def ideal_point(instance: Instance) -> np.ndarray:

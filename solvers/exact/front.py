@@ -44,20 +44,27 @@ class Front:
         return np.array([s.objectives for s in self.solutions])[:, columns]
 
     def to_json(self, instance: Instance) -> dict:
-        out = {"instance": self.instance_name, "objectives": list(self.objectives),
-               "exact": bool(self.exact), "method": self.method, "seconds": float(self.seconds)}
+        out = {
+            "instance": self.instance_name,
+            "objectives": list(self.objectives),
+            "exact": bool(self.exact),
+            "method": self.method,
+            "seconds": float(self.seconds),
+        }
         if self.eps is not None:
             out["eps"] = float(self.eps)
         if self.note:
             out["note"] = self.note
         if self.stats:
             out["stats"] = self.stats
-        out["solutions"] = [dict(s.path.to_json(instance), **{name: float(v) for name, v in zip(OBJECTIVES, s.objectives)})
-                            for s in self.solutions]
+        out["solutions"] = [
+            dict(s.path.to_json(instance), **{name: float(v) for name, v in zip(OBJECTIVES, s.objectives)})
+            for s in self.solutions
+        ]
         return out
 
     @classmethod
-    def from_json(cls, obj, instance: Instance) -> "Front":
+    def from_json(cls, obj, instance: Instance) -> Front:
         if not isinstance(obj, dict) or not isinstance(obj.get("solutions"), list):
             raise InputError('a front must be an object with a "solutions" list')
         solutions = []
@@ -71,11 +78,17 @@ class Front:
                 raise InputError(f"solution {i}: needs numeric length, energy and risk") from None
             solutions.append(Solution(path, values))
         objectives = tuple(obj.get("objectives", OBJECTIVES))
-        return cls(instance_name=str(obj.get("instance", instance.name)), objectives=objectives,
-                   exact=bool(obj.get("exact", False)), method=str(obj.get("method", "")),
-                   seconds=float(obj.get("seconds") or 0.0), solutions=solutions,
-                   note=str(obj.get("note", "")), stats=dict(obj.get("stats", {})),
-                   eps=None if obj.get("eps") is None else float(obj["eps"]))
+        return cls(
+            instance_name=str(obj.get("instance", instance.name)),
+            objectives=objectives,
+            exact=bool(obj.get("exact", False)),
+            method=str(obj.get("method", "")),
+            seconds=float(obj.get("seconds") or 0.0),
+            solutions=solutions,
+            note=str(obj.get("note", "")),
+            stats=dict(obj.get("stats", {})),
+            eps=None if obj.get("eps") is None else float(obj["eps"]),
+        )
 
 
 # -- reading a front file ---------------------------------------------------------------------
@@ -88,6 +101,7 @@ INCOMPLETE_METHODS = ("supported", "milp", "approx")
 class FrontFile:
     """What every reader of a front file needs: its instance, whether it is the exact
     (length, energy, risk) front, and the (n, 3) objective vectors of its solutions."""
+
     instance: str
     objectives: tuple[str, ...]
     exact: bool
@@ -124,20 +138,26 @@ def read_front(file, instance_name: str | None = None) -> FrontFile:
         raise InputError("every solution needs numeric length, energy and risk", str(file)) from None
     if not np.all(np.isfinite(points)):
         i, j = np.argwhere(~np.isfinite(points))[0]
-        raise InputError(f"solution {i} has {OBJECTIVES[j]} {points[i, j]}: objective values must be finite",
-                         str(file))
+        raise InputError(f"solution {i} has {OBJECTIVES[j]} {points[i, j]}: objective values must be finite", str(file))
     method = str(obj.get("method", ""))
-    exact = (obj.get("exact") is True and sorted(objectives) == sorted(OBJECTIVES)
-             and method not in INCOMPLETE_METHODS)
+    exact = obj.get("exact") is True and sorted(objectives) == sorted(OBJECTIVES) and method not in INCOMPLETE_METHODS
     eps = obj.get("eps")
-    if eps is not None and (isinstance(eps, bool) or not isinstance(eps, (int, float)) or not eps > 0
-                            or not np.isfinite(eps)):
+    if eps is not None and (
+        isinstance(eps, bool) or not isinstance(eps, (int, float)) or not eps > 0 or not np.isfinite(eps)
+    ):
         raise InputError(f'"eps" must be a positive number, got {eps!r}', str(file))
-    return FrontFile(name, tuple(map(str, objectives)), exact, method, points.reshape(-1, len(OBJECTIVES)),
-                     None if eps is None or exact else float(eps))
+    return FrontFile(
+        name,
+        tuple(map(str, objectives)),
+        exact,
+        method,
+        points.reshape(-1, len(OBJECTIVES)),
+        None if eps is None or exact else float(eps),
+    )
 
 
 # -- non-dominated filtering with a tolerance --------------------------------------------------
+
 
 def nondominated_tolerant(F: np.ndarray, rtol: float = FRONT_RTOL) -> np.ndarray:
     """Indices of the points to keep, in lexicographic order: a point is dropped when another is

@@ -85,11 +85,12 @@ class StateGraph:
         return self.state_cell[states].astype(np.int64), self.state_level[states].astype(np.int64)
 
     @classmethod
-    def build(cls, instance: Instance, objectives: Objectives | None = None) -> "StateGraph":
+    def build(cls, instance: Instance, objectives: Objectives | None = None) -> StateGraph:
         return build(instance, objectives or Objectives(instance))
 
 
 # -- build ------------------------------------------------------------------------------------
+
 
 def _states(instance: Instance):
     """Levels per cell (0 for unused cells; the start cell holds only the start level)."""
@@ -115,8 +116,7 @@ def _cell_moves(instance: Instance, count: np.ndarray):
         r, c = row + d_row, col + d_col * instance.east
         ok = (r >= 0) & (r < rows) & (c >= 0) & (c < cols)
         src, dst = cells[ok], (r + rows * c)[ok]
-        keep = ((count[src] > 0) & (count[dst] > 0) & (dst != instance.start_cell)
-                & (src != instance.goal_cell))
+        keep = (count[src] > 0) & (count[dst] > 0) & (dst != instance.start_cell) & (src != instance.goal_cell)
         out.append(np.stack([src[keep], np.full(keep.sum(), move), dst[keep]], axis=1))
     pairs = np.concatenate(out)
     return pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
@@ -162,35 +162,55 @@ def build(instance: Instance, objectives: Objectives) -> StateGraph:
     np.cumsum(block[:-1], out=plain_block_start[1:])
     del edge_cell, entry
 
-    aug_indptr, aug_target, aug_edge = _augment(count, offset, list_len, list_start, entry_state,
-                                                entry_move, plain_block_start, state_cell)
-    return StateGraph(instance=instance, state_cell=state_cell, state_level=state_level,
-                      cell_offset=offset, start_state=int(offset[instance.start_cell]),
-                      goal_states=np.arange(offset[instance.goal_cell], offset[instance.goal_cell + 1]),
-                      indptr=indptr, target=target, move=move, costs=costs,
-                      aug_indptr=aug_indptr, aug_target=aug_target, aug_edge=aug_edge)
+    aug_indptr, aug_target, aug_edge = _augment(
+        count, offset, list_len, list_start, entry_state, entry_move, plain_block_start, state_cell
+    )
+    return StateGraph(
+        instance=instance,
+        state_cell=state_cell,
+        state_level=state_level,
+        cell_offset=offset,
+        start_state=int(offset[instance.start_cell]),
+        goal_states=np.arange(offset[instance.goal_cell], offset[instance.goal_cell + 1]),
+        indptr=indptr,
+        target=target,
+        move=move,
+        costs=costs,
+        aug_indptr=aug_indptr,
+        aug_target=aug_target,
+        aug_edge=aug_edge,
+    )
 
 
 def _costs(objectives, state_cell, state_level, source, target) -> np.ndarray:
     costs = np.zeros((len(target) + 1, 3))
     for lo in range(0, len(target), COST_CHUNK):
-        s, t = source[lo:lo + COST_CHUNK], target[lo:lo + COST_CHUNK]
-        costs[lo:lo + len(s)] = objectives.step_costs(
-            state_cell[s].astype(np.int64), state_cell[t].astype(np.int64),
-            state_level[s].astype(np.int64), state_level[t].astype(np.int64))
+        s, t = source[lo : lo + COST_CHUNK], target[lo : lo + COST_CHUNK]
+        costs[lo : lo + len(s)] = objectives.step_costs(
+            state_cell[s].astype(np.int64),
+            state_cell[t].astype(np.int64),
+            state_level[s].astype(np.int64),
+            state_level[t].astype(np.int64),
+        )
     return costs
 
 
-def _augment(count, offset, list_len, list_start, entry_state, entry_move, plain_block_start,
-             state_cell):
+def _augment(count, offset, list_len, list_start, entry_state, entry_move, plain_block_start, state_cell):
     """Heading-augmented CSR: node (s, h) has the entries of its cell's list allowed from h."""
-    return _augment_kernel(count, offset, list_len, list_start, entry_state.astype(np.int64),
-                           entry_move.astype(np.int64), plain_block_start, len(state_cell))
+    return _augment_kernel(
+        count,
+        offset,
+        list_len,
+        list_start,
+        entry_state.astype(np.int64),
+        entry_move.astype(np.int64),
+        plain_block_start,
+        len(state_cell),
+    )
 
 
 @njit(cache=True)
-def _augment_kernel(count, offset, list_len, list_start, entry_state, entry_move, plain_block_start,
-                    n_states):
+def _augment_kernel(count, offset, list_len, list_start, entry_state, entry_move, plain_block_start, n_states):
     """Edges of node (s, h), s the a-th state of cell c: the entries of c's list in order, less
     south from h = 1 and north from h = 2; entry r is plain edge block(c) + a * len(c) + r."""
     n_cells = len(count)

@@ -61,6 +61,7 @@ class MilpResult:
 
 # -- the arcs and their pairs --------------------------------------------------------------------
 
+
 def _arcs(instance: Instance):
     src, dst = [], []
     for i in np.flatnonzero(~instance.unused):
@@ -89,15 +90,32 @@ def model_size(instance: Instance) -> MilpSize:
     binaries = n_arc * levels + n_pair * levels * levels + 2 * n_arc
     variables = binaries + 5 * n_arc
     cells = int((~instance.unused).sum())
-    vertical = int(np.sum(np.abs(instance.row_col(dst)[0] - instance.row_col(src)[0]) == 1
-                          & (instance.row_col(dst)[1] == instance.row_col(src)[1]))) // 2
+    vertical = (
+        int(
+            np.sum(
+                np.abs(instance.row_col(dst)[0] - instance.row_col(src)[0])
+                == 1 & (instance.row_col(dst)[1] == instance.row_col(src)[1])
+            )
+        )
+        // 2
+    )
     from_start = int(np.sum(src == instance.start_cell))
-    constraints = (3 + (cells - 2) + cells + vertical + 2 * int(np.sum(dst != instance.start_cell))
-                   + from_start + (n_arc - from_start) + 2 * n_pair * levels * levels + 9 * n_arc)
+    constraints = (
+        3
+        + (cells - 2)
+        + cells
+        + vertical
+        + 2 * int(np.sum(dst != instance.start_cell))
+        + from_start
+        + (n_arc - from_start)
+        + 2 * n_pair * levels * levels
+        + 9 * n_arc
+    )
     return MilpSize(n_arc, n_pair, variables, binaries, constraints)
 
 
 # -- building ------------------------------------------------------------------------------------
+
 
 class _Rows:
     """Sparse constraint rows collected as COO triplets."""
@@ -152,7 +170,9 @@ def _build(instance: Instance, objectives: Objectives, weights, epsilon, tighten
     out_mask, in_mask = row_of_cell[src] >= 0, row_of_cell[dst] >= 0
     a_out, a_in = np.flatnonzero(out_mask), np.flatnonzero(in_mask)
     r5 = np.concatenate([np.repeat(row_of_cell[src[a_out]], L), np.repeat(row_of_cell[dst[a_in]], L)])
-    c5 = np.concatenate([X(np.repeat(a_out, L), np.tile(lv, len(a_out))), X(np.repeat(a_in, L), np.tile(lv, len(a_in)))])
+    c5 = np.concatenate(
+        [X(np.repeat(a_out, L), np.tile(lv, len(a_out))), X(np.repeat(a_in, L), np.tile(lv, len(a_in)))]
+    )
     v5 = np.concatenate([np.ones(len(a_out) * L), -np.ones(len(a_in) * L)])
     rows.add(r5, c5, v5, 0, 0, len(middle))
     # each cell entered at most once, the start never
@@ -162,8 +182,7 @@ def _build(instance: Instance, objectives: Objectives, weights, epsilon, tighten
     arc_sum(np.ones(n_arc, bool), row_of_cell[dst], ones, len(cells), 0, hi)
     # no 2-cycles in a column
     key = {(int(i), int(j)): a for a, (i, j) in enumerate(zip(src, dst))}
-    pairs = [(a, key[(int(j), int(i))]) for a, (i, j) in enumerate(zip(src, dst))
-             if (int(j), int(i)) in key and i < j]
+    pairs = [(a, key[(int(j), int(i))]) for a, (i, j) in enumerate(zip(src, dst)) if (int(j), int(i)) in key and i < j]
     if pairs:
         pa = np.array(pairs)
         rr = np.repeat(np.arange(len(pa)), 2 * L)
@@ -179,18 +198,27 @@ def _build(instance: Instance, objectives: Objectives, weights, epsilon, tighten
     # eq. 9: Δ of the arcs out of A
     out_a = np.flatnonzero(src == A)
     rr = np.arange(len(out_a))
-    rows.add(np.concatenate([rr, np.repeat(rr, L)]),
-             np.concatenate([blk(DELTA, out_a), X(np.repeat(out_a, L), np.tile(lv, len(out_a)))]),
-             np.concatenate([np.ones(len(out_a)), -np.tile(alt - alt[instance.start_level], len(out_a))]),
-             0, 0, len(out_a))
+    rows.add(
+        np.concatenate([rr, np.repeat(rr, L)]),
+        np.concatenate([blk(DELTA, out_a), X(np.repeat(out_a, L), np.tile(lv, len(out_a)))]),
+        np.concatenate([np.ones(len(out_a)), -np.tile(alt - alt[instance.start_level], len(out_a))]),
+        0,
+        0,
+        len(out_a),
+    )
     # eq. 11: Δ of the other arcs from U
     other = np.flatnonzero(src != A)
     row_of_arc = np.full(n_arc, -1)
     row_of_arc[other] = np.arange(len(other))
     pp, kp, k = np.repeat(np.arange(n_pair), L * L), np.tile(np.repeat(lv, L), n_pair), np.tile(lv, n_pair * L)
-    rows.add(np.concatenate([row_of_arc[other], row_of_arc[second[pp]]]),
-             np.concatenate([blk(DELTA, other), Ucol(pp, kp, k)]),
-             np.concatenate([np.ones(len(other)), -(alt[k] - alt[kp])]), 0, 0, len(other))
+    rows.add(
+        np.concatenate([row_of_arc[other], row_of_arc[second[pp]]]),
+        np.concatenate([blk(DELTA, other), Ucol(pp, kp, k)]),
+        np.concatenate([np.ones(len(other)), -(alt[k] - alt[kp])]),
+        0,
+        0,
+        len(other),
+    )
     # eqs. 12-13: U = X * X
     n_u = n_pair * L * L
     ru = np.arange(n_u)
@@ -204,14 +232,26 @@ def _build(instance: Instance, objectives: Objectives, weights, epsilon, tighten
         pair_row[other] = np.arange(len(other))
         ra2 = pair_row[second[pp]] * L + k
         rr = np.concatenate([ra2, np.repeat(pair_row[other], L) * L + np.tile(lv, len(other))])
-        rows.add(rr, np.concatenate([Ucol(pp, kp, k), X(np.repeat(other, L), np.tile(lv, len(other)))]),
-                 np.concatenate([np.ones(n_u), -np.ones(len(other) * L)]), 0, 0, len(other) * L)
+        rows.add(
+            rr,
+            np.concatenate([Ucol(pp, kp, k), X(np.repeat(other, L), np.tile(lv, len(other)))]),
+            np.concatenate([np.ones(n_u), -np.ones(len(other) * L)]),
+            0,
+            0,
+            len(other) * L,
+        )
     # eqs. 15-23 per arc
     ra = np.arange(n_arc)
 
     def per_arc(terms, lo, hi):
-        rows.add(np.tile(ra, len(terms)), np.concatenate([blk(b, arc_ids) for b, _ in terms]),
-                 np.concatenate([np.full(n_arc, float(c)) for _, c in terms]), lo, hi, n_arc)
+        rows.add(
+            np.tile(ra, len(terms)),
+            np.concatenate([blk(b, arc_ids) for b, _ in terms]),
+            np.concatenate([np.full(n_arc, float(c)) for _, c in terms]),
+            lo,
+            hi,
+            n_arc,
+        )
 
     per_arc([(DPLUS, 1), (DMINUS, -1), (DELTA, -1)], 0, 0)  # eq. 15
     per_arc([(Y, 1), (YP, 1)], 1, 1)  # eq. 16
@@ -235,7 +275,7 @@ def _build(instance: Instance, objectives: Objectives, weights, epsilon, tighten
         rows.add(np.zeros(len(nz)), nz, col[nz], -np.inf, float(bound), 1)
 
     lower, upper = np.zeros(n_col), np.ones(n_col)
-    upper[d0:d0 + 5 * n_arc] = M
+    upper[d0 : d0 + 5 * n_arc] = M
     lower[blk(DELTA, arc_ids)] = -M
     # levels that eqs. 7-8 forbid are fixed to 0 in the bounds too (implied, but presolve and
     # the LP relaxation of the big-M rows are much better for it), and so are their U products
@@ -244,15 +284,17 @@ def _build(instance: Instance, objectives: Objectives, weights, epsilon, tighten
     upper[u0:d0] = (allowed[first][:, :, None] & allowed[second][:, None, :]).ravel()
     upper[X(out_a[:, None], lv[None, :]).ravel()] = allowed[out_a].ravel()
     integer = np.ones(n_col, dtype=bool)
-    integer[d0:d0 + 5 * n_arc] = False
-    matrix = sp.csc_matrix((np.concatenate(rows.v), (np.concatenate(rows.r), np.concatenate(rows.c))),
-                           shape=(rows.n, n_col))
+    integer[d0 : d0 + 5 * n_arc] = False
+    matrix = sp.csc_matrix(
+        (np.concatenate(rows.v), (np.concatenate(rows.r), np.concatenate(rows.c))), shape=(rows.n, n_col)
+    )
     cost = step @ np.asarray(weights, dtype=np.float64)
     decode = (src, dst, x0, L, n_arc)
     return matrix, cost, lower, upper, np.concatenate(rows.lo), np.concatenate(rows.hi), integer, step, decode
 
 
 # -- solving -------------------------------------------------------------------------------------
+
 
 @contextmanager
 def _c_stdout_silenced():
@@ -282,21 +324,31 @@ def _flush_c_stdio() -> None:
         pass
 
 
-def solve_milp(instance: Instance, weights=None, epsilon: dict | None = None, time_limit: float = 60.0,
-               objectives: Objectives | None = None, tighten: bool = True) -> MilpResult:
+def solve_milp(
+    instance: Instance,
+    weights=None,
+    epsilon: dict | None = None,
+    time_limit: float = 60.0,
+    objectives: Objectives | None = None,
+    tighten: bool = True,
+) -> MilpResult:
     """Minimise sum_i weights_i Z_i (default: all 1) subject to Z_name <= epsilon[name].
     ``tighten`` adds one valid equality per (arc, level) (see _build); the optimum is the same."""
     began = time.perf_counter()
     size = model_size(instance)
     if size.variables > MAX_VARIABLES:
-        raise InputError(f"the MILP would have {size.variables} variables (limit {MAX_VARIABLES}): "
-                         f"it is for tiny instances only, use --method front or supported")
+        raise InputError(
+            f"the MILP would have {size.variables} variables (limit {MAX_VARIABLES}): "
+            f"it is for tiny instances only, use --method front or supported"
+        )
     weights = np.ones(3) if weights is None else np.asarray(weights, dtype=np.float64)
     for name in epsilon or {}:
         if name not in OBJECTIVES:
             raise InputError(f"unknown objective {name!r} in epsilon")
     objectives = objectives or Objectives(instance)
-    matrix, cost, lower, upper, row_lo, row_hi, integer, step, decode = _build(instance, objectives, weights, epsilon, tighten)
+    matrix, cost, lower, upper, row_lo, row_hi, integer, step, decode = _build(
+        instance, objectives, weights, epsilon, tighten
+    )
     with _c_stdout_silenced():  # HiGHS prints its banner on creation, before any option applies
         highs = highspy.Highs()
     highs.setOptionValue("output_flag", False)
@@ -328,7 +380,7 @@ def solve_milp(instance: Instance, weights=None, epsilon: dict | None = None, ti
 
 def _decode(instance: Instance, x: np.ndarray, decode) -> Path:
     src, dst, x0, L, n_arc = decode
-    used = x[x0:x0 + n_arc * L].reshape(n_arc, L) > 0.5
+    used = x[x0 : x0 + n_arc * L].reshape(n_arc, L) > 0.5
     arc_used = np.flatnonzero(used.any(axis=1))
     nxt = {int(src[a]): (int(dst[a]), int(np.argmax(used[a]))) for a in arc_used}
     cells, levels = [instance.start_cell], [instance.start_level]

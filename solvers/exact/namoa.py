@@ -50,9 +50,35 @@ def recent_dominates(recent, node, a, b, d):
 
 
 @njit(cache=True, _nrt=False)
-def namoa_dr(indptr, target, edge, costs, h, is_goal, max_degree, max_pops,
-                   c, nheap, npos, keys, lnode, lparent, sol_label, sol_g,
-                   fstart, fsize, fcap, fmeta, pool, recent, opool, opar, ostart, osize, ocap):
+def namoa_dr(
+    indptr,
+    target,
+    edge,
+    costs,
+    h,
+    is_goal,
+    max_degree,
+    max_pops,
+    c,
+    nheap,
+    npos,
+    keys,
+    lnode,
+    lparent,
+    sol_label,
+    sol_g,
+    fstart,
+    fsize,
+    fcap,
+    fmeta,
+    pool,
+    recent,
+    opool,
+    opar,
+    ostart,
+    osize,
+    ocap,
+):
     """Tri-objective NAMOA* with dimensionality reduction and one heap entry per node. Returns
     a status.
 
@@ -93,10 +119,11 @@ def namoa_dr(indptr, target, edge, costs, h, is_goal, max_degree, max_pops,
         osize[node] -= 1
         c[POPS] += 1
         h1, h2 = h[node, 1], h[node, 2]
-        expand = not (dominated_c(pool, fstart, fsize, fmeta, goal, g2 + h1, g3 + h2)
-                      or dominated_c(pool, fstart, fsize, fmeta, node, g2, g3)
-                      or (twin != node and g1 >= fmeta[twin, 0]
-                          and dominated_c(pool, fstart, fsize, fmeta, twin, g2, g3)))
+        expand = not (
+            dominated_c(pool, fstart, fsize, fmeta, goal, g2 + h1, g3 + h2)
+            or dominated_c(pool, fstart, fsize, fmeta, node, g2, g3)
+            or (twin != node and g1 >= fmeta[twin, 0] and dominated_c(pool, fstart, fsize, fmeta, twin, g2, g3))
+        )
         if expand:
             fmeta[node, 0] = g1
             insert_c(pool, fstart, fsize, fcap, fmeta, c, node, g2, g3)
@@ -106,10 +133,11 @@ def namoa_dr(indptr, target, edge, costs, h, is_goal, max_degree, max_pops,
         while osize[node] > 0 and c[POPS] < max_pops:
             j = ostart[node]
             a1, a2, a3 = opool[j, 0], opool[j, 1], opool[j, 2]
-            if not (dominated_c(pool, fstart, fsize, fmeta, goal, a2 + h1, a3 + h2)
-                    or dominated_c(pool, fstart, fsize, fmeta, node, a2, a3)
-                    or (twin != node and a1 >= fmeta[twin, 0]
-                        and dominated_c(pool, fstart, fsize, fmeta, twin, a2, a3))):
+            if not (
+                dominated_c(pool, fstart, fsize, fmeta, goal, a2 + h1, a3 + h2)
+                or dominated_c(pool, fstart, fsize, fmeta, node, a2, a3)
+                or (twin != node and a1 >= fmeta[twin, 0] and dominated_c(pool, fstart, fsize, fmeta, twin, a2, a3))
+            ):
                 break
             ostart[node] += 1
             ocap[node] -= 1

@@ -57,8 +57,14 @@ def parse_objectives(objectives, least: int = 2) -> tuple[str, ...]:
     return objectives
 
 
-def pareto_front(instance: Instance, objectives=("length", "risk"), time_limit: float | None = None,
-                 max_labels: int | None = None, progress: bool = False, eps: float = 0.0) -> Front:
+def pareto_front(
+    instance: Instance,
+    objectives=("length", "risk"),
+    time_limit: float | None = None,
+    max_labels: int | None = None,
+    progress: bool = False,
+    eps: float = 0.0,
+) -> Front:
     """The exact front (``eps`` = 0) or a (1 + eps)-approximate one (``eps`` > 0: see the module
     docstring for the guarantee); past the budget, the points proved Pareto-optimal so far and
     the open bound (``stats["open_bound"]``)."""
@@ -76,27 +82,42 @@ def pareto_front(instance: Instance, objectives=("length", "risk"), time_limit: 
     solutions = sort_and_filter(solutions, objectives)
     seconds = time.perf_counter() - began
     graph = search.graph
-    stats = {"states": graph.n_states, "edges": graph.n_edges, "search_edges": graph.n_aug_edges,
-             "prepare_seconds": round(prepared - began, 4),
-             "search_seconds": round(seconds - (prepared - began), 4),
-             "labels_popped": int(state.counters[L.POPS]), "labels_expanded": state.n_closed,
-             "labels_generated": int(state.counters[L.PUSHES]) + 1, "raw_points": raw,
-             "points_pareto_optimal": eps == 0}
+    stats = {
+        "states": graph.n_states,
+        "edges": graph.n_edges,
+        "search_edges": graph.n_aug_edges,
+        "prepare_seconds": round(prepared - began, 4),
+        "search_seconds": round(seconds - (prepared - began), 4),
+        "labels_popped": int(state.counters[L.POPS]),
+        "labels_expanded": state.n_closed,
+        "labels_generated": int(state.counters[L.PUSHES]) + 1,
+        "raw_points": raw,
+        "points_pareto_optimal": eps == 0,
+    }
     search_name = "namoa*dr-apex" if eps > 0 else ("boa*" if len(columns) == 2 else "namoa*dr")
     if eps > 0:
         stats["search"] = search_name
     method = "approx" if eps > 0 else search_name
     if complete:
-        note = "" if eps == 0 else (f"(1+{eps:g})-approximate front: every Pareto-optimal point is "
-                                     f"(1+{eps:g})-dominated by a point of this file")
-        return Front(instance.name, objectives, eps == 0, method, seconds, solutions, note, stats,
-                     eps=eps if eps > 0 else None)
+        note = (
+            ""
+            if eps == 0
+            else (
+                f"(1+{eps:g})-approximate front: every Pareto-optimal point is "
+                f"(1+{eps:g})-dominated by a point of this file"
+            )
+        )
+        return Front(
+            instance.name, objectives, eps == 0, method, seconds, solutions, note, stats, eps=eps if eps > 0 else None
+        )
     stats["open_bound"] = open_bound(state, heuristics, objectives)
     covered = "missing" if eps == 0 else "not (1+eps)-dominated by a point here"
     proved = "Pareto-optimal" if stats["points_pareto_optimal"] else "feasible"
-    note = (f"budget reached after {stats['labels_popped']} labels: every point is {proved}; every "
-            f"Pareto-optimal point {covered} has {objectives[0]} >= open_bound.least_f[0] "
-            f"= {stats['open_bound']['least_f'][0]:.10g} and no objective below open_bound.least_f")
+    note = (
+        f"budget reached after {stats['labels_popped']} labels: every point is {proved}; every "
+        f"Pareto-optimal point {covered} has {objectives[0]} >= open_bound.least_f[0] "
+        f"= {stats['open_bound']['least_f'][0]:.10g} and no objective below open_bound.least_f"
+    )
     return Front(instance.name, objectives, False, method, seconds, solutions, note, stats)
 
 
@@ -112,7 +133,7 @@ def open_bound(state: L.SearchState, heuristics: np.ndarray, objectives) -> dict
         return {"open_labels": 0, "least_f": [float("inf")] * len(objectives)}
     owner = np.repeat(nodes, counts)
     rank = np.arange(len(owner)) - np.repeat(np.cumsum(counts) - counts, counts)
-    f = state.opool[state.ostart[owner] + rank, :len(objectives)] + heuristics[owner]
+    f = state.opool[state.ostart[owner] + rank, : len(objectives)] + heuristics[owner]
     return {"open_labels": int(len(owner)), "least_f": f.min(axis=0).tolist()}
 
 
@@ -126,10 +147,17 @@ def _run(search: Search, columns, heuristics, began, time_limit, max_labels, pro
     if apex and len(columns) == 2:  # a zero third objective: the tri-objective apex search is bi-objective
         costs = np.ascontiguousarray(np.column_stack([costs, np.zeros(len(costs))]))
         heuristics = np.ascontiguousarray(np.column_stack([heuristics, np.zeros(len(heuristics))]))
-    state = L.SearchState(graph.n_nodes, heuristics.shape[1], graph.start_node, heuristics[graph.start_node],
-                          max_degree=max_degree, open_columns=WIDTH if apex else None)
-    bar = tqdm(desc=f"{search.graph.instance.name} front", unit=" labels", disable=not progress,
-               leave=False, mininterval=0.5)
+    state = L.SearchState(
+        graph.n_nodes,
+        heuristics.shape[1],
+        graph.start_node,
+        heuristics[graph.start_node],
+        max_degree=max_degree,
+        open_columns=WIDTH if apex else None,
+    )
+    bar = tqdm(
+        desc=f"{search.graph.instance.name} front", unit=" labels", disable=not progress, leave=False, mininterval=0.5
+    )
     complete = True
     try:
         while True:
@@ -158,24 +186,84 @@ def _run(search: Search, columns, heuristics, began, time_limit, max_labels, pro
 def _kernel_call(graph, costs, heuristics, is_goal, max_degree, limit, eps_scale, s: L.SearchState) -> int:
     head = (graph.aug_indptr, graph.aug_target, graph.aug_edge, costs, heuristics, is_goal, max_degree, limit)
     if s.opool.shape[1] == WIDTH:
-        return namoa_apex(*head, float(eps_scale), s.counters, s.heap, s.npos, s.keys, s.lnode, s.lparent,
-                          s.sol_label, s.sol_g, s.fstart, s.fsize, s.fcap, s.fmeta, s.pool, s.recent, s.opool,
-                          s.opar, s.ostart, s.osize, s.ocap, np.zeros(WIDTH))
+        return namoa_apex(
+            *head,
+            float(eps_scale),
+            s.counters,
+            s.heap,
+            s.npos,
+            s.keys,
+            s.lnode,
+            s.lparent,
+            s.sol_label,
+            s.sol_g,
+            s.fstart,
+            s.fsize,
+            s.fcap,
+            s.fmeta,
+            s.pool,
+            s.recent,
+            s.opool,
+            s.opar,
+            s.ostart,
+            s.osize,
+            s.ocap,
+            np.zeros(WIDTH),
+        )
     if s.dims == 2:
-        return boa_star(*head, s.counters, s.heap, s.npos, s.keys, s.lnode, s.lparent, s.sol_label, s.sol_g,
-                        s.g2min, s.fstart, s.fsize, s.fcap, s.pool, s.opool, s.opar, s.ostart, s.osize, s.ocap)
-    return namoa_dr(*head, s.counters, s.heap, s.npos, s.keys, s.lnode, s.lparent, s.sol_label, s.sol_g,
-                    s.fstart, s.fsize, s.fcap, s.fmeta, s.pool, s.recent, s.opool, s.opar, s.ostart, s.osize, s.ocap)
+        return boa_star(
+            *head,
+            s.counters,
+            s.heap,
+            s.npos,
+            s.keys,
+            s.lnode,
+            s.lparent,
+            s.sol_label,
+            s.sol_g,
+            s.g2min,
+            s.fstart,
+            s.fsize,
+            s.fcap,
+            s.pool,
+            s.opool,
+            s.opar,
+            s.ostart,
+            s.osize,
+            s.ocap,
+        )
+    return namoa_dr(
+        *head,
+        s.counters,
+        s.heap,
+        s.npos,
+        s.keys,
+        s.lnode,
+        s.lparent,
+        s.sol_label,
+        s.sol_g,
+        s.fstart,
+        s.fsize,
+        s.fcap,
+        s.fmeta,
+        s.pool,
+        s.recent,
+        s.opool,
+        s.opar,
+        s.ostart,
+        s.osize,
+        s.ocap,
+    )
 
 
 def _solutions(search: Search, state: L.SearchState) -> list[Solution]:
-    labels = state.sol_label[:state.n_solutions]
+    labels = state.sol_label[: state.n_solutions]
     nodes, offsets = L.trace(state.lnode, state.lparent, labels)
     cells, levels = search.graph.node_cells_levels(nodes)
     values = search.objectives.evaluate_flat(cells, levels, offsets) if len(labels) else np.zeros((0, 3))
     out = []
     for i in range(len(labels)):
-        path = Path(cells[offsets[i]:offsets[i + 1]], levels[offsets[i]:offsets[i + 1]])
+        path = Path(cells[offsets[i] : offsets[i + 1]], levels[offsets[i] : offsets[i + 1]])
         problems = violations(search.graph.instance, path)
         if problems:  # cannot happen for paths of the augmented graph; never return one
             raise RuntimeError(f"label setting produced an infeasible path: {problems[0]}")

@@ -24,9 +24,19 @@ N_COUNTERS = 9
 class SearchState:
     """All arrays of a resumable search (grown by the caller when a kernel asks)."""
 
-    def __init__(self, n_nodes: int, dims: int, start_node: int, start_f, closed_cap=1 << 16,
-                 sol_cap=1 << 10, pool_cap=1 << 16, open_cap=1 << 16, max_degree=0,
-                 open_columns=None):
+    def __init__(
+        self,
+        n_nodes: int,
+        dims: int,
+        start_node: int,
+        start_f,
+        closed_cap=1 << 16,
+        sol_cap=1 << 10,
+        pool_cap=1 << 16,
+        open_cap=1 << 16,
+        max_degree=0,
+        open_columns=None,
+    ):
         self.dims = dims
         self.max_degree = max_degree
         self.counters = np.zeros(N_COUNTERS, dtype=np.int64)
@@ -71,8 +81,9 @@ class SearchState:
         reserve = self.max_degree * 2 * max(int(self.counters[OMAX_CAP]), 4) + 8
         size = max(2 * len(self.opool), 4 * live + 2 * reserve)
         pool, parent = np.zeros((size, self.opool.shape[1])), np.zeros(size, dtype=np.int64)
-        self.counters[OPOOL_USED] = compact_open(self.opool, self.opar, self.ostart, self.osize, self.ocap,
-                                                 pool, parent)
+        self.counters[OPOOL_USED] = compact_open(
+            self.opool, self.opar, self.ostart, self.osize, self.ocap, pool, parent
+        )
         self.counters[OMAX_CAP] = int(self.ocap.max())
         self.opool, self.opar = pool, parent
 
@@ -97,7 +108,7 @@ class SearchState:
 
 def _doubled(array: np.ndarray) -> np.ndarray:
     out = np.zeros((2 * len(array),) + array.shape[1:], dtype=array.dtype)
-    out[:len(array)] = array
+    out[: len(array)] = array
     return out
 
 

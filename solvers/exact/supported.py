@@ -21,8 +21,7 @@ from flyover.solvers.exact.front import Front, sort_and_filter
 from flyover.solvers.exact.pareto import parse_objectives
 from flyover.solvers.objectives import OBJECTIVES
 
-NOTE = ("supported points only (weighted-sum optima): every point is Pareto-optimal, "
-        "but the front is not complete")
+NOTE = "supported points only (weighted-sum optima): every point is Pareto-optimal, but the front is not complete"
 MIN_WEIGHT = 1e-4  # share given to an objective a lattice direction leaves at 0
 
 
@@ -47,14 +46,26 @@ def supported_front(instance, objectives=("length", "risk"), n_weights: int = 50
     columns = [OBJECTIVES.index(o) for o in objectives]
     ideal, nadir = reference_box(instance)
     scale = np.maximum(nadir - ideal, 1e-12 * np.maximum(np.abs(ideal), 1.0))
-    solutions = [lexicographic_optimum(instance, list(order) + [c for c in range(3) if c not in order], search)
-                 for order in itertools.permutations(columns)]
+    solutions = [
+        lexicographic_optimum(instance, list(order) + [c for c in range(3) if c not in order], search)
+        for order in itertools.permutations(columns)
+    ]
     goal = graph.goal_nodes
-    for direction in tqdm(weight_vectors(len(columns), n_weights), desc="weighted sums", disable=not progress, leave=False):
+    for direction in tqdm(
+        weight_vectors(len(columns), n_weights), desc="weighted sums", disable=not progress, leave=False
+    ):
         weights = np.zeros(3)
         weights[columns] = direction / scale[columns]
         dist, pred = _forward(graph, graph.costs @ weights)
         solutions.append(_solution(search, _trace(graph, pred, int(goal[np.argmin(dist[goal])]))))
     solutions = sort_and_filter(solutions, objectives)
-    return Front(instance.name, objectives, False, "supported", time.perf_counter() - began, solutions, NOTE,
-                 {"weights": int(n_weights), "points_pareto_optimal": True})
+    return Front(
+        instance.name,
+        objectives,
+        False,
+        "supported",
+        time.perf_counter() - began,
+        solutions,
+        NOTE,
+        {"weights": int(n_weights), "points_pareto_optimal": True},
+    )

@@ -54,7 +54,8 @@ def test_command_in_finds_the_first_word_that_is_no_option():
 
 def test_parser_of_a_command_is_the_full_one_and_the_others_stay_one_liners():
     args = build_parser(["solve", "--instance", "x.mat"]).parse_args(
-        ["solve", "--instance", "x.mat", "--algorithm", "nsga2", "--evaluations", "10", "--seed", "1", "--out", "o"])
+        ["solve", "--instance", "x.mat", "--algorithm", "nsga2", "--evaluations", "10", "--seed", "1", "--out", "o"]
+    )
     assert (args.command, args.algorithm, args.evaluations) == ("solve", "nsga2", 10)
     with pytest.raises(SystemExit) as stop:
         build_parser(["nosuch"]).parse_args(["nosuch"])
@@ -62,9 +63,11 @@ def test_parser_of_a_command_is_the_full_one_and_the_others_stay_one_liners():
 
 
 def loaded_after(argv: list[str]) -> set[str]:
-    code = ("import sys, json\nfrom flyover.cli import main\n"
-            "try:\n    main(sys.argv[1:])\nexcept SystemExit:\n    pass\n"
-            "sys.stderr.write(json.dumps(sorted({m.split('.')[0] for m in sys.modules})))")
+    code = (
+        "import sys, json\nfrom flyover.cli import main\n"
+        "try:\n    main(sys.argv[1:])\nexcept SystemExit:\n    pass\n"
+        "sys.stderr.write(json.dumps(sorted({m.split('.')[0] for m in sys.modules})))"
+    )
     done = subprocess.run([sys.executable, "-c", code, *argv], capture_output=True, text=True, check=True)
     return set(json.loads(done.stderr.strip().splitlines()[-1]))
 

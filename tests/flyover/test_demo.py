@@ -43,8 +43,10 @@ def test_demo_with_a_missing_instance_leaves_no_output_folder(tmp_path, capsys):
     assert list(tmp_path.iterdir()) == []
 
 
-@pytest.mark.parametrize("argv", [[], ["demo"], ["instances"], ["instances", "generate"], ["evaluate"], ["exact"],
-                                  ["solve"], ["tune"], ["plan"]])
+@pytest.mark.parametrize(
+    "argv",
+    [[], ["demo"], ["instances"], ["instances", "generate"], ["evaluate"], ["exact"], ["solve"], ["tune"], ["plan"]],
+)
 def test_help_is_plain_text(capsys, argv):
     with pytest.raises(SystemExit) as exit_info:
         main([*argv, "--help"])

@@ -32,18 +32,26 @@ def one_line(capsys, argv, *fragments):
 def test_show_refuses_a_path_whose_cells_and_levels_differ(capsys, tmp_path, tiny_file):
     path = tmp_path / "p.json"
     path.write_text('{"cells": [[1, 1], [1, 2], [1, 3]], "levels": [1, 1]}')
-    one_line(capsys, ["instances", "show", tiny_file, "--out", tmp_path / "f.png", "--path", path],
-             str(path), "3 cells but 2 levels")
+    one_line(
+        capsys,
+        ["instances", "show", tiny_file, "--out", tmp_path / "f.png", "--path", path],
+        str(path),
+        "3 cells but 2 levels",
+    )
     assert not (tmp_path / "f.png").exists()
 
 
-@pytest.mark.parametrize("argv, fragment", [
-    (["exact", "--method", "supported", "--n-weights", "99999999999"], "--n-weights must be between 1 and"),
-    (["demo", "--paths", "100000000"], "--paths must be between 1 and"),
-])
+@pytest.mark.parametrize(
+    "argv, fragment",
+    [
+        (["exact", "--method", "supported", "--n-weights", "99999999999"], "--n-weights must be between 1 and"),
+        (["demo", "--paths", "100000000"], "--paths must be between 1 and"),
+    ],
+)
 def test_unbounded_sizes_are_refused(capsys, tmp_path, tiny_file, argv, fragment):
-    where = ["--instance", tiny_file] + (["--out", tmp_path / "x.json"] if argv[0] == "exact" else
-                                         ["--out-dir", tmp_path / "demo"])
+    where = ["--instance", tiny_file] + (
+        ["--out", tmp_path / "x.json"] if argv[0] == "exact" else ["--out-dir", tmp_path / "demo"]
+    )
     one_line(capsys, argv + where, fragment)
 
 
@@ -51,8 +59,24 @@ def test_unbounded_sizes_are_refused(capsys, tmp_path, tiny_file, argv, fragment
 def test_exact_without_timing_is_byte_identical(tmp_path, tiny_file, method):
     outs = [tmp_path / f"{method}{i}.json" for i in (1, 2)]
     for out in outs:
-        assert main(["exact", "--instance", str(tiny_file), "--method", method, "--n-weights", "7",
-                     "--no-timing", "--out", str(out), "--quiet"]) == 0
+        assert (
+            main(
+                [
+                    "exact",
+                    "--instance",
+                    str(tiny_file),
+                    "--method",
+                    method,
+                    "--n-weights",
+                    "7",
+                    "--no-timing",
+                    "--out",
+                    str(out),
+                    "--quiet",
+                ]
+            )
+            == 0
+        )
     assert outs[0].read_bytes() == outs[1].read_bytes()
     front = json.loads(outs[0].read_text())
     assert front["seconds"] is None and all(v is None for k, v in front.get("stats", {}).items() if "seconds" in k)
@@ -64,7 +88,13 @@ def test_exact_without_timing_is_byte_identical(tmp_path, tiny_file, method):
 def test_a_stage_without_its_inputs_is_one_line(tmp_path):
     """``python -m flyover.pipeline.stages.tune nsga2`` before the instances and reference stages."""
     (tmp_path / "params.yaml").write_text((REPO / "params.yaml").read_text())
-    done = subprocess.run([sys.executable, "-m", "flyover.pipeline.stages.tune", "nsga2"], cwd=tmp_path,
-                          capture_output=True, text=True, timeout=120, env=dict(os.environ, PYTHONPATH=""))
+    done = subprocess.run(
+        [sys.executable, "-m", "flyover.pipeline.stages.tune", "nsga2"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env=dict(os.environ, PYTHONPATH=""),
+    )
     assert done.returncode == 2 and done.stdout == "", done.stderr
     assert done.stderr.splitlines() == ["tune: error: data/instances/index.json: No such file or directory"]

@@ -29,10 +29,28 @@ from tests.conftest import tiny_instance
 
 ROOT = os.geteuid() == 0
 INSTANCE = tiny_instance(2, 3, 3, levels=3)
-WRITTEN = ("regular new", "regular existing", "missing folder", "symlink to file", "symlink to nothing",
-           "symlink chain", "null device", "open stream")
-REFUSED = ("directory", "symlink to directory", "symlink to fifo", "fifo", "socket", "device", "read-only file",
-           "below a file", "full disk", "empty name")
+WRITTEN = (
+    "regular new",
+    "regular existing",
+    "missing folder",
+    "symlink to file",
+    "symlink to nothing",
+    "symlink chain",
+    "null device",
+    "open stream",
+)
+REFUSED = (
+    "directory",
+    "symlink to directory",
+    "symlink to fifo",
+    "fifo",
+    "socket",
+    "device",
+    "read-only file",
+    "below a file",
+    "full disk",
+    "empty name",
+)
 
 
 def node(path: Path):
@@ -63,9 +81,13 @@ def make(kind: str, folder: Path, suffix: str, mode: int, depth: int):
         name.mkdir()
         return name, None
     if kind.startswith("symlink"):
-        target = {"symlink to file": folder / f"real{suffix}", "symlink to nothing": folder / f"made{suffix}",
-                  "symlink chain": folder / f"real{suffix}", "symlink to directory": folder / "dir",
-                  "symlink to fifo": folder / "fifo"}[kind]
+        target = {
+            "symlink to file": folder / f"real{suffix}",
+            "symlink to nothing": folder / f"made{suffix}",
+            "symlink chain": folder / f"real{suffix}",
+            "symlink to directory": folder / "dir",
+            "symlink to fifo": folder / "fifo",
+        }[kind]
         if kind in ("symlink to file", "symlink chain"):
             target.write_bytes(b"previous")
         elif kind == "symlink to directory":
@@ -114,6 +136,7 @@ def full_disk(active: bool):
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
 
     import builtins
+
     real_open = builtins.open
 
     class Full(io.FileIO):
@@ -158,8 +181,12 @@ def content_is_right(writer: str, file: Path) -> bool:
 
 
 @settings(max_examples=300, deadline=None)
-@given(kind=st.sampled_from(WRITTEN + REFUSED), writer=st.sampled_from(("json", "mat", "command")),
-       mode=st.sampled_from((0o600, 0o640, 0o644, 0o664, 0o666)), depth=st.integers(1, 3))
+@given(
+    kind=st.sampled_from(WRITTEN + REFUSED),
+    writer=st.sampled_from(("json", "mat", "command")),
+    mode=st.sampled_from((0o600, 0o640, 0o644, 0o664, 0o666)),
+    depth=st.integers(1, 3),
+)
 def test_every_output_path_is_written_by_the_rule_or_refused_in_one_line(kind, writer, mode, depth):
     with tempfile.TemporaryDirectory() as temp:
         folder = Path(temp)

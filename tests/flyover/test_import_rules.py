@@ -18,7 +18,10 @@ LIBRARIES = ("instances", "solvers", "tuning", "reports")
 
 # Layer of each importable module prefix, lowest first. The longest matching prefix wins.
 LAYERS = {
-    "flyover.errors": 0, "flyover.io": 0, "flyover.paramsfile": 0, "flyover.guarded": 0,
+    "flyover.errors": 0,
+    "flyover.io": 0,
+    "flyover.paramsfile": 0,
+    "flyover.guarded": 0,
     "flyover.instances": 1,
     "flyover.solvers": 2,
     "flyover.tuning": 3,
@@ -30,8 +33,9 @@ LAYER_NAMES = ["errors/io", "instances", "solvers", "tuning", "reports", "pipeli
 
 def project_files() -> list[Path]:
     skip = {".venv", ".git", "data", "build", ".dvc"}
-    return sorted(p for p in ROOT.rglob("*.py")
-                  if not skip.intersection(p.relative_to(ROOT).parts) and ".egg-info" not in str(p))
+    return sorted(
+        p for p in ROOT.rglob("*.py") if not skip.intersection(p.relative_to(ROOT).parts) and ".egg-info" not in str(p)
+    )
 
 
 def module_name(file: Path, root: Path = ROOT) -> str | None:
@@ -67,7 +71,7 @@ def imported_modules(file: Path, root: Path = ROOT) -> list[tuple[int, str]]:
             base = node.module or ""
             if node.level:  # relative: resolve against the file's package
                 anchor = (package or "").split(".")
-                anchor = anchor[:len(anchor) - node.level + 1]
+                anchor = anchor[: len(anchor) - node.level + 1]
                 base = ".".join([*anchor, base] if base else anchor)
             # a.b for each name: the name may be a module (``from flyover import pipeline``)
             found += [(node.lineno, f"{base}.{alias.name}") for alias in node.names]
@@ -88,8 +92,10 @@ def violations(file: Path, root: Path = ROOT) -> list[str]:
             continue
         target = layer_of(module)
         if own_layer is not None and target is not None and target > own_layer:
-            found[line] = (f"{where}:{line}: {LAYER_NAMES[own_layer]} imports {module} "
-                           f"({LAYER_NAMES[target]}), which sits above it")
+            found[line] = (
+                f"{where}:{line}: {LAYER_NAMES[own_layer]} imports {module} "
+                f"({LAYER_NAMES[target]}), which sits above it"
+            )
     return [found[line] for line in sorted(found)]
 
 
@@ -102,28 +108,35 @@ def test_every_project_file_imports_only_downwards():
 
 # -- the scan itself can fail -----------------------------------------------------------------
 
-@pytest.mark.parametrize("source, rel, expected", [
-    ("import solvers\n", "tests/x.py", "bare import of 'solvers'"),
-    ("from reports.tables import x\n", "benchmarks/x.py", "bare import of 'reports' (reports.tables.x)"),
-    ("from flyover.solvers.paths import read_paths\n", "instances/cli.py", "instances imports flyover.solvers"),
-    ("def f():\n    from flyover.reports import tables\n", "tuning/x.py", "tuning imports flyover.reports"),
-    ("from flyover.pipeline.params import load\n", "reports/x.py", "reports imports flyover.pipeline"),
-    ("from flyover import pipeline\n", "solvers/x.py", "solvers imports flyover.pipeline"),
-    ("from ...tuning import space\n", "solvers/emo/x.py", "solvers imports flyover.tuning"),
-    ("from . import stats\n", "instances/cli.py", None),
-    ("import flyover.instances\n", "flyover/io.py", "errors/io imports flyover.instances"),
-])
+
+@pytest.mark.parametrize(
+    "source, rel, expected",
+    [
+        ("import solvers\n", "tests/x.py", "bare import of 'solvers'"),
+        ("from reports.tables import x\n", "benchmarks/x.py", "bare import of 'reports' (reports.tables.x)"),
+        ("from flyover.solvers.paths import read_paths\n", "instances/cli.py", "instances imports flyover.solvers"),
+        ("def f():\n    from flyover.reports import tables\n", "tuning/x.py", "tuning imports flyover.reports"),
+        ("from flyover.pipeline.params import load\n", "reports/x.py", "reports imports flyover.pipeline"),
+        ("from flyover import pipeline\n", "solvers/x.py", "solvers imports flyover.pipeline"),
+        ("from ...tuning import space\n", "solvers/emo/x.py", "solvers imports flyover.tuning"),
+        ("from . import stats\n", "instances/cli.py", None),
+        ("import flyover.instances\n", "flyover/io.py", "errors/io imports flyover.instances"),
+    ],
+)
 def test_scan_reports_a_backward_import(tmp_path, source, rel, expected):
     assert_scan(tmp_path, source, rel, expected)
 
 
-@pytest.mark.parametrize("source, rel", [
-    ("from flyover.instances.model import Instance\n", "solvers/x.py"),
-    ("from flyover.errors import InputError\n", "instances/x.py"),
-    ("from flyover.tuning.space import PARAMETERS\n", "flyover/pipeline/params.py"),
-    ("from flyover.solvers.emo import ALGORITHMS\n", "reports/x.py"),
-    ("from flyover.solvers.paths import Path\n", "tests/x.py"),
-])
+@pytest.mark.parametrize(
+    "source, rel",
+    [
+        ("from flyover.instances.model import Instance\n", "solvers/x.py"),
+        ("from flyover.errors import InputError\n", "instances/x.py"),
+        ("from flyover.tuning.space import PARAMETERS\n", "flyover/pipeline/params.py"),
+        ("from flyover.solvers.emo import ALGORITHMS\n", "reports/x.py"),
+        ("from flyover.solvers.paths import Path\n", "tests/x.py"),
+    ],
+)
 def test_scan_accepts_a_downward_import(tmp_path, source, rel):
     assert_scan(tmp_path, source, rel, None)
 

@@ -94,6 +94,7 @@ def test_a_device_is_refused_and_stays_a_device(tmp_path):
 # The next two write to the system's own /dev/null and /dev/stdout: each first asks the rule what
 # the path is, so that a regression fails the test before anything could replace them.
 
+
 def test_the_null_device_takes_the_output_and_stays_the_null_device():
     assert flyover.io._target(os.devnull).kind == "null"
     before = os.stat(os.devnull)
@@ -141,6 +142,7 @@ def test_an_empty_name_is_refused():
 
 # -- through the command -----------------------------------------------------------------------
 
+
 def test_exact_refuses_a_device_before_any_work(tmp_path, capsys, tiny_file):
     from flyover.cli import main
 
@@ -154,7 +156,12 @@ def test_exact_refuses_a_device_before_any_work(tmp_path, capsys, tiny_file):
 def test_a_full_stdout_is_one_line(tiny_file):
     """``flyover instances info --json FILE > /dev/full``: the error, once, and exit 2."""
     with open("/dev/full", "w") as full:
-        done = subprocess.run([sys.executable, "-m", "flyover", "instances", "info", "--json", str(tiny_file)],
-                              stdout=full, stderr=subprocess.PIPE, text=True, timeout=120)
+        done = subprocess.run(
+            [sys.executable, "-m", "flyover", "instances", "info", "--json", str(tiny_file)],
+            stdout=full,
+            stderr=subprocess.PIPE,
+            text=True,
+            timeout=120,
+        )
     assert done.returncode == 2, done.stderr
     assert done.stderr.splitlines() == ["flyover instances: error: standard output: No space left on device"]

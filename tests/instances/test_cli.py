@@ -71,6 +71,7 @@ def straight_path(inst) -> Path:
 
 # -- generate ---------------------------------------------------------------------------------
 
+
 def test_generate_writes_the_generated_instance(capsys, tmp_path):
     out = tmp_path / "g.mat"
     code, stdout, err = run(capsys, "instances", "generate", "--size", 50, "--version", 2, "--seed", 7, "--out", out)
@@ -93,14 +94,20 @@ def test_generate_custom_grid_and_dataset_source(capsys, tmp_path):
     assert np.array_equal(load(out).risk, generate(50, 1, source="dataset").risk)
 
 
-@pytest.mark.parametrize("args, fragment", [
-    (["--size", 1], "at least 2 cells"), (["--size", 10, "--version", 0], "version"),
-    (["--size", 10, "--levels", 1], "levels"), (["--size", 60, "--source", "dataset"], "dataset stream"),
-    (["--size", 10, "--seed", -3], "seed"),
-    (["--size", 100000], "--size must be from 1 to 1000 cells, got 100000"),
-    (["--size", 10, "--cols", 5000], "--cols must be from 1 to 1000 cells"),
-    (["--size", 10, "--levels", 9000], "--levels must be from 2 to 8866"),
-    (["--size", 1000, "--levels", 500], "--levels give 1000000 cells at 500 levels, too large")])
+@pytest.mark.parametrize(
+    "args, fragment",
+    [
+        (["--size", 1], "at least 2 cells"),
+        (["--size", 10, "--version", 0], "version"),
+        (["--size", 10, "--levels", 1], "levels"),
+        (["--size", 60, "--source", "dataset"], "dataset stream"),
+        (["--size", 10, "--seed", -3], "seed"),
+        (["--size", 100000], "--size must be from 1 to 1000 cells, got 100000"),
+        (["--size", 10, "--cols", 5000], "--cols must be from 1 to 1000 cells"),
+        (["--size", 10, "--levels", 9000], "--levels must be from 2 to 8866"),
+        (["--size", 1000, "--levels", 500], "--levels give 1000000 cells at 500 levels, too large"),
+    ],
+)
 def test_generate_bad_arguments(capsys, tmp_path, args, fragment):
     out = tmp_path / "x.mat"
     assert_one_line_error(*run(capsys, "instances", "generate", *args, "--out", out), fragment)
@@ -115,13 +122,22 @@ def test_generate_at_the_highest_level_count_has_no_warning(capsys, tmp_path, re
 
 
 def test_generate_bad_output(capsys, tmp_path):
-    assert_one_line_error(*run(capsys, "instances", "generate", "--size", 5, "--out", tmp_path / "x.txt"), "x.txt", ".mat")
+    assert_one_line_error(
+        *run(capsys, "instances", "generate", "--size", 5, "--out", tmp_path / "x.txt"), "x.txt", ".mat"
+    )
     (tmp_path / "d.mat").mkdir()
     assert_one_line_error(*run(capsys, "instances", "generate", "--size", 5, "--out", tmp_path / "d.mat"), "directory")
 
 
-@pytest.mark.parametrize("argv", [["instances"], ["instances", "generate", "--size", "ten", "--out", "x.mat"],
-                                  ["instances", "generate", "--size", "5"], ["instances", "info"]])
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["instances"],
+        ["instances", "generate", "--size", "ten", "--out", "x.mat"],
+        ["instances", "generate", "--size", "5"],
+        ["instances", "info"],
+    ],
+)
 def test_usage_errors_are_one_line(capsys, argv):
     with pytest.raises(SystemExit) as exit_info:
         main(argv)
@@ -130,14 +146,19 @@ def test_usage_errors_are_one_line(capsys, argv):
 
 
 def test_help(capsys):
-    for argv in (["instances", "--help"], ["instances", "generate", "--help"],
-                 ["instances", "info", "--help"], ["instances", "show", "--help"]):
+    for argv in (
+        ["instances", "--help"],
+        ["instances", "generate", "--help"],
+        ["instances", "info", "--help"],
+        ["instances", "show", "--help"],
+    ):
         with pytest.raises(SystemExit) as exit_info:
             main(argv)
         assert exit_info.value.code == 0 and "usage" in capsys.readouterr().out
 
 
 # -- info -------------------------------------------------------------------------------------
+
 
 def test_info_text_and_json(capsys, base_file):
     code, out, _ = run(capsys, "instances", "info", base_file)
@@ -160,6 +181,7 @@ def test_info_public(capsys):
 
 # -- show -------------------------------------------------------------------------------------
 
+
 def test_show_draws_a_png_with_and_without_paths(capsys, tmp_path, base_file):
     inst = load(base_file)
     path_file = tmp_path / "p.json"
@@ -177,23 +199,30 @@ def test_show_bad_path_or_output_leaves_no_file(capsys, tmp_path, base_file):
     bad.write_text('{"cells": [[1, 2]]}')
     before = set(tmp_path.iterdir())
     out = tmp_path / "fig.png"
-    assert_one_line_error(*run(capsys, "instances", "show", base_file, "--out", out, "--path", bad), "bad.json", "levels")
+    assert_one_line_error(
+        *run(capsys, "instances", "show", base_file, "--out", out, "--path", bad), "bad.json", "levels"
+    )
     outside = tmp_path / "outside.json"
     outside.write_text('{"cells": [[2, 2], [99, 3]], "levels": [1, 1]}')
     assert_one_line_error(*run(capsys, "instances", "show", base_file, "--out", out, "--path", outside), "outside")
     assert_one_line_error(*run(capsys, "instances", "show", base_file, "--out", tmp_path / "fig.gif"), ".png")
     huge = tmp_path / "huge.json"
-    huge.write_text('{"cells": [[2, 2], [%d, 3]], "levels": [1, 1]}' % 2**63)
-    assert_one_line_error(*run(capsys, "instances", "show", base_file, "--out", out, "--path", huge),
-                          "huge.json", "outside the 64-bit integer range")
+    huge.write_text(f'{{"cells": [[2, 2], [{2**63}, 3]], "levels": [1, 1]}}')
+    assert_one_line_error(
+        *run(capsys, "instances", "show", base_file, "--out", out, "--path", huge),
+        "huge.json",
+        "outside the 64-bit integer range",
+    )
     deep = tmp_path / "deep.json"
     deep.write_text("[" * 100_000 + "]" * 100_000)
-    assert_one_line_error(*run(capsys, "instances", "show", base_file, "--out", out, "--path", deep),
-                          "deep.json", "nested too deeply")
+    assert_one_line_error(
+        *run(capsys, "instances", "show", base_file, "--out", out, "--path", deep), "deep.json", "nested too deeply"
+    )
     assert set(tmp_path.iterdir()) == before | {outside, huge, deep}
 
 
 # -- bad test-case files, through every command that reads one --------------------------------
+
 
 def edit(fields, **changes):
     out = dict(fields)
@@ -217,7 +246,10 @@ def bad_fields(base):
     return {
         "missing field": (missing, "missing field risk_mat"),
         "short Vector_obs": (edit(f, Vector_obs=obs[:, :-1]), "Vector_obs"),
-        "long Maxallowed_Altitude": (edit(f, Maxallowed_Altitude=np.hstack([ceil, ceil[:, :1]])), "Maxallowed_Altitude"),
+        "long Maxallowed_Altitude": (
+            edit(f, Maxallowed_Altitude=np.hstack([ceil, ceil[:, :1]])),
+            "Maxallowed_Altitude",
+        ),
         "risk rows": (edit(f, risk_mat=risk[:-1]), "risk_mat"),
         "rho length": (edit(f, rho=f["rho"][:, :-1]), "risk_mat"),
         "start outside": (edit(f, Start=np.array([[ROWS + 1, 3]])), "Start (9, 3) is outside"),
@@ -233,18 +265,35 @@ def bad_fields(base):
     }
 
 
-BAD_FILE_NAMES = ["missing field", "short Vector_obs", "long Maxallowed_Altitude", "risk rows", "rho length",
-                  "start outside", "goal outside", "start unused", "obstacle above ceiling", "risk NaN",
-                  "risk above 1", "risk below 0", "start equals goal", "unreachable goal", "non-integer obstacle"]
+BAD_FILE_NAMES = [
+    "missing field",
+    "short Vector_obs",
+    "long Maxallowed_Altitude",
+    "risk rows",
+    "rho length",
+    "start outside",
+    "goal outside",
+    "start unused",
+    "obstacle above ceiling",
+    "risk NaN",
+    "risk above 1",
+    "risk below 0",
+    "start equals goal",
+    "unreachable goal",
+    "non-integer obstacle",
+]
 
 
 def commands_reading(file, tmp_path):
     """Every command that loads a test case, each with the output file it would write."""
     path_json = tmp_path / "any.json"
     path_json.write_text('{"cells": [[2, 2], [2, 3]], "levels": [1, 1]}')
-    return [(["instances", "info", file], None), (["instances", "info", file, "--json"], None),
-            (["instances", "show", file, "--out", tmp_path / "fig.png"], tmp_path / "fig.png"),
-            (["evaluate", "--instance", file, "--path", path_json], None)]
+    return [
+        (["instances", "info", file], None),
+        (["instances", "info", file, "--json"], None),
+        (["instances", "show", file, "--out", tmp_path / "fig.png"], tmp_path / "fig.png"),
+        (["evaluate", "--instance", file, "--path", path_json], None),
+    ]
 
 
 def deny_reading(monkeypatch, file):
@@ -298,18 +347,32 @@ def test_file_that_cannot_be_read(capsys, tmp_path, base_file, kind, monkeypatch
         target.chmod(0)
         if os.access(target, os.R_OK):  # root reads any file: refuse it as the system would anyone else
             deny_reading(monkeypatch, target)
-    fragment = {"missing": "no such file", "directory": "directory", "unreadable": "cannot read",
-                "truncated": "cannot read"}.get(kind, "not a MATLAB")
+    fragment = {
+        "missing": "no such file",
+        "directory": "directory",
+        "unreadable": "cannot read",
+        "truncated": "cannot read",
+    }.get(kind, "not a MATLAB")
     assert_every_command_refuses(capsys, tmp_path, target, fragment)
 
 
 # -- malformed path JSON for flyover evaluate ---------------------------------------------------
 
-@pytest.mark.parametrize("text, fragment", [
-    ("{not json", "not valid JSON"), ('{"cells": [[2, 2]]}', '"levels"'), ('[1, 2, 3]', '"cells"'),
-    ('{"cells": [[2, 2, 1]], "levels": [1]}', "[row, col] pairs"), ('{"cells": [[2, 2]], "levels": [1.5]}', "whole numbers"),
-    ('{"cells": [[2, "a"]], "levels": [1]}', "whole numbers"), ('{"solutions": {"cells": []}}', '"solutions" must be a list'),
-    ('{"solutions": [{"cells": [[2, 2]]}]}', "solution 0"), (None, "no such file")])
+
+@pytest.mark.parametrize(
+    "text, fragment",
+    [
+        ("{not json", "not valid JSON"),
+        ('{"cells": [[2, 2]]}', '"levels"'),
+        ("[1, 2, 3]", '"cells"'),
+        ('{"cells": [[2, 2, 1]], "levels": [1]}', "[row, col] pairs"),
+        ('{"cells": [[2, 2]], "levels": [1.5]}', "whole numbers"),
+        ('{"cells": [[2, "a"]], "levels": [1]}', "whole numbers"),
+        ('{"solutions": {"cells": []}}', '"solutions" must be a list'),
+        ('{"solutions": [{"cells": [[2, 2]]}]}', "solution 0"),
+        (None, "no such file"),
+    ],
+)
 def test_evaluate_malformed_path_json(capsys, tmp_path, base_file, text, fragment):
     path_json = tmp_path / "p.json"
     if text is not None:
@@ -320,6 +383,7 @@ def test_evaluate_malformed_path_json(capsys, tmp_path, base_file, text, fragmen
 
 
 # -- once through a real process ----------------------------------------------------------------
+
 
 def test_real_process(tmp_path, base_file):
     fields, _ = bad_fields(base_file)["obstacle above ceiling"]

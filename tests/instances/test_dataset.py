@@ -28,6 +28,7 @@ def assert_equal_with_rho_to_one_ulp(rebuilt, published):
 
 # -- against the published files, where they are at hand --------------------------------------
 
+
 @pytest.mark.parametrize("name", PUBLISHED_NAMES)
 def test_rebuilt_file_loads_equal_to_the_published_one(name, tmp_path):
     published = load(public_file(name))
@@ -48,6 +49,7 @@ def test_exact_fronts_of_rebuilt_and_published_testcase1_1_are_identical(tmp_pat
 
 
 # -- without the published files ---------------------------------------------------------------
+
 
 @pytest.mark.parametrize("name", PUBLISHED_NAMES)
 def test_rebuilt_file_is_valid_and_holds_the_committed_facts(name, tmp_path):
@@ -105,6 +107,7 @@ def test_dataset_command_refuses_a_file_as_folder(tmp_path, capsys):
 
 
 # -- the start/goal rule and the reconstructed files -------------------------------------------
+
 
 def corner_of(start, side):
     return (start[0] < side / 2, start[1] < side / 2)

@@ -25,8 +25,34 @@ FOLDER = Path(tempfile.mkdtemp(prefix="fuzz-mat-"))
 FIELDS = {k: v for k, v in scipy.io.loadmat(save(BASE, FOLDER / "base.mat")).items() if not k.startswith("__")}
 DTYPES = ("int8", "uint8", "int16", "uint16", "int32", "uint32", "int64", "uint64", "float32", "float64")
 # Values that break a count, an index or a level in some way, and ordinary ones.
-ODD_NUMBERS = (0, 1, 2, -1, 3, 6, 7, 20, 255, 256, 32767, 32768, 65535, 65536, 65537, 65556, 2**31, 2**53 + 1,
-               2**63, 1e300, -65535, 0.5, 2.5, np.nan, np.inf, -np.inf)
+ODD_NUMBERS = (
+    0,
+    1,
+    2,
+    -1,
+    3,
+    6,
+    7,
+    20,
+    255,
+    256,
+    32767,
+    32768,
+    65535,
+    65536,
+    65537,
+    65556,
+    2**31,
+    2**53 + 1,
+    2**63,
+    1e300,
+    -65535,
+    0.5,
+    2.5,
+    np.nan,
+    np.inf,
+    -np.inf,
+)
 
 
 def struct_of(value):
@@ -38,14 +64,15 @@ def struct_of(value):
 def retyped(value, kind: str):
     """``value`` as a MATLAB value of another class."""
     numbers = np.asarray(value, dtype=np.float64)
-    return {"char": lambda: " ".join(str(v) for v in numbers.ravel()) or "x",
-            "cell": lambda: np.array([[np.atleast_2d(v) for v in numbers.ravel()[:3]] or [np.zeros((1, 1))]],
-                                     dtype=object),
-            "struct": lambda: struct_of(numbers),
-            "complex": lambda: numbers + 1j,
-            "complex zero imaginary": lambda: numbers.astype(np.complex128),
-            "sparse": lambda: scipy.sparse.csc_matrix(np.atleast_2d(numbers)),
-            "logical": lambda: numbers != 0}[kind]()
+    return {
+        "char": lambda: " ".join(str(v) for v in numbers.ravel()) or "x",
+        "cell": lambda: np.array([[np.atleast_2d(v) for v in numbers.ravel()[:3]] or [np.zeros((1, 1))]], dtype=object),
+        "struct": lambda: struct_of(numbers),
+        "complex": lambda: numbers + 1j,
+        "complex zero imaginary": lambda: numbers.astype(np.complex128),
+        "sparse": lambda: scipy.sparse.csc_matrix(np.atleast_2d(numbers)),
+        "logical": lambda: numbers != 0,
+    }[kind]()
 
 
 @st.composite
@@ -57,8 +84,9 @@ def edits(draw):
     if how == "missing":
         return name, how, None
     if how == "type":
-        kind = draw(st.sampled_from(("char", "cell", "struct", "complex", "complex zero imaginary", "sparse",
-                                     "logical")))
+        kind = draw(
+            st.sampled_from(("char", "cell", "struct", "complex", "complex zero imaginary", "sparse", "logical"))
+        )
         return name, f"type {kind}", retyped(value, kind)
     if how == "dtype":
         dtype = draw(st.sampled_from(DTYPES))
@@ -68,10 +96,14 @@ def edits(draw):
         flat = value.ravel()
         shape = draw(st.sampled_from(("column", "3-d", "one less", "one more", "empty", "scalar")))
         scalar = flat[:1] if flat.size else np.ones(1)
-        new = {"column": lambda: flat.reshape(-1, 1), "3-d": lambda: flat.reshape(1, 1, -1),
-               "one less": lambda: flat[:-1].reshape(1, -1),
-               "one more": lambda: np.append(flat, flat[:1]).reshape(1, -1),
-               "empty": lambda: np.zeros((0, 0)), "scalar": lambda: scalar.reshape(1, 1)}[shape]()
+        new = {
+            "column": lambda: flat.reshape(-1, 1),
+            "3-d": lambda: flat.reshape(1, 1, -1),
+            "one less": lambda: flat[:-1].reshape(1, -1),
+            "one more": lambda: np.append(flat, flat[:1]).reshape(1, -1),
+            "empty": lambda: np.zeros((0, 0)),
+            "scalar": lambda: scalar.reshape(1, 1),
+        }[shape]()
         return name, f"shape {shape}", new
     number = draw(st.sampled_from(ODD_NUMBERS) | st.integers(-70000, 70000))
     changed = value.astype(np.float64).copy()

@@ -9,8 +9,16 @@ import pytest
 from scipy.stats import chi2_contingency
 
 from flyover.instances import InputError, load
-from flyover.instances.generator import (DATASET_MODEL, PAPER_SIZES, PAPER_VERSIONS, Model, edge_band, generate,
-                                 paper_suite, place_start_goal)
+from flyover.instances.generator import (
+    DATASET_MODEL,
+    PAPER_SIZES,
+    PAPER_VERSIONS,
+    Model,
+    edge_band,
+    generate,
+    paper_suite,
+    place_start_goal,
+)
 from flyover.instances.stats import instance_stats, scalars
 from tests.conftest import PUBLIC, public_file
 
@@ -18,6 +26,7 @@ SIZE_OF = {1: 50, 2: 100}
 
 
 # -- the dataset's own stream ----------------------------------------------------------------
+
 
 @pytest.mark.parametrize("test_case, version", [(1, 1), (1, 2), (1, 3), (2, 1), (2, 2), (2, 3)])
 def test_dataset_stream_reproduces_the_public_fields(test_case, version):
@@ -38,10 +47,19 @@ def test_dataset_stream_reaches_every_paper_case():
 # standard deviation of about 0.006 for shares, 0.2 levels for level means, 1.5 cells for the
 # mean edge offset (T2); the tolerances are 3-5 of those.
 TOLERANCE = {
-    "obstacle_share": 0.03, "obstacle_level_mean": 1.0, "ceiling_equals_obstacle": 0.03,
-    "ceiling_equals_obstacle_obstacles": 0.03, "free_ground_only": 0.04, "raised_ceiling_mean": 1.0,
-    "risk_mean": 0.005, "risk_std": 0.005, "risk_q10": 0.01, "risk_q50": 0.01, "risk_q90": 0.01,
-    "risk_level_mean_min": 0.02, "risk_level_mean_max": 0.02,
+    "obstacle_share": 0.03,
+    "obstacle_level_mean": 1.0,
+    "ceiling_equals_obstacle": 0.03,
+    "ceiling_equals_obstacle_obstacles": 0.03,
+    "free_ground_only": 0.04,
+    "raised_ceiling_mean": 1.0,
+    "risk_mean": 0.005,
+    "risk_std": 0.005,
+    "risk_q10": 0.01,
+    "risk_q50": 0.01,
+    "risk_q90": 0.01,
+    "risk_level_mean_min": 0.02,
+    "risk_level_mean_max": 0.02,
 }
 HISTOGRAMS = ("obstacle_hist", "ceiling_obstacle_hist", "ceiling_free_hist")
 
@@ -75,10 +93,14 @@ def placement_problems(public, size, model):
 
 
 def fit_problems(public, generated, size, model):
-    problems = [f"{key}: public {mean_of(public, key):.4f} generated {mean_of(generated, key):.4f}"
-                for key, tol in TOLERANCE.items() if abs(mean_of(public, key) - mean_of(generated, key)) > tol]
-    problems += [f"{hist}: chi-square p = {p:.2g}" for hist in HISTOGRAMS
-                 if (p := histogram_p(public, generated, hist)) < 1e-3]
+    problems = [
+        f"{key}: public {mean_of(public, key):.4f} generated {mean_of(generated, key):.4f}"
+        for key, tol in TOLERANCE.items()
+        if abs(mean_of(public, key) - mean_of(generated, key)) > tol
+    ]
+    problems += [
+        f"{hist}: chi-square p = {p:.2g}" for hist in HISTOGRAMS if (p := histogram_p(public, generated, hist)) < 1e-3
+    ]
     return problems + placement_problems(public, size, model)
 
 
@@ -99,14 +121,23 @@ def test_generator_statistics_match_the_public_files(test_case):
     assert fit_problems(public_stats(test_case), generated_stats(size), size, DATASET_MODEL) == []
 
 
-@pytest.mark.parametrize("wrong", [
-    Model(obstacle_share=0.4), Model(obstacle_low=2), Model(raised_low=12), Model(raised_share=0.6),
-    Model(corner_band=4.0)], ids=["share", "obstacle_low", "raised_low", "raised_share", "band"])
+@pytest.mark.parametrize(
+    "wrong",
+    [
+        Model(obstacle_share=0.4),
+        Model(obstacle_low=2),
+        Model(raised_low=12),
+        Model(raised_share=0.6),
+        Model(corner_band=4.0),
+    ],
+    ids=["share", "obstacle_low", "raised_low", "raised_share", "band"],
+)
 def test_the_fit_check_rejects_a_wrong_model(wrong):
     assert fit_problems(public_stats(1), generated_stats(50, wrong), 50, wrong) != []
 
 
 # -- determinism, versions, sizes -------------------------------------------------------------
+
 
 def test_same_arguments_same_instance():
     np.random.seed(1)
@@ -191,15 +222,25 @@ def test_level_ranges_scale_with_the_level_count():
     assert inst.obstacle.max() <= 3 and set(np.unique(inst.obstacle + 1)) <= {1, 2, 3, 4}
 
 
-@pytest.mark.parametrize("kwargs, message", [
-    (dict(size=1), "at least 2 cells"), (dict(size=(0, 5)), "positive"), (dict(size="big"), "grid size"),
-    (dict(size=10, levels=1), "levels"), (dict(size=10, version=0), "version"),
-    (dict(size=10, seed=-1), "seed"), (dict(size=10, source="matlab"), "source"),
-    (dict(size=60, source="dataset"), "dataset stream"), (dict(size=50, version=5, source="dataset"), "dataset stream"),
-    (dict(size=50, levels=20, source="dataset"), "41 levels"),
-    (dict(size=10, model=replace(DATASET_MODEL, start_level=50)), "start level"),
-    (dict(size=(10, 100000)), "at most 1000 cells"), (dict(size=10, levels=8867), "from 2 to 8866"),
-    (dict(size=1000, levels=100), "risk table")])
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (dict(size=1), "at least 2 cells"),
+        (dict(size=(0, 5)), "positive"),
+        (dict(size="big"), "grid size"),
+        (dict(size=10, levels=1), "levels"),
+        (dict(size=10, version=0), "version"),
+        (dict(size=10, seed=-1), "seed"),
+        (dict(size=10, source="matlab"), "source"),
+        (dict(size=60, source="dataset"), "dataset stream"),
+        (dict(size=50, version=5, source="dataset"), "dataset stream"),
+        (dict(size=50, levels=20, source="dataset"), "41 levels"),
+        (dict(size=10, model=replace(DATASET_MODEL, start_level=50)), "start level"),
+        (dict(size=(10, 100000)), "at most 1000 cells"),
+        (dict(size=10, levels=8867), "from 2 to 8866"),
+        (dict(size=1000, levels=100), "risk table"),
+    ],
+)
 def test_bad_arguments(kwargs, message):
     with pytest.raises(InputError, match=message):
         generate(**kwargs)

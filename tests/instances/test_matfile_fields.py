@@ -41,27 +41,33 @@ def struct(**values):
     return array
 
 
-@pytest.mark.parametrize("field, wrapped, fragment", [
-    ("Vector_obs", 65537, "obstacle level 65537 is outside 1..6"),  # would be level 1 after int16
-    ("Maxallowed_Altitude", 65556, "ceiling level 65556 is outside 1..6"),  # would be 20
-    ("Vector_obs", -65535, "outside 1..6"),
-])
+@pytest.mark.parametrize(
+    "field, wrapped, fragment",
+    [
+        ("Vector_obs", 65537, "obstacle level 65537 is outside 1..6"),  # would be level 1 after int16
+        ("Maxallowed_Altitude", 65556, "ceiling level 65556 is outside 1..6"),  # would be 20
+        ("Vector_obs", -65535, "outside 1..6"),
+    ],
+)
 def test_levels_are_checked_before_they_are_stored_small(capsys, tmp_path, fields, field, wrapped, fragment):
     values = fields[field].astype(np.int64)
     values[0, 0] = wrapped
     assert_refused(capsys, write(tmp_path, fields, **{field: values.astype(np.float64)}), fragment)
 
 
-@pytest.mark.parametrize("field, value, fragment", [
-    ("Start", "ab", "text (char)"),
-    ("Start", np.array([[1, "x"]], dtype=object), "cell array"),
-    ("Start", struct(row=1, col=1), "struct"),
-    ("Start", np.array([[1 + 0j, 2 + 1j]]), "complex"),
-    ("Goal", np.array([[np.array([[1]]), np.array([[5]])]], dtype=object), "cell array"),
-    ("Vector_obs", "x" * 20, "text (char)"),
-    ("risk_mat", "risky", "text (char)"),
-    ("rho", np.array([[1 + 1j]]), "complex"),
-])
+@pytest.mark.parametrize(
+    "field, value, fragment",
+    [
+        ("Start", "ab", "text (char)"),
+        ("Start", np.array([[1, "x"]], dtype=object), "cell array"),
+        ("Start", struct(row=1, col=1), "struct"),
+        ("Start", np.array([[1 + 0j, 2 + 1j]]), "complex"),
+        ("Goal", np.array([[np.array([[1]]), np.array([[5]])]], dtype=object), "cell array"),
+        ("Vector_obs", "x" * 20, "text (char)"),
+        ("risk_mat", "risky", "text (char)"),
+        ("rho", np.array([[1 + 1j]]), "complex"),
+    ],
+)
 def test_non_numeric_fields_are_refused(capsys, tmp_path, fields, field, value, fragment):
     assert_refused(capsys, write(tmp_path, fields, **{field: value}), f"field {field} is", fragment)
 

@@ -21,6 +21,7 @@ def raw_fields(path):
 
 # -- the loader on the public files ---------------------------------------------------------
 
+
 @pytest.mark.parametrize("name", PUBLIC_NAMES)
 def test_loader_reads_every_public_field(name):
     path = public_file(name)
@@ -55,6 +56,7 @@ def test_neighbours_are_the_files_moves_without_unused_cells(name):
 
 # -- the round trip -------------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("name", PUBLIC_NAMES)
 def test_round_trip_public(name, tmp_path):
     inst = load(public_file(name))
@@ -62,8 +64,10 @@ def test_round_trip_public(name, tmp_path):
     assert again == inst
 
 
-@pytest.mark.parametrize("size, levels, version, seed", [
-    (50, 41, 1, 0), (100, 41, 4, 7), ((3, 9), 4, 2, 5), ((12, 5), 7, 1, 1), ((1, 6), 3, 1, 0)])
+@pytest.mark.parametrize(
+    "size, levels, version, seed",
+    [(50, 41, 1, 0), (100, 41, 4, 7), ((3, 9), 4, 2, 5), ((12, 5), 7, 1, 1), ((1, 6), 3, 1, 0)],
+)
 def test_round_trip_generated(size, levels, version, seed, tmp_path):
     inst = generate(size, version, seed, levels=levels)
     again = load(save(inst, tmp_path / f"{inst.name}.mat"))
@@ -83,15 +87,25 @@ def test_round_trip_detects_a_change(tmp_path):
 
 # -- the statistics, by hand on a 3 x 4 grid ------------------------------------------------
 
+
 def hand_instance():
     # cells are column-major: cell = row + 3 * col; 1-based levels in the comments
     obstacle = np.array([0, 2, 0, 0, 4, 0, 1, 0, 0, 0, 3, 0])  # obstacles at cells 1, 4, 6, 10
     ceiling = np.array([0, 2, 5, 3, 4, 0, 5, 0, 2, 0, 5, 4])
     risk = np.tile(np.array([0.0, 0.25, 0.5, 0.75, 1.0, 0.5]), (12, 1))
     start, goal = (0, 0), (2, 3)
-    return Instance(name="hand", shape=(3, 4), obstacle=obstacle, ceiling=ceiling, risk=risk,
-                    rho=air_density_ratio(DEFAULT.altitudes(6)), start=start, goal=goal,
-                    start_level=0, unused=unused_columns((3, 4), start, goal))
+    return Instance(
+        name="hand",
+        shape=(3, 4),
+        obstacle=obstacle,
+        ceiling=ceiling,
+        risk=risk,
+        rho=air_density_ratio(DEFAULT.altitudes(6)),
+        start=start,
+        goal=goal,
+        start_level=0,
+        unused=unused_columns((3, 4), start, goal),
+    )
 
 
 def test_statistics_by_hand():

@@ -30,10 +30,10 @@ def _tuned_by_hand(algorithm: str, items: list[dict]) -> None:
     folder = Path("data/tuning") / algorithm
     folder.mkdir(parents=True)
     group = items[0]["group"]
-    (folder / f"{group}.json").write_text(json.dumps({"incumbent": {"pop_size": 30, "cr": 0.7, "mp": 0.5,
-                                                                     "mu": 0.2}}))
-    (folder / "index.json").write_text(json.dumps(
-        {"operators": {"paper": {group: {"instances": [i["name"] for i in items]}}}}))
+    (folder / f"{group}.json").write_text(json.dumps({"incumbent": {"pop_size": 30, "cr": 0.7, "mp": 0.5, "mu": 0.2}}))
+    (folder / "index.json").write_text(
+        json.dumps({"operators": {"paper": {group: {"instances": [i["name"] for i in items]}}}})
+    )
 
 
 def _without_timings(value):
@@ -45,8 +45,9 @@ def _without_timings(value):
 
 
 def _outputs(folder: Path) -> dict:
-    return {str(f.relative_to(folder)): _without_timings(json.loads(f.read_text()))
-            for f in sorted(folder.rglob("*.json"))}
+    return {
+        str(f.relative_to(folder)): _without_timings(json.loads(f.read_text())) for f in sorted(folder.rglob("*.json"))
+    }
 
 
 @pytest.fixture
@@ -70,8 +71,9 @@ def test_reference_and_evaluation_stages_give_the_same_files_on_a_dask_cluster(s
     shutil.rmtree("data/runs")
     shutil.rmtree("data/cache/reference")
 
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1", protocol="tcp",
-                      dashboard_address=":0") as cluster:
+    with LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1", protocol="tcp", dashboard_address=":0"
+    ) as cluster:
         params = _params(cluster.scheduler_address)
         reference.build(params)
         summary = evaluate.run_all(params, "nsga2")

@@ -2,7 +2,8 @@
 checked, then a rerun that does nothing, a resume that redoes only the missing run, and a Ctrl-C.
 
 The copy holds the working tree's files that git tracks or would track (not the ignored ones:
-data/, .venv, generated reports), in its own git repository; data/ starts empty. One test function, so that pytest-xdist runs the pipeline once.
+data/, .venv, generated reports), in its own git repository; data/ starts empty. One test function,
+so that pytest-xdist runs the pipeline once.
 """
 
 from __future__ import annotations
@@ -24,8 +25,13 @@ FIGURES = ("convergence", "convergence_cpu", "correlation", "path")
 
 
 def _copy_repository(target: Path) -> Path:
-    files = subprocess.run(["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"], cwd=ROOT, check=True, capture_output=True,
-                           text=True).stdout.split("\0")
+    files = subprocess.run(
+        ["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"],
+        cwd=ROOT,
+        check=True,
+        capture_output=True,
+        text=True,
+    ).stdout.split("\0")
     for name in filter(None, files):
         if name == "dvc.lock":  # a local run's lock: the copy starts from nothing
             continue
@@ -41,13 +47,13 @@ def _copy_repository(target: Path) -> Path:
 
 
 def _env() -> dict:
-    return dict(os.environ, PATH=os.pathsep.join([str(Path(sys.executable).parent), os.environ["PATH"]]),
-                PYTHONPATH="")
+    return dict(os.environ, PATH=os.pathsep.join([str(Path(sys.executable).parent), os.environ["PATH"]]), PYTHONPATH="")
 
 
 def _run(args, cwd, timeout=600) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", *args], cwd=cwd, env=_env(), capture_output=True,
-                          text=True, timeout=timeout)
+    return subprocess.run(
+        [sys.executable, "-m", *args], cwd=cwd, env=_env(), capture_output=True, text=True, timeout=timeout
+    )
 
 
 def _select(repo: Path, profile: str, public_dir: str | None = None):
@@ -66,8 +72,9 @@ def repo(tmp_path):
 
 def test_bad_params_stop_the_study_before_any_work(repo):
     text = (repo / "params.yaml").read_text()
-    (repo / "params.yaml").write_text(text.replace("trials: 2\n", "trials: -2\n", 1)
-                                      .replace("profile: quick", "profile: tiny", 1))
+    (repo / "params.yaml").write_text(
+        text.replace("trials: 2\n", "trials: -2\n", 1).replace("profile: quick", "profile: tiny", 1)
+    )
     result = _run(["flyover", "study"], repo, timeout=120)
     assert result.returncode == 2
     assert result.stderr.strip().count("\n") == 0 and "tuning.trials" in result.stderr
@@ -87,8 +94,9 @@ def test_dvc_repro_of_the_tiny_profile_writes_every_output(repo):
     # honest protocol: no evaluation run used a seed that any tuning used
     tuned_files = sorted((repo / "data/tuning").glob("*/*.json"))
     tuning_seeds = {seed for f in tuned_files if f.name != "index.json" for seed in json.loads(f.read_text())["seeds"]}
-    evaluation_seeds = {r["seed"] for f in (repo / "data/evaluation").glob("*.json")
-                        for r in json.loads(f.read_text())["runs"]}
+    evaluation_seeds = {
+        r["seed"] for f in (repo / "data/evaluation").glob("*.json") for r in json.loads(f.read_text())["runs"]
+    }
     run_seeds = {json.loads(f.read_text())["seed"] for f in (repo / "data/runs").glob("*/*/*.json")}
     assert tuning_seeds and evaluation_seeds and not tuning_seeds & evaluation_seeds
     assert run_seeds == evaluation_seeds
@@ -100,7 +108,9 @@ def test_dvc_repro_of_the_tiny_profile_writes_every_output(repo):
         for group in index["operators"]["flyover"]:
             flyover = json.loads((repo / f"data/tuning/{algorithm}/{group}.flyover.json").read_text())
             assert flyover["incumbent"]["operators"] == "flyover" and "init" in flyover["incumbent"]
-            assert "operators" not in json.loads((repo / f"data/tuning/{algorithm}/{group}.json").read_text())["incumbent"]
+            assert (
+                "operators" not in json.loads((repo / f"data/tuning/{algorithm}/{group}.json").read_text())["incumbent"]
+            )
     variants = ("tuned", "default", "flyover_tuned", "flyover_default")
     for file in (repo / "data/runs").glob("*/*/*.json"):
         run = json.loads(file.read_text())
@@ -111,8 +121,9 @@ def test_dvc_repro_of_the_tiny_profile_writes_every_output(repo):
     # tuned flyover columns
     rows = list(csv.DictReader((repo / "reports/out/table1.csv").open()))
     assert sorted({r["instance"] for r in rows}) == sorted(names)
-    assert [r["variant"] for r in rows if r["instance"] == names[0]] == ["tuned"] * 3 + ["default"] * 3 + \
-        ["flyover_tuned"] * 3
+    assert [r["variant"] for r in rows if r["instance"] == names[0]] == ["tuned"] * 3 + ["default"] * 3 + [
+        "flyover_tuned"
+    ] * 3
     for name in names:
         best = max(float(r["hv_percent_of_best"]) for r in rows if r["instance"] == name)
         assert best == pytest.approx(100.0)
@@ -137,11 +148,17 @@ def test_dvc_repro_of_the_tiny_profile_writes_every_output(repo):
     metrics = json.loads((repo / "reports/metrics.json").read_text())
     assert metrics["instances"] == len(names) and metrics["runs_failed"] == 0
     assert metrics["runs_ok"] == 3 * 4 * 2 * len(names)
-    assert {"hv_percent_tuned", "flyover_hv_percent_tuned", "flyover_hv_percent_default"} <= \
-        set(metrics["table2"][instances[0]["label"]]["nsga2"])
+    assert {"hv_percent_tuned", "flyover_hv_percent_tuned", "flyover_hv_percent_default"} <= set(
+        metrics["table2"][instances[0]["label"]]["nsga2"]
+    )
     plots = list(csv.DictReader((repo / "reports/plots/convergence.csv").open()))
-    assert list(plots[0])[:5] == ["evaluations", "spea2_tuned", "spea2_default", "spea2_flyover_tuned",
-                                  "spea2_flyover_default"]
+    assert list(plots[0])[:5] == [
+        "evaluations",
+        "spea2_tuned",
+        "spea2_default",
+        "spea2_flyover_tuned",
+        "spea2_flyover_default",
+    ]
     assert float(plots[-1]["nsga2_flyover_tuned_cpu"]) > 0
     readme = (repo / "reports/README.md").read_text()
     assert "Table I" in readme and "Table II" in readme and "profile: tiny" in readme
@@ -167,8 +184,15 @@ def test_dvc_repro_of_the_tiny_profile_writes_every_output(repo):
     # is left unlocked
     params = repo / "params.yaml"
     params.write_text(params.read_text().replace("evaluations: 400\n", "evaluations: 200000\n", 1))
-    study = subprocess.Popen([sys.executable, "-m", "flyover.cli", "study"], cwd=repo, env=_env(), text=True,
-                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, start_new_session=True)
+    study = subprocess.Popen(
+        [sys.executable, "-m", "flyover.cli", "study"],
+        cwd=repo,
+        env=_env(),
+        text=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        start_new_session=True,
+    )
     printed = []
     for line in study.stdout:
         printed.append(line)

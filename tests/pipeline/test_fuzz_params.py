@@ -19,9 +19,39 @@ from flyover.pipeline.params import load
 
 SHIPPED = yaml.safe_load((Path(__file__).resolve().parents[2] / "params.yaml").read_text())
 FOLDER = Path(tempfile.mkdtemp(prefix="fuzz-params-"))
-ODD_VALUES = (None, True, False, 0, 1, -1, 2, 3, 7, 2.5, -0.5, 1e12, 10**12, math.nan, math.inf, -math.inf, "",
-              "text", "3", "yes", [], [0], [1, 2], ["hv"], ["igd+"], ["count"], ["x", 1], [[20, 300]], {},
-              {"x": 1}, {"pop_size": [20, 300]})
+ODD_VALUES = (
+    None,
+    True,
+    False,
+    0,
+    1,
+    -1,
+    2,
+    3,
+    7,
+    2.5,
+    -0.5,
+    1e12,
+    10**12,
+    math.nan,
+    math.inf,
+    -math.inf,
+    "",
+    "text",
+    "3",
+    "yes",
+    [],
+    [0],
+    [1, 2],
+    ["hv"],
+    ["igd+"],
+    ["count"],
+    ["x", 1],
+    [[20, 300]],
+    {},
+    {"x": 1},
+    {"pop_size": [20, 300]},
+)
 
 
 def key_paths(node, prefix=()):
@@ -49,7 +79,7 @@ def documents(draw):
         target = parent[path[-1]] if isinstance(parent[path[-1]], dict) else parent
         target[draw(st.sampled_from(("extra", "trails", "Seeds", "0")))] = draw(st.sampled_from(ODD_VALUES))
     elif how == "number":
-        parent[path[-1]] = draw(st.integers(-10**6, 10**6) | st.floats(allow_nan=True, allow_infinity=True))
+        parent[path[-1]] = draw(st.integers(-(10**6), 10**6) | st.floats(allow_nan=True, allow_infinity=True))
     else:
         parent[path[-1]] = copy.deepcopy(draw(st.sampled_from(ODD_VALUES)))
     if draw(st.integers(0, 30)) == 0:  # now and then not a mapping at all
@@ -64,20 +94,30 @@ def same(parsed, written) -> bool:
     if isinstance(written, str) or isinstance(parsed, str):
         return type(parsed) is type(written) and parsed == written
     if isinstance(written, (list, tuple)):
-        return isinstance(parsed, (list, tuple)) and len(parsed) == len(written) and all(
-            same(p, w) for p, w in zip(parsed, written))
+        return (
+            isinstance(parsed, (list, tuple))
+            and len(parsed) == len(written)
+            and all(same(p, w) for p, w in zip(parsed, written))
+        )
     if isinstance(written, dict):
-        return isinstance(parsed, dict) and parsed.keys() == written.keys() and all(
-            same(parsed[k], written[k]) for k in written)
+        return (
+            isinstance(parsed, dict)
+            and parsed.keys() == written.keys()
+            and all(same(parsed[k], written[k]) for k in written)
+        )
     return parsed == written
 
 
 def assert_settings_are_the_file(params, raw):
     _, merged = merged_sections(raw)
     checks = [(params.algorithms, raw.get("algorithms")), (params.mode, raw.get("mode"))]
-    for section, parsed in (("instances", params.instances), ("reference", params.reference),
-                            ("tuning", params.tuning), ("evaluation", params.evaluation),
-                            ("report", params.report)):
+    for section, parsed in (
+        ("instances", params.instances),
+        ("reference", params.reference),
+        ("tuning", params.tuning),
+        ("evaluation", params.evaluation),
+        ("report", params.report),
+    ):
         written = dict(merged[section])
         if section == "instances":
             written.update(merged[section].get("generated") or {})

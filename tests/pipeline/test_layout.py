@@ -27,8 +27,14 @@ def stages() -> dict:
 def data(paths: set[str]) -> set[str]:
     """The data paths among a stage's paths (not its source files, nor the committed inputs in
     reports/data/ such as the paper's Table I)."""
-    return {p for p in paths if p.startswith(f"{layout.DATA}/") or p.startswith(f"{layout.REPORTS}/")
-            and not p.endswith(".py") and not p.startswith(f"{layout.REPORTS}/data/")}
+    return {
+        p
+        for p in paths
+        if p.startswith(f"{layout.DATA}/")
+        or p.startswith(f"{layout.REPORTS}/")
+        and not p.endswith(".py")
+        and not p.startswith(f"{layout.REPORTS}/data/")
+    }
 
 
 def test_dvc_outputs_are_the_layouts():
@@ -46,10 +52,14 @@ def test_dvc_inputs_are_the_layouts():
     s = stages()
     assert data(stage_paths(s["reference"], "deps")) == {str(layout.INSTANCES)}
     assert data(stage_paths(s["tune"], "deps")) == {str(layout.INSTANCES), str(layout.REFERENCE)}
-    assert data(stage_paths(s["evaluate"], "deps")) == {str(layout.INSTANCES), str(layout.REFERENCE),
-                                                        str(layout.tuning_of("ALG"))}
-    assert data(stage_paths(s["report"], "deps")) == {str(p) for p in (
-        layout.INSTANCES, layout.REFERENCE, layout.TUNING, layout.EVALUATION, layout.RUNS)}
+    assert data(stage_paths(s["evaluate"], "deps")) == {
+        str(layout.INSTANCES),
+        str(layout.REFERENCE),
+        str(layout.tuning_of("ALG")),
+    }
+    assert data(stage_paths(s["report"], "deps")) == {
+        str(p) for p in (layout.INSTANCES, layout.REFERENCE, layout.TUNING, layout.EVALUATION, layout.RUNS)
+    }
 
 
 def test_every_stage_reads_its_paths_from_the_layout():
@@ -57,10 +67,19 @@ def test_every_stage_reads_its_paths_from_the_layout():
 
     assert instances.OUT == layout.INSTANCES
     assert (reference.INSTANCES, reference.OUT, reference.CACHE) == (
-        layout.index(layout.INSTANCES), layout.REFERENCE, layout.REFERENCE_CACHE)
+        layout.index(layout.INSTANCES),
+        layout.REFERENCE,
+        layout.REFERENCE_CACHE,
+    )
     assert (tune.REFERENCE, tune.OUT, tune.CACHE) == (
-        layout.index(layout.REFERENCE), layout.TUNING, layout.TUNING_CACHE)
+        layout.index(layout.REFERENCE),
+        layout.TUNING,
+        layout.TUNING_CACHE,
+    )
     assert (evaluate.TUNING, evaluate.RUNS, evaluate.OUT) == (layout.TUNING, layout.RUNS, layout.EVALUATION)
     assert (report.OUT, report.PLOTS, report.METRICS, report.README) == (
-        layout.REPORT_OUT, layout.PLOTS, layout.METRICS, layout.README)
-
+        layout.REPORT_OUT,
+        layout.PLOTS,
+        layout.METRICS,
+        layout.README,
+    )

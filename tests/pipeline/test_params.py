@@ -42,29 +42,37 @@ def _broken(edit):
     return raw
 
 
-@pytest.mark.parametrize("edit, message", [
-    (lambda r: r.update(profile="huge"), "unknown profile 'huge'"),
-    (lambda r: r.update(algorithms=["nsga2", "moead"]), "unknown algorithm 'moead'"),
-    (lambda r: r["profiles"]["quick"]["tuning"].update(trials=-3), "tuning.trials: must be an integer >= 1"),
-    (lambda r: r["profiles"]["quick"]["evaluation"].update(evaluations=0), "evaluation.evaluations"),
-    (lambda r: r["profiles"]["quick"]["evaluation"].update(seeds=2.5), "evaluation.seeds"),
-    (lambda r: r["reference"].update(time_limit=-1), "reference.time_limit: must be a positive number"),
-    (lambda r: r["profiles"]["quick"]["tuning"].update(trails=3), "unknown key tuning.trails"),
-    (lambda r: r["tuning"]["ranges"].update(cr=[1.0, 0.5]), "tuning.ranges: tuning range cr must be"),
-    (lambda r: r["tuning"]["ranges"].update(mu=[0, 5]), "tuning range mu must lie in [0, 1]"),
-    (lambda r: r["tuning"]["ranges"].update(pop_size=[2, 40]), "pop_size must be integers >= 4"),
-    (lambda r: r["profiles"]["quick"]["tuning"].update(evaluations=200), "tuning.evaluations: 200 do not cover"),
-    (lambda r: r["profiles"]["quick"]["evaluation"].update(evaluations=50), "evaluation.evaluations: 50 do not cover"),
-    (lambda r: r["profiles"]["quick"]["instances"]["generated"].update(sizes=[-50]), "sizes[0]"),
-    (lambda r: r["profiles"]["quick"]["instances"].update(reconstructed={"sizes": [100], "versions": [1]}),
-     "reconstructed: sizes must be among"),
-    (lambda r: r.update(mode="both"), "mode: must be one of three, weighted"),
-    (lambda r: r.update(operators=["paper", "genetic"]), "unknown operator set 'genetic' in operators"),
-    (lambda r: r.update(operators=["flyover", "flyover"]), "operators: listed twice"),
-    (lambda r: r.update(operators=[]), "operators: must be a non-empty list"),
-    (lambda r: r.update(operators="paper"), "operators: must be a non-empty list"),
-    (lambda r: r["tuning"].update(objectives=["hv", "speed"]), "tuning.objectives"),
-])
+@pytest.mark.parametrize(
+    "edit, message",
+    [
+        (lambda r: r.update(profile="huge"), "unknown profile 'huge'"),
+        (lambda r: r.update(algorithms=["nsga2", "moead"]), "unknown algorithm 'moead'"),
+        (lambda r: r["profiles"]["quick"]["tuning"].update(trials=-3), "tuning.trials: must be an integer >= 1"),
+        (lambda r: r["profiles"]["quick"]["evaluation"].update(evaluations=0), "evaluation.evaluations"),
+        (lambda r: r["profiles"]["quick"]["evaluation"].update(seeds=2.5), "evaluation.seeds"),
+        (lambda r: r["reference"].update(time_limit=-1), "reference.time_limit: must be a positive number"),
+        (lambda r: r["profiles"]["quick"]["tuning"].update(trails=3), "unknown key tuning.trails"),
+        (lambda r: r["tuning"]["ranges"].update(cr=[1.0, 0.5]), "tuning.ranges: tuning range cr must be"),
+        (lambda r: r["tuning"]["ranges"].update(mu=[0, 5]), "tuning range mu must lie in [0, 1]"),
+        (lambda r: r["tuning"]["ranges"].update(pop_size=[2, 40]), "pop_size must be integers >= 4"),
+        (lambda r: r["profiles"]["quick"]["tuning"].update(evaluations=200), "tuning.evaluations: 200 do not cover"),
+        (
+            lambda r: r["profiles"]["quick"]["evaluation"].update(evaluations=50),
+            "evaluation.evaluations: 50 do not cover",
+        ),
+        (lambda r: r["profiles"]["quick"]["instances"]["generated"].update(sizes=[-50]), "sizes[0]"),
+        (
+            lambda r: r["profiles"]["quick"]["instances"].update(reconstructed={"sizes": [100], "versions": [1]}),
+            "reconstructed: sizes must be among",
+        ),
+        (lambda r: r.update(mode="both"), "mode: must be one of three, weighted"),
+        (lambda r: r.update(operators=["paper", "genetic"]), "unknown operator set 'genetic' in operators"),
+        (lambda r: r.update(operators=["flyover", "flyover"]), "operators: listed twice"),
+        (lambda r: r.update(operators=[]), "operators: must be a non-empty list"),
+        (lambda r: r.update(operators="paper"), "operators: must be a non-empty list"),
+        (lambda r: r["tuning"].update(objectives=["hv", "speed"]), "tuning.objectives"),
+    ],
+)
 def test_bad_params_get_one_line_errors(edit, message):
     with pytest.raises(InputError) as error:
         parse(_broken(edit))

@@ -30,8 +30,13 @@ def test_objectives_the_tuner_refuses_are_refused_up_front(objectives, tmp_path)
     with pytest.raises(InputError, match="tuning.objectives: ") as error:
         parse(edited(objectives=objectives))
     assert "\n" not in str(error.value)
-    settings = TuningSettings(algorithm="nsga2", instances=(str(tmp_path / "a.mat"),), evaluations=400,
-                              run_dir=str(tmp_path / "run"), objectives=tuple(objectives))
+    settings = TuningSettings(
+        algorithm="nsga2",
+        instances=(str(tmp_path / "a.mat"),),
+        evaluations=400,
+        run_dir=str(tmp_path / "run"),
+        objectives=tuple(objectives),
+    )
     with pytest.raises(InputError, match="objectives must be"):
         check_settings(settings)
 
@@ -62,14 +67,27 @@ def test_the_plan_refuses_the_objectives_before_any_work(tmp_path, monkeypatch, 
 
 # -- flyover tune --params: the same reader ------------------------------------------------------
 
+
 @pytest.fixture(scope="module")
 def instance(tmp_path_factory):
     return str(save(generate(10, 1, seed=11, levels=6), tmp_path_factory.mktemp("train") / "train.mat"))
 
 
 def tune_error(capsys, instance, tmp_path, *extra):
-    argv = ["tune", "--algorithm", "nsga2", "--instances", instance, "--evaluations", "300", "--workers", "1",
-            "--out", str(tmp_path / "t.json"), *extra]
+    argv = [
+        "tune",
+        "--algorithm",
+        "nsga2",
+        "--instances",
+        instance,
+        "--evaluations",
+        "300",
+        "--workers",
+        "1",
+        "--out",
+        str(tmp_path / "t.json"),
+        *extra,
+    ]
     assert main(argv) == 2
     out, err = capsys.readouterr()
     assert err.count("\n") == 1 and "Traceback" not in err, err
@@ -86,10 +104,13 @@ def test_tune_reads_the_profiles_ranges_as_the_study_does(tmp_path):
     assert read_ranges(str(tmp_path / "params.yaml")) == parse(raw).tuning.ranges
 
 
-@pytest.mark.parametrize("tuning, fragment", [
-    ({"ranges": 5}, "tuning.ranges: tuning ranges must map"),
-    ({"ranges": {"pop_size": [20, 300], "cr": [0.5, 1.7], "mp": [0, 1], "mu": [0, 0.5]}}, "cr must lie in [0, 1]"),
-])
+@pytest.mark.parametrize(
+    "tuning, fragment",
+    [
+        ({"ranges": 5}, "tuning.ranges: tuning ranges must map"),
+        ({"ranges": {"pop_size": [20, 300], "cr": [0.5, 1.7], "mp": [0, 1], "mu": [0, 0.5]}}, "cr must lie in [0, 1]"),
+    ],
+)
 def test_tune_params_errors_name_the_file(capsys, instance, tmp_path, tuning, fragment):
     params = tmp_path / "p.yaml"
     params.write_text(yaml.safe_dump({"tuning": tuning}))

@@ -37,10 +37,12 @@ def _study(params) -> dict:
     tunings = tune.run_all(params, "nsga2")
     runs = evaluate.run_all(params, "nsga2")
     report.build(params)
-    return {"reference": sorted(n for n, e in fronts.items() if not e["cached"]),
-            "tuning": sorted(g for g, e in tunings["operators"]["paper"].items() if not e["cached"]),
-            "runs": sum(not r["cached"] for r in runs["runs"]),
-            "run_dirs": {g: e["run_dir"] for g, e in tunings["operators"]["paper"].items()}}
+    return {
+        "reference": sorted(n for n, e in fronts.items() if not e["cached"]),
+        "tuning": sorted(g for g, e in tunings["operators"]["paper"].items() if not e["cached"]),
+        "runs": sum(not r["cached"] for r in runs["runs"]),
+        "run_dirs": {g: e["run_dir"] for g, e in tunings["operators"]["paper"].items()},
+    }
 
 
 def _report() -> dict:

@@ -19,7 +19,12 @@ def test_paper_plan_is_the_papers_twenty_instances_and_its_run_counts(monkeypatc
     plan = make_plan(params)
     assert len(plan.instances) == 20
     assert sorted({(i.size, i.group) for i in plan.instances}) == [
-        (50, "T1"), (100, "T2"), (150, "T3"), (200, "T4"), (250, "T5")]
+        (50, "T1"),
+        (100, "T2"),
+        (150, "T3"),
+        (200, "T4"),
+        (250, "T5"),
+    ]
     sets = len(params.operators)  # each algorithm tuned and evaluated with each operator set
     assert sets == 2
     assert plan.evaluation_runs == 20 * 3 * sets * 2 * params.evaluation.seeds
@@ -58,7 +63,9 @@ def test_public_files_missing_are_rebuilt_or_reported_not_fatal(monkeypatch, tmp
     plan = make_plan(params)
     assert not plan.missing_public
     assert [(i.name, i.source, i.rebuilt) for i in plan.instances] == [
-        ("TestCase1_1", "public", True), ("gen50_v2_s2021", "generated", False)]
+        ("TestCase1_1", "public", True),
+        ("gen50_v2_s2021", "generated", False),
+    ]
     assert "rebuilt from the dataset's stream" in describe(params, plan)
     raw["profiles"]["quick"]["instances"]["public"] = ["TestCase1_1", "MyCity"]
     plan = make_plan(parse(raw, "quick"))
@@ -125,8 +132,9 @@ def test_plan_into_a_closed_pipe_stops_quietly():
     import subprocess
     import sys
 
-    process = subprocess.Popen([sys.executable, "-m", "flyover", "plan"], cwd=ROOT, stdout=subprocess.PIPE,
-                               stderr=subprocess.PIPE)
+    process = subprocess.Popen(
+        [sys.executable, "-m", "flyover", "plan"], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE
+    )
     process.stdout.close()  # the reader is gone before the first line, as after ``| head -0``
     _, err = process.communicate(timeout=120)
     assert process.returncode == 141 and err == b""

@@ -26,10 +26,18 @@ def _params(only=None):
 
 def _plan() -> Plan:
     # 2 algorithms: 10 tuning runs and 40 evaluation runs each; the model's seconds per stage
-    return Plan(instances=[], missing_public=[], references=3, exact_references=3, approximate_references=0,
-                tuning_runs=20, evaluation_runs=80, seconds={"instances": 1.0, "reference": 60.0, "tuning": 1200.0,
-                                             "evaluation": 2400.0, "report": 40.0},
-                rate_50=3e-4, calibrated=False)
+    return Plan(
+        instances=[],
+        missing_public=[],
+        references=3,
+        exact_references=3,
+        approximate_references=0,
+        tuning_runs=20,
+        evaluation_runs=80,
+        seconds={"instances": 1.0, "reference": 60.0, "tuning": 1200.0, "evaluation": 2400.0, "report": 40.0},
+        rate_50=3e-4,
+        calibrated=False,
+    )
 
 
 class Terminal(io.StringIO):
@@ -80,5 +88,11 @@ def test_a_stage_alone_starts_a_new_study_when_the_last_one_finished_or_differs(
 
 
 def test_durations_read_as_a_person_would_say_them():
-    assert [progress.duration(s) for s in (0, 59.4, 61, 3599, 3600, 5 * 3600 + 7 * 60)] == \
-           ["0 s", "59 s", "1 min", "1 h 00 min", "1 h 00 min", "5 h 07 min"]
+    assert [progress.duration(s) for s in (0, 59.4, 61, 3599, 3600, 5 * 3600 + 7 * 60)] == [
+        "0 s",
+        "59 s",
+        "1 min",
+        "1 h 00 min",
+        "1 h 00 min",
+        "5 h 07 min",
+    ]

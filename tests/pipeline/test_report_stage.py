@@ -13,17 +13,24 @@ from flyover.reports.tables import table_one, table_two
 IDEAL = np.array([10.0, 100.0, 1.0])
 PAYOFF_NADIR = np.array([40.0, 600.0, 9.0])
 REFERENCE = np.array([[10.0, 300.0, 5.0], [15.0, 200.0, 3.0], [20.0, 150.0, 1.5], [28.0, 120.0, 1.0]])
-TUNED = {0: np.array([[11.0, 320.0, 5.5], [16.0, 210.0, 3.2], [24.0, 160.0, 1.6]]),
-         1: np.array([[12.0, 310.0, 5.2], [18.0, 190.0, 3.5], [29.0, 125.0, 1.1]]),
-         2: np.array([[10.5, 305.0, 5.1], [21.0, 170.0, 2.0]])}
-DEFAULT = {0: np.array([[13.0, 350.0, 6.0], [35.0, 500.0, 1.2]]),   # one point far outside the exact box
-           1: np.array([[17.0, 260.0, 4.0], [26.0, 180.0, 2.5]]),
-           2: np.array([[14.0, 330.0, 4.8], [30.0, 140.0, 2.2]])}
+TUNED = {
+    0: np.array([[11.0, 320.0, 5.5], [16.0, 210.0, 3.2], [24.0, 160.0, 1.6]]),
+    1: np.array([[12.0, 310.0, 5.2], [18.0, 190.0, 3.5], [29.0, 125.0, 1.1]]),
+    2: np.array([[10.5, 305.0, 5.1], [21.0, 170.0, 2.0]]),
+}
+DEFAULT = {
+    0: np.array([[13.0, 350.0, 6.0], [35.0, 500.0, 1.2]]),  # one point far outside the exact box
+    1: np.array([[17.0, 260.0, 4.0], [26.0, 180.0, 2.5]]),
+    2: np.array([[14.0, 330.0, 4.8], [30.0, 140.0, 2.2]]),
+}
 
 
 def _study() -> Study:
-    runs = [Run("nsga2", variant, "X", seed, 100, F, [], [{"evaluations": 100, "points": F.tolist()}])
-            for variant, fronts in (("tuned", TUNED), ("default", DEFAULT)) for seed, F in fronts.items()]
+    runs = [
+        Run("nsga2", variant, "X", seed, 100, F, [], [{"evaluations": 100, "points": F.tolist()}])
+        for variant, fronts in (("tuned", TUNED), ("default", DEFAULT))
+        for seed, F in fronts.items()
+    ]
     reference = {"X": {"ideal": IDEAL.tolist(), "payoff_nadir": PAYOFF_NADIR.tolist(), "exact": True}}
     instances = [{"name": "X", "label": "X-1", "group": "X", "source": "generated"}]
     return Study(None, instances, reference, {"X": REFERENCE}, runs={"X": runs})
@@ -64,8 +71,10 @@ def test_tables_use_the_study_box_in_2d_and_the_exact_box_in_3d():
         percents = [100 * _hv_3d(F, IDEAL, exact_nadir) / reference_hv for F in fronts.values()]
         assert two.hv_percent[variant].median == pytest.approx(np.median(percents), abs=1e-9)
         assert two.hv_percent[variant].q75 <= 100
-        igd = [moocore.igd_plus(_normalised(F, IDEAL, exact_nadir), _normalised(REFERENCE, IDEAL, exact_nadir))
-               for F in fronts.values()]
+        igd = [
+            moocore.igd_plus(_normalised(F, IDEAL, exact_nadir), _normalised(REFERENCE, IDEAL, exact_nadir))
+            for F in fronts.values()
+        ]
         assert two.igd_plus[variant].median == pytest.approx(np.median(igd), abs=1e-12)
     wrong = [100 * _hv_3d(F, IDEAL, study_nadir) / _hv_3d(REFERENCE, IDEAL, study_nadir) for F in TUNED.values()]
     assert abs(np.median(wrong) - two.hv_percent["tuned"].median) > 1e-3

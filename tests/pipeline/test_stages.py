@@ -35,8 +35,10 @@ def test_instances_stage_skips_missing_public_files_and_labels_generated(scratch
 
     index = build(_params(public=["TestCase9_9"], generated={"sizes": [10], "versions": [1, 2]}))
     assert index["skipped"] and "TestCase9_9" in index["skipped"][0]
-    assert [(e["label"], e["source"]) for e in index["instances"]] == [("10x10-1", "generated"),
-                                                                       ("10x10-2", "generated")]
+    assert [(e["label"], e["source"]) for e in index["instances"]] == [
+        ("10x10-1", "generated"),
+        ("10x10-2", "generated"),
+    ]
     assert all(Path(e["file"]).exists() for e in index["instances"])
 
 
@@ -45,8 +47,7 @@ def test_instances_stage_except_public_fills_each_slot_once(scratch):
     from tests.conftest import public_file
 
     public_file("TestCase1_1")
-    index = build(_params(public=["TestCase1_1"], generated={"sizes": [50], "versions": [1, 4]},
-                          except_public=True))
+    index = build(_params(public=["TestCase1_1"], generated={"sizes": [50], "versions": [1, 4]}, except_public=True))
     assert [(e["label"], e["source"]) for e in index["instances"]] == [("T1-1", "public"), ("T1-4", "generated")]
 
 
@@ -56,11 +57,14 @@ def test_instances_stage_rebuilds_published_files_missing_from_public_dir(scratc
 
     raw = copy.deepcopy(RAW)
     raw["instances"]["public_dir"] = str(scratch / "empty")
-    raw["profiles"]["tiny"]["instances"].update(public=["TestCase1_2"], generated={},
-                                                 reconstructed={"sizes": [150], "versions": [3]})
+    raw["profiles"]["tiny"]["instances"].update(
+        public=["TestCase1_2"], generated={}, reconstructed={"sizes": [150], "versions": [3]}
+    )
     index = build(parse(raw, "tiny"))
     assert [(e["label"], e["source"], e["origin"]) for e in index["instances"]] == [
-        ("T1-2", "public", "rebuilt"), ("T3-3", "reconstructed", None)]
+        ("T1-2", "public", "rebuilt"),
+        ("T3-3", "reconstructed", None),
+    ]
     assert load(index["instances"][0]["file"]) == dataset.rebuild("TestCase1_2")
     assert load(index["instances"][1]["file"]).name == "TestCase3_3_reconstructed"
 
@@ -113,26 +117,49 @@ def test_reference_stage_falls_back_to_supported_points_and_says_so(scratch):
 
 
 def test_evaluate_stage_records_a_failing_run_and_reuses_finished_ones(scratch):
-    from flyover.pipeline.stages.instances import build as build_instances
     from flyover.pipeline.stages.evaluate import RunSpec, cached, execute
+    from flyover.pipeline.stages.instances import build as build_instances
     from flyover.pipeline.stages.reference import build as build_reference
 
     params = _params(generated={"sizes": [8], "versions": [1]})
     (item,) = build_instances(params)["instances"]
     reference = build_reference(params)[item["name"]]
-    good = RunSpec("nsga2", "default", item["name"], item["file"], 0, 60,
-                   {"algorithm": "nsga2", "pop_size": 20, "cr": 0.9, "mp": 1.0, "mu": None, "mode": "three"},
-                   reference["file"], "k1")
-    bad = RunSpec("nsga2", "tuned", item["name"], item["file"], 0, 60,
-                  dict(good.config, pop_size=2), reference["file"], "k2")
+    good = RunSpec(
+        "nsga2",
+        "default",
+        item["name"],
+        item["file"],
+        0,
+        60,
+        {"algorithm": "nsga2", "pop_size": 20, "cr": 0.9, "mp": 1.0, "mu": None, "mode": "three"},
+        reference["file"],
+        "k1",
+    )
+    bad = RunSpec(
+        "nsga2", "tuned", item["name"], item["file"], 0, 60, dict(good.config, pop_size=2), reference["file"], "k2"
+    )
     ok, failed = execute(good), execute(bad)
     assert ok["status"] == "ok" and not ok["cached"] and cached(good)
     assert failed["status"] == "failed" and "population" in failed["error"] and not bad.file.exists()
     run = json.loads(good.file.read_text())
     assert run["key"] == "k1" and run["checkpoints"] and run["solutions"]
     assert execute(good)["cached"] is True
-    stale = RunSpec(*[getattr(good, f) for f in ("algorithm", "variant", "instance", "instance_file",
-                                                 "seed", "evaluations", "config", "exact_front")], "k3")
+    stale = RunSpec(
+        *[
+            getattr(good, f)
+            for f in (
+                "algorithm",
+                "variant",
+                "instance",
+                "instance_file",
+                "seed",
+                "evaluations",
+                "config",
+                "exact_front",
+            )
+        ],
+        "k3",
+    )
     assert not cached(stale)
 
 
@@ -172,7 +199,9 @@ def test_reference_stage_keeps_each_finished_instance_across_an_interruption(scr
     assert done == [first_item["name"]] and len(list(stage.CACHE.glob("*.json"))) == 1
 
     calls = []
-    monkeypatch.setattr(stage, "computed", lambda instance, params: calls.append(instance.name) or real(instance, params))
+    monkeypatch.setattr(
+        stage, "computed", lambda instance, params: calls.append(instance.name) or real(instance, params)
+    )
     index = stage.build(params)
     assert calls == [second_item["name"]]  # the finished instance was not recomputed
     assert index[first_item["name"]]["cached"] and not index[second_item["name"]]["cached"]
@@ -180,8 +209,9 @@ def test_reference_stage_keeps_each_finished_instance_across_an_interruption(scr
     assert calls == [second_item["name"]] and all(e["cached"] for e in again.values())
     for name in (first_item["name"], second_item["name"]):
         assert json.loads(Path(again[name]["file"]).read_text())["solutions"]
-        assert {k: v for k, v in again[name].items() if k != "cached"} == \
-               {k: v for k, v in index[name].items() if k != "cached"}
+        assert {k: v for k, v in again[name].items() if k != "cached"} == {
+            k: v for k, v in index[name].items() if k != "cached"
+        }
 
     # other vehicle constants or other reference parameters: computed again
     monkeypatch.setattr(stage, "DEFAULT", Constants(mass_kg=4.0))
@@ -196,10 +226,13 @@ def test_vehicle_constants_and_shared_modules_are_dependencies():
 
     assert all("instances/constants.py" in code for code in (RUN_CODE, TUNING_CODE, REFERENCE_CODE))
     stages = yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"]
-    deps = {name: set(stages[name].get("deps") or stages[name]["do"]["deps"])
-            for name in ("reference", "tune", "evaluate")}
+    deps = {
+        name: set(stages[name].get("deps") or stages[name]["do"]["deps"]) for name in ("reference", "tune", "evaluate")
+    }
     assert all("instances/constants.py" in d for d in deps.values())
-    assert {"tuning/seeds.py", "tuning/space.py", "flyover/pipeline/cache.py", "flyover/pipeline/params.py"} <= deps["evaluate"]
+    assert {"tuning/seeds.py", "tuning/space.py", "flyover/pipeline/cache.py", "flyover/pipeline/params.py"} <= deps[
+        "evaluate"
+    ]
     for name, code in (("reference", REFERENCE_CODE), ("evaluate", RUN_CODE), ("tune", TUNING_CODE)):
         # every source a cache key hashes is also a DVC dependency of its stage
         missing = [p for p in code if p not in deps[name] and not any(p.startswith(d + "/") for d in deps[name])]
@@ -231,21 +264,37 @@ def test_the_paper_operators_keep_their_keys_beside_another_set(scratch):
     assert paper == settings_for(paper_only, "nsga2", group, items)
     assert paper.operators == "paper" and flyover.operators == "flyover"
     assert Path(paper.run_dir).name.startswith(f"{group}-") and "-flyover-" in Path(flyover.run_dir).name
-    incumbents = {"paper": {"algorithm": "nsga2", "pop_size": 30, "cr": 0.8, "mp": 0.5, "mu": None, "mode": "three"},
-                  "flyover": {"algorithm": "nsga2", "pop_size": 30, "cr": 0.8, "mp": 0.5, "mu": None,
-                              "mode": "three", "operators": "flyover", "init": "guided", "bias": 2.0,
-                              "mutation": "altitude", "crossover": "relink"}}
+    incumbents = {
+        "paper": {"algorithm": "nsga2", "pop_size": 30, "cr": 0.8, "mp": 0.5, "mu": None, "mode": "three"},
+        "flyover": {
+            "algorithm": "nsga2",
+            "pop_size": 30,
+            "cr": 0.8,
+            "mp": 0.5,
+            "mu": None,
+            "mode": "three",
+            "operators": "flyover",
+            "init": "guided",
+            "bias": 2.0,
+            "mutation": "altitude",
+            "crossover": "relink",
+        },
+    }
     index = {"operators": {}}
     for operators, incumbent in incumbents.items():
         write_json(tuned_file("nsga2", group, operators), {"incumbent": incumbent})
         index["operators"][operators] = {group: {"instances": [item["name"]]}}
     write_json(Path("data/tuning/nsga2/index.json"), index)
     before, after = plan(paper_only, "nsga2"), plan(both, "nsga2")
-    assert after[:len(before)] == before
-    added = after[len(before):]
+    assert after[: len(before)] == before
+    added = after[len(before) :]
     assert {s.variant for s in added} == {"flyover_tuned", "flyover_default"}
     assert {s.key for s in added}.isdisjoint(s.key for s in before)
     tuned = next(s for s in added if s.variant == "flyover_tuned")
-    assert tuned.config["init"] == "guided" and tuned.config["bias"] == 2.0 and tuned.file.name.startswith("flyover_tuned-s")
+    assert (
+        tuned.config["init"] == "guided"
+        and tuned.config["bias"] == 2.0
+        and tuned.file.name.startswith("flyover_tuned-s")
+    )
     default = next(s for s in added if s.variant == "flyover_default")
     assert default.config["operators"] == "flyover" and default.config["init"] == "seeded"

@@ -49,19 +49,23 @@ def test_table_two_names_an_approximate_reference_and_bounds_the_median():
     exact = exact_front()
     approx = eps_cover(exact, 0.05)
     rng = np.random.default_rng(2)
-    runs = [Run("nsga2", variant, "X", seed, 100, F, [], [{"evaluations": 100, "points": F.tolist()}])
-            for variant in ("tuned", "default") for seed in range(3)
-            for F in [exact[rng.choice(len(exact), 15, replace=False)] * 1.02]]
-    reference = {"X": {"ideal": IDEAL.tolist(), "payoff_nadir": PAYOFF_NADIR.tolist(), "exact": False,
-                       "eps": 0.05}}
+    runs = [
+        Run("nsga2", variant, "X", seed, 100, F, [], [{"evaluations": 100, "points": F.tolist()}])
+        for variant in ("tuned", "default")
+        for seed in range(3)
+        for F in [exact[rng.choice(len(exact), 15, replace=False)] * 1.02]
+    ]
+    reference = {"X": {"ideal": IDEAL.tolist(), "payoff_nadir": PAYOFF_NADIR.tolist(), "exact": False, "eps": 0.05}}
     instances = [{"name": "X", "label": "X-1", "group": "X", "source": "generated"}]
     study = Study(None, instances, reference, {"X": approx}, runs={"X": runs})
     scores = score(study)
     eps, factor = scores.approximate["X"]
     assert eps == 0.05 and factor == pytest.approx(
-        hv_true_factor(approx, 0.05, exact_box(IDEAL, PAYOFF_NADIR, approx, False)))
-    (row,) = table_two(instance_rows(study), ("nsga2",), scores.hv_percent, scores.igd_plus, {"X": False},
-                       scores.approximate)
+        hv_true_factor(approx, 0.05, exact_box(IDEAL, PAYOFF_NADIR, approx, False))
+    )
+    (row,) = table_two(
+        instance_rows(study), ("nsga2",), scores.hv_percent, scores.igd_plus, {"X": False}, scores.approximate
+    )
     markdown = table_two_markdown([row])
     median = row.hv_percent["tuned"].median
     assert "(1+0.05)-approximate" in markdown
@@ -76,9 +80,11 @@ def test_the_reference_table_names_method_and_eps():
 
     from flyover.reports.readme import _reference_table
 
-    entries = {"A": {"exact": True, "method": "namoa*dr", "points": 231, "seconds": 0.5, "note": "exact"},
-               "B": {"exact": False, "method": "approx", "eps": 0.01, "points": 101, "seconds": 6.0, "note": "n"},
-               "C": {"exact": False, "method": "supported", "points": 21, "seconds": 60.0, "note": "s"}}
+    entries = {
+        "A": {"exact": True, "method": "namoa*dr", "points": 231, "seconds": 0.5, "note": "exact"},
+        "B": {"exact": False, "method": "approx", "eps": 0.01, "points": 101, "seconds": 6.0, "note": "n"},
+        "C": {"exact": False, "method": "supported", "points": 21, "seconds": 60.0, "note": "s"},
+    }
     study = SimpleNamespace(instances=[{"name": n, "label": n + "-1"} for n in entries], reference=entries)
     rows = _reference_table(study)[2:]
     assert rows[0].startswith("| A-1 (A) | exact | namoa*dr | – | 231 |")

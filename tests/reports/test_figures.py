@@ -39,14 +39,27 @@ def test_the_figures_draw_every_operator_sets_variants_side_by_side():
     drawn = {c.get_label() for c in fig.axes[0].collections}
     assert {"tuned", "default", "flyover, tuned", "flyover, default"} <= drawn
     plt.close(fig)
-    rows = [{"test_case": "T1", "algorithm": "nsga2", "variant": v, "seed": s, "evaluations": e,
-             "cpu_seconds": e * (1 + k) * 1e-3 + s * 1e-4, "hv": e / 100}
-            for k, v in enumerate(variants) for s in range(3) for e in (0, 50, 100)]
+    rows = [
+        {
+            "test_case": "T1",
+            "algorithm": "nsga2",
+            "variant": v,
+            "seed": s,
+            "evaluations": e,
+            "cpu_seconds": e * (1 + k) * 1e-3 + s * 1e-4,
+            "hv": e / 100,
+        }
+        for k, v in enumerate(variants)
+        for s in range(3)
+        for e in (0, 50, 100)
+    ]
     fig = convergence_figure(pd.DataFrame(rows), ["nsga2"], x="cpu_seconds")
     (ax,) = fig.axes
     assert ax.get_xlabel() == "CPU seconds of the run"
-    colours = {tuple(np.round(line.get_color(), 3)) if not isinstance(line.get_color(), str) else line.get_color()
-               for line in ax.lines}
+    colours = {
+        tuple(np.round(line.get_color(), 3)) if not isinstance(line.get_color(), str) else line.get_color()
+        for line in ax.lines
+    }
     assert len(colours) >= len(variants) and set(PALETTE) >= set(variants)
     # the median CPU time of each grid point: a variant twice as slow ends twice as far right
     ends = sorted(max(line.get_xdata()) for line in ax.lines if len(line.get_xdata()))

@@ -58,16 +58,20 @@ def synthetic(tmp_path: Path):
     """Three of our rows (one a generated look-alike, so not the paper's instance) and a paper
     table of three rows."""
     paper_file = tmp_path / "paper.csv"
-    paper_file.write_text("# Source: a test\nlabel," + ",".join(f"{a}_{v}" for a, v in COLUMNS) + "\n"
-                          "T1-1,100,90,100,80,95,70\n"
-                          "T2-3,100,100,100,100,100,100\n"
-                          "T3-2,99,100,98,97,96,100\n")
-    rows = [InstanceRow("TestCase1_1", "T1-1", "T1", False),
-            InstanceRow("gen100_v3", "T2-3", "T2", True),
-            InstanceRow("TestCase3_2_reconstructed", "T3-2", "T3", False, reconstructed=True)]
-    percent = np.array([[90.0, 100.0, 80.0, 95.0, 85.0, np.nan],
-                        [1, 2, 3, 4, 5, 6],
-                        [100.0, 97.0, 99.0, 99.5, 60.0, 66.0]])
+    paper_file.write_text(
+        "# Source: a test\nlabel," + ",".join(f"{a}_{v}" for a, v in COLUMNS) + "\n"
+        "T1-1,100,90,100,80,95,70\n"
+        "T2-3,100,100,100,100,100,100\n"
+        "T3-2,99,100,98,97,96,100\n"
+    )
+    rows = [
+        InstanceRow("TestCase1_1", "T1-1", "T1", False),
+        InstanceRow("gen100_v3", "T2-3", "T2", True),
+        InstanceRow("TestCase3_2_reconstructed", "T3-2", "T3", False, reconstructed=True),
+    ]
+    percent = np.array(
+        [[90.0, 100.0, 80.0, 95.0, 85.0, np.nan], [1, 2, 3, 4, 5, 6], [100.0, 97.0, 99.0, 99.5, 60.0, 66.0]]
+    )
     ours = TableI(rows, COLUMNS, percent, percent.copy(), np.full(percent.shape, 3))
     return compare(ours, read_paper_table(paper_file))
 

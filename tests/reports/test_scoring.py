@@ -3,8 +3,7 @@
 import numpy as np
 import pytest
 
-from flyover.reports.scoring import (convergence, exact_box, front_2d, hv_percent, igd_plus_to, study_box,
-                             study_hv)
+from flyover.reports.scoring import convergence, exact_box, front_2d, hv_percent, igd_plus_to, study_box, study_hv
 
 IDEAL = np.array([0.0, 0.0, 0.0])
 

@@ -6,9 +6,17 @@ import io
 import numpy as np
 import pytest
 
-from flyover.reports.tables import (InstanceRow, table_one, table_one_csv, table_one_latex,
-                            table_one_markdown, table_two, table_two_csv, table_two_markdown,
-                            table_two_latex)
+from flyover.reports.tables import (
+    InstanceRow,
+    table_one,
+    table_one_csv,
+    table_one_latex,
+    table_one_markdown,
+    table_two,
+    table_two_csv,
+    table_two_latex,
+    table_two_markdown,
+)
 
 ALGORITHMS = ("spea2", "nsga2", "nsga3")
 ROWS = [InstanceRow("TestCase1_1", "T1-1", "T1", False), InstanceRow("Gen2_4", "T2-4", "T2", True)]
@@ -16,11 +24,17 @@ ROWS = [InstanceRow("TestCase1_1", "T1-1", "T1", False), InstanceRow("Gen2_4", "
 
 def _hv():
     return {
-        "TestCase1_1": {("spea2", "tuned"): [0.5, 0.6, 0.4], ("nsga2", "tuned"): [0.25, 0.25],
-                        ("nsga3", "tuned"): [0.2], ("spea2", "default"): [0.1, 0.3],
-                        ("nsga2", "default"): [0.0], ("nsga3", "default"): []},
-        "Gen2_4": {(a, v): [0.8] if (a, v) == ("nsga3", "default") else [0.4]
-                   for a in ALGORITHMS for v in ("tuned", "default")},
+        "TestCase1_1": {
+            ("spea2", "tuned"): [0.5, 0.6, 0.4],
+            ("nsga2", "tuned"): [0.25, 0.25],
+            ("nsga3", "tuned"): [0.2],
+            ("spea2", "default"): [0.1, 0.3],
+            ("nsga2", "default"): [0.0],
+            ("nsga3", "default"): [],
+        },
+        "Gen2_4": {
+            (a, v): [0.8] if (a, v) == ("nsga3", "default") else [0.4] for a in ALGORITHMS for v in ("tuned", "default")
+        },
     }
 
 
@@ -62,8 +76,12 @@ def test_table_one_row_with_no_hv_has_no_best():
 
 def test_table_two_summaries_tests_and_formats():
     rng = np.random.default_rng(1)
-    hv = {"TestCase1_1": {("nsga2", "tuned"): list(rng.uniform(90, 95, 10)),
-                          ("nsga2", "default"): list(rng.uniform(40, 50, 10))}}
+    hv = {
+        "TestCase1_1": {
+            ("nsga2", "tuned"): list(rng.uniform(90, 95, 10)),
+            ("nsga2", "default"): list(rng.uniform(40, 50, 10)),
+        }
+    }
     igd = {"TestCase1_1": {("nsga2", "tuned"): [0.01] * 10, ("nsga2", "default"): [0.2] * 10}}
     (row,) = table_two(ROWS[:1], ("nsga2",), hv, igd, {"TestCase1_1": True})
     assert row.hv_percent["tuned"].median == pytest.approx(np.median(hv["TestCase1_1"][("nsga2", "tuned")]))
@@ -73,7 +91,7 @@ def test_table_two_summaries_tests_and_formats():
     assert "exact" in md and "| tuned |" in md
     assert r"\%" in table_two_latex([row])
     lines = list(csv.DictReader(io.StringIO(table_two_csv([row]))))
-    assert [l["variant"] for l in lines] == ["tuned", "default"] and lines[0]["better"] == "tuned"
+    assert [line["variant"] for line in lines] == ["tuned", "default"] and lines[0]["better"] == "tuned"
 
 
 def test_table_one_adds_the_flyover_tuned_columns_after_the_papers_six():
@@ -82,8 +100,7 @@ def test_table_one_adds_the_flyover_tuned_columns_after_the_papers_six():
     table = table_one(ROWS[:1], ALGORITHMS, hv, ("tuned", "default", "flyover_tuned"))
     assert table.columns[6:] == [(a, "flyover_tuned") for a in ALGORITHMS]
     # the row's best is now a flyover column: the paper's columns are a share of it
-    assert table.percent[0] == pytest.approx([50.0, 25.0, 20.0, 20.0, 0.0, np.nan, 100.0, 100.0, 100.0],
-                                             nan_ok=True)
+    assert table.percent[0] == pytest.approx([50.0, 25.0, 20.0, 20.0, 0.0, np.nan, 100.0, 100.0, 100.0], nan_ok=True)
     tex = table_one_latex(table)
     assert r"\multicolumn{3}{c}{Flyover operators + tuning}" in tex and tex.count(r"\multicolumn") == 3
     assert "NSGA-II (flyover, tuned)" in table_one_markdown(table)
@@ -91,18 +108,22 @@ def test_table_one_adds_the_flyover_tuned_columns_after_the_papers_six():
 
 def test_table_two_has_a_row_per_operator_set_tested_within_the_set():
     rng = np.random.default_rng(2)
-    hv = {"TestCase1_1": {("nsga2", "tuned"): list(rng.uniform(0, 1, 10)),
-                          ("nsga2", "default"): list(rng.uniform(0, 1, 10)),
-                          ("nsga2", "flyover_tuned"): list(rng.uniform(98, 99, 10)),
-                          ("nsga2", "flyover_default"): list(rng.uniform(90, 91, 10))}}
+    hv = {
+        "TestCase1_1": {
+            ("nsga2", "tuned"): list(rng.uniform(0, 1, 10)),
+            ("nsga2", "default"): list(rng.uniform(0, 1, 10)),
+            ("nsga2", "flyover_tuned"): list(rng.uniform(98, 99, 10)),
+            ("nsga2", "flyover_default"): list(rng.uniform(90, 91, 10)),
+        }
+    }
     igd = {"TestCase1_1": {column: [0.1] * 10 for column in hv["TestCase1_1"]}}
-    paper, flyover = table_two(ROWS[:1], ("nsga2",), hv, igd, {"TestCase1_1": True},
-                              operator_sets=("paper", "flyover"))
+    paper, flyover = table_two(ROWS[:1], ("nsga2",), hv, igd, {"TestCase1_1": True}, operator_sets=("paper", "flyover"))
     assert (paper.operators, flyover.operators) == ("paper", "flyover")
     assert flyover.hv_percent["tuned"].median == pytest.approx(np.median(hv["TestCase1_1"][("nsga2", "flyover_tuned")]))
     assert flyover.hv_percent["default"].median == pytest.approx(
-        np.median(hv["TestCase1_1"][("nsga2", "flyover_default")]))
+        np.median(hv["TestCase1_1"][("nsga2", "flyover_default")])
+    )
     assert flyover.hv_test.verdict == "tuned" and paper.hv_test.verdict == "none"
     assert "| NSGA-II | flyover |" in table_two_markdown([paper, flyover])
     lines = list(csv.DictReader(io.StringIO(table_two_csv([paper, flyover]))))
-    assert [l["variant"] for l in lines] == ["tuned", "default", "flyover_tuned", "flyover_default"]
+    assert [line["variant"] for line in lines] == ["tuned", "default", "flyover_tuned", "flyover_default"]

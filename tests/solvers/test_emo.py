@@ -43,6 +43,7 @@ def test_default_nsga3_uses_91_reference_directions_for_92_individuals(t1):
 
 # -- runs -----------------------------------------------------------------------------------
 
+
 def check_result(instance, result, evaluations):
     objectives = Objectives(instance)
     assert result.evaluations == evaluations
@@ -89,9 +90,17 @@ def test_default_configs_follow_the_paper():
     assert default_config("spea2").cr == 0.8
 
 
-@pytest.mark.parametrize("change, message", [
-    (dict(pop_size=3), "population size"), (dict(cr=1.5), "CR"), (dict(cr=-0.1), "CR"),
-    (dict(algorithm="moead"), "unknown algorithm"), (dict(mu=2.0), "mu"), (dict(mode="four"), "mode")])
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        (dict(pop_size=3), "population size"),
+        (dict(cr=1.5), "CR"),
+        (dict(cr=-0.1), "CR"),
+        (dict(algorithm="moead"), "unknown algorithm"),
+        (dict(mu=2.0), "mu"),
+        (dict(mode="four"), "mode"),
+    ],
+)
 def test_bad_parameters_are_refused(change, message):
     from flyover.errors import InputError
 
@@ -123,13 +132,26 @@ def test_runs_on_tiny_instances_validate():
 
 # -- the command ----------------------------------------------------------------------------
 
-@pytest.mark.parametrize("argv, message", [
-    (["--pop", "2"], "population size"), (["--cr", "1.2"], "CR"), (["--algorithm", "moead"], "unknown algorithm"),
-    (["--evaluations", "0"], "evaluations"), (["--seed", "-1"], "--seed must be between 0 and 2**32 - 1"),
-    (["--seed", str(2**32)], "--seed must be between 0 and 2**32 - 1")])
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["--pop", "2"], "population size"),
+        (["--cr", "1.2"], "CR"),
+        (["--algorithm", "moead"], "unknown algorithm"),
+        (["--evaluations", "0"], "evaluations"),
+        (["--seed", "-1"], "--seed must be between 0 and 2**32 - 1"),
+        (["--seed", str(2**32)], "--seed must be between 0 and 2**32 - 1"),
+    ],
+)
 def test_command_refuses_bad_parameters_in_one_line(tmp_path, capsys, argv, message):
-    args = {"--instance": str(tmp_path / "none.mat"), "--algorithm": "nsga2", "--evaluations": "100",
-            "--seed": "1", "--out": str(tmp_path / "out.json")}
+    args = {
+        "--instance": str(tmp_path / "none.mat"),
+        "--algorithm": "nsga2",
+        "--evaluations": "100",
+        "--seed": "1",
+        "--out": str(tmp_path / "out.json"),
+    }
     for flag, value in zip(argv[::2], argv[1::2]):
         args[flag] = value
     code = main(["solve"] + [item for pair in args.items() for item in pair])
@@ -146,14 +168,42 @@ def test_command_writes_the_same_file_for_the_same_seed(tmp_path):
     outs = []
     for k, extra in enumerate([[], [], ["--mode", "weighted", "--algorithm", "nsga3", "--pop", "8"]]):
         out = tmp_path / f"front{k}.json"
-        argv = ["solve", "--instance", str(tmp_path / "tiny.mat"), "--algorithm", "spea2", "--evaluations", "120",
-                "--seed", "4", "--pop", "10", "--no-timing", "--quiet", "--out", str(out)] + extra
+        argv = [
+            "solve",
+            "--instance",
+            str(tmp_path / "tiny.mat"),
+            "--algorithm",
+            "spea2",
+            "--evaluations",
+            "120",
+            "--seed",
+            "4",
+            "--pop",
+            "10",
+            "--no-timing",
+            "--quiet",
+            "--out",
+            str(out),
+        ] + extra
         assert main(argv) == 0
         outs.append(out)
     assert outs[0].read_bytes() == outs[1].read_bytes()
     front = json.loads(outs[0].read_text())
-    for key in ("instance", "objectives", "exact", "method", "seconds", "solutions", "algorithm", "config", "seed",
-                "evaluations", "history", "checkpoints", "counters"):
+    for key in (
+        "instance",
+        "objectives",
+        "exact",
+        "method",
+        "seconds",
+        "solutions",
+        "algorithm",
+        "config",
+        "seed",
+        "evaluations",
+        "history",
+        "checkpoints",
+        "counters",
+    ):
         assert key in front
     assert front["exact"] is False and front["seconds"] is None and front["evaluations"] == 120
     assert front["config"] == {"algorithm": "spea2", "pop_size": 10, "cr": 0.8, "mp": 1.0, "mu": None, "mode": "three"}
@@ -163,8 +213,29 @@ def test_command_writes_the_same_file_for_the_same_seed(tmp_path):
     # an earlier run's front as the reference (documented: any front of the three objectives): IGD+
     # appears in the history, the file says the reference was not exact, the box keeps the payoff nadir
     out = tmp_path / "with_reference.json"
-    assert main(["solve", "--instance", str(tmp_path / "tiny.mat"), "--algorithm", "nsga2", "--evaluations", "40",
-                 "--seed", "1", "--pop", "8", "--reference", str(outs[0]), "--quiet", "--out", str(out)]) == 0
+    assert (
+        main(
+            [
+                "solve",
+                "--instance",
+                str(tmp_path / "tiny.mat"),
+                "--algorithm",
+                "nsga2",
+                "--evaluations",
+                "40",
+                "--seed",
+                "1",
+                "--pop",
+                "8",
+                "--reference",
+                str(outs[0]),
+                "--quiet",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
     run = json.loads(out.read_text())
     assert all(h["igd_plus"] is not None for h in run["history"])
     assert run["reference"] == {"file": str(outs[0]), "exact": False}
@@ -189,21 +260,46 @@ def tiny_with_exact_front(tmp_path_factory):
 def test_an_exact_reference_gives_the_box_its_nadir(tiny_with_exact_front):
     instance, folder, exact = tiny_with_exact_front
     out = folder / "run.json"
-    assert main(["solve", "--instance", str(folder / "tiny11.mat"), "--algorithm", "nsga2", "--evaluations", "40",
-                 "--seed", "1", "--pop", "8", "--reference", str(folder / "exact.json"), "--quiet",
-                 "--out", str(out)]) == 0
+    assert (
+        main(
+            [
+                "solve",
+                "--instance",
+                str(folder / "tiny11.mat"),
+                "--algorithm",
+                "nsga2",
+                "--evaluations",
+                "40",
+                "--seed",
+                "1",
+                "--pop",
+                "8",
+                "--reference",
+                str(folder / "exact.json"),
+                "--quiet",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
     run = json.loads(out.read_text())
     assert run["reference"] == {"file": str(folder / "exact.json"), "exact": True}
     assert run["box"]["nadir"] == exact.max(axis=0).tolist()
     assert run["box"]["ideal"] == box_for(instance).ideal.tolist()
 
 
-@pytest.mark.parametrize("change, message", [
-    (dict(instance="TestCase1_1"), "is the front of 'TestCase1_1', not of"),
-    (dict(objectives=["length", "risk"]), "not of length, energy, risk"),
-    (dict(objectives=None), "\"objectives\" must be a list"),
-    (dict(solutions=[{"length": 1.0, "risk": 2.0}]), "numeric length, energy and risk"),
-    (dict(solutions=[]), "no solutions"), (dict(solutions=None), "not a front file")])
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        (dict(instance="TestCase1_1"), "is the front of 'TestCase1_1', not of"),
+        (dict(objectives=["length", "risk"]), "not of length, energy, risk"),
+        (dict(objectives=None), '"objectives" must be a list'),
+        (dict(solutions=[{"length": 1.0, "risk": 2.0}]), "numeric length, energy and risk"),
+        (dict(solutions=[]), "no solutions"),
+        (dict(solutions=None), "not a front file"),
+    ],
+)
 def test_bad_reference_files_are_refused_in_one_line(tiny_with_exact_front, capsys, change, message):
     instance, folder, _ = tiny_with_exact_front
     bad = folder / "bad.json"
@@ -214,17 +310,39 @@ def test_bad_reference_files_are_refused_in_one_line(tiny_with_exact_front, caps
 def _assert_refused(folder, reference, capsys, message):
     """solve with ``reference`` exits 2 with one line naming the file and ``message``, writing nothing."""
     out = folder / "refused.json"
-    code = main(["solve", "--instance", str(folder / "tiny11.mat"), "--algorithm", "nsga2", "--evaluations", "40",
-                 "--seed", "1", "--pop", "8", "--reference", str(reference), "--quiet", "--out", str(out)])
+    code = main(
+        [
+            "solve",
+            "--instance",
+            str(folder / "tiny11.mat"),
+            "--algorithm",
+            "nsga2",
+            "--evaluations",
+            "40",
+            "--seed",
+            "1",
+            "--pop",
+            "8",
+            "--reference",
+            str(reference),
+            "--quiet",
+            "--out",
+            str(out),
+        ]
+    )
     err = capsys.readouterr().err.strip()
     assert code == 2 and message in err and str(reference) in err and "\n" not in err
     assert not out.exists()
 
 
-@pytest.mark.parametrize("length, message", [
-    (float("nan"), "solution 0 has length nan: objective values must be finite"),
-    (float("inf"), "solution 0 has length inf: objective values must be finite"),
-    ("half", "below the least length of any path of the instance")])
+@pytest.mark.parametrize(
+    "length, message",
+    [
+        (float("nan"), "solution 0 has length nan: objective values must be finite"),
+        (float("inf"), "solution 0 has length inf: objective values must be finite"),
+        ("half", "below the least length of any path of the instance"),
+    ],
+)
 def test_reference_points_no_path_reaches_are_refused(tiny_with_exact_front, capsys, length, message):
     instance, folder, exact = tiny_with_exact_front
     front = json.loads((folder / "exact.json").read_text())

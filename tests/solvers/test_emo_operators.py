@@ -7,13 +7,20 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from flyover.instances.constants import DEFAULT, air_density_ratio
 from flyover.errors import InputError
+from flyover.instances.constants import DEFAULT, air_density_ratio
 from flyover.instances.model import Instance, unused_columns
 from flyover.solvers.emo.chromosome import Chromosome, MoveTable, as_X, draw_levels
 from flyover.solvers.emo.counters import Counters
-from flyover.solvers.emo.operators import (ChromosomeDuplicates, LevelMutation, RandomWalkSampling, ShiftCrossover,
-                                           find_join, random_chromosome, random_walk)
+from flyover.solvers.emo.operators import (
+    ChromosomeDuplicates,
+    LevelMutation,
+    RandomWalkSampling,
+    ShiftCrossover,
+    find_join,
+    random_chromosome,
+    random_walk,
+)
 from flyover.solvers.emo.problem import PathProblem
 from flyover.solvers.objectives import violations
 from tests.conftest import tiny_instance
@@ -21,9 +28,18 @@ from tests.conftest import tiny_instance
 
 def open_grid(rows=5, cols=4, levels=3, start=(2, 0), goal=(2, 3)) -> Instance:
     n = rows * cols
-    return Instance(name="open", shape=(rows, cols), obstacle=np.zeros(n), ceiling=np.full(n, levels - 1),
-                    risk=np.full((n, levels), 0.5), rho=air_density_ratio(DEFAULT.altitudes(levels)),
-                    start=start, goal=goal, start_level=0, unused=unused_columns((rows, cols), start, goal))
+    return Instance(
+        name="open",
+        shape=(rows, cols),
+        obstacle=np.zeros(n),
+        ceiling=np.full(n, levels - 1),
+        risk=np.full((n, levels), 0.5),
+        rho=air_density_ratio(DEFAULT.altitudes(levels)),
+        start=start,
+        goal=goal,
+        start_level=0,
+        unused=unused_columns((rows, cols), start, goal),
+    )
 
 
 def cells_of(instance, row_cols):
@@ -37,36 +53,59 @@ def chromosome_of(instance, row_cols):
 
 # -- crossover: the shift cases by hand (5 x 4 open grid, Start (2, 0), Goal (2, 3), 0-based) ---
 
+
 @pytest.fixture(scope="module")
 def grid():
     instance = open_grid()
     return instance, MoveTable.build(instance)
 
 
-@pytest.mark.parametrize("head, tail, cut, child, kind", [
-    # plain cut: (2, 1) -> (1, 2) is a north-east move
-    ([(2, 0), (2, 1), (2, 2), (2, 3)], [(2, 0), (1, 1), (1, 2), (2, 3)], 1,
-     [(2, 0), (2, 1), (1, 2), (2, 3)], None),
-    # (2, 1) -> (0, 1) is no move; shifting the tail parent's cut by one: (2, 1) -> (1, 2)
-    ([(2, 0), (2, 1), (3, 2), (2, 3)], [(2, 0), (1, 1), (0, 1), (1, 2), (2, 3)], 1,
-     [(2, 0), (2, 1), (1, 2), (2, 3)], "one"),
-    # (3, 1) -> (1, 2) and (3, 1) -> (2, 3) are no moves; shifting the head parent's cut: (2, 2) -> (1, 2)
-    ([(2, 0), (3, 1), (2, 2), (2, 3)], [(2, 0), (2, 1), (1, 2), (2, 3)], 1,
-     [(2, 0), (3, 1), (2, 2), (1, 2), (2, 3)], "one"),
-    # one parent's shift never joins at s = 1, both cuts shifted do: (2, 2) -> (3, 3)
-    ([(2, 0), (1, 1), (2, 2), (2, 3)], [(2, 0), (3, 1), (4, 2), (3, 3), (2, 3)], 1,
-     [(2, 0), (1, 1), (2, 2), (3, 3), (2, 3)], "both"),
-    # (1, 1) -> (2, 1) is a move but the tail passes (1, 1) again; so does the both-shift at s = 1;
-    # the tail shift at s = 2 joins (1, 1) -> (1, 2) without repeating a cell
-    ([(2, 0), (1, 1), (2, 1), (3, 1), (3, 2), (2, 3)], [(2, 0), (3, 1), (2, 1), (1, 1), (1, 2), (2, 3)], 1,
-     [(2, 0), (1, 1), (1, 2), (2, 3)], "one"),
-])
+@pytest.mark.parametrize(
+    "head, tail, cut, child, kind",
+    [
+        # plain cut: (2, 1) -> (1, 2) is a north-east move
+        ([(2, 0), (2, 1), (2, 2), (2, 3)], [(2, 0), (1, 1), (1, 2), (2, 3)], 1, [(2, 0), (2, 1), (1, 2), (2, 3)], None),
+        # (2, 1) -> (0, 1) is no move; shifting the tail parent's cut by one: (2, 1) -> (1, 2)
+        (
+            [(2, 0), (2, 1), (3, 2), (2, 3)],
+            [(2, 0), (1, 1), (0, 1), (1, 2), (2, 3)],
+            1,
+            [(2, 0), (2, 1), (1, 2), (2, 3)],
+            "one",
+        ),
+        # (3, 1) -> (1, 2) and (3, 1) -> (2, 3) are no moves; shifting the head parent's cut: (2, 2) -> (1, 2)
+        (
+            [(2, 0), (3, 1), (2, 2), (2, 3)],
+            [(2, 0), (2, 1), (1, 2), (2, 3)],
+            1,
+            [(2, 0), (3, 1), (2, 2), (1, 2), (2, 3)],
+            "one",
+        ),
+        # one parent's shift never joins at s = 1, both cuts shifted do: (2, 2) -> (3, 3)
+        (
+            [(2, 0), (1, 1), (2, 2), (2, 3)],
+            [(2, 0), (3, 1), (4, 2), (3, 3), (2, 3)],
+            1,
+            [(2, 0), (1, 1), (2, 2), (3, 3), (2, 3)],
+            "both",
+        ),
+        # (1, 1) -> (2, 1) is a move but the tail passes (1, 1) again; so does the both-shift at s = 1;
+        # the tail shift at s = 2 joins (1, 1) -> (1, 2) without repeating a cell
+        (
+            [(2, 0), (1, 1), (2, 1), (3, 1), (3, 2), (2, 3)],
+            [(2, 0), (3, 1), (2, 1), (1, 1), (1, 2), (2, 3)],
+            1,
+            [(2, 0), (1, 1), (1, 2), (2, 3)],
+            "one",
+        ),
+    ],
+)
 def test_crossover_reproduces_the_shift_cases(grid, head, tail, cut, child, kind):
     instance, table = grid
     a, b = chromosome_of(instance, head), chromosome_of(instance, tail)
     i, j, found = find_join(table, a.cells, b.cells, cut)
     assert found == kind
-    got = np.concatenate([a.cells[:i + 1], b.cells[j:]])
+    got = np.concatenate([a.cells[: i + 1], b.cells[j:]])
     assert got.tolist() == cells_of(instance, child).tolist()
     assert violations(instance, chromosome_of(instance, child).path) == []
 
@@ -114,18 +153,29 @@ def test_children_take_the_weight_of_their_head_parent(grid):
 
 # -- the level rule -----------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("previous, kept", [(3, 3), (7, 5), (0, 1)])
 def test_level_rule_draws_the_three_rules_equally(previous, kept):
     """Cell with obstacle 1, ceiling 5: P(obstacle) = 1/3 + 1/15, P(kept previous, clipped into
     [1, 5]) = 1/3 + 1/15, every other allowed level 1/15 (rules a, b, c equally likely)."""
     n, levels = 2, 8
-    instance = Instance(name="rule", shape=(1, 2), obstacle=[0, 1], ceiling=[7, 5], risk=np.full((n, levels), 0.5),
-                        rho=air_density_ratio(DEFAULT.altitudes(levels)), start=(0, 0), goal=(0, 1),
-                        start_level=previous, unused=np.zeros(n, bool))
+    instance = Instance(
+        name="rule",
+        shape=(1, 2),
+        obstacle=[0, 1],
+        ceiling=[7, 5],
+        risk=np.full((n, levels), 0.5),
+        rho=air_density_ratio(DEFAULT.altitudes(levels)),
+        start=(0, 0),
+        goal=(0, 1),
+        start_level=previous,
+        unused=np.zeros(n, bool),
+    )
     table = MoveTable.build(instance)
     rng = np.random.default_rng(7)
-    draws = np.array([draw_levels(table, np.array([0, 1]), np.array([previous, 0]), np.array([1]), rng)[1]
-                      for _ in range(30000)])
+    draws = np.array(
+        [draw_levels(table, np.array([0, 1]), np.array([previous, 0]), np.array([1]), rng)[1] for _ in range(30000)]
+    )
     freq = np.bincount(draws, minlength=levels) / len(draws)
     expected = np.zeros(levels)
     expected[1:6] = 1 / 15
@@ -136,9 +186,14 @@ def test_level_rule_draws_the_three_rules_equally(previous, kept):
 
 # -- validity on generated instances (hypothesis) ------------------------------------------
 
-instances = st.builds(lambda seed, rows, cols, levels, share: tiny_instance(seed, rows, cols, levels, share),
-                      st.integers(0, 10_000), st.integers(2, 7), st.integers(2, 7), st.integers(2, 6),
-                      st.sampled_from([0.0, 0.3, 0.7]))
+instances = st.builds(
+    lambda seed, rows, cols, levels, share: tiny_instance(seed, rows, cols, levels, share),
+    st.integers(0, 10_000),
+    st.integers(2, 7),
+    st.integers(2, 7),
+    st.integers(2, 6),
+    st.sampled_from([0.0, 0.3, 0.7]),
+)
 SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
@@ -171,8 +226,9 @@ def test_crossover_children_always_validate(instance, seed, cr):
 
 
 @SETTINGS
-@given(instances, st.integers(0, 2**32 - 1), st.floats(0.0, 1.0), st.one_of(st.none(), st.floats(0.0, 1.0)),
-       st.booleans())
+@given(
+    instances, st.integers(0, 2**32 - 1), st.floats(0.0, 1.0), st.one_of(st.none(), st.floats(0.0, 1.0)), st.booleans()
+)
 def test_mutation_keeps_cells_and_validity(instance, seed, mp, mu, weighted):
     problem, rng = PathProblem(instance, mode="weighted" if weighted else "three"), np.random.default_rng(seed)
     table, counters = problem.table, problem.counters
@@ -240,8 +296,24 @@ def test_solve_command_reports_a_walk_that_never_arrives_in_one_line(tmp_path, c
 
     monkeypatch.setattr(MoveTable, "build", staticmethod(start_is_a_dead_end))
     out = tmp_path / "out.json"
-    code = main(["solve", "--instance", str(tmp_path / "grid.mat"), "--algorithm", "nsga2", "--evaluations", "8",
-                 "--seed", "0", "--pop", "4", "--quiet", "--out", str(out)])
+    code = main(
+        [
+            "solve",
+            "--instance",
+            str(tmp_path / "grid.mat"),
+            "--algorithm",
+            "nsga2",
+            "--evaluations",
+            "8",
+            "--seed",
+            "0",
+            "--pop",
+            "4",
+            "--quiet",
+            "--out",
+            str(out),
+        ]
+    )
     err = capsys.readouterr().err.strip()
     assert code == 2 and "\n" not in err and "Traceback" not in err
     assert "instance grid: none of 1000 random walks" in err and not out.exists()  # named after its file

@@ -23,7 +23,22 @@ def instance_file(tmp_path_factory):
 @pytest.mark.parametrize("operators", [None, "paper"])
 def test_paper_operators_write_the_same_bytes_as_before(instance_file, tmp_path, algorithm, mode, operators):
     out = tmp_path / "front.json"
-    args = ["solve", "--instance", str(instance_file), "--algorithm", algorithm, "--evaluations", "700",
-            "--seed", "5", "--mode", mode, "--no-timing", "--quiet", "--out", str(out)]
+    args = [
+        "solve",
+        "--instance",
+        str(instance_file),
+        "--algorithm",
+        algorithm,
+        "--evaluations",
+        "700",
+        "--seed",
+        "5",
+        "--mode",
+        mode,
+        "--no-timing",
+        "--quiet",
+        "--out",
+        str(out),
+    ]
     assert main(args + ([] if operators is None else ["--operators", operators])) in (0, None)
     assert out.read_bytes() == (DATA / f"paper_{algorithm}_{mode}.json").read_bytes()

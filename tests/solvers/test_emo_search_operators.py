@@ -26,9 +26,14 @@ from flyover.solvers.exact.dijkstra import optimum
 from flyover.solvers.objectives import violations
 from tests.conftest import tiny_instance
 
-instances = st.builds(lambda seed, rows, cols, levels, share: tiny_instance(seed, rows, cols, levels, share),
-                      st.integers(0, 10_000), st.integers(2, 7), st.integers(2, 7), st.integers(2, 6),
-                      st.sampled_from([0.0, 0.3, 0.7]))
+instances = st.builds(
+    lambda seed, rows, cols, levels, share: tiny_instance(seed, rows, cols, levels, share),
+    st.integers(0, 10_000),
+    st.integers(2, 7),
+    st.integers(2, 7),
+    st.integers(2, 6),
+    st.sampled_from([0.0, 0.3, 0.7]),
+)
 SETTINGS = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
@@ -44,6 +49,7 @@ def valid(problem, xs):
 
 # -- every operator gives feasible, elementary paths ---------------------------------------
 
+
 @SETTINGS
 @given(instances, st.integers(0, 2**32 - 1), st.floats(0.0, 8.0))
 def test_guided_and_seeded_initialisation_validate(instance, seed, bias):
@@ -57,9 +63,15 @@ def test_guided_and_seeded_initialisation_validate(instance, seed, bias):
 
 
 @SETTINGS
-@given(instances, st.integers(0, 2**32 - 1), st.sampled_from(["reroute", "altitude", "levels"]),
-       st.sampled_from(["reroute", "altitude", None]), st.integers(2, 6), st.integers(0, 3),
-       st.sampled_from(["three", "weighted"]))
+@given(
+    instances,
+    st.integers(0, 2**32 - 1),
+    st.sampled_from(["reroute", "altitude", "levels"]),
+    st.sampled_from(["reroute", "altitude", None]),
+    st.integers(2, 6),
+    st.integers(0, 3),
+    st.sampled_from(["three", "weighted"]),
+)
 def test_mutations_validate(instance, seed, first, second, segment, window, mode):
     problem, rng = PathProblem(instance, mode=mode), np.random.default_rng(seed)
     parents = [guided_chromosome(problem, 1.0, rng) for _ in range(6)]
@@ -98,10 +110,14 @@ def test_relink_exchanges_the_part_between_two_shared_cells():
     # shared cells at (a, b) positions: start (0, 0), (2, 2) at (2, 2), goal (3, 3)
     expected = {}
     for pa, qa in [(0, 2), (0, 3), (2, 3)]:
-        first = (np.r_[a.cells[:pa], b.cells[pa:qa], a.cells[qa:]],
-                 np.r_[a.levels[:pa], b.levels[pa:qa], a.levels[qa:]])
-        second = (np.r_[b.cells[:pa], a.cells[pa:qa], b.cells[qa:]],
-                  np.r_[b.levels[:pa], a.levels[pa:qa], b.levels[qa:]])
+        first = (
+            np.r_[a.cells[:pa], b.cells[pa:qa], a.cells[qa:]],
+            np.r_[a.levels[:pa], b.levels[pa:qa], a.levels[qa:]],
+        )
+        second = (
+            np.r_[b.cells[:pa], a.cells[pa:qa], b.cells[qa:]],
+            np.r_[b.levels[:pa], a.levels[pa:qa], b.levels[qa:]],
+        )
         expected[(pa, qa)] = tuple(tuple(map(tuple, child)) for child in (first, second))
     seen = set()
     for seed in range(40):
@@ -116,6 +132,7 @@ def test_relink_exchanges_the_part_between_two_shared_cells():
 
 # -- the altitude programme is exact ---------------------------------------------------------
 
+
 @pytest.mark.parametrize("seed", range(8))
 def test_altitude_programme_equals_brute_force(seed):
     instance = tiny_instance(seed, rows=3, cols=4, levels=4, obstacle_share=0.3)
@@ -124,13 +141,16 @@ def test_altitude_programme_equals_brute_force(seed):
     weights = weight_vector(problem, rng)
     levels = best_levels(problem, x.cells, weights)
     choices = [range(instance.obstacle[c], instance.ceiling[c] + 1) for c in x.cells[1:]]
-    brute = min(weighted_value(problem, x.with_levels(np.array([instance.start_level, *combo])), weights)
-                for combo in itertools.product(*choices))
+    brute = min(
+        weighted_value(problem, x.with_levels(np.array([instance.start_level, *combo])), weights)
+        for combo in itertools.product(*choices)
+    )
     assert levels[0] == instance.start_level
     assert weighted_value(problem, x.with_levels(levels), weights) == pytest.approx(brute, rel=1e-12)
 
 
 # -- reroute finds the known best sub-path ---------------------------------------------------
+
 
 @pytest.mark.parametrize("seed", range(6))
 def test_reroute_of_the_whole_path_in_a_whole_window_is_the_weighted_optimum(seed):
@@ -166,10 +186,11 @@ def test_reroute_keeps_an_optimal_segment_and_improves_any_other(seed):
             z = reroute(problem, y, i, j, weights, margin=1)
             assert violations(instance, z.path) == []
             assert weighted_value(problem, z, weights) <= weighted_value(problem, y, weights) * (1 + 1e-12)
-            assert np.array_equal(z.cells[:i + 1], y.cells[:i + 1]) and z.cells[-1] == y.cells[-1]
+            assert np.array_equal(z.cells[: i + 1], y.cells[: i + 1]) and z.cells[-1] == y.cells[-1]
 
 
 # -- runs ---------------------------------------------------------------------------------------
+
 
 def test_same_seed_same_front_with_the_flyover_set():
     from flyover.solvers.emo.run import default_config, solve
@@ -205,6 +226,7 @@ def test_the_documented_pymoo_recipe_runs_and_counts(t1):
 
 # -- the command line --------------------------------------------------------------------------
 
+
 @pytest.fixture(scope="module")
 def small_file(tmp_path_factory):
     from flyover.instances.generator import generate
@@ -214,8 +236,23 @@ def small_file(tmp_path_factory):
 
 
 def solve_args(small_file, out, *extra):
-    return ["solve", "--instance", small_file, "--algorithm", "spea2", "--evaluations", "300", "--seed", "2",
-            "--pop", "20", "--quiet", "--out", str(out), *extra]
+    return [
+        "solve",
+        "--instance",
+        small_file,
+        "--algorithm",
+        "spea2",
+        "--evaluations",
+        "300",
+        "--seed",
+        "2",
+        "--pop",
+        "20",
+        "--quiet",
+        "--out",
+        str(out),
+        *extra,
+    ]
 
 
 def test_solve_records_every_component_and_the_run_cost(small_file, tmp_path):
@@ -224,25 +261,55 @@ def test_solve_records_every_component_and_the_run_cost(small_file, tmp_path):
     from flyover.cli import main
 
     out = tmp_path / "front.json"
-    assert main(solve_args(small_file, out, "--operators", "flyover", "--mutation", "reroute", "--segment", "5",
-                           "--init", "guided", "--bias", "2")) in (0, None)
+    assert main(
+        solve_args(
+            small_file,
+            out,
+            "--operators",
+            "flyover",
+            "--mutation",
+            "reroute",
+            "--segment",
+            "5",
+            "--init",
+            "guided",
+            "--bias",
+            "2",
+        )
+    ) in (0, None)
     front = json.loads(out.read_text())
-    assert front["config"] == {"algorithm": "spea2", "pop_size": 20, "cr": 0.8, "mp": 1.0, "mu": None,
-                               "mode": "three", "operators": "flyover", "init": "guided", "mutation": "reroute",
-                               "crossover": "relink", "bias": 2.0, "segment": 5, "window": 2}
+    assert front["config"] == {
+        "algorithm": "spea2",
+        "pop_size": 20,
+        "cr": 0.8,
+        "mp": 1.0,
+        "mu": None,
+        "mode": "three",
+        "operators": "flyover",
+        "init": "guided",
+        "mutation": "reroute",
+        "crossover": "relink",
+        "bias": 2.0,
+        "segment": 5,
+        "window": 2,
+    }
     assert front["cpu_seconds"] > 0 and front["counters"]["relaxed_edges"] > 0
     assert len(front["history_cpu_seconds"]) == len(front["history"])
     assert front["history_cpu_seconds"] == sorted(front["history_cpu_seconds"])
     from flyover.solvers.emo.run import RunConfig
+
     assert RunConfig(**front["config"]).to_json() == front["config"]  # the record reruns the same run
 
 
-@pytest.mark.parametrize("extra, message", [
-    (["--operators", "magic"], "unknown operator set 'magic'"),
-    (["--mutation", "teleport"], "unknown mutation 'teleport'"),
-    (["--segment", "5"], "segment applies only to mutation reroute"),
-    (["--operators", "flyover", "--seed-share", "2"], "seed_share must be a number in [0.0, 1.0], got 2.0"),
-])
+@pytest.mark.parametrize(
+    "extra, message",
+    [
+        (["--operators", "magic"], "unknown operator set 'magic'"),
+        (["--mutation", "teleport"], "unknown mutation 'teleport'"),
+        (["--segment", "5"], "segment applies only to mutation reroute"),
+        (["--operators", "flyover", "--seed-share", "2"], "seed_share must be a number in [0.0, 1.0], got 2.0"),
+    ],
+)
 def test_solve_refuses_bad_components_in_one_line(small_file, tmp_path, capsys, extra, message):
     from flyover.cli import main
 

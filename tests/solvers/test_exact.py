@@ -11,8 +11,8 @@ import pytest
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from flyover.instances.constants import DEFAULT, air_density_ratio
 from flyover.errors import InputError
+from flyover.instances.constants import DEFAULT, air_density_ratio
 from flyover.instances.matfile import save
 from flyover.instances.model import Instance, unused_columns
 from flyover.solvers.exact.dijkstra import optimum, reference_box, search_for, single_objective_optima
@@ -29,6 +29,7 @@ TRIPLE = ("length", "energy", "risk")
 
 
 # -- brute force: every elementary path x every level choice ----------------------------------
+
 
 def elementary_cell_paths(instance: Instance) -> list[list[int]]:
     """All start-goal cell sequences without a repeated cell (depth-first, no state graph)."""
@@ -99,6 +100,7 @@ def test_weighted_optima_equal_brute_force():
 
 # -- elementarity: a walk through the plain (cell, level) graph can beat every path ------------
 
+
 def detour_instance() -> Instance:
     """4x2 cells, 4 levels. Start (3,1) 1-based, goal (3,2) entered at level 4 only. Climbing
     from level 1 to 4 crosses a risk band (levels 2-3) in the start cell and in the cell C =
@@ -115,9 +117,18 @@ def detour_instance() -> Instance:
         risk[cell(r, c)] = 1.0
     obstacle, ceiling = np.zeros(n, int), np.full(n, levels - 1)
     obstacle[cell(*goal)] = levels - 1
-    return Instance(name="detour", shape=(rows, cols), obstacle=obstacle, ceiling=ceiling, risk=risk,
-                    rho=air_density_ratio(DEFAULT.altitudes(levels)), start=start, goal=goal,
-                    start_level=0, unused=unused_columns((rows, cols), start, goal))
+    return Instance(
+        name="detour",
+        shape=(rows, cols),
+        obstacle=obstacle,
+        ceiling=ceiling,
+        risk=risk,
+        rho=air_density_ratio(DEFAULT.altitudes(levels)),
+        start=start,
+        goal=goal,
+        start_level=0,
+        unused=unused_columns((rows, cols), start, goal),
+    )
 
 
 def test_plain_graph_walk_repeats_a_cell_but_the_solvers_return_paths():
@@ -145,6 +156,7 @@ def test_plain_graph_walk_repeats_a_cell_but_the_solvers_return_paths():
 
 # -- the graph ---------------------------------------------------------------------------------
 
+
 def test_graph_edges_and_costs():
     instance = tiny_instance(3, 4, 5, levels=4)
     graph = StateGraph.build(instance)
@@ -152,7 +164,9 @@ def test_graph_edges_and_costs():
     source = np.repeat(np.arange(graph.n_states), np.diff(graph.indptr))
     cells, levels = graph.state_cell, graph.state_level
     np.testing.assert_array_equal(
-        graph.costs[:-1], objectives.step_costs(cells[source], cells[graph.target], levels[source], levels[graph.target]))
+        graph.costs[:-1],
+        objectives.step_costs(cells[source], cells[graph.target], levels[source], levels[graph.target]),
+    )
     assert not np.any(cells[graph.target] == instance.start_cell)
     assert not np.any(cells[source] == instance.goal_cell)
     allowed = (levels >= instance.obstacle[cells]) & (levels <= instance.ceiling[cells])
@@ -167,9 +181,11 @@ def test_graph_edges_and_costs():
 
 # -- the reference vectors (independent implementation) ---------------------------------------
 
+
 @pytest.fixture(scope="module")
 def t1_instance():
     from flyover.instances import load
+
     return load(public_file("TestCase1_1"))
 
 
@@ -198,8 +214,10 @@ def tied_ranges(instance):
     low, high = np.zeros((3, 3)), np.zeros((3, 3))
     goal = graph.goal_nodes
     for i in range(3):
-        dist = dijkstra(csr_matrix((costs[:, i], graph.aug_target, graph.aug_indptr), shape=(graph.n_nodes,) * 2),
-                        indices=graph.start_node)
+        dist = dijkstra(
+            csr_matrix((costs[:, i], graph.aug_target, graph.aug_indptr), shape=(graph.n_nodes,) * 2),
+            indices=graph.start_node,
+        )
         best = dist[goal].min()
         tight = dist[source] + costs[:, i] + search.to_goal(i)[graph.aug_target] <= best * (1 + 1e-9)
         edges = np.flatnonzero(tight)
@@ -260,8 +278,10 @@ def test_tiny_tri_objective_budget_and_json_round_trip():
 
 # -- the command -------------------------------------------------------------------------------
 
+
 def run_cli(*argv):
     from flyover.cli import main
+
     return main(list(argv))
 
 
@@ -274,15 +294,32 @@ def tiny_file(tmp_path_factory):
 
 def test_cli_writes_a_front(tiny_file, tmp_path):
     out = tmp_path / "front.json"
-    assert run_cli("exact", "--instance", str(tiny_file), "--objectives", "length,energy,risk",
-                   "--out", str(out), "--quiet") == 0
+    assert (
+        run_cli(
+            "exact", "--instance", str(tiny_file), "--objectives", "length,energy,risk", "--out", str(out), "--quiet"
+        )
+        == 0
+    )
     obj = json.loads(out.read_text())
     assert obj["exact"] is True and obj["method"] == "namoa*dr" and obj["objectives"] == list(TRIPLE)
     lengths = [s["length"] for s in obj["solutions"]]
     assert lengths == sorted(lengths) and set(obj["solutions"][0]) >= {"cells", "levels", "length", "energy", "risk"}
     out2 = tmp_path / "supported.json"
-    assert run_cli("exact", "--instance", str(tiny_file), "--method", "supported", "--n-weights", "5",
-                   "--out", str(out2), "--quiet") == 0
+    assert (
+        run_cli(
+            "exact",
+            "--instance",
+            str(tiny_file),
+            "--method",
+            "supported",
+            "--n-weights",
+            "5",
+            "--out",
+            str(out2),
+            "--quiet",
+        )
+        == 0
+    )
     supported = json.loads(out2.read_text())
     assert supported["method"] == "supported" and supported["exact"] is False
     assert supported["stats"]["points_pareto_optimal"] is True
@@ -292,8 +329,23 @@ def test_cli_writes_a_front(tiny_file, tmp_path):
 def test_only_a_complete_method_reads_as_exact(tiny_file, tmp_path):
     """A supported or MILP file is never an exact front, even if it says so."""
     out = tmp_path / "supported.json"
-    assert run_cli("exact", "--instance", str(tiny_file), "--objectives", "length,energy,risk",
-                   "--method", "supported", "--n-weights", "5", "--out", str(out), "--quiet") == 0
+    assert (
+        run_cli(
+            "exact",
+            "--instance",
+            str(tiny_file),
+            "--objectives",
+            "length,energy,risk",
+            "--method",
+            "supported",
+            "--n-weights",
+            "5",
+            "--out",
+            str(out),
+            "--quiet",
+        )
+        == 0
+    )
     forged = tmp_path / "forged.json"
     forged.write_text(json.dumps(json.loads(out.read_text()) | {"exact": True}))
     front = read_front(forged)
@@ -302,8 +354,21 @@ def test_only_a_complete_method_reads_as_exact(tiny_file, tmp_path):
 
 def test_cli_milp_is_one_optimum_not_a_front(tiny_file, tmp_path, capfd):
     out = tmp_path / "milp.json"
-    assert run_cli("exact", "--instance", str(tiny_file), "--objectives", "length,energy,risk",
-                   "--method", "milp", "--out", str(out), "--quiet") == 0
+    assert (
+        run_cli(
+            "exact",
+            "--instance",
+            str(tiny_file),
+            "--objectives",
+            "length,energy,risk",
+            "--method",
+            "milp",
+            "--out",
+            str(out),
+            "--quiet",
+        )
+        == 0
+    )
     assert capfd.readouterr().out == ""
     obj = json.loads(out.read_text())
     assert obj["exact"] is False and obj["stats"]["optimal"] is True and len(obj["solutions"]) == 1
@@ -314,20 +379,40 @@ def test_milp_quiet_prints_nothing_on_stdout_in_a_fresh_process(tiny_file, tmp_p
     import sys
 
     out = tmp_path / "milp.json"  # HiGHS prints its banner once per process: a new one would show it
-    done = subprocess.run([sys.executable, "-m", "flyover", "exact", "--instance", str(tiny_file), "--objectives",
-                           "length,risk", "--method", "milp", "--out", str(out), "--quiet"],
-                          capture_output=True, text=True, timeout=120)
+    done = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "flyover",
+            "exact",
+            "--instance",
+            str(tiny_file),
+            "--objectives",
+            "length,risk",
+            "--method",
+            "milp",
+            "--out",
+            str(out),
+            "--quiet",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert done.returncode == 0 and done.stdout == "" and "HiGHS" not in done.stderr
     assert json.loads(out.read_text())["stats"]["optimal"] is True
 
 
-@pytest.mark.parametrize("content,message", [
-    ("{", "not a JSON file"),
-    ('{"instance": "x"}', '"solutions" list'),
-    ('{"solutions": []}', '"instance"'),
-    ('{"instance": "x", "objectives": ["noise"], "solutions": []}', '"objectives"'),
-    ('{"instance": "x", "solutions": [{"length": 1}]}', "numeric length, energy and risk"),
-])
+@pytest.mark.parametrize(
+    "content,message",
+    [
+        ("{", "not a JSON file"),
+        ('{"instance": "x"}', '"solutions" list'),
+        ('{"solutions": []}', '"instance"'),
+        ('{"instance": "x", "objectives": ["noise"], "solutions": []}', '"objectives"'),
+        ('{"instance": "x", "solutions": [{"length": 1}]}', "numeric length, energy and risk"),
+    ],
+)
 def test_read_front_names_the_file_and_the_problem(tmp_path, content, message):
     bad = tmp_path / "bad.json"
     bad.write_text(content)
@@ -338,18 +423,21 @@ def test_read_front_names_the_file_and_the_problem(tmp_path, content, message):
         read_front(tmp_path / "missing.json")
 
 
-@pytest.mark.parametrize("argv,message", [
-    (["--objectives", "length,noise"], "unknown objective 'noise'"),
-    (["--objectives", "risk"], "a front needs at least 2 objectives"),
-    (["--objectives", "risk,risk"], "objectives repeat"),
-    (["--method", "milp", "--weights", "1,x"], "--weights must be numbers"),
-    (["--method", "milp", "--objectives", "length,risk", "--weights", "1"], "--weights needs 2 numbers"),
-    (["--time-limit", "nan"], "--time-limit must be a finite positive number of seconds, got nan"),
-    (["--time-limit", "inf"], "--time-limit must be a finite positive number of seconds, got inf"),
-    (["--time-limit", "0"], "--time-limit must be a finite positive number of seconds"),
-    (["--weights", "1,1"], "--weights applies to --method milp only, not --method front"),
-    (["--method", "supported", "--weights", "1,1"], "--weights applies to --method milp only"),
-])
+@pytest.mark.parametrize(
+    "argv,message",
+    [
+        (["--objectives", "length,noise"], "unknown objective 'noise'"),
+        (["--objectives", "risk"], "a front needs at least 2 objectives"),
+        (["--objectives", "risk,risk"], "objectives repeat"),
+        (["--method", "milp", "--weights", "1,x"], "--weights must be numbers"),
+        (["--method", "milp", "--objectives", "length,risk", "--weights", "1"], "--weights needs 2 numbers"),
+        (["--time-limit", "nan"], "--time-limit must be a finite positive number of seconds, got nan"),
+        (["--time-limit", "inf"], "--time-limit must be a finite positive number of seconds, got inf"),
+        (["--time-limit", "0"], "--time-limit must be a finite positive number of seconds"),
+        (["--weights", "1,1"], "--weights applies to --method milp only, not --method front"),
+        (["--method", "supported", "--weights", "1,1"], "--weights applies to --method milp only"),
+    ],
+)
 def test_cli_bad_arguments(tiny_file, tmp_path, capsys, argv, message):
     out = tmp_path / "front.json"
     assert run_cli("exact", "--instance", str(tiny_file), *argv, "--out", str(out), "--quiet") == 2
@@ -368,15 +456,19 @@ def test_cli_refuses_a_milp_too_large(tmp_path, capsys):
 
 def test_dijkstra_kernel_matches_scipy():
     from flyover.solvers.exact import sssp
+
     instance = tiny_instance(4, 5, 6, levels=4)
     graph = StateGraph.build(instance)
     rng = np.random.default_rng(0)
     for weights in [np.eye(3)[0], np.eye(3)[2], rng.random(3)]:
         plain_cost = graph.costs @ weights
-        matrix = csr_matrix((plain_cost[graph.aug_edge], graph.aug_target, graph.aug_indptr), shape=(graph.n_nodes,) * 2)
+        matrix = csr_matrix(
+            (plain_cost[graph.aug_edge], graph.aug_target, graph.aug_indptr), shape=(graph.n_nodes,) * 2
+        )
         expected = dijkstra(matrix, indices=graph.start_node)
-        dist, pred = sssp.dijkstra(graph.aug_indptr, graph.aug_target, graph.aug_edge, plain_cost,
-                                   np.array([graph.start_node]))
+        dist, pred = sssp.dijkstra(
+            graph.aug_indptr, graph.aug_target, graph.aug_edge, plain_cost, np.array([graph.start_node])
+        )
         np.testing.assert_allclose(dist, expected, rtol=1e-12)
         reached = np.flatnonzero(np.isfinite(dist) & (np.arange(graph.n_nodes) != graph.start_node))
         source = np.repeat(np.arange(graph.n_nodes), np.diff(graph.aug_indptr))
@@ -406,8 +498,13 @@ def test_an_output_below_a_file_or_a_read_only_folder_is_refused_before_any_work
     try:
         if os.access(locked, os.W_OK):  # root writes anywhere: the check sees the folder as others do
             real_access = os.access
-            monkeypatch.setattr(os, "access", lambda path, mode, **kw: (
-                False if os.path.samefile(path, locked) and mode & os.W_OK else real_access(path, mode, **kw)))
+            monkeypatch.setattr(
+                os,
+                "access",
+                lambda path, mode, **kw: (
+                    False if os.path.samefile(path, locked) and mode & os.W_OK else real_access(path, mode, **kw)
+                ),
+            )
         assert run_cli("exact", "--instance", str(tmp_path / "missing.mat"), "--out", str(locked / "d" / "x.json")) == 2
         err = capsys.readouterr().err.strip()
         assert f"cannot create its folder: {locked} is not writable" in err and len(err.splitlines()) == 1

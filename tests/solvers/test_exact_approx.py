@@ -114,6 +114,7 @@ def test_eps_must_be_finite_and_not_negative():
 
 # -- the command ------------------------------------------------------------------------------
 
+
 @pytest.fixture(scope="module")
 def tiny_file(tmp_path_factory):
     from flyover.instances.matfile import save
@@ -125,25 +126,54 @@ def tiny_file(tmp_path_factory):
 
 def test_cli_approx_writes_the_guarantee(tiny_file, tmp_path):
     out = tmp_path / "approx.json"
-    assert run_cli("exact", "--instance", str(tiny_file), "--objectives", "length,energy,risk", "--method", "approx",
-                   "--eps", "0.05", "--out", str(out), "--quiet") == 0
+    assert (
+        run_cli(
+            "exact",
+            "--instance",
+            str(tiny_file),
+            "--objectives",
+            "length,energy,risk",
+            "--method",
+            "approx",
+            "--eps",
+            "0.05",
+            "--out",
+            str(out),
+            "--quiet",
+        )
+        == 0
+    )
     obj = json.loads(out.read_text())
     assert obj["exact"] is False and obj["eps"] == 0.05 and obj["method"] == "approx"
     read = read_front(out)
     assert not read.exact and read.eps == 0.05
     exact_out = tmp_path / "exact.json"
-    assert run_cli("exact", "--instance", str(tiny_file), "--objectives", "length,energy,risk",
-                   "--out", str(exact_out), "--quiet") == 0
+    assert (
+        run_cli(
+            "exact",
+            "--instance",
+            str(tiny_file),
+            "--objectives",
+            "length,energy,risk",
+            "--out",
+            str(exact_out),
+            "--quiet",
+        )
+        == 0
+    )
     exact = read_front(exact_out)
     assert exact.exact and exact.eps is None
     assert np.all(covered(exact.points, read.points, 0.05))
 
 
-@pytest.mark.parametrize("argv,message", [
-    (["--method", "front", "--eps", "0.1"], "--eps applies to --method approx only"),
-    (["--method", "approx", "--eps", "0"], "--eps must be a finite positive number"),
-    (["--method", "approx", "--eps", "nan"], "--eps must be a finite positive number"),
-])
+@pytest.mark.parametrize(
+    "argv,message",
+    [
+        (["--method", "front", "--eps", "0.1"], "--eps applies to --method approx only"),
+        (["--method", "approx", "--eps", "0"], "--eps must be a finite positive number"),
+        (["--method", "approx", "--eps", "nan"], "--eps must be a finite positive number"),
+    ],
+)
 def test_cli_refuses_a_bad_eps(tiny_file, tmp_path, capsys, argv, message):
     out = tmp_path / "never.json"
     assert run_cli("exact", "--instance", str(tiny_file), *argv, "--out", str(out)) == 2

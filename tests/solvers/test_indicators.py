@@ -7,8 +7,18 @@ import pytest
 from pymoo.indicators.hv import HV
 from pymoo.indicators.igd_plus import IGDPlus
 
-from flyover.solvers.indicators import (REFERENCE_POINT, Box, as_points, box_for, combined_space, hypervolume,
-                                hypervolume_normalised, igd_plus, igd_plus_normalised, nondominated)
+from flyover.solvers.indicators import (
+    REFERENCE_POINT,
+    Box,
+    as_points,
+    box_for,
+    combined_space,
+    hypervolume,
+    hypervolume_normalised,
+    igd_plus,
+    igd_plus_normalised,
+    nondominated,
+)
 from tests.conftest import vectors
 
 
@@ -18,8 +28,10 @@ def box():
 
 
 def test_normalise_maps_ideal_to_zero_and_nadir_to_one(box):
-    assert np.allclose(box.normalise([[10.0, 100.0, 1.0], [20.0, 300.0, 3.0], [15.0, 150.0, 2.5]]),
-                       [[0, 0, 0], [1, 1, 1], [0.5, 0.25, 0.75]])
+    assert np.allclose(
+        box.normalise([[10.0, 100.0, 1.0], [20.0, 300.0, 3.0], [15.0, 150.0, 2.5]]),
+        [[0, 0, 0], [1, 1, 1], [0.5, 0.25, 0.75]],
+    )
     flat = Box([1.0, 2.0, 3.0], [1.0, 5.0, 3.0])  # a zero range does not divide by zero
     assert np.allclose(flat.normalise([[2.0, 5.0, 4.0]]), [[1.0, 1.0, 1.0]])
 
@@ -34,10 +46,16 @@ def test_as_points_accepts_n_by_d_or_empty_only():
 
 def test_every_entry_point_refuses_the_wrong_number_of_columns(box):
     pair = np.array([[0.1, 0.2], [0.3, 0.4], [0.5, 0.6]])  # (3, 2): would reshape into two 3-D points
-    calls = [lambda: box.normalise(pair), lambda: hypervolume(pair, box), lambda: igd_plus(pair, pair, box),
-             lambda: igd_plus(np.zeros((2, 3)), pair, box), lambda: combined_space(pair),
-             lambda: hypervolume_normalised(pair.ravel()), lambda: igd_plus_normalised(pair, np.zeros((2, 3))),
-             lambda: nondominated(pair.ravel())]
+    calls = [
+        lambda: box.normalise(pair),
+        lambda: hypervolume(pair, box),
+        lambda: igd_plus(pair, pair, box),
+        lambda: igd_plus(np.zeros((2, 3)), pair, box),
+        lambda: combined_space(pair),
+        lambda: hypervolume_normalised(pair.ravel()),
+        lambda: igd_plus_normalised(pair, np.zeros((2, 3))),
+        lambda: nondominated(pair.ravel()),
+    ]
     for call in calls:
         with pytest.raises(ValueError, match="shape"):
             call()
@@ -54,7 +72,7 @@ def test_hypervolume_agrees_with_pymoo(box, seed):
 
 
 def test_hypervolume_of_one_point_and_of_points_outside(box):
-    assert hypervolume([[15.0, 200.0, 2.0]], box) == pytest.approx(0.6 ** 3)
+    assert hypervolume([[15.0, 200.0, 2.0]], box) == pytest.approx(0.6**3)
     assert hypervolume([[25.0, 200.0, 2.0]], box) == 0.0  # beyond 1.1 in length
     assert hypervolume(np.zeros((0, 3)), box) == 0.0
 

@@ -4,14 +4,14 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
+from flyover.instances import load
 from flyover.instances.constants import DEFAULT, Constants
 from flyover.solvers.objectives import Objectives, violations
 from flyover.solvers.paths import Path, path_from_json
 from tests.conftest import public_file, tiny_instance, vectors
-
-from flyover.instances import load
 
 
 def hover(rho_ratio, c: Constants = DEFAULT):
@@ -81,6 +81,7 @@ def test_objectives_are_the_sum_of_steps(seed, data):
         cols.append(min(5, cols[-1] + data.draw(st.integers(0, 1))))
     levels = data.draw(st.lists(st.integers(0, 7), min_size=m, max_size=m))
     cells = inst.cell(np.array(rows), np.array(cols))
-    steps = sum(hand_step(inst, (rows[t], cols[t]), levels[t], (rows[t + 1], cols[t + 1]), levels[t + 1])
-                for t in range(m - 1))
+    steps = sum(
+        hand_step(inst, (rows[t], cols[t]), levels[t], (rows[t + 1], cols[t + 1]), levels[t + 1]) for t in range(m - 1)
+    )
     np.testing.assert_allclose(obj.evaluate(Path(cells, levels)), steps, rtol=1e-12)

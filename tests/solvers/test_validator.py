@@ -51,8 +51,7 @@ def test_a_repeated_cell(t1, shortest):
     # go north and come back south: both steps are moves, the cell repeats
     north = t1.cell(row + MOVES[0][0], col)
     cells = np.concatenate([shortest.cells[:2], [north, c], shortest.cells[2:]])
-    levels = np.concatenate([shortest.levels[:2], [t1.ceiling[north]] * 1, [shortest.levels[1]],
-                             shortest.levels[2:]])
+    levels = np.concatenate([shortest.levels[:2], [t1.ceiling[north]] * 1, [shortest.levels[1]], shortest.levels[2:]])
     assert any("repeats cell 1" in v for v in violations(t1, Path(cells, levels)))
 
 
@@ -65,18 +64,23 @@ def test_an_unused_column(t1):
 def test_levels_below_the_obstacle_above_the_ceiling_and_off_the_grid(t1, shortest):
     t = next(t for t in range(1, len(shortest)) if t1.obstacle[shortest.cells[t]] > 0)
     c = shortest.cells[t]
-    assert any(f"below the obstacle level {t1.obstacle[c] + 1}" in v
-               for v in violations(t1, _replace(shortest, t, level=t1.obstacle[c] - 1)))
+    assert any(
+        f"below the obstacle level {t1.obstacle[c] + 1}" in v
+        for v in violations(t1, _replace(shortest, t, level=t1.obstacle[c] - 1))
+    )
     t = next(t for t in range(1, len(shortest)) if t1.ceiling[shortest.cells[t]] < t1.n_levels - 1)
     c = shortest.cells[t]
-    assert any(f"above the ceiling {t1.ceiling[c] + 1}" in v
-               for v in violations(t1, _replace(shortest, t, level=t1.ceiling[c] + 1)))
+    assert any(
+        f"above the ceiling {t1.ceiling[c] + 1}" in v
+        for v in violations(t1, _replace(shortest, t, level=t1.ceiling[c] + 1))
+    )
     assert any("outside 1..41" in v for v in violations(t1, _replace(shortest, 2, level=41)))
 
 
 def test_cells_and_levels_of_different_length(t1, shortest):
     assert violations(t1, Path(shortest.cells, shortest.levels[:-1])) == [
-        f"{len(shortest)} cells but {len(shortest) - 1} levels"]
+        f"{len(shortest)} cells but {len(shortest) - 1} levels"
+    ]
 
 
 def test_flyover_evaluate_reports_the_violation(t1, shortest, tmp_path, capsys):
@@ -93,9 +97,14 @@ def test_flyover_evaluate_reports_the_violation(t1, shortest, tmp_path, capsys):
     assert bad["length"] is not None
 
 
-@pytest.mark.parametrize("command", [["demo", "--out-dir", "{blocked}"],
-                                     ["instances", "generate", "--size", "10", "--out", "{blocked}/x.mat"],
-                                     ["evaluate", "--instance", "{mat}", "--path", "{dir}"]])
+@pytest.mark.parametrize(
+    "command",
+    [
+        ["demo", "--out-dir", "{blocked}"],
+        ["instances", "generate", "--size", "10", "--out", "{blocked}/x.mat"],
+        ["evaluate", "--instance", "{mat}", "--path", "{dir}"],
+    ],
+)
 def test_unwritable_or_unreadable_places_are_one_line_errors(command, tmp_path, capsys):
     from tests.conftest import public_file
 
@@ -107,10 +116,14 @@ def test_unwritable_or_unreadable_places_are_one_line_errors(command, tmp_path, 
     assert len(err.splitlines()) == 1 and "error:" in err
 
 
-@pytest.mark.parametrize("text, words", [
-    ('{"cells": [[1, 1], [%d, 2]], "levels": [1, 1]}' % 2**64, f'"cells" holds {2**64}, outside the 64-bit'),
-    ('{"cells": [[1, 1], [1, 2]], "levels": [1, %d]}' % 2**63, f'"levels" holds {2**63}, outside the 64-bit'),
-    ("[" * 100_000 + "]" * 100_000, "not a JSON file (nested too deeply)")])
+@pytest.mark.parametrize(
+    "text, words",
+    [
+        (f'{{"cells": [[1, 1], [{2**64}, 2]], "levels": [1, 1]}}', f'"cells" holds {2**64}, outside the 64-bit'),
+        (f'{{"cells": [[1, 1], [1, 2]], "levels": [1, {2**63}]}}', f'"levels" holds {2**63}, outside the 64-bit'),
+        ("[" * 100_000 + "]" * 100_000, "not a JSON file (nested too deeply)"),
+    ],
+)
 def test_a_path_file_beyond_what_is_read_is_a_one_line_error(text, words, tmp_path, capsys):
     from tests.conftest import public_file
 

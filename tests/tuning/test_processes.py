@@ -21,11 +21,31 @@ def test_one_worker_tuning_repeats_under_other_hash_seeds(tmp_path):
     runs = {}
     for hash_seed in ("1", "2"):
         out = tmp_path / f"tuned-{hash_seed}.json"
-        argv = [FLYOVER, "tune", "--algorithm", "nsga2", "--instances", instance, "--trials", "6",
-                "--evaluations", "100", "--seeds", "1", "--workers", "1", "--params", str(params),
-                "--out", str(out), "--quiet"]
-        runs[hash_seed] = (out, subprocess.Popen(argv, env=dict(os.environ, PYTHONHASHSEED=hash_seed),
-                                                 stderr=subprocess.PIPE, text=True))
+        argv = [
+            FLYOVER,
+            "tune",
+            "--algorithm",
+            "nsga2",
+            "--instances",
+            instance,
+            "--trials",
+            "6",
+            "--evaluations",
+            "100",
+            "--seeds",
+            "1",
+            "--workers",
+            "1",
+            "--params",
+            str(params),
+            "--out",
+            str(out),
+            "--quiet",
+        ]
+        runs[hash_seed] = (
+            out,
+            subprocess.Popen(argv, env=dict(os.environ, PYTHONHASHSEED=hash_seed), stderr=subprocess.PIPE, text=True),
+        )
     sequences = []
     for out, process in runs.values():
         _, err = process.communicate(timeout=300)
@@ -44,17 +64,43 @@ def test_a_run_folder_in_use_is_refused_and_left_alone(tmp_path, capsys):
 
     instance = str(save(generate(10, 1, seed=11, levels=6), tmp_path / "train.mat"))
     run_dir = tmp_path / "tuned.run"
-    holder = subprocess.Popen([sys.executable, "-c", "import sys, time\nfrom flyover.io import locked_folder\n"
-                               f"with locked_folder({str(run_dir)!r}):\n print('held', flush=True)\n time.sleep(60)"],
-                              stdout=subprocess.PIPE, text=True)
+    holder = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            "import sys, time\nfrom flyover.io import locked_folder\n"
+            f"with locked_folder({str(run_dir)!r}):\n print('held', flush=True)\n time.sleep(60)",
+        ],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
     try:
         assert holder.stdout.readline() == "held\n"
         (run_dir / "first.txt").write_text("the first tuning's")
-        code = main(["tune", "--algorithm", "nsga2", "--instances", instance, "--trials", "2", "--evaluations", "300",
-                     "--seeds", "1", "--workers", "1", "--out", str(tmp_path / "tuned.json"), "--quiet"])
+        code = main(
+            [
+                "tune",
+                "--algorithm",
+                "nsga2",
+                "--instances",
+                instance,
+                "--trials",
+                "2",
+                "--evaluations",
+                "300",
+                "--seeds",
+                "1",
+                "--workers",
+                "1",
+                "--out",
+                str(tmp_path / "tuned.json"),
+                "--quiet",
+            ]
+        )
         err = capsys.readouterr().err
-        assert code == 2 and err.splitlines() == [f"flyover tune: error: {run_dir}: in use by PID {holder.pid} "
-                                                  "(another run works in this folder)"]
+        assert code == 2 and err.splitlines() == [
+            f"flyover tune: error: {run_dir}: in use by PID {holder.pid} (another run works in this folder)"
+        ]
         assert (run_dir / "first.txt").exists() and not (tmp_path / "tuned.json").exists()
     finally:
         holder.kill()
@@ -69,8 +115,24 @@ def test_ctrl_c_during_a_two_worker_tuning_is_one_line(tmp_path):
     import signal
 
     instance = str(save(generate(10, 1, seed=11, levels=6), tmp_path / "train.mat"))
-    argv = [FLYOVER, "tune", "--algorithm", "nsga2", "--instances", instance, "--trials", "200", "--evaluations",
-            "300", "--seeds", "2", "--workers", "2", "--out", str(tmp_path / "t.json")]
+    argv = [
+        FLYOVER,
+        "tune",
+        "--algorithm",
+        "nsga2",
+        "--instances",
+        instance,
+        "--trials",
+        "200",
+        "--evaluations",
+        "300",
+        "--seeds",
+        "2",
+        "--workers",
+        "2",
+        "--out",
+        str(tmp_path / "t.json"),
+    ]
     process = subprocess.Popen(argv, stderr=subprocess.PIPE, text=True, start_new_session=True)
     try:
         first = process.stderr.readline()  # the first trial's progress line: the cluster is up

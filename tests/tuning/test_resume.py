@@ -13,17 +13,34 @@ A, B, C = ({"cr": 0.9, "mp": 1.0, "mu_rule": "per_length", "pop_size": p} for p 
 
 
 def _entry(config_id, instance, status=1, cost=(0.5, 0.1, -3.0)):
-    return {"config_id": config_id, "instance": instance, "seed": 7, "budget": None, "cost": list(cost),
-            "time": 1.0, "cpu_time": 1.0, "status": status, "starttime": 0.0, "endtime": 1.0,
-            "additional_info": {}}
+    return {
+        "config_id": config_id,
+        "instance": instance,
+        "seed": 7,
+        "budget": None,
+        "cost": list(cost),
+        "time": 1.0,
+        "cpu_time": 1.0,
+        "status": status,
+        "starttime": 0.0,
+        "endtime": 1.0,
+        "additional_info": {},
+    }
 
 
 def _folder(tmp_path):
     folder = tmp_path / "smac" / "0"
-    history = {"stats": {"submitted": 4, "finished": 2, "running": 2},
-               "data": [_entry(1, "a::1"), _entry(1, "b::1"), _entry(2, "a::1", status=0, cost=()),
-                        _entry(2, "b::1", status=0, cost=())],
-               "configs": {"1": A, "2": B}, "config_origins": {"1": "Default", "2": "Random"}}
+    history = {
+        "stats": {"submitted": 4, "finished": 2, "running": 2},
+        "data": [
+            _entry(1, "a::1"),
+            _entry(1, "b::1"),
+            _entry(2, "a::1", status=0, cost=()),
+            _entry(2, "b::1", status=0, cost=()),
+        ],
+        "configs": {"1": A, "2": B},
+        "config_origins": {"1": "Default", "2": "Random"},
+    }
     write_json(folder / "runhistory.json", history)
     return folder
 
@@ -31,11 +48,18 @@ def _folder(tmp_path):
 def test_running_trials_dropped_and_journal_restored(tmp_path):
     folder = _folder(tmp_path)
     journal = folder / "trials.jsonl"
-    value = SimpleNamespace(cost=[0.4, 0.2, -2.0], time=2.0, cpu_time=2.0, status=1, starttime=0.0,
-                            endtime=2.0, additional_info={"indicators": {}})
+    value = SimpleNamespace(
+        cost=[0.4, 0.2, -2.0],
+        time=2.0,
+        cpu_time=2.0,
+        status=1,
+        starttime=0.0,
+        endtime=2.0,
+        additional_info={"indicators": {}},
+    )
     append_journal(journal, journal_entry(A, "a::1", 7, value) | {"cost": [0.5, 0.1, -3.0]})  # already saved
-    append_journal(journal, journal_entry(B, "a::1", 7, value))   # finished after the last save
-    append_journal(journal, journal_entry(C, "b::1", 7, value))   # a config SMAC3 never saved
+    append_journal(journal, journal_entry(B, "a::1", 7, value))  # finished after the last save
+    append_journal(journal, journal_entry(C, "b::1", 7, value))  # a config SMAC3 never saved
     with open(journal, "a") as file:
         file.write('{"config": {"cr": 0.')  # the kill cut this line short
     (folder / "intensifier.json").write_text('{"incumbent_ids": [1, 2')
@@ -55,8 +79,15 @@ def test_unreadable_run_history_is_rebuilt_from_the_journal(tmp_path):
     folder = _folder(tmp_path)
     (folder / "runhistory.json").write_text('{"stats": {"submitted"')
     journal = folder / "trials.jsonl"
-    value = SimpleNamespace(cost=[0.4, 0.2, -2.0], time=2.0, cpu_time=2.0, status=3, starttime=0.0, endtime=2.0,
-                            additional_info={"error": "RuntimeError()"})
+    value = SimpleNamespace(
+        cost=[0.4, 0.2, -2.0],
+        time=2.0,
+        cpu_time=2.0,
+        status=3,
+        starttime=0.0,
+        endtime=2.0,
+        additional_info={"error": "RuntimeError()"},
+    )
     append_journal(journal, journal_entry(A, "a::1", 7, value))
     append_journal(journal, journal_entry(B, "b::1", 7, value))
     repair(folder, journal)

@@ -10,13 +10,13 @@ import moocore
 import numpy as np
 import pytest
 
-from flyover.io import write_json
+from flyover.errors import InputError
 from flyover.instances.generator import generate
 from flyover.instances.matfile import save
-from flyover.errors import InputError
+from flyover.io import write_json
 from flyover.solvers.exact.dijkstra import reference_box
-from flyover.solvers.exact.pareto import pareto_front
 from flyover.solvers.exact.front import read_front
+from flyover.solvers.exact.pareto import pareto_front
 from flyover.solvers.objectives import OBJECTIVES
 from flyover.tuning.reference import SeenFronts, supported_points, write_points
 from flyover.tuning.runner import CRASH_COST, costs, evaluate, instance_key, split_key, target
@@ -54,7 +54,8 @@ def test_indicators_against_the_exact_front(tiny):
     assert indicators["hv_ratio"] == pytest.approx(hv / hv_exact, abs=1e-12)
     assert 0.0 <= indicators["hv_ratio"] <= 1.0 + 1e-12
     assert indicators["igd_plus"] == pytest.approx(
-        moocore.igd_plus(_normalised(F, ideal, nadir), _normalised(exact, ideal, nadir)), abs=1e-12)
+        moocore.igd_plus(_normalised(F, ideal, nadir), _normalised(exact, ideal, nadir)), abs=1e-12
+    )
     assert indicators["count"] == len(F) and indicators["reference"] == "exact"
     again = target(CONFIG, path, 2**31, evaluations=400, exact_front=front_file)  # what the tuner calls
     assert {k: v for k, v in again.items() if k != "seconds"} == {k: v for k, v in indicators.items() if k != "seconds"}
@@ -67,8 +68,9 @@ def test_fixed_reference_without_exact_front_and_the_union_as_report(tiny, tmp_p
     seen = str(tmp_path / "seen")
     SeenFronts(seen).merge(instance.name, start)
     first, run1 = evaluate(CONFIG, path, 2**31, evaluations=300, reference=reference, seen_fronts=seen)
-    second, run2 = evaluate(dict(CONFIG, pop_size=30), path, 2**31 + 1, evaluations=300,
-                            reference=reference, seen_fronts=seen)
+    second, run2 = evaluate(
+        dict(CONFIG, pop_size=30), path, 2**31 + 1, evaluations=300, reference=reference, seen_fronts=seen
+    )
     everything = np.vstack([start, run1.F, run2.F])
     expected = np.unique(everything, axis=0)
     expected = expected[moocore.is_nondominated(expected)]
@@ -80,9 +82,10 @@ def test_fixed_reference_without_exact_front_and_the_union_as_report(tiny, tmp_p
     fixed = fixed[moocore.is_nondominated(fixed)]
     F2 = np.unique(run2.F, axis=0)
     F2 = F2[moocore.is_nondominated(F2)]
-    assert second["igd_plus"] == pytest.approx(moocore.igd_plus(
-        _normalised(F2, ideal, payoff_nadir), _normalised(fixed, ideal, payoff_nadir)), abs=1e-12)
-    assert second["hv_ratio"] == pytest.approx(second["hv"] / 1.1 ** 3)
+    assert second["igd_plus"] == pytest.approx(
+        moocore.igd_plus(_normalised(F2, ideal, payoff_nadir), _normalised(fixed, ideal, payoff_nadir)), abs=1e-12
+    )
+    assert second["hv_ratio"] == pytest.approx(second["hv"] / 1.1**3)
 
 
 def test_costs_do_not_depend_on_which_runs_finished_before(tiny, tmp_path):
@@ -194,7 +197,6 @@ def test_worker_processes_leave_ctrl_c_to_the_tuner():
     assert signal.getsignal(signal.SIGINT) is before
 
 
-
 @pytest.mark.parametrize("mode", ["three", "weighted"])
 def test_a_known_box_is_used_as_is_and_gives_the_same_run(tiny, tmp_path, monkeypatch, mode):
     """A run given its instance's (ideal, payoff nadir) computes no single-objective optimum and
@@ -209,8 +211,9 @@ def test_a_known_box_is_used_as_is_and_gives_the_same_run(tiny, tmp_path, monkey
     ideal, payoff_nadir = reference_box(instance)
     copy = str(save(instance, tmp_path / "b" / f"{instance.name}.mat"))
     monkeypatch.setattr(dijkstra, "reference_box", lambda _: pytest.fail("the box was computed again"))
-    given, given_run = evaluate(config, copy, 3, evaluations=200, exact_front=front_file,
-                                known_box=(ideal.tolist(), payoff_nadir.tolist()))
+    given, given_run = evaluate(
+        config, copy, 3, evaluations=200, exact_front=front_file, known_box=(ideal.tolist(), payoff_nadir.tolist())
+    )
     assert {k: v for k, v in given.items() if k != "seconds"} == {k: v for k, v in computed.items() if k != "seconds"}
     assert np.array_equal(given_run.F, computed_run.F)
     assert given_run.box.ideal.tolist() == computed_run.box.ideal.tolist()

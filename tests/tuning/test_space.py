@@ -8,8 +8,15 @@ from flyover.cli import main
 from flyover.errors import InputError
 from flyover.solvers.emo.run import RunConfig
 from flyover.tuning.seeds import evaluation_seeds, is_evaluation_seed, is_tuning_seed, tuning_seeds
-from flyover.tuning.space import (FIXED, PER_LENGTH, TASK_RANGES, check_ranges, config_space, from_run_values,
-                          to_run_values)
+from flyover.tuning.space import (
+    FIXED,
+    PER_LENGTH,
+    TASK_RANGES,
+    check_ranges,
+    config_space,
+    from_run_values,
+    to_run_values,
+)
 
 SPEC_DEFAULTS = {"nsga2": (100, 0.9), "nsga3": (92, 1.0), "spea2": (100, 0.8)}
 
@@ -41,24 +48,29 @@ def test_space_bounds_follow_the_ranges():
 
 def test_run_values_round_trip():
     space = config_space("spea2", TASK_RANGES)
-    for values in ({"pop_size": 20, "cr": 0.5, "mp": 0.0, "mu": None},
-                   {"pop_size": 300, "cr": 1.0, "mp": 1.0, "mu": 0.5},
-                   {"pop_size": 57, "cr": 0.73, "mp": 0.2, "mu": 0.01}):
+    for values in (
+        {"pop_size": 20, "cr": 0.5, "mp": 0.0, "mu": None},
+        {"pop_size": 300, "cr": 1.0, "mp": 1.0, "mu": 0.5},
+        {"pop_size": 57, "cr": 0.73, "mp": 0.2, "mu": 0.01},
+    ):
         config = from_run_values(space, values)
         assert to_run_values(config, "spea2") == dict(values, algorithm="spea2", mode="three")
 
 
-@pytest.mark.parametrize("values, words", [
-    ({"pop_size": 301, "cr": 0.9, "mp": 1.0, "mu": None}, "pop_size = 301 is outside [20, 300]"),
-    ({"pop_size": 19, "cr": 0.9, "mp": 1.0, "mu": None}, "pop_size = 19 is outside"),
-    ({"pop_size": 50.5, "cr": 0.9, "mp": 1.0, "mu": None}, "not an integer"),
-    ({"pop_size": 100, "cr": 1.3, "mp": 1.0, "mu": None}, "cr = 1.3 is outside [0.5, 1.0]"),
-    ({"pop_size": 100, "cr": 0.4, "mp": 1.0, "mu": None}, "cr = 0.4 is outside"),
-    ({"pop_size": 100, "cr": 0.9, "mp": -0.1, "mu": None}, "mp = -0.1 is outside [0.0, 1.0]"),
-    ({"pop_size": 100, "cr": 0.9, "mp": 1.0, "mu": 0.7}, "mu = 0.7 is outside [0.0, 0.5]"),
-    ({"pop_size": 100, "cr": "high", "mp": 1.0, "mu": None}, "not a number"),
-    ({"pop_size": 100, "mp": 1.0, "mu": None}, "lacks cr"),
-])
+@pytest.mark.parametrize(
+    "values, words",
+    [
+        ({"pop_size": 301, "cr": 0.9, "mp": 1.0, "mu": None}, "pop_size = 301 is outside [20, 300]"),
+        ({"pop_size": 19, "cr": 0.9, "mp": 1.0, "mu": None}, "pop_size = 19 is outside"),
+        ({"pop_size": 50.5, "cr": 0.9, "mp": 1.0, "mu": None}, "not an integer"),
+        ({"pop_size": 100, "cr": 1.3, "mp": 1.0, "mu": None}, "cr = 1.3 is outside [0.5, 1.0]"),
+        ({"pop_size": 100, "cr": 0.4, "mp": 1.0, "mu": None}, "cr = 0.4 is outside"),
+        ({"pop_size": 100, "cr": 0.9, "mp": -0.1, "mu": None}, "mp = -0.1 is outside [0.0, 1.0]"),
+        ({"pop_size": 100, "cr": 0.9, "mp": 1.0, "mu": 0.7}, "mu = 0.7 is outside [0.0, 0.5]"),
+        ({"pop_size": 100, "cr": "high", "mp": 1.0, "mu": None}, "not a number"),
+        ({"pop_size": 100, "mp": 1.0, "mu": None}, "lacks cr"),
+    ],
+)
 def test_out_of_range_values_are_one_line_errors(values, words):
     space = config_space("nsga2", TASK_RANGES)
     with pytest.raises(InputError) as error:
@@ -66,14 +78,17 @@ def test_out_of_range_values_are_one_line_errors(values, words):
     assert words in str(error.value) and "\n" not in str(error.value)
 
 
-@pytest.mark.parametrize("ranges, words", [
-    ({"pop_size": [20, 300], "cr": [0.5, 1.0], "mp": [0.0, 1.0]}, "'mu' is missing"),
-    (dict(TASK_RANGES, cr=[1.0, 0.5]), "low < high"),
-    (dict(TASK_RANGES, cr=[0.5, 1.3]), "cr must lie in [0, 1]"),
-    (dict(TASK_RANGES, pop_size=[20.5, 300]), "integers"),
-    (dict(TASK_RANGES, seed=[1, 2]), "unknown tuning range 'seed'"),
-    (dict(TASK_RANGES, mu=0.1), "[low, high]"),
-])
+@pytest.mark.parametrize(
+    "ranges, words",
+    [
+        ({"pop_size": [20, 300], "cr": [0.5, 1.0], "mp": [0.0, 1.0]}, "'mu' is missing"),
+        (dict(TASK_RANGES, cr=[1.0, 0.5]), "low < high"),
+        (dict(TASK_RANGES, cr=[0.5, 1.3]), "cr must lie in [0, 1]"),
+        (dict(TASK_RANGES, pop_size=[20.5, 300]), "integers"),
+        (dict(TASK_RANGES, seed=[1, 2]), "unknown tuning range 'seed'"),
+        (dict(TASK_RANGES, mu=0.1), "[low, high]"),
+    ],
+)
 def test_bad_ranges_are_one_line_errors(ranges, words):
     with pytest.raises(InputError) as error:
         check_ranges(ranges)
@@ -82,7 +97,6 @@ def test_bad_ranges_are_one_line_errors(ranges, words):
 
 def test_population_bound_is_the_solvers_own():
     from flyover.solvers.emo.run import RunConfig
-
     from flyover.tuning.space import MIN_POPULATION
 
     with pytest.raises(InputError, match=f"integers >= {MIN_POPULATION}"):
@@ -96,7 +110,6 @@ def test_population_bound_is_the_solvers_own():
 def test_algorithms_and_modes_are_the_solvers_lists():
     from flyover.solvers.emo.algorithms import ALGORITHMS as SOLVER_ALGORITHMS
     from flyover.solvers.emo.run import MODES as SOLVER_MODES
-
     from flyover.tuning import space
 
     assert space.ALGORITHMS is SOLVER_ALGORITHMS and space.MODES is SOLVER_MODES
@@ -123,22 +136,46 @@ def test_command_line_errors_are_one_line(tmp_path, capsys):
         (["--instances", str(tmp_path / "missing.mat")], "no such instance file"),
     ]
     for change, words in cases:
-        args = {"--algorithm": "nsga2", "--instances": str(instance), "--evaluations": "500",
-                "--out": str(tmp_path / "t.json"), "--workers": "1"}
+        args = {
+            "--algorithm": "nsga2",
+            "--instances": str(instance),
+            "--evaluations": "500",
+            "--out": str(tmp_path / "t.json"),
+            "--workers": "1",
+        }
         args.update(dict(zip(change[::2], change[1::2])))
         assert main(["tune", *[x for kv in args.items() for x in kv]]) == 2
         err = capsys.readouterr().err
         assert words in err and err.count("\n") == 1, err
     assert not (tmp_path / "t.json").exists()
     run_dir = tmp_path / "new" / "run"
-    assert main(["tune", "--algorithm", "nsga2", "--instances", str(tmp_path / "missing.mat"), "--evaluations", "500",
-                 "--workers", "1", "--run-dir", str(run_dir), "--out", str(tmp_path / "out" / "t.json")]) == 2
+    assert (
+        main(
+            [
+                "tune",
+                "--algorithm",
+                "nsga2",
+                "--instances",
+                str(tmp_path / "missing.mat"),
+                "--evaluations",
+                "500",
+                "--workers",
+                "1",
+                "--run-dir",
+                str(run_dir),
+                "--out",
+                str(tmp_path / "out" / "t.json"),
+            ]
+        )
+        == 2
+    )
     err = capsys.readouterr().err
     assert "no such instance file" in err and err.count("\n") == 1
     assert not (tmp_path / "new").exists() and not (tmp_path / "out").exists()
 
 
 # ---- seeds --------------------------------------------------------------------------------------
+
 
 def test_tuning_and_evaluation_seeds_are_disjoint():
     tuning, evaluation = tuning_seeds(10_000), evaluation_seeds(10_000)
@@ -154,6 +191,7 @@ def test_tuning_and_evaluation_seeds_are_disjoint():
 
 # -- the flyover space: components and conditional parameters -------------------------------
 
+
 def _active(config) -> set:
     return set(dict(config))
 
@@ -164,8 +202,22 @@ def test_flyover_space_parameters_exist_only_with_their_component():
     space = config_space("nsga2", TASK_RANGES, operators="flyover")
     default = space.get_default_configuration()
     assert to_run_values(default, "nsga2") == dict(
-        algorithm="nsga2", pop_size=100, cr=0.9, mp=1.0, mu=None, mode="three", operators="flyover", init="seeded",
-        mutation="reroute+altitude", crossover="relink", bias=1.0, seed_share=0.2, segment=8, window=2, share=0.5)
+        algorithm="nsga2",
+        pop_size=100,
+        cr=0.9,
+        mp=1.0,
+        mu=None,
+        mode="three",
+        operators="flyover",
+        init="seeded",
+        mutation="reroute+altitude",
+        crossover="relink",
+        bias=1.0,
+        seed_share=0.2,
+        segment=8,
+        window=2,
+        share=0.5,
+    )
     seen = set()
     for config in space.sample_configuration(300):
         active = _active(config)
@@ -186,11 +238,14 @@ def test_paper_space_is_unchanged_by_the_operator_sets():
     assert "init" not in config_space("spea2", TASK_RANGES)
 
 
-@pytest.mark.parametrize("ranges, message", [
-    (dict(TASK_RANGES, segment=[1, 10]), "tuning range segment must be integers in"),
-    (dict(TASK_RANGES, share=[0.5, 0.2]), "tuning range share must be two finite numbers low < high"),
-    (dict(TASK_RANGES, shares=[0.1, 0.2]), "unknown tuning range 'shares'"),
-])
+@pytest.mark.parametrize(
+    "ranges, message",
+    [
+        (dict(TASK_RANGES, segment=[1, 10]), "tuning range segment must be integers in"),
+        (dict(TASK_RANGES, share=[0.5, 0.2]), "tuning range share must be two finite numbers low < high"),
+        (dict(TASK_RANGES, shares=[0.1, 0.2]), "unknown tuning range 'shares'"),
+    ],
+)
 def test_component_ranges_are_checked_in_one_line(ranges, message):
     with pytest.raises(InputError, match=message) as caught:
         config_space("nsga2", ranges, operators="flyover")

@@ -28,13 +28,22 @@ FLYOVER = str(Path(sys.executable).with_name("flyover"))
 @pytest.fixture(scope="module")
 def instances(tmp_path_factory):
     folder = tmp_path_factory.mktemp("train")
-    return tuple(str(save(inst, folder / f"{inst.name}.mat"))
-                 for inst in (generate(10, v, seed=11, levels=6) for v in (1, 2)))
+    return tuple(
+        str(save(inst, folder / f"{inst.name}.mat")) for inst in (generate(10, v, seed=11, levels=6) for v in (1, 2))
+    )
 
 
 def _settings(instances, run_dir, **changes):
-    values = dict(algorithm="nsga2", instances=instances, evaluations=200, run_dir=str(run_dir), trials=6,
-                  seeds=tuple(tuning_seeds(2)), ranges=RANGES, workers=1)
+    values = dict(
+        algorithm="nsga2",
+        instances=instances,
+        evaluations=200,
+        run_dir=str(run_dir),
+        trials=6,
+        seeds=tuple(tuning_seeds(2)),
+        ranges=RANGES,
+        workers=1,
+    )
     return TuningSettings(**(values | changes))
 
 
@@ -44,20 +53,41 @@ def _history(run_dir) -> dict:
 
 def _finished(history) -> dict:
     """{(config values, instance key): cost} of the finished trials."""
-    return {(json.dumps(history["configs"][str(e["config_id"])], sort_keys=True), e["instance"]): e["cost"]
-            for e in history["data"] if e["status"] != 0}
+    return {
+        (json.dumps(history["configs"][str(e["config_id"])], sort_keys=True), e["instance"]): e["cost"]
+        for e in history["data"]
+        if e["status"] != 0
+    }
 
 
 def test_tiny_tuning_writes_a_valid_file(instances, tmp_path):
     out = tmp_path / "TUNED.json"
     tune(_settings(instances, tmp_path / "run"), out=out, progress=False)
     tuned = json.loads(out.read_text())
-    assert {"algorithm", "default", "incumbent", "pareto_configs", "trials", "instances", "seeds", "seconds",
-            "mode", "objectives", "failed_trials", "rule"} <= set(tuned)
+    assert {
+        "algorithm",
+        "default",
+        "incumbent",
+        "pareto_configs",
+        "trials",
+        "instances",
+        "seeds",
+        "seconds",
+        "mode",
+        "objectives",
+        "failed_trials",
+        "rule",
+    } <= set(tuned)
     assert tuned["algorithm"] == "nsga2" and tuned["trials"] == 6 and tuned["failed_trials"] == []
     assert tuned["objectives"] == ["hv", "igd+", "count"] and tuned["smac"]["multi_objective"] == "ParEGO"
-    assert tuned["default"] == {"algorithm": "nsga2", "pop_size": 100, "cr": 0.9, "mp": 1.0, "mu": None,
-                                "mode": "three"}
+    assert tuned["default"] == {
+        "algorithm": "nsga2",
+        "pop_size": 100,
+        "cr": 0.9,
+        "mp": 1.0,
+        "mu": None,
+        "mode": "three",
+    }
     assert tuned["instances"] == [Path(p).stem for p in instances]
     # honest protocol: only tuning seeds, none of them an evaluation seed
     assert tuned["seeds"] == tuning_seeds(2) and all(is_tuning_seed(s) for s in tuned["seeds"])
@@ -80,8 +110,11 @@ def test_tiny_tuning_writes_a_valid_file(instances, tmp_path):
         assert 20 <= c["pop_size"] <= 100 and 0.5 <= c["cr"] <= 1 and 0 <= c["mp"] <= 1
         assert c["mu"] is None or 0 <= c["mu"] <= 0.5
     # what is reported is what ran: rerun one trial of the incumbent and compare its indicators
-    config_id = next(int(i) for i, values in history["configs"].items()
-                     if values["pop_size"] == tuned["incumbent"]["pop_size"] and values["cr"] == tuned["incumbent"]["cr"])
+    config_id = next(
+        int(i)
+        for i, values in history["configs"].items()
+        if values["pop_size"] == tuned["incumbent"]["pop_size"] and values["cr"] == tuned["incumbent"]["cr"]
+    )
     entry = next(e for e in history["data"] if e["config_id"] == config_id)
     path, seed = split_key(entry["instance"])
     fixed = tmp_path / "run" / "reference" / f"{Path(path).stem}.json"
@@ -94,8 +127,9 @@ def test_incumbent_rule_falls_back_to_igd_plus_when_every_hv_is_zero():
     from flyover.tuning.tuner import ConfigSummary
 
     def summary(hv_ratio, igd, trials, pop):
-        return ConfigSummary({"pop_size": pop}, {"hv": hv_ratio, "hv_ratio": hv_ratio, "igd_plus": igd,
-                                                 "count": 3}, trials)
+        return ConfigSummary(
+            {"pop_size": pop}, {"hv": hv_ratio, "hv_ratio": hv_ratio, "igd_plus": igd, "count": 3}, trials
+        )
 
     all_zero = [summary(0.0, 0.30, 4, 20), summary(0.0, 0.10, 2, 30), summary(0.0, 0.10, 3, 40)]
     assert pick(all_zero).config == {"pop_size": 40}  # lowest IGD+, then the most trials
@@ -105,16 +139,34 @@ def test_incumbent_rule_falls_back_to_igd_plus_when_every_hv_is_zero():
 
 def test_cli_warns_when_every_trial_had_hv_zero(instances, tmp_path, capsys, monkeypatch):
     import flyover.solvers.indicators as indicators
-
     from flyover.cli import main
 
     params = tmp_path / "params.yaml"
     params.write_text("tuning:\n  ranges: {pop_size: [20, 100], cr: [0.5, 1.0], mp: [0, 1], mu: [0, 0.5]}\n")
     monkeypatch.setattr(indicators, "hypervolume", lambda *args, **kwargs: 0.0)  # no run in the box
     out = tmp_path / "t.json"
-    code = main(["tune", "--algorithm", "nsga2", "--instances", instances[0], "--trials", "2",
-                 "--evaluations", "120", "--seeds", "1", "--workers", "1", "--params", str(params),
-                 "--out", str(out), "--quiet"])
+    code = main(
+        [
+            "tune",
+            "--algorithm",
+            "nsga2",
+            "--instances",
+            instances[0],
+            "--trials",
+            "2",
+            "--evaluations",
+            "120",
+            "--seeds",
+            "1",
+            "--workers",
+            "1",
+            "--params",
+            str(params),
+            "--out",
+            str(out),
+            "--quiet",
+        ]
+    )
     err = capsys.readouterr().err
     assert code in (0, None), err
     assert json.loads(out.read_text())["hv_all_zero"] is True
@@ -122,8 +174,9 @@ def test_cli_warns_when_every_trial_had_hv_zero(instances, tmp_path, capsys, mon
 
 
 def test_single_objective_hv_mode(instances, tmp_path):
-    result = tune(_settings(instances, tmp_path / "run", objectives=("hv",), trials=4), out=tmp_path / "t.json",
-                  progress=False)
+    result = tune(
+        _settings(instances, tmp_path / "run", objectives=("hv",), trials=4), out=tmp_path / "t.json", progress=False
+    )
     tuned = json.loads((tmp_path / "t.json").read_text())
     assert tuned["objectives"] == ["hv"] and tuned["smac"]["multi_objective"] is None
     assert len(tuned["pareto_configs"]) == 1 and tuned["incumbent"] == tuned["pareto_configs"][0]["config"]
@@ -158,9 +211,28 @@ def test_a_crashing_trial_is_recorded_and_tuning_goes_on(instances, tmp_path, mo
 @pytest.mark.parametrize("stop", [signal.SIGKILL, signal.SIGINT])
 def test_resume_after_kill_loses_no_finished_trial(instances, tmp_path, stop):
     run_dir, out = tmp_path / "run", tmp_path / "TUNED.json"
-    command = [FLYOVER, "tune", "--algorithm", "nsga2", "--instances", *instances, "--trials", "8",
-               "--evaluations", "1500", "--seeds", "3", "--workers", "1", "--run-dir", str(run_dir),
-               "--out", str(out), "--params", str(_params(tmp_path))]
+    command = [
+        FLYOVER,
+        "tune",
+        "--algorithm",
+        "nsga2",
+        "--instances",
+        *instances,
+        "--trials",
+        "8",
+        "--evaluations",
+        "1500",
+        "--seeds",
+        "3",
+        "--workers",
+        "1",
+        "--run-dir",
+        str(run_dir),
+        "--out",
+        str(out),
+        "--params",
+        str(_params(tmp_path)),
+    ]
     journal = run_dir / "smac" / "0" / JOURNAL
     process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 90
@@ -176,7 +248,8 @@ def test_resume_after_kill_loses_no_finished_trial(instances, tmp_path, stop):
         assert stop == signal.SIGKILL
         history = {"data": [], "configs": {}}
     before = _finished(history) | {
-        (json.dumps(e["config"], sort_keys=True), e["instance"]): e["cost"] for e in read_journal(journal)}
+        (json.dumps(e["config"], sort_keys=True), e["instance"]): e["cost"] for e in read_journal(journal)
+    }
     assert 3 <= len(before) < 8
     # on SIGINT SMAC3 saves on the way out, the interrupted trial (if one was running) as RUNNING
     assert [e["status"] for e in history["data"]].count(0) <= (1 if stop == signal.SIGINT else 0)
@@ -192,9 +265,28 @@ def test_resume_after_kill_loses_no_finished_trial(instances, tmp_path, stop):
 def test_rerun_with_other_settings_is_refused(instances, tmp_path, capsys):
     from flyover.cli import main
 
-    args = ["tune", "--algorithm", "nsga2", "--instances", *instances, "--trials", "2", "--evaluations", "200",
-            "--seeds", "1", "--workers", "1", "--run-dir", str(tmp_path / "run"), "--out", str(tmp_path / "t.json"),
-            "--params", str(_params(tmp_path)), "--quiet"]
+    args = [
+        "tune",
+        "--algorithm",
+        "nsga2",
+        "--instances",
+        *instances,
+        "--trials",
+        "2",
+        "--evaluations",
+        "200",
+        "--seeds",
+        "1",
+        "--workers",
+        "1",
+        "--run-dir",
+        str(tmp_path / "run"),
+        "--out",
+        str(tmp_path / "t.json"),
+        "--params",
+        str(_params(tmp_path)),
+        "--quiet",
+    ]
     assert main(args) == 0
     assert main(args) == 0  # the same tuning again: already finished, same result
     capsys.readouterr()  # (a warning when every trial had HV 0 at this tiny budget)
@@ -207,15 +299,17 @@ def test_rerun_with_other_settings_is_refused(instances, tmp_path, capsys):
 def test_dask_cluster_over_tcp(instances, tmp_path):
     from distributed import Client, LocalCluster
 
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1", protocol="tcp",
-                      dashboard_address=":0") as cluster:
+    with LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1", protocol="tcp", dashboard_address=":0"
+    ) as cluster:
         address = cluster.scheduler_address
         assert address.startswith("tcp://127.0.0.1:")
         with Client(address) as client:
             worker_pids = set(client.run(os.getpid).values())
         out = tmp_path / "t.json"
-        tune(_settings(instances, tmp_path / "run", trials=6, dask_scheduler=address, workers=2), out=out,
-             progress=False)
+        tune(
+            _settings(instances, tmp_path / "run", trials=6, dask_scheduler=address, workers=2), out=out, progress=False
+        )
     tuned = json.loads(out.read_text())
     assert tuned["trials"] == 6 and tuned["smac"]["workers"] == "scheduler"
     pids = {e["additional_info"]["pid"] for e in _history(tmp_path / "run")["data"]}
@@ -226,9 +320,28 @@ def test_a_malformed_scheduler_address_is_one_line(instances, tmp_path, capsys):
     from flyover.cli import main
 
     out = tmp_path / "t.json"
-    code = main(["tune", "--algorithm", "nsga2", "--instances", *instances, "--trials", "2", "--evaluations", "200",
-                 "--seeds", "1", "--dask-scheduler", "notaurl", "--params", str(_params(tmp_path)), "--quiet",
-                 "--out", str(out)])
+    code = main(
+        [
+            "tune",
+            "--algorithm",
+            "nsga2",
+            "--instances",
+            *instances,
+            "--trials",
+            "2",
+            "--evaluations",
+            "200",
+            "--seeds",
+            "1",
+            "--dask-scheduler",
+            "notaurl",
+            "--params",
+            str(_params(tmp_path)),
+            "--quiet",
+            "--out",
+            str(out),
+        ]
+    )
     err = capsys.readouterr().err
     assert code == 2 and "cannot use the Dask scheduler notaurl" in err and err.count("\n") == 1, err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["params.yaml"]  # no TUNED.json, no run folder
@@ -242,8 +355,9 @@ def _params(folder: Path) -> Path:
 
 def test_walltime_budget_stops_the_tuning(instances, tmp_path):
     started = time.time()
-    result = tune(_settings(instances, tmp_path / "run", trials=1000, walltime=3.0), out=tmp_path / "t.json",
-                  progress=False)
+    result = tune(
+        _settings(instances, tmp_path / "run", trials=1000, walltime=3.0), out=tmp_path / "t.json", progress=False
+    )
     assert 1 <= result.trials < 1000 and time.time() - started < 30
     assert result.seconds >= 3.0
 
@@ -291,4 +405,5 @@ def test_a_tuning_of_the_flyover_set_configures_components(instances, tmp_path):
     configs = _history(tmp_path / "run")["configs"].values()
     assert all({"init", "mutation", "crossover"} <= set(c) for c in configs)
     from flyover.solvers.emo.run import RunConfig
+
     RunConfig(**tuned["incumbent"]).validate()

@@ -42,10 +42,22 @@ TUNING = layout.TUNING
 RUNS = layout.RUNS
 OUT = layout.EVALUATION
 # The sources a run's result depends on (a change there invalidates the cached runs).
-RUN_CODE = ("solvers/emo", "solvers/objectives.py", "solvers/indicators.py", "solvers/paths.py",
-            "solvers/exact/dijkstra.py", "solvers/exact/graph.py", "solvers/exact/front.py",
-            "tuning/runner.py", "tuning/reference.py", "tuning/seeds.py", "tuning/space.py",
-            "instances/model.py", "instances/paths.py", "instances/constants.py")
+RUN_CODE = (
+    "solvers/emo",
+    "solvers/objectives.py",
+    "solvers/indicators.py",
+    "solvers/paths.py",
+    "solvers/exact/dijkstra.py",
+    "solvers/exact/graph.py",
+    "solvers/exact/front.py",
+    "tuning/runner.py",
+    "tuning/reference.py",
+    "tuning/seeds.py",
+    "tuning/space.py",
+    "instances/model.py",
+    "instances/paths.py",
+    "instances/constants.py",
+)
 
 
 @dataclass(frozen=True)
@@ -56,7 +68,7 @@ class RunSpec:
     instance_file: str
     seed: int
     evaluations: int
-    config: dict        # RunConfig fields
+    config: dict  # RunConfig fields
     exact_front: str | None
     key: str
     known_box: tuple | None = None  # (ideal, payoff nadir) from the reference stage: not recomputed per process
@@ -67,6 +79,7 @@ class RunSpec:
 
 
 # ---- what to run --------------------------------------------------------------------------------
+
 
 def tuned_config(algorithm: str, group: str, mode: str, operators: str = "paper") -> dict:
     from flyover.pipeline.stages.tune import tuned_file
@@ -119,22 +132,42 @@ def plan(params: StudyParams, algorithm: str) -> list[RunSpec]:
         for operators in params.operators:
             group = groups[operators].get(item["name"])
             if group is None:
-                raise InputError(f"{item['name']} has no tuned configuration (rerun the tuning stage)",
-                                 str(TUNING / algorithm / "index.json"))
+                raise InputError(
+                    f"{item['name']} has no tuned configuration (rerun the tuning stage)",
+                    str(TUNING / algorithm / "index.json"),
+                )
             configs[variant(operators, "tuned")] = tuned_config(algorithm, group, params.mode, operators)
             configs[variant(operators, "default")] = default_config(algorithm, params.mode, operators)
         for name in configs:
             for seed in evaluation_seeds(evaluation.seeds):
-                run_key = key(instance=digest, code=code, config=configs[name], seed=seed,
-                              evaluations=evaluation.evaluations, reference=exact_front is not None,
-                              constants=DEFAULT.as_dict())
-                specs.append(RunSpec(algorithm, name, item["name"], item["file"], seed,
-                                     evaluation.evaluations, configs[name], exact_front, run_key,
-                                     (tuple(ref["ideal"]), tuple(ref["payoff_nadir"]))))
+                run_key = key(
+                    instance=digest,
+                    code=code,
+                    config=configs[name],
+                    seed=seed,
+                    evaluations=evaluation.evaluations,
+                    reference=exact_front is not None,
+                    constants=DEFAULT.as_dict(),
+                )
+                specs.append(
+                    RunSpec(
+                        algorithm,
+                        name,
+                        item["name"],
+                        item["file"],
+                        seed,
+                        evaluation.evaluations,
+                        configs[name],
+                        exact_front,
+                        run_key,
+                        (tuple(ref["ideal"]), tuple(ref["payoff_nadir"])),
+                    )
+                )
     return specs
 
 
 # ---- running ------------------------------------------------------------------------------------
+
 
 def cached(spec: RunSpec) -> bool:
     try:
@@ -159,8 +192,14 @@ def compute(spec: RunSpec) -> dict:
     try:
         # IGD+ only against an exact front (None otherwise): the report recomputes every indicator
         # from the stored fronts against the fixed references, so no run's file depends on others
-        indicators, result = evaluate(spec.config, spec.instance_file, spec.seed, evaluations=spec.evaluations,
-                                      exact_front=spec.exact_front, known_box=spec.known_box)
+        indicators, result = evaluate(
+            spec.config,
+            spec.instance_file,
+            spec.seed,
+            evaluations=spec.evaluations,
+            exact_front=spec.exact_front,
+            known_box=spec.known_box,
+        )
         instance = instance_setup(spec.instance_file, spec.exact_front, spec.known_box).instance
         run = dict(result.to_json(instance), key=spec.key, variant=spec.variant, indicators=indicators)
     except Exception as error:  # noqa: BLE001 - a failed run is recorded, the study goes on
@@ -178,8 +217,14 @@ def finish(spec: RunSpec, outcome: dict) -> dict:
 
 
 def _record(spec: RunSpec) -> dict:
-    return {"instance": spec.instance, "variant": spec.variant, "seed": spec.seed,
-            "config": spec.config, "file": str(spec.file), "key": spec.key}
+    return {
+        "instance": spec.instance,
+        "variant": spec.variant,
+        "seed": spec.seed,
+        "config": spec.config,
+        "file": str(spec.file),
+        "key": spec.key,
+    }
 
 
 def _portable(spec: RunSpec) -> RunSpec:
@@ -197,7 +242,8 @@ def records_in_order(params: StudyParams, specs: list[RunSpec], progress) -> lis
     portable = [_portable(specs[i]) for i in todo]
     if params.tuning.dask_scheduler is None:
         outcomes = Parallel(n_jobs=params.evaluation.n_jobs, return_as="generator_unordered")(
-            delayed(_numbered)(position, spec) for position, spec in enumerate(portable))
+            delayed(_numbered)(position, spec) for position, spec in enumerate(portable)
+        )
     else:
         outcomes = map_unordered(compute, portable, params.tuning.dask_scheduler)
     for position, outcome in outcomes:
@@ -217,33 +263,39 @@ def run_all(params: StudyParams, algorithm: str) -> dict:
     started = time.perf_counter()
     specs = plan(params, algorithm)
     todo = sum(not cached(s) for s in specs)
-    where = (f"the Dask scheduler {params.tuning.dask_scheduler}" if params.tuning.dask_scheduler
-             else f"{params.evaluation.n_jobs} workers")
-    print(f"evaluate@{algorithm}: {len(specs)} runs, {len(specs) - todo} cached, {todo} to run on {where}",
-          flush=True)
+    where = (
+        f"the Dask scheduler {params.tuning.dask_scheduler}"
+        if params.tuning.dask_scheduler
+        else f"{params.evaluation.n_jobs} workers"
+    )
+    print(f"evaluate@{algorithm}: {len(specs)} runs, {len(specs) - todo} cached, {todo} to run on {where}", flush=True)
     with stage_progress(params, f"evaluate@{algorithm}", len(specs)) as progress:
         records = records_in_order(params, specs, progress)
     failed = [r for r in records if r["status"] != "ok"]
     for r in failed:
         print(f"evaluate@{algorithm}: FAILED {r['instance']} {r['variant']} seed {r['seed']}: {r['error']}")
-    summary = {"algorithm": algorithm, "evaluations": params.evaluation.evaluations,
-               "seeds": params.evaluation.seeds, "mode": params.mode,
-               "runs": records, "failed": len(failed),
-               "run_seconds": sum(r["seconds"] for r in records if r["status"] == "ok"),
-               "seconds": time.perf_counter() - started}
+    summary = {
+        "algorithm": algorithm,
+        "evaluations": params.evaluation.evaluations,
+        "seeds": params.evaluation.seeds,
+        "mode": params.mode,
+        "runs": records,
+        "failed": len(failed),
+        "run_seconds": sum(r["seconds"] for r in records if r["status"] == "ok"),
+        "seconds": time.perf_counter() - started,
+    }
     write_json(OUT / f"{algorithm}.json", summary)
     return summary
 
 
 def main(params: StudyParams, argv) -> None:
     if len(argv) != 1 or argv[0] not in params.algorithms:
-        raise InputError(f"usage: python -m flyover.pipeline.stages.evaluate ALGORITHM (one of "
-                         f"{', '.join(params.algorithms)})")
+        raise InputError(
+            f"usage: python -m flyover.pipeline.stages.evaluate ALGORITHM (one of {', '.join(params.algorithms)})"
+        )
     summary = run_all(params, argv[0])
-    print(f"evaluate@{argv[0]}: {len(summary['runs']) - summary['failed']} runs ok, "
-          f"{summary['failed']} failed")
+    print(f"evaluate@{argv[0]}: {len(summary['runs']) - summary['failed']} runs ok, {summary['failed']} failed")
 
 
 if __name__ == "__main__":
     sys.exit(run_stage("evaluate", main))
-

@@ -36,8 +36,17 @@ def entry(name: str, file: Path, source: str, rows: int, version: int | None, se
     """``source``: public, reconstructed or generated; ``origin``: where a public file came from
     (copied from public_dir, or rebuilt from the dataset's stream)."""
     group, label = labels(rows, version, name)
-    return {"name": name, "file": str(file), "label": label, "group": group, "source": source,
-            "origin": origin, "size": rows, "version": version, "seed": seed}
+    return {
+        "name": name,
+        "file": str(file),
+        "label": label,
+        "group": group,
+        "source": source,
+        "origin": origin,
+        "size": rows,
+        "version": version,
+        "seed": seed,
+    }
 
 
 def labels(rows: int, version: int | None, name: str) -> tuple[str, str]:
@@ -125,8 +134,12 @@ def build(params: StudyParams, out: Path = OUT) -> dict:
         if not entries:
             raise InputError("no instance to study: every public file is missing and no size is generated")
         entries = selected(entries, params.only, out)
-        index = {"instances": entries, "skipped": skipped, "only": list(params.only) or "all",
-                 "seconds": time.perf_counter() - started}
+        index = {
+            "instances": entries,
+            "skipped": skipped,
+            "only": list(params.only) or "all",
+            "seconds": time.perf_counter() - started,
+        }
         write_json(out / "index.json", index)
     except BaseException:  # refused, interrupted or failed: no half-written instance folder
         shutil.rmtree(out, ignore_errors=True)

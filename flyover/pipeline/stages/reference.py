@@ -38,8 +38,13 @@ INSTANCES = layout.index(layout.INSTANCES)
 OUT = layout.REFERENCE
 CACHE = layout.REFERENCE_CACHE
 # The sources a reference front depends on (a change there recomputes it).
-REFERENCE_CODE = ("flyover/pipeline/stages/reference.py", "solvers/exact", "solvers/objectives.py",
-                  "instances/model.py", "instances/constants.py")
+REFERENCE_CODE = (
+    "flyover/pipeline/stages/reference.py",
+    "solvers/exact",
+    "solvers/objectives.py",
+    "instances/model.py",
+    "instances/constants.py",
+)
 
 
 def reference_front(instance, params):
@@ -64,8 +69,9 @@ def reference_front(instance, params):
 
 
 def cache_file(instance, params: StudyParams, code: str, cache: Path = CACHE) -> Path:
-    content = key(instance=instance_digest(instance), reference=asdict(params.reference), code=code,
-                  constants=DEFAULT.as_dict())
+    content = key(
+        instance=instance_digest(instance), reference=asdict(params.reference), code=code, constants=DEFAULT.as_dict()
+    )
     return cache / f"{instance.name}-{content}.json"
 
 
@@ -76,9 +82,16 @@ def computed(instance, params: StudyParams) -> dict:
     t0 = time.perf_counter()
     ideal, payoff_nadir = reference_box(instance)
     front, note = reference_front(instance, params.reference)
-    entry = {"exact": bool(front.exact), "method": front.method, "eps": front.eps, "note": note,
-             "points": len(front.solutions), "ideal": ideal.tolist(),
-             "payoff_nadir": payoff_nadir.tolist(), "seconds": time.perf_counter() - t0}
+    entry = {
+        "exact": bool(front.exact),
+        "method": front.method,
+        "eps": front.eps,
+        "note": note,
+        "points": len(front.solutions),
+        "ideal": ideal.tolist(),
+        "payoff_nadir": payoff_nadir.tolist(),
+        "seconds": time.perf_counter() - t0,
+    }
     return {"entry": entry, "front": front.to_json(instance)}
 
 
@@ -101,8 +114,10 @@ def build(params: StudyParams, out: Path = OUT, cache: Path = CACHE) -> dict:
         front_file = write_json(out / f"{item['name']}.json", record["front"], indent=None)
         entry = record["entry"]
         index[item["name"]] = {"file": str(front_file), **entry, "cached": hit}
-        print(f"reference: {item['label']:>10}  {entry['points']:5d} points  "
-              f"{entry['seconds']:6.1f} s{' (cached)' if hit else ''}  {entry['note']}")
+        print(
+            f"reference: {item['label']:>10}  {entry['points']:5d} points  "
+            f"{entry['seconds']:6.1f} s{' (cached)' if hit else ''}  {entry['note']}"
+        )
     write_json(out / "index.json", {"instances": index, "seconds": time.perf_counter() - started})
     return index
 

@@ -56,6 +56,7 @@ README = layout.README
 
 # ---- outputs ------------------------------------------------------------------------------------
 
+
 def write_text(path: Path, text: str) -> Path:
     with atomic_path(path) as tmp:
         tmp.write_text(text)
@@ -66,12 +67,20 @@ def write_tables(study: Study, scores: Scores):
     rows = instance_rows(study)
     one = table_one(rows, study.params.algorithms, scores.study_hv, table_one_variants(study.params.operators))
     exact = {name: entry["exact"] for name, entry in study.reference.items()}
-    two = table_two(rows, study.params.algorithms, scores.hv_percent, scores.igd_plus, exact, scores.approximate,
-                    study.params.operators)
-    for stem, (md, tex, csv) in {"table1": (table_one_markdown(one), table_one_latex(one), table_one_csv(one)),
-                                 "table1_paper": paper_tables(one),
-                                 "table2": (table_two_markdown(two), table_two_latex(two), table_two_csv(two))
-                                 }.items():
+    two = table_two(
+        rows,
+        study.params.algorithms,
+        scores.hv_percent,
+        scores.igd_plus,
+        exact,
+        scores.approximate,
+        study.params.operators,
+    )
+    for stem, (md, tex, csv) in {
+        "table1": (table_one_markdown(one), table_one_latex(one), table_one_csv(one)),
+        "table1_paper": paper_tables(one),
+        "table2": (table_two_markdown(two), table_two_latex(two), table_two_csv(two)),
+    }.items():
         write_text(OUT / f"{stem}.md", md)
         write_text(OUT / f"{stem}.tex", tex)
         write_text(OUT / f"{stem}.csv", csv)
@@ -89,23 +98,25 @@ def write_figures(study: Study, scores: Scores) -> dict:
     algorithms = study.params.algorithms
     written = {"fronts": []}
     for item in study.instances:
-        fig = figures.fronts_figure(algorithms, scores.fronts_2d.get(item["name"], {}),
-                                    scores.reference_2d[item["name"]],
-                                    f"{item['label']} ({item['name']}): non-dominated union over seeds, "
-                                    "study box")
+        fig = figures.fronts_figure(
+            algorithms,
+            scores.fronts_2d.get(item["name"], {}),
+            scores.reference_2d[item["name"]],
+            f"{item['label']} ({item['name']}): non-dominated union over seeds, study box",
+        )
         written["fronts"].append(figures.save(fig, FIGURES, f"fronts_{item['name']}")[0])
     curves = pd.DataFrame(scores.curves)
     if len(curves):
-        written["convergence"] = figures.save(figures.convergence_figure(curves, algorithms),
-                                              FIGURES, "convergence")[0]
+        written["convergence"] = figures.save(figures.convergence_figure(curves, algorithms), FIGURES, "convergence")[0]
         if curves["cpu_seconds"].notna().any():
             written["convergence_cpu"] = figures.save(
-                figures.convergence_figure(curves, algorithms, x="cpu_seconds"), FIGURES, "convergence_cpu")[0]
+                figures.convergence_figure(curves, algorithms, x="cpu_seconds"), FIGURES, "convergence_cpu"
+            )[0]
     chosen = _pick(study, study.params.report.correlation_instance)
-    everything = np.vstack([r.F for r in study.runs.get(chosen["name"], [])]
-                           + [study.reference_F[chosen["name"]]])
-    fig, r = figures.correlation_figure(everything, f"{chosen['label']}: length vs energy, every "
-                                                    "solution found and the reference front")
+    everything = np.vstack([r.F for r in study.runs.get(chosen["name"], [])] + [study.reference_F[chosen["name"]]])
+    fig, r = figures.correlation_figure(
+        everything, f"{chosen['label']}: length vs energy, every solution found and the reference front"
+    )
     written["correlation"] = figures.save(fig, FIGURES, "correlation")[0]
     written["correlation_r"] = r
     written["path"] = _path_figure(study, scores, _pick(study, study.params.report.path_instance))
@@ -137,8 +148,10 @@ def _path_figure(study: Study, scores: Scores, item: dict) -> Path:
     F = np.array([[s["length"], s["energy"], s["risk"]] for s in solutions])
     knee = solutions[int(np.argmin(np.linalg.norm(box.normalise(F), axis=1)))]
     path, _ = path_from_json(knee, instance)
-    title = (f"{item['label']}: a path of {what}; length {knee['length']:.0f} m, "
-             f"energy {knee['energy']:.0f} J, risk {knee['risk']:.2f}")
+    title = (
+        f"{item['label']}: a path of {what}; length {knee['length']:.0f} m, "
+        f"energy {knee['energy']:.0f} J, risk {knee['risk']:.2f}"
+    )
     return figures.save(figures.path_figure(instance, path.cells, path.levels, title), FIGURES, "path")[0]
 
 
@@ -160,9 +173,11 @@ def write_plots(scores: Scores, algorithms, operator_sets=("paper",)) -> pd.Data
         wide = pd.DataFrame(columns=names)
     else:
         curves = curves.assign(step=curves.groupby(["instance", "algorithm", "variant", "seed"]).cumcount())
-        median = curves.groupby(["algorithm", "variant", "step"]).agg(
-            evaluations=("evaluations", "median"), hv=("hv", "median"),
-            cpu_seconds=("cpu_seconds", "median")).reset_index()
+        median = (
+            curves.groupby(["algorithm", "variant", "step"])
+            .agg(evaluations=("evaluations", "median"), hv=("hv", "median"), cpu_seconds=("cpu_seconds", "median"))
+            .reset_index()
+        )
         wide = median.pivot_table(index="step", columns=["algorithm", "variant"], values="hv")
         wide.columns = [f"{a}_{v}" for a, v in wide.columns]
         cpu = median.pivot_table(index="step", columns=["algorithm", "variant"], values="cpu_seconds", dropna=False)
@@ -176,26 +191,37 @@ def write_plots(scores: Scores, algorithms, operator_sets=("paper",)) -> pd.Data
 
 
 def metrics(study: Study, one, two, written) -> dict:
-    table1 = {row.label: {f"{a}_{v}": _number(one.percent[i, j]) for j, (a, v) in enumerate(one.columns)}
-              for i, row in enumerate(one.rows)}
+    table1 = {
+        row.label: {f"{a}_{v}": _number(one.percent[i, j]) for j, (a, v) in enumerate(one.columns)}
+        for i, row in enumerate(one.rows)
+    }
     table2 = {}
     for r in two:  # the paper's operators under their old keys, another set's prefixed with its name
         prefix = "" if r.operators == "paper" else f"{r.operators}_"
-        table2.setdefault(r.row.label, {}).setdefault(r.algorithm, {}).update({
-            f"{prefix}hv_percent_tuned": _number(r.hv_percent["tuned"].median),
-            f"{prefix}hv_percent_default": _number(r.hv_percent["default"].median),
-            f"{prefix}igd_plus_tuned": _number(r.igd_plus["tuned"].median),
-            f"{prefix}igd_plus_default": _number(r.igd_plus["default"].median),
-            f"{prefix}p_hv_holm": _number(r.hv_test.p_holm), f"{prefix}better": r.hv_test.verdict})
+        table2.setdefault(r.row.label, {}).setdefault(r.algorithm, {}).update(
+            {
+                f"{prefix}hv_percent_tuned": _number(r.hv_percent["tuned"].median),
+                f"{prefix}hv_percent_default": _number(r.hv_percent["default"].median),
+                f"{prefix}igd_plus_tuned": _number(r.igd_plus["tuned"].median),
+                f"{prefix}igd_plus_default": _number(r.igd_plus["default"].median),
+                f"{prefix}p_hv_holm": _number(r.hv_test.p_holm),
+                f"{prefix}better": r.hv_test.verdict,
+            }
+        )
     runs = sum(len(v) for v in study.runs.values())
-    return {"profile": study.params.profile, "instances": len(study.instances), "runs_ok": runs,
-            "runs_failed": len(study.failed),
-            "exact_references": sum(bool(e["exact"]) for e in study.reference.values()),
-            "tuned_better_hv": sum(r.hv_test.verdict == "tuned" for r in two),
-            "default_better_hv": sum(r.hv_test.verdict == "default" for r in two),
-            "length_energy_pearson_r": _number(written["correlation_r"]),
-            "table1": table1, "table2": table2,
-            "stage_seconds": {k: round(v, 2) for k, v in study.stage_seconds.items()}}
+    return {
+        "profile": study.params.profile,
+        "instances": len(study.instances),
+        "runs_ok": runs,
+        "runs_failed": len(study.failed),
+        "exact_references": sum(bool(e["exact"]) for e in study.reference.values()),
+        "tuned_better_hv": sum(r.hv_test.verdict == "tuned" for r in two),
+        "default_better_hv": sum(r.hv_test.verdict == "default" for r in two),
+        "length_energy_pearson_r": _number(written["correlation_r"]),
+        "table1": table1,
+        "table2": table2,
+        "stage_seconds": {k: round(v, 2) for k, v in study.stage_seconds.items()},
+    }
 
 
 def _number(value):
@@ -226,8 +252,10 @@ def main(params: StudyParams, argv) -> None:
     matplotlib.use("Agg")  # the stage only writes files: no display, whatever the machine has
     with stage_progress(params, "report", 1):
         result = build(params)
-    print(f"report: {result['instances']} instances, {result['runs_ok']} runs "
-          f"({result['runs_failed']} failed): {OUT}/, {METRICS}, {README}")
+    print(
+        f"report: {result['instances']} instances, {result['runs_ok']} runs "
+        f"({result['runs_failed']} failed): {OUT}/, {METRICS}, {README}"
+    )
 
 
 if __name__ == "__main__":

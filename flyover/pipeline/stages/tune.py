@@ -39,9 +39,17 @@ REFERENCE = layout.index(layout.REFERENCE)
 CACHE = layout.TUNING_CACHE
 OUT = layout.TUNING
 # The sources a tuning's result depends on (a change there starts a new tuning).
-TUNING_CODE = ("tuning", "solvers/emo", "solvers/objectives.py", "solvers/indicators.py",
-               "solvers/paths.py", "solvers/exact", "instances/model.py", "instances/paths.py",
-               "instances/constants.py")
+TUNING_CODE = (
+    "tuning",
+    "solvers/emo",
+    "solvers/objectives.py",
+    "solvers/indicators.py",
+    "solvers/paths.py",
+    "solvers/exact",
+    "instances/model.py",
+    "instances/paths.py",
+    "instances/constants.py",
+)
 
 
 def groups(params: StudyParams) -> dict[str, list[dict]]:
@@ -62,21 +70,32 @@ def settings_for(params: StudyParams, algorithm: str, group: str, items: list[di
 
     reference = json.loads(REFERENCE.read_text())["instances"]
     tuning = params.tuning
-    fields = dict(algorithm=algorithm, instances=tuple(i["file"] for i in items),
-                  evaluations=tuning.evaluations, trials=tuning.trials,
-                  objectives=tuple(tuning.objectives), seeds=tuple(tuning_seeds(tuning.seeds)),
-                  mode=params.mode, ranges={k: tuple(v) for k, v in tuning.ranges.items()},
-                  per=tuning.per, references=tuple(reference[i["name"]]["file"] for i in items),
-                  workers=tuning.workers, dask_scheduler=tuning.dask_scheduler,
-                  boxes=tuple((i["file"], (tuple(reference[i["name"]]["ideal"]),
-                                           tuple(reference[i["name"]]["payoff_nadir"]))) for i in items))
+    fields = dict(
+        algorithm=algorithm,
+        instances=tuple(i["file"] for i in items),
+        evaluations=tuning.evaluations,
+        trials=tuning.trials,
+        objectives=tuple(tuning.objectives),
+        seeds=tuple(tuning_seeds(tuning.seeds)),
+        mode=params.mode,
+        ranges={k: tuple(v) for k, v in tuning.ranges.items()},
+        per=tuning.per,
+        references=tuple(reference[i["name"]]["file"] for i in items),
+        workers=tuning.workers,
+        dask_scheduler=tuning.dask_scheduler,
+        boxes=tuple(
+            (i["file"], (tuple(reference[i["name"]]["ideal"]), tuple(reference[i["name"]]["payoff_nadir"])))
+            for i in items
+        ),
+    )
     if operators != "paper":  # a paper tuning's key is what it was before operator sets existed
         fields["operators"] = operators
     digests = [instance_digest(load(i["file"])) for i in items]
     exact = [reference[i["name"]]["exact"] for i in items]
     same = {k: v for k, v in fields.items() if k not in ("workers", "dask_scheduler", "boxes")}
-    run_key = key(settings=same, instances=digests, exact=exact, code=code_digest(TUNING_CODE),
-                  constants=DEFAULT.as_dict())
+    run_key = key(
+        settings=same, instances=digests, exact=exact, code=code_digest(TUNING_CODE), constants=DEFAULT.as_dict()
+    )
     run_dir = CACHE / algorithm / ("-".join([group, run_key] if operators == "paper" else [group, operators, run_key]))
     return TuningSettings(run_dir=str(run_dir), **fields)
 
@@ -86,8 +105,9 @@ def tuned_file(algorithm: str, group: str, operators: str = "paper") -> Path:
     return OUT / algorithm / (f"{group}.json" if operators == "paper" else f"{group}.{operators}.json")
 
 
-def tune_group(params: StudyParams, algorithm: str, group: str, items: list[dict], progress=None,
-               operators: str = "paper") -> dict:
+def tune_group(
+    params: StudyParams, algorithm: str, group: str, items: list[dict], progress=None, operators: str = "paper"
+) -> dict:
     from flyover.io import atomic_path
     from flyover.tuning.tuner import tune
 
@@ -107,10 +127,17 @@ def tune_group(params: StudyParams, algorithm: str, group: str, items: list[dict
     with atomic_path(target) as partial:
         shutil.copyfile(finished, partial)
     tuned = json.loads(target.read_text())
-    return {"instances": [i["name"] for i in items], "file": str(target), "run_dir": settings.run_dir,
-            "cached": cached, "trials": tuned.get("trials"), "incumbent": tuned.get("incumbent"),
-            "hv_all_zero": bool(tuned.get("hv_all_zero", False)),
-            "tuning_seconds": tuned.get("seconds"), "seconds": time.perf_counter() - started}
+    return {
+        "instances": [i["name"] for i in items],
+        "file": str(target),
+        "run_dir": settings.run_dir,
+        "cached": cached,
+        "trials": tuned.get("trials"),
+        "incumbent": tuned.get("incumbent"),
+        "hv_all_zero": bool(tuned.get("hv_all_zero", False)),
+        "tuning_seconds": tuned.get("seconds"),
+        "seconds": time.perf_counter() - started,
+    }
 
 
 @contextmanager
@@ -156,20 +183,29 @@ def run_all(params: StudyParams, algorithm: str) -> dict:
                 summary[group] = tune_group(params, algorithm, group, items, progress, operators)
                 progress.advance(params.tuning.trials - (progress.done - before))
                 entry, what = summary[group], f"tune@{algorithm}: {group} ({operators} operators)"
-                progress.say(f"{what}: {entry['trials']} trials{' (cached)' if entry['cached'] else ''}, "
-                             f"incumbent {entry['incumbent']}")
+                progress.say(
+                    f"{what}: {entry['trials']} trials{' (cached)' if entry['cached'] else ''}, "
+                    f"incumbent {entry['incumbent']}"
+                )
                 if entry["hv_all_zero"]:
                     progress.say(f"{what}: warning: {HV_ZERO_WARNING}")
-    index = {"algorithm": algorithm, "per": params.tuning.per, "mode": params.mode,
-             "tuning": asdict(params.tuning), "operators": by_operators, "seconds": time.perf_counter() - started}
+    index = {
+        "algorithm": algorithm,
+        "per": params.tuning.per,
+        "mode": params.mode,
+        "tuning": asdict(params.tuning),
+        "operators": by_operators,
+        "seconds": time.perf_counter() - started,
+    }
     write_json(out / "index.json", index)
     return index
 
 
 def main(params: StudyParams, argv) -> None:
     if len(argv) != 1 or argv[0] not in params.algorithms:
-        raise InputError(f"usage: python -m flyover.pipeline.stages.tune ALGORITHM "
-                         f"(one of {', '.join(params.algorithms)})")
+        raise InputError(
+            f"usage: python -m flyover.pipeline.stages.tune ALGORITHM (one of {', '.join(params.algorithms)})"
+        )
     run_all(params, argv[0])
 
 
