@@ -76,7 +76,8 @@ def fronts_figure(algorithms, points: dict, reference, title: str):
         ax.set_xlabel("combined length/energy (study box)")
     axes[0, 0].set_ylabel("risk (study box)")
     handles, labels = axes[0, 0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="lower center", ncol=3, fontsize=8, bbox_to_anchor=(0.5, -0.04))
+    # one row below the panels (saved with bbox_inches="tight"), clear of the axis labels
+    fig.legend(handles, labels, loc="upper center", ncol=len(handles), fontsize=8, bbox_to_anchor=(0.5, 0.0))
     fig.suptitle(title)
     fig.tight_layout()
     return fig
