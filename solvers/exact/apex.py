@@ -27,8 +27,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from flyover.solvers.exact.heap import pop_top, push_or_lower, sift_down
-from flyover.solvers.exact.namoa import recent_dominates
+from flyover.solvers.exact.heap import push_or_lower
+from flyover.solvers.exact.namoa import drop_dominated_open, recent_dominates
 from flyover.solvers.exact.open_lists import SCAN, lex_less3, lex_position, open_dominated3
 from flyover.solvers.exact.search_state import (
     BUDGET,
@@ -219,26 +219,28 @@ def namoa_apex(
             insert_c(pool, fstart, fsize, fcap, fmeta, c, node, g2, g3)
             if is_goal[node] and not dominated_c(pool, fstart, fsize, fmeta, goal, r2, r3):
                 insert_c(pool, fstart, fsize, fcap, fmeta, c, goal, r2, r3)
-        while osize[node] > 0 and c[POPS] < max_pops:
-            j = ostart[node]
-            a1, a2, a3 = opool[j, 0], opool[j, 1], opool[j, 2]
-            if not (
-                dominated_c(pool, fstart, fsize, fmeta, goal, (a2 + h1) * eps_scale, (a3 + h2) * eps_scale)
-                or dominated_c(pool, fstart, fsize, fmeta, node, a2, a3)
-                or (twin != node and a1 >= fmeta[twin, 0] and dominated_c(pool, fstart, fsize, fmeta, twin, a2, a3))
-            ):
-                break
-            ostart[node] += 1
-            ocap[node] -= 1
-            osize[node] -= 1
-            c[POPS] += 1
-        if osize[node] > 0:
-            j = ostart[node]
-            for x in range(3):
-                keys[node, x] = opool[j, x] + h[node, x]
-            sift_down(nheap, npos, keys, 0, c[HEAP_SIZE])
-        else:
-            c[HEAP_SIZE] = pop_top(nheap, npos, keys, c[HEAP_SIZE])
+        drop_dominated_open(
+            node,
+            twin,
+            goal,
+            h1,
+            h2,
+            eps_scale,
+            max_pops,
+            c,
+            pool,
+            fstart,
+            fsize,
+            fmeta,
+            opool,
+            ostart,
+            ocap,
+            osize,
+            keys,
+            h,
+            nheap,
+            npos,
+        )
         if not expand:
             continue
         label = c[N_CLOSED]

@@ -49,6 +49,54 @@ def recent_dominates(recent, node, a, b, d):
     return False
 
 
+@njit(cache=True, _nrt=False, inline="always")
+def drop_dominated_open(
+    node,
+    twin,
+    goal,
+    h1,
+    h2,
+    scale,
+    max_pops,
+    c,
+    pool,
+    fstart,
+    fsize,
+    fmeta,
+    opool,
+    ostart,
+    ocap,
+    osize,
+    keys,
+    h,
+    nheap,
+    npos,
+):
+    """After a pop: the node's next open labels that would be dropped when popped leave now (the goal test
+    on f scaled by ``scale``: 1 for an exact search, 1 + eps for A*pex), then the node is re-keyed by its
+    new first open label or leaves the heap."""
+    while osize[node] > 0 and c[POPS] < max_pops:
+        j = ostart[node]
+        a1, a2, a3 = opool[j, 0], opool[j, 1], opool[j, 2]
+        if not (
+            dominated_c(pool, fstart, fsize, fmeta, goal, (a2 + h1) * scale, (a3 + h2) * scale)
+            or dominated_c(pool, fstart, fsize, fmeta, node, a2, a3)
+            or (twin != node and a1 >= fmeta[twin, 0] and dominated_c(pool, fstart, fsize, fmeta, twin, a2, a3))
+        ):
+            break
+        ostart[node] += 1
+        ocap[node] -= 1
+        osize[node] -= 1
+        c[POPS] += 1
+    if osize[node] > 0:
+        j = ostart[node]
+        for x in range(3):
+            keys[node, x] = opool[j, x] + h[node, x]
+        sift_down(nheap, npos, keys, 0, c[HEAP_SIZE])
+    else:
+        c[HEAP_SIZE] = pop_top(nheap, npos, keys, c[HEAP_SIZE])
+
+
 @njit(cache=True, _nrt=False)
 def namoa_dr(
     indptr,
@@ -130,26 +178,28 @@ def namoa_dr(
             if is_goal[node]:
                 insert_c(pool, fstart, fsize, fcap, fmeta, c, goal, g2, g3)
         # the next open labels of the node that would be dropped when popped leave now
-        while osize[node] > 0 and c[POPS] < max_pops:
-            j = ostart[node]
-            a1, a2, a3 = opool[j, 0], opool[j, 1], opool[j, 2]
-            if not (
-                dominated_c(pool, fstart, fsize, fmeta, goal, a2 + h1, a3 + h2)
-                or dominated_c(pool, fstart, fsize, fmeta, node, a2, a3)
-                or (twin != node and a1 >= fmeta[twin, 0] and dominated_c(pool, fstart, fsize, fmeta, twin, a2, a3))
-            ):
-                break
-            ostart[node] += 1
-            ocap[node] -= 1
-            osize[node] -= 1
-            c[POPS] += 1
-        if osize[node] > 0:
-            j = ostart[node]
-            for x in range(3):
-                keys[node, x] = opool[j, x] + h[node, x]
-            sift_down(nheap, npos, keys, 0, c[HEAP_SIZE])
-        else:
-            c[HEAP_SIZE] = pop_top(nheap, npos, keys, c[HEAP_SIZE])
+        drop_dominated_open(
+            node,
+            twin,
+            goal,
+            h1,
+            h2,
+            1.0,
+            max_pops,
+            c,
+            pool,
+            fstart,
+            fsize,
+            fmeta,
+            opool,
+            ostart,
+            ocap,
+            osize,
+            keys,
+            h,
+            nheap,
+            npos,
+        )
         if not expand:
             continue
         label = c[N_CLOSED]
