@@ -10,6 +10,7 @@ import numpy as np
 from numba import njit
 
 HEADINGS = 3  # as solvers.exact.graph: 0 entered the column, 1 moving north, 2 moving south
+NORTH, SOUTH = 0, 1  # move numbers in instances.model.MOVES
 
 
 @njit(cache=True)
@@ -52,14 +53,37 @@ def _pop(keys, nodes, size):
 
 
 @njit(cache=True)
+def move_blocks(indptr, target, move, state_cell, cell_offset, n_moves):
+    """The state graph's edge layout per cell: every state of cell c has the same edge list, one
+    block per move m, holding an edge to every state (ascending level) of the cell the move enters.
+    Returns (succ, block): succ[c, m] the cell entered (-1: no such edge), block[c, m] the position
+    of that block in the list of each state of c."""
+    n_cells = len(cell_offset) - 1
+    succ = np.full((n_cells, n_moves), -1, np.int64)
+    block = np.full((n_cells, n_moves), -1, np.int64)
+    for c in range(n_cells):
+        if cell_offset[c + 1] == cell_offset[c]:
+            continue
+        s = cell_offset[c]
+        e = indptr[s]
+        while e < indptr[s + 1]:
+            d = state_cell[target[e]]
+            succ[c, move[e]] = d
+            block[c, move[e]] = e - indptr[s]
+            e += cell_offset[d + 1] - cell_offset[d]
+    return succ, block
+
+
+@njit(cache=True)
 def window_dijkstra(
-    aug_indptr,
-    aug_target,
-    aug_edge,
+    indptr,
     costs,
     weights,
     state_cell,
     state_level,
+    cell_offset,
+    succ,
+    block,
     rows,
     source,
     target_state,
@@ -73,11 +97,13 @@ def window_dijkstra(
     dist,
     pred,
 ):
-    """Least weighted path from augmented node ``source`` to state ``target_state`` arriving with
-    a heading h where target_headings[h], through states with row in [row_lo, row_hi], column in
-    [col_lo, col_hi] and level in [level_lo, level_hi] only. ``dist`` (all inf) and ``pred`` are
-    scratch over all nodes; dist is all inf again on return. Returns (the nodes of the path, or an
-    empty array; edges relaxed)."""
+    """Least weighted path from augmented node ``source`` (3 x state + heading) to state
+    ``target_state`` arriving with a heading h where target_headings[h], through states with row
+    in [row_lo, row_hi], column in [col_lo, col_hi] and level in [level_lo, level_hi] only. The
+    edges of a node are read from the plain graph by (succ, block) of :func:`move_blocks`, only
+    the levels inside the window, in the augmented graph's order (move, then level). ``dist``
+    (all inf) and ``pred`` are scratch over all augmented nodes; dist is all inf again on return.
+    Returns (the nodes of the path, or an empty array; edges relaxed)."""
     keys, nodes = np.empty(256, np.float64), np.empty(256, np.int64)
     touched = np.empty(256, np.int64)
     n_touched, size, relaxed, found = 1, 0, 0, -1
@@ -85,36 +111,45 @@ def window_dijkstra(
     dist[source] = 0.0
     pred[source] = -1
     keys, nodes, size = _push(keys, nodes, size, 0.0, source)
+    n_moves = succ.shape[1]
     while size > 0:
         key, u, size = _pop(keys, nodes, size)
         if key > dist[u]:
             continue
-        if u // HEADINGS == target_state and target_headings[u % HEADINGS]:
+        s, h = u // HEADINGS, u % HEADINGS
+        if s == target_state and target_headings[h]:
             found = u
             break
-        for e in range(aug_indptr[u], aug_indptr[u + 1]):
-            v = aug_target[e]
-            level = state_level[v // HEADINGS]
-            if level < level_lo or level > level_hi:
+        c = state_cell[s]
+        for m in range(n_moves):
+            d = succ[c, m]
+            if d < 0 or (h == 1 and m == SOUTH) or (h == 2 and m == NORTH):
                 continue
-            cell = state_cell[v // HEADINGS]
-            row, col = cell % rows, cell // rows
+            row, col = d % rows, d // rows
             if row < row_lo or row > row_hi or col < col_lo or col > col_hi:
                 continue
-            relaxed += 1
-            plain = aug_edge[e]
-            d = key + weights[0] * costs[plain, 0] + weights[1] * costs[plain, 1] + weights[2] * costs[plain, 2]
-            if d < dist[v]:
-                if dist[v] == np.inf:
-                    if n_touched == len(touched):
-                        bigger = np.empty(2 * n_touched, np.int64)
-                        bigger[:n_touched] = touched
-                        touched = bigger
-                    touched[n_touched] = v
-                    n_touched += 1
-                dist[v] = d
-                pred[v] = u
-                keys, nodes, size = _push(keys, nodes, size, d, v)
+            first = cell_offset[d]
+            low = state_level[first]
+            b_lo = max(level_lo - low, 0)
+            b_hi = min(level_hi - low, cell_offset[d + 1] - first - 1)
+            heading_to = 1 if m == NORTH else (2 if m == SOUTH else 0)
+            e0 = indptr[s] + block[c, m]
+            for b in range(b_lo, b_hi + 1):
+                relaxed += 1
+                e = e0 + b
+                v = HEADINGS * (first + b) + heading_to
+                dv = key + weights[0] * costs[e, 0] + weights[1] * costs[e, 1] + weights[2] * costs[e, 2]
+                if dv < dist[v]:
+                    if dist[v] == np.inf:
+                        if n_touched == len(touched):
+                            bigger = np.empty(2 * n_touched, np.int64)
+                            bigger[:n_touched] = touched
+                            touched = bigger
+                        touched[n_touched] = v
+                        n_touched += 1
+                    dist[v] = dv
+                    pred[v] = u
+                    keys, nodes, size = _push(keys, nodes, size, dv, v)
     count = 0
     if found >= 0:
         v = found
@@ -132,10 +167,12 @@ def window_dijkstra(
 
 
 @njit(cache=True)
-def level_profile(indptr, target, costs, weights, state_cell, cell_offset, cells, first_state):
+def level_profile(indptr, costs, weights, cell_offset, succ, block, cells, first_state, last_state):
     """The states of the least weighted path over the fixed cell row ``cells`` (the first cell in
-    state ``first_state``): a dynamic programme over the levels of each cell, O(steps x levels^2)
-    edge reads. Returns (states, edges relaxed); states is empty if no level profile exists."""
+    state ``first_state``; the last in ``last_state``, or free when it is -1): a dynamic programme
+    over the levels of each cell, O(steps x levels^2) edge reads, each step reading the one block
+    of edges between its two cells. Returns (states, edges relaxed); states is empty if no level
+    profile exists."""
     m = len(cells)
     width = 1
     for t in range(m):
@@ -144,30 +181,37 @@ def level_profile(indptr, target, costs, weights, state_cell, cell_offset, cells
     back = np.full((m, width), -1, np.int64)
     best[0, first_state - cell_offset[cells[0]]] = 0.0
     relaxed = 0
+    w0, w1, w2 = weights[0], weights[1], weights[2]
     for t in range(m - 1):
         here, there = cells[t], cells[t + 1]
-        base, next_base = cell_offset[here], cell_offset[there]
+        base, n_there = cell_offset[here], cell_offset[there + 1] - cell_offset[there]
+        offset = -1
+        for k in range(succ.shape[1]):
+            if succ[here, k] == there:
+                offset = block[here, k]
+        if offset < 0:
+            return np.empty(0, np.int64), relaxed
         for a in range(cell_offset[here + 1] - base):
-            if best[t, a] == np.inf:
+            da = best[t, a]
+            if da == np.inf:
                 continue
-            e, e_end = indptr[base + a], indptr[base + a + 1]
-            while e < e_end:  # a state's edges come in one block per target cell: skip the others
-                s = target[e]
-                if state_cell[s] != there:
-                    e += cell_offset[state_cell[s] + 1] - cell_offset[state_cell[s]]
-                    continue
-                relaxed += 1
-                d = best[t, a] + weights[0] * costs[e, 0] + weights[1] * costs[e, 1] + weights[2] * costs[e, 2]
-                b = s - next_base
+            e0 = indptr[base + a] + offset
+            relaxed += n_there
+            for b in range(n_there):
+                e = e0 + b
+                d = da + w0 * costs[e, 0] + w1 * costs[e, 1] + w2 * costs[e, 2]
                 if d < best[t + 1, b]:
                     best[t + 1, b] = d
                     back[t + 1, b] = a
-                e += 1
     last = cells[m - 1]
     end = -1
-    for b in range(cell_offset[last + 1] - cell_offset[last]):
-        if best[m - 1, b] < np.inf and (end < 0 or best[m - 1, b] < best[m - 1, end]):
-            end = b
+    if last_state >= 0:
+        if best[m - 1, last_state - cell_offset[last]] < np.inf:
+            end = last_state - cell_offset[last]
+    else:
+        for b in range(cell_offset[last + 1] - cell_offset[last]):
+            if best[m - 1, b] < np.inf and (end < 0 or best[m - 1, b] < best[m - 1, end]):
+                end = b
     if end < 0:
         return np.empty(0, np.int64), relaxed
     states = np.empty(m, np.int64)
@@ -176,3 +220,158 @@ def level_profile(indptr, target, costs, weights, state_cell, cell_offset, cells
         states[t] = cell_offset[cells[t]] + b
         b = back[t, b]
     return states, relaxed
+
+
+@njit(cache=True)
+def move_minima(indptr, costs, cell_offset, succ, block):
+    """least[c, m, k]: the least objective-k cost of any edge of move m out of cell c (inf where
+    there is no such move), one pass over the edges."""
+    n_cells, n_moves = succ.shape
+    least = np.full((n_cells, n_moves, 3), np.inf)
+    for c in range(n_cells):
+        for m in range(n_moves):
+            d = succ[c, m]
+            if d < 0:
+                continue
+            n_there = cell_offset[d + 1] - cell_offset[d]
+            for a in range(cell_offset[c + 1] - cell_offset[c]):
+                e0 = indptr[cell_offset[c] + a] + block[c, m]
+                for e in range(e0, e0 + n_there):
+                    for k in range(3):
+                        if costs[e, k] < least[c, m, k]:
+                            least[c, m, k] = costs[e, k]
+    return least
+
+
+@njit(cache=True)
+def cell_bound(least, succ, weights, goal_cell):
+    """A lower bound on the weighted cost from each cell to the goal: the least weighted cost on
+    the cell graph whose move m out of c costs sum_k weights[k] x least[c, m, k] (every state
+    path maps onto a cell walk at most as costly), by a Dijkstra backwards from the goal. The
+    bound is consistent: bound[c] <= weighted cost of any edge out of c + bound[its cell]."""
+    n_cells, n_moves = succ.shape
+    # predecessors of each cell (the cell graph reversed)
+    count = np.zeros(n_cells + 1, np.int64)
+    for c in range(n_cells):
+        for m in range(n_moves):
+            if succ[c, m] >= 0:
+                count[succ[c, m] + 1] += 1
+    for c in range(n_cells):
+        count[c + 1] += count[c]
+    fill = count[:-1].copy()
+    source = np.empty(count[-1], np.int64)
+    cost = np.empty(count[-1], np.float64)
+    for c in range(n_cells):
+        for m in range(n_moves):
+            d = succ[c, m]
+            if d >= 0:
+                source[fill[d]] = c
+                cost[fill[d]] = weights[0] * least[c, m, 0] + weights[1] * least[c, m, 1] + weights[2] * least[c, m, 2]
+                fill[d] += 1
+    bound = np.full(n_cells, np.inf)
+    keys, nodes = np.empty(256, np.float64), np.empty(256, np.int64)
+    size = 0
+    bound[goal_cell] = 0.0
+    keys, nodes, size = _push(keys, nodes, size, 0.0, goal_cell)
+    while size > 0:
+        key, u, size = _pop(keys, nodes, size)
+        if key > bound[u]:
+            continue
+        for r in range(count[u], count[u + 1]):
+            v = source[r]
+            dv = key + cost[r]
+            if dv < bound[v]:
+                bound[v] = dv
+                keys, nodes, size = _push(keys, nodes, size, dv, v)
+    return bound
+
+
+@njit(cache=True)
+def astar(indptr, costs, weights, state_cell, cell_offset, succ, block, bound, source, goal_cell, dist, pred):
+    """Least weighted path of the heading-augmented graph from node ``source`` to any state of
+    ``goal_cell``: A* with the consistent cell bound ``bound`` (:func:`cell_bound`), expanding
+    edges in the augmented graph's order. ``dist`` (all inf) and ``pred`` are scratch over all
+    augmented nodes; dist is all inf again on return. Returns (the nodes of the path, edges
+    relaxed)."""
+    keys, nodes = np.empty(1024, np.float64), np.empty(1024, np.int64)
+    touched = np.empty(1024, np.int64)
+    n_touched, size, relaxed, found = 1, 0, 0, -1
+    touched[0] = source
+    dist[source] = 0.0
+    pred[source] = -1
+    keys, nodes, size = _push(keys, nodes, size, bound[state_cell[source // HEADINGS]], source)
+    n_moves = succ.shape[1]
+    while size > 0:
+        key, u, size = _pop(keys, nodes, size)
+        s, h = u // HEADINGS, u % HEADINGS
+        c = state_cell[s]
+        du = dist[u]
+        if key > du + bound[c]:
+            continue
+        if c == goal_cell:
+            found = u
+            break
+        for m in range(n_moves):
+            d = succ[c, m]
+            if d < 0 or (h == 1 and m == SOUTH) or (h == 2 and m == NORTH) or bound[d] == np.inf:
+                continue
+            first = cell_offset[d]
+            heading_to = 1 if m == NORTH else (2 if m == SOUTH else 0)
+            e0 = indptr[s] + block[c, m]
+            hd = bound[d]
+            for b in range(cell_offset[d + 1] - first):
+                relaxed += 1
+                e = e0 + b
+                v = HEADINGS * (first + b) + heading_to
+                dv = du + weights[0] * costs[e, 0] + weights[1] * costs[e, 1] + weights[2] * costs[e, 2]
+                if dv < dist[v]:
+                    if dist[v] == np.inf:
+                        if n_touched == len(touched):
+                            bigger = np.empty(2 * n_touched, np.int64)
+                            bigger[:n_touched] = touched
+                            touched = bigger
+                        touched[n_touched] = v
+                        n_touched += 1
+                    dist[v] = dv
+                    pred[v] = u
+                    keys, nodes, size = _push(keys, nodes, size, dv + hd, v)
+    count = 0
+    if found >= 0:
+        v = found
+        while v >= 0:
+            count += 1
+            v = pred[v]
+    path = np.empty(count, np.int64)
+    v = found
+    for i in range(count - 1, -1, -1):
+        path[i] = v
+        v = pred[v]
+    for i in range(n_touched):
+        dist[touched[i]] = np.inf
+    return path, relaxed
+
+
+@njit(cache=True)
+def alive_mask(successors, goal):
+    """alive[c, h]: the goal is reachable from cell c entered with heading h, moving by
+    ``successors`` (cell x move, -1 where not allowed) without turning back in a column; the
+    least fixed point from the goal, by sweeps until nothing changes."""
+    n, n_moves = successors.shape
+    alive = np.zeros((n, HEADINGS), dtype=np.bool_)
+    alive[goal, :] = True
+    changed = True
+    while changed:
+        changed = False
+        for c in range(n - 1, -1, -1):
+            for h in range(HEADINGS):
+                if alive[c, h]:
+                    continue
+                for m in range(n_moves):
+                    nxt = successors[c, m]
+                    if nxt < 0 or (h == 1 and m == SOUTH) or (h == 2 and m == NORTH):
+                        continue
+                    if alive[nxt, 1 if m == NORTH else (2 if m == SOUTH else 0)]:
+                        alive[c, h] = True
+                        changed = True
+                        break
+    return alive

@@ -29,7 +29,16 @@ from pymoo.core.sampling import Sampling
 
 from flyover.instances.model import MOVES
 from flyover.solvers.emo.chromosome import Chromosome, as_X, chromosomes, draw_levels
-from flyover.solvers.emo.kernels import HEADINGS, level_profile, window_dijkstra
+from flyover.solvers.emo.kernels import (
+    HEADINGS,
+    alive_mask,
+    astar,
+    cell_bound,
+    level_profile,
+    move_blocks,
+    move_minima,
+    window_dijkstra,
+)
 from flyover.solvers.emo.operators import LevelMutation
 
 NORTH, SOUTH = 0, 1  # move numbers in instances.model.MOVES
@@ -64,28 +73,7 @@ class Domain:
     @staticmethod
     def _alive(successors, goal) -> np.ndarray:
         """alive[c, h]: the goal is reachable from cell c entered with heading h (a fixed point)."""
-        n = len(successors)
-        alive = np.zeros((n, HEADINGS), dtype=bool)
-        alive[goal] = True
-        heading_to = np.array([1, 2, 0, 0, 0])
-        while True:
-            reach = np.zeros((n, len(MOVES)), dtype=bool)
-            ok = successors >= 0
-            reach[ok] = alive[successors[ok], np.broadcast_to(heading_to, successors.shape)[ok]]
-            new = (
-                np.stack(
-                    [
-                        reach.any(axis=1),
-                        np.delete(reach, SOUTH, axis=1).any(axis=1),
-                        np.delete(reach, NORTH, axis=1).any(axis=1),
-                    ],
-                    axis=1,
-                )
-                | alive
-            )
-            if (new == alive).all():
-                return alive
-            alive = new
+        return alive_mask(np.ascontiguousarray(successors, dtype=np.int64), int(goal))
 
     @property
     def graph(self):
@@ -96,6 +84,18 @@ class Domain:
         """Payoff nadir minus ideal (1 where they agree): the weight vectors' scale."""
         span = self.problem.box.nadir - self.problem.box.ideal
         return np.where(span > 0, span, 1.0)
+
+    @cached_property
+    def blocks(self) -> tuple[np.ndarray, np.ndarray]:
+        """(succ, block) of :func:`kernels.move_blocks`: the state graph's edges per cell and move."""
+        graph = self.graph
+        return move_blocks(graph.indptr, graph.target, graph.move, graph.state_cell, graph.cell_offset, len(MOVES))
+
+    @cached_property
+    def move_minima(self) -> np.ndarray:
+        """least[c, m, k]: the least objective-k cost of the edges of move m out of cell c."""
+        graph = self.graph
+        return move_minima(graph.indptr, graph.costs, graph.cell_offset, *self.blocks)
 
     def search_scratch(self):
         """dist (all inf between searches) and pred arrays over the augmented nodes."""
@@ -172,19 +172,35 @@ class GuidedSampling(Sampling):
 
 
 def weighted_optimum(problem, weights: np.ndarray) -> Chromosome:
-    """The least weighted path of the whole state graph (solvers.exact's Dijkstra)."""
-    from flyover.solvers.exact import sssp
+    """A least weighted path of the whole state graph: A* from the start with the cell bound of
+    :func:`kernels.cell_bound` (the per-move least costs on the cell graph), exact like a
+    Dijkstra but settling only the nodes whose cost plus bound stays below the optimum."""
+    dom = domain(problem)
+    graph = dom.graph
+    succ, block = dom.blocks
+    weights = np.ascontiguousarray(weights, dtype=np.float64)
+    bound = cell_bound(dom.move_minima, succ, weights, problem.instance.goal_cell)
+    dist, pred = dom.search_scratch()
+    nodes, relaxed = astar(
+        graph.indptr,
+        graph.costs,
+        weights,
+        graph.state_cell,
+        graph.cell_offset,
+        succ,
+        block,
+        bound,
+        graph.start_node,
+        problem.instance.goal_cell,
+        dist,
+        pred,
+    )
+    problem.counters.add("relaxed_edges", relaxed)
+    if len(nodes) == 0:
+        from flyover.solvers.emo.operators import WalkError
 
-    graph = domain(problem).graph
-    cost = np.ascontiguousarray(graph.costs @ weights)
-    dist, pred = sssp.dijkstra(graph.aug_indptr, graph.aug_target, graph.aug_edge, cost, np.array([graph.start_node]))
-    reached = np.isfinite(dist)  # Dijkstra relaxed every edge out of every node it reached
-    problem.counters.add("relaxed_edges", int(np.diff(graph.aug_indptr)[reached].sum()))
-    goal = graph.goal_nodes
-    nodes = [int(goal[np.argmin(dist[goal])])]
-    while nodes[-1] != graph.start_node:
-        nodes.append(int(pred[nodes[-1]]))
-    cells, levels = graph.node_cells_levels(nodes[::-1])
+        raise WalkError(f"instance {problem.instance.name}: no path leads from start to goal")
+    cells, levels = graph.node_cells_levels(nodes)
     return Chromosome(cells, levels)
 
 
@@ -221,37 +237,38 @@ def reroute(problem, x: Chromosome, i: int, j: int, weights: np.ndarray, margin:
     levels of the segment's rows and levels, between its end columns; x itself when the best
     sub-path is the segment (which always lies in the window)."""
     dom = domain(problem)
-    graph, inst, rows = dom.graph, problem.instance, problem.instance.shape[0]
-    segment = x.cells[i : j + 1]
-    heading = headings(inst, x.cells)
-    states = dom.state_of(x.cells[[i, j]], x.levels[[i, j]])
+    graph, rows = dom.graph, problem.instance.shape[0]
+    cells, levels = x.cells, x.levels
+    segment = cells[i : j + 1]
+    first, last = dom.state_of(cells[[i, j]], levels[[i, j]])
     allowed = np.ones(HEADINGS, dtype=np.bool_)
-    if j + 1 < len(x.cells):
-        next_heading = heading[j + 1]  # the move out of cells[j] must not turn back in its column
-        if next_heading == 1:
-            allowed[2] = False
-        elif next_heading == 2:
-            allowed[1] = False
+    if j + 1 < len(cells) and cells[j + 1] // rows == cells[j] // rows:
+        # the move out of cells[j] stays in its column: arriving must not turn back
+        allowed[2 if cells[j + 1] < cells[j] else 1] = False
+    heading = 0 if i == 0 or cells[i] // rows != cells[i - 1] // rows else (1 if cells[i] < cells[i - 1] else 2)
     seg_rows, seg_cols = segment % rows, segment // rows
+    seg_levels = levels[i : j + 1]
+    succ, block = dom.blocks
     dist, pred = dom.search_scratch()
     nodes, relaxed = window_dijkstra(
-        graph.aug_indptr,
-        graph.aug_target,
-        graph.aug_edge,
+        graph.indptr,
         graph.costs,
         weights,
         graph.state_cell,
         graph.state_level,
+        graph.cell_offset,
+        succ,
+        block,
         rows,
-        HEADINGS * states[0] + heading[i],
-        states[1],
+        HEADINGS * first + heading,
+        last,
         allowed,
         seg_rows.min() - margin,
         seg_rows.max() + margin,
         min(seg_cols[0], seg_cols[-1]),
         max(seg_cols[0], seg_cols[-1]),
-        x.levels[i : j + 1].min() - margin,
-        x.levels[i : j + 1].max() + margin,
+        seg_levels.min() - margin,
+        seg_levels.max() + margin,
         dist,
         pred,
     )
@@ -275,8 +292,9 @@ def best_levels(problem, cells: np.ndarray, weights: np.ndarray) -> np.ndarray:
     dom = domain(problem)
     graph = dom.graph
     first = dom.state_of(cells[:1], np.array([problem.instance.start_level]))[0]
+    succ, block = dom.blocks
     states, relaxed = level_profile(
-        graph.indptr, graph.target, graph.costs, weights, graph.state_cell, graph.cell_offset, cells, first
+        graph.indptr, graph.costs, weights, graph.cell_offset, succ, block, cells, first, -1
     )
     problem.counters.add("relaxed_edges", relaxed)
     return graph.state_level[states].astype(np.int64)

@@ -21,6 +21,7 @@ from flyover.solvers.emo.search_operators import (
     guided_chromosome,
     reroute,
     weight_vector,
+    weighted_optimum,
 )
 from flyover.solvers.exact.dijkstra import optimum
 from flyover.solvers.objectives import violations
@@ -147,6 +148,28 @@ def test_altitude_programme_equals_brute_force(seed):
     )
     assert levels[0] == instance.start_level
     assert weighted_value(problem, x.with_levels(levels), weights) == pytest.approx(brute, rel=1e-12)
+
+
+# -- the seeds are weighted-sum optima --------------------------------------------------------
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_seeded_a_star_finds_the_weighted_optimum(seed):
+    """A* with the cell bound gives a path as good as solvers.exact's Dijkstra, for the unit
+    weight vectors (the seeds' corners) and random ones; the bound never exceeds the optimum."""
+    from flyover.solvers.emo.kernels import cell_bound
+    from flyover.solvers.emo.search_operators import domain
+
+    instance = tiny_instance(seed, rows=6, cols=7, levels=5, obstacle_share=0.3)
+    problem, rng = PathProblem(instance), np.random.default_rng(seed)
+    dom = domain(problem)
+    for weights in [*(np.eye(3) / dom.span), weight_vector(problem, rng), weight_vector(problem, rng)]:
+        x = weighted_optimum(problem, weights)
+        assert violations(instance, x.path) == []
+        expected = float(optimum(instance, weights, normalise=False).objectives @ weights)
+        assert weighted_value(problem, x, weights) == pytest.approx(expected, rel=1e-12)
+        bound = cell_bound(dom.move_minima, dom.blocks[0], weights, instance.goal_cell)
+        assert bound[instance.start_cell] <= expected * (1 + 1e-12)
 
 
 # -- reroute finds the known best sub-path ---------------------------------------------------

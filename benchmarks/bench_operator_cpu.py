@@ -1,0 +1,96 @@
+"""CPU seconds of one run with each operator set, the instance's box known (as the study passes
+it), so a run pays what a study process pays: the state graph (built on first use by the flyover
+operators, and counted) and the run itself.
+
+    python benchmarks/bench_operator_cpu.py [--instances TestCase1_1 gen250] [--seeds 1]
+        [--evaluations 20000] [--algorithm nsga2] [--operators paper flyover] [--set segment=6 ...]
+        [--profile FILE.prof]
+
+``genN`` is ``generate(N, 1, 0)`` (``flyover instances generate --size N --version 1 --source
+dataset``); any other name is a public test case. Every run is a fresh process state for the
+instance (the graph cache and the box are cleared and the box remembered again), and the ratio
+column is flyover CPU over the paper run's CPU of the same seed."""
+
+from __future__ import annotations
+
+import argparse
+import cProfile
+import dataclasses
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_operators import parse_changes  # noqa: E402
+
+PUBLIC = Path(__file__).resolve().parents[1].parent / "shared" / "instances" / "public"
+
+
+def load_instance(name: str):
+    if name.startswith("gen"):
+        from flyover.instances.generator import generate
+
+        return generate(int(name[3:]), 1, 0)
+    from flyover.instances.matfile import load
+
+    return load(str(PUBLIC / f"{name}.mat"))
+
+
+def fresh_copy(instance, box):
+    """A new instance object equal to ``instance`` with its box remembered and nothing cached."""
+    import copy
+
+    from flyover.solvers.indicators import remember_box
+
+    clone = copy.deepcopy(instance)
+    remember_box(clone, *box)
+    return clone
+
+
+def main():
+    from flyover.solvers.emo.run import default_config, solve
+    from flyover.solvers.exact.dijkstra import reference_box
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--instances", nargs="*", default=["TestCase1_1", "gen250"])
+    parser.add_argument("--seeds", type=int, default=1)
+    parser.add_argument("--evaluations", type=int, default=20000)
+    parser.add_argument("--algorithm", default="nsga2")
+    parser.add_argument("--operators", nargs="*", default=["paper", "flyover"])
+    parser.add_argument("--set", nargs="*", default=[], metavar="FIELD=VALUE")
+    parser.add_argument("--profile", help="cProfile the flyover runs into this file")
+    args = parser.parse_args()
+    changes = dict(parse_changes(args.set))
+    print(f"load {open('/proc/loadavg').read().split()[:3]}", flush=True)
+    for name in args.instances:
+        instance = load_instance(name)
+        box = reference_box(instance)  # computed once, not counted (the study passes it)
+        cpu = {}
+        for seed in range(args.seeds):
+            for operators in args.operators:
+                config = default_config(args.algorithm, operators=operators)
+                if operators != "paper":
+                    config = dataclasses.replace(config, **changes)
+                config = config.validate()
+                clone = fresh_copy(instance, box)
+                profiler = cProfile.Profile() if args.profile and operators != "paper" else None
+                wall, start = time.perf_counter(), time.process_time()
+                if profiler:
+                    profiler.enable()
+                result = solve(clone, config, args.evaluations, seed)
+                if profiler:
+                    profiler.disable()
+                    profiler.dump_stats(args.profile)
+                seconds = time.process_time() - start
+                cpu.setdefault(operators, []).append(seconds)
+                ratio = seconds / cpu["paper"][-1] if "paper" in cpu and operators != "paper" else float("nan")
+                print(
+                    f"{name} seed {seed} {operators}: {seconds:.2f} s CPU ({time.perf_counter() - wall:.2f} s wall, "
+                    f"run {result.cpu_seconds:.2f} s), x{ratio:.2f}, {len(result.F)} points",
+                    flush=True,
+                )
+    print(f"load {open('/proc/loadavg').read().split()[:3]}", flush=True)
+
+
+if __name__ == "__main__":
+    main()
