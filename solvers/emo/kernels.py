@@ -375,3 +375,48 @@ def alive_mask(successors, goal):
                         changed = True
                         break
     return alive
+
+
+@njit(cache=True)
+def cell_path(least, succ, weights, start_cell, goal_cell):
+    """The cells of a least weighted path of the cell graph with headings (elementary, like the
+    state graph's paths) whose move m out of c costs sum_k weights[k] x least[c, m, k]: the state
+    graph with every step at its cheapest pair of levels. A Dijkstra from (start, heading 0) to
+    the goal cell; an empty array if none."""
+    n_cells, n_moves = succ.shape
+    dist = np.full(HEADINGS * n_cells, np.inf)
+    pred = np.full(HEADINGS * n_cells, -1, np.int64)
+    keys, nodes = np.empty(256, np.float64), np.empty(256, np.int64)
+    size, found = 0, -1
+    source = HEADINGS * start_cell
+    dist[source] = 0.0
+    keys, nodes, size = _push(keys, nodes, size, 0.0, source)
+    while size > 0:
+        key, u, size = _pop(keys, nodes, size)
+        if key > dist[u]:
+            continue
+        c, h = u // HEADINGS, u % HEADINGS
+        if c == goal_cell:
+            found = u
+            break
+        for m in range(n_moves):
+            d = succ[c, m]
+            if d < 0 or (h == 1 and m == SOUTH) or (h == 2 and m == NORTH):
+                continue
+            v = HEADINGS * d + (1 if m == NORTH else (2 if m == SOUTH else 0))
+            dv = key + weights[0] * least[c, m, 0] + weights[1] * least[c, m, 1] + weights[2] * least[c, m, 2]
+            if dv < dist[v]:
+                dist[v] = dv
+                pred[v] = u
+                keys, nodes, size = _push(keys, nodes, size, dv, v)
+    count = 0
+    v = found
+    while v >= 0:
+        count += 1
+        v = pred[v]
+    cells = np.empty(count, np.int64)
+    v = found
+    for i in range(count - 1, -1, -1):
+        cells[i] = v // HEADINGS
+        v = pred[v]
+    return cells

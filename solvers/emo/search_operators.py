@@ -34,6 +34,7 @@ from flyover.solvers.emo.kernels import (
     alive_mask,
     astar,
     cell_bound,
+    cell_path,
     level_profile,
     move_blocks,
     move_minima,
@@ -204,6 +205,21 @@ def weighted_optimum(problem, weights: np.ndarray) -> Chromosome:
     return Chromosome(cells, levels)
 
 
+def relaxed_optimum(problem, weights: np.ndarray) -> Chromosome:
+    """A cheap near-optimum for a weight vector: the cells of the least weighted path of the
+    cell graph where every step costs its cheapest pair of levels (:func:`kernels.cell_path`),
+    with their exact best level row (the altitude programme)."""
+    dom = domain(problem)
+    inst = problem.instance
+    weights = np.ascontiguousarray(weights, dtype=np.float64)
+    cells = cell_path(dom.move_minima, dom.blocks[0], weights, inst.start_cell, inst.goal_cell)
+    if len(cells) == 0:
+        from flyover.solvers.emo.operators import WalkError
+
+        raise WalkError(f"instance {inst.name}: no path leads from start to goal")
+    return Chromosome(cells, best_levels(problem, cells, weights))
+
+
 class SeededSampling(Sampling):
     """round(share x n) chromosomes from weighted-sum optima (distinct paths only; a repeated one
     is replaced by a guided walk), the rest guided walks. The first three weight vectors are the
@@ -217,7 +233,11 @@ class SeededSampling(Sampling):
         rng, out, seen = random_state, [], set()
         corners = np.eye(3) / domain(problem).span  # each objective's own optimum first
         for k in range(int(round(self.share * n_samples))):
-            x = weighted_optimum(problem, corners[k] if k < 3 else weight_vector(problem, rng))
+            x = (
+                weighted_optimum(problem, corners[k])
+                if k < 3
+                else relaxed_optimum(problem, weight_vector(problem, rng))
+            )
             x.weight = float(rng.random())
             if x.cells.tobytes() + x.levels.tobytes() not in seen:
                 seen.add(x.cells.tobytes() + x.levels.tobytes())
@@ -289,16 +309,38 @@ def reroute(problem, x: Chromosome, i: int, j: int, weights: np.ndarray, margin:
 
 def best_levels(problem, cells: np.ndarray, weights: np.ndarray) -> np.ndarray:
     """The least weighted level row of a fixed cell row (the start keeps the start level)."""
+    first = domain(problem).state_of(cells[:1], np.array([problem.instance.start_level]))[0]
+    return _level_row(problem, cells, weights, first, -1)
+
+
+def best_stretch_levels(problem, x: Chromosome, i: int, j: int, weights: np.ndarray) -> np.ndarray:
+    """x's level row with the levels of cells i+1..j-1 replaced by their least weighted choice
+    given the levels of cells i and j (j the goal: its level is free too)."""
+    dom = domain(problem)
+    first = dom.state_of(x.cells[i : i + 1], x.levels[i : i + 1])[0]
+    last = -1 if j == len(x.cells) - 1 else dom.state_of(x.cells[j : j + 1], x.levels[j : j + 1])[0]
+    levels = x.levels.copy()
+    levels[i : j + 1] = _level_row(problem, x.cells[i : j + 1], weights, first, last)
+    return levels
+
+
+def _level_row(problem, cells, weights, first: int, last: int) -> np.ndarray:
     dom = domain(problem)
     graph = dom.graph
-    first = dom.state_of(cells[:1], np.array([problem.instance.start_level]))[0]
     succ, block = dom.blocks
     states, relaxed = level_profile(
-        graph.indptr, graph.costs, weights, graph.cell_offset, succ, block, cells, first, -1
+        graph.indptr, graph.costs, weights, graph.cell_offset, succ, block, cells, first, last
     )
     problem.counters.add("relaxed_edges", relaxed)
+    if len(states) == 0:  # cannot happen: the path's own levels are a profile
+        raise RuntimeError("the altitude programme found no level profile")
     return graph.state_level[states].astype(np.int64)
 
+
+# The altitude mutation re-optimises at most this many steps of a path (a uniformly placed
+# stretch of a longer path; a shorter path whole): its cost grows with the steps, and on a
+# 250 x 250 grid a path has about 480.
+ALTITUDE_STEPS = 64
 
 REROUTE, ALTITUDE, LEVELS = "reroute", "altitude", "levels"
 KINDS = (REROUTE, ALTITUDE, LEVELS)
@@ -341,7 +383,12 @@ class SearchMutation(Mutation):
             return self.levels.mutate(problem, x, rng)
         weights = weight_vector(problem, rng)
         if kind == ALTITUDE:
-            levels = best_levels(problem, x.cells, weights)
+            steps = len(x.cells) - 1
+            if steps <= ALTITUDE_STEPS:
+                levels = best_levels(problem, x.cells, weights)
+            else:
+                i = int(rng.integers(0, steps - ALTITUDE_STEPS + 1))
+                levels = best_stretch_levels(problem, x, i, i + ALTITUDE_STEPS, weights)
             return x if np.array_equal(levels, x.levels) else x.with_levels(levels)
         steps = len(x.cells) - 1
         length = min(int(rng.integers(2, max(self.segment, 2) + 1)), steps)
