@@ -5,6 +5,10 @@ The model, from measurements on the development machine (2 cores, shared, 2026-1
   (n / 50) ** 0.6 (NSGA-II, 2,000 evaluations: 0.10 ms per evaluation of CPU at n = 50, 0.26 ms
   at n = 250); the rate at n = 50 is calibrated on the runs already stored in data/runs/ when there
   are some (it includes the load of the machine), else 0.3 ms (the quick profile's runs);
+- a run of the flyover operator set costs OPERATOR_FACTOR x (n / 50) ** OPERATOR_EXPONENT times
+  a paper run of the same evaluations (its searches on the state graph; NSGA-II, 20,000
+  evaluations, box known: see docs/emo.md, benchmarks/bench_operator_cpu.py); the stored runs
+  calibrate the paper rate after dividing each run by its set's factor;
 - an instance's box (graph, three exact single-objective optima; idle machine, 2026-12-15):
   0.6 s at 50x50, 2.3 s at 100x100, 6.8 s at 150x150, 17 s at 250x250, modelled as
   0.8 s x (cells / 2,500) ** 1.05, is computed once, by the reference stage, which hands it to
@@ -37,6 +41,9 @@ from flyover.pipeline.params import StudyParams
 
 SECONDS_PER_EVALUATION_50 = 3e-4
 SIZE_EXPONENT = 0.6
+# CPU of a run with an operator set over a paper run of the same evaluations at n = 50, and its
+# growth with the grid side: factor x (n / 50) ** exponent (docs/emo.md, bench_operator_cpu.py)
+OPERATOR_FACTOR = {"paper": (1.0, 0.0), "flyover": (3.0, 0.0)}
 BOX_SECONDS_50 = 0.8
 BOX_EXPONENT = 1.05
 WEIGHTS_PER_BOX = 8  # supported points: weight vectors solved in the time of one box
@@ -155,8 +162,15 @@ def _group(size: int, paper_sizes) -> str:
 INSTANCE_INDEX = layout.index(layout.INSTANCES)
 
 
+def operator_factor(operators: str, size: int) -> float:
+    """CPU of a run with this operator set over a paper run of the same evaluations on an n x n grid."""
+    factor, exponent = OPERATOR_FACTOR.get(operators, OPERATOR_FACTOR["flyover"])
+    return factor * (size / 50) ** exponent
+
+
 def seconds_per_evaluation(runs=layout.RUNS, index=INSTANCE_INDEX):
-    """Rate at n = 50 from stored runs (median over runs, scaled by size), else the default."""
+    """Paper-set rate at n = 50 from stored runs (median over runs, each scaled by size and by its
+    operator set's factor), else the default."""
     try:
         sizes = {i["name"]: i["size"] for i in json.loads(Path(index).read_text())["instances"]}
     except (OSError, ValueError, KeyError):
@@ -166,7 +180,8 @@ def seconds_per_evaluation(runs=layout.RUNS, index=INSTANCE_INDEX):
         size = sizes.get(file.parent.name)
         try:
             run = json.loads(file.read_text())
-            rates.append(run["seconds"] / run["evaluations"] / (size / 50) ** SIZE_EXPONENT)
+            factor = operator_factor((run.get("config") or {}).get("operators", "paper"), size)
+            rates.append(run["seconds"] / run["evaluations"] / (size / 50) ** SIZE_EXPONENT / factor)
         except (OSError, ValueError, KeyError, TypeError, ZeroDivisionError):
             continue
     if len(rates) >= 3:
@@ -202,8 +217,14 @@ def make_plan(params: StudyParams) -> Plan:
     tunings = len(params.algorithms) * len(params.operators)  # one tuning per algorithm and operator set
     tuning_runs = tunings * len(groups) * t.trials
     tuning_seconds = sum(
-        tunings * t.trials * (t.evaluations * rate * np.mean([scale[i.name] for i in members]) + SMAC_SECONDS_PER_TRIAL)
+        len(params.algorithms)
+        * t.trials
+        * (
+            t.evaluations * rate * np.mean([scale[i.name] * operator_factor(op, i.size) for i in members])
+            + SMAC_SECONDS_PER_TRIAL
+        )
         for members in groups.values()
+        for op in params.operators
     ) / max(1, t.workers)
     tuning_seconds += TUNE_SECONDS_PER_TUNING * tunings * len(groups)
     tuning_seconds += (
@@ -213,7 +234,11 @@ def make_plan(params: StudyParams) -> Plan:
     )
     e = params.evaluation
     per_instance = tunings * 2 * e.seeds
-    evaluation_seconds = sum(per_instance * e.evaluations * rate * scale[i.name] for i in instances) / max(1, e.n_jobs)
+    evaluation_seconds = sum(
+        len(params.algorithms) * 2 * e.seeds * e.evaluations * rate * scale[i.name] * operator_factor(op, i.size)
+        for i in instances
+        for op in params.operators
+    ) / max(1, e.n_jobs)
     evaluation_seconds += EVALUATE_SECONDS_PER_STAGE * len(params.algorithms)
     report_seconds = 5.0 + 1.0 * len(instances) + 0.002 * per_instance * len(instances)
     return Plan(

@@ -9,6 +9,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from flyover.solvers.exact.heap import pop_top, push_or_lower
+
 HEADINGS = 3  # as solvers.exact.graph: 0 entered the column, 1 moving north, 2 moving south
 NORTH, SOUTH = 0, 1  # move numbers in instances.model.MOVES
 
@@ -96,26 +98,28 @@ def window_dijkstra(
     level_hi,
     dist,
     pred,
+    scratch,
 ):
     """Least weighted path from augmented node ``source`` (3 x state + heading) to state
     ``target_state`` arriving with a heading h where target_headings[h], through states with row
     in [row_lo, row_hi], column in [col_lo, col_hi] and level in [level_lo, level_hi] only. The
     edges of a node are read from the plain graph by (succ, block) of :func:`move_blocks`, only
     the levels inside the window, in the augmented graph's order (move, then level). ``dist``
-    (all inf) and ``pred`` are scratch over all augmented nodes; dist is all inf again on return.
-    Returns (the nodes of the path, or an empty array; edges relaxed)."""
-    keys, nodes = np.empty(256, np.float64), np.empty(256, np.int64)
-    touched = np.empty(256, np.int64)
-    n_touched, size, relaxed, found = 1, 0, 0, -1
+    (all inf), ``pred`` and ``scratch`` (key, pos (all -1), heap, touched: the indexed heap of
+    solvers.exact.heap) are over all augmented nodes and are reset on return. Returns (the nodes
+    of the path, or an empty array; edges relaxed)."""
+    key, pos, heap, touched = scratch
+    n_touched, relaxed, found = 1, 0, -1
     touched[0] = source
     dist[source] = 0.0
     pred[source] = -1
-    keys, nodes, size = _push(keys, nodes, size, 0.0, source)
+    key[source, 0] = 0.0
+    size = push_or_lower(heap, pos, key, source, 0)
     n_moves = succ.shape[1]
     while size > 0:
-        key, u, size = _pop(keys, nodes, size)
-        if key > dist[u]:
-            continue
+        u = heap[0]
+        size = pop_top(heap, pos, key, size)
+        du = dist[u]
         s, h = u // HEADINGS, u % HEADINGS
         if s == target_state and target_headings[h]:
             found = u
@@ -138,24 +142,26 @@ def window_dijkstra(
                 relaxed += 1
                 e = e0 + b
                 v = HEADINGS * (first + b) + heading_to
-                dv = key + weights[0] * costs[e, 0] + weights[1] * costs[e, 1] + weights[2] * costs[e, 2]
+                dv = du + weights[0] * costs[e, 0] + weights[1] * costs[e, 1] + weights[2] * costs[e, 2]
                 if dv < dist[v]:
                     if dist[v] == np.inf:
-                        if n_touched == len(touched):
-                            bigger = np.empty(2 * n_touched, np.int64)
-                            bigger[:n_touched] = touched
-                            touched = bigger
                         touched[n_touched] = v
                         n_touched += 1
                     dist[v] = dv
                     pred[v] = u
-                    keys, nodes, size = _push(keys, nodes, size, dv, v)
+                    key[v, 0] = dv
+                    size = push_or_lower(heap, pos, key, v, size)
+    return _finish(found, pred, dist, pos, touched, n_touched), relaxed
+
+
+@njit(cache=True)
+def _finish(found, pred, dist, pos, touched, n_touched):
+    """The path to ``found`` (empty if -1) by ``pred``; the scratch reset for the next search."""
     count = 0
-    if found >= 0:
-        v = found
-        while v >= 0:
-            count += 1
-            v = pred[v]
+    v = found
+    while v >= 0:
+        count += 1
+        v = pred[v]
     path = np.empty(count, np.int64)
     v = found
     for i in range(count - 1, -1, -1):
@@ -163,7 +169,8 @@ def window_dijkstra(
         v = pred[v]
     for i in range(n_touched):
         dist[touched[i]] = np.inf
-    return path, relaxed
+        pos[touched[i]] = -1
+    return path
 
 
 @njit(cache=True)
@@ -287,27 +294,26 @@ def cell_bound(least, succ, weights, goal_cell):
 
 
 @njit(cache=True)
-def astar(indptr, costs, weights, state_cell, cell_offset, succ, block, bound, source, goal_cell, dist, pred):
+def astar(indptr, costs, weights, state_cell, cell_offset, succ, block, bound, source, goal_cell, dist, pred, scratch):
     """Least weighted path of the heading-augmented graph from node ``source`` to any state of
     ``goal_cell``: A* with the consistent cell bound ``bound`` (:func:`cell_bound`), expanding
-    edges in the augmented graph's order. ``dist`` (all inf) and ``pred`` are scratch over all
-    augmented nodes; dist is all inf again on return. Returns (the nodes of the path, edges
-    relaxed)."""
-    keys, nodes = np.empty(1024, np.float64), np.empty(1024, np.int64)
-    touched = np.empty(1024, np.int64)
-    n_touched, size, relaxed, found = 1, 0, 0, -1
+    edges in the augmented graph's order; a node whose cost is lowered after it left the heap
+    (only by rounding) goes back in. ``dist``, ``pred`` and ``scratch`` as in
+    :func:`window_dijkstra`. Returns (the nodes of the path, edges relaxed)."""
+    key, pos, heap, touched = scratch
+    n_touched, relaxed, found = 1, 0, -1
     touched[0] = source
     dist[source] = 0.0
     pred[source] = -1
-    keys, nodes, size = _push(keys, nodes, size, bound[state_cell[source // HEADINGS]], source)
+    key[source, 0] = bound[state_cell[source // HEADINGS]]
+    size = push_or_lower(heap, pos, key, source, 0)
     n_moves = succ.shape[1]
     while size > 0:
-        key, u, size = _pop(keys, nodes, size)
+        u = heap[0]
+        size = pop_top(heap, pos, key, size)
         s, h = u // HEADINGS, u % HEADINGS
         c = state_cell[s]
         du = dist[u]
-        if key > du + bound[c]:
-            continue
         if c == goal_cell:
             found = u
             break
@@ -326,29 +332,13 @@ def astar(indptr, costs, weights, state_cell, cell_offset, succ, block, bound, s
                 dv = du + weights[0] * costs[e, 0] + weights[1] * costs[e, 1] + weights[2] * costs[e, 2]
                 if dv < dist[v]:
                     if dist[v] == np.inf:
-                        if n_touched == len(touched):
-                            bigger = np.empty(2 * n_touched, np.int64)
-                            bigger[:n_touched] = touched
-                            touched = bigger
                         touched[n_touched] = v
                         n_touched += 1
                     dist[v] = dv
                     pred[v] = u
-                    keys, nodes, size = _push(keys, nodes, size, dv + hd, v)
-    count = 0
-    if found >= 0:
-        v = found
-        while v >= 0:
-            count += 1
-            v = pred[v]
-    path = np.empty(count, np.int64)
-    v = found
-    for i in range(count - 1, -1, -1):
-        path[i] = v
-        v = pred[v]
-    for i in range(n_touched):
-        dist[touched[i]] = np.inf
-    return path, relaxed
+                    key[v, 0] = dv + hd
+                    size = push_or_lower(heap, pos, key, v, size)
+    return _finish(found, pred, dist, pos, touched, n_touched), relaxed
 
 
 @njit(cache=True)
@@ -375,48 +365,3 @@ def alive_mask(successors, goal):
                         changed = True
                         break
     return alive
-
-
-@njit(cache=True)
-def cell_path(least, succ, weights, start_cell, goal_cell):
-    """The cells of a least weighted path of the cell graph with headings (elementary, like the
-    state graph's paths) whose move m out of c costs sum_k weights[k] x least[c, m, k]: the state
-    graph with every step at its cheapest pair of levels. A Dijkstra from (start, heading 0) to
-    the goal cell; an empty array if none."""
-    n_cells, n_moves = succ.shape
-    dist = np.full(HEADINGS * n_cells, np.inf)
-    pred = np.full(HEADINGS * n_cells, -1, np.int64)
-    keys, nodes = np.empty(256, np.float64), np.empty(256, np.int64)
-    size, found = 0, -1
-    source = HEADINGS * start_cell
-    dist[source] = 0.0
-    keys, nodes, size = _push(keys, nodes, size, 0.0, source)
-    while size > 0:
-        key, u, size = _pop(keys, nodes, size)
-        if key > dist[u]:
-            continue
-        c, h = u // HEADINGS, u % HEADINGS
-        if c == goal_cell:
-            found = u
-            break
-        for m in range(n_moves):
-            d = succ[c, m]
-            if d < 0 or (h == 1 and m == SOUTH) or (h == 2 and m == NORTH):
-                continue
-            v = HEADINGS * d + (1 if m == NORTH else (2 if m == SOUTH else 0))
-            dv = key + weights[0] * least[c, m, 0] + weights[1] * least[c, m, 1] + weights[2] * least[c, m, 2]
-            if dv < dist[v]:
-                dist[v] = dv
-                pred[v] = u
-                keys, nodes, size = _push(keys, nodes, size, dv, v)
-    count = 0
-    v = found
-    while v >= 0:
-        count += 1
-        v = pred[v]
-    cells = np.empty(count, np.int64)
-    v = found
-    for i in range(count - 1, -1, -1):
-        cells[i] = v // HEADINGS
-        v = pred[v]
-    return cells

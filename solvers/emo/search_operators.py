@@ -34,7 +34,6 @@ from flyover.solvers.emo.kernels import (
     alive_mask,
     astar,
     cell_bound,
-    cell_path,
     level_profile,
     move_blocks,
     move_minima,
@@ -99,11 +98,19 @@ class Domain:
         return move_minima(graph.indptr, graph.costs, graph.cell_offset, *self.blocks)
 
     def search_scratch(self):
-        """dist (all inf between searches) and pred arrays over the augmented nodes."""
+        """dist (all inf between searches), pred and the indexed heap's arrays (key, pos (all -1
+        between searches), heap, touched) over the augmented nodes."""
         if self._dist is None:
-            self._dist = np.full(self.graph.n_nodes, np.inf)
-            self._pred = np.full(self.graph.n_nodes, -1, dtype=np.int64)
-        return self._dist, self._pred
+            n = self.graph.n_nodes
+            self._dist = np.full(n, np.inf)
+            self._pred = np.full(n, -1, dtype=np.int64)
+            self._heap = (
+                np.empty((n, 1)),
+                np.full(n, -1, dtype=np.int64),
+                np.empty(n, np.int64),
+                np.empty(n, np.int64),
+            )
+        return self._dist, self._pred, self._heap
 
     def state_of(self, cells: np.ndarray, levels: np.ndarray) -> np.ndarray:
         graph = self.graph
@@ -181,7 +188,7 @@ def weighted_optimum(problem, weights: np.ndarray) -> Chromosome:
     succ, block = dom.blocks
     weights = np.ascontiguousarray(weights, dtype=np.float64)
     bound = cell_bound(dom.move_minima, succ, weights, problem.instance.goal_cell)
-    dist, pred = dom.search_scratch()
+    dist, pred, scratch = dom.search_scratch()
     nodes, relaxed = astar(
         graph.indptr,
         graph.costs,
@@ -195,6 +202,7 @@ def weighted_optimum(problem, weights: np.ndarray) -> Chromosome:
         problem.instance.goal_cell,
         dist,
         pred,
+        scratch,
     )
     problem.counters.add("relaxed_edges", relaxed)
     if len(nodes) == 0:
@@ -203,21 +211,6 @@ def weighted_optimum(problem, weights: np.ndarray) -> Chromosome:
         raise WalkError(f"instance {problem.instance.name}: no path leads from start to goal")
     cells, levels = graph.node_cells_levels(nodes)
     return Chromosome(cells, levels)
-
-
-def relaxed_optimum(problem, weights: np.ndarray) -> Chromosome:
-    """A cheap near-optimum for a weight vector: the cells of the least weighted path of the
-    cell graph where every step costs its cheapest pair of levels (:func:`kernels.cell_path`),
-    with their exact best level row (the altitude programme)."""
-    dom = domain(problem)
-    inst = problem.instance
-    weights = np.ascontiguousarray(weights, dtype=np.float64)
-    cells = cell_path(dom.move_minima, dom.blocks[0], weights, inst.start_cell, inst.goal_cell)
-    if len(cells) == 0:
-        from flyover.solvers.emo.operators import WalkError
-
-        raise WalkError(f"instance {inst.name}: no path leads from start to goal")
-    return Chromosome(cells, best_levels(problem, cells, weights))
 
 
 class SeededSampling(Sampling):
@@ -233,11 +226,7 @@ class SeededSampling(Sampling):
         rng, out, seen = random_state, [], set()
         corners = np.eye(3) / domain(problem).span  # each objective's own optimum first
         for k in range(int(round(self.share * n_samples))):
-            x = (
-                weighted_optimum(problem, corners[k])
-                if k < 3
-                else relaxed_optimum(problem, weight_vector(problem, rng))
-            )
+            x = weighted_optimum(problem, corners[k] if k < 3 else weight_vector(problem, rng))
             x.weight = float(rng.random())
             if x.cells.tobytes() + x.levels.tobytes() not in seen:
                 seen.add(x.cells.tobytes() + x.levels.tobytes())
@@ -269,7 +258,7 @@ def reroute(problem, x: Chromosome, i: int, j: int, weights: np.ndarray, margin:
     seg_rows, seg_cols = segment % rows, segment // rows
     seg_levels = levels[i : j + 1]
     succ, block = dom.blocks
-    dist, pred = dom.search_scratch()
+    dist, pred, scratch = dom.search_scratch()
     nodes, relaxed = window_dijkstra(
         graph.indptr,
         graph.costs,
@@ -291,6 +280,7 @@ def reroute(problem, x: Chromosome, i: int, j: int, weights: np.ndarray, margin:
         seg_levels.max() + margin,
         dist,
         pred,
+        scratch,
     )
     problem.counters.add("relaxed_edges", relaxed)
     problem.counters.add("reroutes")
