@@ -150,6 +150,32 @@ def test_altitude_programme_equals_brute_force(seed):
     assert weighted_value(problem, x.with_levels(levels), weights) == pytest.approx(brute, rel=1e-12)
 
 
+@pytest.mark.parametrize("seed", range(8))
+def test_altitude_programme_on_a_stretch_equals_brute_force(seed):
+    """The levels of cells i+1..j-1 re-optimised with those of i and j kept (j the goal: free)."""
+    from flyover.solvers.emo.search_operators import best_stretch_levels
+
+    instance = tiny_instance(seed, rows=4, cols=6, levels=4, obstacle_share=0.3)
+    problem, rng = PathProblem(instance), np.random.default_rng(seed)
+    x = guided_chromosome(problem, 0.5, rng)
+    weights = weight_vector(problem, rng)
+    n = len(x.cells)
+    for i, j in {(0, n - 1), (1, min(n - 1, 4)), (max(0, n - 4), n - 1), (n // 3, max(n // 3 + 1, n // 2))}:
+        levels = best_stretch_levels(problem, x, i, j, weights)
+        inner = range(i + 1, j + 1 if j == n - 1 else j)
+        choices = [range(instance.obstacle[x.cells[t]], instance.ceiling[x.cells[t]] + 1) for t in inner]
+        brute = np.inf
+        for combo in itertools.product(*choices):
+            row = x.levels.copy()
+            row[list(inner)] = combo
+            brute = min(brute, weighted_value(problem, x.with_levels(row), weights))
+        assert np.array_equal(levels[: i + 1], x.levels[: i + 1])
+        kept = j if j < n - 1 else n  # from cell j on (the goal's level is free)
+        assert np.array_equal(levels[kept:], x.levels[kept:])
+        assert violations(instance, x.with_levels(levels).path) == []
+        assert weighted_value(problem, x.with_levels(levels), weights) == pytest.approx(brute, rel=1e-12)
+
+
 # -- the seeds are weighted-sum optima --------------------------------------------------------
 
 
