@@ -365,3 +365,15 @@ def alive_mask(successors, goal):
                         changed = True
                         break
     return alive
+
+
+@njit(cache=True)
+def relink_elementary(in_a, in_b, pa, qa, pb, qb):
+    """Are both relinked children a[..pa) + b[pb..qb) + a[qa..] and b[..pb) + a[pa..qa) + b[qb..]
+    elementary? in_a, in_b: the positions in a and b of the cells both visit. Each parent is
+    elementary, so only a shared cell can repeat: in the first child when it lies inside b's part
+    but outside a's, in the second the other way round."""
+    for k in range(len(in_a)):
+        if (pa <= in_a[k] < qa) != (pb <= in_b[k] < qb):
+            return False
+    return True

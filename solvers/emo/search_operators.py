@@ -37,6 +37,7 @@ from flyover.solvers.emo.kernels import (
     level_profile,
     move_blocks,
     move_minima,
+    relink_elementary,
     window_dijkstra,
 )
 from flyover.solvers.emo.operators import LevelMutation
@@ -407,6 +408,8 @@ def relink_pair(a: Chromosome, b: Chromosome, rng: np.random.Generator, tries: i
             and np.array_equal(a.levels[pa:qa], b.levels[pb:qb])
         ):
             continue
+        if not relink_elementary(in_a, in_b, pa, qa, pb, qb):
+            continue
         first = (
             np.concatenate([a.cells[:pa], b.cells[pb:qb], a.cells[qa:]]),
             np.concatenate([a.levels[:pa], b.levels[pb:qb], a.levels[qa:]]),
@@ -415,8 +418,7 @@ def relink_pair(a: Chromosome, b: Chromosome, rng: np.random.Generator, tries: i
             np.concatenate([b.cells[:pb], a.cells[pa:qa], b.cells[qb:]]),
             np.concatenate([b.levels[:pb], a.levels[pa:qa], b.levels[qb:]]),
         )
-        if len(np.unique(first[0])) == len(first[0]) and len(np.unique(second[0])) == len(second[0]):
-            return Chromosome(*first, a.weight), Chromosome(*second, b.weight)
+        return Chromosome(*first, a.weight), Chromosome(*second, b.weight)
     return None
 
 
