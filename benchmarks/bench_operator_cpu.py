@@ -9,7 +9,8 @@ operators, and counted) and the run itself.
 ``genN`` is ``generate(N, 1, 0)`` (``flyover instances generate --size N --version 1 --source
 dataset``); any other name is a public test case. Every run is a fresh process state for the
 instance (the graph cache and the box are cleared and the box remembered again), and the ratio
-column is flyover CPU over the paper run's CPU of the same seed."""
+column is flyover CPU over the paper run's CPU of the same seed. A short untimed run of each set
+comes first (numba's kernels loaded or compiled)."""
 
 from __future__ import annotations
 
@@ -47,6 +48,17 @@ def fresh_copy(instance, box):
     return clone
 
 
+def warm_up(algorithm: str) -> None:
+    """One short run of each set on a small generated grid, so that no timed run includes numba's
+    loading (or, after an edit, compiling) of the kernels."""
+    from flyover.instances.generator import generate
+    from flyover.solvers.emo.run import default_config, solve
+
+    instance = generate(20, 1, 0)
+    for operators in ("paper", "flyover"):
+        solve(instance, default_config(algorithm, operators=operators).validate(), 400, 0)
+
+
 def main():
     from flyover.solvers.emo.run import default_config, solve
     from flyover.solvers.exact.dijkstra import reference_box
@@ -61,6 +73,7 @@ def main():
     parser.add_argument("--profile", help="cProfile the flyover runs into this file")
     args = parser.parse_args()
     changes = dict(parse_changes(args.set))
+    warm_up(args.algorithm)
     print(f"load {open('/proc/loadavg').read().split()[:3]}", flush=True)
     for name in args.instances:
         instance = load_instance(name)

@@ -24,7 +24,7 @@ SETS = {
 # component parameters: name -> (default, the components it belongs to, kind, allowed range)
 PARAMETERS = {
     "bias": (1.0, ("init", ("guided", "seeded")), float, (0.0, 10.0)),
-    "seed_share": (0.2, ("init", ("seeded",)), float, (0.0, 1.0)),
+    "seed_share": (0.4, ("init", ("seeded",)), float, (0.0, 1.0)),
     "segment": (8, ("mutation", ("reroute", "reroute+altitude", "reroute+levels")), int, (2, 10_000)),
     "window": (2, ("mutation", ("reroute", "reroute+altitude", "reroute+levels")), int, (0, 10_000)),
     "share": (0.5, ("mutation", ("reroute+altitude", "reroute+levels", "altitude+levels")), float, (0.0, 1.0)),

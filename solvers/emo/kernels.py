@@ -1,8 +1,11 @@
 """numba kernels of the flyover operators, on solvers.exact's state graph (graph.py's arrays):
-a windowed weighted-sum Dijkstra between two states of the heading-augmented graph (``reroute``)
-and the exact level profile of a fixed cell row (``altitude``). Both read a plain edge's cost as
-the weight vector times the edge's (length, energy, risk), computed when the edge is relaxed, so
-no per-weight array over all edges is ever built. Both return how many edges they relaxed."""
+the seeds' A* from the start to the goal with a consistent cell-graph bound, a windowed
+weighted-sum Dijkstra between two states of the heading-augmented graph (``reroute``) and the
+exact level profile of a fixed cell row (``altitude``). They read a state's edges from the plain
+graph by (cell, move) blocks (:func:`move_blocks`), so a search touches only the levels it may
+use, and a plain edge's cost as the weight vector times its (length, energy, risk), computed
+when the edge is relaxed, so no per-weight array over all edges is ever built. The searches use
+solvers.exact's indexed heap. Each returns how many edges it relaxed."""
 
 from __future__ import annotations
 
@@ -294,9 +297,13 @@ def cell_bound(least, succ, weights, goal_cell):
 
 
 @njit(cache=True)
-def astar(indptr, costs, weights, state_cell, cell_offset, succ, block, bound, source, goal_cell, dist, pred, scratch):
+def astar(
+    indptr, costs, weights, state_cell, cell_offset, succ, block, bound, to_goal, source, goal_cell, dist, pred, scratch
+):
     """Least weighted path of the heading-augmented graph from node ``source`` to any state of
-    ``goal_cell``: A* with the consistent cell bound ``bound`` (:func:`cell_bound`), expanding
+    ``goal_cell``: A* with the larger of two consistent bounds, the cell bound ``bound``
+    (:func:`cell_bound`) and the weighted per-objective least costs ``to_goal`` (states x 3) of
+    each state to the goal on the plain graph (walks allowed, so a bound too), expanding
     edges in the augmented graph's order; a node whose cost is lowered after it left the heap
     (only by rounding) goes back in. ``dist``, ``pred`` and ``scratch`` as in
     :func:`window_dijkstra`. Returns (the nodes of the path, edges relaxed)."""
@@ -306,6 +313,7 @@ def astar(indptr, costs, weights, state_cell, cell_offset, succ, block, bound, s
     dist[source] = 0.0
     pred[source] = -1
     key[source, 0] = bound[state_cell[source // HEADINGS]]
+    w0, w1, w2 = weights[0], weights[1], weights[2]
     size = push_or_lower(heap, pos, key, source, 0)
     n_moves = succ.shape[1]
     while size > 0:
@@ -324,12 +332,16 @@ def astar(indptr, costs, weights, state_cell, cell_offset, succ, block, bound, s
             first = cell_offset[d]
             heading_to = 1 if m == NORTH else (2 if m == SOUTH else 0)
             e0 = indptr[s] + block[c, m]
-            hd = bound[d]
             for b in range(cell_offset[d + 1] - first):
+                t = first + b
+                hd = w0 * to_goal[t, 0] + w1 * to_goal[t, 1] + w2 * to_goal[t, 2]
+                if hd == np.inf:
+                    continue
+                hd = max(hd, bound[d])
                 relaxed += 1
                 e = e0 + b
-                v = HEADINGS * (first + b) + heading_to
-                dv = du + weights[0] * costs[e, 0] + weights[1] * costs[e, 1] + weights[2] * costs[e, 2]
+                v = HEADINGS * t + heading_to
+                dv = du + w0 * costs[e, 0] + w1 * costs[e, 1] + w2 * costs[e, 2]
                 if dv < dist[v]:
                     if dist[v] == np.inf:
                         touched[n_touched] = v

@@ -4,11 +4,11 @@
   (weight exp(-bias x steps-to-goal gained)) and never enter a dead end (a backward reachability
   mask over (cell, heading)), so every walk reaches the goal at the first attempt.
 - :class:`SeededSampling` (``init: seeded``): a share of the population from weighted-sum optima of
-  the state graph under random weight vectors (solvers.exact's Dijkstra), the rest guided.
+  the state graph under random weight vectors (A* with a cell-graph bound), the rest guided.
 - :class:`SearchMutation` (``mutation``: ``reroute``, ``altitude`` or both with a share): ``reroute``
   replaces a segment by the best sub-path between its end states under a random weight vector,
-  searched in a window of the state graph; ``altitude`` gives the path's cells their exact best
-  level profile under a random weight vector.
+  searched in a window of the state graph; ``altitude`` gives the path's cells (at most 64 steps
+  of them) their exact best level profile under a random weight vector.
 - :class:`RelinkCrossover` (``crossover: relink``): the children exchange the parts between two
   cells both parents visit; levels travel with their cells.
 
@@ -97,6 +97,20 @@ class Domain:
         """least[c, m, k]: the least objective-k cost of the edges of move m out of cell c."""
         graph = self.graph
         return move_minima(graph.indptr, graph.costs, graph.cell_offset, *self.blocks)
+
+    @cached_property
+    def to_goal(self) -> np.ndarray:
+        """(states, 3): each state's least cost to the goal per objective on the plain graph
+        (solvers.exact's Dijkstra on the reversed plain graph, once per objective)."""
+        from flyover.solvers.exact import sssp
+
+        graph = self.graph
+        indptr, source, edge = sssp.reverse_csr(graph.indptr, graph.target, np.arange(graph.n_edges, dtype=np.int64))
+        goal = graph.goal_states.astype(np.int64)
+        return np.stack(
+            [sssp.dijkstra(indptr, source, edge, np.ascontiguousarray(graph.costs[:, k]), goal)[0] for k in range(3)],
+            axis=1,
+        )
 
     def search_scratch(self):
         """dist (all inf between searches), pred and the indexed heap's arrays (key, pos (all -1
@@ -199,6 +213,7 @@ def weighted_optimum(problem, weights: np.ndarray) -> Chromosome:
         succ,
         block,
         bound,
+        dom.to_goal,
         graph.start_node,
         problem.instance.goal_cell,
         dist,

@@ -213,7 +213,7 @@ def test_flyover_space_parameters_exist_only_with_their_component():
         mutation="reroute+altitude",
         crossover="relink",
         bias=1.0,
-        seed_share=0.2,
+        seed_share=0.4,
         segment=8,
         window=2,
         share=0.5,
