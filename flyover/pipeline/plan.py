@@ -5,9 +5,10 @@ The model, from measurements on the development machine (2 cores, shared, 2026-1
   (n / 50) ** 0.6 (NSGA-II, 2,000 evaluations: 0.10 ms per evaluation of CPU at n = 50, 0.26 ms
   at n = 250); the rate at n = 50 is calibrated on the runs already stored in data/runs/ when there
   are some (it includes the load of the machine), else 0.3 ms (the quick profile's runs);
-- a run of the flyover operator set costs OPERATOR_FACTOR x (n / 50) ** OPERATOR_EXPONENT times
-  a paper run of the same evaluations (its searches on the state graph; NSGA-II, 20,000
-  evaluations, box known: see docs/emo.md, benchmarks/bench_operator_cpu.py); the stored runs
+- a run of the flyover operator set costs 2.4 x (n / 50) ** 0.72 times a paper run of the same
+  evaluations (its searches on the state graph, the graph's build included; NSGA-II, 20,000
+  evaluations, box known, CPU time: 2.4x on TestCase1_1, 3.0x on TestCase2_1, 7.7x on a
+  generated 250x250 grid; benchmarks/bench_operator_cpu.py, docs/emo.md); the stored runs
   calibrate the paper rate after dividing each run by its set's factor;
 - an instance's box (graph, three exact single-objective optima; idle machine, 2026-12-15):
   0.6 s at 50x50, 2.3 s at 100x100, 6.8 s at 150x150, 17 s at 250x250, modelled as
@@ -43,7 +44,7 @@ SECONDS_PER_EVALUATION_50 = 3e-4
 SIZE_EXPONENT = 0.6
 # CPU of a run with an operator set over a paper run of the same evaluations at n = 50, and its
 # growth with the grid side: factor x (n / 50) ** exponent (docs/emo.md, bench_operator_cpu.py)
-OPERATOR_FACTOR = {"paper": (1.0, 0.0), "flyover": (3.0, 0.0)}
+OPERATOR_FACTOR = {"paper": (1.0, 0.0), "flyover": (2.4, 0.72)}
 BOX_SECONDS_50 = 0.8
 BOX_EXPONENT = 1.05
 WEIGHTS_PER_BOX = 8  # supported points: weight vectors solved in the time of one box
@@ -293,6 +294,11 @@ def describe(params: StudyParams, plan: Plan) -> str:
         f"  total from nothing  ~{hours(plan.total_seconds)} "
         f"({plan.rate_50 * 1e3:.2f} ms per evaluation at 50x50, "
         f"{'calibrated on the stored runs' if plan.calibrated else 'measured on a 2-core machine'}; "
-        "cached runs and tunings are not redone)",
+        + "".join(
+            f"{op} runs x{operator_factor(op, 50):.1f} at 50x50, x{operator_factor(op, 250):.1f} at 250x250; "
+            for op in params.operators
+            if op != "paper"
+        )
+        + "cached runs and tunings are not redone)",
     ]
     return "\n".join(lines)

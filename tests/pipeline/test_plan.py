@@ -138,3 +138,23 @@ def test_plan_into_a_closed_pipe_stops_quietly():
     process.stdout.close()  # the reader is gone before the first line, as after ``| head -0``
     _, err = process.communicate(timeout=120)
     assert process.returncode == 141 and err == b""
+
+
+def test_flyover_runs_are_priced_by_their_operator_factor(monkeypatch):
+    """A plan with both sets costs the paper set's run time plus the flyover set's, which is the
+    paper's times the measured factor (growing with the grid side)."""
+    from dataclasses import replace
+
+    from flyover.pipeline import plan as plan_module
+
+    params = _params("paper", monkeypatch)
+    monkeypatch.setattr(plan_module, "seconds_per_evaluation", lambda: (3e-4, False))
+    both = make_plan(replace(params, operators=("paper", "flyover")))
+    paper = make_plan(replace(params, operators=("paper",)))
+    assert plan_module.operator_factor("paper", 250) == 1.0
+    assert plan_module.operator_factor("flyover", 250) >= plan_module.operator_factor("flyover", 50) > 1.0
+    fixed = plan_module.EVALUATE_SECONDS_PER_STAGE * len(params.algorithms)  # start-up, paid once
+    ratio = (both.seconds["evaluation"] - fixed) / (paper.seconds["evaluation"] - fixed)
+    sizes = [i.size for i in paper.instances]
+    assert ratio > 1 + min(plan_module.operator_factor("flyover", n) for n in sizes) - 1e-9
+    assert ratio < 1 + max(plan_module.operator_factor("flyover", n) for n in sizes) + 1e-9
