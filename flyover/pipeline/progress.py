@@ -15,6 +15,7 @@ or selection, or the last study finished.
 from __future__ import annotations
 
 import json
+import os
 import sys
 import threading
 import time
@@ -91,6 +92,9 @@ def duration(seconds: float) -> str:
     return f"{minutes} min" if minutes < 60 else f"{minutes // 60} h {minutes % 60:02d} min"
 
 
+LOAD_SECONDS = 60.0  # the machine's load average is sampled at most this often
+
+
 class StageProgress:
     """A stage's share of the study's progress: ``advance`` after each finished unit."""
 
@@ -127,14 +131,29 @@ class StageProgress:
         stages = self.state["stages"]
         stages[self.stage]["done"] = max(stages[self.stage]["done"], stages[self.stage]["total"])
         self.state["finished"] = self.stage == list(stages)[-1]
+        if self.state["finished"]:
+            self.state["finished_at"] = self.clock()
         self._update(force=True)
         if self.terminal:
             self.stream.write("\n")
             self.stream.flush()
 
+    def _sample_load(self, now: float) -> None:
+        """Keep the 1-minute load average's mean and maximum over the study (a published result
+        states the load it was measured at)."""
+        load = self.state.setdefault("load", {"samples": 0, "sum": 0.0, "max": 0.0, "at": None})
+        if load["at"] is not None and now - load["at"] < LOAD_SECONDS:
+            return
+        try:
+            value = os.getloadavg()[0]
+        except OSError:
+            return
+        load.update(samples=load["samples"] + 1, sum=load["sum"] + value, max=max(load["max"], value), at=now)
+
     def _update(self, force: bool = False) -> None:
-        write_json(self.state_file, self.state)
         now = self.clock()
+        self._sample_load(now)
+        write_json(self.state_file, self.state)
         if self.terminal:
             self.stream.write("\r" + line(self.state, self.stage, now).ljust(100))
         elif force or self.last_printed is None or now - self.last_printed >= LOG_SECONDS:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import csv
 import json
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -170,6 +171,17 @@ def test_dvc_repro_of_the_tiny_profile_writes_every_output(repo):
     assert again.returncode == 0 and "Running stage" not in again.stdout, again.stdout
     status = _run(["dvc", "status"], repo, timeout=120)
     assert "up to date" in status.stdout
+
+    # the up-to-date report published as a folder to commit: headed by commit and wall time, every
+    # link of its README to a file inside it
+    published = _run(["flyover.cli", "publish", "docs/results/tiny"], repo, timeout=120)
+    assert published.returncode == 0, published.stderr
+    page = (repo / "docs/results/tiny/README.md").read_text()
+    head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=repo, capture_output=True, text=True).stdout.strip()
+    assert f"commit `{head}` (no uncommitted change in the code)" in page and "measured" in page
+    links = re.findall(r"\]\((out/[^)]+)\)", page)
+    assert links and all((repo / "docs/results/tiny" / link).is_file() for link in links)
+    assert (repo / "docs/results/tiny/out/table1.csv").read_text() == (repo / "reports/out/table1.csv").read_text()
 
     # a lost run (as after an interruption) is redone alone; the finished ones are reused
     lost = sorted((repo / "data/runs/nsga2").glob("*/tuned-s*.json"))[0]

@@ -96,3 +96,19 @@ def test_durations_read_as_a_person_would_say_them():
         "1 h 00 min",
         "5 h 07 min",
     ]
+
+
+def test_the_last_stage_records_when_the_study_finished_and_the_load_it_ran_at(tmp_path, monkeypatch):
+    state_file, clock = tmp_path / "progress.json", [1000.0]
+    loads = iter([2.0, 6.0, 4.0, 3.0])
+    monkeypatch.setattr(progress.os, "getloadavg", lambda: (next(loads), 0.0, 0.0))
+    params = _params()
+    progress.start(params, _plan(), state_file, now=1000.0)
+    for stage, minutes in [("reference", 1), ("evaluate@nsga2", 2), ("report", 3)]:
+        with progress.stage_progress(params, stage, 1, state_file, io.StringIO(), lambda: clock[0]) as running:
+            clock[0] += 60 * minutes
+            running.advance(1)
+    state = json.loads(state_file.read_text())
+    assert state["finished"] and state["finished_at"] == 1000.0 + 360
+    # one sample a minute at most: at the first update and at the three advances, a minute or more apart
+    assert state["load"]["samples"] == 4 and state["load"]["max"] == 6.0 and state["load"]["sum"] == 15.0

@@ -1,0 +1,174 @@
+"""``flyover publish DIR``: the study's current report as a folder to commit beside the code.
+
+The pipeline's report (reports/README.md, reports/out/, reports/metrics.json) is generated and
+never committed; a published result is a copy of it made once the study is up to date, headed by
+what a reader needs to trust it: the commit of the code that produced it, the command, the
+measured wall time beside the plan's estimate and the machine's load while it ran. Tables come
+as Markdown, CSV and LaTeX, figures as PNG (the PDFs stay in reports/out/). The folder is
+written whole or not at all.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+import json
+import shutil
+import subprocess
+import sys
+import tempfile
+from dataclasses import replace
+from pathlib import Path
+
+from flyover.errors import InputError
+from flyover.pipeline import layout
+
+TABLE_SUFFIXES = (".md", ".csv", ".tex")
+FIGURE_SUFFIXES = (".png",)
+# What a study run changes in the work tree besides its outputs: not a change of the code.
+RUN_FILES = ("params.yaml", "dvc.lock")
+
+
+def register(subparsers) -> None:
+    publish = subparsers.add_parser(
+        "publish",
+        help="copy the study's up-to-date report into a folder to commit",
+        description="Copy reports/README.md, its tables (md, csv, tex), figures (PNG) and metrics into "
+        "DIR, headed by the commit, the command, the measured wall time beside the plan's and the "
+        "machine's load. Refused while `dvc status` says a stage is out of date.",
+    )
+    publish.add_argument("folder", metavar="DIR", help="folder to write (replaced whole), e.g. docs/results/paper")
+    publish.set_defaults(run=run_publish)
+
+
+def run_publish(args) -> int:
+    from flyover.pipeline.cli import project_root
+
+    root = project_root()
+    target = Path(args.folder).resolve()
+    if target == root or root.is_relative_to(target):
+        raise InputError("is the project folder or above it: name a folder inside it", where=args.folder)
+    header = published_header(root)
+    written = publish(root, target, header)
+    print(f"flyover publish: wrote {written} ({sum(1 for _ in written.rglob('*') if _.is_file())} files)")
+    return 0
+
+
+def published_header(root: Path) -> str:
+    """The lines above the copied report: source, command, time, load."""
+    from flyover.pipeline.params import load
+    from flyover.pipeline.plan import make_plan
+    from flyover.pipeline.progress import duration
+
+    readme = root / layout.README
+    if not readme.exists():
+        raise InputError("no report yet: run `flyover study` first", where=layout.README)
+    stale = out_of_date_stages(root)
+    if stale:
+        raise InputError(f"the report is out of date ({', '.join(stale)}): run `flyover study` first")
+    params = load(root / "params.yaml")
+    state = finished_study(root / layout.PROGRESS, params)
+    whole = make_plan(replace(params, only=()))
+    part = f", part {', '.join(params.only)}" if params.only else ""
+    studied = len(make_plan(params).instances)
+    command = f"flyover study --profile {params.profile}" + (f" --only {','.join(params.only)}" if params.only else "")
+    commit, changed = source_commit(root)
+    source = f"commit `{commit}`" + (
+        f" with uncommitted changes in {', '.join(changed)}" if changed else " (no uncommitted change in the code)"
+    )
+    wall = state["finished_at"] - state["started"]
+    planned = sum(stage["seconds"] for stage in state["stages"].values())
+    load_avg = state.get("load") or {}
+    load_text = (
+        f"; the machine's 1-minute load average during the run: mean {load_avg['sum'] / load_avg['samples']:.1f}, "
+        f"max {load_avg['max']:.1f} ({load_avg['samples']} samples)"
+        if load_avg.get("samples")
+        else ""
+    )
+    return "\n".join(
+        [
+            f"# Published study: profile `{params.profile}`{part} ({studied} of {len(whole.instances)} instances)",
+            "",
+            f"- Produced by `{command}` from {source}; published "
+            f"{dt.datetime.now(dt.UTC):%Y-%m-%d %H:%M UTC} by `flyover publish`.",
+            f"- Wall time from the first stage to the report: **{duration(wall)}** measured "
+            f"({wall:.0f} s); the plan (`flyover plan`) said {duration(planned)} ({planned:.0f} s){load_text}.",
+            "- Below: the pipeline's report as generated (reports/README.md); tables in `out/` "
+            "(md, csv, tex), figures in `out/figures/` (PNG), metrics in `metrics.json`, the parameters "
+            "in `params.yaml`.",
+            "",
+            "---",
+            "",
+        ]
+    )
+
+
+def out_of_date_stages(root: Path) -> list[str]:
+    result = subprocess.run(
+        [sys.executable, "-m", "dvc", "status", "--json"], cwd=root, capture_output=True, text=True, check=False
+    )
+    if result.returncode:
+        lines = [line for line in result.stderr.splitlines() if line.strip()] or ["no message"]
+        raise InputError(f"dvc status failed: {lines[-1]}")
+    return list(json.loads(result.stdout or "{}"))
+
+
+def finished_study(state_file: Path, params) -> dict:
+    from flyover.pipeline.progress import fingerprint
+
+    try:
+        state = json.loads(state_file.read_text())
+    except (OSError, ValueError):
+        raise InputError("no record of a finished `flyover study` run: run it first", where=state_file) from None
+    if state.get("study") != fingerprint(params) or not state.get("finished_at"):
+        raise InputError(
+            "records another or an unfinished study than params.yaml selects: run `flyover study` first",
+            where=state_file,
+        )
+    return state
+
+
+def source_commit(root: Path) -> tuple[str, list[str]]:
+    """HEAD's commit and the tracked files changed since it (besides what a study run writes)."""
+
+    def git(*words):
+        result = subprocess.run(["git", *words], cwd=root, capture_output=True, text=True, check=False)
+        return result.stdout if result.returncode == 0 else None
+
+    commit = (git("rev-parse", "HEAD") or "").strip()
+    if not commit:
+        raise InputError("is not a git work tree: a published study names the commit of its code", where=root)
+    status = git("status", "--porcelain", "--untracked-files=no") or ""
+    changed = [line[3:] for line in status.splitlines() if line[3:] not in RUN_FILES]
+    return commit, changed
+
+
+def publish(root: Path, target: Path, header: str) -> Path:
+    """Write ``target`` whole: a temporary folder beside it, renamed into place once complete."""
+    out = root / layout.REPORT_OUT
+    target.parent.mkdir(parents=True, exist_ok=True)
+    partial = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=target.parent))
+    try:
+        readme = (root / layout.README).read_text()
+        (partial / "README.md").write_text(header + readme)
+        (partial / "out" / "figures").mkdir(parents=True)
+        for file in sorted(out.glob("*")):
+            if file.suffix in TABLE_SUFFIXES:
+                shutil.copy2(file, partial / "out" / file.name)
+        for file in sorted((root / layout.FIGURES).glob("*")):
+            if file.suffix in FIGURE_SUFFIXES:
+                shutil.copy2(file, partial / "out" / "figures" / file.name)
+        if (root / layout.METRICS).exists():
+            shutil.copy2(root / layout.METRICS, partial / "metrics.json")
+        shutil.copy2(root / "params.yaml", partial / "params.yaml")
+        old = None
+        if target.exists():
+            old = target.with_name(f".{target.name}.old")
+            shutil.rmtree(old, ignore_errors=True)
+            target.rename(old)
+        partial.rename(target)
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+    except BaseException:
+        shutil.rmtree(partial, ignore_errors=True)
+        raise
+    return target

@@ -1,0 +1,128 @@
+"""`flyover publish DIR`: the up-to-date report copied whole into a folder to commit, headed by the
+commit, the command and the measured wall time; refused (one line, nothing written) without a
+report, with an out-of-date one, or without the record of a finished study."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from flyover.errors import InputError
+from flyover.pipeline import layout, progress, publish
+from flyover.pipeline.params import load
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture
+def project(tmp_path, monkeypatch):
+    if shutil.which("git") is None:
+        pytest.skip("git is not installed")
+    root = tmp_path / "flyover"
+    root.mkdir()
+    for name in ("params.yaml", "dvc.yaml"):
+        shutil.copy2(ROOT / name, root / name)
+    (root / "params.yaml").write_text((root / "params.yaml").read_text().replace("profile: quick", "profile: tiny"))
+    git = ["git", "-c", "user.email=test@flyover", "-c", "user.name=test"]
+    subprocess.run(git + ["init", "-q"], cwd=root, check=True)
+    subprocess.run(git + ["add", "-A"], cwd=root, check=True)
+    subprocess.run(git + ["commit", "-q", "-m", "copy"], cwd=root, check=True)
+    monkeypatch.chdir(root)
+    monkeypatch.setattr(publish, "out_of_date_stages", lambda root: [])
+    return root
+
+
+def _report(root: Path) -> None:
+    (root / layout.FIGURES).mkdir(parents=True)
+    (root / layout.README).write_text("# report\n\n![fronts](out/figures/fronts_a.png)\n")
+    (root / layout.REPORT_OUT / "table1.csv").write_text("instance,variant\n")
+    (root / layout.REPORT_OUT / "table1.tex").write_text("\\begin{tabular}\n")
+    (root / layout.FIGURES / "fronts_a.png").write_bytes(b"png")
+    (root / layout.FIGURES / "fronts_a.pdf").write_bytes(b"pdf")
+
+
+def _finished(root: Path, started=1000.0, finished=1000.0 + 5400) -> None:
+    params = load(root / "params.yaml")
+    state = {
+        "study": progress.fingerprint(params),
+        "started": started,
+        "finished": True,
+        "finished_at": finished,
+        "stages": {"tune@nsga2": {"total": 1, "done": 1, "seconds": 3000.0}, "report": {"seconds": 600.0}},
+        "load": {"samples": 4, "sum": 10.0, "max": 4.0, "at": finished},
+    }
+    (root / layout.DATA).mkdir(exist_ok=True)
+    (root / layout.PROGRESS).write_text(json.dumps(state))
+
+
+def test_the_published_folder_holds_the_report_tables_png_figures_and_a_header(project):
+    _report(project)
+    _finished(project)
+    header = publish.published_header(project)
+    target = publish.publish(project, project / "docs/results/tiny", header)
+    page = (target / "README.md").read_text()
+    commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=project, capture_output=True, text=True).stdout.strip()
+    assert page.startswith("# Published study: profile `tiny`") and page.endswith(
+        "# report\n\n![fronts](out/figures/fronts_a.png)\n"
+    )
+    assert f"commit `{commit}` (no uncommitted change in the code)" in page
+    assert "**1 h 30 min** measured (5400 s); the plan (`flyover plan`) said 1 h 00 min (3600 s)" in page
+    assert "mean 2.5, max 4.0 (4 samples)" in page
+    assert sorted(p.relative_to(target).as_posix() for p in target.rglob("*") if p.is_file()) == [
+        "README.md",
+        "out/figures/fronts_a.png",
+        "out/table1.csv",
+        "out/table1.tex",
+        "params.yaml",
+    ]
+
+
+def test_publishing_again_replaces_the_folder_whole(project):
+    _report(project)
+    _finished(project)
+    target = project / "docs/results/tiny"
+    target.mkdir(parents=True)
+    (target / "stale.csv").write_text("old")
+    publish.publish(project, target, publish.published_header(project))
+    assert not (target / "stale.csv").exists() and (target / "README.md").exists()
+    assert [p.name for p in target.parent.iterdir()] == ["tiny"]  # no temporary folder left behind
+
+
+def test_a_changed_source_file_is_named_in_the_header(project):
+    _report(project)
+    _finished(project)
+    (project / "dvc.yaml").write_text((project / "dvc.yaml").read_text() + "\n# edited\n")
+    (project / "params.yaml").write_text((project / "params.yaml").read_text() + "\n# a run's own edit\n")
+    assert "with uncommitted changes in dvc.yaml; published" in publish.published_header(project)
+
+
+def test_without_a_report_publishing_is_refused(project):
+    _finished(project)
+    with pytest.raises(InputError, match="no report yet"):
+        publish.published_header(project)
+
+
+def test_an_out_of_date_report_is_refused(project, monkeypatch):
+    _report(project)
+    _finished(project)
+    monkeypatch.setattr(publish, "out_of_date_stages", lambda root: ["evaluate@nsga2", "report"])
+    with pytest.raises(InputError, match=r"out of date \(evaluate@nsga2, report\)"):
+        publish.published_header(project)
+
+
+def test_an_unfinished_or_other_study_is_refused(project):
+    _report(project)
+    _finished(project, finished=None)
+    with pytest.raises(InputError, match="unfinished study"):
+        publish.published_header(project)
+
+
+def test_the_command_refuses_the_project_folder_itself(project, capsys):
+    from flyover.cli import main
+
+    assert main(["publish", "."]) == 2
+    assert "is the project folder" in capsys.readouterr().err
