@@ -119,11 +119,13 @@ def finished_study(state_file: Path, params) -> dict:
         state = json.loads(state_file.read_text())
     except (OSError, ValueError):
         raise InputError("no record of a finished `flyover study` run: run it first", where=state_file) from None
-    if state.get("study") != fingerprint(params) or not state.get("finished_at"):
+    if state.get("study") != fingerprint(params) or not state.get("finished"):
         raise InputError(
             "records another or an unfinished study than params.yaml selects: run `flyover study` first",
             where=state_file,
         )
+    # A study recorded before the file kept its end: the report stage's close wrote the file last.
+    state.setdefault("finished_at", state_file.stat().st_mtime)
     return state
 
 

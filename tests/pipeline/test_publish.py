@@ -45,12 +45,12 @@ def _report(root: Path) -> None:
     (root / layout.FIGURES / "fronts_a.pdf").write_bytes(b"pdf")
 
 
-def _finished(root: Path, started=1000.0, finished=1000.0 + 5400) -> None:
+def _finished(root: Path, started=1000.0, finished=1000.0 + 5400, done=True) -> None:
     params = load(root / "params.yaml")
     state = {
         "study": progress.fingerprint(params),
         "started": started,
-        "finished": True,
+        "finished": done,
         "finished_at": finished,
         "stages": {"tune@nsga2": {"total": 1, "done": 1, "seconds": 3000.0}, "report": {"seconds": 600.0}},
         "load": {"samples": 4, "sum": 10.0, "max": 4.0, "at": finished},
@@ -116,7 +116,7 @@ def test_an_out_of_date_report_is_refused(project, monkeypatch):
 
 def test_an_unfinished_or_other_study_is_refused(project):
     _report(project)
-    _finished(project, finished=None)
+    _finished(project, finished=None, done=False)
     with pytest.raises(InputError, match="unfinished study"):
         publish.published_header(project)
 
@@ -126,3 +126,15 @@ def test_the_command_refuses_the_project_folder_itself(project, capsys):
 
     assert main(["publish", "."]) == 2
     assert "is the project folder" in capsys.readouterr().err
+
+
+def test_a_study_recorded_without_its_end_time_ends_when_its_file_was_last_written(project):
+    import os
+
+    _report(project)
+    _finished(project, started=1000.0, finished=None)
+    state = json.loads((project / layout.PROGRESS).read_text())
+    del state["finished_at"]
+    (project / layout.PROGRESS).write_text(json.dumps(state))
+    os.utime(project / layout.PROGRESS, (1000.0 + 600, 1000.0 + 600))
+    assert "**10 min** measured (600 s)" in publish.published_header(project)
