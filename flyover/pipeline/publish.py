@@ -71,6 +71,7 @@ def published_header(root: Path) -> str:
     part = f", part {', '.join(params.only)}" if params.only else ""
     studied = len(make_plan(params).instances)
     command = f"flyover study --profile {params.profile}" + (f" --only {','.join(params.only)}" if params.only else "")
+    operators = f"operator sets: {', '.join(params.operators)}"
     commit, changed = source_commit(root)
     source = f"commit `{commit}`" + (
         f" with uncommitted changes in {', '.join(changed)}" if changed else " (no uncommitted change in the code)"
@@ -88,7 +89,7 @@ def published_header(root: Path) -> str:
         [
             f"# Published study: profile `{params.profile}`{part} ({studied} of {len(whole.instances)} instances)",
             "",
-            f"- Produced by `{command}` from {source}; published "
+            f"- Produced by `{command}` ({operators}) from {source}; published "
             f"{dt.datetime.now(dt.UTC):%Y-%m-%d %H:%M UTC} by `flyover publish`.",
             f"- Wall time from the first stage to the report: **{duration(wall)}** measured "
             f"({wall:.0f} s); the plan (`flyover plan`) said {duration(planned)} ({planned:.0f} s){load_text}.",

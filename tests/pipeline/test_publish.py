@@ -69,7 +69,7 @@ def test_the_published_folder_holds_the_report_tables_png_figures_and_a_header(p
     assert page.startswith("# Published study: profile `tiny`") and page.endswith(
         "# report\n\n![fronts](out/figures/fronts_a.png)\n"
     )
-    assert f"commit `{commit}` (no uncommitted change in the code)" in page
+    assert f"(operator sets: paper, flyover) from commit `{commit}` (no uncommitted change in the code)" in page
     assert "**1 h 30 min** measured (5400 s); the plan (`flyover plan`) said 1 h 00 min (3600 s)" in page
     assert "mean 2.5, max 4.0 (4 samples)" in page
     assert sorted(p.relative_to(target).as_posix() for p in target.rglob("*") if p.is_file()) == [
