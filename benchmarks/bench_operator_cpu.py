@@ -4,13 +4,15 @@ operators, and counted) and the run itself.
 
     python benchmarks/bench_operator_cpu.py [--instances TestCase1_1 gen250] [--seeds 1]
         [--evaluations 20000] [--algorithm nsga2] [--operators paper flyover] [--set segment=6 ...]
-        [--profile FILE.prof]
+        [--profile FILE.prof] [--parts]
 
 ``genN`` is ``generate(N, 1, 0)`` (``flyover instances generate --size N --version 1 --source
 dataset``); any other name is a public test case. Every run is a fresh process state for the
 instance (the graph cache and the box are cleared and the box remembered again), and the ratio
 column is flyover CPU over the paper run's CPU of the same seed. A short untimed run of each set
-comes first (numba's kernels loaded or compiled)."""
+comes first (numba's kernels loaded or compiled). ``--parts`` adds the CPU seconds each flyover
+operator function took in the run (process time around each call; nested calls are also in their
+callers' totals)."""
 
 from __future__ import annotations
 
@@ -48,6 +50,45 @@ def fresh_copy(instance, box):
     return clone
 
 
+PARTS = {
+    "graph (state graph build)": ("flyover.solvers.exact.dijkstra", "search_for"),
+    "to_goal (reverse Dijkstras)": ("flyover.solvers.emo.search_operators", "Domain.to_goal"),
+    "seeds (weighted_optimum)": ("flyover.solvers.emo.search_operators", "weighted_optimum"),
+    "guided walks": ("flyover.solvers.emo.search_operators", "guided_chromosome"),
+    "reroute": ("flyover.solvers.emo.search_operators", "reroute"),
+    "altitude (level_profile)": ("flyover.solvers.emo.search_operators", "level_profile"),
+    "relink": ("flyover.solvers.emo.search_operators", "relink_pair"),
+}
+
+
+def timed_parts() -> dict:
+    """Wrap the functions of PARTS with process-time counters; returns the totals (by name)."""
+    import importlib
+
+    totals = dict.fromkeys(PARTS, 0.0)
+
+    def wrap(label, function):
+        def timed(*args, **kwargs):
+            start = time.process_time()
+            try:
+                return function(*args, **kwargs)
+            finally:
+                totals[label] += time.process_time() - start
+
+        return timed
+
+    for label, (module_name, attribute) in PARTS.items():
+        module = importlib.import_module(module_name)
+        if "." in attribute:  # a cached property of a class
+            owner, name = attribute.split(".")
+            cls = getattr(module, owner)
+            prop = cls.__dict__[name]
+            prop.func = wrap(label, prop.func)
+        else:
+            setattr(module, attribute, wrap(label, getattr(module, attribute)))
+    return totals
+
+
 def warm_up(algorithm: str) -> None:
     """One short run of each set on a small generated grid, so that no timed run includes numba's
     loading (or, after an edit, compiling) of the kernels."""
@@ -71,9 +112,11 @@ def main():
     parser.add_argument("--operators", nargs="*", default=["paper", "flyover"])
     parser.add_argument("--set", nargs="*", default=[], metavar="FIELD=VALUE")
     parser.add_argument("--profile", help="cProfile the flyover runs into this file")
+    parser.add_argument("--parts", action="store_true", help="CPU seconds per flyover operator function")
     args = parser.parse_args()
     changes = dict(parse_changes(args.set))
     warm_up(args.algorithm)
+    totals = timed_parts() if args.parts else None
     print(f"load {open('/proc/loadavg').read().split()[:3]}", flush=True)
     for name in args.instances:
         instance = load_instance(name)
@@ -86,6 +129,8 @@ def main():
                     config = dataclasses.replace(config, **changes)
                 config = config.validate()
                 clone = fresh_copy(instance, box)
+                if totals is not None:
+                    totals.update(dict.fromkeys(totals, 0.0))
                 profiler = cProfile.Profile() if args.profile and operators != "paper" else None
                 wall, start = time.perf_counter(), time.process_time()
                 if profiler:
@@ -102,6 +147,8 @@ def main():
                     f"run {result.cpu_seconds:.2f} s), x{ratio:.2f}, {len(result.F)} points",
                     flush=True,
                 )
+                if totals is not None and operators != "paper":
+                    print("  " + ", ".join(f"{k} {v:.2f} s" for k, v in totals.items()), flush=True)
     print(f"load {open('/proc/loadavg').read().split()[:3]}", flush=True)
 
 
