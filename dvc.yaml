@@ -36,6 +36,7 @@ stages:
       - instances/model.py
       - instances/matfile.py
       - instances/constants.py
+      - tuning/reference.py
       - flyover/pipeline/cache.py
       - flyover/pipeline/params.py
       - flyover/pipeline/layout.py

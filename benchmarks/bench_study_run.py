@@ -1,70 +1,204 @@
-"""What one process of the study pays on one instance: the exact box (graph and three exact
-single-objective optima, SPEC §7) and then the target runs, for the evaluation stage (an
-evaluation run) and the tuning stage (a trial's target run, IGD+ against the fixed supported
-points), each at the paper profile's 20,000 evaluations by default.
+"""What one process of the study pays on one instance, per grid size and operator set: the run
+of an evaluation (or tuning) process with the instance's exact box known, as the study does since
+the reference stage hands the box to every run, and the stage overheads around it.
 
-    python benchmarks/bench_study_run.py [--size 250] [--evaluations 20000] [--algorithm nsga2]
-                                         [--profile FILE.prof]
+    python benchmarks/bench_study_run.py [--sizes 50 100 150 200 250] [--operators paper flyover]
+                                         [--evaluations 20000] [--algorithm nsga2] [--reference]
+                                         [--folder /tmp/flyover-bench] [--profile FILE.prof]
 
-Each figure is wall time and CPU time of this one process (``time.process_time``). With
-``--profile`` the whole is run under cProfile and the statistics are written to FILE.prof
-(``python -m pstats FILE.prof``). The study passes the reference stage's box to every run, so
-since then a process pays only the runs ("box known" below).
+For each size (a generated instance, version 1, seed 2021; saved in ``--folder``) the box
+(graph and three exact single-objective optima, ``reference_box``) is computed once in a process
+of its own and kept in the folder (a rerun reuses it). Then each operator set's run is a fresh
+``python`` process, as a joblib or Dask worker's first run on the instance: the line shows the
+process's start (interpreter and imports), the instance's load and set-up with the box known,
+the run (``solvers.emo.run.solve``; wall and CPU, ``time.process_time``), the HV of the final
+front, and the process's peak resident memory. ``--reference`` also times the tuner's fixed
+IGD+ reference (supported points, 16 Dijkstra runs) in a process of its own.
+``--profile`` runs one size's run under cProfile in this process (box from the folder) and writes
+the statistics to FILE.prof (``python -m pstats FILE.prof``).
 """
 
 from __future__ import annotations
 
 import argparse
 import cProfile
-import tempfile
+import json
+import resource
+import subprocess
+import sys
 import time
 from pathlib import Path
 
-
-def timed(label: str, work):
-    wall, cpu = time.perf_counter(), time.process_time()
-    value = work()
-    print(f"{label:<44} {time.perf_counter() - wall:8.2f} s wall {time.process_time() - cpu:8.2f} s CPU", flush=True)
-    return value
+STARTED = time.perf_counter()
 
 
-def main(size: int, evaluations: int, algorithm: str) -> None:
+def instance_file(folder: Path, size: int) -> Path:
     from flyover.instances.generator import generate
     from flyover.instances.matfile import save
-    from flyover.solvers.emo.run import default_config
-    from flyover.solvers.exact.dijkstra import reference_box
-    from flyover.tuning.reference import supported_points, write_points
-    from flyover.tuning.runner import evaluate, instance_setup, target
 
-    folder = Path(tempfile.mkdtemp(prefix="flyover-bench-"))
     instance = generate(size, 1, 2021)
-    file = str(save(instance, folder / f"{instance.name}.mat"))
-    config = default_config(algorithm).to_json()
-    ideal, payoff_nadir = timed(f"box of {size}x{size} (reference_box)", lambda: reference_box(instance))
-    known = (ideal.tolist(), payoff_nadir.tolist())
-    timed("instance set-up, box known", lambda: instance_setup(file, None, known))
-    indicators = timed(
-        f"evaluation run, {evaluations} evaluations",
-        lambda: evaluate(config, file, 0, evaluations=evaluations, known_box=known)[0],
+    file = folder / f"{instance.name}.mat"
+    if not file.exists():
+        save(instance, file)
+    return file
+
+
+def box_of(folder: Path, size: int) -> dict:
+    """The instance's box, computed once (a process of its own) and kept in the folder."""
+    stored = folder / f"box-{size}.json"
+    if not stored.exists():
+        subprocess.run(
+            [sys.executable, __file__, "--child", "box", "--sizes", str(size), "--folder", str(folder)], check=True
+        )
+    return json.loads(stored.read_text())
+
+
+def child_box(folder: Path, size: int) -> None:
+    from flyover.instances.matfile import load
+    from flyover.solvers.exact.dijkstra import reference_box
+
+    instance = load(instance_file(folder, size))
+    wall, cpu = time.perf_counter(), time.process_time()
+    ideal, payoff_nadir = reference_box(instance)
+    record = {
+        "ideal": ideal.tolist(),
+        "payoff_nadir": payoff_nadir.tolist(),
+        "wall": time.perf_counter() - wall,
+        "cpu": time.process_time() - cpu,
+        "rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+    }
+    (folder / f"box-{size}.json").write_text(json.dumps(record))
+
+
+def child_run(folder: Path, size: int, operators: str, evaluations: int, algorithm: str) -> None:
+    from flyover.solvers.emo.run import default_config
+    from flyover.tuning.runner import evaluate, instance_setup
+
+    box = json.loads((folder / f"box-{size}.json").read_text())
+    known = (box["ideal"], box["payoff_nadir"])
+    file = str(instance_file(folder, size))
+    imported = time.perf_counter()
+    instance_setup(file, None, known)
+    loaded = time.perf_counter()
+    config = default_config(algorithm, operators=operators).to_json()
+    wall, cpu = time.perf_counter(), time.process_time()
+    indicators, result = evaluate(config, file, 0, evaluations=evaluations, known_box=known)
+    record = {
+        "start": imported - STARTED,
+        "load": loaded - imported,
+        "wall": time.perf_counter() - wall,
+        "cpu": time.process_time() - cpu,
+        "run_cpu": result.cpu_seconds,
+        "hv": indicators["hv"],
+        "count": indicators["count"],
+        "rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+    }
+    print(json.dumps(record))
+
+
+def child_reference(folder: Path, size: int) -> None:
+    from flyover.tuning.reference import supported_points
+    from flyover.tuning.runner import instance_setup
+
+    box = json.loads((folder / f"box-{size}.json").read_text())
+    setup = instance_setup(str(instance_file(folder, size)), None, (box["ideal"], box["payoff_nadir"]))
+    wall, cpu = time.perf_counter(), time.process_time()
+    points = supported_points(setup.instance)
+    record = {
+        "wall": time.perf_counter() - wall,
+        "cpu": time.process_time() - cpu,
+        "points": len(points),
+        "rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+    }
+    print(json.dumps(record))
+
+
+def in_child(*args) -> tuple[dict, float]:
+    wall = time.perf_counter()
+    out = subprocess.run(
+        [sys.executable, __file__, "--child", *map(str, args)], check=True, capture_output=True, text=True
     )
-    setup = instance_setup(file, None, known)
-    points = timed("fixed reference (supported points)", lambda: supported_points(setup.instance))
-    reference = str(write_points(folder / "reference.json", instance.name, points))
-    timed(
-        f"tuning target run, {evaluations} evaluations",
-        lambda: target(config, file, 2**31, evaluations=evaluations, reference=reference, known_box=known),
+    return json.loads(out.stdout.strip().splitlines()[-1]), time.perf_counter() - wall
+
+
+def main(args) -> None:
+    folder = Path(args.folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    print(f"load before: {Path('/proc/loadavg').read_text().split()[:3]}", flush=True)
+    print(
+        f"{'size':>4} {'operators':<9} {'box CPU':>8} {'process':>8} {'start':>6} {'load':>5} "
+        f"{'run wall':>8} {'run CPU':>8} {'HV':>7} {'RSS MB':>7}"
     )
-    print(f"(evaluation run: HV {indicators['hv']:.4f} in the exact box, {indicators['count']} points)")
+    for size in args.sizes:
+        instance_file(folder, size)
+        box = box_of(folder, size)
+        for operators in args.operators:
+            r, process = in_child(
+                "run",
+                "--sizes",
+                size,
+                "--folder",
+                folder,
+                "--operators",
+                operators,
+                "--evaluations",
+                args.evaluations,
+                "--algorithm",
+                args.algorithm,
+            )
+            print(
+                f"{size:>4} {operators:<9} {box['cpu']:8.2f} {process:8.2f} {r['start']:6.2f} {r['load']:5.2f} "
+                f"{r['wall']:8.2f} {r['cpu']:8.2f} {r['hv']:7.4f} {r['rss_mb']:7.0f}",
+                flush=True,
+            )
+        if args.reference:
+            r, process = in_child("reference", "--sizes", size, "--folder", folder)
+            print(
+                f"{size:>4} fixed IGD+ reference (supported points): {r['wall']:.2f} s wall {r['cpu']:.2f} s CPU, "
+                f"{r['points']} points, {r['rss_mb']:.0f} MB",
+                flush=True,
+            )
+    print(f"load after: {Path('/proc/loadavg').read_text().split()[:3]}")
+
+
+def profiled(args) -> None:
+    from flyover.solvers.emo.run import default_config
+    from flyover.tuning.runner import evaluate
+
+    folder, size = Path(args.folder), args.sizes[0]
+    folder.mkdir(parents=True, exist_ok=True)
+    box = box_of(folder, size)
+    known = (box["ideal"], box["payoff_nadir"])
+    file = str(instance_file(folder, size))
+    config = default_config(args.algorithm, operators=args.operators[0]).to_json()
+    evaluate(config, file, 1, evaluations=args.pop_warm, known_box=known)  # compilation and set-up
+    cProfile.runctx(
+        "evaluate(config, file, 0, evaluations=evaluations, known_box=known)",
+        globals(),
+        dict(evaluate=evaluate, config=config, file=file, evaluations=args.evaluations, known=known),
+        args.profile,
+    )
 
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--size", type=int, default=250)
+    parser.add_argument("--sizes", type=int, nargs="+", default=[250])
+    parser.add_argument("--operators", nargs="+", default=["paper"])
     parser.add_argument("--evaluations", type=int, default=20000)
     parser.add_argument("--algorithm", default="nsga2")
-    parser.add_argument("--profile", help="write cProfile statistics to this file")
+    parser.add_argument("--reference", action="store_true", help="also time the tuner's fixed IGD+ reference")
+    parser.add_argument("--folder", default="/tmp/flyover-bench")
+    parser.add_argument("--profile", help="profile one size's run and write cProfile statistics to this file")
+    parser.add_argument("--pop-warm", type=int, default=200, help=argparse.SUPPRESS)
+    parser.add_argument("--child", choices=("box", "run", "reference"), help=argparse.SUPPRESS)
     args = parser.parse_args()
-    if args.profile:
-        cProfile.run("main(args.size, args.evaluations, args.algorithm)", args.profile)
+    if args.child == "box":
+        child_box(Path(args.folder), args.sizes[0])
+    elif args.child == "run":
+        child_run(Path(args.folder), args.sizes[0], args.operators[0], args.evaluations, args.algorithm)
+    elif args.child == "reference":
+        child_reference(Path(args.folder), args.sizes[0])
+    elif args.profile:
+        profiled(args)
     else:
-        main(args.size, args.evaluations, args.algorithm)
+        main(args)

@@ -23,7 +23,7 @@ from flyover.errors import InputError
 from flyover.io import locked_folder, write_json
 from flyover.solvers.emo.components import OPERATOR_SETS
 from flyover.solvers.exact.front import read_front
-from flyover.tuning.reference import SeenFronts, supported_points, write_points
+from flyover.tuning.reference import SeenFronts, read_points, supported_points, write_points
 from flyover.tuning.results import (  # noqa: F401 (RULE, HV_ZERO_WARNING, pick, ConfigSummary: the public names)
     HV_ZERO_WARNING,
     RULE,
@@ -77,6 +77,10 @@ class TuningSettings:
     # (instance file, (ideal, payoff nadir)) already computed (the study's reference stage): no
     # process recomputes them; derived from the instances, so not part of the tuning's identity
     boxes: tuple = ()
+    # (instance file, file of its supported points) already computed (the study's reference stage,
+    # ``tuning.reference.write_points`` of ``supported_points``): the fixed IGD+ reference starts
+    # from them instead of recomputing them; derived from the instances, so not part of the identity
+    supported: tuple = ()
     # SMAC3's acquisition search: random configurations scored per ask and local-search starts.
     # SMAC3's defaults are 5000 and 10; these halve SMAC3's own time per trial (docs/tuning.md).
     challengers: int = 1000
@@ -86,7 +90,7 @@ class TuningSettings:
     def identity(self) -> dict:
         """What must be unchanged for a rerun to continue the same tuning."""
         same = asdict(self)
-        for name in ("run_dir", "workers", "dask_scheduler", "boxes"):
+        for name in ("run_dir", "workers", "dask_scheduler", "boxes", "supported"):
             same.pop(name)
         if self.operators == "paper":
             same.pop("operators")  # a paper tuning's identity is what it was before operator sets existed
@@ -205,14 +209,22 @@ def _fixed_references(settings: TuningSettings, exact_fronts: dict, seen_points:
     exact supported points plus the given non-exact fronts, written before the first trial (the
     same points on every resume: they depend only on the instance and the given fronts). Every
     trial's IGD+ is scored against this file, never against the growing seen-front union, which
-    only starts from the same points and is kept as a report."""
-    fixed, store = {}, SeenFronts(_seen_fronts(settings))
+    only starts from the same points and is kept as a report. The supported points of
+    ``settings.supported`` are read, not recomputed (16 Dijkstra runs and the state graph: a minute
+    of CPU on a 250x250 grid, once per tuning before)."""
+    fixed, store, given = {}, SeenFronts(_seen_fronts(settings)), dict(settings.supported)
     for path in settings.instances:
         if path in exact_fronts:
             continue
         setup = instance_setup(path, None, dict(settings.boxes).get(path))
-        points = np.vstack([supported_points(setup.instance), *seen_points.get(path, [])])
         name = setup.instance.name
+        if path in given:
+            points_name, supported = read_points(given[path])
+            if points_name != name:
+                raise InputError(f"holds the supported points of {points_name}, not of {name}", where=given[path])
+        else:
+            supported = supported_points(setup.instance)
+        points = np.vstack([supported, *seen_points.get(path, [])])
         fixed[path] = str(write_points(Path(settings.run_dir) / REFERENCE_FOLDER / f"{name}.json", name, points))
         store.merge(name, points)
     return fixed

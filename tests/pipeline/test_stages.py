@@ -99,6 +99,15 @@ def test_reference_stage_uses_an_approximate_front_beyond_exact_max_cells_and_sa
     assert "(1+0.05)-approximate" in entry["note"]
     front = json.loads(Path(entry["file"]).read_text())
     assert front["exact"] is False and front["eps"] == 0.05 and front["solutions"]
+    # the tuner's supported points, computed here once for every tuning of the instance
+    from flyover.instances.matfile import load
+    from flyover.pipeline.stages.tune import groups, settings_for
+    from flyover.tuning.reference import read_points, supported_points
+
+    ((group, items),) = groups(params).items()
+    name, points = read_points(entry["supported"])
+    assert name == items[0]["name"] and np.array_equal(points, supported_points(load(items[0]["file"])))
+    assert settings_for(params, "nsga2", group, items).supported == ((items[0]["file"], entry["supported"]),)
 
 
 def test_reference_stage_falls_back_to_supported_points_and_says_so(scratch):

@@ -407,3 +407,32 @@ def test_a_tuning_of_the_flyover_set_configures_components(instances, tmp_path):
     from flyover.solvers.emo.run import RunConfig
 
     RunConfig(**tuned["incumbent"]).validate()
+
+
+def test_given_supported_points_make_the_same_fixed_reference_as_recomputing_them(instances, tmp_path):
+    """The study's reference stage computes each instance's supported points once; a tuning handed
+    them (``TuningSettings.supported``) writes the same fixed IGD+ reference, byte for byte, as a
+    tuning computing them itself, and refuses another instance's points."""
+    from flyover.errors import InputError
+    from flyover.instances.matfile import load
+    from flyover.io import write_json
+    from flyover.tuning.reference import supported_points
+    from flyover.tuning.tuner import _fixed_references
+
+    alone = _fixed_references(_settings(instances, tmp_path / "alone"), {}, {})
+    given = []
+    for path in instances:
+        instance = load(path)
+        points = {"instance": instance.name, "points": supported_points(instance).tolist()}
+        given.append((path, str(write_json(tmp_path / f"{instance.name}.supported.json", points, indent=None))))
+    handed = _fixed_references(_settings(instances, tmp_path / "handed", supported=tuple(given)), {}, {})
+    assert set(alone) == set(handed) == set(instances)
+    for path in instances:
+        assert Path(alone[path]).read_bytes() == Path(handed[path]).read_bytes()
+    swapped = ((instances[0], given[1][1]), (instances[1], given[0][1]))
+    with pytest.raises(InputError, match="supported points of"):
+        _fixed_references(_settings(instances, tmp_path / "swapped", supported=swapped), {}, {})
+    assert (
+        _settings(instances, tmp_path / "x", supported=tuple(given)).identity()
+        == _settings(instances, tmp_path / "x").identity()
+    )

@@ -6,7 +6,10 @@ seconds. Elsewhere, or when the budget runs out, a (1 + ``eps``)-approximate fro
 Pareto-optimal point (1 + eps)-dominated by one of its points), within ``time_limit`` seconds
 too; when that does not finish either, the supported points (a sweep of ``supported_weights``
 weighted sums) stand in. The file and the index say which (``"exact"``, ``"method"``, ``"eps"``).
-Also stores SPEC §7's ideal point and payoff-table nadir, which every box starts from.
+Also stores SPEC §7's ideal point and payoff-table nadir, which every box starts from, and, for an
+instance without an exact front, the tuner's supported points (``tuning.reference.supported_points``,
+``NAME.supported.json``), from which every tuning's fixed IGD+ reference starts: computed here
+once per instance with the graph the box has just built, not once per tuning.
 
 Each instance's result is cached in ``data/cache/reference/NAME-KEY.json`` (a persistent DVC
 output): KEY hashes the instance's content, the ``reference`` parameters, the sources that compute
@@ -44,6 +47,7 @@ REFERENCE_CODE = (
     "solvers/objectives.py",
     "instances/model.py",
     "instances/constants.py",
+    "tuning/reference.py",
 )
 
 
@@ -82,6 +86,11 @@ def computed(instance, params: StudyParams) -> dict:
     t0 = time.perf_counter()
     ideal, payoff_nadir = reference_box(instance)
     front, note = reference_front(instance, params.reference)
+    supported = None
+    if not front.exact:  # the tuner's fixed IGD+ reference starts from these (its own sweep)
+        from flyover.tuning.reference import supported_points
+
+        supported = supported_points(instance).tolist()
     entry = {
         "exact": bool(front.exact),
         "method": front.method,
@@ -92,7 +101,7 @@ def computed(instance, params: StudyParams) -> dict:
         "payoff_nadir": payoff_nadir.tolist(),
         "seconds": time.perf_counter() - t0,
     }
-    return {"entry": entry, "front": front.to_json(instance)}
+    return {"entry": entry, "front": front.to_json(instance), "supported": supported}
 
 
 def build(params: StudyParams, out: Path = OUT, cache: Path = CACHE) -> dict:
@@ -114,6 +123,12 @@ def build(params: StudyParams, out: Path = OUT, cache: Path = CACHE) -> dict:
         front_file = write_json(out / f"{item['name']}.json", record["front"], indent=None)
         entry = record["entry"]
         index[item["name"]] = {"file": str(front_file), **entry, "cached": hit}
+        if record.get("supported") is not None:
+            # as computed (the tuner filters the union it makes of them): read_points' format
+            supported = {"instance": item["name"], "points": record["supported"]}
+            index[item["name"]]["supported"] = str(
+                write_json(out / f"{item['name']}.supported.json", supported, indent=None)
+            )
         print(
             f"reference: {item['label']:>10}  {entry['points']:5d} points  "
             f"{entry['seconds']:6.1f} s{' (cached)' if hit else ''}  {entry['note']}"

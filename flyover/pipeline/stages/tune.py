@@ -87,12 +87,15 @@ def settings_for(params: StudyParams, algorithm: str, group: str, items: list[di
             (i["file"], (tuple(reference[i["name"]]["ideal"]), tuple(reference[i["name"]]["payoff_nadir"])))
             for i in items
         ),
+        supported=tuple(
+            (i["file"], reference[i["name"]]["supported"]) for i in items if reference[i["name"]].get("supported")
+        ),
     )
     if operators != "paper":  # a paper tuning's key is what it was before operator sets existed
         fields["operators"] = operators
     digests = [instance_digest(load(i["file"])) for i in items]
     exact = [reference[i["name"]]["exact"] for i in items]
-    same = {k: v for k, v in fields.items() if k not in ("workers", "dask_scheduler", "boxes")}
+    same = {k: v for k, v in fields.items() if k not in ("workers", "dask_scheduler", "boxes", "supported")}
     run_key = key(
         settings=same, instances=digests, exact=exact, code=code_digest(TUNING_CODE), constants=DEFAULT.as_dict()
     )
