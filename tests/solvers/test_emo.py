@@ -359,17 +359,51 @@ def test_a_reference_nested_too_deeply_is_refused(tiny_with_exact_front, capsys)
     _assert_refused(folder, bad, capsys, "not a JSON file (nested too deeply)")
 
 
-def test_large_batches_evaluate_in_chunks_to_the_same_bits(t1, monkeypatch):
-    import flyover.solvers.objectives as objectives_module
+def _numpy_step_costs(objectives, c_from, c_to, k_from, k_to):
+    """The step costs as whole-array numpy expressions (the evaluator's former form)."""
+    const, rows = objectives.constants, objectives.instance.shape[0]
+    d_row = c_to % rows - c_from % rows
+    d_col = c_to // rows - c_from // rows
+    horizontal_sq = const.cell_m**2 * (d_row * d_row + d_col * d_col)
+    climb = objectives.altitude[k_to] - objectives.altitude[k_from]
+    out = np.empty((len(climb), 3))
+    out[:, 0] = np.sqrt(horizontal_sq + climb * climb)
+    out[:, 1] = objectives.power[k_from, k_to] * out[:, 0] / const.speed_mps + const.mass_kg * const.g * np.maximum(
+        climb, 0.0
+    )
+    out[:, 2] = objectives.risk_span(c_from, k_from, k_to)
+    return out
+
+
+def _numpy_evaluate_flat(objectives, cells, levels, offsets):
+    n_paths = len(offsets) - 1
+    is_step = np.ones(len(cells), dtype=bool)
+    is_step[offsets[1:] - 1] = False
+    start = np.flatnonzero(is_step)
+    costs = _numpy_step_costs(objectives, cells[start], cells[start + 1], levels[start], levels[start + 1])
+    owner = np.repeat(np.arange(n_paths), np.diff(offsets) - 1)
+    return np.stack([np.bincount(owner, weights=costs[:, i], minlength=n_paths) for i in range(3)], axis=1)
+
+
+@pytest.mark.parametrize("name", ["t1", "tiny"])
+def test_the_step_kernel_gives_the_numpy_formulas_bits(name, t1):
+    """The numba kernels compute each step in the numpy expressions' order and add each path's
+    steps in order, as np.bincount did: every objective is the same float, bit for bit."""
     from flyover.solvers.emo.chromosome import MoveTable
     from flyover.solvers.emo.operators import random_chromosome
     from flyover.solvers.paths import flatten
 
-    table, rng = MoveTable.build(t1), np.random.default_rng(0)
+    instance = t1 if name == "t1" else tiny_instance(5, rows=7, cols=6, levels=9)
+    table, rng = MoveTable.build(instance), np.random.default_rng(0)
     paths = [random_chromosome(table, rng).path for _ in range(60)]
-    objectives = Objectives(t1)
-    whole = objectives.evaluate_flat(*flatten(paths))
-    monkeypatch.setattr(objectives_module, "CHUNK_CELLS", 97)
-    chunked = objectives.evaluate_flat(*flatten(paths))
-    assert np.array_equal(chunked, whole)
-    assert np.array_equal(np.array([objectives.evaluate(p) for p in paths]), whole)
+    objectives = Objectives(instance)
+    flat = flatten(paths)
+    assert np.array_equal(objectives.evaluate_flat(*flat), _numpy_evaluate_flat(objectives, *flat))
+    assert np.array_equal(np.array([objectives.evaluate(p) for p in paths]), objectives.evaluate_flat(*flat))
+    # any steps at all (not only moves of a path), every pair of levels
+    n, levels = 5000, instance.n_levels
+    steps = [rng.integers(0, instance.n_cells, n), rng.integers(0, instance.n_cells, n)]
+    steps += [rng.integers(0, levels, n), rng.integers(0, levels, n)]
+    assert np.array_equal(objectives.step_costs(*steps), _numpy_step_costs(objectives, *steps))
+    assert objectives.step_costs(*[np.zeros(0, np.int64)] * 4).shape == (0, 3)
+    assert objectives.evaluate_flat(*flatten([])).shape == (0, 3)
