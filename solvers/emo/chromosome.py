@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import njit
 
 from flyover.instances.model import MOVES, Instance
 from flyover.solvers.paths import Path
@@ -104,12 +105,22 @@ def draw_levels(
     out = levels.copy()
     if len(genes) == 0:
         return out
-    lo, hi = table.low[cells[genes]], table.high[cells[genes]]
     rule = rng.integers(0, 3, len(genes))
-    uniform = lo + np.floor(rng.random(len(genes)) * (hi - lo + 1)).astype(np.int64)
-    out[genes] = np.where(rule == OBSTACLE, lo, uniform)
-    keep = np.flatnonzero(rule == KEEP)
-    for i in keep.tolist():  # sequential: each kept level depends on the one before it
-        t = genes[i]
-        out[t] = min(max(out[t - 1], lo[i]), hi[i])
+    draws = rng.random(len(genes))
+    _apply_levels(out, np.asarray(genes, dtype=np.int64), cells, table.low, table.high, rule, draws)
     return out
+
+
+@njit(cache=True)
+def _apply_levels(out, genes, cells, low, high, rule, draws):
+    """The three rules on ``out`` in gene order: (a) lo, (b) the previous level clipped to
+    [lo, hi], (c) lo + floor(draw (hi - lo + 1)) (the draws are made for every gene, used by (c))."""
+    for i in range(len(genes)):
+        t = genes[i]
+        lo, hi = low[cells[t]], high[cells[t]]
+        if rule[i] == OBSTACLE:
+            out[t] = lo
+        elif rule[i] == KEEP:
+            out[t] = min(max(out[t - 1], lo), hi)
+        else:
+            out[t] = lo + np.int64(np.floor(draws[i] * (hi - lo + 1)))
