@@ -14,6 +14,7 @@ algorithm but not the problem, so the counters of a run are ``problem.counters``
 
 from __future__ import annotations
 
+import weakref
 from functools import cached_property
 
 import numpy as np
@@ -28,6 +29,25 @@ from flyover.solvers.objectives import Objectives
 from flyover.solvers.paths import flatten
 
 __all__ = ["MODES", "THREE", "WEIGHTED", "ElementwisePathProblem", "PathProblem", "weighted_objectives"]
+
+
+TABLES_KEPT = 8  # instances whose tables a process keeps (a tuning trains on 4 at a time)
+_TABLES: dict[int, tuple] = {}
+
+
+def instance_tables(instance: Instance) -> tuple[Objectives, MoveTable]:
+    """The instance's :class:`Objectives` (with its risk table) and :class:`MoveTable`, built once
+    per process for the last ``TABLES_KEPT`` instance objects: every run of a worker on the same
+    instance shares them (both are pure functions of the instance; the move table's scratch is
+    left all False after every use). On a 250x250 grid they cost about a sixth of a paper run."""
+    hit = _TABLES.get(id(instance))
+    if hit is not None and hit[0]() is instance:
+        return hit[1], hit[2]
+    tables = Objectives(instance), MoveTable.build(instance)
+    while len(_TABLES) >= TABLES_KEPT:
+        _TABLES.pop(next(iter(_TABLES)))
+    _TABLES[id(instance)] = (weakref.ref(instance), *tables)
+    return tables
 
 
 def weighted_objectives(F3: np.ndarray, weights: np.ndarray, box: Box) -> np.ndarray:
@@ -45,8 +65,7 @@ class PathProblem(Problem):
             raise ValueError(f"unknown mode {mode!r} (choose from {', '.join(MODES)})")
         super().__init__(n_var=1, n_obj=3 if mode == THREE else 2, vtype=object, **kwargs)
         self.instance, self.mode, self._box = instance, mode, box
-        self.objectives = Objectives(instance)
-        self.table = MoveTable.build(instance)
+        self.objectives, self.table = instance_tables(instance)
         self.counters = Counters()
         self.n_evaluated = 0
 

@@ -407,3 +407,20 @@ def test_the_step_kernel_gives_the_numpy_formulas_bits(name, t1):
     assert np.array_equal(objectives.step_costs(*steps), _numpy_step_costs(objectives, *steps))
     assert objectives.step_costs(*[np.zeros(0, np.int64)] * 4).shape == (0, 3)
     assert objectives.evaluate_flat(*flatten([])).shape == (0, 3)
+
+
+def test_runs_on_one_instance_share_its_tables_and_give_the_same_result(t1):
+    """The objectives and move table are built once per instance object in a process; a run with
+    them shared is the run with them built afresh."""
+    import flyover.solvers.emo.problem as problem_module
+    from flyover.solvers.emo.problem import PathProblem
+
+    first, second = PathProblem(t1), PathProblem(t1)
+    assert first.objectives is second.objectives and first.table is second.table
+    other = tiny_instance(3, rows=5, cols=6, levels=5)
+    assert PathProblem(other).table is not first.table and PathProblem(other).table.instance is other
+    config = default_config("nsga2")
+    shared = solve(t1, config, 300, 4)
+    problem_module._TABLES.clear()
+    fresh = solve(t1, config, 300, 4)
+    assert np.array_equal(shared.F, fresh.F) and shared.history == fresh.history
