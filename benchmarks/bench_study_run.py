@@ -3,17 +3,20 @@ of an evaluation (or tuning) process with the instance's exact box known, as the
 the reference stage hands the box to every run, and the stage overheads around it.
 
     python benchmarks/bench_study_run.py [--sizes 50 100 150 200 250] [--operators paper flyover]
-                                         [--evaluations 20000] [--algorithm nsga2] [--reference]
+                                         [--evaluations 20000] [--algorithm nsga2] [--runs 3] [--reference]
                                          [--folder /tmp/flyover-bench] [--profile FILE.prof]
 
 For each size (a generated instance, version 1, seed 2021; saved in ``--folder``) the box
 (graph and three exact single-objective optima, ``reference_box``) is computed once in a process
 of its own and kept in the folder (a rerun reuses it). Then each operator set's run is a fresh
-``python`` process, as a joblib or Dask worker's first run on the instance: the line shows the
-process's start (interpreter and imports), the instance's load and set-up with the box known,
-the run (``solvers.emo.run.solve``; wall and CPU, ``time.process_time``), the HV of the final
-front, and the process's peak resident memory. ``--reference`` also times the tuner's fixed
-IGD+ reference (supported points, 16 Dijkstra runs) in a process of its own.
+``python`` process running ``--runs`` runs (seeds 0, 1, ...) one after another, as a joblib or
+Dask worker does: the line shows the process's start (interpreter and imports), the instance's
+load and set-up with the box known, the first run (it builds the instance's tables and compiles
+what numba has not cached) and the mean of the later ones (``tuning.runner.evaluate``: the run
+and its final HV; wall and CPU, ``time.process_time``), the last run's HV, and the process's
+peak resident memory. ``--reference`` also times, in a process of its own
+as in the reference stage, the box and then the tuner's supported points (its fixed IGD+
+reference: 16 Dijkstra runs on the graph the box has built).
 ``--profile`` runs one size's run under cProfile in this process (box from the folder) and writes
 the statistics to FILE.prof (``python -m pstats FILE.prof``).
 """
@@ -70,7 +73,7 @@ def child_box(folder: Path, size: int) -> None:
     (folder / f"box-{size}.json").write_text(json.dumps(record))
 
 
-def child_run(folder: Path, size: int, operators: str, evaluations: int, algorithm: str) -> None:
+def child_run(folder: Path, size: int, operators: str, evaluations: int, algorithm: str, runs: int) -> None:
     from flyover.solvers.emo.run import default_config
     from flyover.tuning.runner import evaluate, instance_setup
 
@@ -81,14 +84,21 @@ def child_run(folder: Path, size: int, operators: str, evaluations: int, algorit
     instance_setup(file, None, known)
     loaded = time.perf_counter()
     config = default_config(algorithm, operators=operators).to_json()
-    wall, cpu = time.perf_counter(), time.process_time()
-    indicators, result = evaluate(config, file, 0, evaluations=evaluations, known_box=known)
+    walls, cpus, indicator_cpus = [], [], []
+    for seed in range(runs):
+        wall, cpu = time.perf_counter(), time.process_time()
+        indicators, result = evaluate(config, file, seed, evaluations=evaluations, known_box=known)
+        walls.append(time.perf_counter() - wall)
+        cpus.append(time.process_time() - cpu)
+        indicator_cpus.append(cpus[-1] - result.cpu_seconds)
     record = {
         "start": imported - STARTED,
         "load": loaded - imported,
-        "wall": time.perf_counter() - wall,
-        "cpu": time.process_time() - cpu,
-        "run_cpu": result.cpu_seconds,
+        "first_wall": walls[0],
+        "first_cpu": cpus[0],
+        "wall": sum(walls[1:]) / max(1, runs - 1) if runs > 1 else walls[0],
+        "cpu": sum(cpus[1:]) / max(1, runs - 1) if runs > 1 else cpus[0],
+        "final_indicators_cpu": max(indicator_cpus),
         "hv": indicators["hv"],
         "count": indicators["count"],
         "rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
@@ -97,14 +107,20 @@ def child_run(folder: Path, size: int, operators: str, evaluations: int, algorit
 
 
 def child_reference(folder: Path, size: int) -> None:
+    """As the reference stage: the box (which builds the graph), then the tuner's supported points."""
+    from flyover.instances.matfile import load
+    from flyover.solvers.exact.dijkstra import reference_box
     from flyover.tuning.reference import supported_points
-    from flyover.tuning.runner import instance_setup
 
-    box = json.loads((folder / f"box-{size}.json").read_text())
-    setup = instance_setup(str(instance_file(folder, size)), None, (box["ideal"], box["payoff_nadir"]))
+    instance = load(instance_file(folder, size))
     wall, cpu = time.perf_counter(), time.process_time()
-    points = supported_points(setup.instance)
+    reference_box(instance)
+    box_wall, box_cpu = time.perf_counter() - wall, time.process_time() - cpu
+    wall, cpu = time.perf_counter(), time.process_time()
+    points = supported_points(instance)
     record = {
+        "box_wall": box_wall,
+        "box_cpu": box_cpu,
         "wall": time.perf_counter() - wall,
         "cpu": time.process_time() - cpu,
         "points": len(points),
@@ -127,7 +143,7 @@ def main(args) -> None:
     print(f"load before: {Path('/proc/loadavg').read_text().split()[:3]}", flush=True)
     print(
         f"{'size':>4} {'operators':<9} {'box CPU':>8} {'process':>8} {'start':>6} {'load':>5} "
-        f"{'run wall':>8} {'run CPU':>8} {'HV':>7} {'RSS MB':>7}"
+        f"{'1st wall':>8} {'1st CPU':>8} {'run wall':>8} {'run CPU':>8} {'HV':>7} {'RSS MB':>7}"
     )
     for size in args.sizes:
         instance_file(folder, size)
@@ -145,17 +161,21 @@ def main(args) -> None:
                 args.evaluations,
                 "--algorithm",
                 args.algorithm,
+                "--runs",
+                args.runs,
             )
             print(
                 f"{size:>4} {operators:<9} {box['cpu']:8.2f} {process:8.2f} {r['start']:6.2f} {r['load']:5.2f} "
-                f"{r['wall']:8.2f} {r['cpu']:8.2f} {r['hv']:7.4f} {r['rss_mb']:7.0f}",
+                f"{r['first_wall']:8.2f} {r['first_cpu']:8.2f} {r['wall']:8.2f} {r['cpu']:8.2f} {r['hv']:7.4f} "
+                f"{r['rss_mb']:7.0f}",
                 flush=True,
             )
         if args.reference:
             r, process = in_child("reference", "--sizes", size, "--folder", folder)
             print(
-                f"{size:>4} fixed IGD+ reference (supported points): {r['wall']:.2f} s wall {r['cpu']:.2f} s CPU, "
-                f"{r['points']} points, {r['rss_mb']:.0f} MB",
+                f"{size:>4} reference stage: box {r['box_wall']:.2f} s wall {r['box_cpu']:.2f} s CPU, then the "
+                f"tuner's supported points {r['wall']:.2f} s wall {r['cpu']:.2f} s CPU ({r['points']} points), "
+                f"{r['rss_mb']:.0f} MB",
                 flush=True,
             )
     print(f"load after: {Path('/proc/loadavg').read_text().split()[:3]}")
@@ -186,6 +206,7 @@ if __name__ == "__main__":
     parser.add_argument("--operators", nargs="+", default=["paper"])
     parser.add_argument("--evaluations", type=int, default=20000)
     parser.add_argument("--algorithm", default="nsga2")
+    parser.add_argument("--runs", type=int, default=3, help="runs per process (seeds 0, 1, ...)")
     parser.add_argument("--reference", action="store_true", help="also time the tuner's fixed IGD+ reference")
     parser.add_argument("--folder", default="/tmp/flyover-bench")
     parser.add_argument("--profile", help="profile one size's run and write cProfile statistics to this file")
@@ -195,7 +216,7 @@ if __name__ == "__main__":
     if args.child == "box":
         child_box(Path(args.folder), args.sizes[0])
     elif args.child == "run":
-        child_run(Path(args.folder), args.sizes[0], args.operators[0], args.evaluations, args.algorithm)
+        child_run(Path(args.folder), args.sizes[0], args.operators[0], args.evaluations, args.algorithm, args.runs)
     elif args.child == "reference":
         child_reference(Path(args.folder), args.sizes[0])
     elif args.profile:

@@ -46,6 +46,9 @@ class ReferenceParams:
     time_limit: float
     supported_weights: int
     eps: float = 0.01  # elsewhere a (1 + eps)-approximate front, if it finishes within time_limit
+    # ... on instances of at most this many cells (None: every one); beyond, the supported points
+    approx_max_cells: int | None = None
+    n_jobs: int = 1  # instances computed at a time (processes); never changes a front
 
 
 @dataclass(frozen=True)
@@ -231,8 +234,15 @@ def _reconstructed(section) -> tuple[tuple[int, ...], tuple[int, ...]]:
 
 
 def _reference(section: dict) -> ReferenceParams:
-    _no_unknown(section, {"exact_max_cells", "time_limit", "supported_weights", "eps"}, "reference.")
+    _no_unknown(
+        section,
+        {"exact_max_cells", "approx_max_cells", "time_limit", "supported_weights", "eps", "n_jobs"},
+        "reference.",
+    )
+    approx = section.get("approx_max_cells")
     return ReferenceParams(
+        approx_max_cells=None if approx is None else _integer(approx, "reference.approx_max_cells", 0),
+        n_jobs=_integer(section.get("n_jobs", 1), "reference.n_jobs", 1),
         exact_max_cells=_integer(section.get("exact_max_cells", 2500), "reference.exact_max_cells", 0),
         time_limit=_number(section.get("time_limit", 120), "reference.time_limit"),
         supported_weights=_integer(section.get("supported_weights", 66), "reference.supported_weights", 1),

@@ -125,6 +125,55 @@ def test_reference_stage_falls_back_to_supported_points_and_says_so(scratch):
     assert front["exact"] is False and front["method"] == "supported" and front["solutions"]
 
 
+def test_reference_stage_skips_the_approximate_front_beyond_approx_max_cells(scratch, monkeypatch):
+    import flyover.solvers.exact.pareto as pareto
+    from flyover.pipeline.stages.instances import build as build_instances
+    from flyover.pipeline.stages.reference import build
+
+    build_instances(_params(generated={"sizes": [8], "versions": [1]}))
+    raw = copy.deepcopy(RAW)
+    raw["reference"].update(exact_max_cells=10, approx_max_cells=50, n_jobs=1)
+    called = []
+    real = pareto.pareto_front
+    monkeypatch.setattr(pareto, "pareto_front", lambda *a, **k: called.append(k) or real(*a, **k))
+    (entry,) = build(parse(raw, "tiny")).values()
+    assert called == [] and entry["method"] == "supported" and "approx_max_cells = 50" in entry["note"]
+    assert entry["supported"]
+
+
+def _untimed(file) -> dict:
+    front = json.loads(Path(file).read_text())
+    front.pop("seconds")
+    front["stats"] = {k: v for k, v in front.get("stats", {}).items() if not k.endswith("seconds")}
+    return front
+
+
+def test_reference_stage_in_parallel_writes_the_same_files(scratch):
+    """reference.n_jobs = 2 (local processes, the largest instance first) gives the files of
+    n_jobs = 1, and is not part of a cached front's key."""
+    from flyover.pipeline.stages.instances import build as build_instances
+    from flyover.pipeline.stages.reference import CACHE, build
+
+    build_instances(_params(generated={"sizes": [8, 9], "versions": [1, 2]}))
+    files = {}
+    for n_jobs in (1, 2):
+        raw = copy.deepcopy(RAW)
+        raw["reference"].update(exact_max_cells=70, n_jobs=n_jobs)
+        if CACHE.exists():
+            cached = sorted(p.name for p in CACHE.iterdir())
+            for p in CACHE.iterdir():
+                p.unlink()
+        index = build(parse(raw, "tiny"))
+        files[n_jobs] = {
+            name: (_untimed(e["file"]), e.get("supported") and Path(e["supported"]).read_bytes())
+            for name, e in index.items()
+        }
+        assert not any(e["cached"] for e in index.values())
+    assert files[1] == files[2] and len(files[1]) == 4
+    assert cached == sorted(p.name for p in CACHE.iterdir())  # the same keys
+    assert any(v[1] for v in files[1].values())  # some instance without an exact front
+
+
 def test_evaluate_stage_records_a_failing_run_and_reuses_finished_ones(scratch):
     from flyover.pipeline.stages.evaluate import RunSpec, cached, execute
     from flyover.pipeline.stages.instances import build as build_instances

@@ -15,7 +15,10 @@ Each instance's result is cached in ``data/cache/reference/NAME-KEY.json`` (a pe
 output): KEY hashes the instance's content, the ``reference`` parameters, the sources that compute
 the front and the vehicle constants. ``data/reference/`` is rebuilt from the cache on every run,
 so an interrupted stage loses no finished instance, and a rerun recomputes only what changed.
-With ``tuning.dask_scheduler`` set, the missing instances are computed on that Dask cluster.
+The missing instances are computed ``reference.n_jobs`` at a time in local processes (joblib, the
+largest first), or, with ``tuning.dask_scheduler`` set, on that Dask cluster. Beyond
+``approx_max_cells`` cells (when set) the approximate front is not tried: the supported points
+stand in at once (a 250x250 grid's (1 + 0.01)-approximate front does not finish in 10 minutes).
 """
 
 from __future__ import annotations
@@ -63,19 +66,21 @@ def reference_front(instance, params):
         why = f"exact front not finished within {params.time_limit:g} s"
     else:
         why = f"{instance.n_cells} cells > exact_max_cells = {params.exact_max_cells}"
-    front = pareto_front(instance, OBJECTIVES, time_limit=params.time_limit, eps=params.eps)
-    if front.eps is not None:
-        return front, f"{why}: (1+{params.eps:g})-approximate front instead"
-    note = f"{why}, nor the (1+{params.eps:g})-approximate one: supported points instead"
+    if params.approx_max_cells is not None and instance.n_cells > params.approx_max_cells:
+        note = f"{why} and > approx_max_cells = {params.approx_max_cells}: supported points instead"
+    else:
+        front = pareto_front(instance, OBJECTIVES, time_limit=params.time_limit, eps=params.eps)
+        if front.eps is not None:
+            return front, f"{why}: (1+{params.eps:g})-approximate front instead"
+        note = f"{why}, nor the (1+{params.eps:g})-approximate one: supported points instead"
     from flyover.solvers.exact.supported import supported_front
 
     return supported_front(instance, OBJECTIVES, params.supported_weights), note
 
 
 def cache_file(instance, params: StudyParams, code: str, cache: Path = CACHE) -> Path:
-    content = key(
-        instance=instance_digest(instance), reference=asdict(params.reference), code=code, constants=DEFAULT.as_dict()
-    )
+    settings = {k: v for k, v in asdict(params.reference).items() if k != "n_jobs"}  # n_jobs: how, not what
+    content = key(instance=instance_digest(instance), reference=settings, code=code, constants=DEFAULT.as_dict())
     return cache / f"{instance.name}-{content}.json"
 
 
@@ -142,8 +147,16 @@ def compute_missing(params: StudyParams, todo: list[int], instances: list, cache
     its record is stored (atomically: a killed stage keeps it): one after another here, or on the
     Dask cluster of ``tuning.dask_scheduler``."""
     code = code_digest(REFERENCE_CODE)
-    if params.tuning.dask_scheduler is None:
+    if params.tuning.dask_scheduler is None and (params.reference.n_jobs == 1 or len(todo) < 2):
         done = ((i, computed(instances[i], params)) for i in todo)
+    elif params.tuning.dask_scheduler is None:
+        from joblib import Parallel, delayed
+
+        todo = sorted(todo, key=lambda i: -instances[i].n_cells)  # the largest first: the workers end together
+        arrived = Parallel(n_jobs=params.reference.n_jobs, return_as="generator_unordered")(
+            delayed(_indexed)(i, instances[i], params) for i in todo
+        )
+        done = ((i, record) for i, record in arrived)
     else:
         arrived = map_unordered(_computed, [(instances[i], params) for i in todo], params.tuning.dask_scheduler)
         done = ((todo[position], record) for position, record in arrived)
@@ -154,6 +167,10 @@ def compute_missing(params: StudyParams, todo: list[int], instances: list, cache
 
 def _computed(job):
     return computed(*job)
+
+
+def _indexed(i, instance, params):
+    return i, computed(instance, params)
 
 
 def main(params: StudyParams, argv) -> None:
