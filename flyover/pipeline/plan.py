@@ -1,25 +1,31 @@
 """What a profile will run, and roughly how long it takes, before anything starts.
 
-The model, from measurements on the development machine (2 cores, shared, 2026-12):
+The model, from measurements on the development machine (2 cores, shared, 2026-12;
+benchmarks/bench_study_run.py, docs/pipeline.md "Where the time goes"):
 - a run costs evaluations x seconds per evaluation, the latter growing with the grid side n as
-  (n / 50) ** 0.6 (NSGA-II, 2,000 evaluations: 0.10 ms per evaluation of CPU at n = 50, 0.26 ms
-  at n = 250); the rate at n = 50 is calibrated on the runs already stored in data/runs/ when there
-  are some (it includes the load of the machine), else 0.3 ms (the quick profile's runs);
+  (n / 50) ** 0.2: with the box known (the study's case) a paper-operator run of 20,000
+  evaluations is mostly per-generation work that does not grow with the grid (NSGA-II, CPU at
+  load 8-10: 1.7-2.2 s at 50x50, 2.2 s at 100x100, 2.9 s at 150x150 and 200x200, 2.0-2.8 s at
+  250x250); the rate at n = 50 is calibrated on the runs already stored in data/runs/ when there
+  are some (it includes the load of the machine), else 0.08 ms (1.67 s of CPU for 20,000
+  evaluations at load 7.5: the lowest load measured);
 - an instance's box (graph, three exact single-objective optima; idle machine, 2026-12-15):
   0.6 s at 50x50, 2.3 s at 100x100, 6.8 s at 150x150, 17 s at 250x250, modelled as
   0.8 s x (cells / 2,500) ** 1.05, is computed once, by the reference stage, which hands it to
-  every run (it was paid by every process of every tuning and evaluation stage before);
-- a tuning without an exact front first makes its fixed IGD+ reference (supported points, in
-  the tuner's own process, before the first trial; 16 Dijkstra runs): about 2.5 boxes (CPU
-  0.84 s at 50x50, 15 s at 150x150, 60 s at 250x250; benchmarks/bench_study_run.py), per
-  algorithm and instance;
+  every run;
+- the tuner's fixed IGD+ reference (supported points, 16 Dijkstra runs) of an instance without
+  an exact front is made once, by the reference stage, right after the box, whose graph it
+  reuses: about 1.9 boxes (CPU 12.5 s after a 6.7 s box at 150x150);
 - a supported-points front costs about one box per eight weight vectors (16.9 s for 20 at
   150x150); the exact tri-objective front 0.5 s at 50x50 and 13 s at 100x100 (TestCase2_1),
   modelled as 1 s x (cells / 2,500) ** 1.85 and capped by the reference time limit; a
   (1 + 0.01)-approximate one, modelled as 0.7 s x (cells / 2,500) ** 2.25 (TestCase1_1 about
   0.7 s; generated 150x150: 64 s of CPU; 250x250: not done after 962 s of CPU), where it fits the
-  time limit, else the supported points (after the time limit);
-- tuning adds SMAC3's overhead per trial and a start-up per tuning (Dask cluster, compilation).
+  time limit and ``approx_max_cells``, else the supported points (after the time limit if the
+  approximate front was tried); the reference stage computes ``reference.n_jobs`` instances at
+  a time;
+- tuning adds SMAC3's time per trial (ask + tell, 0.24-0.28 s; docs/tuning.md) and a start-up
+  per tuning (Dask cluster, compilation).
 """
 
 from __future__ import annotations
@@ -35,13 +41,13 @@ from flyover.errors import InputError
 from flyover.pipeline import layout
 from flyover.pipeline.params import StudyParams
 
-SECONDS_PER_EVALUATION_50 = 3e-4
-SIZE_EXPONENT = 0.6
+SECONDS_PER_EVALUATION_50 = 8e-5
+SIZE_EXPONENT = 0.2
 BOX_SECONDS_50 = 0.8
 BOX_EXPONENT = 1.05
 WEIGHTS_PER_BOX = 8  # supported points: weight vectors solved in the time of one box
-FIXED_REFERENCE_BOXES = 2.5  # the tuner's fixed reference points of an instance, in boxes
-SMAC_SECONDS_PER_TRIAL = 1.0
+FIXED_REFERENCE_BOXES = 1.9  # the tuner's supported points of an instance after its box, in boxes
+SMAC_SECONDS_PER_TRIAL = 0.3
 TUNE_SECONDS_PER_TUNING = 20.0  # Dask cluster start, SMAC3 set-up, numba compilation
 EVALUATE_SECONDS_PER_STAGE = 15.0  # process start and compilation in each joblib worker
 EXACT_SECONDS_50 = 1.0  # tri-objective exact front of a 50x50 case, graph included
@@ -187,14 +193,21 @@ def make_plan(params: StudyParams) -> Plan:
     box = {name: BOX_SECONDS_50 * (c / 2500) ** BOX_EXPONENT for name, c in cells.items()}
     exact_search = {name: EXACT_SECONDS_50 * (c / 2500) ** EXACT_EXPONENT for name, c in cells.items()}
     search = {name: APPROX_SECONDS_50 * (c / 2500) ** APPROX_EXPONENT for name, c in cells.items()}
-    approximate = [i for i in trained if i not in exact and search[i.name] <= r.time_limit]
-    reference_seconds = sum(box[i.name] + min(exact_search[i.name], r.time_limit) for i in exact)
-    reference_seconds += sum(box[i.name] + search[i.name] for i in approximate)
-    reference_seconds += sum(
-        box[i.name] * (1 + r.supported_weights / WEIGHTS_PER_BOX) + r.time_limit
-        for i in trained
-        if i not in exact and i not in approximate
-    )
+    tried = [
+        i for i in trained if i not in exact and (r.approx_max_cells is None or cells[i.name] <= r.approx_max_cells)
+    ]
+    approximate = [i for i in tried if search[i.name] <= r.time_limit]
+    front_seconds = {i.name: box[i.name] + min(exact_search[i.name], r.time_limit) for i in exact}
+    front_seconds.update({i.name: box[i.name] + search[i.name] for i in approximate})
+    for i in trained:
+        if i not in exact and i not in approximate:  # the supported points, after a failed attempt if tried
+            front_seconds[i.name] = box[i.name] * (1 + r.supported_weights / WEIGHTS_PER_BOX) + (
+                r.time_limit if i in tried else 0.0
+            )
+        if i not in exact:  # the tuner's supported points (its fixed IGD+ reference), once per instance
+            front_seconds[i.name] += FIXED_REFERENCE_BOXES * box[i.name]
+    workers = 1 if params.tuning.dask_scheduler else r.n_jobs  # on a cluster: as many as it has, unknown
+    reference_seconds = max([sum(front_seconds.values()) / workers, *front_seconds.values(), 0.0])
     t = params.tuning
     groups: dict[str, list[PlannedInstance]] = {}
     for i in trained if t.per == "test_case" else instances:
@@ -206,11 +219,6 @@ def make_plan(params: StudyParams) -> Plan:
         for members in groups.values()
     ) / max(1, t.workers)
     tuning_seconds += TUNE_SECONDS_PER_TUNING * tunings * len(groups)
-    tuning_seconds += (
-        tunings
-        * FIXED_REFERENCE_BOXES
-        * sum(box[i.name] for members in groups.values() for i in members if i not in exact)
-    )
     e = params.evaluation
     per_instance = tunings * 2 * e.seeds
     evaluation_seconds = sum(per_instance * e.evaluations * rate * scale[i.name] for i in instances) / max(1, e.n_jobs)

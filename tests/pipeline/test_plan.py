@@ -2,6 +2,8 @@
 
 from pathlib import Path
 
+import pytest
+
 from flyover.pipeline.cli import select_profile
 from flyover.pipeline.params import load
 from flyover.pipeline.plan import make_plan
@@ -138,3 +140,21 @@ def test_plan_into_a_closed_pipe_stops_quietly():
     process.stdout.close()  # the reader is gone before the first line, as after ``| head -0``
     _, err = process.communicate(timeout=120)
     assert process.returncode == 141 and err == b""
+
+
+def test_plan_reference_stage_follows_approx_max_cells_and_n_jobs(monkeypatch):
+    """Beyond approx_max_cells the plan counts the supported points without the time limit spent
+    on a failed approximate attempt; n_jobs instances at a time divide the stage's time (down to
+    its longest instance)."""
+    from dataclasses import replace
+
+    params = _params("paper", monkeypatch)
+    assert params.reference.approx_max_cells == 200 * 200 and params.reference.n_jobs == 2
+    plan = make_plan(params)
+    assert plan.approximate_references == 8 and plan.references - plan.exact_references - 8 == 4
+    unlimited = make_plan(replace(params, reference=replace(params.reference, approx_max_cells=None)))
+    assert unlimited.approximate_references == 8  # T5's would not fit the time limit either ...
+    saved = unlimited.seconds["reference"] - plan.seconds["reference"]
+    assert saved == pytest.approx(4 * params.reference.time_limit / 2)  # ... but were tried
+    one = make_plan(replace(params, reference=replace(params.reference, n_jobs=1)))
+    assert one.seconds["reference"] == pytest.approx(2 * plan.seconds["reference"])
