@@ -5,6 +5,7 @@ the reference stage hands the box to every run, and the stage overheads around i
     python benchmarks/bench_study_run.py [--sizes 50 100 150 200 250] [--operators paper flyover]
                                          [--evaluations 20000] [--algorithm nsga2] [--runs 3] [--reference]
                                          [--folder /tmp/flyover-bench] [--profile FILE.prof]
+                                         [--against DIR ...]
 
 For each size (a generated instance, version 1, seed 2021; saved in ``--folder``) the box
 (graph and three exact single-objective optima, ``reference_box``) is computed once in a process
@@ -17,7 +18,9 @@ and its final HV; wall and CPU, ``time.process_time``), the last run's HV, and t
 peak resident memory. ``--reference`` also times, in a process of its own
 as in the reference stage, the box and then the tuner's supported points (its fixed IGD+
 reference: 16 Dijkstra runs on the graph the box has built).
-``--profile`` runs one size's run under cProfile in this process (box from the folder) and writes
+``--against DIR`` repeats each run with the code of the checkout DIR (``git archive COMMIT | tar -x
+-C DIR``; the line after, named by the folder): two versions of the code side by side, under the
+same load. ``--profile`` runs one size's run under cProfile in this process (box from the folder) and writes
 the statistics to FILE.prof (``python -m pstats FILE.prof``).
 """
 
@@ -129,6 +132,18 @@ def child_reference(folder: Path, size: int) -> None:
     print(json.dumps(record))
 
 
+def use_code(root: str) -> None:
+    """Import ``flyover`` from the checkout ``root`` (e.g. ``git archive COMMIT | tar -x -C DIR``)
+    instead of the editable install's: the same benchmark on two versions of the code."""
+    import importlib
+
+    finder = next(m for name, m in sys.modules.items() if name.startswith("__editable__") and hasattr(m, "MAPPING"))
+    home = Path(finder.MAPPING["flyover"]).parent
+    for name, folder in list(finder.MAPPING.items()):
+        finder.MAPPING[name] = str(Path(root) / Path(folder).relative_to(home))
+    importlib.invalidate_caches()
+
+
 def in_child(*args) -> tuple[dict, float]:
     wall = time.perf_counter()
     out = subprocess.run(
@@ -148,7 +163,7 @@ def main(args) -> None:
     for size in args.sizes:
         instance_file(folder, size)
         box = box_of(folder, size)
-        for operators in args.operators:
+        for operators, code in [(o, c) for o in args.operators for c in [None, *args.against]]:
             r, process = in_child(
                 "run",
                 "--sizes",
@@ -163,9 +178,11 @@ def main(args) -> None:
                 args.algorithm,
                 "--runs",
                 args.runs,
+                *(["--code", code] if code else []),
             )
             print(
-                f"{size:>4} {operators:<9} {box['cpu']:8.2f} {process:8.2f} {r['start']:6.2f} {r['load']:5.2f} "
+                (f"{'':>4} {'(' + Path(code).name + ')':<9} " if code else f"{size:>4} {operators:<9} ")
+                + f"{box['cpu']:8.2f} {process:8.2f} {r['start']:6.2f} {r['load']:5.2f} "
                 f"{r['first_wall']:8.2f} {r['first_cpu']:8.2f} {r['wall']:8.2f} {r['cpu']:8.2f} {r['hv']:7.4f} "
                 f"{r['rss_mb']:7.0f}",
                 flush=True,
@@ -211,8 +228,14 @@ if __name__ == "__main__":
     parser.add_argument("--folder", default="/tmp/flyover-bench")
     parser.add_argument("--profile", help="profile one size's run and write cProfile statistics to this file")
     parser.add_argument("--pop-warm", type=int, default=200, help=argparse.SUPPRESS)
+    parser.add_argument(
+        "--against", nargs="*", default=[], metavar="DIR", help="also run each run with these checkouts' code"
+    )
+    parser.add_argument("--code", help=argparse.SUPPRESS)
     parser.add_argument("--child", choices=("box", "run", "reference"), help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.code:
+        use_code(args.code)
     if args.child == "box":
         child_box(Path(args.folder), args.sizes[0])
     elif args.child == "run":
