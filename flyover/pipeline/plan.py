@@ -15,7 +15,11 @@ benchmarks/bench_study_run.py, docs/pipeline.md "Where the time goes"):
   every run;
 - the tuner's fixed IGD+ reference (supported points, 16 Dijkstra runs) of an instance without
   an exact front is made once, by the reference stage, right after the box, whose graph it
-  reuses: about 1.9 boxes (CPU 12.5 s after a 6.7 s box at 150x150);
+  reuses: 1.9 to 2.4 boxes (CPU 12.5 s after a 6.7 s box at 150x150, 61.6 s after 25.8 s at
+  250x250, load 9-11), modelled as 2.4;
+- the instances stage builds every instance of the profile (then keeps those of ``only``): a
+  reconstructed or generated one costs about 3.5 s of CPU at 250x250 (0.2 s to build it, 3.3 s
+  to write its MAT file), modelled as proportional to its cells; a public file 0.2 s;
 - a supported-points front costs about one box per eight weight vectors (16.9 s for 20 at
   150x150); the exact tri-objective front 0.5 s at 50x50 and 13 s at 100x100 (TestCase2_1),
   modelled as 1 s x (cells / 2,500) ** 1.85 and capped by the reference time limit; a
@@ -46,7 +50,9 @@ SIZE_EXPONENT = 0.2
 BOX_SECONDS_50 = 0.8
 BOX_EXPONENT = 1.05
 WEIGHTS_PER_BOX = 8  # supported points: weight vectors solved in the time of one box
-FIXED_REFERENCE_BOXES = 1.9  # the tuner's supported points of an instance after its box, in boxes
+FIXED_REFERENCE_BOXES = 2.4  # the tuner's supported points of an instance after its box, in boxes
+INSTANCE_SECONDS_PUBLIC = 0.2  # a public file copied and read
+INSTANCE_SECONDS_PER_CELL = 3.5 / 62500  # a built instance written as a MAT file: 3.5 s CPU at 250x250
 SMAC_SECONDS_PER_TRIAL = 0.3
 TUNE_SECONDS_PER_TUNING = 20.0  # Dask cluster start, SMAC3 set-up, numba compilation
 EVALUATE_SECONDS_PER_STAGE = 15.0  # process start and compilation in each joblib worker
@@ -233,7 +239,12 @@ def make_plan(params: StudyParams) -> Plan:
         tuning_runs,
         per_instance * len(instances),
         {
-            "instances": 0.2 * len(instances),
+            "instances": sum(
+                INSTANCE_SECONDS_PUBLIC
+                if i.source == "public" and not i.rebuilt
+                else INSTANCE_SECONDS_PER_CELL * i.size**2
+                for i in everything  # the stage builds every instance of the profile, then keeps those of ``only``
+            ),
             "reference": reference_seconds,
             "tuning": tuning_seconds,
             "evaluation": evaluation_seconds,
