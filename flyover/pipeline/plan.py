@@ -8,7 +8,8 @@ benchmarks/bench_study_run.py, docs/pipeline.md "Where the time goes"):
   load 8-10: 1.7-2.2 s at 50x50, 2.2 s at 100x100, 2.9 s at 150x150 and 200x200, 2.0-2.8 s at
   250x250); the rate at n = 50 is calibrated on the runs already stored in data/runs/ when there
   are some (it includes the load of the machine), else 0.08 ms (1.67 s of CPU for 20,000
-  evaluations at load 7.5: the lowest load measured);
+  evaluations at load 7.5: the lowest load measured) times the mean of the algorithms' factors
+  (SPEA-II's survival makes its runs about 1.4 times NSGA-II's; NSGA-III's cost NSGA-II's);
 - an instance's box (graph, three exact single-objective optima; idle machine, 2026-12-15):
   0.6 s at 50x50, 2.3 s at 100x100, 6.8 s at 150x150, 17 s at 250x250, modelled as
   0.8 s x (cells / 2,500) ** 1.05, is computed once, by the reference stage, which hands it to
@@ -23,8 +24,9 @@ benchmarks/bench_study_run.py, docs/pipeline.md "Where the time goes"):
 - a supported-points front costs about one box per eight weight vectors (16.9 s for 20 at
   150x150); the exact tri-objective front 0.5 s at 50x50 and 13 s at 100x100 (TestCase2_1),
   modelled as 1 s x (cells / 2,500) ** 1.85 and capped by the reference time limit; a
-  (1 + 0.01)-approximate one, modelled as 0.7 s x (cells / 2,500) ** 2.25 (TestCase1_1 about
-  0.7 s; generated 150x150: 64 s of CPU; 250x250: not done after 962 s of CPU), where it fits the
+  (1 + 0.01)-approximate one interpolated between measurements (TestCase1_1 about 0.7 s,
+  TestCase2_1 3.1 s, generated 150x150 64 s and 200x200 about 70 s of CPU, both about 9.4 M labels;
+  250x250: not done after 962 s of CPU), growing as cells ** 2.25 beyond, where it fits the
   time limit and ``approx_max_cells``, else the supported points (after the time limit if the
   approximate front was tried); the reference stage computes ``reference.n_jobs`` instances at
   a time;
@@ -54,12 +56,18 @@ FIXED_REFERENCE_BOXES = 2.4  # the tuner's supported points of an instance after
 INSTANCE_SECONDS_PUBLIC = 0.2  # a public file copied and read
 INSTANCE_SECONDS_PER_CELL = 3.5 / 62500  # a built instance written as a MAT file: 3.5 s CPU at 250x250
 SMAC_SECONDS_PER_TRIAL = 0.3
+# a default run's cost relative to NSGA-II's (20,000 evaluations at 50x50, one process, load 12.6:
+# NSGA-II 3.04 s of CPU, NSGA-III 2.98 s, SPEA-II 3.97-5.37 s; benchmarks/bench_study_run.py --algorithm)
+ALGORITHM_FACTOR = {"nsga2": 1.0, "nsga3": 1.0, "spea2": 1.4}
 TUNE_SECONDS_PER_TUNING = 20.0  # Dask cluster start, SMAC3 set-up, numba compilation
 EVALUATE_SECONDS_PER_STAGE = 15.0  # process start and compilation in each joblib worker
 EXACT_SECONDS_50 = 1.0  # tri-objective exact front of a 50x50 case, graph included
 EXACT_EXPONENT = 1.85
-APPROX_SECONDS_50 = 0.7  # (1 + 0.01)-approximate tri-objective front of a 50x50 case, graph included
-APPROX_EXPONENT = 2.25
+# (1 + 0.01)-approximate tri-objective fronts measured (cells, CPU seconds, graph included):
+# TestCase1_1, TestCase2_1 (idle), generated 150x150 and 200x200 (load 9-12; docs/exact.md, docs/pipeline.md);
+# generated 250x250 was not done after 962 s of CPU: 1,000 s stands for it
+APPROX_MEASURED = ((2500, 0.7), (10000, 3.1), (22500, 64.0), (40000, 70.0), (62500, 1000.0))
+APPROX_EXPONENT = 2.25  # beyond the measured sizes
 PUBLIC_NAME = re.compile(r"TestCase(\d+)_(\d+)$")
 
 
@@ -186,19 +194,32 @@ def seconds_per_evaluation(runs=layout.RUNS, index=INSTANCE_INDEX):
     return SECONDS_PER_EVALUATION_50, False
 
 
+def approximate_seconds(cells: int) -> float:
+    """A (1 + 0.01)-approximate front's time: log-log interpolation between the measured sizes,
+    the power APPROX_EXPONENT beyond them."""
+    sizes, seconds = (np.log([m[i] for m in APPROX_MEASURED]) for i in (0, 1))
+    x = np.log(cells)
+    if x <= sizes[0] or x >= sizes[-1]:
+        edge = 0 if x <= sizes[0] else -1
+        return float(np.exp(seconds[edge] + APPROX_EXPONENT * (x - sizes[edge])))
+    return float(np.exp(np.interp(x, sizes, seconds)))
+
+
 def make_plan(params: StudyParams) -> Plan:
     everything, missing = planned_instances(params)
     studied, kept = select([(i.name, i.group, i.label) for i in everything], params.only)
     instances = [i for i in everything if i.name in studied]
     trained = [i for i in everything if i.name in kept]  # their test cases: reference fronts, tuning
     rate, calibrated = seconds_per_evaluation()
+    if not calibrated:  # stored runs already hold their algorithms' mix
+        rate *= float(np.mean([ALGORITHM_FACTOR.get(a, 1.0) for a in params.algorithms]))
     scale = {i.name: (i.size / 50) ** SIZE_EXPONENT for i in trained}
     cells = {i.name: i.size * i.size for i in trained}
     r = params.reference
     exact = [i for i in trained if cells[i.name] <= r.exact_max_cells]
     box = {name: BOX_SECONDS_50 * (c / 2500) ** BOX_EXPONENT for name, c in cells.items()}
     exact_search = {name: EXACT_SECONDS_50 * (c / 2500) ** EXACT_EXPONENT for name, c in cells.items()}
-    search = {name: APPROX_SECONDS_50 * (c / 2500) ** APPROX_EXPONENT for name, c in cells.items()}
+    search = {name: approximate_seconds(c) for name, c in cells.items()}
     tried = [
         i for i in trained if i not in exact and (r.approx_max_cells is None or cells[i.name] <= r.approx_max_cells)
     ]
