@@ -9,7 +9,7 @@ benchmarks/bench_study_run.py, docs/pipeline.md "Where the time goes"):
   250x250); the rate at n = 50 is calibrated on the runs already stored in data/runs/ when there
   are some (it includes the load of the machine), else 0.08 ms (1.67 s of CPU for 20,000
   evaluations at load 7.5: the lowest load measured) times the mean of the algorithms' factors
-  (SPEA-II's survival makes its runs about 1.4 times NSGA-II's; NSGA-III's cost NSGA-II's);
+  (SPEA-II's runs cost 1.4 to 2.3 times NSGA-II's, modelled as 1.8; NSGA-III's cost NSGA-II's);
 - an instance's box (graph, three exact single-objective optima; idle machine, 2026-12-15):
   0.6 s at 50x50, 2.3 s at 100x100, 6.8 s at 150x150, 17 s at 250x250, modelled as
   0.8 s x (cells / 2,500) ** 1.05, is computed once, by the reference stage, which hands it to
@@ -56,9 +56,11 @@ FIXED_REFERENCE_BOXES = 2.4  # the tuner's supported points of an instance after
 INSTANCE_SECONDS_PUBLIC = 0.2  # a public file copied and read
 INSTANCE_SECONDS_PER_CELL = 3.5 / 62500  # a built instance written as a MAT file: 3.5 s CPU at 250x250
 SMAC_SECONDS_PER_TRIAL = 0.3
-# a default run's cost relative to NSGA-II's (20,000 evaluations at 50x50, one process, load 12.6:
-# NSGA-II 3.04 s of CPU, NSGA-III 2.98 s, SPEA-II 3.97-5.37 s; benchmarks/bench_study_run.py --algorithm)
-ALGORITHM_FACTOR = {"nsga2": 1.0, "nsga3": 1.0, "spea2": 1.4}
+# a run's cost relative to NSGA-II's default (20,000 evaluations at 50x50, load 10-12): NSGA-III
+# about the same, SPEA-II's default 1.4 times (its survival's distances grow with the population)
+# and its tuning trials 2.3 times (7.1 s of CPU over 24 T1 trials, populations 89-288, against
+# NSGA-II's 3.0 s; benchmarks/bench_study_run.py --algorithm, the trial journal's cpu_time)
+ALGORITHM_FACTOR = {"nsga2": 1.0, "nsga3": 1.0, "spea2": 1.8}
 TUNE_SECONDS_PER_TUNING = 20.0  # Dask cluster start, SMAC3 set-up, numba compilation
 EVALUATE_SECONDS_PER_STAGE = 15.0  # process start and compilation in each joblib worker
 EXACT_SECONDS_50 = 1.0  # tri-objective exact front of a 50x50 case, graph included
