@@ -56,10 +56,10 @@ FIXED_REFERENCE_BOXES = 2.4  # the tuner's supported points of an instance after
 INSTANCE_SECONDS_PUBLIC = 0.2  # a public file copied and read
 INSTANCE_SECONDS_PER_CELL = 3.5 / 62500  # a built instance written as a MAT file: 3.5 s CPU at 250x250
 SMAC_SECONDS_PER_TRIAL = 0.3
-# a run's cost relative to NSGA-II's default (20,000 evaluations at 50x50, load 10-12): NSGA-III
-# about the same, SPEA-II's default 1.4 times (its survival's distances grow with the population)
-# and its tuning trials 2.3 times (7.1 s of CPU over 24 T1 trials, populations 89-288, against
-# NSGA-II's 3.0 s; benchmarks/bench_study_run.py --algorithm, the trial journal's cpu_time)
+# a run's cost relative to NSGA-II's default (20,000 evaluations at 50x50, load 10-12;
+# benchmarks/bench_study_run.py --sizes 50 --algorithm A --runs 3): NSGA-III 2.63 s of CPU and
+# SPEA-II 3.01 s against NSGA-II's 2.30 s; SPEA-II's tuning trials, with larger populations (its
+# survival's distances grow with them), 7.1 s on average (24 T1 trials, the journal's cpu_time)
 ALGORITHM_FACTOR = {"nsga2": 1.0, "nsga3": 1.0, "spea2": 1.8}
 TUNE_SECONDS_PER_TUNING = 20.0  # Dask cluster start, SMAC3 set-up, numba compilation
 EVALUATE_SECONDS_PER_STAGE = 15.0  # process start and compilation in each joblib worker
