@@ -317,3 +317,35 @@ def test_solve_command_reports_a_walk_that_never_arrives_in_one_line(tmp_path, c
     err = capsys.readouterr().err.strip()
     assert code == 2 and "\n" not in err and "Traceback" not in err
     assert "instance grid: none of 1000 random walks" in err and not out.exists()  # named after its file
+
+
+def _numpy_draw_levels(table, cells, levels, genes, rng):
+    """The level rule as whole-array numpy expressions and a loop over the kept genes (its former form)."""
+    out = levels.copy()
+    if len(genes) == 0:
+        return out
+    lo, hi = table.low[cells[genes]], table.high[cells[genes]]
+    rule = rng.integers(0, 3, len(genes))
+    uniform = lo + np.floor(rng.random(len(genes)) * (hi - lo + 1)).astype(np.int64)
+    out[genes] = np.where(rule == 0, lo, uniform)
+    for i in np.flatnonzero(rule == 1).tolist():
+        t = genes[i]
+        out[t] = min(max(out[t - 1], lo[i]), hi[i])
+    return out
+
+
+def test_the_level_rule_kernel_draws_what_the_numpy_form_drew(t1):
+    """Same stream, same levels, and the generator left in the same state."""
+    from flyover.solvers.emo.operators import random_chromosome
+
+    table = MoveTable.build(t1)
+    rng = np.random.default_rng(5)
+    for _ in range(200):
+        x = random_chromosome(table, rng)
+        genes = 1 + np.flatnonzero(rng.random(len(x.cells) - 1) < rng.random())
+        seed = int(rng.integers(1 << 30))
+        a, b = np.random.default_rng(seed), np.random.default_rng(seed)
+        assert np.array_equal(
+            draw_levels(table, x.cells, x.levels, genes, a), _numpy_draw_levels(table, x.cells, x.levels, genes, b)
+        )
+        assert a.random() == b.random()
