@@ -9,7 +9,6 @@ from __future__ import annotations
 from functools import cached_property
 
 import numpy as np
-from numba import njit
 
 from flyover.instances.constants import DEFAULT, Constants
 from flyover.instances.model import MOVES, Instance
@@ -58,13 +57,16 @@ class Objectives:
 
     def step_costs(self, c_from, c_to, k_from, k_to) -> np.ndarray:
         """(steps, 3) array of (length, energy, risk) for steps (c_from, k_from) -> (c_to, k_to)."""
+        from flyover.solvers.objective_kernels import int64, step_kernel
+
         out = np.empty((len(c_from), 3))
-        _step_kernel(*self._kernel_tables, *map(_int64, (c_from, c_to, k_from, k_to)), out)
+        step_kernel(*self._kernel_tables, *map(int64, (c_from, c_to, k_from, k_to)), out)
         return out
 
     @cached_property
     def _kernel_tables(self) -> tuple:
-        """What the numba kernels read: grid rows, the constants, altitudes, powers, risk table."""
+        """What the numba kernels (:mod:`flyover.solvers.objective_kernels`) read: grid rows, the
+        constants, altitudes, powers, risk table."""
         const = self.constants
         return (
             int(self.instance.shape[0]),
@@ -79,9 +81,11 @@ class Objectives:
     def evaluate_flat(self, cells, levels, offsets) -> np.ndarray:
         """Objectives of paths stored flat (see :func:`flyover.instances.paths.flatten`): (paths, 3).
         Each path's steps are costed and summed in order, in one pass (no per-step temporaries)."""
-        offsets = _int64(offsets)
+        from flyover.solvers.objective_kernels import int64, paths_kernel
+
+        offsets = int64(offsets)
         out = np.zeros((max(len(offsets) - 1, 0), 3))
-        _paths_kernel(*self._kernel_tables, _int64(cells), _int64(levels), offsets, out)
+        paths_kernel(*self._kernel_tables, int64(cells), int64(levels), offsets, out)
         return out
 
     def evaluate(self, paths) -> np.ndarray:
@@ -89,67 +93,6 @@ class Objectives:
         if isinstance(paths, FlightPath):
             return self.evaluate([paths])[0]
         return self.evaluate_flat(*flatten(paths))
-
-
-# -- the kernels: SPEC §3's step costs, one step at a time ----------------------------------
-
-
-def _int64(values) -> np.ndarray:
-    return np.ascontiguousarray(values, dtype=np.int64)
-
-
-@njit(cache=True, inline="always")
-def _step(rows, cell_sq, speed, mg, altitude, power, table, c_from, c_to, k_from, k_to, out, i):
-    """Row i of ``out``: (length, energy, risk) of the step, in the operations' order of SPEC §3
-    (eqs. 24-26): length sqrt(d^2 + climb^2), energy P(rho bar) length / v + m g max(climb, 0),
-    risk the range maximum over the levels passed, from the sparse table (exact: a maximum)."""
-    d_row = c_to % rows - c_from % rows
-    d_col = c_to // rows - c_from // rows
-    horizontal_sq = cell_sq * (d_row * d_row + d_col * d_col)
-    climb = altitude[k_to] - altitude[k_from]
-    length = np.sqrt(horizontal_sq + climb * climb)
-    out[i, 0] = length
-    out[i, 1] = power[k_from, k_to] * length / speed + mg * max(climb, 0.0)
-    lo, hi = min(k_from, k_to), max(k_from, k_to)
-    span, j = hi - lo + 1, 0
-    while (2 << j) <= span:  # j = floor(log2(span))
-        j += 1
-    a, b = table[j, c_from, lo], table[j, c_from, hi - (1 << j) + 1]
-    out[i, 2] = a if a >= b or a != a else b  # np.maximum's result, NaN included
-
-
-@njit(cache=True)
-def _step_kernel(rows, cell_sq, speed, mg, altitude, power, table, c_from, c_to, k_from, k_to, out):
-    for i in range(len(c_from)):
-        _step(rows, cell_sq, speed, mg, altitude, power, table, c_from[i], c_to[i], k_from[i], k_to[i], out, i)
-
-
-@njit(cache=True)
-def _paths_kernel(rows, cell_sq, speed, mg, altitude, power, table, cells, levels, offsets, out):
-    """out[p] = the sum of path p's step costs, added in order from 0 (as np.bincount did)."""
-    step = np.empty((1, 3))
-    for p in range(len(offsets) - 1):
-        s0 = s1 = s2 = 0.0
-        for t in range(offsets[p], offsets[p + 1] - 1):
-            _step(
-                rows,
-                cell_sq,
-                speed,
-                mg,
-                altitude,
-                power,
-                table,
-                cells[t],
-                cells[t + 1],
-                levels[t],
-                levels[t + 1],
-                step,
-                0,
-            )
-            s0 += step[0, 0]
-            s1 += step[0, 1]
-            s2 += step[0, 2]
-        out[p, 0], out[p, 1], out[p, 2] = s0, s1, s2
 
 
 # -- feasibility ----------------------------------------------------------------------------

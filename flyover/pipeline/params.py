@@ -191,7 +191,8 @@ def _instances(section: dict) -> InstancesParams:
     generated = section.get("generated") or {}
     _require(isinstance(generated, dict), "instances.generated: must be {sizes: [...], versions: [...]}")
     _no_unknown(generated, {"sizes", "versions"}, "instances.generated.")
-    public = section.get("public") or []
+    public = section.get("public")
+    public = [] if public is None else public  # an empty string or 0 is refused, not read as no file
     _require(
         isinstance(public, list) and all(isinstance(n, str) for n in public),
         "instances.public: must be a list of file names (without .mat)",

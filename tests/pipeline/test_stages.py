@@ -236,11 +236,14 @@ def test_code_digest_changes_with_the_sources_but_not_with_stage_modules(scratch
 
 
 def test_reference_stage_keeps_each_finished_instance_across_an_interruption(scratch, monkeypatch):
+    from dataclasses import replace
+
     import flyover.pipeline.stages.reference as stage
     from flyover.instances.constants import Constants
     from flyover.pipeline.stages.instances import build as build_instances
 
     params = _params(generated={"sizes": [8], "versions": [1, 2]})
+    params = replace(params, reference=replace(params.reference, n_jobs=1))  # in this process: patched
     first_item, second_item = build_instances(params)["instances"]
     real = stage.computed
     done = []
