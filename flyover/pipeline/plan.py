@@ -1,10 +1,15 @@
 """What a profile will run, and roughly how long it takes, before anything starts.
 
-The model, from measurements on the development machine (2 cores, shared, 2026-12):
+The model, from measurements on the development machine (2 cores, shared, 2026-12;
+benchmarks/bench_study_run.py, docs/pipeline.md "Where the time goes"):
 - a run costs evaluations x seconds per evaluation, the latter growing with the grid side n as
-  (n / 50) ** 0.6 (NSGA-II, 2,000 evaluations: 0.10 ms per evaluation of CPU at n = 50, 0.26 ms
-  at n = 250); the rate at n = 50 is calibrated on the runs already stored in data/runs/ when there
-  are some (it includes the load of the machine), else 0.3 ms (the quick profile's runs);
+  (n / 50) ** 0.2: with the box known (the study's case) a paper-operator run of 20,000
+  evaluations is mostly per-generation work that does not grow with the grid (NSGA-II, CPU at
+  load 8-10: 1.7-2.2 s at 50x50, 2.2 s at 100x100, 2.9 s at 150x150 and 200x200, 2.0-2.8 s at
+  250x250); the rate at n = 50 is calibrated on the runs already stored in data/runs/ when there
+  are some (it includes the load of the machine), else 0.08 ms (1.67 s of CPU for 20,000
+  evaluations at load 7.5: the lowest load measured) times the mean of the algorithms' factors
+  (SPEA-II's runs cost 1.4 to 2.3 times NSGA-II's, modelled as 1.8; NSGA-III's cost NSGA-II's);
 - a run of the flyover operator set costs 2.4 x (n / 50) ** 0.72 times a paper run of the same
   evaluations (its searches on the state graph, the graph's build included; NSGA-II, 20,000
   evaluations, box known, CPU time: 2.4x on TestCase1_1, 3.0x on TestCase2_1, 7.7x on a
@@ -13,18 +18,25 @@ The model, from measurements on the development machine (2 cores, shared, 2026-1
 - an instance's box (graph, three exact single-objective optima; idle machine, 2026-12-15):
   0.6 s at 50x50, 2.3 s at 100x100, 6.8 s at 150x150, 17 s at 250x250, modelled as
   0.8 s x (cells / 2,500) ** 1.05, is computed once, by the reference stage, which hands it to
-  every run (it was paid by every process of every tuning and evaluation stage before);
-- a tuning without an exact front first makes its fixed IGD+ reference (supported points, in
-  the tuner's own process, before the first trial; 16 Dijkstra runs): about 2.5 boxes (CPU
-  0.84 s at 50x50, 15 s at 150x150, 60 s at 250x250; benchmarks/bench_study_run.py), per
-  algorithm and instance;
+  every run;
+- the tuner's fixed IGD+ reference (supported points, 16 Dijkstra runs) of an instance without
+  an exact front is made once, by the reference stage, right after the box, whose graph it
+  reuses: 1.9 to 2.4 boxes (CPU 12.5 s after a 6.7 s box at 150x150, 61.6 s after 25.8 s at
+  250x250, load 9-11), modelled as 2.4;
+- the instances stage builds every instance of the profile (then keeps those of ``only``): a
+  reconstructed or generated one costs about 3.5 s of CPU at 250x250 (0.2 s to build it, 3.3 s
+  to write its MAT file), modelled as proportional to its cells; a public file 0.2 s;
 - a supported-points front costs about one box per eight weight vectors (16.9 s for 20 at
   150x150); the exact tri-objective front 0.5 s at 50x50 and 13 s at 100x100 (TestCase2_1),
   modelled as 1 s x (cells / 2,500) ** 1.85 and capped by the reference time limit; a
-  (1 + 0.01)-approximate one, modelled as 0.7 s x (cells / 2,500) ** 2.25 (TestCase1_1 about
-  0.7 s; generated 150x150: 64 s of CPU; 250x250: not done after 962 s of CPU), where it fits the
-  time limit, else the supported points (after the time limit);
-- tuning adds SMAC3's overhead per trial and a start-up per tuning (Dask cluster, compilation).
+  (1 + 0.01)-approximate one interpolated between measurements (TestCase1_1 about 0.7 s,
+  TestCase2_1 3.1 s, generated 150x150 64 s and 200x200 about 70 s of CPU, both about 9.4 M labels;
+  250x250: not done after 962 s of CPU), growing as cells ** 2.25 beyond, where it fits the
+  time limit and ``approx_max_cells``, else the supported points (after the time limit if the
+  approximate front was tried); the reference stage computes ``reference.n_jobs`` instances at
+  a time;
+- tuning adds SMAC3's time per trial (ask + tell, 0.24-0.28 s; docs/tuning.md) and a start-up
+  per tuning (Dask cluster, compilation).
 """
 
 from __future__ import annotations
@@ -40,22 +52,32 @@ from flyover.errors import InputError
 from flyover.pipeline import layout
 from flyover.pipeline.params import StudyParams
 
-SECONDS_PER_EVALUATION_50 = 3e-4
-SIZE_EXPONENT = 0.6
+SECONDS_PER_EVALUATION_50 = 8e-5
+SIZE_EXPONENT = 0.2
 # CPU of a run with an operator set over a paper run of the same evaluations at n = 50, and its
 # growth with the grid side: factor x (n / 50) ** exponent (docs/emo.md, bench_operator_cpu.py)
 OPERATOR_FACTOR = {"paper": (1.0, 0.0), "flyover": (2.4, 0.72)}
 BOX_SECONDS_50 = 0.8
 BOX_EXPONENT = 1.05
 WEIGHTS_PER_BOX = 8  # supported points: weight vectors solved in the time of one box
-FIXED_REFERENCE_BOXES = 2.5  # the tuner's fixed reference points of an instance, in boxes
-SMAC_SECONDS_PER_TRIAL = 1.0
+FIXED_REFERENCE_BOXES = 2.4  # the tuner's supported points of an instance after its box, in boxes
+INSTANCE_SECONDS_PUBLIC = 0.2  # a public file copied and read
+INSTANCE_SECONDS_PER_CELL = 3.5 / 62500  # a built instance written as a MAT file: 3.5 s CPU at 250x250
+SMAC_SECONDS_PER_TRIAL = 0.3
+# a run's cost relative to NSGA-II's default (20,000 evaluations at 50x50, load 10-12;
+# benchmarks/bench_study_run.py --sizes 50 --algorithm A --runs 3): NSGA-III 2.63 s of CPU and
+# SPEA-II 3.01 s against NSGA-II's 2.30 s; SPEA-II's tuning trials, with larger populations (its
+# survival's distances grow with them), 7.1 s on average (24 T1 trials, the journal's cpu_time)
+ALGORITHM_FACTOR = {"nsga2": 1.0, "nsga3": 1.0, "spea2": 1.8}
 TUNE_SECONDS_PER_TUNING = 20.0  # Dask cluster start, SMAC3 set-up, numba compilation
 EVALUATE_SECONDS_PER_STAGE = 15.0  # process start and compilation in each joblib worker
 EXACT_SECONDS_50 = 1.0  # tri-objective exact front of a 50x50 case, graph included
 EXACT_EXPONENT = 1.85
-APPROX_SECONDS_50 = 0.7  # (1 + 0.01)-approximate tri-objective front of a 50x50 case, graph included
-APPROX_EXPONENT = 2.25
+# (1 + 0.01)-approximate tri-objective fronts measured (cells, CPU seconds, graph included):
+# TestCase1_1, TestCase2_1 (idle), generated 150x150 and 200x200 (load 9-12; docs/exact.md, docs/pipeline.md);
+# generated 250x250 was not done after 962 s of CPU: 1,000 s stands for it
+APPROX_MEASURED = ((2500, 0.7), (10000, 3.1), (22500, 64.0), (40000, 70.0), (62500, 1000.0))
+APPROX_EXPONENT = 2.25  # beyond the measured sizes
 PUBLIC_NAME = re.compile(r"TestCase(\d+)_(\d+)$")
 
 
@@ -190,27 +212,47 @@ def seconds_per_evaluation(runs=layout.RUNS, index=INSTANCE_INDEX):
     return SECONDS_PER_EVALUATION_50, False
 
 
+def approximate_seconds(cells: int) -> float:
+    """A (1 + 0.01)-approximate front's time: log-log interpolation between the measured sizes,
+    the power APPROX_EXPONENT beyond them."""
+    sizes, seconds = (np.log([m[i] for m in APPROX_MEASURED]) for i in (0, 1))
+    x = np.log(cells)
+    if x <= sizes[0] or x >= sizes[-1]:
+        edge = 0 if x <= sizes[0] else -1
+        return float(np.exp(seconds[edge] + APPROX_EXPONENT * (x - sizes[edge])))
+    return float(np.exp(np.interp(x, sizes, seconds)))
+
+
 def make_plan(params: StudyParams) -> Plan:
     everything, missing = planned_instances(params)
     studied, kept = select([(i.name, i.group, i.label) for i in everything], params.only)
     instances = [i for i in everything if i.name in studied]
     trained = [i for i in everything if i.name in kept]  # their test cases: reference fronts, tuning
     rate, calibrated = seconds_per_evaluation()
+    if not calibrated:  # stored runs already hold their algorithms' mix
+        rate *= float(np.mean([ALGORITHM_FACTOR.get(a, 1.0) for a in params.algorithms]))
     scale = {i.name: (i.size / 50) ** SIZE_EXPONENT for i in trained}
     cells = {i.name: i.size * i.size for i in trained}
     r = params.reference
     exact = [i for i in trained if cells[i.name] <= r.exact_max_cells]
     box = {name: BOX_SECONDS_50 * (c / 2500) ** BOX_EXPONENT for name, c in cells.items()}
     exact_search = {name: EXACT_SECONDS_50 * (c / 2500) ** EXACT_EXPONENT for name, c in cells.items()}
-    search = {name: APPROX_SECONDS_50 * (c / 2500) ** APPROX_EXPONENT for name, c in cells.items()}
-    approximate = [i for i in trained if i not in exact and search[i.name] <= r.time_limit]
-    reference_seconds = sum(box[i.name] + min(exact_search[i.name], r.time_limit) for i in exact)
-    reference_seconds += sum(box[i.name] + search[i.name] for i in approximate)
-    reference_seconds += sum(
-        box[i.name] * (1 + r.supported_weights / WEIGHTS_PER_BOX) + r.time_limit
-        for i in trained
-        if i not in exact and i not in approximate
-    )
+    search = {name: approximate_seconds(c) for name, c in cells.items()}
+    tried = [
+        i for i in trained if i not in exact and (r.approx_max_cells is None or cells[i.name] <= r.approx_max_cells)
+    ]
+    approximate = [i for i in tried if search[i.name] <= r.time_limit]
+    front_seconds = {i.name: box[i.name] + min(exact_search[i.name], r.time_limit) for i in exact}
+    front_seconds.update({i.name: box[i.name] + search[i.name] for i in approximate})
+    for i in trained:
+        if i not in exact and i not in approximate:  # the supported points, after a failed attempt if tried
+            front_seconds[i.name] = box[i.name] * (1 + r.supported_weights / WEIGHTS_PER_BOX) + (
+                r.time_limit if i in tried else 0.0
+            )
+        if i not in exact:  # the tuner's supported points (its fixed IGD+ reference), once per instance
+            front_seconds[i.name] += FIXED_REFERENCE_BOXES * box[i.name]
+    workers = 1 if params.tuning.dask_scheduler else r.n_jobs  # on a cluster: as many as it has, unknown
+    reference_seconds = max([sum(front_seconds.values()) / workers, *front_seconds.values(), 0.0])
     t = params.tuning
     groups: dict[str, list[PlannedInstance]] = {}
     for i in trained if t.per == "test_case" else instances:
@@ -228,11 +270,6 @@ def make_plan(params: StudyParams) -> Plan:
         for op in params.operators
     ) / max(1, t.workers)
     tuning_seconds += TUNE_SECONDS_PER_TUNING * tunings * len(groups)
-    tuning_seconds += (
-        tunings
-        * FIXED_REFERENCE_BOXES
-        * sum(box[i.name] for members in groups.values() for i in members if i not in exact)
-    )
     e = params.evaluation
     per_instance = tunings * 2 * e.seeds
     evaluation_seconds = sum(
@@ -251,7 +288,12 @@ def make_plan(params: StudyParams) -> Plan:
         tuning_runs,
         per_instance * len(instances),
         {
-            "instances": 0.2 * len(instances),
+            "instances": sum(
+                INSTANCE_SECONDS_PUBLIC
+                if i.source == "public" and not i.rebuilt
+                else INSTANCE_SECONDS_PER_CELL * i.size**2
+                for i in everything  # the stage builds every instance of the profile, then keeps those of ``only``
+            ),
             "reference": reference_seconds,
             "tuning": tuning_seconds,
             "evaluation": evaluation_seconds,

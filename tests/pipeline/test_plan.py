@@ -2,6 +2,8 @@
 
 from pathlib import Path
 
+import pytest
+
 from flyover.pipeline.cli import select_profile
 from flyover.pipeline.params import load
 from flyover.pipeline.plan import make_plan
@@ -158,3 +160,21 @@ def test_flyover_runs_are_priced_by_their_operator_factor(monkeypatch):
     sizes = [i.size for i in paper.instances]
     assert ratio > 1 + min(plan_module.operator_factor("flyover", n) for n in sizes) - 1e-9
     assert ratio < 1 + max(plan_module.operator_factor("flyover", n) for n in sizes) + 1e-9
+
+
+def test_plan_reference_stage_follows_approx_max_cells_and_n_jobs(monkeypatch):
+    """Beyond approx_max_cells the plan counts the supported points without the time limit spent
+    on a failed approximate attempt; n_jobs instances at a time divide the stage's time (down to
+    its longest instance)."""
+    from dataclasses import replace
+
+    params = _params("paper", monkeypatch)
+    assert params.reference.approx_max_cells == 200 * 200 and params.reference.n_jobs == 2
+    plan = make_plan(params)
+    assert plan.approximate_references == 8 and plan.references - plan.exact_references - 8 == 4
+    unlimited = make_plan(replace(params, reference=replace(params.reference, approx_max_cells=None)))
+    assert unlimited.approximate_references == 8  # T5's would not fit the time limit either ...
+    saved = unlimited.seconds["reference"] - plan.seconds["reference"]
+    assert saved == pytest.approx(4 * params.reference.time_limit / 2)  # ... but were tried
+    one = make_plan(replace(params, reference=replace(params.reference, n_jobs=1)))
+    assert one.seconds["reference"] == pytest.approx(2 * plan.seconds["reference"])
