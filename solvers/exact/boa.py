@@ -35,7 +35,7 @@ from flyover.solvers.exact.search_state import (
 from flyover.solvers.exact.staircase import dominated, insert
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def boa_star(
     indptr,
     target,
@@ -63,6 +63,8 @@ def boa_star(
     ostart,
     osize,
     ocap,
+    twins=True,
+    bound1=np.inf,
 ):
     """BOA* over the first two cost columns with one heap entry per node. Returns a status.
 
@@ -71,7 +73,10 @@ def boa_star(
     against each other on insertion. A label for a state entered northwards or southwards is
     also dropped when a label of the same state with heading 0 (which has every continuation)
     is no worse: open ones (its segment) and expanded ones (fstart/fsize: the 2-D staircase of
-    the labels expanded at each node)."""
+    the labels expanded at each node); ``twins`` False turns this off (the reversed graph of
+    BOBA*'s backward search has no such twins). Labels with f1 >= ``bound1`` are dropped and the
+    search ends when the least f1 open reaches it (BOBA*: the other direction has found every
+    point beyond it, see boba.py)."""
     g2_goal = sol_g[c[N_SOL] - 1, 1] if c[N_SOL] > 0 else np.inf
     while c[HEAP_SIZE] > 0:
         if c[POPS] >= max_pops:
@@ -85,6 +90,8 @@ def boa_star(
         if c[OPOOL_USED] + max_degree * 2 * max(c[OMAX_CAP], 4) + 8 > len(opool):
             return GROW_OPEN
         node = nheap[0]
+        if keys[node, 0] >= bound1:
+            return DONE
         i = ostart[node]
         g1, g2, parent = opool[i, 0], opool[i, 1], opar[i]
         ostart[node] += 1
@@ -100,7 +107,7 @@ def boa_star(
         if g2 >= g2min[node] or g2 + h[node, 1] >= g2_goal:
             continue
         g2min[node] = g2
-        if node % 3 == 0:
+        if twins and node % 3 == 0:
             insert(pool, fstart, fsize, fcap, c, node, g1, g2)
         label = c[N_CLOSED]
         lnode[label], lparent[label] = node, parent
@@ -121,8 +128,10 @@ def boa_star(
             if f2 >= g2_goal:  # also drops nodes that cannot reach the goal (h = inf)
                 continue
             n1 = g1 + costs[k, 0]
+            if n1 + h[t, 0] >= bound1:
+                continue
             twin = t - t % 3
-            if twin != t:  # the same state entered with heading 0 has every continuation of t
+            if twins and twin != t:  # the same state entered with heading 0 has every continuation of t
                 if n2 >= g2min[twin] and dominated(pool, fstart, fsize, twin, n1, n2):
                     continue
                 if dominated(opool, ostart, osize, twin, n1, n2):  # open labels: a staircase too

@@ -14,6 +14,7 @@ from flyover.solvers.exact.front import Front
 from flyover.solvers.objectives import OBJECTIVES
 
 METHODS = ("front", "approx", "supported", "milp")
+SEARCHES = ("auto", "boba*", "boa*", "namoa*dr")
 DEFAULT_EPS = 0.01
 # More weighted sums than this find no more supported points on any grid the study uses, and the
 # lattice of directions alone would need gigabytes long before (99999999999 ran out of memory).
@@ -25,13 +26,15 @@ def register(subparsers):
         "exact",
         help="exact Pareto front, supported points or a MILP optimum",
         description="Write a front file {instance, objectives, exact, method, seconds, solutions} "
-        "sorted by the first objective. front: BOA* (2 objectives) or NAMOA*dr (3), exact "
-        "unless the budget is reached. approx (with --eps E, default 0.01): a (1+E)-approximate front: "
-        "every Pareto-optimal point is (1+E)-dominated by a point of the file; the file says "
+        "sorted by the first objective. front: exact unless the budget is reached, by the search "
+        "--search names (default auto: BOBA* for 2 objectives, NAMOA*dr for 3). approx (with "
+        "--eps E, default 0.01): a (1+E)-approximate front: every Pareto-optimal point is "
+        "(1+E)-dominated by a point of the file; the file says "
         '"exact": false, "eps": E (NAMOA*dr over apex-path pairs as in A*pex; every point a '
         "feasible path, not necessarily Pareto-optimal). Cut "
         "off by the budget, front and approx write the points found and stats.open_bound (no "
-        "Pareto-optimal point is missing below its first coordinate). supported: weighted-sum "
+        "Pareto-optimal point is missing below its first coordinate, nor, for boba*, below its "
+        "second). supported: weighted-sum "
         "optima only (every point Pareto-optimal, the front incomplete). milp: the paper's model in "
         "HiGHS, tiny "
         "instances only, one weighted-sum optimum.",
@@ -43,6 +46,15 @@ def register(subparsers):
         help=f"comma-separated, from {','.join(OBJECTIVES)} (default length,risk)",
     )
     cmd.add_argument("--method", default="front", choices=METHODS)
+    cmd.add_argument(
+        "--search",
+        default="auto",
+        choices=SEARCHES,
+        help="front: the exact search. boba*: bidirectional BOA* (a forward search in the order "
+        "(f1, f2) and a backward one in (f2, f1) bounding each other, on two threads; 2 objectives); "
+        "boa*: BOA* from the start (2 objectives); namoa*dr: NAMOA*dr (3 objectives); "
+        "auto (default): boba* for 2 objectives, namoa*dr for 3",
+    )
     cmd.add_argument(
         "--eps", type=float, help=f"approx: the approximation factor is 1 + eps (default {DEFAULT_EPS}; 0.01 = 1 %%)"
     )
@@ -85,6 +97,8 @@ def run_exact(args):
         raise InputError(f"--time-limit must be a finite positive number of seconds, got {args.time_limit}")
     if args.weights is not None and args.method != "milp":
         raise InputError(f"--weights applies to --method milp only, not --method {args.method}")
+    if args.search != "auto" and args.method != "front":
+        raise InputError(f"--search applies to --method front only, not --method {args.method}")
     if args.eps is not None and args.method != "approx":
         raise InputError(f"--eps applies to --method approx only, not --method {args.method}")
     eps = DEFAULT_EPS if args.eps is None else args.eps
@@ -105,6 +119,7 @@ def run_exact(args):
             max_labels=args.max_labels,
             progress=progress,
             eps=eps if args.method == "approx" else 0.0,
+            method=args.search,
         )
     elif args.method == "supported":
         from flyover.solvers.exact.supported import supported_front
@@ -117,6 +132,8 @@ def run_exact(args):
     bound = front.stats.get("open_bound")
     if bound and bound["open_labels"]:
         state += f"; nothing missing below {objectives[0]} = {bound['least_f'][0]:.6g}"
+        if front.method == "boba*":
+            state += f" or below {objectives[1]} = {bound['least_f'][1]:.6g}"
     print(
         f"{instance.name}: {len(front.solutions)} points ({front.method}, {state}) in {front.seconds:.2f} s "
         f"-> {args.out}",

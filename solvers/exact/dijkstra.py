@@ -37,9 +37,11 @@ class Search:
     graph: StateGraph
     objectives: Objectives
     _to_goal: dict | None = None
+    _from_start: dict | None = None
 
     def __post_init__(self):
         self._to_goal = {}
+        self._from_start = {}
 
     def to_goal(self, objective: int) -> np.ndarray:
         """Least cost in one objective from every augmented node to the goal (inf if none)."""
@@ -50,6 +52,21 @@ class Search:
                 indptr, indices, plain_edge, cost, self.graph.goal_nodes.astype(np.int64)
             )
         return self._to_goal[objective]
+
+    def from_start(self, objective: int) -> np.ndarray:
+        """Least cost in one objective from the start to every augmented node (inf if none):
+        the heuristics of BOBA*'s backward search."""
+        if objective not in self._from_start:
+            graph = self.graph
+            cost = np.ascontiguousarray(graph.costs[:, objective])
+            sources = np.array([graph.start_node], dtype=np.int64)
+            self._from_start[objective], _ = sssp.dijkstra(
+                graph.aug_indptr, graph.aug_target, graph.aug_edge, cost, sources
+            )
+        return self._from_start[objective]
+
+    def from_start_heuristics(self, columns) -> np.ndarray:
+        return np.stack([self.from_start(c) for c in columns], axis=1)
 
     @cached_property
     def _reverse(self):

@@ -24,6 +24,7 @@ less than the f of an open label.
 from __future__ import annotations
 
 import time
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 from tqdm import tqdm
@@ -33,6 +34,7 @@ from flyover.instances.model import Instance
 from flyover.solvers.exact import search_state as L
 from flyover.solvers.exact.apex import WIDTH, namoa_apex
 from flyover.solvers.exact.boa import boa_star
+from flyover.solvers.exact.boba import run_boba
 from flyover.solvers.exact.dijkstra import Search, search_for
 from flyover.solvers.exact.front import Front, Solution, sort_and_filter
 from flyover.solvers.exact.namoa import namoa_dr
@@ -40,6 +42,7 @@ from flyover.solvers.objectives import OBJECTIVES, violations
 from flyover.solvers.paths import Path
 
 CHUNK = 1 << 18  # labels per kernel call between budget checks
+EXACT_METHODS = ("auto", "boba*", "boa*", "namoa*dr")
 
 
 def parse_objectives(objectives, least: int = 2) -> tuple[str, ...]:
@@ -64,16 +67,28 @@ def pareto_front(
     max_labels: int | None = None,
     progress: bool = False,
     eps: float = 0.0,
+    method: str = "auto",
 ) -> Front:
     """The exact front (``eps`` = 0) or a (1 + eps)-approximate one (``eps`` > 0: see the module
     docstring for the guarantee); past the budget, the points proved Pareto-optimal so far and
-    the open bound (``stats["open_bound"]``)."""
+    the open bound (``stats["open_bound"]``). ``method`` (exact fronts of two objectives):
+    "boba*" (bidirectional, the default "auto"), or "boa*"; three objectives: NAMOA*dr."""
     objectives = parse_objectives(objectives)
     if not (np.isfinite(eps) and eps >= 0):
         raise InputError(f"eps must be a finite number >= 0, got {eps}")
+    if method not in EXACT_METHODS:
+        raise InputError(f"unknown exact method {method!r} (choose from {', '.join(EXACT_METHODS)})")
+    if method in ("boa*", "boba*") and (len(objectives) != 2 or eps > 0):
+        raise InputError(f"{method} computes exact fronts of two objectives")
+    if method == "namoa*dr" and (len(objectives) != 3 or eps > 0):
+        raise InputError("namoa*dr computes exact fronts of three objectives")
+    if method == "auto":
+        method = "boba*" if len(objectives) == 2 and eps == 0 else "default"
     began = time.perf_counter()
     search = search_for(instance)
     columns = [OBJECTIVES.index(o) for o in objectives]
+    if method == "boba*":
+        return _boba_front(instance, search, objectives, columns, began, time_limit, max_labels, progress)
     heuristics = np.ascontiguousarray(search.heuristics(columns))
     prepared = time.perf_counter()
     state, complete = _run(search, columns, heuristics, began, time_limit, max_labels, progress, 1.0 + eps)
@@ -119,6 +134,55 @@ def pareto_front(
         f"= {stats['open_bound']['least_f'][0]:.10g} and no objective below open_bound.least_f"
     )
     return Front(instance.name, objectives, False, method, seconds, solutions, note, stats)
+
+
+def _boba_front(instance, search, objectives, columns, began, time_limit, max_labels, progress) -> Front:
+    """BOBA* (boba.py): the forward search's solutions, then the backward one's."""
+    search._reverse  # noqa: B018 (built once, before the threads read it)
+    with ThreadPoolExecutor(max_workers=2) as pool:  # the four Dijkstras on two cores (cached)
+        jobs = [pool.submit(search.to_goal, c) for c in columns]
+        jobs += [pool.submit(search.from_start, c) for c in columns]
+        for job in jobs:
+            job.result()
+    prepared = time.perf_counter()
+    bar = tqdm(desc=f"{instance.name} front", unit=" labels", disable=not progress, leave=False, mininterval=0.5)
+    try:
+        forward, backward, complete = run_boba(search, columns, began, time_limit, max_labels, bar=bar)
+    finally:
+        bar.close()
+    solutions = _solutions(search, forward.state) + _solutions(search, backward.state, reverse=True)
+    raw = len(solutions)
+    solutions = sort_and_filter(solutions, objectives)
+    seconds = time.perf_counter() - began
+    graph = search.graph
+    f, b = forward.state, backward.state
+    stats = {
+        "states": graph.n_states,
+        "edges": graph.n_edges,
+        "search_edges": graph.n_aug_edges,
+        "prepare_seconds": round(prepared - began, 4),
+        "search_seconds": round(seconds - (prepared - began), 4),
+        "labels_popped": int(f.counters[L.POPS] + b.counters[L.POPS]),
+        "labels_expanded": f.n_closed + b.n_closed,
+        "labels_generated": int(f.counters[L.PUSHES] + b.counters[L.PUSHES]) + 2,
+        "raw_points": raw,
+        "points_pareto_optimal": True,
+        "forward": {"labels_popped": int(f.counters[L.POPS]), "labels_expanded": f.n_closed, "points": f.n_solutions},
+        "backward": {"labels_popped": int(b.counters[L.POPS]), "labels_expanded": b.n_closed, "points": b.n_solutions},
+    }
+    if complete:
+        return Front(instance.name, objectives, True, "boba*", seconds, solutions, "", stats)
+    # each direction's open labels bound the missing points (boba.py): take the larger bound
+    ahead = open_bound(f, forward.h, objectives)
+    behind = open_bound(b, backward.h, objectives[::-1])
+    least = np.maximum(ahead["least_f"], behind["least_f"][::-1]).tolist()
+    stats["open_bound"] = {"open_labels": ahead["open_labels"] + behind["open_labels"], "least_f": least}
+    note = (
+        f"budget reached after {stats['labels_popped']} labels: every point is Pareto-optimal; every "
+        f"Pareto-optimal point missing has no objective below open_bound.least_f "
+        f"= {least}"
+    )
+    return Front(instance.name, objectives, False, "boba*", seconds, solutions, note, stats)
 
 
 def open_bound(state: L.SearchState, heuristics: np.ndarray, objectives) -> dict:
@@ -256,9 +320,11 @@ def _kernel_call(graph, costs, heuristics, is_goal, max_degree, limit, eps_scale
     )
 
 
-def _solutions(search: Search, state: L.SearchState) -> list[Solution]:
+def _solutions(search: Search, state: L.SearchState, reverse: bool = False) -> list[Solution]:
     labels = state.sol_label[: state.n_solutions]
     nodes, offsets = L.trace(state.lnode, state.lparent, labels)
+    if reverse:  # backward search: each path runs from a goal node to the start
+        nodes = np.concatenate([nodes[offsets[i] : offsets[i + 1]][::-1] for i in range(len(labels))] or [nodes])
     cells, levels = search.graph.node_cells_levels(nodes)
     values = search.objectives.evaluate_flat(cells, levels, offsets) if len(labels) else np.zeros((0, 3))
     out = []

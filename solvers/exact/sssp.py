@@ -18,7 +18,7 @@ from flyover.solvers.exact.heap import pop_top, push_or_lower
 SETTLED = -2  # pos[] mark of a node whose distance is final
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def dijkstra(indptr, target, edge, cost, sources):
     """Least cost from any source to every node; arc e costs cost[edge[e]]. Returns (dist,
     pred) with pred[v] the node before v on a least-cost path (-1 at sources and unreached)."""

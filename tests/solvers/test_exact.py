@@ -80,10 +80,65 @@ def test_fronts_equal_brute_force(seed, rows, cols):
     for objs in PAIRS + [TRIPLE]:
         columns = [OBJECTIVES.index(o) for o in objs]
         expected = points[:, columns][nondominated_tolerant(points[:, columns])]
-        front = pareto_front(instance, objs)
-        assert front.exact
-        check_solutions(instance, front)
-        assert_same_front(front.points(), expected)
+        for method in ("boba*", "boa*") if len(objs) == 2 else ("namoa*dr",):
+            front = pareto_front(instance, objs, method=method)
+            assert front.exact and front.method == method
+            check_solutions(instance, front)
+            assert_same_front(front.points(), expected)
+
+
+def same_fronts(a: Front, b: Front):
+    """Front for front: the same objective vectors, bit for bit."""
+    assert np.array_equal(a.points(), b.points())
+
+
+@pytest.mark.parametrize("objs", PAIRS)
+def test_boba_equals_boa_on_t1(t1_instance, objs):
+    boa = pareto_front(t1_instance, objs, method="boa*")
+    boba = pareto_front(t1_instance, objs)
+    assert boba.method == "boba*" and boba.exact and boa.exact
+    check_solutions(t1_instance, boba)
+    same_fronts(boba, boa)
+    assert boba.stats["forward"]["points"] > 0 and boba.stats["backward"]["points"] > 0
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_boba_equals_boa_on_generated_instances(seed):
+    from flyover.instances.generator import generate
+
+    instance = generate(30, version=1, seed=seed)
+    for objs in PAIRS:
+        boa = pareto_front(instance, objs, method="boa*")
+        boba = pareto_front(instance, objs, method="boba*")
+        check_solutions(instance, boba)
+        same_fronts(boba, boa)
+
+
+def test_boba_does_not_depend_on_the_threads_or_the_rounds(t1_instance, monkeypatch):
+    from flyover.solvers.exact import boba as B
+    from flyover.solvers.exact.dijkstra import search_for
+
+    search = search_for(t1_instance)
+    runs = []
+    for workers in (2, 1):
+        forward, backward, complete = B.run_boba(search, [0, 2], 0.0, workers=workers)
+        assert complete
+        runs.append([d.state.sol_g[: d.state.n_solutions].copy() for d in (forward, backward)])
+    assert all(np.array_equal(a, b) for a, b in zip(*runs))
+    # other round sizes split the front elsewhere, the front is the same
+    boa = pareto_front(t1_instance, ("length", "risk"), method="boa*")
+    for round_pops in (1000, 1 << 20):
+        monkeypatch.setattr(B, "ROUND", round_pops)
+        same_fronts(pareto_front(t1_instance, ("length", "risk")), boa)
+
+
+def test_exact_methods_are_checked(t1_instance):
+    with pytest.raises(InputError, match="two objectives"):
+        pareto_front(t1_instance, TRIPLE, method="boba*")
+    with pytest.raises(InputError, match="three objectives"):
+        pareto_front(t1_instance, ("length", "risk"), method="namoa*dr")
+    with pytest.raises(InputError, match="unknown exact method"):
+        pareto_front(t1_instance, ("length", "risk"), method="bod")
 
 
 def test_weighted_optima_equal_brute_force():

@@ -80,12 +80,12 @@ def test_eps_fronts_keep_the_guarantee_on_t1(t1_fronts, objs):
     assert popped == sorted(popped, reverse=True) and popped[0] < fronts[objs].stats["labels_popped"]
 
 
-@pytest.mark.parametrize("objs", [("length", "risk"), TRIPLE])
+@pytest.mark.parametrize("objs,method", [(("length", "risk"), "boa*"), (("length", "risk"), "boba*"), (TRIPLE, "auto")])
 @pytest.mark.parametrize("budget", [500, 5_000, 30_000])
-def test_a_cut_off_search_returns_proved_points_and_a_true_open_bound(t1_fronts, objs, budget):
+def test_a_cut_off_search_returns_proved_points_and_a_true_open_bound(t1_fronts, objs, method, budget):
     instance, fronts = t1_fronts
     exact = fronts[objs].points()
-    partial = pareto_front(instance, objs, max_labels=budget)
+    partial = pareto_front(instance, objs, max_labels=budget, method=method)
     assert not partial.exact and partial.eps is None and partial.stats["points_pareto_optimal"]
     found = partial.points()
     assert np.all(on_front(found, exact)), "a point of a cut-off search is not on the exact front"
@@ -94,7 +94,9 @@ def test_a_cut_off_search_returns_proved_points_and_a_true_open_bound(t1_fronts,
     assert len(missing) > 0
     assert np.all(missing >= bound * (1 - SLACK)), "a missing point lies below the open bound"
     # the front is complete below the bound in the first objective, and the bound is not trivial
-    assert np.all(found[:, 0] <= bound[0] * (1 + SLACK))
+    if method != "boba*":  # (the backward search finds points from the other end)
+        assert np.all(found[:, 0] <= bound[0] * (1 + SLACK))
+    assert partial.stats["labels_popped"] <= budget
     assert np.any(exact[:, 0] >= bound[0]) and bound[0] > exact[:, 0].min()
 
 

@@ -1,0 +1,173 @@
+"""Bidirectional bi-objective search (BOBA*, after Ahmadi, Tack, Harabor, Kilby 2021): a forward
+BOA* from the start in lexicographic order (f1, f2) and a backward BOA* from the goal nodes over
+the reversed graph in order (f2, f1), each bounding the other, run in rounds on two threads.
+
+Why the bound is exact. The backward search pops goal labels (its goal is the start node) in
+lexicographic order of (f2, f1), so when it has found the solution s, every Pareto-optimal point
+z with z2 < s2 has been found by it (or is equal to one found). A forward label with f1 >= s1
+can only lead to points z with z1 >= s1: those with z2 >= s2 are dominated by (or equal to) s,
+those with z2 < s2 are found by the backward search. So the forward search drops labels with
+f1 >= s1 of the backward search's last solution (its least f1) and stops when its least open
+f1 reaches it; the backward search does the same with f2 and the forward search's last
+solution. The union of both searches' solutions is the front; each half is the BOA* front below
+the other's bound, found in the same order as a one-directional search would. Once either
+search ends (its least open f1 at the bound, or nothing open), the front is complete: the
+forward search has found every point with z1 below the backward search's last s1, and every
+point with z1 >= s1 not dominated by s has z2 < s2 and was found by the backward search. Sums of the same
+steps in the two directions may differ in the last bits; such a point lies within the front
+tolerance (front.FRONT_RTOL) of the solution that bounded it and is filtered like any tie.
+
+Heuristics: the forward search uses the single-objective distances to the goal, the backward one
+the distances from the start (two more Dijkstras). The heading-0 twin test of BOA* applies to
+the forward search only (in the reversed graph a node's heading does not widen its moves).
+
+Rounds: both searches run ``round_pops`` labels per round with the other's bound as it stood at
+the start of the round (so the result does not depend on which thread runs faster); the numba
+kernel releases the GIL, so the two directions use two cores. Between rounds the caller grows
+arrays, checks the budget and exchanges the bounds.
+"""
+
+from __future__ import annotations
+
+import time
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+
+from flyover.solvers.exact import search_state as L
+from flyover.solvers.exact.boa import boa_star
+
+ROUND = 1 << 14  # labels per direction and round between bound exchanges
+
+
+class Direction:
+    """One direction's graph arrays, heuristics and resumable search state."""
+
+    def __init__(self, indptr, target, edge, costs, h, sources, goal, twins):
+        self.indptr, self.target, self.edge = indptr, target, edge
+        self.costs = np.ascontiguousarray(costs)
+        self.h = np.ascontiguousarray(h)
+        n = len(indptr) - 1
+        self.is_goal = np.zeros(n, dtype=bool)
+        self.is_goal[goal] = True
+        self.max_degree = int(np.diff(indptr).max())
+        self.twins = twins
+        self.done = False
+        reachable = [int(s) for s in sources if np.all(np.isfinite(self.h[s]))]
+        reachable.sort(key=lambda s: (self.h[s, 0], self.h[s, 1]))  # a sorted array is a heap
+        first = reachable[0] if reachable else int(sources[0])
+        s = L.SearchState(n, 2, first, self.h[first], max_degree=self.max_degree)
+        need = 4 * len(reachable) + 8
+        if need > len(s.opool):
+            s.opool, s.opar = np.zeros((need, 2)), np.zeros(need, dtype=np.int64)
+        s.npos[first] = -1
+        s.osize[first], s.ocap[first] = 0, 0
+        for i, node in enumerate(reachable):
+            s.heap[i], s.npos[node] = node, i
+            s.keys[node] = self.h[node]
+            s.ostart[node], s.osize[node], s.ocap[node] = 4 * i, 1, 4
+            s.opool[4 * i] = 0.0
+            s.opar[4 * i] = -1
+        s.counters[L.HEAP_SIZE] = len(reachable)
+        s.counters[L.OPOOL_USED] = 4 * len(reachable)
+        self.state = s
+
+    @property
+    def last_second(self) -> float:
+        """The second coordinate of the last solution found (the other direction's bound)."""
+        s = self.state
+        return float(s.sol_g[s.n_solutions - 1, 1]) if s.n_solutions else np.inf
+
+    def run(self, pops: int, bound: float) -> int:
+        """Pop up to ``pops`` more labels (growing arrays as asked); returns the last status."""
+        s = self.state
+        limit = int(s.counters[L.POPS]) + pops
+        while True:
+            status = boa_star(
+                self.indptr,
+                self.target,
+                self.edge,
+                self.costs,
+                self.h,
+                self.is_goal,
+                self.max_degree,
+                limit,
+                s.counters,
+                s.heap,
+                s.npos,
+                s.keys,
+                s.lnode,
+                s.lparent,
+                s.sol_label,
+                s.sol_g,
+                s.g2min,
+                s.fstart,
+                s.fsize,
+                s.fcap,
+                s.pool,
+                s.opool,
+                s.opar,
+                s.ostart,
+                s.osize,
+                s.ocap,
+                self.twins,
+                bound,
+            )
+            if status in (L.DONE, L.BUDGET):
+                self.done = status == L.DONE
+                return status
+            s.grow(status)
+
+
+def run_boba(search, columns, began, time_limit=None, max_labels=None, workers=2, round_pops=None, bar=None):
+    """Run both directions to completion or the budget. Returns (forward, backward, complete)."""
+    graph = search.graph
+    to_goal = np.ascontiguousarray(search.heuristics(columns))
+    from_start = np.ascontiguousarray(search.from_start_heuristics(columns))
+    costs = graph.costs[:, columns]
+    forward = Direction(
+        graph.aug_indptr,
+        graph.aug_target,
+        graph.aug_edge,
+        costs,
+        to_goal,
+        [graph.start_node],
+        graph.goal_nodes,
+        True,
+    )
+    plain_edge, indptr, source = search._reverse
+    backward = Direction(
+        indptr, source, plain_edge, costs[:, ::-1], from_start[:, ::-1], graph.goal_nodes, [graph.start_node], False
+    )
+    directions = (forward, backward)
+    pool = ThreadPoolExecutor(max_workers=2) if workers > 1 else None
+    complete = True
+    try:
+        while not (forward.done or backward.done):  # either one done: the front is complete
+            if time_limit is not None and time.perf_counter() - began > time_limit:
+                complete = False
+                break
+            active = directions
+            pops = round_pops or ROUND
+            if max_labels is not None:
+                remaining = int(max_labels) - sum(int(d.state.counters[L.POPS]) for d in directions)
+                if remaining <= 0:
+                    complete = False
+                    break
+                pops = min(pops, max(1, remaining // len(active)))
+            # each direction's bound as it stands before the round (deterministic)
+            bounds = {id(forward): backward.last_second, id(backward): forward.last_second}
+            if pool is not None:
+                jobs = [pool.submit(d.run, pops, bounds[id(d)]) for d in active]
+                for job in jobs:
+                    job.result()
+            else:
+                for d in active:
+                    d.run(pops, bounds[id(d)])
+            if bar is not None:
+                bar.update(sum(int(d.state.counters[L.POPS]) for d in directions) - bar.n)
+                bar.set_postfix(points=forward.state.n_solutions + backward.state.n_solutions, refresh=False)
+    finally:
+        if pool is not None:
+            pool.shutdown()
+    return forward, backward, complete
