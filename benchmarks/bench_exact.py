@@ -3,12 +3,13 @@ supported points on the public T1/T2 files and generated 150-250 instances.
 
     python benchmarks/bench_exact.py [--public TestCase1_1,TestCase2_1] [--sizes 150,200,250]
         [--fronts length_risk,energy_risk,length_energy_risk] [--time-limit 300] [--out FILE]
-        [--save-fronts DIR] [--eps E]
+        [--save-fronts DIR] [--eps E] [--searches boba*,boa*] [--no-supported]
 
 Prints one line per (instance, task) and a summary table; --out writes the rows as JSON;
 --save-fronts writes each front's objective vectors (DIR/INSTANCE-TASK.json), so that two
 versions of the code can be compared front for front; --eps E computes (1+E)-approximate
-fronts instead of exact ones.
+fronts instead of exact ones; --searches runs each exact bi-objective front with each named
+search (pareto_front(method=...); default auto), so that they can be compared in one process.
 Times are wall-clock on a shared machine (note the load average printed with them).
 """
 
@@ -66,7 +67,7 @@ def instances(public: list[str], sizes: list[int]):
         yield f"generated_{size}", lambda size=size: generate(size, version=1, seed=0)
 
 
-def bench(name, make, fronts, time_limit, n_weights, save_fronts=None, eps=0.0):
+def bench(name, make, fronts, time_limit, n_weights, save_fronts=None, eps=0.0, searches=("auto",), supported=True):
     rows = []
     instance = make()
     began = time.perf_counter()
@@ -109,15 +110,21 @@ def bench(name, make, fronts, time_limit, n_weights, save_fronts=None, eps=0.0):
             "payoff_nadir": nadir.tolist(),
         }
     )
-    for key in fronts:
+    for key, method in [(k, m) for k in fronts for m in searches]:
         objectives = tuple(key.split("_"))
+        if method != "auto" and (len(objectives) != 2 or eps > 0):
+            method = "auto"
         dijkstra._CACHE.clear()  # each front's seconds include the graph build and heuristics
-        front = pareto_front(instance, objectives, time_limit=time_limit, progress=True, eps=eps)
+        cpu = time.process_time()
+        front = pareto_front(instance, objectives, time_limit=time_limit, progress=True, eps=eps, method=method)
         rows.append(
             {
                 "instance": name,
                 "task": key,
+                "search": front.method,
                 "seconds": front.seconds,
+                "cpu_seconds": time.process_time() - cpu,
+                "load": os.getloadavg()[0],
                 "exact": front.exact,
                 "eps": front.eps,
                 "points": len(front.solutions),
@@ -128,7 +135,10 @@ def bench(name, make, fronts, time_limit, n_weights, save_fronts=None, eps=0.0):
         print(_line(rows[-1]), flush=True)
         if save_fronts:
             Path(save_fronts).mkdir(parents=True, exist_ok=True)
-            (Path(save_fronts) / f"{name}-{key}.json").write_text(json.dumps(front.points().tolist()))
+            (Path(save_fronts) / f"{name}-{key}-{front.method}.json").write_text(json.dumps(front.points().tolist()))
+    if not supported:
+        dijkstra._CACHE.clear()
+        return rows
     supported = supported_front(instance, ("length", "risk"), n_weights)
     rows.append(
         {
@@ -146,7 +156,10 @@ def bench(name, make, fronts, time_limit, n_weights, save_fronts=None, eps=0.0):
 
 def _line(row) -> str:
     keys = (
+        "search",
         "seconds",
+        "cpu_seconds",
+        "load",
         "exact",
         "eps",
         "points",
@@ -172,6 +185,8 @@ def main(argv=None):
     parser.add_argument("--out")
     parser.add_argument("--save-fronts", metavar="DIR")
     parser.add_argument("--eps", type=float, default=0.0)
+    parser.add_argument("--searches", default="auto", help="comma-separated: auto, boba*, boa*")
+    parser.add_argument("--no-supported", action="store_true", help="skip the supported points")
     args = parser.parse_args(argv)
     public = [s for s in args.public.split(",") if s]
     sizes = [int(s) for s in args.sizes.split(",") if s]
@@ -179,7 +194,18 @@ def main(argv=None):
     print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores", flush=True)
     rows = []
     for name, make in instances(public, sizes):
-        for row in bench(name, make, fronts, args.time_limit, args.n_weights, args.save_fronts, args.eps):
+        searches = tuple(s for s in args.searches.split(",") if s)
+        for row in bench(
+            name,
+            make,
+            fronts,
+            args.time_limit,
+            args.n_weights,
+            args.save_fronts,
+            args.eps,
+            searches,
+            not args.no_supported,
+        ):
             rows.append(row)
             if row["task"] in ("build", "reference_box", "supported_length_risk"):
                 print(_line(row), flush=True)

@@ -63,8 +63,11 @@ def boa_star(
     ostart,
     osize,
     ocap,
-    twins=True,
-    bound1=np.inf,
+    twins,
+    bound1,
+    early,
+    ub,
+    sol_kind,
 ):
     """BOA* over the first two cost columns with one heap entry per node. Returns a status.
 
@@ -76,7 +79,14 @@ def boa_star(
     the labels expanded at each node); ``twins`` False turns this off (the reversed graph of
     BOBA*'s backward search has no such twins). Labels with f1 >= ``bound1`` are dropped and the
     search ends when the least f1 open reaches it (BOBA*: the other direction has found every
-    point beyond it, see boba.py)."""
+    point beyond it, see boba.py). With ``early``, a label that survives its pop is also a
+    solution through its node's completion paths (BOBA*'s early solutions): ``ub[n, 1]`` is the
+    second cost of the node's lexicographic (1, 2)-least path to the goal (first cost h1),
+    ``ub[n, 0]`` the first cost of its (2, 1)-least path (second cost h2). The solution (g1 + h1,
+    g2 + ub2) is recorded when its g2 is below the last one's (replacing the last one if its
+    first coordinate is equal), ``sol_kind`` saying which completion; a label whose (2, 1) path
+    is also least in the first cost (ub1 = h1) has that path as its one non-dominated
+    completion and is not expanded. Goal labels are such labels (h = ub = 0)."""
     g2_goal = sol_g[c[N_SOL] - 1, 1] if c[N_SOL] > 0 else np.inf
     while c[HEAP_SIZE] > 0:
         if c[POPS] >= max_pops:
@@ -112,7 +122,22 @@ def boa_star(
         label = c[N_CLOSED]
         lnode[label], lparent[label] = node, parent
         c[N_CLOSED] += 1
-        if is_goal[node]:
+        if early:
+            unique = ub[node, 0] == h[node, 0]
+            s1 = g1 + h[node, 0]
+            s2 = g2 + (h[node, 1] if unique else ub[node, 1])
+            if s2 < g2_goal:
+                n = c[N_SOL]
+                if n > 0 and sol_g[n - 1, 0] == s1:
+                    n -= 1  # the last solution has the same first cost and a greater second
+                else:
+                    c[N_SOL] += 1
+                sol_label[n], sol_kind[n] = label, 2 if unique else 1
+                sol_g[n, 0], sol_g[n, 1] = s1, s2
+                g2_goal = s2
+            if unique:
+                continue
+        elif is_goal[node]:
             sol_label[c[N_SOL]] = label
             sol_g[c[N_SOL], 0], sol_g[c[N_SOL], 1] = g1, g2
             c[N_SOL] += 1

@@ -41,18 +41,25 @@ ROUND = 1 << 14  # labels per direction and round between bound exchanges
 
 
 class Direction:
-    """One direction's graph arrays, heuristics and resumable search state."""
+    """One direction's graph arrays, heuristics, completion paths and resumable search state.
 
-    def __init__(self, indptr, target, edge, costs, h, sources, goal, twins):
+    ``lex_a``, ``lex_b``: the (dist (n, 2), pred) of the lexicographic least paths towards this
+    direction's goal in the orders (a, b) and (b, a) of its objectives; pred[v] is the next node
+    on that path. The heuristics are their first columns."""
+
+    def __init__(self, indptr, target, edge, costs, lex_a, lex_b, sources, goal, twins, early=True):
         self.indptr, self.target, self.edge = indptr, target, edge
         self.costs = np.ascontiguousarray(costs)
-        self.h = np.ascontiguousarray(h)
+        self.h = np.ascontiguousarray(np.column_stack([lex_a[0][:, 0], lex_b[0][:, 0]]))
+        self.ub = np.ascontiguousarray(np.column_stack([lex_b[0][:, 1], lex_a[0][:, 1]]))
+        self.next = (lex_a[1], lex_b[1])  # completion of a solution of kind 1, of kind 2
         n = len(indptr) - 1
         self.is_goal = np.zeros(n, dtype=bool)
         self.is_goal[goal] = True
         self.max_degree = int(np.diff(indptr).max())
-        self.twins = twins
+        self.twins, self.early = twins, early
         self.done = False
+        self.cpu = 0.0  # CPU seconds of this direction's kernel calls (the thread's)
         reachable = [int(s) for s in sources if np.all(np.isfinite(self.h[s]))]
         reachable.sort(key=lambda s: (self.h[s, 0], self.h[s, 1]))  # a sorted array is a heap
         first = reachable[0] if reachable else int(sources[0])
@@ -71,6 +78,7 @@ class Direction:
         s.counters[L.HEAP_SIZE] = len(reachable)
         s.counters[L.OPOOL_USED] = 4 * len(reachable)
         self.state = s
+        self.sol_kind = np.zeros(len(s.sol_label), dtype=np.int64)
 
     @property
     def last_second(self) -> float:
@@ -82,6 +90,14 @@ class Direction:
         """Pop up to ``pops`` more labels (growing arrays as asked); returns the last status."""
         s = self.state
         limit = int(s.counters[L.POPS]) + pops
+        began = time.thread_time()
+        try:
+            return self._run(limit, bound)
+        finally:
+            self.cpu += time.thread_time() - began
+
+    def _run(self, limit, bound):
+        s = self.state
         while True:
             status = boa_star(
                 self.indptr,
@@ -112,33 +128,82 @@ class Direction:
                 s.ocap,
                 self.twins,
                 bound,
+                self.early,
+                self.ub,
+                self.sol_kind,
             )
             if status in (L.DONE, L.BUDGET):
                 self.done = status == L.DONE
                 return status
+            if status == L.GROW_SOLUTIONS:
+                self.sol_kind = np.concatenate([self.sol_kind, np.zeros_like(self.sol_kind)])
             s.grow(status)
 
+    def paths(self) -> tuple[np.ndarray, np.ndarray]:
+        """The solutions' node sequences, each from this direction's start to its goal: the
+        closed label's path, then (early solutions) the completion path. Flat, with offsets."""
+        s = self.state
+        labels = s.sol_label[: s.n_solutions]
+        nodes, offsets = L.trace(s.lnode, s.lparent, labels)
+        out = []
+        for i in range(len(labels)):
+            part = list(nodes[offsets[i] : offsets[i + 1]])
+            kind = int(self.sol_kind[i])
+            if kind:
+                nxt = self.next[kind - 1]
+                v = nxt[part[-1]]
+                while v >= 0:
+                    part.append(int(v))
+                    v = nxt[v]
+            out.append(np.array(part, dtype=np.int64))
+        lengths = np.array([len(p) for p in out], dtype=np.int64)
+        flat = np.concatenate(out) if out else np.zeros(0, dtype=np.int64)
+        return flat, np.concatenate([[0], np.cumsum(lengths)])
 
-def run_boba(search, columns, began, time_limit=None, max_labels=None, workers=2, round_pops=None, bar=None):
-    """Run both directions to completion or the budget. Returns (forward, backward, complete)."""
+
+def prepare(search, columns, workers=2):
+    """The four lexicographic Dijkstras (cached in ``search``), two at a time."""
+    a, b = columns
+    search._reverse  # noqa: B018 (built once, before the threads read them)
+    search.backward_graph  # noqa: B018
+    keys = [(a, b, False), (b, a, False), (b, a, True), (a, b, True)]
+    if workers > 1:
+        with ThreadPoolExecutor(max_workers=2) as pool:
+            for job in [pool.submit(search.lex, *k) for k in keys]:
+                job.result()
+    return [search.lex(*k) for k in keys]
+
+
+def make_directions(search, columns, workers=2, early=True) -> tuple[Direction, Direction]:
+    """The forward and the backward search of BOBA*, not started."""
     graph = search.graph
-    to_goal = np.ascontiguousarray(search.heuristics(columns))
-    from_start = np.ascontiguousarray(search.from_start_heuristics(columns))
+    fa, fb, ba, bb = prepare(search, columns, workers)
     costs = graph.costs[:, columns]
     forward = Direction(
         graph.aug_indptr,
         graph.aug_target,
         graph.aug_edge,
         costs,
-        to_goal,
+        fa,
+        fb,
         [graph.start_node],
         graph.goal_nodes,
         True,
+        early,
     )
-    plain_edge, indptr, source = search._reverse
+    indptr, target, plain_edge = search.backward_graph[0]
+    goals = 3 * graph.goal_states  # the goal states with heading 0 (every move allowed)
     backward = Direction(
-        indptr, source, plain_edge, costs[:, ::-1], from_start[:, ::-1], graph.goal_nodes, [graph.start_node], False
+        indptr, target, plain_edge, costs[:, ::-1], ba, bb, goals, graph.start_node + np.arange(3), True, early
     )
+    return forward, backward
+
+
+def run_boba(
+    search, columns, began, time_limit=None, max_labels=None, workers=2, round_pops=None, bar=None, early=True
+):
+    """Run both directions to completion or the budget. Returns (forward, backward, complete)."""
+    forward, backward = make_directions(search, columns, workers, early)
     directions = (forward, backward)
     pool = ThreadPoolExecutor(max_workers=2) if workers > 1 else None
     complete = True

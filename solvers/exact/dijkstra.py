@@ -20,7 +20,7 @@ from flyover.errors import InputError
 from flyover.instances.model import Instance
 from flyover.solvers.exact import sssp
 from flyover.solvers.exact.front import Solution
-from flyover.solvers.exact.graph import StateGraph
+from flyover.solvers.exact.graph import StateGraph, reversed_headings
 from flyover.solvers.objectives import Objectives, violations
 from flyover.solvers.paths import Path
 
@@ -38,10 +38,12 @@ class Search:
     objectives: Objectives
     _to_goal: dict | None = None
     _from_start: dict | None = None
+    _lex: dict | None = None
 
     def __post_init__(self):
         self._to_goal = {}
         self._from_start = {}
+        self._lex = {}
 
     def to_goal(self, objective: int) -> np.ndarray:
         """Least cost in one objective from every augmented node to the goal (inf if none)."""
@@ -67,6 +69,35 @@ class Search:
 
     def from_start_heuristics(self, columns) -> np.ndarray:
         return np.stack([self.from_start(c) for c in columns], axis=1)
+
+    @cached_property
+    def backward_graph(self):
+        """The reversed-move heading graph (graph.reversed_headings: indptr, target, plain
+        edge) and its transpose (plain edge, indptr, source), for BOBA*'s backward search."""
+        graph = self.graph
+        forward = reversed_headings(graph.indptr, graph.target, graph.move)
+        indptr, source, plain_edge = sssp.reverse_csr(*forward)
+        return forward, (plain_edge, indptr, source)
+
+    def lex(self, first: int, second: int, backward: bool) -> tuple[np.ndarray, np.ndarray]:
+        """Lexicographic least costs (objective ``first``, then ``second``) to the goal
+        (``backward`` False: over the transposed graph from the goal nodes; pred is then the
+        next node towards the goal) or, ``backward`` True, to the start in the reversed-move
+        graph (over its transpose from the start's nodes; pred the next node towards the
+        start): BOBA*'s heuristics and completion paths. Cached."""
+        key = (first, second, backward)
+        if key not in self._lex:
+            graph = self.graph
+            cost = np.ascontiguousarray(graph.costs[:, [first, second]])
+            if backward:
+                plain_edge, indptr, indices = self.backward_graph[1]
+                sources = graph.start_node + np.arange(3, dtype=np.int64)
+                self._lex[key] = sssp.lex_dijkstra(indptr, indices, plain_edge, cost, sources)
+            else:
+                plain_edge, indptr, indices = self._reverse
+                sources = graph.goal_nodes.astype(np.int64)
+                self._lex[key] = sssp.lex_dijkstra(indptr, indices, plain_edge, cost, sources)
+        return self._lex[key]
 
     @cached_property
     def _reverse(self):

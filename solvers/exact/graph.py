@@ -242,3 +242,43 @@ def _augment_kernel(count, offset, list_len, list_start, entry_state, entry_move
                     aug_edge[pos] = plain_block_start[c] + a * list_len[c] + r
                     pos += 1
     return aug_indptr, aug_target, aug_edge
+
+
+@njit(cache=True)
+def reversed_headings(indptr, target, move):
+    """The heading-augmented graph of the reversed moves (BOBA*'s backward search): node
+    3 * state + heading, heading 0 (just entered the column going west, or at a goal state),
+    1 (moving north in the reversed path: the forward move was south) or 2 (moving south: it was
+    north). Plain edge e = (u -> v, move m) becomes the edge (v, h) -> (u, h') for h = 0, for
+    h = 1 unless m is north, for h = 2 unless m is south, with h' = 1 after a south move, 2 after
+    a north move, 0 after an eastward one. As for the forward graph, rows within a column are
+    monotone and columns never return, so the paths from a goal state to the start are exactly
+    the reversed elementary paths; heading 0 allows every move the other headings allow.
+    Returns (indptr, target, plain edge) as int64, int32, int32 arrays."""
+    n_states = len(indptr) - 1
+    out = np.zeros(HEADINGS * n_states + 1, dtype=np.int64)
+    for u in range(n_states):
+        for e in range(indptr[u], indptr[u + 1]):
+            node = HEADINGS * target[e]
+            out[node + 1] += 1
+            if move[e] != NORTH:
+                out[node + 2] += 1
+            if move[e] != SOUTH:
+                out[node + 3] += 1
+    for i in range(len(out) - 1):
+        out[i + 1] += out[i]
+    fill = out[:-1].copy()
+    r_target = np.empty(out[-1], dtype=np.int32)
+    r_edge = np.empty(out[-1], dtype=np.int32)
+    for u in range(n_states):
+        for e in range(indptr[u], indptr[u + 1]):
+            m = move[e]
+            to = HEADINGS * u + (1 if m == SOUTH else (2 if m == NORTH else 0))
+            node = HEADINGS * target[e]
+            for h in range(HEADINGS):
+                if (h == 1 and m == NORTH) or (h == 2 and m == SOUTH):
+                    continue
+                r_target[fill[node + h]] = to
+                r_edge[fill[node + h]] = e
+                fill[node + h] += 1
+    return out, r_target, r_edge

@@ -24,7 +24,6 @@ less than the f of an open label.
 from __future__ import annotations
 
 import time
-from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 from tqdm import tqdm
@@ -34,6 +33,7 @@ from flyover.instances.model import Instance
 from flyover.solvers.exact import search_state as L
 from flyover.solvers.exact.apex import WIDTH, namoa_apex
 from flyover.solvers.exact.boa import boa_star
+from flyover.solvers.exact.boba import prepare as boba_prepare
 from flyover.solvers.exact.boba import run_boba
 from flyover.solvers.exact.dijkstra import Search, search_for
 from flyover.solvers.exact.front import Front, Solution, sort_and_filter
@@ -92,7 +92,8 @@ def pareto_front(
     heuristics = np.ascontiguousarray(search.heuristics(columns))
     prepared = time.perf_counter()
     state, complete = _run(search, columns, heuristics, began, time_limit, max_labels, progress, 1.0 + eps)
-    solutions = _solutions(search, state)
+    labels = state.sol_label[: state.n_solutions]
+    solutions = _solutions(search, *L.trace(state.lnode, state.lparent, labels))
     raw = len(solutions)
     solutions = sort_and_filter(solutions, objectives)
     seconds = time.perf_counter() - began
@@ -138,19 +139,14 @@ def pareto_front(
 
 def _boba_front(instance, search, objectives, columns, began, time_limit, max_labels, progress) -> Front:
     """BOBA* (boba.py): the forward search's solutions, then the backward one's."""
-    search._reverse  # noqa: B018 (built once, before the threads read it)
-    with ThreadPoolExecutor(max_workers=2) as pool:  # the four Dijkstras on two cores (cached)
-        jobs = [pool.submit(search.to_goal, c) for c in columns]
-        jobs += [pool.submit(search.from_start, c) for c in columns]
-        for job in jobs:
-            job.result()
+    boba_prepare(search, columns)  # the four lexicographic Dijkstras, on two threads (cached)
     prepared = time.perf_counter()
     bar = tqdm(desc=f"{instance.name} front", unit=" labels", disable=not progress, leave=False, mininterval=0.5)
     try:
         forward, backward, complete = run_boba(search, columns, began, time_limit, max_labels, bar=bar)
     finally:
         bar.close()
-    solutions = _solutions(search, forward.state) + _solutions(search, backward.state, reverse=True)
+    solutions = _solutions(search, *forward.paths()) + _solutions(search, *backward.paths(), reverse=True)
     raw = len(solutions)
     solutions = sort_and_filter(solutions, objectives)
     seconds = time.perf_counter() - began
@@ -167,8 +163,8 @@ def _boba_front(instance, search, objectives, columns, began, time_limit, max_la
         "labels_generated": int(f.counters[L.PUSHES] + b.counters[L.PUSHES]) + 2,
         "raw_points": raw,
         "points_pareto_optimal": True,
-        "forward": {"labels_popped": int(f.counters[L.POPS]), "labels_expanded": f.n_closed, "points": f.n_solutions},
-        "backward": {"labels_popped": int(b.counters[L.POPS]), "labels_expanded": b.n_closed, "points": b.n_solutions},
+        "forward": _direction_stats(forward),
+        "backward": _direction_stats(backward),
     }
     if complete:
         return Front(instance.name, objectives, True, "boba*", seconds, solutions, "", stats)
@@ -183,6 +179,16 @@ def _boba_front(instance, search, objectives, columns, began, time_limit, max_la
         f"= {least}"
     )
     return Front(instance.name, objectives, False, "boba*", seconds, solutions, note, stats)
+
+
+def _direction_stats(d) -> dict:
+    s = d.state
+    return {
+        "labels_popped": int(s.counters[L.POPS]),
+        "labels_expanded": s.n_closed,
+        "points": s.n_solutions,
+        "cpu_seconds": round(d.cpu, 3),
+    }
 
 
 def open_bound(state: L.SearchState, heuristics: np.ndarray, objectives) -> dict:
@@ -295,6 +301,11 @@ def _kernel_call(graph, costs, heuristics, is_goal, max_degree, limit, eps_scale
             s.ostart,
             s.osize,
             s.ocap,
+            True,
+            np.inf,
+            False,
+            np.zeros((1, 2)),
+            np.zeros(1, dtype=np.int64),
         )
     return namoa_dr(
         *head,
@@ -320,15 +331,16 @@ def _kernel_call(graph, costs, heuristics, is_goal, max_degree, limit, eps_scale
     )
 
 
-def _solutions(search: Search, state: L.SearchState, reverse: bool = False) -> list[Solution]:
-    labels = state.sol_label[: state.n_solutions]
-    nodes, offsets = L.trace(state.lnode, state.lparent, labels)
-    if reverse:  # backward search: each path runs from a goal node to the start
-        nodes = np.concatenate([nodes[offsets[i] : offsets[i + 1]][::-1] for i in range(len(labels))] or [nodes])
+def _solutions(search: Search, nodes, offsets, reverse: bool = False) -> list[Solution]:
+    """The solutions along the given node sequences (flat, with offsets); ``reverse``: each
+    runs from a goal node to the start (BOBA*'s backward search)."""
+    count = len(offsets) - 1
+    if reverse:
+        nodes = np.concatenate([nodes[offsets[i] : offsets[i + 1]][::-1] for i in range(count)] or [nodes])
     cells, levels = search.graph.node_cells_levels(nodes)
-    values = search.objectives.evaluate_flat(cells, levels, offsets) if len(labels) else np.zeros((0, 3))
+    values = search.objectives.evaluate_flat(cells, levels, offsets) if count else np.zeros((0, 3))
     out = []
-    for i in range(len(labels)):
+    for i in range(count):
         path = Path(cells[offsets[i] : offsets[i + 1]], levels[offsets[i] : offsets[i + 1]])
         problems = violations(search.graph.instance, path)
         if problems:  # cannot happen for paths of the augmented graph; never return one

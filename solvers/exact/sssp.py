@@ -50,6 +50,39 @@ def dijkstra(indptr, target, edge, cost, sources):
     return dist, pred
 
 
+@njit(cache=True, nogil=True)
+def lex_dijkstra(indptr, target, edge, cost, sources):
+    """Lexicographic least cost (cost[:, 0], then cost[:, 1]) from any source to every node.
+    Returns (dist (n, 2), pred). The first column equals :func:`dijkstra`'s on cost[:, 0]: both
+    take each node's least first-column sum over its settled predecessors, ties aside."""
+    n = len(indptr) - 1
+    dist = np.full((n, 2), np.inf)
+    pred = np.full(n, -1, dtype=np.int64)
+    pos = np.full(n, -1, dtype=np.int64)
+    heap = np.zeros(n, dtype=np.int64)
+    size = 0
+    for s in sources:
+        if pos[s] == -1:
+            dist[s, 0], dist[s, 1] = 0.0, 0.0
+            size = push_or_lower(heap, pos, dist, s, size)
+    while size > 0:
+        u = heap[0]
+        size = pop_top(heap, pos, dist, size)
+        pos[u] = SETTLED
+        d0, d1 = dist[u, 0], dist[u, 1]
+        for e in range(indptr[u], indptr[u + 1]):
+            v = target[e]
+            if pos[v] == SETTLED:
+                continue
+            k = edge[e]
+            a, b = d0 + cost[k, 0], d1 + cost[k, 1]
+            if a < dist[v, 0] or (a == dist[v, 0] and b < dist[v, 1]):
+                dist[v, 0], dist[v, 1] = a, b
+                pred[v] = u
+                size = push_or_lower(heap, pos, dist, v, size)
+    return dist, pred
+
+
 @njit(cache=True)
 def tight_edges(indptr, target, edge, cost, dist_from, dist_to, bound, node_bound):
     """(source node, arc) of every arc with dist_from[u] + cost + dist_to[v] <= bound. Only

@@ -87,6 +87,35 @@ def test_fronts_equal_brute_force(seed, rows, cols):
             assert_same_front(front.points(), expected)
 
 
+def one_direction_front(instance, objs, backward: bool) -> np.ndarray:
+    """The front of BOBA*'s forward or backward search alone (no bound from the other), with
+    early solutions: the backward one runs over the reversed-move heading graph."""
+    from flyover.solvers.exact import boba
+    from flyover.solvers.exact.pareto import _solutions
+
+    search = search_for(instance)
+    columns = [OBJECTIVES.index(o) for o in objs]
+    direction = boba.make_directions(search, columns, workers=1)[int(backward)]
+    assert direction.run(10**9, np.inf) == 0
+    solutions = _solutions(search, *direction.paths(), reverse=backward)
+    for solution in solutions:
+        assert violations(instance, solution.path) == []
+    points = np.array([s.objectives[columns] for s in solutions])
+    return points[nondominated_tolerant(points)]
+
+
+@pytest.mark.parametrize("seed,rows,cols", TINY)
+def test_each_boba_direction_alone_gives_the_brute_force_front(seed, rows, cols):
+    instance = tiny_instance(seed, rows, cols, levels=3, obstacle_share=0.5)
+    points = brute_force_points(instance)
+    for objs in PAIRS:
+        columns = [OBJECTIVES.index(o) for o in objs]
+        expected = points[:, columns][nondominated_tolerant(points[:, columns])]
+        for backward in (False, True):
+            found = one_direction_front(instance, objs, backward)
+            assert_same_front(found[np.lexsort(found.T[::-1])], expected)
+
+
 def same_fronts(a: Front, b: Front):
     """Front for front: the same objective vectors, bit for bit."""
     assert np.array_equal(a.points(), b.points())
@@ -100,6 +129,9 @@ def test_boba_equals_boa_on_t1(t1_instance, objs):
     check_solutions(t1_instance, boba)
     same_fronts(boba, boa)
     assert boba.stats["forward"]["points"] > 0 and boba.stats["backward"]["points"] > 0
+    # the forward direction's heuristics are BOA*'s to the bit (the lexicographic Dijkstra's first column)
+    search, columns = search_for(t1_instance), [OBJECTIVES.index(o) for o in objs]
+    assert np.array_equal(search.lex(columns[0], columns[1], False)[0][:, 0], search.to_goal(columns[0]))
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
@@ -207,6 +239,9 @@ def test_plain_graph_walk_repeats_a_cell_but_the_solvers_return_paths():
     front = pareto_front(instance, ("length", "risk"))
     check_solutions(instance, front)
     assert front.points()[:, 1].min() == pytest.approx(true_best, rel=1e-12)
+    for backward in (False, True):  # either BOBA* direction alone, the reversed-move graph too
+        found = one_direction_front(instance, ("length", "risk"), backward)
+        assert found[:, 1].min() == pytest.approx(true_best, rel=1e-12)
 
 
 # -- the graph ---------------------------------------------------------------------------------
