@@ -43,7 +43,10 @@ def reference_check(name: str, key: str, front) -> dict:
     path = VECTORS / f"{name}.json"
     if not path.exists() or not (front.exact or front.eps):
         return {}
-    reference = np.array(json.loads(path.read_text())["fronts"][key])
+    fronts = json.loads(path.read_text())["fronts"]
+    if key not in fronts:
+        return {}
+    reference = np.array(fronts[key])
     expected = reference[nondominated_tolerant(reference)]
     if front.eps:  # the guarantee: every reference point (1+eps)-dominated by a point found
         found, bound = front.points(), (1 + front.eps) * (1 + 1e-9)

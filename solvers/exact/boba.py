@@ -17,9 +17,14 @@ point with z1 >= s1 not dominated by s has z2 < s2 and was found by the backward
 steps in the two directions may differ in the last bits; such a point lies within the front
 tolerance (front.FRONT_RTOL) of the solution that bounded it and is filtered like any tie.
 
-Heuristics: the forward search uses the single-objective distances to the goal, the backward one
-the distances from the start (two more Dijkstras). The heading-0 twin test of BOA* applies to
-the forward search only (in the reversed graph a node's heading does not widen its moves).
+The backward search runs over the heading graph of the reversed moves (graph.reversed_headings),
+where heading 0 again allows every move of the other headings, so BOA*'s heading-0 twin test
+holds in both directions (over the transposed forward graph it would not: there a heading says
+how a state was entered). Heuristics and early solutions: four lexicographic Dijkstras give every
+node, per direction, the least cost to that direction's goal in each objective and the other
+cost of the lexicographically least path; a label that survives its pop is a solution at once
+through its node's (1, 2)-least path, and one whose (2, 1)-least path is least in both is not
+expanded (boa.py).
 
 Rounds: both searches run ``round_pops`` labels per round with the other's bound as it stood at
 the start of the round (so the result does not depend on which thread runs faster); the numba

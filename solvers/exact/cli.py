@@ -27,7 +27,8 @@ def register(subparsers):
         help="exact Pareto front, supported points or a MILP optimum",
         description="Write a front file {instance, objectives, exact, method, seconds, solutions} "
         "sorted by the first objective. front: exact unless the budget is reached, by the search "
-        "--search names (default auto: BOBA* for 2 objectives, NAMOA*dr for 3). approx (with "
+        "--search names (default auto: for 2 objectives BOBA* on graphs of 5 M search edges or more, "
+        "else BOA*; NAMOA*dr for 3). approx (with "
         "--eps E, default 0.01): a (1+E)-approximate front: every Pareto-optimal point is "
         "(1+E)-dominated by a point of the file; the file says "
         '"exact": false, "eps": E (NAMOA*dr over apex-path pairs as in A*pex; every point a '
@@ -53,7 +54,8 @@ def register(subparsers):
         help="front: the exact search. boba*: bidirectional BOA* (a forward search in the order "
         "(f1, f2) and a backward one in (f2, f1) bounding each other, on two threads; 2 objectives); "
         "boa*: BOA* from the start (2 objectives); namoa*dr: NAMOA*dr (3 objectives); "
-        "auto (default): boba* for 2 objectives, namoa*dr for 3",
+        "auto (default): for 2 objectives boba* from 5 M search edges on (about 70x70 cells), "
+        "else boa*; namoa*dr for 3",
     )
     cmd.add_argument(
         "--eps", type=float, help=f"approx: the approximation factor is 1 + eps (default {DEFAULT_EPS}; 0.01 = 1 %%)"

@@ -43,6 +43,10 @@ from flyover.solvers.paths import Path
 
 CHUNK = 1 << 18  # labels per kernel call between budget checks
 EXACT_METHODS = ("auto", "boba*", "boa*", "namoa*dr")
+# "auto" takes BOBA* for two objectives from this many search edges on (docs/exact.md, "BOBA*":
+# on TestCase1_1, 3.0 M edges, its extra preparation outweighs the halved search; on
+# TestCase2_1, 12.5 M, it pops fewer labels than BOA* and on two threads)
+BOBA_EDGES = 5_000_000
 
 
 def parse_objectives(objectives, least: int = 2) -> tuple[str, ...]:
@@ -71,8 +75,9 @@ def pareto_front(
 ) -> Front:
     """The exact front (``eps`` = 0) or a (1 + eps)-approximate one (``eps`` > 0: see the module
     docstring for the guarantee); past the budget, the points proved Pareto-optimal so far and
-    the open bound (``stats["open_bound"]``). ``method`` (exact fronts of two objectives):
-    "boba*" (bidirectional, the default "auto"), or "boa*"; three objectives: NAMOA*dr."""
+    the open bound (``stats["open_bound"]``). ``method`` (exact fronts): "boba*" (bidirectional)
+    or "boa*" for two objectives, "namoa*dr" for three; "auto" (default): BOBA* for two
+    objectives from ``BOBA_EDGES`` search edges on, else BOA*, and NAMOA*dr for three."""
     objectives = parse_objectives(objectives)
     if not (np.isfinite(eps) and eps >= 0):
         raise InputError(f"eps must be a finite number >= 0, got {eps}")
@@ -82,10 +87,10 @@ def pareto_front(
         raise InputError(f"{method} computes exact fronts of two objectives")
     if method == "namoa*dr" and (len(objectives) != 3 or eps > 0):
         raise InputError("namoa*dr computes exact fronts of three objectives")
-    if method == "auto":
-        method = "boba*" if len(objectives) == 2 and eps == 0 else "default"
     began = time.perf_counter()
     search = search_for(instance)
+    if method == "auto":
+        method = "boba*" if len(objectives) == 2 and eps == 0 and search.graph.n_aug_edges >= BOBA_EDGES else "default"
     columns = [OBJECTIVES.index(o) for o in objectives]
     if method == "boba*":
         return _boba_front(instance, search, objectives, columns, began, time_limit, max_labels, progress)

@@ -124,7 +124,7 @@ def same_fronts(a: Front, b: Front):
 @pytest.mark.parametrize("objs", PAIRS)
 def test_boba_equals_boa_on_t1(t1_instance, objs):
     boa = pareto_front(t1_instance, objs, method="boa*")
-    boba = pareto_front(t1_instance, objs)
+    boba = pareto_front(t1_instance, objs, method="boba*")
     assert boba.method == "boba*" and boba.exact and boa.exact
     check_solutions(t1_instance, boba)
     same_fronts(boba, boa)
@@ -161,7 +161,16 @@ def test_boba_does_not_depend_on_the_threads_or_the_rounds(t1_instance, monkeypa
     boa = pareto_front(t1_instance, ("length", "risk"), method="boa*")
     for round_pops in (1000, 1 << 20):
         monkeypatch.setattr(B, "ROUND", round_pops)
-        same_fronts(pareto_front(t1_instance, ("length", "risk")), boa)
+        same_fronts(pareto_front(t1_instance, ("length", "risk"), method="boba*"), boa)
+
+
+def test_auto_takes_boba_on_large_graphs(t1_instance, monkeypatch):
+    from flyover.solvers.exact import pareto
+
+    assert pareto_front(t1_instance, ("length", "risk"), max_labels=10).method == "boa*"  # 3.0 M edges
+    monkeypatch.setattr(pareto, "BOBA_EDGES", 1_000_000)
+    assert pareto_front(t1_instance, ("length", "risk"), max_labels=10).method == "boba*"
+    assert pareto_front(t1_instance, TRIPLE, max_labels=10).method == "namoa*dr"
 
 
 def test_exact_methods_are_checked(t1_instance):
@@ -416,6 +425,17 @@ def test_cli_writes_a_front(tiny_file, tmp_path):
     assert read_front(out).exact and not read_front(out2).exact
 
 
+def test_cli_search_names_the_exact_search(tiny_file, tmp_path):
+    points = {}
+    for search in ("boba*", "boa*"):
+        out = tmp_path / "front.json"
+        assert run_cli("exact", "--instance", str(tiny_file), "--search", search, "--out", str(out), "--quiet") == 0
+        obj = json.loads(out.read_text())
+        assert obj["exact"] is True and obj["method"] == search
+        points[search] = [(s["length"], s["risk"]) for s in obj["solutions"]]
+    assert points["boba*"] == points["boa*"]
+
+
 def test_only_a_complete_method_reads_as_exact(tiny_file, tmp_path):
     """A supported or MILP file is never an exact front, even if it says so."""
     out = tmp_path / "supported.json"
@@ -526,6 +546,8 @@ def test_read_front_names_the_file_and_the_problem(tmp_path, content, message):
         (["--time-limit", "0"], "--time-limit must be a finite positive number of seconds"),
         (["--weights", "1,1"], "--weights applies to --method milp only, not --method front"),
         (["--method", "supported", "--weights", "1,1"], "--weights applies to --method milp only"),
+        (["--method", "approx", "--search", "boa*"], "--search applies to --method front only"),
+        (["--objectives", "length,energy,risk", "--search", "boba*"], "boba* computes exact fronts of two"),
     ],
 )
 def test_cli_bad_arguments(tiny_file, tmp_path, capsys, argv, message):
