@@ -144,8 +144,11 @@ def pareto_front(
 
 def _boba_front(instance, search, objectives, columns, began, time_limit, max_labels, progress) -> Front:
     """BOBA* (boba.py): the forward search's solutions, then the backward one's."""
+    graph_built, cpu0 = time.perf_counter(), time.process_time()  # (search_for: the graph, or the cache)
+    search.backward_graph  # noqa: B018 (the reversed-move graph and its transpose, cached)
+    reversed_built, cpu1 = time.perf_counter(), time.process_time()
     boba_prepare(search, columns)  # the four lexicographic Dijkstras, on two threads (cached)
-    prepared = time.perf_counter()
+    prepared, cpu2 = time.perf_counter(), time.process_time()
     bar = tqdm(desc=f"{instance.name} front", unit=" labels", disable=not progress, leave=False, mininterval=0.5)
     try:
         forward, backward, complete = run_boba(search, columns, began, time_limit, max_labels, bar=bar)
@@ -162,6 +165,13 @@ def _boba_front(instance, search, objectives, columns, began, time_limit, max_la
         "edges": graph.n_edges,
         "search_edges": graph.n_aug_edges,
         "prepare_seconds": round(prepared - began, 4),
+        "prepare": {
+            "graph_seconds": round(graph_built - began, 4),
+            "backward_graph_seconds": round(reversed_built - graph_built, 4),
+            "heuristics_seconds": round(prepared - reversed_built, 4),
+            "backward_graph_cpu_seconds": round(cpu1 - cpu0, 4),
+            "heuristics_cpu_seconds": round(cpu2 - cpu1, 4),
+        },
         "search_seconds": round(seconds - (prepared - began), 4),
         "labels_popped": int(f.counters[L.POPS] + b.counters[L.POPS]),
         "labels_expanded": f.n_closed + b.n_closed,
