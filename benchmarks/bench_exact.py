@@ -113,6 +113,7 @@ def bench(name, make, fronts, time_limit, n_weights, save_fronts=None, eps=0.0, 
             "payoff_nadir": nadir.tolist(),
         }
     )
+    del search  # (each front builds its own: keep one graph in memory at a time)
     for key, method in [(k, m) for k in fronts for m in searches]:
         objectives = tuple(key.split("_"))
         if method != "auto" and (len(objectives) != 2 or eps > 0):
@@ -152,7 +153,6 @@ def bench(name, make, fronts, time_limit, n_weights, save_fronts=None, eps=0.0, 
             "weights": n_weights,
         }
     )
-    del search
     dijkstra._CACHE.clear()
     return rows
 

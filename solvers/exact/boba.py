@@ -169,13 +169,15 @@ class Direction:
 def prepare(search, columns, workers=2):
     """The four lexicographic Dijkstras (cached in ``search``), two at a time."""
     a, b = columns
-    search._reverse  # noqa: B018 (built once, before the threads read them)
-    search.backward_graph  # noqa: B018
     keys = [(a, b, False), (b, a, False), (b, a, True), (a, b, True)]
-    if workers > 1:
-        with ThreadPoolExecutor(max_workers=2) as pool:
-            for job in [pool.submit(search.lex, *k) for k in keys]:
-                job.result()
+    if any(k not in search._lex for k in keys):
+        search._reverse  # noqa: B018 (built once, before the threads read them)
+        search._backward_transpose  # noqa: B018
+        if workers > 1:
+            with ThreadPoolExecutor(max_workers=2) as pool:
+                for job in [pool.submit(search.lex, *k) for k in keys]:
+                    job.result()
+        search.drop_transposes()  # 2 x 8 bytes per search edge, not needed by the search
     return [search.lex(*k) for k in keys]
 
 
@@ -196,7 +198,7 @@ def make_directions(search, columns, workers=2, early=True) -> tuple[Direction, 
         True,
         early,
     )
-    indptr, target, plain_edge = search.backward_graph[0]
+    indptr, target, plain_edge = search.backward_graph
     goals = 3 * graph.goal_states  # the goal states with heading 0 (every move allowed)
     backward = Direction(
         indptr, target, plain_edge, costs[:, ::-1], ba, bb, goals, graph.start_node + np.arange(3), True, early

@@ -73,11 +73,24 @@ class Search:
     @cached_property
     def backward_graph(self):
         """The reversed-move heading graph (graph.reversed_headings: indptr, target, plain
-        edge) and its transpose (plain edge, indptr, source), for BOBA*'s backward search."""
+        edge), for BOBA*'s backward search."""
         graph = self.graph
-        forward = reversed_headings(graph.indptr, graph.target, graph.move)
-        indptr, source, plain_edge = sssp.reverse_csr(*forward)
-        return forward, (plain_edge, indptr, source)
+        return reversed_headings(graph.indptr, graph.target, graph.move)
+
+    @cached_property
+    def _backward_transpose(self):
+        """The transpose of :attr:`backward_graph` (plain edge, indptr, source)."""
+        indptr, source, plain_edge = sssp.reverse_csr(*self.backward_graph)
+        return plain_edge, indptr, source
+
+    def drop_transposes(self):
+        """Free the transposed graphs once the heuristics that need them are cached (the
+        distances to the goal are kept; a later call that needs a transpose rebuilds it)."""
+        for (first, _, backward), (dist, _) in self._lex.items():
+            if not backward and first not in self._to_goal:
+                self._to_goal[first] = np.ascontiguousarray(dist[:, 0])  # bit for bit Dijkstra's
+        self.__dict__.pop("_reverse", None)
+        self.__dict__.pop("_backward_transpose", None)
 
     def lex(self, first: int, second: int, backward: bool) -> tuple[np.ndarray, np.ndarray]:
         """Lexicographic least costs (objective ``first``, then ``second``) to the goal
@@ -90,7 +103,7 @@ class Search:
             graph = self.graph
             cost = np.ascontiguousarray(graph.costs[:, [first, second]])
             if backward:
-                plain_edge, indptr, indices = self.backward_graph[1]
+                plain_edge, indptr, indices = self._backward_transpose
                 sources = graph.start_node + np.arange(3, dtype=np.int64)
                 self._lex[key] = sssp.lex_dijkstra(indptr, indices, plain_edge, cost, sources)
             else:

@@ -145,7 +145,7 @@ def pareto_front(
 def _boba_front(instance, search, objectives, columns, began, time_limit, max_labels, progress) -> Front:
     """BOBA* (boba.py): the forward search's solutions, then the backward one's."""
     graph_built, cpu0 = time.perf_counter(), time.process_time()  # (search_for: the graph, or the cache)
-    search.backward_graph  # noqa: B018 (the reversed-move graph and its transpose, cached)
+    search.backward_graph  # noqa: B018 (the reversed-move graph, cached)
     reversed_built, cpu1 = time.perf_counter(), time.process_time()
     boba_prepare(search, columns)  # the four lexicographic Dijkstras, on two threads (cached)
     prepared, cpu2 = time.perf_counter(), time.process_time()

@@ -130,8 +130,15 @@ def test_boba_equals_boa_on_t1(t1_instance, objs):
     same_fronts(boba, boa)
     assert boba.stats["forward"]["points"] > 0 and boba.stats["backward"]["points"] > 0
     # the forward direction's heuristics are BOA*'s to the bit (the lexicographic Dijkstra's first column)
+    from flyover.solvers.exact import sssp
+
     search, columns = search_for(t1_instance), [OBJECTIVES.index(o) for o in objs]
-    assert np.array_equal(search.lex(columns[0], columns[1], False)[0][:, 0], search.to_goal(columns[0]))
+    graph = search.graph
+    indptr, source, plain_edge = sssp.reverse_csr(graph.aug_indptr, graph.aug_target, graph.aug_edge)
+    cost = np.ascontiguousarray(graph.costs[:, columns[0]])
+    plain, _ = sssp.dijkstra(indptr, source, plain_edge, cost, graph.goal_nodes.astype(np.int64))
+    assert np.array_equal(search.lex(columns[0], columns[1], False)[0][:, 0], plain)
+    assert np.array_equal(search.to_goal(columns[0]), plain)
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
