@@ -15,7 +15,6 @@ from flyover.instances.model import MOVES, Instance
 from flyover.instances.paths import FlightPath, flatten
 
 OBJECTIVES = ("length", "energy", "risk")
-CHUNK_CELLS = 1 << 16  # evaluate_flat works on batches of about this many cells at a time
 
 
 class Objectives:
@@ -58,45 +57,36 @@ class Objectives:
 
     def step_costs(self, c_from, c_to, k_from, k_to) -> np.ndarray:
         """(steps, 3) array of (length, energy, risk) for steps (c_from, k_from) -> (c_to, k_to)."""
-        const = self.constants
-        rows = self.instance.shape[0]
-        d_row = c_to % rows - c_from % rows
-        d_col = c_to // rows - c_from // rows
-        horizontal_sq = const.cell_m**2 * (d_row * d_row + d_col * d_col)
-        climb = self.altitude[k_to] - self.altitude[k_from]
-        out = np.empty((len(climb), 3))
-        out[:, 0] = np.sqrt(horizontal_sq + climb * climb)
-        out[:, 1] = self.power[k_from, k_to] * out[:, 0] / const.speed_mps + const.mass_kg * const.g * np.maximum(
-            climb, 0.0
-        )
-        out[:, 2] = self.risk_span(c_from, k_from, k_to)
+        from flyover.solvers.objective_kernels import int64, step_kernel
+
+        out = np.empty((len(c_from), 3))
+        step_kernel(*self._kernel_tables, *map(int64, (c_from, c_to, k_from, k_to)), out)
         return out
 
-    def evaluate_flat(self, cells, levels, offsets) -> np.ndarray:
-        """Objectives of paths stored flat (see :func:`flyover.instances.paths.flatten`): (paths, 3)."""
-        if len(cells) <= CHUNK_CELLS:
-            return self._evaluate_batch(cells, levels, offsets)
-        # large batches a few paths at a time: whole-batch temporaries make numpy memory-bound
-        # (about 1.6x slower on 250 x 250 grids); each path's sum is unchanged, bit for bit
-        cuts = np.searchsorted(offsets, np.arange(CHUNK_CELLS, len(cells), CHUNK_CELLS))
-        bounds = np.unique(np.concatenate([[0], np.clip(cuts, 1, len(offsets) - 1), [len(offsets) - 1]]))
-        return np.concatenate(
-            [
-                self._evaluate_batch(
-                    cells[offsets[a] : offsets[b]], levels[offsets[a] : offsets[b]], offsets[a : b + 1] - offsets[a]
-                )
-                for a, b in zip(bounds[:-1], bounds[1:])
-            ]
+    @cached_property
+    def _kernel_tables(self) -> tuple:
+        """What the numba kernels (:mod:`flyover.solvers.objective_kernels`) read: grid rows, the
+        constants, altitudes, powers, risk table."""
+        const = self.constants
+        return (
+            int(self.instance.shape[0]),
+            float(const.cell_m**2),
+            float(const.speed_mps),
+            float(const.mass_kg * const.g),
+            np.ascontiguousarray(self.altitude, dtype=np.float64),
+            np.ascontiguousarray(self.power, dtype=np.float64),
+            np.ascontiguousarray(self._risk_table, dtype=np.float64),
         )
 
-    def _evaluate_batch(self, cells, levels, offsets) -> np.ndarray:
-        n_paths = len(offsets) - 1
-        is_step = np.ones(len(cells), dtype=bool)
-        is_step[offsets[1:] - 1] = False  # the last cell of a path starts no step
-        start = np.flatnonzero(is_step)
-        costs = self.step_costs(cells[start], cells[start + 1], levels[start], levels[start + 1])
-        owner = np.repeat(np.arange(n_paths), np.diff(offsets) - 1)
-        return np.stack([np.bincount(owner, weights=costs[:, i], minlength=n_paths) for i in range(3)], axis=1)
+    def evaluate_flat(self, cells, levels, offsets) -> np.ndarray:
+        """Objectives of paths stored flat (see :func:`flyover.instances.paths.flatten`): (paths, 3).
+        Each path's steps are costed and summed in order, in one pass (no per-step temporaries)."""
+        from flyover.solvers.objective_kernels import int64, paths_kernel
+
+        offsets = int64(offsets)
+        out = np.zeros((max(len(offsets) - 1, 0), 3))
+        paths_kernel(*self._kernel_tables, int64(cells), int64(levels), offsets, out)
+        return out
 
     def evaluate(self, paths) -> np.ndarray:
         """Objectives (length, energy, risk) of each path: (paths, 3)."""

@@ -99,6 +99,15 @@ def test_reference_stage_uses_an_approximate_front_beyond_exact_max_cells_and_sa
     assert "(1+0.05)-approximate" in entry["note"]
     front = json.loads(Path(entry["file"]).read_text())
     assert front["exact"] is False and front["eps"] == 0.05 and front["solutions"]
+    # the tuner's supported points, computed here once for every tuning of the instance
+    from flyover.instances.matfile import load
+    from flyover.pipeline.stages.tune import groups, settings_for
+    from flyover.tuning.reference import read_points, supported_points
+
+    ((group, items),) = groups(params).items()
+    name, points = read_points(entry["supported"])
+    assert name == items[0]["name"] and np.array_equal(points, supported_points(load(items[0]["file"])))
+    assert settings_for(params, "nsga2", group, items).supported == ((items[0]["file"], entry["supported"]),)
 
 
 def test_reference_stage_falls_back_to_supported_points_and_says_so(scratch):
@@ -114,6 +123,55 @@ def test_reference_stage_falls_back_to_supported_points_and_says_so(scratch):
     assert entry["exact"] is False and entry["eps"] is None and "supported points" in entry["note"]
     front = json.loads(Path(entry["file"]).read_text())
     assert front["exact"] is False and front["method"] == "supported" and front["solutions"]
+
+
+def test_reference_stage_skips_the_approximate_front_beyond_approx_max_cells(scratch, monkeypatch):
+    import flyover.solvers.exact.pareto as pareto
+    from flyover.pipeline.stages.instances import build as build_instances
+    from flyover.pipeline.stages.reference import build
+
+    build_instances(_params(generated={"sizes": [8], "versions": [1]}))
+    raw = copy.deepcopy(RAW)
+    raw["reference"].update(exact_max_cells=10, approx_max_cells=50, n_jobs=1)
+    called = []
+    real = pareto.pareto_front
+    monkeypatch.setattr(pareto, "pareto_front", lambda *a, **k: called.append(k) or real(*a, **k))
+    (entry,) = build(parse(raw, "tiny")).values()
+    assert called == [] and entry["method"] == "supported" and "approx_max_cells = 50" in entry["note"]
+    assert entry["supported"]
+
+
+def _untimed(file) -> dict:
+    front = json.loads(Path(file).read_text())
+    front.pop("seconds")
+    front["stats"] = {k: v for k, v in front.get("stats", {}).items() if not k.endswith("seconds")}
+    return front
+
+
+def test_reference_stage_in_parallel_writes_the_same_files(scratch):
+    """reference.n_jobs = 2 (local processes, the largest instance first) gives the files of
+    n_jobs = 1, and is not part of a cached front's key."""
+    from flyover.pipeline.stages.instances import build as build_instances
+    from flyover.pipeline.stages.reference import CACHE, build
+
+    build_instances(_params(generated={"sizes": [8, 9], "versions": [1, 2]}))
+    files = {}
+    for n_jobs in (1, 2):
+        raw = copy.deepcopy(RAW)
+        raw["reference"].update(exact_max_cells=70, n_jobs=n_jobs)
+        if CACHE.exists():
+            cached = sorted(p.name for p in CACHE.iterdir())
+            for p in CACHE.iterdir():
+                p.unlink()
+        index = build(parse(raw, "tiny"))
+        files[n_jobs] = {
+            name: (_untimed(e["file"]), e.get("supported") and Path(e["supported"]).read_bytes())
+            for name, e in index.items()
+        }
+        assert not any(e["cached"] for e in index.values())
+    assert files[1] == files[2] and len(files[1]) == 4
+    assert cached == sorted(p.name for p in CACHE.iterdir())  # the same keys
+    assert any(v[1] for v in files[1].values())  # some instance without an exact front
 
 
 def test_evaluate_stage_records_a_failing_run_and_reuses_finished_ones(scratch):
@@ -178,11 +236,14 @@ def test_code_digest_changes_with_the_sources_but_not_with_stage_modules(scratch
 
 
 def test_reference_stage_keeps_each_finished_instance_across_an_interruption(scratch, monkeypatch):
+    from dataclasses import replace
+
     import flyover.pipeline.stages.reference as stage
     from flyover.instances.constants import Constants
     from flyover.pipeline.stages.instances import build as build_instances
 
     params = _params(generated={"sizes": [8], "versions": [1, 2]})
+    params = replace(params, reference=replace(params.reference, n_jobs=1))  # in this process: patched
     first_item, second_item = build_instances(params)["instances"]
     real = stage.computed
     done = []

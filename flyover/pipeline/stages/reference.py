@@ -6,13 +6,19 @@ seconds. Elsewhere, or when the budget runs out, a (1 + ``eps``)-approximate fro
 Pareto-optimal point (1 + eps)-dominated by one of its points), within ``time_limit`` seconds
 too; when that does not finish either, the supported points (a sweep of ``supported_weights``
 weighted sums) stand in. The file and the index say which (``"exact"``, ``"method"``, ``"eps"``).
-Also stores SPEC §7's ideal point and payoff-table nadir, which every box starts from.
+Also stores SPEC §7's ideal point and payoff-table nadir, which every box starts from, and, for an
+instance without an exact front, the tuner's supported points (``tuning.reference.supported_points``,
+``NAME.supported.json``), from which every tuning's fixed IGD+ reference starts: computed here
+once per instance with the graph the box has just built, not once per tuning.
 
 Each instance's result is cached in ``data/cache/reference/NAME-KEY.json`` (a persistent DVC
 output): KEY hashes the instance's content, the ``reference`` parameters, the sources that compute
 the front and the vehicle constants. ``data/reference/`` is rebuilt from the cache on every run,
 so an interrupted stage loses no finished instance, and a rerun recomputes only what changed.
-With ``tuning.dask_scheduler`` set, the missing instances are computed on that Dask cluster.
+The missing instances are computed ``reference.n_jobs`` at a time in local processes (joblib, the
+largest first), or, with ``tuning.dask_scheduler`` set, on that Dask cluster. Beyond
+``approx_max_cells`` cells (when set) the approximate front is not tried: the supported points
+stand in at once (a 250x250 grid's (1 + 0.01)-approximate front does not finish in 10 minutes).
 """
 
 from __future__ import annotations
@@ -44,6 +50,7 @@ REFERENCE_CODE = (
     "solvers/objectives.py",
     "instances/model.py",
     "instances/constants.py",
+    "tuning/reference.py",
 )
 
 
@@ -59,19 +66,21 @@ def reference_front(instance, params):
         why = f"exact front not finished within {params.time_limit:g} s"
     else:
         why = f"{instance.n_cells} cells > exact_max_cells = {params.exact_max_cells}"
-    front = pareto_front(instance, OBJECTIVES, time_limit=params.time_limit, eps=params.eps)
-    if front.eps is not None:
-        return front, f"{why}: (1+{params.eps:g})-approximate front instead"
-    note = f"{why}, nor the (1+{params.eps:g})-approximate one: supported points instead"
+    if params.approx_max_cells is not None and instance.n_cells > params.approx_max_cells:
+        note = f"{why} and > approx_max_cells = {params.approx_max_cells}: supported points instead"
+    else:
+        front = pareto_front(instance, OBJECTIVES, time_limit=params.time_limit, eps=params.eps)
+        if front.eps is not None:
+            return front, f"{why}: (1+{params.eps:g})-approximate front instead"
+        note = f"{why}, nor the (1+{params.eps:g})-approximate one: supported points instead"
     from flyover.solvers.exact.supported import supported_front
 
     return supported_front(instance, OBJECTIVES, params.supported_weights), note
 
 
 def cache_file(instance, params: StudyParams, code: str, cache: Path = CACHE) -> Path:
-    content = key(
-        instance=instance_digest(instance), reference=asdict(params.reference), code=code, constants=DEFAULT.as_dict()
-    )
+    settings = {k: v for k, v in asdict(params.reference).items() if k != "n_jobs"}  # n_jobs: how, not what
+    content = key(instance=instance_digest(instance), reference=settings, code=code, constants=DEFAULT.as_dict())
     return cache / f"{instance.name}-{content}.json"
 
 
@@ -82,6 +91,11 @@ def computed(instance, params: StudyParams) -> dict:
     t0 = time.perf_counter()
     ideal, payoff_nadir = reference_box(instance)
     front, note = reference_front(instance, params.reference)
+    supported = None
+    if not front.exact:  # the tuner's fixed IGD+ reference starts from these (its own sweep)
+        from flyover.tuning.reference import supported_points
+
+        supported = supported_points(instance).tolist()
     entry = {
         "exact": bool(front.exact),
         "method": front.method,
@@ -92,7 +106,7 @@ def computed(instance, params: StudyParams) -> dict:
         "payoff_nadir": payoff_nadir.tolist(),
         "seconds": time.perf_counter() - t0,
     }
-    return {"entry": entry, "front": front.to_json(instance)}
+    return {"entry": entry, "front": front.to_json(instance), "supported": supported}
 
 
 def build(params: StudyParams, out: Path = OUT, cache: Path = CACHE) -> dict:
@@ -114,6 +128,12 @@ def build(params: StudyParams, out: Path = OUT, cache: Path = CACHE) -> dict:
         front_file = write_json(out / f"{item['name']}.json", record["front"], indent=None)
         entry = record["entry"]
         index[item["name"]] = {"file": str(front_file), **entry, "cached": hit}
+        if record.get("supported") is not None:
+            # as computed (the tuner filters the union it makes of them): read_points' format
+            supported = {"instance": item["name"], "points": record["supported"]}
+            index[item["name"]]["supported"] = str(
+                write_json(out / f"{item['name']}.supported.json", supported, indent=None)
+            )
         print(
             f"reference: {item['label']:>10}  {entry['points']:5d} points  "
             f"{entry['seconds']:6.1f} s{' (cached)' if hit else ''}  {entry['note']}"
@@ -127,8 +147,16 @@ def compute_missing(params: StudyParams, todo: list[int], instances: list, cache
     its record is stored (atomically: a killed stage keeps it): one after another here, or on the
     Dask cluster of ``tuning.dask_scheduler``."""
     code = code_digest(REFERENCE_CODE)
-    if params.tuning.dask_scheduler is None:
+    if params.tuning.dask_scheduler is None and (params.reference.n_jobs == 1 or len(todo) < 2):
         done = ((i, computed(instances[i], params)) for i in todo)
+    elif params.tuning.dask_scheduler is None:
+        from joblib import Parallel, delayed
+
+        todo = sorted(todo, key=lambda i: -instances[i].n_cells)  # the largest first: the workers end together
+        arrived = Parallel(n_jobs=params.reference.n_jobs, return_as="generator_unordered")(
+            delayed(_indexed)(i, instances[i], params) for i in todo
+        )
+        done = ((i, record) for i, record in arrived)
     else:
         arrived = map_unordered(_computed, [(instances[i], params) for i in todo], params.tuning.dask_scheduler)
         done = ((todo[position], record) for position, record in arrived)
@@ -139,6 +167,10 @@ def compute_missing(params: StudyParams, todo: list[int], instances: list, cache
 
 def _computed(job):
     return computed(*job)
+
+
+def _indexed(i, instance, params):
+    return i, computed(instance, params)
 
 
 def main(params: StudyParams, argv) -> None:
