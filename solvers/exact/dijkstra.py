@@ -20,7 +20,7 @@ from flyover.errors import InputError
 from flyover.instances.model import Instance
 from flyover.solvers.exact import sssp
 from flyover.solvers.exact.front import Solution
-from flyover.solvers.exact.graph import StateGraph
+from flyover.solvers.exact.graph import StateGraph, reversed_headings
 from flyover.solvers.objectives import Objectives, violations
 from flyover.solvers.paths import Path
 
@@ -37,9 +37,13 @@ class Search:
     graph: StateGraph
     objectives: Objectives
     _to_goal: dict | None = None
+    _from_start: dict | None = None
+    _lex: dict | None = None
 
     def __post_init__(self):
         self._to_goal = {}
+        self._from_start = {}
+        self._lex = {}
 
     def to_goal(self, objective: int) -> np.ndarray:
         """Least cost in one objective from every augmented node to the goal (inf if none)."""
@@ -50,6 +54,63 @@ class Search:
                 indptr, indices, plain_edge, cost, self.graph.goal_nodes.astype(np.int64)
             )
         return self._to_goal[objective]
+
+    def from_start(self, objective: int) -> np.ndarray:
+        """Least cost in one objective from the start to every augmented node (inf if none):
+        the heuristics of BOBA*'s backward search."""
+        if objective not in self._from_start:
+            graph = self.graph
+            cost = np.ascontiguousarray(graph.costs[:, objective])
+            sources = np.array([graph.start_node], dtype=np.int64)
+            self._from_start[objective], _ = sssp.dijkstra(
+                graph.aug_indptr, graph.aug_target, graph.aug_edge, cost, sources
+            )
+        return self._from_start[objective]
+
+    def from_start_heuristics(self, columns) -> np.ndarray:
+        return np.stack([self.from_start(c) for c in columns], axis=1)
+
+    @cached_property
+    def backward_graph(self):
+        """The reversed-move heading graph (graph.reversed_headings: indptr, target, plain
+        edge), for BOBA*'s backward search."""
+        graph = self.graph
+        return reversed_headings(graph.indptr, graph.target, graph.move)
+
+    @cached_property
+    def _backward_transpose(self):
+        """The transpose of :attr:`backward_graph` (plain edge, indptr, source)."""
+        indptr, source, plain_edge = sssp.reverse_csr(*self.backward_graph)
+        return plain_edge, indptr, source
+
+    def drop_transposes(self):
+        """Free the transposed graphs once the heuristics that need them are cached (the
+        distances to the goal are kept; a later call that needs a transpose rebuilds it)."""
+        for (first, _, backward), (dist, _) in self._lex.items():
+            if not backward and first not in self._to_goal:
+                self._to_goal[first] = np.ascontiguousarray(dist[:, 0])  # bit for bit Dijkstra's
+        self.__dict__.pop("_reverse", None)
+        self.__dict__.pop("_backward_transpose", None)
+
+    def lex(self, first: int, second: int, backward: bool) -> tuple[np.ndarray, np.ndarray]:
+        """Lexicographic least costs (objective ``first``, then ``second``) to the goal
+        (``backward`` False: over the transposed graph from the goal nodes; pred is then the
+        next node towards the goal) or, ``backward`` True, to the start in the reversed-move
+        graph (over its transpose from the start's nodes; pred the next node towards the
+        start): BOBA*'s heuristics and completion paths. Cached."""
+        key = (first, second, backward)
+        if key not in self._lex:
+            graph = self.graph
+            cost = np.ascontiguousarray(graph.costs[:, [first, second]])
+            if backward:
+                plain_edge, indptr, indices = self._backward_transpose
+                sources = graph.start_node + np.arange(3, dtype=np.int64)
+                self._lex[key] = sssp.lex_dijkstra(indptr, indices, plain_edge, cost, sources)
+            else:
+                plain_edge, indptr, indices = self._reverse
+                sources = graph.goal_nodes.astype(np.int64)
+                self._lex[key] = sssp.lex_dijkstra(indptr, indices, plain_edge, cost, sources)
+        return self._lex[key]
 
     @cached_property
     def _reverse(self):

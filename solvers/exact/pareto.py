@@ -33,6 +33,8 @@ from flyover.instances.model import Instance
 from flyover.solvers.exact import search_state as L
 from flyover.solvers.exact.apex import WIDTH, namoa_apex
 from flyover.solvers.exact.boa import boa_star
+from flyover.solvers.exact.boba import prepare as boba_prepare
+from flyover.solvers.exact.boba import run_boba
 from flyover.solvers.exact.dijkstra import Search, search_for
 from flyover.solvers.exact.front import Front, Solution, sort_and_filter
 from flyover.solvers.exact.namoa import namoa_dr
@@ -40,6 +42,11 @@ from flyover.solvers.objectives import OBJECTIVES, violations
 from flyover.solvers.paths import Path
 
 CHUNK = 1 << 18  # labels per kernel call between budget checks
+EXACT_METHODS = ("auto", "boba*", "boa*", "namoa*dr")
+# "auto" takes BOBA* for two objectives from this many search edges on (docs/exact.md, "BOBA*":
+# on TestCase1_1, 3.0 M edges, its extra preparation outweighs the halved search; on
+# TestCase2_1, 12.5 M, it pops fewer labels than BOA* and on two threads)
+BOBA_EDGES = 5_000_000
 
 
 def parse_objectives(objectives, least: int = 2) -> tuple[str, ...]:
@@ -64,20 +71,34 @@ def pareto_front(
     max_labels: int | None = None,
     progress: bool = False,
     eps: float = 0.0,
+    method: str = "auto",
 ) -> Front:
     """The exact front (``eps`` = 0) or a (1 + eps)-approximate one (``eps`` > 0: see the module
     docstring for the guarantee); past the budget, the points proved Pareto-optimal so far and
-    the open bound (``stats["open_bound"]``)."""
+    the open bound (``stats["open_bound"]``). ``method`` (exact fronts): "boba*" (bidirectional)
+    or "boa*" for two objectives, "namoa*dr" for three; "auto" (default): BOBA* for two
+    objectives from ``BOBA_EDGES`` search edges on, else BOA*, and NAMOA*dr for three."""
     objectives = parse_objectives(objectives)
     if not (np.isfinite(eps) and eps >= 0):
         raise InputError(f"eps must be a finite number >= 0, got {eps}")
+    if method not in EXACT_METHODS:
+        raise InputError(f"unknown exact method {method!r} (choose from {', '.join(EXACT_METHODS)})")
+    if method in ("boa*", "boba*") and (len(objectives) != 2 or eps > 0):
+        raise InputError(f"{method} computes exact fronts of two objectives")
+    if method == "namoa*dr" and (len(objectives) != 3 or eps > 0):
+        raise InputError("namoa*dr computes exact fronts of three objectives")
     began = time.perf_counter()
     search = search_for(instance)
+    if method == "auto":
+        method = "boba*" if len(objectives) == 2 and eps == 0 and search.graph.n_aug_edges >= BOBA_EDGES else "default"
     columns = [OBJECTIVES.index(o) for o in objectives]
+    if method == "boba*":
+        return _boba_front(instance, search, objectives, columns, began, time_limit, max_labels, progress)
     heuristics = np.ascontiguousarray(search.heuristics(columns))
     prepared = time.perf_counter()
     state, complete = _run(search, columns, heuristics, began, time_limit, max_labels, progress, 1.0 + eps)
-    solutions = _solutions(search, state)
+    labels = state.sol_label[: state.n_solutions]
+    solutions = _solutions(search, *L.trace(state.lnode, state.lparent, labels))
     raw = len(solutions)
     solutions = sort_and_filter(solutions, objectives)
     seconds = time.perf_counter() - began
@@ -119,6 +140,70 @@ def pareto_front(
         f"= {stats['open_bound']['least_f'][0]:.10g} and no objective below open_bound.least_f"
     )
     return Front(instance.name, objectives, False, method, seconds, solutions, note, stats)
+
+
+def _boba_front(instance, search, objectives, columns, began, time_limit, max_labels, progress) -> Front:
+    """BOBA* (boba.py): the forward search's solutions, then the backward one's."""
+    graph_built, cpu0 = time.perf_counter(), time.process_time()  # (search_for: the graph, or the cache)
+    search.backward_graph  # noqa: B018 (the reversed-move graph, cached)
+    reversed_built, cpu1 = time.perf_counter(), time.process_time()
+    boba_prepare(search, columns)  # the four lexicographic Dijkstras, on two threads (cached)
+    prepared, cpu2 = time.perf_counter(), time.process_time()
+    bar = tqdm(desc=f"{instance.name} front", unit=" labels", disable=not progress, leave=False, mininterval=0.5)
+    try:
+        forward, backward, complete = run_boba(search, columns, began, time_limit, max_labels, bar=bar)
+    finally:
+        bar.close()
+    solutions = _solutions(search, *forward.paths()) + _solutions(search, *backward.paths(), reverse=True)
+    raw = len(solutions)
+    solutions = sort_and_filter(solutions, objectives)
+    seconds = time.perf_counter() - began
+    graph = search.graph
+    f, b = forward.state, backward.state
+    stats = {
+        "states": graph.n_states,
+        "edges": graph.n_edges,
+        "search_edges": graph.n_aug_edges,
+        "prepare_seconds": round(prepared - began, 4),
+        "prepare": {
+            "graph_seconds": round(graph_built - began, 4),
+            "backward_graph_seconds": round(reversed_built - graph_built, 4),
+            "heuristics_seconds": round(prepared - reversed_built, 4),
+            "backward_graph_cpu_seconds": round(cpu1 - cpu0, 4),
+            "heuristics_cpu_seconds": round(cpu2 - cpu1, 4),
+        },
+        "search_seconds": round(seconds - (prepared - began), 4),
+        "labels_popped": int(f.counters[L.POPS] + b.counters[L.POPS]),
+        "labels_expanded": f.n_closed + b.n_closed,
+        "labels_generated": int(f.counters[L.PUSHES] + b.counters[L.PUSHES]) + 2,
+        "raw_points": raw,
+        "points_pareto_optimal": True,
+        "forward": _direction_stats(forward),
+        "backward": _direction_stats(backward),
+    }
+    if complete:
+        return Front(instance.name, objectives, True, "boba*", seconds, solutions, "", stats)
+    # each direction's open labels bound the missing points (boba.py): take the larger bound
+    ahead = open_bound(f, forward.h, objectives)
+    behind = open_bound(b, backward.h, objectives[::-1])
+    least = np.maximum(ahead["least_f"], behind["least_f"][::-1]).tolist()
+    stats["open_bound"] = {"open_labels": ahead["open_labels"] + behind["open_labels"], "least_f": least}
+    note = (
+        f"budget reached after {stats['labels_popped']} labels: every point is Pareto-optimal; every "
+        f"Pareto-optimal point missing has no objective below open_bound.least_f "
+        f"= {least}"
+    )
+    return Front(instance.name, objectives, False, "boba*", seconds, solutions, note, stats)
+
+
+def _direction_stats(d) -> dict:
+    s = d.state
+    return {
+        "labels_popped": int(s.counters[L.POPS]),
+        "labels_expanded": s.n_closed,
+        "points": s.n_solutions,
+        "cpu_seconds": round(d.cpu, 3),
+    }
 
 
 def open_bound(state: L.SearchState, heuristics: np.ndarray, objectives) -> dict:
@@ -231,6 +316,11 @@ def _kernel_call(graph, costs, heuristics, is_goal, max_degree, limit, eps_scale
             s.ostart,
             s.osize,
             s.ocap,
+            True,
+            np.inf,
+            False,
+            np.zeros((1, 2)),
+            np.zeros(1, dtype=np.int64),
         )
     return namoa_dr(
         *head,
@@ -256,13 +346,16 @@ def _kernel_call(graph, costs, heuristics, is_goal, max_degree, limit, eps_scale
     )
 
 
-def _solutions(search: Search, state: L.SearchState) -> list[Solution]:
-    labels = state.sol_label[: state.n_solutions]
-    nodes, offsets = L.trace(state.lnode, state.lparent, labels)
+def _solutions(search: Search, nodes, offsets, reverse: bool = False) -> list[Solution]:
+    """The solutions along the given node sequences (flat, with offsets); ``reverse``: each
+    runs from a goal node to the start (BOBA*'s backward search)."""
+    count = len(offsets) - 1
+    if reverse:
+        nodes = np.concatenate([nodes[offsets[i] : offsets[i + 1]][::-1] for i in range(count)] or [nodes])
     cells, levels = search.graph.node_cells_levels(nodes)
-    values = search.objectives.evaluate_flat(cells, levels, offsets) if len(labels) else np.zeros((0, 3))
+    values = search.objectives.evaluate_flat(cells, levels, offsets) if count else np.zeros((0, 3))
     out = []
-    for i in range(len(labels)):
+    for i in range(count):
         path = Path(cells[offsets[i] : offsets[i + 1]], levels[offsets[i] : offsets[i + 1]])
         problems = violations(search.graph.instance, path)
         if problems:  # cannot happen for paths of the augmented graph; never return one

@@ -80,10 +80,113 @@ def test_fronts_equal_brute_force(seed, rows, cols):
     for objs in PAIRS + [TRIPLE]:
         columns = [OBJECTIVES.index(o) for o in objs]
         expected = points[:, columns][nondominated_tolerant(points[:, columns])]
-        front = pareto_front(instance, objs)
-        assert front.exact
-        check_solutions(instance, front)
-        assert_same_front(front.points(), expected)
+        for method in ("boba*", "boa*") if len(objs) == 2 else ("namoa*dr",):
+            front = pareto_front(instance, objs, method=method)
+            assert front.exact and front.method == method
+            check_solutions(instance, front)
+            assert_same_front(front.points(), expected)
+
+
+def one_direction_front(instance, objs, backward: bool) -> np.ndarray:
+    """The front of BOBA*'s forward or backward search alone (no bound from the other), with
+    early solutions: the backward one runs over the reversed-move heading graph."""
+    from flyover.solvers.exact import boba
+    from flyover.solvers.exact.pareto import _solutions
+
+    search = search_for(instance)
+    columns = [OBJECTIVES.index(o) for o in objs]
+    direction = boba.make_directions(search, columns, workers=1)[int(backward)]
+    assert direction.run(10**9, np.inf) == 0
+    solutions = _solutions(search, *direction.paths(), reverse=backward)
+    for solution in solutions:
+        assert violations(instance, solution.path) == []
+    points = np.array([s.objectives[columns] for s in solutions])
+    return points[nondominated_tolerant(points)]
+
+
+@pytest.mark.parametrize("seed,rows,cols", TINY)
+def test_each_boba_direction_alone_gives_the_brute_force_front(seed, rows, cols):
+    instance = tiny_instance(seed, rows, cols, levels=3, obstacle_share=0.5)
+    points = brute_force_points(instance)
+    for objs in PAIRS:
+        columns = [OBJECTIVES.index(o) for o in objs]
+        expected = points[:, columns][nondominated_tolerant(points[:, columns])]
+        for backward in (False, True):
+            found = one_direction_front(instance, objs, backward)
+            assert_same_front(found[np.lexsort(found.T[::-1])], expected)
+
+
+def same_fronts(a: Front, b: Front):
+    """Front for front: the same objective vectors, bit for bit."""
+    assert np.array_equal(a.points(), b.points())
+
+
+@pytest.mark.parametrize("objs", PAIRS)
+def test_boba_equals_boa_on_t1(t1_instance, objs):
+    boa = pareto_front(t1_instance, objs, method="boa*")
+    boba = pareto_front(t1_instance, objs, method="boba*")
+    assert boba.method == "boba*" and boba.exact and boa.exact
+    check_solutions(t1_instance, boba)
+    same_fronts(boba, boa)
+    assert boba.stats["forward"]["points"] > 0 and boba.stats["backward"]["points"] > 0
+    # the forward direction's heuristics are BOA*'s to the bit (the lexicographic Dijkstra's first column)
+    from flyover.solvers.exact import sssp
+
+    search, columns = search_for(t1_instance), [OBJECTIVES.index(o) for o in objs]
+    graph = search.graph
+    indptr, source, plain_edge = sssp.reverse_csr(graph.aug_indptr, graph.aug_target, graph.aug_edge)
+    cost = np.ascontiguousarray(graph.costs[:, columns[0]])
+    plain, _ = sssp.dijkstra(indptr, source, plain_edge, cost, graph.goal_nodes.astype(np.int64))
+    assert np.array_equal(search.lex(columns[0], columns[1], False)[0][:, 0], plain)
+    assert np.array_equal(search.to_goal(columns[0]), plain)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_boba_equals_boa_on_generated_instances(seed):
+    from flyover.instances.generator import generate
+
+    instance = generate(30, version=1, seed=seed)
+    for objs in PAIRS:
+        boa = pareto_front(instance, objs, method="boa*")
+        boba = pareto_front(instance, objs, method="boba*")
+        check_solutions(instance, boba)
+        same_fronts(boba, boa)
+
+
+def test_boba_does_not_depend_on_the_threads_or_the_rounds(t1_instance, monkeypatch):
+    from flyover.solvers.exact import boba as B
+    from flyover.solvers.exact.dijkstra import search_for
+
+    search = search_for(t1_instance)
+    runs = []
+    for workers in (2, 1):
+        forward, backward, complete = B.run_boba(search, [0, 2], 0.0, workers=workers)
+        assert complete
+        runs.append([d.state.sol_g[: d.state.n_solutions].copy() for d in (forward, backward)])
+    assert all(np.array_equal(a, b) for a, b in zip(*runs))
+    # other round sizes split the front elsewhere, the front is the same
+    boa = pareto_front(t1_instance, ("length", "risk"), method="boa*")
+    for round_pops in (1000, 1 << 20):
+        monkeypatch.setattr(B, "ROUND", round_pops)
+        same_fronts(pareto_front(t1_instance, ("length", "risk"), method="boba*"), boa)
+
+
+def test_auto_takes_boba_on_large_graphs(t1_instance, monkeypatch):
+    from flyover.solvers.exact import pareto
+
+    assert pareto_front(t1_instance, ("length", "risk"), max_labels=10).method == "boa*"  # 3.0 M edges
+    monkeypatch.setattr(pareto, "BOBA_EDGES", 1_000_000)
+    assert pareto_front(t1_instance, ("length", "risk"), max_labels=10).method == "boba*"
+    assert pareto_front(t1_instance, TRIPLE, max_labels=10).method == "namoa*dr"
+
+
+def test_exact_methods_are_checked(t1_instance):
+    with pytest.raises(InputError, match="two objectives"):
+        pareto_front(t1_instance, TRIPLE, method="boba*")
+    with pytest.raises(InputError, match="three objectives"):
+        pareto_front(t1_instance, ("length", "risk"), method="namoa*dr")
+    with pytest.raises(InputError, match="unknown exact method"):
+        pareto_front(t1_instance, ("length", "risk"), method="bod")
 
 
 def test_weighted_optima_equal_brute_force():
@@ -152,6 +255,9 @@ def test_plain_graph_walk_repeats_a_cell_but_the_solvers_return_paths():
     front = pareto_front(instance, ("length", "risk"))
     check_solutions(instance, front)
     assert front.points()[:, 1].min() == pytest.approx(true_best, rel=1e-12)
+    for backward in (False, True):  # either BOBA* direction alone, the reversed-move graph too
+        found = one_direction_front(instance, ("length", "risk"), backward)
+        assert found[:, 1].min() == pytest.approx(true_best, rel=1e-12)
 
 
 # -- the graph ---------------------------------------------------------------------------------
@@ -326,6 +432,17 @@ def test_cli_writes_a_front(tiny_file, tmp_path):
     assert read_front(out).exact and not read_front(out2).exact
 
 
+def test_cli_search_names_the_exact_search(tiny_file, tmp_path):
+    points = {}
+    for search in ("boba*", "boa*"):
+        out = tmp_path / "front.json"
+        assert run_cli("exact", "--instance", str(tiny_file), "--search", search, "--out", str(out), "--quiet") == 0
+        obj = json.loads(out.read_text())
+        assert obj["exact"] is True and obj["method"] == search
+        points[search] = [(s["length"], s["risk"]) for s in obj["solutions"]]
+    assert points["boba*"] == points["boa*"]
+
+
 def test_only_a_complete_method_reads_as_exact(tiny_file, tmp_path):
     """A supported or MILP file is never an exact front, even if it says so."""
     out = tmp_path / "supported.json"
@@ -436,6 +553,8 @@ def test_read_front_names_the_file_and_the_problem(tmp_path, content, message):
         (["--time-limit", "0"], "--time-limit must be a finite positive number of seconds"),
         (["--weights", "1,1"], "--weights applies to --method milp only, not --method front"),
         (["--method", "supported", "--weights", "1,1"], "--weights applies to --method milp only"),
+        (["--method", "approx", "--search", "boa*"], "--search applies to --method front only"),
+        (["--objectives", "length,energy,risk", "--search", "boba*"], "boba* computes exact fronts of two"),
     ],
 )
 def test_cli_bad_arguments(tiny_file, tmp_path, capsys, argv, message):
