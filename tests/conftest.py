@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import signal
 from pathlib import Path
 
 import numpy as np
@@ -17,6 +18,13 @@ PUBLIC = SHARED / "instances" / "public"
 VECTORS = SHARED / "vectors"
 DATA = Path(__file__).resolve().parent / "data"  # small files written by the project's own code
 PUBLIC_NAMES = [f"TestCase{t}_{v}" for t in (1, 2) for v in (1, 2, 3)]
+
+# A suite started in the background of a non-interactive shell (`cmd &`) inherits SIGINT ignored,
+# and so would every process the tests start: the tests that press Ctrl-C on a study, a tuning or a
+# command need it as a terminal leaves it, so the suite takes Python's own handler back (its
+# children then start with the default action).
+if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 def public_file(name: str) -> Path:

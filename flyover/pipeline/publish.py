@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import datetime as dt
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -145,12 +146,19 @@ def source_commit(root: Path) -> tuple[str, list[str]]:
     return commit, changed
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 def publish(root: Path, target: Path, header: str) -> Path:
     """Write ``target`` whole: a temporary folder beside it, renamed into place once complete."""
     out = root / layout.REPORT_OUT
     target.parent.mkdir(parents=True, exist_ok=True)
     partial = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=target.parent))
     try:
+        partial.chmod(0o777 & ~_umask())  # mkdtemp makes it private; a published folder is not
         readme = (root / layout.README).read_text()
         (partial / "README.md").write_text(header + readme)
         (partial / "out" / "figures").mkdir(parents=True)

@@ -89,6 +89,7 @@ def test_publishing_again_replaces_the_folder_whole(project):
     (target / "stale.csv").write_text("old")
     publish.publish(project, target, publish.published_header(project))
     assert not (target / "stale.csv").exists() and (target / "README.md").exists()
+    assert target.stat().st_mode & 0o777 == 0o777 & ~publish._umask()  # not private, as the files in it
     assert [p.name for p in target.parent.iterdir()] == ["tiny"]  # no temporary folder left behind
 
 
