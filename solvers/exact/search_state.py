@@ -97,6 +97,29 @@ class SearchState:
         elif status == GROW_POOL:
             self.pool = _doubled(self.pool)
 
+    def boa_arrays(self) -> tuple:
+        """The state's arrays in the order the BOA* kernel (``boa.boa_star``) takes them."""
+        return (
+            self.counters,
+            self.heap,
+            self.npos,
+            self.keys,
+            self.lnode,
+            self.lparent,
+            self.sol_label,
+            self.sol_g,
+            self.g2min,
+            self.fstart,
+            self.fsize,
+            self.fcap,
+            self.pool,
+            self.opool,
+            self.opar,
+            self.ostart,
+            self.osize,
+            self.ocap,
+        )
+
     @property
     def n_closed(self) -> int:
         return int(self.counters[N_CLOSED])
