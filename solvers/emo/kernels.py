@@ -389,3 +389,69 @@ def relink_elementary(in_a, in_b, pa, qa, pb, qb):
         if (pa <= in_a[k] < qa) != (pb <= in_b[k] < qb):
             return False
     return True
+
+
+@njit(cache=True)
+def reverse_cells(succ):
+    """The cell moves reversed: for cell d, pred_cell[ptr[d]:ptr[d + 1]] and pred_move[...] are
+    the (c, m) with succ[c, m] == d, in ascending c, then m."""
+    n_cells, n_moves = succ.shape
+    ptr = np.zeros(n_cells + 1, np.int64)
+    for c in range(n_cells):
+        for m in range(n_moves):
+            if succ[c, m] >= 0:
+                ptr[succ[c, m] + 1] += 1
+    for d in range(n_cells):
+        ptr[d + 1] += ptr[d]
+    fill = ptr[:-1].copy()
+    pred_cell = np.empty(ptr[-1], np.int64)
+    pred_move = np.empty(ptr[-1], np.int64)
+    for c in range(n_cells):
+        for m in range(n_moves):
+            d = succ[c, m]
+            if d >= 0:
+                pred_cell[fill[d]] = c
+                pred_move[fill[d]] = m
+                fill[d] += 1
+    return ptr, pred_cell, pred_move
+
+
+@njit(cache=True)
+def costs_to_goal(indptr, costs, weights, state_cell, cell_offset, block, ptr, pred_cell, pred_move, goal_states):
+    """Each state's least weighted cost (weights . (length, energy, risk)) to a goal state on the
+    plain graph (walks allowed: a lower bound for paths), by a Dijkstra over the reversed edges
+    (read by blocks through :func:`reverse_cells`). dist[v] = min over the edges v -> u of
+    dist[u] + cost, as solvers.exact's Dijkstra on the transposed graph; with a unit weight
+    vector the sums are its single-objective ones. Returns (dist over states, edges relaxed)."""
+    n = len(state_cell)
+    dist = np.full(n, np.inf)
+    keys = dist.reshape((n, 1))
+    pos = np.full(n, -1, np.int64)
+    heap = np.zeros(n, np.int64)
+    settled = np.zeros(n, np.bool_)
+    size, relaxed = 0, 0
+    w0, w1, w2 = weights[0], weights[1], weights[2]
+    for g in goal_states:
+        dist[g] = 0.0
+        size = push_or_lower(heap, pos, keys, g, size)
+    while size > 0:
+        t = heap[0]
+        size = pop_top(heap, pos, keys, size)
+        settled[t] = True
+        dt = dist[t]
+        d = state_cell[t]
+        b = t - cell_offset[d]
+        for r in range(ptr[d], ptr[d + 1]):
+            c, m = pred_cell[r], pred_move[r]
+            first = cell_offset[c]
+            for a in range(cell_offset[c + 1] - first):
+                s = first + a
+                if settled[s]:
+                    continue
+                relaxed += 1
+                e = indptr[s] + block[c, m] + b
+                ds = dt + (w0 * costs[e, 0] + w1 * costs[e, 1] + w2 * costs[e, 2])
+                if ds < dist[s]:
+                    dist[s] = ds
+                    size = push_or_lower(heap, pos, keys, s, size)
+    return dist, relaxed

@@ -34,13 +34,15 @@ from flyover.solvers.emo.kernels import (
     alive_mask,
     astar,
     cell_bound,
+    costs_to_goal,
     level_profile,
-    move_blocks,
     move_minima,
     relink_elementary,
+    reverse_cells,
     window_dijkstra,
 )
 from flyover.solvers.emo.operators import LevelMutation
+from flyover.solvers.emo.search_graph import search_graph
 
 NORTH, SOUTH = 0, 1  # move numbers in instances.model.MOVES
 
@@ -76,9 +78,11 @@ class Domain:
         """alive[c, h]: the goal is reachable from cell c entered with heading h (a fixed point)."""
         return alive_mask(np.ascontiguousarray(successors, dtype=np.int64), int(goal))
 
-    @property
+    @cached_property
     def graph(self):
-        return self.problem.graph
+        """The instance's :class:`search_graph.SearchGraph` (solvers.exact's plain state graph,
+        built without what only the exact solvers read)."""
+        return search_graph(self.problem.instance, self.problem.objectives)
 
     @cached_property
     def span(self) -> np.ndarray:
@@ -86,11 +90,10 @@ class Domain:
         span = self.problem.box.nadir - self.problem.box.ideal
         return np.where(span > 0, span, 1.0)
 
-    @cached_property
+    @property
     def blocks(self) -> tuple[np.ndarray, np.ndarray]:
-        """(succ, block) of :func:`kernels.move_blocks`: the state graph's edges per cell and move."""
-        graph = self.graph
-        return move_blocks(graph.indptr, graph.target, graph.move, graph.state_cell, graph.cell_offset, len(MOVES))
+        """(succ, block): the state graph's edges per cell and move (as :func:`kernels.move_blocks`)."""
+        return self.graph.succ, self.graph.block
 
     @cached_property
     def move_minima(self) -> np.ndarray:
@@ -101,16 +104,23 @@ class Domain:
     @cached_property
     def to_goal(self) -> np.ndarray:
         """(states, 3): each state's least cost to the goal per objective on the plain graph
-        (solvers.exact's Dijkstra on the reversed plain graph, once per objective)."""
-        from flyover.solvers.exact import sssp
-
+        (a Dijkstra over the reversed edges per objective, :func:`kernels.costs_to_goal`)."""
         graph = self.graph
-        indptr, source, edge = sssp.reverse_csr(graph.indptr, graph.target, np.arange(graph.n_edges, dtype=np.int64))
+        reverse = reverse_cells(graph.succ)
         goal = graph.goal_states.astype(np.int64)
-        return np.stack(
-            [sssp.dijkstra(indptr, source, edge, np.ascontiguousarray(graph.costs[:, k]), goal)[0] for k in range(3)],
-            axis=1,
-        )
+        out = np.empty((graph.n_states, 3))
+        for k in range(3):
+            out[:, k], _ = costs_to_goal(
+                graph.indptr,
+                graph.costs,
+                np.eye(3)[k],
+                graph.state_cell,
+                graph.cell_offset,
+                graph.block,
+                *reverse,
+                goal,
+            )
+        return out
 
     def search_scratch(self):
         """dist (all inf between searches), pred and the indexed heap's arrays (key, pos (all -1

@@ -176,6 +176,45 @@ def test_altitude_programme_on_a_stretch_equals_brute_force(seed):
         assert weighted_value(problem, x.with_levels(levels), weights) == pytest.approx(brute, rel=1e-12)
 
 
+# -- the operators' graph is solvers.exact's --------------------------------------------------
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_search_graph_equals_the_exact_solvers_graph(seed):
+    """Same states, edges, order and costs (bit for bit), blocks as kernels.move_blocks reads
+    them from solvers.exact's graph, and costs to the goal equal to solvers.exact's Dijkstra."""
+    from flyover.instances.model import MOVES
+    from flyover.solvers.emo.kernels import costs_to_goal, move_blocks, reverse_cells
+    from flyover.solvers.emo.search_graph import build
+    from flyover.solvers.exact import sssp
+    from flyover.solvers.exact.graph import StateGraph
+
+    instance = tiny_instance(seed, rows=3 + seed, cols=4 + seed % 3, levels=2 + seed % 4, obstacle_share=0.3)
+    objectives = PathProblem(instance).objectives
+    exact, lean = StateGraph.build(instance, objectives), build(instance, objectives)
+    for name in ["state_cell", "state_level", "cell_offset", "indptr", "costs", "goal_states"]:
+        a, b = getattr(exact, name), getattr(lean, name)
+        assert a.dtype == b.dtype and np.array_equal(a, b), name
+    assert (exact.start_state, exact.n_edges, exact.n_nodes) == (lean.start_state, lean.n_edges, lean.n_nodes)
+    succ, block = move_blocks(exact.indptr, exact.target, exact.move, exact.state_cell, exact.cell_offset, len(MOVES))
+    assert np.array_equal(succ, lean.succ) and np.array_equal(block, lean.block)
+    indptr, source, edge = sssp.reverse_csr(exact.indptr, exact.target, np.arange(exact.n_edges, dtype=np.int64))
+    goal = exact.goal_states.astype(np.int64)
+    for k in range(3):
+        expected, _ = sssp.dijkstra(indptr, source, edge, np.ascontiguousarray(exact.costs[:, k]), goal)
+        got, _ = costs_to_goal(
+            lean.indptr,
+            lean.costs,
+            np.eye(3)[k],
+            lean.state_cell,
+            lean.cell_offset,
+            lean.block,
+            *reverse_cells(lean.succ),
+            goal,
+        )
+        assert np.array_equal(got, expected)
+
+
 # -- the seeds are weighted-sum optima --------------------------------------------------------
 
 
