@@ -51,8 +51,8 @@ def fresh_copy(instance, box):
 
 
 PARTS = {
-    "graph (state graph build)": ("flyover.solvers.exact.dijkstra", "search_for"),
-    "to_goal (reverse Dijkstras)": ("flyover.solvers.emo.search_operators", "Domain.to_goal"),
+    "graph (state graph build)": ("flyover.solvers.emo.search_graph", "build"),
+    "to_goal (bound sweep)": ("flyover.solvers.emo.search_operators", "Domain.to_goal"),
     "seeds (weighted_optimum)": ("flyover.solvers.emo.search_operators", "weighted_optimum"),
     "guided walks": ("flyover.solvers.emo.search_operators", "guided_chromosome"),
     "reroute": ("flyover.solvers.emo.search_operators", "reroute"),

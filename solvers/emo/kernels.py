@@ -1,11 +1,13 @@
-"""numba kernels of the flyover operators, on solvers.exact's state graph (graph.py's arrays):
-the seeds' A* from the start to the goal with a consistent cell-graph bound, a windowed
-weighted-sum Dijkstra between two states of the heading-augmented graph (``reroute``) and the
-exact level profile of a fixed cell row (``altitude``). They read a state's edges from the plain
-graph by (cell, move) blocks (:func:`move_blocks`), so a search touches only the levels it may
-use, and a plain edge's cost as the weight vector times its (length, energy, risk), computed
-when the edge is relaxed, so no per-weight array over all edges is ever built. The searches use
-solvers.exact's indexed heap. Each returns how many edges it relaxed."""
+"""numba kernels of the flyover operators, on the state graph's arrays (search_graph.py, the
+same as solvers.exact's graph.py): the costs to the goal of every augmented node under a weight
+vector (one sweep: the augmented graph is acyclic), the seeds' A* from the start to the goal
+with bounds combined from those, a windowed weighted-sum Dijkstra between two states
+(``reroute``) and the exact level profile of a fixed cell row (``altitude``). They read a
+state's edges from the plain graph by (cell, move) blocks (:func:`move_blocks`), so a search
+touches only the levels it may use, and a plain edge's cost as the weight vector times its
+(length, energy, risk), computed when the edge is relaxed, so no per-weight array over all
+edges is ever built. The searches use solvers.exact's indexed heap. Each returns how many edges
+it relaxed."""
 
 from __future__ import annotations
 
@@ -16,45 +18,6 @@ from flyover.solvers.exact.heap import pop_top, push_or_lower
 
 HEADINGS = 3  # as solvers.exact.graph: 0 entered the column, 1 moving north, 2 moving south
 NORTH, SOUTH = 0, 1  # move numbers in instances.model.MOVES
-
-
-@njit(cache=True)
-def _push(keys, nodes, size, key, node):
-    if size == len(keys):
-        bigger_keys, bigger_nodes = np.empty(2 * size, np.float64), np.empty(2 * size, np.int64)
-        bigger_keys[:size], bigger_nodes[:size] = keys, nodes
-        keys, nodes = bigger_keys, bigger_nodes
-    i = size
-    while i > 0:
-        parent = (i - 1) >> 1
-        if keys[parent] <= key:
-            break
-        keys[i], nodes[i] = keys[parent], nodes[parent]
-        i = parent
-    keys[i], nodes[i] = key, node
-    return keys, nodes, size + 1
-
-
-@njit(cache=True)
-def _pop(keys, nodes, size):
-    key, node = keys[0], nodes[0]
-    size -= 1
-    last_key, last_node = keys[size], nodes[size]
-    i = 0
-    while True:
-        child = 2 * i + 1
-        if child >= size:
-            break
-        if child + 1 < size and keys[child + 1] < keys[child]:
-            child += 1
-        if keys[child] < last_key:
-            keys[i], nodes[i] = keys[child], nodes[child]
-            i = child
-        else:
-            break
-    if size > 0:
-        keys[i], nodes[i] = last_key, last_node
-    return key, node, size
 
 
 @njit(cache=True)
@@ -233,87 +196,39 @@ def level_profile(indptr, costs, weights, cell_offset, succ, block, cells, first
 
 
 @njit(cache=True)
-def move_minima(indptr, costs, cell_offset, succ, block):
-    """least[c, m, k]: the least objective-k cost of any edge of move m out of cell c (inf where
-    there is no such move), one pass over the edges."""
-    n_cells, n_moves = succ.shape
-    least = np.full((n_cells, n_moves, 3), np.inf)
-    for c in range(n_cells):
-        for m in range(n_moves):
-            d = succ[c, m]
-            if d < 0:
-                continue
-            n_there = cell_offset[d + 1] - cell_offset[d]
-            for a in range(cell_offset[c + 1] - cell_offset[c]):
-                e0 = indptr[cell_offset[c] + a] + block[c, m]
-                for e in range(e0, e0 + n_there):
-                    for k in range(3):
-                        if costs[e, k] < least[c, m, k]:
-                            least[c, m, k] = costs[e, k]
-    return least
-
-
-@njit(cache=True)
-def cell_bound(least, succ, weights, goal_cell):
-    """A lower bound on the weighted cost from each cell to the goal: the least weighted cost on
-    the cell graph whose move m out of c costs sum_k weights[k] x least[c, m, k] (every state
-    path maps onto a cell walk at most as costly), by a Dijkstra backwards from the goal. The
-    bound is consistent: bound[c] <= weighted cost of any edge out of c + bound[its cell]."""
-    n_cells, n_moves = succ.shape
-    # predecessors of each cell (the cell graph reversed)
-    count = np.zeros(n_cells + 1, np.int64)
-    for c in range(n_cells):
-        for m in range(n_moves):
-            if succ[c, m] >= 0:
-                count[succ[c, m] + 1] += 1
-    for c in range(n_cells):
-        count[c + 1] += count[c]
-    fill = count[:-1].copy()
-    source = np.empty(count[-1], np.int64)
-    cost = np.empty(count[-1], np.float64)
-    for c in range(n_cells):
-        for m in range(n_moves):
-            d = succ[c, m]
-            if d >= 0:
-                source[fill[d]] = c
-                cost[fill[d]] = weights[0] * least[c, m, 0] + weights[1] * least[c, m, 1] + weights[2] * least[c, m, 2]
-                fill[d] += 1
-    bound = np.full(n_cells, np.inf)
-    keys, nodes = np.empty(256, np.float64), np.empty(256, np.int64)
-    size = 0
-    bound[goal_cell] = 0.0
-    keys, nodes, size = _push(keys, nodes, size, 0.0, goal_cell)
-    while size > 0:
-        key, u, size = _pop(keys, nodes, size)
-        if key > bound[u]:
-            continue
-        for r in range(count[u], count[u + 1]):
-            v = source[r]
-            dv = key + cost[r]
-            if dv < bound[v]:
-                bound[v] = dv
-                keys, nodes, size = _push(keys, nodes, size, dv, v)
-    return bound
-
-
-@njit(cache=True)
 def astar(
-    indptr, costs, weights, state_cell, cell_offset, succ, block, bound, to_goal, source, goal_cell, dist, pred, scratch
+    indptr,
+    costs,
+    weights,
+    state_cell,
+    cell_offset,
+    succ,
+    block,
+    to_goal,
+    columns,
+    shares,
+    source,
+    goal_cell,
+    dist,
+    pred,
+    scratch,
 ):
     """Least weighted path of the heading-augmented graph from node ``source`` to any state of
-    ``goal_cell``: A* with the larger of two consistent bounds, the cell bound ``bound``
-    (:func:`cell_bound`) and the weighted per-objective least costs ``to_goal`` (states x 3) of
-    each state to the goal on the plain graph (walks allowed, so a bound too), expanding
-    edges in the augmented graph's order; a node whose cost is lowered after it left the heap
-    (only by rounding) goes back in. ``dist``, ``pred`` and ``scratch`` as in
-    :func:`window_dijkstra`. Returns (the nodes of the path, edges relaxed)."""
+    ``goal_cell``: A* with the consistent bound sum_i shares[i] x to_goal[v, columns[i]] of node
+    v's cost to the goal (``to_goal``: nodes x bound weight vectors, :func:`dag_to_goal`'s;
+    inf: the goal is out of reach), expanding edges in the augmented graph's order; a node
+    whose cost is lowered after it left the heap (only by rounding) goes back in. ``dist``,
+    ``pred`` and ``scratch`` as in :func:`window_dijkstra`. Returns (the nodes of the path,
+    edges relaxed)."""
     key, pos, heap, touched = scratch
     n_touched, relaxed, found = 1, 0, -1
     touched[0] = source
     dist[source] = 0.0
     pred[source] = -1
-    key[source, 0] = bound[state_cell[source // HEADINGS]]
     w0, w1, w2 = weights[0], weights[1], weights[2]
+    i0, i1, i2 = columns[0], columns[1], columns[2]
+    l0, l1, l2 = shares[0], shares[1], shares[2]
+    key[source, 0] = l0 * to_goal[source, i0] + l1 * to_goal[source, i1] + l2 * to_goal[source, i2]
     size = push_or_lower(heap, pos, key, source, 0)
     n_moves = succ.shape[1]
     while size > 0:
@@ -327,20 +242,18 @@ def astar(
             break
         for m in range(n_moves):
             d = succ[c, m]
-            if d < 0 or (h == 1 and m == SOUTH) or (h == 2 and m == NORTH) or bound[d] == np.inf:
+            if d < 0 or (h == 1 and m == SOUTH) or (h == 2 and m == NORTH):
                 continue
             first = cell_offset[d]
             heading_to = 1 if m == NORTH else (2 if m == SOUTH else 0)
             e0 = indptr[s] + block[c, m]
             for b in range(cell_offset[d + 1] - first):
-                t = first + b
-                hd = w0 * to_goal[t, 0] + w1 * to_goal[t, 1] + w2 * to_goal[t, 2]
-                if hd == np.inf:
+                v = HEADINGS * (first + b) + heading_to
+                if to_goal[v, i0] == np.inf:
                     continue
-                hd = max(hd, bound[d])
+                hd = l0 * to_goal[v, i0] + l1 * to_goal[v, i1] + l2 * to_goal[v, i2]
                 relaxed += 1
                 e = e0 + b
-                v = HEADINGS * t + heading_to
                 dv = du + w0 * costs[e, 0] + w1 * costs[e, 1] + w2 * costs[e, 2]
                 if dv < dist[v]:
                     if dist[v] == np.inf:
@@ -392,66 +305,75 @@ def relink_elementary(in_a, in_b, pa, qa, pb, qb):
 
 
 @njit(cache=True)
-def reverse_cells(succ):
-    """The cell moves reversed: for cell d, pred_cell[ptr[d]:ptr[d + 1]] and pred_move[...] are
-    the (c, m) with succ[c, m] == d, in ascending c, then m."""
-    n_cells, n_moves = succ.shape
-    ptr = np.zeros(n_cells + 1, np.int64)
-    for c in range(n_cells):
-        for m in range(n_moves):
-            if succ[c, m] >= 0:
-                ptr[succ[c, m] + 1] += 1
-    for d in range(n_cells):
-        ptr[d + 1] += ptr[d]
-    fill = ptr[:-1].copy()
-    pred_cell = np.empty(ptr[-1], np.int64)
-    pred_move = np.empty(ptr[-1], np.int64)
-    for c in range(n_cells):
-        for m in range(n_moves):
-            d = succ[c, m]
-            if d >= 0:
-                pred_cell[fill[d]] = c
-                pred_move[fill[d]] = m
-                fill[d] += 1
-    return ptr, pred_cell, pred_move
-
-
-@njit(cache=True)
-def costs_to_goal(indptr, costs, weights, state_cell, cell_offset, block, ptr, pred_cell, pred_move, goal_states):
-    """Each state's least weighted cost (weights . (length, energy, risk)) to a goal state on the
-    plain graph (walks allowed: a lower bound for paths), by a Dijkstra over the reversed edges
-    (read by blocks through :func:`reverse_cells`). dist[v] = min over the edges v -> u of
-    dist[u] + cost, as solvers.exact's Dijkstra on the transposed graph; with a unit weight
-    vector the sums are its single-objective ones. Returns (dist over states, edges relaxed)."""
-    n = len(state_cell)
-    dist = np.full(n, np.inf)
-    keys = dist.reshape((n, 1))
-    pos = np.full(n, -1, np.int64)
-    heap = np.zeros(n, np.int64)
-    settled = np.zeros(n, np.bool_)
-    size, relaxed = 0, 0
-    w0, w1, w2 = weights[0], weights[1], weights[2]
-    for g in goal_states:
-        dist[g] = 0.0
-        size = push_or_lower(heap, pos, keys, g, size)
-    while size > 0:
-        t = heap[0]
-        size = pop_top(heap, pos, keys, size)
-        settled[t] = True
-        dt = dist[t]
-        d = state_cell[t]
-        b = t - cell_offset[d]
-        for r in range(ptr[d], ptr[d + 1]):
-            c, m = pred_cell[r], pred_move[r]
-            first = cell_offset[c]
-            for a in range(cell_offset[c + 1] - first):
-                s = first + a
-                if settled[s]:
-                    continue
-                relaxed += 1
-                e = indptr[s] + block[c, m] + b
-                ds = dt + (w0 * costs[e, 0] + w1 * costs[e, 1] + w2 * costs[e, 2])
-                if ds < dist[s]:
-                    dist[s] = ds
-                    size = push_or_lower(heap, pos, keys, s, size)
-    return dist, relaxed
+def dag_to_goal(indptr, costs, weights, cell_offset, succ, block, rows, cols, east, goal_cell):
+    """Each augmented node's least weighted cost to the goal under each weight vector (row of
+    ``weights``, K x 3, times (length, energy, risk)); inf where the goal cannot be reached.
+    The heading-augmented graph is acyclic (columns advance towards the goal; in a column,
+    heading 1 only moves north and heading 2 only south), so one sweep over the columns from
+    the goal's side, in each column north to south for heading 1 and then south to north for
+    headings 2 and 0, settles every node from nodes already final, reading each plain edge once
+    for all K vectors. Exact (not a walk bound): dist[u, k] = min over u's edges of cost +
+    dist[v, k], so each column is consistent edge by edge. Returns (dist (nodes 3 x state +
+    heading, K), plain edges read)."""
+    n_states = len(indptr) - 1
+    n_w = weights.shape[0]
+    dist = np.full((HEADINGS * n_states, n_w), np.inf)
+    east_best = np.full((n_states, n_w), np.inf)
+    north_best = np.full((n_states, n_w), np.inf)
+    best_s = np.empty(n_w)
+    n_moves = succ.shape[1]
+    for s in range(cell_offset[goal_cell], cell_offset[goal_cell + 1]):
+        for h in range(HEADINGS):
+            dist[HEADINGS * s + h, :] = 0.0
+    read = 0
+    for step in range(cols):
+        col = cols - 1 - step if east > 0 else step
+        for row in range(rows):  # heading 1 (north moves reach rows already done)
+            c = row + rows * col
+            if c == goal_cell:
+                continue
+            for s in range(cell_offset[c], cell_offset[c + 1]):
+                for m in range(n_moves):
+                    d = succ[c, m]
+                    if d < 0 or m == SOUTH:
+                        continue
+                    heading_to = 1 if m == NORTH else 0
+                    e = indptr[s] + block[c, m]
+                    for t in range(cell_offset[d], cell_offset[d + 1]):
+                        v = HEADINGS * t + heading_to
+                        if dist[v, 0] < np.inf:
+                            c0, c1, c2 = costs[e, 0], costs[e, 1], costs[e, 2]
+                            for k in range(n_w):
+                                x = dist[v, k] + (weights[k, 0] * c0 + weights[k, 1] * c1 + weights[k, 2] * c2)
+                                if m == NORTH:
+                                    if x < north_best[s, k]:
+                                        north_best[s, k] = x
+                                elif x < east_best[s, k]:
+                                    east_best[s, k] = x
+                        e += 1
+                    read += cell_offset[d + 1] - cell_offset[d]
+                for k in range(n_w):
+                    dist[HEADINGS * s + 1, k] = min(east_best[s, k], north_best[s, k])
+        for row in range(rows - 1, -1, -1):  # headings 2 and 0 (south moves reach rows done)
+            c = row + rows * col
+            if c == goal_cell:
+                continue
+            d = succ[c, SOUTH]
+            for s in range(cell_offset[c], cell_offset[c + 1]):
+                best_s[:] = np.inf
+                if d >= 0:
+                    e = indptr[s] + block[c, SOUTH]
+                    for t in range(cell_offset[d], cell_offset[d + 1]):
+                        v = HEADINGS * t + 2
+                        if dist[v, 0] < np.inf:
+                            c0, c1, c2 = costs[e, 0], costs[e, 1], costs[e, 2]
+                            for k in range(n_w):
+                                x = dist[v, k] + (weights[k, 0] * c0 + weights[k, 1] * c1 + weights[k, 2] * c2)
+                                if x < best_s[k]:
+                                    best_s[k] = x
+                        e += 1
+                    read += cell_offset[d + 1] - cell_offset[d]
+                for k in range(n_w):
+                    dist[HEADINGS * s + 2, k] = min(east_best[s, k], best_s[k])
+                    dist[HEADINGS * s, k] = min(east_best[s, k], north_best[s, k], best_s[k])
+    return dist, read

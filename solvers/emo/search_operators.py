@@ -33,12 +33,9 @@ from flyover.solvers.emo.kernels import (
     HEADINGS,
     alive_mask,
     astar,
-    cell_bound,
-    costs_to_goal,
+    dag_to_goal,
     level_profile,
-    move_minima,
     relink_elementary,
-    reverse_cells,
     window_dijkstra,
 )
 from flyover.solvers.emo.operators import LevelMutation
@@ -95,32 +92,69 @@ class Domain:
         """(succ, block): the state graph's edges per cell and move (as :func:`kernels.move_blocks`)."""
         return self.graph.succ, self.graph.block
 
+    # the bounds' weight vectors: a triangular grid with this many steps per side on the simplex
+    # of box-normalised weights (1: the three objectives alone)
+    bound_grid = 3
+
     @cached_property
-    def move_minima(self) -> np.ndarray:
-        """least[c, m, k]: the least objective-k cost of the edges of move m out of cell c."""
-        graph = self.graph
-        return move_minima(graph.indptr, graph.costs, graph.cell_offset, *self.blocks)
+    def grid(self) -> tuple[np.ndarray, list]:
+        """(points, triangles): the grid's points on the simplex (the three corners first) and
+        its triangles as triples of point numbers."""
+        r = self.bound_grid
+        corners = [(r, 0, 0), (0, r, 0), (0, 0, r)]
+        coords = corners + [
+            (a, b, r - a - b) for a in range(r + 1) for b in range(r + 1 - a) if (a, b, r - a - b) not in corners
+        ]
+        number = {c: k for k, c in enumerate(coords)}
+        triangles = []
+        for a in range(r):
+            for b in range(r - a):
+                c = r - a - b
+                triangles.append((number[(a + 1, b, c - 1)], number[(a, b + 1, c - 1)], number[(a, b, c)]))
+                if c >= 2:
+                    triangles.append(
+                        (number[(a + 1, b, c - 1)], number[(a, b + 1, c - 1)], number[(a + 1, b + 1, c - 2)])
+                    )
+        return np.array(coords, dtype=np.float64) / r, triangles
 
     @cached_property
     def to_goal(self) -> np.ndarray:
-        """(states, 3): each state's least cost to the goal per objective on the plain graph
-        (a Dijkstra over the reversed edges per objective, :func:`kernels.costs_to_goal`)."""
-        graph = self.graph
-        reverse = reverse_cells(graph.succ)
-        goal = graph.goal_states.astype(np.int64)
-        out = np.empty((graph.n_states, 3))
-        for k in range(3):
-            out[:, k], _ = costs_to_goal(
-                graph.indptr,
-                graph.costs,
-                np.eye(3)[k],
-                graph.state_cell,
-                graph.cell_offset,
-                graph.block,
-                *reverse,
-                goal,
-            )
-        return out
+        """(augmented nodes, grid points): each node's least cost to the goal under the weight
+        vector g / span of each grid point g (:func:`kernels.dag_to_goal`, one sweep for all)."""
+        points, _ = self.grid
+        graph, inst = self.graph, self.instance
+        dist, _ = dag_to_goal(
+            graph.indptr,
+            graph.costs,
+            np.ascontiguousarray(points / self.span),
+            graph.cell_offset,
+            graph.succ,
+            graph.block,
+            inst.shape[0],
+            inst.shape[1],
+            inst.east,
+            inst.goal_cell,
+        )
+        return dist
+
+    def goal_bound(self, weights: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(table, columns, shares): sum_i shares[i] x table[v, columns[i]] is a consistent lower
+        bound on node v's cost to the goal under ``weights``. The least cost to the goal is a
+        minimum of linear functions of the weight vector, so concave: the bounds of the corners
+        of the grid triangle that holds the weights, combined with the weights' barycentric
+        coordinates in it (shrunk by 1e-12 against rounding), bound it, and each is consistent
+        for its own weights."""
+        points, triangles = self.grid
+        sigma = weights * self.span
+        total = sigma.sum()
+        point = np.array([sigma[0] / total, sigma[1] / total, 1.0])
+        best_tri, best_mu = None, None
+        for tri in triangles:
+            mu = np.linalg.solve(np.vstack([points[list(tri), 0], points[list(tri), 1], np.ones(3)]), point)
+            if best_mu is None or mu.min() > best_mu.min():
+                best_tri, best_mu = tri, mu
+        shares = total * np.maximum(best_mu, 0.0) * (1.0 - 1e-12)
+        return self.to_goal, np.array(best_tri, dtype=np.int64), np.ascontiguousarray(shares)
 
     def search_scratch(self):
         """dist (all inf between searches), pred and the indexed heap's arrays (key, pos (all -1
@@ -205,14 +239,13 @@ class GuidedSampling(Sampling):
 
 
 def weighted_optimum(problem, weights: np.ndarray) -> Chromosome:
-    """A least weighted path of the whole state graph: A* from the start with the cell bound of
-    :func:`kernels.cell_bound` (the per-move least costs on the cell graph), exact like a
-    Dijkstra but settling only the nodes whose cost plus bound stays below the optimum."""
+    """A least weighted path of the whole state graph: A* from the start with the bound of
+    :meth:`Domain.goal_bound`, exact like a Dijkstra but settling only the nodes whose cost plus
+    bound stays below the optimum."""
     dom = domain(problem)
     graph = dom.graph
     succ, block = dom.blocks
     weights = np.ascontiguousarray(weights, dtype=np.float64)
-    bound = cell_bound(dom.move_minima, succ, weights, problem.instance.goal_cell)
     dist, pred, scratch = dom.search_scratch()
     nodes, relaxed = astar(
         graph.indptr,
@@ -222,8 +255,7 @@ def weighted_optimum(problem, weights: np.ndarray) -> Chromosome:
         graph.cell_offset,
         succ,
         block,
-        bound,
-        dom.to_goal,
+        *dom.goal_bound(weights),
         graph.start_node,
         problem.instance.goal_cell,
         dist,

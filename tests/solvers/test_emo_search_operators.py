@@ -182,9 +182,10 @@ def test_altitude_programme_on_a_stretch_equals_brute_force(seed):
 @pytest.mark.parametrize("seed", range(6))
 def test_search_graph_equals_the_exact_solvers_graph(seed):
     """Same states, edges, order and costs (bit for bit), blocks as kernels.move_blocks reads
-    them from solvers.exact's graph, and costs to the goal equal to solvers.exact's Dijkstra."""
+    them from solvers.exact's graph, and the sweep's costs to the goal of every augmented node
+    equal to solvers.exact's Dijkstra on the transposed augmented graph."""
     from flyover.instances.model import MOVES
-    from flyover.solvers.emo.kernels import costs_to_goal, move_blocks, reverse_cells
+    from flyover.solvers.emo.kernels import dag_to_goal, move_blocks
     from flyover.solvers.emo.search_graph import build
     from flyover.solvers.exact import sssp
     from flyover.solvers.exact.graph import StateGraph
@@ -198,21 +199,27 @@ def test_search_graph_equals_the_exact_solvers_graph(seed):
     assert (exact.start_state, exact.n_edges, exact.n_nodes) == (lean.start_state, lean.n_edges, lean.n_nodes)
     succ, block = move_blocks(exact.indptr, exact.target, exact.move, exact.state_cell, exact.cell_offset, len(MOVES))
     assert np.array_equal(succ, lean.succ) and np.array_equal(block, lean.block)
-    indptr, source, edge = sssp.reverse_csr(exact.indptr, exact.target, np.arange(exact.n_edges, dtype=np.int64))
-    goal = exact.goal_states.astype(np.int64)
-    for k in range(3):
-        expected, _ = sssp.dijkstra(indptr, source, edge, np.ascontiguousarray(exact.costs[:, k]), goal)
-        got, _ = costs_to_goal(
-            lean.indptr,
-            lean.costs,
-            np.eye(3)[k],
-            lean.state_cell,
-            lean.cell_offset,
-            lean.block,
-            *reverse_cells(lean.succ),
-            goal,
+    indptr, source, edge = sssp.reverse_csr(exact.aug_indptr, exact.aug_target, exact.aug_edge)
+    weights_rows = np.vstack([np.eye(3), np.random.default_rng(seed).random((2, 3))])
+    table, _ = dag_to_goal(
+        lean.indptr,
+        lean.costs,
+        weights_rows,
+        lean.cell_offset,
+        lean.succ,
+        lean.block,
+        *instance.shape,
+        instance.east,
+        instance.goal_cell,
+    )
+    for k, weights in enumerate(weights_rows):
+        expected, _ = sssp.dijkstra(
+            indptr, source, edge, np.ascontiguousarray(exact.costs @ weights), exact.goal_nodes.astype(np.int64)
         )
-        assert np.array_equal(got, expected)
+        got = table[:, k]
+        assert np.array_equal(np.isfinite(got), np.isfinite(expected))
+        finite = np.isfinite(expected)
+        assert got[finite] == pytest.approx(expected[finite], rel=1e-12, abs=1e-300)
 
 
 # -- the seeds are weighted-sum optima --------------------------------------------------------
@@ -220,21 +227,30 @@ def test_search_graph_equals_the_exact_solvers_graph(seed):
 
 @pytest.mark.parametrize("seed", range(8))
 def test_seeded_a_star_finds_the_weighted_optimum(seed):
-    """A* with the cell bound gives a path as good as solvers.exact's Dijkstra, for the unit
-    weight vectors (the seeds' corners) and random ones; the bound never exceeds the optimum."""
-    from flyover.solvers.emo.kernels import cell_bound
+    """A* with the grid's combined bound gives a path as good as solvers.exact's Dijkstra, for
+    the unit weight vectors (the seeds' corners) and random ones, on grids of 1-4 steps; the
+    bound never exceeds any node's cost to the goal (solvers.exact's Dijkstra backwards)."""
     from flyover.solvers.emo.search_operators import domain
+    from flyover.solvers.exact import sssp
+    from flyover.solvers.exact.graph import StateGraph
 
     instance = tiny_instance(seed, rows=6, cols=7, levels=5, obstacle_share=0.3)
     problem, rng = PathProblem(instance), np.random.default_rng(seed)
     dom = domain(problem)
-    for weights in [*(np.eye(3) / dom.span), weight_vector(problem, rng), weight_vector(problem, rng)]:
+    dom.bound_grid = 1 + seed % 4
+    exact = StateGraph.build(instance, problem.objectives)
+    indptr, source, edge = sssp.reverse_csr(exact.aug_indptr, exact.aug_target, exact.aug_edge)
+    for weights in [*(np.eye(3) / dom.span), *(weight_vector(problem, rng) for _ in range(4))]:
         x = weighted_optimum(problem, weights)
         assert violations(instance, x.path) == []
         expected = float(optimum(instance, weights, normalise=False).objectives @ weights)
         assert weighted_value(problem, x, weights) == pytest.approx(expected, rel=1e-12)
-        bound = cell_bound(dom.move_minima, dom.blocks[0], weights, instance.goal_cell)
-        assert bound[instance.start_cell] <= expected * (1 + 1e-12)
+        table, columns, shares = dom.goal_bound(weights)
+        cost, _ = sssp.dijkstra(indptr, source, edge, exact.costs @ weights, exact.goal_nodes.astype(np.int64))
+        finite = np.isfinite(cost)
+        assert np.all(np.isinf(table[~finite][:, columns])) and np.all(np.isfinite(table[finite]))
+        bound = table[finite][:, columns] @ shares
+        assert np.all(bound <= cost[finite] * (1 + 1e-12) + 1e-300)
 
 
 # -- reroute finds the known best sub-path ---------------------------------------------------
