@@ -41,6 +41,30 @@ def test_default_nsga3_uses_91_reference_directions_for_92_individuals(t1):
     assert len({tuple(np.round(d * 12).astype(int)) for d in directions}) == 91  # the 12-partition lattice
 
 
+def test_nsga3_with_the_flyover_set_keeps_distinct_objective_vectors_first():
+    """The flyover set's NSGA-III survival puts repeated objective vectors behind every distinct
+    one (kept only to fill the population); the paper's NSGA-III keeps pymoo's survival."""
+    from pymoo.algorithms.moo.nsga3 import ReferenceDirectionSurvival
+    from pymoo.core.population import Population
+
+    from flyover.solvers.emo.algorithms import DistinctReferenceDirectionSurvival, build_algorithm
+
+    flyover = build_algorithm(default_config("nsga3", operators="flyover"), n_obj=3)
+    paper = build_algorithm(default_config("nsga3"), n_obj=3)
+    assert isinstance(flyover.survival, DistinctReferenceDirectionSurvival)
+    assert type(paper.survival) is ReferenceDirectionSurvival
+    rng = np.random.default_rng(0)
+    distinct = rng.random((30, 3))
+    distinct /= distinct.sum(axis=1, keepdims=True)  # one non-dominated front
+    F = np.vstack([distinct, distinct[:10], distinct[:10]])
+    survival = DistinctReferenceDirectionSurvival(flyover.ref_dirs)
+    for n_survive, expected in [(20, 20), (30, 30), (45, 30)]:
+        pop = Population.new(F=F[rng.permutation(len(F))])
+        kept = survival._do(None, pop, n_survive, random_state=np.random.default_rng(1))
+        assert len(kept) == n_survive
+        assert len(np.unique(kept.get("F"), axis=0)) == expected
+
+
 # -- runs -----------------------------------------------------------------------------------
 
 
