@@ -76,15 +76,9 @@ class PathProblem(Problem):
         return self._box
 
     @cached_property
-    def graph(self):
-        """The instance's state graph (solvers.exact's, shared with the exact solvers' cache)."""
-        from flyover.solvers.exact.dijkstra import search_for
-
-        return search_for(self.instance).graph
-
-    @cached_property
     def search_domain(self):
-        """The flyover operators' per-problem tables (steps to goal, dead-end mask, scratch)."""
+        """The flyover operators' per-problem tables (the state graph of search_graph.py, cached
+        per process; steps to goal, dead-end mask, bounds, scratch)."""
         from flyover.solvers.emo.search_operators import Domain
 
         return Domain(self)

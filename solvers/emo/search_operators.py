@@ -4,7 +4,8 @@
   (weight exp(-bias x steps-to-goal gained)) and never enter a dead end (a backward reachability
   mask over (cell, heading)), so every walk reaches the goal at the first attempt.
 - :class:`SeededSampling` (``init: seeded``): a share of the population from weighted-sum optima of
-  the state graph under random weight vectors (A* with a cell-graph bound), the rest guided.
+  the state graph under random weight vectors (A* bounded by exact costs to the goal under the
+  weight vectors of a grid on the simplex, one sweep of the acyclic graph), the rest guided.
 - :class:`SearchMutation` (``mutation``: ``reroute``, ``altitude`` or both with a share): ``reroute``
   replaces a segment by the best sub-path between its end states under a random weight vector,
   searched in a window of the state graph; ``altitude`` gives the path's cells (at most 64 steps
@@ -12,8 +13,8 @@
 - :class:`RelinkCrossover` (``crossover: relink``): the children exchange the parts between two
   cells both parents visit; levels travel with their cells.
 
-The searches run on the heading-augmented state graph of solvers.exact, whose paths are exactly
-the elementary paths; a sub-path that starts in the heading the path had and ends in a heading
+The searches run on the heading-augmented state graph of solvers.exact (built for them by
+search_graph.py: the same states, edges and costs), whose paths are exactly the elementary paths; a sub-path that starts in the heading the path had and ends in a heading
 its next move allows keeps the whole path elementary. Weight vectors are uniform on the simplex
 over the objectives normalised by the problem's box. Counts go to ``problem.counters.extra``.
 """
