@@ -7,8 +7,9 @@ Per instance, algorithm and operator set (SPEC §6's population and CR, the set'
 components unless --set overrides a RunConfig field), seeds 0..N-1: the median [min, max] of HV as
 a percentage of the exact front's HV in the exact box (ideal and the exact front's nadir,
 reference point 1.1), in the three objectives and in the length-risk projection (benchmarks/
-bench_quality.py's scores), the least length over the optimum, the CPU seconds of a run and the
-state-graph edges its operators relaxed. The exact fronts are only rulers: the runs never see them
+bench_quality.py's scores), the least length over the optimum, the CPU seconds of a run, the
+state-graph edges its operators relaxed and the points of its front (the final population's
+distinct non-dominated objective vectors). The exact fronts are only rulers: the runs never see them
 (``solve`` gets the box for its history; the operators normalise by the payoff box)."""
 
 from __future__ import annotations
@@ -40,6 +41,7 @@ def one_run(task):
         scores(result.F, box3, tri, box2, pair),
         result.cpu_seconds,
         result.counters.extra.get("relaxed_edges", 0),
+        len(result.F),
     )
 
 
@@ -85,10 +87,10 @@ def main():
     with ProcessPoolExecutor(args.jobs) as pool:
         for result in pool.map(one_run, tasks):  # one line per run on stderr, as they come
             results.append(result)
-            name, algorithm, operators, seed, score, cpu, edges = result
+            name, algorithm, operators, seed, score, cpu, edges, points = result
             print(
                 f"{name} {algorithm} {operators} seed {seed}: HV3 {score['hv3']:.2f} % HV2 {score['hv2']:.2f} % "
-                f"CPU {cpu:.2f} s, {edges} edges",
+                f"CPU {cpu:.2f} s, {edges} edges, {points} front points",
                 file=sys.stderr,
                 flush=True,
             )
@@ -98,17 +100,18 @@ def main():
     )
     print(
         "| instance | algorithm | operators | HV % of exact (3 obj) | HV % of exact (length-risk) | "
-        "least length / optimum | CPU s/run | relaxed edges/run |"
+        "least length / optimum | CPU s/run | relaxed edges/run | front points/run |"
     )
-    print("|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|")
     for name in args.instances:
         for algorithm in args.algorithms:
             for operators in args.operators:
-                rows = [(s, t, e) for n, a, o, _, s, t, e in results if (n, a, o) == (name, algorithm, operators)]
-                hv3, hv2, length = (summary([s[key] for s, _, _ in rows]) for key in ("hv3", "hv2", "length"))
+                rows = [(s, t, e, p) for n, a, o, _, s, t, e, p in results if (n, a, o) == (name, algorithm, operators)]
+                hv3, hv2, length = (summary([s[key] for s, _, _, _ in rows]) for key in ("hv3", "hv2", "length"))
                 print(
                     f"| {name} | {algorithm} | {operators} | {hv3} | {hv2} | {length} | "
-                    f"{summary([t for _, t, _ in rows])} | {np.median([e for _, _, e in rows]):.3g} |"
+                    f"{summary([t for _, t, _, _ in rows])} | {np.median([e for _, _, e, _ in rows]):.3g} | "
+                    f"{np.median([p for _, _, _, p in rows]):.0f} |"
                 )
 
 
