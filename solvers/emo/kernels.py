@@ -377,3 +377,49 @@ def dag_to_goal(indptr, costs, weights, cell_offset, succ, block, rows, cols, ea
                     dist[HEADINGS * s + 2, k] = min(east_best[s, k], best_s[k])
                     dist[HEADINGS * s, k] = min(east_best[s, k], north_best[s, k], best_s[k])
     return dist, read
+
+
+@njit(cache=True)
+def guided_walk(successors, alive, steps, start, goal, weight_of, uniforms):
+    """The cells of a guided walk from ``start`` to ``goal``: at each step the moves (in move
+    order) into a cell from which the goal stays reachable (``alive``, entered with the move's
+    heading; no turning back in a column) are weighted weight_of[steps gained + 4] (exp(-bias x
+    change in steps-to-goal), tabulated by numpy) and one is drawn as numpy's Generator.choice
+    draws it with those probabilities (cdf of w / sum w, divided by its last value; the first
+    entry above the uniform), taking the uniforms in order. Returns (cells, uniforms used)."""
+    n_moves = successors.shape[1]
+    cells = np.empty(len(uniforms) + 1, np.int64)
+    option_cell = np.empty(n_moves, np.int64)
+    option_heading = np.empty(n_moves, np.int64)
+    weight = np.empty(n_moves)
+    cdf = np.empty(n_moves)
+    here, heading, n, used = start, 0, 1, 0
+    cells[0] = start
+    while here != goal:
+        k = 0
+        for move in range(n_moves):
+            nxt = successors[here, move]
+            if nxt < 0 or (heading == 1 and move == SOUTH) or (heading == 2 and move == NORTH):
+                continue
+            to = 1 if move == NORTH else (2 if move == SOUTH else 0)
+            if alive[nxt, to]:
+                option_cell[k], option_heading[k] = nxt, to
+                weight[k] = weight_of[steps[nxt] - steps[here] + 4]
+                k += 1
+        total = 0.0
+        for i in range(k):
+            total += weight[i]
+        acc = 0.0
+        for i in range(k):
+            acc += weight[i] / total
+            cdf[i] = acc
+        last = cdf[k - 1]
+        u = uniforms[used]
+        used += 1
+        pick = 0
+        while pick < k - 1 and cdf[pick] / last <= u:
+            pick += 1
+        here, heading = option_cell[pick], option_heading[pick]
+        cells[n] = here
+        n += 1
+    return cells[:n].copy(), used

@@ -14,8 +14,9 @@
   cells both parents visit; levels travel with their cells.
 
 The searches run on the heading-augmented state graph of solvers.exact (built for them by
-search_graph.py: the same states, edges and costs), whose paths are exactly the elementary paths; a sub-path that starts in the heading the path had and ends in a heading
-its next move allows keeps the whole path elementary. Weight vectors are uniform on the simplex
+search_graph.py: the same states, edges and costs), whose paths are exactly the elementary
+paths; a sub-path that starts in the heading the path had and ends in a heading its next move
+allows keeps the whole path elementary. Weight vectors are uniform on the simplex
 over the objectives normalised by the problem's box. Counts go to ``problem.counters.extra``.
 """
 
@@ -28,7 +29,6 @@ from pymoo.core.crossover import Crossover
 from pymoo.core.mutation import Mutation
 from pymoo.core.sampling import Sampling
 
-from flyover.instances.model import MOVES
 from flyover.solvers.emo.chromosome import Chromosome, as_X, chromosomes, draw_levels
 from flyover.solvers.emo.kernels import (
     HEADINGS,
@@ -39,6 +39,7 @@ from flyover.solvers.emo.kernels import (
     relink_elementary,
     window_dijkstra,
 )
+from flyover.solvers.emo.kernels import guided_walk as kernel_guided_walk
 from flyover.solvers.emo.operators import LevelMutation
 from flyover.solvers.emo.search_graph import search_graph
 
@@ -67,14 +68,10 @@ class Domain:
         d_row = np.abs(cells % rows - inst.goal_cell % rows)
         d_col = np.abs(cells // rows - inst.goal_cell // rows)
         self.steps_to_goal = d_col + np.maximum(0, d_row - d_col)
-        self.alive = self._alive(table.successors, inst.goal_cell)
+        self.successors = np.ascontiguousarray(table.successors, dtype=np.int64)
+        self.alive = alive_mask(self.successors, int(inst.goal_cell))
         self.problem = problem
         self._dist = self._pred = None
-
-    @staticmethod
-    def _alive(successors, goal) -> np.ndarray:
-        """alive[c, h]: the goal is reachable from cell c entered with heading h (a fixed point)."""
-        return alive_mask(np.ascontiguousarray(successors, dtype=np.int64), int(goal))
 
     @cached_property
     def graph(self):
@@ -197,24 +194,25 @@ def headings(instance, cells: np.ndarray) -> np.ndarray:
 
 
 def guided_walk(dom: Domain, bias: float, rng: np.random.Generator) -> np.ndarray:
+    """The cells of a walk from start to goal whose move probabilities are proportional to
+    exp(-bias x change in steps-to-goal), over the moves that keep the goal reachable: numba's
+    :func:`kernels.guided_walk` with one uniform of ``rng`` per step, drawn as Generator.choice
+    draws them (a bit generator that can ``advance`` is left exactly where one choice per step
+    would have left it)."""
     inst = dom.instance
-    succ, alive, steps = dom.table.successors, dom.alive, dom.steps_to_goal
-    here, heading = inst.start_cell, 0
-    cells = [here]
-    while here != inst.goal_cell:
-        options, weights = [], []
-        for move in range(len(MOVES)):
-            nxt = succ[here, move]
-            if nxt < 0 or (heading == 1 and move == SOUTH) or (heading == 2 and move == NORTH):
-                continue
-            to = 1 if move == NORTH else (2 if move == SOUTH else 0)
-            if alive[nxt, to]:
-                options.append((nxt, to))
-                weights.append(np.exp(-bias * (steps[nxt] - steps[here])))
-        weights = np.array(weights)
-        here, heading = options[int(rng.choice(len(options), p=weights / weights.sum()))]
-        cells.append(here)
-    return np.array(cells, dtype=np.int64)
+    weight_of = np.array([np.exp(-bias * np.int64(d)) for d in range(-4, 5)])
+    bits = rng.bit_generator
+    state = bits.state if hasattr(bits, "advance") else None
+    uniforms = rng.random(inst.n_cells)  # a walk visits each cell at most once
+    cells, used = kernel_guided_walk(
+        dom.successors, dom.alive, dom.steps_to_goal, inst.start_cell, inst.goal_cell, weight_of, uniforms
+    )
+    if state is not None:  # as if only ``used`` doubles were drawn (advance drops the buffered
+        bits.state = state  # 32-bit half, which drawing doubles keeps: it is put back)
+        bits.advance(used)
+        if "has_uint32" in state:
+            bits.state = {**bits.state, "has_uint32": state["has_uint32"], "uinteger": state["uinteger"]}
+    return cells
 
 
 def guided_chromosome(problem, bias: float, rng: np.random.Generator) -> Chromosome:

@@ -176,6 +176,45 @@ def test_altitude_programme_on_a_stretch_equals_brute_force(seed):
         assert weighted_value(problem, x.with_levels(levels), weights) == pytest.approx(brute, rel=1e-12)
 
 
+def choice_walk(dom, bias, rng):
+    """The guided walk's rule with numpy's Generator.choice, step by step."""
+    inst, succ = dom.instance, dom.successors
+    here, heading, cells = inst.start_cell, 0, [inst.start_cell]
+    while here != inst.goal_cell:
+        options, weights = [], []
+        for move in range(succ.shape[1]):
+            nxt = succ[here, move]
+            if nxt < 0 or (heading == 1 and move == 1) or (heading == 2 and move == 0):
+                continue
+            to = 1 if move == 0 else (2 if move == 1 else 0)
+            if dom.alive[nxt, to]:
+                options.append((nxt, to))
+                weights.append(np.exp(-bias * (dom.steps_to_goal[nxt] - dom.steps_to_goal[here])))
+        weights = np.array(weights)
+        here, heading = options[int(rng.choice(len(options), p=weights / weights.sum()))]
+        cells.append(here)
+    return np.array(cells)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_guided_walk_draws_as_generator_choice_would(seed):
+    """The numba walk takes the moves Generator.choice would take and leaves the generator where
+    those draws leave it (a buffered 32-bit half included)."""
+    from flyover.solvers.emo.search_operators import domain, guided_walk
+
+    instance = tiny_instance(seed, rows=4 + seed, cols=5 + seed, levels=3, obstacle_share=0.3)
+    dom = domain(PathProblem(instance))
+    if not dom.alive[instance.start_cell, 0]:
+        pytest.skip("no path from start to goal")
+    for bias in (0.0, 1.0, 3.5):
+        first, second = np.random.default_rng(seed), np.random.default_rng(seed)
+        first.integers(0, 7), second.integers(0, 7)  # a 32-bit half waits in the buffer
+        for _ in range(5):
+            assert np.array_equal(guided_walk(dom, bias, first), choice_walk(dom, bias, second))
+        assert first.integers(0, 7, size=4).tolist() == second.integers(0, 7, size=4).tolist()
+        assert first.random() == second.random()
+
+
 # -- the operators' graph is solvers.exact's --------------------------------------------------
 
 
