@@ -4,7 +4,7 @@
 profile: paper
 # A part of the study: test cases (T1) or instances (TestCase1_1, or a label such as T1-2), or all.
 # `flyover study --only T1,T2` writes this line; the parts' cached runs make up the whole study.
-only: [T1, T2]
+only: all
 
 # The algorithms compared, in Table I's column order, and the objectives they optimise:
 # "three" (length, energy, risk) or "weighted" (the paper's combined length/energy, and risk).
@@ -25,6 +25,7 @@ reference:
   time_limit: 120           # ... and this many seconds; else a (1+eps)-approximate front within it,
   eps: 0.01                 # ... else the supported points
   supported_weights: 66     # weight vectors of the supported-points sweep
+  n_jobs: 2                 # instances computed at a time (processes; the fronts do not depend on it)
 
 tuning:
   per: test_case            # test_case: one tuning per grid size, its versions as training set; or instance
@@ -74,7 +75,8 @@ profiles:
     reference:
       exact_max_cells: 10000  # exact fronts for T1 and T2 (TestCase2_1: 13 s) ...
       eps: 0.01               # ... T3-T5: (1+0.01)-approximate fronts ...
-      time_limit: 600         # ... within 10 minutes each, else ...
+      time_limit: 600         # ... within 10 minutes each (T5's does not finish in 29: docs/exact.md, so
+      approx_max_cells: 40000 # ... it is not tried beyond 200x200), else ...
       supported_weights: 21   # ... 21 weighted-sum optima each (about 1 min at 250x250)
     tuning:
       trials: 100
