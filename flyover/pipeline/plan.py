@@ -26,12 +26,15 @@ benchmarks/bench_study_run.py, docs/pipeline.md "Where the time goes"):
 - the instances stage builds every instance of the profile (then keeps those of ``only``): a
   reconstructed or generated one costs about 3.5 s of CPU at 250x250 (0.2 s to build it, 3.3 s
   to write its MAT file), modelled as proportional to its cells; a public file 0.2 s;
-- a supported-points front costs about one box per eight weight vectors (16.9 s for 20 at
-  150x150); the exact tri-objective front 0.5 s at 50x50 and 13 s at 100x100 (TestCase2_1),
+- a supported-points front costs about one box per four weight vectors (the paper profile's
+  21 at 250x250: 118-240 s each, 179 s on average, in its whole run of 2026-12-15); the exact
+  tri-objective front 0.5 s at 50x50 and 13 s at 100x100 (TestCase2_1),
   modelled as 1 s x (cells / 2,500) ** 1.85 and capped by the reference time limit; a
   (1 + 0.01)-approximate one interpolated between measurements (TestCase1_1 about 0.7 s,
-  TestCase2_1 3.1 s, generated 150x150 64 s and 200x200 about 70 s of CPU, both about 9.4 M labels;
-  250x250: not done after 962 s of CPU), growing as cells ** 2.25 beyond, where it fits the
+  TestCase2_1 3.1 s; the paper profile's reconstructed T3 (150x150) 80-235 s, 158 s on average,
+  and T4 (200x200) 366-567 s, 479 s on average, wall time in that run, two at a time, the machine
+  shared with other work at a lower priority; 250x250: not done after 962 s of CPU), growing as
+  cells ** 2.25 beyond, where it fits the
   time limit and ``approx_max_cells``, else the supported points (after the time limit if the
   approximate front was tried); the reference stage computes ``reference.n_jobs`` instances at
   a time;
@@ -59,7 +62,7 @@ SIZE_EXPONENT = 0.2
 OPERATOR_FACTOR = {"paper": (1.0, 0.0), "flyover": (2.4, 0.72)}
 BOX_SECONDS_50 = 0.8
 BOX_EXPONENT = 1.05
-WEIGHTS_PER_BOX = 8  # supported points: weight vectors solved in the time of one box
+WEIGHTS_PER_BOX = 4  # supported points: weight vectors solved in the time of one box
 FIXED_REFERENCE_BOXES = 2.4  # the tuner's supported points of an instance after its box, in boxes
 INSTANCE_SECONDS_PUBLIC = 0.2  # a public file copied and read
 INSTANCE_SECONDS_PER_CELL = 3.5 / 62500  # a built instance written as a MAT file: 3.5 s CPU at 250x250
@@ -74,9 +77,9 @@ EVALUATE_SECONDS_PER_STAGE = 15.0  # process start and compilation in each jobli
 EXACT_SECONDS_50 = 1.0  # tri-objective exact front of a 50x50 case, graph included
 EXACT_EXPONENT = 1.85
 # (1 + 0.01)-approximate tri-objective fronts measured (cells, CPU seconds, graph included):
-# TestCase1_1, TestCase2_1 (idle), generated 150x150 and 200x200 (load 9-12; docs/exact.md, docs/pipeline.md);
-# generated 250x250 was not done after 962 s of CPU: 1,000 s stands for it
-APPROX_MEASURED = ((2500, 0.7), (10000, 3.1), (22500, 64.0), (40000, 70.0), (62500, 1000.0))
+# TestCase1_1, TestCase2_1 (idle; docs/exact.md), the mean of the paper profile's T3 and T4 (its whole run,
+# docs/results/paper/: reference table); generated 250x250 was not done after 962 s of CPU: 1,000 s stands for it
+APPROX_MEASURED = ((2500, 0.7), (10000, 3.1), (22500, 158.0), (40000, 479.0), (62500, 1000.0))
 APPROX_EXPONENT = 2.25  # beyond the measured sizes
 PUBLIC_NAME = re.compile(r"TestCase(\d+)_(\d+)$")
 
