@@ -239,6 +239,7 @@ def _run(search: Search, columns, heuristics, began, time_limit, max_labels, pro
         heuristics[graph.start_node],
         max_degree=max_degree,
         open_columns=WIDTH if apex else None,
+        parents=np.int32 if heuristics.shape[1] == 3 else np.int64,
     )
     bar = tqdm(
         desc=f"{search.graph.instance.name} front", unit=" labels", disable=not progress, leave=False, mininterval=0.5

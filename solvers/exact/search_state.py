@@ -36,12 +36,15 @@ class SearchState:
         open_cap=1 << 16,
         max_degree=0,
         open_columns=None,
+        parents=np.int64,
     ):
         self.dims = dims
         self.max_degree = max_degree
         self.counters = np.zeros(N_COUNTERS, dtype=np.int64)
-        self.lnode = np.zeros(closed_cap, dtype=np.int32)  # closed labels: node, parent
-        self.lparent = np.zeros(closed_cap, dtype=np.int64)
+        # closed labels: node, parent (``parents``: the dtype of the closed-label indices, here and
+        # in ``opar``; int32 halves them, and a search stops with an error before it overflows)
+        self.lnode = np.zeros(closed_cap, dtype=np.int32)
+        self.lparent = np.zeros(closed_cap, dtype=parents)
         self.sol_label = np.zeros(sol_cap, dtype=np.int64)
         self.sol_g = np.zeros((sol_cap, dims))
         self.g2min = np.full(n_nodes, np.inf)  # BOA*
@@ -63,7 +66,7 @@ class SearchState:
         # per-node open labels (g, parent closed label) in segments of a shared pool
         # (apex searches: each open label's apex, then its representative path's cost)
         self.opool = np.zeros((open_cap, open_columns or dims))
-        self.opar = np.zeros(open_cap, dtype=np.int64)
+        self.opar = np.zeros(open_cap, dtype=parents)
         self.ostart = np.zeros(n_nodes, dtype=np.int64)
         self.osize = np.zeros(n_nodes, dtype=np.int64)
         self.ocap = np.zeros(n_nodes, dtype=np.int64)
@@ -76,26 +79,37 @@ class SearchState:
         self.counters[OPOOL_USED] = 4
 
     def _grow_open_pool(self):
-        """Copy the open segments compactly into a larger pool."""
-        live = int(self.osize.sum())
+        """Compact the open segments in place; enlarge the pool only if that leaves too little room."""
         reserve = self.max_degree * 2 * max(int(self.counters[OMAX_CAP]), 4) + 8
-        size = max(2 * len(self.opool), 4 * live + 2 * reserve)
-        pool, parent = np.zeros((size, self.opool.shape[1])), np.zeros(size, dtype=np.int64)
-        self.counters[OPOOL_USED] = compact_open(
-            self.opool, self.opar, self.ostart, self.osize, self.ocap, pool, parent
-        )
+        self.counters[OPOOL_USED] = compact_segments(self.opool, self.opar, self.ostart, self.osize, self.ocap)
         self.counters[OMAX_CAP] = int(self.ocap.max())
-        self.opool, self.opar = pool, parent
+        need = _room(int(self.counters[OPOOL_USED]), reserve)
+        if need > len(self.opool):
+            _resize(self.opool, need)
+            _resize(self.opar, need)
+
+    def _grow_staircase_pool(self):
+        """The same for the staircases' pool (the kernels ask for room for two relocations)."""
+        reserve = 4 * max(int(self.counters[MAX_CAP]), 4) + 8
+        self.counters[POOL_USED] = compact_segments(self.pool, _NO_PARENTS, self.fstart, self.fsize, self.fcap)
+        self.counters[MAX_CAP] = int(self.fcap.max())
+        need = _room(int(self.counters[POOL_USED]), reserve)
+        if need > len(self.pool):
+            _resize(self.pool, need)
 
     def grow(self, status: int):
         if status == GROW_OPEN:
             self._grow_open_pool()
         elif status == GROW_CLOSED:
-            self.lnode, self.lparent = _doubled(self.lnode), _doubled(self.lparent)
+            if 2 * len(self.lparent) > np.iinfo(self.lparent.dtype).max:
+                raise OverflowError(f"more closed labels than {self.lparent.dtype} indices can number")
+            _resize(self.lnode, 2 * len(self.lnode))
+            _resize(self.lparent, 2 * len(self.lparent))
         elif status == GROW_SOLUTIONS:
-            self.sol_label, self.sol_g = _doubled(self.sol_label), _doubled(self.sol_g)
+            _resize(self.sol_label, 2 * len(self.sol_label))
+            _resize(self.sol_g, 2 * len(self.sol_g))
         elif status == GROW_POOL:
-            self.pool = _doubled(self.pool)
+            self._grow_staircase_pool()
 
     def boa_arrays(self) -> tuple:
         """The state's arrays in the order the BOA* kernel (``boa.boa_star``) takes them."""
@@ -129,10 +143,21 @@ class SearchState:
         return int(self.counters[N_SOL])
 
 
-def _doubled(array: np.ndarray) -> np.ndarray:
-    out = np.zeros((2 * len(array),) + array.shape[1:], dtype=array.dtype)
-    out[: len(array)] = array
-    return out
+_NO_PARENTS = np.zeros(0, dtype=np.int64)  # (the staircases have none)
+
+
+def _room(used: int, reserve: int) -> int:
+    """Pool rows wanted after a compaction to ``used`` rows: half as much again, and the kernels'
+    reserve twice, so that compactions stay rare (each copies the live rows once)."""
+    return used + used // 2 + 2 * reserve
+
+
+def _resize(array: np.ndarray, rows: int):
+    """Grow ``array`` to ``rows`` rows in place, new rows zero. ``ndarray.resize`` reallocates, which
+    for arrays this large moves pages instead of copying them, so the old and the new array are
+    never both resident (a copy into a fresh array briefly holds both). The state's arrays have no
+    views (the kernels hold none after they return), as ``refcheck=False`` requires."""
+    array.resize((rows,) + array.shape[1:], refcheck=False)
 
 
 @njit(cache=True)
@@ -159,19 +184,25 @@ def trace(lnode, lparent, labels):
 
 
 @njit(cache=True)
-def compact_open(opool, opar, ostart, osize, ocap, new_pool, new_par):
-    """Copy every open segment into fresh arrays (room to double each); returns the used size."""
+def compact_segments(rows, parents, start, size, cap):
+    """Move every node's segment of ``rows`` (and of ``parents`` unless it is empty) down to the
+    front of the pool, in the order of the segments, leaving each min(its capacity, its size plus
+    a half) of room; empty segments get none. In place: a segment never moves up, so it never
+    overwrites one not yet moved. Returns the rows used."""
+    live = np.flatnonzero(size)
+    for node in np.flatnonzero(size == 0):
+        start[node], cap[node] = 0, 0
     used = 0
-    for node in range(len(ostart)):
-        size = osize[node]
-        if size == 0:
-            ostart[node], ocap[node] = 0, 0
-            continue
-        s = ostart[node]
-        for i in range(size):
-            for d in range(opool.shape[1]):
-                new_pool[used + i, d] = opool[s + i, d]
-            new_par[used + i] = opar[s + i]
-        ostart[node], ocap[node] = used, 2 * size
-        used += 2 * size
+    for node in live[np.argsort(start[live])]:  # (the live segments' starts are distinct)
+        n = size[node]
+        s = start[node]
+        if s != used:
+            for i in range(n):
+                for d in range(rows.shape[1]):
+                    rows[used + i, d] = rows[s + i, d]
+                if len(parents) > 0:
+                    parents[used + i] = parents[s + i]
+        room = min(cap[node], n + max(4, n >> 1))
+        start[node], cap[node] = used, room
+        used += room
     return used

@@ -1,0 +1,94 @@
+"""The resumable search state (search_state.py): in-place compaction of the segment pools, growth
+from tiny capacities, and the guard on narrow closed-label indices."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from flyover.solvers.exact import search_state as L
+from flyover.solvers.exact.pareto import pareto_front
+from tests.solvers.test_exact import TRIPLE
+
+
+def random_segments(rng, nodes: int, width: int):
+    """A pool of disjoint segments in random order with garbage between them, some empty."""
+    size = rng.integers(0, 12, nodes)
+    cap = size + rng.integers(0, 6, nodes)
+    gaps = rng.integers(0, 5, nodes)
+    order = rng.permutation(nodes)
+    start = np.zeros(nodes, dtype=np.int64)
+    used = 7  # garbage before the first segment
+    for node in order:
+        used += gaps[node]
+        start[node] = used
+        used += cap[node]
+    rows = rng.random((used + 3, width))
+    parents = rng.integers(-1, 10**6, used + 3).astype(np.int32)
+    return rows, parents, start, size.astype(np.int64), cap.astype(np.int64)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_compaction_in_place_keeps_every_segment(seed):
+    rng = np.random.default_rng(seed)
+    rows, parents, start, size, cap = random_segments(rng, 60, 3 + seed % 2 * 3)
+    before = [(rows[s : s + n].copy(), parents[s : s + n].copy()) for s, n in zip(start, size)]
+    old_cap = cap.copy()
+    used = L.compact_segments(rows, parents, start, size, cap)
+    assert used < len(rows)
+    assert np.all(cap >= size) and np.all(cap <= np.maximum(old_cap, 0)) and np.all(cap[size == 0] == 0)
+    spans = sorted((s, s + k) for s, k in zip(start, cap) if k > 0)
+    assert all(a[1] <= b[0] for a, b in zip(spans, spans[1:])) and spans[-1][1] <= used
+    for node, (r, p) in enumerate(before):
+        s, n = start[node], size[node]
+        assert np.array_equal(rows[s : s + n], r) and np.array_equal(parents[s : s + n], p)
+
+
+def test_compaction_without_parents():
+    rng = np.random.default_rng(9)
+    rows, _, start, size, cap = random_segments(rng, 40, 2)
+    before = [rows[s : s + n].copy() for s, n in zip(start, size)]
+    L.compact_segments(rows, np.zeros(0, dtype=np.int64), start, size, cap)
+    assert all(np.array_equal(rows[s : s + n], r) for s, n, r in zip(start, size, before))
+
+
+@pytest.fixture(scope="module")
+def t1_instance():
+    from flyover.instances import load
+    from tests.conftest import public_file
+
+    return load(public_file("TestCase1_1"))
+
+
+@pytest.mark.parametrize(
+    "objs,eps", [(TRIPLE, 0.0), (TRIPLE, 0.01), (("length", "risk"), 0.0), (("length", "risk"), 0.05)]
+)
+def test_growth_from_tiny_capacities_changes_nothing(t1_instance, monkeypatch, objs, eps):
+    method = "boa*" if len(objs) == 2 and eps == 0 else "auto"
+    expected = pareto_front(t1_instance, objs, eps=eps, method=method)
+    grown = []
+    init, grow = L.SearchState.__init__, L.SearchState.grow
+
+    def tiny(self, *args, **kwargs):
+        init(self, *args, **dict(kwargs, closed_cap=8, sol_cap=2, pool_cap=64, open_cap=64))
+
+    def counted(self, status):
+        grown.append(status)
+        grow(self, status)
+
+    monkeypatch.setattr(L.SearchState, "__init__", tiny)
+    monkeypatch.setattr(L.SearchState, "grow", counted)
+    front = pareto_front(t1_instance, objs, eps=eps, method=method)
+    assert {L.GROW_OPEN, L.GROW_CLOSED, L.GROW_SOLUTIONS, L.GROW_POOL} <= set(grown)
+    assert np.array_equal(front.points(), expected.points())
+    for key in ("labels_popped", "labels_expanded", "labels_generated"):
+        assert front.stats[key] == expected.stats[key]
+
+
+def test_narrow_parent_indices_refuse_to_overflow():
+    state = L.SearchState(10, 3, 0, np.zeros(3), closed_cap=64, parents=np.int8)
+    with pytest.raises(OverflowError, match="int8"):
+        state.grow(L.GROW_CLOSED)
+    state = L.SearchState(10, 3, 0, np.zeros(3), closed_cap=32, parents=np.int8)
+    state.grow(L.GROW_CLOSED)
+    assert len(state.lparent) == 64 and state.lparent.dtype == np.int8
