@@ -7,6 +7,11 @@ greater, so dominance needs only the last two objectives: each node keeps the 2-
 set of (g2, g3) popped there and the goal one of (f2, f3) (staircase.py), both checked by binary
 search after a test of the staircase's corners. Equal vectors count as dominated.
 
+One search loop serves both tri-objective kernels: :data:`namoa_dr` (exact, over labels) and
+:data:`namoa_apex` (the (1+ε)-approximate search over apex-path pairs of apex.py, whose open
+rows and merging apex.py defines). ``_label_search`` compiles the loop once for each, the
+choice a closure constant, so neither kernel carries the other's branches.
+
 The kernel and its helpers are compiled without numba's reference counting (``_nrt=False``):
 they never allocate, and the atomic increments and decrements of array reference counts that
 numba otherwise emits around every helper call took a sixth of the search time (TestCase2_1:
@@ -18,6 +23,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from flyover.solvers.exact.apex import apex_insert
 from flyover.solvers.exact.heap import pop_top, push_or_lower, sift_down
 from flyover.solvers.exact.open_lists import open_dominated3, open_insert3
 from flyover.solvers.exact.search_state import (
@@ -97,146 +103,182 @@ def drop_dominated_open(
         c[HEAP_SIZE] = pop_top(nheap, npos, keys, c[HEAP_SIZE])
 
 
-@njit(cache=True, _nrt=False)
-def namoa_dr(
-    indptr,
-    target,
-    edge,
-    costs,
-    h,
-    is_goal,
-    max_degree,
-    max_pops,
-    c,
-    nheap,
-    npos,
-    keys,
-    lnode,
-    lparent,
-    sol_label,
-    sol_g,
-    fstart,
-    fsize,
-    fcap,
-    fmeta,
-    pool,
-    recent,
-    opool,
-    opar,
-    ostart,
-    osize,
-    ocap,
-):
-    """Tri-objective NAMOA* with dimensionality reduction and one heap entry per node. Returns
-    a status.
+def _label_search(apex: bool):
+    """The search loop, compiled once per ``apex`` (a closure constant, so each kernel holds only
+    its own branches): NAMOA*dr over labels (``apex`` False) or over apex-path pairs (True)."""
 
-    A generated label is dropped when the 2-D (g2, g3) set of the labels expanded at its node
-    or the goal's (f2, f3) set covers it, when an open label of its node is no worse (open
-    labels it dominates are removed), and, for a state entered northwards or southwards, when
-    an open label of the same state with heading 0 (which has every continuation) or one of
-    the last RECENT labels generated there is no worse, or when a label expanded there is (only
-    tested when the label's g1 is no less than that of the twin's last expanded label, so that
-    the twin's 2-D staircase decides it: its labels all have a g1 no greater). A popped label is
-    tested again in the same ways. Before the node's open segment is searched, the last RECENT
-    labels generated at the node itself are compared with the new one (a label among them that
-    has left the open list was expanded or is dominated by one that was or is open, so this
-    drops nothing the open-list test would keep). After a pop, the labels now first in the
-    node's segment that these tests drop (the staircases only grow) are taken out before the
-    heap is updated, so they cost no heap operation each.
-
-    The goal's staircase is tested before the node's: it is in cache and rejects more
-    (on TestCase2_1 it rejects 51 % of the relaxations, the node's 40 %)."""
-    goal = len(fstart) - 1
-    while c[HEAP_SIZE] > 0:
-        if c[POPS] >= max_pops:
-            return BUDGET
-        if c[N_CLOSED] >= len(lnode):
-            return GROW_CLOSED
-        if c[N_SOL] >= len(sol_label):
-            return GROW_SOLUTIONS
-        if c[POOL_USED] + 4 * max(c[MAX_CAP], 4) + 8 > len(pool):  # room for two relocations
-            return GROW_POOL
-        if c[OPOOL_USED] + max_degree * 2 * max(c[OMAX_CAP], 4) + 8 > len(opool):
-            return GROW_OPEN
-        node = nheap[0]
-        twin = node - node % 3
-        i = ostart[node]
-        g1, g2, g3, parent = opool[i, 0], opool[i, 1], opool[i, 2], opar[i]
-        ostart[node] += 1
-        ocap[node] -= 1
-        osize[node] -= 1
-        c[POPS] += 1
-        h1, h2 = h[node, 1], h[node, 2]
-        expand = not (
-            dominated_c(pool, fstart, fsize, fmeta, goal, g2 + h1, g3 + h2)
-            or dominated_c(pool, fstart, fsize, fmeta, node, g2, g3)
-            or (twin != node and g1 >= fmeta[twin, 0] and dominated_c(pool, fstart, fsize, fmeta, twin, g2, g3))
-        )
-        if expand:
-            fmeta[node, 0] = g1
-            insert_c(pool, fstart, fsize, fcap, fmeta, c, node, g2, g3)
+    @njit(cache=True, _nrt=False)
+    def search(
+        indptr,
+        target,
+        edge,
+        costs,
+        h,
+        is_goal,
+        max_degree,
+        max_pops,
+        eps_scale,
+        c,
+        nheap,
+        npos,
+        keys,
+        lnode,
+        lparent,
+        sol_label,
+        sol_g,
+        fstart,
+        fsize,
+        fcap,
+        fmeta,
+        pool,
+        recent,
+        opool,
+        opar,
+        ostart,
+        osize,
+        ocap,
+        new,
+    ):
+        goal = len(fstart) - 1
+        while c[HEAP_SIZE] > 0:
+            if c[POPS] >= max_pops:
+                return BUDGET
+            if c[N_CLOSED] >= len(lnode):
+                return GROW_CLOSED
+            if c[N_SOL] >= len(sol_label):
+                return GROW_SOLUTIONS
+            if c[POOL_USED] + 4 * max(c[MAX_CAP], 4) + 8 > len(pool):  # room for two relocations
+                return GROW_POOL
+            if c[OPOOL_USED] + max_degree * 2 * max(c[OMAX_CAP], 4) + 8 > len(opool):
+                return GROW_OPEN
+            node = nheap[0]
+            twin = node - node % 3
+            i = ostart[node]
+            g1, g2, g3, parent = opool[i, 0], opool[i, 1], opool[i, 2], opar[i]
+            if apex:  # the representative path's cost
+                r1, r2, r3 = opool[i, 3], opool[i, 4], opool[i, 5]
+            else:
+                r1, r2, r3 = g1, g2, g3
+            ostart[node] += 1
+            ocap[node] -= 1
+            osize[node] -= 1
+            c[POPS] += 1
+            h1, h2 = h[node, 1], h[node, 2]
+            a2, a3 = ((g2 + h1) * eps_scale, (g3 + h2) * eps_scale) if apex else (g2 + h1, g3 + h2)
+            expand = not (
+                dominated_c(pool, fstart, fsize, fmeta, goal, a2, a3)
+                or dominated_c(pool, fstart, fsize, fmeta, node, g2, g3)
+                or (twin != node and g1 >= fmeta[twin, 0] and dominated_c(pool, fstart, fsize, fmeta, twin, g2, g3))
+            )
+            if expand:
+                fmeta[node, 0] = g1
+                insert_c(pool, fstart, fsize, fcap, fmeta, c, node, g2, g3)
+                # (exact: the goal test above has shown (g2, g3) not dominated there, h being 0)
+                if is_goal[node] and (not apex or not dominated_c(pool, fstart, fsize, fmeta, goal, r2, r3)):
+                    insert_c(pool, fstart, fsize, fcap, fmeta, c, goal, r2, r3)
+            # the next open labels of the node that would be dropped when popped leave now
+            drop_dominated_open(
+                node,
+                twin,
+                goal,
+                h1,
+                h2,
+                eps_scale,
+                max_pops,
+                c,
+                pool,
+                fstart,
+                fsize,
+                fmeta,
+                opool,
+                ostart,
+                ocap,
+                osize,
+                keys,
+                h,
+                nheap,
+                npos,
+            )
+            if not expand:
+                continue
+            label = c[N_CLOSED]
+            lnode[label], lparent[label] = node, parent
+            c[N_CLOSED] += 1
             if is_goal[node]:
-                insert_c(pool, fstart, fsize, fcap, fmeta, c, goal, g2, g3)
-        # the next open labels of the node that would be dropped when popped leave now
-        drop_dominated_open(
-            node,
-            twin,
-            goal,
-            h1,
-            h2,
-            1.0,
-            max_pops,
-            c,
-            pool,
-            fstart,
-            fsize,
-            fmeta,
-            opool,
-            ostart,
-            ocap,
-            osize,
-            keys,
-            h,
-            nheap,
-            npos,
-        )
-        if not expand:
-            continue
-        label = c[N_CLOSED]
-        lnode[label], lparent[label] = node, parent
-        c[N_CLOSED] += 1
-        if is_goal[node]:
-            sol_label[c[N_SOL]] = label
-            sol_g[c[N_SOL], 0], sol_g[c[N_SOL], 1], sol_g[c[N_SOL], 2] = g1, g2, g3
-            c[N_SOL] += 1
-            continue
-        for e in range(indptr[node], indptr[node + 1]):
-            t = target[e]
-            k = edge[e]
-            n2, n3 = g2 + costs[k, 1], g3 + costs[k, 2]
-            f2, f3 = n2 + h[t, 1], n3 + h[t, 2]
-            if f2 == np.inf or dominated_c(pool, fstart, fsize, fmeta, goal, f2, f3):
+                sol_label[c[N_SOL]] = label
+                sol_g[c[N_SOL], 0], sol_g[c[N_SOL], 1], sol_g[c[N_SOL], 2] = r1, r2, r3
+                c[N_SOL] += 1
                 continue
-            if dominated_c(pool, fstart, fsize, fmeta, t, n2, n3):
-                continue
-            n1 = g1 + costs[k, 0]
-            t0 = t - t % 3
-            if t0 != t:  # heading 0 at the same state has every continuation of t
-                if recent_dominates(recent, t0, n1, n2, n3):
+            for e in range(indptr[node], indptr[node + 1]):
+                t = target[e]
+                k = edge[e]
+                n2, n3 = g2 + costs[k, 1], g3 + costs[k, 2]
+                f2, f3 = n2 + h[t, 1], n3 + h[t, 2]
+                if f2 == np.inf:
                     continue
-                if open_dominated3(opool, ostart, osize, t0, n1, n2, n3):
+                if apex:
+                    if dominated_c(pool, fstart, fsize, fmeta, goal, f2 * eps_scale, f3 * eps_scale):
+                        continue
+                elif dominated_c(pool, fstart, fsize, fmeta, goal, f2, f3):
                     continue
-                if n1 >= fmeta[t0, 0] and dominated_c(pool, fstart, fsize, fmeta, t0, n2, n3):
+                if dominated_c(pool, fstart, fsize, fmeta, t, n2, n3):
                     continue
-            if recent_dominates(recent, t, n1, n2, n3):
-                continue
-            where = open_insert3(opool, opar, ostart, osize, ocap, c, t, n1, n2, n3, label)
-            if where == 0:
-                continue
-            slot = t * RECENT + (c[PUSHES] % RECENT)
-            recent[slot, 0], recent[slot, 1], recent[slot, 2] = n1, n2, n3
-            c[PUSHES] += 1
-            if where == 1:
-                keys[t, 0], keys[t, 1], keys[t, 2] = n1 + h[t, 0], f2, f3
-                c[HEAP_SIZE] = push_or_lower(nheap, npos, keys, t, c[HEAP_SIZE])
-    return DONE
+                n1 = g1 + costs[k, 0]
+                t0 = t - t % 3
+                if t0 != t:  # heading 0 at the same state has every continuation of t
+                    if recent_dominates(recent, t0, n1, n2, n3):
+                        continue
+                    if open_dominated3(opool, ostart, osize, t0, n1, n2, n3):
+                        continue
+                    if n1 >= fmeta[t0, 0] and dominated_c(pool, fstart, fsize, fmeta, t0, n2, n3):
+                        continue
+                if recent_dominates(recent, t, n1, n2, n3):
+                    continue
+                if apex:
+                    new[0], new[1], new[2] = n1, n2, n3
+                    new[3], new[4], new[5] = r1 + costs[k, 0], r2 + costs[k, 1], r3 + costs[k, 2]
+                    where = apex_insert(opool, opar, ostart, osize, ocap, c, t, new, label, eps_scale)
+                else:
+                    where = open_insert3(opool, opar, ostart, osize, ocap, c, t, n1, n2, n3, label)
+                if where == 0:
+                    continue
+                slot = t * RECENT + (c[PUSHES] % RECENT)
+                recent[slot, 0], recent[slot, 1], recent[slot, 2] = n1, n2, n3
+                c[PUSHES] += 1
+                if where == 1:  # (the node's first open entry: the new label, or a pair merged with it)
+                    j = ostart[t]
+                    for x in range(3):
+                        keys[t, x] = opool[j, x] + h[t, x]
+                    c[HEAP_SIZE] = push_or_lower(nheap, npos, keys, t, c[HEAP_SIZE])
+        return DONE
+
+    return search
+
+
+namoa_dr = _label_search(False)
+namoa_dr.__doc__ = """Tri-objective NAMOA* with dimensionality reduction and one heap entry per node. Returns
+a status; ``eps_scale`` (1) and ``new`` are unused (the arguments are :data:`namoa_apex`'s).
+
+A generated label is dropped when the 2-D (g2, g3) set of the labels expanded at its node
+or the goal's (f2, f3) set covers it, when an open label of its node is no worse (open
+labels it dominates are removed), and, for a state entered northwards or southwards, when
+an open label of the same state with heading 0 (which has every continuation) or one of
+the last RECENT labels generated there is no worse, or when a label expanded there is (only
+tested when the label's g1 is no less than that of the twin's last expanded label, so that
+the twin's 2-D staircase decides it: its labels all have a g1 no greater). A popped label is
+tested again in the same ways. Before the node's open segment is searched, the last RECENT
+labels generated at the node itself are compared with the new one (a label among them that
+has left the open list was expanded or is dominated by one that was or is open, so this
+drops nothing the open-list test would keep). After a pop, the labels now first in the
+node's segment that these tests drop (the staircases only grow) are taken out before the
+heap is updated, so they cost no heap operation each.
+
+The goal's staircase is tested before the node's: it is in cache and rejects more
+(on TestCase2_1 it rejects 51 % of the relaxations, the node's 40 %)."""
+
+namoa_apex = _label_search(True)
+namoa_apex.__doc__ = """NAMOA*dr over apex-path pairs (apex.py): open rows of WIDTH columns (the apex, then the
+representative's cost), ``new`` a scratch row of WIDTH floats, ``eps_scale`` = 1 + eps. The
+tests on apexes are NAMOA*dr's, the goal tests on f scaled by ``eps_scale``; a goal solution
+is the representative path, and the goal's staircase holds the (f2, f3) of the solutions (a
+solution another one dominates is not put in it)."""

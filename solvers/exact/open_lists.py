@@ -85,15 +85,70 @@ def lex_position(opool, start, size, a, b, d):
     return lo
 
 
+@njit(cache=True, _nrt=False, inline="always")
+def copy_row(opool, opar, src, dst):
+    for x in range(opool.shape[1]):
+        opool[dst, x] = opool[src, x]
+    opar[dst] = opar[src]
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def covered_before(opool, start, p, b, d):
+    """Is one of the SCAN rows before place p no worse than (b, d) in the last two objectives?
+    (Rows before p are lexicographically no greater, so this is 3-D dominance.)"""
+    for i in range(start + p - 1, max(start - 1, start + p - 1 - SCAN), -1):
+        if opool[i, 1] <= b and opool[i, 2] <= d:
+            return True
+    return False
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def drop_covered_after(opool, opar, start, size, p, b, d):
+    """Remove those of the SCAN rows from place p on that (b, d) dominates (they are
+    lexicographically greater); returns the new size."""
+    end = min(size, p + SCAN)
+    kept = p
+    for i in range(p, end):
+        if opool[start + i, 1] >= b and opool[start + i, 2] >= d:
+            continue
+        if kept != i:
+            copy_row(opool, opar, start + i, start + kept)
+        kept += 1
+    removed = end - kept
+    if removed > 0:
+        for i in range(end, size):
+            copy_row(opool, opar, start + i, start + i - removed)
+    return size - removed
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def open_slot(opool, opar, ostart, osize, ocap, c, node, size, p):
+    """Make place p free in the node's segment of ``size`` rows (relocating the segment to the end
+    of the pool with twice the room when it is full); returns the row to write, and the segment
+    then has size + 1 rows."""
+    start = ostart[node]
+    if size == ocap[node]:
+        cap = max(4, 2 * ocap[node])
+        moved = c[OPOOL_USED]
+        for i in range(size):
+            copy_row(opool, opar, start + i, moved + i)
+        c[OPOOL_USED] += cap
+        c[OMAX_CAP] = max(c[OMAX_CAP], cap)
+        ostart[node], ocap[node], start = moved, cap, moved
+    for i in range(size, p, -1):
+        copy_row(opool, opar, start + i - 1, start + i)
+    osize[node] = size + 1
+    return start + p
+
+
 @njit(cache=True, _nrt=False)
 def open_dominated3(opool, ostart, osize, node, a, b, d):
     """Is one of the SCAN open labels of ``node`` just before (a, b, d) in lexicographic order
     no worse than it? (Only labels lexicographically no greater can be.)"""
     start = ostart[node]
     p = lex_position(opool, start, osize[node], a, b, d)
-    for i in range(start + p - 1, max(start - 1, start + p - 1 - SCAN), -1):
-        if opool[i, 1] <= b and opool[i, 2] <= d:
-            return True
+    if covered_before(opool, start, p, b, d):
+        return True
     return p < osize[node] and opool[start + p, 0] == a and opool[start + p, 1] == b and opool[start + p, 2] == d
 
 
@@ -106,43 +161,12 @@ def open_insert3(opool, opar, ostart, osize, ocap, c, node, a, b, d, parent):
     when popped instead (the labels that cover them pop first)."""
     start, size = ostart[node], osize[node]
     p = lex_position(opool, start, size, a, b, d)
-    for i in range(start + p - 1, max(start - 1, start + p - 1 - SCAN), -1):
-        if opool[i, 1] <= b and opool[i, 2] <= d:
-            return 0
+    if covered_before(opool, start, p, b, d):
+        return 0
     if p < size and opool[start + p, 0] == a and opool[start + p, 1] == b and opool[start + p, 2] == d:
         return 0
-    end = min(size, p + SCAN)
-    kept = p
-    for i in range(p, end):
-        if opool[start + i, 1] >= b and opool[start + i, 2] >= d:
-            continue
-        if kept != i:
-            for x in range(3):
-                opool[start + kept, x] = opool[start + i, x]
-            opar[start + kept] = opar[start + i]
-        kept += 1
-    removed = end - kept
-    if removed > 0:
-        for i in range(end, size):
-            for x in range(3):
-                opool[start + i - removed, x] = opool[start + i, x]
-            opar[start + i - removed] = opar[start + i]
-        size -= removed
-    if size == ocap[node]:
-        cap = max(4, 2 * ocap[node])
-        new = c[OPOOL_USED]
-        for i in range(size):
-            for x in range(3):
-                opool[new + i, x] = opool[start + i, x]
-            opar[new + i] = opar[start + i]
-        c[OPOOL_USED] += cap
-        c[OMAX_CAP] = max(c[OMAX_CAP], cap)
-        ostart[node], ocap[node], start = new, cap, new
-    for i in range(size, p, -1):
-        for x in range(3):
-            opool[start + i, x] = opool[start + i - 1, x]
-        opar[start + i] = opar[start + i - 1]
-    opool[start + p, 0], opool[start + p, 1], opool[start + p, 2] = a, b, d
-    opar[start + p] = parent
-    osize[node] = size + 1
+    size = drop_covered_after(opool, opar, start, size, p, b, d)
+    row = open_slot(opool, opar, ostart, osize, ocap, c, node, size, p)
+    opool[row, 0], opool[row, 1], opool[row, 2] = a, b, d
+    opar[row] = parent
     return 1 if p == 0 else 2

@@ -31,13 +31,13 @@ from tqdm import tqdm
 from flyover.errors import InputError
 from flyover.instances.model import Instance
 from flyover.solvers.exact import search_state as L
-from flyover.solvers.exact.apex import WIDTH, namoa_apex
+from flyover.solvers.exact.apex import WIDTH
 from flyover.solvers.exact.boa import boa_star
 from flyover.solvers.exact.boba import prepare as boba_prepare
 from flyover.solvers.exact.boba import run_boba
 from flyover.solvers.exact.dijkstra import Search, search_for
 from flyover.solvers.exact.front import Front, Solution, sort_and_filter
-from flyover.solvers.exact.namoa import namoa_dr
+from flyover.solvers.exact.namoa import namoa_apex, namoa_dr
 from flyover.solvers.objectives import OBJECTIVES, violations
 from flyover.solvers.paths import Path
 
@@ -271,31 +271,6 @@ def _run(search: Search, columns, heuristics, began, time_limit, max_labels, pro
 
 def _kernel_call(graph, costs, heuristics, is_goal, max_degree, limit, eps_scale, s: L.SearchState) -> int:
     head = (graph.aug_indptr, graph.aug_target, graph.aug_edge, costs, heuristics, is_goal, max_degree, limit)
-    if s.opool.shape[1] == WIDTH:
-        return namoa_apex(
-            *head,
-            float(eps_scale),
-            s.counters,
-            s.heap,
-            s.npos,
-            s.keys,
-            s.lnode,
-            s.lparent,
-            s.sol_label,
-            s.sol_g,
-            s.fstart,
-            s.fsize,
-            s.fcap,
-            s.fmeta,
-            s.pool,
-            s.recent,
-            s.opool,
-            s.opar,
-            s.ostart,
-            s.osize,
-            s.ocap,
-            np.zeros(WIDTH),
-        )
     if s.dims == 2:
         return boa_star(
             *head,
@@ -306,8 +281,10 @@ def _kernel_call(graph, costs, heuristics, is_goal, max_degree, limit, eps_scale
             np.zeros((1, 2)),
             np.zeros(1, dtype=np.int64),
         )
-    return namoa_dr(
+    apex = s.opool.shape[1] == WIDTH
+    return (namoa_apex if apex else namoa_dr)(
         *head,
+        float(eps_scale),
         s.counters,
         s.heap,
         s.npos,
@@ -327,6 +304,7 @@ def _kernel_call(graph, costs, heuristics, is_goal, max_degree, limit, eps_scale
         s.ostart,
         s.osize,
         s.ocap,
+        np.zeros(WIDTH if apex else 0),
     )
 
 
