@@ -13,8 +13,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from flyover.solvers.exact.heap import pop_top, push_or_lower, sift_down
-from flyover.solvers.exact.open_lists import open_insert
+from flyover.solvers.exact.heap import pop_top2, push_or_lower2, raise_top2
 from flyover.solvers.exact.search_state import (
     BUDGET,
     DONE,
@@ -32,7 +31,106 @@ from flyover.solvers.exact.search_state import (
     POPS,
     PUSHES,
 )
-from flyover.solvers.exact.staircase import dominated, insert
+from flyover.solvers.exact.staircase import insert
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def count_le(pool, start, size, a):
+    """Number of the ``size`` rows from ``start`` whose first coordinate is <= a (sorted by it),
+    by a branch-free binary search (the selects compile to conditional moves: the probes'
+    outcomes are unpredictable, so branches would mispredict about every other probe)."""
+    if size == 0:
+        return 0
+    base, n = start, size
+    while n > 1:
+        half = n >> 1
+        base += half * (pool[base + half, 0] <= a)
+        n -= half
+    return base - start + (pool[base, 0] <= a)
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def count_lt(pool, start, size, a):
+    """Number of rows whose first coordinate is < a (as :func:`count_le`)."""
+    if size == 0:
+        return 0
+    base, n = start, size
+    while n > 1:
+        half = n >> 1
+        base += half * (pool[base + half, 0] < a)
+        n -= half
+    return base - start + (pool[base, 0] < a)
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def staircase_dominated(pool, start, size, a, b):
+    """Is (a, b) no better than a row of the staircase ``pool[start:start + size]`` (first
+    coordinate increasing, second strictly decreasing)? The last row (least second coordinate)
+    and the first decide most queries without the search."""
+    if size == 0:
+        return False
+    last = start + size - 1
+    if a >= pool[last, 0]:
+        return pool[last, 1] <= b
+    if a < pool[start, 0]:
+        return False
+    k = count_le(pool, start, size, a)
+    return pool[start + k - 1, 1] <= b
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def open_insert2(opool, opar, ostart, osize, ocap, c, node, a, b, parent):
+    """Insert the open label (a, b) of ``node`` unless an open label there is no worse; remove
+    the open labels it dominates. Returns 1 if inserted at the front of the segment, 2 if
+    inserted elsewhere, 0 if dominated. The segment afterwards is the one
+    ``open_lists.open_insert`` leaves (the tests compare them); the first and last rows decide
+    the common cases without the binary search."""
+    start, size = ostart[node], osize[node]
+    if size == 0:
+        lo = 0
+    else:
+        last = start + size - 1
+        if a > opool[last, 0]:
+            if opool[last, 1] <= b:
+                return 0
+            lo = size  # after every row; it dominates none of them (their a are smaller)
+        elif a < opool[start, 0]:
+            lo = 0
+        else:
+            lo = count_lt(opool, start, size, a)  # first row with first coordinate >= a
+            if lo > 0 and opool[start + lo - 1, 1] <= b:
+                return 0
+            if lo < size and opool[start + lo, 0] == a and opool[start + lo, 1] <= b:
+                return 0
+    q = lo
+    while q < size and opool[start + q, 1] >= b:
+        q += 1
+    removed = q - lo
+    if removed == 0 and size == ocap[node]:
+        cap = max(4, 2 * ocap[node])
+        new = c[OPOOL_USED]
+        for i in range(size):
+            opool[new + i, 0] = opool[start + i, 0]
+            opool[new + i, 1] = opool[start + i, 1]
+            opar[new + i] = opar[start + i]
+        c[OPOOL_USED] += cap
+        c[OMAX_CAP] = max(c[OMAX_CAP], cap)
+        ostart[node], ocap[node], start = new, cap, new
+    if removed == 0:
+        for i in range(size, lo, -1):
+            opool[start + i, 0] = opool[start + i - 1, 0]
+            opool[start + i, 1] = opool[start + i - 1, 1]
+            opar[start + i] = opar[start + i - 1]
+    elif removed > 1:
+        for i in range(q, size):
+            opool[start + i - removed + 1, 0] = opool[start + i, 0]
+            opool[start + i - removed + 1, 1] = opool[start + i, 1]
+            opar[start + i - removed + 1] = opar[start + i]
+    opool[start + lo, 0] = a
+    opool[start + lo, 1] = b
+    opar[start + lo] = parent
+    osize[node] = size - removed + 1
+    return 1 if lo == 0 else 2
 
 
 @njit(cache=True, nogil=True)
@@ -100,7 +198,7 @@ def boa_star(
         if c[OPOOL_USED] + max_degree * 2 * max(c[OMAX_CAP], 4) + 8 > len(opool):
             return GROW_OPEN
         node = nheap[0]
-        if keys[node, 0] >= bound1:
+        if keys[0, 0] >= bound1:
             return DONE
         i = ostart[node]
         g1, g2, parent = opool[i, 0], opool[i, 1], opar[i]
@@ -108,11 +206,9 @@ def boa_star(
         ocap[node] -= 1
         osize[node] -= 1
         if osize[node] > 0:
-            keys[node, 0] = opool[i + 1, 0] + h[node, 0]
-            keys[node, 1] = opool[i + 1, 1] + h[node, 1]
-            sift_down(nheap, npos, keys, 0, c[HEAP_SIZE])
+            raise_top2(nheap, npos, keys, opool[i + 1, 0] + h[node, 0], opool[i + 1, 1] + h[node, 1], c[HEAP_SIZE])
         else:
-            c[HEAP_SIZE] = pop_top(nheap, npos, keys, c[HEAP_SIZE])
+            c[HEAP_SIZE] = pop_top2(nheap, npos, keys, c[HEAP_SIZE])
         c[POPS] += 1
         if g2 >= g2min[node] or g2 + h[node, 1] >= g2_goal:
             continue
@@ -157,15 +253,14 @@ def boa_star(
                 continue
             twin = t - t % 3
             if twins and twin != t:  # the same state entered with heading 0 has every continuation of t
-                if n2 >= g2min[twin] and dominated(pool, fstart, fsize, twin, n1, n2):
+                if n2 >= g2min[twin] and staircase_dominated(pool, fstart[twin], fsize[twin], n1, n2):
                     continue
-                if dominated(opool, ostart, osize, twin, n1, n2):  # open labels: a staircase too
+                if staircase_dominated(opool, ostart[twin], osize[twin], n1, n2):  # open labels: a staircase too
                     continue
-            where = open_insert(opool, opar, ostart, osize, ocap, c, t, n1, n2, label)
+            where = open_insert2(opool, opar, ostart, osize, ocap, c, t, n1, n2, label)
             if where == 0:
                 continue
             c[PUSHES] += 1
             if where == 1:
-                keys[t, 0], keys[t, 1] = n1 + h[t, 0], f2
-                c[HEAP_SIZE] = push_or_lower(nheap, npos, keys, t, c[HEAP_SIZE])
+                c[HEAP_SIZE] = push_or_lower2(nheap, npos, keys, t, n1 + h[t, 0], f2, c[HEAP_SIZE])
     return DONE

@@ -76,7 +76,7 @@ class Direction:
         s.osize[first], s.ocap[first] = 0, 0
         for i, node in enumerate(reachable):
             s.heap[i], s.npos[node] = node, i
-            s.keys[node] = self.h[node]
+            s.keys[i] = self.h[node]  # (BOA*'s heap keeps the keys in heap order)
             s.ostart[node], s.osize[node], s.ocap[node] = 4 * i, 1, 4
             s.opool[4 * i] = 0.0
             s.opar[4 * i] = -1

@@ -240,6 +240,8 @@ def _run(search: Search, columns, heuristics, began, time_limit, max_labels, pro
         max_degree=max_degree,
         open_columns=WIDTH if apex else None,
     )
+    if state.dims == 2:
+        state.keys[0] = heuristics[graph.start_node]  # BOA*'s heap keeps the keys in heap order
     bar = tqdm(
         desc=f"{search.graph.instance.name} front", unit=" labels", disable=not progress, leave=False, mininterval=0.5
     )
