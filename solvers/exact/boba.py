@@ -150,16 +150,30 @@ class Direction:
 
 
 def prepare(search, columns, workers=2):
-    """The four lexicographic Dijkstras (cached in ``search``), two at a time."""
+    """The four lexicographic Dijkstras (cached in ``search``): on two threads, one builds
+    the transposed forward graph and runs the forward direction's two, the other the
+    transposed backward graph and the backward direction's two (the kernels release the GIL)."""
     a, b = columns
     keys = [(a, b, False), (b, a, False), (b, a, True), (a, b, True)]
     if any(k not in search._lex for k in keys):
-        search._reverse  # noqa: B018 (built once, before the threads read them)
-        search._backward_transpose  # noqa: B018
+
+        def forward_part():
+            search._reverse  # noqa: B018 (cached)
+            for k in keys[:2]:
+                search.lex(*k)
+
+        def backward_part():
+            search._backward_transpose  # noqa: B018 (cached)
+            for k in keys[2:]:
+                search.lex(*k)
+
         if workers > 1:
             with ThreadPoolExecutor(max_workers=2) as pool:
-                for job in [pool.submit(search.lex, *k) for k in keys]:
+                for job in [pool.submit(forward_part), pool.submit(backward_part)]:
                     job.result()
+        else:
+            forward_part()
+            backward_part()
         search.drop_transposes()  # 2 x 8 bytes per search edge, not needed by the search
     return [search.lex(*k) for k in keys]
 

@@ -244,7 +244,7 @@ def _augment_kernel(count, offset, list_len, list_start, entry_state, entry_move
     return aug_indptr, aug_target, aug_edge
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def reversed_headings(indptr, target, move):
     """The heading-augmented graph of the reversed moves (BOBA*'s backward search): node
     3 * state + heading, heading 0 (just entered the column going west, or at a goal state),

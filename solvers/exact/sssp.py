@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from flyover.solvers.exact.heap import pop_top, push_or_lower
+from flyover.solvers.exact.heap import pop_top, pop_top2, push_or_lower, push_or_lower2
 
 SETTLED = -2  # pos[] mark of a node whose distance is final
 
@@ -60,14 +60,15 @@ def lex_dijkstra(indptr, target, edge, cost, sources):
     pred = np.full(n, -1, dtype=np.int64)
     pos = np.full(n, -1, dtype=np.int64)
     heap = np.zeros(n, dtype=np.int64)
+    hkeys = np.zeros((n, 2))  # the heap's keys in heap order (heap.push_or_lower2)
     size = 0
     for s in sources:
         if pos[s] == -1:
             dist[s, 0], dist[s, 1] = 0.0, 0.0
-            size = push_or_lower(heap, pos, dist, s, size)
+            size = push_or_lower2(heap, pos, hkeys, s, 0.0, 0.0, size)
     while size > 0:
         u = heap[0]
-        size = pop_top(heap, pos, dist, size)
+        size = pop_top2(heap, pos, hkeys, size)
         pos[u] = SETTLED
         d0, d1 = dist[u, 0], dist[u, 1]
         for e in range(indptr[u], indptr[u + 1]):
@@ -79,7 +80,7 @@ def lex_dijkstra(indptr, target, edge, cost, sources):
             if a < dist[v, 0] or (a == dist[v, 0] and b < dist[v, 1]):
                 dist[v, 0], dist[v, 1] = a, b
                 pred[v] = u
-                size = push_or_lower(heap, pos, dist, v, size)
+                size = push_or_lower2(heap, pos, hkeys, v, a, b, size)
     return dist, pred
 
 
@@ -105,7 +106,7 @@ def tight_edges(indptr, target, edge, cost, dist_from, dist_to, bound, node_boun
     return out_node[:count], out_arc[:count]
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def reverse_csr(indptr, target, edge):
     """The transposed graph by a counting sort on the targets (stable: arcs into a node keep the
     order of their sources). Returns (indptr, source, edge) of the reversed arcs."""
