@@ -23,11 +23,11 @@ import numpy as np
 from numba import njit
 
 from flyover.instances.model import MOVES, Instance
+from flyover.solvers.objective_kernels import _step
 from flyover.solvers.objectives import Objectives
 
 NORTH, SOUTH = 0, 1  # move numbers in instances.model.MOVES
 HEADINGS = 3
-COST_CHUNK = 2_000_000  # edges costed per call of step_costs (caps temporary memory)
 
 
 @dataclass(frozen=True, eq=False)
@@ -144,23 +144,21 @@ def build(instance: Instance, objectives: Objectives) -> StateGraph:
     list_start = np.zeros(n_cells + 1, dtype=np.int64)
     np.cumsum(list_len, out=list_start[1:])
 
-    # plain edges: cell c contributes count[c] * list_len[c] edges
+    # plain edges: cell c contributes count[c] * list_len[c] edges, ordered (c, a, list entry)
+    indptr, target, move, costs = _plain_kernel(
+        count,
+        offset,
+        list_len,
+        list_start,
+        entry_state.astype(np.int64),
+        entry_move.astype(np.int64),
+        state_cell,
+        state_level,
+        *objectives._kernel_tables,
+    )
     block = count * list_len
-    edge_cell, j = _segments(block)
-    a = j // np.maximum(list_len[edge_cell], 1)
-    r = j - a * list_len[edge_cell]
-    entry = list_start[edge_cell] + r
-    source = offset[edge_cell] + a
-    target = entry_state[entry].astype(np.int32)
-    move = entry_move[entry].astype(np.int8)
-    del j, r
-    indptr = np.zeros(len(state_cell) + 1, dtype=np.int64)
-    np.cumsum(np.bincount(source, minlength=len(state_cell)), out=indptr[1:])
-    costs = _costs(objectives, state_cell, state_level, source, target)
-    del source, a
     plain_block_start = np.zeros(n_cells, dtype=np.int64)
     np.cumsum(block[:-1], out=plain_block_start[1:])
-    del edge_cell, entry
 
     aug_indptr, aug_target, aug_edge = _augment(
         count, offset, list_len, list_start, entry_state, entry_move, plain_block_start, state_cell
@@ -182,17 +180,64 @@ def build(instance: Instance, objectives: Objectives) -> StateGraph:
     )
 
 
-def _costs(objectives, state_cell, state_level, source, target) -> np.ndarray:
-    costs = np.zeros((len(target) + 1, 3))
-    for lo in range(0, len(target), COST_CHUNK):
-        s, t = source[lo : lo + COST_CHUNK], target[lo : lo + COST_CHUNK]
-        costs[lo : lo + len(s)] = objectives.step_costs(
-            state_cell[s].astype(np.int64),
-            state_cell[t].astype(np.int64),
-            state_level[s].astype(np.int64),
-            state_level[t].astype(np.int64),
-        )
-    return costs
+@njit(cache=True, nogil=True)
+def _plain_kernel(
+    count,
+    offset,
+    list_len,
+    list_start,
+    entry_state,
+    entry_move,
+    state_cell,
+    state_level,
+    rows,
+    cell_sq,
+    speed,
+    mg,
+    altitude,
+    power,
+    table,
+):
+    """The plain CSR in one pass: state a of cell c has the entries of c's list, in order
+    (target state, move), each costed by the evaluator's step function (objective_kernels._step,
+    the kernel of Objectives.step_costs) into row e of ``costs`` (edges + 1 rows, the last zero)."""
+    n_states = len(state_cell)
+    indptr = np.zeros(n_states + 1, dtype=np.int64)
+    for c in range(len(count)):
+        for a in range(count[c]):
+            indptr[offset[c] + a + 1] = list_len[c]
+    for i in range(n_states):
+        indptr[i + 1] += indptr[i]
+    n_edges = indptr[-1]
+    target = np.empty(n_edges, dtype=np.int32)
+    move = np.empty(n_edges, dtype=np.int8)
+    costs = np.zeros((n_edges + 1, 3))
+    e = 0
+    for c in range(len(count)):
+        for a in range(count[c]):
+            s = offset[c] + a
+            c_from, k_from = np.int64(state_cell[s]), np.int64(state_level[s])
+            for r in range(list_start[c], list_start[c] + list_len[c]):
+                t = entry_state[r]
+                target[e] = t
+                move[e] = entry_move[r]
+                _step(
+                    rows,
+                    cell_sq,
+                    speed,
+                    mg,
+                    altitude,
+                    power,
+                    table,
+                    c_from,
+                    np.int64(state_cell[t]),
+                    k_from,
+                    np.int64(state_level[t]),
+                    costs,
+                    e,
+                )
+                e += 1
+    return indptr, target, move, costs
 
 
 def _augment(count, offset, list_len, list_start, entry_state, entry_move, plain_block_start, state_cell):
