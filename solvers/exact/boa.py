@@ -202,14 +202,22 @@ def boa_star(
             return DONE
         i = ostart[node]
         g1, g2, parent = opool[i, 0], opool[i, 1], opar[i]
-        ostart[node] += 1
-        ocap[node] -= 1
-        osize[node] -= 1
-        if osize[node] > 0:
-            raise_top2(nheap, npos, keys, opool[i + 1, 0] + h[node, 0], opool[i + 1, 1] + h[node, 1], c[HEAP_SIZE])
+        # the labels after it that the goal bound already drops leave with it (g2 falls along
+        # the segment: they are its next ones); they would be popped and dropped in turn, as
+        # the bound only falls, so they count as popped
+        h2 = h[node, 1]
+        k = i + 1
+        end = i + osize[node]
+        while k < end and opool[k, 1] + h2 >= g2_goal:
+            k += 1
+        ostart[node] = k
+        ocap[node] -= k - i
+        osize[node] = end - k
+        c[POPS] += k - i
+        if k < end:
+            raise_top2(nheap, npos, keys, opool[k, 0] + h[node, 0], opool[k, 1] + h2, c[HEAP_SIZE])
         else:
             c[HEAP_SIZE] = pop_top2(nheap, npos, keys, c[HEAP_SIZE])
-        c[POPS] += 1
         if g2 >= g2min[node] or g2 + h[node, 1] >= g2_goal:
             continue
         g2min[node] = g2
