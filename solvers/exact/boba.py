@@ -54,7 +54,7 @@ class Direction:
 
     def __init__(self, indptr, target, edge, costs, lex_a, lex_b, sources, goal, twins, early=True):
         self.indptr, self.target, self.edge = indptr, target, edge
-        self.costs = np.ascontiguousarray(costs)
+        self.costs = costs  # (plain edges, 2): this direction's (first, second) objective
         self.h = np.ascontiguousarray(np.column_stack([lex_a[0][:, 0], lex_b[0][:, 0]]))
         self.ub = np.ascontiguousarray(np.column_stack([lex_b[0][:, 1], lex_a[0][:, 1]]))
         self.next = (lex_a[1], lex_b[1])  # completion of a solution of kind 1, of kind 2
@@ -182,7 +182,7 @@ def make_directions(search, columns, workers=2, early=True) -> tuple[Direction, 
     """The forward and the backward search of BOBA*, not started."""
     graph = search.graph
     fa, fb, ba, bb = prepare(search, columns, workers)
-    costs = graph.costs[:, columns]
+    costs = np.ascontiguousarray(graph.costs[:, columns])  # the backward search reads a reversed view
     forward = Direction(
         graph.aug_indptr,
         graph.aug_target,
