@@ -204,11 +204,12 @@ def boa_star(
         g1, g2, parent = opool[i, 0], opool[i, 1], opar[i]
         # the labels after it that the goal bound already drops leave with it (g2 falls along
         # the segment: they are its next ones); they would be popped and dropped in turn, as
-        # the bound only falls, so they count as popped
+        # the bound only falls, so they count as popped (within the budget of pops)
         h2 = h[node, 1]
         k = i + 1
         end = i + osize[node]
-        while k < end and opool[k, 1] + h2 >= g2_goal:
+        last = min(end, i + max_pops - c[POPS])
+        while k < last and opool[k, 1] + h2 >= g2_goal:
             k += 1
         ostart[node] = k
         ocap[node] -= k - i
