@@ -54,7 +54,7 @@ class Direction:
 
     def __init__(self, indptr, target, edge, costs, lex_a, lex_b, sources, goal, twins, early=True):
         self.indptr, self.target, self.edge = indptr, target, edge
-        self.costs = np.ascontiguousarray(costs)
+        self.costs = costs  # (plain edges, 2): this direction's (first, second) objective
         self.h = np.ascontiguousarray(np.column_stack([lex_a[0][:, 0], lex_b[0][:, 0]]))
         self.ub = np.ascontiguousarray(np.column_stack([lex_b[0][:, 1], lex_a[0][:, 1]]))
         self.next = (lex_a[1], lex_b[1])  # completion of a solution of kind 1, of kind 2
@@ -76,7 +76,7 @@ class Direction:
         s.osize[first], s.ocap[first] = 0, 0
         for i, node in enumerate(reachable):
             s.heap[i], s.npos[node] = node, i
-            s.keys[node] = self.h[node]
+            s.keys[i] = self.h[node]  # (BOA*'s heap keeps the keys in heap order)
             s.ostart[node], s.osize[node], s.ocap[node] = 4 * i, 1, 4
             s.opool[4 * i] = 0.0
             s.opar[4 * i] = -1
@@ -150,16 +150,30 @@ class Direction:
 
 
 def prepare(search, columns, workers=2):
-    """The four lexicographic Dijkstras (cached in ``search``), two at a time."""
+    """The four lexicographic Dijkstras (cached in ``search``): on two threads, one builds
+    the transposed forward graph and runs the forward direction's two, the other the
+    transposed backward graph and the backward direction's two (the kernels release the GIL)."""
     a, b = columns
     keys = [(a, b, False), (b, a, False), (b, a, True), (a, b, True)]
     if any(k not in search._lex for k in keys):
-        search._reverse  # noqa: B018 (built once, before the threads read them)
-        search._backward_transpose  # noqa: B018
+
+        def forward_part():
+            search._reverse  # noqa: B018 (cached)
+            for k in keys[:2]:
+                search.lex(*k)
+
+        def backward_part():
+            search._backward_transpose  # noqa: B018 (cached)
+            for k in keys[2:]:
+                search.lex(*k)
+
         if workers > 1:
             with ThreadPoolExecutor(max_workers=2) as pool:
-                for job in [pool.submit(search.lex, *k) for k in keys]:
+                for job in [pool.submit(forward_part), pool.submit(backward_part)]:
                     job.result()
+        else:
+            forward_part()
+            backward_part()
         search.drop_transposes()  # 2 x 8 bytes per search edge, not needed by the search
     return [search.lex(*k) for k in keys]
 
@@ -168,7 +182,7 @@ def make_directions(search, columns, workers=2, early=True) -> tuple[Direction, 
     """The forward and the backward search of BOBA*, not started."""
     graph = search.graph
     fa, fb, ba, bb = prepare(search, columns, workers)
-    costs = graph.costs[:, columns]
+    costs = np.ascontiguousarray(graph.costs[:, columns])  # the backward search reads a reversed view
     forward = Direction(
         graph.aug_indptr,
         graph.aug_target,

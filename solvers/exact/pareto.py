@@ -241,6 +241,8 @@ def _run(search: Search, columns, heuristics, began, time_limit, max_labels, pro
         open_columns=WIDTH if apex else None,
         parents=np.int32 if heuristics.shape[1] == 3 else np.int64,
     )
+    if state.dims == 2:
+        state.keys[0] = heuristics[graph.start_node]  # BOA*'s heap keeps the keys in heap order
     bar = tqdm(
         desc=f"{search.graph.instance.name} front", unit=" labels", disable=not progress, leave=False, mininterval=0.5
     )
