@@ -14,6 +14,7 @@ import numpy as np
 from numba import njit
 
 from flyover.solvers.exact.heap import pop_top2, push_or_lower2, raise_top2
+from flyover.solvers.exact.open_lists import place2
 from flyover.solvers.exact.search_state import (
     BUDGET,
     DONE,
@@ -102,35 +103,7 @@ def open_insert2(opool, opar, ostart, osize, ocap, c, node, a, b, parent):
                 return 0
             if lo < size and opool[start + lo, 0] == a and opool[start + lo, 1] <= b:
                 return 0
-    q = lo
-    while q < size and opool[start + q, 1] >= b:
-        q += 1
-    removed = q - lo
-    if removed == 0 and size == ocap[node]:
-        cap = max(4, 2 * ocap[node])
-        new = c[OPOOL_USED]
-        for i in range(size):
-            opool[new + i, 0] = opool[start + i, 0]
-            opool[new + i, 1] = opool[start + i, 1]
-            opar[new + i] = opar[start + i]
-        c[OPOOL_USED] += cap
-        c[OMAX_CAP] = max(c[OMAX_CAP], cap)
-        ostart[node], ocap[node], start = new, cap, new
-    if removed == 0:
-        for i in range(size, lo, -1):
-            opool[start + i, 0] = opool[start + i - 1, 0]
-            opool[start + i, 1] = opool[start + i - 1, 1]
-            opar[start + i] = opar[start + i - 1]
-    elif removed > 1:
-        for i in range(q, size):
-            opool[start + i - removed + 1, 0] = opool[start + i, 0]
-            opool[start + i - removed + 1, 1] = opool[start + i, 1]
-            opar[start + i - removed + 1] = opar[start + i]
-    opool[start + lo, 0] = a
-    opool[start + lo, 1] = b
-    opar[start + lo] = parent
-    osize[node] = size - removed + 1
-    return 1 if lo == 0 else 2
+    return place2(opool, opar, ostart, osize, ocap, c, node, start, size, lo, a, b, parent)
 
 
 @njit(cache=True, nogil=True)

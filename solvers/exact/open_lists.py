@@ -33,6 +33,14 @@ def open_insert(opool, opar, ostart, osize, ocap, c, node, a, b, parent):
         return 0
     if lo < size and opool[start + lo, 0] == a and opool[start + lo, 1] <= b:
         return 0
+    return place2(opool, opar, ostart, osize, ocap, c, node, start, size, lo, a, b, parent)
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def place2(opool, opar, ostart, osize, ocap, c, node, start, size, lo, a, b, parent):
+    """Put the open label (a, b) at row ``lo`` of ``node``'s segment (the first row whose first
+    coordinate is >= a, the label not dominated there), dropping the rows after it that it
+    dominates and doubling the segment when it is full. Returns 1 if placed at the front, else 2."""
     q = lo
     while q < size and opool[start + q, 1] >= b:
         q += 1
