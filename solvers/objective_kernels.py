@@ -33,6 +33,45 @@ def _step(rows, cell_sq, speed, mg, altitude, power, table, c_from, c_to, k_from
 
 
 @njit(cache=True)
+def climb_table(cell_sq, speed, mg, altitude, power):
+    """(3, levels, levels, 2): the length and energy :func:`_step` gives a step whose horizontal
+    extent squared is h cells (1 straight, 2 diagonal) between two levels, the same operations in
+    the same order, so a graph build can look its edges up instead of costing each one."""
+    n = len(altitude)
+    out = np.zeros((3, n, n, 2))
+    for h in range(1, 3):
+        horizontal_sq = cell_sq * h
+        for k_from in range(n):
+            for k_to in range(n):
+                climb = altitude[k_to] - altitude[k_from]
+                length = np.sqrt(horizontal_sq + climb * climb)
+                out[h, k_from, k_to, 0] = length
+                out[h, k_from, k_to, 1] = power[k_from, k_to] * length / speed + mg * max(climb, 0.0)
+    return out
+
+
+@njit(cache=True, inline="always")
+def risk_row(risk, c, k_from, lo, hi, out):
+    """out[k] for k in [lo, hi] = the risk :func:`_step` gives a step leaving cell c at level
+    k_from and arriving at level k: the running maximum of risk[c] outward from k_from (exact, so
+    equal to the sparse table's two-entry maximum; NaN kept as np.maximum keeps it)."""
+    best = risk[c, k_from]
+    if lo <= k_from <= hi:
+        out[k_from] = best
+    for k in range(k_from + 1, hi + 1):
+        value = risk[c, k]
+        best = best if best >= value or best != best else value
+        if k >= lo:
+            out[k] = best
+    best = risk[c, k_from]
+    for k in range(k_from - 1, lo - 1, -1):
+        value = risk[c, k]
+        best = best if best >= value or best != best else value
+        if k <= hi:
+            out[k] = best
+
+
+@njit(cache=True)
 def step_kernel(rows, cell_sq, speed, mg, altitude, power, table, c_from, c_to, k_from, k_to, out):
     for i in range(len(c_from)):
         _step(rows, cell_sq, speed, mg, altitude, power, table, c_from[i], c_to[i], k_from[i], k_to[i], out, i)

@@ -1,13 +1,13 @@
-"""numba kernels of the flyover operators, on the state graph's arrays (search_graph.py, the
-same as solvers.exact's graph.py): the costs to the goal of every augmented node under a weight
-vector (one sweep: the augmented graph is acyclic), the seeds' A* from the start to the goal
-with bounds combined from those, a windowed weighted-sum Dijkstra between two states
-(``reroute``) and the exact level profile of a fixed cell row (``altitude``). They read a
-state's edges from the plain graph by (cell, move) blocks (:func:`move_blocks`), so a search
-touches only the levels it may use, and a plain edge's cost as the weight vector times its
-(length, energy, risk), computed when the edge is relaxed, so no per-weight array over all
-edges is ever built. The searches use solvers.exact's indexed heap. Each returns how many edges
-it relaxed."""
+"""numba kernels of the flyover operators, on the state graph of search_graph.py (solvers.exact's
+plain graph, its edges costed by lookup): the costs to the goal of every augmented node under a
+weight vector (one sweep: the augmented graph is acyclic), the seeds' A* from the start to the
+goal with bounds combined from those, a windowed weighted-sum Dijkstra between two states
+(``reroute``) and the exact level profile of a fixed cell row (``altitude``). A state's edges are
+its cell's moves (``succ``) to every state of the cell entered, so a search touches only the
+levels it may use. An edge's (length, energy, risk) is looked up when it is relaxed, bit for bit
+the evaluator's: length and energy in the table of its move's kind and two levels, risk in the
+row of its source state (:func:`objective_kernels.risk_row`), so no array over all edges is ever
+built. The searches use solvers.exact's indexed heap. Each returns how many edges it relaxed."""
 
 from __future__ import annotations
 
@@ -15,43 +15,59 @@ import numpy as np
 from numba import njit
 
 from flyover.solvers.exact.heap import pop_top, push_or_lower
+from flyover.solvers.objective_kernels import risk_row
 
 HEADINGS = 3  # as solvers.exact.graph: 0 entered the column, 1 moving north, 2 moving south
 NORTH, SOUTH = 0, 1  # move numbers in instances.model.MOVES
 
 
+@njit(cache=True, inline="always")
+def move_kind(c, d, rows):
+    """The horizontal extent squared, in cells, of the move from cell c to cell d (1 or 2): the
+    first index of the climb table (objective_kernels.climb_table)."""
+    d_row, d_col = d % rows - c % rows, d // rows - c // rows
+    return d_row * d_row + d_col * d_col
+
+
+@njit(cache=True, inline="always")
+def entered_levels(succ, c, cell_offset, state_level):
+    """The lowest and highest level of the states of the cells c's moves enter (-1, -2 if none)."""
+    lo, hi = -1, -2
+    for m in range(succ.shape[1]):
+        d = succ[c, m]
+        if d >= 0 and cell_offset[d + 1] > cell_offset[d]:
+            low, high = state_level[cell_offset[d]], state_level[cell_offset[d + 1] - 1]
+            if hi < lo:
+                lo, hi = low, high
+            else:
+                lo, hi = min(lo, low), max(hi, high)
+    return lo, hi
+
+
 @njit(cache=True)
-def move_blocks(indptr, target, move, state_cell, cell_offset, n_moves):
-    """The state graph's edge layout per cell: every state of cell c has the same edge list, one
-    block per move m, holding an edge to every state (ascending level) of the cell the move enters.
-    Returns (succ, block): succ[c, m] the cell entered (-1: no such edge), block[c, m] the position
-    of that block in the list of each state of c."""
-    n_cells = len(cell_offset) - 1
-    succ = np.full((n_cells, n_moves), -1, np.int64)
-    block = np.full((n_cells, n_moves), -1, np.int64)
-    for c in range(n_cells):
-        if cell_offset[c + 1] == cell_offset[c]:
-            continue
-        s = cell_offset[c]
-        e = indptr[s]
-        while e < indptr[s + 1]:
-            d = state_cell[target[e]]
-            succ[c, move[e]] = d
-            block[c, move[e]] = e - indptr[s]
-            e += cell_offset[d + 1] - cell_offset[d]
-    return succ, block
+def edge_costs(climb, risk, state_cell, state_level, rows, sources, targets, out):
+    """out[i] = (length, energy, risk) of the edge from state sources[i] to state targets[i], as
+    the searches look it up."""
+    row = np.empty(risk.shape[1])
+    for i in range(len(sources)):
+        s, t = sources[i], targets[i]
+        c, k_from, k_to = state_cell[s], state_level[s], state_level[t]
+        risk_row(risk, c, k_from, k_to, k_to, row)
+        kind = move_kind(c, state_cell[t], rows)
+        out[i, 0] = climb[kind, k_from, k_to, 0]
+        out[i, 1] = climb[kind, k_from, k_to, 1]
+        out[i, 2] = row[k_to]
 
 
 @njit(cache=True)
 def window_dijkstra(
-    indptr,
-    costs,
+    climb,
+    risk,
     weights,
     state_cell,
     state_level,
     cell_offset,
     succ,
-    block,
     rows,
     source,
     target_state,
@@ -69,8 +85,8 @@ def window_dijkstra(
     """Least weighted path from augmented node ``source`` (3 x state + heading) to state
     ``target_state`` arriving with a heading h where target_headings[h], through states with row
     in [row_lo, row_hi], column in [col_lo, col_hi] and level in [level_lo, level_hi] only. The
-    edges of a node are read from the plain graph by (succ, block) of :func:`move_blocks`, only
-    the levels inside the window, in the augmented graph's order (move, then level). ``dist``
+    edges of a node are its cell's moves (``succ``) to the levels inside the window, in the
+    augmented graph's order (move, then level), costed by ``climb`` and ``risk``. ``dist``
     (all inf), ``pred`` and ``scratch`` (key, pos (all -1), heap, touched: the indexed heap of
     solvers.exact.heap) are over all augmented nodes and are reset on return. Returns (the nodes
     of the path, or an empty array; edges relaxed)."""
@@ -80,6 +96,7 @@ def window_dijkstra(
     dist[source] = 0.0
     pred[source] = -1
     key[source, 0] = 0.0
+    risk_to = np.empty(risk.shape[1])
     size = push_or_lower(heap, pos, key, source, 0)
     n_moves = succ.shape[1]
     while size > 0:
@@ -90,7 +107,9 @@ def window_dijkstra(
         if s == target_state and target_headings[h]:
             found = u
             break
-        c = state_cell[s]
+        c, k_from = state_cell[s], state_level[s]
+        lo, hi = entered_levels(succ, c, cell_offset, state_level)
+        risk_row(risk, c, k_from, max(lo, level_lo), min(hi, level_hi), risk_to)
         for m in range(n_moves):
             d = succ[c, m]
             if d < 0 or (h == 1 and m == SOUTH) or (h == 2 and m == NORTH):
@@ -103,12 +122,12 @@ def window_dijkstra(
             b_lo = max(level_lo - low, 0)
             b_hi = min(level_hi - low, cell_offset[d + 1] - first - 1)
             heading_to = 1 if m == NORTH else (2 if m == SOUTH else 0)
-            e0 = indptr[s] + block[c, m]
+            by_level = climb[move_kind(c, d, rows), k_from]
             for b in range(b_lo, b_hi + 1):
                 relaxed += 1
-                e = e0 + b
+                k = low + b
                 v = HEADINGS * (first + b) + heading_to
-                dv = du + weights[0] * costs[e, 0] + weights[1] * costs[e, 1] + weights[2] * costs[e, 2]
+                dv = du + weights[0] * by_level[k, 0] + weights[1] * by_level[k, 1] + weights[2] * risk_to[k]
                 if dv < dist[v]:
                     if dist[v] == np.inf:
                         touched[n_touched] = v
@@ -140,12 +159,12 @@ def _finish(found, pred, dist, pos, touched, n_touched):
 
 
 @njit(cache=True)
-def level_profile(indptr, costs, weights, cell_offset, succ, block, cells, first_state, last_state):
+def level_profile(climb, risk, state_level, rows, weights, cell_offset, succ, cells, first_state, last_state):
     """The states of the least weighted path over the fixed cell row ``cells`` (the first cell in
     state ``first_state``; the last in ``last_state``, or free when it is -1): a dynamic programme
-    over the levels of each cell, O(steps x levels^2) edge reads, each step reading the one block
-    of edges between its two cells. Returns (states, edges relaxed); states is empty if no level
-    profile exists."""
+    over the levels of each cell, O(steps x levels^2) edge reads, each step reading the edges
+    between its two cells. Returns (states, edges relaxed); states is empty if no level profile
+    exists."""
     m = len(cells)
     width = 1
     for t in range(m):
@@ -155,24 +174,28 @@ def level_profile(indptr, costs, weights, cell_offset, succ, block, cells, first
     best[0, first_state - cell_offset[cells[0]]] = 0.0
     relaxed = 0
     w0, w1, w2 = weights[0], weights[1], weights[2]
+    risk_to = np.empty(risk.shape[1])
     for t in range(m - 1):
         here, there = cells[t], cells[t + 1]
         base, n_there = cell_offset[here], cell_offset[there + 1] - cell_offset[there]
-        offset = -1
+        moves_there = False
         for k in range(succ.shape[1]):
-            if succ[here, k] == there:
-                offset = block[here, k]
-        if offset < 0:
+            moves_there = moves_there or succ[here, k] == there
+        if not moves_there:
             return np.empty(0, np.int64), relaxed
+        low = state_level[cell_offset[there]]
+        kind = move_kind(here, there, rows)
         for a in range(cell_offset[here + 1] - base):
             da = best[t, a]
             if da == np.inf:
                 continue
-            e0 = indptr[base + a] + offset
+            k_from = state_level[base + a]
+            risk_row(risk, here, k_from, low, low + n_there - 1, risk_to)
+            by_level = climb[kind, k_from]
             relaxed += n_there
             for b in range(n_there):
-                e = e0 + b
-                d = da + w0 * costs[e, 0] + w1 * costs[e, 1] + w2 * costs[e, 2]
+                k = low + b
+                d = da + w0 * by_level[k, 0] + w1 * by_level[k, 1] + w2 * risk_to[k]
                 if d < best[t + 1, b]:
                     best[t + 1, b] = d
                     back[t + 1, b] = a
@@ -197,13 +220,14 @@ def level_profile(indptr, costs, weights, cell_offset, succ, block, cells, first
 
 @njit(cache=True)
 def astar(
-    indptr,
-    costs,
+    climb,
+    risk,
     weights,
     state_cell,
+    state_level,
     cell_offset,
     succ,
-    block,
+    rows,
     to_goal,
     columns,
     shares,
@@ -229,6 +253,7 @@ def astar(
     i0, i1, i2 = columns[0], columns[1], columns[2]
     l0, l1, l2 = shares[0], shares[1], shares[2]
     key[source, 0] = l0 * to_goal[source, i0] + l1 * to_goal[source, i1] + l2 * to_goal[source, i2]
+    risk_to = np.empty(risk.shape[1])
     size = push_or_lower(heap, pos, key, source, 0)
     n_moves = succ.shape[1]
     while size > 0:
@@ -240,21 +265,25 @@ def astar(
         if c == goal_cell:
             found = u
             break
+        k_from = state_level[s]
+        lo, hi = entered_levels(succ, c, cell_offset, state_level)
+        risk_row(risk, c, k_from, lo, hi, risk_to)
         for m in range(n_moves):
             d = succ[c, m]
             if d < 0 or (h == 1 and m == SOUTH) or (h == 2 and m == NORTH):
                 continue
             first = cell_offset[d]
+            low = state_level[first]
             heading_to = 1 if m == NORTH else (2 if m == SOUTH else 0)
-            e0 = indptr[s] + block[c, m]
+            by_level = climb[move_kind(c, d, rows), k_from]
             for b in range(cell_offset[d + 1] - first):
                 v = HEADINGS * (first + b) + heading_to
                 if to_goal[v, i0] == np.inf:
                     continue
                 hd = l0 * to_goal[v, i0] + l1 * to_goal[v, i1] + l2 * to_goal[v, i2]
                 relaxed += 1
-                e = e0 + b
-                dv = du + w0 * costs[e, 0] + w1 * costs[e, 1] + w2 * costs[e, 2]
+                k = low + b
+                dv = du + w0 * by_level[k, 0] + w1 * by_level[k, 1] + w2 * risk_to[k]
                 if dv < dist[v]:
                     if dist[v] == np.inf:
                         touched[n_touched] = v
@@ -305,7 +334,7 @@ def relink_elementary(in_a, in_b, pa, qa, pb, qb):
 
 
 @njit(cache=True)
-def dag_to_goal(indptr, costs, weights, cell_offset, succ, block, rows, cols, east, goal_cell):
+def dag_to_goal(climb, risk, state_level, weights, cell_offset, succ, rows, cols, east, goal_cell):
     """Each augmented node's least weighted cost to the goal under each weight vector (row of
     ``weights``, K x 3, times (length, energy, risk)); inf where the goal cannot be reached.
     The heading-augmented graph is acyclic (columns advance towards the goal; in a column,
@@ -315,11 +344,16 @@ def dag_to_goal(indptr, costs, weights, cell_offset, succ, block, rows, cols, ea
     for all K vectors. Exact (not a walk bound): dist[u, k] = min over u's edges of cost +
     dist[v, k], so each column is consistent edge by edge. Returns (dist (nodes 3 x state +
     heading, K), plain edges read)."""
-    n_states = len(indptr) - 1
+    n_states = len(state_level)
     n_w = weights.shape[0]
+    risk_to = np.empty(risk.shape[1])
     dist = np.full((HEADINGS * n_states, n_w), np.inf)
-    east_best = np.full((n_states, n_w), np.inf)
-    north_best = np.full((n_states, n_w), np.inf)
+    column_states = 0
+    for col in range(cols):
+        column_states = max(column_states, cell_offset[rows * (col + 1)] - cell_offset[rows * col])
+    # a column's best east and north continuations, by state of the column (then discarded)
+    east_best = np.empty((column_states, n_w))
+    north_best = np.empty((column_states, n_w))
     best_s = np.empty(n_w)
     n_moves = succ.shape[1]
     for s in range(cell_offset[goal_cell], cell_offset[goal_cell + 1]):
@@ -328,32 +362,38 @@ def dag_to_goal(indptr, costs, weights, cell_offset, succ, block, rows, cols, ea
     read = 0
     for step in range(cols):
         col = cols - 1 - step if east > 0 else step
+        base = cell_offset[rows * col]
+        east_best[:] = np.inf
+        north_best[:] = np.inf
         for row in range(rows):  # heading 1 (north moves reach rows already done)
             c = row + rows * col
             if c == goal_cell:
                 continue
+            lo, hi = entered_levels(succ, c, cell_offset, state_level)
             for s in range(cell_offset[c], cell_offset[c + 1]):
+                k_from = state_level[s]
+                risk_row(risk, c, k_from, lo, hi, risk_to)
                 for m in range(n_moves):
                     d = succ[c, m]
                     if d < 0 or m == SOUTH:
                         continue
                     heading_to = 1 if m == NORTH else 0
-                    e = indptr[s] + block[c, m]
+                    by_level = climb[move_kind(c, d, rows), k_from]
                     for t in range(cell_offset[d], cell_offset[d + 1]):
                         v = HEADINGS * t + heading_to
                         if dist[v, 0] < np.inf:
-                            c0, c1, c2 = costs[e, 0], costs[e, 1], costs[e, 2]
+                            k_to = state_level[t]
+                            c0, c1, c2 = by_level[k_to, 0], by_level[k_to, 1], risk_to[k_to]
                             for k in range(n_w):
                                 x = dist[v, k] + (weights[k, 0] * c0 + weights[k, 1] * c1 + weights[k, 2] * c2)
                                 if m == NORTH:
-                                    if x < north_best[s, k]:
-                                        north_best[s, k] = x
-                                elif x < east_best[s, k]:
-                                    east_best[s, k] = x
-                        e += 1
+                                    if x < north_best[s - base, k]:
+                                        north_best[s - base, k] = x
+                                elif x < east_best[s - base, k]:
+                                    east_best[s - base, k] = x
                     read += cell_offset[d + 1] - cell_offset[d]
                 for k in range(n_w):
-                    dist[HEADINGS * s + 1, k] = min(east_best[s, k], north_best[s, k])
+                    dist[HEADINGS * s + 1, k] = min(east_best[s - base, k], north_best[s - base, k])
         for row in range(rows - 1, -1, -1):  # headings 2 and 0 (south moves reach rows done)
             c = row + rows * col
             if c == goal_cell:
@@ -362,20 +402,23 @@ def dag_to_goal(indptr, costs, weights, cell_offset, succ, block, rows, cols, ea
             for s in range(cell_offset[c], cell_offset[c + 1]):
                 best_s[:] = np.inf
                 if d >= 0:
-                    e = indptr[s] + block[c, SOUTH]
+                    k_from = state_level[s]
+                    lo, hi = state_level[cell_offset[d]], state_level[cell_offset[d + 1] - 1]
+                    risk_row(risk, c, k_from, lo, hi, risk_to)
+                    by_level = climb[move_kind(c, d, rows), k_from]
                     for t in range(cell_offset[d], cell_offset[d + 1]):
                         v = HEADINGS * t + 2
                         if dist[v, 0] < np.inf:
-                            c0, c1, c2 = costs[e, 0], costs[e, 1], costs[e, 2]
+                            k_to = state_level[t]
+                            c0, c1, c2 = by_level[k_to, 0], by_level[k_to, 1], risk_to[k_to]
                             for k in range(n_w):
                                 x = dist[v, k] + (weights[k, 0] * c0 + weights[k, 1] * c1 + weights[k, 2] * c2)
                                 if x < best_s[k]:
                                     best_s[k] = x
-                        e += 1
                     read += cell_offset[d + 1] - cell_offset[d]
                 for k in range(n_w):
-                    dist[HEADINGS * s + 2, k] = min(east_best[s, k], best_s[k])
-                    dist[HEADINGS * s, k] = min(east_best[s, k], north_best[s, k], best_s[k])
+                    dist[HEADINGS * s + 2, k] = min(east_best[s - base, k], best_s[k])
+                    dist[HEADINGS * s, k] = min(east_best[s - base, k], north_best[s - base, k], best_s[k])
     return dist, read
 
 

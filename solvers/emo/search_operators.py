@@ -14,7 +14,7 @@
   cells both parents visit; levels travel with their cells.
 
 The searches run on the heading-augmented state graph of solvers.exact (built for them by
-search_graph.py: the same states, edges and costs), whose paths are exactly the elementary
+search_graph.py: the same states and edges, costed by lookup), whose paths are exactly the elementary
 paths; a sub-path that starts in the heading the path had and ends in a heading its next move
 allows keeps the whole path elementary. Weight vectors are uniform on the simplex
 over the objectives normalised by the problem's box. Counts go to ``problem.counters.extra``.
@@ -85,11 +85,6 @@ class Domain:
         span = self.problem.box.nadir - self.problem.box.ideal
         return np.where(span > 0, span, 1.0)
 
-    @property
-    def blocks(self) -> tuple[np.ndarray, np.ndarray]:
-        """(succ, block): the state graph's edges per cell and move (as :func:`kernels.move_blocks`)."""
-        return self.graph.succ, self.graph.block
-
     # the bounds' weight vectors: a triangular grid with this many steps per side on the simplex
     # of box-normalised weights (1: the three objectives alone)
     bound_grid = 3
@@ -122,12 +117,12 @@ class Domain:
         points, _ = self.grid
         graph, inst = self.graph, self.instance
         dist, _ = dag_to_goal(
-            graph.indptr,
-            graph.costs,
+            graph.climb,
+            graph.risk,
+            graph.state_level,
             np.ascontiguousarray(points / self.span),
             graph.cell_offset,
             graph.succ,
-            graph.block,
             inst.shape[0],
             inst.shape[1],
             inst.east,
@@ -243,17 +238,17 @@ def weighted_optimum(problem, weights: np.ndarray) -> Chromosome:
     bound stays below the optimum."""
     dom = domain(problem)
     graph = dom.graph
-    succ, block = dom.blocks
     weights = np.ascontiguousarray(weights, dtype=np.float64)
     dist, pred, scratch = dom.search_scratch()
     nodes, relaxed = astar(
-        graph.indptr,
-        graph.costs,
+        graph.climb,
+        graph.risk,
         weights,
         graph.state_cell,
+        graph.state_level,
         graph.cell_offset,
-        succ,
-        block,
+        graph.succ,
+        problem.instance.shape[0],
         *dom.goal_bound(weights),
         graph.start_node,
         problem.instance.goal_cell,
@@ -314,17 +309,15 @@ def reroute(problem, x: Chromosome, i: int, j: int, weights: np.ndarray, margin:
     heading = 0 if i == 0 or cells[i] // rows != cells[i - 1] // rows else (1 if cells[i] < cells[i - 1] else 2)
     seg_rows, seg_cols = segment % rows, segment // rows
     seg_levels = levels[i : j + 1]
-    succ, block = dom.blocks
     dist, pred, scratch = dom.search_scratch()
     nodes, relaxed = window_dijkstra(
-        graph.indptr,
-        graph.costs,
+        graph.climb,
+        graph.risk,
         weights,
         graph.state_cell,
         graph.state_level,
         graph.cell_offset,
-        succ,
-        block,
+        graph.succ,
         rows,
         HEADINGS * first + heading,
         last,
@@ -374,10 +367,7 @@ def best_stretch_levels(problem, x: Chromosome, i: int, j: int, weights: np.ndar
 def _level_row(problem, cells, weights, first: int, last: int) -> np.ndarray:
     dom = domain(problem)
     graph = dom.graph
-    succ, block = dom.blocks
-    states, relaxed = level_profile(
-        graph.indptr, graph.costs, weights, graph.cell_offset, succ, block, cells, first, last
-    )
+    states, relaxed = level_profile(*graph.costing, weights, graph.cell_offset, graph.succ, cells, first, last)
     problem.counters.add("relaxed_edges", relaxed)
     if len(states) == 0:  # cannot happen: the path's own levels are a profile
         raise RuntimeError("the altitude programme found no level profile")

@@ -2,8 +2,8 @@
 
 Plain states are the (cell, level) pairs a path may occupy: the start cell at the start level
 only, every other used cell at each level between its obstacle level and its ceiling. Plain edges
-are the 5 moves to every allowed arrival level; their (length, energy, risk) costs come from
-:meth:`solvers.objectives.Objectives.step_costs` and nothing else.
+are the 5 moves to every allowed arrival level; their (length, energy, risk) costs are
+:meth:`solvers.objectives.Objectives.step_costs`'s, bit for bit (its kernel's tables).
 
 Label setting on the plain graph would find walks, and a walk may enter a cell twice (a detour
 north and back can avoid a high-risk band in the departing cell), which SPEC §2 forbids. The
@@ -23,7 +23,7 @@ import numpy as np
 from numba import njit
 
 from flyover.instances.model import MOVES, Instance
-from flyover.solvers.objective_kernels import _step
+from flyover.solvers.objective_kernels import climb_table, risk_row
 from flyover.solvers.objectives import Objectives
 
 NORTH, SOUTH = 0, 1  # move numbers in instances.model.MOVES
@@ -199,8 +199,9 @@ def _plain_kernel(
     table,
 ):
     """The plain CSR in one pass: state a of cell c has the entries of c's list, in order
-    (target state, move), each costed by the evaluator's step function (objective_kernels._step,
-    the kernel of Objectives.step_costs) into row e of ``costs`` (edges + 1 rows, the last zero)."""
+    (target state, move), each costed into row e of ``costs`` (edges + 1 rows, the last zero) by
+    the evaluator's step function's own tables (objective_kernels: length and energy by the move's
+    kind and the two levels, risk by the source cell and the two levels)."""
     n_states = len(state_cell)
     indptr = np.zeros(n_states + 1, dtype=np.int64)
     for c in range(len(count)):
@@ -212,30 +213,25 @@ def _plain_kernel(
     target = np.empty(n_edges, dtype=np.int32)
     move = np.empty(n_edges, dtype=np.int8)
     costs = np.zeros((n_edges + 1, 3))
+    climb = climb_table(cell_sq, speed, mg, altitude, power)
+    risk = table[0]
+    row = np.empty(len(altitude))
     e = 0
     for c in range(len(count)):
         for a in range(count[c]):
             s = offset[c] + a
-            c_from, k_from = np.int64(state_cell[s]), np.int64(state_level[s])
+            k_from = np.int64(state_level[s])
+            risk_row(risk, c, k_from, 0, len(row) - 1, row)
             for r in range(list_start[c], list_start[c] + list_len[c]):
                 t = entry_state[r]
                 target[e] = t
                 move[e] = entry_move[r]
-                _step(
-                    rows,
-                    cell_sq,
-                    speed,
-                    mg,
-                    altitude,
-                    power,
-                    table,
-                    c_from,
-                    np.int64(state_cell[t]),
-                    k_from,
-                    np.int64(state_level[t]),
-                    costs,
-                    e,
-                )
+                d = np.int64(state_cell[t])
+                d_row, d_col = d % rows - c % rows, d // rows - c // rows
+                k_to = np.int64(state_level[t])
+                costs[e, 0] = climb[d_row * d_row + d_col * d_col, k_from, k_to, 0]
+                costs[e, 1] = climb[d_row * d_row + d_col * d_col, k_from, k_to, 1]
+                costs[e, 2] = row[k_to]
                 e += 1
     return indptr, target, move, costs
 

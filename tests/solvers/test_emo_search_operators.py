@@ -218,13 +218,25 @@ def test_guided_walk_draws_as_generator_choice_would(seed):
 # -- the operators' graph is solvers.exact's --------------------------------------------------
 
 
+def _plain_edges_by_move(graph):
+    """solvers.exact's plain edges read the lean graph's way: for each state (c, a), for each move
+    m in order, every state of succ[c, m] (ascending level). Returns (sources, targets)."""
+    sources, targets = [], []
+    for s in range(graph.n_states):
+        for d in graph.succ[graph.state_cell[s]]:
+            if d >= 0:
+                states = np.arange(graph.cell_offset[d], graph.cell_offset[d + 1])
+                sources.append(np.full(len(states), s))
+                targets.append(states)
+    return np.concatenate(sources), np.concatenate(targets)
+
+
 @pytest.mark.parametrize("seed", range(6))
 def test_search_graph_equals_the_exact_solvers_graph(seed):
-    """Same states, edges, order and costs (bit for bit), blocks as kernels.move_blocks reads
-    them from solvers.exact's graph, and the sweep's costs to the goal of every augmented node
-    equal to solvers.exact's Dijkstra on the transposed augmented graph."""
-    from flyover.instances.model import MOVES
-    from flyover.solvers.emo.kernels import dag_to_goal, move_blocks
+    """Same states and moves, the same edges in the same order, every edge's looked-up costs bit
+    for bit solvers.exact's (the evaluator's step costs), and the sweep's costs to the goal of
+    every augmented node equal to solvers.exact's Dijkstra on the transposed augmented graph."""
+    from flyover.solvers.emo.kernels import dag_to_goal, edge_costs
     from flyover.solvers.emo.search_graph import build
     from flyover.solvers.exact import sssp
     from flyover.solvers.exact.graph import StateGraph
@@ -232,21 +244,26 @@ def test_search_graph_equals_the_exact_solvers_graph(seed):
     instance = tiny_instance(seed, rows=3 + seed, cols=4 + seed % 3, levels=2 + seed % 4, obstacle_share=0.3)
     objectives = PathProblem(instance).objectives
     exact, lean = StateGraph.build(instance, objectives), build(instance, objectives)
-    for name in ["state_cell", "state_level", "cell_offset", "indptr", "costs", "goal_states"]:
+    for name in ["state_cell", "state_level", "cell_offset", "goal_states"]:
         a, b = getattr(exact, name), getattr(lean, name)
         assert a.dtype == b.dtype and np.array_equal(a, b), name
-    assert (exact.start_state, exact.n_edges, exact.n_nodes) == (lean.start_state, lean.n_edges, lean.n_nodes)
-    succ, block = move_blocks(exact.indptr, exact.target, exact.move, exact.state_cell, exact.cell_offset, len(MOVES))
-    assert np.array_equal(succ, lean.succ) and np.array_equal(block, lean.block)
+    assert (exact.start_state, exact.n_nodes) == (lean.start_state, lean.n_nodes)
+    sources, targets = _plain_edges_by_move(lean)
+    assert np.array_equal(sources, np.repeat(np.arange(exact.n_states), np.diff(exact.indptr)))
+    assert np.array_equal(targets, exact.target)
+    looked_up = np.empty((len(sources), 3))
+    climb, risk, state_level, rows = lean.costing
+    edge_costs(climb, risk, lean.state_cell, state_level, rows, sources, targets, looked_up)
+    assert np.array_equal(looked_up, exact.costs[:-1])
     indptr, source, edge = sssp.reverse_csr(exact.aug_indptr, exact.aug_target, exact.aug_edge)
     weights_rows = np.vstack([np.eye(3), np.random.default_rng(seed).random((2, 3))])
     table, _ = dag_to_goal(
-        lean.indptr,
-        lean.costs,
+        lean.climb,
+        lean.risk,
+        lean.state_level,
         weights_rows,
         lean.cell_offset,
         lean.succ,
-        lean.block,
         *instance.shape,
         instance.east,
         instance.goal_cell,

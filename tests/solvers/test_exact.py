@@ -263,16 +263,28 @@ def test_plain_graph_walk_repeats_a_cell_but_the_solvers_return_paths():
 # -- the graph ---------------------------------------------------------------------------------
 
 
-def test_graph_edges_and_costs():
-    instance = tiny_instance(3, 4, 5, levels=4)
+def _costs_are_the_step_costs(instance):
+    """Every edge's costs, bit for bit, are Objectives.step_costs (the evaluator's step kernel) of
+    the step it stands for; the graph looks them up in that kernel's tables."""
     graph = StateGraph.build(instance)
-    objectives = Objectives(instance)
     source = np.repeat(np.arange(graph.n_states), np.diff(graph.indptr))
     cells, levels = graph.state_cell, graph.state_level
-    np.testing.assert_array_equal(
-        graph.costs[:-1],
-        objectives.step_costs(cells[source], cells[graph.target], levels[source], levels[graph.target]),
-    )
+    expected = Objectives(instance).step_costs(cells[source], cells[graph.target], levels[source], levels[graph.target])
+    np.testing.assert_array_equal(graph.costs[:-1], expected)
+    assert not graph.costs[-1].any()
+    return graph
+
+
+def test_edge_costs_are_the_evaluators_on_a_public_file(t1):
+    _costs_are_the_step_costs(t1)
+
+
+@pytest.mark.parametrize("seed, levels", [(3, 4), (4, 2), (5, 7), (6, 12)])
+def test_graph_edges_and_costs(seed, levels):
+    instance = tiny_instance(seed, 4, 5, levels=levels)
+    graph = _costs_are_the_step_costs(instance)
+    source = np.repeat(np.arange(graph.n_states), np.diff(graph.indptr))
+    cells, levels = graph.state_cell, graph.state_level
     assert not np.any(cells[graph.target] == instance.start_cell)
     assert not np.any(cells[source] == instance.goal_cell)
     allowed = (levels >= instance.obstacle[cells]) & (levels <= instance.ceiling[cells])
