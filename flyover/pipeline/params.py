@@ -48,6 +48,9 @@ class ReferenceParams:
     eps: float = 0.01  # elsewhere a (1 + eps)-approximate front, if it finishes within time_limit
     # ... on instances of at most this many cells (None: every one); beyond, the supported points
     approx_max_cells: int | None = None
+    # a coarser (1 + coarse_eps)-approximate front where the eps one is not tried or does not
+    # finish, within time_limit too (None: the supported points at once)
+    coarse_eps: float | None = None
     n_jobs: int = 1  # instances computed at a time (processes); never changes a front
 
 
@@ -237,12 +240,13 @@ def _reconstructed(section) -> tuple[tuple[int, ...], tuple[int, ...]]:
 def _reference(section: dict) -> ReferenceParams:
     _no_unknown(
         section,
-        {"exact_max_cells", "approx_max_cells", "time_limit", "supported_weights", "eps", "n_jobs"},
+        {"exact_max_cells", "approx_max_cells", "time_limit", "supported_weights", "eps", "coarse_eps", "n_jobs"},
         "reference.",
     )
-    approx = section.get("approx_max_cells")
+    approx, coarse = section.get("approx_max_cells"), section.get("coarse_eps")
     return ReferenceParams(
         approx_max_cells=None if approx is None else _integer(approx, "reference.approx_max_cells", 0),
+        coarse_eps=None if coarse is None else _number(coarse, "reference.coarse_eps"),
         n_jobs=_integer(section.get("n_jobs", 1), "reference.n_jobs", 1),
         exact_max_cells=_integer(section.get("exact_max_cells", 2500), "reference.exact_max_cells", 0),
         time_limit=_number(section.get("time_limit", 120), "reference.time_limit"),

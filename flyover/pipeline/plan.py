@@ -35,8 +35,9 @@ benchmarks/bench_study_run.py, docs/pipeline.md "Where the time goes"):
   and T4 (200x200) 366-567 s, 479 s on average, wall time in that run, two at a time, the machine
   shared with other work at a lower priority; 250x250: not done after 962 s of CPU), growing as
   cells ** 2.25 beyond, where it fits the
-  time limit and ``approx_max_cells``, else the supported points (after the time limit if the
-  approximate front was tried); the reference stage computes ``reference.n_jobs`` instances at
+  time limit and ``approx_max_cells``, else a (1 + ``coarse_eps``)-approximate one when set (the
+  reconstructed T5-1, 250x250, in 92 s at eps 0.1), else the supported points (after the time
+  limit of each approximate front tried); the reference stage computes ``reference.n_jobs`` instances at
   a time;
 - tuning adds SMAC3's time per trial (ask + tell, 0.24-0.28 s; docs/tuning.md) and a start-up
   per tuning (Dask cluster, compilation).
@@ -81,6 +82,9 @@ EXACT_EXPONENT = 1.85
 # docs/results/paper/: reference table); generated 250x250 was not done after 962 s of CPU: 1,000 s stands for it
 APPROX_MEASURED = ((2500, 0.7), (10000, 3.1), (22500, 158.0), (40000, 479.0), (62500, 1000.0))
 APPROX_EXPONENT = 2.25  # beyond the measured sizes
+# a (1 + 0.1)-approximate front (``coarse_eps``): the reconstructed T5-1 (250x250) in 92 s of wall
+# time, the machine shared with a study (docs/exact.md), scaled as cells ** APPROX_EXPONENT below
+COARSE_APPROX_MEASURED = (62500, 92.0)
 PUBLIC_NAME = re.compile(r"TestCase(\d+)_(\d+)$")
 
 
@@ -100,12 +104,13 @@ class Plan:
     missing_public: list[str]
     references: int  # reference fronts: every instance of a studied test case
     exact_references: int
-    approximate_references: int
+    approximate_references: int  # (1 + eps)-approximate
     tuning_runs: int
     evaluation_runs: int
     seconds: dict  # stage -> estimated seconds
     rate_50: float  # seconds per evaluation at n = 50 used
     calibrated: bool
+    coarse_references: int = 0  # (1 + coarse_eps)-approximate
 
     @property
     def total_seconds(self) -> float:
@@ -215,6 +220,12 @@ def seconds_per_evaluation(runs=layout.RUNS, index=INSTANCE_INDEX):
     return SECONDS_PER_EVALUATION_50, False
 
 
+def coarse_seconds(cells: int) -> float:
+    """A (1 + coarse_eps)-approximate front's time, from its one measurement."""
+    measured_cells, seconds = COARSE_APPROX_MEASURED
+    return seconds * (cells / measured_cells) ** APPROX_EXPONENT
+
+
 def approximate_seconds(cells: int) -> float:
     """A (1 + 0.01)-approximate front's time: log-log interpolation between the measured sizes,
     the power APPROX_EXPONENT beyond them."""
@@ -245,13 +256,24 @@ def make_plan(params: StudyParams) -> Plan:
         i for i in trained if i not in exact and (r.approx_max_cells is None or cells[i.name] <= r.approx_max_cells)
     ]
     approximate = [i for i in tried if search[i.name] <= r.time_limit]
+    coarse_search = {name: coarse_seconds(c) for name, c in cells.items()}
+    coarse = [
+        i
+        for i in trained
+        if r.coarse_eps is not None
+        and i not in exact
+        and i not in approximate
+        and coarse_search[i.name] <= r.time_limit
+    ]
     front_seconds = {i.name: box[i.name] + min(exact_search[i.name], r.time_limit) for i in exact}
     front_seconds.update({i.name: box[i.name] + search[i.name] for i in approximate})
     for i in trained:
-        if i not in exact and i not in approximate:  # the supported points, after a failed attempt if tried
-            front_seconds[i.name] = box[i.name] * (1 + r.supported_weights / WEIGHTS_PER_BOX) + (
-                r.time_limit if i in tried else 0.0
-            )
+        failed = r.time_limit if i in tried and i not in approximate else 0.0  # an eps attempt cut off
+        if i in coarse:
+            front_seconds[i.name] = box[i.name] + failed + coarse_search[i.name]
+        elif i not in exact and i not in approximate:  # the supported points, after failed attempts
+            coarse_failed = r.time_limit if r.coarse_eps is not None else 0.0
+            front_seconds[i.name] = box[i.name] * (1 + r.supported_weights / WEIGHTS_PER_BOX) + failed + coarse_failed
         if i not in exact:  # the tuner's supported points (its fixed IGD+ reference), once per instance
             front_seconds[i.name] += FIXED_REFERENCE_BOXES * box[i.name]
     workers = 1 if params.tuning.dask_scheduler else r.n_jobs  # on a cluster: as many as it has, unknown
@@ -304,6 +326,7 @@ def make_plan(params: StudyParams) -> Plan:
         },
         rate,
         calibrated,
+        len(coarse),
     )
 
 
@@ -326,10 +349,13 @@ def describe(params: StudyParams, plan: Plan) -> str:
             f"  rebuilt from the dataset's stream (not in {params.instances.public_dir}): " + ", ".join(rebuilt)
         )
     lines += [f"  missing public file (skipped): {m}" for m in plan.missing_public]
-    supported = plan.references - plan.exact_references - plan.approximate_references
+    supported = plan.references - plan.exact_references - plan.approximate_references - plan.coarse_references
+    coarse = params.reference.coarse_eps
     lines += [
         f"  reference fronts: {plan.exact_references} exact, {plan.approximate_references} "
-        f"(1+{params.reference.eps:g})-approximate, {supported} supported points  "
+        f"(1+{params.reference.eps:g})-approximate, "
+        + (f"{plan.coarse_references} (1+{coarse:g})-approximate, " if coarse is not None else "")
+        + f"{supported} supported points  "
         f"~{hours(plan.seconds['reference'])}",
         f"  tuning: {plan.tuning_runs} target runs x {t.evaluations} evaluations "
         f"on {t.workers} workers  ~{hours(plan.seconds['tuning'])}",

@@ -164,9 +164,11 @@ def test_flyover_runs_are_priced_by_their_operator_factor(monkeypatch):
 
 def test_plan_reference_stage_follows_approx_max_cells_and_n_jobs(monkeypatch):
     """Beyond approx_max_cells the plan counts the supported points without the time limit spent
-    on a failed approximate attempt; n_jobs instances at a time divide the stage's time (down to
-    its longest instance)."""
+    on a failed approximate attempt, or the coarse approximation where it fits the time limit;
+    n_jobs instances at a time divide the stage's time (down to its longest instance)."""
     from dataclasses import replace
+
+    from flyover.pipeline import plan as plan_module
 
     params = _params("paper", monkeypatch)
     assert params.reference.approx_max_cells == 200 * 200 and params.reference.n_jobs == 2
@@ -178,3 +180,11 @@ def test_plan_reference_stage_follows_approx_max_cells_and_n_jobs(monkeypatch):
     assert saved == pytest.approx(4 * params.reference.time_limit / 2)  # ... but were tried
     one = make_plan(replace(params, reference=replace(params.reference, n_jobs=1)))
     assert one.seconds["reference"] == pytest.approx(2 * plan.seconds["reference"])
+    coarse = make_plan(replace(params, reference=replace(params.reference, coarse_eps=0.1)))
+    assert coarse.coarse_references == 4 and coarse.approximate_references == 8  # T5 at the coarse eps
+    assert coarse.references - coarse.exact_references - 8 - 4 == 0
+    # a time limit just short of T5's coarse front: T3 and T4 fall back to it too, T5 to the supported points
+    short = replace(params.reference, coarse_eps=0.1, time_limit=0.99 * plan_module.coarse_seconds(250 * 250))
+    cut = make_plan(replace(params, reference=short))
+    assert (cut.approximate_references, cut.coarse_references) == (0, 8)
+    assert cut.references - cut.exact_references - 8 == 4

@@ -141,6 +141,29 @@ def test_reference_stage_skips_the_approximate_front_beyond_approx_max_cells(scr
     assert entry["supported"]
 
 
+def test_reference_stage_falls_back_to_the_coarse_approximation(scratch, monkeypatch):
+    """Beyond approx_max_cells, with coarse_eps set, the (1 + coarse_eps)-approximate front is the
+    reference (and says so); if it does not finish either, the supported points."""
+    import flyover.solvers.exact.pareto as pareto
+    from flyover.pipeline.stages.instances import build as build_instances
+    from flyover.pipeline.stages.reference import build
+
+    build_instances(_params(generated={"sizes": [8], "versions": [1]}))
+    raw = copy.deepcopy(RAW)
+    raw["reference"].update(exact_max_cells=10, approx_max_cells=50, coarse_eps=0.5, n_jobs=1)
+    called = []
+    real = pareto.pareto_front
+    monkeypatch.setattr(pareto, "pareto_front", lambda *a, **k: called.append(k.get("eps")) or real(*a, **k))
+    (entry,) = build(parse(raw, "tiny")).values()
+    assert called == [0.5] and entry["method"] == "approx" and entry["eps"] == 0.5 and not entry["exact"]
+    assert "(1+0.5)-approximate front instead" in entry["note"] and entry["supported"]
+    front = json.loads(Path(entry["file"]).read_text())
+    assert front["eps"] == 0.5 and front["exact"] is False
+    raw["reference"].update(time_limit=1e-9)
+    (entry,) = build(parse(raw, "tiny")).values()
+    assert entry["method"] == "supported" and "nor the (1+0.5)-approximate one" in entry["note"]
+
+
 def _untimed(file) -> dict:
     front = json.loads(Path(file).read_text())
     front.pop("seconds")

@@ -4,8 +4,9 @@ Reads params.yaml's ``reference`` section. The exact tri-objective front (length
 computed where affordable: instances of at most ``exact_max_cells`` cells, within ``time_limit``
 seconds. Elsewhere, or when the budget runs out, a (1 + ``eps``)-approximate front (every
 Pareto-optimal point (1 + eps)-dominated by one of its points), within ``time_limit`` seconds
-too; when that does not finish either, the supported points (a sweep of ``supported_weights``
-weighted sums) stand in. The file and the index say which (``"exact"``, ``"method"``, ``"eps"``).
+too; when that does not finish either, a coarser (1 + ``coarse_eps``)-approximate one (when
+set), and then the supported points (a sweep of ``supported_weights`` weighted sums) stand in.
+The file and the index say which (``"exact"``, ``"method"``, ``"eps"``).
 Also stores SPEC §7's ideal point and payoff-table nadir, which every box starts from, and, for an
 instance without an exact front, the tuner's supported points (``tuning.reference.supported_points``,
 ``NAME.supported.json``), from which every tuning's fixed IGD+ reference starts: computed here
@@ -17,8 +18,9 @@ the front and the vehicle constants. ``data/reference/`` is rebuilt from the cac
 so an interrupted stage loses no finished instance, and a rerun recomputes only what changed.
 The missing instances are computed ``reference.n_jobs`` at a time in local processes (joblib, the
 largest first), or, with ``tuning.dask_scheduler`` set, on that Dask cluster. Beyond
-``approx_max_cells`` cells (when set) the approximate front is not tried: the supported points
-stand in at once (a 250x250 grid's (1 + 0.01)-approximate front does not finish in 10 minutes).
+``approx_max_cells`` cells (when set) the (1 + eps)-approximate front is not tried: the coarse one
+(or the supported points) at once (a 250x250 grid's (1 + 0.01)-approximate front does not finish
+in 10 minutes, its (1 + 0.1)-approximate one in about 1.5; docs/exact.md).
 """
 
 from __future__ import annotations
@@ -56,7 +58,8 @@ REFERENCE_CODE = (
 
 def reference_front(instance, params):
     """(front, note): the exact front where it is affordable, else a (1 + eps)-approximate one,
-    else (neither finished within the time limit) the supported points."""
+    else a (1 + coarse_eps)-approximate one, else (none finished within the time limit) the
+    supported points."""
     from flyover.solvers.exact.pareto import pareto_front
 
     if instance.n_cells <= params.exact_max_cells:
@@ -67,15 +70,20 @@ def reference_front(instance, params):
     else:
         why = f"{instance.n_cells} cells > exact_max_cells = {params.exact_max_cells}"
     if params.approx_max_cells is not None and instance.n_cells > params.approx_max_cells:
-        note = f"{why} and > approx_max_cells = {params.approx_max_cells}: supported points instead"
+        why = f"{why} and > approx_max_cells = {params.approx_max_cells}"
     else:
         front = pareto_front(instance, OBJECTIVES, time_limit=params.time_limit, eps=params.eps)
         if front.eps is not None:
             return front, f"{why}: (1+{params.eps:g})-approximate front instead"
-        note = f"{why}, nor the (1+{params.eps:g})-approximate one: supported points instead"
+        why = f"{why}, nor the (1+{params.eps:g})-approximate one"
+    if params.coarse_eps is not None:
+        front = pareto_front(instance, OBJECTIVES, time_limit=params.time_limit, eps=params.coarse_eps)
+        if front.eps is not None:
+            return front, f"{why}: (1+{params.coarse_eps:g})-approximate front instead"
+        why = f"{why}, nor the (1+{params.coarse_eps:g})-approximate one"
     from flyover.solvers.exact.supported import supported_front
 
-    return supported_front(instance, OBJECTIVES, params.supported_weights), note
+    return supported_front(instance, OBJECTIVES, params.supported_weights), f"{why}: supported points instead"
 
 
 def cache_file(instance, params: StudyParams, code: str, cache: Path = CACHE) -> Path:
