@@ -36,7 +36,7 @@ benchmarks/bench_study_run.py, docs/pipeline.md "Where the time goes"):
   shared with other work at a lower priority; 250x250: not done after 962 s of CPU), growing as
   cells ** 2.25 beyond, where it fits the
   time limit and ``approx_max_cells``, else a (1 + ``coarse_eps``)-approximate one when set (the
-  reconstructed T5-1, 250x250, in 92 s at eps 0.1), else the supported points (after the time
+  reconstructed T5-1, 250x250, in 94 s at eps 0.05), else the supported points (after the time
   limit of each approximate front tried); the reference stage computes ``reference.n_jobs`` instances at
   a time;
 - tuning adds SMAC3's time per trial (ask + tell, 0.24-0.28 s; docs/tuning.md) and a start-up
@@ -82,9 +82,9 @@ EXACT_EXPONENT = 1.85
 # docs/results/paper/: reference table); generated 250x250 was not done after 962 s of CPU: 1,000 s stands for it
 APPROX_MEASURED = ((2500, 0.7), (10000, 3.1), (22500, 158.0), (40000, 479.0), (62500, 1000.0))
 APPROX_EXPONENT = 2.25  # beyond the measured sizes
-# a (1 + 0.1)-approximate front (``coarse_eps``): the reconstructed T5-1 (250x250) in 92 s of wall
+# a (1 + 0.05)-approximate front (``coarse_eps``): the reconstructed T5-1 (250x250) in 94 s of wall
 # time, the machine shared with a study (docs/exact.md), scaled as cells ** APPROX_EXPONENT below
-COARSE_APPROX_MEASURED = (62500, 92.0)
+COARSE_APPROX_MEASURED = (62500, 94.0)  # at eps 0.1: 92 s
 PUBLIC_NAME = re.compile(r"TestCase(\d+)_(\d+)$")
 
 
