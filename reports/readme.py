@@ -4,6 +4,7 @@ stage and the exact parameters used."""
 from __future__ import annotations
 
 import datetime as dt
+import math
 import os
 from pathlib import Path
 
@@ -25,17 +26,30 @@ def _stage_table(seconds: dict) -> list[str]:
     return lines
 
 
-def _reference_table(study) -> list[str]:
-    lines = ["| instance | reference | method | ε | points | seconds | note |", "|---|---|---|---:|---:|---:|---|"]
+def _reference_table(study, true_factors: dict | None = None) -> list[str]:
+    """``true_factors[name]`` = (eps, rho) of a non-exact reference (``Scores.approximate``): the
+    true HV % is at least rho times the one measured against it."""
+    true_factors = true_factors or {}
+    lines = [
+        "| instance | reference | method | ε | HV bound ρ | points | seconds | note |",
+        "|---|---|---|---:|---:|---:|---:|---|",
+    ]
     for item in study.instances:
         e = study.reference[item["name"]]
         kind = "exact" if e["exact"] else ("(1+ε)-approximate" if e.get("eps") else "supported")
         eps = f"{e['eps']:g}" if e.get("eps") else "–"
         lines.append(
-            f"| {item['label']} ({item['name']}) | {kind} | {e['method']} | {eps} | {e['points']} | "
-            f"{e['seconds']:.1f} | {e['note']} |"
+            f"| {item['label']} ({item['name']}) | {kind} | {e['method']} | {eps} | "
+            f"{_bound_cell(e, true_factors.get(item['name']))} | {e['points']} | {e['seconds']:.1f} | {e['note']} |"
         )
     return lines
+
+
+def _bound_cell(entry: dict, true_factor) -> str:
+    if entry["exact"]:
+        return "exact"
+    rho = None if true_factor is None else true_factor[1]
+    return f"{rho:.3f}" if rho is not None and math.isfinite(rho) else "–"
 
 
 def _tuning_table(study) -> list[str]:
@@ -65,7 +79,7 @@ def _components(config: dict) -> str:
     return ", ".join(f"{k} {v:.3g}" if isinstance(v, float) else f"{k} {v}" for k, v in shown.items()) or "—"
 
 
-def write_readme(path: Path, study, one, two, written: dict, machine: dict) -> Path:
+def write_readme(path: Path, study, one, two, written: dict, machine: dict, true_factors: dict | None = None) -> Path:
     p = study.params
     seeds = p.evaluation.seeds
     lines = [
@@ -105,8 +119,11 @@ def write_readme(path: Path, study, one, two, written: dict, machine: dict) -> P
         "",
         "HV % of the exact front where the reference is exact; where it is a (1+ε)-approximate front "
         "A (every Pareto-optimal point (1+ε)-dominated by a point of A), HV % of A, with the true HV % "
-        "of the exact front within [ρ·value, value], ρ = HV(A) / HV(A/(1+ε)) (shown for the median); "
-        "where it is only the supported points, HV % of them (an upper estimate, unbounded). IGD+ to "
+        "of the exact front within [ρ·value, value] (shown for the median); where it is only the "
+        "supported points, HV % of them, bounded the same way. ρ = HV(reference) / U, U the smaller "
+        "of HV(A/(1+ε)) (approximate fronts) and the volume of the polytope that the weighted-sum "
+        "optima of a supported-points sweep cut from the box (every feasible point satisfies "
+        "w·f ≥ min w·f; docs/exact.md). IGD+ to "
         "the reference. Exact box (ideal to the exact front's nadir; payoff-table nadir where the "
         "reference is not exact), three objectives; median [interquartile range] over seeds. "
         "p: two-sided Wilcoxon "
@@ -150,7 +167,10 @@ def write_readme(path: Path, study, one, two, written: dict, machine: dict) -> P
         "",
         "## Reference fronts",
         "",
-        *_reference_table(study),
+        "HV bound ρ: where the reference is not exact, the true HV % of a run (against the exact "
+        "front) lies within [ρ·value, value] of the HV % measured against the reference (Table II).",
+        "",
+        *_reference_table(study, true_factors),
         "",
         "## Tuned configurations",
         "",

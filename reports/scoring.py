@@ -19,6 +19,7 @@ from flyover.solvers.indicators import (
     combined_space,
     hypervolume,
     hypervolume_normalised,
+    hypervolume_upper_bound,
     igd_plus,
     nondominated,
 )
@@ -74,13 +75,24 @@ def hv_percent(F, reference_F, box: Box) -> float:
     return 100.0 * (hypervolume(F, box) if len(F) else 0.0) / reference_hv if reference_hv > 0 else np.nan
 
 
-def hv_true_factor(reference_F, eps: float, box: Box) -> float:
-    """For a (1 + eps)-approximate reference front A (every Pareto-optimal point is
-    (1 + eps)-dominated by a point of A, every point of A feasible): rho = HV(A) / HV(A / (1 + eps)).
-    HV(A) <= HV(exact front) <= HV(A / (1 + eps)), so an HV % of A, p, is the true HV % within
-    [rho * p, p]."""
+def hv_true_factor(reference_F, eps: float | None, box: Box, weighted_optima=None) -> float:
+    """rho such that an HV % p of a non-exact reference front A has the true HV % (of the exact
+    front) within [rho * p, p]: rho = HV(A) / upper, with HV(A) <= HV(exact front) <= upper (every
+    point of A feasible). upper is the smaller of the bounds given:
+
+    - eps: A is (1 + eps)-approximate (every Pareto-optimal point (1 + eps)-dominated by a point
+      of A), so the exact front dominates no more than A / (1 + eps): HV(A / (1 + eps));
+    - weighted_optima: weighted-sum optima, rows [w_length, w_energy, w_risk, c]
+      (:func:`flyover.solvers.indicators.hypervolume_upper_bound`): vol(U).
+
+    nan when neither is given (or the bound is 0)."""
     A = as_points(reference_F, 3)
-    upper = hypervolume(A / (1.0 + eps), box)
+    bounds = []
+    if eps is not None:
+        bounds.append(hypervolume(A / (1.0 + eps), box))
+    if weighted_optima is not None and len(weighted_optima):
+        bounds.append(hypervolume_upper_bound(weighted_optima, box))
+    upper = min(bounds, default=0.0)
     return hypervolume(A, box) / upper if upper > 0 else np.nan
 
 

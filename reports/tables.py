@@ -151,8 +151,8 @@ class TableIIRow:
     igd_plus: dict[str, Summary]  # variant -> IGD+ to the reference front
     hv_test: Comparison  # tuned vs default on HV %, Holm over the table
     igd_test: Comparison  # tuned vs default on IGD+ (smaller is better)
-    reference_eps: float | None = None  # the reference is a (1 + eps)-approximate front ...
-    hv_true_factor: float | None = None  # ... and a true HV % lies within [factor * HV %, HV %]
+    reference_eps: float | None = None  # the reference is a (1 + eps)-approximate front (None: supported points)
+    hv_true_factor: float | None = None  # a non-exact reference: the true HV % lies within [factor * HV %, HV %]
     operators: str = "paper"  # the operator set of the row's two variants
 
 
@@ -167,8 +167,8 @@ def table_two(
 ) -> list[TableIIRow]:
     """``hv_percent[instance][(algorithm, variant)]`` and ``igd_plus[...]`` per seed (exact box,
     three objectives); ``exact[instance]`` says whether the reference front is exact;
-    ``approximate[instance]`` = (eps, factor) for a (1 + eps)-approximate one (see
-    :func:`reports.scoring.hv_true_factor`). One row per instance, algorithm and operator set (its
+    ``approximate[instance]`` = (eps, factor) for a non-exact one, eps None for supported points
+    (see :func:`reports.scoring.hv_true_factor`). One row per instance, algorithm and operator set (its
     tuned and default variants, reports.variants)."""
     approximate = approximate or {}
     keys = [(row, a, o) for row in rows for a in algorithms for o in operator_sets]
@@ -230,7 +230,8 @@ def _reference_kind(r: TableIIRow) -> str:
 
 
 def _hv_cell(r: TableIIRow, variant: str) -> str:
-    """HV % (median [IQR]); of an approximate reference, with the interval of the true median."""
+    """HV % (median [IQR]); where the reference is not exact and rho bounds its HV
+    (:func:`reports.scoring.hv_true_factor`), also the interval of the true median."""
     s = r.hv_percent[variant]
     cell = _iqr(s, 1, "%")
     if s.n and r.hv_true_factor is not None and np.isfinite(r.hv_true_factor):

@@ -149,3 +149,63 @@ def nondominated(F) -> np.ndarray:
     if len(F) == 0:
         return np.zeros(0, dtype=bool)
     return moocore.is_nondominated(F, keep_weakly=False)
+
+
+# -- an upper bound on the true front's HV -------------------------------------------------------
+
+
+def hypervolume_upper_bound(weighted_optima, box: Box) -> float:
+    """An upper bound on the HV of the true Pareto front (same normalised space and reference point
+    as :func:`hypervolume`), from weighted-sum optima: rows ``[w_length, w_energy, w_risk, c]`` with
+    w >= 0 in objective units and c <= min over all feasible paths f of w.f (as
+    ``solvers.exact.supported.supported_front`` records them).
+
+    Why a bound: a point x the front dominates has some Pareto-optimal p <= x, so w.x >= w.p >= c;
+    and p >= the ideal, so x >= 0 in normalised units. With y = (x - ideal) / scale the half-space
+    reads (w * scale).y >= c - w.ideal. The dominated region up to the reference point therefore
+    lies in the convex polytope U = {y in [0, 1.1]^d : (w * scale).y >= c - w.ideal for every row},
+    and HV(true front) <= vol(U). An empty or flat U gives 0.0."""
+    rows = np.asarray(weighted_optima, dtype=float).reshape(-1, len(box.ideal) + 1)
+    weights, c = rows[:, :-1], rows[:, -1]
+    # scipy's form: A y + b <= 0 for each row [A, b]
+    cuts = np.column_stack([-weights * box.scale, c - weights @ box.ideal])
+    norms = np.linalg.norm(cuts[:, :-1], axis=1)
+    if np.any((norms == 0) & (cuts[:, -1] > 0)):  # 0 >= c > 0: nothing is feasible
+        return 0.0
+    cuts = cuts[norms > 0] / norms[norms > 0, None]  # unit normals: the same scale for every cut
+    halfspaces = np.vstack([cuts, _cube_faces(len(box.ideal))])
+    centre = _chebyshev_centre(halfspaces)
+    if centre is None:
+        return 0.0
+    from scipy.spatial import ConvexHull, HalfspaceIntersection
+
+    vertices = HalfspaceIntersection(halfspaces, centre).intersections
+    return float(ConvexHull(vertices).volume)
+
+
+def _cube_faces(d: int) -> np.ndarray:
+    """0 <= y_k <= 1.1 as rows [A, b] of A y + b <= 0."""
+    eye = np.eye(d)
+    return np.vstack([np.column_stack([-eye, np.zeros(d)]), np.column_stack([eye, np.full(d, -REFERENCE_POINT)])])
+
+
+def _chebyshev_centre(halfspaces: np.ndarray, min_radius: float = 1e-9) -> np.ndarray | None:
+    """The centre of the largest ball inside {y : A y + b <= 0}, rows of A of unit length (a point
+    well inside, which the half-space intersection needs), or None where that ball's radius is
+    below min_radius (empty or flat: no volume worth computing)."""
+    from scipy.optimize import linprog
+
+    A, b = halfspaces[:, :-1], halfspaces[:, -1]
+    d = A.shape[1]
+    objective = np.zeros(d + 1)
+    objective[-1] = -1.0  # maximise the radius
+    result = linprog(
+        objective,
+        A_ub=np.hstack([A, np.ones((len(A), 1))]),
+        b_ub=-b,
+        bounds=[(None, None)] * d + [(0, None)],
+        method="highs",
+    )
+    if result.status != 0 or result.x[-1] < min_radius:
+        return None
+    return result.x[:-1]

@@ -86,11 +86,17 @@ class SeenFronts:
 SUPPORTED_WEIGHTS = 10  # weighted sums of the sweep: with the 6 lexicographic optima, 16 Dijkstra runs
 
 
-def supported_points(instance, n_weights: int = SUPPORTED_WEIGHTS) -> np.ndarray:
-    """Exact Pareto-optimal (length, energy, risk) points for the fixed reference: the exact
-    solvers' supported-points sweep (:func:`flyover.solvers.exact.supported.supported_front`),
-    the one generator of supported points, over the three objectives."""
+def supported_sweep(instance, n_weights: int = SUPPORTED_WEIGHTS):
+    """The exact solvers' supported-points sweep (:func:`flyover.solvers.exact.supported.supported_front`),
+    the one generator of supported points, over the three objectives: a Front whose stats also
+    hold the sweep's weighted optima."""
     from flyover.solvers.exact.supported import supported_front
     from flyover.solvers.objectives import OBJECTIVES
 
-    return supported_front(instance, OBJECTIVES, n_weights).points()
+    return supported_front(instance, OBJECTIVES, n_weights)
+
+
+def supported_points(instance, n_weights: int = SUPPORTED_WEIGHTS) -> np.ndarray:
+    """Exact Pareto-optimal (length, energy, risk) points for the fixed reference: the points of
+    :func:`supported_sweep`."""
+    return supported_sweep(instance, n_weights).points()

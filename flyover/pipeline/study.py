@@ -119,7 +119,7 @@ class Scores:
     igd_plus: dict = field(default_factory=dict)
     fronts_2d: dict = field(default_factory=dict)  # name -> (alg, variant) -> (n, 2)
     reference_2d: dict = field(default_factory=dict)
-    approximate: dict = field(default_factory=dict)  # name -> (eps, true-HV factor) of an approximate reference
+    approximate: dict = field(default_factory=dict)  # name -> (eps or None, true-HV factor) of a non-exact reference
     study_boxes: dict = field(default_factory=dict)
     curves: list = field(default_factory=list)  # tidy rows for the convergence figure
 
@@ -133,8 +133,11 @@ def score(study: Study) -> Scores:
         box = scoring.study_box(ref["ideal"], [r.F for r in runs] + [reference_F])
         exact = scoring.exact_box(ref["ideal"], ref["payoff_nadir"], reference_F, ref["exact"])
         scores.study_boxes[name] = box
-        if not ref["exact"] and ref.get("eps"):
-            scores.approximate[name] = (ref["eps"], scoring.hv_true_factor(reference_F, ref["eps"], exact))
+        if not ref["exact"]:
+            eps, optima = ref.get("eps") or None, ref.get("weighted_optima")
+            factor = scoring.hv_true_factor(reference_F, eps, exact, optima)
+            if eps is not None or np.isfinite(factor):
+                scores.approximate[name] = (eps, factor)
         scores.reference_2d[name] = scoring.front_2d(reference_F, box)
         by_variant: dict = {}
         for run in runs:

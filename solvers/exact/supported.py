@@ -5,6 +5,12 @@ positive on the chosen objectives (objectives scaled by the ideal-to-payoff-nadi
 optimum is Pareto-optimal; the two (or three) lexicographic optima close the ends. The set is
 NOT the complete front: points in the non-convex parts of the front are missed, so the front is
 written ``"exact": false`` and its stats say ``"points_pareto_optimal": true``.
+
+The sweep also bounds the front from below: its stats keep every weighted optimum as
+``"weighted_optima"``, rows ``[w_length, w_energy, w_risk, c]`` (w in objective units, 0 for an
+objective outside the front's set; c the optimum's w.f, shrunk by ``OPTIMUM_SLACK``). Every
+feasible path has w.f >= c, so the region the true front dominates lies in the intersection of
+these half-spaces (:func:`flyover.solvers.indicators.hypervolume_upper_bound`).
 """
 
 from __future__ import annotations
@@ -23,6 +29,9 @@ from flyover.solvers.objectives import OBJECTIVES
 
 NOTE = "supported points only (weighted-sum optima): every point is Pareto-optimal, but the front is not complete"
 MIN_WEIGHT = 1e-4  # share given to an objective a lattice direction leaves at 0
+# c is shrunk by this share: the graph's sums and w.f of the traced path may round differently, and
+# a c above the true minimum would cut off part of the front.
+OPTIMUM_SLACK = 1e-9
 
 
 def weight_vectors(n_objectives: int, n_weights: int) -> np.ndarray:
@@ -51,13 +60,16 @@ def supported_front(instance, objectives=("length", "risk"), n_weights: int = 50
         for order in itertools.permutations(columns)
     ]
     goal = graph.goal_nodes
+    optima = []
     for direction in tqdm(
         weight_vectors(len(columns), n_weights), desc="weighted sums", disable=not progress, leave=False
     ):
         weights = np.zeros(3)
         weights[columns] = direction / scale[columns]
         dist, pred = _forward(graph, graph.costs @ weights)
-        solutions.append(_solution(search, _trace(graph, pred, int(goal[np.argmin(dist[goal])]))))
+        optimum = _solution(search, _trace(graph, pred, int(goal[np.argmin(dist[goal])])))
+        solutions.append(optimum)
+        optima.append(_half_space(weights, optimum))
     solutions = sort_and_filter(solutions, objectives)
     return Front(
         instance.name,
@@ -67,5 +79,11 @@ def supported_front(instance, objectives=("length", "risk"), n_weights: int = 50
         time.perf_counter() - began,
         solutions,
         NOTE,
-        {"weights": int(n_weights), "points_pareto_optimal": True},
+        {"weights": int(n_weights), "points_pareto_optimal": True, "weighted_optima": optima},
     )
+
+
+def _half_space(weights: np.ndarray, optimum) -> list[float]:
+    """[w_length, w_energy, w_risk, c]: every feasible path f has w.f >= c."""
+    value = float(weights @ np.asarray(optimum.objectives, dtype=float))
+    return [*map(float, weights), value - OPTIMUM_SLACK * abs(value)]

@@ -86,7 +86,9 @@ def test_the_reference_table_names_method_and_eps():
         "C": {"exact": False, "method": "supported", "points": 21, "seconds": 60.0, "note": "s"},
     }
     study = SimpleNamespace(instances=[{"name": n, "label": n + "-1"} for n in entries], reference=entries)
-    rows = _reference_table(study)[2:]
-    assert rows[0].startswith("| A-1 (A) | exact | namoa*dr | – | 231 |")
-    assert rows[1].startswith("| B-1 (B) | (1+ε)-approximate | approx | 0.01 | 101 |")
-    assert rows[2].startswith("| C-1 (C) | supported | supported | – | 21 |")
+    rows = _reference_table(study, {"B": (0.01, 0.9712), "C": (None, 0.93)})[2:]
+    assert rows[0].startswith("| A-1 (A) | exact | namoa*dr | – | exact | 231 |")
+    assert rows[1].startswith("| B-1 (B) | (1+ε)-approximate | approx | 0.01 | 0.971 | 101 |")
+    assert rows[2].startswith("| C-1 (C) | supported | supported | – | 0.930 | 21 |")
+    # no bound known (an old index without weighted optima): a dash, not a number
+    assert _reference_table(study)[4].startswith("| C-1 (C) | supported | supported | – | – | 21 |")

@@ -10,7 +10,10 @@ The file and the index say which (``"exact"``, ``"method"``, ``"eps"``).
 Also stores SPEC §7's ideal point and payoff-table nadir, which every box starts from, and, for an
 instance without an exact front, the tuner's supported points (``tuning.reference.supported_points``,
 ``NAME.supported.json``), from which every tuning's fixed IGD+ reference starts: computed here
-once per instance with the graph the box has just built, not once per tuning.
+once per instance with the graph the box has just built, not once per tuning. That sweep's
+weighted optima (and, for supported points, the reference sweep's own) go into the index entry as
+``"weighted_optima"``: half-spaces every feasible point satisfies, which bound the true front's HV
+from above (``solvers.indicators.hypervolume_upper_bound``) and so the true HV % of Table II.
 
 Each instance's result is cached in ``data/cache/reference/NAME-KEY.json`` (a persistent DVC
 output): KEY hashes the instance's content, the ``reference`` parameters, the sources that compute
@@ -99,11 +102,13 @@ def computed(instance, params: StudyParams) -> dict:
     t0 = time.perf_counter()
     ideal, payoff_nadir = reference_box(instance)
     front, note = reference_front(instance, params.reference)
-    supported = None
+    supported, optima = None, None
     if not front.exact:  # the tuner's fixed IGD+ reference starts from these (its own sweep)
-        from flyover.tuning.reference import supported_points
+        from flyover.tuning.reference import supported_sweep
 
-        supported = supported_points(instance).tolist()
+        sweep = supported_sweep(instance)
+        supported = sweep.points().tolist()
+        optima = sweep.stats["weighted_optima"] + front.stats.get("weighted_optima", [])
     entry = {
         "exact": bool(front.exact),
         "method": front.method,
@@ -114,6 +119,8 @@ def computed(instance, params: StudyParams) -> dict:
         "payoff_nadir": payoff_nadir.tolist(),
         "seconds": time.perf_counter() - t0,
     }
+    if optima is not None:  # half-spaces that bound the true front's HV (reports.scoring.hv_true_factor)
+        entry["weighted_optima"] = optima
     return {"entry": entry, "front": front.to_json(instance), "supported": supported}
 
 

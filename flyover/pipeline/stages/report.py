@@ -242,7 +242,7 @@ def build(params: StudyParams) -> dict:
     study.stage_seconds["report"] = time.perf_counter() - started
     result = metrics(study, one, two, written)
     write_json(METRICS, result)
-    write_readme(README, study, one, two, written, machine_info())
+    write_readme(README, study, one, two, written, machine_info(), scores.approximate)
     return result
 
 
