@@ -10,11 +10,12 @@ benchmarks/bench_study_run.py, docs/pipeline.md "Where the time goes"):
   are some (it includes the load of the machine), else 0.08 ms (1.67 s of CPU for 20,000
   evaluations at load 7.5: the lowest load measured) times the mean of the algorithms' factors
   (SPEA-II's runs cost 1.4 to 2.3 times NSGA-II's, modelled as 1.8; NSGA-III's cost NSGA-II's);
-- a run of the flyover operator set costs 2.2 x (n / 50) ** 0.34 times a paper run of the same
+- a run of the flyover operator set costs 2.2 x (n / 50) ** 0.04 times a paper run of the same
   evaluations (its searches on the state graph, the graph's build included; NSGA-II, 20,000
-  evaluations, box known, CPU time: 2.17x on TestCase1_1, 2.66x on TestCase2_1, 3.72x on a
-  generated 250x250 grid; benchmarks/bench_operator_cpu.py, docs/emo.md); the stored runs
-  calibrate the paper rate after dividing each run by its set's factor;
+  evaluations, box known, CPU time, seeds 0 and 1, load 7-8: 2.18-2.23x on TestCase1_1,
+  2.25-2.39x on TestCase2_1, 2.14-2.53x on a generated 250x250 grid;
+  benchmarks/bench_operator_cpu.py, docs/emo.md); the stored runs calibrate the paper rate after
+  dividing each run by its set's factor;
 - an instance's box (graph, three exact single-objective optima; idle machine, 2026-12-15):
   0.6 s at 50x50, 2.3 s at 100x100, 6.8 s at 150x150, 17 s at 250x250, modelled as
   0.8 s x (cells / 2,500) ** 1.05, is computed once, by the reference stage, which hands it to
@@ -60,7 +61,7 @@ SECONDS_PER_EVALUATION_50 = 8e-5
 SIZE_EXPONENT = 0.2
 # CPU of a run with an operator set over a paper run of the same evaluations at n = 50, and its
 # growth with the grid side: factor x (n / 50) ** exponent (docs/emo.md, bench_operator_cpu.py)
-OPERATOR_FACTOR = {"paper": (1.0, 0.0), "flyover": (2.2, 0.34)}
+OPERATOR_FACTOR = {"paper": (1.0, 0.0), "flyover": (2.2, 0.04)}
 BOX_SECONDS_50 = 0.8
 BOX_EXPONENT = 1.05
 WEIGHTS_PER_BOX = 4  # supported points: weight vectors solved in the time of one box
