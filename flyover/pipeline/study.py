@@ -124,6 +124,18 @@ class Scores:
     curves: list = field(default_factory=list)  # tidy rows for the convergence figure
 
 
+def reference_bound(ref: dict, reference_F) -> tuple | None:
+    """(eps or None, rho) of a non-exact reference (its index entry and points): a true HV % lies
+    within [rho * p, p] of an HV % p measured against it (:func:`reports.scoring.hv_true_factor`,
+    in the exact box); None for an exact reference or one nothing bounds."""
+    if ref["exact"]:
+        return None
+    exact = scoring.exact_box(ref["ideal"], ref["payoff_nadir"], reference_F, False)
+    eps, optima = ref.get("eps") or None, ref.get("weighted_optima")
+    factor = scoring.hv_true_factor(reference_F, eps, exact, optima)
+    return (eps, factor) if eps is not None or np.isfinite(factor) else None
+
+
 def score(study: Study) -> Scores:
     scores = Scores()
     for item in study.instances:
@@ -133,11 +145,9 @@ def score(study: Study) -> Scores:
         box = scoring.study_box(ref["ideal"], [r.F for r in runs] + [reference_F])
         exact = scoring.exact_box(ref["ideal"], ref["payoff_nadir"], reference_F, ref["exact"])
         scores.study_boxes[name] = box
-        if not ref["exact"]:
-            eps, optima = ref.get("eps") or None, ref.get("weighted_optima")
-            factor = scoring.hv_true_factor(reference_F, eps, exact, optima)
-            if eps is not None or np.isfinite(factor):
-                scores.approximate[name] = (eps, factor)
+        bound = reference_bound(ref, reference_F)
+        if bound is not None:
+            scores.approximate[name] = bound
         scores.reference_2d[name] = scoring.front_2d(reference_F, box)
         by_variant: dict = {}
         for run in runs:
