@@ -11,7 +11,9 @@ Table II's exact box (ideal and the exact front's nadir, reference point 1.1), a
 length-risk projection against the exact length-risk front (the run's points projected and
 filtered, box: the same ideal and that front's nadir; as benchmarks/bench_quality.py). A
 variant meets its test case's target when both medians reach it. The exact length-risk front
-comes from ../shared/vectors when it holds the instance, else from solvers.exact.
+comes from ../shared/vectors when it holds the instance, else from solvers.exact. Each row also
+gives the runs' median CPU seconds, and the end the flyover set's CPU over the paper set's, run by
+run (same instance and seed, default parameters).
 """
 
 from __future__ import annotations
@@ -55,9 +57,9 @@ def main():
     targets = {k: float(v) for k, v in (item.split("=") for item in args.targets.split(","))}
     study = load_study(load_params())
     files = {i["name"]: i["file"] for i in read_json(layout.index(layout.INSTANCES))["instances"]}
-    print("| instance | algorithm | variant | runs | HV % of exact (3 obj) | HV % (length-risk) | target |")
-    print("|---|---|---|---:|---|---|---|")
-    met, total = 0, 0
+    print("| instance | algorithm | variant | runs | HV % of exact (3 obj) | HV % (length-risk) | CPU s | target |")
+    print("|---|---|---|---:|---|---|---|---|")
+    met, total, cpu = 0, 0, {}
     for item in study.instances:
         name, ref = item["name"], study.reference[item["name"]]
         if not ref["exact"]:
@@ -69,6 +71,7 @@ def main():
         by_column: dict = {}
         for run in study.runs.get(name, []):
             by_column.setdefault((run.algorithm, run.variant), []).append(run.F)
+            cpu.setdefault((run.algorithm, run.variant), {})[name, run.seed] = final_cpu(run)
         target = targets.get(item["group"])
         for (algorithm, variant), fronts in sorted(by_column.items()):
             hv3 = [scoring.hv_percent(F, reference_F, box3) for F in fronts]
@@ -80,10 +83,34 @@ def main():
                 verdict = f"{'yes' if reached else 'no'} (≥ {target:g})"
             print(
                 f"| {item['label']} ({name}) | {algorithm} | {variant} | {len(fronts)} | "
-                f"{summary(hv3)} | {summary(hv2)} | {verdict} |",
+                f"{summary(hv3)} | {summary(hv2)} | {median_cpu(cpu[algorithm, variant], name):.2f} | "
+                f"{verdict} |",
                 flush=True,
             )
     print(f"\n{met} of {total} (instance, algorithm, variant) medians reach their test case's target")
+    print_cpu_ratios(cpu)
+
+
+def median_cpu(cpu_by_run: dict, instance: str) -> float:
+    """The median CPU seconds of a column's runs on ``instance``."""
+    return float(np.median([seconds for (name, _), seconds in cpu_by_run.items() if name == instance]))
+
+
+def final_cpu(run) -> float:
+    """The run's process CPU seconds at its last evaluation (NaN where the run did not record them)."""
+    return float(run.cpu_seconds_at([run.evaluations])[0])
+
+
+def print_cpu_ratios(cpu: dict) -> None:
+    """Per algorithm: the flyover set's CPU seconds over the paper set's, run by run (same instance
+    and seed, both with the algorithm's default parameters: the same evaluations and population)."""
+    for algorithm in sorted({a for a, _ in cpu}):
+        paper, flyover = cpu.get((algorithm, "default"), {}), cpu.get((algorithm, "flyover_default"), {})
+        ratios = [flyover[key] / paper[key] for key in paper.keys() & flyover.keys() if paper[key] > 0]
+        if ratios:
+            print(
+                f"{algorithm}: flyover / paper CPU seconds, default parameters, {len(ratios)} runs: {summary(ratios)}"
+            )
 
 
 if __name__ == "__main__":
