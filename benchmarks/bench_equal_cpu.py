@@ -25,7 +25,7 @@ from flyover.instances.generator import generate
 from flyover.solvers.emo.run import default_config, solve
 from flyover.solvers.exact.dijkstra import reference_box
 from flyover.solvers.exact.pareto import pareto_front
-from flyover.solvers.indicators import Box, hypervolume, remember_box
+from flyover.solvers.indicators import Box, hypervolume
 from flyover.solvers.objectives import OBJECTIVES
 
 
@@ -35,9 +35,8 @@ def flyover_runs(instance, box, algorithm, evaluations, seeds):
     runs = []
     for seed in range(seeds):
         clone = copy.deepcopy(instance)  # a fresh state: the run builds its search graph
-        remember_box(clone, *box)
         started = time.process_time()
-        result = solve(clone, config, evaluations, seed)
+        result = solve(clone, config, evaluations, seed, payoff=Box(*box))
         runs.append((np.asarray(result.F), time.process_time() - started))
         print(f"flyover {algorithm} seed {seed}: {runs[-1][1]:.2f} CPU s, {len(result.F)} points", flush=True)
     return runs

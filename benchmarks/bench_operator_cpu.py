@@ -39,15 +39,11 @@ def load_instance(name: str):
     return load(str(PUBLIC / f"{name}.mat"))
 
 
-def fresh_copy(instance, box):
-    """A new instance object equal to ``instance`` with its box remembered and nothing cached."""
+def fresh_copy(instance):
+    """A new instance object equal to ``instance`` with nothing cached."""
     import copy
 
-    from flyover.solvers.indicators import remember_box
-
-    clone = copy.deepcopy(instance)
-    remember_box(clone, *box)
-    return clone
+    return copy.deepcopy(instance)
 
 
 PARTS = {
@@ -102,7 +98,7 @@ def warm_up(algorithm: str) -> None:
 
 def main():
     from flyover.solvers.emo.run import default_config, solve
-    from flyover.solvers.exact.dijkstra import reference_box
+    from flyover.solvers.indicators import payoff_box
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--instances", nargs="*", default=["TestCase1_1", "gen250"])
@@ -120,7 +116,7 @@ def main():
     print(f"load {open('/proc/loadavg').read().split()[:3]}", flush=True)
     for name in args.instances:
         instance = load_instance(name)
-        box = reference_box(instance)  # computed once, not counted (the study passes it)
+        box = payoff_box(instance)  # computed once, not counted (the study passes it)
         cpu = {}
         for seed in range(args.seeds):
             for operators in args.operators:
@@ -128,14 +124,14 @@ def main():
                 if operators != "paper":
                     config = dataclasses.replace(config, **changes)
                 config = config.validate()
-                clone = fresh_copy(instance, box)
+                clone = fresh_copy(instance)
                 if totals is not None:
                     totals.update(dict.fromkeys(totals, 0.0))
                 profiler = cProfile.Profile() if args.profile and operators != "paper" else None
                 wall, start = time.perf_counter(), time.process_time()
                 if profiler:
                     profiler.enable()
-                result = solve(clone, config, args.evaluations, seed)
+                result = solve(clone, config, args.evaluations, seed, payoff=box)
                 if profiler:
                     profiler.disable()
                     profiler.dump_stats(args.profile)

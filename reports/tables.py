@@ -14,12 +14,12 @@ import numpy as np
 
 from flyover.reports import variants as variant_names
 from flyover.reports.stats import Comparison, Summary, compare_all, summary
+from flyover.solvers.emo.components import ORIGINAL
 from flyover.solvers.emo.table import LABELS
 
 ALGORITHM_LABELS = LABELS  # from the algorithm table
 VARIANTS = ("tuned", "default")  # the paper's six columns: each algorithm tuned, then default
 VARIANT_LABELS = variant_names.LABELS
-BLOCK_LABELS = {"tuned": "Algorithms + tuning", "default": "Algorithms (default)"}
 
 
 @dataclass(frozen=True)
@@ -99,10 +99,7 @@ def table_one_latex(table: TableI) -> str:
 
 
 def _block_label(variant: str) -> str:
-    if variant in BLOCK_LABELS:
-        return BLOCK_LABELS[variant]
-    operators, kind = variant_names.operators_of(variant), variant_names.kind_of(variant)
-    return f"{operators.capitalize()} operators" + (" + tuning" if kind == "tuned" else " (default)")
+    return variant_names.named(variant).block_label
 
 
 def table_one_csv(table: TableI) -> str:
@@ -153,7 +150,7 @@ class TableIIRow:
     igd_test: Comparison  # tuned vs default on IGD+ (smaller is better)
     reference_eps: float | None = None  # the reference is a (1 + eps)-approximate front (None: supported points)
     hv_true_factor: float | None = None  # a non-exact reference: the true HV % lies within [factor * HV %, HV %]
-    operators: str = "paper"  # the operator set of the row's two variants
+    operators: str = ORIGINAL  # the operator set of the row's two variants
 
 
 def table_two(
@@ -163,7 +160,7 @@ def table_two(
     igd_plus: dict,
     exact: dict,
     approximate: dict | None = None,
-    operator_sets=("paper",),
+    operator_sets=(ORIGINAL,),
 ) -> list[TableIIRow]:
     """``hv_percent[instance][(algorithm, variant)]`` and ``igd_plus[...]`` per seed (exact box,
     three objectives); ``exact[instance]`` says whether the reference front is exact;

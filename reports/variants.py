@@ -1,41 +1,122 @@
-"""The study's variants: each algorithm runs tuned and with its defaults, with each operator set.
+"""The study's variants: an operator set (``solvers.emo.components.REGISTRY``) with a source of
+its configuration, tuned by a configurator or the algorithm's default.
 
-The paper's operators keep the paper's names (``tuned``, ``default``: their run files, keys and
-columns are what they were before operator sets existed); another set's variants are prefixed
-with its name (``flyover_tuned``, ``flyover_default``). Imports nothing, so any layer above the
-solvers may read it.
+A variant's name, label, Table I block, plot column and file names are derived here and nowhere
+else. The paper's set keeps the names it had before operator sets existed (``tuned``,
+``default``; ``GROUP.json``), so its run files, cache keys and published columns stay valid;
+another set's names are prefixed with its own (``flyover_tuned``, ``GROUP.flyover.json``).
+A new configurator is one entry of ``SOURCES`` (its variants ``random``, ``flyover_random``).
 """
 
 from __future__ import annotations
 
-PAPER = "paper"
-KINDS = ("tuned", "default")
-LABELS = {
-    "tuned": "tuned",
-    "default": "default",
-    "flyover_tuned": "flyover, tuned",
-    "flyover_default": "flyover, default",
-}
+from dataclasses import dataclass
+
+from flyover.solvers.emo.components import REGISTRY, OperatorSet, operator_set
+
+
+@dataclass(frozen=True)
+class Source:
+    """Where a variant's configuration comes from."""
+
+    name: str  # as the tuning's files name it (the original configurator's name is left out)
+    suffix: str  # the variant name's part
+    label: str
+    configurator: bool  # tuned by a configurator (else: the algorithm's default)
+    original: bool = False  # SMAC3's: its tunings' files and keys predate configurators
+
+
+MAC = Source("mac", "tuned", "tuned", configurator=True, original=True)  # SMAC3, tuning.tuner
+DEFAULT = Source("default", "default", "default", configurator=False)
+SOURCES = (MAC, DEFAULT)
+KINDS = tuple(source.suffix for source in SOURCES)  # each set's tuned then default
+ORIGINAL_BLOCKS = {"tuned": "Algorithms + tuning", "default": "Algorithms (default)"}  # the paper's Table I
+
+
+@dataclass(frozen=True)
+class Variant:
+    operators: OperatorSet
+    source: Source
+
+    @property
+    def name(self) -> str:
+        return self.source.suffix if self.operators.original else f"{self.operators.name}_{self.source.suffix}"
+
+    @property
+    def tuned(self) -> bool:
+        return self.source.configurator
+
+    @property
+    def label(self) -> str:
+        return self.source.label if self.operators.original else f"{self.operators.name}, {self.source.label}"
+
+    @property
+    def block_label(self) -> str:
+        """The heading of its block of columns in Table I."""
+        if self.operators.original:
+            return ORIGINAL_BLOCKS[self.source.suffix]
+        return f"{self.operators.label} operators" + (" + tuning" if self.tuned else " (default)")
+
+    def column(self, algorithm: str) -> str:
+        """Its column in reports/plots/convergence.csv, dvc.yaml's plots and metrics.json's Table I."""
+        return f"{algorithm}_{self.name}"
+
+    def run_file(self, seed: int) -> str:
+        return f"{self.name}-s{seed}.json"
+
+    def tuning_parts(self, group: str) -> list[str]:
+        """The name parts of its tuning's files: the training set, then the set and configurator
+        unless they are the original ones."""
+        parts = [group] if self.operators.original else [group, self.operators.name]
+        return parts if self.source.original else [*parts, self.source.name]
+
+    def tuned_file(self, group: str) -> str:
+        """The tuning stage's output for one training set (``GROUP.json``, ``GROUP.flyover.json``)."""
+        return ".".join(self.tuning_parts(group)) + ".json"
+
+    def run_folder(self, group: str, key: str) -> str:
+        """The tuning's run folder (``GROUP-KEY``, ``GROUP-flyover-KEY``)."""
+        return "-".join([*self.tuning_parts(group), key])
+
+
+def of(operators: str, kind: str) -> Variant:
+    """The variant of the operator set ``operators`` whose name part is ``kind`` (tuned, default)."""
+    return Variant(operator_set(operators), next(s for s in SOURCES if s.suffix == kind))
+
+
+def tuned(operators: str) -> Variant:
+    return Variant(operator_set(operators), MAC)
+
+
+def default(operators: str) -> Variant:
+    return Variant(operator_set(operators), DEFAULT)
+
+
+def of_sets(operator_sets) -> tuple[Variant, ...]:
+    """Every variant of the operator sets, each set's tuned then default."""
+    return tuple(Variant(operator_set(o), source) for o in operator_sets for source in SOURCES)
+
+
+def named(name: str) -> Variant:
+    """The variant called ``name`` (of any registered operator set)."""
+    for variant in of_sets(REGISTRY):
+        if variant.name == name:
+            return variant
+    raise ValueError(f"no variant is called {name!r}")
 
 
 def variant(operators: str, kind: str) -> str:
     """The variant name of ``kind`` (tuned or default) with the operator set ``operators``."""
-    return kind if operators == PAPER else f"{operators}_{kind}"
+    return of(operators, kind).name
 
 
 def variants(operator_sets) -> tuple[str, ...]:
-    """Every variant of the operator sets, each set's tuned then default."""
-    return tuple(variant(o, kind) for o in operator_sets for kind in KINDS)
-
-
-def operators_of(name: str) -> str:
-    """The operator set a variant name belongs to."""
-    return PAPER if name in KINDS else name.rsplit("_", 1)[0]
-
-
-def kind_of(name: str) -> str:
-    return name.rsplit("_", 1)[-1]
+    """Every variant name of the operator sets, each set's tuned then default."""
+    return tuple(v.name for v in of_sets(operator_sets))
 
 
 def label(name: str) -> str:
-    return LABELS.get(name, name.replace("_", ", "))
+    return named(name).label
+
+
+LABELS = {v.name: v.label for v in of_sets(REGISTRY)}  # every variant name -> its label

@@ -7,7 +7,6 @@ Reference point 1.1 in every normalised coordinate; points that do not dominate 
 
 from __future__ import annotations
 
-import weakref
 from dataclasses import dataclass
 
 import moocore
@@ -68,38 +67,22 @@ def reference_points(front) -> np.ndarray:
     return points
 
 
-_BOXES: dict[int, tuple] = {}  # id(instance) -> (weak reference, (ideal, payoff nadir))
-
-
-def _reference_box(instance):
-    """``solvers.exact.dijkstra.reference_box``, remembered per live instance object (it costs
-    seconds to minutes on large grids and runs, tuners and studies ask for it repeatedly)."""
+def payoff_box(instance) -> Box:
+    """The ideal and payoff-table nadir of ``instance`` (``solvers.exact.dijkstra.reference_box``:
+    seconds to minutes on a large grid, so a caller that knows it passes it on)."""
     from flyover.solvers.exact.dijkstra import reference_box
 
-    known = _BOXES.get(id(instance))
-    if known is not None and known[0]() is instance:
-        return known[1]
-    value = reference_box(instance)
-    key = id(instance)
-    _BOXES[key] = (weakref.ref(instance, lambda _: _BOXES.pop(key, None)), value)
-    return value
+    return Box(*reference_box(instance))
 
 
-def remember_box(instance, ideal, payoff_nadir) -> None:
-    """Take ``reference_box(instance)`` as already known (computed once per instance, e.g. by the
-    study's reference stage) instead of computing it again in every process that runs on it."""
-    key = id(instance)
-    value = (np.asarray(ideal, dtype=float).copy(), np.asarray(payoff_nadir, dtype=float).copy())
-    _BOXES[key] = (weakref.ref(instance, lambda _: _BOXES.pop(key, None)), value)
-
-
-def box_for(instance, reference_front=None) -> Box:
+def box_for(instance, reference_front=None, *, payoff: Box | None = None) -> Box:
     """The exact box: ideal from the exact single-objective optima, nadir from the front if given
-    (a Front or an (n, 3) array of objective vectors), else the payoff-table nadir."""
-    ideal, payoff_nadir = _reference_box(instance)
+    (a Front or an (n, 3) array of objective vectors), else the payoff-table nadir. ``payoff`` is
+    the instance's :func:`payoff_box` when already known (computed here otherwise)."""
+    payoff = payoff_box(instance) if payoff is None else payoff
     if reference_front is None:
-        return Box(ideal, payoff_nadir)
-    return Box(ideal, reference_points(reference_front).max(axis=0))
+        return payoff
+    return Box(payoff.ideal, reference_points(reference_front).max(axis=0))
 
 
 # -- indicators (normalised space) ----------------------------------------------------------

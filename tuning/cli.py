@@ -8,6 +8,7 @@ from pathlib import Path
 
 from flyover.errors import InputError
 from flyover.io import FolderInUse
+from flyover.solvers.emo.components import OPERATOR_SETS, ORIGINAL
 
 
 def register(subparsers):
@@ -32,9 +33,9 @@ def register(subparsers):
     cmd.add_argument("--mode", default="three", help="three|weighted (default three)")
     cmd.add_argument(
         "--operators",
-        default="paper",
-        help="paper: tune pop, CR, MP and mu of the paper's operators (default); flyover: also "
-        "choose the operator components and their parameters",
+        default=ORIGINAL,
+        help=f"{'|'.join(OPERATOR_SETS)}: pop, CR, MP and mu of the set's operators (default {ORIGINAL}); "
+        "a set whose components are tuned also chooses the components and their parameters",
     )
     cmd.add_argument("--per", default="test_case", help="test_case|instance: the protocol, stated in the output")
     cmd.add_argument(

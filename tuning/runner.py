@@ -44,6 +44,7 @@ class InstanceSetup:
     box: object
     exact_front: np.ndarray | None
     hv_reference: float
+    payoff: object = None  # the ideal and payoff nadir (the operators' box)
 
 
 # ---- the runner ---------------------------------------------------------------------------------
@@ -106,7 +107,15 @@ def evaluate(
     elif reference_F is None:
         kind = "none"
     started = time.perf_counter()
-    result = solve(setup.instance, run_config, evaluations, int(seed), box=setup.box, reference=setup.exact_front)
+    result = solve(
+        setup.instance,
+        run_config,
+        evaluations,
+        int(seed),
+        box=setup.box,
+        reference=setup.exact_front,
+        payoff=setup.payoff,
+    )
     F = nondominated_points(result.F)
     if seen_fronts is not None:
         SeenFronts(seen_fronts).merge(setup.instance.name, F)  # a report, never a cost
@@ -175,23 +184,22 @@ def instance_setup(path: str, exact_front: str | None = None, known_box=None) ->
 @functools.lru_cache(maxsize=16)
 def _cached_setup(path: str, _path_stamp, exact_front: str | None, _front_stamp, known_box=None) -> InstanceSetup:
     from flyover.instances.matfile import load
-    from flyover.solvers.indicators import box_for, hypervolume, remember_box
+    from flyover.solvers.indicators import Box, box_for, hypervolume, payoff_box
 
     try:
         instance = load(path)
     except InputError as error:
         raise error.at(path) from None
-    if known_box is not None:
-        remember_box(instance, *known_box)
+    payoff = payoff_box(instance) if known_box is None else Box(*known_box)
     points = None
     if exact_front is not None:
         front = read_front(exact_front, instance.name)
         if not front.exact:
             raise InputError("is not an exact (length, energy, risk) front", where=exact_front)
         points = front.points
-    box = box_for(instance, points)
+    box = box_for(instance, points, payoff=payoff)
     hv_reference = float(hypervolume(points, box)) if points is not None else 1.1**3
-    return InstanceSetup(instance, box, points, hv_reference)
+    return InstanceSetup(instance, box, points, hv_reference, payoff)
 
 
 # ---- the SMAC3 target ---------------------------------------------------------------------------

@@ -21,12 +21,9 @@ from __future__ import annotations
 import math
 
 from flyover.errors import InputError
-from flyover.solvers.emo.components import OPERATOR_SETS
-from flyover.solvers.emo.table import ALGORITHMS, MODES  # the algorithm table: adding one there adds it here
+from flyover.solvers.emo.components import ORIGINAL, operator_set
+from flyover.solvers.emo.table import ALGORITHMS, MIN_POPULATION, MODES  # adding an algorithm there adds it here
 
-# The smallest population RunConfig.validate accepts (solvers.emo.run checks pop_size >= 4; it
-# exports no constant, so this one must follow it).
-MIN_POPULATION = 4
 PARAMETERS = ("pop_size", "cr", "mp", "mu")
 # What a tuning minimises: HV, IGD+ and the count together (MAC-style, ParEGO), or HV alone.
 OBJECTIVE_SETS = (("hv", "igd+", "count"), ("hv",))
@@ -126,17 +123,27 @@ def component_ranges(ranges: dict) -> dict[str, tuple]:
     return checked
 
 
+def check_trial_budget(evaluations, ranges: dict) -> None:
+    """A trial's budget must cover the largest population of the space's pop_size range."""
+    largest = check_ranges(ranges)["pop_size"][1]
+    if evaluations < largest:
+        raise InputError(
+            f"evaluations ({evaluations}) must cover the largest population of the space ({largest}); "
+            "raise the evaluations or lower the pop_size range"
+        )
+
+
 # ---- spaces -------------------------------------------------------------------------------------
 
 
-def config_space(algorithm: str, ranges: dict, mode: str = "three", seed: int = 0, operators: str = "paper"):
+def config_space(algorithm: str, ranges: dict, mode: str = "three", seed: int = 0, operators: str = ORIGINAL):
     """The ConfigurationSpace of ``algorithm`` over ``ranges``, defaulting to SPEC §6's values
-    (``operators="flyover"``: the components too, defaulting to the flyover set)."""
+    (an operator set whose components are tuned: the components too, defaulting to the set's).
+    The space carries its operator set (``meta["operators"]``) for :func:`to_run_values`."""
     from ConfigSpace import Categorical, ConfigurationSpace, EqualsCondition, Float, Integer
 
     check_algorithm(algorithm, mode)
-    if operators not in OPERATOR_SETS:
-        raise InputError(f"unknown operator set {operators!r} (expected {', '.join(OPERATOR_SETS)})")
+    entry = operator_set(operators)
     bounds = check_ranges(ranges)
     default = default_values(algorithm, mode)
     for name in ("pop_size", "cr", "mp"):
@@ -144,8 +151,8 @@ def config_space(algorithm: str, ranges: dict, mode: str = "three", seed: int = 
     mu_rule = PER_LENGTH if default["mu"] is None else FIXED
     mu_start = FIXED_MU_START if default["mu"] is None else default["mu"]
     mu_start = min(max(mu_start, bounds["mu"][0]), bounds["mu"][1])
-    name = f"{algorithm}-{mode}" if operators == "paper" else f"{algorithm}-{mode}-{operators}"
-    space = ConfigurationSpace(name=name, seed=seed)
+    name = f"{algorithm}-{mode}" if entry.original else f"{algorithm}-{mode}-{operators}"
+    space = ConfigurationSpace(name=name, seed=seed, meta={"operators": operators})
     mu = Float("mu", bounds["mu"], default=mu_start)
     rule = Categorical("mu_rule", [PER_LENGTH, FIXED], default=mu_rule)
     space.add(
@@ -158,19 +165,18 @@ def config_space(algorithm: str, ranges: dict, mode: str = "three", seed: int = 
             EqualsCondition(mu, rule, FIXED),
         ]
     )
-    if operators != "paper":
-        _add_components(space, component_ranges(ranges), rule)
+    if entry.tuned_components:
+        _add_components(space, component_ranges(ranges), rule, entry.components)
     return space
 
 
-def _add_components(space, ranges: dict, mu_rule) -> None:
+def _add_components(space, ranges: dict, mu_rule, chosen: dict) -> None:
     """The categorical components and their conditional parameters (see the module's doc)."""
     from ConfigSpace import Categorical, Float, InCondition, Integer
 
-    from flyover.solvers.emo.components import COMPONENTS, FLYOVER, SETS
+    from flyover.solvers.emo.components import COMPONENTS
     from flyover.solvers.emo.components import PARAMETERS as COMPONENT_PARAMETERS
 
-    chosen = SETS[FLYOVER]
     slots = {slot: Categorical(slot, list(choices), default=chosen[slot]) for slot, choices in COMPONENTS.items()}
     space.add(list(slots.values()))
     for name, (default, (slot, owners), kind, _) in COMPONENT_PARAMETERS.items():
@@ -215,8 +221,9 @@ def run_config_dict(run_config) -> dict:
 
 
 def to_run_values(config, algorithm: str, mode: str = "three") -> dict:
-    """A configuration of the space (or its dict) as RunConfig keyword arguments; a configuration
-    with components runs them (operators "flyover", its inactive parameters absent)."""
+    """A configuration of the space as RunConfig keyword arguments, with the space's operator set;
+    a configuration with components runs them (its inactive parameters absent). A plain dict is
+    a configuration of the paper's space unless it names its set (``"operators"``)."""
     from flyover.solvers.emo.components import PARAMETERS as COMPONENT_PARAMETERS
 
     values = dict(config)
@@ -229,8 +236,11 @@ def to_run_values(config, algorithm: str, mode: str = "three") -> dict:
         "mu": float(values["mu"]) if fixed else None,
         "mode": mode,
     }
+    operators = space_operators(config)
+    if not operator_set(operators).original:
+        run["operators"] = operators
     if "init" in values:
-        run.update(operators="flyover", init=values["init"], mutation=values["mutation"], crossover=values["crossover"])
+        run.update(init=values["init"], mutation=values["mutation"], crossover=values["crossover"])
         run.update(
             {
                 name: COMPONENT_PARAMETERS[name][2](values[name])
@@ -239,6 +249,13 @@ def to_run_values(config, algorithm: str, mode: str = "three") -> dict:
             }
         )
     return run
+
+
+def space_operators(config) -> str:
+    """The operator set of a configuration: its space's (``config_space``), or a dict's own."""
+    space = getattr(config, "config_space", None)
+    meta = getattr(space, "meta", None) or {}
+    return meta.get("operators") or dict(config).get("operators", ORIGINAL)
 
 
 def from_run_values(space, values: dict):

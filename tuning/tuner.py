@@ -21,7 +21,7 @@ import numpy as np
 
 from flyover.errors import InputError
 from flyover.io import locked_folder, write_json
-from flyover.solvers.emo.components import OPERATOR_SETS
+from flyover.solvers.emo.components import ORIGINAL, operator_set
 from flyover.solvers.exact.front import read_front
 from flyover.tuning.reference import SeenFronts, read_points, supported_points, write_points
 from flyover.tuning.results import (  # noqa: F401 (RULE, HV_ZERO_WARNING, pick, ConfigSummary: the public names)
@@ -42,6 +42,7 @@ from flyover.tuning.space import (
     check_algorithm,
     check_objectives,
     check_ranges,
+    check_trial_budget,
     component_ranges,
     config_space,
 )
@@ -85,14 +86,14 @@ class TuningSettings:
     # SMAC3's defaults are 5000 and 10; these halve SMAC3's own time per trial (docs/tuning.md).
     challengers: int = 1000
     local_searches: int = 5
-    operators: str = "paper"  # paper: pop, CR, MP, mu; flyover: the components too (tuning.space)
+    operators: str = ORIGINAL  # paper: pop, CR, MP, mu; flyover: the components too (tuning.space)
 
     def identity(self) -> dict:
         """What must be unchanged for a rerun to continue the same tuning."""
         same = asdict(self)
         for name in ("run_dir", "workers", "dask_scheduler", "boxes", "supported"):
             same.pop(name)
-        if self.operators == "paper":
+        if operator_set(self.operators).original:
             same.pop("operators")  # a paper tuning's identity is what it was before operator sets existed
         same["ranges"] = {k: list(v) for k, v in check_ranges(self.ranges).items()}
         same["parallel"] = self.parallel
@@ -139,9 +140,7 @@ def tune(
 def check_settings(settings: TuningSettings) -> None:
     check_algorithm(settings.algorithm, settings.mode)
     check_ranges(settings.ranges)
-    if settings.operators not in OPERATOR_SETS:
-        raise InputError(f"operators must be one of {', '.join(OPERATOR_SETS)}, not {settings.operators!r}")
-    if settings.operators != "paper":
+    if operator_set(settings.operators).tuned_components:
         component_ranges(settings.ranges)
     check_objectives(settings.objectives)
     if settings.per not in PER:
@@ -153,12 +152,7 @@ def check_settings(settings: TuningSettings) -> None:
     ):
         if isinstance(value, bool) or not isinstance(value, int) or value < low:
             raise InputError(f"{name} must be an integer >= {low}, not {value!r}")
-    largest_population = check_ranges(settings.ranges)["pop_size"][1]
-    if settings.evaluations < largest_population:
-        raise InputError(
-            f"evaluations ({settings.evaluations}) must cover the largest population of the "
-            f"space ({largest_population}); raise --evaluations or lower tuning.ranges.pop_size"
-        )
+    check_trial_budget(settings.evaluations, settings.ranges)
     if settings.walltime is not None and not (settings.walltime > 0 and math.isfinite(settings.walltime)):
         raise InputError(f"walltime must be a positive number of seconds, not {settings.walltime!r}")
     if not settings.instances:

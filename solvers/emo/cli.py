@@ -124,15 +124,25 @@ def run_solve(args):
     from flyover.instances import load
     from flyover.io import write_json
     from flyover.solvers.emo.run import check_budget, solve
-    from flyover.solvers.indicators import box_for
+    from flyover.solvers.indicators import box_for, payoff_box
 
     config = _config(args)
     check_budget(args.evaluations, config)
     instance = load(args.instance)
     reference, exact = read_reference(args.reference, instance) if args.reference else (None, False)
-    box = box_for(instance, reference if exact else None)  # a non-exact front's nadir is no ruler
+    payoff = payoff_box(instance)
+    box = box_for(instance, reference if exact else None, payoff=payoff)  # a non-exact front's nadir is no ruler
     if reference is not None:
         check_reference_ideal(args.reference, reference, box.ideal)
-    result = solve(instance, config, args.evaluations, args.seed, box=box, reference=reference, progress=not args.quiet)
+    result = solve(
+        instance,
+        config,
+        args.evaluations,
+        args.seed,
+        box=box,
+        reference=reference,
+        progress=not args.quiet,
+        payoff=payoff,
+    )
     record = {"file": str(args.reference), "exact": exact} if args.reference else None
     write_json(args.out, dict(result.to_json(instance, timing=not args.no_timing), reference=record))

@@ -8,19 +8,58 @@ with a two-kind mutation, ``mu`` with levels)."""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 from flyover.errors import InputError
 
-PAPER, FLYOVER = "paper", "flyover"
-OPERATOR_SETS = (PAPER, FLYOVER)
 INITS = ("walk", "guided", "seeded")
 MUTATIONS = ("levels", "reroute", "altitude", "reroute+altitude", "reroute+levels", "altitude+levels")
 CROSSOVERS = ("shift", "relink")
 COMPONENTS = {"init": INITS, "mutation": MUTATIONS, "crossover": CROSSOVERS}
 
-SETS = {
-    PAPER: {"init": "walk", "mutation": "levels", "crossover": "shift"},
-    FLYOVER: {"init": "seeded", "mutation": "reroute+altitude", "crossover": "relink"},
+
+@dataclass(frozen=True)
+class OperatorSet:
+    """One operator set of the study: its components, whether a tuning searches them too (else
+    only pop_size, CR, MP and mu), the report's label, and its CPU per evaluation against the
+    paper's set on an n x n grid, ``factor * (n / 50) ** exponent`` (the plan's estimate)."""
+
+    name: str
+    components: dict  # slot -> component (solvers.emo.components.COMPONENTS)
+    tuned_components: bool
+    label: str
+    # the paper's set: its variants, files, cache keys and columns keep the names they had before
+    # operator sets existed, so published numbers and finished runs stay valid
+    original: bool = False
+    cpu: tuple[float, float] = (1.0, 0.0)
+
+
+PAPER, FLYOVER = "paper", "flyover"
+REGISTRY = {
+    PAPER: OperatorSet(
+        PAPER, {"init": "walk", "mutation": "levels", "crossover": "shift"}, False, "Paper", original=True
+    ),
+    # CPU: benchmarks/bench_operator_cpu.py, docs/emo.md
+    FLYOVER: OperatorSet(
+        FLYOVER,
+        {"init": "seeded", "mutation": "reroute+altitude", "crossover": "relink"},
+        True,
+        "Flyover",
+        cpu=(2.2, 0.04),
+    ),
 }
+OPERATOR_SETS = tuple(REGISTRY)
+ORIGINAL = next(name for name, entry in REGISTRY.items() if entry.original)
+SETS = {name: entry.components for name, entry in REGISTRY.items()}
+
+
+def operator_set(name) -> OperatorSet:
+    """The registry's entry ``name``; a one-line InputError for any other name."""
+    if not isinstance(name, str) or name not in REGISTRY:
+        raise InputError(f"unknown operator set {name!r} (choose from {', '.join(OPERATOR_SETS)})")
+    return REGISTRY[name]
+
+
 # component parameters: name -> (default, the components it belongs to, kind, allowed range)
 PARAMETERS = {
     "bias": (1.0, ("init", ("guided", "seeded")), float, (0.0, 10.0)),
@@ -44,9 +83,7 @@ def resolve(operators: str, components: dict, parameters: dict) -> tuple[dict, d
     """The set's components overridden by ``components`` (None: the set's), and the active
     parameters with their defaults; one-line InputError for unknown names or a parameter given
     for a component not chosen."""
-    if operators not in SETS:
-        raise InputError(f"unknown operator set {operators!r} (choose from {', '.join(OPERATOR_SETS)})")
-    chosen = dict(SETS[operators])
+    chosen = dict(operator_set(operators).components)
     for slot, value in components.items():
         if value is None:
             continue
@@ -104,7 +141,7 @@ def build_operators(chosen: dict, values: dict, cr: float, mp: float, mu):
     return sampling, crossover, mutation
 
 
-def paper_algorithm(name: str, operators: str = PAPER, **params):
+def paper_algorithm(name: str, operators: str = ORIGINAL, **params):
     """The pymoo algorithm ``name`` (nsga2, nsga3, spea2) with SPEC §6's defaults and the operator
     set ``operators``; ``params`` are any RunConfig fields (pop_size, cr, mp, mu, mode, init,
     mutation, crossover and the components' parameters). Pass it with a :class:`PathProblem` of

@@ -25,13 +25,12 @@ from flyover.solvers.emo.components import COMPONENTS, PAPER, SETS, resolve
 from flyover.solvers.emo.components import PARAMETERS as COMPONENT_PARAMETERS
 from flyover.solvers.emo.counters import Counters
 from flyover.solvers.emo.problem import THREE, ElementwisePathProblem, PathProblem
-from flyover.solvers.emo.table import ALGORITHMS, MODES
+from flyover.solvers.emo.table import ALGORITHMS, MIN_POPULATION, MODES, check_evaluations
 from flyover.solvers.emo.table import algorithm as table_entry
-from flyover.solvers.indicators import Box, box_for, hypervolume, igd_plus, nondominated, reference_points
+from flyover.solvers.indicators import Box, hypervolume, igd_plus, nondominated, payoff_box, reference_points
 from flyover.solvers.objectives import OBJECTIVES
 from flyover.solvers.paths import Path
 
-MIN_POPULATION = 4  # the least population the operators and survivals are run with
 N_CHECKPOINTS = 20
 
 
@@ -223,10 +222,7 @@ class _Recorder:
 
 
 def check_budget(evaluations, config: RunConfig):
-    if isinstance(evaluations, bool) or not isinstance(evaluations, (int, np.integer)) or evaluations < 1:
-        raise InputError(f"the number of evaluations must be a positive whole number, got {evaluations}")
-    if evaluations < config.pop_size:
-        raise InputError(f"{evaluations} evaluations do not cover the initial population of {config.pop_size}")
+    check_evaluations(evaluations, config.pop_size)
 
 
 def solve(
@@ -238,23 +234,24 @@ def solve(
     reference=None,
     progress: bool = False,
     elementwise: bool = False,
+    payoff: Box | None = None,
 ) -> RunResult:
     """Run ``config`` on the instance for exactly ``evaluations`` function evaluations (fewer only
     if duplicate elimination can no longer produce new offspring).
 
     ``box`` is the exact box of the indicators (default: :func:`box_for` of the instance, ideal and
     payoff nadir; pass ``box_for(instance, exact_front)`` for the exact front's nadir). ``reference``
-    (an (n, 3) array or a Front) is only the set IGD+ is measured to. The weighted mode always
-    normalises by the ideal and payoff nadir, ``box_for(instance)`` (computed once per instance
-    object and remembered).
+    (an (n, 3) array or a Front) is only the set IGD+ is measured to. The weighted mode and the
+    searching operators always normalise by the ideal and payoff nadir: ``payoff`` when given (the
+    study's reference stage computed it once per instance), else :func:`payoff_box` of the instance.
     ``seconds`` counts the run only, not the boxes' exact optima. ``elementwise`` evaluates
     through pymoo's element-wise path, one individual per call (same results; for benchmarks)."""
     config.validate()
     check_budget(evaluations, config)
     reference_F = None if reference is None else reference_points(reference)
-    operator_box = box_for(instance)  # ideal and payoff nadir: never the reference front's nadir
+    operator_box = payoff_box(instance) if payoff is None else payoff  # never the reference front's nadir
     if box is None:
-        box = box_for(instance)
+        box = operator_box
     started, cpu_started = time.perf_counter(), time.process_time()
     problem = (ElementwisePathProblem if elementwise else PathProblem)(instance, config.mode, operator_box)
     algorithm = build_algorithm(config, problem.n_obj)

@@ -2,24 +2,34 @@
 
 An entry names the algorithm (as params.yaml, the command line and the file names spell it), its
 pymoo class, SPEC §6's default configuration (which is also the default of its configuration
-space, whose ranges come from params.yaml's ``tuning.ranges``), its label in the report's tables
-and figures, and the two columns of ``dvc plots`` it fills. The command line, the tuning space, the
-study's params check and the report read it here; the module imports nothing heavy, so reading it
-costs nothing. Adding an algorithm is one entry here plus its two plot columns in dvc.yaml (and,
-when its pymoo class needs more than the paper's operators, those arguments in
+space, whose ranges come from params.yaml's ``tuning.ranges``) and its label in the report's
+tables and figures. The command line, the tuning space, the study's params check and the report
+read it here; the module imports nothing heavy, so reading it costs nothing. Adding an algorithm
+is one entry here plus its variants' plot columns in dvc.yaml (``reports.variants``; and, when its
+pymoo class needs more than the paper's operators, those arguments in
 :func:`flyover.solvers.emo.algorithms.build_algorithm`).
 """
 
 from __future__ import annotations
 
 import importlib
+import numbers
 from dataclasses import dataclass
 
 from flyover.errors import InputError
 
 THREE, WEIGHTED = "three", "weighted"
 MODES = (THREE, WEIGHTED)  # three objectives, or (weighted length/energy, risk)
-VARIANTS = ("tuned", "default")
+MIN_POPULATION = 4  # the least population the operators and survivals are run with
+
+
+def check_evaluations(evaluations, population: int) -> None:
+    """The budget rule of every run: a positive whole number of evaluations that covers the
+    initial population."""
+    if isinstance(evaluations, bool) or not isinstance(evaluations, numbers.Integral) or evaluations < 1:
+        raise InputError(f"the number of evaluations must be a positive whole number, got {evaluations}")
+    if evaluations < population:
+        raise InputError(f"{evaluations} evaluations do not cover the initial population of {population}")
 
 
 @dataclass(frozen=True)
@@ -36,11 +46,6 @@ class Algorithm:
     def defaults(self) -> dict:
         """The default run parameters, as :class:`flyover.solvers.emo.run.RunConfig` names them."""
         return {"pop_size": self.pop_size, "cr": self.cr, "mp": self.mp, "mu": self.mu}
-
-    @property
-    def plot_columns(self) -> tuple[str, ...]:
-        """Its columns in reports/plots/convergence.csv (and dvc.yaml's plot)."""
-        return tuple(f"{self.name}_{variant}" for variant in VARIANTS)
 
     def pymoo_type(self) -> type:
         module, _, name = self.pymoo_class.partition(":")

@@ -47,8 +47,8 @@ def test_report_labels_and_dvc_plot_columns_follow_the_table():
     from flyover.solvers.emo.components import OPERATOR_SETS
 
     assert sorted(columns) == sorted(plot_columns(ALGORITHMS, OPERATOR_SETS))
-    paper = [c for c in columns if "flyover" not in c]  # the paper's operators: the table's own columns
-    assert sorted(paper) == sorted(c for entry in TABLE.values() for c in entry.plot_columns)
+    paper = [c for c in columns if "flyover" not in c]  # the paper's operators: the columns they always had
+    assert sorted(paper) == sorted(f"{name}_{kind}" for name in TABLE for kind in ("tuned", "default"))
 
 
 def test_params_check_refuses_a_name_outside_the_table():
