@@ -35,18 +35,18 @@ def _reference_table(study, true_factors: dict | None = None) -> list[str]:
         "|---|---|---|---:|---:|---:|---:|---|",
     ]
     for item in study.instances:
-        e = study.reference[item["name"]]
-        kind = "exact" if e["exact"] else ("(1+ε)-approximate" if e.get("eps") else "supported")
-        eps = f"{e['eps']:g}" if e.get("eps") else "–"
+        e = study.reference[item.name]
+        kind = "exact" if e.exact else ("(1+ε)-approximate" if e.eps else "supported")
+        eps = f"{e.eps:g}" if e.eps else "–"
         lines.append(
-            f"| {item['label']} ({item['name']}) | {kind} | {e['method']} | {eps} | "
-            f"{_bound_cell(e, true_factors.get(item['name']))} | {e['points']} | {e['seconds']:.1f} | {e['note']} |"
+            f"| {item.label} ({item.name}) | {kind} | {e.method} | {eps} | "
+            f"{_bound_cell(e, true_factors.get(item.name))} | {e.points} | {e.seconds:.1f} | {e.note} |"
         )
     return lines
 
 
-def _bound_cell(entry: dict, true_factor) -> str:
-    if entry["exact"]:
+def _bound_cell(entry, true_factor) -> str:
+    if entry.exact:
         return "exact"
     rho = None if true_factor is None else true_factor[1]
     return f"{rho:.3f}" if rho is not None and math.isfinite(rho) else "–"
@@ -58,15 +58,15 @@ def _tuning_table(study) -> list[str]:
         "|---|---|---|---:|---:|---:|---:|---:|---|---:|",
     ]
     for algorithm, index in study.tuning.items():
-        for operators, groups in index["operators"].items():
+        for operators, groups in index.operators.items():
             for group, g in groups.items():
-                c = g.get("incumbent") or {}
+                c = g.incumbent or {}
                 mu = "1/len" if c.get("mu") is None else f"{c['mu']:.3g}"
                 lines.append(
-                    f"| {ALGORITHM_LABELS[algorithm]} | {operators} | {group}: {', '.join(g['instances'])} | "
-                    f"{g['trials']} | {c.get('pop_size')} | {c.get('cr', float('nan')):.3g} | "
+                    f"| {ALGORITHM_LABELS[algorithm]} | {operators} | {group}: {', '.join(g.instances)} | "
+                    f"{g.trials} | {c.get('pop_size')} | {c.get('cr', float('nan')):.3g} | "
                     f"{c.get('mp', float('nan')):.3g} | {mu} | {_components(c)} | "
-                    f"{g.get('tuning_seconds') or 0:.0f} |"
+                    f"{g.tuning_seconds or 0:.0f} |"
                 )
     return lines
 
@@ -186,8 +186,7 @@ def write_readme(path: Path, study, one, two, written: dict, machine: dict, true
     if study.failed:
         lines += ["## Failed runs", ""]
         lines += [
-            f"- {f['algorithm']} {f['variant']} on {f['instance']}, seed {f['seed']}: {f['error']}"
-            for f in study.failed
+            f"- {algorithm} {f.variant} on {f.instance}, seed {f.seed}: {f.error}" for algorithm, f in study.failed
         ]
         lines.append("")
     lines += [

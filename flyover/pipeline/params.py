@@ -8,19 +8,17 @@ number) is an InputError naming params.yaml, raised before any work starts.
 
 from __future__ import annotations
 
-import sys
-import time
 from dataclasses import dataclass
 
 from flyover.errors import InputError
 from flyover.instances.dataset import RECONSTRUCTED_SIZES
 from flyover.instances.generator import PAPER_VERSIONS, check_generate
 from flyover.paramsfile import SECTIONS, merged_sections, read_yaml  # noqa: F401 (SECTIONS: re-exported)
-from flyover.solvers.emo.components import OPERATOR_SETS
-from flyover.solvers.emo.table import ALGORITHMS, MODES, TABLE  # the algorithm table, used as it is
+from flyover.solvers.emo.components import ORIGINAL, operator_set
+from flyover.solvers.emo.table import ALGORITHMS, MODES, TABLE, check_evaluations  # the algorithm table, as it is
 from flyover.tuning.space import PARAMETERS as TUNED_PARAMETERS
 from flyover.tuning.space import PER as TUNING_PER
-from flyover.tuning.space import check_objectives, check_ranges
+from flyover.tuning.space import check_objectives, check_ranges, check_trial_budget
 
 PER = TUNING_PER
 
@@ -91,7 +89,7 @@ class StudyParams:
     report: ReportParams
     merged: dict  # the merged sections as read, for the report's "exact parameters used"
     only: tuple[str, ...] = ()  # a part of the study: test cases or instances (empty: all of them)
-    operators: tuple[str, ...] = ("paper",)  # the operator sets each algorithm is tuned and evaluated with
+    operators: tuple[str, ...] = (ORIGINAL,)  # the operator sets each algorithm is tuned and evaluated with
 
     def as_dict(self) -> dict:
         return {
@@ -127,7 +125,7 @@ def parse(raw, profile: str | None = None) -> StudyParams:
             f"unknown algorithm {algorithm!r} in algorithms (known: {', '.join(ALGORITHMS)})",
         )
     _require(len(set(algorithms)) == len(algorithms), "algorithms: listed twice")
-    operators = _operators(raw.get("operators", ["paper"]))
+    operators = _operators(raw.get("operators", [ORIGINAL]))
     mode = raw.get("mode", "three")
     _require(isinstance(mode, str) and mode in MODES, f"mode: must be one of {', '.join(MODES)}, got {mode!r}")
     tuning, evaluation = _tuning(merged["tuning"]), _evaluation(merged["evaluation"])
@@ -164,10 +162,7 @@ def parse_only(value) -> tuple[str, ...]:
 def _operators(operators) -> tuple[str, ...]:
     _require(isinstance(operators, list) and operators, "operators: must be a non-empty list")
     for name in operators:
-        _require(
-            isinstance(name, str) and name in OPERATOR_SETS,
-            f"unknown operator set {name!r} in operators (known: {', '.join(OPERATOR_SETS)})",
-        )
+        _as_setting("operators", operator_set, name)
     _require(len(set(operators)) == len(operators), "operators: listed twice")
     return tuple(operators)
 
@@ -175,18 +170,9 @@ def _operators(operators) -> tuple[str, ...]:
 def _check_budgets(algorithms, tuning: TuningParams, evaluation: EvaluationParams):
     """Every run must at least evaluate its initial population: a tuning trial may draw the
     largest population of the range, an evaluation run a tuned one or the default."""
-    largest = int(tuning.ranges["pop_size"][1])
-    _require(
-        tuning.evaluations >= largest,
-        f"tuning.evaluations: {tuning.evaluations} do not cover the largest population of "
-        f"tuning.ranges.pop_size ({largest})",
-    )
-    needed = max([largest] + [TABLE[a].pop_size for a in algorithms])
-    _require(
-        evaluation.evaluations >= needed,
-        f"evaluation.evaluations: {evaluation.evaluations} do not cover a population of {needed} "
-        f"(the largest default or tunable population)",
-    )
+    _as_setting("tuning.evaluations", check_trial_budget, tuning.evaluations, tuning.ranges)
+    largest = max([int(tuning.ranges["pop_size"][1])] + [TABLE[a].pop_size for a in algorithms])
+    _as_setting("evaluation.evaluations", check_evaluations, evaluation.evaluations, largest)
 
 
 def _instances(section: dict) -> InstancesParams:
@@ -356,21 +342,3 @@ def _flag(value, name: str) -> bool:
 def _int_list(values, name: str, minimum: int) -> list[int]:
     _require(isinstance(values, list), f"{name}: must be a list")
     return [_integer(v, f"{name}[{i}]", minimum) for i, v in enumerate(values)]
-
-
-# ---- stage entry points -------------------------------------------------------------------------
-
-
-def run_stage(name: str, work, argv=None) -> int:
-    """Run one pipeline stage: read params.yaml (one-line error and exit 2 if it is bad), then
-    ``work(params, argv)``, guarded as every command is. Prints the stage's wall-clock time."""
-    from flyover.guarded import guarded_run
-
-    argv = list(sys.argv[1:] if argv is None else argv)
-    started = time.perf_counter()
-
-    def stage():
-        work(load("params.yaml"), argv)
-        print(f"{name}: done in {time.perf_counter() - started:.1f} s")
-
-    return guarded_run(name, stage, interrupted="interrupted; finished runs are kept, rerun to continue")

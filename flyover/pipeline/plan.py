@@ -46,7 +46,6 @@ benchmarks/bench_study_run.py, docs/pipeline.md "Where the time goes"):
 
 from __future__ import annotations
 
-import json
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -56,12 +55,11 @@ import numpy as np
 from flyover.errors import InputError
 from flyover.pipeline import layout
 from flyover.pipeline.params import StudyParams
+from flyover.pipeline.records import DamagedRecord, InstanceIndex, StoredRun
+from flyover.solvers.emo.components import ORIGINAL, operator_set
 
 SECONDS_PER_EVALUATION_50 = 8e-5
 SIZE_EXPONENT = 0.2
-# CPU of a run with an operator set over a paper run of the same evaluations at n = 50, and its
-# growth with the grid side: factor x (n / 50) ** exponent (docs/emo.md, bench_operator_cpu.py)
-OPERATOR_FACTOR = {"paper": (1.0, 0.0), "flyover": (2.2, 0.04)}
 BOX_SECONDS_50 = 0.8
 BOX_EXPONENT = 1.05
 WEIGHTS_PER_BOX = 4  # supported points: weight vectors solved in the time of one box
@@ -196,7 +194,7 @@ INSTANCE_INDEX = layout.index(layout.INSTANCES)
 
 def operator_factor(operators: str, size: int) -> float:
     """CPU of a run with this operator set over a paper run of the same evaluations on an n x n grid."""
-    factor, exponent = OPERATOR_FACTOR.get(operators, OPERATOR_FACTOR["flyover"])
+    factor, exponent = operator_set(operators).cpu  # the registry's measurement (docs/emo.md)
     return factor * (size / 50) ** exponent
 
 
@@ -204,17 +202,17 @@ def seconds_per_evaluation(runs=layout.RUNS, index=INSTANCE_INDEX):
     """Paper-set rate at n = 50 from stored runs (median over runs, each scaled by size and by its
     operator set's factor), else the default."""
     try:
-        sizes = {i["name"]: i["size"] for i in json.loads(Path(index).read_text())["instances"]}
-    except (OSError, ValueError, KeyError):
+        sizes = {i.name: i.size for i in InstanceIndex.read(index).instances}
+    except DamagedRecord:
         sizes = {}
     rates = []
     for file in Path(runs).glob("*/*/*.json"):
         size = sizes.get(file.parent.name)
         try:
-            run = json.loads(file.read_text())
-            factor = operator_factor((run.get("config") or {}).get("operators", "paper"), size)
-            rates.append(run["seconds"] / run["evaluations"] / (size / 50) ** SIZE_EXPONENT / factor)
-        except (OSError, ValueError, KeyError, TypeError, ZeroDivisionError):
+            run = StoredRun.read(file)
+            factor = operator_factor(run.config.get("operators", ORIGINAL), size)
+            rates.append(run.seconds / run.evaluations / (size / 50) ** SIZE_EXPONENT / factor)
+        except (InputError, TypeError, ZeroDivisionError):  # no size, no timing or a damaged file: not a rate
             continue
     if len(rates) >= 3:
         return float(np.median(rates)), True
@@ -369,7 +367,7 @@ def describe(params: StudyParams, plan: Plan) -> str:
         + "".join(
             f"{op} runs x{operator_factor(op, 50):.1f} at 50x50, x{operator_factor(op, 250):.1f} at 250x250; "
             for op in params.operators
-            if op != "paper"
+            if not operator_set(op).original
         )
         + "cached runs and tunings are not redone)",
     ]

@@ -4,14 +4,21 @@ in the boxes the tables name (:func:`score`). Reads files only; writes nothing.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
 from flyover.pipeline import layout
 from flyover.pipeline.params import StudyParams
+from flyover.pipeline.records import (
+    EvaluationSummary,
+    InstanceEntry,
+    InstanceIndex,
+    ReferenceEntry,
+    ReferenceIndex,
+    StoredRun,
+    TuningIndex,
+)
 from flyover.reports import scoring
 from flyover.reports.tables import InstanceRow
 from flyover.solvers.exact.front import read_front
@@ -45,66 +52,53 @@ class Run:
 @dataclass
 class Study:
     params: StudyParams
-    instances: list[dict]
-    reference: dict  # name -> reference index entry
+    instances: list[InstanceEntry]  # the studied ones (not a training-only instance)
+    reference: dict  # name -> ReferenceEntry
     reference_F: dict  # name -> (m, 3)
     runs: dict = field(default_factory=dict)  # name -> [Run]
-    failed: list = field(default_factory=list)
-    tuning: dict = field(default_factory=dict)  # algorithm -> tuning index
-    evaluation: dict = field(default_factory=dict)  # algorithm -> evaluation summary
+    failed: list = field(default_factory=list)  # (algorithm, RunRecord) of each failed run
+    tuning: dict = field(default_factory=dict)  # algorithm -> TuningIndex
+    evaluation: dict = field(default_factory=dict)  # algorithm -> EvaluationSummary
     stage_seconds: dict = field(default_factory=dict)
 
 
-def read_json(path):
-    """A JSON file the study wrote."""
-    return json.loads(Path(path).read_text())
-
-
 def load_study(params: StudyParams) -> Study:
-    instances = read_json(layout.index(layout.INSTANCES))
-    reference = read_json(layout.index(layout.REFERENCE))
-    studied = [i for i in instances["instances"] if i.get("studied", True)]  # not a training-only one
-    study = Study(params, studied, {i["name"]: reference["instances"][i["name"]] for i in studied}, {})
-    study.stage_seconds = {"instances": instances["seconds"], "reference": reference["seconds"]}
+    instances = InstanceIndex.read(layout.index(layout.INSTANCES))
+    reference = ReferenceIndex.read(layout.index(layout.REFERENCE))
+    studied = instances.studied
+    study = Study(params, studied, {i.name: reference[i.name] for i in studied}, {})
+    study.stage_seconds = {"instances": instances.seconds, "reference": reference.seconds}
     for name, entry in study.reference.items():
-        study.reference_F[name] = read_front(entry["file"], name).points
+        study.reference_F[name] = read_front(entry.file, name).points
     for algorithm in params.algorithms:
-        study.tuning[algorithm] = read_json(layout.index(layout.tuning_of(algorithm)))
-        summary = read_json(layout.evaluation_of(algorithm))
-        study.evaluation[algorithm] = summary
-        study.stage_seconds[f"tune@{algorithm}"] = study.tuning[algorithm]["seconds"]
-        study.stage_seconds[f"evaluate@{algorithm}"] = summary["seconds"]
-        for record in summary["runs"]:
-            if record["status"] != "ok":
-                study.failed.append(dict(record, algorithm=algorithm))
+        tuning = study.tuning[algorithm] = TuningIndex.read(algorithm)
+        summary = study.evaluation[algorithm] = EvaluationSummary.read(algorithm)
+        study.stage_seconds[f"tune@{algorithm}"] = tuning.seconds
+        study.stage_seconds[f"evaluate@{algorithm}"] = summary.seconds
+        for record in summary.runs:
+            if not record.ok:
+                study.failed.append((algorithm, record))
                 continue
-            run = read_json(record["file"])
-            F = np.array([[s["length"], s["energy"], s["risk"]] for s in run["solutions"]]).reshape(-1, 3)
-            study.runs.setdefault(record["instance"], []).append(
+            run = StoredRun.read(record.file, record.instance)
+            study.runs.setdefault(record.instance, []).append(
                 Run(
                     algorithm,
-                    record["variant"],
-                    record["instance"],
-                    record["seed"],
-                    run["evaluations"],
-                    F,
-                    run["solutions"],
-                    run["checkpoints"],
-                    _cpu_curve(run),
+                    record.variant,
+                    record.instance,
+                    record.seed,
+                    run.evaluations,
+                    run.F,
+                    run.solutions,
+                    run.checkpoints,
+                    run.cpu_curve,
                 )
             )
     return study
 
 
-def _cpu_curve(run: dict) -> tuple:
-    seconds = run.get("history_cpu_seconds") or []
-    done = [g["evaluations"] for g in run.get("history", [])]
-    return (tuple(done), tuple(seconds)) if len(done) == len(seconds) else ((), ())
-
-
 def instance_rows(study: Study) -> list[InstanceRow]:
     return [
-        InstanceRow(i["name"], i["label"], i["group"], i["source"] == "generated", i["source"] == "reconstructed")
+        InstanceRow(i.name, i.label, i.group, i.source == "generated", i.source == "reconstructed")
         for i in study.instances
     ]
 
@@ -124,14 +118,14 @@ class Scores:
     curves: list = field(default_factory=list)  # tidy rows for the convergence figure
 
 
-def reference_bound(ref: dict, reference_F) -> tuple | None:
+def reference_bound(ref: ReferenceEntry, reference_F) -> tuple | None:
     """(eps or None, rho) of a non-exact reference (its index entry and points): a true HV % lies
     within [rho * p, p] of an HV % p measured against it (:func:`reports.scoring.hv_true_factor`,
     in the exact box); None for an exact reference or one nothing bounds."""
-    if ref["exact"]:
+    if ref.exact:
         return None
-    exact = scoring.exact_box(ref["ideal"], ref["payoff_nadir"], reference_F, False)
-    eps, optima = ref.get("eps") or None, ref.get("weighted_optima")
+    exact = scoring.exact_box(ref.ideal, ref.payoff_nadir, reference_F, False)
+    eps, optima = ref.eps or None, None if ref.bound is None else [list(row) for row in ref.bound]
     factor = scoring.hv_true_factor(reference_F, eps, exact, optima)
     return (eps, factor) if eps is not None or np.isfinite(factor) else None
 
@@ -139,11 +133,11 @@ def reference_bound(ref: dict, reference_F) -> tuple | None:
 def score(study: Study) -> Scores:
     scores = Scores()
     for item in study.instances:
-        name, runs = item["name"], study.runs.get(item["name"], [])
+        name, runs = item.name, study.runs.get(item.name, [])
         ref = study.reference[name]
         reference_F = study.reference_F[name]
-        box = scoring.study_box(ref["ideal"], [r.F for r in runs] + [reference_F])
-        exact = scoring.exact_box(ref["ideal"], ref["payoff_nadir"], reference_F, ref["exact"])
+        box = scoring.study_box(ref.ideal, [r.F for r in runs] + [reference_F])
+        exact = scoring.exact_box(ref.ideal, ref.payoff_nadir, reference_F, ref.exact)
         scores.study_boxes[name] = box
         bound = reference_bound(ref, reference_F)
         if bound is not None:
@@ -165,7 +159,7 @@ def score(study: Study) -> Scores:
             for evaluations, hv, seconds in zip(grid, hvs, cpu):
                 scores.curves.append(
                     {
-                        "test_case": item["group"],
+                        "test_case": item.group,
                         "instance": name,
                         "algorithm": run.algorithm,
                         "variant": run.variant,

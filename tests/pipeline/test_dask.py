@@ -25,15 +25,19 @@ def _params(scheduler=None):
     return parse(raw, "tiny")
 
 
-def _tuned_by_hand(algorithm: str, items: list[dict]) -> None:
+def _tuned_by_hand(algorithm: str, items) -> None:
     """The tuning stage's two files, with a configuration other than the default."""
     folder = Path("data/tuning") / algorithm
     folder.mkdir(parents=True)
-    group = items[0]["group"]
-    (folder / f"{group}.json").write_text(json.dumps({"incumbent": {"pop_size": 30, "cr": 0.7, "mp": 0.5, "mu": 0.2}}))
-    (folder / "index.json").write_text(
-        json.dumps({"operators": {"paper": {group: {"instances": [i["name"] for i in items]}}}})
+    from flyover.pipeline.records import TuningEntry, TuningIndex
+
+    group = items[0].group
+    incumbent = {"pop_size": 30, "cr": 0.7, "mp": 0.5, "mu": 0.2}
+    (folder / f"{group}.json").write_text(json.dumps({"incumbent": incumbent}))
+    entry = TuningEntry(
+        tuple(i.name for i in items), str(folder / f"{group}.json"), "run", True, 1, incumbent, False, 1.0, 1.0
     )
+    TuningIndex(algorithm, "test_case", "three", {}, {"paper": {group: entry}}).write()
 
 
 def _without_timings(value):
@@ -62,12 +66,12 @@ def test_reference_and_evaluation_stages_give_the_same_files_on_a_dask_cluster(s
     from flyover.pipeline.stages import evaluate, reference
     from flyover.pipeline.stages.instances import build as build_instances
 
-    items = build_instances(_params())["instances"]
+    items = build_instances(_params()).instances
     reference.build(_params())
     _tuned_by_hand("nsga2", items)
     local_summary = evaluate.run_all(_params(), "nsga2")
     local = {"reference": _outputs(Path("data/reference")), "runs": _outputs(Path("data/runs"))}
-    assert local_summary["failed"] == 0 and len(local["runs"]) == 2 * 2 * 2
+    assert not local_summary.failed and len(local["runs"]) == 2 * 2 * 2
     shutil.rmtree("data/runs")
     shutil.rmtree("data/cache/reference")
 
@@ -82,10 +86,10 @@ def test_reference_and_evaluation_stages_give_the_same_files_on_a_dask_cluster(s
     assert {"compute", "computed"} <= set(ran)  # the runs and the fronts were the workers' tasks
     assert _outputs(Path("data/reference")) == local["reference"]
     assert _outputs(Path("data/runs")) == local["runs"]
-    assert _without_timings(summary["runs"]) == _without_timings(local_summary["runs"])
+    assert _without_timings(summary.to_json()["runs"]) == _without_timings(local_summary.to_json()["runs"])
 
     again = evaluate.run_all(params, "nsga2")  # all cached: nothing is sent to the cluster
-    assert all(r["cached"] for r in again["runs"])
+    assert all(r.cached for r in again.runs)
 
 
 def test_a_malformed_scheduler_address_is_one_input_error(scratch):

@@ -63,7 +63,8 @@ def test_dvc_inputs_are_the_layouts():
 
 
 def test_every_stage_reads_its_paths_from_the_layout():
-    from flyover.pipeline.stages import evaluate, instances, reference, report, tune
+    from flyover.pipeline import records, runs
+    from flyover.pipeline.stages import instances, reference, report, tune
 
     assert instances.OUT == layout.INSTANCES
     assert (reference.INSTANCES, reference.OUT, reference.CACHE) == (
@@ -76,7 +77,12 @@ def test_every_stage_reads_its_paths_from_the_layout():
         layout.TUNING,
         layout.TUNING_CACHE,
     )
-    assert (evaluate.TUNING, evaluate.RUNS, evaluate.OUT) == (layout.TUNING, layout.RUNS, layout.EVALUATION)
+    assert (runs.INSTANCES, runs.REFERENCE, runs.RUNS) == (
+        layout.index(layout.INSTANCES),
+        layout.index(layout.REFERENCE),
+        layout.RUNS,
+    )
+    assert records.TuningIndex.path("nsga2") == layout.index(layout.tuning_of("nsga2"))
     assert (report.OUT, report.PLOTS, report.METRICS, report.README) == (
         layout.REPORT_OUT,
         layout.PLOTS,

@@ -55,10 +55,13 @@ def _broken(edit):
         (lambda r: r["tuning"]["ranges"].update(cr=[1.0, 0.5]), "tuning.ranges: tuning range cr must be"),
         (lambda r: r["tuning"]["ranges"].update(mu=[0, 5]), "tuning range mu must lie in [0, 1]"),
         (lambda r: r["tuning"]["ranges"].update(pop_size=[2, 40]), "pop_size must be integers >= 4"),
-        (lambda r: r["profiles"]["quick"]["tuning"].update(evaluations=200), "tuning.evaluations: 200 do not cover"),
+        (
+            lambda r: r["profiles"]["quick"]["tuning"].update(evaluations=200),
+            "tuning.evaluations: evaluations (200) must cover",
+        ),
         (
             lambda r: r["profiles"]["quick"]["evaluation"].update(evaluations=50),
-            "evaluation.evaluations: 50 do not cover",
+            "evaluation.evaluations: 50 evaluations do not cover",
         ),
         (lambda r: r["profiles"]["quick"]["instances"]["generated"].update(sizes=[-50]), "sizes[0]"),
         (
@@ -66,7 +69,7 @@ def _broken(edit):
             "reconstructed: sizes must be among",
         ),
         (lambda r: r.update(mode="both"), "mode: must be one of three, weighted"),
-        (lambda r: r.update(operators=["paper", "genetic"]), "unknown operator set 'genetic' in operators"),
+        (lambda r: r.update(operators=["paper", "genetic"]), "operators: unknown operator set 'genetic'"),
         (lambda r: r.update(operators=["flyover", "flyover"]), "operators: listed twice"),
         (lambda r: r.update(operators=[]), "operators: must be a non-empty list"),
         (lambda r: r.update(operators="paper"), "operators: must be a non-empty list"),
@@ -95,7 +98,7 @@ def test_unreadable_files_name_the_file(tmp_path):
 
 
 def test_a_stage_with_a_bad_params_file_stops_with_one_line(tmp_path, monkeypatch, capsys):
-    from flyover.pipeline.params import run_stage
+    from flyover.pipeline.stage import run_stage
 
     raw = copy.deepcopy(RAW)
     raw["profile"] = "huge"

@@ -38,10 +38,10 @@ def _study(params) -> dict:
     runs = evaluate.run_all(params, "nsga2")
     report.build(params)
     return {
-        "reference": sorted(n for n, e in fronts.items() if not e["cached"]),
-        "tuning": sorted(g for g, e in tunings["operators"]["paper"].items() if not e["cached"]),
-        "runs": sum(not r["cached"] for r in runs["runs"]),
-        "run_dirs": {g: e["run_dir"] for g, e in tunings["operators"]["paper"].items()},
+        "reference": sorted(n for n, e in fronts.items() if not e.cached),
+        "tuning": sorted(g for g, e in tunings.operators["paper"].items() if not e.cached),
+        "runs": sum(not r.cached for r in runs.runs),
+        "run_dirs": {g: e.run_dir for g, e in tunings.operators["paper"].items()},
     }
 
 

@@ -7,6 +7,7 @@ import moocore
 import numpy as np
 import pytest
 
+from flyover.pipeline.records import InstanceEntry, ReferenceEntry
 from flyover.pipeline.stages.report import Run, Study, instance_rows, score
 from flyover.reports.tables import table_one, table_two
 
@@ -31,8 +32,8 @@ def _study() -> Study:
         for variant, fronts in (("tuned", TUNED), ("default", DEFAULT))
         for seed, F in fronts.items()
     ]
-    reference = {"X": {"ideal": IDEAL.tolist(), "payoff_nadir": PAYOFF_NADIR.tolist(), "exact": True}}
-    instances = [{"name": "X", "label": "X-1", "group": "X", "source": "generated"}]
+    reference = {"X": ReferenceEntry(True, "namoa*dr", None, "", 4, tuple(IDEAL), tuple(PAYOFF_NADIR), 0.0)}
+    instances = [InstanceEntry("X", "X.mat", "X-1", "X", "generated", None, 8, 1, 0)]
     return Study(None, instances, reference, {"X": REFERENCE}, runs={"X": runs})
 
 

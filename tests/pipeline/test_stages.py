@@ -34,12 +34,12 @@ def test_instances_stage_skips_missing_public_files_and_labels_generated(scratch
     from flyover.pipeline.stages.instances import build
 
     index = build(_params(public=["TestCase9_9"], generated={"sizes": [10], "versions": [1, 2]}))
-    assert index["skipped"] and "TestCase9_9" in index["skipped"][0]
-    assert [(e["label"], e["source"]) for e in index["instances"]] == [
+    assert index.skipped and "TestCase9_9" in index.skipped[0]
+    assert [(e.label, e.source) for e in index.instances] == [
         ("10x10-1", "generated"),
         ("10x10-2", "generated"),
     ]
-    assert all(Path(e["file"]).exists() for e in index["instances"])
+    assert all(Path(e.file).exists() for e in index.instances)
 
 
 def test_instances_stage_except_public_fills_each_slot_once(scratch):
@@ -48,7 +48,7 @@ def test_instances_stage_except_public_fills_each_slot_once(scratch):
 
     public_file("TestCase1_1")
     index = build(_params(public=["TestCase1_1"], generated={"sizes": [50], "versions": [1, 4]}, except_public=True))
-    assert [(e["label"], e["source"]) for e in index["instances"]] == [("T1-1", "public"), ("T1-4", "generated")]
+    assert [(e.label, e.source) for e in index.instances] == [("T1-1", "public"), ("T1-4", "generated")]
 
 
 def test_instances_stage_rebuilds_published_files_missing_from_public_dir(scratch):
@@ -61,12 +61,12 @@ def test_instances_stage_rebuilds_published_files_missing_from_public_dir(scratc
         public=["TestCase1_2"], generated={}, reconstructed={"sizes": [150], "versions": [3]}
     )
     index = build(parse(raw, "tiny"))
-    assert [(e["label"], e["source"], e["origin"]) for e in index["instances"]] == [
+    assert [(e.label, e.source, e.origin) for e in index.instances] == [
         ("T1-2", "public", "rebuilt"),
         ("T3-3", "reconstructed", None),
     ]
-    assert load(index["instances"][0]["file"]) == dataset.rebuild("TestCase1_2")
-    assert load(index["instances"][1]["file"]).name == "TestCase3_3_reconstructed"
+    assert load(index.instances[0].file) == dataset.rebuild("TestCase1_2")
+    assert load(index.instances[1].file).name == "TestCase3_3_reconstructed"
 
 
 def test_instances_stage_prefers_the_users_own_file(scratch):
@@ -81,8 +81,8 @@ def test_instances_stage_prefers_the_users_own_file(scratch):
     raw["instances"]["public_dir"] = str(own)
     raw["profiles"]["tiny"]["instances"].update(public=["TestCase1_2"], generated={})
     index = build(parse(raw, "tiny"))
-    assert [(e["source"], e["origin"]) for e in index["instances"]] == [("public", str(own / "TestCase1_2.mat"))]
-    assert np.array_equal(load(index["instances"][0]["file"]).risk, generate(50, 2, seed=7).risk)
+    assert [(e.source, e.origin) for e in index.instances] == [("public", str(own / "TestCase1_2.mat"))]
+    assert np.array_equal(load(index.instances[0].file).risk, generate(50, 2, seed=7).risk)
 
 
 def test_reference_stage_uses_an_approximate_front_beyond_exact_max_cells_and_says_so(scratch):
@@ -95,9 +95,9 @@ def test_reference_stage_uses_an_approximate_front_beyond_exact_max_cells_and_sa
     raw["reference"].update(exact_max_cells=10, eps=0.05)
     index = build(parse(raw, "tiny"))
     (entry,) = index.values()
-    assert entry["exact"] is False and entry["eps"] == 0.05 and entry["method"] == "approx"
-    assert "(1+0.05)-approximate" in entry["note"]
-    front = json.loads(Path(entry["file"]).read_text())
+    assert entry.exact is False and entry.eps == 0.05 and entry.method == "approx"
+    assert "(1+0.05)-approximate" in entry.note
+    front = json.loads(Path(entry.file).read_text())
     assert front["exact"] is False and front["eps"] == 0.05 and front["solutions"]
     # the tuner's supported points, computed here once for every tuning of the instance
     from flyover.instances.matfile import load
@@ -105,9 +105,9 @@ def test_reference_stage_uses_an_approximate_front_beyond_exact_max_cells_and_sa
     from flyover.tuning.reference import read_points, supported_points
 
     ((group, items),) = groups(params).items()
-    name, points = read_points(entry["supported"])
-    assert name == items[0]["name"] and np.array_equal(points, supported_points(load(items[0]["file"])))
-    assert settings_for(params, "nsga2", group, items).supported == ((items[0]["file"], entry["supported"]),)
+    name, points = read_points(entry.supported)
+    assert name == items[0].name and np.array_equal(points, supported_points(load(items[0].file)))
+    assert settings_for(params, "nsga2", group, items).supported == ((items[0].file, entry.supported),)
 
 
 def test_reference_stage_falls_back_to_supported_points_and_says_so(scratch):
@@ -120,8 +120,8 @@ def test_reference_stage_falls_back_to_supported_points_and_says_so(scratch):
     raw["reference"].update(exact_max_cells=10, time_limit=1e-9)
     index = build(parse(raw, "tiny"))
     (entry,) = index.values()
-    assert entry["exact"] is False and entry["eps"] is None and "supported points" in entry["note"]
-    front = json.loads(Path(entry["file"]).read_text())
+    assert entry.exact is False and entry.eps is None and "supported points" in entry.note
+    front = json.loads(Path(entry.file).read_text())
     assert front["exact"] is False and front["method"] == "supported" and front["solutions"]
 
 
@@ -137,8 +137,8 @@ def test_reference_stage_skips_the_approximate_front_beyond_approx_max_cells(scr
     real = pareto.pareto_front
     monkeypatch.setattr(pareto, "pareto_front", lambda *a, **k: called.append(k) or real(*a, **k))
     (entry,) = build(parse(raw, "tiny")).values()
-    assert called == [] and entry["method"] == "supported" and "approx_max_cells = 50" in entry["note"]
-    assert entry["supported"]
+    assert called == [] and entry.method == "supported" and "approx_max_cells = 50" in entry.note
+    assert entry.supported
 
 
 def test_reference_stage_falls_back_to_the_coarse_approximation(scratch, monkeypatch):
@@ -155,13 +155,13 @@ def test_reference_stage_falls_back_to_the_coarse_approximation(scratch, monkeyp
     real = pareto.pareto_front
     monkeypatch.setattr(pareto, "pareto_front", lambda *a, **k: called.append(k.get("eps")) or real(*a, **k))
     (entry,) = build(parse(raw, "tiny")).values()
-    assert called == [0.5] and entry["method"] == "approx" and entry["eps"] == 0.5 and not entry["exact"]
-    assert "(1+0.5)-approximate front instead" in entry["note"] and entry["supported"]
-    front = json.loads(Path(entry["file"]).read_text())
+    assert called == [0.5] and entry.method == "approx" and entry.eps == 0.5 and not entry.exact
+    assert "(1+0.5)-approximate front instead" in entry.note and entry.supported
+    front = json.loads(Path(entry.file).read_text())
     assert front["eps"] == 0.5 and front["exact"] is False
     raw["reference"].update(time_limit=1e-9)
     (entry,) = build(parse(raw, "tiny")).values()
-    assert entry["method"] == "supported" and "nor the (1+0.5)-approximate one" in entry["note"]
+    assert entry.method == "supported" and "nor the (1+0.5)-approximate one" in entry.note
 
 
 def _untimed(file) -> dict:
@@ -188,43 +188,40 @@ def test_reference_stage_in_parallel_writes_the_same_files(scratch):
                 p.unlink()
         index = build(parse(raw, "tiny"))
         files[n_jobs] = {
-            name: (_untimed(e["file"]), e.get("supported") and Path(e["supported"]).read_bytes())
-            for name, e in index.items()
+            name: (_untimed(e.file), e.supported and Path(e.supported).read_bytes()) for name, e in index.items()
         }
-        assert not any(e["cached"] for e in index.values())
+        assert not any(e.cached for e in index.values())
     assert files[1] == files[2] and len(files[1]) == 4
     assert cached == sorted(p.name for p in CACHE.iterdir())  # the same keys
     assert any(v[1] for v in files[1].values())  # some instance without an exact front
 
 
 def test_evaluate_stage_records_a_failing_run_and_reuses_finished_ones(scratch):
-    from flyover.pipeline.stages.evaluate import RunSpec, cached, execute
+    from flyover.pipeline.runs import RunSpec, cached, execute
     from flyover.pipeline.stages.instances import build as build_instances
     from flyover.pipeline.stages.reference import build as build_reference
 
     params = _params(generated={"sizes": [8], "versions": [1]})
-    (item,) = build_instances(params)["instances"]
-    reference = build_reference(params)[item["name"]]
+    (item,) = build_instances(params).instances
+    reference = build_reference(params)[item.name]
     good = RunSpec(
         "nsga2",
         "default",
-        item["name"],
-        item["file"],
+        item.name,
+        item.file,
         0,
         60,
         {"algorithm": "nsga2", "pop_size": 20, "cr": 0.9, "mp": 1.0, "mu": None, "mode": "three"},
-        reference["file"],
+        reference.file,
         "k1",
     )
-    bad = RunSpec(
-        "nsga2", "tuned", item["name"], item["file"], 0, 60, dict(good.config, pop_size=2), reference["file"], "k2"
-    )
+    bad = RunSpec("nsga2", "tuned", item.name, item.file, 0, 60, dict(good.config, pop_size=2), reference.file, "k2")
     ok, failed = execute(good), execute(bad)
-    assert ok["status"] == "ok" and not ok["cached"] and cached(good)
-    assert failed["status"] == "failed" and "population" in failed["error"] and not bad.file.exists()
+    assert ok.status == "ok" and not ok.cached and cached(good)
+    assert failed.status == "failed" and "population" in failed.error and not bad.file.exists()
     run = json.loads(good.file.read_text())
     assert run["key"] == "k1" and run["checkpoints"] and run["solutions"]
-    assert execute(good)["cached"] is True
+    assert execute(good).cached is True
     stale = RunSpec(
         *[
             getattr(good, f)
@@ -267,7 +264,7 @@ def test_reference_stage_keeps_each_finished_instance_across_an_interruption(scr
 
     params = _params(generated={"sizes": [8], "versions": [1, 2]})
     params = replace(params, reference=replace(params.reference, n_jobs=1))  # in this process: patched
-    first_item, second_item = build_instances(params)["instances"]
+    first_item, second_item = build_instances(params).instances
     real = stage.computed
     done = []
 
@@ -280,47 +277,25 @@ def test_reference_stage_keeps_each_finished_instance_across_an_interruption(scr
     monkeypatch.setattr(stage, "computed", interrupted)
     with pytest.raises(KeyboardInterrupt):
         stage.build(params)
-    assert done == [first_item["name"]] and len(list(stage.CACHE.glob("*.json"))) == 1
+    assert done == [first_item.name] and len(list(stage.CACHE.glob("*.json"))) == 1
 
     calls = []
     monkeypatch.setattr(
         stage, "computed", lambda instance, params: calls.append(instance.name) or real(instance, params)
     )
     index = stage.build(params)
-    assert calls == [second_item["name"]]  # the finished instance was not recomputed
-    assert index[first_item["name"]]["cached"] and not index[second_item["name"]]["cached"]
+    assert calls == [second_item.name]  # the finished instance was not recomputed
+    assert index[first_item.name].cached and not index[second_item.name].cached
     again = stage.build(params)
-    assert calls == [second_item["name"]] and all(e["cached"] for e in again.values())
-    for name in (first_item["name"], second_item["name"]):
-        assert json.loads(Path(again[name]["file"]).read_text())["solutions"]
-        assert {k: v for k, v in again[name].items() if k != "cached"} == {
-            k: v for k, v in index[name].items() if k != "cached"
-        }
+    assert calls == [second_item.name] and all(e.cached for e in again.values())
+    for name in (first_item.name, second_item.name):
+        assert json.loads(Path(again[name].file).read_text())["solutions"]
+        assert replace(again[name], cached=False) == replace(index[name], cached=False)
 
     # other vehicle constants or other reference parameters: computed again
     monkeypatch.setattr(stage, "DEFAULT", Constants(mass_kg=4.0))
     stage.build(params)
-    assert calls[-2:] == [first_item["name"], second_item["name"]]
-
-
-def test_vehicle_constants_and_shared_modules_are_dependencies():
-    from flyover.pipeline.stages.evaluate import RUN_CODE
-    from flyover.pipeline.stages.reference import REFERENCE_CODE
-    from flyover.pipeline.stages.tune import TUNING_CODE
-
-    assert all("instances/constants.py" in code for code in (RUN_CODE, TUNING_CODE, REFERENCE_CODE))
-    stages = yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"]
-    deps = {
-        name: set(stages[name].get("deps") or stages[name]["do"]["deps"]) for name in ("reference", "tune", "evaluate")
-    }
-    assert all("instances/constants.py" in d for d in deps.values())
-    assert {"tuning/seeds.py", "tuning/space.py", "flyover/pipeline/cache.py", "flyover/pipeline/params.py"} <= deps[
-        "evaluate"
-    ]
-    for name, code in (("reference", REFERENCE_CODE), ("evaluate", RUN_CODE), ("tune", TUNING_CODE)):
-        # every source a cache key hashes is also a DVC dependency of its stage
-        missing = [p for p in code if p not in deps[name] and not any(p.startswith(d + "/") for d in deps[name])]
-        assert not missing, (name, missing)
+    assert calls[-2:] == [first_item.name, second_item.name]
 
 
 def _with_operators(params, operators):
@@ -333,13 +308,14 @@ def test_the_paper_operators_keep_their_keys_beside_another_set(scratch):
     """Adding the flyover set to a study leaves the paper's tunings and runs where and as they
     were (same run folder, same run files and keys), and gives the flyover set its own."""
     from flyover.io import write_json
-    from flyover.pipeline.stages.evaluate import plan
+    from flyover.pipeline.records import TuningEntry, TuningIndex
+    from flyover.pipeline.runs import plan
     from flyover.pipeline.stages.instances import build as build_instances
     from flyover.pipeline.stages.reference import build as build_reference
     from flyover.pipeline.stages.tune import groups, settings_for, tuned_file
 
     params = _params(generated={"sizes": [8], "versions": [1]})
-    (item,) = build_instances(params)["instances"]
+    (item,) = build_instances(params).instances
     build_reference(params)
     paper_only, both = _with_operators(params, ["paper"]), _with_operators(params, ["paper", "flyover"])
     ((group, items),) = groups(both).items()
@@ -364,11 +340,12 @@ def test_the_paper_operators_keep_their_keys_beside_another_set(scratch):
             "crossover": "relink",
         },
     }
-    index = {"operators": {}}
+    tunings = {}
     for operators, incumbent in incumbents.items():
-        write_json(tuned_file("nsga2", group, operators), {"incumbent": incumbent})
-        index["operators"][operators] = {group: {"instances": [item["name"]]}}
-    write_json(Path("data/tuning/nsga2/index.json"), index)
+        file = write_json(tuned_file("nsga2", group, operators), {"incumbent": incumbent})
+        entry = TuningEntry((item.name,), str(file), "run", True, 1, incumbent, False, 1.0, 1.0)
+        tunings[operators] = {group: entry}
+    TuningIndex("nsga2", "test_case", "three", {}, tunings).write()
     before, after = plan(paper_only, "nsga2"), plan(both, "nsga2")
     assert after[: len(before)] == before
     added = after[len(before) :]

@@ -4,6 +4,7 @@
 import numpy as np
 import pytest
 
+from flyover.pipeline.records import InstanceEntry, ReferenceEntry
 from flyover.pipeline.stages.report import Run, Study, instance_rows, score
 from flyover.reports.scoring import exact_box, hv_percent, hv_true_factor
 from flyover.reports.tables import table_two, table_two_csv, table_two_markdown
@@ -55,8 +56,8 @@ def test_table_two_names_an_approximate_reference_and_bounds_the_median():
         for seed in range(3)
         for F in [exact[rng.choice(len(exact), 15, replace=False)] * 1.02]
     ]
-    reference = {"X": {"ideal": IDEAL.tolist(), "payoff_nadir": PAYOFF_NADIR.tolist(), "exact": False, "eps": 0.05}}
-    instances = [{"name": "X", "label": "X-1", "group": "X", "source": "generated"}]
+    reference = {"X": _entry(exact=False, eps=0.05, ideal=tuple(IDEAL), payoff_nadir=tuple(PAYOFF_NADIR))}
+    instances = [InstanceEntry("X", "X.mat", "X-1", "X", "generated", None, 8, 1, 0)]
     study = Study(None, instances, reference, {"X": approx}, runs={"X": runs})
     scores = score(study)
     eps, factor = scores.approximate["X"]
@@ -81,14 +82,22 @@ def test_the_reference_table_names_method_and_eps():
     from flyover.reports.readme import _reference_table
 
     entries = {
-        "A": {"exact": True, "method": "namoa*dr", "points": 231, "seconds": 0.5, "note": "exact"},
-        "B": {"exact": False, "method": "approx", "eps": 0.01, "points": 101, "seconds": 6.0, "note": "n"},
-        "C": {"exact": False, "method": "supported", "points": 21, "seconds": 60.0, "note": "s"},
+        "A": _entry(exact=True, method="namoa*dr", points=231, seconds=0.5, note="exact"),
+        "B": _entry(exact=False, method="approx", eps=0.01, points=101, seconds=6.0, note="n"),
+        "C": _entry(exact=False, method="supported", points=21, seconds=60.0, note="s"),
     }
-    study = SimpleNamespace(instances=[{"name": n, "label": n + "-1"} for n in entries], reference=entries)
+    study = SimpleNamespace(instances=[SimpleNamespace(name=n, label=n + "-1") for n in entries], reference=entries)
     rows = _reference_table(study, {"B": (0.01, 0.9712), "C": (None, 0.93)})[2:]
     assert rows[0].startswith("| A-1 (A) | exact | namoa*dr | – | exact | 231 |")
     assert rows[1].startswith("| B-1 (B) | (1+ε)-approximate | approx | 0.01 | 0.971 | 101 |")
     assert rows[2].startswith("| C-1 (C) | supported | supported | – | 0.930 | 21 |")
     # no bound known (an old index without weighted optima): a dash, not a number
     assert _reference_table(study)[4].startswith("| C-1 (C) | supported | supported | – | – | 21 |")
+
+
+def _entry(**fields) -> ReferenceEntry:
+    box = (0.0, 0.0, 0.0)
+    defaults = dict(
+        exact=True, method="namoa*dr", eps=None, note="", points=1, ideal=box, payoff_nadir=box, seconds=0.0
+    )
+    return ReferenceEntry(**{**defaults, **fields})

@@ -18,35 +18,27 @@ import re
 import shutil
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 from flyover.errors import InputError
 from flyover.instances import dataset
 from flyover.instances.generator import PAPER_SIZES, generate
 from flyover.instances.matfile import load, save
-from flyover.io import write_json
 from flyover.pipeline import layout
-from flyover.pipeline.params import StudyParams, run_stage
+from flyover.pipeline.params import StudyParams
+from flyover.pipeline.records import InstanceEntry, InstanceIndex
+from flyover.pipeline.stage import run_stage
 
 OUT = layout.INSTANCES
 PUBLIC_NAME = re.compile(r"TestCase(\d+)_(\d+)$")
 
 
-def entry(name: str, file: Path, source: str, rows: int, version: int | None, seed=None, origin=None) -> dict:
+def entry(name: str, file: Path, source: str, rows: int, version: int | None, seed=None, origin=None) -> InstanceEntry:
     """``source``: public, reconstructed or generated; ``origin``: where a public file came from
     (copied from public_dir, or rebuilt from the dataset's stream)."""
     group, label = labels(rows, version, name)
-    return {
-        "name": name,
-        "file": str(file),
-        "label": label,
-        "group": group,
-        "source": source,
-        "origin": origin,
-        "size": rows,
-        "version": version,
-        "seed": seed,
-    }
+    return InstanceEntry(name, str(file), label, group, source, origin, rows, version, seed)
 
 
 def labels(rows: int, version: int | None, name: str) -> tuple[str, str]:
@@ -55,7 +47,7 @@ def labels(rows: int, version: int | None, name: str) -> tuple[str, str]:
     return group, (f"{group}-{version}" if version is not None else f"{group}-{name}")
 
 
-def public_instances(params, out: Path) -> tuple[list[dict], list[str]]:
+def public_instances(params, out: Path) -> tuple[list[InstanceEntry], list[str]]:
     folder = Path(params.public_dir)
     entries, skipped = [], []
     for name in params.public:
@@ -75,7 +67,7 @@ def public_instances(params, out: Path) -> tuple[list[dict], list[str]]:
     return entries, skipped
 
 
-def reconstructed_instances(params, out: Path) -> list[dict]:
+def reconstructed_instances(params, out: Path) -> list[InstanceEntry]:
     entries = []
     for size in params.reconstructed_sizes:
         for version in params.reconstructed_versions:
@@ -85,7 +77,7 @@ def reconstructed_instances(params, out: Path) -> list[dict]:
     return entries
 
 
-def generated_instances(params, out: Path, taken: set[tuple[int, int]]) -> list[dict]:
+def generated_instances(params, out: Path, taken: set[tuple[int, int]]) -> list[InstanceEntry]:
     entries = []
     for size in params.sizes:
         for version in params.versions:
@@ -97,31 +89,30 @@ def generated_instances(params, out: Path, taken: set[tuple[int, int]]) -> list[
     return entries
 
 
-def unique_labels(entries: list[dict]) -> list[dict]:
-    seen = set()
+def unique_labels(entries: list[InstanceEntry]) -> list[InstanceEntry]:
+    out, seen = [], set()
     for e in entries:
-        if e["label"] in seen:
-            e["label"] = f"{e['label']} ({e['name']})"
-        seen.add(e["label"])
-    return entries
+        out.append(replace(e, label=f"{e.label} ({e.name})") if e.label in seen else e)
+        seen.add(e.label)
+    return out
 
 
-def selected(entries: list[dict], only: tuple[str, ...], out: Path) -> list[dict]:
+def selected(entries: list[InstanceEntry], only: tuple[str, ...]) -> list[InstanceEntry]:
     """The instances of ``only``'s test cases (each marked ``studied`` or not: the others are their
     test case's training instances); the other files are removed again."""
     from flyover.pipeline.plan import select
 
     try:
-        studied, kept = select([(e["name"], e["group"], e["label"]) for e in entries], only)
+        studied, kept = select([(e.name, e.group, e.label) for e in entries], only)
     except InputError as error:
         raise error.at("params.yaml") from None
     for e in entries:
-        if e["name"] not in kept:
-            Path(e["file"]).unlink()
-    return [dict(e, studied=e["name"] in studied) for e in entries if e["name"] in kept]
+        if e.name not in kept:
+            Path(e.file).unlink()
+    return [replace(e, studied=e.name in studied) for e in entries if e.name in kept]
 
 
-def build(params: StudyParams, out: Path = OUT) -> dict:
+def build(params: StudyParams, out: Path = OUT) -> InstanceIndex:
     started = time.perf_counter()
     if out.exists():
         shutil.rmtree(out)
@@ -129,18 +120,13 @@ def build(params: StudyParams, out: Path = OUT) -> dict:
     try:
         public, skipped = public_instances(params.instances, out)
         reconstructed = reconstructed_instances(params.instances, out)
-        taken = {(e["size"], e["version"]) for e in public + reconstructed}
+        taken = {(e.size, e.version) for e in public + reconstructed}
         entries = unique_labels(public + reconstructed + generated_instances(params.instances, out, taken))
         if not entries:
             raise InputError("no instance to study: every public file is missing and no size is generated")
-        entries = selected(entries, params.only, out)
-        index = {
-            "instances": entries,
-            "skipped": skipped,
-            "only": list(params.only) or "all",
-            "seconds": time.perf_counter() - started,
-        }
-        write_json(out / "index.json", index)
+        entries = selected(entries, params.only)
+        index = InstanceIndex(tuple(entries), tuple(skipped), params.only, time.perf_counter() - started)
+        index.write(out)
     except BaseException:  # refused, interrupted or failed: no half-written instance folder
         shutil.rmtree(out, ignore_errors=True)
         raise
@@ -149,12 +135,12 @@ def build(params: StudyParams, out: Path = OUT) -> dict:
 
 def main(params: StudyParams, argv) -> None:
     index = build(params)
-    for message in index["skipped"]:
+    for message in index.skipped:
         print(f"instances: {message}")
-    for e in index["instances"]:
-        rebuilt = " (rebuilt from the dataset's stream)" if e["origin"] == "rebuilt" else ""
-        role = "" if e["studied"] else "  (trains its test case's tuning only)"
-        print(f"instances: {e['label']:>10}  {e['source']:<13} {e['file']}{rebuilt}{role}")
+    for e in index.instances:
+        rebuilt = " (rebuilt from the dataset's stream)" if e.rebuilt else ""
+        role = "" if e.studied else "  (trains its test case's tuning only)"
+        print(f"instances: {e.label:>10}  {e.source:<13} {e.file}{rebuilt}{role}")
 
 
 if __name__ == "__main__":

@@ -1,12 +1,9 @@
 """Pipeline stage ``reference``: one reference front per instance in ``data/reference/``.
 
-Reads params.yaml's ``reference`` section. The exact tri-objective front (length, energy, risk) is
-computed where affordable: instances of at most ``exact_max_cells`` cells, within ``time_limit``
-seconds. Elsewhere, or when the budget runs out, a (1 + ``eps``)-approximate front (every
-Pareto-optimal point (1 + eps)-dominated by one of its points), within ``time_limit`` seconds
-too; when that does not finish either, a coarser (1 + ``coarse_eps``)-approximate one (when
-set), and then the supported points (a sweep of ``supported_weights`` weighted sums) stand in.
-The file and the index say which (``"exact"``, ``"method"``, ``"eps"``).
+Reads params.yaml's ``reference`` section: which front stands in where is the exact solvers'
+policy (``solvers.exact.policy.reference_front``: the exact front where affordable, else a
+(1 + eps)-approximate one, a coarser one, or the supported points); the file and the index say
+which (``"exact"``, ``"method"``, ``"eps"``; ``flyover.pipeline.records.ReferenceEntry``).
 Also stores SPEC §7's ideal point and payoff-table nadir, which every box starts from, and, for an
 instance without an exact front, the tuner's supported points (``tuning.reference.supported_points``,
 ``NAME.supported.json``), from which every tuning's fixed IGD+ reference starts: computed here
@@ -28,11 +25,10 @@ in 10 minutes, its (1 + 0.1)-approximate one in about 1.5; docs/exact.md).
 
 from __future__ import annotations
 
-import json
 import shutil
 import sys
 import time
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from pathlib import Path
 
 from flyover.instances.constants import DEFAULT
@@ -41,97 +37,71 @@ from flyover.io import write_json
 from flyover.pipeline import layout
 from flyover.pipeline.cache import code_digest, instance_digest, key
 from flyover.pipeline.cluster import map_unordered
-from flyover.pipeline.params import StudyParams, run_stage
+from flyover.pipeline.params import StudyParams
 from flyover.pipeline.progress import stage_progress
-from flyover.solvers.objectives import OBJECTIVES
+from flyover.pipeline.records import InstanceIndex, ReferenceEntry, ReferenceIndex, ReferenceResult
+from flyover.pipeline.sources import code_of
+from flyover.pipeline.stage import run_stage
 
 INSTANCES = layout.index(layout.INSTANCES)
 OUT = layout.REFERENCE
 CACHE = layout.REFERENCE_CACHE
-# The sources a reference front depends on (a change there recomputes it).
-REFERENCE_CODE = (
-    "flyover/pipeline/stages/reference.py",
-    "solvers/exact",
-    "solvers/objectives.py",
-    "instances/model.py",
-    "instances/constants.py",
-    "tuning/reference.py",
-)
-
-
-def reference_front(instance, params):
-    """(front, note): the exact front where it is affordable, else a (1 + eps)-approximate one,
-    else a (1 + coarse_eps)-approximate one, else (none finished within the time limit) the
-    supported points."""
-    from flyover.solvers.exact.pareto import pareto_front
-
-    if instance.n_cells <= params.exact_max_cells:
-        front = pareto_front(instance, OBJECTIVES, time_limit=params.time_limit)
-        if front.exact:
-            return front, "exact tri-objective front"
-        why = f"exact front not finished within {params.time_limit:g} s"
-    else:
-        why = f"{instance.n_cells} cells > exact_max_cells = {params.exact_max_cells}"
-    if params.approx_max_cells is not None and instance.n_cells > params.approx_max_cells:
-        why = f"{why} and > approx_max_cells = {params.approx_max_cells}"
-    else:
-        front = pareto_front(instance, OBJECTIVES, time_limit=params.time_limit, eps=params.eps)
-        if front.eps is not None:
-            return front, f"{why}: (1+{params.eps:g})-approximate front instead"
-        why = f"{why}, nor the (1+{params.eps:g})-approximate one"
-    if params.coarse_eps is not None:
-        front = pareto_front(instance, OBJECTIVES, time_limit=params.time_limit, eps=params.coarse_eps)
-        if front.eps is not None:
-            return front, f"{why}: (1+{params.coarse_eps:g})-approximate front instead"
-        why = f"{why}, nor the (1+{params.coarse_eps:g})-approximate one"
-    from flyover.solvers.exact.supported import supported_front
-
-    return supported_front(instance, OBJECTIVES, params.supported_weights), f"{why}: supported points instead"
 
 
 def cache_file(instance, params: StudyParams, code: str, cache: Path = CACHE) -> Path:
-    settings = {k: v for k, v in asdict(params.reference).items() if k != "n_jobs"}  # n_jobs: how, not what
+    settings = policy_settings(params.reference)
     content = key(instance=instance_digest(instance), reference=settings, code=code, constants=DEFAULT.as_dict())
     return cache / f"{instance.name}-{content}.json"
 
 
-def computed(instance, params: StudyParams) -> dict:
+def computed(instance, params: StudyParams) -> ReferenceResult:
     """One instance's cache record: its index entry (without the file) and its front file."""
     from flyover.solvers.exact.dijkstra import reference_box
+    from flyover.solvers.exact.policy import reference_front
 
     t0 = time.perf_counter()
     ideal, payoff_nadir = reference_box(instance)
-    front, note = reference_front(instance, params.reference)
+    front, note = reference_front(instance, **policy_settings(params.reference))
     supported, optima = None, None
     if not front.exact:  # the tuner's fixed IGD+ reference starts from these (its own sweep)
         from flyover.tuning.reference import supported_sweep
 
         sweep = supported_sweep(instance)
         supported = sweep.points().tolist()
+        # half-spaces that bound the true front's HV (reports.scoring.hv_true_factor)
         optima = sweep.stats["weighted_optima"] + front.stats.get("weighted_optima", [])
-    entry = {
-        "exact": bool(front.exact),
-        "method": front.method,
-        "eps": front.eps,
-        "note": note,
-        "points": len(front.solutions),
-        "ideal": ideal.tolist(),
-        "payoff_nadir": payoff_nadir.tolist(),
-        "seconds": time.perf_counter() - t0,
-    }
-    if optima is not None:  # half-spaces that bound the true front's HV (reports.scoring.hv_true_factor)
-        entry["weighted_optima"] = optima
-    return {"entry": entry, "front": front.to_json(instance), "supported": supported}
+    entry = ReferenceEntry(
+        exact=bool(front.exact),
+        method=front.method,
+        eps=front.eps,
+        note=note,
+        points=len(front.solutions),
+        ideal=tuple(ideal.tolist()),
+        payoff_nadir=tuple(payoff_nadir.tolist()),
+        seconds=time.perf_counter() - t0,
+        bound=None if optima is None else tuple(map(tuple, optima)),
+    )
+    return ReferenceResult(entry, front.to_json(instance), None if supported is None else tuple(map(tuple, supported)))
 
 
-def build(params: StudyParams, out: Path = OUT, cache: Path = CACHE) -> dict:
+# The sources a reference front depends on, read from computed's imports (a change there
+# recomputes it).
+REFERENCE_CODE = code_of(computed)
+
+
+def policy_settings(reference) -> dict:
+    """The ``reference`` parameters the exact solvers' policy reads (not n_jobs: how, not what)."""
+    return {k: v for k, v in asdict(reference).items() if k != "n_jobs"}
+
+
+def build(params: StudyParams, out: Path = OUT, cache: Path = CACHE) -> dict[str, ReferenceEntry]:
     started = time.perf_counter()
     if out.exists():
         shutil.rmtree(out)
     out.mkdir(parents=True)
     index, code = {}, code_digest(REFERENCE_CODE)
-    items = json.loads(INSTANCES.read_text())["instances"]
-    instances = [load(item["file"]) for item in items]
+    items = InstanceIndex.read(INSTANCES).instances
+    instances = [load(item.file) for item in items]
     stored = [cache_file(instance, params, code, cache) for instance in instances]
     was_cached = [file.exists() for file in stored]
     with stage_progress(params, "reference", len(items)) as progress:
@@ -139,21 +109,19 @@ def build(params: StudyParams, out: Path = OUT, cache: Path = CACHE) -> dict:
         for _ in compute_missing(params, [i for i, hit in enumerate(was_cached) if not hit], instances, cache):
             progress.advance()
     for item, file, hit in zip(items, stored, was_cached):
-        record = json.loads(file.read_text())
-        front_file = write_json(out / f"{item['name']}.json", record["front"], indent=None)
-        entry = record["entry"]
-        index[item["name"]] = {"file": str(front_file), **entry, "cached": hit}
-        if record.get("supported") is not None:
+        record = ReferenceResult.read(file)
+        front_file = write_json(out / f"{item.name}.json", record.front, indent=None)
+        supported_file = None
+        if record.supported is not None:
             # as computed (the tuner filters the union it makes of them): read_points' format
-            supported = {"instance": item["name"], "points": record["supported"]}
-            index[item["name"]]["supported"] = str(
-                write_json(out / f"{item['name']}.supported.json", supported, indent=None)
-            )
+            supported = {"instance": item.name, "points": [list(p) for p in record.supported]}
+            supported_file = str(write_json(out / f"{item.name}.supported.json", supported, indent=None))
+        entry = index[item.name] = replace(record.entry, file=str(front_file), cached=hit, supported=supported_file)
         print(
-            f"reference: {item['label']:>10}  {entry['points']:5d} points  "
-            f"{entry['seconds']:6.1f} s{' (cached)' if hit else ''}  {entry['note']}"
+            f"reference: {item.label:>10}  {entry.points:5d} points  "
+            f"{entry.seconds:6.1f} s{' (cached)' if hit else ''}  {entry.note}"
         )
-    write_json(out / "index.json", {"instances": index, "seconds": time.perf_counter() - started})
+    ReferenceIndex(index, time.perf_counter() - started).write(out)
     return index
 
 
@@ -176,7 +144,7 @@ def compute_missing(params: StudyParams, todo: list[int], instances: list, cache
         arrived = map_unordered(_computed, [(instances[i], params) for i in todo], params.tuning.dask_scheduler)
         done = ((todo[position], record) for position, record in arrived)
     for i, record in done:
-        write_json(cache_file(instances[i], params, code, cache), record, indent=None)
+        record.write(cache_file(instances[i], params, code, cache))
         yield i
 
 

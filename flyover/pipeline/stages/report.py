@@ -20,18 +20,19 @@ import pandas as pd
 from flyover.errors import InputError
 from flyover.io import atomic_path, write_json
 from flyover.pipeline import layout
-from flyover.pipeline.params import StudyParams, run_stage
+from flyover.pipeline.params import StudyParams
 from flyover.pipeline.progress import stage_progress
+from flyover.pipeline.records import InstanceEntry, front_solutions
+from flyover.pipeline.stage import run_stage
 from flyover.pipeline.study import (  # noqa: F401 (Run, load_study, instance_rows: importable from here too)
     Run,
     Scores,
     Study,
     instance_rows,
     load_study,
-    read_json,
     score,
 )
-from flyover.reports import figures, scoring
+from flyover.reports import figures, scoring, variants
 from flyover.reports.machine import machine_info
 from flyover.reports.paper import paper_tables
 from flyover.reports.readme import write_readme
@@ -45,7 +46,7 @@ from flyover.reports.tables import (
     table_two_latex,
     table_two_markdown,
 )
-from flyover.reports.variants import variant, variants
+from flyover.solvers.emo.components import ORIGINAL, operator_set
 
 OUT = layout.REPORT_OUT
 FIGURES = layout.FIGURES
@@ -66,7 +67,7 @@ def write_text(path: Path, text: str) -> Path:
 def write_tables(study: Study, scores: Scores):
     rows = instance_rows(study)
     one = table_one(rows, study.params.algorithms, scores.study_hv, table_one_variants(study.params.operators))
-    exact = {name: entry["exact"] for name, entry in study.reference.items()}
+    exact = {name: entry.exact for name, entry in study.reference.items()}
     two = table_two(
         rows,
         study.params.algorithms,
@@ -90,8 +91,8 @@ def write_tables(study: Study, scores: Scores):
 def table_one_variants(operator_sets) -> tuple[str, ...]:
     """The paper's columns (tuned, default) where its operators are studied, then every other
     operator set's tuned columns."""
-    paper = ("tuned", "default") if "paper" in operator_sets else ()
-    return paper + tuple(variant(o, "tuned") for o in operator_sets if o != "paper")
+    chosen = [v for v in variants.of_sets(operator_sets) if v.operators.original or v.tuned]
+    return tuple(v.name for v in sorted(chosen, key=lambda v: not v.operators.original))
 
 
 def write_figures(study: Study, scores: Scores) -> dict:
@@ -100,11 +101,11 @@ def write_figures(study: Study, scores: Scores) -> dict:
     for item in study.instances:
         fig = figures.fronts_figure(
             algorithms,
-            scores.fronts_2d.get(item["name"], {}),
-            scores.reference_2d[item["name"]],
-            f"{item['label']} ({item['name']}): non-dominated union over seeds, study box",
+            scores.fronts_2d.get(item.name, {}),
+            scores.reference_2d[item.name],
+            f"{item.label} ({item.name}): non-dominated union over seeds, study box",
         )
-        written["fronts"].append(figures.save(fig, FIGURES, f"fronts_{item['name']}")[0])
+        written["fronts"].append(figures.save(fig, FIGURES, f"fronts_{item.name}")[0])
     curves = pd.DataFrame(scores.curves)
     if len(curves):
         written["convergence"] = figures.save(figures.convergence_figure(curves, algorithms), FIGURES, "convergence")[0]
@@ -113,9 +114,9 @@ def write_figures(study: Study, scores: Scores) -> dict:
                 figures.convergence_figure(curves, algorithms, x="cpu_seconds"), FIGURES, "convergence_cpu"
             )[0]
     chosen = _pick(study, study.params.report.correlation_instance)
-    everything = np.vstack([r.F for r in study.runs.get(chosen["name"], [])] + [study.reference_F[chosen["name"]]])
+    everything = np.vstack([r.F for r in study.runs.get(chosen.name, [])] + [study.reference_F[chosen.name]])
     fig, r = figures.correlation_figure(
-        everything, f"{chosen['label']}: length vs energy, every solution found and the reference front"
+        everything, f"{chosen.label}: length vs energy, every solution found and the reference front"
     )
     written["correlation"] = figures.save(fig, FIGURES, "correlation")[0]
     written["correlation_r"] = r
@@ -123,33 +124,33 @@ def write_figures(study: Study, scores: Scores) -> dict:
     return written
 
 
-def _pick(study: Study, name: str | None) -> dict:
+def _pick(study: Study, name: str | None) -> InstanceEntry:
     if name is None:
         return study.instances[0]
     for item in study.instances:
-        if name in (item["name"], item["label"]):
+        if name in (item.name, item.label):
             return item
     raise InputError(f"report: instance {name!r} is not in the study")
 
 
-def _path_figure(study: Study, scores: Scores, item: dict) -> Path:
+def _path_figure(study: Study, scores: Scores, item: InstanceEntry) -> Path:
     """The knee (closest to the ideal in the study box) of the best run on the instance."""
     from flyover.instances.matfile import load
     from flyover.instances.paths import path_from_json
 
-    instance = load(item["file"])
-    box = scores.study_boxes[item["name"]]
-    runs = study.runs.get(item["name"], [])
+    instance = load(item.file)
+    box = scores.study_boxes[item.name]
+    runs = study.runs.get(item.name, [])
     if runs:
         best = max(runs, key=lambda r: scoring.study_hv(r.F, box))
-        solutions, what = best.solutions, f"{best.algorithm} ({best.variant}, seed {best.seed})"
+        solutions, F, what = best.solutions, best.F, f"{best.algorithm} ({best.variant}, seed {best.seed})"
     else:
-        solutions, what = read_json(study.reference[item["name"]]["file"])["solutions"], "reference front"
-    F = np.array([[s["length"], s["energy"], s["risk"]] for s in solutions])
+        solutions, F = front_solutions(study.reference[item.name].file, item.name), study.reference_F[item.name]
+        what = "reference front"
     knee = solutions[int(np.argmin(np.linalg.norm(box.normalise(F), axis=1)))]
     path, _ = path_from_json(knee, instance)
     title = (
-        f"{item['label']}: a path of {what}; length {knee['length']:.0f} m, "
+        f"{item.label}: a path of {what}; length {knee['length']:.0f} m, "
         f"energy {knee['energy']:.0f} J, risk {knee['risk']:.2f}"
     )
     return figures.save(figures.path_figure(instance, path.cells, path.levels, title), FIGURES, "path")[0]
@@ -157,10 +158,10 @@ def _path_figure(study: Study, scores: Scores, item: dict) -> Path:
 
 def plot_columns(algorithms, operator_sets) -> list[str]:
     """The columns of reports/plots/convergence.csv (and dvc.yaml's plots) after the x columns."""
-    return [f"{a}_{v}" for a in algorithms for v in variants(operator_sets)]
+    return [v.column(a) for a in algorithms for v in variants.of_sets(operator_sets)]
 
 
-def write_plots(scores: Scores, algorithms, operator_sets=("paper",)) -> pd.DataFrame:
+def write_plots(scores: Scores, algorithms, operator_sets=(ORIGINAL,)) -> pd.DataFrame:
     """Convergence data for ``dvc plots show``: median study-box HV over instances and seeds at
     each grid point, by evaluations (the first column) and by CPU seconds (``ALG_VARIANT_cpu``:
     the median CPU seconds of the runs at that point)."""
@@ -197,7 +198,7 @@ def metrics(study: Study, one, two, written) -> dict:
     }
     table2 = {}
     for r in two:  # the paper's operators under their old keys, another set's prefixed with its name
-        prefix = "" if r.operators == "paper" else f"{r.operators}_"
+        prefix = "" if operator_set(r.operators).original else f"{r.operators}_"
         table2.setdefault(r.row.label, {}).setdefault(r.algorithm, {}).update(
             {
                 f"{prefix}hv_percent_tuned": _number(r.hv_percent["tuned"].median),
@@ -214,7 +215,7 @@ def metrics(study: Study, one, two, written) -> dict:
         "instances": len(study.instances),
         "runs_ok": runs,
         "runs_failed": len(study.failed),
-        "exact_references": sum(bool(e["exact"]) for e in study.reference.values()),
+        "exact_references": sum(e.exact for e in study.reference.values()),
         "tuned_better_hv": sum(r.hv_test.verdict == "tuned" for r in two),
         "default_better_hv": sum(r.hv_test.verdict == "default" for r in two),
         "length_energy_pearson_r": _number(written["correlation_r"]),

@@ -18,7 +18,6 @@ operator set.
 
 from __future__ import annotations
 
-import json
 import shutil
 import sys
 import threading
@@ -28,51 +27,56 @@ from dataclasses import asdict
 from pathlib import Path
 
 from flyover.errors import InputError
-from flyover.io import write_json
 from flyover.pipeline import layout
 from flyover.pipeline.cache import code_digest, instance_digest, key
-from flyover.pipeline.params import StudyParams, run_stage
+from flyover.pipeline.params import StudyParams
 from flyover.pipeline.progress import stage_progress
+from flyover.pipeline.records import (
+    InstanceEntry,
+    InstanceIndex,
+    ReferenceIndex,
+    TunedConfiguration,
+    TuningEntry,
+    TuningIndex,
+)
+from flyover.pipeline.sources import closure
+from flyover.pipeline.stage import run_stage
+from flyover.reports import variants
+from flyover.solvers.emo.components import ORIGINAL
 
 INSTANCES = layout.index(layout.INSTANCES)
 REFERENCE = layout.index(layout.REFERENCE)
 CACHE = layout.TUNING_CACHE
 OUT = layout.TUNING
-# The sources a tuning's result depends on (a change there starts a new tuning).
-TUNING_CODE = (
-    "tuning",
-    "solvers/emo",
-    "solvers/objectives.py",
-    "solvers/indicators.py",
-    "solvers/paths.py",
-    "solvers/exact",
-    "instances/model.py",
-    "instances/paths.py",
-    "instances/constants.py",
-)
+# The sources a tuning's result depends on: what tuning.tuner.tune runs (a change there starts
+# a new tuning).
+TUNING_CODE = closure("flyover.tuning.tuner")
 
 
-def groups(params: StudyParams) -> dict[str, list[dict]]:
+def groups(params: StudyParams) -> dict[str, list[InstanceEntry]]:
     """Training sets: test case -> its instances, or instance -> itself; only those holding an
     instance studied (all, or those of ``only``)."""
-    out: dict[str, list[dict]] = {}
-    for item in json.loads(INSTANCES.read_text())["instances"]:
-        name = item["group"] if params.tuning.per == "test_case" else item["name"]
-        out.setdefault(name, []).append(item)
-    return {name: items for name, items in out.items() if any(i.get("studied", True) for i in items)}
+    out: dict[str, list[InstanceEntry]] = {}
+    for item in InstanceIndex.read(INSTANCES).instances:
+        out.setdefault(item.group if params.tuning.per == "test_case" else item.name, []).append(item)
+    return {name: items for name, items in out.items() if any(i.studied for i in items)}
 
 
-def settings_for(params: StudyParams, algorithm: str, group: str, items: list[dict], operators: str = "paper"):
+def settings_for(
+    params: StudyParams, algorithm: str, group: str, items: list[InstanceEntry], operators: str = ORIGINAL
+):
     from flyover.instances.constants import DEFAULT
     from flyover.instances.matfile import load
     from flyover.tuning.seeds import tuning_seeds
     from flyover.tuning.tuner import TuningSettings
 
-    reference = json.loads(REFERENCE.read_text())["instances"]
+    index = ReferenceIndex.read(REFERENCE)
+    reference = [index[i.name] for i in items]
     tuning = params.tuning
+    variant = variants.tuned(operators)
     fields = dict(
         algorithm=algorithm,
-        instances=tuple(i["file"] for i in items),
+        instances=tuple(i.file for i in items),
         evaluations=tuning.evaluations,
         trials=tuning.trials,
         objectives=tuple(tuning.objectives),
@@ -80,37 +84,36 @@ def settings_for(params: StudyParams, algorithm: str, group: str, items: list[di
         mode=params.mode,
         ranges={k: tuple(v) for k, v in tuning.ranges.items()},
         per=tuning.per,
-        references=tuple(reference[i["name"]]["file"] for i in items),
+        references=tuple(r.file for r in reference),
         workers=tuning.workers,
         dask_scheduler=tuning.dask_scheduler,
-        boxes=tuple(
-            (i["file"], (tuple(reference[i["name"]]["ideal"]), tuple(reference[i["name"]]["payoff_nadir"])))
-            for i in items
-        ),
-        supported=tuple(
-            (i["file"], reference[i["name"]]["supported"]) for i in items if reference[i["name"]].get("supported")
-        ),
+        boxes=tuple((i.file, r.box) for i, r in zip(items, reference)),
+        supported=tuple((i.file, r.supported) for i, r in zip(items, reference) if r.supported),
     )
-    if operators != "paper":  # a paper tuning's key is what it was before operator sets existed
+    if not variant.operators.original:  # a paper tuning's key is what it was before operator sets existed
         fields["operators"] = operators
-    digests = [instance_digest(load(i["file"])) for i in items]
-    exact = [reference[i["name"]]["exact"] for i in items]
+    digests = [instance_digest(load(i.file)) for i in items]
+    exact = [r.exact for r in reference]
     same = {k: v for k, v in fields.items() if k not in ("workers", "dask_scheduler", "boxes", "supported")}
     run_key = key(
         settings=same, instances=digests, exact=exact, code=code_digest(TUNING_CODE), constants=DEFAULT.as_dict()
     )
-    run_dir = CACHE / algorithm / ("-".join([group, run_key] if operators == "paper" else [group, operators, run_key]))
-    return TuningSettings(run_dir=str(run_dir), **fields)
+    return TuningSettings(run_dir=str(CACHE / algorithm / variant.run_folder(group, run_key)), **fields)
 
 
-def tuned_file(algorithm: str, group: str, operators: str = "paper") -> Path:
+def tuned_file(algorithm: str, group: str, operators: str = ORIGINAL) -> Path:
     """The stage's output for one training set and operator set."""
-    return OUT / algorithm / (f"{group}.json" if operators == "paper" else f"{group}.{operators}.json")
+    return OUT / algorithm / variants.tuned(operators).tuned_file(group)
 
 
 def tune_group(
-    params: StudyParams, algorithm: str, group: str, items: list[dict], progress=None, operators: str = "paper"
-) -> dict:
+    params: StudyParams,
+    algorithm: str,
+    group: str,
+    items: list[InstanceEntry],
+    progress=None,
+    operators: str = ORIGINAL,
+) -> TuningEntry:
     from flyover.io import atomic_path
     from flyover.tuning.tuner import tune
 
@@ -129,18 +132,18 @@ def tune_group(
     target.parent.mkdir(parents=True, exist_ok=True)
     with atomic_path(target) as partial:
         shutil.copyfile(finished, partial)
-    tuned = json.loads(target.read_text())
-    return {
-        "instances": [i["name"] for i in items],
-        "file": str(target),
-        "run_dir": settings.run_dir,
-        "cached": cached,
-        "trials": tuned.get("trials"),
-        "incumbent": tuned.get("incumbent"),
-        "hv_all_zero": bool(tuned.get("hv_all_zero", False)),
-        "tuning_seconds": tuned.get("seconds"),
-        "seconds": time.perf_counter() - started,
-    }
+    tuned = TunedConfiguration.read(target)
+    return TuningEntry(
+        instances=tuple(i.name for i in items),
+        file=str(target),
+        run_dir=settings.run_dir,
+        cached=cached,
+        trials=tuned.trials,
+        incumbent=tuned.incumbent,
+        hv_all_zero=tuned.hv_all_zero,
+        tuning_seconds=tuned.seconds,
+        seconds=time.perf_counter() - started,
+    )
 
 
 @contextmanager
@@ -169,7 +172,7 @@ def _trials_followed(settings, progress, every: float = 2.0):
         thread.join()
 
 
-def run_all(params: StudyParams, algorithm: str) -> dict:
+def run_all(params: StudyParams, algorithm: str) -> TuningIndex:
     from flyover.tuning.tuner import HV_ZERO_WARNING
 
     started = time.perf_counter()
@@ -187,20 +190,14 @@ def run_all(params: StudyParams, algorithm: str) -> dict:
                 progress.advance(params.tuning.trials - (progress.done - before))
                 entry, what = summary[group], f"tune@{algorithm}: {group} ({operators} operators)"
                 progress.say(
-                    f"{what}: {entry['trials']} trials{' (cached)' if entry['cached'] else ''}, "
-                    f"incumbent {entry['incumbent']}"
+                    f"{what}: {entry.trials} trials{' (cached)' if entry.cached else ''}, incumbent {entry.incumbent}"
                 )
-                if entry["hv_all_zero"]:
+                if entry.hv_all_zero:
                     progress.say(f"{what}: warning: {HV_ZERO_WARNING}")
-    index = {
-        "algorithm": algorithm,
-        "per": params.tuning.per,
-        "mode": params.mode,
-        "tuning": asdict(params.tuning),
-        "operators": by_operators,
-        "seconds": time.perf_counter() - started,
-    }
-    write_json(out / "index.json", index)
+    index = TuningIndex(
+        algorithm, params.tuning.per, params.mode, asdict(params.tuning), by_operators, time.perf_counter() - started
+    )
+    index.write()
     return index
 
 

@@ -1,0 +1,658 @@
+"""The study's records: what each stage writes for the next, as frozen dataclasses.
+
+Each record has its own ``to_json`` and a strict reader; this module is the only code that
+knows their JSON layout. A reader checks the schema, the types and that every number is
+finite, and refuses a bad record with :class:`DamagedRecord` (an InputError), one line naming
+the file. The records:
+
+- :class:`InstanceEntry` in ``data/instances/index.json`` (:class:`InstanceIndex`);
+- :class:`ReferenceEntry` in ``data/reference/index.json`` (:class:`ReferenceIndex`), and the
+  reference stage's cache file of one instance (:class:`ReferenceResult`);
+- :class:`TuningEntry` in ``data/tuning/ALGORITHM/index.json`` (:class:`TuningIndex`), and the
+  tuner's configuration file it points to (:class:`TunedConfiguration`);
+- :class:`RunRecord` in ``data/evaluation/ALGORITHM.json`` (:class:`EvaluationSummary`), and the
+  run's own file in ``data/runs/`` (:class:`StoredRun`; its front through the front reader,
+  ``solvers.exact.front.read_front``).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, fields
+from pathlib import Path
+
+import numpy as np
+
+from flyover.errors import InputError
+from flyover.io import write_json
+from flyover.pipeline import layout
+
+INSTANCE_INDEX = layout.index(layout.INSTANCES)
+REFERENCE_INDEX = layout.index(layout.REFERENCE)
+
+
+class DamagedRecord(InputError):
+    """A study record that is missing, not JSON, or not of its schema."""
+
+
+# ---- reading and checking -----------------------------------------------------------------------
+
+
+def read_record(path) -> dict:
+    """The JSON object in ``path``; DamagedRecord when it is missing, unreadable or not an object."""
+    try:
+        data = json.loads(Path(path).read_text())
+    except FileNotFoundError:
+        raise DamagedRecord("no such file (run the stage that writes it)", str(path)) from None
+    except (OSError, ValueError, RecursionError) as error:
+        raise DamagedRecord(f"not a JSON record ({' '.join(str(error).split())})", str(path)) from None
+    if not isinstance(data, dict):
+        raise DamagedRecord("not a JSON object", str(path))
+    return data
+
+
+class _Fields:
+    """Typed access to one JSON object of a record; every refusal names the field and the file."""
+
+    def __init__(self, data, where, what: str = ""):
+        self.where, self.what = str(where), what
+        if not isinstance(data, dict):
+            self.fail("must be an object")
+        self.data = data
+
+    def fail(self, problem: str, name: str | None = None):
+        at = ".".join(p for p in (self.what, name) if p)
+        raise DamagedRecord(f"{at}: {problem}" if at else problem, self.where)
+
+    def get(self, name: str, default=...):
+        if name not in self.data:
+            if default is ...:
+                self.fail("missing", name)
+            return default
+        return self.data[name]
+
+    def text(self, name: str, default=...) -> str | None:
+        value = self.get(name, default)
+        if value is None and default is None:
+            return None
+        if not isinstance(value, str):
+            self.fail(f"must be a string, got {value!r}", name)
+        return value
+
+    def flag(self, name: str, default=...) -> bool:
+        value = self.get(name, default)
+        if not isinstance(value, bool):
+            self.fail(f"must be true or false, got {value!r}", name)
+        return value
+
+    def integer(self, name: str, default=...) -> int | None:
+        value = self.get(name, default)
+        if value is None and default is None:
+            return None
+        if isinstance(value, bool) or not isinstance(value, int):
+            self.fail(f"must be an integer, got {value!r}", name)
+        return value
+
+    def number(self, name: str, default=...) -> float | None:
+        value = self.get(name, default)
+        if value is None and default is None:
+            return None
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            self.fail(f"must be a finite number, got {value!r}", name)
+        return value
+
+    def vector(self, name: str, length: int | None = None, default=...) -> tuple[float, ...] | None:
+        value = self.get(name, default)
+        if value is None and default is None:
+            return None
+        if not isinstance(value, list) or (length is not None and len(value) != length):
+            self.fail(f"must be a list of {length or 'some'} numbers, got {value!r}", name)
+        inner = _Fields(dict(enumerate(value)), self.where, f"{self.what}.{name}".lstrip("."))
+        return tuple(inner.number(i) for i in range(len(value)))
+
+    def rows(self, name: str, width: int, default=...) -> tuple[tuple[float, ...], ...] | None:
+        value = self.get(name, default)
+        if value is None and default is None:
+            return None
+        if not isinstance(value, list):
+            self.fail("must be a list", name)
+        inner = _Fields(dict(enumerate(value)), self.where, f"{self.what}.{name}".lstrip("."))
+        return tuple(inner.vector(i, width) for i in range(len(value)))
+
+    def strings(self, name: str, default=...) -> tuple[str, ...]:
+        value = self.get(name, default)
+        if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+            self.fail(f"must be a list of strings, got {value!r}", name)
+        return tuple(value)
+
+    def mapping(self, name: str, default=...) -> dict:
+        value = self.get(name, default)
+        if not isinstance(value, dict):
+            self.fail(f"must be an object, got {value!r}", name)
+        return value
+
+    def inner(self, name: str) -> _Fields:
+        return _Fields(self.get(name), self.where, f"{self.what}.{name}".lstrip("."))
+
+
+def _listed(values):
+    return None if values is None else [list(v) if isinstance(v, tuple) else v for v in values]
+
+
+# ---- instances ----------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class InstanceEntry:
+    """One instance of the study: its file, Table I label, test case and where it came from."""
+
+    name: str
+    file: str
+    label: str
+    group: str  # the test case (T1 ... T5, or 12x12)
+    source: str  # public, reconstructed or generated
+    origin: str | None  # a public file's: copied from public_dir, or "rebuilt" from the dataset's stream
+    size: int
+    version: int | None
+    seed: int | None
+    studied: bool = True  # False: only a training instance of its test case's tuning (``only``)
+
+    @property
+    def rebuilt(self) -> bool:
+        return self.origin == "rebuilt"
+
+    def to_json(self) -> dict:
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+    @classmethod
+    def from_json(cls, data, where, what: str = "") -> InstanceEntry:
+        f = _Fields(data, where, what)
+        return cls(
+            f.text("name"),
+            f.text("file"),
+            f.text("label"),
+            f.text("group"),
+            f.text("source"),
+            f.text("origin", None),
+            f.integer("size"),
+            f.integer("version", None),
+            f.integer("seed", None),
+            f.flag("studied", True),
+        )
+
+
+@dataclass(frozen=True)
+class InstanceIndex:
+    instances: tuple[InstanceEntry, ...]
+    skipped: tuple[str, ...] = ()
+    only: tuple[str, ...] = ()  # empty: all
+    seconds: float = 0.0
+
+    @property
+    def studied(self) -> list[InstanceEntry]:
+        return [i for i in self.instances if i.studied]
+
+    def to_json(self) -> dict:
+        return {
+            "instances": [i.to_json() for i in self.instances],
+            "skipped": list(self.skipped),
+            "only": list(self.only) or "all",
+            "seconds": self.seconds,
+        }
+
+    def write(self, folder: Path = layout.INSTANCES) -> Path:
+        return write_json(layout.index(folder), self.to_json())
+
+    @classmethod
+    def read(cls, path=INSTANCE_INDEX) -> InstanceIndex:
+        f = _Fields(read_record(path), path)
+        entries = f.get("instances")
+        if not isinstance(entries, list):
+            f.fail("must be a list", "instances")
+        only = f.get("only", "all")
+        if only != "all" and not (isinstance(only, list) and all(isinstance(o, str) for o in only)):
+            f.fail(f'must be "all" or a list of names, got {only!r}', "only")
+        return cls(
+            tuple(InstanceEntry.from_json(e, path, f"instances[{i}]") for i, e in enumerate(entries)),
+            f.strings("skipped", []),
+            () if only == "all" else tuple(only),
+            f.number("seconds"),
+        )
+
+
+# ---- reference fronts ---------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class ReferenceEntry:
+    """One instance's reference front: how it was made, SPEC §7's ideal and payoff-table nadir,
+    and, without an exact front, the half-spaces that bound the true front's HV (``bound``) and
+    the tuner's supported points."""
+
+    exact: bool
+    method: str
+    eps: float | None  # a (1 + eps)-approximate front
+    note: str
+    points: int
+    ideal: tuple[float, ...]
+    payoff_nadir: tuple[float, ...]
+    seconds: float
+    bound: tuple[tuple[float, ...], ...] | None = None  # the weighted optima, rows [w_length, w_energy, w_risk, c]
+    file: str | None = None  # the front file in data/reference/
+    cached: bool = False
+    supported: str | None = None  # the tuner's supported points (NAME.supported.json)
+
+    @property
+    def kind(self) -> str:
+        """exact, approximate ((1 + eps)-approximate) or supported (the supported points)."""
+        return "exact" if self.exact else "approximate" if self.eps is not None else "supported"
+
+    @property
+    def box(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """(ideal, payoff nadir): every box starts from them."""
+        return self.ideal, self.payoff_nadir
+
+    @property
+    def exact_front(self) -> str | None:
+        """The front file when it is the exact front (IGD+ and the exact box's nadir), else None."""
+        return self.file if self.exact else None
+
+    def computed_json(self) -> dict:
+        """The entry as the reference cache stores it (no file, not cached, no supported file)."""
+        out = {
+            "exact": self.exact,
+            "method": self.method,
+            "eps": self.eps,
+            "note": self.note,
+            "points": self.points,
+            "ideal": list(self.ideal),
+            "payoff_nadir": list(self.payoff_nadir),
+            "seconds": self.seconds,
+        }
+        if self.bound is not None:
+            out["weighted_optima"] = _listed(self.bound)
+        return out
+
+    def to_json(self) -> dict:
+        out = {"file": self.file, **self.computed_json(), "cached": self.cached}
+        if self.supported is not None:
+            out["supported"] = self.supported
+        return out
+
+    @classmethod
+    def from_json(cls, data, where, what: str = "") -> ReferenceEntry:
+        f = _Fields(data, where, what)
+        ideal = f.vector("ideal", 3)
+        eps = f.number("eps", None)
+        if eps is not None and eps <= 0:
+            f.fail(f"must be positive, got {eps!r}", "eps")
+        return cls(
+            exact=f.flag("exact"),
+            method=f.text("method"),
+            eps=eps,
+            note=f.text("note"),
+            points=f.integer("points"),
+            ideal=ideal,
+            payoff_nadir=f.vector("payoff_nadir", 3),
+            seconds=f.number("seconds"),
+            bound=f.rows("weighted_optima", 4, None),  # rows [w_length, w_energy, w_risk, c]
+            file=f.text("file", None),
+            cached=f.flag("cached", False),
+            supported=f.text("supported", None),
+        )
+
+
+@dataclass(frozen=True)
+class ReferenceIndex:
+    instances: dict  # name -> ReferenceEntry
+    seconds: float = 0.0
+
+    def __getitem__(self, name: str) -> ReferenceEntry:
+        try:
+            return self.instances[name]
+        except KeyError:
+            raise DamagedRecord(f"no reference front of {name} (rerun the reference stage)", self.where) from None
+
+    @property
+    def where(self) -> str:
+        return str(layout.index(layout.REFERENCE))
+
+    def to_json(self) -> dict:
+        return {"instances": {n: e.to_json() for n, e in self.instances.items()}, "seconds": self.seconds}
+
+    def write(self, folder: Path = layout.REFERENCE) -> Path:
+        return write_json(layout.index(folder), self.to_json())
+
+    @classmethod
+    def read(cls, path=REFERENCE_INDEX) -> ReferenceIndex:
+        f = _Fields(read_record(path), path)
+        entries = f.mapping("instances")
+        return cls(
+            {n: ReferenceEntry.from_json(e, path, f"instances.{n}") for n, e in entries.items()}, f.number("seconds")
+        )
+
+
+@dataclass(frozen=True)
+class ReferenceResult:
+    """The reference stage's finished work on one instance (its cache file): the index entry, the
+    front file's content and the tuner's supported points (None with an exact front)."""
+
+    entry: ReferenceEntry
+    front: dict  # solvers.exact.front.Front.to_json
+    supported: tuple[tuple[float, ...], ...] | None = None
+
+    def to_json(self) -> dict:
+        return {"entry": self.entry.computed_json(), "front": self.front, "supported": _listed(self.supported)}
+
+    def write(self, path) -> Path:
+        return write_json(path, self.to_json(), indent=None)
+
+    @classmethod
+    def read(cls, path) -> ReferenceResult:
+        f = _Fields(read_record(path), path)
+        front = f.mapping("front")
+        if not isinstance(front.get("solutions"), list):
+            f.fail('must hold a "solutions" list', "front")
+        return cls(ReferenceEntry.from_json(f.get("entry"), path, "entry"), front, f.rows("supported", 3, None))
+
+
+# ---- tunings ------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class TunedConfiguration:
+    """The tuner's file of one tuning (tuning.results.TuningResult.to_json), as the study reads it."""
+
+    incumbent: dict  # RunConfig fields and, with components, the components
+    trials: int | None = None
+    hv_all_zero: bool = False
+    seconds: float | None = None
+
+    @classmethod
+    def read(cls, path) -> TunedConfiguration:
+        f = _Fields(read_record(path), path)
+        return cls(
+            f.mapping("incumbent"), f.integer("trials", None), f.flag("hv_all_zero", False), f.number("seconds", None)
+        )
+
+
+@dataclass(frozen=True)
+class TuningEntry:
+    """One tuning of the tuning stage: its training set, its files and its incumbent."""
+
+    instances: tuple[str, ...]
+    file: str
+    run_dir: str
+    cached: bool
+    trials: int | None
+    incumbent: dict | None
+    hv_all_zero: bool
+    tuning_seconds: float | None
+    seconds: float
+
+    def to_json(self) -> dict:
+        return dict({f.name: getattr(self, f.name) for f in fields(self)}, instances=list(self.instances))
+
+    @classmethod
+    def from_json(cls, data, where, what: str = "") -> TuningEntry:
+        f = _Fields(data, where, what)
+        incumbent = f.get("incumbent")
+        if incumbent is not None and not isinstance(incumbent, dict):
+            f.fail("must be an object", "incumbent")
+        return cls(
+            f.strings("instances"),
+            f.text("file"),
+            f.text("run_dir"),
+            f.flag("cached"),
+            f.integer("trials", None),
+            incumbent,
+            f.flag("hv_all_zero"),
+            f.number("tuning_seconds", None),
+            f.number("seconds"),
+        )
+
+
+@dataclass(frozen=True)
+class TuningIndex:
+    """The tuning stage's index of one algorithm: operator set -> training set -> TuningEntry."""
+
+    algorithm: str
+    per: str
+    mode: str
+    tuning: dict  # params.yaml's tuning section as used
+    operators: dict
+    seconds: float = 0.0
+
+    def groups(self, operators: str) -> dict[str, str]:
+        """Instance name -> the training set whose tuning configures it, for one operator set."""
+        if operators not in self.operators:
+            raise DamagedRecord(
+                f"no tuning of the {operators} operators (run the tuning stage first)", str(self.path(self.algorithm))
+            )
+        return {name: group for group, entry in self.operators[operators].items() for name in entry.instances}
+
+    @staticmethod
+    def path(algorithm: str) -> Path:
+        return layout.index(layout.tuning_of(algorithm))
+
+    def to_json(self) -> dict:
+        return {
+            "algorithm": self.algorithm,
+            "per": self.per,
+            "mode": self.mode,
+            "tuning": self.tuning,
+            "operators": {o: {g: e.to_json() for g, e in by.items()} for o, by in self.operators.items()},
+            "seconds": self.seconds,
+        }
+
+    def write(self) -> Path:
+        return write_json(self.path(self.algorithm), self.to_json())
+
+    @classmethod
+    def read(cls, algorithm: str) -> TuningIndex:
+        path = cls.path(algorithm)
+        f = _Fields(read_record(path), path)
+        by_set = f.mapping("operators")
+        operators = {}
+        for name, groups in by_set.items():
+            if not isinstance(groups, dict):
+                f.fail("must be an object", f"operators.{name}")
+            operators[name] = {g: TuningEntry.from_json(e, path, f"operators.{name}.{g}") for g, e in groups.items()}
+        return cls(
+            f.text("algorithm"), f.text("per"), f.text("mode"), f.mapping("tuning"), operators, f.number("seconds")
+        )
+
+
+# ---- runs ---------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class RunRecord:
+    """One run of the evaluation stage, as its summary lists it: finished (``ok``, its file
+    written or cached) or ``failed`` (with the error)."""
+
+    instance: str
+    variant: str
+    seed: int
+    config: dict  # RunConfig fields
+    file: str
+    key: str
+    status: str = "ok"
+    cached: bool | None = None  # an ok run's: found in data/runs/ with its key
+    error: str | None = None  # a failed run's
+    seconds: float = 0.0
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+    def to_json(self) -> dict:
+        out = {
+            "instance": self.instance,
+            "variant": self.variant,
+            "seed": self.seed,
+            "config": self.config,
+            "file": self.file,
+            "key": self.key,
+            "status": self.status,
+        }
+        out.update({"cached": self.cached} if self.ok else {"error": self.error})
+        out["seconds"] = self.seconds
+        return out
+
+    @classmethod
+    def from_json(cls, data, where, what: str = "") -> RunRecord:
+        f = _Fields(data, where, what)
+        status = f.text("status")
+        if status not in ("ok", "failed"):
+            f.fail(f'must be "ok" or "failed", got {status!r}', "status")
+        return cls(
+            f.text("instance"),
+            f.text("variant"),
+            f.integer("seed"),
+            f.mapping("config"),
+            f.text("file"),
+            f.text("key"),
+            status,
+            f.flag("cached") if status == "ok" else None,
+            f.text("error") if status == "failed" else None,
+            f.number("seconds"),
+        )
+
+
+@dataclass(frozen=True)
+class EvaluationSummary:
+    """The evaluation stage's output of one algorithm: every run's record, in the plan's order."""
+
+    algorithm: str
+    evaluations: int
+    seeds: int
+    mode: str
+    runs: tuple[RunRecord, ...]
+    seconds: float = 0.0
+
+    @property
+    def failed(self) -> list[RunRecord]:
+        return [r for r in self.runs if not r.ok]
+
+    def to_json(self) -> dict:
+        return {
+            "algorithm": self.algorithm,
+            "evaluations": self.evaluations,
+            "seeds": self.seeds,
+            "mode": self.mode,
+            "runs": [r.to_json() for r in self.runs],
+            "failed": len(self.failed),
+            "run_seconds": sum(r.seconds for r in self.runs if r.ok),
+            "seconds": self.seconds,
+        }
+
+    def write(self) -> Path:
+        return write_json(layout.evaluation_of(self.algorithm), self.to_json())
+
+    @classmethod
+    def read(cls, algorithm: str) -> EvaluationSummary:
+        path = layout.evaluation_of(algorithm)
+        f = _Fields(read_record(path), path)
+        runs = f.get("runs")
+        if not isinstance(runs, list):
+            f.fail("must be a list", "runs")
+        return cls(
+            f.text("algorithm"),
+            f.integer("evaluations"),
+            f.integer("seeds"),
+            f.text("mode"),
+            tuple(RunRecord.from_json(r, path, f"runs[{i}]") for i, r in enumerate(runs)),
+            f.number("seconds"),
+        )
+
+
+@dataclass(frozen=True, eq=False)
+class StoredRun:
+    """A finished run's file in data/runs/: the solver's front file (its points read by the front
+    reader) plus the run's key, variant and indicators."""
+
+    key: str
+    variant: str
+    evaluations: int
+    seconds: float | None
+    F: np.ndarray  # (n, 3) length, energy, risk
+    solutions: list  # the front file's solutions (paths and objectives)
+    checkpoints: list
+    config: dict
+    cpu_curve: tuple = ((), ())  # (evaluations, CPU seconds) after each generation, where recorded
+
+    @staticmethod
+    def key_of(path) -> str | None:
+        """The stored run's content key, or None when there is no readable run file."""
+        try:
+            return read_record(path).get("key")
+        except DamagedRecord:
+            return None
+
+    @staticmethod
+    def seconds_of(path) -> float | None:
+        """The stored run's seconds (without reading its front)."""
+        return _Fields(read_record(path), path).number("seconds", None)
+
+    @classmethod
+    def read(cls, path, instance: str | None = None) -> StoredRun:
+        from flyover.solvers.exact.front import read_front
+
+        front = read_front(path, instance)
+        data = read_record(path)
+        f = _Fields(data, path)
+        history = f.get("history", [])
+        cpu = f.get("history_cpu_seconds", None) or []
+        if not isinstance(history, list) or not isinstance(cpu, list):
+            f.fail("must be lists", "history")
+        done = tuple(_Fields(g, path, "history").integer("evaluations") for g in history)
+        return cls(
+            f.text("key"),
+            f.text("variant"),
+            f.integer("evaluations"),
+            f.number("seconds", None),
+            front.points,
+            data["solutions"],
+            _checkpoints(f),
+            f.mapping("config", {}),
+            (done, tuple(cpu)) if len(done) == len(cpu) else ((), ()),
+        )
+
+
+def front_solutions(path, instance: str | None = None) -> list:
+    """The solutions (paths and objectives) of a front file, checked by the front reader."""
+    from flyover.solvers.exact.front import read_front
+
+    read_front(path, instance)
+    return read_record(path)["solutions"]
+
+
+def _checkpoints(f: _Fields) -> list:
+    checkpoints = f.get("checkpoints", [])
+    if not isinstance(checkpoints, list):
+        f.fail("must be a list", "checkpoints")
+    for i, c in enumerate(checkpoints):
+        inner = _Fields(c, f.where, f"checkpoints[{i}]")
+        inner.integer("evaluations")
+        inner.rows("points", 3)
+    return checkpoints
+
+
+__all__ = [
+    "DamagedRecord",
+    "EvaluationSummary",
+    "InstanceEntry",
+    "InstanceIndex",
+    "ReferenceEntry",
+    "ReferenceIndex",
+    "ReferenceResult",
+    "RunRecord",
+    "StoredRun",
+    "TunedConfiguration",
+    "TuningEntry",
+    "TuningIndex",
+    "front_solutions",
+    "read_record",
+]

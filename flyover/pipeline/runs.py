@@ -1,0 +1,225 @@
+"""The study's evaluation runs: which to make (:func:`plan`), which are already done (a content
+key per run file), and making the others (:func:`records_in_order`).
+
+Every instance runs with each variant of params.yaml's operator sets (``reports.variants``: the
+tuned configuration from the tuning stage's file for the instance's training set, and the
+default one, SPEC §6) and the K evaluation seeds of ``tuning.seeds.evaluation_seeds``, disjoint
+from the tuning seeds, through the one runner ``tuning.runner.evaluate``. A finished run is a
+file ``data/runs/ALGORITHM/INSTANCE/VARIANT-sSEED.json`` (the solver's front file plus its
+indicators and key); a run whose file holds its key is not made again, and a run that fails is
+a record, not an exception.
+"""
+
+from __future__ import annotations
+
+import signal
+import time
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+from joblib import Parallel, delayed
+
+from flyover.errors import InputError
+from flyover.io import write_json
+from flyover.pipeline import layout
+from flyover.pipeline.cache import code_digest, instance_digest, key
+from flyover.pipeline.cluster import absolute, map_unordered
+from flyover.pipeline.params import TUNED_PARAMETERS, StudyParams
+from flyover.pipeline.records import (
+    InstanceIndex,
+    ReferenceIndex,
+    RunRecord,
+    StoredRun,
+    TunedConfiguration,
+    TuningIndex,
+)
+from flyover.pipeline.sources import code_of
+from flyover.reports import variants
+from flyover.reports.variants import Variant
+
+INSTANCES = layout.index(layout.INSTANCES)
+REFERENCE = layout.index(layout.REFERENCE)
+RUNS = layout.RUNS
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    algorithm: str
+    variant: str
+    instance: str
+    instance_file: str
+    seed: int
+    evaluations: int
+    config: dict  # RunConfig fields
+    exact_front: str | None
+    key: str
+    known_box: tuple | None = None  # (ideal, payoff nadir) from the reference stage: not recomputed per process
+
+    @property
+    def file(self) -> Path:
+        return RUNS / self.algorithm / self.instance / variants.named(self.variant).run_file(self.seed)
+
+    def record(self, **outcome) -> RunRecord:
+        return RunRecord(self.instance, self.variant, self.seed, self.config, str(self.file), self.key, **outcome)
+
+
+# ---- what to run --------------------------------------------------------------------------------
+
+
+def configuration(variant: Variant, algorithm: str, mode: str, tuned_file: str | None) -> dict:
+    """The RunConfig fields of a variant: its tuning's incumbent or the algorithm's default."""
+    if not variant.tuned:
+        from flyover.solvers.emo.run import default_config
+
+        return default_config(algorithm, mode, variant.operators.name).to_json()
+    incumbent = TunedConfiguration.read(tuned_file).incumbent
+    if variant.operators.tuned_components:  # the components and their active parameters, as tuned
+        config = {name: value for name, value in incumbent.items() if name not in ("algorithm", "mode")}
+    else:
+        config = {name: incumbent[name] for name in TUNED_PARAMETERS if name in incumbent}
+        if not variant.operators.original:
+            config["operators"] = variant.operators.name
+    return {"algorithm": algorithm, "mode": mode, **config}
+
+
+def tuned_files(algorithm: str, operator_sets) -> dict[str, dict[str, str]]:
+    """Operator set -> instance name -> the tuned configuration's file of its training set."""
+    index = TuningIndex.read(algorithm)
+    out = {}
+    for operators in operator_sets:
+        groups = index.groups(operators)
+        out[operators] = {name: index.operators[operators][group].file for name, group in groups.items()}
+    return out
+
+
+def plan(params: StudyParams, algorithm: str) -> list[RunSpec]:
+    from flyover.instances.constants import DEFAULT
+    from flyover.instances.matfile import load
+    from flyover.tuning.seeds import evaluation_seeds
+
+    evaluation = params.evaluation
+    reference = ReferenceIndex.read(REFERENCE)
+    code = code_digest(RUN_CODE)
+    files = tuned_files(algorithm, params.operators)
+    specs = []
+    for item in InstanceIndex.read(INSTANCES).studied:  # not a training-only instance
+        digest = instance_digest(load(item.file))
+        ref = reference[item.name]
+        configs = {}
+        for variant in variants.of_sets(params.operators):
+            tuned = files[variant.operators.name].get(item.name)
+            if variant.tuned and tuned is None:
+                raise InputError(
+                    f"{item.name} has no tuned configuration (rerun the tuning stage)", str(TuningIndex.path(algorithm))
+                )
+            configs[variant.name] = configuration(variant, algorithm, params.mode, tuned)
+        for name, config in configs.items():
+            for seed in evaluation_seeds(evaluation.seeds):
+                run_key = key(
+                    instance=digest,
+                    code=code,
+                    config=config,
+                    seed=seed,
+                    evaluations=evaluation.evaluations,
+                    reference=ref.exact_front is not None,
+                    constants=DEFAULT.as_dict(),
+                )
+                specs.append(
+                    RunSpec(
+                        algorithm,
+                        name,
+                        item.name,
+                        item.file,
+                        seed,
+                        evaluation.evaluations,
+                        config,
+                        ref.exact_front,
+                        run_key,
+                        ref.box,
+                    )
+                )
+    return specs
+
+
+# ---- running ------------------------------------------------------------------------------------
+
+
+def cached(spec: RunSpec) -> bool:
+    return StoredRun.key_of(spec.file) == spec.key
+
+
+def execute(spec: RunSpec) -> RunRecord:
+    """Run one spec unless its result is cached; never raises (a failure is a record)."""
+    if cached(spec):
+        return spec.record(status="ok", cached=True, seconds=StoredRun.seconds_of(spec.file))
+    return finish(spec, compute(spec))
+
+
+def compute(spec: RunSpec) -> dict:
+    """The run's file content (``run``) or its error, with its seconds; writes nothing, so it may
+    run on any Dask worker that sees the spec's files."""
+    from flyover.tuning.runner import evaluate, instance_setup
+
+    started = time.perf_counter()
+    try:
+        # IGD+ only against an exact front (None otherwise): the report recomputes every indicator
+        # from the stored fronts against the fixed references, so no run's file depends on others
+        indicators, result = evaluate(
+            spec.config,
+            spec.instance_file,
+            spec.seed,
+            evaluations=spec.evaluations,
+            exact_front=spec.exact_front,
+            known_box=spec.known_box,
+        )
+        instance = instance_setup(spec.instance_file, spec.exact_front, spec.known_box).instance
+        run = dict(result.to_json(instance), key=spec.key, variant=spec.variant, indicators=indicators)
+    except Exception as error:  # noqa: BLE001 - a failed run is recorded, the study goes on
+        message = " ".join(f"{type(error).__name__}: {error}".split())
+        return {"error": message, "seconds": time.perf_counter() - started}
+    return {"run": run, "seconds": time.perf_counter() - started}
+
+
+# The sources a run's result depends on, read from compute's imports (a change there invalidates
+# the cached runs).
+RUN_CODE = code_of(compute)
+
+
+def finish(spec: RunSpec, outcome: dict) -> RunRecord:
+    """Store a computed run's file (atomically) and return its record."""
+    if "error" in outcome:
+        return spec.record(status="failed", error=outcome["error"], seconds=outcome["seconds"])
+    write_json(spec.file, outcome["run"], indent=None)
+    return spec.record(status="ok", cached=False, seconds=outcome["seconds"])
+
+
+def _portable(spec: RunSpec) -> RunSpec:
+    """The spec with absolute file paths, for a worker whose folder is not the study's."""
+    return replace(spec, instance_file=absolute(spec.instance_file), exact_front=absolute(spec.exact_front))
+
+
+def records_in_order(params: StudyParams, specs: list[RunSpec], progress) -> list[RunRecord]:
+    """Every spec's record, in the specs' order. The runs not cached are computed by ``n_jobs``
+    local processes (joblib) or on the Dask cluster of ``tuning.dask_scheduler``; this process
+    writes each run's file as it arrives (an interrupted stage keeps every finished run)."""
+    records = [execute(s) if cached(s) else None for s in specs]
+    progress.advance(sum(r is not None for r in records))
+    todo = [i for i, r in enumerate(records) if r is None]
+    portable = [_portable(specs[i]) for i in todo]
+    if params.tuning.dask_scheduler is None:
+        outcomes = Parallel(n_jobs=params.evaluation.n_jobs, return_as="generator_unordered")(
+            delayed(_numbered)(position, spec) for position, spec in enumerate(portable)
+        )
+    else:
+        outcomes = map_unordered(compute, portable, params.tuning.dask_scheduler)
+    for position, outcome in outcomes:
+        records[todo[position]] = finish(specs[todo[position]], outcome)
+        progress.advance()
+    return records
+
+
+def _numbered(position: int, spec: RunSpec) -> tuple[int, dict]:
+    # a Ctrl-C reaches every process of the terminal: the stage's own process stops the study
+    # (and its workers); a worker interrupted mid-compilation would print a traceback instead
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    return position, compute(spec)
