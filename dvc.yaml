@@ -10,15 +10,53 @@ stages:
       - instances
       - profiles.${profile}.instances
     deps:
+      # the stage's code: its import closure (tests/pipeline/test_dependencies.py)
+      - flyover/__init__.py
+      - flyover/errors.py
+      - flyover/guarded.py
+      - flyover/io.py
+      - flyover/paramsfile.py
+      - flyover/pipeline/__init__.py
+      - flyover/pipeline/layout.py
+      - flyover/pipeline/params.py
+      - flyover/pipeline/plan.py
+      - flyover/pipeline/records.py
+      - flyover/pipeline/stage.py
+      - flyover/pipeline/stages/__init__.py
       - flyover/pipeline/stages/instances.py
-      - instances/generator.py
+      - instances/__init__.py
+      - instances/constants.py
       - instances/dataset.py
-      - instances/published.py
+      - instances/generator.py
       - instances/matfile.py
       - instances/model.py
-      - instances/constants.py
-      - flyover/pipeline/params.py
-      - flyover/pipeline/layout.py
+      - instances/paths.py
+      - instances/published.py
+      - solvers/__init__.py
+      - solvers/emo/__init__.py
+      - solvers/emo/algorithms.py
+      - solvers/emo/chromosome.py
+      - solvers/emo/components.py
+      - solvers/emo/counters.py
+      - solvers/emo/kernels.py
+      - solvers/emo/operators.py
+      - solvers/emo/problem.py
+      - solvers/emo/run.py
+      - solvers/emo/search_graph.py
+      - solvers/emo/search_operators.py
+      - solvers/emo/table.py
+      - solvers/exact/__init__.py
+      - solvers/exact/dijkstra.py
+      - solvers/exact/front.py
+      - solvers/exact/graph.py
+      - solvers/exact/heap.py
+      - solvers/exact/sssp.py
+      - solvers/indicators.py
+      - solvers/objective_kernels.py
+      - solvers/objectives.py
+      - solvers/paths.py
+      - tuning/__init__.py
+      - tuning/space.py
     outs:
       - data/instances
 
@@ -30,16 +68,68 @@ stages:
       - profiles.${profile}.reference
     deps:
       - data/instances
-      - flyover/pipeline/stages/reference.py
-      - solvers/exact
-      - solvers/objectives.py
-      - instances/model.py
-      - instances/matfile.py
-      - instances/constants.py
-      - tuning/reference.py
+      # the stage's code: its import closure (tests/pipeline/test_dependencies.py)
+      - flyover/__init__.py
+      - flyover/errors.py
+      - flyover/guarded.py
+      - flyover/io.py
+      - flyover/paramsfile.py
+      - flyover/pipeline/__init__.py
       - flyover/pipeline/cache.py
-      - flyover/pipeline/params.py
+      - flyover/pipeline/cluster.py
       - flyover/pipeline/layout.py
+      - flyover/pipeline/params.py
+      - flyover/pipeline/plan.py
+      - flyover/pipeline/progress.py
+      - flyover/pipeline/records.py
+      - flyover/pipeline/sources.py
+      - flyover/pipeline/stage.py
+      - flyover/pipeline/stages/__init__.py
+      - flyover/pipeline/stages/reference.py
+      - instances/__init__.py
+      - instances/constants.py
+      - instances/dataset.py
+      - instances/generator.py
+      - instances/matfile.py
+      - instances/model.py
+      - instances/paths.py
+      - instances/published.py
+      - solvers/__init__.py
+      - solvers/emo/__init__.py
+      - solvers/emo/algorithms.py
+      - solvers/emo/chromosome.py
+      - solvers/emo/components.py
+      - solvers/emo/counters.py
+      - solvers/emo/kernels.py
+      - solvers/emo/operators.py
+      - solvers/emo/problem.py
+      - solvers/emo/run.py
+      - solvers/emo/search_graph.py
+      - solvers/emo/search_operators.py
+      - solvers/emo/table.py
+      - solvers/exact/__init__.py
+      - solvers/exact/apex.py
+      - solvers/exact/boa.py
+      - solvers/exact/boba.py
+      - solvers/exact/dijkstra.py
+      - solvers/exact/front.py
+      - solvers/exact/graph.py
+      - solvers/exact/heap.py
+      - solvers/exact/namoa.py
+      - solvers/exact/open_lists.py
+      - solvers/exact/pareto.py
+      - solvers/exact/policy.py
+      - solvers/exact/search_state.py
+      - solvers/exact/sssp.py
+      - solvers/exact/staircase.py
+      - solvers/exact/supported.py
+      - solvers/indicators.py
+      - solvers/objective_kernels.py
+      - solvers/objectives.py
+      - solvers/paths.py
+      - tuning/__init__.py
+      - tuning/reference.py
+      - tuning/space.py
     outs:
       - data/reference
       # one file per finished instance: kept across reruns so an interrupted stage loses nothing
@@ -60,19 +150,74 @@ stages:
       deps:
         - data/instances
         - data/reference
-        - tuning
-        - solvers/emo
-        - solvers/exact
+        # the stage's code: its import closure (tests/pipeline/test_dependencies.py)
+        - flyover/__init__.py
+        - flyover/errors.py
+        - flyover/guarded.py
+        - flyover/io.py
+        - flyover/paramsfile.py
+        - flyover/pipeline/__init__.py
+        - flyover/pipeline/cache.py
+        - flyover/pipeline/layout.py
+        - flyover/pipeline/params.py
+        - flyover/pipeline/plan.py
+        - flyover/pipeline/progress.py
+        - flyover/pipeline/records.py
+        - flyover/pipeline/sources.py
+        - flyover/pipeline/stage.py
+        - flyover/pipeline/stages/__init__.py
+        - flyover/pipeline/stages/tune.py
+        - instances/__init__.py
+        - instances/constants.py
+        - instances/dataset.py
+        - instances/generator.py
+        - instances/matfile.py
+        - instances/model.py
+        - instances/paths.py
+        - instances/published.py
+        - reports/__init__.py
+        - reports/variants.py
+        - solvers/__init__.py
+        - solvers/emo/__init__.py
+        - solvers/emo/algorithms.py
+        - solvers/emo/chromosome.py
+        - solvers/emo/components.py
+        - solvers/emo/counters.py
+        - solvers/emo/kernels.py
+        - solvers/emo/operators.py
+        - solvers/emo/problem.py
+        - solvers/emo/run.py
+        - solvers/emo/search_graph.py
+        - solvers/emo/search_operators.py
+        - solvers/emo/table.py
+        - solvers/exact/__init__.py
+        - solvers/exact/apex.py
+        - solvers/exact/boa.py
+        - solvers/exact/boba.py
+        - solvers/exact/dijkstra.py
+        - solvers/exact/front.py
+        - solvers/exact/graph.py
+        - solvers/exact/heap.py
+        - solvers/exact/namoa.py
+        - solvers/exact/open_lists.py
+        - solvers/exact/pareto.py
+        - solvers/exact/search_state.py
+        - solvers/exact/sssp.py
+        - solvers/exact/staircase.py
+        - solvers/exact/supported.py
         - solvers/indicators.py
+        - solvers/objective_kernels.py
         - solvers/objectives.py
         - solvers/paths.py
-        - instances/paths.py
-        - instances/model.py
-        - instances/matfile.py
-        - instances/constants.py
-        - flyover/pipeline/cache.py
-        - flyover/pipeline/params.py
-        - flyover/pipeline/layout.py
+        - tuning/__init__.py
+        - tuning/reference.py
+        - tuning/results.py
+        - tuning/resume.py
+        - tuning/runner.py
+        - tuning/seeds.py
+        - tuning/smac_parts.py
+        - tuning/space.py
+        - tuning/tuner.py
       outs:
         - data/tuning/${item}
         # SMAC3's run folders: kept across reruns so an interrupted tuning resumes
@@ -94,24 +239,72 @@ stages:
         - data/instances
         - data/reference
         - data/tuning/${item}
+        # the stage's code: its import closure (tests/pipeline/test_dependencies.py)
+        - flyover/__init__.py
+        - flyover/errors.py
+        - flyover/guarded.py
+        - flyover/io.py
+        - flyover/paramsfile.py
+        - flyover/pipeline/__init__.py
+        - flyover/pipeline/cache.py
+        - flyover/pipeline/cluster.py
+        - flyover/pipeline/layout.py
+        - flyover/pipeline/params.py
+        - flyover/pipeline/plan.py
+        - flyover/pipeline/progress.py
+        - flyover/pipeline/records.py
+        - flyover/pipeline/runs.py
+        - flyover/pipeline/sources.py
+        - flyover/pipeline/stage.py
+        - flyover/pipeline/stages/__init__.py
         - flyover/pipeline/stages/evaluate.py
+        - instances/__init__.py
+        - instances/constants.py
+        - instances/dataset.py
+        - instances/generator.py
+        - instances/matfile.py
+        - instances/model.py
+        - instances/paths.py
+        - instances/published.py
+        - reports/__init__.py
         - reports/variants.py
-        - solvers/emo
-        - solvers/exact
+        - solvers/__init__.py
+        - solvers/emo/__init__.py
+        - solvers/emo/algorithms.py
+        - solvers/emo/chromosome.py
+        - solvers/emo/components.py
+        - solvers/emo/counters.py
+        - solvers/emo/kernels.py
+        - solvers/emo/operators.py
+        - solvers/emo/problem.py
+        - solvers/emo/run.py
+        - solvers/emo/search_graph.py
+        - solvers/emo/search_operators.py
+        - solvers/emo/table.py
+        - solvers/exact/__init__.py
+        - solvers/exact/apex.py
+        - solvers/exact/boa.py
+        - solvers/exact/boba.py
+        - solvers/exact/dijkstra.py
+        - solvers/exact/front.py
+        - solvers/exact/graph.py
+        - solvers/exact/heap.py
+        - solvers/exact/namoa.py
+        - solvers/exact/open_lists.py
+        - solvers/exact/pareto.py
+        - solvers/exact/search_state.py
+        - solvers/exact/sssp.py
+        - solvers/exact/staircase.py
+        - solvers/exact/supported.py
         - solvers/indicators.py
+        - solvers/objective_kernels.py
         - solvers/objectives.py
         - solvers/paths.py
-        - instances/paths.py
-        - instances/model.py
-        - instances/matfile.py
-        - instances/constants.py
-        - tuning/runner.py
+        - tuning/__init__.py
         - tuning/reference.py
+        - tuning/runner.py
         - tuning/seeds.py
         - tuning/space.py
-        - flyover/pipeline/cache.py
-        - flyover/pipeline/params.py
-        - flyover/pipeline/layout.py
       outs:
         - data/evaluation/${item}.json
         # one file per finished run: kept across reruns so an interrupted stage loses nothing
@@ -134,24 +327,65 @@ stages:
       - data/tuning
       - data/evaluation
       - data/runs
+      - reports/data/paper_table1.csv
+      # the stage's code: its import closure (tests/pipeline/test_dependencies.py)
+      - flyover/__init__.py
+      - flyover/errors.py
+      - flyover/guarded.py
+      - flyover/io.py
+      - flyover/paramsfile.py
+      - flyover/pipeline/__init__.py
+      - flyover/pipeline/layout.py
+      - flyover/pipeline/params.py
+      - flyover/pipeline/plan.py
+      - flyover/pipeline/progress.py
+      - flyover/pipeline/records.py
+      - flyover/pipeline/stage.py
+      - flyover/pipeline/stages/__init__.py
       - flyover/pipeline/stages/report.py
       - flyover/pipeline/study.py
-      - reports/scoring.py
-      - reports/tables.py
-      - reports/paper.py
-      - reports/data/paper_table1.csv
-      - reports/stats.py
-      - reports/figures.py
-      - reports/readme.py
-      - reports/machine.py
-      - reports/variants.py
-      - flyover/pipeline/params.py
-      - flyover/pipeline/layout.py
-      - solvers/indicators.py
-      - solvers/exact/front.py
-      - solvers/paths.py
-      - instances/paths.py
+      - instances/__init__.py
+      - instances/constants.py
+      - instances/dataset.py
+      - instances/generator.py
       - instances/matfile.py
+      - instances/model.py
+      - instances/paths.py
+      - instances/published.py
+      - reports/__init__.py
+      - reports/figures.py
+      - reports/machine.py
+      - reports/paper.py
+      - reports/readme.py
+      - reports/scoring.py
+      - reports/stats.py
+      - reports/tables.py
+      - reports/variants.py
+      - solvers/__init__.py
+      - solvers/emo/__init__.py
+      - solvers/emo/algorithms.py
+      - solvers/emo/chromosome.py
+      - solvers/emo/components.py
+      - solvers/emo/counters.py
+      - solvers/emo/kernels.py
+      - solvers/emo/operators.py
+      - solvers/emo/problem.py
+      - solvers/emo/run.py
+      - solvers/emo/search_graph.py
+      - solvers/emo/search_operators.py
+      - solvers/emo/table.py
+      - solvers/exact/__init__.py
+      - solvers/exact/dijkstra.py
+      - solvers/exact/front.py
+      - solvers/exact/graph.py
+      - solvers/exact/heap.py
+      - solvers/exact/sssp.py
+      - solvers/indicators.py
+      - solvers/objective_kernels.py
+      - solvers/objectives.py
+      - solvers/paths.py
+      - tuning/__init__.py
+      - tuning/space.py
     outs:
       - reports/out
       - reports/plots
