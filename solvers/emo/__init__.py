@@ -20,7 +20,7 @@ _EXPORTS = {
     "ALGORITHMS": "flyover.solvers.emo.table",
     "MODES": "flyover.solvers.emo.table",
     "TABLE": "flyover.solvers.emo.table",
-    "MIN_POPULATION": "flyover.solvers.emo.run",
+    "MIN_POPULATION": "flyover.solvers.emo.table",
     "RunConfig": "flyover.solvers.emo.run",
     "RunResult": "flyover.solvers.emo.run",
     "default_config": "flyover.solvers.emo.run",
