@@ -97,4 +97,6 @@ def test_a_stage_without_its_inputs_is_one_line(tmp_path):
         env=dict(os.environ, PYTHONPATH=""),
     )
     assert done.returncode == 2 and done.stdout == "", done.stderr
-    assert done.stderr.splitlines() == ["tune: error: data/instances/index.json: No such file or directory"]
+    assert done.stderr.splitlines() == [
+        "tune: error: data/instances/index.json: no such file (run the stage that writes it)"
+    ]
