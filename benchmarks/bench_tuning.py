@@ -125,7 +125,9 @@ def bench_tuning(args, front: Path, tuned_file: Path, out_dir: Path) -> dict:
     started = time.perf_counter()
     result = tune(settings, out=tuned_file, progress=True)
     wall = time.perf_counter() - started
-    history = json.loads((Path(settings.run_dir) / "smac" / "0" / "runhistory.json").read_text())
+    history = json.loads(
+        (Path(settings.run_dir) / "smac" / str(settings.resolved_smac_seed) / "runhistory.json").read_text()
+    )
     target = np.array([e["time"] for e in history["data"]])
     smac_seconds = result.smac["ask_seconds"] + result.smac["tell_seconds"]
     trials_run = max(len(target), 1)

@@ -1,4 +1,5 @@
-"""``flyover tune``: MAC-style automatic configuration of one algorithm with SMAC3."""
+"""``flyover tune``: automatic configuration of one algorithm with SMAC3 (MAC-style, or the random
+baseline at the same budget)."""
 
 from __future__ import annotations
 
@@ -9,16 +10,23 @@ from pathlib import Path
 from flyover.errors import InputError
 from flyover.io import FolderInUse
 
+HELP = "tune an algorithm's parameters (and with --operators flyover its components) with SMAC3, or at random"
+
 
 def register(subparsers):
     cmd = subparsers.add_parser(
         "tune",
-        help="tune population size, CR, MP and mu with SMAC3 under a budget of target runs",
-        description="Automatic configuration (SMAC3, MAC-style): HV, IGD+ and the number of "
-        "non-dominated points as separate objectives (ParEGO), racing over training "
-        "instances and tuning seeds; writes the Pareto set of configurations and the "
-        "incumbent picked from it. Rerun with the same --run-dir to continue an "
-        "interrupted tuning.",
+        help=HELP,
+        description="Automatic configuration with SMAC3 of one algorithm: its parameters (pop, CR, "
+        "MP, mu) with the paper's operators, or with --operators flyover also its operator "
+        "components and their parameters. HV (in a tuning box fixed by pilot runs of the "
+        "default configuration before the first trial, Table I's space), IGD+ and the number "
+        "of non-dominated points are separate objectives (ParEGO), racing over training "
+        "instances and tuning seeds; --configurator mac (SMAC3's algorithm-configuration "
+        "facade) or random (the baseline: random configurations, the same intensifier and "
+        "budget). Writes the Pareto set of configurations, the incumbent picked from it and "
+        "what the tuning did (configurations, seed, HV-0 share, tuning curve). Rerun with the "
+        "same --run-dir to continue an interrupted tuning.",
     )
     cmd.add_argument("--algorithm", required=True, help="nsga2|nsga3|spea2")
     cmd.add_argument("--instances", required=True, nargs="+", metavar="FILE", help="training instance .mat files")
@@ -35,6 +43,18 @@ def register(subparsers):
         default="paper",
         help="paper: tune pop, CR, MP and mu of the paper's operators (default); flyover: also "
         "choose the operator components and their parameters",
+    )
+    cmd.add_argument(
+        "--configurator",
+        default="mac",
+        help="mac: SMAC3's algorithm-configuration facade (default); random: configurations sampled "
+        "at random (SMAC3's random facade) with the same intensifier, runs and budget",
+    )
+    cmd.add_argument(
+        "--pilot-runs",
+        type=int,
+        default=3,
+        help="default-configuration runs per instance, on pilot seeds, that fix the tuning box (default 3)",
     )
     cmd.add_argument("--per", default="test_case", help="test_case|instance: the protocol, stated in the output")
     cmd.add_argument(
@@ -53,7 +73,13 @@ def register(subparsers):
     cmd.add_argument(
         "--seen-fronts", metavar="DIR", help="folder of seen-front unions, a report only (default RUN_DIR/seen-fronts)"
     )
-    cmd.add_argument("--smac-seed", type=int, default=0, help="SMAC3's own seed (default 0)")
+    cmd.add_argument(
+        "--smac-seed",
+        type=int,
+        help="SMAC3's own seed (default: derived from the algorithm, operator set, instances, "
+        "configurator and --tag, so different tunings never share one; recorded in the output)",
+    )
+    cmd.add_argument("--tag", default="", help="a name of the study or profile, part of the derived SMAC3 seed")
     cmd.add_argument("--quiet", action="store_true", help="no progress display")
     cmd.add_argument("--verbose", action="store_true", help="SMAC3's log on stderr")
     cmd.add_argument("--out", required=True, help="TUNED.json")
@@ -61,9 +87,10 @@ def register(subparsers):
 
 
 def run_tune(args) -> int:
+    from flyover.tuning.runner import hv_ratio
     from flyover.tuning.seeds import tuning_seeds
     from flyover.tuning.space import check_objectives
-    from flyover.tuning.tuner import HV_ZERO_WARNING, TuningSettings, tune
+    from flyover.tuning.tuner import TuningSettings, tune
 
     try:
         objectives = check_objectives(tuple(args.objectives.split(",")))
@@ -71,8 +98,12 @@ def run_tune(args) -> int:
         raise InputError(f"--objectives must be hv,igd+,count or hv, not {args.objectives!r}") from None
     if args.seeds < 1:
         raise InputError(f"--seeds must be at least 1, not {args.seeds}")
-    if not 0 <= args.smac_seed < 2**32:
-        raise InputError(f"--smac-seed must be between 0 and 2**32 - 1, not {args.smac_seed}")
+    if args.smac_seed is not None and not 0 <= args.smac_seed < 2**31:
+        raise InputError(f"--smac-seed must be between 0 and 2**31 - 1, not {args.smac_seed}")
+    if args.configurator not in ("mac", "random"):
+        raise InputError(f"--configurator must be mac or random, not {args.configurator!r}")
+    if args.pilot_runs < 1:
+        raise InputError(f"--pilot-runs must be at least 1, not {args.pilot_runs}")
     if args.dask_scheduler is not None and not args.dask_scheduler.strip():
         raise InputError("--dask-scheduler needs an address such as tcp://127.0.0.1:8786")
     out = Path(args.out)
@@ -94,6 +125,9 @@ def run_tune(args) -> int:
         workers=args.workers,
         dask_scheduler=args.dask_scheduler,
         operators=args.operators,
+        configurator=args.configurator,
+        tag=args.tag,
+        pilot_runs=args.pilot_runs,
     )
     new_folders = [Path(f) for f in (settings.run_dir, settings.seen_fronts) if f and not Path(f).exists()]
     try:
@@ -103,15 +137,18 @@ def run_tune(args) -> int:
     except InputError:
         _remove_unused(new_folders)  # refused input (a scheduler found unusable, say) leaves no folder behind
         raise
-    if result.hv_all_zero:
-        print(f"flyover tune: warning: {HV_ZERO_WARNING}", file=sys.stderr)
+    if result.warning:
+        print(f"flyover tune: warning: {result.warning}", file=sys.stderr)
     if not args.quiet:
         best = result.incumbent
         print(
             f"flyover tune: {result.trials} trials ({len(result.failed)} failed), incumbent "
             f"pop {best.config['pop_size']} CR {best.config['cr']:.3f} MP {best.config['mp']:.3f} "
             f"mu {'1/length' if best.config['mu'] is None else format(best.config['mu'], '.4f')} "
-            f"(HV {100 * best.indicators['hv_ratio']:.2f}%, IGD+ {best.indicators['igd_plus']:.4f}) -> {out}"
+            f"(HV {100 * hv_ratio(best.indicators):.2f}% of the reference in the tuning box, "
+            f"IGD+ {best.indicators['igd_plus']:.4f}); {result.configurator}, SMAC3 seed {result.smac_seed}, "
+            f"{result.configurations} configurations, HV 0 in {100 * (result.hv_zero_share or 0):.1f} % of the "
+            f"trials -> {out}"
         )
     return 0
 

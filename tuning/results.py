@@ -10,20 +10,37 @@ from dataclasses import dataclass
 import numpy as np
 
 from flyover.errors import InputError
-from flyover.tuning.runner import split_key
+from flyover.tuning.runner import hv_ratio, split_key
 from flyover.tuning.space import to_run_values
 
 RULE = (
-    "incumbent = the configuration of SMAC3's Pareto set with the highest mean HV ratio over "
-    "its trials; ties broken by the lowest mean IGD+, then by the most trials; when the mean HV "
-    "is 0 for every configuration of the set (no run reached the exact box), the lowest mean "
-    "IGD+ first, then the most trials"
+    "incumbent = the configuration of SMAC3's Pareto set with the highest mean HV ratio (tuning "
+    "box) over its trials; ties broken by the lowest mean IGD+, then by the most trials; when the "
+    "mean HV is 0 for every configuration of the set, the lowest mean IGD+ first, then the most trials"
 )
+TRAJECTORY = "trajectory.jsonl"  # in SMAC3's run folder, next to the journal
+HV_ZERO_LIMIT = 0.05  # a larger share of successful trials with HV 0 is warned about
 HV_ZERO_WARNING = (
-    "every trial had HV 0 in the exact box (no final front reached it): the HV objective "
-    "told configurations apart nowhere; the incumbent was picked by IGD+. Raise the "
-    "evaluations per run"
+    "every trial had HV 0 in the tuning box (every final front lay beyond the worst point of the "
+    "default configuration's pilot runs): the HV objective told configurations apart nowhere; the "
+    "incumbent was picked by IGD+. Raise the pilot runs (--pilot-runs) or narrow the ranges "
+    "(tuning.ranges) to configurations that run enough generations"
 )
+
+
+def hv_zero_warning(share: float | None) -> str | None:
+    """The warning for a tuning whose successful trials had HV 0 (tuning box) in ``share`` of the
+    cases, or None when that share is below ``HV_ZERO_LIMIT``."""
+    if share is None or share < HV_ZERO_LIMIT:
+        return None
+    if share >= 1.0:
+        return HV_ZERO_WARNING
+    return (
+        f"{100 * share:.0f} % of the successful trials had HV 0 in the tuning box (their final fronts "
+        "lay beyond the worst point of the default configuration's pilot runs): the HV objective "
+        "told those configurations apart nowhere. Raise the pilot runs (--pilot-runs) or narrow "
+        "the ranges (tuning.ranges) to configurations that run enough generations"
+    )
 
 
 @dataclass
@@ -54,7 +71,20 @@ class TuningResult:
     per: str
     evaluations: int
     smac: dict
-    hv_all_zero: bool = False  # every successful trial had HV 0 in the exact box
+    hv_all_zero: bool = False  # every successful trial had HV 0 (tuning box)
+    configurator: str = "mac"
+    smac_seed: int | None = None
+    hv_zero_share: float | None = None  # share of successful trials with HV 0 in the tuning box
+    exact_hv_zero_share: float | None = None  # the same in the exact box (Table II's)
+    configurations: int = 0  # distinct configurations evaluated
+    trials_per_configuration: dict | None = None
+    trajectory: list | None = None  # the tuning curve: incumbent after each finished trial
+    tuning_box: dict | None = None  # tuning.box's file: the boxes and their pilot runs
+
+    @property
+    def warning(self) -> str | None:
+        """The HV-0 warning, where it is true."""
+        return hv_zero_warning(self.hv_zero_share)
 
     def to_json(self) -> dict:
         return {
@@ -77,6 +107,14 @@ class TuningResult:
             "seconds": self.seconds,
             "smac": self.smac,
             "hv_all_zero": self.hv_all_zero,
+            "configurator": self.configurator,
+            "smac_seed": self.smac_seed,
+            "hv_zero_share": self.hv_zero_share,
+            "exact_hv_zero_share": self.exact_hv_zero_share,
+            "configurations": self.configurations,
+            "trials_per_configuration": self.trials_per_configuration,
+            "trajectory": self.trajectory,
+            "tuning_box": self.tuning_box,
         }
 
 
@@ -112,6 +150,10 @@ def _mean_indicators(trials: list[dict]) -> dict:
     means = {name: float(np.mean([t[name] for t in trials])) for name in ("hv", "hv_ratio", "count")}
     igd = [t["igd_plus"] for t in trials]
     means["igd_plus"] = None if any(v is None for v in igd) else float(np.mean(igd))
+    for name in ("tuning_hv", "tuning_hv_ratio"):
+        values = [t.get(name) for t in trials]
+        if all(v is not None for v in values):
+            means[name] = float(np.mean(values))
     return means
 
 
@@ -125,11 +167,11 @@ def _summary(runhistory, config, by_config, settings) -> ConfigSummary | None:
 
 
 def pick(pareto: list[ConfigSummary]) -> ConfigSummary:
-    """``RULE``: highest mean HV ratio, then lowest mean IGD+, then most trials; IGD+ first when
-    the HV ratio is 0 for the whole set (small budgets: every front lies outside the exact box)."""
-    if all(s.indicators["hv_ratio"] == 0 for s in pareto):
+    """``RULE``: highest mean HV ratio (the tuning box's where scored, else the exact box's), then
+    lowest mean IGD+, then most trials; IGD+ first when the HV ratio is 0 for the whole set."""
+    if all(hv_ratio(s.indicators) == 0 for s in pareto):
         return min(pareto, key=lambda s: (_igd(s), -s.trials))
-    return min(pareto, key=lambda s: (-s.indicators["hv_ratio"], _igd(s), -s.trials))
+    return min(pareto, key=lambda s: (-hv_ratio(s.indicators), _igd(s), -s.trials))
 
 
 def _igd(summary: ConfigSummary) -> float:
@@ -155,6 +197,15 @@ def collect(facade, settings, names: list[str]) -> TuningResult:
     )
     optimizer = facade.optimizer
     target_seconds = [runhistory[k].time for k in runhistory]
+    successful = [t for trials in by_config.values() for t in trials]
+    per_config = {}
+    for config_id, trials in by_config.items():
+        per_config[config_id] = len(trials)
+    for entry in failed:
+        per_config[entry["config_id"]] = per_config.get(entry["config_id"], 0) + 1
+    counts = sorted(per_config.values())
+    from flyover.tuning.box import read_boxes
+
     return TuningResult(
         algorithm=settings.algorithm,
         mode=settings.mode,
@@ -171,10 +222,24 @@ def collect(facade, settings, names: list[str]) -> TuningResult:
         seconds=float(optimizer.used_walltime),
         per=settings.per,
         evaluations=settings.evaluations,
-        hv_all_zero=all(t["hv"] == 0 for trials in by_config.values() for t in trials),
+        hv_all_zero=all(hv_ratio(t) == 0 for t in successful),
+        configurator=settings.configurator,
+        smac_seed=facade.scenario.seed,
+        hv_zero_share=_share(successful, lambda t: hv_ratio(t) == 0),
+        exact_hv_zero_share=_share(successful, lambda t: t["hv"] == 0),
+        configurations=len(per_config),
+        trials_per_configuration={
+            "min": counts[0],
+            "median": float(np.median(counts)),
+            "max": counts[-1],
+            "mean": float(np.mean(counts)),
+            "histogram": {str(n): counts.count(n) for n in sorted(set(counts))},
+        },
+        trajectory=_trajectory(facade.scenario.output_directory / TRAJECTORY),
+        tuning_box=read_boxes(settings.run_dir),
         smac={
             "version": _smac_version(),
-            "facade": "AlgorithmConfigurationFacade",
+            "facade": "RandomFacade" if settings.configurator == "random" else "AlgorithmConfigurationFacade",
             "multi_objective": "ParEGO" if len(settings.objectives) > 1 else None,
             "configurations": len(set(by_config) | {f["config_id"] for f in failed}),
             "ask_seconds": optimizer.ask_seconds,
@@ -185,17 +250,52 @@ def collect(facade, settings, names: list[str]) -> TuningResult:
     )
 
 
-def best_line(smbo, settings) -> str:
+def _share(trials: list[dict], test) -> float | None:
+    return None if not trials else sum(1 for t in trials if test(t)) / len(trials)
+
+
+def _trajectory(path) -> list[dict]:
+    """The tuning curve as recorded by ``smac_parts.Trajectory`` (one point per finished trial)."""
+    import json
+
+    try:
+        return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+    except OSError:
+        return []
+
+
+def _pareto_now(smbo, settings) -> list[ConfigSummary]:
     by_config, _ = _trial_indicators(smbo.runhistory)
-    pareto = [
+    return [
         s
         for s in (_summary(smbo.runhistory, c, by_config, settings) for c in smbo.intensifier.get_incumbents())
         if s is not None
     ]
+
+
+def incumbent_point(smbo, settings) -> dict | None:
+    """The point of the tuning curve after the trials finished so far: target runs used, and the
+    incumbent ``RULE`` picks now with its mean training indicators (None before any is scored)."""
+    pareto = _pareto_now(smbo, settings)
+    if not pareto:
+        return None
+    best = pick(pareto)
+    return {
+        "trials": int(smbo.runhistory.finished),
+        "hv_ratio": hv_ratio(best.indicators),
+        "igd_plus": best.indicators["igd_plus"],
+        "count": best.indicators["count"],
+        "config_trials": best.trials,
+        "config": best.config,
+    }
+
+
+def best_line(smbo, settings) -> str:
+    pareto = _pareto_now(smbo, settings)
     if not pareto:
         return "none yet"
     best = pick(pareto).indicators
-    return f"HV {100 * best['hv_ratio']:.1f}% IGD+ {best['igd_plus']:.4f} ({len(pareto)} on the front)"
+    return f"HV {100 * hv_ratio(best):.1f}% IGD+ {best['igd_plus']:.4f} ({len(pareto)} on the front)"
 
 
 def _smac_version() -> str:

@@ -10,7 +10,11 @@ Indicators (SPEC §7's exact box, via ``solvers.indicators``, i.e. moocore/pymoo
   reference-points file given (the tuner's: supported points plus any given fronts), in the same
   normalised space; None when neither is given (the evaluation stage: the report recomputes it).
   A run's costs therefore never depend on which other runs finished before it;
-- ``count``: number of distinct non-dominated points of the final front.
+- ``count``: number of distinct non-dominated points of the final front;
+- ``tuning_hv``, ``tuning_hv_ratio`` (when a tuning box is given, ``tuning.box``): HV in the
+  tuning's box, fixed before the first trial, in Table I's two-objective space, and its ratio to
+  the reference front's HV there. The tuner's HV objective is ``1 - tuning_hv_ratio``; without a
+  tuning box (the evaluation stage) the two are absent and ``1-hv`` falls back to the exact box.
 
 A seen-fronts folder, when given, receives the run's front in the instance's growing union: a
 report of the best points found, never part of a cost.
@@ -59,6 +63,7 @@ def target(
     reference: str | None = None,
     seen_fronts: str | None = None,
     known_box=None,
+    tuning_box=None,
 ) -> dict:
     """Run the RunConfig-shaped ``config`` on the instance file ``instance`` with ``seed`` for
     ``evaluations`` evaluations; return its indicators (see the module's docstring). The tuner's
@@ -74,6 +79,7 @@ def target(
         reference=reference,
         seen_fronts=seen_fronts,
         known_box=known_box,
+        tuning_box=tuning_box,
     )[0]
 
 
@@ -87,10 +93,12 @@ def evaluate(
     reference: str | None = None,
     seen_fronts: str | None = None,
     known_box=None,
+    tuning_box=None,
 ):
     """The indicators together with the solver's RunResult. ``reference`` is a file of fixed
     reference points (``tuning.reference.write_points``), used for IGD+ when no exact front is.
-    ``known_box``: the instance's (ideal, payoff nadir) when already computed (see ``instance_setup``)."""
+    ``known_box``: the instance's (ideal, payoff nadir) when already computed (see ``instance_setup``).
+    ``tuning_box``: a ``tuning.box.TuningBox`` (or its ``as_tuple``) scoring ``tuning_hv``."""
     from flyover.solvers.emo.run import RunConfig, solve
     from flyover.solvers.indicators import hypervolume, igd_plus
 
@@ -122,6 +130,12 @@ def evaluate(
         "reference": kind,
         "seconds": time.perf_counter() - started,
     }
+    if tuning_box is not None:
+        from flyover.tuning.box import TuningBox
+
+        box = tuning_box if isinstance(tuning_box, TuningBox) else TuningBox.from_tuple(tuning_box)
+        indicators["tuning_hv"] = box.hv(F)
+        indicators["tuning_hv_ratio"] = indicators["tuning_hv"] / box.reference_hv if box.reference_hv > 0 else 0.0
     return indicators, result
 
 
@@ -133,13 +147,20 @@ def _reference_points(path: str, name: str) -> np.ndarray:
 
 
 def costs(indicators: dict, objectives: tuple[str, ...]) -> dict[str, float]:
-    """SMAC3's costs for the chosen indicators (``hv``, ``igd+``, ``count``)."""
+    """SMAC3's costs for the chosen indicators (``hv``, ``igd+``, ``count``); ``1-hv`` is scored in
+    the tuning box where the run has one, else in the exact box."""
     value = {
-        "1-hv": lambda: 1.0 - indicators["hv_ratio"],
+        "1-hv": lambda: 1.0 - hv_ratio(indicators),
         "igd+": lambda: _bounded(indicators["igd_plus"]),
         "-count": lambda: -float(indicators["count"]),
     }
     return {COSTS[name]: value[COSTS[name]]() for name in objectives}
+
+
+def hv_ratio(indicators: dict) -> float:
+    """The HV ratio the tuning optimises: the tuning box's where scored, else the exact box's."""
+    ratio = indicators.get("tuning_hv_ratio")
+    return indicators["hv_ratio"] if ratio is None else ratio
 
 
 def _bounded(igd: float | None) -> float:
@@ -212,6 +233,7 @@ class TrialSettings:
     seen_fronts: str | None = None
     references: tuple[tuple[str, str], ...] = ()  # instance file -> fixed reference-points file
     boxes: tuple = ()  # instance file -> its (ideal, payoff nadir), when known beforehand
+    tuning_boxes: tuple = ()  # instance file -> its tuning box (TuningBox.as_tuple), fixed before the first trial
 
 
 def instance_key(path: str, seed: int) -> str:
@@ -240,6 +262,7 @@ def smac_trial(config, instance: str, seed: int, settings: TrialSettings):
         reference=dict(settings.references).get(path),
         seen_fronts=settings.seen_fronts,
         known_box=dict(settings.boxes).get(path),
+        tuning_box=dict(settings.tuning_boxes).get(path),
     )
     return costs(indicators, settings.objectives), {"indicators": indicators, "pid": os.getpid()}
 

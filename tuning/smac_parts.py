@@ -7,7 +7,7 @@ import sys
 import time
 from pathlib import Path
 
-from smac import AlgorithmConfigurationFacade, Scenario
+from smac import AlgorithmConfigurationFacade, RandomFacade, Scenario
 from smac.acquisition.maximizer import LocalAndSortedRandomSearch, LocalSearch
 from smac.callback import Callback
 from smac.main.smbo import SMBO
@@ -73,6 +73,21 @@ class Facade(AlgorithmConfigurationFacade):
         )
 
 
+class RandomConfigurator(RandomFacade):
+    """SMAC3's random facade (every new configuration sampled at random from the space, the
+    default configuration first) running on ``ResumingSMBO``: the baseline configurator. The tuner
+    hands it the intensifier and multi-objective handling of ``Facade``."""
+
+    def _get_optimizer(self) -> SMBO:
+        return ResumingSMBO(
+            scenario=self._scenario,
+            runner=self._runner,
+            runhistory=self._runhistory,
+            intensifier=self._intensifier,
+            overwrite=self._overwrite,
+        )
+
+
 class OrderedLocalSearch(LocalSearch):
     """SMAC3's local search with its start points in a fixed order. SMAC3 removes duplicate start
     points through a set of Configurations, which hash by their text, so the order of the local
@@ -106,6 +121,27 @@ class Journal(Callback):
 
     def on_tell_end(self, smbo, info, value):
         append_journal(self.path, journal_entry(dict(info.config), info.instance, info.seed, value))
+        return None
+
+
+class Trajectory(Callback):
+    """After every finished trial, appends the incumbent the tuning's rule picks at that moment
+    (``point(smbo)``: a dict, or None before any configuration is scored) with the number of
+    finished target runs: the tuning curve. Runs after ``Journal``; a line per trial, so the
+    file of a resumed tuning simply continues."""
+
+    def __init__(self, path: Path, point):
+        super().__init__()
+        self.path, self.point = path, point
+
+    def on_tell_end(self, smbo, info, value):
+        import json
+
+        point = self.point(smbo)
+        if point is not None:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            with self.path.open("a") as lines:
+                lines.write(json.dumps(point) + "\n")
         return None
 
 

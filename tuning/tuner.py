@@ -2,6 +2,12 @@
 objectives (ParEGO scalarisation), racing over (training instance, tuning seed) pairs, a budget of
 target runs (and optionally wall-clock), 2 Dask workers, resume from the run folder.
 
+``configurator="mac"`` is SMAC3's algorithm-configuration facade (random forest, EI);
+``configurator="random"`` is the baseline at the same budget: SMAC3's random facade (configurations
+sampled from the same space) with the same intensifier, target runs, pairs and incumbent rule. The
+HV objective is scored in the tuning box of ``tuning.box``, fixed before the first trial. SMAC3's
+seed is derived from what the tuning is (``tuning.seeds.smac_seed``) unless given.
+
 The result is SMAC3's Pareto set of configurations; the configuration carried into the study is
 picked from it by ``RULE`` (both in ``tuning.results``, re-exported here). ``objectives=("hv",)``
 is the plain single-objective HV mode.
@@ -23,19 +29,24 @@ from flyover.errors import InputError
 from flyover.io import locked_folder, write_json
 from flyover.solvers.emo.components import OPERATOR_SETS
 from flyover.solvers.exact.front import read_front
+from flyover.tuning.box import PILOT_RUNS, pilot_config, tuning_boxes
 from flyover.tuning.reference import SeenFronts, read_points, supported_points, write_points
 from flyover.tuning.results import (  # noqa: F401 (RULE, HV_ZERO_WARNING, pick, ConfigSummary: the public names)
+    HV_ZERO_LIMIT,
     HV_ZERO_WARNING,
     RULE,
+    TRAJECTORY,
     ConfigSummary,
     TuningResult,
     best_line,
     collect,
+    hv_zero_warning,
+    incumbent_point,
     pick,
 )
 from flyover.tuning.resume import JOURNAL, repair
 from flyover.tuning.runner import COSTS, CRASH_COST, TrialSettings, instance_key, instance_setup, smac_target
-from flyover.tuning.seeds import is_tuning_seed, tuning_seeds
+from flyover.tuning.seeds import SMAC_SEED_RANGE, is_tuning_seed, pilot_seeds, smac_seed, tuning_seeds
 from flyover.tuning.space import (
     PER,
     TASK_RANGES,
@@ -48,6 +59,7 @@ from flyover.tuning.space import (
 
 SMAC_FOLDER = "smac"
 SETTINGS_FILE = "settings.json"
+CONFIGURATORS = ("mac", "random")  # SMAC3's algorithm-configuration facade; its random facade
 
 
 @dataclass(frozen=True)
@@ -56,7 +68,13 @@ class TuningSettings:
     (resume reads it), the trial journal and the seen-fronts union unless ``seen_fronts`` is set.
     ``references`` are front files of the exact solvers (``flyover exact``, the reference stage):
     an exact tri-objective front is the IGD+ reference of its instance (and sets the box's nadir);
-    any other front only adds its points to the instance's seen-front union."""
+    any other front only adds its points to the instance's seen-front union.
+
+    ``configurator``: ``mac`` or ``random`` (the baseline, at the same budget). ``smac_seed``: SMAC3's
+    seed; None derives it from the algorithm, operator set, training instances (file names),
+    configurator and ``tag`` (the caller's name for the study or profile), see
+    ``resolved_smac_seed``. ``pilot_runs``: default-configuration runs per instance fixing its
+    tuning box (``tuning.box``)."""
 
     algorithm: str
     instances: tuple[str, ...]
@@ -71,7 +89,7 @@ class TuningSettings:
     walltime: float | None = None
     references: tuple[str, ...] = ()
     seen_fronts: str | None = None
-    smac_seed: int = 0
+    smac_seed: int | None = None
     workers: int = 2
     dask_scheduler: str | None = None
     # (instance file, (ideal, payoff nadir)) already computed (the study's reference stage): no
@@ -86,17 +104,27 @@ class TuningSettings:
     challengers: int = 1000
     local_searches: int = 5
     operators: str = "paper"  # paper: pop, CR, MP, mu; flyover: the components too (tuning.space)
+    configurator: str = "mac"
+    tag: str = ""
+    pilot_runs: int = PILOT_RUNS
 
     def identity(self) -> dict:
         """What must be unchanged for a rerun to continue the same tuning."""
         same = asdict(self)
-        for name in ("run_dir", "workers", "dask_scheduler", "boxes", "supported"):
+        for name in ("run_dir", "workers", "dask_scheduler", "boxes", "supported", "tag"):
             same.pop(name)
-        if self.operators == "paper":
-            same.pop("operators")  # a paper tuning's identity is what it was before operator sets existed
+        same["smac_seed"] = self.resolved_smac_seed  # the tag only ever enters through the seed
         same["ranges"] = {k: list(v) for k, v in check_ranges(self.ranges).items()}
         same["parallel"] = self.parallel
         return json.loads(json.dumps(same))
+
+    @property
+    def resolved_smac_seed(self) -> int:
+        """The SMAC3 seed used: ``smac_seed`` when given, else derived from what the tuning is."""
+        if self.smac_seed is not None:
+            return self.smac_seed
+        names = [Path(p).stem for p in self.instances]
+        return smac_seed(self.algorithm, self.operators, names, self.configurator, self.tag)
 
     @property
     def parallel(self) -> bool:
@@ -115,7 +143,11 @@ def tune(
     boxes = dict(settings.boxes)
     names = [instance_setup(path, exact_fronts.get(path), boxes.get(path)).instance.name for path in settings.instances]
     space = config_space(
-        settings.algorithm, settings.ranges, settings.mode, seed=settings.smac_seed, operators=settings.operators
+        settings.algorithm,
+        settings.ranges,
+        settings.mode,
+        seed=settings.resolved_smac_seed,
+        operators=settings.operators,
     )
     with locked_folder(settings.run_dir):  # two tunings in one folder would mix their trials
         _check_same_tuning(Path(settings.run_dir), settings)
@@ -123,7 +155,8 @@ def tune(
         with _interrupts_noted() as interrupted:
             client, owned = _client(settings, dask_client)
             try:
-                facade = _facade(settings, space, client, exact_fronts, fixed, progress, verbose, interrupted)
+                boxes = _tuning_boxes(settings, exact_fronts, fixed, client)
+                facade = _facade(settings, space, client, exact_fronts, fixed, progress, verbose, interrupted, boxes)
                 _optimise(facade)
                 if interrupted():
                     raise KeyboardInterrupt
@@ -136,7 +169,35 @@ def tune(
     return result
 
 
+def _tuning_boxes(settings: TuningSettings, exact_fronts: dict, fixed: dict, client) -> dict:
+    """{instance file: TuningBox}: made by the pilot runs before the first trial, or read back
+    from the run folder (a resumed tuning scores in the same box)."""
+    known = dict(settings.boxes)
+    instances = {}
+    for path in settings.instances:
+        setup = instance_setup(path, exact_fronts.get(path), known.get(path))
+        reference = setup.exact_front if setup.exact_front is not None else read_points(fixed[path])[1]
+        instances[path] = (setup.instance.name, setup.box.ideal, reference)
+    return tuning_boxes(
+        settings.run_dir,
+        instances,
+        config=pilot_config(settings.algorithm, settings.mode, settings.operators),
+        seeds=pilot_seeds(settings.pilot_runs),
+        evaluations=settings.evaluations,
+        known_boxes=known,
+        client=client,
+    )
+
+
 def check_settings(settings: TuningSettings) -> None:
+    if settings.configurator not in CONFIGURATORS:
+        raise InputError(f"configurator must be one of {', '.join(CONFIGURATORS)}, not {settings.configurator!r}")
+    if settings.smac_seed is not None and (
+        isinstance(settings.smac_seed, bool)
+        or not isinstance(settings.smac_seed, int)
+        or not 0 <= settings.smac_seed < SMAC_SEED_RANGE
+    ):
+        raise InputError(f"smac_seed must be an integer in 0..{SMAC_SEED_RANGE - 1}, not {settings.smac_seed!r}")
     check_algorithm(settings.algorithm, settings.mode)
     check_ranges(settings.ranges)
     if settings.operators not in OPERATOR_SETS:
@@ -150,6 +211,7 @@ def check_settings(settings: TuningSettings) -> None:
         ("trials", settings.trials, 1),
         ("evaluations", settings.evaluations, 1),
         ("workers", settings.workers, 1),
+        ("pilot_runs", settings.pilot_runs, 1),
     ):
         if isinstance(value, bool) or not isinstance(value, int) or value < low:
             raise InputError(f"{name} must be an integer >= {low}, not {value!r}")
@@ -246,7 +308,7 @@ def _check_same_tuning(run_dir: Path, settings: TuningSettings) -> None:
             )
     else:
         write_json(path, settings.identity())
-    smac_folder = run_dir / SMAC_FOLDER / str(settings.smac_seed)
+    smac_folder = run_dir / SMAC_FOLDER / str(settings.resolved_smac_seed)
     repair(smac_folder, smac_folder / JOURNAL)
 
 
@@ -321,6 +383,7 @@ def _facade(
     progress: bool,
     verbose: bool,
     interrupted=lambda: False,
+    boxes: dict | None = None,
 ):
     from smac import Scenario
     from smac.multi_objective.parego import ParEGO
@@ -339,7 +402,7 @@ def _facade(
         walltime_limit=settings.walltime if settings.walltime is not None else np.inf,
         n_trials=settings.trials,
         instances=keys,
-        seed=settings.smac_seed,
+        seed=settings.resolved_smac_seed,
         n_workers=1,
     )
     trial = smac_target(
@@ -352,29 +415,49 @@ def _facade(
             str(_seen_fronts(settings)),
             tuple(sorted(fixed.items())),
             tuple(settings.boxes),
+            tuple((path, box.as_tuple()) for path, box in sorted((boxes or {}).items())),
         )
     )
-    facade_class = smac_parts.Facade
-    callbacks = [smac_parts.Journal(scenario.output_directory / JOURNAL), smac_parts.StopWhenInterrupted(interrupted)]
+    callbacks = [
+        smac_parts.Journal(scenario.output_directory / JOURNAL),
+        smac_parts.Trajectory(scenario.output_directory / TRAJECTORY, lambda smbo: incumbent_point(smbo, settings)),
+        smac_parts.StopWhenInterrupted(interrupted),
+    ]
     if progress:
         callbacks.append(
             smac_parts.Progress(settings.trials, scenario.walltime_limit, lambda smbo: best_line(smbo, settings))
         )
-    return facade_class(
+    # the same intensifier (racing over the pairs, at most all of them per configuration, the
+    # Pareto set of at most 10) and the same multi-objective handling for both configurators
+    common = dict(
+        intensifier=smac_parts.Facade.get_intensifier(scenario, max_config_calls=len(keys)),
+        multi_objective_algorithm=ParEGO(scenario) if len(objectives) > 1 else None,
+        logging_level=20 if verbose else 40,
+        callbacks=callbacks,
+        overwrite=False,
+        dask_client=client,
+    )
+    if settings.configurator == "random":
+        from smac.acquisition.maximizer import RandomSearch
+
+        return smac_parts.RandomConfigurator(
+            scenario,
+            trial,
+            acquisition_maximizer=RandomSearch(
+                scenario.configspace, challengers=settings.challengers, seed=scenario.seed
+            ),
+            **common,
+        )
+    return smac_parts.Facade(
         scenario,
         trial,
-        intensifier=facade_class.get_intensifier(scenario, max_config_calls=len(keys)),
         acquisition_maximizer=smac_parts.SearchInOrder(
             scenario.configspace,
             challengers=settings.challengers,
             local_search_iterations=settings.local_searches,
             seed=scenario.seed,
         ),
-        multi_objective_algorithm=ParEGO(scenario) if len(objectives) > 1 else None,
-        logging_level=20 if verbose else 40,
-        callbacks=callbacks,
-        overwrite=False,
-        dask_client=client,
+        **common,
     )
 
 

@@ -22,9 +22,11 @@ if TYPE_CHECKING:
 def register(subparsers):
     cmd = subparsers.add_parser(
         "solve",
-        help="run NSGA-II, NSGA-III or SPEA-II with the paper's operators",
-        description="Run one evolutionary algorithm for a budget of function evaluations and write the "
-        "non-dominated paths with the run's history, checkpoints and counters as JSON.",
+        help="run NSGA-II, NSGA-III or SPEA-II with the paper's or flyover's operator components",
+        description="Run one evolutionary algorithm (pop, CR, MP, mu) with an operator set (the "
+        "paper's operators, or flyover's initialisation, mutation and crossover components, "
+        "each of which can be chosen and parameterised) for a budget of function evaluations "
+        "and write the non-dominated paths with the run's history, checkpoints and counters as JSON.",
     )
     cmd.add_argument("--instance", required=True, help="instance .mat file")
     cmd.add_argument("--algorithm", required=True, help="|".join(ALGORITHMS))

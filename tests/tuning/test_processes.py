@@ -38,6 +38,8 @@ def test_one_worker_tuning_repeats_under_other_hash_seeds(tmp_path):
             "1",
             "--params",
             str(params),
+            "--smac-seed",
+            "0",
             "--out",
             str(out),
             "--quiet",

@@ -43,6 +43,7 @@ def _settings(instances, run_dir, **changes):
         seeds=tuple(tuning_seeds(2)),
         ranges=RANGES,
         workers=1,
+        smac_seed=0,
     )
     return TuningSettings(**(values | changes))
 
@@ -98,12 +99,15 @@ def test_tiny_tuning_writes_a_valid_file(instances, tmp_path):
     # the incumbent follows the documented rule over the Pareto set, inside the ranges
     pareto = tuned["pareto_configs"]
     assert tuned["incumbent"] in [p["config"] for p in pareto]
-    if all(p["indicators"]["hv_ratio"] == 0 for p in pareto):  # no run reached the exact box
+    if all(p["indicators"]["tuning_hv_ratio"] == 0 for p in pareto):  # no run in the tuning box
         best = max(pareto, key=lambda p: (-p["indicators"]["igd_plus"], p["trials"]))
     else:
-        best = max(pareto, key=lambda p: (p["indicators"]["hv_ratio"], -p["indicators"]["igd_plus"], p["trials"]))
-    history_hv = [e["additional_info"]["indicators"]["hv"] for e in _history(tmp_path / "run")["data"]]
+        best = max(
+            pareto, key=lambda p: (p["indicators"]["tuning_hv_ratio"], -p["indicators"]["igd_plus"], p["trials"])
+        )
+    history_hv = [e["additional_info"]["indicators"]["tuning_hv"] for e in _history(tmp_path / "run")["data"]]
     assert tuned["hv_all_zero"] == all(hv == 0 for hv in history_hv)
+    assert tuned["hv_zero_share"] == pytest.approx(sum(hv == 0 for hv in history_hv) / len(history_hv))
     assert tuned["incumbent"] == best["config"]
     for p in pareto:
         c = p["config"]
@@ -138,12 +142,13 @@ def test_incumbent_rule_falls_back_to_igd_plus_when_every_hv_is_zero():
 
 
 def test_cli_warns_when_every_trial_had_hv_zero(instances, tmp_path, capsys, monkeypatch):
-    import flyover.solvers.indicators as indicators
     from flyover.cli import main
 
     params = tmp_path / "params.yaml"
     params.write_text("tuning:\n  ranges: {pop_size: [20, 100], cr: [0.5, 1.0], mp: [0, 1], mu: [0, 0.5]}\n")
-    monkeypatch.setattr(indicators, "hypervolume", lambda *args, **kwargs: 0.0)  # no run in the box
+    from flyover.tuning.box import TuningBox
+
+    monkeypatch.setattr(TuningBox, "hv", lambda self, F: 0.0)  # no run in the tuning box
     out = tmp_path / "t.json"
     code = main(
         [
@@ -232,6 +237,8 @@ def test_resume_after_kill_loses_no_finished_trial(instances, tmp_path, stop):
         str(out),
         "--params",
         str(_params(tmp_path)),
+        "--smac-seed",
+        "0",
     ]
     journal = run_dir / "smac" / "0" / JOURNAL
     process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)

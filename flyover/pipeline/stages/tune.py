@@ -148,7 +148,7 @@ def _trials_followed(settings, progress, every: float = 2.0):
     """Count the tuning's finished trials (the lines of its journal) into ``progress`` while it runs."""
     from flyover.tuning.tuner import JOURNAL, SMAC_FOLDER
 
-    journal = Path(settings.run_dir) / SMAC_FOLDER / str(settings.smac_seed) / JOURNAL
+    journal = Path(settings.run_dir) / SMAC_FOLDER / str(settings.resolved_smac_seed) / JOURNAL
     stop, base = threading.Event(), progress.done
 
     def follow():

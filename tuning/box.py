@@ -1,0 +1,167 @@
+"""The tuning box: per training instance, the box the tuning's HV objective is scored in, fixed
+before the first trial and independently of the trials.
+
+Why not the exact box: a tuning run's final front at the study's budgets lies far outside SPEC §7's
+exact box (ideal to the exact front's nadir), so its exact-box HV is 0 for nearly every run of the
+paper's operators and the HV objective tells no configurations apart. Table I's study box (ideal to
+the worst of every run compared and the reference front) sees every run, but it depends on the
+runs, so a trial's cost would depend on which other trials finished first.
+
+The tuning box takes the study box's construction with a fixed set of runs in place of the runs
+compared: the ideal (the exact single-objective optima, the ideal of the reference front) to the
+worst value of each objective over the final fronts of a small pilot set of default-configuration
+runs (on the pilot seeds of ``tuning.seeds``, disjoint from the tuning and evaluation seeds) and
+the reference front (the exact front, else the tuning's fixed reference points). HV is scored
+as Table I scores it: in the two-objective space (0.5 length~ + 0.5 energy~, risk~), reference
+point 1.1, by moocore; the ratio is over the reference front's HV in the same box.
+
+The boxes are written to ``RUN_DIR/tuning-box.json`` before the first trial and read back from
+there on every resume, so a resumed tuning scores in the same box.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from flyover.errors import InputError
+from flyover.io import write_json
+
+BOX_FILE = "tuning-box.json"
+PILOT_RUNS = 3  # default-configuration runs per instance that fix its box
+PILOT_FROM = 0.25  # a pilot run's fronts from this share of its budget on span the box
+SPACE = "2-D (0.5 length~ + 0.5 energy~, risk~), reference point 1.1 (Table I's space)"
+
+
+@dataclass(frozen=True)
+class TuningBox:
+    """One instance's tuning box: (length, energy, risk) ideal and nadir, and the reference front's
+    HV in it (the denominator of the HV ratio)."""
+
+    ideal: tuple[float, ...]
+    nadir: tuple[float, ...]
+    reference_hv: float
+
+    def hv(self, F) -> float:
+        """HV of (n, 3) objective vectors in the tuning box: Table I's two-objective space."""
+        from flyover.solvers.indicators import Box, as_points, combined_space, hypervolume_normalised
+
+        F = as_points(F, 3)
+        if not len(F):
+            return 0.0
+        return hypervolume_normalised(combined_space(Box(np.array(self.ideal), np.array(self.nadir)).normalise(F)))
+
+    def as_tuple(self) -> tuple:
+        """A tuple of floats (part of the trials' settings, whose repr must be the same on resume)."""
+        return (tuple(self.ideal), tuple(self.nadir), float(self.reference_hv))
+
+    @classmethod
+    def from_tuple(cls, value) -> TuningBox:
+        ideal, nadir, reference_hv = value
+        return cls(tuple(map(float, ideal)), tuple(map(float, nadir)), float(reference_hv))
+
+
+def make_box(ideal, pilot_fronts, reference_F) -> TuningBox:
+    """The box from the ideal to the worst of the pilot fronts and the reference front; the
+    reference front's HV in it."""
+    from flyover.solvers.indicators import as_points
+
+    reference_F = as_points(reference_F, 3)
+    stacked = np.vstack([as_points(F, 3) for F in pilot_fronts] + [reference_F, np.asarray(ideal, float).reshape(1, 3)])
+    box = TuningBox(tuple(map(float, ideal)), tuple(map(float, stacked.max(axis=0))), 0.0)
+    return TuningBox(box.ideal, box.nadir, box.hv(reference_F))
+
+
+def pilot_front(config: dict, instance: str, seed: int, evaluations: int, known_box=None) -> dict:
+    """One pilot run: ``final``, its distinct non-dominated final points, and ``span``, the points
+    of its non-dominated sets at the checkpoints from ``PILOT_FROM`` of the budget on and at the
+    end (lists of rows: they cross to and from Dask workers)."""
+    from flyover.solvers.emo.run import RunConfig, solve
+    from flyover.tuning.reference import nondominated_points
+    from flyover.tuning.runner import instance_setup
+
+    setup = instance_setup(str(instance), None, known_box)
+    result = solve(setup.instance, RunConfig(**config).validate(), evaluations, int(seed), box=setup.box)
+    final = nondominated_points(result.F)
+    later = [c.points for c in result.checkpoints if c.evaluations >= PILOT_FROM * evaluations]
+    span = np.vstack([np.asarray(F, dtype=float).reshape(-1, 3) for F in later] + [final])
+    return {"final": final.tolist(), "span": span.tolist()}
+
+
+def pilot_config(algorithm: str, mode: str, operators: str) -> dict:
+    """The default configuration of the algorithm and operator set, as RunConfig fields."""
+    from dataclasses import asdict
+
+    from flyover.solvers.emo.run import default_config
+
+    return asdict(default_config(algorithm, mode, operators))
+
+
+def tuning_boxes(
+    run_dir,
+    instances: dict,
+    *,
+    config: dict,
+    seeds: list[int],
+    evaluations: int,
+    known_boxes: dict,
+    client=None,
+) -> dict[str, TuningBox]:
+    """{instance file: its TuningBox}, read from ``RUN_DIR/tuning-box.json`` when it holds the
+    same pilot settings, else made by the pilot runs (on ``client``'s Dask workers when given) and
+    written there. ``instances``: {instance file: (instance name, ideal, (n, 3) reference front)}."""
+    path = Path(run_dir) / BOX_FILE
+    pilot = {"config": config, "seeds": list(seeds), "evaluations": int(evaluations), "from": PILOT_FROM}
+    stored = _read(path)
+    if stored is not None and stored.get("pilot") == json.loads(json.dumps(pilot)):
+        boxes = {file: TuningBox.from_tuple(_fields(entry)) for file, entry in stored["instances"].items()}
+        if set(boxes) == set(instances) and all(
+            stored["instances"][f]["instance"] == instances[f][0] for f in instances
+        ):
+            return boxes
+    jobs = [(file, seed) for file in instances for seed in seeds]
+    args = [(config, file, seed, evaluations, known_boxes.get(file)) for file, seed in jobs]
+    if client is not None:
+        futures = [client.submit(pilot_front, *a, pure=False) for a in args]
+        fronts = client.gather(futures)
+    else:
+        fronts = [pilot_front(*a) for a in args]
+    boxes, entries = {}, {}
+    for file, (name, ideal, reference_F) in instances.items():
+        runs = [run for (f, _), run in zip(jobs, fronts) if f == file]
+        own = [np.array(run["span"], dtype=float).reshape(-1, 3) for run in runs]
+        final = [np.array(run["final"], dtype=float).reshape(-1, 3) for run in runs]
+        if not any(len(F) for F in own):
+            raise InputError("no pilot run of the default configuration gave a front", where=file)
+        box = make_box(ideal, own, reference_F)
+        boxes[file] = box
+        entries[file] = {
+            "instance": name,
+            "ideal": list(box.ideal),
+            "nadir": list(box.nadir),
+            "reference_hv": box.reference_hv,
+            "pilot_points": int(sum(len(F) for F in own)),
+            "pilot_final_hv": [box.hv(F) for F in final],
+        }
+    write_json(path, {"space": SPACE, "pilot": pilot, "instances": entries})
+    stored = _read(path)  # the trials use the numbers as stored (the same on every resume)
+    return {file: TuningBox.from_tuple(_fields(entry)) for file, entry in stored["instances"].items()}
+
+
+def _fields(entry: dict) -> tuple:
+    return (entry["ideal"], entry["nadir"], entry["reference_hv"])
+
+
+def _read(path: Path) -> dict | None:
+    try:
+        return json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
+
+
+def read_boxes(run_dir) -> dict | None:
+    """The stored tuning-box file of a run folder (None when there is none)."""
+    return _read(Path(run_dir) / BOX_FILE)
