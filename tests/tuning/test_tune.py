@@ -194,10 +194,11 @@ def test_a_crashing_trial_is_recorded_and_tuning_goes_on(instances, tmp_path, mo
 
     real_solve = run.solve
 
-    def solve_failing_for_the_default(instance, config, *args, **kwargs):
-        if config.pop_size == 100:  # the default configuration: the very first trial
+    def solve_failing_for_the_default(instance, config, evaluations, seed, *args, **kwargs):
+        # the default configuration's trials (the very first trial), not its pilot runs
+        if config.pop_size == 100 and is_tuning_seed(seed):
             raise RuntimeError("solver failure for this configuration")
-        return real_solve(instance, config, *args, **kwargs)
+        return real_solve(instance, config, evaluations, seed, *args, **kwargs)
 
     monkeypatch.setattr(run, "solve", solve_failing_for_the_default)
     out = tmp_path / "t.json"
