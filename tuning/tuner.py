@@ -155,8 +155,10 @@ def tune(
         with _interrupts_noted() as interrupted:
             client, owned = _client(settings, dask_client)
             try:
-                boxes = _tuning_boxes(settings, exact_fronts, fixed, client)
-                facade = _facade(settings, space, client, exact_fronts, fixed, progress, verbose, interrupted, boxes)
+                scored_in = _tuning_boxes(settings, exact_fronts, fixed, client)  # before the first trial
+                facade = _facade(
+                    settings, space, client, exact_fronts, fixed, progress, verbose, interrupted, scored_in
+                )
                 _optimise(facade)
                 if interrupted():
                     raise KeyboardInterrupt
