@@ -12,10 +12,11 @@ stages:
     deps:
       # the stage's code: its import closure (tests/pipeline/test_dependencies.py)
       - flyover/__init__.py
-      - flyover/errors.py
-      - flyover/guarded.py
-      - flyover/io.py
-      - flyover/paramsfile.py
+      - flyover/core/__init__.py
+      - flyover/core/errors.py
+      - flyover/core/guarded.py
+      - flyover/core/io.py
+      - flyover/core/paramsfile.py
       - flyover/pipeline/__init__.py
       - flyover/pipeline/layout.py
       - flyover/pipeline/params.py
@@ -70,10 +71,11 @@ stages:
       - data/instances
       # the stage's code: its import closure (tests/pipeline/test_dependencies.py)
       - flyover/__init__.py
-      - flyover/errors.py
-      - flyover/guarded.py
-      - flyover/io.py
-      - flyover/paramsfile.py
+      - flyover/core/__init__.py
+      - flyover/core/errors.py
+      - flyover/core/guarded.py
+      - flyover/core/io.py
+      - flyover/core/paramsfile.py
       - flyover/pipeline/__init__.py
       - flyover/pipeline/cache.py
       - flyover/pipeline/cluster.py
@@ -152,10 +154,11 @@ stages:
         - data/reference
         # the stage's code: its import closure (tests/pipeline/test_dependencies.py)
         - flyover/__init__.py
-        - flyover/errors.py
-        - flyover/guarded.py
-        - flyover/io.py
-        - flyover/paramsfile.py
+        - flyover/core/__init__.py
+        - flyover/core/errors.py
+        - flyover/core/guarded.py
+        - flyover/core/io.py
+        - flyover/core/paramsfile.py
         - flyover/pipeline/__init__.py
         - flyover/pipeline/cache.py
         - flyover/pipeline/layout.py
@@ -210,6 +213,7 @@ stages:
         - solvers/objectives.py
         - solvers/paths.py
         - tuning/__init__.py
+        - tuning/box.py
         - tuning/reference.py
         - tuning/results.py
         - tuning/resume.py
@@ -241,10 +245,11 @@ stages:
         - data/tuning/${item}
         # the stage's code: its import closure (tests/pipeline/test_dependencies.py)
         - flyover/__init__.py
-        - flyover/errors.py
-        - flyover/guarded.py
-        - flyover/io.py
-        - flyover/paramsfile.py
+        - flyover/core/__init__.py
+        - flyover/core/errors.py
+        - flyover/core/guarded.py
+        - flyover/core/io.py
+        - flyover/core/paramsfile.py
         - flyover/pipeline/__init__.py
         - flyover/pipeline/cache.py
         - flyover/pipeline/cluster.py
@@ -301,6 +306,7 @@ stages:
         - solvers/objectives.py
         - solvers/paths.py
         - tuning/__init__.py
+        - tuning/box.py
         - tuning/reference.py
         - tuning/runner.py
         - tuning/seeds.py
@@ -330,10 +336,11 @@ stages:
       - reports/data/paper_table1.csv
       # the stage's code: its import closure (tests/pipeline/test_dependencies.py)
       - flyover/__init__.py
-      - flyover/errors.py
-      - flyover/guarded.py
-      - flyover/io.py
-      - flyover/paramsfile.py
+      - flyover/core/__init__.py
+      - flyover/core/errors.py
+      - flyover/core/guarded.py
+      - flyover/core/io.py
+      - flyover/core/paramsfile.py
       - flyover/pipeline/__init__.py
       - flyover/pipeline/layout.py
       - flyover/pipeline/params.py
@@ -387,11 +394,11 @@ stages:
       - tuning/__init__.py
       - tuning/space.py
     outs:
-      - reports/out
-      - reports/plots
-      - reports/README.md
+      - results/out
+      - results/plots
+      - results/README.md
     metrics:
-      - reports/metrics.json
+      - results/metrics.json
 
 # `dvc plots show`: median study-box HV over instances and seeds, per algorithm and variant (add a
 # new algorithm's columns here). The file also holds each column's median CPU seconds (NAME_cpu);
@@ -400,7 +407,7 @@ plots:
   - HV convergence (study box, 2-D, median over instances and seeds):
       x: evaluations
       y:
-        reports/plots/convergence.csv: [spea2_tuned, spea2_default, spea2_flyover_tuned, spea2_flyover_default,
+        results/plots/convergence.csv: [spea2_tuned, spea2_default, spea2_flyover_tuned, spea2_flyover_default,
                                         nsga2_tuned, nsga2_default, nsga2_flyover_tuned, nsga2_flyover_default,
                                         nsga3_tuned, nsga3_default, nsga3_flyover_tuned, nsga3_flyover_default]
       x_label: function evaluations

@@ -85,8 +85,8 @@ def main(argv=None) -> int:
 
 
 def exact_front(instance_file: Path, out_dir: Path) -> Path:
+    from flyover.core.io import write_json
     from flyover.instances.matfile import load
-    from flyover.io import write_json
     from flyover.solvers.exact.pareto import pareto_front
     from flyover.solvers.objectives import OBJECTIVES
 

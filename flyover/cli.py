@@ -6,8 +6,8 @@ import argparse
 import importlib
 import sys
 
-from flyover.guarded import guarded_run
-from flyover.io import check_output
+from flyover.core.guarded import guarded_run
+from flyover.core.io import check_output
 
 DESCRIPTION = (
     "Multi-objective UAV path planning: test cases, exact and evolutionary solvers, tuning "

@@ -7,8 +7,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from flyover.errors import InputError
-from flyover.io import atomic_path, check_output, write_json
+from flyover.core.errors import InputError
+from flyover.core.io import atomic_path, check_output, write_json
 
 DESCRIPTION = (
     "A first thing to run. Generates (or loads) a small instance, draws random feasible paths by "

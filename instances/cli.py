@@ -6,13 +6,13 @@ import json
 from functools import partial
 from pathlib import Path
 
-from flyover.errors import InputError
+from flyover.core.errors import InputError
+from flyover.core.io import atomic_path
 from flyover.instances.constants import DEFAULT
 from flyover.instances.generator import MAX_RISK_VALUES, MAX_SIDE, PAPER_LEVELS, PAPER_SIZES, SOURCES, generate
 from flyover.instances.matfile import load, save
 from flyover.instances.published import SOURCE as PUBLISHED_SOURCE
 from flyover.instances.stats import as_dict, instance_stats
-from flyover.io import atomic_path
 
 FIGURE_SUFFIXES = (".png", ".pdf", ".svg")
 

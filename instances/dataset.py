@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from flyover.errors import InputError
+from flyover.core.errors import InputError
 from flyover.instances.generator import PAPER_SIZES, PAPER_VERSIONS, generate
 from flyover.instances.matfile import save
 from flyover.instances.model import Instance, unused_columns

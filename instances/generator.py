@@ -32,7 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from flyover.errors import InputError
+from flyover.core.errors import InputError
 from flyover.instances.constants import DEFAULT, air_density_ratio
 from flyover.instances.model import Instance, unused_columns
 

@@ -9,9 +9,9 @@ from pathlib import Path
 
 import numpy as np
 
-from flyover.errors import InputError
+from flyover.core.errors import InputError
+from flyover.core.io import atomic_path
 from flyover.instances.model import Instance
-from flyover.io import atomic_path
 
 REQUIRED = (
     "size_mat",

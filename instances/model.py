@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from flyover.errors import InputError
+from flyover.core.errors import InputError
 
 # Moves as (d_row, d_col) with d_col in units of the direction towards the goal's column:
 # north, south, east, north-east, south-east (SPEC §1).

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from flyover.errors import InputError
+from flyover.core.errors import InputError
 from flyover.instances.model import Instance
 
 

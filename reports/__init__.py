@@ -1,1 +1,1 @@
-"""The study's report: Table I and II, figures, metrics and the assembled reports/README.md."""
+"""The study's report: Table I and II, figures, metrics and the assembled results/README.md."""

@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 import seaborn as sns
 
-from flyover.io import atomic_path
+from flyover.core.io import atomic_path
 from flyover.reports.tables import ALGORITHM_LABELS, VARIANT_LABELS
 
 PALETTE = {"tuned": "tab:blue", "default": "tab:red", "flyover_tuned": "tab:green", "flyover_default": "tab:orange"}

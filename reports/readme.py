@@ -1,4 +1,4 @@
-"""reports/README.md: the study's tables and figures in one page, with the machine, the time per
+"""results/README.md: the study's tables and figures in one page, with the machine, the time per
 stage and the exact parameters used."""
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ from pathlib import Path
 
 import yaml
 
-from flyover.io import atomic_path
+from flyover.core.io import atomic_path
 from flyover.reports.paper import paper_tables
 from flyover.reports.tables import ALGORITHM_LABELS, table_one_markdown, table_two_markdown
 
@@ -162,8 +162,8 @@ def write_readme(path: Path, study, one, two, written: dict, machine: dict, true
         "",
         f"![path]({_rel(written['path'], path)})",
         "",
-        "Tables as LaTeX and CSV: `reports/out/table1.{tex,csv}`, `reports/out/table2.{tex,csv}`; "
-        "every figure also as PDF in `reports/out/figures/`.",
+        "Tables as LaTeX and CSV: `results/out/table1.{tex,csv}`, `results/out/table2.{tex,csv}`; "
+        "every figure also as PDF in `results/out/figures/`.",
         "",
         "## Reference fronts",
         "",

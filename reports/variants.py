@@ -58,7 +58,7 @@ class Variant:
         return f"{self.operators.label} operators" + (" + tuning" if self.tuned else " (default)")
 
     def column(self, algorithm: str) -> str:
-        """Its column in reports/plots/convergence.csv, dvc.yaml's plots and metrics.json's Table I."""
+        """Its column in results/plots/convergence.csv, dvc.yaml's plots and metrics.json's Table I."""
         return f"{algorithm}_{self.name}"
 
     def run_file(self, seed: int) -> str:

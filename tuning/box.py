@@ -27,8 +27,8 @@ from pathlib import Path
 
 import numpy as np
 
-from flyover.errors import InputError
-from flyover.io import write_json
+from flyover.core.errors import InputError
+from flyover.core.io import write_json
 
 BOX_FILE = "tuning-box.json"
 PILOT_RUNS = 3  # default-configuration runs per instance that fix its box

@@ -7,8 +7,8 @@ import shutil
 import sys
 from pathlib import Path
 
-from flyover.errors import InputError
-from flyover.io import FolderInUse
+from flyover.core.errors import InputError
+from flyover.core.io import FolderInUse
 from flyover.solvers.emo.components import OPERATOR_SETS, ORIGINAL
 
 HELP = "tune an algorithm's parameters (and with --operators flyover its components) with SMAC3, or at random"
@@ -167,7 +167,7 @@ def _remove_unused(folders) -> None:
 def read_ranges(params: str | None) -> dict:
     """``tuning.ranges`` of a params.yaml (``--params``, else ./params.yaml), merged with its
     profile's overrides as the study reads it, and checked; else the task's ranges."""
-    from flyover.paramsfile import read
+    from flyover.core.paramsfile import read
     from flyover.tuning.space import TASK_RANGES, check_ranges
 
     path = Path(params) if params else Path("params.yaml")

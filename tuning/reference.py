@@ -17,8 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
-from flyover.errors import InputError
-from flyover.io import write_json
+from flyover.core.errors import InputError
+from flyover.core.io import write_json
 
 # ---- fixed reference points ---------------------------------------------------------------------
 

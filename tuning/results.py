@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from flyover.errors import InputError
+from flyover.core.errors import InputError
 from flyover.tuning.runner import hv_ratio, split_key
 from flyover.tuning.space import to_run_values
 

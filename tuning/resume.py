@@ -17,7 +17,7 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
-from flyover.io import write_json
+from flyover.core.io import write_json
 
 RUNNING = 0  # smac.runhistory.StatusType.RUNNING
 JOURNAL = "trials.jsonl"

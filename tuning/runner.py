@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from flyover.errors import InputError
+from flyover.core.errors import InputError
 from flyover.solvers.exact.front import read_front
 from flyover.tuning.reference import SeenFronts, nondominated_points, read_points
 

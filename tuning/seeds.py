@@ -16,7 +16,7 @@ from __future__ import annotations
 import hashlib
 import json
 
-from flyover.errors import InputError
+from flyover.core.errors import InputError
 
 EVALUATION_BASE = 0
 TUNING_BASE = 2**31

@@ -13,7 +13,7 @@ from smac.callback import Callback
 from smac.main.smbo import SMBO
 from smac.runhistory import StatusType
 
-from flyover.errors import InputError
+from flyover.core.errors import InputError
 from flyover.tuning.resume import append_journal, journal_entry
 
 # ---- optimiser and facade -----------------------------------------------------------------------

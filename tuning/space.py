@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import math
 
-from flyover.errors import InputError
+from flyover.core.errors import InputError
 from flyover.solvers.emo.components import ORIGINAL, operator_set
 from flyover.solvers.emo.table import ALGORITHMS, MIN_POPULATION, MODES  # adding an algorithm there adds it here
 

@@ -25,8 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
-from flyover.errors import InputError
-from flyover.io import locked_folder, write_json
+from flyover.core.errors import InputError
+from flyover.core.io import locked_folder, write_json
 from flyover.solvers.emo.components import ORIGINAL, operator_set
 from flyover.solvers.exact.front import read_front
 from flyover.tuning.box import PILOT_RUNS, pilot_config, tuning_boxes

@@ -10,7 +10,7 @@ import sys
 from dataclasses import asdict
 from pathlib import Path
 
-from flyover.errors import InputError
+from flyover.core.errors import InputError
 from flyover.pipeline import layout
 
 PROFILE_LINE = re.compile(r"^profile:\s*\S+.*$", re.MULTILINE)
@@ -90,7 +90,7 @@ def selected_profile(params_file: Path) -> str | None:
 
 def select_profile(params_file: Path, profile: str) -> None:
     """Write ``profile: NAME`` into params.yaml (atomically), leaving every other line as it is."""
-    from flyover.io import atomic_path
+    from flyover.core.io import atomic_path
 
     text = params_file.read_text()
     updated, count = PROFILE_LINE.subn(f"profile: {profile}", text, count=1)
@@ -118,7 +118,7 @@ def with_only(params, only: str | None):
 
 def select_only(params_file: Path, only: tuple[str, ...]) -> None:
     """Write ``only: ...`` into params.yaml (atomically), leaving every other line as it is."""
-    from flyover.io import atomic_path
+    from flyover.core.io import atomic_path
 
     text = params_file.read_text()
     line = f"only: [{', '.join(only)}]" if only else "only: all"

@@ -12,7 +12,7 @@ from __future__ import annotations
 from contextlib import contextmanager
 from pathlib import Path
 
-from flyover.errors import InputError
+from flyover.core.errors import InputError
 
 
 @contextmanager

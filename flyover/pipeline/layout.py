@@ -18,7 +18,7 @@ REFERENCE_CACHE = CACHE / "reference"  # one file per finished instance (kept ac
 TUNING_CACHE = CACHE / "tuning"  # SMAC3's run folders, TUNING_CACHE/ALGORITHM/GROUP-KEY/
 PROGRESS = DATA / "progress.json"  # the running study's progress (flyover.pipeline.progress), no DVC output
 
-REPORTS = Path("reports")
+REPORTS = Path("results")  # the generated report; the code that writes it is reports/
 REPORT_OUT = REPORTS / "out"  # tables (md, csv, tex) and figures/
 FIGURES = REPORT_OUT / "figures"
 PLOTS = REPORTS / "plots"  # the CSVs of `dvc plots`

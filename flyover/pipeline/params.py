@@ -10,10 +10,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from flyover.errors import InputError
+from flyover.core.errors import InputError
+from flyover.core.paramsfile import SECTIONS, merged_sections, read_yaml  # noqa: F401 (SECTIONS: re-exported)
 from flyover.instances.dataset import RECONSTRUCTED_SIZES
 from flyover.instances.generator import PAPER_VERSIONS, check_generate
-from flyover.paramsfile import SECTIONS, merged_sections, read_yaml  # noqa: F401 (SECTIONS: re-exported)
 from flyover.solvers.emo.components import ORIGINAL, operator_set
 from flyover.solvers.emo.table import ALGORITHMS, MODES, TABLE, check_evaluations  # the algorithm table, as it is
 from flyover.tuning.space import PARAMETERS as TUNED_PARAMETERS

@@ -52,7 +52,7 @@ from pathlib import Path
 
 import numpy as np
 
-from flyover.errors import InputError
+from flyover.core.errors import InputError
 from flyover.pipeline import layout
 from flyover.pipeline.params import StudyParams
 from flyover.pipeline.records import DamagedRecord, InstanceIndex, StoredRun

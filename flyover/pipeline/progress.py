@@ -22,7 +22,7 @@ import time
 from contextlib import contextmanager
 from pathlib import Path
 
-from flyover.io import write_json
+from flyover.core.io import write_json
 from flyover.pipeline import layout
 
 STATE = layout.PROGRESS

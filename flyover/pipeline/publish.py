@@ -1,10 +1,10 @@
 """``flyover publish DIR``: the study's current report as a folder to commit beside the code.
 
-The pipeline's report (reports/README.md, reports/out/, reports/metrics.json) is generated and
+The pipeline's report (results/README.md, results/out/, results/metrics.json) is generated and
 never committed; a published result is a copy of it made once the study is up to date, headed by
 what a reader needs to trust it: the commit of the code that produced it, the command, the
 measured wall time beside the plan's estimate and the machine's load while it ran. Tables come
-as Markdown, CSV and LaTeX, figures as PNG (the PDFs stay in reports/out/). The folder is
+as Markdown, CSV and LaTeX, figures as PNG (the PDFs stay in results/out/). The folder is
 written whole or not at all.
 """
 
@@ -20,7 +20,7 @@ import tempfile
 from dataclasses import replace
 from pathlib import Path
 
-from flyover.errors import InputError
+from flyover.core.errors import InputError
 from flyover.pipeline import layout
 
 TABLE_SUFFIXES = (".md", ".csv", ".tex")
@@ -33,7 +33,7 @@ def register(subparsers) -> None:
     publish = subparsers.add_parser(
         "publish",
         help="copy the study's up-to-date report into a folder to commit",
-        description="Copy reports/README.md, its tables (md, csv, tex), figures (PNG) and metrics into "
+        description="Copy results/README.md, its tables (md, csv, tex), figures (PNG) and metrics into "
         "DIR, headed by the commit, the command, the measured wall time beside the plan's and the "
         "machine's load. Refused while `dvc status` says a stage is out of date.",
     )
@@ -94,7 +94,7 @@ def published_header(root: Path) -> str:
             f"{dt.datetime.now(dt.UTC):%Y-%m-%d %H:%M UTC} by `flyover publish`.",
             f"- Wall time from the first stage to the report: **{duration(wall)}** measured "
             f"({wall:.0f} s); the plan (`flyover plan`) said {duration(planned)} ({planned:.0f} s){load_text}.",
-            "- Below: the pipeline's report as generated (reports/README.md); tables in `out/` "
+            "- Below: the pipeline's report as generated (results/README.md); tables in `out/` "
             "(md, csv, tex), figures in `out/figures/` (PNG), metrics in `metrics.json`, the parameters "
             "in `params.yaml`.",
             "",

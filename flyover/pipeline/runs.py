@@ -19,8 +19,8 @@ from pathlib import Path
 
 from joblib import Parallel, delayed
 
-from flyover.errors import InputError
-from flyover.io import write_json
+from flyover.core.errors import InputError
+from flyover.core.io import write_json
 from flyover.pipeline import layout
 from flyover.pipeline.cache import code_digest, instance_digest, key
 from flyover.pipeline.cluster import absolute, map_unordered

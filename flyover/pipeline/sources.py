@@ -98,3 +98,30 @@ def code_of(function, root: Path = ROOT) -> tuple[str, ...]:
     package = module_name(own).rpartition(".")[0]
     names = [n for n in imported_names(tree, package) if module_file(n, root)]
     return tuple(sorted({own.as_posix(), *closure(*names, root=root)}))
+
+
+CODE_MARKER = "# the stage's code: its import closure"
+
+
+def synced_dvc_yaml(text: str, root: Path = ROOT) -> str:
+    """dvc.yaml's text with each stage's code list (the lines after ``CODE_MARKER``) replaced by
+    the stage module's closure; comments and every other line stay as they are."""
+    lines, out, stage = text.splitlines(keepends=True), [], None
+    i = 0
+    while i < len(lines):
+        line = lines[i]
+        out.append(line)
+        if line.startswith("  ") and not line.startswith("   ") and line.rstrip().endswith(":"):
+            stage = line.strip().rstrip(":")
+        i += 1
+        if line.strip().startswith(CODE_MARKER):
+            indent = line[: len(line) - len(line.lstrip())]
+            while i < len(lines) and lines[i].strip().startswith("- ") and lines[i].strip()[2:].endswith(".py"):
+                i += 1
+            out += [f"{indent}- {f}\n" for f in closure(f"flyover.pipeline.stages.{stage}", root=root)]
+    return "".join(out)
+
+
+if __name__ == "__main__":  # python -m flyover.pipeline.sources: rewrite dvc.yaml's code lists
+    dvc_yaml = ROOT / "dvc.yaml"
+    dvc_yaml.write_text(synced_dvc_yaml(dvc_yaml.read_text()))

@@ -9,7 +9,7 @@ import time
 def run_stage(name: str, work, argv=None) -> int:
     """Run one pipeline stage: read params.yaml (one-line error and exit 2 if it is bad), then
     ``work(params, argv)``, guarded as every command is. Prints the stage's wall-clock time."""
-    from flyover.guarded import guarded_run
+    from flyover.core.guarded import guarded_run
     from flyover.pipeline.params import load
 
     argv = list(sys.argv[1:] if argv is None else argv)

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from flyover.errors import InputError
+from flyover.core.errors import InputError
 from flyover.solvers.emo.components import CROSSOVERS, FLYOVER, INITS, MUTATIONS, OPERATOR_SETS, PAPER, SETS
 from flyover.solvers.emo.components import PARAMETERS as COMPONENT_PARAMETERS
 from flyover.solvers.emo.table import ALGORITHMS, MODES
@@ -123,8 +123,8 @@ def check_reference_ideal(file, points: np.ndarray, ideal: np.ndarray) -> None:
 
 
 def run_solve(args):
+    from flyover.core.io import write_json
     from flyover.instances import load
-    from flyover.io import write_json
     from flyover.solvers.emo.run import check_budget, solve
     from flyover.solvers.indicators import box_for, payoff_box
 

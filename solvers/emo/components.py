@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from flyover.errors import InputError
+from flyover.core.errors import InputError
 
 INITS = ("walk", "guided", "seeded")
 MUTATIONS = ("levels", "reroute", "altitude", "reroute+altitude", "reroute+levels", "altitude+levels")

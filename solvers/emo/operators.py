@@ -23,7 +23,7 @@ from pymoo.core.duplicate import DuplicateElimination
 from pymoo.core.mutation import Mutation
 from pymoo.core.sampling import Sampling
 
-from flyover.errors import InputError
+from flyover.core.errors import InputError
 from flyover.solvers.emo.chromosome import Chromosome, MoveTable, as_X, chromosomes, draw_levels
 from flyover.solvers.emo.counters import Counters
 

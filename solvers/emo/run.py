@@ -17,7 +17,7 @@ import numpy as np
 from pymoo.termination.max_eval import MaximumFunctionCallTermination
 from tqdm import tqdm
 
-from flyover.errors import InputError
+from flyover.core.errors import InputError
 from flyover.instances.model import Instance
 from flyover.solvers.emo.algorithms import build_algorithm
 from flyover.solvers.emo.chromosome import chromosomes

@@ -16,7 +16,7 @@ import importlib
 import numbers
 from dataclasses import dataclass
 
-from flyover.errors import InputError
+from flyover.core.errors import InputError
 
 THREE, WEIGHTED = "three", "weighted"
 MODES = (THREE, WEIGHTED)  # three objectives, or (weighted length/energy, risk)

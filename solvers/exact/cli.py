@@ -7,9 +7,9 @@ import time
 
 import numpy as np
 
-from flyover.errors import InputError
+from flyover.core.errors import InputError
+from flyover.core.io import write_json
 from flyover.instances import load
-from flyover.io import write_json
 from flyover.solvers.exact.front import Front
 from flyover.solvers.objectives import OBJECTIVES
 

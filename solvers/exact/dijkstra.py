@@ -16,7 +16,7 @@ from functools import cached_property
 
 import numpy as np
 
-from flyover.errors import InputError
+from flyover.core.errors import InputError
 from flyover.instances.model import Instance
 from flyover.solvers.exact import sssp
 from flyover.solvers.exact.front import Solution

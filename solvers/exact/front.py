@@ -8,7 +8,7 @@ from pathlib import Path as FilePath
 
 import numpy as np
 
-from flyover.errors import InputError
+from flyover.core.errors import InputError
 from flyover.instances.model import Instance
 from flyover.solvers.objectives import OBJECTIVES
 from flyover.solvers.paths import Path, path_from_json

@@ -32,7 +32,7 @@ import highspy
 import numpy as np
 import scipy.sparse as sp
 
-from flyover.errors import InputError
+from flyover.core.errors import InputError
 from flyover.instances.model import Instance
 from flyover.solvers.exact.front import Solution
 from flyover.solvers.objectives import OBJECTIVES, Objectives, violations

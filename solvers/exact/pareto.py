@@ -28,7 +28,7 @@ import time
 import numpy as np
 from tqdm import tqdm
 
-from flyover.errors import InputError
+from flyover.core.errors import InputError
 from flyover.instances.model import Instance
 from flyover.solvers.exact import search_state as L
 from flyover.solvers.exact.apex import WIDTH

@@ -2,7 +2,7 @@
 ``flyover instances generate``): a regular file (new or existing, any mode), a missing folder,
 a directory, symbolic links (to a file, to nothing, chained, to a directory, to a FIFO), a FIFO,
 a socket, a device, the null device, an open stream (``/dev/fd/N``), a read-only file, a path
-below a file, a full disk, an empty name. Each is either written by the rule of ``flyover.io``
+below a file, a full disk, an empty name. Each is either written by the rule of ``flyover.core.io``
 (complete content, links kept, permission bits kept) or refused in one line naming the path,
 with the thing at the path left as it was and no temporary file left behind."""
 
@@ -20,11 +20,11 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import flyover.io
+import flyover.core.io
 from flyover.cli import main
-from flyover.errors import InputError
+from flyover.core.errors import InputError
+from flyover.core.io import write_json
 from flyover.instances import load, save
-from flyover.io import write_json
 from tests.conftest import tiny_instance
 
 ROOT = os.geteuid() == 0
@@ -219,7 +219,7 @@ def test_every_output_path_is_written_by_the_rule_or_refused_in_one_line(kind, w
             assert (writer == "json" and json.loads(data) == {"front": [1, 2, 3]}) or data[:6] == b"MATLAB"
             return
         if kind == "null device":
-            assert after == before and flyover.io._target(path).kind == "null"
+            assert after == before and flyover.core.io._target(path).kind == "null"
             return
         assert content_is_right(writer, lands_in)
         for p, was in before.items():  # links stay links to the same target

@@ -18,10 +18,7 @@ LIBRARIES = ("instances", "solvers", "tuning", "reports")
 
 # Layer of each importable module prefix, lowest first. The longest matching prefix wins.
 LAYERS = {
-    "flyover.errors": 0,
-    "flyover.io": 0,
-    "flyover.paramsfile": 0,
-    "flyover.guarded": 0,
+    "flyover.core": 0,  # the ground floor: errors, io, paramsfile, guarded
     "flyover.instances": 1,
     "flyover.solvers": 2,
     "flyover.tuning": 3,
@@ -120,7 +117,7 @@ def test_every_project_file_imports_only_downwards():
         ("from flyover import pipeline\n", "solvers/x.py", "solvers imports flyover.pipeline"),
         ("from ...tuning import space\n", "solvers/emo/x.py", "solvers imports flyover.tuning"),
         ("from . import stats\n", "instances/cli.py", None),
-        ("import flyover.instances\n", "flyover/io.py", "errors/io imports flyover.instances"),
+        ("import flyover.instances\n", "flyover/core/io.py", "errors/io imports flyover.instances"),
     ],
 )
 def test_scan_reports_a_backward_import(tmp_path, source, rel, expected):
@@ -131,7 +128,7 @@ def test_scan_reports_a_backward_import(tmp_path, source, rel, expected):
     "source, rel",
     [
         ("from flyover.instances.model import Instance\n", "solvers/x.py"),
-        ("from flyover.errors import InputError\n", "instances/x.py"),
+        ("from flyover.core.errors import InputError\n", "instances/x.py"),
         ("from flyover.tuning.space import PARAMETERS\n", "flyover/pipeline/params.py"),
         ("from flyover.solvers.emo import ALGORITHMS\n", "reports/x.py"),
         ("from flyover.solvers.paths import Path\n", "tests/x.py"),

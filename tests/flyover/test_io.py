@@ -1,4 +1,4 @@
-"""The one output rule (flyover.io): what each kind of output path gets, through the writer and
+"""The one output rule (flyover.core.io): what each kind of output path gets, through the writer and
 through a command."""
 
 import errno
@@ -11,10 +11,10 @@ from pathlib import Path
 
 import pytest
 
-import flyover.io
-from flyover.errors import InputError
+import flyover.core.io
+from flyover.core.errors import InputError
+from flyover.core.io import atomic_path, check_output, write_json
 from flyover.instances import save
-from flyover.io import atomic_path, check_output, write_json
 from tests.conftest import tiny_instance
 
 ROOT = os.geteuid() == 0
@@ -96,7 +96,7 @@ def test_a_device_is_refused_and_stays_a_device(tmp_path):
 
 
 def test_the_null_device_takes_the_output_and_stays_the_null_device():
-    assert flyover.io._target(os.devnull).kind == "null"
+    assert flyover.core.io._target(os.devnull).kind == "null"
     before = os.stat(os.devnull)
     write_json(os.devnull, {"d": 4})
     after = os.stat(os.devnull)
@@ -104,7 +104,7 @@ def test_the_null_device_takes_the_output_and_stays_the_null_device():
 
 
 def test_dev_stdout_streams_the_finished_output(capfd):
-    assert flyover.io._target("/dev/stdout").kind == "stream"
+    assert flyover.core.io._target("/dev/stdout").kind == "stream"
     print("before", flush=True)
     write_json("/dev/stdout", {"e": 5})
     assert capfd.readouterr().out == 'before\n{\n "e": 5\n}\n'

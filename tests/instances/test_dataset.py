@@ -140,7 +140,7 @@ def test_reconstructed_files_follow_the_rule_and_are_marked(size, tmp_path):
 
 
 def test_reconstructed_refuses_published_or_unknown_sizes():
-    from flyover.errors import InputError
+    from flyover.core.errors import InputError
 
     for size, version in ((50, 1), (150, 5), (120, 1)):
         with pytest.raises(InputError):

@@ -93,7 +93,7 @@ def test_reference_and_evaluation_stages_give_the_same_files_on_a_dask_cluster(s
 
 
 def test_a_malformed_scheduler_address_is_one_input_error(scratch):
-    from flyover.errors import InputError
+    from flyover.core.errors import InputError
     from flyover.pipeline.cluster import map_unordered
 
     with pytest.raises(InputError, match="cannot use the Dask scheduler notaurl"):

@@ -27,7 +27,9 @@ def code_deps(stage: str) -> set[str]:
 def test_a_stage_lists_exactly_the_code_it_runs(stage):
     needed = set(closure(f"flyover.pipeline.stages.{stage}"))
     listed = code_deps(stage)
-    assert not needed - listed, f"dvc.yaml's {stage} stage misses {sorted(needed - listed)}"
+    assert not needed - listed, (
+        f"dvc.yaml's {stage} stage misses {sorted(needed - listed)} (python -m flyover.pipeline.sources)"
+    )
     assert not listed - needed, f"dvc.yaml's {stage} stage lists files it does not import: {sorted(listed - needed)}"
 
 
@@ -75,3 +77,12 @@ def test_each_cache_key_hashes_the_code_its_result_comes_from():
 def test_no_stage_runs_another_stage(stage):
     others = {f"flyover/pipeline/stages/{s}.py" for s in STAGES} - {f"flyover/pipeline/stages/{stage}.py"}
     assert not others & set(closure(f"flyover.pipeline.stages.{stage}"))
+
+
+def test_the_sync_command_leaves_a_synced_dvc_yaml_as_it_is_and_mends_a_stale_one():
+    from flyover.pipeline.sources import synced_dvc_yaml
+
+    text = (ROOT / "dvc.yaml").read_text()
+    assert synced_dvc_yaml(text) == text
+    stale = text.replace("      - flyover/pipeline/stages/report.py\n", "", 1)
+    assert stale != text and synced_dvc_yaml(stale) == text

@@ -120,7 +120,7 @@ def test_dvc_repro_of_the_tiny_profile_writes_every_output(repo):
 
     # Table I: one row per instance, each row's best is 100 %; the paper's six columns, then the
     # tuned flyover columns
-    rows = list(csv.DictReader((repo / "reports/out/table1.csv").open()))
+    rows = list(csv.DictReader((repo / "results/out/table1.csv").open()))
     assert sorted({r["instance"] for r in rows}) == sorted(names)
     assert [r["variant"] for r in rows if r["instance"] == names[0]] == ["tuned"] * 3 + ["default"] * 3 + [
         "flyover_tuned"
@@ -128,13 +128,13 @@ def test_dvc_repro_of_the_tiny_profile_writes_every_output(repo):
     for name in names:
         best = max(float(r["hv_percent_of_best"]) for r in rows if r["instance"] == name)
         assert best == pytest.approx(100.0)
-    markdown = (repo / "reports/out/table1.md").read_text().strip().splitlines()
+    markdown = (repo / "results/out/table1.md").read_text().strip().splitlines()
     assert len(markdown) == 2 + len(names)
-    assert r"\begin{tabular}" in (repo / "reports/out/table1.tex").read_text()
-    assert "ours" in (repo / "reports/out/table1_paper.md").read_text()  # beside the paper's (no shared row here)
+    assert r"\begin{tabular}" in (repo / "results/out/table1.tex").read_text()
+    assert "ours" in (repo / "results/out/table1_paper.md").read_text()  # beside the paper's (no shared row here)
 
     # Table II: against an exact reference no variant exceeds 100 %
-    rows = list(csv.DictReader((repo / "reports/out/table2.csv").open()))
+    rows = list(csv.DictReader((repo / "results/out/table2.csv").open()))
     assert rows and all(r["exact_reference"] == "1" for r in rows)
     assert {r["variant"] for r in rows} == set(variants) and len(rows) == 3 * 4 * len(names)
     for r in rows:
@@ -142,17 +142,17 @@ def test_dvc_repro_of_the_tiny_profile_writes_every_output(repo):
         assert float(r["hv_percent_q75"]) <= 100 + 1e-9 and float(r["igd_plus_median"]) >= 0
 
     # figures, metrics, plots, README
-    figures = repo / "reports/out/figures"
+    figures = repo / "results/out/figures"
     for stem in [*FIGURES, *(f"fronts_{n}" for n in names)]:
         for fmt in ("png", "pdf"):
             assert (figures / f"{stem}.{fmt}").stat().st_size > 0, f"{stem}.{fmt}"
-    metrics = json.loads((repo / "reports/metrics.json").read_text())
+    metrics = json.loads((repo / "results/metrics.json").read_text())
     assert metrics["instances"] == len(names) and metrics["runs_failed"] == 0
     assert metrics["runs_ok"] == 3 * 4 * 2 * len(names)
     assert {"hv_percent_tuned", "flyover_hv_percent_tuned", "flyover_hv_percent_default"} <= set(
         metrics["table2"][instances[0]["label"]]["nsga2"]
     )
-    plots = list(csv.DictReader((repo / "reports/plots/convergence.csv").open()))
+    plots = list(csv.DictReader((repo / "results/plots/convergence.csv").open()))
     assert list(plots[0])[:5] == [
         "evaluations",
         "spea2_tuned",
@@ -161,7 +161,7 @@ def test_dvc_repro_of_the_tiny_profile_writes_every_output(repo):
         "spea2_flyover_default",
     ]
     assert float(plots[-1]["nsga2_flyover_tuned_cpu"]) > 0
-    readme = (repo / "reports/README.md").read_text()
+    readme = (repo / "results/README.md").read_text()
     assert "Table I" in readme and "Table II" in readme and "profile: tiny" in readme
     shown = _run(["dvc", "metrics", "show", "--json"], repo, timeout=120)
     assert shown.returncode == 0 and "runs_ok" in shown.stdout
@@ -181,7 +181,7 @@ def test_dvc_repro_of_the_tiny_profile_writes_every_output(repo):
     assert f"commit `{head}` (no uncommitted change in the code)" in page and "measured" in page
     links = re.findall(r"\]\((out/[^)]+)\)", page)
     assert links and all((repo / "docs/results/tiny" / link).is_file() for link in links)
-    assert (repo / "docs/results/tiny/out/table1.csv").read_text() == (repo / "reports/out/table1.csv").read_text()
+    assert (repo / "docs/results/tiny/out/table1.csv").read_text() == (repo / "results/out/table1.csv").read_text()
 
     # a lost run (as after an interruption) is redone alone; the finished ones are reused
     lost = sorted((repo / "data/runs/nsga2").glob("*/tuned-s*.json"))[0]

@@ -13,8 +13,8 @@ import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from flyover.errors import InputError
-from flyover.paramsfile import merged_sections
+from flyover.core.errors import InputError
+from flyover.core.paramsfile import merged_sections
 from flyover.pipeline.params import load
 
 SHIPPED = yaml.safe_load((Path(__file__).resolve().parents[2] / "params.yaml").read_text())

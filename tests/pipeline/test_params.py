@@ -6,7 +6,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from flyover.errors import InputError
+from flyover.core.errors import InputError
 from flyover.pipeline.params import load, parse
 
 PARAMS = Path(__file__).resolve().parents[2] / "params.yaml"

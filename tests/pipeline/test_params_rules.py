@@ -9,7 +9,7 @@ import pytest
 import yaml
 
 from flyover.cli import main
-from flyover.errors import InputError
+from flyover.core.errors import InputError
 from flyover.instances.generator import generate
 from flyover.instances.matfile import save
 from flyover.pipeline.params import parse

@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from flyover.errors import InputError
+from flyover.core.errors import InputError
 from flyover.pipeline.params import parse
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -46,11 +46,11 @@ def _study(params) -> dict:
 
 
 def _report() -> dict:
-    out = Path("reports/out")
+    out = Path("results/out")
     tables = {f.name: list(csv.DictReader(f.open())) for f in sorted(out.glob("*.csv"))}
     for row in tables["convergence.csv"]:
         row.pop("cpu_seconds")  # a measurement of the machine, as the stages' seconds are
-    metrics = json.loads(Path("reports/metrics.json").read_text())
+    metrics = json.loads(Path("results/metrics.json").read_text())
     metrics.pop("stage_seconds")
     return {"tables": tables, "metrics": metrics}
 

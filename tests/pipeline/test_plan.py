@@ -114,18 +114,18 @@ def test_dry_study_on_a_fresh_clone_names_the_stages_and_builds_nothing(tmp_path
 
 
 def test_select_profile_writes_atomically(tmp_path, monkeypatch):
-    import flyover.io
+    import flyover.core.io
 
     file = tmp_path / "params.yaml"
     file.write_text("profile: quick\n")
     used = []
-    real = flyover.io.atomic_path
+    real = flyover.core.io.atomic_path
 
     def spy(path):
         used.append(Path(path))
         return real(path)
 
-    monkeypatch.setattr(flyover.io, "atomic_path", spy)
+    monkeypatch.setattr(flyover.core.io, "atomic_path", spy)
     select_profile(file, "paper")
     assert used == [file] and file.read_text() == "profile: paper\n"
 

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from flyover.errors import InputError
+from flyover.core.errors import InputError
 from flyover.pipeline import layout, progress, publish
 from flyover.pipeline.params import load
 

@@ -6,7 +6,7 @@ from dataclasses import replace
 
 import pytest
 
-from flyover.errors import InputError
+from flyover.core.errors import InputError
 from flyover.pipeline import records
 from flyover.pipeline.records import (
     DamagedRecord,

@@ -307,7 +307,7 @@ def _with_operators(params, operators):
 def test_the_paper_operators_keep_their_keys_beside_another_set(scratch):
     """Adding the flyover set to a study leaves the paper's tunings and runs where and as they
     were (same run folder, same run files and keys), and gives the flyover set its own."""
-    from flyover.io import write_json
+    from flyover.core.io import write_json
     from flyover.pipeline.records import TuningEntry, TuningIndex
     from flyover.pipeline.runs import plan
     from flyover.pipeline.stages.instances import build as build_instances

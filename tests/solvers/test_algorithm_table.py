@@ -7,7 +7,7 @@ import yaml
 from pymoo.core.algorithm import Algorithm as PymooAlgorithm
 
 from flyover.cli import COMMANDS
-from flyover.errors import InputError
+from flyover.core.errors import InputError
 from flyover.pipeline.params import parse
 from flyover.reports.tables import ALGORITHM_LABELS
 from flyover.solvers.emo import problem
@@ -42,7 +42,7 @@ def test_report_labels_and_dvc_plot_columns_follow_the_table():
     assert ALGORITHM_LABELS == LABELS and set(LABELS) == set(ALGORITHMS)
     dvc = yaml.safe_load((ROOT / "dvc.yaml").read_text())
     [plot] = dvc["plots"]
-    [columns] = next(iter(plot.values()))["y"].values()  # reports/plots/convergence.csv
+    [columns] = next(iter(plot.values()))["y"].values()  # results/plots/convergence.csv
     from flyover.pipeline.stages.report import plot_columns
     from flyover.solvers.emo.components import OPERATOR_SETS
 

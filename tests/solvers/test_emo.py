@@ -126,7 +126,7 @@ def test_default_configs_follow_the_paper():
     ],
 )
 def test_bad_parameters_are_refused(change, message):
-    from flyover.errors import InputError
+    from flyover.core.errors import InputError
 
     with pytest.raises(InputError, match=message):
         RunConfig(**dict(RunConfig().to_json(), **change)).validate()
@@ -134,7 +134,7 @@ def test_bad_parameters_are_refused(change, message):
 
 def test_the_package_exports_the_names_others_import():
     import flyover.solvers.emo as emo
-    from flyover.errors import InputError
+    from flyover.core.errors import InputError
 
     assert emo.ALGORITHMS == ("nsga2", "nsga3", "spea2") and emo.MODES == ("three", "weighted")
     assert emo.MIN_POPULATION == 4

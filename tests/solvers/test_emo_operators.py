@@ -7,7 +7,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from flyover.errors import InputError
+from flyover.core.errors import InputError
 from flyover.instances.constants import DEFAULT, air_density_ratio
 from flyover.instances.model import Instance, unused_columns
 from flyover.solvers.emo.chromosome import Chromosome, MoveTable, as_X, draw_levels

@@ -11,7 +11,7 @@ import pytest
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from flyover.errors import InputError
+from flyover.core.errors import InputError
 from flyover.instances.constants import DEFAULT, air_density_ratio
 from flyover.instances.matfile import save
 from flyover.instances.model import Instance, unused_columns

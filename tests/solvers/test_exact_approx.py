@@ -107,7 +107,7 @@ def test_a_cut_off_eps_search_has_no_eps_guarantee():
 
 
 def test_eps_must_be_finite_and_not_negative():
-    from flyover.errors import InputError
+    from flyover.core.errors import InputError
 
     for eps in (-0.1, float("nan"), float("inf")):
         with pytest.raises(InputError, match="eps"):
@@ -183,7 +183,7 @@ def test_cli_refuses_a_bad_eps(tiny_file, tmp_path, capsys, argv, message):
 
 
 def test_read_front_refuses_a_bad_eps(tmp_path):
-    from flyover.errors import InputError
+    from flyover.core.errors import InputError
 
     file = tmp_path / "f.json"
     file.write_text(json.dumps({"instance": "x", "exact": False, "eps": -1, "solutions": []}))

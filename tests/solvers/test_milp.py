@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from flyover.errors import InputError
+from flyover.core.errors import InputError
 from flyover.solvers.exact.dijkstra import optimum
 from flyover.solvers.exact.milp import model_size, solve_milp
 from flyover.solvers.exact.pareto import pareto_front

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from flyover.errors import InputError
+from flyover.core.errors import InputError
 from flyover.instances.generator import generate
 from flyover.instances.matfile import save
 from flyover.solvers.emo.components import OPERATOR_SETS

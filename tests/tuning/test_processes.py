@@ -62,7 +62,7 @@ def test_a_run_folder_in_use_is_refused_and_left_alone(tmp_path, capsys):
     """Two tunings on one run folder: the second stops at once, naming the first one's PID, and
     removes nothing of the folder the first one is filling."""
     from flyover.cli import main
-    from flyover.io import locked_folder
+    from flyover.core.io import locked_folder
 
     instance = str(save(generate(10, 1, seed=11, levels=6), tmp_path / "train.mat"))
     run_dir = tmp_path / "tuned.run"
@@ -70,7 +70,7 @@ def test_a_run_folder_in_use_is_refused_and_left_alone(tmp_path, capsys):
         [
             sys.executable,
             "-c",
-            "import sys, time\nfrom flyover.io import locked_folder\n"
+            "import sys, time\nfrom flyover.core.io import locked_folder\n"
             f"with locked_folder({str(run_dir)!r}):\n print('held', flush=True)\n time.sleep(60)",
         ],
         stdout=subprocess.PIPE,

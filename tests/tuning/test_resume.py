@@ -6,7 +6,7 @@ from __future__ import annotations
 import json
 from types import SimpleNamespace
 
-from flyover.io import write_json
+from flyover.core.io import write_json
 from flyover.tuning.resume import append_journal, journal_entry, read_journal, repair
 
 A, B, C = ({"cr": 0.9, "mp": 1.0, "mu_rule": "per_length", "pop_size": p} for p in (100, 50, 70))

@@ -10,10 +10,10 @@ import moocore
 import numpy as np
 import pytest
 
-from flyover.errors import InputError
+from flyover.core.errors import InputError
+from flyover.core.io import write_json
 from flyover.instances.generator import generate
 from flyover.instances.matfile import save
-from flyover.io import write_json
 from flyover.solvers.exact.dijkstra import reference_box
 from flyover.solvers.exact.front import read_front
 from flyover.solvers.exact.pareto import pareto_front

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from flyover.cli import main
-from flyover.errors import InputError
+from flyover.core.errors import InputError
 from flyover.solvers.emo.run import RunConfig
 from flyover.tuning.seeds import evaluation_seeds, is_evaluation_seed, is_tuning_seed, tuning_seeds
 from flyover.tuning.space import (

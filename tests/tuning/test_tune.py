@@ -421,9 +421,9 @@ def test_given_supported_points_make_the_same_fixed_reference_as_recomputing_the
     """The study's reference stage computes each instance's supported points once; a tuning handed
     them (``TuningSettings.supported``) writes the same fixed IGD+ reference, byte for byte, as a
     tuning computing them itself, and refuses another instance's points."""
-    from flyover.errors import InputError
+    from flyover.core.errors import InputError
+    from flyover.core.io import write_json
     from flyover.instances.matfile import load
-    from flyover.io import write_json
     from flyover.tuning.reference import supported_points
     from flyover.tuning.tuner import _fixed_references
 

@@ -18,7 +18,7 @@ from __future__ import annotations
 import sys
 import time
 
-from flyover.errors import InputError
+from flyover.core.errors import InputError
 from flyover.pipeline.params import StudyParams
 from flyover.pipeline.progress import stage_progress
 from flyover.pipeline.records import EvaluationSummary

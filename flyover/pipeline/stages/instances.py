@@ -21,7 +21,7 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from flyover.errors import InputError
+from flyover.core.errors import InputError
 from flyover.instances import dataset
 from flyover.instances.generator import PAPER_SIZES, generate
 from flyover.instances.matfile import load, save

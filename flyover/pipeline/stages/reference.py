@@ -31,9 +31,9 @@ import time
 from dataclasses import asdict, replace
 from pathlib import Path
 
+from flyover.core.io import write_json
 from flyover.instances.constants import DEFAULT
 from flyover.instances.matfile import load
-from flyover.io import write_json
 from flyover.pipeline import layout
 from flyover.pipeline.cache import code_digest, instance_digest, key
 from flyover.pipeline.cluster import map_unordered

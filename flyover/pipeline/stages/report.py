@@ -1,4 +1,4 @@
-"""Pipeline stage ``report``: Table I and II, the figures, metrics and reports/README.md.
+"""Pipeline stage ``report``: Table I and II, the figures, metrics and results/README.md.
 
 Reads only stored results (instances, reference fronts, tuned configurations, the runs' fronts
 and checkpoints) and params.yaml's ``report`` section; recomputes every indicator, in the box
@@ -17,8 +17,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from flyover.errors import InputError
-from flyover.io import atomic_path, write_json
+from flyover.core.errors import InputError
+from flyover.core.io import atomic_path, write_json
 from flyover.pipeline import layout
 from flyover.pipeline.params import StudyParams
 from flyover.pipeline.progress import stage_progress
@@ -157,7 +157,7 @@ def _path_figure(study: Study, scores: Scores, item: InstanceEntry) -> Path:
 
 
 def plot_columns(algorithms, operator_sets) -> list[str]:
-    """The columns of reports/plots/convergence.csv (and dvc.yaml's plots) after the x columns."""
+    """The columns of results/plots/convergence.csv (and dvc.yaml's plots) after the x columns."""
     return [v.column(a) for a in algorithms for v in variants.of_sets(operator_sets)]
 
 

@@ -26,7 +26,7 @@ from contextlib import contextmanager
 from dataclasses import asdict
 from pathlib import Path
 
-from flyover.errors import InputError
+from flyover.core.errors import InputError
 from flyover.pipeline import layout
 from flyover.pipeline.cache import code_digest, instance_digest, key
 from flyover.pipeline.params import StudyParams
@@ -114,7 +114,7 @@ def tune_group(
     progress=None,
     operators: str = ORIGINAL,
 ) -> TuningEntry:
-    from flyover.io import atomic_path
+    from flyover.core.io import atomic_path
     from flyover.tuning.tuner import tune
 
     settings = settings_for(params, algorithm, group, items, operators)

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import yaml
 
-from flyover.errors import InputError
+from flyover.core.errors import InputError
 
 SECTIONS = ("instances", "reference", "tuning", "evaluation", "report")
 TOP_KEYS = ("profile", "algorithms", "operators", "mode", "only", "profiles", *SECTIONS)

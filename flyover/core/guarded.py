@@ -8,7 +8,7 @@ import os
 import sys
 from collections.abc import Callable
 
-from flyover.errors import InputError
+from flyover.core.errors import InputError
 
 EXIT_INPUT, EXIT_INTERRUPTED, EXIT_PIPE = 2, 130, 141
 

@@ -27,7 +27,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
-from flyover.errors import InputError
+from flyover.core.errors import InputError
 
 _UMASK = os.umask(0)
 os.umask(_UMASK)
