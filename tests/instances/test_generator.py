@@ -20,7 +20,7 @@ from flyover.instances.generator import (
     place_start_goal,
 )
 from flyover.instances.stats import instance_stats, scalars
-from tests.conftest import PUBLIC, public_file
+from tests.conftest import public_file, public_files
 
 SIZE_OF = {1: 50, 2: 100}
 
@@ -105,10 +105,7 @@ def fit_problems(public, generated, size, model):
 
 
 def public_stats(test_case):
-    files = sorted(PUBLIC.glob(f"TestCase{test_case}_*.mat"))
-    if not files:
-        pytest.skip(f"no public files for T{test_case}")
-    return [instance_stats(load(f)) for f in files]
+    return [instance_stats(load(f)) for f in public_files(test_case)]
 
 
 def generated_stats(size, model=DATASET_MODEL, seed=11):

@@ -3,11 +3,12 @@ side-by-side comparison on a small synthetic table whose answers are counted by 
 
 from __future__ import annotations
 
+import hashlib
+import json
 import re
 from pathlib import Path
 
 import numpy as np
-import pytest
 
 from flyover.reports.paper import (
     PAPER_TABLE,
@@ -35,14 +36,24 @@ def latex_table_one(tex: str) -> dict[str, list[float]]:
     return rows
 
 
+# sha256 of the LaTeX Table I's rows as JSON ({"T1-1": [...], ...}): without the paper at hand (a
+# fresh clone), the transcription is checked against the rows it was checked against with it
+TABLE_ONE_SHA256 = "7aceae57411452bd1da468918bb57637331588e59ed69f2e78e1bc41e1f34239"
+
+
+def rows_digest(rows: dict[str, list[float]]) -> str:
+    return hashlib.sha256(json.dumps(rows).encode()).hexdigest()
+
+
 def test_transcription_matches_the_papers_latex():
-    if not PAPER_TEX.exists():
-        pytest.skip(f"the paper's LaTeX {PAPER_TEX} is not available")
-    from_tex = latex_table_one(PAPER_TEX.read_text())
     table = read_paper_table()
-    assert len(from_tex) == 20 and table.labels == list(from_tex)
     assert table.columns == COLUMNS
-    np.testing.assert_array_equal(table.percent, np.array(list(from_tex.values())))
+    assert rows_digest(dict(zip(table.labels, table.percent.tolist()))) == TABLE_ONE_SHA256
+    if PAPER_TEX.exists():
+        from_tex = latex_table_one(PAPER_TEX.read_text())
+        assert len(from_tex) == 20 and table.labels == list(from_tex)
+        np.testing.assert_array_equal(table.percent, np.array(list(from_tex.values())))
+        assert rows_digest(from_tex) == TABLE_ONE_SHA256
 
 
 def test_transcription_names_its_source_and_is_well_formed():
