@@ -27,6 +27,11 @@ TABLE_SUFFIXES = (".md", ".csv", ".tex")
 FIGURE_SUFFIXES = (".png",)
 # What a study run changes in the work tree besides its outputs: not a change of the code.
 RUN_FILES = ("params.yaml", "dvc.lock")
+# The file that marks a folder as one `flyover publish` wrote, so that it may replace it whole.
+MARKER = ".flyover-publish"
+# Folders of the project a published study never goes into: the code, the tests, git's and DVC's own.
+CODE_FOLDERS = ("flyover", "instances", "solvers", "tuning", "reports", "tests", "benchmarks", ".git", ".dvc")
+NAME_ROOM = 200  # bytes of the folder's name kept in its temporary siblings' names (limit 255)
 
 
 def register(subparsers) -> None:
@@ -45,13 +50,63 @@ def run_publish(args) -> int:
     from flyover.pipeline.cli import project_root
 
     root = project_root()
-    target = Path(args.folder).resolve()
-    if target == root or root.is_relative_to(target):
-        raise InputError("is the project folder or above it: name a folder inside it", where=args.folder)
+    target = check_target(root, args.folder)
     header = published_header(root)
     written = publish(root, target, header)
     print(f"flyover publish: wrote {written} ({sum(1 for _ in written.rglob('*') if _.is_file())} files)")
     return 0
+
+
+def check_target(root: Path, folder) -> Path:
+    """The folder to publish into, resolved, or an InputError: ``publish`` replaces its target
+    whole, so it writes only a new or empty folder or one it wrote itself, never a symbolic link,
+    the project, a folder above it, or one inside the code or ``.git``."""
+    where = str(folder)
+    given = Path(os.path.abspath(folder))
+    if given.is_symlink():
+        raise InputError("is a symbolic link: name the folder itself", where=where)
+    target = given.resolve()
+    if target == root or root.is_relative_to(target):
+        raise InputError("is the project folder or above it: name a folder inside it", where=where)
+    if target.is_relative_to(root) and target.relative_to(root).parts[0] in CODE_FOLDERS:
+        inside = target.relative_to(root).parts[0]
+        raise InputError(
+            f"is inside the project's {inside}/: name a folder of its own, e.g. docs/results/NAME", where=where
+        )
+    if target.exists() or target.is_symlink():
+        if not target.is_dir():
+            raise InputError("is not a folder", where=where)
+        if any(target.iterdir()) and not written_by_publish(target):
+            raise InputError(
+                f"holds files `flyover publish` did not write (no {MARKER}): name a new or empty folder", where=where
+            )
+    return target
+
+
+def written_by_publish(folder: Path) -> bool:
+    """The folder holds the marker of ``publish``, or (written before the marker) only what
+    ``publish`` writes under a README.md headed as it heads it."""
+    marker = folder / MARKER
+    if marker.is_file() and not marker.is_symlink():
+        return True
+    readme = folder / "README.md"
+    try:
+        if readme.is_symlink() or not readme.read_text(errors="replace").startswith("# Published study:"):
+            return False
+    except OSError:
+        return False
+    allowed = {"README.md", "metrics.json", "params.yaml", "out", "out/figures"}
+    for path in folder.rglob("*"):
+        name = path.relative_to(folder).as_posix()
+        if path.is_symlink():
+            return False
+        if name in allowed:
+            continue
+        parent, _, _ = name.rpartition("/")
+        suffixes = FIGURE_SUFFIXES if parent == "out/figures" else TABLE_SUFFIXES if parent == "out" else ()
+        if not (path.is_file() and path.suffix in suffixes):
+            return False
+    return True
 
 
 def published_header(root: Path) -> str:
@@ -154,11 +209,16 @@ def _umask() -> int:
 
 def publish(root: Path, target: Path, header: str) -> Path:
     """Write ``target`` whole: a temporary folder beside it, renamed into place once complete."""
+    target = check_target(root, target)
     out = root / layout.REPORT_OUT
     target.parent.mkdir(parents=True, exist_ok=True)
-    partial = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=target.parent))
+    short = (
+        os.fsdecode(os.fsencode(target.name)[:NAME_ROOM]) if len(os.fsencode(target.name)) > NAME_ROOM else target.name
+    )
+    partial = Path(tempfile.mkdtemp(prefix=f".{short}.", dir=target.parent))
     try:
         partial.chmod(0o777 & ~_umask())  # mkdtemp makes it private; a published folder is not
+        (partial / MARKER).write_text("written by `flyover publish`: it replaces this folder whole\n")
         readme = (root / layout.README).read_text()
         (partial / "README.md").write_text(header + readme)
         (partial / "out" / "figures").mkdir(parents=True)
@@ -173,9 +233,8 @@ def publish(root: Path, target: Path, header: str) -> Path:
         shutil.copy2(root / "params.yaml", partial / "params.yaml")
         old = None
         if target.exists():
-            old = target.with_name(f".{target.name}.old")
-            shutil.rmtree(old, ignore_errors=True)
-            target.rename(old)
+            old = Path(tempfile.mkdtemp(prefix=f".{short}.old.", dir=target.parent))
+            target.rename(old)  # onto the empty folder just made: a name nothing else holds
         partial.rename(target)
         if old is not None:
             shutil.rmtree(old, ignore_errors=True)

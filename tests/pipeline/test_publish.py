@@ -73,6 +73,7 @@ def test_the_published_folder_holds_the_report_tables_png_figures_and_a_header(p
     assert "**1 h 30 min** measured (5400 s); the plan (`flyover plan`) said 1 h 00 min (3600 s)" in page
     assert "mean 2.5, max 4.0 (4 samples)" in page
     assert sorted(p.relative_to(target).as_posix() for p in target.rglob("*") if p.is_file()) == [
+        publish.MARKER,
         "README.md",
         "out/figures/fronts_a.png",
         "out/table1.csv",
@@ -85,7 +86,7 @@ def test_publishing_again_replaces_the_folder_whole(project):
     _report(project)
     _finished(project)
     target = project / "docs/results/tiny"
-    target.mkdir(parents=True)
+    publish.publish(project, target, publish.published_header(project))
     (target / "stale.csv").write_text("old")
     publish.publish(project, target, publish.published_header(project))
     assert not (target / "stale.csv").exists() and (target / "README.md").exists()
@@ -139,3 +140,78 @@ def test_a_study_recorded_without_its_end_time_ends_when_its_file_was_last_writt
     (project / layout.PROGRESS).write_text(json.dumps(state))
     os.utime(project / layout.PROGRESS, (1000.0 + 600, 1000.0 + 600))
     assert "**10 min** measured (600 s)" in publish.published_header(project)
+
+
+# -- the folder written stays the folder named (issue 24, defect 12) ------------------------
+
+
+def _publish_into(folder) -> tuple[int, str]:
+    import contextlib
+    import io
+
+    from flyover.cli import main
+
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err):
+        code = main(["publish", str(folder)])
+    return code, err.getvalue()
+
+
+def test_a_folder_holding_other_files_is_refused_and_kept(project):
+    _report(project)
+    _finished(project)
+    thesis = project.parent / "thesis"
+    thesis.mkdir()
+    (thesis / "thesis.tex").write_text("\\documentclass{book}")
+    code, err = _publish_into(thesis)
+    assert code == 2 and len(err.splitlines()) == 1 and "did not write" in err
+    assert [p.name for p in thesis.iterdir()] == ["thesis.tex"]
+    assert [p.name for p in thesis.parent.iterdir() if p.name.startswith(".thesis")] == []
+
+
+@pytest.mark.parametrize("inside", ["reports", "reports/new", ".git", ".git/x", "flyover/pipeline/new", "tests"])
+def test_a_folder_inside_the_code_or_git_is_refused(project, inside):
+    _report(project)
+    _finished(project)
+    (project / "flyover" / "pipeline").mkdir(parents=True)
+    before = sorted(p.as_posix() for p in project.rglob("*"))
+    code, err = _publish_into(project / inside)
+    assert code == 2 and len(err.splitlines()) == 1 and "inside the project's" in err
+    assert sorted(p.as_posix() for p in project.rglob("*")) == before
+
+
+def test_a_symbolic_link_to_a_folder_is_refused_and_its_target_kept(project):
+    _report(project)
+    _finished(project)
+    other = project.parent / "other"
+    other.mkdir()
+    (other / "keep.txt").write_text("mine")
+    link = project / "docs" / "results" / "tiny"
+    link.parent.mkdir(parents=True)
+    link.symlink_to(other)
+    code, err = _publish_into(link)
+    assert code == 2 and "symbolic link" in err and len(err.splitlines()) == 1
+    assert link.is_symlink() and [p.name for p in other.iterdir()] == ["keep.txt"]
+
+
+def test_a_folder_published_before_the_marker_may_be_replaced(project):
+    _report(project)
+    _finished(project)
+    target = project / "docs" / "results" / "old"
+    (target / "out" / "figures").mkdir(parents=True)
+    (target / "README.md").write_text("# Published study: profile `tiny`\n")
+    (target / "out" / "table1.csv").write_text("x\n")
+    (target / "out" / "figures" / "a.png").write_bytes(b"png")
+    assert _publish_into(target)[0] == 0
+    assert (target / publish.MARKER).is_file() and not (target / "out" / "figures" / "a.png").exists()
+    (target / "out" / "figures" / "thesis.tex").write_text("mine")  # not what publish writes
+    (target / publish.MARKER).unlink()
+    assert _publish_into(target)[0] == 2 and (target / "out" / "figures" / "thesis.tex").exists()
+
+
+def test_a_folder_name_of_250_bytes_is_published(project):
+    _report(project)
+    _finished(project)
+    target = project / "docs" / ("r" * 250)
+    assert _publish_into(target) == (0, "")
+    assert (target / "README.md").exists() and [p.name for p in target.parent.iterdir()] == [target.name]
