@@ -6,6 +6,8 @@ What ``--out PATH`` (and every other output) does, by what PATH is:
 - a regular file or a missing one: written atomically (a temporary file next to it, moved into
   place once complete); an existing file keeps its permission bits; a read-only one is refused;
 - a symbolic link: followed, and its final target written by the rule above (the link stays);
+  a writer of files inside a folder (``follow_links=False``: the dataset's ``--out DIR``, the
+  stages' data folders) replaces a link planted there with its file instead, never its target;
 - a standard stream named as a file (``/dev/stdout``, ``/dev/stderr``, ``/dev/fd/N``,
   ``/proc/self/fd/N``, as in ``--out >(gzip > f.gz)``): streaming is what is asked for, so the
   complete output is written to that open stream once it is finished;
@@ -53,12 +55,21 @@ def check_output(path) -> Path:
     return Path(path)
 
 
-def _target(path) -> _Target:
+# The longest file name most file systems take (bytes), and the random part mkstemp adds.
+NAME_MAX = 255
+_RANDOM = 8
+
+
+def _target(path, follow_links: bool = True) -> _Target:
     name = str(path)
     if not name:
         raise InputError("an empty output file name")
     if _STREAM_NAME.match(name):
         return _stream(name)
+    if not follow_links and os.path.islink(name):  # a link planted in a folder: replaced, not followed
+        own = Path(os.path.abspath(name))
+        _check_folder(own, name)
+        return _Target("file", own)
     real = Path(os.path.realpath(name))
     try:
         info = os.stat(real)
@@ -120,12 +131,30 @@ def _check_folder(real: Path, name: str) -> None:
         raise InputError("its folder is not writable", name)
 
 
+def _temporary_prefix(name: str, suffix: str) -> str:
+    """``.NAME.`` cut so that the temporary name (prefix, random part, suffix) fits NAME_MAX bytes."""
+    room = NAME_MAX - _RANDOM - len(os.fsencode(suffix)) - 2
+    base = os.fsencode(Path(name).name)
+    if len(base) > room:
+        base = base[:room].decode("utf-8", "ignore").encode() if _is_utf8(base) else base[:room]
+    return "." + os.fsdecode(base) + "."
+
+
+def _is_utf8(data: bytes) -> bool:
+    try:
+        data.decode("utf-8")
+    except UnicodeDecodeError:
+        return False
+    return True
+
+
 @contextmanager
-def atomic_path(path):
+def atomic_path(path, follow_links: bool = True):
     """Yield a temporary path to write the output to; it takes the place ``path`` names (by the
-    module's rule) only if the block succeeds, and is removed in every case."""
+    module's rule) only if the block succeeds, and is removed in every case. ``follow_links=False``
+    (a file inside a folder the writer owns) replaces a symbolic link at ``path`` itself."""
     name = str(path)
-    target = _target(path)
+    target = _target(path, follow_links)
     folder = target.path.parent if target.kind == "file" else None
     if folder is not None:
         try:
@@ -133,8 +162,9 @@ def atomic_path(path):
         except OSError as error:
             raise InputError(f"cannot create its folder: {error.strerror or error}", name) from None
     suffix = Path(name).suffix
+    suffix = suffix if len(os.fsencode(suffix)) <= 16 else ""
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{Path(name).name}.", suffix=suffix, dir=folder)
+        fd, tmp = tempfile.mkstemp(prefix=_temporary_prefix(name, suffix), suffix=suffix, dir=folder)
     except OSError as error:
         raise InputError(f"cannot write: {error.strerror or error}", name) from None
     os.close(fd)
@@ -160,9 +190,18 @@ def _deliver(tmp: Path, target: _Target) -> None:
             data = data[os.write(target.fd, data) :]
 
 
-def write_json(path, obj, indent: int | None = 1) -> Path:
-    with atomic_path(path) as tmp:
+def write_json(path, obj, indent: int | None = 1, follow_links: bool = True) -> Path:
+    with atomic_path(path, follow_links) as tmp:
         tmp.write_text(json.dumps(obj, indent=indent) + "\n")
+    return Path(path)
+
+
+def copy_file(source, path, follow_links: bool = True) -> Path:
+    """Copy ``source`` to ``path`` by the module's rule (complete or absent)."""
+    import shutil
+
+    with atomic_path(path, follow_links) as tmp:
+        shutil.copyfile(source, tmp)
     return Path(path)
 
 

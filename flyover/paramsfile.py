@@ -18,13 +18,22 @@ from flyover.errors import InputError
 SECTIONS = ("instances", "reference", "tuning", "evaluation", "report")
 TOP_KEYS = ("profile", "algorithms", "operators", "mode", "only", "profiles", *SECTIONS)
 DEFAULT_PROFILE = "quick"
+# Bounds on a params file, checked before its values are used (the shipped one is a few KB and a
+# few hundred values): a larger file, or anchors and aliases that expand to more values (a "billion
+# laughs" document of 1 KB), is refused at once, never expanded, copied or formatted.
+MAX_BYTES = 1_000_000
+MAX_VALUES = 100_000
 
 
 def read_yaml(path) -> object:
     """The parsed document; a missing, unreadable or invalid file is a one-line error naming it."""
     path = Path(path)
     try:
-        text = path.read_text()
+        with open(path, "rb") as file:
+            data = file.read(MAX_BYTES + 1)
+        if len(data) > MAX_BYTES:
+            raise InputError(f"is larger than {MAX_BYTES:,} bytes: not a params file", str(path))
+        text = data.decode("utf-8")
     except FileNotFoundError:
         raise InputError("no such file", str(path)) from None
     except IsADirectoryError:
@@ -32,9 +41,45 @@ def read_yaml(path) -> object:
     except (OSError, UnicodeDecodeError) as error:
         raise InputError(f"cannot read: {getattr(error, 'strerror', None) or error}", str(path)) from None
     try:
-        return yaml.safe_load(text)
+        document = yaml.safe_load(text)
     except yaml.YAMLError as error:
         raise InputError(f"not valid YAML ({str(error).strip().splitlines()[0]})", str(path)) from None
+    except RecursionError:
+        raise InputError("nests too deeply: not a params file", str(path)) from None
+    try:
+        _count_values(document)
+    except InputError as error:
+        raise error.at(path) from None
+    return document
+
+
+def _count_values(document) -> int:
+    """The number of values the document holds once its aliases are expanded, without expanding
+    them (each shared node counted once per use); too many, or an alias inside itself, is refused."""
+    sizes: dict[int, int] = {}
+    open_nodes: set[int] = set()
+
+    def size(node) -> int:
+        if not isinstance(node, (dict, list)):
+            return 1
+        key = id(node)
+        if key in sizes:
+            return sizes[key]
+        _require(key not in open_nodes, "holds an alias inside itself (a recursive anchor)")
+        open_nodes.add(key)
+        children = [*node.keys(), *node.values()] if isinstance(node, dict) else node
+        total = 1
+        for child in children:
+            total += size(child)
+            _require(total <= MAX_VALUES, f"expands to more than {MAX_VALUES:,} values (anchors and aliases)")
+        open_nodes.discard(key)
+        sizes[key] = total
+        return total
+
+    try:
+        return size(document)
+    except RecursionError:
+        raise InputError("nests too deeply: not a params file") from None
 
 
 def merged_sections(raw, profile: str | None = None) -> tuple[str | None, dict]:

@@ -99,7 +99,8 @@ def build(name: str) -> Instance:
 
 
 def write(out: Path, names) -> list[Path]:
-    """Write each named file as ``out/<name>.mat`` (atomically, one by one)."""
+    """Write each named file as ``out/<name>.mat`` (atomically, one by one); a symbolic link
+    planted in ``out`` under one of those names is replaced by the file, its target left alone."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    return [save(build(name), out / f"{name}.mat") for name in names]
+    return [save(build(name), out / f"{name}.mat", follow_links=False) for name in names]

@@ -36,13 +36,14 @@ def load(path) -> Instance:
         raise error.at(path) from None
 
 
-def save(instance: Instance, path) -> Path:
-    """Write ``instance`` in the dataset's layout, atomically (no half-written file)."""
+def save(instance: Instance, path, follow_links: bool = True) -> Path:
+    """Write ``instance`` in the dataset's layout, atomically (no half-written file);
+    ``follow_links=False`` replaces a symbolic link at ``path`` rather than its target."""
     import scipy.io
 
     path = Path(path)
     fields = _fields_from_instance(instance)
-    with atomic_path(path) as tmp:
+    with atomic_path(path, follow_links) as tmp:
         scipy.io.savemat(tmp, fields, do_compression=False, oned_as="row")
     return path
 

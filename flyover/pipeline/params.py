@@ -200,6 +200,7 @@ def _instances(section: dict) -> InstancesParams:
         isinstance(public, list) and all(isinstance(n, str) for n in public),
         "instances.public: must be a list of file names (without .mat)",
     )
+    _plain_names(public, "instances.public")
     sizes = _int_list(generated.get("sizes") or [], "instances.generated.sizes", minimum=3)
     versions = _int_list(generated.get("versions") or [], "instances.generated.versions", minimum=1)
     _require(bool(sizes) == bool(versions), "instances.generated: sizes and versions must both be given (or neither)")
@@ -306,6 +307,21 @@ def _report(section: dict) -> ReportParams:
 
 
 # ---- checks -------------------------------------------------------------------------------------
+
+
+NAME_BYTES = 200  # a name's room in the file names made of it (NAME.mat, NAME.json, their temporaries)
+
+
+def _plain_names(names, setting: str) -> None:
+    """Names that become file names (``data/instances/NAME.mat``, ``data/runs/ALG/NAME/``): plain
+    names, so that no output lands outside its folder."""
+    for name in names:
+        size = len(name.encode("utf-8", "surrogateescape"))
+        _require(
+            0 < size <= NAME_BYTES and name not in (".", "..") and not any(c in name for c in "/\\\0"),
+            f"{setting}: {name[:60]!r}{'...' if len(name) > 60 else ''} is not a plain file name "
+            f"(1-{NAME_BYTES} bytes, no /, \\ or .., as the file's name without .mat)",
+        )
 
 
 def _as_setting(name: str, check, *values):

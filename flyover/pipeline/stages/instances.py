@@ -24,7 +24,7 @@ from flyover.errors import InputError
 from flyover.instances import dataset
 from flyover.instances.generator import PAPER_SIZES, generate
 from flyover.instances.matfile import load, save
-from flyover.io import write_json
+from flyover.io import copy_file, write_json
 from flyover.pipeline import layout
 from flyover.pipeline.params import StudyParams, run_stage
 
@@ -61,11 +61,11 @@ def public_instances(params, out: Path) -> tuple[list[dict], list[str]]:
     for name in params.public:
         source, target = folder / f"{name}.mat", out / f"{name}.mat"
         if source.exists():
-            shutil.copyfile(source, target)
+            copy_file(source, target, follow_links=False)
             instance, origin = load(target), str(source)
         elif name in dataset.PUBLISHED:
             instance, origin = dataset.rebuild(name), "rebuilt"
-            save(instance, target)
+            save(instance, target, follow_links=False)
         else:
             skipped.append(f"public file {source} not found: skipped")
             continue
@@ -80,7 +80,7 @@ def reconstructed_instances(params, out: Path) -> list[dict]:
     for size in params.reconstructed_sizes:
         for version in params.reconstructed_versions:
             instance = dataset.reconstructed(size, version)
-            target = save(instance, out / f"{instance.name}.mat")
+            target = save(instance, out / f"{instance.name}.mat", follow_links=False)
             entries.append(entry(instance.name, target, "reconstructed", size, version, dataset.PLACEMENT_SEED))
     return entries
 
@@ -92,7 +92,7 @@ def generated_instances(params, out: Path, taken: set[tuple[int, int]]) -> list[
             if params.except_public and (size, version) in taken:
                 continue
             instance = generate(size, version, params.seed)
-            target = save(instance, out / f"{instance.name}.mat")
+            target = save(instance, out / f"{instance.name}.mat", follow_links=False)
             entries.append(entry(instance.name, target, "generated", size, version, params.seed))
     return entries
 
