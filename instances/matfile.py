@@ -5,11 +5,14 @@ second, which every command's ``--help`` would pay."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
 
 from flyover.errors import InputError
+from flyover.instances.constants import DEFAULT
+from flyover.instances.generator import MAX_RISK_VALUES
 from flyover.instances.model import Instance
 from flyover.io import atomic_path
 
@@ -67,15 +70,44 @@ def _read_fields(path: Path) -> dict:
     return fields
 
 
+# The most values a field may declare, and the most levels: the generator's own limits (a risk
+# table of 328 MB; above that many levels the top one has no air), checked on the sizes the file's
+# variable headers declare, before any array is built or a compressed payload is inflated.
+MAX_FIELD_VALUES = MAX_RISK_VALUES
+MAX_FILE_LEVELS = DEFAULT.max_levels()
+
+
 def _parse(file) -> dict:
     import scipy.io
 
     try:
-        return scipy.io.loadmat(file)
+        declared = scipy.io.whosmat(file)  # the variables' headers only (streamed when compressed)
+        file.seek(0)
+        _check_declared(declared)
+        return scipy.io.loadmat(file, variable_names=REQUIRED)
+    except InputError:
+        raise
+    except MemoryError:
+        raise InputError("cannot read: not enough memory for the arrays it declares") from None
     except Exception:  # scipy raises several types for a file that is not MATLAB v5, or is cut short
         if file.tell() > 128:  # past the 128-byte header: a MATLAB file that ends too early
             raise InputError("cannot read: the file is cut short or damaged") from None
         raise InputError("is not a MATLAB v5 MAT file") from None
+
+
+def _check_declared(declared) -> None:
+    """Refuse a file whose headers declare more than the limits, from the headers alone."""
+    for name, shape, _ in declared:
+        if name not in REQUIRED:
+            continue  # not read
+        count = math.prod(int(d) for d in shape)
+        if count > MAX_FIELD_VALUES:
+            raise InputError(
+                f"field {name} declares {'x'.join(str(d) for d in shape[:4])} values: more than the "
+                f"{MAX_FIELD_VALUES:,} a field may hold"
+            )
+        if name == "rho" and count > MAX_FILE_LEVELS:
+            raise InputError(f"field rho declares {count:,} levels: at most {MAX_FILE_LEVELS:,} are supported")
 
 
 # MATLAB classes by numpy kind, for the message when a field is not a plain numeric array.
@@ -122,7 +154,8 @@ def _integers(fields: dict, name: str, count: int | None = None) -> np.ndarray:
 def _instance_from_fields(name: str, fields: dict) -> Instance:
     size = _integers(fields, "size_mat")
     if size.size not in (1, 2) or np.any(size < 1):
-        raise InputError(f"field size_mat must be [rows cols] with positive entries, got {size.tolist()}")
+        shown = str(size[:4].tolist()) + (f" ({size.size} entries)" if size.size > 4 else "")
+        raise InputError(f"field size_mat must be [rows cols] with positive entries, got {shown}")
     rows, cols = (int(size[0]), int(size[-1]))
     n = rows * cols
     start, goal = _integers(fields, "Start", 2), _integers(fields, "Goal", 2)
