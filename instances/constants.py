@@ -28,37 +28,6 @@ class Constants:
         weight = self.mass_kg * self.g
         return weight**1.5 / np.sqrt(2.0 * self.rho0 * np.asarray(rho_ratio) * self.disc_area_m2 * self.rotors)
 
-    def non_finite_objective(self, rho_ratio, n_cells: int) -> str | None:
-        """Why some path's objectives would not be finite numbers with these densities (ratios,
-        one per level) on a grid of ``n_cells``, or None: every step's hover power, at the mean
-        density of any two levels, and the longest path's sums must be finite and positive."""
-        rho = np.asarray(rho_ratio, dtype=np.float64)
-        if rho.size == 0:
-            return None
-        try:
-            return self._non_finite(rho, n_cells)
-        except OverflowError:  # Python's float power of the weight
-            return "the constants make the hover power overflow, so the energy objective would not be finite"
-
-    def _non_finite(self, rho: np.ndarray, n_cells: int) -> str | None:
-        with np.errstate(over="ignore", invalid="ignore", divide="ignore", under="ignore"):
-            for k in (int(np.argmax(rho)), int(np.argmin(rho))):  # the power is monotone in rho
-                power = float(self.hover_power(rho[k]))
-                if not (np.isfinite(rho[k] + rho[k]) and np.isfinite(power) and power > 0):
-                    return (
-                        f"rho at level {k + 1} is {rho[k]:.6g}: the hover power there is not a finite "
-                        "positive number, so the energy objective would not be finite"
-                    )
-            climb = self.level_m * (rho.size - 1)
-            step = math.hypot(self.cell_m * math.sqrt(2.0), climb)
-            worst = float(self.hover_power(rho.min())) * step / self.speed_mps + self.mass_kg * self.g * climb
-            if not np.isfinite(worst * max(n_cells, 1)):
-                return (
-                    f"rho down to {rho.min():.6g} over {rho.size} levels and {n_cells} cells: the energy of "
-                    "a long path would overflow"
-                )
-        return None
-
     def max_levels(self) -> int:
         """The most levels whose top still has air (eq. 2's density is positive below
         1 / AIR_DENSITY_LAPSE metres)."""

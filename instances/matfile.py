@@ -11,8 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from flyover.errors import InputError
-from flyover.instances.constants import DEFAULT
-from flyover.instances.generator import MAX_RISK_VALUES
+from flyover.instances.limits import MAX_FIELD_VALUES, MAX_FILE_LEVELS, non_finite_objective
 from flyover.instances.model import Instance
 from flyover.io import atomic_path
 
@@ -70,13 +69,6 @@ def _read_fields(path: Path) -> dict:
     return fields
 
 
-# The most values a field may declare, and the most levels: the generator's own limits (a risk
-# table of 328 MB; above that many levels the top one has no air), checked on the sizes the file's
-# variable headers declare, before any array is built or a compressed payload is inflated.
-MAX_FIELD_VALUES = MAX_RISK_VALUES
-MAX_FILE_LEVELS = DEFAULT.max_levels()
-
-
 def _parse(file) -> dict:
     import scipy.io
 
@@ -96,7 +88,8 @@ def _parse(file) -> dict:
 
 
 def _check_declared(declared) -> None:
-    """Refuse a file whose headers declare more than the limits, from the headers alone."""
+    """Refuse a file whose headers declare more than the limits (``instances.limits``) from the
+    headers alone, before any array is built or a compressed payload is inflated."""
     for name, shape, _ in declared:
         if name not in REQUIRED:
             continue  # not read
@@ -170,6 +163,9 @@ def _instance_from_fields(name: str, fields: dict) -> Instance:
         raise InputError(f"field NonUsedIDX holds a cell outside 1..{n}")
     unused = np.zeros(n, dtype=bool)
     unused[unused_idx - 1] = True
+    problem = non_finite_objective(rho, n)
+    if problem:
+        raise InputError(problem)
     return Instance(
         name=name,
         shape=(rows, cols),

@@ -12,7 +12,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from flyover.errors import InputError
-from flyover.instances.constants import DEFAULT
 
 # Moves as (d_row, d_col) with d_col in units of the direction towards the goal's column:
 # north, south, east, north-east, south-east (SPEC §1).
@@ -133,9 +132,6 @@ class Instance:
             raise InputError(f"risk has shape {self.risk.shape}, expected ({n}, {levels})")
         if not np.all(np.isfinite(self.rho)) or np.any(self.rho <= 0):
             raise InputError("rho must be positive and finite")
-        problem = DEFAULT.non_finite_objective(self.rho, n)
-        if problem:
-            raise InputError(problem)
         if np.any(np.isnan(self.risk)) or np.any((self.risk < 0) | (self.risk > 1)):
             raise InputError("risk must lie in [0, 1] (found NaN or a value outside)")
         if np.any((self.obstacle < 0) | (self.ceiling >= levels)):

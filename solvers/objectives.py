@@ -10,7 +10,6 @@ from functools import cached_property
 
 import numpy as np
 
-from flyover.errors import InputError
 from flyover.instances.constants import DEFAULT, Constants
 from flyover.instances.model import MOVES, Instance
 from flyover.instances.paths import FlightPath, flatten
@@ -25,9 +24,6 @@ class Objectives:
         self.instance, self.constants = instance, constants
         self.altitude = constants.altitudes(instance.n_levels)
         rho = instance.rho
-        problem = constants.non_finite_objective(rho, instance.n_cells)  # other constants than the model's
-        if problem:
-            raise InputError(f"{instance.name}: {problem}")
         # hover power at the mean density of every pair of levels (SPEC §3, rho bar)
         self.power = constants.hover_power((rho[:, None] + rho[None, :]) / 2.0)
 

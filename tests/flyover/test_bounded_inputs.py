@@ -147,9 +147,11 @@ def test_a_density_that_makes_the_energy_non_finite_is_refused_in_one_line(tmp_p
     assert not (tmp_path / "f.json").exists()
 
 
-def test_other_constants_that_overflow_are_refused_by_the_evaluator():
+def test_constants_that_overflow_are_named():
     from flyover.instances.constants import Constants
-    from flyover.solvers.objectives import Objectives
+    from flyover.instances.limits import non_finite_objective
 
-    with pytest.raises(InputError, match="energy objective would not be finite"):
-        Objectives(tiny_instance(3), Constants(mass_kg=1e300))
+    rho = tiny_instance(3).rho
+    assert non_finite_objective(rho, 16) is None
+    assert "would not be finite" in non_finite_objective(rho, 16, Constants(mass_kg=1e300))
+    assert "would overflow" in non_finite_objective(np.full(41, 1e-300), 10**300)
