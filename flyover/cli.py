@@ -6,7 +6,7 @@ import argparse
 import importlib
 import sys
 
-from flyover.guarded import guarded_run
+from flyover.guarded import guarded_run, quiet_interrupts
 from flyover.io import check_output
 
 DESCRIPTION = (
@@ -85,6 +85,7 @@ def _version() -> str:
 
 
 def main(argv=None) -> int:
+    quiet_interrupts("flyover")  # Ctrl-C while the command's modules are imported: one line too
     args = build_parser(argv).parse_args(argv)
 
     def work():

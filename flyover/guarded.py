@@ -4,8 +4,12 @@ exit 130, a reader that closed the pipe stops the command quietly (141) — neve
 
 from __future__ import annotations
 
+import io
 import os
+import signal
 import sys
+import threading
+import time
 from collections.abc import Callable
 
 from flyover.errors import InputError
@@ -13,19 +17,35 @@ from flyover.errors import InputError
 EXIT_INPUT, EXIT_INTERRUPTED, EXIT_PIPE = 2, 130, 141
 
 
+MAX_MESSAGE = 1000  # characters of a problem's line: a message never carries a whole value
+
+
+class _StdoutFailed(Exception):
+    """The last flush of standard output failed (a full disk or closed pipe behind it)."""
+
+
 def guarded_run(name: str, work: Callable[[], int | None], interrupted: str = "interrupted") -> int:
     """Run ``work()`` and return the process's exit status; ``name`` starts every message."""
+    _take_interrupts_back()
     try:
         code = int(work() or 0)
-        sys.stdout.flush()  # a closed pipe or a full disk behind stdout shows here, not at exit
+        try:
+            sys.stdout.flush()  # a closed pipe or a full disk behind stdout shows here, not at exit
+        except BrokenPipeError:
+            raise
+        except OSError as error:
+            raise _StdoutFailed(error.strerror or str(error)) from None
         return code
     except BrokenPipeError:  # the reader stopped early (``flyover plan | head -1``)
         _stdout_to_null()
         return EXIT_PIPE
     except InputError as error:
         return _fail(name, str(error))
-    except OSError as error:  # the file system refused (full disk behind stdout, a vanished file)
-        where = error.filename if error.filename is not None else "standard output"
+    except _StdoutFailed as error:
+        return _fail(name, f"standard output: {error}")
+    except OSError as error:  # the file system refused (a full disk, a vanished file)
+        where = error.filename if error.filename is not None else _file_written(error.__traceback__)
+        where = where or "standard output"  # print() to a full disk: no file object in any frame
         return _fail(name, f"{where}: {error.strerror or error}")
     except MemoryError:
         return _fail(name, "not enough memory for this input")
@@ -35,8 +55,90 @@ def guarded_run(name: str, work: Callable[[], int | None], interrupted: str = "i
 
 
 def _fail(name: str, problem: str) -> int:
+    problem = " ".join(line.strip() for line in problem.splitlines())  # one line, whatever it held
+    if len(problem) > MAX_MESSAGE:
+        problem = problem[: MAX_MESSAGE - 3] + "..."
     _say(f"{name}: error: {problem}")
     return EXIT_INPUT
+
+
+def _file_written(traceback) -> str | None:
+    """The file an OSError without a file name was writing: the open file object of the innermost
+    frame that holds one (``json.dump(data, fp)`` into a file on a full disk names the file)."""
+    frames = []
+    while traceback is not None:
+        frames.append(traceback.tb_frame)
+        traceback = traceback.tb_next
+    for frame in reversed(frames):
+        for value in list(frame.f_locals.values()):
+            if isinstance(value, io.IOBase) and not isinstance(value, io.StringIO | io.BytesIO):
+                name = getattr(value, "name", None)
+                if isinstance(name, str) and value not in (sys.stdout, sys.stderr):
+                    return name
+    return None
+
+
+# -- Ctrl-C before the guarded run, and workers that end with their stage ----------------------
+
+
+def _early(signum, frame):  # a handler: one line and exit 130, as the guarded run would
+    _say(f"{_early_name}: interrupted")
+    os._exit(EXIT_INTERRUPTED)
+
+
+_early_name = "flyover"
+
+
+def quiet_interrupts(name: str) -> None:
+    """Until the guarded run starts (while the heavy modules are imported), Ctrl-C is the one line
+    ``NAME: interrupted`` and exit 130 rather than a traceback of the import. A process that
+    ignores SIGINT (started in the background) keeps ignoring it."""
+    global _early_name
+    _early_name = name
+    try:
+        if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+            signal.signal(signal.SIGINT, _early)
+    except ValueError:  # not the main thread: the caller's handler stays
+        pass
+
+
+def _take_interrupts_back() -> None:
+    try:
+        if signal.getsignal(signal.SIGINT) is _early:
+            signal.signal(signal.SIGINT, signal.default_int_handler)
+    except ValueError:
+        pass
+
+
+def guard_a_stage_process() -> None:
+    """For the stages package: in a process started as ``python -m flyover.pipeline.stages.NAME``,
+    ``quiet_interrupts``; in a joblib (loky) worker of a stage, ``end_with_parent``."""
+    argv = getattr(sys, "orig_argv", [])
+    for flag, module in zip(argv, argv[1:]):
+        if flag == "-m" and module.startswith("flyover.pipeline.stages."):
+            quiet_interrupts(module.rsplit(".", 1)[1])
+    if any("loky" in word for word in argv):
+        end_with_parent()
+
+
+_watching = False
+
+
+def end_with_parent(interval: float = 1.0) -> None:
+    """In a worker process (joblib's loky): exit once the process that started it is gone, so that
+    a killed stage leaves no worker behind (loky's own idle timeout is 5 minutes)."""
+    global _watching
+    if _watching:
+        return
+    _watching = True
+    parent = os.getppid()
+
+    def watch():
+        while os.getppid() == parent:
+            time.sleep(interval)
+        os._exit(EXIT_INTERRUPTED)
+
+    threading.Thread(target=watch, name="end-with-parent", daemon=True).start()
 
 
 def _say(line: str) -> None:

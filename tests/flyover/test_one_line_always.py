@@ -1,0 +1,133 @@
+"""One line, always (issue 24, class 5): Ctrl-C before the heavy imports, an OSError without a
+file name, DVC's messages, a stage's workers."""
+
+import errno
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from flyover.errors import InputError
+from flyover.guarded import guarded_run
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _interrupted_at(argv, delay, cwd):
+    """Start ``python ARGV``, wait until it is importing the heavy modules (numpy mapped, past
+    the interpreter's own start-up, however loaded the machine), then ``delay`` s, then Ctrl-C."""
+    process = subprocess.Popen(
+        [sys.executable, *argv], cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    deadline = time.time() + 60
+    while time.time() < deadline and process.poll() is None:
+        try:
+            if "_multiarray_umath" in Path(f"/proc/{process.pid}/maps").read_text():
+                break
+        except OSError:
+            pass
+        time.sleep(0.002)
+    time.sleep(delay)
+    process.send_signal(signal.SIGINT)
+    out, err = process.communicate(timeout=60)
+    return process.returncode, err
+
+
+@pytest.mark.parametrize(
+    "argv, name",
+    [
+        (["-m", "flyover.pipeline.stages.evaluate", "nsga2"], "evaluate"),
+        (["-m", "flyover.cli", "exact", "--instance", "x.mat", "--out", "f.json"], "flyover"),
+    ],
+)
+def test_ctrl_c_while_the_heavy_modules_are_imported_is_one_line(tmp_path, argv, name):
+    """Defect 6: SIGINT within 0.1 s of an evaluate stage's start gave a KeyboardInterrupt
+    traceback from the import of joblib, before the guarded run."""
+    seen = set()
+    for delay in (0.0, 0.02, 0.05):
+        code, err = _interrupted_at(argv, delay, tmp_path)
+        assert "Traceback" not in err and len(err.splitlines()) <= 1, err
+        if code == 130:
+            assert err.strip() == f"{name}: interrupted"
+        seen.add(code)
+    assert 130 in seen
+
+
+def test_an_os_error_without_a_file_name_names_the_file_being_written(tmp_path, capsys):
+    """Defect 8: a full disk under the tuning cache said "standard output: No space left on device"."""
+    target = tmp_path / "runhistory.json"
+
+    def work():
+        with open(target, "w") as fp:  # as SMAC writes its run history: json.dump into the file
+            json.dump({"a": 1}, _Full(fp))
+
+    assert guarded_run("tune@nsga2", work) == 2
+    err = capsys.readouterr().err
+    assert err == f"tune@nsga2: error: {target}: No space left on device\n"
+
+
+class _Full:
+    def __init__(self, fp):
+        self.fp = fp
+
+    def write(self, text):
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+
+def test_a_failing_standard_output_is_still_named_so(capsys, monkeypatch):
+    class Broken:
+        def write(self, text):
+            return len(text)
+
+        def flush(self):
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    monkeypatch.setattr(sys, "stdout", Broken())
+    assert guarded_run("flyover plan", lambda: 0) == 2
+    assert capsys.readouterr().err == "flyover plan: error: standard output: No space left on device\n"
+
+
+def test_a_message_of_many_lines_or_characters_is_one_bounded_line(capsys):
+    def work():
+        raise InputError("first\nsecond " + "x" * 5000)
+
+    assert guarded_run("flyover x", work) == 2
+    err = capsys.readouterr().err
+    assert len(err.splitlines()) == 1 and err.startswith("flyover x: error: first second x") and len(err) < 1100
+
+
+def test_a_stage_worker_ends_when_its_stage_is_killed(tmp_path):
+    """Killing only the evaluate process left its two loky workers for about 5 minutes."""
+    script = tmp_path / "stage.py"
+    script.write_text(
+        "import os, sys, time\n"
+        "from joblib import Parallel, delayed\n"
+        "def pid(_):\n"
+        "    import flyover.pipeline.stages  # what a stage's worker imports with its task\n"
+        "    return os.getpid()\n"
+        "pids = set(Parallel(n_jobs=2)(delayed(pid)(i) for i in range(8)))\n"
+        "print(' '.join(map(str, pids)), flush=True)\n"
+        "time.sleep(60)\n"
+    )
+    stage = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True)
+    workers = [int(p) for p in stage.stdout.readline().split()]
+    assert workers
+    stage.kill()
+    stage.wait()
+    deadline = time.time() + 20
+    while time.time() < deadline and any(_alive(p) for p in workers):
+        time.sleep(0.2)
+    assert not any(_alive(p) for p in workers)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as file:
+            return file.read().split(") ", 1)[1][0] != "Z"
+    except FileNotFoundError:
+        return False
