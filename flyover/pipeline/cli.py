@@ -152,6 +152,9 @@ def run_study(args) -> int:
             f"{selected_profile(root / 'params.yaml')}); rerun without --dry to switch to {params.profile}"
         )
         return 0
+    from flyover.pipeline.publish import check_lock
+
+    check_lock(root)  # a damaged dvc.lock: its own one line, not dvc's error and a rerun hint
     if args.dry:
         return _dry_run(args.force)
     progress.start(params, plan)
@@ -194,8 +197,9 @@ def _stage_names() -> list[str]:
 
 
 def _last_line(text: str) -> str:
-    lines = [line for line in text.strip().splitlines() if line.strip()]
-    return lines[-1] if lines else "no message"
+    from flyover.pipeline.publish import dvc_problem
+
+    return dvc_problem(text)
 
 
 def _run_dvc(command, env) -> int:

@@ -131,3 +131,51 @@ def _alive(pid: int) -> bool:
             return file.read().split(") ", 1)[1][0] != "Z"
     except FileNotFoundError:
         return False
+
+
+# -- DVC's messages: the cause, not the advertisement (defect 17) ----------------------------
+
+DVC_STDERR = (
+    "ERROR: unable to read: 'dvc.lock', YAML file structure is corrupted: unacceptable character\n"
+    "\n"
+    "Having any troubles? Hit us up at https://dvc.org/support, we are always happy to help!\n"
+)
+
+
+def test_dvc_status_failing_names_the_cause(monkeypatch):
+    """`publish` in a read-only checkout said "dvc status failed: Having any troubles? ..."."""
+    from flyover.pipeline import publish
+
+    failed = subprocess.CompletedProcess([], 1, "", DVC_STDERR.replace("unable to read", "Permission denied"))
+    monkeypatch.setattr(publish.subprocess, "run", lambda *a, **k: failed)
+    with pytest.raises(InputError) as caught:
+        publish.out_of_date_stages(ROOT)
+    assert str(caught.value).startswith("dvc status failed: Permission denied: 'dvc.lock'")
+    assert "troubles" not in str(caught.value)
+
+
+@pytest.mark.parametrize("garbage", [b"\x00\x01garbage: [\n", b"schema: '2.0'\nstages: 7\n", b"- a list\n"])
+def test_a_damaged_dvc_lock_stops_the_study_in_one_line_naming_it(tmp_path, monkeypatch, capsys, garbage):
+    """A garbage dvc.lock made `flyover study` say "rerun to continue where it stopped" (a rerun
+    failed the same way)."""
+    from flyover.cli import main
+    from flyover.pipeline import cli
+
+    for name in ("params.yaml", "dvc.yaml"):
+        (tmp_path / name).write_text((ROOT / name).read_text())
+    (tmp_path / "dvc.lock").write_bytes(garbage)
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(cli, "_run_dvc", lambda *a: pytest.fail("dvc repro started"))
+    assert main(["study"]) == 2
+    err = capsys.readouterr().err
+    assert len(err.splitlines()) == 1 and "dvc.lock: is damaged" in err and "remove it and rerun" in err
+    assert (tmp_path / "dvc.lock").read_bytes() == garbage
+
+
+def test_a_good_dvc_lock_passes_the_check(tmp_path):
+    from flyover.pipeline.publish import check_lock
+
+    (tmp_path / "dvc.lock").write_text("schema: '2.0'\nstages:\n  instances:\n    cmd: x\n")
+    check_lock(tmp_path)
+    (tmp_path / "dvc.lock").unlink()
+    check_lock(tmp_path)
