@@ -21,10 +21,13 @@ COMMANDS = {
     "instances": ("flyover.instances.cli", "generate, describe and draw test cases"),
     "evaluate": ("flyover.solvers.cli", "check paths against the model and compute their objectives"),
     "exact": ("flyover.solvers.exact.cli", "exact Pareto front, supported points or a MILP optimum"),
-    "solve": ("flyover.solvers.emo.cli", "run NSGA-II, NSGA-III or SPEA-II with the paper's operators"),
+    "solve": (
+        "flyover.solvers.emo.cli",
+        "run NSGA-II, NSGA-III or SPEA-II with the paper's or flyover's operators, or chosen components",
+    ),
     "tune": (
         "flyover.tuning.cli",
-        "tune population size, CR, MP and mu with SMAC3 under a budget of target runs",
+        "tune pop, CR, MP, mu (and flyover's operator components) with SMAC3 under a budget of target runs",
     ),
     "study": ("flyover.pipeline.cli", "run the whole study (dvc repro) with a profile"),
     "plan": ("flyover.pipeline.cli", "how many runs a profile makes and roughly how long"),

@@ -13,7 +13,7 @@ from flyover.io import FolderInUse
 def register(subparsers):
     cmd = subparsers.add_parser(
         "tune",
-        help="tune population size, CR, MP and mu with SMAC3 under a budget of target runs",
+        help="tune pop, CR, MP, mu (and flyover's operator components) with SMAC3 under a budget of target runs",
         description="Automatic configuration (SMAC3, MAC-style): HV, IGD+ and the number of "
         "non-dominated points as separate objectives (ParEGO), racing over training "
         "instances and tuning seeds; writes the Pareto set of configurations and the "

@@ -22,7 +22,7 @@ if TYPE_CHECKING:
 def register(subparsers):
     cmd = subparsers.add_parser(
         "solve",
-        help="run NSGA-II, NSGA-III or SPEA-II with the paper's operators",
+        help="run NSGA-II, NSGA-III or SPEA-II with the paper's or flyover's operators, or chosen components",
         description="Run one evolutionary algorithm for a budget of function evaluations and write the "
         "non-dominated paths with the run's history, checkpoints and counters as JSON.",
     )

@@ -179,3 +179,15 @@ def test_a_good_dvc_lock_passes_the_check(tmp_path):
     check_lock(tmp_path)
     (tmp_path / "dvc.lock").unlink()
     check_lock(tmp_path)
+
+
+# -- small things a new user meets (class 8) -------------------------------------------------
+
+
+def test_the_help_lines_of_solve_and_tune_say_what_they_do_today():
+    """`flyover --help` said solve runs "with the paper's operators" and tune tunes "population
+    size, CR, MP and mu": both also take flyover's operator set and its components."""
+    from flyover.cli import COMMANDS
+
+    assert "flyover's operators" in COMMANDS["solve"][1] and "components" in COMMANDS["solve"][1]
+    assert "operator components" in COMMANDS["tune"][1] and "SMAC3" in COMMANDS["tune"][1]
