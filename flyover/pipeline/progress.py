@@ -7,7 +7,10 @@ study, rewritten in place on a terminal, every ``LOG_SECONDS`` otherwise:
 
     study 412/2700 runs | evaluate@nsga2 130/400 | elapsed 1 h 12 min | ETA 38 min
 
-The ETA is the plan's model seconds of what is left (each stage's share not yet done). A stage
+The ETA is the plan's model seconds of what is left (each stage's share not yet done), times the
+pace observed so far: the wall time a stage took for the units it computed over the model's
+seconds for them (units counted in its first ``CACHED_SECONDS`` came from its cache and are left
+out), kept in the file for the stages that follow (a loaded machine's "2 min" becomes 9). A stage
 run by `dvc repro` alone starts the file itself when it is missing, belongs to another profile
 or selection, or the last study finished.
 """
@@ -28,6 +31,9 @@ from flyover.pipeline import layout
 STATE = layout.PROGRESS
 LOG_SECONDS = 60.0  # without a terminal: a line at most this often (and at each stage's end)
 RUN_STAGES = ("tune", "evaluate")  # the stages whose units are target runs
+CACHED_SECONDS = 2.0  # units a stage counts this soon after it starts were cached, not computed
+PACE_UNITS = 2  # computed units a stage needs before its pace replaces the one known so far
+PACE_RANGE = (0.05, 50.0)  # the pace is kept within these bounds (a stalled or an instant unit)
 
 
 def fingerprint(params) -> dict:
@@ -77,6 +83,7 @@ def line(state: dict, stage: str, now: float) -> str:
     runs = {name: s for name, s in stages.items() if name.split("@")[0] in RUN_STAGES}
     done = sum(min(s["done"], s["total"]) for s in runs.values())
     left = sum(s["seconds"] * max(0.0, 1 - s["done"] / s["total"]) if s["total"] else 0.0 for s in stages.values())
+    left *= state.get("pace", 1.0)
     this = stages.get(stage, {"done": 0, "total": 0})
     return (
         f"study {done}/{sum(s['total'] for s in runs.values())} runs | {stage} {this['done']}/{this['total']} | "
@@ -104,6 +111,8 @@ class StageProgress:
         planned.update(total=int(total), done=0)
         self.terminal = bool(getattr(stream, "isatty", lambda: False)())
         self.last_printed = None
+        self.began = clock()
+        self.cached, self.cached_at = 0, self.began  # units counted at the start: from the cache
         self.lock = threading.Lock()  # a stage may count from a second thread
         self._update()
 
@@ -115,7 +124,20 @@ class StageProgress:
         if units:
             with self.lock:
                 self.state["stages"][self.stage]["done"] += units
+                self._learn_pace(self.clock())
                 self._update()
+
+    def _learn_pace(self, now: float) -> None:
+        stage = self.state["stages"][self.stage]
+        if now - self.began <= CACHED_SECONDS:
+            self.cached, self.cached_at = stage["done"], now
+            return
+        computed = stage["done"] - self.cached
+        if computed < PACE_UNITS or not stage["total"] or stage["seconds"] <= 0:
+            return
+        modelled = stage["seconds"] * computed / stage["total"]
+        low, high = PACE_RANGE
+        self.state["pace"] = min(high, max(low, (now - self.cached_at) / modelled))
 
     def say(self, message: str) -> None:
         """Print one line of the stage's own (stdout) above the progress line."""

@@ -8,6 +8,7 @@ import io
 import json
 from pathlib import Path
 
+import pytest
 import yaml
 
 from flyover.pipeline import progress
@@ -57,8 +58,9 @@ def test_the_line_counts_runs_of_the_plan_and_the_eta_follows_its_model(tmp_path
         stage.advance(5)
         assert json.loads(state_file.read_text())["stages"]["tune@nsga2"]["done"] == 5
     lines = log.getvalue().splitlines()
-    # left by the model: half of one tuning (300 s), the other (600 s), 2 x 1200 s of evaluation, 40 s of report
-    assert lines[-2] == "study 5/100 runs | tune@nsga2 5/10 | elapsed 10 min | ETA 56 min"
+    # left by the model: half of one tuning (300 s), the other (600 s), 2 x 1200 s of evaluation, 40 s
+    # of report: 3340 s; the 5 runs took 600 s where the model said 300 s, so the ETA is twice that
+    assert lines[-2] == "study 5/100 runs | tune@nsga2 5/10 | elapsed 10 min | ETA 1 h 51 min"
     assert lines[-1].startswith("study 10/100 runs | tune@nsga2 10/10 |")  # closed: the stage is done
     state = json.loads(state_file.read_text())
     assert not state["finished"] and state["stages"]["tune@nsga2"]["done"] == 10
@@ -112,3 +114,25 @@ def test_the_last_stage_records_when_the_study_finished_and_the_load_it_ran_at(t
     assert state["finished"] and state["finished_at"] == 1000.0 + 360
     # one sample a minute at most: at the first update and at the three advances, a minute or more apart
     assert state["load"]["samples"] == 4 and state["load"]["max"] == 6.0 and state["load"]["sum"] == 15.0
+
+
+def test_the_eta_learns_the_observed_pace_and_leaves_cached_runs_out(tmp_path):
+    """On a loaded machine the ETA said "2 min" for 9 minutes: it followed the plan's model only."""
+    state_file, clock = tmp_path / "progress.json", [1000.0]
+    params = _params()
+    progress.start(params, _plan(), state_file, now=1000.0)
+    log = io.StringIO()
+    with progress.stage_progress(params, "evaluate@nsga2", 40, state_file, log, lambda: clock[0]) as stage:
+        stage.advance(20)  # cached: counted at once
+        for _ in range(4):
+            clock[0] += 180  # the model: 2400 / 2 / 40 = 30 s a run; here 180 s, six times as long
+            stage.advance()
+        state = json.loads(state_file.read_text())
+        assert state["pace"] == pytest.approx(6.0)
+        left = sum(s["seconds"] * max(0.0, 1 - s["done"] / s["total"]) for s in state["stages"].values())
+        assert progress.line(state, "evaluate@nsga2", clock[0]).endswith(f"ETA {progress.duration(6.0 * left)}")
+    with progress.stage_progress(params, "evaluate@spea2", 40, state_file, log, lambda: clock[0]) as stage:
+        assert json.loads(state_file.read_text())["pace"] == pytest.approx(6.0)  # kept for the next stage
+        clock[0] += 60
+        stage.advance(2)  # 30 s a run, as the model says
+        assert json.loads(state_file.read_text())["pace"] == pytest.approx(1.0)
