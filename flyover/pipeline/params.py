@@ -8,6 +8,7 @@ number) is an InputError naming params.yaml, raised before any work starts.
 
 from __future__ import annotations
 
+import re
 import sys
 import time
 from dataclasses import dataclass
@@ -267,6 +268,8 @@ def _tuning(section: dict) -> TuningParams:
         scheduler is None or isinstance(scheduler, str),
         "tuning.dask_scheduler: must be an address like tcp://host:8786, or null",
     )
+    if scheduler is not None:
+        _scheduler_address(scheduler)
     per = section.get("per", "test_case")
     _require(isinstance(per, str) and per in PER, f"tuning.per: must be one of {', '.join(PER)}, got {per!r}")
     objectives = section.get("objectives", ["hv"])
@@ -322,6 +325,21 @@ def _plain_names(names, setting: str) -> None:
             f"{setting}: {name[:60]!r}{'...' if len(name) > 60 else ''} is not a plain file name "
             f"(1-{NAME_BYTES} bytes, no /, \\ or .., as the file's name without .mat)",
         )
+
+
+_ADDRESS = re.compile(r"(?:(?:tcp|tls)://)?(?:[A-Za-z0-9](?:[A-Za-z0-9.-]{0,252})|\[[0-9A-Fa-f:.]+\]):[0-9]{1,5}")
+
+
+def _scheduler_address(address: str) -> None:
+    """``tuning.dask_scheduler``: a Dask scheduler's TCP or TLS address (``tcp://host:8786``,
+    ``tls://host:8786`` or ``host:8786``); Dask sends pickled data both ways, so only a cluster
+    one trusts belongs here (docs/pipeline.md)."""
+    port = address.rsplit(":", 1)[-1]
+    _require(
+        len(address) <= 300 and _ADDRESS.fullmatch(address) is not None and 0 < int(port or 0) < 65536,
+        f"tuning.dask_scheduler: {address[:60]!r} is not a scheduler address (tcp://host:8786, tls://host:8786 "
+        "or host:8786)",
+    )
 
 
 def _as_setting(name: str, check, *values):

@@ -112,3 +112,38 @@ def test_the_instances_stage_copies_public_files_through_the_atomic_writer(tmp_p
     index = instances.build(parse(raw, "tiny"))
     assert calls == [{"follow_links": False}]
     assert [e["name"] for e in index["instances"]] == ["Mine"]
+
+
+@pytest.mark.parametrize(
+    "address, good",
+    [
+        ("tcp://127.0.0.1:8786", True),
+        ("tls://scheduler.lab.example:8786", True),
+        ("localhost:8786", True),
+        ("tcp://[::1]:8786", True),
+        ("inproc://x", False),
+        ("ucx://host:1", False),
+        ("tcp://host", False),
+        ("tcp://host:99999", False),
+        ("/tmp/dask.sock", False),
+        ("tcp://host:8786/../x", False),
+        ("tcp://" + "h" * 5000 + ":1", False),
+    ],
+)
+def test_the_dask_scheduler_setting_must_be_a_tcp_or_tls_address(address, good):
+    """`tuning.dask_scheduler` accepted any text (it reached Dask, which exchanges pickled data)."""
+    import copy
+
+    import yaml
+
+    from flyover.pipeline.params import parse
+    from tests.pipeline.test_plan import ROOT
+
+    raw = copy.deepcopy(yaml.safe_load((ROOT / "params.yaml").read_text()))
+    raw["tuning"]["dask_scheduler"] = address
+    if good:
+        assert parse(raw, "quick").tuning.dask_scheduler == address
+    else:
+        with pytest.raises(InputError, match="is not a scheduler address") as caught:
+            parse(raw, "quick")
+        assert len(str(caught.value)) < 300
