@@ -10,6 +10,7 @@ import signal
 import sys
 import threading
 import time
+import warnings
 from collections.abc import Callable
 
 from flyover.errors import InputError
@@ -27,6 +28,15 @@ class _StdoutFailed(Exception):
 def guarded_run(name: str, work: Callable[[], int | None], interrupted: str = "interrupted") -> int:
     """Run ``work()`` and return the process's exit status; ``name`` starts every message."""
     _take_interrupts_back()
+    # joblib's note when a stage stops while its workers hold tasks: the stop has its own line
+    warnings.filterwarnings("ignore", message=r".*tasks which were still being processed by the workers have been")
+    try:
+        return _run(name, work, interrupted)
+    finally:
+        _stop_workers()
+
+
+def _run(name: str, work: Callable[[], int | None], interrupted: str) -> int:
     try:
         code = int(work() or 0)
         try:
@@ -52,6 +62,24 @@ def guarded_run(name: str, work: Callable[[], int | None], interrupted: str = "i
     except KeyboardInterrupt:
         _say(f"{name}: {interrupted}")
         return EXIT_INTERRUPTED
+
+
+def _stop_workers() -> None:
+    """End joblib's worker processes (loky's reusable executor) with the run, killing what they
+    still compute, so that none outlives the command and the resource tracker has nothing
+    leaked to report at exit."""
+    loky = sys.modules.get("joblib.externals.loky.reusable_executor")
+    if loky is None:
+        return
+    executor = getattr(loky, "_executor", None)
+    if executor is None:
+        return
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            executor.shutdown(wait=True, kill_workers=True)
+    except Exception:  # already broken or shut down: nothing left to end
+        pass
 
 
 def _fail(name: str, problem: str) -> int:

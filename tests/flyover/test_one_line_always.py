@@ -191,3 +191,26 @@ def test_the_help_lines_of_solve_and_tune_say_what_they_do_today():
 
     assert "flyover's operators" in COMMANDS["solve"][1] and "components" in COMMANDS["solve"][1]
     assert "operator components" in COMMANDS["tune"][1] and "SMAC3" in COMMANDS["tune"][1]
+
+
+def test_a_stage_stopped_while_its_workers_hold_tasks_says_one_line(tmp_path):
+    """Defect 9: `data/runs` full (or Ctrl-C) mid-evaluate printed, besides the one error line,
+    joblib's "tasks ... have been cancelled" warning; the workers are ended with the run."""
+    script = tmp_path / "stage.py"
+    script.write_text(
+        "import errno, os, sys, time\n"
+        "from joblib import Parallel, delayed\n"
+        "from flyover.guarded import guarded_run\n"
+        "def slow(i):\n"
+        "    time.sleep(0.3)\n"
+        "    return os.getpid()\n"
+        "def work():\n"
+        "    for pid in Parallel(n_jobs=2, return_as='generator_unordered')(delayed(slow)(i) for i in range(10)):\n"
+        "        print(pid, flush=True)\n"
+        "        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), 'data/runs/a.json')\n"
+        "sys.exit(guarded_run('evaluate', work))\n"
+    )
+    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 2
+    assert done.stderr.splitlines() == ["evaluate: error: data/runs/a.json: No space left on device"]
+    assert not _alive(int(done.stdout.split()[0]))
