@@ -6,7 +6,7 @@ import argparse
 import importlib
 import sys
 
-from flyover.guarded import guarded_run, quiet_interrupts
+from flyover.guarded import guarded_run, quiet_interrupts, take_interrupts_back
 from flyover.io import check_output
 
 DESCRIPTION = (
@@ -89,7 +89,11 @@ def _version() -> str:
 
 def main(argv=None) -> int:
     quiet_interrupts("flyover")  # Ctrl-C while the command's modules are imported: one line too
-    args = build_parser(argv).parse_args(argv)
+    try:
+        args = build_parser(argv).parse_args(argv)
+    except BaseException:  # --help, a usage error: the process's handler as it was
+        take_interrupts_back()
+        raise
 
     def work():
         if getattr(args, "out", None) is not None:  # refuse an unwritable output before any work

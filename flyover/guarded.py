@@ -27,7 +27,7 @@ class _StdoutFailed(Exception):
 
 def guarded_run(name: str, work: Callable[[], int | None], interrupted: str = "interrupted") -> int:
     """Run ``work()`` and return the process's exit status; ``name`` starts every message."""
-    _take_interrupts_back()
+    take_interrupts_back()
     # joblib's note when a stage stops while its workers hold tasks: the stop has its own line
     warnings.filterwarnings("ignore", message=r".*tasks which were still being processed by the workers have been")
     try:
@@ -130,7 +130,8 @@ def quiet_interrupts(name: str) -> None:
         pass
 
 
-def _take_interrupts_back() -> None:
+def take_interrupts_back() -> None:
+    """Python's own Ctrl-C handler again, if ``quiet_interrupts`` replaced it."""
     try:
         if signal.getsignal(signal.SIGINT) is _early:
             signal.signal(signal.SIGINT, signal.default_int_handler)

@@ -214,3 +214,15 @@ def test_a_stage_stopped_while_its_workers_hold_tasks_says_one_line(tmp_path):
     assert done.returncode == 2
     assert done.stderr.splitlines() == ["evaluate: error: data/runs/a.json: No space left on device"]
     assert not _alive(int(done.stdout.split()[0]))
+
+
+def test_the_command_gives_ctrl_c_back_after_its_imports(capsys):
+    from flyover.cli import main
+
+    before = signal.getsignal(signal.SIGINT)
+    with pytest.raises(SystemExit):
+        main(["solve", "--help"])
+    assert signal.getsignal(signal.SIGINT) is before
+    assert main(["exact", "--instance", "nowhere.mat", "--out", "f.json"]) == 2
+    assert signal.getsignal(signal.SIGINT) is before
+    capsys.readouterr()
