@@ -29,6 +29,7 @@ stages:
       - instances/constants.py
       - instances/dataset.py
       - instances/generator.py
+      - instances/limits.py
       - instances/matfile.py
       - instances/model.py
       - instances/paths.py
@@ -92,6 +93,7 @@ stages:
       - instances/constants.py
       - instances/dataset.py
       - instances/generator.py
+      - instances/limits.py
       - instances/matfile.py
       - instances/model.py
       - instances/paths.py
@@ -174,6 +176,7 @@ stages:
         - instances/constants.py
         - instances/dataset.py
         - instances/generator.py
+        - instances/limits.py
         - instances/matfile.py
         - instances/model.py
         - instances/paths.py
@@ -267,6 +270,7 @@ stages:
         - instances/constants.py
         - instances/dataset.py
         - instances/generator.py
+        - instances/limits.py
         - instances/matfile.py
         - instances/model.py
         - instances/paths.py
@@ -355,6 +359,7 @@ stages:
       - instances/constants.py
       - instances/dataset.py
       - instances/generator.py
+      - instances/limits.py
       - instances/matfile.py
       - instances/model.py
       - instances/paths.py

@@ -6,7 +6,7 @@ import argparse
 import importlib
 import sys
 
-from flyover.core.guarded import guarded_run
+from flyover.core.guarded import guarded_run, quiet_interrupts, take_interrupts_back
 from flyover.core.io import check_output
 
 DESCRIPTION = (
@@ -23,11 +23,11 @@ COMMANDS = {
     "exact": ("flyover.solvers.exact.cli", "exact Pareto front, supported points or a MILP optimum"),
     "solve": (
         "flyover.solvers.emo.cli",
-        "run NSGA-II, NSGA-III or SPEA-II with the paper's or flyover's operator components",
+        "run NSGA-II, NSGA-III or SPEA-II with the paper's or flyover's operators, or chosen components",
     ),
     "tune": (
         "flyover.tuning.cli",
-        "tune an algorithm's parameters (and with --operators flyover its components) with SMAC3, or at random",
+        "tune pop, CR, MP, mu (and flyover's operator components) with SMAC3, or at random as a baseline",
     ),
     "study": ("flyover.pipeline.cli", "run the whole study (dvc repro) with a profile"),
     "plan": ("flyover.pipeline.cli", "how many runs a profile makes and roughly how long"),
@@ -88,7 +88,12 @@ def _version() -> str:
 
 
 def main(argv=None) -> int:
-    args = build_parser(argv).parse_args(argv)
+    quiet_interrupts("flyover")  # Ctrl-C while the command's modules are imported: one line too
+    try:
+        args = build_parser(argv).parse_args(argv)
+    except BaseException:  # --help, a usage error: the process's handler as it was
+        take_interrupts_back()
+        raise
 
     def work():
         if getattr(args, "out", None) is not None:  # refuse an unwritable output before any work

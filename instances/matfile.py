@@ -5,12 +5,14 @@ second, which every command's ``--help`` would pay."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
 
 from flyover.core.errors import InputError
 from flyover.core.io import atomic_path
+from flyover.instances.limits import MAX_FIELD_VALUES, MAX_FILE_LEVELS, non_finite_objective
 from flyover.instances.model import Instance
 
 REQUIRED = (
@@ -36,13 +38,14 @@ def load(path) -> Instance:
         raise error.at(path) from None
 
 
-def save(instance: Instance, path) -> Path:
-    """Write ``instance`` in the dataset's layout, atomically (no half-written file)."""
+def save(instance: Instance, path, follow_links: bool = True) -> Path:
+    """Write ``instance`` in the dataset's layout, atomically (no half-written file);
+    ``follow_links=False`` replaces a symbolic link at ``path`` rather than its target."""
     import scipy.io
 
     path = Path(path)
     fields = _fields_from_instance(instance)
-    with atomic_path(path) as tmp:
+    with atomic_path(path, follow_links) as tmp:
         scipy.io.savemat(tmp, fields, do_compression=False, oned_as="row")
     return path
 
@@ -70,11 +73,34 @@ def _parse(file) -> dict:
     import scipy.io
 
     try:
-        return scipy.io.loadmat(file)
+        declared = scipy.io.whosmat(file)  # the variables' headers only (streamed when compressed)
+        file.seek(0)
+        _check_declared(declared)
+        return scipy.io.loadmat(file, variable_names=REQUIRED)
+    except InputError:
+        raise
+    except MemoryError:
+        raise InputError("cannot read: not enough memory for the arrays it declares") from None
     except Exception:  # scipy raises several types for a file that is not MATLAB v5, or is cut short
         if file.tell() > 128:  # past the 128-byte header: a MATLAB file that ends too early
             raise InputError("cannot read: the file is cut short or damaged") from None
         raise InputError("is not a MATLAB v5 MAT file") from None
+
+
+def _check_declared(declared) -> None:
+    """Refuse a file whose headers declare more than the limits (``instances.limits``) from the
+    headers alone, before any array is built or a compressed payload is inflated."""
+    for name, shape, _ in declared:
+        if name not in REQUIRED:
+            continue  # not read
+        count = math.prod(int(d) for d in shape)
+        if count > MAX_FIELD_VALUES:
+            raise InputError(
+                f"field {name} declares {'x'.join(str(d) for d in shape[:4])} values: more than the "
+                f"{MAX_FIELD_VALUES:,} a field may hold"
+            )
+        if name == "rho" and count > MAX_FILE_LEVELS:
+            raise InputError(f"field rho declares {count:,} levels: at most {MAX_FILE_LEVELS:,} are supported")
 
 
 # MATLAB classes by numpy kind, for the message when a field is not a plain numeric array.
@@ -121,7 +147,8 @@ def _integers(fields: dict, name: str, count: int | None = None) -> np.ndarray:
 def _instance_from_fields(name: str, fields: dict) -> Instance:
     size = _integers(fields, "size_mat")
     if size.size not in (1, 2) or np.any(size < 1):
-        raise InputError(f"field size_mat must be [rows cols] with positive entries, got {size.tolist()}")
+        shown = str(size[:4].tolist()) + (f" ({size.size} entries)" if size.size > 4 else "")
+        raise InputError(f"field size_mat must be [rows cols] with positive entries, got {shown}")
     rows, cols = (int(size[0]), int(size[-1]))
     n = rows * cols
     start, goal = _integers(fields, "Start", 2), _integers(fields, "Goal", 2)
@@ -136,6 +163,9 @@ def _instance_from_fields(name: str, fields: dict) -> Instance:
         raise InputError(f"field NonUsedIDX holds a cell outside 1..{n}")
     unused = np.zeros(n, dtype=bool)
     unused[unused_idx - 1] = True
+    problem = non_finite_objective(rho, n)
+    if problem:
+        raise InputError(problem)
     return Instance(
         name=name,
         shape=(rows, cols),

@@ -11,7 +11,7 @@ from flyover.core.errors import InputError
 from flyover.core.io import FolderInUse
 from flyover.solvers.emo.components import OPERATOR_SETS, ORIGINAL
 
-HELP = "tune an algorithm's parameters (and with --operators flyover its components) with SMAC3, or at random"
+HELP = "tune pop, CR, MP, mu (and flyover's operator components) with SMAC3, or at random as a baseline"
 
 
 def register(subparsers):

@@ -22,7 +22,7 @@ if TYPE_CHECKING:
 def register(subparsers):
     cmd = subparsers.add_parser(
         "solve",
-        help="run NSGA-II, NSGA-III or SPEA-II with the paper's or flyover's operator components",
+        help="run NSGA-II, NSGA-III or SPEA-II with the paper's or flyover's operators, or chosen components",
         description="Run one evolutionary algorithm (pop, CR, MP, mu) with an operator set (the "
         "paper's operators, or flyover's initialisation, mutation and crossover components, "
         "each of which can be chosen and parameterised) for a budget of function evaluations "

@@ -1,0 +1,228 @@
+"""One line, always (issue 24, class 5): Ctrl-C before the heavy imports, an OSError without a
+file name, DVC's messages, a stage's workers."""
+
+import errno
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from flyover.core.errors import InputError
+from flyover.core.guarded import guarded_run
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _interrupted_at(argv, delay, cwd):
+    """Start ``python ARGV``, wait until it is importing the heavy modules (numpy mapped, past
+    the interpreter's own start-up, however loaded the machine), then ``delay`` s, then Ctrl-C."""
+    process = subprocess.Popen(
+        [sys.executable, *argv], cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    deadline = time.time() + 60
+    while time.time() < deadline and process.poll() is None:
+        try:
+            if "_multiarray_umath" in Path(f"/proc/{process.pid}/maps").read_text():
+                break
+        except OSError:
+            pass
+        time.sleep(0.002)
+    time.sleep(delay)
+    process.send_signal(signal.SIGINT)
+    out, err = process.communicate(timeout=60)
+    return process.returncode, err
+
+
+@pytest.mark.parametrize(
+    "argv, name",
+    [
+        (["-m", "flyover.pipeline.stages.evaluate", "nsga2"], "evaluate"),
+        (["-m", "flyover.cli", "exact", "--instance", "x.mat", "--out", "f.json"], "flyover"),
+    ],
+)
+def test_ctrl_c_while_the_heavy_modules_are_imported_is_one_line(tmp_path, argv, name):
+    """Defect 6: SIGINT within 0.1 s of an evaluate stage's start gave a KeyboardInterrupt
+    traceback from the import of joblib, before the guarded run."""
+    seen = set()
+    for delay in (0.0, 0.02, 0.05):
+        code, err = _interrupted_at(argv, delay, tmp_path)
+        assert "Traceback" not in err and len(err.splitlines()) <= 1, err
+        if code == 130:
+            assert err.strip() == f"{name}: interrupted"
+        seen.add(code)
+    assert 130 in seen
+
+
+def test_an_os_error_without_a_file_name_names_the_file_being_written(tmp_path, capsys):
+    """Defect 8: a full disk under the tuning cache said "standard output: No space left on device"."""
+    target = tmp_path / "runhistory.json"
+
+    def work():
+        with open(target, "w") as fp:  # as SMAC writes its run history: json.dump into the file
+            json.dump({"a": 1}, _Full(fp))
+
+    assert guarded_run("tune@nsga2", work) == 2
+    err = capsys.readouterr().err
+    assert err == f"tune@nsga2: error: {target}: No space left on device\n"
+
+
+class _Full:
+    def __init__(self, fp):
+        self.fp = fp
+
+    def write(self, text):
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+
+def test_a_failing_standard_output_is_still_named_so(capsys, monkeypatch):
+    class Broken:
+        def write(self, text):
+            return len(text)
+
+        def flush(self):
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    monkeypatch.setattr(sys, "stdout", Broken())
+    assert guarded_run("flyover plan", lambda: 0) == 2
+    assert capsys.readouterr().err == "flyover plan: error: standard output: No space left on device\n"
+
+
+def test_a_message_of_many_lines_or_characters_is_one_bounded_line(capsys):
+    def work():
+        raise InputError("first\nsecond " + "x" * 5000)
+
+    assert guarded_run("flyover x", work) == 2
+    err = capsys.readouterr().err
+    assert len(err.splitlines()) == 1 and err.startswith("flyover x: error: first second x") and len(err) < 1100
+
+
+def test_a_stage_worker_ends_when_its_stage_is_killed(tmp_path):
+    """Killing only the evaluate process left its two loky workers for about 5 minutes."""
+    script = tmp_path / "stage.py"
+    script.write_text(
+        "import os, sys, time\n"
+        "from joblib import Parallel, delayed\n"
+        "def pid(_):\n"
+        "    import flyover.pipeline.stages  # what a stage's worker imports with its task\n"
+        "    return os.getpid()\n"
+        "pids = set(Parallel(n_jobs=2)(delayed(pid)(i) for i in range(8)))\n"
+        "print(' '.join(map(str, pids)), flush=True)\n"
+        "time.sleep(60)\n"
+    )
+    stage = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True)
+    workers = [int(p) for p in stage.stdout.readline().split()]
+    assert workers
+    stage.kill()
+    stage.wait()
+    deadline = time.time() + 20
+    while time.time() < deadline and any(_alive(p) for p in workers):
+        time.sleep(0.2)
+    assert not any(_alive(p) for p in workers)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as file:
+            return file.read().split(") ", 1)[1][0] != "Z"
+    except FileNotFoundError:
+        return False
+
+
+# -- DVC's messages: the cause, not the advertisement (defect 17) ----------------------------
+
+DVC_STDERR = (
+    "ERROR: unable to read: 'dvc.lock', YAML file structure is corrupted: unacceptable character\n"
+    "\n"
+    "Having any troubles? Hit us up at https://dvc.org/support, we are always happy to help!\n"
+)
+
+
+def test_dvc_status_failing_names_the_cause(monkeypatch):
+    """`publish` in a read-only checkout said "dvc status failed: Having any troubles? ..."."""
+    from flyover.pipeline import publish
+
+    failed = subprocess.CompletedProcess([], 1, "", DVC_STDERR.replace("unable to read", "Permission denied"))
+    monkeypatch.setattr(publish.subprocess, "run", lambda *a, **k: failed)
+    with pytest.raises(InputError) as caught:
+        publish.out_of_date_stages(ROOT)
+    assert str(caught.value).startswith("dvc status failed: Permission denied: 'dvc.lock'")
+    assert "troubles" not in str(caught.value)
+
+
+@pytest.mark.parametrize("garbage", [b"\x00\x01garbage: [\n", b"schema: '2.0'\nstages: 7\n", b"- a list\n"])
+def test_a_damaged_dvc_lock_stops_the_study_in_one_line_naming_it(tmp_path, monkeypatch, capsys, garbage):
+    """A garbage dvc.lock made `flyover study` say "rerun to continue where it stopped" (a rerun
+    failed the same way)."""
+    from flyover.cli import main
+    from flyover.pipeline import cli
+
+    for name in ("params.yaml", "dvc.yaml"):
+        (tmp_path / name).write_text((ROOT / name).read_text())
+    (tmp_path / "dvc.lock").write_bytes(garbage)
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(cli, "_run_dvc", lambda *a: pytest.fail("dvc repro started"))
+    assert main(["study"]) == 2
+    err = capsys.readouterr().err
+    assert len(err.splitlines()) == 1 and "dvc.lock: is damaged" in err and "remove it and rerun" in err
+    assert (tmp_path / "dvc.lock").read_bytes() == garbage
+
+
+def test_a_good_dvc_lock_passes_the_check(tmp_path):
+    from flyover.pipeline.publish import check_lock
+
+    (tmp_path / "dvc.lock").write_text("schema: '2.0'\nstages:\n  instances:\n    cmd: x\n")
+    check_lock(tmp_path)
+    (tmp_path / "dvc.lock").unlink()
+    check_lock(tmp_path)
+
+
+# -- small things a new user meets (class 8) -------------------------------------------------
+
+
+def test_the_help_lines_of_solve_and_tune_say_what_they_do_today():
+    """`flyover --help` said solve runs "with the paper's operators" and tune tunes "population
+    size, CR, MP and mu": both also take flyover's operator set and its components."""
+    from flyover.cli import COMMANDS
+
+    assert "flyover's operators" in COMMANDS["solve"][1] and "components" in COMMANDS["solve"][1]
+    assert "operator components" in COMMANDS["tune"][1] and "SMAC3" in COMMANDS["tune"][1]
+
+
+def test_a_stage_stopped_while_its_workers_hold_tasks_says_one_line(tmp_path):
+    """Defect 9: `data/runs` full (or Ctrl-C) mid-evaluate printed, besides the one error line,
+    joblib's "tasks ... have been cancelled" warning; the workers are ended with the run."""
+    script = tmp_path / "stage.py"
+    script.write_text(
+        "import errno, os, sys, time\n"
+        "from joblib import Parallel, delayed\n"
+        "from flyover.core.guarded import guarded_run\n"
+        "def slow(i):\n"
+        "    time.sleep(0.3)\n"
+        "    return os.getpid()\n"
+        "def work():\n"
+        "    for pid in Parallel(n_jobs=2, return_as='generator_unordered')(delayed(slow)(i) for i in range(10)):\n"
+        "        print(pid, flush=True)\n"
+        "        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), 'data/runs/a.json')\n"
+        "sys.exit(guarded_run('evaluate', work))\n"
+    )
+    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 2
+    assert done.stderr.splitlines() == ["evaluate: error: data/runs/a.json: No space left on device"]
+    assert not _alive(int(done.stdout.split()[0]))
+
+
+def test_the_command_gives_ctrl_c_back_after_its_imports(capsys):
+    from flyover.cli import main
+
+    before = signal.getsignal(signal.SIGINT)
+    with pytest.raises(SystemExit):
+        main(["solve", "--help"])
+    assert signal.getsignal(signal.SIGINT) is before
+    assert main(["exact", "--instance", "nowhere.mat", "--out", "f.json"]) == 2
+    assert signal.getsignal(signal.SIGINT) is before
+    capsys.readouterr()
