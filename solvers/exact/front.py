@@ -36,6 +36,8 @@ class Front:
     stats: dict = field(default_factory=dict)
     eps: float | None = None  # a (1 + eps)-approximate front: every Pareto-optimal point is
     #                           (1 + eps)-dominated by one of its points
+    lower: np.ndarray | None = None  # (n, 3) (length, energy, risk): every Pareto-optimal point is
+    #                                 no less than one row (the apex search's lower-bound set)
 
     def points(self, objs=None) -> np.ndarray:
         columns = [OBJECTIVES.index(o) for o in (objs or self.objectives)]
@@ -57,6 +59,8 @@ class Front:
             out["note"] = self.note
         if self.stats:
             out["stats"] = self.stats
+        if self.lower is not None:
+            out["lower_bound_set"] = np.asarray(self.lower, dtype=float).tolist()
         out["solutions"] = [
             dict(s.path.to_json(instance), **{name: float(v) for name, v in zip(OBJECTIVES, s.objectives)})
             for s in self.solutions
@@ -88,6 +92,7 @@ class Front:
             note=str(obj.get("note", "")),
             stats=dict(obj.get("stats", {})),
             eps=None if obj.get("eps") is None else float(obj["eps"]),
+            lower=_lower_rows(obj.get("lower_bound_set")),
         )
 
 
@@ -108,6 +113,7 @@ class FrontFile:
     method: str
     points: np.ndarray
     eps: float | None = None  # set for a (1 + eps)-approximate front (then exact is false)
+    lower: np.ndarray | None = None  # the lower-bound set, if the file has one (Front.lower)
 
 
 def read_front(file, instance_name: str | None = None) -> FrontFile:
@@ -146,6 +152,10 @@ def read_front(file, instance_name: str | None = None) -> FrontFile:
         isinstance(eps, bool) or not isinstance(eps, (int, float)) or not eps > 0 or not np.isfinite(eps)
     ):
         raise InputError(f'"eps" must be a positive number, got {eps!r}', str(file))
+    try:
+        lower = _lower_rows(obj.get("lower_bound_set"))
+    except (TypeError, ValueError):
+        raise InputError('"lower_bound_set" must be a list of [length, energy, risk] rows', str(file)) from None
     return FrontFile(
         name,
         tuple(map(str, objectives)),
@@ -153,7 +163,18 @@ def read_front(file, instance_name: str | None = None) -> FrontFile:
         method,
         points.reshape(-1, len(OBJECTIVES)),
         None if eps is None or exact else float(eps),
+        lower,
     )
+
+
+def _lower_rows(rows) -> np.ndarray | None:
+    """A file's ``lower_bound_set`` as (n, 3) floats (inf allowed: an objective not searched)."""
+    if rows is None:
+        return None
+    lower = np.array(rows, dtype=float).reshape(-1, len(OBJECTIVES))
+    if np.any(np.isnan(lower)):
+        raise ValueError("nan in lower_bound_set")
+    return lower
 
 
 # -- non-dominated filtering with a tolerance --------------------------------------------------
@@ -187,3 +208,28 @@ def sort_and_filter(solutions: list[Solution], objectives: tuple[str, ...], rtol
     columns = [OBJECTIVES.index(o) for o in objectives]
     F = np.array([s.objectives for s in solutions])[:, columns]
     return [solutions[i] for i in nondominated_tolerant(F, rtol)]
+
+
+def with_points(front: Front, other: Front) -> Front:
+    """``front`` with the solutions of ``other`` (feasible paths of the same instance, e.g. the
+    supported points) added and the union filtered: what a (1 + eps)-approximate front guarantees
+    still holds (points were only added), and its HV, the lower end of the HV sandwich, can only
+    grow. An exact front is returned as it is (nothing can add to it)."""
+    if front.exact or not other.solutions:
+        return front
+    solutions = sort_and_filter(front.solutions + other.solutions, front.objectives)
+    added = sum(1 for s in solutions if any(s is o for o in other.solutions))
+    note = f"{front.note}; with {added} points of a {other.method} front added" if added else front.note
+    stats = dict(front.stats, added_points=added, added_from=other.method)
+    return Front(
+        front.instance_name,
+        front.objectives,
+        False,
+        front.method,
+        front.seconds,
+        solutions,
+        note,
+        stats,
+        eps=front.eps,
+        lower=front.lower,
+    )

@@ -29,6 +29,7 @@ from flyover.solvers.exact.open_lists import open_dominated3, open_insert3
 from flyover.solvers.exact.search_state import (
     BUDGET,
     DONE,
+    GROW_BOUND,
     GROW_CLOSED,
     GROW_OPEN,
     GROW_POOL,
@@ -36,6 +37,7 @@ from flyover.solvers.exact.search_state import (
     HEAP_SIZE,
     MAX_CAP,
     N_CLOSED,
+    N_LOWER,
     N_SOL,
     OMAX_CAP,
     OPOOL_USED,
@@ -53,6 +55,14 @@ def recent_dominates(recent, node, a, b, d):
         if recent[i, 0] <= a and recent[i, 1] <= b and recent[i, 2] <= d:
             return True
     return False
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def record_lower(lower, c, a, b, d):
+    """Add (a, b, d) to the apex search's lower-bound set (the caller has checked the room)."""
+    k = c[N_LOWER]
+    lower[k, 0], lower[k, 1], lower[k, 2] = a, b, d
+    c[N_LOWER] = k + 1
 
 
 @njit(cache=True, _nrt=False, inline="always")
@@ -77,16 +87,22 @@ def drop_dominated_open(
     h,
     nheap,
     npos,
+    lower,
 ):
     """After a pop: the node's next open labels that would be dropped when popped leave now (the goal test
     on f scaled by ``scale``: 1 for an exact search, 1 + eps for A*pex), then the node is re-keyed by its
-    new first open label or leaves the heap."""
+    new first open label or leaves the heap. ``lower`` (apex searches; empty otherwise): the f of
+    each label the goal test drops goes into the lower-bound set (no more once it is full)."""
     while osize[node] > 0 and c[POPS] < max_pops:
         j = ostart[node]
         a1, a2, a3 = opool[j, 0], opool[j, 1], opool[j, 2]
-        if not (
-            dominated_c(pool, fstart, fsize, fmeta, goal, (a2 + h1) * scale, (a3 + h2) * scale)
-            or dominated_c(pool, fstart, fsize, fmeta, node, a2, a3)
+        if dominated_c(pool, fstart, fsize, fmeta, goal, (a2 + h1) * scale, (a3 + h2) * scale):
+            if len(lower) > 0:
+                if c[N_LOWER] >= len(lower):
+                    break
+                record_lower(lower, c, a1 + h[node, 0], a2 + h1, a3 + h2)
+        elif not (
+            dominated_c(pool, fstart, fsize, fmeta, node, a2, a3)
             or (twin != node and a1 >= fmeta[twin, 0] and dominated_c(pool, fstart, fsize, fmeta, twin, a2, a3))
         ):
             break
@@ -138,11 +154,14 @@ def _label_search(apex: bool):
         osize,
         ocap,
         new,
+        lower,
     ):
         goal = len(fstart) - 1
         while c[HEAP_SIZE] > 0:
             if c[POPS] >= max_pops:
                 return BUDGET
+            if apex and c[N_LOWER] + max_degree + 2 > len(lower):
+                return GROW_BOUND
             if c[N_CLOSED] >= len(lnode):
                 return GROW_CLOSED
             if c[N_SOL] >= len(sol_label):
@@ -165,8 +184,11 @@ def _label_search(apex: bool):
             c[POPS] += 1
             h1, h2 = h[node, 1], h[node, 2]
             a2, a3 = ((g2 + h1) * eps_scale, (g3 + h2) * eps_scale) if apex else (g2 + h1, g3 + h2)
+            goal_drops = dominated_c(pool, fstart, fsize, fmeta, goal, a2, a3)
+            if apex and (goal_drops or is_goal[node]):  # every point the pair stands for is >= its f
+                record_lower(lower, c, g1 + h[node, 0], g2 + h1, g3 + h2)
             expand = not (
-                dominated_c(pool, fstart, fsize, fmeta, goal, a2, a3)
+                goal_drops
                 or dominated_c(pool, fstart, fsize, fmeta, node, g2, g3)
                 or (twin != node and g1 >= fmeta[twin, 0] and dominated_c(pool, fstart, fsize, fmeta, twin, g2, g3))
             )
@@ -198,6 +220,7 @@ def _label_search(apex: bool):
                 h,
                 nheap,
                 npos,
+                lower,
             )
             if not expand:
                 continue
@@ -218,6 +241,7 @@ def _label_search(apex: bool):
                     continue
                 if apex:
                     if dominated_c(pool, fstart, fsize, fmeta, goal, f2 * eps_scale, f3 * eps_scale):
+                        record_lower(lower, c, g1 + costs[k, 0] + h[t, 0], f2, f3)
                         continue
                 elif dominated_c(pool, fstart, fsize, fmeta, goal, f2, f3):
                     continue

@@ -12,7 +12,12 @@ Approximation (``eps`` > 0): NAMOA*dr over apex-path pairs (apex.py, after A*pex
 2022; two objectives run it with a zero third), which returns feasible paths such that every
 Pareto-optimal point is (1 + ε)-dominated by one of them. Hence, for any reference point,
 HV(returned) <= HV(exact front) <= HV(returned / (1 + ε)). TestCase2_1 tri-objective, ε = 0.01:
-0.65 M labels popped against 4.25 M for the exact front.
+0.65 M labels popped against 4.25 M for the exact front. A tri-objective front also carries the
+search's lower-bound set (``Front.lower``): the f of every pair the goal test dropped and the apex
+of every pair popped at the goal, filtered to its non-dominated rows. Every Pareto-optimal point
+is no less than one of them (the pair covering its path at the moment it was dropped or reached
+the goal stands for it), so HV(exact front) <= HV(lower set): the slack the search used, not the
+1 + ε it was allowed.
 
 Budget: past ``time_limit`` seconds or ``max_labels`` labels taken from the open list the search
 stops and the front is returned with ``exact = False``. The points found until then are still
@@ -128,9 +133,12 @@ def pareto_front(
                 f"(1+{eps:g})-dominated by a point of this file"
             )
         )
-        return Front(
+        front = Front(
             instance.name, objectives, eps == 0, method, seconds, solutions, note, stats, eps=eps if eps > 0 else None
         )
+        if eps > 0 and len(columns) == 3:  # what bounds the front's HV from above (indicators.hypervolume_bounds)
+            front.lower = state.lower_set()
+        return front
     stats["open_bound"] = open_bound(state, heuristics, objectives)
     covered = "missing" if eps == 0 else "not (1+eps)-dominated by a point here"
     proved = "Pareto-optimal" if stats["points_pareto_optimal"] else "feasible"
@@ -307,6 +315,7 @@ def _kernel_call(graph, costs, heuristics, is_goal, max_degree, limit, eps_scale
         s.osize,
         s.ocap,
         np.zeros(WIDTH if apex else 0),
+        s.lower,
     )
 
 

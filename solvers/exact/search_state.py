@@ -14,11 +14,12 @@ import numpy as np
 from numba import njit
 
 RECENT = 4  # generated labels remembered per node by NAMOA*dr's cheap dominance filter
-DONE, BUDGET, GROW_OPEN, GROW_CLOSED, GROW_SOLUTIONS, GROW_POOL = 0, 1, 2, 3, 4, 5
+DONE, BUDGET, GROW_OPEN, GROW_CLOSED, GROW_SOLUTIONS, GROW_POOL, GROW_BOUND = 0, 1, 2, 3, 4, 5, 6
 # counters: indices into the int64 array that holds the scalar search state
-# (HEAP_SIZE: nodes in the heap; PUSHES: labels put in the open list; *_USED, *MAX_CAP: pools)
-HEAP_SIZE, N_CLOSED, N_SOL, POPS, PUSHES, POOL_USED, MAX_CAP, OPOOL_USED, OMAX_CAP = range(9)
-N_COUNTERS = 9
+# (HEAP_SIZE: nodes in the heap; PUSHES: labels put in the open list; *_USED, *MAX_CAP: pools;
+# N_LOWER: rows of the apex search's lower-bound set in use)
+HEAP_SIZE, N_CLOSED, N_SOL, POPS, PUSHES, POOL_USED, MAX_CAP, OPOOL_USED, OMAX_CAP, N_LOWER = range(10)
+N_COUNTERS = 10
 
 
 class SearchState:
@@ -70,6 +71,10 @@ class SearchState:
         self.ostart = np.zeros(n_nodes, dtype=np.int64)
         self.osize = np.zeros(n_nodes, dtype=np.int64)
         self.ocap = np.zeros(n_nodes, dtype=np.int64)
+        # apex searches: the lower-bound set, the f of every pair dropped by the goal test and the
+        # apex of every pair popped at the goal (every Pareto-optimal point is no less than one
+        # row); the rows are filtered to their non-dominated ones whenever the array is full
+        self.lower = np.zeros((1 << 16 if open_columns else 0, 3))
         # the start label
         self.heap[0], self.npos[start_node] = start_node, 0
         self.keys[start_node] = start_f
@@ -110,6 +115,21 @@ class SearchState:
             _resize(self.sol_g, 2 * len(self.sol_g))
         elif status == GROW_POOL:
             self._grow_staircase_pool()
+        elif status == GROW_BOUND:
+            self._filter_lower()
+
+    def _filter_lower(self):
+        """Keep the non-dominated rows of the lower-bound set (a dominated row bounds nothing the
+        row dominating it does not); double the array when that frees less than half."""
+        lower = nondominated_rows(self.lower[: int(self.counters[N_LOWER])])
+        self.lower[: len(lower)] = lower
+        self.counters[N_LOWER] = len(lower)
+        if 2 * len(lower) > len(self.lower):
+            _resize(self.lower, 2 * len(self.lower))
+
+    def lower_set(self) -> np.ndarray:
+        """The non-dominated rows of the lower-bound set (apex searches)."""
+        return nondominated_rows(self.lower[: int(self.counters[N_LOWER])])
 
     def boa_arrays(self) -> tuple:
         """The state's arrays in the order the BOA* kernel (``boa.boa_star``) takes them."""
@@ -144,6 +164,15 @@ class SearchState:
 
 
 _NO_PARENTS = np.zeros(0, dtype=np.int64)  # (the staircases have none)
+
+
+def nondominated_rows(F: np.ndarray) -> np.ndarray:
+    """The rows of F (n, 3) that no other row weakly dominates (one of equal rows), a copy."""
+    if len(F) == 0:
+        return np.zeros((0, F.shape[1]))
+    import moocore
+
+    return np.ascontiguousarray(F[moocore.is_nondominated(F, keep_weakly=False)])
 
 
 def _room(used: int, reserve: int) -> int:
