@@ -18,8 +18,8 @@ from flyover.solvers.indicators import (
     as_points,
     combined_space,
     hypervolume,
+    hypervolume_bounds,
     hypervolume_normalised,
-    hypervolume_upper_bound,
     igd_plus,
     nondominated,
 )
@@ -75,25 +75,24 @@ def hv_percent(F, reference_F, box: Box) -> float:
     return 100.0 * (hypervolume(F, box) if len(F) else 0.0) / reference_hv if reference_hv > 0 else np.nan
 
 
-def hv_true_factor(reference_F, eps: float | None, box: Box, weighted_optima=None) -> float:
+def hv_true_factor(reference_F, eps: float | None, box: Box, weighted_optima=None, lower_set=None) -> float:
     """rho such that an HV % p of a non-exact reference front A has the true HV % (of the exact
     front) within [rho * p, p]: rho = HV(A) / upper, with HV(A) <= HV(exact front) <= upper (every
-    point of A feasible). upper is the smaller of the bounds given:
+    point of A feasible), from :func:`flyover.solvers.indicators.hypervolume_bounds`, whose upper
+    is the least of the bounds given:
 
     - eps: A is (1 + eps)-approximate (every Pareto-optimal point (1 + eps)-dominated by a point
       of A), so the exact front dominates no more than A / (1 + eps): HV(A / (1 + eps));
+    - lower_set: the apex search's lower-bound set L (every Pareto-optimal point no less than a
+      row): HV(L);
     - weighted_optima: weighted-sum optima, rows [w_length, w_energy, w_risk, c]
-      (:func:`flyover.solvers.indicators.hypervolume_upper_bound`): vol(U).
+      (:func:`flyover.solvers.indicators.hypervolume_upper_bound`): vol(U), and with L (or
+      A / (1 + eps)) the volume of the intersection of the two regions.
 
-    nan when neither is given (or the bound is 0)."""
-    A = as_points(reference_F, 3)
-    bounds = []
-    if eps is not None:
-        bounds.append(hypervolume(A / (1.0 + eps), box))
-    if weighted_optima is not None and len(weighted_optima):
-        bounds.append(hypervolume_upper_bound(weighted_optima, box))
-    upper = min(bounds, default=0.0)
-    return hypervolume(A, box) / upper if upper > 0 else np.nan
+    (Other feasible points raise rho only as part of A: a reference that is their union with the
+    front, :func:`flyover.solvers.exact.front.with_points`.) nan when nothing bounds the front."""
+    lower, upper = hypervolume_bounds(reference_F, box, eps, lower_set, weighted_optima)
+    return lower / upper if 0 < upper < np.inf else np.nan
 
 
 def igd_plus_to(F, reference_F, box: Box) -> float:

@@ -209,3 +209,97 @@ def _chebyshev_centre(halfspaces: np.ndarray, min_radius: float = 1e-9) -> np.nd
     if result.status != 0 or result.x[-1] < min_radius:
         return None
     return result.x[:-1]
+
+
+# -- the HV sandwich of a non-exact reference front ------------------------------------------------
+
+# Lower-bound rows are search sums; the evaluator's sums of the same steps may differ in the last
+# bits, so the rows are lowered by this much of themselves before any volume is taken.
+LOWER_SLACK = 1e-9
+
+
+def hypervolume_grid_bound(lower_set, weighted_optima, box: Box, cells: int = 1024) -> float:
+    """An upper bound on the HV of the true front (normalised space, reference point 1.1) from a
+    lower-bound set L (every Pareto-optimal point is no less than a row of L) **and** weighted-sum
+    optima (rows ``[w, c]`` as in :func:`hypervolume_upper_bound`) at once: the volume of
+    D(L) ∩ U, where D(L) is the region the rows of L dominate and U the weighted-sum polytope.
+
+    Both bounds hold for the region the front dominates, so it lies in their intersection. The
+    intersection is measured over a grid of ``cells`` x ``cells`` columns in the first two
+    normalised coordinates: over a column the region is {y3 >= max(zL, zU)} with zL the least y3
+    of the rows of L below the column's far corner and zU the least y3 the half-spaces allow
+    there; both are no greater at the far corner than anywhere in the column (they fall with y1
+    and y2), so the column's height taken there is no less than anywhere in it, and the sum is an
+    upper bound (the grid's excess is about the region's surface over ``cells``)."""
+    d = len(box.ideal)
+    if d != 3:
+        raise ValueError("the grid bound is three-objective")
+    step = REFERENCE_POINT / cells
+    far = step * np.arange(1, cells + 1)  # each column's far corner, per axis
+    zl = np.full((cells, cells), np.inf)
+    if lower_set is not None:
+        L = box.normalise(np.asarray(lower_set, dtype=float) * (1 - LOWER_SLACK))
+        L = L[np.all(L < REFERENCE_POINT, axis=1)]
+        if len(L):
+            i = np.clip(np.ceil(L[:, 0] / step).astype(np.int64) - 1, 0, cells - 1)
+            j = np.clip(np.ceil(L[:, 1] / step).astype(np.int64) - 1, 0, cells - 1)
+            np.minimum.at(zl, (i, j), np.maximum(L[:, 2], 0.0))
+            zl = np.minimum.accumulate(np.minimum.accumulate(zl, axis=0), axis=1)
+    else:
+        zl[:] = 0.0
+    zu = np.zeros((cells, cells))
+    empty = np.zeros((cells, cells), dtype=bool)
+    if weighted_optima is not None and len(weighted_optima):
+        rows = np.asarray(weighted_optima, dtype=float).reshape(-1, d + 1)
+        a = rows[:, :-1] * box.scale  # (w * scale).y >= c - w.ideal
+        b = rows[:, -1] - rows[:, :-1] @ box.ideal
+        for (a1, a2, a3), bk in zip(a, b):
+            rest = bk - a1 * far[:, None] - a2 * far[None, :]  # what y3 must make up at the far corner
+            if a3 > 0:
+                np.maximum(zu, rest / a3, out=zu)
+            else:
+                empty |= rest > 0
+    z = np.maximum(np.maximum(zl, zu), 0.0)
+    height = np.where(empty, 0.0, np.clip(REFERENCE_POINT - z, 0.0, None))
+    return float(height.sum() * step * step)
+
+
+def hypervolume_bounds(
+    reference_F,
+    box: Box,
+    eps: float | None = None,
+    lower_set=None,
+    weighted_optima=None,
+    feasible=(),
+    cells: int = 1024,
+) -> tuple[float, float]:
+    """(lower, upper) with lower <= HV(true front) <= upper, for a front A of feasible points
+    (``reference_F``) that is not known to be exact:
+
+    - lower: HV(A ∪ every set in ``feasible``) — every point is a feasible path's, so the true
+      front dominates all of it;
+    - upper: the least of the bounds given — HV(A / (1 + eps)) when A is (1 + eps)-approximate;
+      HV(L) for a lower-bound set L (``lower_set``, rows no greater than some... every
+      Pareto-optimal point is no less than one of its rows: the apex search's); vol(U) for
+      weighted-sum optima (:func:`hypervolume_upper_bound`); and, with L or eps and optima both
+      given, the volume of their intersection (:func:`hypervolume_grid_bound`).
+
+    upper is inf when nothing bounds the front."""
+    A = as_points(reference_F, 3)
+    lower = hypervolume(np.vstack([A] + [as_points(F, 3) for F in feasible]), box)
+    uppers = []
+    L = None
+    if lower_set is not None and len(lower_set):
+        L = as_points(lower_set, 3) * (1 - LOWER_SLACK)
+        uppers.append(hypervolume(L, box))
+    if eps is not None:
+        shrunk = A / (1.0 + eps)
+        uppers.append(hypervolume(shrunk, box))
+        if L is None:
+            L = shrunk
+    has_optima = weighted_optima is not None and len(weighted_optima)
+    if has_optima:
+        uppers.append(hypervolume_upper_bound(weighted_optima, box))
+        if L is not None:
+            uppers.append(hypervolume_grid_bound(L, weighted_optima, box, cells))
+    return lower, min(uppers, default=float("inf"))

@@ -132,7 +132,8 @@ def reference_bound(ref: dict, reference_F) -> tuple | None:
         return None
     exact = scoring.exact_box(ref["ideal"], ref["payoff_nadir"], reference_F, False)
     eps, optima = ref.get("eps") or None, ref.get("weighted_optima")
-    factor = scoring.hv_true_factor(reference_F, eps, exact, optima)
+    lower = read_front(ref["file"]).lower if "file" in ref else None  # the apex search's lower-bound set
+    factor = scoring.hv_true_factor(reference_F, eps, exact, optima, lower)
     return (eps, factor) if eps is not None or np.isfinite(factor) else None
 
 
