@@ -104,10 +104,12 @@ def computed(instance, params: StudyParams) -> dict:
     front, note = reference_front(instance, params.reference)
     supported, optima = None, None
     if not front.exact:  # the tuner's fixed IGD+ reference starts from these (its own sweep)
+        from flyover.solvers.exact.front import with_points
         from flyover.tuning.reference import supported_sweep
 
         sweep = supported_sweep(instance)
         supported = sweep.points().tolist()
+        front = with_points(front, sweep)  # feasible points too: the HV sandwich's lower end rises
         optima = sweep.stats["weighted_optima"] + front.stats.get("weighted_optima", [])
     entry = {
         "exact": bool(front.exact),
