@@ -31,6 +31,9 @@ $(VENV)/.installed: pyproject.toml constraints.txt
 	@# an environment made before the distribution was renamed holds it as `flyover`: drop it
 	$(BIN)/python -m pip uninstall -q -y flyover 2>/dev/null || true
 	$(BIN)/python -m pip install -q -c constraints.txt -e ".[test]"
+	@# compile the numba kernels now, into numba's cache (__pycache__, not committed), so that the
+	@# first `flyover exact` or `flyover solve` is as fast as the later ones (flyover/warmup.py)
+	$(BIN)/python -m flyover.warmup --quiet
 	touch $@
 
 clean:

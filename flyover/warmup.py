@@ -1,0 +1,72 @@
+"""Compile the numba kernels once, so that the first real command is not the one that pays.
+
+    python -m flyover.warmup [--quiet]
+
+Every kernel is ``@njit(cache=True)``: compiled on its first call and written to numba's cache
+(``__pycache__`` beside each module, or ``NUMBA_CACHE_DIR``), which later processes load. ``make
+setup`` runs this module after installing, so the compilation happens there: the commands
+``flyover exact`` (BOA*, BOBA*, NAMOA*dr, the apex search, supported points, the box) and
+``flyover solve`` (both operator sets, all three algorithms, both modes) run here on a small
+generated instance, in this process, with the argument types the commands use. Nothing is
+written outside a temporary folder but the cache.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+SIZE = 16  # cells per side of the warm-up instance: every kernel runs, in well under a second each
+
+
+def commands(folder: Path) -> list[list[str]]:
+    """The command lines that reach every compiled kernel, on ``folder``/warm.mat."""
+    mat = str(folder / "warm.mat")
+    out = str(folder / "out.json")
+    exact = ["exact", "--instance", mat, "--out", out, "--quiet"]
+    runs = [
+        ["instances", "generate", "--size", str(SIZE), "--out", mat],
+        [*exact, "--objectives", "length,risk"],
+        [*exact, "--objectives", "length,risk", "--search", "boba*"],
+        [*exact, "--objectives", "length,energy,risk"],
+        [*exact, "--objectives", "length,energy,risk", "--method", "approx"],
+        [*exact, "--objectives", "length,risk", "--method", "approx"],
+        [*exact, "--objectives", "length,energy,risk", "--method", "supported", "--n-weights", "3"],
+    ]
+    for operators in ("paper", "flyover"):
+        for algorithm in ("nsga2", "nsga3", "spea2"):
+            for mode in ("three", "weighted"):
+                runs.append(
+                    ["solve", "--instance", mat, "--algorithm", algorithm, "--evaluations", "40", "--pop", "20"]
+                    + ["--seed", "1", "--operators", operators, "--mode", mode, "--quiet", "--out", out]
+                )
+    return runs
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quiet", action="store_true")
+    args = parser.parse_args(argv)
+    from flyover.cli import main as flyover
+
+    began = time.perf_counter()
+    with tempfile.TemporaryDirectory() as folder:
+        for words in commands(Path(folder)):
+            start = time.perf_counter()
+            status = flyover(words)
+            if status:
+                print(f"warm-up: flyover {' '.join(words)} failed ({status})", file=sys.stderr)
+                return status
+            if not args.quiet:
+                print(
+                    f"warm-up: flyover {' '.join(words[:2])} ... {time.perf_counter() - start:.1f} s", file=sys.stderr
+                )
+    print(f"warm-up: numba kernels compiled and cached in {time.perf_counter() - began:.0f} s", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
