@@ -46,6 +46,19 @@ def commands(folder: Path) -> list[list[str]]:
     return runs
 
 
+def compile_growth() -> None:
+    """The search state's compaction (``search_state.compact_segments``), which a small instance
+    never reaches (its pools never fill), for each layout the searches use: open labels with int64
+    parents (BOA*, BOBA*) and int32 ones (NAMOA*dr, the apex search), staircases without parents."""
+    import numpy as np
+
+    from flyover.solvers.exact.search_state import _NO_PARENTS, compact_segments
+
+    for columns, parents in ((2, np.zeros(8, dtype=np.int64)), (3, np.zeros(8, dtype=np.int32)), (2, _NO_PARENTS)):
+        start, size, cap = np.array([0, 4]), np.array([1, 2]), np.array([4, 4])
+        compact_segments(np.zeros((8, columns)), parents, start, size, cap)
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quiet", action="store_true")
@@ -64,6 +77,7 @@ def main(argv=None) -> int:
                 print(
                     f"warm-up: flyover {' '.join(words[:2])} ... {time.perf_counter() - start:.1f} s", file=sys.stderr
                 )
+    compile_growth()
     print(f"warm-up: numba kernels compiled and cached in {time.perf_counter() - began:.0f} s", file=sys.stderr)
     return 0
 
