@@ -126,7 +126,8 @@ def reference_bound(ref: ReferenceEntry, reference_F) -> tuple | None:
         return None
     exact = scoring.exact_box(ref.ideal, ref.payoff_nadir, reference_F, False)
     eps, optima = ref.eps or None, None if ref.bound is None else [list(row) for row in ref.bound]
-    factor = scoring.hv_true_factor(reference_F, eps, exact, optima)
+    lower = None if ref.file is None else read_front(ref.file).lower  # the apex search's lower-bound set
+    factor = scoring.hv_true_factor(reference_F, eps, exact, optima, lower)
     return (eps, factor) if eps is not None or np.isfinite(factor) else None
 
 

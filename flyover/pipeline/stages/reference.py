@@ -64,11 +64,13 @@ def computed(instance, params: StudyParams) -> ReferenceResult:
     front, note = reference_front(instance, **policy_settings(params.reference))
     supported, optima = None, None
     if not front.exact:  # the tuner's fixed IGD+ reference starts from these (its own sweep)
+        from flyover.solvers.exact.front import with_points
         from flyover.tuning.reference import supported_sweep
 
         sweep = supported_sweep(instance)
         supported = sweep.points().tolist()
         # half-spaces that bound the true front's HV (reports.scoring.hv_true_factor)
+        front = with_points(front, sweep)  # feasible points too: the HV sandwich's lower end rises
         optima = sweep.stats["weighted_optima"] + front.stats.get("weighted_optima", [])
     entry = ReferenceEntry(
         exact=bool(front.exact),
