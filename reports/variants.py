@@ -27,10 +27,27 @@ class Source:
 
 
 MAC = Source("mac", "tuned", "tuned", configurator=True, original=True)  # SMAC3, tuning.tuner
+RANDOM = Source("random", "random", "random-tuned", configurator=True)  # the baseline at the same budget
 DEFAULT = Source("default", "default", "default", configurator=False)
-SOURCES = (MAC, DEFAULT)
-KINDS = tuple(source.suffix for source in SOURCES)  # each set's tuned then default
+SOURCES = (MAC, DEFAULT, RANDOM)
+CONFIGURATORS = tuple(s.name for s in SOURCES if s.configurator)  # the names tuning.tuner.CONFIGURATORS knows
+KINDS = (MAC.suffix, DEFAULT.suffix)  # each set's tuned then default: Table II's pair
 ORIGINAL_BLOCKS = {"tuned": "Algorithms + tuning", "default": "Algorithms (default)"}  # the paper's Table I
+
+
+def source(name: str) -> Source:
+    """The source called ``name`` (a configurator: mac, random; or default)."""
+    for candidate in SOURCES:
+        if candidate.name == name:
+            return candidate
+    raise ValueError(f"no configuration source is called {name!r}")
+
+
+def sources(configurators=(MAC.name,)) -> tuple[Source, ...]:
+    """The sources of a study tuned by ``configurators``: SMAC3's and the default first (the
+    variants that predate configurators), then each other configurator in ``SOURCES`` order."""
+    wanted = set(configurators) | {MAC.name, DEFAULT.name}
+    return tuple(s for s in SOURCES if s.name in wanted)
 
 
 @dataclass(frozen=True)
@@ -53,9 +70,12 @@ class Variant:
     @property
     def block_label(self) -> str:
         """The heading of its block of columns in Table I."""
-        if self.operators.original:
+        if self.operators.original and self.source.suffix in ORIGINAL_BLOCKS:
             return ORIGINAL_BLOCKS[self.source.suffix]
-        return f"{self.operators.label} operators" + (" + tuning" if self.tuned else " (default)")
+        what = "Algorithms" if self.operators.original else f"{self.operators.label} operators"
+        if not self.tuned:
+            return f"{what} (default)"
+        return f"{what} + tuning" + ("" if self.source.original else f" ({self.source.name} configurator)")
 
     def column(self, algorithm: str) -> str:
         """Its column in results/plots/convergence.csv, dvc.yaml's plots and metrics.json's Table I."""
@@ -92,14 +112,20 @@ def default(operators: str) -> Variant:
     return Variant(operator_set(operators), DEFAULT)
 
 
-def of_sets(operator_sets) -> tuple[Variant, ...]:
-    """Every variant of the operator sets, each set's tuned then default."""
-    return tuple(Variant(operator_set(o), source) for o in operator_sets for source in SOURCES)
+def of_sets(operator_sets, configurators=(MAC.name,)) -> tuple[Variant, ...]:
+    """Every variant of the operator sets tuned by ``configurators``: each set's tuned, default,
+    then its other configurators' variants."""
+    return tuple(Variant(operator_set(o), s) for o in operator_sets for s in sources(configurators))
+
+
+def tuned_by(operator_sets, configurators=(MAC.name,)) -> tuple[Variant, ...]:
+    """The variants a tuning makes: each operator set with each configurator."""
+    return tuple(v for v in of_sets(operator_sets, configurators) if v.tuned)
 
 
 def named(name: str) -> Variant:
-    """The variant called ``name`` (of any registered operator set)."""
-    for variant in of_sets(REGISTRY):
+    """The variant called ``name`` (of any registered operator set and source)."""
+    for variant in of_sets(REGISTRY, CONFIGURATORS):
         if variant.name == name:
             return variant
     raise ValueError(f"no variant is called {name!r}")
@@ -110,13 +136,13 @@ def variant(operators: str, kind: str) -> str:
     return of(operators, kind).name
 
 
-def variants(operator_sets) -> tuple[str, ...]:
-    """Every variant name of the operator sets, each set's tuned then default."""
-    return tuple(v.name for v in of_sets(operator_sets))
+def variants(operator_sets, configurators=(MAC.name,)) -> tuple[str, ...]:
+    """Every variant name of the operator sets, each set's tuned then default (then the others)."""
+    return tuple(v.name for v in of_sets(operator_sets, configurators))
 
 
 def label(name: str) -> str:
     return named(name).label
 
 
-LABELS = {v.name: v.label for v in of_sets(REGISTRY)}  # every variant name -> its label
+LABELS = {v.name: v.label for v in of_sets(REGISTRY, CONFIGURATORS)}  # every variant name -> its label

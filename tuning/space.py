@@ -45,6 +45,26 @@ COMPONENT_RANGES = {
 FIXED_MU_START = 0.02
 
 
+# ---- configurators -------------------------------------------------------------------------------
+
+CONFIGURATORS = ("mac", "random")  # SMAC3's algorithm-configuration facade; its random facade (the baseline)
+
+
+def check_configurators(configurators) -> tuple[str, ...]:
+    """A study's configurators: a non-empty list of ``CONFIGURATORS``, each once, SMAC3's (mac)
+    among them (the study's tuned variants are its); else InputError."""
+    if isinstance(configurators, str) or not isinstance(configurators, (list, tuple)) or not configurators:
+        raise InputError(f"configurators must be a list of {', '.join(CONFIGURATORS)}, not {configurators!r}")
+    for name in configurators:
+        if name not in CONFIGURATORS:
+            raise InputError(f"configurators: {name!r} is not one of {', '.join(CONFIGURATORS)}")
+    if len(set(configurators)) != len(configurators):
+        raise InputError("configurators: one is listed twice")
+    if "mac" not in configurators:
+        raise InputError("configurators must include mac (the study's tuned variants; random is its baseline)")
+    return tuple(configurators)
+
+
 # ---- objectives ---------------------------------------------------------------------------------
 
 

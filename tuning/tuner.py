@@ -47,7 +47,8 @@ from flyover.tuning.results import (  # noqa: F401 (RULE, HV_ZERO_WARNING, pick,
 from flyover.tuning.resume import JOURNAL, repair
 from flyover.tuning.runner import COSTS, CRASH_COST, TrialSettings, instance_key, instance_setup, smac_target
 from flyover.tuning.seeds import SMAC_SEED_RANGE, is_tuning_seed, pilot_seeds, smac_seed, tuning_seeds
-from flyover.tuning.space import (
+from flyover.tuning.space import (  # noqa: F401 (CONFIGURATORS: the public name here too)
+    CONFIGURATORS,
     PER,
     TASK_RANGES,
     check_algorithm,
@@ -60,7 +61,6 @@ from flyover.tuning.space import (
 
 SMAC_FOLDER = "smac"
 SETTINGS_FILE = "settings.json"
-CONFIGURATORS = ("mac", "random")  # SMAC3's algorithm-configuration facade; its random facade
 
 
 @dataclass(frozen=True)

@@ -18,7 +18,7 @@ from flyover.solvers.emo.components import ORIGINAL, operator_set
 from flyover.solvers.emo.table import ALGORITHMS, MODES, TABLE, check_evaluations  # the algorithm table, as it is
 from flyover.tuning.space import PARAMETERS as TUNED_PARAMETERS
 from flyover.tuning.space import PER as TUNING_PER
-from flyover.tuning.space import check_objectives, check_ranges, check_trial_budget
+from flyover.tuning.space import check_configurators, check_objectives, check_ranges, check_trial_budget
 
 PER = TUNING_PER
 
@@ -62,6 +62,7 @@ class TuningParams:
     workers: int
     dask_scheduler: str | None
     ranges: dict
+    configurators: tuple[str, ...] = ("mac",)  # SMAC3's (mac), and the random baseline at the same budget
 
 
 @dataclass(frozen=True)
@@ -244,7 +245,7 @@ def _reference(section: dict) -> ReferenceParams:
 def _tuning(section: dict) -> TuningParams:
     _no_unknown(
         section,
-        {"trials", "evaluations", "per", "objectives", "seeds", "workers", "dask_scheduler", "ranges"},
+        {"trials", "evaluations", "per", "objectives", "seeds", "workers", "dask_scheduler", "ranges", "configurators"},
         "tuning.",
     )
     scheduler = section.get("dask_scheduler")
@@ -262,6 +263,7 @@ def _tuning(section: dict) -> TuningParams:
     # the tuner's own checks, so that what it would refuse stops the study before any work
     objectives = _as_setting("tuning.objectives", check_objectives, objectives)
     _as_setting("tuning.ranges", check_ranges, ranges)
+    configurators = _as_setting("tuning.configurators", check_configurators, section.get("configurators", ["mac"]))
     return TuningParams(
         trials=_integer(section.get("trials"), "tuning.trials"),
         evaluations=_integer(section.get("evaluations"), "tuning.evaluations"),
@@ -271,6 +273,7 @@ def _tuning(section: dict) -> TuningParams:
         workers=_integer(section.get("workers", 1), "tuning.workers"),
         dask_scheduler=scheduler,
         ranges={k: list(v) for k, v in ranges.items()},
+        configurators=configurators,
     )
 
 
