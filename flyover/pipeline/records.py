@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 
 import numpy as np
@@ -362,24 +362,72 @@ class ReferenceResult:
 
 @dataclass(frozen=True)
 class TunedConfiguration:
-    """The tuner's file of one tuning (tuning.results.TuningResult.to_json), as the study reads it."""
+    """The tuner's file of one tuning (tuning.results.TuningResult.to_json), as the study reads it.
+    A file written before configurators existed reads as SMAC3's (mac) with the rest unknown."""
 
     incumbent: dict  # RunConfig fields and, with components, the components
     trials: int | None = None
     hv_all_zero: bool = False
     seconds: float | None = None
+    configurator: str = "mac"
+    smac_seed: int | None = None
+    hv_zero_share: float | None = None  # successful trials with HV 0 in the tuning box
+    exact_hv_zero_share: float | None = None  # the same in the exact box
+    configurations: int | None = None  # distinct configurations evaluated
+    trials_per_configuration: dict | None = None  # min, median, max, mean, histogram
+    trajectory: tuple = ()  # TrajectoryPoint per finished trial: the tuning curve
 
     @classmethod
     def read(cls, path) -> TunedConfiguration:
         f = _Fields(read_record(path), path)
+        per = f.get("trials_per_configuration", None)
+        if per is not None and not isinstance(per, dict):
+            f.fail("must be an object", "trials_per_configuration")
+        points = f.get("trajectory", None) or []
+        if not isinstance(points, list):
+            f.fail("must be a list", "trajectory")
         return cls(
-            f.mapping("incumbent"), f.integer("trials", None), f.flag("hv_all_zero", False), f.number("seconds", None)
+            f.mapping("incumbent"),
+            f.integer("trials", None),
+            f.flag("hv_all_zero", False),
+            f.number("seconds", None),
+            f.text("configurator", "mac"),
+            f.integer("smac_seed", None),
+            f.number("hv_zero_share", None),
+            f.number("exact_hv_zero_share", None),
+            f.integer("configurations", None),
+            per,
+            tuple(TrajectoryPoint.from_json(p, path, f"trajectory.{i}") for i, p in enumerate(points)),
+        )
+
+
+@dataclass(frozen=True)
+class TrajectoryPoint:
+    """One point of a tuning curve: after ``trials`` target runs, the incumbent's mean training
+    indicators (HV as a share of the tuning box's reference, IGD+, point count)."""
+
+    trials: int
+    hv_ratio: float
+    igd_plus: float
+    count: float
+    config_trials: int
+
+    @classmethod
+    def from_json(cls, data, where, what: str = "") -> TrajectoryPoint:
+        f = _Fields(data, where, what)
+        return cls(
+            f.integer("trials"),
+            f.number("hv_ratio"),
+            f.number("igd_plus"),
+            f.number("count"),
+            f.integer("config_trials"),
         )
 
 
 @dataclass(frozen=True)
 class TuningEntry:
-    """One tuning of the tuning stage: its training set, its files and its incumbent."""
+    """One tuning of the tuning stage: its training set, its files, its incumbent and what the
+    tuning did (configurator, SMAC3 seed, HV-0 share, distinct configurations)."""
 
     instances: tuple[str, ...]
     file: str
@@ -390,6 +438,11 @@ class TuningEntry:
     hv_all_zero: bool
     tuning_seconds: float | None
     seconds: float
+    configurator: str = "mac"
+    smac_seed: int | None = None
+    hv_zero_share: float | None = None
+    configurations: int | None = None
+    trials_per_configuration: float | None = None  # the mean
 
     def to_json(self) -> dict:
         return dict({f.name: getattr(self, f.name) for f in fields(self)}, instances=list(self.instances))
@@ -410,12 +463,19 @@ class TuningEntry:
             f.flag("hv_all_zero"),
             f.number("tuning_seconds", None),
             f.number("seconds"),
+            f.text("configurator", "mac"),
+            f.integer("smac_seed", None),
+            f.number("hv_zero_share", None),
+            f.integer("configurations", None),
+            f.number("trials_per_configuration", None),
         )
 
 
 @dataclass(frozen=True)
 class TuningIndex:
-    """The tuning stage's index of one algorithm: operator set -> training set -> TuningEntry."""
+    """The tuning stage's index of one algorithm: operator set -> training set -> TuningEntry, for
+    SMAC3's tunings (``operators``, the layout that predates configurators) and, in
+    ``configurators``, configurator -> operator set -> training set for every other one."""
 
     algorithm: str
     per: str
@@ -423,28 +483,51 @@ class TuningIndex:
     tuning: dict  # params.yaml's tuning section as used
     operators: dict
     seconds: float = 0.0
+    configurators: dict = field(default_factory=dict)  # e.g. {"random": {"paper": {group: entry}}}
 
-    def groups(self, operators: str) -> dict[str, str]:
-        """Instance name -> the training set whose tuning configures it, for one operator set."""
-        if operators not in self.operators:
+    def tunings(self, operators: str, configurator: str = "mac") -> dict:
+        """Training set -> TuningEntry of one operator set and configurator."""
+        by_set = self.operators if configurator == "mac" else self.configurators.get(configurator, {})
+        if operators not in by_set:
             raise DamagedRecord(
-                f"no tuning of the {operators} operators (run the tuning stage first)", str(self.path(self.algorithm))
+                f"no tuning of the {operators} operators by the {configurator} configurator "
+                "(run the tuning stage first)",
+                str(self.path(self.algorithm)),
             )
-        return {name: group for group, entry in self.operators[operators].items() for name in entry.instances}
+        return by_set[operators]
+
+    def groups(self, operators: str, configurator: str = "mac") -> dict[str, str]:
+        """Instance name -> the training set whose tuning configures it, for one operator set."""
+        return {
+            name: group for group, entry in self.tunings(operators, configurator).items() for name in entry.instances
+        }
+
+    def entries(self):
+        """Every tuning: (configurator, operator set, training set, TuningEntry)."""
+        for configurator, by_set in {"mac": self.operators, **self.configurators}.items():
+            for operators, groups in by_set.items():
+                for group, entry in groups.items():
+                    yield configurator, operators, group, entry
 
     @staticmethod
     def path(algorithm: str) -> Path:
         return layout.index(layout.tuning_of(algorithm))
 
     def to_json(self) -> dict:
-        return {
+        def listed(by_set):
+            return {o: {g: e.to_json() for g, e in by.items()} for o, by in by_set.items()}
+
+        out = {
             "algorithm": self.algorithm,
             "per": self.per,
             "mode": self.mode,
             "tuning": self.tuning,
-            "operators": {o: {g: e.to_json() for g, e in by.items()} for o, by in self.operators.items()},
+            "operators": listed(self.operators),
             "seconds": self.seconds,
         }
+        if self.configurators:
+            out["configurators"] = {c: listed(by_set) for c, by_set in self.configurators.items()}
+        return out
 
     def write(self) -> Path:
         return write_json(self.path(self.algorithm), self.to_json())
@@ -453,14 +536,29 @@ class TuningIndex:
     def read(cls, algorithm: str) -> TuningIndex:
         path = cls.path(algorithm)
         f = _Fields(read_record(path), path)
-        by_set = f.mapping("operators")
-        operators = {}
-        for name, groups in by_set.items():
-            if not isinstance(groups, dict):
-                f.fail("must be an object", f"operators.{name}")
-            operators[name] = {g: TuningEntry.from_json(e, path, f"operators.{name}.{g}") for g, e in groups.items()}
+
+        def by_set(mapping, where):
+            out = {}
+            for name, groups in mapping.items():
+                if not isinstance(groups, dict):
+                    f.fail("must be an object", f"{where}.{name}")
+                out[name] = {g: TuningEntry.from_json(e, path, f"{where}.{name}.{g}") for g, e in groups.items()}
+            return out
+
+        others = f.mapping("configurators", {})
+        configurators = {}
+        for name, mapping in others.items():
+            if not isinstance(mapping, dict):
+                f.fail("must be an object", f"configurators.{name}")
+            configurators[name] = by_set(mapping, f"configurators.{name}")
         return cls(
-            f.text("algorithm"), f.text("per"), f.text("mode"), f.mapping("tuning"), operators, f.number("seconds")
+            f.text("algorithm"),
+            f.text("per"),
+            f.text("mode"),
+            f.mapping("tuning"),
+            by_set(f.mapping("operators"), "operators"),
+            f.number("seconds"),
+            configurators,
         )
 
 
@@ -650,6 +748,7 @@ __all__ = [
     "ReferenceResult",
     "RunRecord",
     "StoredRun",
+    "TrajectoryPoint",
     "TunedConfiguration",
     "TuningEntry",
     "TuningIndex",

@@ -82,13 +82,14 @@ def configuration(variant: Variant, algorithm: str, mode: str, tuned_file: str |
     return {"algorithm": algorithm, "mode": mode, **config}
 
 
-def tuned_files(algorithm: str, operator_sets) -> dict[str, dict[str, str]]:
-    """Operator set -> instance name -> the tuned configuration's file of its training set."""
+def tuned_files(algorithm: str, tuned: tuple[Variant, ...]) -> dict[str, dict[str, str]]:
+    """Tuned variant's name -> instance name -> the tuned configuration's file of its training set."""
     index = TuningIndex.read(algorithm)
     out = {}
-    for operators in operator_sets:
-        groups = index.groups(operators)
-        out[operators] = {name: index.operators[operators][group].file for name, group in groups.items()}
+    for variant in tuned:
+        operators, configurator = variant.operators.name, variant.source.name
+        tunings = index.tunings(operators, configurator)
+        out[variant.name] = {name: tunings[group].file for name, group in index.groups(operators, configurator).items()}
     return out
 
 
@@ -100,14 +101,15 @@ def plan(params: StudyParams, algorithm: str) -> list[RunSpec]:
     evaluation = params.evaluation
     reference = ReferenceIndex.read(REFERENCE)
     code = code_digest(RUN_CODE)
-    files = tuned_files(algorithm, params.operators)
+    studied = variants.of_sets(params.operators, params.tuning.configurators)
+    files = tuned_files(algorithm, tuple(v for v in studied if v.tuned))
     specs = []
     for item in InstanceIndex.read(INSTANCES).studied:  # not a training-only instance
         digest = instance_digest(load(item.file))
         ref = reference[item.name]
         configs = {}
-        for variant in variants.of_sets(params.operators):
-            tuned = files[variant.operators.name].get(item.name)
+        for variant in studied:
+            tuned = files.get(variant.name, {}).get(item.name)
             if variant.tuned and tuned is None:
                 raise InputError(
                     f"{item.name} has no tuned configuration (rerun the tuning stage)", str(TuningIndex.path(algorithm))

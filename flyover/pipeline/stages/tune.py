@@ -42,7 +42,7 @@ from flyover.pipeline.records import (
 from flyover.pipeline.sources import closure
 from flyover.pipeline.stage import run_stage
 from flyover.reports import variants
-from flyover.solvers.emo.components import ORIGINAL
+from flyover.solvers.emo.components import ORIGINAL, operator_set
 
 INSTANCES = layout.index(layout.INSTANCES)
 REFERENCE = layout.index(layout.REFERENCE)
@@ -63,7 +63,12 @@ def groups(params: StudyParams) -> dict[str, list[InstanceEntry]]:
 
 
 def settings_for(
-    params: StudyParams, algorithm: str, group: str, items: list[InstanceEntry], operators: str = ORIGINAL
+    params: StudyParams,
+    algorithm: str,
+    group: str,
+    items: list[InstanceEntry],
+    operators: str = ORIGINAL,
+    configurator: str = variants.MAC.name,
 ):
     from flyover.instances.constants import DEFAULT
     from flyover.instances.matfile import load
@@ -73,7 +78,7 @@ def settings_for(
     index = ReferenceIndex.read(REFERENCE)
     reference = [index[i.name] for i in items]
     tuning = params.tuning
-    variant = variants.tuned(operators)
+    variant = _variant(operators, configurator)
     fields = dict(
         algorithm=algorithm,
         instances=tuple(i.file for i in items),
@@ -89,6 +94,8 @@ def settings_for(
         dask_scheduler=tuning.dask_scheduler,
         boxes=tuple((i.file, r.box) for i, r in zip(items, reference)),
         supported=tuple((i.file, r.supported) for i, r in zip(items, reference) if r.supported),
+        configurator=configurator,
+        tag=params.profile,  # SMAC3's seed derives from it too: the profiles' tunings are independent
     )
     if not variant.operators.original:  # a paper tuning's key is what it was before operator sets existed
         fields["operators"] = operators
@@ -101,9 +108,13 @@ def settings_for(
     return TuningSettings(run_dir=str(CACHE / algorithm / variant.run_folder(group, run_key)), **fields)
 
 
-def tuned_file(algorithm: str, group: str, operators: str = ORIGINAL) -> Path:
-    """The stage's output for one training set and operator set."""
-    return OUT / algorithm / variants.tuned(operators).tuned_file(group)
+def _variant(operators: str, configurator: str) -> variants.Variant:
+    return variants.Variant(operator_set(operators), variants.source(configurator))
+
+
+def tuned_file(algorithm: str, group: str, operators: str = ORIGINAL, configurator: str = variants.MAC.name) -> Path:
+    """The stage's output for one training set, operator set and configurator."""
+    return OUT / algorithm / _variant(operators, configurator).tuned_file(group)
 
 
 def tune_group(
@@ -113,11 +124,12 @@ def tune_group(
     items: list[InstanceEntry],
     progress=None,
     operators: str = ORIGINAL,
+    configurator: str = variants.MAC.name,
 ) -> TuningEntry:
     from flyover.core.io import atomic_path
     from flyover.tuning.tuner import tune
 
-    settings = settings_for(params, algorithm, group, items, operators)
+    settings = settings_for(params, algorithm, group, items, operators, configurator)
     finished = Path(settings.run_dir) / "TUNED.json"
     started = time.perf_counter()
     cached = finished.exists()
@@ -128,7 +140,7 @@ def tune_group(
         else:
             with _trials_followed(settings, progress):  # the study's line stands for the tuner's
                 tune(settings, out=finished, progress=False)
-    target = tuned_file(algorithm, group, operators)
+    target = tuned_file(algorithm, group, operators, configurator)
     target.parent.mkdir(parents=True, exist_ok=True)
     with atomic_path(target) as partial:
         shutil.copyfile(finished, partial)
@@ -143,6 +155,11 @@ def tune_group(
         hv_all_zero=tuned.hv_all_zero,
         tuning_seconds=tuned.seconds,
         seconds=time.perf_counter() - started,
+        configurator=tuned.configurator,
+        smac_seed=tuned.smac_seed,
+        hv_zero_share=tuned.hv_zero_share,
+        configurations=tuned.configurations,
+        trials_per_configuration=(tuned.trials_per_configuration or {}).get("mean"),
     )
 
 
@@ -173,29 +190,42 @@ def _trials_followed(settings, progress, every: float = 2.0):
 
 
 def run_all(params: StudyParams, algorithm: str) -> TuningIndex:
-    from flyover.tuning.tuner import HV_ZERO_WARNING
+    from flyover.tuning.results import hv_zero_warning
 
     started = time.perf_counter()
     out = OUT / algorithm
     if out.exists():
         shutil.rmtree(out)
-    by_operators, training_sets = {}, groups(params)
-    trials = params.tuning.trials * len(training_sets) * len(params.operators)
+    by_configurator: dict = {c: {} for c in params.tuning.configurators}
+    training_sets = groups(params)
+    tunings = variants.tuned_by(params.operators, params.tuning.configurators)
+    trials = params.tuning.trials * len(training_sets) * len(tunings)
     with stage_progress(params, f"tune@{algorithm}", trials) as progress:
-        for operators in params.operators:
-            summary = by_operators[operators] = {}
+        for variant in tunings:
+            operators, configurator = variant.operators.name, variant.source.name
+            summary = by_configurator[configurator].setdefault(operators, {})
             for group, items in training_sets.items():
                 before = progress.done
-                summary[group] = tune_group(params, algorithm, group, items, progress, operators)
+                summary[group] = tune_group(params, algorithm, group, items, progress, operators, configurator)
                 progress.advance(params.tuning.trials - (progress.done - before))
-                entry, what = summary[group], f"tune@{algorithm}: {group} ({operators} operators)"
+                entry = summary[group]
+                what = f"tune@{algorithm}: {group} ({operators} operators, {configurator} configurator)"
                 progress.say(
-                    f"{what}: {entry.trials} trials{' (cached)' if entry.cached else ''}, incumbent {entry.incumbent}"
+                    f"{what}: {entry.trials} trials{' (cached)' if entry.cached else ''}, "
+                    f"{entry.configurations} configurations, SMAC3 seed {entry.smac_seed}, incumbent {entry.incumbent}"
                 )
-                if entry.hv_all_zero:
-                    progress.say(f"{what}: warning: {HV_ZERO_WARNING}")
+                warning = hv_zero_warning(entry.hv_zero_share)  # only where it is true
+                if warning:
+                    progress.say(f"{what}: warning: {warning}")
+    mac = by_configurator.pop(variants.MAC.name)
     index = TuningIndex(
-        algorithm, params.tuning.per, params.mode, asdict(params.tuning), by_operators, time.perf_counter() - started
+        algorithm,
+        params.tuning.per,
+        params.mode,
+        asdict(params.tuning),
+        mac,
+        time.perf_counter() - started,
+        by_configurator,
     )
     index.write()
     return index
