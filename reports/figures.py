@@ -18,8 +18,15 @@ import seaborn as sns
 from flyover.core.io import atomic_path
 from flyover.reports.tables import ALGORITHM_LABELS, VARIANT_LABELS
 
-PALETTE = {"tuned": "tab:blue", "default": "tab:red", "flyover_tuned": "tab:green", "flyover_default": "tab:orange"}
-SIZES = {"default": 30, "tuned": 10, "flyover_default": 22, "flyover_tuned": 8}  # the paper's tuned on top
+PALETTE = {
+    "tuned": "tab:blue",
+    "default": "tab:red",
+    "flyover_tuned": "tab:green",
+    "flyover_default": "tab:orange",
+    "random": "tab:purple",  # the random configurator's (the baseline)
+    "flyover_random": "tab:brown",
+}
+SIZES = {"default": 30, "tuned": 10, "flyover_default": 22, "flyover_tuned": 8, "random": 10, "flyover_random": 8}
 FORMATS = ("png", "pdf")
 
 
@@ -120,6 +127,46 @@ def convergence_figure(curves: pd.DataFrame, algorithms, x: str = "evaluations")
     grid.set_axis_labels(X_LABELS.get(x, x), "HV (study box, 2-D)")
     grid.set_titles("{row_name} · {col_name}")
     return grid.figure
+
+
+# ---- tuning curves ------------------------------------------------------------------------------
+
+CONFIGURATOR_COLOURS = {"mac": "tab:blue", "random": "tab:purple"}
+
+
+def tuning_curve_figure(curves: pd.DataFrame, algorithms):
+    """``curves``: columns algorithm, operators, group, configurator, trials, cost (one row per
+    finished trial of a tuning: the incumbent's mean training cost 1 - HV ratio, tuning box, after
+    that many target runs). One panel per (operator set, training set) and algorithm, MAC and
+    random on one plot as step lines."""
+    sns.set_theme(style="whitegrid", context="paper")
+    panels = sorted({(o, g) for o, g in zip(curves["operators"], curves["group"])})
+    fig, axes = plt.subplots(
+        len(panels), len(algorithms), figsize=(3.2 * len(algorithms), 2.5 * len(panels)), squeeze=False
+    )
+    for i, (operators, group) in enumerate(panels):
+        for j, algorithm in enumerate(algorithms):
+            ax = axes[i, j]
+            here = curves[
+                (curves["algorithm"] == algorithm) & (curves["operators"] == operators) & (curves["group"] == group)
+            ]
+            for configurator, line in here.groupby("configurator"):
+                line = line.sort_values("trials")
+                ax.step(
+                    line["trials"],
+                    line["cost"],
+                    where="post",
+                    color=CONFIGURATOR_COLOURS.get(configurator),
+                    label=configurator,
+                )
+            ax.set_title(f"{ALGORITHM_LABELS.get(algorithm, algorithm)} · {operators} · {group}", fontsize=8)
+            ax.set_xlabel("target runs used")
+            if j == 0:
+                ax.set_ylabel("incumbent's 1 − HV ratio\n(training, tuning box)")
+            if len(here):
+                ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
 
 
 # ---- length vs energy (the paper's Fig. 2) ------------------------------------------------------

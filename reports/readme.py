@@ -58,16 +58,16 @@ def _tuning_table(study) -> list[str]:
         "|---|---|---|---:|---:|---:|---:|---:|---|---:|",
     ]
     for algorithm, index in study.tuning.items():
-        for operators, groups in index.operators.items():
-            for group, g in groups.items():
-                c = g.incumbent or {}
-                mu = "1/len" if c.get("mu") is None else f"{c['mu']:.3g}"
-                lines.append(
-                    f"| {ALGORITHM_LABELS[algorithm]} | {operators} | {group}: {', '.join(g.instances)} | "
-                    f"{g.trials} | {c.get('pop_size')} | {c.get('cr', float('nan')):.3g} | "
-                    f"{c.get('mp', float('nan')):.3g} | {mu} | {_components(c)} | "
-                    f"{g.tuning_seconds or 0:.0f} |"
-                )
+        for configurator, operators, group, g in index.entries():
+            c = g.incumbent or {}
+            mu = "1/len" if c.get("mu") is None else f"{c['mu']:.3g}"
+            by = operators if configurator == "mac" else f"{operators} ({configurator} configurator)"
+            lines.append(
+                f"| {ALGORITHM_LABELS[algorithm]} | {by} | {group}: {', '.join(g.instances)} | "
+                f"{g.trials} | {c.get('pop_size')} | {c.get('cr', float('nan')):.3g} | "
+                f"{c.get('mp', float('nan')):.3g} | {mu} | {_components(c)} | "
+                f"{g.tuning_seconds or 0:.0f} |"
+            )
     return lines
 
 
@@ -77,6 +77,47 @@ def _components(config: dict) -> str:
         k: v for k, v in config.items() if k not in ("algorithm", "mode", "operators", "pop_size", "cr", "mp", "mu")
     }
     return ", ".join(f"{k} {v:.3g}" if isinstance(v, float) else f"{k} {v}" for k, v in shown.items()) or "—"
+
+
+def _configurator_section(written: dict, path: Path) -> list[str]:
+    """The configurator table, what each tuning did, and the tuning curves (where written)."""
+    lines = []
+    if written.get("configurators"):
+        lines += [
+            "## Configurators — MAC-tuned, random-tuned and default",
+            "",
+            "Per algorithm, operator set and test case, over its instances and evaluation seeds: HV "
+            "(study box, Table I's) and HV % of the reference front (exact box, Table II's), median "
+            "[interquartile range], of SMAC3's MAC-tuned configuration, the random configurator's "
+            "(SMAC3's random facade: the same space, target runs, instances, seeds and incumbent "
+            "rule) and the default; p: two-sided Wilcoxon rank-sum tests on the study-box HV, "
+            "Holm-corrected over the table's tests, with the significantly better source at α = 0.05.",
+            "",
+            written["configurators"],
+        ]
+    if written.get("tunings"):
+        lines += [
+            "What each tuning did: target runs, distinct configurations evaluated, trials per "
+            "configuration (mean), the share of successful trials with HV 0 in the tuning box, "
+            "SMAC3's seed (derived from the tuning: algorithm, operator set, training set, "
+            "configurator, profile) and the incumbent.",
+            "",
+            written["tunings"],
+        ]
+        repeated = written.get("repeated_incumbents", [])
+        lines += [
+            "Incumbents repeated across tunings: " + ("none." if not repeated else "; ".join(repeated) + "."),
+            "",
+        ]
+    if written.get("tuning_curves"):
+        lines += [
+            "Tuning curves: the incumbent's training cost (1 − HV ratio in the tuning box, mean "
+            "over its trials) against the target runs used, MAC and random on one plot:",
+            "",
+            f"![tuning curves]({_rel(written['tuning_curves'], path)})",
+            "",
+        ]
+    return lines
 
 
 def write_readme(path: Path, study, one, two, written: dict, machine: dict, true_factors: dict | None = None) -> Path:
@@ -115,6 +156,7 @@ def write_readme(path: Path, study, one, two, written: dict, machine: dict, true
         "how often tuned beats default; the spread of the values (out/table1_paper.{md,csv,tex}).",
         "",
         paper_tables(one)[0],
+        *_configurator_section(written, path),
         "## Table II — against the reference front",
         "",
         "HV % of the exact front where the reference is exact; where it is a (1+ε)-approximate front "

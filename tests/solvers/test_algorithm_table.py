@@ -47,8 +47,10 @@ def test_report_labels_and_dvc_plot_columns_follow_the_table():
     from flyover.solvers.emo.components import OPERATOR_SETS
 
     assert sorted(columns) == sorted(plot_columns(ALGORITHMS, OPERATOR_SETS))
-    paper = [c for c in columns if "flyover" not in c]  # the paper's operators: the columns they always had
+    paper = [c for c in columns if "flyover" not in c and "random" not in c]  # the columns they always had
     assert sorted(paper) == sorted(f"{name}_{kind}" for name in TABLE for kind in ("tuned", "default"))
+    random = [c for c in columns if c.endswith("_random")]  # the random configurator's, every set
+    assert sorted(random) == sorted(f"{name}_{s}random" for name in TABLE for s in ("", "flyover_"))
 
 
 def test_params_check_refuses_a_name_outside_the_table():

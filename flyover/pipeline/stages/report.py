@@ -22,7 +22,7 @@ from flyover.core.io import atomic_path, write_json
 from flyover.pipeline import layout
 from flyover.pipeline.params import StudyParams
 from flyover.pipeline.progress import stage_progress
-from flyover.pipeline.records import InstanceEntry, front_solutions
+from flyover.pipeline.records import InstanceEntry, TunedConfiguration, front_solutions
 from flyover.pipeline.stage import run_stage
 from flyover.pipeline.study import (  # noqa: F401 (Run, load_study, instance_rows: importable from here too)
     Run,
@@ -33,6 +33,14 @@ from flyover.pipeline.study import (  # noqa: F401 (Run, load_study, instance_ro
     score,
 )
 from flyover.reports import figures, scoring, variants
+from flyover.reports.configurators import (
+    TuningRow,
+    configurator_csv,
+    configurator_markdown,
+    configurator_table,
+    repeated_incumbents,
+    tunings_markdown,
+)
 from flyover.reports.machine import machine_info
 from flyover.reports.paper import paper_tables
 from flyover.reports.readme import write_readme
@@ -66,7 +74,10 @@ def write_text(path: Path, text: str) -> Path:
 
 def write_tables(study: Study, scores: Scores):
     rows = instance_rows(study)
-    one = table_one(rows, study.params.algorithms, scores.study_hv, table_one_variants(study.params.operators))
+    params = study.params
+    one = table_one(
+        rows, params.algorithms, scores.study_hv, table_one_variants(params.operators, params.tuning.configurators)
+    )
     exact = {name: entry.exact for name, entry in study.reference.items()}
     two = table_two(
         rows,
@@ -88,11 +99,70 @@ def write_tables(study: Study, scores: Scores):
     return one, two
 
 
-def table_one_variants(operator_sets) -> tuple[str, ...]:
+def table_one_variants(operator_sets, configurators=(variants.MAC.name,)) -> tuple[str, ...]:
     """The paper's columns (tuned, default) where its operators are studied, then every other
-    operator set's tuned columns."""
-    chosen = [v for v in variants.of_sets(operator_sets) if v.operators.original or v.tuned]
-    return tuple(v.name for v in sorted(chosen, key=lambda v: not v.operators.original))
+    operator set's tuned columns, then the other configurators' (random-tuned) columns."""
+    chosen = [v for v in variants.of_sets(operator_sets, configurators) if v.operators.original or v.tuned]
+    return tuple(v.name for v in sorted(chosen, key=lambda v: (not v.source.original, not v.operators.original)))
+
+
+def write_configurators(study: Study, scores: Scores) -> tuple[list, list[TuningRow]]:
+    """The configurator table (where a second configurator ran) and what each tuning did."""
+    params = study.params
+    table = []
+    if len(params.tuning.configurators) > 1:
+        table = configurator_table(
+            instance_rows(study), params.algorithms, params.operators, scores.study_hv, scores.hv_percent
+        )
+        write_text(OUT / "configurators.md", configurator_markdown(table))
+        write_text(OUT / "configurators.csv", configurator_csv(table))
+    tunings = tuning_rows(study)
+    write_text(OUT / "tunings.md", tunings_markdown(tunings))
+    return table, tunings
+
+
+def tuning_rows(study: Study) -> list[TuningRow]:
+    return [
+        TuningRow(
+            algorithm,
+            operators,
+            configurator,
+            group,
+            entry.trials,
+            entry.configurations,
+            entry.trials_per_configuration,
+            entry.hv_zero_share,
+            entry.smac_seed,
+            entry.incumbent,
+        )
+        for algorithm, index in study.tuning.items()
+        for configurator, operators, group, entry in index.entries()
+    ]
+
+
+def _named(t: TuningRow) -> str:
+    return f"{t.algorithm} {t.operators} {t.configurator} {t.group}"
+
+
+def tuning_curves(study: Study) -> pd.DataFrame:
+    """One row per finished trial of every tuning: the incumbent's training cost (1 - HV ratio,
+    tuning box) after that many target runs (TUNED.json's trajectory)."""
+    rows = []
+    for algorithm, index in study.tuning.items():
+        for configurator, operators, group, entry in index.entries():
+            for point in TunedConfiguration.read(entry.file).trajectory:
+                rows.append(
+                    {
+                        "algorithm": algorithm,
+                        "operators": operators,
+                        "group": group,
+                        "configurator": configurator,
+                        "trials": point.trials,
+                        "cost": 1.0 - point.hv_ratio,
+                        "igd_plus": point.igd_plus,
+                    }
+                )
+    return pd.DataFrame(rows, columns=["algorithm", "operators", "group", "configurator", "trials", "cost", "igd_plus"])
 
 
 def write_figures(study: Study, scores: Scores) -> dict:
@@ -121,6 +191,13 @@ def write_figures(study: Study, scores: Scores) -> dict:
     written["correlation"] = figures.save(fig, FIGURES, "correlation")[0]
     written["correlation_r"] = r
     written["path"] = _path_figure(study, scores, _pick(study, study.params.report.path_instance))
+    tuning = tuning_curves(study)
+    if len(tuning):
+        with atomic_path(OUT / "tuning_curves.csv") as tmp:
+            tuning.to_csv(tmp, index=False, float_format="%.6g")
+        written["tuning_curves"] = figures.save(
+            figures.tuning_curve_figure(tuning, algorithms), FIGURES, "tuning_curves"
+        )[0]
     return written
 
 
@@ -156,9 +233,10 @@ def _path_figure(study: Study, scores: Scores, item: InstanceEntry) -> Path:
     return figures.save(figures.path_figure(instance, path.cells, path.levels, title), FIGURES, "path")[0]
 
 
-def plot_columns(algorithms, operator_sets) -> list[str]:
-    """The columns of results/plots/convergence.csv (and dvc.yaml's plots) after the x columns."""
-    return [v.column(a) for a in algorithms for v in variants.of_sets(operator_sets)]
+def plot_columns(algorithms, operator_sets, configurators=variants.CONFIGURATORS) -> list[str]:
+    """The columns of results/plots/convergence.csv (and dvc.yaml's plots) after the x columns:
+    every variant of every configurator (a study without one leaves its columns empty)."""
+    return [v.column(a) for a in algorithms for v in variants.of_sets(operator_sets, configurators)]
 
 
 def write_plots(scores: Scores, algorithms, operator_sets=(ORIGINAL,)) -> pd.DataFrame:
@@ -191,7 +269,7 @@ def write_plots(scores: Scores, algorithms, operator_sets=(ORIGINAL,)) -> pd.Dat
     return wide
 
 
-def metrics(study: Study, one, two, written) -> dict:
+def metrics(study: Study, one, two, written, configurators=(), tunings=()) -> dict:
     table1 = {
         row.label: {f"{a}_{v}": _number(one.percent[i, j]) for j, (a, v) in enumerate(one.columns)}
         for i, row in enumerate(one.rows)
@@ -221,6 +299,34 @@ def metrics(study: Study, one, two, written) -> dict:
         "length_energy_pearson_r": _number(written["correlation_r"]),
         "table1": table1,
         "table2": table2,
+        "configurators": [
+            {
+                "algorithm": r.algorithm,
+                "operators": r.operators,
+                "test_case": r.test_case,
+                **{f"hv_{s}": _number(v.median) for s, v in r.hv.items()},
+                **{f"hv_percent_{s}": _number(v.median) for s, v in r.hv_percent.items()},
+                **{f"p_holm_{a}_{b}": _number(c.p_holm) for (a, b), c in r.tests.items()},
+                **{f"better_{a}_{b}": c.verdict for (a, b), c in r.tests.items()},
+            }
+            for r in configurators
+        ],
+        "tunings": [
+            {
+                "algorithm": t.algorithm,
+                "operators": t.operators,
+                "configurator": t.configurator,
+                "group": t.group,
+                "trials": t.trials,
+                "configurations": t.configurations,
+                "trials_per_configuration": None
+                if t.trials_per_configuration is None
+                else _number(t.trials_per_configuration),
+                "hv_zero_share": None if t.hv_zero_share is None else _number(t.hv_zero_share),
+                "smac_seed": t.smac_seed,
+            }
+            for t in tunings
+        ],
         "stage_seconds": {k: round(v, 2) for k, v in study.stage_seconds.items()},
     }
 
@@ -239,9 +345,14 @@ def build(params: StudyParams) -> dict:
     scores = score(study)
     one, two = write_tables(study, scores)
     written = write_figures(study, scores)
+    table, tunings = write_configurators(study, scores)
+    if table:
+        written["configurators"] = configurator_markdown(table)
+    written["tunings"] = tunings_markdown(tunings)
+    written["repeated_incumbents"] = [f"{_named(a)} = {_named(b)}" for a, b in repeated_incumbents(tunings)]
     write_plots(scores, params.algorithms, params.operators)
     study.stage_seconds["report"] = time.perf_counter() - started
-    result = metrics(study, one, two, written)
+    result = metrics(study, one, two, written, table, tunings)
     write_json(METRICS, result)
     write_readme(README, study, one, two, written, machine_info(), scores.approximate)
     return result
