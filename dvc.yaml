@@ -33,6 +33,8 @@ stages:
       - instances/model.py
       - instances/paths.py
       - instances/published.py
+      - reports/__init__.py
+      - reports/variants.py
       - solvers/__init__.py
       - solvers/emo/__init__.py
       - solvers/emo/algorithms.py
@@ -47,16 +49,28 @@ stages:
       - solvers/emo/search_operators.py
       - solvers/emo/table.py
       - solvers/exact/__init__.py
+      - solvers/exact/apex.py
+      - solvers/exact/boa.py
+      - solvers/exact/boba.py
       - solvers/exact/dijkstra.py
       - solvers/exact/front.py
       - solvers/exact/graph.py
       - solvers/exact/heap.py
+      - solvers/exact/namoa.py
+      - solvers/exact/open_lists.py
+      - solvers/exact/pareto.py
+      - solvers/exact/search_state.py
       - solvers/exact/sssp.py
+      - solvers/exact/staircase.py
+      - solvers/exact/supported.py
       - solvers/indicators.py
       - solvers/objective_kernels.py
       - solvers/objectives.py
       - solvers/paths.py
       - tuning/__init__.py
+      - tuning/box.py
+      - tuning/reference.py
+      - tuning/runner.py
       - tuning/space.py
     outs:
       - data/instances
@@ -96,6 +110,8 @@ stages:
       - instances/model.py
       - instances/paths.py
       - instances/published.py
+      - reports/__init__.py
+      - reports/variants.py
       - solvers/__init__.py
       - solvers/emo/__init__.py
       - solvers/emo/algorithms.py
@@ -130,7 +146,9 @@ stages:
       - solvers/objectives.py
       - solvers/paths.py
       - tuning/__init__.py
+      - tuning/box.py
       - tuning/reference.py
+      - tuning/runner.py
       - tuning/space.py
     outs:
       - data/reference
@@ -360,6 +378,7 @@ stages:
       - instances/paths.py
       - instances/published.py
       - reports/__init__.py
+      - reports/configurators.py
       - reports/figures.py
       - reports/machine.py
       - reports/paper.py
@@ -382,16 +401,28 @@ stages:
       - solvers/emo/search_operators.py
       - solvers/emo/table.py
       - solvers/exact/__init__.py
+      - solvers/exact/apex.py
+      - solvers/exact/boa.py
+      - solvers/exact/boba.py
       - solvers/exact/dijkstra.py
       - solvers/exact/front.py
       - solvers/exact/graph.py
       - solvers/exact/heap.py
+      - solvers/exact/namoa.py
+      - solvers/exact/open_lists.py
+      - solvers/exact/pareto.py
+      - solvers/exact/search_state.py
       - solvers/exact/sssp.py
+      - solvers/exact/staircase.py
+      - solvers/exact/supported.py
       - solvers/indicators.py
       - solvers/objective_kernels.py
       - solvers/objectives.py
       - solvers/paths.py
       - tuning/__init__.py
+      - tuning/box.py
+      - tuning/reference.py
+      - tuning/runner.py
       - tuning/space.py
     outs:
       - results/out
@@ -407,8 +438,11 @@ plots:
   - HV convergence (study box, 2-D, median over instances and seeds):
       x: evaluations
       y:
-        results/plots/convergence.csv: [spea2_tuned, spea2_default, spea2_flyover_tuned, spea2_flyover_default,
-                                        nsga2_tuned, nsga2_default, nsga2_flyover_tuned, nsga2_flyover_default,
-                                        nsga3_tuned, nsga3_default, nsga3_flyover_tuned, nsga3_flyover_default]
+        results/plots/convergence.csv: [spea2_tuned, spea2_default, spea2_random, spea2_flyover_tuned,
+                                        spea2_flyover_default, spea2_flyover_random,
+                                        nsga2_tuned, nsga2_default, nsga2_random, nsga2_flyover_tuned,
+                                        nsga2_flyover_default, nsga2_flyover_random,
+                                        nsga3_tuned, nsga3_default, nsga3_random, nsga3_flyover_tuned,
+                                        nsga3_flyover_default, nsga3_flyover_random]
       x_label: function evaluations
       y_label: HV (study box)

@@ -56,7 +56,9 @@ from flyover.core.errors import InputError
 from flyover.pipeline import layout
 from flyover.pipeline.params import StudyParams
 from flyover.pipeline.records import DamagedRecord, InstanceIndex, StoredRun
+from flyover.reports import variants
 from flyover.solvers.emo.components import ORIGINAL, operator_set
+from flyover.tuning.box import PILOT_RUNS
 
 SECONDS_PER_EVALUATION_50 = 8e-5
 SIZE_EXPONENT = 0.2
@@ -104,12 +106,14 @@ class Plan:
     references: int  # reference fronts: every instance of a studied test case
     exact_references: int
     approximate_references: int  # (1 + eps)-approximate
-    tuning_runs: int
+    tuning_runs: int  # target runs of every tuning (each configurator's)
     evaluation_runs: int
     seconds: dict  # stage -> estimated seconds
     rate_50: float  # seconds per evaluation at n = 50 used
     calibrated: bool
     coarse_references: int = 0  # (1 + coarse_eps)-approximate
+    pilot_runs: int = 0  # default-configuration runs fixing the tuning boxes, before the first trial
+    tunings: int = 0  # tunings made: algorithms x operator sets x configurators x training sets
 
     @property
     def total_seconds(self) -> float:
@@ -281,25 +285,43 @@ def make_plan(params: StudyParams) -> Plan:
     groups: dict[str, list[PlannedInstance]] = {}
     for i in trained if t.per == "test_case" else instances:
         groups.setdefault(i.group if t.per == "test_case" else i.name, []).append(i)
-    tunings = len(params.algorithms) * len(params.operators)  # one tuning per algorithm and operator set
+    # one tuning per algorithm, operator set, configurator (mac, and random where listed) and training set
+    tuned = variants.tuned_by(params.operators, t.configurators)
+    tunings = len(params.algorithms) * len(tuned)
     tuning_runs = tunings * len(groups) * t.trials
+    # the pilot runs of each tuning (tuning.box): PILOT_RUNS default runs per training instance
+    pilot_runs = tunings * sum(len(members) for members in groups.values()) * PILOT_RUNS
     tuning_seconds = sum(
         len(params.algorithms)
-        * t.trials
         * (
-            t.evaluations * rate * np.mean([scale[i.name] * operator_factor(op, i.size) for i in members])
-            + SMAC_SECONDS_PER_TRIAL
+            t.trials
+            * (
+                t.evaluations
+                * rate
+                * np.mean([scale[i.name] * operator_factor(v.operators.name, i.size) for i in members])
+                + SMAC_SECONDS_PER_TRIAL
+            )
+            + PILOT_RUNS
+            * t.evaluations
+            * rate
+            * sum(scale[i.name] * operator_factor(v.operators.name, i.size) for i in members)
         )
         for members in groups.values()
-        for op in params.operators
+        for v in tuned
     ) / max(1, t.workers)
     tuning_seconds += TUNE_SECONDS_PER_TUNING * tunings * len(groups)
     e = params.evaluation
-    per_instance = tunings * 2 * e.seeds
+    studied = variants.of_sets(params.operators, t.configurators)
+    per_instance = len(params.algorithms) * len(studied) * e.seeds
     evaluation_seconds = sum(
-        len(params.algorithms) * 2 * e.seeds * e.evaluations * rate * scale[i.name] * operator_factor(op, i.size)
+        len(params.algorithms)
+        * e.seeds
+        * e.evaluations
+        * rate
+        * scale[i.name]
+        * operator_factor(v.operators.name, i.size)
         for i in instances
-        for op in params.operators
+        for v in studied
     ) / max(1, e.n_jobs)
     evaluation_seconds += EVALUATE_SECONDS_PER_STAGE * len(params.algorithms)
     report_seconds = 5.0 + 1.0 * len(instances) + 0.002 * per_instance * len(instances)
@@ -326,6 +348,8 @@ def make_plan(params: StudyParams) -> Plan:
         rate,
         calibrated,
         len(coarse),
+        pilot_runs,
+        tunings * len(groups),
     )
 
 
@@ -356,9 +380,12 @@ def describe(params: StudyParams, plan: Plan) -> str:
         + (f"{plan.coarse_references} (1+{coarse:g})-approximate, " if coarse is not None else "")
         + f"{supported} supported points  "
         f"~{hours(plan.seconds['reference'])}",
-        f"  tuning: {plan.tuning_runs} target runs x {t.evaluations} evaluations "
+        f"  tuning: {plan.tunings} tunings ({', '.join(t.configurators)}): {plan.tuning_runs} target runs "
+        f"and {plan.pilot_runs} pilot runs x {t.evaluations} evaluations "
         f"on {t.workers} workers  ~{hours(plan.seconds['tuning'])}",
-        f"  evaluation: {plan.evaluation_runs} runs (tuned + default, {e.seeds} seeds) x "
+        f"  evaluation: {plan.evaluation_runs} runs "
+        f"({', '.join(dict.fromkeys(v.source.suffix for v in variants.of_sets(params.operators, t.configurators)))}, "
+        f"{e.seeds} seeds) x "
         f"{e.evaluations} evaluations on {e.n_jobs} workers  ~{hours(plan.seconds['evaluation'])}",
         f"  report  ~{hours(plan.seconds['report'])}",
         f"  total from nothing  ~{hours(plan.total_seconds)} "

@@ -39,8 +39,25 @@ def test_quick_plan_counts(monkeypatch):
     plan = make_plan(params)
     expected = len(params.instances.sizes) * len(params.instances.versions) + len(params.instances.public)
     assert len(plan.instances) + len(plan.missing_public) == expected
-    assert plan.evaluation_runs == len(plan.instances) * 3 * len(params.operators) * 2 * params.evaluation.seeds
+    sources = 1 + len(params.tuning.configurators)  # default, and each configurator's tuned variant
+    assert params.tuning.configurators == ("mac", "random")  # the quick profile runs the baseline too
+    assert plan.evaluation_runs == len(plan.instances) * 3 * len(params.operators) * sources * params.evaluation.seeds
+    assert plan.tunings == 3 * len(params.operators) * 2  # algorithms x sets x configurators, one training set
+    assert plan.tuning_runs == plan.tunings * params.tuning.trials
+    assert plan.pilot_runs == plan.tunings * len(plan.instances) * 3  # PILOT_RUNS per training instance
     assert 0 < plan.total_seconds < 15 * 60
+
+
+def test_a_random_configurator_adds_its_tunings_and_runs_to_the_plan(monkeypatch):
+    from dataclasses import replace
+
+    params = _params("paper", monkeypatch)
+    assert params.tuning.configurators == ("mac",)
+    mac = make_plan(params)
+    both = make_plan(replace(params, tuning=replace(params.tuning, configurators=("mac", "random"))))
+    assert both.tuning_runs == 2 * mac.tuning_runs and both.pilot_runs == 2 * mac.pilot_runs
+    assert both.evaluation_runs == mac.evaluation_runs * 3 // 2  # tuned, default, random
+    assert both.seconds["tuning"] > 1.9 * mac.seconds["tuning"] - 60
 
 
 def test_select_profile_rewrites_only_the_profile_line(tmp_path):
