@@ -103,6 +103,7 @@ def table_one_variants(operator_sets, configurators=(variants.MAC.name,)) -> tup
     """The paper's columns (tuned, default) where its operators are studied, then every other
     operator set's tuned columns, then the other configurators' (random-tuned) columns."""
     chosen = [v for v in variants.of_sets(operator_sets, configurators) if v.operators.original or v.tuned]
+
     def order(v):  # another configurator's last
         return (v.tuned and not v.source.original, not v.operators.original)
 
