@@ -356,6 +356,30 @@ class ReferenceResult:
             f.fail('must hold a "solutions" list', "front")
         return cls(ReferenceEntry.from_json(f.get("entry"), path, "entry"), front, f.rows("supported", 3, None))
 
+    @classmethod
+    def verified(cls, path, instance) -> ReferenceResult:
+        """The cache file read strictly and checked against what it claims: the instance's front,
+        each solution's objectives recomputed from its path (:func:`check_objectives`), as many
+        points as the entry says, none (nor a supported point) below the entry's ideal, the
+        payoff nadir above it, and an exact front's minima the ideal."""
+        result = cls.read(path)
+        entry, front, f = result.entry, result.front, _Fields(result.front, path, "front")
+        if f.text("instance") != instance.name:
+            f.fail(f"is the front of {front['instance']!r}, not of {instance.name!r}", "instance")
+        if front.get("exact", False) is not entry.exact:
+            f.fail(f"says exact {front.get('exact')!r}, its entry {entry.exact!r}", "exact")
+        points = check_objectives(front["solutions"], instance, path, "front.solutions", ideal=entry.ideal)
+        if len(points) != entry.points:
+            f.fail(f"holds {len(points)} solutions, its entry says {entry.points}", "solutions")
+        ideal = np.asarray(entry.ideal, dtype=float)
+        if np.any(np.asarray(entry.payoff_nadir) < ideal):
+            _Fields({}, path, "entry").fail("is below the ideal", "payoff_nadir")
+        if result.supported is not None and np.any(np.asarray(result.supported).reshape(-1, 3) < ideal * (1 - 1e-9)):
+            _Fields({}, path).fail("a point lies below the ideal", "supported")
+        if entry.exact and len(points) and not np.allclose(points.min(axis=0), ideal, rtol=1e-7, atol=1e-9):
+            _Fields({}, path, "entry").fail("is not the exact front's minima", "ideal")
+        return result
+
 
 # ---- tunings ------------------------------------------------------------------------------------
 
@@ -620,6 +644,74 @@ class StoredRun:
             (done, tuple(cpu)) if len(done) == len(cpu) else ((), ()),
         )
 
+    @classmethod
+    def verified(cls, path, instance, ideal=None) -> StoredRun:
+        """The run file read strictly and checked against what it claims: a timed run, each
+        solution's objectives recomputed from its path on ``instance`` (:func:`check_objectives`),
+        and, with ``ideal`` (the reference stage's), no final or checkpoint point below it."""
+        run = cls.read(path, instance.name)
+        f = _Fields({}, path)
+        if run.seconds is None:
+            f.fail("missing (a study run is timed)", "seconds")
+        if run.evaluations < 1:
+            f.fail(f"must be positive, got {run.evaluations!r}", "evaluations")
+        check_objectives(run.solutions, instance, path, ideal=ideal)
+        if ideal is not None:
+            floor = np.asarray(ideal, dtype=float) * (1 - OBJECTIVES_RTOL) - 1e-12
+            for i, checkpoint in enumerate(run.checkpoints):
+                points = np.asarray(checkpoint["points"], dtype=float).reshape(-1, 3)
+                if np.any(points < floor):
+                    f.fail("a point lies below the ideal", f"checkpoints[{i}]")
+        return run
+
+
+# Stored objectives agree with the evaluator's to this relative tolerance: the same step costs
+# summed in another order (an exact solver's labels) differ in the last bits, an edit does not.
+OBJECTIVES_RTOL = 1e-9
+
+
+def check_objectives(solutions, instance, where, what: str = "solutions", ideal=None) -> np.ndarray:
+    """The (n, 3) objectives of a front's ``solutions`` once each solution's path has been read on
+    ``instance`` and its stored length, energy and risk recomputed by SPEC §3's evaluator
+    (``solvers.objectives``); DamagedRecord naming the solution when a path is not one of the
+    instance's or a stored value is not what its path costs. With ``ideal``, no point may lie
+    below it."""
+    from flyover.instances.paths import path_from_json
+    from flyover.solvers.objectives import OBJECTIVES, Objectives, violations
+
+    if not isinstance(solutions, list):
+        raise DamagedRecord(f"{what}: must be a list", str(where))
+    paths, stored = [], []
+    for i, item in enumerate(solutions):
+        at = f"{what}[{i}]"
+        inner = _Fields(item, where, at)
+        values = tuple(inner.number(name) for name in OBJECTIVES)
+        try:
+            path, problems = path_from_json(item, instance, at)
+        except InputError as error:
+            raise DamagedRecord(error.problem, str(where)) from None
+        problems = problems or violations(instance, path)  # SPEC §2: only then may it be costed
+        if problems:
+            raise DamagedRecord(f"{at}: {problems[0]}", str(where))
+        paths.append(path)
+        stored.append(values)
+    if not paths:
+        return np.zeros((0, 3))
+    stored = np.array(stored, dtype=float)
+    computed = Objectives(instance).evaluate(paths)
+    wrong = ~np.isclose(stored, computed, rtol=OBJECTIVES_RTOL, atol=1e-12)
+    if wrong.any():
+        i, j = np.argwhere(wrong)[0]
+        raise DamagedRecord(
+            f"{what}[{i}]: {OBJECTIVES[j]} {stored[i, j]!r} is not its path's ({computed[i, j]!r})", str(where)
+        )
+    if ideal is not None:
+        below = stored < np.asarray(ideal, dtype=float) * (1 - OBJECTIVES_RTOL) - 1e-12
+        if below.any():
+            i, j = np.argwhere(below)[0]
+            raise DamagedRecord(f"{what}[{i}]: {OBJECTIVES[j]} {stored[i, j]!r} is below the ideal", str(where))
+    return stored
+
 
 def front_solutions(path, instance: str | None = None) -> list:
     """The solutions (paths and objectives) of a front file, checked by the front reader."""
@@ -653,6 +745,7 @@ __all__ = [
     "TunedConfiguration",
     "TuningEntry",
     "TuningIndex",
+    "check_objectives",
     "front_solutions",
     "read_record",
 ]

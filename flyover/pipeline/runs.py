@@ -32,6 +32,7 @@ from flyover.pipeline.records import (
     StoredRun,
     TunedConfiguration,
     TuningIndex,
+    read_record,
 )
 from flyover.pipeline.sources import code_of
 from flyover.reports import variants
@@ -144,14 +145,53 @@ def plan(params: StudyParams, algorithm: str) -> list[RunSpec]:
 # ---- running ------------------------------------------------------------------------------------
 
 
+@dataclass(frozen=True)
+class Stored:
+    """What a run's file holds: the spec's finished run, read whole and verified (``ok``), or not,
+    and then, for a file that claims to hold it or cannot be read, why it is not trusted."""
+
+    ok: bool
+    damage: str | None = None  # "FILE: problem"
+    seconds: float | None = None
+
+
+def stored(spec: RunSpec) -> Stored:
+    """Whether the spec's run is cached: its file holds the spec's key and passes
+    ``StoredRun.verified`` (schema, finite values, every solution's objectives recomputed from its
+    path, nothing below the reference stage's ideal). A file of another key is another run's
+    (stale, silently replaced); any other file that fails is damaged: recomputed, never trusted."""
+    if not spec.file.exists() and not spec.file.is_symlink():
+        return Stored(False)
+    try:
+        if read_record(spec.file).get("key") != spec.key:
+            return Stored(False)
+        run = StoredRun.verified(spec.file, _instance(spec.instance_file), spec.known_box and spec.known_box[0])
+    except InputError as error:
+        return Stored(False, str(error) if error.where else f"{spec.file}: {error}")
+    return Stored(True, seconds=run.seconds)
+
+
+def _instance(file: str):
+    from flyover.instances.matfile import load
+
+    if file not in _INSTANCES:
+        _INSTANCES.clear()  # the runs come instance by instance: keep one
+        _INSTANCES[file] = load(file)
+    return _INSTANCES[file]
+
+
+_INSTANCES: dict = {}
+
+
 def cached(spec: RunSpec) -> bool:
-    return StoredRun.key_of(spec.file) == spec.key
+    return stored(spec).ok
 
 
 def execute(spec: RunSpec) -> RunRecord:
     """Run one spec unless its result is cached; never raises (a failure is a record)."""
-    if cached(spec):
-        return spec.record(status="ok", cached=True, seconds=StoredRun.seconds_of(spec.file))
+    found = stored(spec)
+    if found.ok:
+        return spec.record(status="ok", cached=True, seconds=found.seconds)
     return finish(spec, compute(spec))
 
 
@@ -198,11 +238,13 @@ def _portable(spec: RunSpec) -> RunSpec:
     return replace(spec, instance_file=absolute(spec.instance_file), exact_front=absolute(spec.exact_front))
 
 
-def records_in_order(params: StudyParams, specs: list[RunSpec], progress) -> list[RunRecord]:
-    """Every spec's record, in the specs' order. The runs not cached are computed by ``n_jobs``
-    local processes (joblib) or on the Dask cluster of ``tuning.dask_scheduler``; this process
-    writes each run's file as it arrives (an interrupted stage keeps every finished run)."""
-    records = [execute(s) if cached(s) else None for s in specs]
+def records_in_order(params: StudyParams, specs: list[RunSpec], progress, found=None) -> list[RunRecord]:
+    """Every spec's record, in the specs' order. The runs not cached (``found``: each spec's
+    :func:`stored`, checked here when not given) are computed by ``n_jobs`` local processes
+    (joblib) or on the Dask cluster of ``tuning.dask_scheduler``; this process writes each run's
+    file as it arrives (an interrupted stage keeps every finished run)."""
+    found = [stored(s) for s in specs] if found is None else found
+    records = [s.record(status="ok", cached=True, seconds=f.seconds) if f.ok else None for s, f in zip(specs, found)]
     progress.advance(sum(r is not None for r in records))
     todo = [i for i, r in enumerate(records) if r is None]
     portable = [_portable(specs[i]) for i in todo]

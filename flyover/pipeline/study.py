@@ -8,9 +8,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from flyover.core.errors import InputError
 from flyover.pipeline import layout
 from flyover.pipeline.params import StudyParams
 from flyover.pipeline.records import (
+    DamagedRecord,
     EvaluationSummary,
     InstanceEntry,
     InstanceIndex,
@@ -63,6 +65,8 @@ class Study:
 
 
 def load_study(params: StudyParams) -> Study:
+    from flyover.instances.matfile import load
+
     instances = InstanceIndex.read(layout.index(layout.INSTANCES))
     reference = ReferenceIndex.read(layout.index(layout.REFERENCE))
     studied = instances.studied
@@ -70,6 +74,7 @@ def load_study(params: StudyParams) -> Study:
     study.stage_seconds = {"instances": instances.seconds, "reference": reference.seconds}
     for name, entry in study.reference.items():
         study.reference_F[name] = read_front(entry.file, name).points
+    files, loaded = {i.name: i.file for i in studied}, {}
     for algorithm in params.algorithms:
         tuning = study.tuning[algorithm] = TuningIndex.read(algorithm)
         summary = study.evaluation[algorithm] = EvaluationSummary.read(algorithm)
@@ -79,7 +84,14 @@ def load_study(params: StudyParams) -> Study:
             if not record.ok:
                 study.failed.append((algorithm, record))
                 continue
-            run = StoredRun.read(record.file, record.instance)
+            if record.instance not in files:
+                raise DamagedRecord(
+                    f"lists a run of {record.instance}, not an instance of the study (rerun the evaluate stage)",
+                    str(layout.evaluation_of(algorithm)),
+                )
+            if record.instance not in loaded:
+                loaded[record.instance] = load(files[record.instance])
+            run = _verified_run(record, loaded[record.instance], study.reference[record.instance])
             study.runs.setdefault(record.instance, []).append(
                 Run(
                     algorithm,
@@ -94,6 +106,18 @@ def load_study(params: StudyParams) -> Study:
                 )
             )
     return study
+
+
+def _verified_run(record, instance, reference: ReferenceEntry) -> StoredRun:
+    """The run file the evaluation summary lists, trusted only when it is that run (its key) and
+    its objectives are what its paths cost (``StoredRun.verified``); else one line naming it."""
+    try:
+        run = StoredRun.verified(record.file, instance, reference.ideal)
+        if run.key != record.key:
+            raise DamagedRecord(f"holds the run of key {run.key}, not {record.key}", record.file)
+    except InputError as error:
+        raise DamagedRecord(f"{error.problem} (rerun the evaluate stage)", error.where or record.file) from None
+    return run
 
 
 def instance_rows(study: Study) -> list[InstanceRow]:

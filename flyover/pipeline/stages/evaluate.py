@@ -22,14 +22,18 @@ from flyover.core.errors import InputError
 from flyover.pipeline.params import StudyParams
 from flyover.pipeline.progress import stage_progress
 from flyover.pipeline.records import EvaluationSummary
-from flyover.pipeline.runs import cached, plan, records_in_order
+from flyover.pipeline.runs import plan, records_in_order, stored
 from flyover.pipeline.stage import run_stage
 
 
 def run_all(params: StudyParams, algorithm: str) -> EvaluationSummary:
     started = time.perf_counter()
     specs = plan(params, algorithm)
-    todo = sum(not cached(s) for s in specs)
+    found = [stored(s) for s in specs]
+    for f in found:
+        if f.damage is not None:  # never trusted: run again
+            print(f"evaluate@{algorithm}: {f.damage} (damaged: recomputed)", flush=True)
+    todo = sum(not f.ok for f in found)
     where = (
         f"the Dask scheduler {params.tuning.dask_scheduler}"
         if params.tuning.dask_scheduler
@@ -37,7 +41,7 @@ def run_all(params: StudyParams, algorithm: str) -> EvaluationSummary:
     )
     print(f"evaluate@{algorithm}: {len(specs)} runs, {len(specs) - todo} cached, {todo} to run on {where}", flush=True)
     with stage_progress(params, f"evaluate@{algorithm}", len(specs)) as progress:
-        records = records_in_order(params, specs, progress)
+        records = records_in_order(params, specs, progress, found)
     for r in records:
         if not r.ok:
             print(f"evaluate@{algorithm}: FAILED {r.instance} {r.variant} seed {r.seed}: {r.error}")

@@ -31,6 +31,7 @@ import time
 from dataclasses import asdict, replace
 from pathlib import Path
 
+from flyover.core.errors import InputError
 from flyover.core.io import write_json
 from flyover.instances.constants import DEFAULT
 from flyover.instances.matfile import load
@@ -95,21 +96,31 @@ def policy_settings(reference) -> dict:
 
 
 def build(params: StudyParams, out: Path = OUT, cache: Path = CACHE) -> dict[str, ReferenceEntry]:
+    """Every instance's record from the cache (each verified: a damaged one is named and
+    recomputed) or computed; ``out`` is rebuilt only once all of them are in hand."""
     started = time.perf_counter()
-    if out.exists():
-        shutil.rmtree(out)
-    out.mkdir(parents=True)
     index, code = {}, code_digest(REFERENCE_CODE)
     items = InstanceIndex.read(INSTANCES).instances
     instances = [load(item.file) for item in items]
     stored = [cache_file(instance, params, code, cache) for instance in instances]
-    was_cached = [file.exists() for file in stored]
+    records = {}
+    for i, file in enumerate(stored):
+        if file.exists() or file.is_symlink():
+            try:
+                records[i] = ReferenceResult.verified(file, instances[i])
+            except InputError as error:  # never trusted: computed again
+                print(f"reference: {error} (damaged: recomputed)", flush=True)
+    was_cached = [i in records for i in range(len(items))]
     with stage_progress(params, "reference", len(items)) as progress:
         progress.advance(sum(was_cached))
-        for _ in compute_missing(params, [i for i, hit in enumerate(was_cached) if not hit], instances, cache):
+        for i in compute_missing(params, [i for i, hit in enumerate(was_cached) if not hit], instances, cache):
+            records[i] = ReferenceResult.read(stored[i])
             progress.advance()
-    for item, file, hit in zip(items, stored, was_cached):
-        record = ReferenceResult.read(file)
+    if out.exists():
+        shutil.rmtree(out)
+    out.mkdir(parents=True)
+    for i, (item, hit) in enumerate(zip(items, was_cached)):
+        record = records[i]
         front_file = write_json(out / f"{item.name}.json", record.front, indent=None)
         supported_file = None
         if record.supported is not None:

@@ -232,11 +232,11 @@ def _number(value):
 
 def build(params: StudyParams) -> dict:
     started = time.perf_counter()
+    study = load_study(params)  # every input read and checked before the old report goes
+    scores = score(study)
     for path in (OUT, PLOTS):
         if path.exists():
             shutil.rmtree(path)
-    study = load_study(params)
-    scores = score(study)
     one, two = write_tables(study, scores)
     written = write_figures(study, scores)
     write_plots(scores, params.algorithms, params.operators)

@@ -115,24 +115,27 @@ def tune_group(
     operators: str = ORIGINAL,
 ) -> TuningEntry:
     from flyover.core.io import atomic_path
-    from flyover.tuning.tuner import tune
+    from flyover.tuning.tuner import DamagedRunFolder
 
     settings = settings_for(params, algorithm, group, items, operators)
     finished = Path(settings.run_dir) / "TUNED.json"
     started = time.perf_counter()
-    cached = finished.exists()
+    tuned = _finished(finished, algorithm, progress)
+    cached = tuned is not None
     if not cached:
         Path(settings.run_dir).mkdir(parents=True, exist_ok=True)
-        if progress is None:
-            tune(settings, out=finished, progress=sys.stderr.isatty())
-        else:
-            with _trials_followed(settings, progress):  # the study's line stands for the tuner's
-                tune(settings, out=finished, progress=False)
+        try:
+            _tune(settings, finished, progress)
+        except DamagedRunFolder as error:  # its trials cannot be trusted: the tuning starts again
+            say(progress, f"tune@{algorithm}: {error} (damaged: the tuning starts again)")
+            shutil.rmtree(settings.run_dir)
+            Path(settings.run_dir).mkdir(parents=True)
+            _tune(settings, finished, progress)
+        tuned = TunedConfiguration.read(finished)  # checked before it is copied
     target = tuned_file(algorithm, group, operators)
     target.parent.mkdir(parents=True, exist_ok=True)
     with atomic_path(target) as partial:
         shutil.copyfile(finished, partial)
-    tuned = TunedConfiguration.read(target)
     return TuningEntry(
         instances=tuple(i.name for i in items),
         file=str(target),
@@ -144,6 +147,40 @@ def tune_group(
         tuning_seconds=tuned.seconds,
         seconds=time.perf_counter() - started,
     )
+
+
+def _finished(path: Path, algorithm: str, progress=None) -> TunedConfiguration | None:
+    """The finished tuning's TUNED.json, or None when there is none or it is damaged (named in
+    one line, then made again: a rerun of the tuning continues from its run history)."""
+    if not path.exists() and not path.is_symlink():
+        return None
+    try:
+        tuned = TunedConfiguration.read(path)
+    except InputError as error:
+        say(progress, f"tune@{algorithm}: {error} (damaged: made again from the run folder)")
+        return None
+    if tuned.incumbent.get("algorithm") != algorithm or tuned.trials is None or tuned.trials < 1:
+        say(progress, f"tune@{algorithm}: {path}: not a finished tuning of {algorithm} (damaged: made again)")
+        return None
+    return tuned
+
+
+def _tune(settings, finished: Path, progress) -> None:
+    from flyover.tuning.tuner import tune
+
+    if progress is None:
+        tune(settings, out=finished, progress=sys.stderr.isatty())
+    else:
+        with _trials_followed(settings, progress):  # the study's line stands for the tuner's
+            tune(settings, out=finished, progress=False)
+
+
+def say(progress, line: str) -> None:
+    """One line of the stage's, above the study's progress line when there is one."""
+    if progress is None:
+        print(line, flush=True)
+    else:
+        progress.say(line)
 
 
 @contextmanager

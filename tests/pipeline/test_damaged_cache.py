@@ -1,0 +1,221 @@
+"""A damaged or edited cache heals: every cached record (run, reference front, tuning) is read
+whole and checked, a bad one is named in one line and recomputed, and Table I equals the one of
+the undamaged study; no stage removes its previous outputs before its inputs are read and checked.
+
+One tiny study (the tiny profile with one algorithm and the paper's operators, one worker) is
+built once per test process; each case damages a copy of it and reruns the stages in process.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import copy
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+import yaml
+
+from flyover.core.errors import InputError
+from flyover.pipeline.params import parse
+
+ROOT = Path(__file__).resolve().parents[2]
+ALGORITHM = "nsga2"
+TABLE = Path("results/out/table1.csv")
+
+
+def _params():
+    raw = copy.deepcopy(yaml.safe_load((ROOT / "params.yaml").read_text()))
+    raw.update(algorithms=[ALGORITHM], operators=["paper"])
+    raw["tuning"]["workers"] = 1
+    raw["evaluation"]["n_jobs"] = raw["reference"]["n_jobs"] = 1
+    return parse(raw, "tiny")
+
+
+def _tables(params) -> str:
+    """Table I as the report writes it (the report's loading, checking and scoring; no figures)."""
+    from flyover.pipeline.stages.report import load_study, score, write_tables
+
+    study = load_study(params)
+    write_tables(study, score(study))
+    return TABLE.read_text()
+
+
+def _stages(params, first: str = "reference") -> str:
+    """The study's stages from ``first`` on (what `dvc repro` reruns after the damage), Table I."""
+    from flyover.pipeline.stages import evaluate, reference, tune
+
+    order = ["reference", "tune", "evaluate"]
+    for stage in order[order.index(first) :]:
+        if stage == "reference":
+            reference.build(params)
+        elif stage == "tune":
+            tune.run_all(params, ALGORITHM)
+        else:
+            evaluate.run_all(params, ALGORITHM)
+    return _tables(params)
+
+
+@pytest.fixture(scope="module")
+def built(tmp_path_factory):
+    from flyover.pipeline.stages import instances
+
+    folder = tmp_path_factory.mktemp("study")
+    params = _params()
+    with contextlib.chdir(folder):
+        instances.build(params)
+        table = _stages(params)
+        import matplotlib
+
+        matplotlib.use("Agg")
+        from flyover.pipeline.stages.report import build
+
+        build(params)  # the whole report once: figures and plots too
+        assert TABLE.read_text() == table
+    return folder, table
+
+
+@pytest.fixture
+def study(built, tmp_path, monkeypatch):
+    """A copy of the finished study to damage (the current folder), Table I of the undamaged one."""
+    folder, table = built
+    shutil.copytree(folder, tmp_path / "study", symlinks=True)
+    monkeypatch.chdir(tmp_path / "study")
+    return _params(), table
+
+
+def _run(variant: str = "tuned", seed: int = 0) -> Path:
+    (file,) = Path("data/runs", ALGORITHM).glob(f"*/{variant}-s{seed}.json")
+    return file
+
+
+def _edit(file: Path, change) -> None:
+    data = json.loads(file.read_text())
+    change(data)
+    file.write_text(json.dumps(data))
+
+
+def _named_once(out: str, file: Path) -> None:
+    lines = [line for line in out.splitlines() if "damaged" in line]
+    assert len(lines) == 1 and str(file) in lines[0], out
+
+
+# ---- runs (#1-#3) -------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("content", ["null", "[]", "", '{"key": ', "7"])
+def test_a_run_file_that_is_not_a_record_is_recomputed(study, content, capsys):
+    params, table = study
+    file = _run()
+    file.write_text(content)
+    from flyover.pipeline.plan import make_plan
+
+    make_plan(params)  # flyover plan reads the stored runs for its rate: no traceback
+    assert _stages(params, "evaluate") == table
+    out = capsys.readouterr().out
+    _named_once(out, file)
+    assert "4 runs, 3 cached, 1 to run" in out
+
+
+@pytest.mark.parametrize(
+    "change",
+    [
+        lambda run: run.pop("seconds"),
+        lambda run: run["solutions"][0].pop("energy"),
+        lambda run: run["solutions"][0].update(length="229.6"),
+        lambda run: run["solutions"][0].update(levels=[99] * len(run["solutions"][0]["levels"])),
+        lambda run: run["checkpoints"][0]["points"][0].__setitem__(1, 1.0),  # below the ideal
+        lambda run: run.update(solutions={}),
+    ],
+    ids=["no seconds", "no energy", "a string", "a level outside the grid", "a checkpoint", "not a list"],
+)
+def test_a_run_file_that_keeps_its_key_but_not_its_schema_is_recomputed(study, change, capsys):
+    params, table = study
+    file = _run()
+    _edit(file, change)
+    assert _stages(params, "evaluate") == table
+    _named_once(capsys.readouterr().out, file)
+    assert json.loads(file.read_text())["seconds"] is not None
+
+
+def test_an_edited_objective_below_the_exact_ideal_is_detected_and_recomputed(study, capsys):
+    """The issue's case: one length edited by hand (229.6 -> 29.6 m, below the exact front's
+    ideal); the stored paths' objectives are recomputed, so the edit cannot reach Table I."""
+    params, table = study
+    file = _run()
+    _edit(file, lambda run: run["solutions"][0].update(length=run["solutions"][0]["length"] - 200))
+    assert _stages(params, "evaluate") == table
+    out = capsys.readouterr().out
+    _named_once(out, file)
+    assert "length" in out and "is not its path's" in out
+
+
+def test_an_edited_objective_is_refused_by_the_report_stage_alone(study):
+    """A run edited after its stage (the report run by itself, without DVC): one line naming
+    it, and the previous report left in place (it is removed only once the inputs are read)."""
+    from flyover.pipeline.stages.report import build
+
+    params, _ = study
+    file = _run()
+    before = TABLE.read_text()
+    _edit(file, lambda run: run["solutions"][0].update(energy=run["solutions"][0]["energy"] * 1.01))
+    with pytest.raises(InputError) as error:
+        build(params)
+    assert str(file) in str(error.value) and "rerun the evaluate stage" in str(error.value)
+    assert "\n" not in str(error.value)
+    assert TABLE.read_text() == before
+
+
+def test_the_report_stage_keeps_its_outputs_when_a_run_lacks_seconds(study):
+    from flyover.pipeline.stages.report import build
+
+    params, _ = study
+    file = _run("default", 1)
+    _edit(file, lambda run: run.pop("seconds"))
+    plots = Path("results/plots/convergence.csv").read_text()
+    with pytest.raises(InputError, match="seconds"):
+        build(params)
+    assert TABLE.exists() and Path("results/plots/convergence.csv").read_text() == plots
+
+
+# ---- reference fronts (#4) ----------------------------------------------------------------------
+
+
+def _reference_cache() -> Path:
+    (file,) = Path("data/cache/reference").glob("*.json")
+    return file
+
+
+@pytest.mark.parametrize(
+    "damage",
+    [
+        lambda file: file.write_text(file.read_text()[:100]),  # truncated
+        lambda file: _edit(file, lambda r: r["front"]["solutions"][0].update(risk=0.5)),
+        lambda file: _edit(file, lambda r: r["entry"].update(ideal=[1.0, 1.0, 1.0])),
+        lambda file: _edit(file, lambda r: r["front"]["solutions"].pop()),
+    ],
+    ids=["truncated", "an edited risk", "an edited ideal", "a solution removed"],
+)
+def test_a_damaged_reference_cache_file_is_recomputed(study, damage, capsys):
+    params, table = study
+    file = _reference_cache()
+    damage(file)
+    assert _stages(params, "reference") == table
+    _named_once(capsys.readouterr().out, file)
+    from flyover.instances.matfile import load
+    from flyover.pipeline.records import ReferenceResult
+
+    (instance,) = Path("data/instances").glob("*.mat")
+    ReferenceResult.verified(file, load(instance))  # healed in place
+
+
+def test_the_reference_stage_keeps_its_outputs_until_its_inputs_are_read(study):
+    from flyover.pipeline.stages.reference import build
+
+    params, _ = study
+    Path("data/instances/index.json").write_text("null")
+    before = sorted(p.name for p in Path("data/reference").iterdir())
+    with pytest.raises(InputError, match="index.json"):
+        build(params)
+    assert sorted(p.name for p in Path("data/reference").iterdir()) == before
