@@ -13,11 +13,12 @@ incumbents from the run history).
 from __future__ import annotations
 
 import json
+import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
 
-from flyover.core.io import write_json
+from flyover.core.io import atomic_path, write_json
 
 RUNNING = 0  # smac.runhistory.StatusType.RUNNING
 JOURNAL = "trials.jsonl"
@@ -50,16 +51,66 @@ def append_journal(path: Path, entry: dict) -> None:
 
 
 def read_journal(path: Path) -> list[dict]:
-    """Entries of the journal; a last line cut short by a kill is skipped."""
-    if not path.exists():
-        return []
-    entries = []
-    for line in path.read_text().splitlines():
-        try:
-            entries.append(json.loads(line))
-        except json.JSONDecodeError:
+    """Entries of the journal; a last line cut short by a kill, and any line that is not a
+    finished trial (:func:`checked_journal`), are skipped."""
+    return checked_journal(path)[0]
+
+
+def checked_journal(path: Path) -> tuple[list[dict], list[int]]:
+    """(the journal's trials, the numbers of its complete lines that are not one): a trial is
+    never taken from a line of another shape, however it got there; a last line cut short by a
+    kill (no newline at its end) is dropped without a word."""
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        return [], []
+    except (OSError, UnicodeDecodeError):
+        return [], [0]
+    entries, bad = [], []
+    lines = text.split("\n")
+    for number, line in enumerate(lines, 1):
+        if not line.strip():
             continue
-    return entries
+        try:
+            entry = json.loads(line)
+        except (ValueError, RecursionError):
+            entry = None
+        if is_trial(entry):
+            entries.append(entry)
+        elif number < len(lines):  # a complete line (the last, cut short, has no newline)
+            bad.append(number)
+    return entries, bad
+
+
+def is_trial(entry) -> bool:
+    """Whether ``entry`` is a journal entry of a finished trial (``journal_entry``'s fields and types)."""
+
+    def number(value, finite=True) -> bool:
+        return not isinstance(value, bool) and isinstance(value, (int, float)) and (not finite or math.isfinite(value))
+
+    if not isinstance(entry, dict) or set(entry) != JOURNAL_FIELDS:
+        return False
+    cost = entry["cost"]
+    costs = cost if isinstance(cost, list) and cost else [cost]
+    return (
+        isinstance(entry["config"], dict)
+        and isinstance(entry["instance"], str)
+        and isinstance(entry["seed"], int)
+        and not isinstance(entry["seed"], bool)
+        and (entry["budget"] is None or number(entry["budget"]))
+        and all(number(c, finite=False) and not math.isnan(c) for c in costs)
+        and all(number(entry[k]) for k in ("time", "cpu_time", "starttime", "endtime"))
+        and isinstance(entry["status"], int)
+        and not isinstance(entry["status"], bool)
+        and entry["status"] != RUNNING
+        and isinstance(entry["additional_info"], dict)
+    )
+
+
+JOURNAL_FIELDS = frozenset(
+    ("config", "instance", "seed", "budget", "cost", "time", "cpu_time", "status", "starttime", "endtime")
+    + ("additional_info",)
+)
 
 
 # ---- repair -------------------------------------------------------------------------------------
@@ -71,16 +122,21 @@ class Repair:
     dropped_running: int = 0
     restored: int = 0
     replaced: tuple[str, ...] = ()
+    dropped_lines: tuple[int, ...] = ()  # journal lines that were not a finished trial (removed)
 
 
 def repair(smac_folder: Path, journal: Path) -> Repair:
     """Make ``smac_folder`` consistent with every finished trial before SMAC3 resumes from it."""
     report = Repair()
     history_path = smac_folder / "runhistory.json"
-    entries = read_journal(journal)
+    entries, bad = checked_journal(journal)
+    if bad:  # kept out of every later resume too: the journal keeps only its trials
+        with atomic_path(journal) as partial:
+            partial.write_text("".join(json.dumps(e) + "\n" for e in entries))
+        report.dropped_lines = tuple(bad)
     if not history_path.exists() and not entries:
         return report
-    history = _read(history_path) or {"stats": {}, "data": [], "configs": {}, "config_origins": {}}
+    history = _history(history_path) or {"stats": {}, "data": [], "configs": {}, "config_origins": {}}
     finished = [e for e in history["data"] if e["status"] != RUNNING]
     report.dropped_running = len(history["data"]) - len(finished)
     keys = {_key(e) for e in finished}
@@ -129,6 +185,30 @@ def _read(path: Path):
         return json.loads(path.read_text())
     except (OSError, ValueError):
         return None
+
+
+def _history(path: Path) -> dict | None:
+    """The run history when it is of SMAC3's shape (else None: it is rebuilt from the journal)."""
+    history = _read(path)
+    if not (
+        isinstance(history, dict)
+        and isinstance(history.get("data"), list)
+        and isinstance(history.get("configs"), dict)
+        and all(isinstance(c, dict) for c in history["configs"].values())
+    ):
+        return None
+    for entry in history["data"]:
+        if not (
+            isinstance(entry, dict)
+            and isinstance(entry.get("config_id"), int)
+            and str(entry["config_id"]) in history["configs"]
+            and isinstance(entry.get("instance"), str)
+            and isinstance(entry.get("seed"), int)
+            and isinstance(entry.get("status"), int)
+        ):
+            return None
+    history.setdefault("config_origins", {})
+    return history
 
 
 def _key(entry: dict) -> tuple:

@@ -18,6 +18,7 @@ from __future__ import annotations
 import json
 import math
 import signal
+import sys
 import threading
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field
@@ -60,6 +61,13 @@ from flyover.tuning.space import (
 
 SMAC_FOLDER = "smac"
 SETTINGS_FILE = "settings.json"
+
+
+class DamagedRunFolder(InputError):
+    """A run folder whose own record of its tuning cannot be read: its trials cannot be trusted
+    to be of these settings (the study's tune stage starts such a tuning again)."""
+
+
 CONFIGURATORS = ("mac", "random")  # SMAC3's algorithm-configuration facade; its random facade
 
 
@@ -293,8 +301,13 @@ def _fixed_references(settings: TuningSettings, exact_fronts: dict, seen_points:
 def _check_same_tuning(run_dir: Path, settings: TuningSettings) -> None:
     """A run folder belongs to one tuning: refuse to continue it with other settings."""
     path = run_dir / SETTINGS_FILE
-    if path.exists():
-        stored = json.loads(path.read_text())
+    if path.exists() or path.is_symlink():
+        try:
+            stored = json.loads(path.read_text())
+        except (OSError, ValueError, RecursionError) as error:
+            raise DamagedRunFolder(f"not a JSON file ({' '.join(str(error).split())})", str(path)) from None
+        if not isinstance(stored, dict):
+            raise DamagedRunFolder("not the settings of a tuning (a JSON object)", str(path))
         if stored != settings.identity():
             changed = sorted(
                 k for k in set(stored) | set(settings.identity()) if stored.get(k) != settings.identity().get(k)
@@ -307,7 +320,13 @@ def _check_same_tuning(run_dir: Path, settings: TuningSettings) -> None:
     else:
         write_json(path, settings.identity())
     smac_folder = run_dir / SMAC_FOLDER / str(settings.resolved_smac_seed)
-    repair(smac_folder, smac_folder / JOURNAL)
+    report = repair(smac_folder, smac_folder / JOURNAL)
+    if report.dropped_lines:
+        lines = ", ".join(map(str, report.dropped_lines))
+        print(
+            f"{smac_folder / JOURNAL}: line {lines} not a finished trial: dropped (such a trial runs again)",
+            file=sys.stderr,
+        )
 
 
 def _client(settings: TuningSettings, dask_client):

@@ -219,3 +219,54 @@ def test_the_reference_stage_keeps_its_outputs_until_its_inputs_are_read(study):
     with pytest.raises(InputError, match="index.json"):
         build(params)
     assert sorted(p.name for p in Path("data/reference").iterdir()) == before
+
+
+# ---- tunings (#5) -------------------------------------------------------------------------------
+
+
+def _run_folder() -> Path:
+    (folder,) = Path("data/cache/tuning", ALGORITHM).iterdir()
+    return folder
+
+
+def _tuned() -> dict:
+    return json.loads(Path("data/tuning", ALGORITHM, "12x12.json").read_text())
+
+
+def test_a_truncated_tuned_file_is_made_again_not_copied(study, capsys):
+    params, table = study
+    file = _run_folder() / "TUNED.json"
+    incumbent = _tuned()["incumbent"]
+    file.write_text(file.read_text()[:50])
+    assert _stages(params, "tune") == table
+    _named_once(capsys.readouterr().out, file)
+    assert _tuned()["incumbent"] == incumbent and json.loads(file.read_text())["incumbent"] == incumbent
+
+
+@pytest.mark.parametrize("content", ["{garbled", "[]"])
+def test_a_garbled_settings_file_starts_the_tuning_again(study, content, capsys):
+    params, table = study
+    folder = _run_folder()
+    (folder / "TUNED.json").unlink()  # the tuning was interrupted: its folder is read again
+    (folder / "settings.json").write_text(content)
+    incumbent = _tuned()["incumbent"]
+    assert _stages(params, "tune") == table
+    _named_once(capsys.readouterr().out, folder / "settings.json")
+    assert _tuned()["incumbent"] == incumbent
+    assert json.loads((folder / "settings.json").read_text())["algorithm"] == ALGORITHM
+
+
+def test_a_journal_line_that_is_not_a_trial_is_dropped(study, capsys):
+    params, table = study
+    folder = _run_folder()
+    (folder / "TUNED.json").unlink()
+    (journal,) = folder.glob("smac/*/trials.jsonl")
+    with journal.open("a") as lines:
+        lines.write('{"x": 1}\n')
+    incumbent = _tuned()["incumbent"]
+    assert _stages(params, "tune") == table
+    err = capsys.readouterr().err
+    (line,) = [line for line in err.splitlines() if "not a finished trial" in line]
+    assert line.startswith(f"{journal}: line 3 not a finished trial")
+    assert _tuned()["incumbent"] == incumbent
+    assert '"x"' not in journal.read_text()
