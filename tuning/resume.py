@@ -123,6 +123,7 @@ class Repair:
     restored: int = 0
     replaced: tuple[str, ...] = ()
     dropped_lines: tuple[int, ...] = ()  # journal lines that were not a finished trial (removed)
+    restored_configs: tuple[dict, ...] = ()  # the configurations of the restored trials, in order
 
 
 def repair(smac_folder: Path, journal: Path) -> Repair:
@@ -147,6 +148,7 @@ def repair(smac_folder: Path, journal: Path) -> Repair:
             finished.append(row)
             keys.add(_key(row))
             report.restored += 1
+            report.restored_configs += (entry["config"],)
     report.kept = len(finished) - report.restored
     n = len(finished)
     history.update(data=finished, stats={"submitted": n, "finished": n, "running": 0})

@@ -44,6 +44,13 @@ class ResumingSMBO(SMBO):
                 )
         super()._initialize_state()
 
+    def optimize(self, *, data_to_scatter=None):
+        # SMAC3 asks for (and runs) a trial before it checks the budget: a tuning resumed once its
+        # last trials had finished (restored from the journal) would run one more than its target
+        if self.remaining_trials <= 0:
+            self._finished = True
+        return super().optimize(data_to_scatter=data_to_scatter)
+
     def ask(self):
         started = time.perf_counter()
         try:

@@ -161,7 +161,7 @@ def tune(
         operators=settings.operators,
     )
     with locked_folder(settings.run_dir):  # two tunings in one folder would mix their trials
-        _check_same_tuning(Path(settings.run_dir), settings)
+        restored = _check_same_tuning(Path(settings.run_dir), settings)
         fixed = _fixed_references(settings, exact_fronts, seen_points)
         with _interrupts_noted() as interrupted:
             client, owned = _client(settings, dask_client)
@@ -170,6 +170,7 @@ def tune(
                 facade = _facade(
                     settings, space, client, exact_fronts, fixed, progress, verbose, interrupted, scored_in
                 )
+                _told(facade, restored)
                 _optimise(facade)
                 if interrupted():
                     raise KeyboardInterrupt
@@ -298,8 +299,9 @@ def _fixed_references(settings: TuningSettings, exact_fronts: dict, seen_points:
     return fixed
 
 
-def _check_same_tuning(run_dir: Path, settings: TuningSettings) -> None:
-    """A run folder belongs to one tuning: refuse to continue it with other settings."""
+def _check_same_tuning(run_dir: Path, settings: TuningSettings) -> tuple[dict, ...]:
+    """A run folder belongs to one tuning: refuse to continue it with other settings. Returns the
+    configurations of the trials restored from the journal (``resume.repair``)."""
     path = run_dir / SETTINGS_FILE
     if path.exists() or path.is_symlink():
         try:
@@ -327,6 +329,18 @@ def _check_same_tuning(run_dir: Path, settings: TuningSettings) -> None:
             f"{smac_folder / JOURNAL}: line {lines} not a finished trial: dropped (such a trial runs again)",
             file=sys.stderr,
         )
+    return report.restored_configs
+
+
+def _told(facade, restored: tuple[dict, ...]) -> None:
+    """What SMAC3's tell does after adding a trial, done for the trials the repair restored to the
+    run history (they finished after its last save): the intensifier's incumbents updated with
+    their configurations, in the order they finished, as in an uninterrupted tuning."""
+    from ConfigSpace import Configuration
+
+    space = facade.scenario.configspace
+    for values in restored:
+        facade.intensifier.update_incumbents(Configuration(space, values=values))
 
 
 def _client(settings: TuningSettings, dask_client):

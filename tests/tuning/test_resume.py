@@ -100,3 +100,31 @@ def test_nothing_to_repair(tmp_path):
     report = repair(tmp_path / "smac" / "0", tmp_path / "smac" / "0" / "trials.jsonl")
     assert report.kept == report.restored == report.dropped_running == 0
     assert not (tmp_path / "smac").exists()
+
+
+def test_a_journal_line_that_is_not_a_trial_is_dropped_and_named(tmp_path):
+    folder = _folder(tmp_path)
+    journal = folder / "trials.jsonl"
+    value = SimpleNamespace(
+        cost=[0.4, 0.2, -2.0], time=2.0, cpu_time=2.0, status=1, starttime=0.0, endtime=2.0, additional_info={}
+    )
+    append_journal(journal, journal_entry(B, "a::1", 7, value))
+    with open(journal, "a") as file:
+        file.write('{"x": 1}\n[]\n{"config": {}, "instance": 3}\n')
+    append_journal(journal, journal_entry(C, "b::1", 7, value))
+    report = repair(folder, journal)
+    assert report.dropped_lines == (2, 3, 4) and report.restored == 2
+    assert report.restored_configs == (B, C)
+    assert [e["config"] for e in read_journal(journal)] == [B, C] and '"x"' not in journal.read_text()
+    assert repair(folder, journal).dropped_lines == ()  # named once: the journal keeps only its trials
+
+
+def test_a_run_history_not_of_smac3s_shape_is_rebuilt_from_the_journal(tmp_path):
+    folder = _folder(tmp_path)
+    (folder / "runhistory.json").write_text('{"data": [{"x": 1}], "configs": {}}')
+    journal = folder / "trials.jsonl"
+    value = SimpleNamespace(cost=0.5, time=1.0, cpu_time=1.0, status=1, starttime=0.0, endtime=1.0, additional_info={})
+    append_journal(journal, journal_entry(A, "a::1", 7, value))
+    repair(folder, journal)
+    history = json.loads((folder / "runhistory.json").read_text())
+    assert history["configs"] == {"1": A} and history["stats"]["finished"] == 1

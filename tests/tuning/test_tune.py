@@ -444,3 +444,38 @@ def test_given_supported_points_make_the_same_fixed_reference_as_recomputing_the
         _settings(instances, tmp_path / "x", supported=tuple(given)).identity()
         == _settings(instances, tmp_path / "x").identity()
     )
+
+
+@pytest.mark.parametrize("trials, stop", [(2, 1), (4, 2)])
+def test_a_resumed_tuning_keeps_its_budget_and_its_incumbent(instances, tmp_path, monkeypatch, trials, stop):
+    """Interrupted after ``stop`` trials while one more finishes (made deterministic as issue 24
+    did: its journal line appended before the rerun), then resumed: no trial beyond the target,
+    the trials done before are not redone, and the incumbent is the uninterrupted tuning's."""
+    from contextlib import contextmanager
+
+    from flyover.tuning import tuner
+
+    whole = tune(_settings(instances, tmp_path / "whole", trials=trials), progress=False)
+    journal = tmp_path / "cut" / "smac" / "0" / JOURNAL
+
+    @contextmanager
+    def stopped():  # Ctrl-C seen once ``stop`` trials are in the journal
+        yield lambda: len(read_journal(journal)) >= stop
+
+    with monkeypatch.context() as patch:
+        patch.setattr(tuner, "_interrupts_noted", stopped)
+        with pytest.raises(KeyboardInterrupt):
+            tune(_settings(instances, tmp_path / "cut", trials=trials), progress=False)
+    assert len(read_journal(journal)) == stop == len(_history(tmp_path / "cut")["data"])
+    finished = (tmp_path / "whole" / "smac" / "0" / JOURNAL).read_text().splitlines()[stop]
+    with journal.open("a") as lines:  # the trial that finished during the interrupt
+        lines.write(finished + "\n")
+    resumed = tune(_settings(instances, tmp_path / "cut", trials=trials), progress=False)
+    assert resumed.trials == trials == len(read_journal(journal)) == len(_history(tmp_path / "cut")["data"])
+    done = [(json.dumps(e["config"], sort_keys=True), e["instance"], e["cost"]) for e in read_journal(journal)]
+    uninterrupted = [
+        (json.dumps(e["config"], sort_keys=True), e["instance"], e["cost"])
+        for e in read_journal(tmp_path / "whole" / "smac" / "0" / JOURNAL)
+    ]
+    assert done[: stop + 1] == uninterrupted[: stop + 1]
+    assert resumed.incumbent == whole.incumbent
