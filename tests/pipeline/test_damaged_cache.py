@@ -270,3 +270,14 @@ def test_a_journal_line_that_is_not_a_trial_is_dropped(study, capsys):
     assert line.startswith(f"{journal}: line 3 not a finished trial")
     assert _tuned()["incumbent"] == incumbent
     assert '"x"' not in journal.read_text()
+
+
+def test_the_tune_stage_keeps_its_outputs_until_its_inputs_are_read(study):
+    from flyover.pipeline.stages.tune import run_all
+
+    params, _ = study
+    Path("data/reference/index.json").write_text('{"instances": ')
+    before = sorted(p.name for p in Path("data/tuning", ALGORITHM).iterdir())
+    with pytest.raises(InputError, match="index.json"):
+        run_all(params, ALGORITHM)
+    assert sorted(p.name for p in Path("data/tuning", ALGORITHM).iterdir()) == before

@@ -214,9 +214,10 @@ def run_all(params: StudyParams, algorithm: str) -> TuningIndex:
 
     started = time.perf_counter()
     out = OUT / algorithm
+    by_operators, training_sets = {}, groups(params)
+    ReferenceIndex.read(REFERENCE)  # the inputs read and checked before the old outputs go
     if out.exists():
         shutil.rmtree(out)
-    by_operators, training_sets = {}, groups(params)
     trials = params.tuning.trials * len(training_sets) * len(params.operators)
     with stage_progress(params, f"tune@{algorithm}", trials) as progress:
         for operators in params.operators:
