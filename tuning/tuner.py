@@ -18,6 +18,7 @@ from __future__ import annotations
 import json
 import math
 import signal
+import sys
 import threading
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field
@@ -61,6 +62,11 @@ from flyover.tuning.space import (  # noqa: F401 (CONFIGURATORS: the public name
 
 SMAC_FOLDER = "smac"
 SETTINGS_FILE = "settings.json"
+
+
+class DamagedRunFolder(InputError):
+    """A run folder whose own record of its tuning cannot be read: its trials cannot be trusted
+    to be of these settings (the study's tune stage starts such a tuning again)."""
 
 
 @dataclass(frozen=True)
@@ -153,7 +159,7 @@ def tune(
         operators=settings.operators,
     )
     with locked_folder(settings.run_dir):  # two tunings in one folder would mix their trials
-        _check_same_tuning(Path(settings.run_dir), settings)
+        restored = _check_same_tuning(Path(settings.run_dir), settings)
         fixed = _fixed_references(settings, exact_fronts, seen_points)
         with _interrupts_noted() as interrupted:
             client, owned = _client(settings, dask_client)
@@ -162,6 +168,7 @@ def tune(
                 facade = _facade(
                     settings, space, client, exact_fronts, fixed, progress, verbose, interrupted, scored_in
                 )
+                _told(facade, restored)
                 _optimise(facade)
                 if interrupted():
                     raise KeyboardInterrupt
@@ -290,11 +297,17 @@ def _fixed_references(settings: TuningSettings, exact_fronts: dict, seen_points:
     return fixed
 
 
-def _check_same_tuning(run_dir: Path, settings: TuningSettings) -> None:
-    """A run folder belongs to one tuning: refuse to continue it with other settings."""
+def _check_same_tuning(run_dir: Path, settings: TuningSettings) -> tuple[dict, ...]:
+    """A run folder belongs to one tuning: refuse to continue it with other settings. Returns the
+    configurations of the trials restored from the journal (``resume.repair``)."""
     path = run_dir / SETTINGS_FILE
-    if path.exists():
-        stored = json.loads(path.read_text())
+    if path.exists() or path.is_symlink():
+        try:
+            stored = json.loads(path.read_text())
+        except (OSError, ValueError, RecursionError) as error:
+            raise DamagedRunFolder(f"not a JSON file ({' '.join(str(error).split())})", str(path)) from None
+        if not isinstance(stored, dict):
+            raise DamagedRunFolder("not the settings of a tuning (a JSON object)", str(path))
         if stored != settings.identity():
             changed = sorted(
                 k for k in set(stored) | set(settings.identity()) if stored.get(k) != settings.identity().get(k)
@@ -307,7 +320,25 @@ def _check_same_tuning(run_dir: Path, settings: TuningSettings) -> None:
     else:
         write_json(path, settings.identity())
     smac_folder = run_dir / SMAC_FOLDER / str(settings.resolved_smac_seed)
-    repair(smac_folder, smac_folder / JOURNAL)
+    report = repair(smac_folder, smac_folder / JOURNAL)
+    if report.dropped_lines:
+        lines = ", ".join(map(str, report.dropped_lines))
+        print(
+            f"{smac_folder / JOURNAL}: line {lines} not a finished trial: dropped (such a trial runs again)",
+            file=sys.stderr,
+        )
+    return report.restored_configs
+
+
+def _told(facade, restored: tuple[dict, ...]) -> None:
+    """What SMAC3's tell does after adding a trial, done for the trials the repair restored to the
+    run history (they finished after its last save): the intensifier's incumbents updated with
+    their configurations, in the order they finished, as in an uninterrupted tuning."""
+    from ConfigSpace import Configuration
+
+    space = facade.scenario.configspace
+    for values in restored:
+        facade.intensifier.update_incumbents(Configuration(space, values=values))
 
 
 def _client(settings: TuningSettings, dask_client):
