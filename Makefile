@@ -12,10 +12,13 @@ study: setup
 test: setup lint
 	$(BIN)/python -m pytest -n 2 -q
 
-# ruff's lint rules and format are in pyproject.toml; `ruff format .` fixes what the check finds.
+# ruff's lint rules and format, and mypy's settings, are in pyproject.toml; `ruff format .` fixes
+# what the format check finds. mypy reads the package through the install's link tree (its errors
+# name the links: build/__editable__.*/flyover/solvers/x.py is solvers/x.py).
 lint: setup
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
+	MYPYPATH="$(LINK_TREE)" $(BIN)/mypy
 
 demo: setup
 	$(BIN)/flyover demo

@@ -208,7 +208,7 @@ def run_show(args):
         outside = [problems for path, problems in parsed if path is None]
         if outside:
             raise InputError(outside[0][0], args.path)
-        paths = [path for path, _ in parsed]
+        paths = [path for path, _ in parsed if path is not None]  # none is None: refused above
         for number, path in enumerate(paths):
             if len(path.cells) != len(path.levels):
                 what = "the path" if len(paths) == 1 else f"solution {number}"

@@ -37,7 +37,7 @@ def _levels(values, name: str, n_levels: int) -> np.ndarray:
         raise InputError(f"{name} levels must be whole numbers")
     if n_levels > MAX_LEVELS:
         raise InputError(f"{n_levels} levels: at most {MAX_LEVELS} are supported")
-    outside = np.flatnonzero((values < 0) | (values >= n_levels)) if n_levels >= 1 else []
+    outside = np.flatnonzero((values < 0) | (values >= n_levels)) if n_levels >= 1 else np.zeros(0, dtype=np.intp)
     if len(outside):
         level = int(values.flat[outside[0]]) + 1
         raise InputError(
@@ -189,7 +189,7 @@ class Instance:
             np.array_equal(getattr(self, a), getattr(other, a)) for a in arrays
         )
 
-    __hash__ = None
+    __hash__ = None  # type: ignore[assignment]  # mutable arrays: not hashable
 
 
 def _spread_in_column(reach: np.ndarray, passable: np.ndarray) -> np.ndarray:

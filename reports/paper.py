@@ -34,7 +34,7 @@ def read_paper_table(path=PAPER_TABLE) -> PaperTable:
     lines = [line for line in Path(path).read_text().splitlines() if line and not line.startswith("#")]
     reader = csv.reader(lines)
     header = next(reader)
-    columns = [tuple(name.rsplit("_", 1)) for name in header[1:]]
+    columns: list = [tuple(name.rsplit("_", 1)) for name in header[1:]]
     labels, values = [], []
     for row in reader:
         labels.append(row[0])

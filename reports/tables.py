@@ -178,6 +178,7 @@ def table_two(
     igd_tests = compare_all([samples(igd_plus, *k) for k in keys], larger_is_better=False)
     out = []
     for (row, algorithm, operators), hv_test, igd_test in zip(keys, hv_tests, igd_tests):
+        eps, factor = approximate.get(row.instance, (None, None))
         hv_runs, igd_runs = samples(hv_percent, row, algorithm, operators), samples(igd_plus, row, algorithm, operators)
         out.append(
             TableIIRow(
@@ -188,7 +189,8 @@ def table_two(
                 {kind: summary(igd) for kind, igd in zip(variant_names.KINDS, igd_runs)},
                 hv_test,
                 igd_test,
-                *approximate.get(row.instance, (None, None)),
+                eps,
+                factor,
                 operators,
             )
         )

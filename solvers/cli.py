@@ -27,7 +27,7 @@ def evaluate_report(instance, parsed) -> list[dict]:
     objectives = Objectives(instance)
     out = []
     for path, problems in parsed:
-        record = {"feasible": False, "violations": list(problems)}
+        record: dict = {"feasible": False, "violations": list(problems)}
         if path is not None:
             record["violations"] += violations(instance, path)
             record["feasible"] = not record["violations"]

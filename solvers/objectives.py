@@ -121,7 +121,7 @@ def violations(instance: Instance, path: FlightPath) -> list[str]:
         if c in seen:
             out.append(f"cell {t} {rc(c)} repeats cell {seen[c]}")
         seen.setdefault(c, t)
-    for t in np.flatnonzero(instance.unused[cells]):
+    for t in np.flatnonzero(instance.unused[cells]).tolist():
         out.append(f"cell {t} {rc(cells[t])} is in an unused column")
     top = instance.n_levels
     for t in range(1, len(cells)):

@@ -148,6 +148,7 @@ def tuning_boxes(
         }
     write_json(path, {"space": SPACE, "pilot": pilot, "instances": entries})
     stored = _read(path)  # the trials use the numbers as stored (the same on every resume)
+    assert stored is not None, path
     return {file: TuningBox.from_tuple(_fields(entry)) for file, entry in stored["instances"].items()}
 
 

@@ -125,7 +125,8 @@ def _trial_indicators(runhistory):
     """{config_id: [indicators of its successful trials]} and the failed trials."""
     from smac.runhistory import StatusType
 
-    by_config, failed = {}, []
+    by_config: dict = {}
+    failed: list = []
     for key in runhistory:
         value = runhistory[key]
         if value.status == StatusType.RUNNING:
@@ -147,11 +148,13 @@ def _trial_indicators(runhistory):
 
 
 def _mean_indicators(trials: list[dict]) -> dict:
-    means = {name: float(np.mean([t[name] for t in trials])) for name in ("hv", "hv_ratio", "count")}
+    means: dict[str, float | None] = {
+        name: float(np.mean([t[name] for t in trials])) for name in ("hv", "hv_ratio", "count")
+    }
     igd = [t["igd_plus"] for t in trials]
     means["igd_plus"] = None if any(v is None for v in igd) else float(np.mean(igd))
     for name in ("tuning_hv", "tuning_hv_ratio"):
-        values = [t.get(name) for t in trials]
+        values: list = [t.get(name) for t in trials]
         if all(v is not None for v in values):
             means[name] = float(np.mean(values))
     return means

@@ -26,12 +26,17 @@ import functools
 import os
 import time
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from flyover.core.errors import InputError
 from flyover.solvers.exact.front import read_front
 from flyover.tuning.reference import SeenFronts, nondominated_points, read_points
+
+if TYPE_CHECKING:  # for the annotations only: a run imports them when it starts
+    from flyover.instances.model import Instance
+    from flyover.solvers.indicators import Box
 
 # Costs handed to SMAC3 (all minimised) and what a failed run costs: the worst value of each. IGD+
 # is unbounded (weak fronts lie far outside the box), so its cost is the monotone igd/(1+igd) in
@@ -44,11 +49,11 @@ CRASH_COST = {"1-hv": 1.0, "igd+": 1.0, "-count": 0.0}
 class InstanceSetup:
     """What every run on one instance shares: the instance, its exact box and its reference."""
 
-    instance: object
-    box: object
+    instance: Instance
+    box: Box
     exact_front: np.ndarray | None
     hv_reference: float
-    payoff: object = None  # the ideal and payoff nadir (the operators' box)
+    payoff: Box | None = None  # the ideal and payoff nadir (the operators' box)
 
 
 # ---- the runner ---------------------------------------------------------------------------------
@@ -131,7 +136,7 @@ def evaluate(
     igd = None
     if reference_F is not None:
         igd = float(igd_plus(F, reference_F, setup.box)) if len(F) else float("inf")
-    indicators = {
+    indicators: dict = {
         "hv": hv,
         "hv_ratio": hv / setup.hv_reference,
         "igd_plus": igd,

@@ -157,7 +157,9 @@ def config_space(algorithm: str, ranges: dict, mode: str = "three", seed: int = 
     rule = Categorical("mu_rule", [PER_LENGTH, FIXED], default=mu_rule)
     space.add(
         [
-            Integer("pop_size", tuple(int(v) for v in bounds["pop_size"]), default=int(default["pop_size"])),
+            Integer(
+                "pop_size", (int(bounds["pop_size"][0]), int(bounds["pop_size"][1])), default=int(default["pop_size"])
+            ),
             Float("cr", bounds["cr"], default=float(default["cr"])),
             Float("mp", bounds["mp"], default=float(default["mp"])),
             rule,

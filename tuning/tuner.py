@@ -249,7 +249,8 @@ def _references(settings: TuningSettings) -> tuple[dict[str, str], dict[str, lis
             by_name[load(path).name] = path
         except InputError as error:
             raise error.at(path) from None
-    exact, seen = {}, {}
+    exact: dict = {}
+    seen: dict = {}
     for file in settings.references:
         front = read_front(file)
         if front.instance not in by_name:

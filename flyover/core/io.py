@@ -126,7 +126,7 @@ def atomic_path(path):
     module's rule) only if the block succeeds, and is removed in every case."""
     name = str(path)
     target = _target(path)
-    folder = target.path.parent if target.kind == "file" else None
+    folder = target.path.parent if target.path is not None else None  # kind "file"
     if folder is not None:
         try:
             folder.mkdir(parents=True, exist_ok=True)
@@ -150,12 +150,14 @@ def atomic_path(path):
 
 def _deliver(tmp: Path, target: _Target) -> None:
     if target.kind == "file":
+        assert target.path is not None
         os.chmod(tmp, target.mode if target.mode is not None else 0o666 & ~_UMASK)
         os.replace(tmp, target.path)
     elif target.kind == "stream":
         for stream in (sys.stdout, sys.stderr):  # what was printed before comes first
             stream.flush()
         data = memoryview(tmp.read_bytes())
+        assert target.fd is not None
         while data:
             data = data[os.write(target.fd, data) :]
 

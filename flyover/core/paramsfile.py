@@ -66,6 +66,7 @@ def read(path, profile: str | None = None) -> tuple[str | None, dict, dict]:
         name, sections = merged_sections(raw, profile)
     except InputError as error:
         raise error.at(path) from None
+    assert isinstance(raw, dict)  # merged_sections refuses any other document
     return name, sections, raw
 
 

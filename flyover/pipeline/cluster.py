@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from contextlib import contextmanager
 from pathlib import Path
+from typing import overload
 
 from flyover.core.errors import InputError
 
@@ -45,5 +46,9 @@ def map_unordered(function, items: list, address: str):
             yield position[future.key], future.result()
 
 
-def absolute(path: str | None) -> str | None:
+@overload
+def absolute(path: str) -> str: ...
+@overload
+def absolute(path: None) -> None: ...
+def absolute(path):
     return None if path is None else str(Path(path).resolve())

@@ -9,6 +9,7 @@ number) is an InputError naming params.yaml, raised before any work starts.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import overload
 
 from flyover.core.errors import InputError
 from flyover.core.paramsfile import SECTIONS, merged_sections, read_yaml  # noqa: F401 (SECTIONS: re-exported)
@@ -79,7 +80,7 @@ class ReportParams:
 
 @dataclass(frozen=True)
 class StudyParams:
-    profile: str
+    profile: str | None  # None: the file has no profiles
     algorithms: tuple[str, ...]
     mode: str
     instances: InstancesParams
@@ -326,7 +327,11 @@ def _number(value, name: str) -> float:
     return float(value)
 
 
-def _text(value, name: str, optional: bool = False) -> str | None:
+@overload
+def _text(value, name: str) -> str: ...
+@overload
+def _text(value, name: str, optional: bool) -> str | None: ...
+def _text(value, name, optional=False):
     _require(
         isinstance(value, str) and value or (optional and value is None),
         f"{name}: must be a name{' or null' if optional else ''}, got {value!r}",

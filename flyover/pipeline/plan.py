@@ -175,8 +175,8 @@ def select(entries, only: tuple[str, ...]) -> tuple[set[str], set[str]]:
             f"(test cases: {', '.join(groups)}; or an instance name or label such as "
             f"{entries[0][0]} or {entries[0][2]})"
         )
-    groups = {group for name, group, _ in entries if name in studied}
-    return studied, {name for name, group, _ in entries if group in groups}
+    chosen = {group for name, group, _ in entries if name in studied}
+    return studied, {name for name, group, _ in entries if group in chosen}
 
 
 def _size_of(file: Path) -> int:
@@ -208,8 +208,12 @@ def seconds_per_evaluation(runs=layout.RUNS, index=INSTANCE_INDEX):
     rates = []
     for file in Path(runs).glob("*/*/*.json"):
         size = sizes.get(file.parent.name)
+        if size is None:  # not an instance of the index: no rate
+            continue
         try:
             run = StoredRun.read(file)
+            if run.seconds is None:  # written without timing: no rate
+                continue
             factor = operator_factor(run.config.get("operators", ORIGINAL), size)
             rates.append(run.seconds / run.evaluations / (size / 50) ** SIZE_EXPONENT / factor)
         except (InputError, TypeError, ZeroDivisionError):  # no size, no timing or a damaged file: not a rate

@@ -21,6 +21,7 @@ import json
 import math
 from dataclasses import dataclass, fields
 from pathlib import Path
+from typing import Any, NoReturn, TypeVar, overload
 
 import numpy as np
 
@@ -30,6 +31,7 @@ from flyover.pipeline import layout
 
 INSTANCE_INDEX = layout.index(layout.INSTANCES)
 REFERENCE_INDEX = layout.index(layout.REFERENCE)
+_D = TypeVar("_D")  # a reader's default
 
 
 class DamagedRecord(InputError):
@@ -61,18 +63,23 @@ class _Fields:
             self.fail("must be an object")
         self.data = data
 
-    def fail(self, problem: str, name: str | None = None):
-        at = ".".join(p for p in (self.what, name) if p)
+    def fail(self, problem: str, name: str | int | None = None) -> NoReturn:
+        at = ".".join(str(p) for p in (self.what, name) if p is not None and p != "")
         raise DamagedRecord(f"{at}: {problem}" if at else problem, self.where)
 
-    def get(self, name: str, default=...):
+    def get(self, name: str | int, default: Any = ...) -> Any:
         if name not in self.data:
             if default is ...:
                 self.fail("missing", name)
             return default
         return self.data[name]
 
-    def text(self, name: str, default=...) -> str | None:
+    # each reader returns its type, or the default's when the field is missing (None: optional)
+    @overload
+    def text(self, name: str) -> str: ...
+    @overload
+    def text(self, name: str, default: _D) -> str | _D: ...
+    def text(self, name, default=...):
         value = self.get(name, default)
         if value is None and default is None:
             return None
@@ -80,13 +87,17 @@ class _Fields:
             self.fail(f"must be a string, got {value!r}", name)
         return value
 
-    def flag(self, name: str, default=...) -> bool:
+    def flag(self, name: str, default: Any = ...) -> bool:
         value = self.get(name, default)
         if not isinstance(value, bool):
             self.fail(f"must be true or false, got {value!r}", name)
         return value
 
-    def integer(self, name: str, default=...) -> int | None:
+    @overload
+    def integer(self, name: str) -> int: ...
+    @overload
+    def integer(self, name: str, default: _D) -> int | _D: ...
+    def integer(self, name, default=...):
         value = self.get(name, default)
         if value is None and default is None:
             return None
@@ -94,7 +105,11 @@ class _Fields:
             self.fail(f"must be an integer, got {value!r}", name)
         return value
 
-    def number(self, name: str, default=...) -> float | None:
+    @overload
+    def number(self, name: str | int) -> float: ...
+    @overload
+    def number(self, name: str | int, default: _D) -> float | _D: ...
+    def number(self, name, default=...):
         value = self.get(name, default)
         if value is None and default is None:
             return None
@@ -102,7 +117,11 @@ class _Fields:
             self.fail(f"must be a finite number, got {value!r}", name)
         return value
 
-    def vector(self, name: str, length: int | None = None, default=...) -> tuple[float, ...] | None:
+    @overload
+    def vector(self, name: str | int, length: int | None = None) -> tuple[float, ...]: ...
+    @overload
+    def vector(self, name: str | int, length: int | None, default: _D) -> tuple[float, ...] | _D: ...
+    def vector(self, name, length=None, default=...):
         value = self.get(name, default)
         if value is None and default is None:
             return None
@@ -111,7 +130,11 @@ class _Fields:
         inner = _Fields(dict(enumerate(value)), self.where, f"{self.what}.{name}".lstrip("."))
         return tuple(inner.number(i) for i in range(len(value)))
 
-    def rows(self, name: str, width: int, default=...) -> tuple[tuple[float, ...], ...] | None:
+    @overload
+    def rows(self, name: str, width: int) -> tuple[tuple[float, ...], ...]: ...
+    @overload
+    def rows(self, name: str, width: int, default: _D) -> tuple[tuple[float, ...], ...] | _D: ...
+    def rows(self, name, width, default=...):
         value = self.get(name, default)
         if value is None and default is None:
             return None
@@ -120,13 +143,13 @@ class _Fields:
         inner = _Fields(dict(enumerate(value)), self.where, f"{self.what}.{name}".lstrip("."))
         return tuple(inner.vector(i, width) for i in range(len(value)))
 
-    def strings(self, name: str, default=...) -> tuple[str, ...]:
+    def strings(self, name: str, default: Any = ...) -> tuple[str, ...]:
         value = self.get(name, default)
         if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
             self.fail(f"must be a list of strings, got {value!r}", name)
         return tuple(value)
 
-    def mapping(self, name: str, default=...) -> dict:
+    def mapping(self, name: str, default: Any = ...) -> dict:
         value = self.get(name, default)
         if not isinstance(value, dict):
             self.fail(f"must be an object, got {value!r}", name)

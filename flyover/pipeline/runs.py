@@ -202,7 +202,7 @@ def records_in_order(params: StudyParams, specs: list[RunSpec], progress) -> lis
     """Every spec's record, in the specs' order. The runs not cached are computed by ``n_jobs``
     local processes (joblib) or on the Dask cluster of ``tuning.dask_scheduler``; this process
     writes each run's file as it arrives (an interrupted stage keeps every finished run)."""
-    records = [execute(s) if cached(s) else None for s in specs]
+    records: list = [execute(s) if cached(s) else None for s in specs]  # None: not computed yet
     progress.advance(sum(r is not None for r in records))
     todo = [i for i, r in enumerate(records) if r is None]
     portable = [_portable(specs[i]) for i in todo]

@@ -94,7 +94,7 @@ def code_of(function, root: Path = ROOT) -> tuple[str, ...]:
     closure of every module the function imports (in its body, where the work starts)."""
     tree = ast.parse(textwrap.dedent(inspect.getsource(function)))
     # from its file, not function.__module__: a stage run as ``python -m`` is ``__main__``
-    own = Path(inspect.getsourcefile(function)).resolve().relative_to(root.resolve())
+    own = Path(inspect.getsourcefile(function) or "").resolve().relative_to(root.resolve())
     package = module_name(own).rpartition(".")[0]
     names = [n for n in imported_names(tree, package) if module_file(n, root)]
     return tuple(sorted({own.as_posix(), *closure(*names, root=root)}))

@@ -36,7 +36,8 @@ def build_algorithm(config, n_obj: int):
     read the domain from the problem it is set up with."""
     from flyover.solvers.emo.components import build_operators
 
-    sampling, crossover, mutation = build_operators(*config.components(), config.cr, config.mp, config.mu)
+    chosen, values = config.components()
+    sampling, crossover, mutation = build_operators(chosen, values, config.cr, config.mp, config.mu)
     operators = dict(
         pop_size=config.pop_size,
         sampling=sampling,

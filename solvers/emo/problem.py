@@ -106,6 +106,6 @@ class ElementwisePathProblem(PathProblem):
     def __init__(self, instance: Instance, mode: str = THREE, box: Box | None = None):
         super().__init__(instance, mode, box, elementwise=True)
 
-    def _evaluate(self, x, out, *args, **kwargs):
-        x = x[0] if isinstance(x, np.ndarray) else x
+    def _evaluate(self, X, out, *args, **kwargs):
+        x = X[0] if isinstance(X, np.ndarray) else X
         out["F"] = self.finish([x], self.objectives.evaluate(x.path)[None, :])[0]

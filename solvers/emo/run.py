@@ -202,7 +202,8 @@ class _Recorder:
         self.cpu_seconds: list[float] = []  # process CPU seconds of the run after each generation
         self.cpu_started = time.process_time()
         self.checkpoints: list[Checkpoint] = []
-        self.front, self.F = [], np.zeros((0, 3))
+        self.front: list = []
+        self.F = np.zeros((0, 3))
 
     def record(self, population, n_evaluated: int) -> GenerationRecord:
         self.front, self.F = _front(chromosomes(population))

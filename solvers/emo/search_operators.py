@@ -146,6 +146,7 @@ class Domain:
             mu = np.linalg.solve(np.vstack([points[list(tri), 0], points[list(tri), 1], np.ones(3)]), point)
             if best_mu is None or mu.min() > best_mu.min():
                 best_tri, best_mu = tri, mu
+        assert best_mu is not None  # the grid has triangles
         shares = total * np.maximum(best_mu, 0.0) * (1.0 - 1e-12)
         return self.to_goal, np.array(best_tri, dtype=np.int64), np.ascontiguousarray(shares)
 
@@ -204,7 +205,7 @@ def guided_walk(dom: Domain, bias: float, rng: np.random.Generator) -> np.ndarra
     )
     if state is not None:  # as if only ``used`` doubles were drawn (advance drops the buffered
         bits.state = state  # 32-bit half, which drawing doubles keeps: it is put back)
-        bits.advance(used)
+        bits.advance(used)  # type: ignore[attr-defined]  # PCG64's (numpy's annotations name only BitGenerator)
         if "has_uint32" in state:
             bits.state = {**bits.state, "has_uint32": state["has_uint32"], "uinteger": state["uinteger"]}
     return cells

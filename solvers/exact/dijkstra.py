@@ -11,7 +11,7 @@ before, up to a relative tolerance). The payoff nadir of SPEC §7 is taken over 
 from __future__ import annotations
 
 import weakref
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
@@ -36,14 +36,9 @@ class Search:
 
     graph: StateGraph
     objectives: Objectives
-    _to_goal: dict | None = None
-    _from_start: dict | None = None
-    _lex: dict | None = None
-
-    def __post_init__(self):
-        self._to_goal = {}
-        self._from_start = {}
-        self._lex = {}
+    _to_goal: dict = field(default_factory=dict)
+    _from_start: dict = field(default_factory=dict)
+    _lex: dict = field(default_factory=dict)
 
     def to_goal(self, objective: int) -> np.ndarray:
         """Least cost in one objective from every augmented node to the goal (inf if none)."""

@@ -64,13 +64,13 @@ class MilpResult:
 
 def _arcs(instance: Instance):
     src, dst = [], []
-    for i in np.flatnonzero(~instance.unused):
+    for i in np.flatnonzero(~instance.unused).tolist():
         for _, j in instance.neighbours(int(i)):
             src.append(int(i))
             dst.append(j)
-    src, dst = np.array(src, dtype=np.int64), np.array(dst, dtype=np.int64)
+    src, dst = np.array(src, dtype=np.int64), np.array(dst, dtype=np.int64)  # type: ignore[assignment]
     # consecutive pairs: arc a1 = (g, i) followed by a2 = (i, j), i != start
-    out_of = {}
+    out_of: dict = {}
     for a, i in enumerate(src):
         out_of.setdefault(int(i), []).append(a)
     first, second = [], []

@@ -154,7 +154,7 @@ def _boba_front(instance, search, objectives, columns, began, time_limit, max_la
         forward, backward, complete = run_boba(search, columns, began, time_limit, max_labels, bar=bar)
     finally:
         bar.close()
-    solutions = _solutions(search, *forward.paths()) + _solutions(search, *backward.paths(), reverse=True)
+    solutions = _solutions(search, *forward.paths()) + _solutions(search, *backward.paths(), reverse=True)  # type: ignore[misc]
     raw = len(solutions)
     solutions = sort_and_filter(solutions, objectives)
     seconds = time.perf_counter() - began

@@ -77,7 +77,7 @@ def reconstructed_instances(params, out: Path) -> list[InstanceEntry]:
     return entries
 
 
-def generated_instances(params, out: Path, taken: set[tuple[int, int]]) -> list[InstanceEntry]:
+def generated_instances(params, out: Path, taken: set[tuple[int, int | None]]) -> list[InstanceEntry]:
     entries = []
     for size in params.sizes:
         for version in params.versions:

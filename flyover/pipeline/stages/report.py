@@ -97,7 +97,7 @@ def table_one_variants(operator_sets) -> tuple[str, ...]:
 
 def write_figures(study: Study, scores: Scores) -> dict:
     algorithms = study.params.algorithms
-    written = {"fronts": []}
+    written: dict = {"fronts": []}
     for item in study.instances:
         fig = figures.fronts_figure(
             algorithms,
@@ -149,6 +149,7 @@ def _path_figure(study: Study, scores: Scores, item: InstanceEntry) -> Path:
         what = "reference front"
     knee = solutions[int(np.argmin(np.linalg.norm(box.normalise(F), axis=1)))]
     path, _ = path_from_json(knee, instance)
+    assert path is not None  # a front's solution is a path
     title = (
         f"{item.label}: a path of {what}; length {knee['length']:.0f} m, "
         f"energy {knee['energy']:.0f} J, risk {knee['risk']:.2f}"
@@ -196,7 +197,7 @@ def metrics(study: Study, one, two, written) -> dict:
         row.label: {f"{a}_{v}": _number(one.percent[i, j]) for j, (a, v) in enumerate(one.columns)}
         for i, row in enumerate(one.rows)
     }
-    table2 = {}
+    table2: dict = {}
     for r in two:  # the paper's operators under their old keys, another set's prefixed with its name
         prefix = "" if operator_set(r.operators).original else f"{r.operators}_"
         table2.setdefault(r.row.label, {}).setdefault(r.algorithm, {}).update(

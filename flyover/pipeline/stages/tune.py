@@ -74,7 +74,7 @@ def settings_for(
     reference = [index[i.name] for i in items]
     tuning = params.tuning
     variant = variants.tuned(operators)
-    fields = dict(
+    fields: dict = dict(
         algorithm=algorithm,
         instances=tuple(i.file for i in items),
         evaluations=tuning.evaluations,
@@ -179,7 +179,8 @@ def run_all(params: StudyParams, algorithm: str) -> TuningIndex:
     out = OUT / algorithm
     if out.exists():
         shutil.rmtree(out)
-    by_operators, training_sets = {}, groups(params)
+    by_operators: dict = {}
+    training_sets = groups(params)
     trials = params.tuning.trials * len(training_sets) * len(params.operators)
     with stage_progress(params, f"tune@{algorithm}", trials) as progress:
         for operators in params.operators:
