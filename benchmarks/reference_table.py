@@ -15,7 +15,7 @@ from types import SimpleNamespace
 
 from flyover.pipeline import layout
 from flyover.pipeline.study import read_json, reference_bound
-from flyover.reports.readme import _reference_table
+from flyover.reports.readme import reference_table
 from flyover.solvers.exact.front import read_front
 
 
@@ -28,7 +28,7 @@ def main() -> None:
         bound = reference_bound(entry, read_front(entry["file"], name).points)
         if bound is not None:
             bounds[name] = bound
-    print("\n".join(_reference_table(SimpleNamespace(instances=instances, reference=reference), bounds)))
+    print("\n".join(reference_table(SimpleNamespace(instances=instances, reference=reference), bounds)))
     by_kind: dict = {}
     for entry in reference.values():
         kind = "exact" if entry["exact"] else f"eps {entry['eps']:g}" if entry.get("eps") else "supported"

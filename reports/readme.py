@@ -26,7 +26,7 @@ def _stage_table(seconds: dict) -> list[str]:
     return lines
 
 
-def _reference_table(study, true_factors: dict | None = None) -> list[str]:
+def reference_table(study, true_factors: dict | None = None) -> list[str]:
     """``true_factors[name]`` = (eps, rho) of a non-exact reference (``Scores.approximate``): the
     true HV % is at least rho times the one measured against it."""
     true_factors = true_factors or {}
@@ -170,7 +170,7 @@ def write_readme(path: Path, study, one, two, written: dict, machine: dict, true
         "HV bound ρ: where the reference is not exact, the true HV % of a run (against the exact "
         "front) lies within [ρ·value, value] of the HV % measured against the reference (Table II).",
         "",
-        *_reference_table(study, true_factors),
+        *reference_table(study, true_factors),
         "",
         "## Tuned configurations",
         "",

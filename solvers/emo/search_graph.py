@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from flyover.instances.model import MOVES, Instance
-from flyover.solvers.exact.graph import _cell_moves, _states
+from flyover.solvers.exact.graph import cell_moves, plain_states
 from flyover.solvers.objective_kernels import climb_table
 from flyover.solvers.objectives import Objectives
 
@@ -62,8 +62,8 @@ class SearchGraph:
 
 
 def build(instance: Instance, objectives: Objectives) -> SearchGraph:
-    _, count, offset, state_cell, state_level = _states(instance)
-    pairs = _cell_moves(instance, count).astype(np.int64)
+    _, count, offset, state_cell, state_level = plain_states(instance)
+    pairs = cell_moves(instance, count).astype(np.int64)
     succ = np.full((instance.n_cells, len(MOVES)), -1, np.int64)
     succ[pairs[:, 0], pairs[:, 1]] = pairs[:, 2]
     _, cell_sq, speed, mg, altitude, power, table = objectives._kernel_tables

@@ -155,15 +155,15 @@ def prepare(search, columns, workers=2):
     transposed backward graph and the backward direction's two (the kernels release the GIL)."""
     a, b = columns
     keys = [(a, b, False), (b, a, False), (b, a, True), (a, b, True)]
-    if any(k not in search._lex for k in keys):
+    if any(k not in search.lex_results for k in keys):
 
         def forward_part():
-            search._reverse  # noqa: B018 (cached)
+            search.reverse_graph  # noqa: B018 (cached)
             for k in keys[:2]:
                 search.lex(*k)
 
         def backward_part():
-            search._backward_transpose  # noqa: B018 (cached)
+            search.backward_transpose  # noqa: B018 (cached)
             for k in keys[2:]:
                 search.lex(*k)
 

@@ -38,12 +38,12 @@ class Search:
     objectives: Objectives
     _to_goal: dict = field(default_factory=dict)
     _from_start: dict = field(default_factory=dict)
-    _lex: dict = field(default_factory=dict)
+    lex_results: dict = field(default_factory=dict)
 
     def to_goal(self, objective: int) -> np.ndarray:
         """Least cost in one objective from every augmented node to the goal (inf if none)."""
         if objective not in self._to_goal:
-            plain_edge, indptr, indices = self._reverse
+            plain_edge, indptr, indices = self.reverse_graph
             cost = np.ascontiguousarray(self.graph.costs[:, objective])
             self._to_goal[objective], _ = sssp.dijkstra(
                 indptr, indices, plain_edge, cost, self.graph.goal_nodes.astype(np.int64)
@@ -73,7 +73,7 @@ class Search:
         return reversed_headings(graph.indptr, graph.target, graph.move)
 
     @cached_property
-    def _backward_transpose(self):
+    def backward_transpose(self):
         """The transpose of :attr:`backward_graph` (plain edge, indptr, source)."""
         indptr, source, plain_edge = sssp.reverse_csr(*self.backward_graph)
         return plain_edge, indptr, source
@@ -81,11 +81,11 @@ class Search:
     def drop_transposes(self):
         """Free the transposed graphs once the heuristics that need them are cached (the
         distances to the goal are kept; a later call that needs a transpose rebuilds it)."""
-        for (first, _, backward), (dist, _) in self._lex.items():
+        for (first, _, backward), (dist, _) in self.lex_results.items():
             if not backward and first not in self._to_goal:
                 self._to_goal[first] = np.ascontiguousarray(dist[:, 0])  # bit for bit Dijkstra's
-        self.__dict__.pop("_reverse", None)
-        self.__dict__.pop("_backward_transpose", None)
+        self.__dict__.pop("reverse_graph", None)
+        self.__dict__.pop("backward_transpose", None)
 
     def lex(self, first: int, second: int, backward: bool) -> tuple[np.ndarray, np.ndarray]:
         """Lexicographic least costs (objective ``first``, then ``second``) to the goal
@@ -94,21 +94,21 @@ class Search:
         graph (over its transpose from the start's nodes; pred the next node towards the
         start): BOBA*'s heuristics and completion paths. Cached."""
         key = (first, second, backward)
-        if key not in self._lex:
+        if key not in self.lex_results:
             graph = self.graph
             cost = np.ascontiguousarray(graph.costs[:, [first, second]])
             if backward:
-                plain_edge, indptr, indices = self._backward_transpose
+                plain_edge, indptr, indices = self.backward_transpose
                 sources = graph.start_node + np.arange(3, dtype=np.int64)
-                self._lex[key] = sssp.lex_dijkstra(indptr, indices, plain_edge, cost, sources)
+                self.lex_results[key] = sssp.lex_dijkstra(indptr, indices, plain_edge, cost, sources)
             else:
-                plain_edge, indptr, indices = self._reverse
+                plain_edge, indptr, indices = self.reverse_graph
                 sources = graph.goal_nodes.astype(np.int64)
-                self._lex[key] = sssp.lex_dijkstra(indptr, indices, plain_edge, cost, sources)
-        return self._lex[key]
+                self.lex_results[key] = sssp.lex_dijkstra(indptr, indices, plain_edge, cost, sources)
+        return self.lex_results[key]
 
     @cached_property
-    def _reverse(self):
+    def reverse_graph(self):
         """The transposed augmented graph's CSR structure (plain edge of each reversed edge,
         indptr, indices), built once."""
         graph = self.graph
@@ -138,7 +138,7 @@ def search_for(instance: Instance) -> Search:
 # -- Dijkstra on the augmented graph ------------------------------------------------------------
 
 
-def _forward(graph: StateGraph, plain_cost: np.ndarray):
+def forward_distances(graph: StateGraph, plain_cost: np.ndarray):
     """(dist, pred) from the start; plain_cost[k] is the cost of plain edge k."""
     return sssp.dijkstra(
         graph.aug_indptr,
@@ -149,7 +149,7 @@ def _forward(graph: StateGraph, plain_cost: np.ndarray):
     )
 
 
-def _trace(graph: StateGraph, predecessors: np.ndarray, node: int, names=None) -> Path:
+def trace_path(graph: StateGraph, predecessors: np.ndarray, node: int, names=None) -> Path:
     """The path to ``node`` by the predecessor tree; ``names`` maps tree nodes to graph nodes."""
     start = graph.start_node if names is None else int(np.searchsorted(names, graph.start_node))
     nodes = [node]
@@ -162,7 +162,7 @@ def _trace(graph: StateGraph, predecessors: np.ndarray, node: int, names=None) -
     return Path(cells, levels)
 
 
-def _solution(search: Search, path: Path) -> Solution:
+def solution_of(search: Search, path: Path) -> Solution:
     problems = violations(search.graph.instance, path)
     if problems:  # the graph admits only feasible paths: this would be a bug in the build
         raise RuntimeError(f"Dijkstra returned an infeasible path: {problems[0]}")
@@ -215,10 +215,10 @@ def lexicographic_optimum(instance: Instance, order, search: Search | None = Non
     graph = search.graph
     goal = graph.goal_nodes
     cost = np.ascontiguousarray(graph.costs[:, order[0]])
-    dist, pred = _forward(graph, cost)
+    dist, pred = forward_distances(graph, cost)
     best_node = int(goal[np.argmin(dist[goal])])
     if len(order) == 1:
-        return _solution(search, _trace(graph, pred, best_node))
+        return solution_of(search, trace_path(graph, pred, best_node))
     bound = _bound(dist[best_node])
     tails, arcs = sssp.tight_edges(
         graph.aug_indptr,
@@ -241,7 +241,7 @@ def lexicographic_optimum(instance: Instance, order, search: Search | None = Non
             break
         to_goal, _ = sub.dijkstra(weights, sub_goal, reverse=True)
         sub = sub.restricted(dist[sub.tail] + weights + to_goal[sub.head] <= _bound(dist[best_node]))
-    return _solution(search, _trace(graph, pred, best_node, sub.names))
+    return solution_of(search, trace_path(graph, pred, best_node, sub.names))
 
 
 # -- the public functions ----------------------------------------------------------------------
@@ -276,6 +276,6 @@ def optimum(instance: Instance, weights=(1.0, 1.0, 1.0), normalise: bool = True)
     if normalise:
         weights = weights / ideal_point(instance)
     graph = search.graph
-    dist, pred = _forward(graph, graph.costs @ weights)
+    dist, pred = forward_distances(graph, graph.costs @ weights)
     goal = graph.goal_nodes
-    return _solution(search, _trace(graph, pred, int(goal[np.argmin(dist[goal])])))
+    return solution_of(search, trace_path(graph, pred, int(goal[np.argmin(dist[goal])])))

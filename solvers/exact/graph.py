@@ -92,7 +92,7 @@ class StateGraph:
 # -- build ------------------------------------------------------------------------------------
 
 
-def _states(instance: Instance):
+def plain_states(instance: Instance):
     """Levels per cell (0 for unused cells; the start cell holds only the start level)."""
     low = instance.obstacle.astype(np.int64)
     count = instance.ceiling.astype(np.int64) - low + 1
@@ -106,7 +106,7 @@ def _states(instance: Instance):
     return low, count, offset, cell_of_state, level
 
 
-def _cell_moves(instance: Instance, count: np.ndarray):
+def cell_moves(instance: Instance, count: np.ndarray):
     """(source cell, move, target cell) for every allowed move between cells, sorted by source."""
     rows, cols = instance.shape
     cells = np.arange(instance.n_cells)
@@ -131,9 +131,9 @@ def _segments(lengths: np.ndarray):
 
 
 def build(instance: Instance, objectives: Objectives) -> StateGraph:
-    low, count, offset, state_cell, state_level = _states(instance)
+    low, count, offset, state_cell, state_level = plain_states(instance)
     n_cells = instance.n_cells
-    pairs = _cell_moves(instance, count)
+    pairs = cell_moves(instance, count)
     # per source cell, the list of (target state, move) over its moves: every state of the cell
     # shares it; edges of state (c, a) are that list, so the plain CSR is ordered (c, a, list).
     entry_pair, entry_rank = _segments(count[pairs[:, 2]])

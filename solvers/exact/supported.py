@@ -22,7 +22,14 @@ import numpy as np
 from pymoo.util.ref_dirs import get_reference_directions
 from tqdm import tqdm
 
-from flyover.solvers.exact.dijkstra import _forward, _solution, _trace, lexicographic_optimum, reference_box, search_for
+from flyover.solvers.exact.dijkstra import (
+    forward_distances,
+    lexicographic_optimum,
+    reference_box,
+    search_for,
+    solution_of,
+    trace_path,
+)
 from flyover.solvers.exact.front import Front, sort_and_filter
 from flyover.solvers.exact.pareto import parse_objectives
 from flyover.solvers.objectives import OBJECTIVES
@@ -66,8 +73,8 @@ def supported_front(instance, objectives=("length", "risk"), n_weights: int = 50
     ):
         weights = np.zeros(3)
         weights[columns] = direction / scale[columns]
-        dist, pred = _forward(graph, graph.costs @ weights)
-        optimum = _solution(search, _trace(graph, pred, int(goal[np.argmin(dist[goal])])))
+        dist, pred = forward_distances(graph, graph.costs @ weights)
+        optimum = solution_of(search, trace_path(graph, pred, int(goal[np.argmin(dist[goal])])))
         solutions.append(optimum)
         optima.append(_half_space(weights, optimum))
     solutions = sort_and_filter(solutions, objectives)

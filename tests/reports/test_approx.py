@@ -79,7 +79,7 @@ def test_table_two_names_an_approximate_reference_and_bounds_the_median():
 def test_the_reference_table_names_method_and_eps():
     from types import SimpleNamespace
 
-    from flyover.reports.readme import _reference_table
+    from flyover.reports.readme import reference_table
 
     entries = {
         "A": _entry(exact=True, method="namoa*dr", points=231, seconds=0.5, note="exact"),
@@ -87,12 +87,12 @@ def test_the_reference_table_names_method_and_eps():
         "C": _entry(exact=False, method="supported", points=21, seconds=60.0, note="s"),
     }
     study = SimpleNamespace(instances=[SimpleNamespace(name=n, label=n + "-1") for n in entries], reference=entries)
-    rows = _reference_table(study, {"B": (0.01, 0.9712), "C": (None, 0.93)})[2:]
+    rows = reference_table(study, {"B": (0.01, 0.9712), "C": (None, 0.93)})[2:]
     assert rows[0].startswith("| A-1 (A) | exact | namoa*dr | – | exact | 231 |")
     assert rows[1].startswith("| B-1 (B) | (1+ε)-approximate | approx | 0.01 | 0.971 | 101 |")
     assert rows[2].startswith("| C-1 (C) | supported | supported | – | 0.930 | 21 |")
     # no bound known (an old index without weighted optima): a dash, not a number
-    assert _reference_table(study)[4].startswith("| C-1 (C) | supported | supported | – | – | 21 |")
+    assert reference_table(study)[4].startswith("| C-1 (C) | supported | supported | – | – | 21 |")
 
 
 def _entry(**fields) -> ReferenceEntry:
