@@ -35,24 +35,11 @@ stages:
       - instances/published.py
       - solvers/__init__.py
       - solvers/emo/__init__.py
-      - solvers/emo/algorithms.py
-      - solvers/emo/chromosome.py
       - solvers/emo/components.py
-      - solvers/emo/counters.py
-      - solvers/emo/kernels.py
-      - solvers/emo/operators.py
-      - solvers/emo/problem.py
-      - solvers/emo/run.py
-      - solvers/emo/search_graph.py
-      - solvers/emo/search_operators.py
+      - solvers/emo/config.py
       - solvers/emo/table.py
       - solvers/exact/__init__.py
-      - solvers/exact/dijkstra.py
       - solvers/exact/front.py
-      - solvers/exact/graph.py
-      - solvers/exact/heap.py
-      - solvers/exact/sssp.py
-      - solvers/indicators.py
       - solvers/objective_kernels.py
       - solvers/objectives.py
       - solvers/paths.py
@@ -98,16 +85,8 @@ stages:
       - instances/published.py
       - solvers/__init__.py
       - solvers/emo/__init__.py
-      - solvers/emo/algorithms.py
-      - solvers/emo/chromosome.py
       - solvers/emo/components.py
-      - solvers/emo/counters.py
-      - solvers/emo/kernels.py
-      - solvers/emo/operators.py
-      - solvers/emo/problem.py
-      - solvers/emo/run.py
-      - solvers/emo/search_graph.py
-      - solvers/emo/search_operators.py
+      - solvers/emo/config.py
       - solvers/emo/table.py
       - solvers/exact/__init__.py
       - solvers/exact/apex.py
@@ -185,6 +164,7 @@ stages:
         - solvers/emo/algorithms.py
         - solvers/emo/chromosome.py
         - solvers/emo/components.py
+        - solvers/emo/config.py
         - solvers/emo/counters.py
         - solvers/emo/kernels.py
         - solvers/emo/operators.py
@@ -278,6 +258,7 @@ stages:
         - solvers/emo/algorithms.py
         - solvers/emo/chromosome.py
         - solvers/emo/components.py
+        - solvers/emo/config.py
         - solvers/emo/counters.py
         - solvers/emo/kernels.py
         - solvers/emo/operators.py
@@ -370,16 +351,8 @@ stages:
       - reports/variants.py
       - solvers/__init__.py
       - solvers/emo/__init__.py
-      - solvers/emo/algorithms.py
-      - solvers/emo/chromosome.py
       - solvers/emo/components.py
-      - solvers/emo/counters.py
-      - solvers/emo/kernels.py
-      - solvers/emo/operators.py
-      - solvers/emo/problem.py
-      - solvers/emo/run.py
-      - solvers/emo/search_graph.py
-      - solvers/emo/search_operators.py
+      - solvers/emo/config.py
       - solvers/emo/table.py
       - solvers/exact/__init__.py
       - solvers/exact/dijkstra.py

@@ -203,7 +203,7 @@ def check_algorithm(algorithm: str, mode: str = "three") -> None:
 
 def default_values(algorithm: str, mode: str = "three") -> dict:
     """SPEC §6's default configuration as a RunConfig-shaped dict."""
-    from flyover.solvers.emo.run import default_config
+    from flyover.solvers.emo.config import default_config
 
     return run_config_dict(default_config(algorithm, mode=mode))
 

@@ -1,9 +1,11 @@
-"""pymoo's NSGA-II, NSGA-III and SPEA-II wired with an operator set (solvers.emo.components).
+"""pymoo's NSGA-II, NSGA-III and SPEA-II wired with an operator set (solvers.emo.components):
+the operators of resolved components, and the algorithm of a run's configuration.
 
 Which algorithms there are, and their pymoo classes, is :mod:`flyover.solvers.emo.table`'s."""
 
 from __future__ import annotations
 
+from dataclasses import replace
 from math import comb
 
 import numpy as np
@@ -12,10 +14,20 @@ from pymoo.algorithms.moo.spea2 import SPEA2Survival
 from pymoo.core.population import Population
 from pymoo.util.ref_dirs import get_reference_directions
 
-from flyover.solvers.emo.operators import ChromosomeDuplicates
+from flyover.solvers.emo.components import FLYOVER, ORIGINAL
+from flyover.solvers.emo.config import default_config
+from flyover.solvers.emo.operators import ChromosomeDuplicates, LevelMutation, RandomWalkSampling, ShiftCrossover
+from flyover.solvers.emo.search_operators import GuidedSampling, RelinkCrossover, SearchMutation, SeededSampling
 from flyover.solvers.emo.table import ALGORITHMS, algorithm
 
-__all__ = ["ALGORITHMS", "build_algorithm", "das_dennis_partitions", "reference_directions"]
+__all__ = [
+    "ALGORITHMS",
+    "build_algorithm",
+    "build_operators",
+    "das_dennis_partitions",
+    "paper_algorithm",
+    "reference_directions",
+]
 
 
 def das_dennis_partitions(n_obj: int, pop_size: int) -> int:
@@ -31,11 +43,43 @@ def reference_directions(n_obj: int, pop_size: int):
     return get_reference_directions("das-dennis", n_obj, n_partitions=das_dennis_partitions(n_obj, pop_size))
 
 
+def build_operators(chosen: dict, values: dict, cr: float, mp: float, mu):
+    """(sampling, crossover, mutation) for resolved components."""
+    init = chosen["init"]
+    sampling = (
+        RandomWalkSampling()
+        if init == "walk"
+        else GuidedSampling(values["bias"])
+        if init == "guided"
+        else SeededSampling(values["seed_share"], values["bias"])
+    )
+    crossover = ShiftCrossover(cr) if chosen["crossover"] == "shift" else RelinkCrossover(cr)
+    if chosen["mutation"] == "levels":
+        mutation = LevelMutation(mp, mu)
+    else:
+        mutation = SearchMutation(
+            mp,
+            chosen["mutation"].split("+"),
+            values.get("share", 1.0),
+            values.get("segment", 2),
+            values.get("window", 0),
+            mu,
+        )
+    return sampling, crossover, mutation
+
+
+def paper_algorithm(name: str, operators: str = ORIGINAL, **params):
+    """The pymoo algorithm ``name`` (nsga2, nsga3, spea2) with SPEC §6's defaults and the operator
+    set ``operators``; ``params`` are any RunConfig fields (pop_size, cr, mp, mu, mode, init,
+    mutation, crossover and the components' parameters). Pass it with a :class:`PathProblem` of
+    the same mode to ``pymoo.optimize.minimize``."""
+    config = replace(default_config(name, params.get("mode", "three"), operators), **params).validate()
+    return build_algorithm(config, 3 if config.mode == "three" else 2)
+
+
 def build_algorithm(config, n_obj: int):
     """The pymoo algorithm of ``config`` (a :class:`solvers.emo.run.RunConfig`); its operators
     read the domain from the problem it is set up with."""
-    from flyover.solvers.emo.components import build_operators
-
     chosen, values = config.components()
     sampling, crossover, mutation = build_operators(chosen, values, config.cr, config.mp, config.mu)
     operators = dict(
@@ -51,8 +95,6 @@ def build_algorithm(config, n_obj: int):
 def _extra_arguments(config, n_obj: int) -> dict:
     """What an algorithm's pymoo class needs besides the operators (NSGA-III with the flyover set:
     :class:`DistinctReferenceDirectionSurvival`)."""
-    from flyover.solvers.emo.components import FLYOVER
-
     if config.algorithm == "nsga3":
         ref_dirs = reference_directions(n_obj, config.pop_size)
         if config.operators == FLYOVER:

@@ -1,0 +1,81 @@
+"""A run's configuration: the algorithm, its population, rates and mode, and the operator set
+with its components (:mod:`flyover.solvers.emo.components`), checked whole by ``validate``.
+
+It imports no pymoo: the tuning space, the params check and the pipeline read configurations
+without loading the algorithms (:mod:`flyover.solvers.emo.run` runs one)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from flyover.core.errors import InputError
+from flyover.solvers.emo.components import COMPONENTS, PAPER, SETS, resolve
+from flyover.solvers.emo.components import PARAMETERS as COMPONENT_PARAMETERS
+from flyover.solvers.emo.table import ALGORITHMS, MIN_POPULATION, MODES, THREE
+from flyover.solvers.emo.table import algorithm as table_entry
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    algorithm: str = "nsga2"
+    pop_size: int = 100
+    cr: float = 0.9
+    mp: float = 1.0
+    mu: float | None = None  # None: 1 / (number of cells of the path)
+    mode: str = THREE
+    # the operator set and its components (solvers.emo.components); None: the set's own
+    operators: str = PAPER
+    init: str | None = None
+    mutation: str | None = None
+    crossover: str | None = None
+    bias: float | None = None
+    seed_share: float | None = None
+    segment: int | None = None
+    window: int | None = None
+    share: float | None = None
+
+    def validate(self) -> RunConfig:
+        if self.algorithm not in ALGORITHMS:
+            raise InputError(f"unknown algorithm {self.algorithm!r} (choose from {', '.join(ALGORITHMS)})")
+        if self.mode not in MODES:
+            raise InputError(f"unknown mode {self.mode!r} (choose from {', '.join(MODES)})")
+        whole = isinstance(self.pop_size, (int, np.integer)) and not isinstance(self.pop_size, bool)
+        if not whole or self.pop_size < MIN_POPULATION:
+            raise InputError(f"population size must be a whole number >= {MIN_POPULATION}, got {self.pop_size}")
+        for name in ("cr", "mp") + (("mu",) if self.mu is not None else ()):
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not 0.0 <= value <= 1.0:
+                raise InputError(f"{name.upper() if name != 'mu' else 'mu'} must lie in [0, 1], got {value}")
+        self.components()
+        return self
+
+    def components(self) -> tuple[dict, dict]:
+        """The resolved components and their active parameters (see solvers.emo.components)."""
+        return resolve(
+            self.operators,
+            {slot: getattr(self, slot) for slot in COMPONENTS},
+            {name: getattr(self, name) for name in COMPONENT_PARAMETERS},
+        )
+
+    @property
+    def is_paper(self) -> bool:
+        chosen, values = self.components()
+        return chosen == SETS[PAPER] and not values
+
+    def to_json(self) -> dict:
+        """Every parameter used; a run of the paper's operators writes the six fields it always
+        wrote (so its files are unchanged), any other run also its set, components and their
+        active parameters."""
+        core = {name: getattr(self, name) for name in ("algorithm", "pop_size", "cr", "mp", "mu", "mode")}
+        if self.is_paper:
+            return core
+        chosen, values = self.components()
+        return dict(core, operators=self.operators, **chosen, **values)
+
+
+def default_config(algorithm: str, mode: str = THREE, operators: str = PAPER) -> RunConfig:
+    """SPEC §6's configuration of ``algorithm``, from the algorithm table, with the operator set
+    ``operators`` (its components' defaults)."""
+    return RunConfig(algorithm, **table_entry(algorithm).defaults, mode=mode, operators=operators).validate()
