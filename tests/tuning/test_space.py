@@ -109,7 +109,7 @@ def test_population_bound_is_the_solvers_own():
 
 def test_algorithms_and_modes_are_the_solvers_lists():
     from flyover.solvers.emo.algorithms import ALGORITHMS as SOLVER_ALGORITHMS
-    from flyover.solvers.emo.run import MODES as SOLVER_MODES
+    from flyover.solvers.emo.config import MODES as SOLVER_MODES
     from flyover.tuning import space
 
     assert space.ALGORITHMS is SOLVER_ALGORITHMS and space.MODES is SOLVER_MODES
