@@ -13,7 +13,7 @@ of its own and kept in the folder (a rerun reuses it). Then each operator set's 
 ``python`` process running ``--runs`` runs (seeds 0, 1, ...) one after another, as a joblib or
 Dask worker does: the line shows the process's start (interpreter and imports), the instance's
 load and set-up with the box known, the first run (it builds the instance's tables and compiles
-what numba has not cached) and the mean of the later ones (``tuning.runner.evaluate``: the run
+what numba has not cached) and the mean of the later ones (``tuning.runner.scored_run``: the run
 and its final HV; wall and CPU, ``time.process_time``), the last run's HV, and the process's
 peak resident memory. ``--reference`` also times, in a process of its own
 as in the reference stage, the box and then the tuner's supported points (its fixed IGD+
@@ -78,7 +78,7 @@ def child_box(folder: Path, size: int) -> None:
 
 def child_run(folder: Path, size: int, operators: str, evaluations: int, algorithm: str, runs: int) -> None:
     from flyover.solvers.emo.run import default_config
-    from flyover.tuning.runner import evaluate, instance_setup
+    from flyover.tuning.runner import instance_setup, scored_run
 
     box = json.loads((folder / f"box-{size}.json").read_text())
     known = (box["ideal"], box["payoff_nadir"])
@@ -90,7 +90,7 @@ def child_run(folder: Path, size: int, operators: str, evaluations: int, algorit
     walls, cpus, indicator_cpus = [], [], []
     for seed in range(runs):
         wall, cpu = time.perf_counter(), time.process_time()
-        indicators, result = evaluate(config, file, seed, evaluations=evaluations, known_box=known)
+        indicators, result = scored_run(config, file, seed, evaluations=evaluations, known_box=known)
         walls.append(time.perf_counter() - wall)
         cpus.append(time.process_time() - cpu)
         indicator_cpus.append(cpus[-1] - result.cpu_seconds)
@@ -200,7 +200,7 @@ def main(args) -> None:
 
 def profiled(args) -> None:
     from flyover.solvers.emo.run import default_config
-    from flyover.tuning.runner import evaluate
+    from flyover.tuning.runner import scored_run
 
     folder, size = Path(args.folder), args.sizes[0]
     folder.mkdir(parents=True, exist_ok=True)
@@ -208,11 +208,11 @@ def profiled(args) -> None:
     known = (box["ideal"], box["payoff_nadir"])
     file = str(instance_file(folder, size))
     config = default_config(args.algorithm, operators=args.operators[0]).to_json()
-    evaluate(config, file, 1, evaluations=args.pop_warm, known_box=known)  # compilation and set-up
+    scored_run(config, file, 1, evaluations=args.pop_warm, known_box=known)  # compilation and set-up
     cProfile.runctx(
-        "evaluate(config, file, 0, evaluations=evaluations, known_box=known)",
+        "scored_run(config, file, 0, evaluations=evaluations, known_box=known)",
         globals(),
-        dict(evaluate=evaluate, config=config, file=file, evaluations=args.evaluations, known=known),
+        dict(scored_run=scored_run, config=config, file=file, evaluations=args.evaluations, known=known),
         args.profile,
     )
 

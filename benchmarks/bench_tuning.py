@@ -170,7 +170,7 @@ def holdout(args, front: Path, tuned_file: Path) -> None:
     from flyover.reports.scoring import study_box, study_hv
     from flyover.solvers.exact.dijkstra import reference_box
     from flyover.solvers.exact.front import read_front
-    from flyover.tuning.runner import evaluate, instance_setup
+    from flyover.tuning.runner import instance_setup, scored_run
     from flyover.tuning.seeds import evaluation_seeds
 
     tuned = json.loads(tuned_file.read_text())
@@ -183,7 +183,7 @@ def holdout(args, front: Path, tuned_file: Path) -> None:
     started = time.perf_counter()
     for name, config in variants.items():
         for seed in seeds:
-            indicators, result = evaluate(
+            indicators, result = scored_run(
                 config, instance_file, seed, evaluations=args.evaluations, exact_front=str(front)
             )
             runs[name].append((indicators, result.F))

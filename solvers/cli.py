@@ -18,7 +18,7 @@ def register(subparsers):
     cmd.set_defaults(run=run_evaluate)
 
 
-def evaluate_report(instance, parsed) -> list[dict]:
+def check_paths(instance, parsed) -> list[dict]:
     """One record per parsed path; objectives are null where a step cannot be costed."""
     import numpy as np
 
@@ -48,4 +48,4 @@ def run_evaluate(args):
     from flyover.instances.paths import read_paths
 
     instance = load(args.instance)
-    print(json.dumps(evaluate_report(instance, read_paths(args.path, instance)), indent=1))
+    print(json.dumps(check_paths(instance, read_paths(args.path, instance)), indent=1))

@@ -1,6 +1,6 @@
 """The one target-algorithm run: a configuration on an instance with a seed, under a fixed number of
 evaluations, scored by the indicators of its final front. The tuner, the study and the command line
-all call ``evaluate`` (``target`` is SMAC3's ``train(config, instance, seed) -> cost`` shape).
+all call ``scored_run`` (``target`` is SMAC3's ``train(config, instance, seed) -> cost`` shape).
 
 Indicators (SPEC §7's exact box, via ``solvers.indicators``, i.e. moocore/pymoo):
 - ``hv``: hypervolume of the final front in the exact box (reference point 1.1);
@@ -76,7 +76,7 @@ def target(
     target: IGD+ is a cost, so a fixed reference (``exact_front`` or ``reference``) is required."""
     if exact_front is None and reference is None:
         raise InputError("no exact front is given, so IGD+ needs a fixed reference-points file", where=str(instance))
-    return evaluate(
+    return scored_run(
         config,
         instance,
         seed,
@@ -89,7 +89,7 @@ def target(
     )[0]
 
 
-def evaluate(
+def scored_run(
     config: dict,
     instance: str,
     seed: int,

@@ -4,7 +4,7 @@ key per run file), and making the others (:func:`records_in_order`).
 Every instance runs with each variant of params.yaml's operator sets (``reports.variants``: the
 tuned configuration from the tuning stage's file for the instance's training set, and the
 default one, SPEC §6) and the K evaluation seeds of ``tuning.seeds.evaluation_seeds``, disjoint
-from the tuning seeds, through the one runner ``tuning.runner.evaluate``. A finished run is a
+from the tuning seeds, through the one runner ``tuning.runner.scored_run``. A finished run is a
 file ``data/runs/ALGORITHM/INSTANCE/VARIANT-sSEED.json`` (the solver's front file plus its
 indicators and key); a run whose file holds its key is not made again, and a run that fails is
 a record, not an exception.
@@ -158,13 +158,13 @@ def execute(spec: RunSpec) -> RunRecord:
 def compute(spec: RunSpec) -> dict:
     """The run's file content (``run``) or its error, with its seconds; writes nothing, so it may
     run on any Dask worker that sees the spec's files."""
-    from flyover.tuning.runner import evaluate, instance_setup
+    from flyover.tuning.runner import instance_setup, scored_run
 
     started = time.perf_counter()
     try:
         # IGD+ only against an exact front (None otherwise): the report recomputes every indicator
         # from the stored fronts against the fixed references, so no run's file depends on others
-        indicators, result = evaluate(
+        indicators, result = scored_run(
             spec.config,
             spec.instance_file,
             spec.seed,

@@ -19,7 +19,7 @@ from flyover.solvers.exact.front import read_front
 from flyover.solvers.exact.pareto import pareto_front
 from flyover.solvers.objectives import OBJECTIVES
 from flyover.tuning.reference import SeenFronts, supported_points, write_points
-from flyover.tuning.runner import CRASH_COST, costs, evaluate, instance_key, split_key, target
+from flyover.tuning.runner import CRASH_COST, costs, instance_key, scored_run, split_key, target
 
 CONFIG = {"algorithm": "nsga2", "pop_size": 20, "cr": 0.9, "mp": 1.0, "mu": None, "mode": "three"}
 
@@ -42,7 +42,7 @@ def _normalised(F, ideal, nadir):
 
 def test_indicators_against_the_exact_front(tiny):
     instance, path, front_file, exact, _ = tiny
-    indicators, result = evaluate(CONFIG, path, 2**31, evaluations=400, exact_front=front_file)
+    indicators, result = scored_run(CONFIG, path, 2**31, evaluations=400, exact_front=front_file)
     ideal, _ = reference_box(instance)
     nadir = exact.max(axis=0)  # exact box: the exact front's nadir
     F = np.unique(result.F, axis=0)
@@ -67,8 +67,8 @@ def test_fixed_reference_without_exact_front_and_the_union_as_report(tiny, tmp_p
     reference = str(write_points(tmp_path / "ref.json", instance.name, start))
     seen = str(tmp_path / "seen")
     SeenFronts(seen).merge(instance.name, start)
-    first, run1 = evaluate(CONFIG, path, 2**31, evaluations=300, reference=reference, seen_fronts=seen)
-    second, run2 = evaluate(
+    first, run1 = scored_run(CONFIG, path, 2**31, evaluations=300, reference=reference, seen_fronts=seen)
+    second, run2 = scored_run(
         dict(CONFIG, pop_size=30), path, 2**31 + 1, evaluations=300, reference=reference, seen_fronts=seen
     )
     everything = np.vstack([start, run1.F, run2.F])
@@ -103,14 +103,14 @@ def test_costs_do_not_depend_on_which_runs_finished_before(tiny, tmp_path):
 
 def test_the_exact_front_reaches_the_solver_history(tiny):
     _, path, front_file, _, _ = tiny
-    _, result = evaluate(CONFIG, path, 2**31, evaluations=400, exact_front=front_file)
+    _, result = scored_run(CONFIG, path, 2**31, evaluations=400, exact_front=front_file)
     history = result.to_json(tiny[0])["history"]
     assert history and all(h["igd_plus"] is not None for h in history)
 
 
 def test_evaluation_without_any_reference_leaves_igd_plus_out(tiny):
     _, path, _, _, _ = tiny
-    indicators, _ = evaluate(CONFIG, path, 2**31, evaluations=300)
+    indicators, _ = scored_run(CONFIG, path, 2**31, evaluations=300)
     assert indicators["igd_plus"] is None and indicators["reference"] == "none"
     with pytest.raises(InputError, match="no fixed reference"):
         costs(indicators, ("hv", "igd+", "count"))
@@ -207,11 +207,11 @@ def test_a_known_box_is_used_as_is_and_gives_the_same_run(tiny, tmp_path, monkey
     (tmp_path / "a").mkdir(), (tmp_path / "b").mkdir()
     path = str(save(instance, tmp_path / "a" / f"{instance.name}.mat"))  # files no process has set up yet
     config = dict(CONFIG, mode=mode)
-    computed, computed_run = evaluate(config, path, 3, evaluations=200, exact_front=front_file)
+    computed, computed_run = scored_run(config, path, 3, evaluations=200, exact_front=front_file)
     ideal, payoff_nadir = reference_box(instance)
     copy = str(save(instance, tmp_path / "b" / f"{instance.name}.mat"))
     monkeypatch.setattr(dijkstra, "reference_box", lambda _: pytest.fail("the box was computed again"))
-    given, given_run = evaluate(
+    given, given_run = scored_run(
         config, copy, 3, evaluations=200, exact_front=front_file, known_box=(ideal.tolist(), payoff_nadir.tolist())
     )
     assert {k: v for k, v in given.items() if k != "seconds"} == {k: v for k, v in computed.items() if k != "seconds"}

@@ -3,7 +3,7 @@
 Reads params.yaml's ``evaluation`` section. For every instance, each variant of params.yaml's
 operator sets (``reports.variants``: tuned, from the tuning stage's file for the instance's test
 case, and default, SPEC §6) runs with the K evaluation seeds of ``tuning.seeds.evaluation_seeds``
-— disjoint from the tuning seeds — through the one runner ``tuning.runner.evaluate``, ``n_jobs``
+— disjoint from the tuning seeds — through the one runner ``tuning.runner.scored_run``, ``n_jobs``
 at a time (joblib), or on the Dask cluster of ``tuning.dask_scheduler`` when it is set (the same
 files either way). What to run and which runs are cached: ``flyover.pipeline.runs``.
 
