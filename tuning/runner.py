@@ -126,7 +126,7 @@ def scored_run(
         evaluations,
         int(seed),
         box=setup.box,
-        reference=setup.exact_front,
+        reference_front=setup.exact_front,
         payoff=setup.payoff,
     )
     F = nondominated_points(result.F)

@@ -131,18 +131,18 @@ def run_solve(args):
     config = _config(args)
     check_budget(args.evaluations, config)
     instance = load(args.instance)
-    reference, exact = read_reference(args.reference, instance) if args.reference else (None, False)
+    reference_front, exact = read_reference(args.reference, instance) if args.reference else (None, False)
     payoff = payoff_box(instance)
-    box = box_for(instance, reference if exact else None, payoff=payoff)  # a non-exact front's nadir is no ruler
-    if reference is not None:
-        check_reference_ideal(args.reference, reference, box.ideal)
+    box = box_for(instance, reference_front if exact else None, payoff=payoff)  # a non-exact front's nadir is no ruler
+    if reference_front is not None:
+        check_reference_ideal(args.reference, reference_front, box.ideal)
     result = solve(
         instance,
         config,
         args.evaluations,
         args.seed,
         box=box,
-        reference=reference,
+        reference_front=reference_front,
         progress=not args.quiet,
         payoff=payoff,
     )

@@ -165,7 +165,7 @@ def solve(
     evaluations: int,
     seed: int,
     box: Box | None = None,
-    reference=None,
+    reference_front=None,
     progress: bool = False,
     elementwise: bool = False,
     payoff: Box | None = None,
@@ -174,7 +174,7 @@ def solve(
     if duplicate elimination can no longer produce new offspring).
 
     ``box`` is the exact box of the indicators (default: :func:`box_for` of the instance, ideal and
-    payoff nadir; pass ``box_for(instance, exact_front)`` for the exact front's nadir). ``reference``
+    payoff nadir; pass ``box_for(instance, exact_front)`` for the exact front's nadir). ``reference_front``
     (an (n, 3) array or a Front) is only the set IGD+ is measured to. The weighted mode and the
     searching operators always normalise by the ideal and payoff nadir: ``payoff`` when given (the
     study's reference stage computed it once per instance), else :func:`payoff_box` of the instance.
@@ -182,7 +182,7 @@ def solve(
     through pymoo's element-wise path, one individual per call (same results; for benchmarks)."""
     config.validate()
     check_budget(evaluations, config)
-    reference_F = None if reference is None else reference_points(reference)
+    reference_F = None if reference_front is None else reference_points(reference_front)
     operator_box = payoff_box(instance) if payoff is None else payoff  # never the reference front's nadir
     if box is None:
         box = operator_box

@@ -90,7 +90,7 @@ def check_result(instance, result, evaluations):
 def test_every_algorithm_runs_on_testcase1_1(t1, t1_box, algorithm, mode):
     config = RunConfig(algorithm, 20, 0.9, 1.0, None, mode)
     reference = np.array(vectors("TestCase1_1")["fronts"]["length_energy_risk"])
-    result = solve(t1, config, 300, seed=3, box=t1_box, reference=reference)
+    result = solve(t1, config, 300, seed=3, box=t1_box, reference_front=reference)
     check_result(t1, result, 300)
     assert all(h.igd_plus is not None and h.igd_plus > 0 for h in result.history)
 
