@@ -74,7 +74,7 @@ def instrumented(totals):
 
 def timed_run(instance, config, evaluations, seed, box, elementwise=False):
     wall, cpu = time.perf_counter(), time.process_time()
-    result = solve(instance, config, evaluations, seed, box=box, elementwise=elementwise)
+    result = solve(instance, config, evaluations, seed, exact_box=box, elementwise=elementwise)
     return result, time.perf_counter() - wall, time.process_time() - cpu
 
 
@@ -85,7 +85,7 @@ def bench(instance, args):
     box_seconds = time.perf_counter() - wall
     print(f"\n## {instance.name} ({instance.shape[0]} x {instance.shape[1]}, {instance.n_levels} levels)")
     print(f"exact box (3 lexicographic Dijkstra optima, not part of the run): {box_seconds:.1f} s")
-    solve(instance, config, config.pop_size * 2, args.seed, box=box)  # warm-up: numba kernels, imports
+    solve(instance, config, config.pop_size * 2, args.seed, exact_box=box)  # warm-up: numba kernels, imports
     totals = defaultdict(lambda: [0.0, 0.0])
     with instrumented(totals):
         result, wall, cpu = timed_run(instance, config, args.evaluations, args.seed, box)

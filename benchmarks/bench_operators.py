@@ -32,7 +32,7 @@ def one_run(task):
     name, algorithm, operators, changes, seed, evaluations = task
     instance, tri, pair, box3, box2 = setting(name)
     config = dataclasses.replace(default_config(algorithm, operators=operators), **dict(changes)).validate()
-    result = solve(instance, config, evaluations, seed, box=box3)
+    result = solve(instance, config, evaluations, seed, exact_box=box3)
     return (
         name,
         algorithm,

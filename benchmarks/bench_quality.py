@@ -78,7 +78,7 @@ def one_run(task):
     name, algorithm, mode, seed, evaluations = task
     instance, tri, pair, box3, box2 = setting(name)
     started = time.process_time()
-    result = solve(instance, default_config(algorithm, mode), evaluations, seed, box=box3, reference_front=tri)
+    result = solve(instance, default_config(algorithm, mode), evaluations, seed, exact_box=box3, reference_front=tri)
     return name, algorithm, seed, scores(result.F, box3, tri, box2, pair), time.process_time() - started
 
 

@@ -84,7 +84,7 @@ def pilot_front(config: dict, instance: str, seed: int, evaluations: int, known_
     from flyover.tuning.runner import instance_setup
 
     setup = instance_setup(str(instance), None, known_box)
-    result = solve(setup.instance, RunConfig(**config).validate(), evaluations, int(seed), box=setup.box)
+    result = solve(setup.instance, RunConfig(**config).validate(), evaluations, int(seed), exact_box=setup.box)
     final = nondominated_points(result.F)
     later = [c.points for c in result.checkpoints if c.evaluations >= PILOT_FROM * evaluations]
     span = np.vstack([np.asarray(F, dtype=float).reshape(-1, 3) for F in later] + [final])

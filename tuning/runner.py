@@ -125,7 +125,7 @@ def scored_run(
         run_config,
         evaluations,
         int(seed),
-        box=setup.box,
+        exact_box=setup.box,
         reference_front=setup.exact_front,
         payoff=setup.payoff,
     )

@@ -141,7 +141,7 @@ def run_solve(args):
         config,
         args.evaluations,
         args.seed,
-        box=box,
+        exact_box=box,
         reference_front=reference_front,
         progress=not args.quiet,
         payoff=payoff,

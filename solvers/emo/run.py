@@ -164,7 +164,7 @@ def solve(
     config: RunConfig,
     evaluations: int,
     seed: int,
-    box: Box | None = None,
+    exact_box: Box | None = None,
     reference_front=None,
     progress: bool = False,
     elementwise: bool = False,
@@ -173,7 +173,7 @@ def solve(
     """Run ``config`` on the instance for exactly ``evaluations`` function evaluations (fewer only
     if duplicate elimination can no longer produce new offspring).
 
-    ``box`` is the exact box of the indicators (default: :func:`box_for` of the instance, ideal and
+    ``exact_box`` is the box of the indicators (default: :func:`box_for` of the instance, ideal and
     payoff nadir; pass ``box_for(instance, exact_front)`` for the exact front's nadir). ``reference_front``
     (an (n, 3) array or a Front) is only the set IGD+ is measured to. The weighted mode and the
     searching operators always normalise by the ideal and payoff nadir: ``payoff`` when given (the
@@ -184,8 +184,7 @@ def solve(
     check_budget(evaluations, config)
     reference_F = None if reference_front is None else reference_points(reference_front)
     operator_box = payoff_box(instance) if payoff is None else payoff  # never the reference front's nadir
-    if box is None:
-        box = operator_box
+    box = operator_box if exact_box is None else exact_box
     started, cpu_started = time.perf_counter(), time.process_time()
     problem = (ElementwisePathProblem if elementwise else PathProblem)(instance, config.mode, operator_box)
     algorithm = build_algorithm(config, problem.n_obj)

@@ -90,22 +90,22 @@ def check_result(instance, result, evaluations):
 def test_every_algorithm_runs_on_testcase1_1(t1, t1_box, algorithm, mode):
     config = RunConfig(algorithm, 20, 0.9, 1.0, None, mode)
     reference = np.array(vectors("TestCase1_1")["fronts"]["length_energy_risk"])
-    result = solve(t1, config, 300, seed=3, box=t1_box, reference_front=reference)
+    result = solve(t1, config, 300, seed=3, exact_box=t1_box, reference_front=reference)
     check_result(t1, result, 300)
     assert all(h.igd_plus is not None and h.igd_plus > 0 for h in result.history)
 
 
 def test_same_seed_same_file_other_seed_other_file(t1, t1_box):
     config = RunConfig("nsga2", 12, 0.9, 1.0, None, "weighted")
-    dump = lambda seed: json.dumps(solve(t1, config, 240, seed, box=t1_box).to_json(t1, timing=False))  # noqa: E731
+    dump = lambda seed: json.dumps(solve(t1, config, 240, seed, exact_box=t1_box).to_json(t1, timing=False))  # noqa: E731
     assert dump(5) == dump(5)
     assert dump(5) != dump(6)
 
 
 def test_elementwise_evaluation_gives_the_same_run(t1, t1_box):
     config = RunConfig("spea2", 10, 0.8, 1.0, None, "three")
-    batch = solve(t1, config, 200, 9, box=t1_box).to_json(t1, timing=False)
-    assert solve(t1, config, 200, 9, box=t1_box, elementwise=True).to_json(t1, timing=False) == batch
+    batch = solve(t1, config, 200, 9, exact_box=t1_box).to_json(t1, timing=False)
+    assert solve(t1, config, 200, 9, exact_box=t1_box, elementwise=True).to_json(t1, timing=False) == batch
 
 
 def test_default_configs_follow_the_paper():
@@ -147,7 +147,7 @@ def test_the_package_exports_the_names_others_import():
 def test_runs_on_tiny_instances_validate():
     for seed in range(3):
         instance = tiny_instance(seed, rows=5, cols=6, levels=5)
-        result = solve(instance, RunConfig("nsga2", 8, 0.9, 1.0, None, "three"), 80, seed, box=box_for(instance))
+        result = solve(instance, RunConfig("nsga2", 8, 0.9, 1.0, None, "three"), 80, seed, exact_box=box_for(instance))
         # the budget is exact: a 5x6 grid has far more distinct paths than duplicate elimination could run out of
         assert result.evaluations == result.counters.evaluations == 80
         for path in result.paths:
