@@ -41,6 +41,7 @@ stages:
       - solvers/emo/algorithms.py
       - solvers/emo/chromosome.py
       - solvers/emo/components.py
+      - solvers/emo/config.py
       - solvers/emo/counters.py
       - solvers/emo/kernels.py
       - solvers/emo/operators.py
@@ -119,6 +120,7 @@ stages:
       - solvers/emo/algorithms.py
       - solvers/emo/chromosome.py
       - solvers/emo/components.py
+      - solvers/emo/config.py
       - solvers/emo/counters.py
       - solvers/emo/kernels.py
       - solvers/emo/operators.py
@@ -206,6 +208,7 @@ stages:
         - solvers/emo/algorithms.py
         - solvers/emo/chromosome.py
         - solvers/emo/components.py
+        - solvers/emo/config.py
         - solvers/emo/counters.py
         - solvers/emo/kernels.py
         - solvers/emo/operators.py
@@ -300,6 +303,7 @@ stages:
         - solvers/emo/algorithms.py
         - solvers/emo/chromosome.py
         - solvers/emo/components.py
+        - solvers/emo/config.py
         - solvers/emo/counters.py
         - solvers/emo/kernels.py
         - solvers/emo/operators.py
@@ -397,6 +401,7 @@ stages:
       - solvers/emo/algorithms.py
       - solvers/emo/chromosome.py
       - solvers/emo/components.py
+      - solvers/emo/config.py
       - solvers/emo/counters.py
       - solvers/emo/kernels.py
       - solvers/emo/operators.py

@@ -18,7 +18,7 @@ def register(subparsers):
     cmd.set_defaults(run=run_evaluate)
 
 
-def evaluate_report(instance, parsed) -> list[dict]:
+def check_paths(instance, parsed) -> list[dict]:
     """One record per parsed path; objectives are null where a step cannot be costed."""
     import numpy as np
 
@@ -27,7 +27,7 @@ def evaluate_report(instance, parsed) -> list[dict]:
     objectives = Objectives(instance)
     out = []
     for path, problems in parsed:
-        record = {"feasible": False, "violations": list(problems)}
+        record: dict = {"feasible": False, "violations": list(problems)}
         if path is not None:
             record["violations"] += violations(instance, path)
             record["feasible"] = not record["violations"]
@@ -48,4 +48,4 @@ def run_evaluate(args):
     from flyover.instances.paths import read_paths
 
     instance = load(args.instance)
-    print(json.dumps(evaluate_report(instance, read_paths(args.path, instance)), indent=1))
+    print(json.dumps(check_paths(instance, read_paths(args.path, instance)), indent=1))

@@ -1,6 +1,6 @@
 """The one target-algorithm run: a configuration on an instance with a seed, under a fixed number of
 evaluations, scored by the indicators of its final front. The tuner, the study and the command line
-all call ``evaluate`` (``target`` is SMAC3's ``train(config, instance, seed) -> cost`` shape).
+all call ``scored_run`` (``target`` is SMAC3's ``train(config, instance, seed) -> cost`` shape).
 
 Indicators (SPEC §7's exact box, via ``solvers.indicators``, i.e. moocore/pymoo):
 - ``hv``: hypervolume of the final front in the exact box (reference point 1.1);
@@ -26,12 +26,17 @@ import functools
 import os
 import time
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from flyover.core.errors import InputError
 from flyover.solvers.exact.front import read_front
 from flyover.tuning.reference import SeenFronts, nondominated_points, read_points
+
+if TYPE_CHECKING:  # for the annotations only: a run imports them when it starts
+    from flyover.instances.model import Instance
+    from flyover.solvers.indicators import Box
 
 # Costs handed to SMAC3 (all minimised) and what a failed run costs: the worst value of each. IGD+
 # is unbounded (weak fronts lie far outside the box), so its cost is the monotone igd/(1+igd) in
@@ -44,11 +49,11 @@ CRASH_COST = {"1-hv": 1.0, "igd+": 1.0, "-count": 0.0}
 class InstanceSetup:
     """What every run on one instance shares: the instance, its exact box and its reference."""
 
-    instance: object
-    box: object
+    instance: Instance
+    box: Box
     exact_front: np.ndarray | None
     hv_reference: float
-    payoff: object = None  # the ideal and payoff nadir (the operators' box)
+    payoff: Box | None = None  # the ideal and payoff nadir (the operators' box)
 
 
 # ---- the runner ---------------------------------------------------------------------------------
@@ -71,7 +76,7 @@ def target(
     target: IGD+ is a cost, so a fixed reference (``exact_front`` or ``reference``) is required."""
     if exact_front is None and reference is None:
         raise InputError("no exact front is given, so IGD+ needs a fixed reference-points file", where=str(instance))
-    return evaluate(
+    return scored_run(
         config,
         instance,
         seed,
@@ -84,7 +89,7 @@ def target(
     )[0]
 
 
-def evaluate(
+def scored_run(
     config: dict,
     instance: str,
     seed: int,
@@ -120,8 +125,8 @@ def evaluate(
         run_config,
         evaluations,
         int(seed),
-        box=setup.box,
-        reference=setup.exact_front,
+        exact_box=setup.box,
+        reference_front=setup.exact_front,
         payoff=setup.payoff,
     )
     F = nondominated_points(result.F)
@@ -131,7 +136,7 @@ def evaluate(
     igd = None
     if reference_F is not None:
         igd = float(igd_plus(F, reference_F, setup.box)) if len(F) else float("inf")
-    indicators = {
+    indicators: dict = {
         "hv": hv,
         "hv_ratio": hv / setup.hv_reference,
         "igd_plus": igd,

@@ -177,7 +177,9 @@ def config_space(algorithm: str, ranges: dict, mode: str = "three", seed: int = 
     rule = Categorical("mu_rule", [PER_LENGTH, FIXED], default=mu_rule)
     space.add(
         [
-            Integer("pop_size", tuple(int(v) for v in bounds["pop_size"]), default=int(default["pop_size"])),
+            Integer(
+                "pop_size", (int(bounds["pop_size"][0]), int(bounds["pop_size"][1])), default=int(default["pop_size"])
+            ),
             Float("cr", bounds["cr"], default=float(default["cr"])),
             Float("mp", bounds["mp"], default=float(default["mp"])),
             rule,
@@ -221,7 +223,7 @@ def check_algorithm(algorithm: str, mode: str = "three") -> None:
 
 def default_values(algorithm: str, mode: str = "three") -> dict:
     """SPEC §6's default configuration as a RunConfig-shaped dict."""
-    from flyover.solvers.emo.run import default_config
+    from flyover.solvers.emo.config import default_config
 
     return run_config_dict(default_config(algorithm, mode=mode))
 

@@ -155,7 +155,7 @@ def atomic_path(path, follow_links: bool = True):
     (a file inside a folder the writer owns) replaces a symbolic link at ``path`` itself."""
     name = str(path)
     target = _target(path, follow_links)
-    folder = target.path.parent if target.kind == "file" else None
+    folder = target.path.parent if target.kind == "file" and target.path is not None else None
     if folder is not None:
         try:
             folder.mkdir(parents=True, exist_ok=True)
@@ -180,12 +180,14 @@ def atomic_path(path, follow_links: bool = True):
 
 def _deliver(tmp: Path, target: _Target) -> None:
     if target.kind == "file":
+        assert target.path is not None
         os.chmod(tmp, target.mode if target.mode is not None else 0o666 & ~_UMASK)
         os.replace(tmp, target.path)
     elif target.kind == "stream":
         for stream in (sys.stdout, sys.stderr):  # what was printed before comes first
             stream.flush()
         data = memoryview(tmp.read_bytes())
+        assert target.fd is not None
         while data:
             data = data[os.write(target.fd, data) :]
 

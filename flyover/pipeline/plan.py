@@ -179,8 +179,8 @@ def select(entries, only: tuple[str, ...]) -> tuple[set[str], set[str]]:
             f"(test cases: {', '.join(groups)}; or an instance name or label such as "
             f"{entries[0][0]} or {entries[0][2]})"
         )
-    groups = {group for name, group, _ in entries if name in studied}
-    return studied, {name for name, group, _ in entries if group in groups}
+    chosen = {group for name, group, _ in entries if name in studied}
+    return studied, {name for name, group, _ in entries if group in chosen}
 
 
 def _size_of(file: Path) -> int:
@@ -212,8 +212,12 @@ def seconds_per_evaluation(runs=layout.RUNS, index=INSTANCE_INDEX):
     rates = []
     for file in Path(runs).glob("*/*/*.json"):
         size = sizes.get(file.parent.name)
+        if size is None:  # not an instance of the index: no rate
+            continue
         try:
             run = StoredRun.read(file)
+            if run.seconds is None:  # written without timing: no rate
+                continue
             factor = operator_factor(run.config.get("operators", ORIGINAL), size)
             rates.append(run.seconds / run.evaluations / (size / 50) ** SIZE_EXPONENT / factor)
         except (InputError, TypeError, ZeroDivisionError):  # no size, no timing or a damaged file: not a rate
@@ -311,8 +315,8 @@ def make_plan(params: StudyParams) -> Plan:
     ) / max(1, t.workers)
     tuning_seconds += TUNE_SECONDS_PER_TUNING * tunings * len(groups)
     e = params.evaluation
-    studied = variants.of_sets(params.operators, t.configurators)
-    per_instance = len(params.algorithms) * len(studied) * e.seeds
+    compared = variants.of_sets(params.operators, t.configurators)
+    per_instance = len(params.algorithms) * len(compared) * e.seeds
     evaluation_seconds = sum(
         len(params.algorithms)
         * e.seeds
@@ -321,7 +325,7 @@ def make_plan(params: StudyParams) -> Plan:
         * scale[i.name]
         * operator_factor(v.operators.name, i.size)
         for i in instances
-        for v in studied
+        for v in compared
     ) / max(1, e.n_jobs)
     evaluation_seconds += EVALUATE_SECONDS_PER_STAGE * len(params.algorithms)
     report_seconds = 5.0 + 1.0 * len(instances) + 0.002 * per_instance * len(instances)

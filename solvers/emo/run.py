@@ -1,4 +1,5 @@
-"""One evolutionary run: configuration, budget in function evaluations, history and result.
+"""One evolutionary run: budget in function evaluations, history and result (its configuration,
+``RunConfig``, is :mod:`flyover.solvers.emo.config`'s).
 
 ``solve`` drives pymoo's algorithm generation by generation (``setup`` + ``next``) so that the
 budget is exact: the last generation asks for only the evaluations that remain. After every
@@ -17,88 +18,20 @@ import numpy as np
 from pymoo.termination.max_eval import MaximumFunctionCallTermination
 from tqdm import tqdm
 
-from flyover.core.errors import InputError
 from flyover.instances.model import Instance
 from flyover.solvers.emo.algorithms import build_algorithm
 from flyover.solvers.emo.chromosome import chromosomes
-from flyover.solvers.emo.components import COMPONENTS, PAPER, SETS, resolve
-from flyover.solvers.emo.components import PARAMETERS as COMPONENT_PARAMETERS
+from flyover.solvers.emo.config import RunConfig, default_config
 from flyover.solvers.emo.counters import Counters
-from flyover.solvers.emo.problem import THREE, ElementwisePathProblem, PathProblem
-from flyover.solvers.emo.table import ALGORITHMS, MIN_POPULATION, MODES, check_evaluations
-from flyover.solvers.emo.table import algorithm as table_entry
+from flyover.solvers.emo.problem import ElementwisePathProblem, PathProblem
+from flyover.solvers.emo.table import check_evaluations
 from flyover.solvers.indicators import Box, hypervolume, igd_plus, nondominated, payoff_box, reference_points
 from flyover.solvers.objectives import OBJECTIVES
 from flyover.solvers.paths import Path
 
+__all__ = ["RunConfig", "RunResult", "default_config", "solve"]  # RunConfig: solvers.emo.config's
+
 N_CHECKPOINTS = 20
-
-
-# -- configuration --------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class RunConfig:
-    algorithm: str = "nsga2"
-    pop_size: int = 100
-    cr: float = 0.9
-    mp: float = 1.0
-    mu: float | None = None  # None: 1 / (number of cells of the path)
-    mode: str = THREE
-    # the operator set and its components (solvers.emo.components); None: the set's own
-    operators: str = PAPER
-    init: str | None = None
-    mutation: str | None = None
-    crossover: str | None = None
-    bias: float | None = None
-    seed_share: float | None = None
-    segment: int | None = None
-    window: int | None = None
-    share: float | None = None
-
-    def validate(self) -> RunConfig:
-        if self.algorithm not in ALGORITHMS:
-            raise InputError(f"unknown algorithm {self.algorithm!r} (choose from {', '.join(ALGORITHMS)})")
-        if self.mode not in MODES:
-            raise InputError(f"unknown mode {self.mode!r} (choose from {', '.join(MODES)})")
-        whole = isinstance(self.pop_size, (int, np.integer)) and not isinstance(self.pop_size, bool)
-        if not whole or self.pop_size < MIN_POPULATION:
-            raise InputError(f"population size must be a whole number >= {MIN_POPULATION}, got {self.pop_size}")
-        for name in ("cr", "mp") + (("mu",) if self.mu is not None else ()):
-            value = getattr(self, name)
-            if not isinstance(value, (int, float)) or not 0.0 <= value <= 1.0:
-                raise InputError(f"{name.upper() if name != 'mu' else 'mu'} must lie in [0, 1], got {value}")
-        self.components()
-        return self
-
-    def components(self) -> tuple[dict, dict]:
-        """The resolved components and their active parameters (see solvers.emo.components)."""
-        return resolve(
-            self.operators,
-            {slot: getattr(self, slot) for slot in COMPONENTS},
-            {name: getattr(self, name) for name in COMPONENT_PARAMETERS},
-        )
-
-    @property
-    def is_paper(self) -> bool:
-        chosen, values = self.components()
-        return chosen == SETS[PAPER] and not values
-
-    def to_json(self) -> dict:
-        """Every parameter used; a run of the paper's operators writes the six fields it always
-        wrote (so its files are unchanged), any other run also its set, components and their
-        active parameters."""
-        core = {name: getattr(self, name) for name in ("algorithm", "pop_size", "cr", "mp", "mu", "mode")}
-        if self.is_paper:
-            return core
-        chosen, values = self.components()
-        return dict(core, operators=self.operators, **chosen, **values)
-
-
-def default_config(algorithm: str, mode: str = THREE, operators: str = PAPER) -> RunConfig:
-    """SPEC §6's configuration of ``algorithm``, from the algorithm table, with the operator set
-    ``operators`` (its components' defaults)."""
-    return RunConfig(algorithm, **table_entry(algorithm).defaults, mode=mode, operators=operators).validate()
 
 
 # -- result ---------------------------------------------------------------------------------
@@ -202,7 +135,8 @@ class _Recorder:
         self.cpu_seconds: list[float] = []  # process CPU seconds of the run after each generation
         self.cpu_started = time.process_time()
         self.checkpoints: list[Checkpoint] = []
-        self.front, self.F = [], np.zeros((0, 3))
+        self.front: list = []
+        self.F = np.zeros((0, 3))
 
     def record(self, population, n_evaluated: int) -> GenerationRecord:
         self.front, self.F = _front(chromosomes(population))
@@ -230,8 +164,8 @@ def solve(
     config: RunConfig,
     evaluations: int,
     seed: int,
-    box: Box | None = None,
-    reference=None,
+    exact_box: Box | None = None,
+    reference_front=None,
     progress: bool = False,
     elementwise: bool = False,
     payoff: Box | None = None,
@@ -239,8 +173,8 @@ def solve(
     """Run ``config`` on the instance for exactly ``evaluations`` function evaluations (fewer only
     if duplicate elimination can no longer produce new offspring).
 
-    ``box`` is the exact box of the indicators (default: :func:`box_for` of the instance, ideal and
-    payoff nadir; pass ``box_for(instance, exact_front)`` for the exact front's nadir). ``reference``
+    ``exact_box`` is the box of the indicators (default: :func:`box_for` of the instance, ideal and
+    payoff nadir; pass ``box_for(instance, exact_front)`` for the exact front's nadir). ``reference_front``
     (an (n, 3) array or a Front) is only the set IGD+ is measured to. The weighted mode and the
     searching operators always normalise by the ideal and payoff nadir: ``payoff`` when given (the
     study's reference stage computed it once per instance), else :func:`payoff_box` of the instance.
@@ -248,10 +182,9 @@ def solve(
     through pymoo's element-wise path, one individual per call (same results; for benchmarks)."""
     config.validate()
     check_budget(evaluations, config)
-    reference_F = None if reference is None else reference_points(reference)
+    reference_F = None if reference_front is None else reference_points(reference_front)
     operator_box = payoff_box(instance) if payoff is None else payoff  # never the reference front's nadir
-    if box is None:
-        box = operator_box
+    box = operator_box if exact_box is None else exact_box
     started, cpu_started = time.perf_counter(), time.process_time()
     problem = (ElementwisePathProblem if elementwise else PathProblem)(instance, config.mode, operator_box)
     algorithm = build_algorithm(config, problem.n_obj)

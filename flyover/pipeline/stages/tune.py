@@ -79,7 +79,7 @@ def settings_for(
     reference = [index[i.name] for i in items]
     tuning = params.tuning
     variant = _variant(operators, configurator)
-    fields = dict(
+    fields: dict = dict(
         algorithm=algorithm,
         instances=tuple(i.file for i in items),
         evaluations=tuning.evaluations,
@@ -144,6 +144,7 @@ def tune_group(
             Path(settings.run_dir).mkdir(parents=True)
             _tune(settings, finished, progress)
         tuned = TunedConfiguration.read(finished)  # checked before it is copied
+    assert tuned is not None
     target = tuned_file(algorithm, group, operators, configurator)
     target.parent.mkdir(parents=True, exist_ok=True)
     with atomic_path(target) as partial:
