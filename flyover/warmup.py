@@ -52,9 +52,9 @@ def compile_growth() -> None:
     parents (BOA*, BOBA*) and int32 ones (NAMOA*dr, the apex search), staircases without parents."""
     import numpy as np
 
-    from flyover.solvers.exact.search_state import _NO_PARENTS, compact_segments
+    from flyover.solvers.exact.search_state import NO_PARENTS, compact_segments
 
-    for columns, parents in ((2, np.zeros(8, dtype=np.int64)), (3, np.zeros(8, dtype=np.int32)), (2, _NO_PARENTS)):
+    for columns, parents in ((2, np.zeros(8, dtype=np.int64)), (3, np.zeros(8, dtype=np.int32)), (2, NO_PARENTS)):
         start, size, cap = np.array([0, 4]), np.array([1, 2]), np.array([4, 4])
         compact_segments(np.zeros((8, columns)), parents, start, size, cap)
 

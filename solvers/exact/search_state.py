@@ -96,7 +96,7 @@ class SearchState:
     def _grow_staircase_pool(self):
         """The same for the staircases' pool (the kernels ask for room for two relocations)."""
         reserve = 4 * max(int(self.counters[MAX_CAP]), 4) + 8
-        self.counters[POOL_USED] = compact_segments(self.pool, _NO_PARENTS, self.fstart, self.fsize, self.fcap)
+        self.counters[POOL_USED] = compact_segments(self.pool, NO_PARENTS, self.fstart, self.fsize, self.fcap)
         self.counters[MAX_CAP] = int(self.fcap.max())
         need = _room(int(self.counters[POOL_USED]), reserve)
         if need > len(self.pool):
@@ -163,7 +163,7 @@ class SearchState:
         return int(self.counters[N_SOL])
 
 
-_NO_PARENTS = np.zeros(0, dtype=np.int64)  # (the staircases have none)
+NO_PARENTS = np.zeros(0, dtype=np.int64)  # (the staircases have none)
 
 
 def nondominated_rows(F: np.ndarray) -> np.ndarray:

@@ -153,12 +153,14 @@ def test_dvc_repro_of_the_tiny_profile_writes_every_output(repo):
         metrics["table2"][instances[0]["label"]]["nsga2"]
     )
     plots = list(csv.DictReader((repo / "results/plots/convergence.csv").open()))
-    assert list(plots[0])[:5] == [
+    assert list(plots[0])[:7] == [
         "evaluations",
         "spea2_tuned",
         "spea2_default",
+        "spea2_random",
         "spea2_flyover_tuned",
         "spea2_flyover_default",
+        "spea2_flyover_random",
     ]
     assert float(plots[-1]["nsga2_flyover_tuned_cpu"]) > 0
     readme = (repo / "results/README.md").read_text()

@@ -190,10 +190,12 @@ def test_worker_processes_leave_ctrl_c_to_the_tuner():
 
     before = signal.getsignal(signal.SIGINT)
     probe = [sys.executable, "-c", "import signal; print(signal.getsignal(signal.SIGINT) == signal.SIG_IGN)"]
+    # a shell's background job starts with SIGINT ignored already: compare with how this one started
+    started = subprocess.run(probe, capture_output=True, text=True, check=True).stdout
     with _sigint_ignored():
         inside = subprocess.run(probe, capture_output=True, text=True, check=True).stdout
     outside = subprocess.run(probe, capture_output=True, text=True, check=True).stdout
-    assert inside.strip() == "True" and outside.strip() == "False"
+    assert inside.strip() == "True" and outside == started
     assert signal.getsignal(signal.SIGINT) is before
 
 
