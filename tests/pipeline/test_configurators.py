@@ -28,9 +28,12 @@ def scratch(tmp_path, monkeypatch):
 # ---- the setting ---------------------------------------------------------------------------------
 
 
-def test_configurators_default_to_mac_and_the_quick_profile_adds_random():
+def test_configurators_default_to_mac_and_a_profile_can_add_random():
     assert parse(copy.deepcopy(RAW), "paper").tuning.configurators == ("mac",)
-    assert parse(copy.deepcopy(RAW), "quick").tuning.configurators == ("mac", "random")
+    assert parse(copy.deepcopy(RAW), "quick").tuning.configurators == ("mac",)
+    raw = copy.deepcopy(RAW)
+    raw["profiles"]["quick"]["tuning"]["configurators"] = ["mac", "random"]
+    assert parse(raw, "quick").tuning.configurators == ("mac", "random")
 
 
 @pytest.mark.parametrize(

@@ -40,9 +40,9 @@ def test_quick_plan_counts(monkeypatch):
     expected = len(params.instances.sizes) * len(params.instances.versions) + len(params.instances.public)
     assert len(plan.instances) + len(plan.missing_public) == expected
     sources = 1 + len(params.tuning.configurators)  # default, and each configurator's tuned variant
-    assert params.tuning.configurators == ("mac", "random")  # the quick profile runs the baseline too
+    assert params.tuning.configurators == ("mac",)  # the baseline doubles the tuning: opt-in
     assert plan.evaluation_runs == len(plan.instances) * 3 * len(params.operators) * sources * params.evaluation.seeds
-    assert plan.tunings == 3 * len(params.operators) * 2  # algorithms x sets x configurators, one training set
+    assert plan.tunings == 3 * len(params.operators) * len(params.tuning.configurators)  # one training set
     assert plan.tuning_runs == plan.tunings * params.tuning.trials
     assert plan.pilot_runs == plan.tunings * len(plan.instances) * 3  # PILOT_RUNS per training instance
     assert 0 < plan.total_seconds < 15 * 60
