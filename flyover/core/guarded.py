@@ -150,6 +150,25 @@ def guard_a_stage_process() -> None:
         end_with_parent()
 
 
+def start_workers_deaf_to_interrupts(n_jobs: int) -> None:
+    """Start joblib's reusable worker processes now with SIGINT blocked, a mask they inherit, so
+    that a Ctrl-C sent to the whole process group while they import cannot print a traceback in
+    each; the Parallel calls after this reuse them. This process keeps such a Ctrl-C pending and
+    takes it at the end, as a KeyboardInterrupt."""
+    if n_jobs == 1 or not hasattr(signal, "pthread_sigmask"):
+        return
+    from multiprocessing import resource_tracker
+
+    from joblib import Parallel, delayed
+
+    resource_tracker.ensure_running()  # its start unblocks SIGINT: before the mask, not within
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        Parallel(n_jobs=n_jobs)(delayed(os.getpid)() for _ in range(n_jobs))
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
 _watching = False
 
 

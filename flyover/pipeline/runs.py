@@ -12,6 +12,7 @@ a record, not an exception.
 
 from __future__ import annotations
 
+import os
 import signal
 import time
 from dataclasses import dataclass, replace
@@ -20,6 +21,7 @@ from pathlib import Path
 from joblib import Parallel, delayed
 
 from flyover.core.errors import InputError
+from flyover.core.guarded import start_workers_deaf_to_interrupts
 from flyover.core.io import write_json
 from flyover.pipeline import layout
 from flyover.pipeline.cache import code_digest, instance_digest, key
@@ -251,8 +253,9 @@ def records_in_order(params: StudyParams, specs: list[RunSpec], progress, found=
     todo = [i for i, r in enumerate(records) if r is None]
     portable = [_portable(specs[i]) for i in todo]
     if params.tuning.dask_scheduler is None:
+        start_workers_deaf_to_interrupts(params.evaluation.n_jobs)
         outcomes = Parallel(n_jobs=params.evaluation.n_jobs, return_as="generator_unordered")(
-            delayed(_numbered)(position, spec) for position, spec in enumerate(portable)
+            delayed(_numbered)(position, spec, os.getpid()) for position, spec in enumerate(portable)
         )
     else:
         outcomes = map_unordered(compute, portable, params.tuning.dask_scheduler)
@@ -262,8 +265,10 @@ def records_in_order(params: StudyParams, specs: list[RunSpec], progress, found=
     return [r for r in records if r is not None]  # every spec's, once all outcomes are in
 
 
-def _numbered(position: int, spec: RunSpec) -> tuple[int, dict]:
+def _numbered(position: int, spec: RunSpec, stage_pid: int) -> tuple[int, dict]:
     # a Ctrl-C reaches every process of the terminal: the stage's own process stops the study
-    # (and its workers); a worker interrupted mid-compilation would print a traceback instead
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    # (and its workers); a worker interrupted mid-compilation would print a traceback instead.
+    # With one job joblib runs this in the stage's own process, which must keep its Ctrl-C.
+    if os.getpid() != stage_pid:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
     return position, compute(spec)

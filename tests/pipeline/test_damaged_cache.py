@@ -12,6 +12,7 @@ import contextlib
 import copy
 import json
 import shutil
+import signal
 from pathlib import Path
 
 import pytest
@@ -47,6 +48,7 @@ def _stages(params, first: str = "reference") -> str:
     from flyover.pipeline.stages import evaluate, reference, tune
 
     order = ["reference", "tune", "evaluate"]
+    handler = signal.getsignal(signal.SIGINT)
     for stage in order[order.index(first) :]:
         if stage == "reference":
             reference.build(params)
@@ -54,6 +56,8 @@ def _stages(params, first: str = "reference") -> str:
             tune.run_all(params, ALGORITHM)
         else:
             evaluate.run_all(params, ALGORITHM)
+        # one job runs in this process: a stage must leave Ctrl-C as it found it
+        assert signal.getsignal(signal.SIGINT) is handler, stage
     return _tables(params)
 
 

@@ -16,6 +16,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -214,7 +215,11 @@ def test_dvc_repro_of_the_tiny_profile_writes_every_output(repo):
             break
     time.sleep(2)
     os.killpg(study.pid, signal.SIGINT)
+    # a lost Ctrl-C would leave 200,000-evaluation runs going: stop them after a minute and fail
+    watchdog = threading.Timer(60, os.killpg, (study.pid, signal.SIGKILL))
+    watchdog.start()
     printed.append(study.stdout.read())
+    watchdog.cancel()
     assert study.wait(timeout=60) == 130, "".join(printed)
     printed = "".join(printed)
     assert "evaluate: interrupted" in printed and "Traceback" not in printed, printed

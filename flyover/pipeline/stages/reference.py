@@ -148,7 +148,10 @@ def compute_missing(params: StudyParams, todo: list[int], instances: list, cache
     elif params.tuning.dask_scheduler is None:
         from joblib import Parallel, delayed
 
+        from flyover.core.guarded import start_workers_deaf_to_interrupts
+
         todo = sorted(todo, key=lambda i: -instances[i].n_cells)  # the largest first: the workers end together
+        start_workers_deaf_to_interrupts(params.reference.n_jobs)
         arrived = Parallel(n_jobs=params.reference.n_jobs, return_as="generator_unordered")(
             delayed(_indexed)(i, instances[i], params) for i in todo
         )
