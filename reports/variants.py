@@ -84,6 +84,12 @@ class Variant:
     def run_file(self, seed: int) -> str:
         return f"{self.name}-s{seed}.json"
 
+    def box_file(self, group: str, key: str) -> str:
+        """The tuning box its configurators' tunings share (``GROUP-box-KEY.json``,
+        ``GROUP-flyover-box-KEY.json``): the configurator is not part of its name."""
+        parts = [group] if self.operators.original else [group, self.operators.name]
+        return "-".join([*parts, "box", key]) + ".json"
+
     def tuning_parts(self, group: str) -> list[str]:
         """The name parts of its tuning's files: the training set, then the set and configurator
         unless they are the original ones."""

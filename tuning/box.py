@@ -109,19 +109,50 @@ def tuning_boxes(
     evaluations: int,
     known_boxes: dict,
     client=None,
+    shared=None,
 ) -> dict[str, TuningBox]:
     """{instance file: its TuningBox}, read from ``RUN_DIR/tuning-box.json`` when it holds the
-    same pilot settings, else made by the pilot runs (on ``client``'s Dask workers when given) and
-    written there. ``instances``: {instance file: (instance name, ideal, (n, 3) reference front)}."""
+    same pilot settings, else from the file ``shared`` when that does, else made by the pilot runs
+    (on ``client``'s Dask workers when given); written to the run folder (and to ``shared``).
+    ``instances``: {instance file: (instance name, ideal, (n, 3) reference front)}."""
     path = Path(run_dir) / BOX_FILE
     pilot = {"config": config, "seeds": list(seeds), "evaluations": int(evaluations), "from": PILOT_FROM}
-    stored = _read(path)
-    if stored is not None and stored.get("pilot") == json.loads(json.dumps(pilot)):
-        boxes = {file: TuningBox.from_tuple(_fields(entry)) for file, entry in stored["instances"].items()}
-        if set(boxes) == set(instances) and all(
-            stored["instances"][f]["instance"] == instances[f][0] for f in instances
-        ):
-            return boxes
+    stored = _matching(_read(path), pilot, instances)
+    if stored is not None:
+        return _boxes(stored)
+    made = _matching(_read(Path(shared)), pilot, instances) if shared is not None else None
+    if made is None:
+        made = {"space": SPACE, "pilot": pilot, "instances": _pilot_entries(instances, pilot, known_boxes, client)}
+        if shared is not None:
+            write_json(shared, made)
+    write_json(path, made)
+    stored = _read(path)  # the trials use the numbers as stored (the same on every resume)
+    assert stored is not None, path
+    return _boxes(stored)
+
+
+def _matching(stored: dict | None, pilot: dict, instances: dict) -> dict | None:
+    """``stored`` when it is a box file of these pilot settings and instances, else None."""
+    if stored is None or stored.get("pilot") != json.loads(json.dumps(pilot)):
+        return None
+    entries = stored.get("instances")
+    if not isinstance(entries, dict) or set(entries) != set(instances):
+        return None
+    needed = {"instance", "ideal", "nadir", "reference_hv"}
+    if any(not isinstance(entries[f], dict) or not needed <= set(entries[f]) for f in instances):
+        return None
+    if any(entries[f]["instance"] != instances[f][0] for f in instances):
+        return None
+    return stored
+
+
+def _boxes(stored: dict) -> dict[str, TuningBox]:
+    return {file: TuningBox.from_tuple(_fields(entry)) for file, entry in stored["instances"].items()}
+
+
+def _pilot_entries(instances: dict, pilot: dict, known_boxes: dict, client) -> dict:
+    """The pilot runs of every instance, and each instance's box entry made from them."""
+    config, seeds, evaluations = pilot["config"], pilot["seeds"], pilot["evaluations"]
     jobs = [(file, seed) for file in instances for seed in seeds]
     args = [(config, file, seed, evaluations, known_boxes.get(file)) for file, seed in jobs]
     if client is not None:
@@ -129,7 +160,7 @@ def tuning_boxes(
         fronts = client.gather(futures)
     else:
         fronts = [pilot_front(*a) for a in args]
-    boxes, entries = {}, {}
+    entries = {}
     for file, (name, ideal, reference_F) in instances.items():
         runs = [run for (f, _), run in zip(jobs, fronts) if f == file]
         own = [np.array(run["span"], dtype=float).reshape(-1, 3) for run in runs]
@@ -137,7 +168,6 @@ def tuning_boxes(
         if not any(len(F) for F in own):
             raise InputError("no pilot run of the default configuration gave a front", where=file)
         box = make_box(ideal, own, reference_F)
-        boxes[file] = box
         entries[file] = {
             "instance": name,
             "ideal": list(box.ideal),
@@ -146,10 +176,7 @@ def tuning_boxes(
             "pilot_points": int(sum(len(F) for F in own)),
             "pilot_final_hv": [box.hv(F) for F in final],
         }
-    write_json(path, {"space": SPACE, "pilot": pilot, "instances": entries})
-    stored = _read(path)  # the trials use the numbers as stored (the same on every resume)
-    assert stored is not None, path
-    return {file: TuningBox.from_tuple(_fields(entry)) for file, entry in stored["instances"].items()}
+    return entries
 
 
 def _fields(entry: dict) -> tuple:

@@ -114,11 +114,15 @@ class TuningSettings:
     configurator: str = "mac"
     tag: str = ""
     pilot_runs: int = PILOT_RUNS
+    # a file that keeps the tuning box for every tuning with the same pilot settings (the MAC and
+    # the random tuning of one algorithm, operator set and training set score in one box, and its
+    # pilot runs are made once); the box is always also kept in the run folder
+    shared_box: str | None = None
 
     def identity(self) -> dict:
         """What must be unchanged for a rerun to continue the same tuning."""
         same = asdict(self)
-        for name in ("run_dir", "workers", "dask_scheduler", "boxes", "supported", "tag"):
+        for name in ("run_dir", "workers", "dask_scheduler", "boxes", "supported", "tag", "shared_box"):
             same.pop(name)
         if operator_set(self.operators).original:
             same.pop("operators")  # a paper tuning's identity is what it was before operator sets existed
@@ -198,6 +202,7 @@ def _tuning_boxes(settings: TuningSettings, exact_fronts: dict, fixed: dict, cli
         evaluations=settings.evaluations,
         known_boxes=known,
         client=client,
+        shared=settings.shared_box,
     )
 
 

@@ -293,26 +293,21 @@ def make_plan(params: StudyParams) -> Plan:
     tuned = variants.tuned_by(params.operators, t.configurators)
     tunings = len(params.algorithms) * len(tuned)
     tuning_runs = tunings * len(groups) * t.trials
-    # the pilot runs of each tuning (tuning.box): PILOT_RUNS default runs per training instance
-    pilot_runs = tunings * sum(len(members) for members in groups.values()) * PILOT_RUNS
-    tuning_seconds = sum(
-        len(params.algorithms)
-        * (
-            t.trials
-            * (
-                t.evaluations
-                * rate
-                * np.mean([scale[i.name] * operator_factor(v.operators.name, i.size) for i in members])
-                + SMAC_SECONDS_PER_TRIAL
-            )
-            + PILOT_RUNS
-            * t.evaluations
-            * rate
-            * sum(scale[i.name] * operator_factor(v.operators.name, i.size) for i in members)
-        )
+    # the pilot runs fixing the tuning boxes (tuning.box): PILOT_RUNS default runs per training
+    # instance, once per algorithm and operator set (its configurators' tunings share the box)
+    pilot_runs = len(params.algorithms) * len(params.operators) * sum(map(len, groups.values())) * PILOT_RUNS
+
+    def run_seconds(operators: str, i: PlannedInstance) -> float:
+        return t.evaluations * rate * scale[i.name] * operator_factor(operators, i.size)
+
+    trial_seconds = sum(
+        t.trials * (np.mean([run_seconds(v.operators.name, i) for i in members]) + SMAC_SECONDS_PER_TRIAL)
         for members in groups.values()
         for v in tuned
-    ) / max(1, t.workers)
+    )
+    trained_here = [i for members in groups.values() for i in members]
+    pilot_seconds = PILOT_RUNS * sum(run_seconds(operators, i) for i in trained_here for operators in params.operators)
+    tuning_seconds = len(params.algorithms) * (trial_seconds + pilot_seconds) / max(1, t.workers)
     tuning_seconds += TUNE_SECONDS_PER_TUNING * tunings * len(groups)
     e = params.evaluation
     compared = variants.of_sets(params.operators, t.configurators)

@@ -30,10 +30,10 @@ def scratch(tmp_path, monkeypatch):
 
 def test_configurators_default_to_mac_and_a_profile_can_add_random():
     assert parse(copy.deepcopy(RAW), "paper").tuning.configurators == ("mac",)
-    assert parse(copy.deepcopy(RAW), "quick").tuning.configurators == ("mac",)
+    assert parse(copy.deepcopy(RAW), "quick").tuning.configurators == ("mac", "random")
     raw = copy.deepcopy(RAW)
-    raw["profiles"]["quick"]["tuning"]["configurators"] = ["mac", "random"]
-    assert parse(raw, "quick").tuning.configurators == ("mac", "random")
+    raw["profiles"]["paper"]["tuning"]["configurators"] = ["mac", "random"]
+    assert parse(raw, "paper").tuning.configurators == ("mac", "random")
 
 
 @pytest.mark.parametrize(

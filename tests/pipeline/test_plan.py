@@ -40,11 +40,12 @@ def test_quick_plan_counts(monkeypatch):
     expected = len(params.instances.sizes) * len(params.instances.versions) + len(params.instances.public)
     assert len(plan.instances) + len(plan.missing_public) == expected
     sources = 1 + len(params.tuning.configurators)  # default, and each configurator's tuned variant
-    assert params.tuning.configurators == ("mac",)  # the baseline doubles the tuning: opt-in
+    assert params.tuning.configurators == ("mac", "random")  # the baseline, within the 15 minutes
     assert plan.evaluation_runs == len(plan.instances) * 3 * len(params.operators) * sources * params.evaluation.seeds
     assert plan.tunings == 3 * len(params.operators) * len(params.tuning.configurators)  # one training set
     assert plan.tuning_runs == plan.tunings * params.tuning.trials
-    assert plan.pilot_runs == plan.tunings * len(plan.instances) * 3  # PILOT_RUNS per training instance
+    # PILOT_RUNS per training instance, algorithm and operator set: the configurators share them
+    assert plan.pilot_runs == 3 * len(params.operators) * len(plan.instances) * 3
     assert 0 < plan.total_seconds < 15 * 60
 
 
@@ -55,9 +56,9 @@ def test_a_random_configurator_adds_its_tunings_and_runs_to_the_plan(monkeypatch
     assert params.tuning.configurators == ("mac",)
     mac = make_plan(params)
     both = make_plan(replace(params, tuning=replace(params.tuning, configurators=("mac", "random"))))
-    assert both.tuning_runs == 2 * mac.tuning_runs and both.pilot_runs == 2 * mac.pilot_runs
+    assert both.tuning_runs == 2 * mac.tuning_runs and both.pilot_runs == mac.pilot_runs  # one box for both
     assert both.evaluation_runs == mac.evaluation_runs * 3 // 2  # tuned, default, random
-    assert both.seconds["tuning"] > 1.9 * mac.seconds["tuning"] - 60
+    assert 1.5 * mac.seconds["tuning"] < both.seconds["tuning"] < 2 * mac.seconds["tuning"]
 
 
 def test_select_profile_rewrites_only_the_profile_line(tmp_path):

@@ -192,6 +192,25 @@ def test_a_tuning_scores_in_its_box_fixed_before_the_first_trial(instances, tmp_
     assert (run / BOX_FILE).read_bytes() == before and json.loads(out.read_text())["trials"] == 6
 
 
+def test_the_configurators_share_one_box_and_its_pilot_runs(instances, tmp_path, monkeypatch):
+    import flyover.tuning.box as box_module
+
+    made = []
+    pilot_front = box_module.pilot_front
+    monkeypatch.setattr(box_module, "pilot_front", lambda *a, **k: made.append(a[1]) or pilot_front(*a, **k))
+    shared = tmp_path / "shared-box.json"
+    for configurator in CONFIGURATORS:
+        run = tmp_path / configurator
+        tune(_settings(instances, run, trials=2, configurator=configurator, shared_box=str(shared)), progress=False)
+    assert len(made) == 2 * len(instances)  # the pilot runs of the first tuning only
+    boxes = [read_boxes(tmp_path / c) for c in CONFIGURATORS]
+    assert boxes[0] == boxes[1] == json.loads(shared.read_text())
+    # a shared file of other pilot settings is not taken: the pilots run again, and it is replaced
+    made.clear()
+    tune(_settings(instances, tmp_path / "other", trials=2, pilot_runs=1, shared_box=str(shared)), progress=False)
+    assert len(made) == len(instances) and json.loads(shared.read_text())["pilot"]["seeds"] == pilot_seeds(1)
+
+
 def test_random_configurator_at_the_same_budget(instances, tmp_path, capsys):
     from flyover.cli import main
 

@@ -105,7 +105,21 @@ def settings_for(
     run_key = key(
         settings=same, instances=digests, exact=exact, code=code_digest(TUNING_CODE), constants=DEFAULT.as_dict()
     )
-    return TuningSettings(run_dir=str(CACHE / algorithm / variant.run_folder(group, run_key)), **fields)
+    # the MAC and the random tuning of this algorithm, operator set and training set share one
+    # tuning box and its pilot runs: only what the pilots depend on enters its key
+    pilots = {name: fields[name] for name in ("algorithm", "instances", "evaluations", "mode", "references")}
+    pilot_key = key(
+        pilots=dict(pilots, operators=operators),
+        instances=digests,
+        exact=exact,
+        code=code_digest(TUNING_CODE),
+        constants=DEFAULT.as_dict(),
+    )
+    return TuningSettings(
+        run_dir=str(CACHE / algorithm / variant.run_folder(group, run_key)),
+        shared_box=str(CACHE / algorithm / variant.box_file(group, pilot_key)),
+        **fields,
+    )
 
 
 def _variant(operators: str, configurator: str) -> variants.Variant:
