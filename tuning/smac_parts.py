@@ -3,6 +3,7 @@ Imported only by ``tuning.tuner.tune`` (SMAC3 is slow to import)."""
 
 from __future__ import annotations
 
+import json
 import sys
 import time
 from pathlib import Path
@@ -14,6 +15,7 @@ from smac.main.smbo import SMBO
 from smac.runhistory import StatusType
 
 from flyover.core.errors import InputError
+from flyover.core.io import atomic_path
 from flyover.tuning.resume import append_journal, journal_entry
 
 # ---- optimiser and facade -----------------------------------------------------------------------
@@ -50,6 +52,32 @@ class ResumingSMBO(SMBO):
         if self.remaining_trials <= 0:
             self._finished = True
         return super().optimize(data_to_scatter=data_to_scatter)
+
+    def save(self) -> None:
+        """SMAC3's three files of the run (optimisation state, run history, intensifier), each
+        written beside itself and put in place whole: SMAC3 writes them in place, so a full disk
+        left an empty ``runhistory.json`` that no resume could read."""
+        folder = self._scenario.output_directory
+        if folder is None:
+            return
+        state = {
+            "used_walltime": self.used_walltime,
+            "used_target_function_walltime": self.used_target_function_walltime,
+            "used_target_function_cputime": self.used_target_function_cputime,
+            "last_update": time.time(),
+            "finished": self._finished,
+        }
+        writers = {
+            "optimization.json": lambda path: path.write_text(json.dumps(state, indent=2)),
+            "runhistory.json": self._runhistory.save,
+            "intensifier.json": self._intensifier.save,
+        }
+        for name, write in writers.items():
+            try:
+                with atomic_path(folder / name, follow_links=False) as tmp:
+                    write(tmp)
+            except OSError as error:
+                raise InputError(f"cannot write: {error.strerror or error}", where=str(folder / name)) from None
 
     def ask(self):
         started = time.perf_counter()

@@ -18,6 +18,7 @@ from flyover.core.errors import InputError
 EXIT_INPUT, EXIT_INTERRUPTED, EXIT_PIPE = 2, 130, 141
 
 
+QUIET_TRACKERS = "ignore::UserWarning:multiprocessing.resource_tracker"
 MAX_MESSAGE = 1000  # characters of a problem's line: a message never carries a whole value
 
 
@@ -30,10 +31,12 @@ def guarded_run(name: str, work: Callable[[], int | None], interrupted: str = "i
     take_interrupts_back()
     # joblib's note when a stage stops while its workers hold tasks: the stop has its own line
     warnings.filterwarnings("ignore", message=r".*tasks which were still being processed by the workers have been")
+    code = EXIT_INTERRUPTED
     try:
-        return _run(name, work, interrupted)
+        code = _run(name, work, interrupted)
+        return code
     finally:
-        _stop_workers()
+        _stop_workers(kill=code != 0)
 
 
 def _run(name: str, work: Callable[[], int | None], interrupted: str) -> int:
@@ -64,10 +67,10 @@ def _run(name: str, work: Callable[[], int | None], interrupted: str) -> int:
         return EXIT_INTERRUPTED
 
 
-def _stop_workers() -> None:
-    """End joblib's worker processes (loky's reusable executor) with the run, killing what they
-    still compute, so that none outlives the command and the resource tracker has nothing
-    leaked to report at exit."""
+def _stop_workers(kill: bool) -> None:
+    """End joblib's worker processes (loky's reusable executor) with the run, so that none
+    outlives the command: idle ones let go after a finished run, and after a failed or interrupted
+    one killed with what they still compute."""
     loky = sys.modules.get("joblib.externals.loky.reusable_executor")
     if loky is None:
         return
@@ -77,7 +80,7 @@ def _stop_workers() -> None:
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            executor.shutdown(wait=True, kill_workers=True)
+            executor.shutdown(wait=True, kill_workers=kill)
     except Exception:  # already broken or shut down: nothing left to end
         pass
 
@@ -161,12 +164,23 @@ def start_workers_deaf_to_interrupts(n_jobs: int) -> None:
 
     from joblib import Parallel, delayed
 
-    resource_tracker.ensure_running()  # its start unblocks SIGINT: before the mask, not within
-    previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    # The resource trackers (the standard library's and loky's) start here and keep this
+    # environment: after workers killed mid-run they unlink the semaphores those held, and their
+    # "leaked semaphore objects" warning would only repeat that, under the interrupt's own line.
+    warnings_before = os.environ.get("PYTHONWARNINGS")
+    os.environ["PYTHONWARNINGS"] = QUIET_TRACKERS
     try:
-        Parallel(n_jobs=n_jobs)(delayed(os.getpid)() for _ in range(n_jobs))
+        resource_tracker.ensure_running()  # its start unblocks SIGINT: before the mask, not within
+        previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+        try:
+            Parallel(n_jobs=n_jobs)(delayed(os.getpid)() for _ in range(n_jobs))
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, previous)
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+        if warnings_before is None:
+            os.environ.pop("PYTHONWARNINGS", None)
+        else:
+            os.environ["PYTHONWARNINGS"] = warnings_before
 
 
 _watching = False

@@ -219,7 +219,9 @@ def _generations(algorithm, problem, evaluations: int, recorder: _Recorder, labe
     """pymoo's generations until the budget is used, each asking only for the evaluations that
     remain; returns how many ran."""
     default_offspring = algorithm.n_offsprings
-    bar = tqdm(total=evaluations, desc=label, unit="eval", file=sys.stderr, disable=not progress, leave=False)
+    # no bar at all without progress: even a disabled tqdm makes a multiprocessing lock, which a
+    # worker killed mid-run leaves to the resource tracker's "leaked semaphore" warning
+    bar = tqdm(total=evaluations, desc=label, unit="eval", file=sys.stderr, leave=False) if progress else None
     generations = 0
     while problem.n_evaluated < evaluations:
         before = problem.n_evaluated
@@ -229,8 +231,10 @@ def _generations(algorithm, problem, evaluations: int, recorder: _Recorder, labe
             break  # no new offspring could be produced
         generations += 1
         record = recorder.record(algorithm.pop.get("X"), problem.n_evaluated)
-        bar.update(problem.n_evaluated - before)
-        bar.set_postfix(hv=f"{record.hv:.4f}", refresh=False)
-    bar.close()
+        if bar is not None:
+            bar.update(problem.n_evaluated - before)
+            bar.set_postfix(hv=f"{record.hv:.4f}", refresh=False)
+    if bar is not None:
+        bar.close()
     recorder.finish(problem.n_evaluated)
     return generations

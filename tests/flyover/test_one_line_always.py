@@ -216,6 +216,53 @@ def test_a_stage_stopped_while_its_workers_hold_tasks_says_one_line(tmp_path):
     assert not _alive(int(done.stdout.split()[0]))
 
 
+@pytest.mark.parametrize("when", ["while the workers start", "while they compute", "never"])
+def test_ctrl_c_to_a_stage_and_its_workers_is_one_line_and_a_finished_one_says_nothing(tmp_path, when):
+    """Ctrl-C (SIGINT to the whole process group) while a stage's joblib workers imported printed
+    a traceback per worker; once they computed, or after a finished run, the resource tracker
+    added "leaked semaphore objects" warnings."""
+    script = tmp_path / "stage.py"
+    script.write_text(
+        "import multiprocessing, os, sys, time\n"
+        "from joblib import Parallel, delayed\n"
+        "from flyover.core.guarded import guarded_run, start_workers_deaf_to_interrupts\n"
+        "def slow(i):\n"
+        "    import flyover.pipeline.stages  # what a stage's worker imports with its task\n"
+        "    global LOCK\n"
+        "    LOCK = multiprocessing.RLock()  # as a library may keep one (tqdm did)\n"
+        "    time.sleep(0.5 if i < 4 else 60)\n"
+        "    return i\n"
+        "def work():\n"
+        "    print('starting', flush=True)\n"
+        "    start_workers_deaf_to_interrupts(2)\n"
+        "    n = 4 if sys.argv[1] == 'never' else 8\n"
+        "    for i in Parallel(n_jobs=2, return_as='generator_unordered')(delayed(slow)(i) for i in range(n)):\n"
+        "        print(i, flush=True)\n"
+        "sys.exit(guarded_run('evaluate', work))\n"
+    )
+    stage = subprocess.Popen(
+        [sys.executable, str(script), when.split()[0]],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    try:
+        if when != "never":
+            wanted = "starting" if when == "while the workers start" else "0"
+            while stage.stdout.readline().strip() != wanted:
+                pass
+            os.killpg(stage.pid, signal.SIGINT)
+        _, err = stage.communicate(timeout=120)
+    finally:
+        if stage.poll() is None:
+            os.killpg(stage.pid, signal.SIGKILL)
+    if when == "never":
+        assert stage.returncode == 0 and err == ""
+    else:
+        assert stage.returncode == 130 and err.splitlines() == ["evaluate: interrupted"], err
+
+
 def test_the_command_gives_ctrl_c_back_after_its_imports(capsys):
     from flyover.cli import main
 

@@ -244,3 +244,28 @@ def test_help_says_what_the_commands_do(capsys):
         main(["tune", "--help"])
     text = " ".join(capsys.readouterr().out.split())
     assert "--configurator" in text and "random" in text and "--smac-seed" in text and "tuning box" in text
+
+
+def test_a_full_disk_while_smac3_saves_names_the_file_and_leaves_no_cut_history(instances, tmp_path, monkeypatch):
+    import errno
+    import os
+
+    from smac.runhistory.runhistory import RunHistory
+
+    run = tmp_path / "run"
+    settings = _settings(instances, run, trials=2)
+    history = run / "smac" / str(settings.resolved_smac_seed) / "runhistory.json"
+    save = RunHistory.save
+
+    def cut_short(self, filename):
+        Path(filename).write_text('{"data": [')  # what a full disk leaves of the file
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    monkeypatch.setattr(RunHistory, "save", cut_short)
+    with pytest.raises(InputError) as error:
+        tune(settings, progress=False)
+    assert str(history) in str(error.value) and "No space left on device" in str(error.value)
+    assert not history.exists() and not [p for p in history.parent.iterdir() if "runhistory" in p.name]
+    monkeypatch.setattr(RunHistory, "save", save)
+    tuned = tune(settings, progress=False)  # the disk has room again: the tuning runs from the start
+    assert tuned.trials == 2 and len(json.loads(history.read_text())["data"]) == 2
