@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from flyover.core.errors import InputError
+from flyover.core.guarded import children_deaf_to_interrupts
 from flyover.core.io import locked_folder, write_json
 from flyover.solvers.emo.components import ORIGINAL, operator_set
 from flyover.solvers.exact.front import read_front
@@ -362,7 +363,7 @@ def _client(settings: TuningSettings, dask_client):
         except (OSError, TimeoutError, ValueError) as error:
             raise InputError(f"cannot use the Dask scheduler {settings.dask_scheduler}: {error}") from None
         return client, [client]
-    with _sigint_ignored():  # Ctrl-C reaches this process only, which then closes the workers
+    with children_deaf_to_interrupts():  # a Ctrl-C meanwhile waits for the cluster, then stops it
         cluster = LocalCluster(
             n_workers=settings.workers,
             threads_per_worker=1,
@@ -391,20 +392,6 @@ def _interrupts_noted():
     previous = signal.signal(signal.SIGINT, note)
     try:
         yield lambda: bool(seen)
-    finally:
-        signal.signal(signal.SIGINT, previous)
-
-
-@contextmanager
-def _sigint_ignored():
-    """Processes started inside inherit an ignored SIGINT: a Ctrl-C sent to the whole process
-    group then interrupts the tuner alone instead of every worker printing its traceback."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
-    try:
-        yield
     finally:
         signal.signal(signal.SIGINT, previous)
 

@@ -12,6 +12,7 @@ import threading
 import time
 import warnings
 from collections.abc import Callable
+from contextlib import contextmanager
 
 from flyover.core.errors import InputError
 
@@ -153,16 +154,16 @@ def guard_a_stage_process() -> None:
         end_with_parent()
 
 
-def start_workers_deaf_to_interrupts(n_jobs: int) -> None:
-    """Start joblib's reusable worker processes now with SIGINT blocked, a mask they inherit, so
-    that a Ctrl-C sent to the whole process group while they import cannot print a traceback in
-    each; the Parallel calls after this reuse them. This process keeps such a Ctrl-C pending and
-    takes it at the end, as a KeyboardInterrupt."""
-    if n_jobs == 1 or not hasattr(signal, "pthread_sigmask"):
+@contextmanager
+def children_deaf_to_interrupts():
+    """Processes started inside (and by threads started inside) begin life with SIGINT blocked,
+    a mask they inherit, so that a Ctrl-C sent to the whole process group while they import
+    cannot print a traceback in each; this process keeps such a Ctrl-C pending and takes it at
+    the end of the block, as a KeyboardInterrupt."""
+    if not hasattr(signal, "pthread_sigmask") or threading.current_thread() is not threading.main_thread():
+        yield
         return
     from multiprocessing import resource_tracker
-
-    from joblib import Parallel, delayed
 
     # The resource trackers (the standard library's and loky's) start here and keep this
     # environment: after workers killed mid-run they unlink the semaphores those held, and their
@@ -173,7 +174,7 @@ def start_workers_deaf_to_interrupts(n_jobs: int) -> None:
         resource_tracker.ensure_running()  # its start unblocks SIGINT: before the mask, not within
         previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
         try:
-            Parallel(n_jobs=n_jobs)(delayed(os.getpid)() for _ in range(n_jobs))
+            yield
         finally:
             signal.pthread_sigmask(signal.SIG_SETMASK, previous)
     finally:
@@ -181,6 +182,17 @@ def start_workers_deaf_to_interrupts(n_jobs: int) -> None:
             os.environ.pop("PYTHONWARNINGS", None)
         else:
             os.environ["PYTHONWARNINGS"] = warnings_before
+
+
+def start_workers_deaf_to_interrupts(n_jobs: int) -> None:
+    """Start joblib's reusable worker processes now, deaf to Ctrl-C (``children_deaf_to_interrupts``);
+    the Parallel calls after this reuse them."""
+    if n_jobs == 1:  # joblib computes in this process
+        return
+    from joblib import Parallel, delayed
+
+    with children_deaf_to_interrupts():
+        Parallel(n_jobs=n_jobs)(delayed(os.getpid)() for _ in range(n_jobs))
 
 
 _watching = False

@@ -263,6 +263,28 @@ def test_ctrl_c_to_a_stage_and_its_workers_is_one_line_and_a_finished_one_says_n
         assert stage.returncode == 130 and err.splitlines() == ["evaluate: interrupted"], err
 
 
+def test_children_started_deaf_to_ctrl_c_and_the_ctrl_c_meanwhile_is_not_lost():
+    """Processes started inside the block (joblib's and the local Dask cluster's workers) begin
+    with SIGINT blocked; this process's mask is restored after it, and a Ctrl-C that arrived
+    meanwhile is raised at its end instead of being dropped (as SIG_IGN, used before, did)."""
+    from flyover.core.guarded import children_deaf_to_interrupts
+
+    probe = [sys.executable, "-c", "print([l for l in open('/proc/self/status') if l.startswith('SigBlk')][0])"]
+
+    def blocked(line: str) -> bool:
+        return bool(int(line.split()[1], 16) & (1 << (signal.SIGINT - 1)))
+
+    mask = signal.pthread_sigmask(signal.SIG_BLOCK, set())
+    with pytest.raises(KeyboardInterrupt):
+        with children_deaf_to_interrupts():
+            inside = subprocess.run(probe, capture_output=True, text=True, check=True).stdout
+            os.kill(os.getpid(), signal.SIGINT)  # pending until the block ends
+            time.sleep(0.05)
+    outside = subprocess.run(probe, capture_output=True, text=True, check=True).stdout
+    assert blocked(inside) and not blocked(outside)
+    assert signal.pthread_sigmask(signal.SIG_BLOCK, set()) == mask
+
+
 def test_the_command_gives_ctrl_c_back_after_its_imports(capsys):
     from flyover.cli import main
 

@@ -179,26 +179,6 @@ def test_bad_inputs(tiny, tmp_path):
     assert read_front(other).exact is False
 
 
-def test_worker_processes_leave_ctrl_c_to_the_tuner():
-    """Processes started while the local Dask cluster starts ignore SIGINT (the tuner handles a
-    Ctrl-C and closes them); the tuner's own handler is restored afterwards."""
-    import signal
-    import subprocess
-    import sys
-
-    from flyover.tuning.tuner import _sigint_ignored
-
-    before = signal.getsignal(signal.SIGINT)
-    probe = [sys.executable, "-c", "import signal; print(signal.getsignal(signal.SIGINT) == signal.SIG_IGN)"]
-    # a shell's background job starts with SIGINT ignored already: compare with how this one started
-    started = subprocess.run(probe, capture_output=True, text=True, check=True).stdout
-    with _sigint_ignored():
-        inside = subprocess.run(probe, capture_output=True, text=True, check=True).stdout
-    outside = subprocess.run(probe, capture_output=True, text=True, check=True).stdout
-    assert inside.strip() == "True" and outside == started
-    assert signal.getsignal(signal.SIGINT) is before
-
-
 @pytest.mark.parametrize("mode", ["three", "weighted"])
 def test_a_known_box_is_used_as_is_and_gives_the_same_run(tiny, tmp_path, monkeypatch, mode):
     """A run given its instance's (ideal, payoff nadir) computes no single-objective optimum and
