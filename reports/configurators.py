@@ -10,13 +10,11 @@ configurations, trials per configuration, the share of trials with HV 0, SMAC3's
 
 from __future__ import annotations
 
-import csv
-import io
 from dataclasses import dataclass
 
 from flyover.reports import variants as variant_names
 from flyover.reports.stats import Comparison, Summary, compare_all, summary
-from flyover.reports.tables import ALGORITHM_LABELS, InstanceRow
+from flyover.reports.tables import ALGORITHM_LABELS, InstanceRow, csv_text, iqr_text, md_row
 
 SOURCES = ("mac", "random", "default")  # the table's columns, by configuration source
 PAIRS = (("mac", "random"), ("mac", "default"), ("random", "default"))  # the tests of a row
@@ -79,9 +77,7 @@ def configurator_table(
 
 
 def _cell(s: Summary, digits: int) -> str:
-    if not s.n:
-        return "–"
-    return f"{s.median:.{digits}f} [{s.q25:.{digits}f}, {s.q75:.{digits}f}]"
+    return iqr_text(s, digits, missing="–")
 
 
 def _p(c: Comparison) -> str:
@@ -99,8 +95,7 @@ def configurator_markdown(rows: list[ConfiguratorRow]) -> str:
     lines = [head, "|" + "---|" * 12]
     for r in rows:
         lines.append(
-            "| "
-            + " | ".join(
+            md_row(
                 [
                     ALGORITHM_LABELS.get(r.algorithm, r.algorithm),
                     r.operators,
@@ -110,15 +105,12 @@ def configurator_markdown(rows: list[ConfiguratorRow]) -> str:
                     *(_p(r.tests[pair]) for pair in PAIRS),
                 ]
             )
-            + " |"
         )
     return "\n".join(lines) + "\n"
 
 
 def configurator_csv(rows: list[ConfiguratorRow]) -> str:
-    out = io.StringIO()
-    writer = csv.writer(out, lineterminator="\n")
-    writer.writerow(
+    return csv_text(
         [
             "algorithm",
             "operators",
@@ -126,10 +118,8 @@ def configurator_csv(rows: list[ConfiguratorRow]) -> str:
             *(f"hv_{s}_{q}" for s in SOURCES for q in ("median", "q25", "q75", "n")),
             *(f"hv_percent_{s}_median" for s in SOURCES),
             *(f"{k}_{a}_{b}" for a, b in PAIRS for k in ("p_holm", "better")),
-        ]
-    )
-    for r in rows:
-        writer.writerow(
+        ],
+        (
             [
                 r.algorithm,
                 r.operators,
@@ -138,8 +128,9 @@ def configurator_csv(rows: list[ConfiguratorRow]) -> str:
                 *(r.hv_percent[s].median for s in SOURCES),
                 *(v for pair in PAIRS for v in (r.tests[pair].p_holm, r.tests[pair].verdict)),
             ]
-        )
-    return out.getvalue()
+            for r in rows
+        ),
+    )
 
 
 # ---- what each tuning did -----------------------------------------------------------------------

@@ -10,13 +10,25 @@ generated look-alike labelled T1-2 is not the paper's T1-2) — and only the pap
 from __future__ import annotations
 
 import csv
-import io
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from flyover.reports.tables import ALGORITHM_LABELS, VARIANTS, InstanceRow, TableI
+from flyover.reports.tables import (
+    ALGORITHM_LABELS,
+    VARIANTS,
+    InstanceRow,
+    TableI,
+    csv_number,
+    csv_text,
+    latex_row_label,
+    latex_tabular,
+    latex_text,
+    md_row,
+    percent_text,
+    row_label,
+)
 
 PAPER_TABLE = Path(__file__).with_name("data") / "paper_table1.csv"
 TIE = 1e-9  # percentages this close to a row's best share the win
@@ -122,15 +134,11 @@ def _best(algorithms: list[str], values: np.ndarray) -> tuple[str, ...]:
 
 
 def _percent(value: float) -> str:
-    return "—" if not np.isfinite(value) else f"{value:.2f}"
+    return percent_text(value, unit="")
 
 
 def _names(winners: tuple[str, ...]) -> str:
     return "/".join(ALGORITHM_LABELS.get(a, a) for a in winners) or "—"
-
-
-def _label(row: InstanceRow) -> str:
-    return row.label + ("†" if row.generated else "‡" if row.reconstructed else "")
 
 
 def _summary_lines(c: Comparison) -> list[str]:
@@ -155,51 +163,36 @@ def comparison_markdown(c: Comparison) -> str:
         + [f"{ALGORITHM_LABELS.get(a, a)} ({v})" for a, v in c.columns]
         + [f"best {v}: ours \\| paper" for v in VARIANTS]
     )
-    lines = ["| " + " | ".join(head) + " |", "|" + "---|" + "---:|" * len(c.columns) + "---|" * len(VARIANTS)]
+    lines = [md_row(head), "|" + "---|" + "---:|" * len(c.columns) + "---|" * len(VARIANTS)]
     for i, row in enumerate(c.rows):
         cells = [
             f"{_percent(c.ours.percent[i, j])} \\| {_percent(c.paper.percent[i, j])}" for j in range(len(c.columns))
         ]
         winners = [f"{_names(c.ours.winners[v][i])} \\| {_names(c.paper.winners[v][i])}" for v in VARIANTS]
-        lines.append("| " + " | ".join([_label(row)] + cells + winners) + " |")
+        lines.append(md_row([row_label(row)] + cells + winners))
     return "\n".join(lines) + "\n\n" + "\n".join(f"- {line}" for line in _summary_lines(c)) + "\n"
 
 
 def comparison_latex(c: Comparison) -> str:
-    spec = "l " + "r " * len(c.columns) + "l " * len(VARIANTS)
-    out = [
-        r"\begin{tabular}{" + spec.strip() + "}",
-        r"\hline",
+    head = [
         "Dataset & "
         + " & ".join(f"{ALGORITHM_LABELS.get(a, a)} ({v})" for a, v in c.columns)
         + " & "
         + " & ".join(f"best {v}" for v in VARIANTS)
-        + r" \\",
-        r"\hline",
+        + r" \\"
     ]
-    previous = None
+    body = []
     for i, row in enumerate(c.rows):
-        if previous is not None and row.group != previous:
-            out.append(r"\hline")
-        previous = row.group
-        label = row.label + (r"$^\dagger$" if row.generated else r"$^\ddagger$" if row.reconstructed else "")
-        cells = [
-            f"{_percent(c.ours.percent[i, j])} | {_percent(c.paper.percent[i, j])}".replace("—", "--")
-            for j in range(len(c.columns))
-        ]
-        winners = [
-            f"{_names(c.ours.winners[v][i])} | {_names(c.paper.winners[v][i])}".replace("—", "--") for v in VARIANTS
-        ]
-        out.append(" & ".join([label] + cells + winners) + r" \\")
-    out += [r"\hline", r"\end{tabular}"]
+        cells = [f"{_percent(c.ours.percent[i, j])} | {_percent(c.paper.percent[i, j])}" for j in range(len(c.columns))]
+        winners = [f"{_names(c.ours.winners[v][i])} | {_names(c.paper.winners[v][i])}" for v in VARIANTS]
+        body.append((row.group, " & ".join([latex_row_label(row)] + [latex_text(x) for x in cells + winners]) + r" \\"))
+    out = latex_tabular("l " + "r " * len(c.columns) + "l " * len(VARIANTS), head, body)
     out += ["% " + line.replace("%", r"\%") for line in _summary_lines(c)]
     return "\n".join(out) + "\n"
 
 
 def comparison_csv(c: Comparison) -> str:
-    buffer = io.StringIO()
-    writer = csv.writer(buffer, lineterminator="\n")
-    writer.writerow(
+    return csv_text(
         [
             "instance",
             "label",
@@ -211,29 +204,24 @@ def comparison_csv(c: Comparison) -> str:
             "paper_percent",
             "ours_best_of_variant",
             "paper_best_of_variant",
-        ]
+        ],
+        (
+            [
+                row.instance,
+                row.label,
+                int(row.generated),
+                int(row.reconstructed),
+                algorithm,
+                variant,
+                csv_number(c.ours.percent[i, j]),
+                csv_number(c.paper.percent[i, j]),
+                int(algorithm in c.ours.winners[variant][i]),
+                int(algorithm in c.paper.winners[variant][i]),
+            ]
+            for i, row in enumerate(c.rows)
+            for j, (algorithm, variant) in enumerate(c.columns)
+        ),
     )
-    for i, row in enumerate(c.rows):
-        for j, (algorithm, variant) in enumerate(c.columns):
-            writer.writerow(
-                [
-                    row.instance,
-                    row.label,
-                    int(row.generated),
-                    int(row.reconstructed),
-                    algorithm,
-                    variant,
-                    _csv(c.ours.percent[i, j]),
-                    _csv(c.paper.percent[i, j]),
-                    int(algorithm in c.ours.winners[variant][i]),
-                    int(algorithm in c.paper.winners[variant][i]),
-                ]
-            )
-    return buffer.getvalue()
-
-
-def _csv(value: float) -> str:
-    return "" if not np.isfinite(value) else f"{value:.6g}"
 
 
 def paper_tables(ours: TableI, path=PAPER_TABLE) -> tuple[str, str, str]:

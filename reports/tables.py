@@ -59,43 +59,30 @@ def table_one(rows: list[InstanceRow], algorithms, hv: dict, variants=VARIANTS) 
     return TableI(rows, columns, percent, medians, runs)
 
 
-def _percent(value: float) -> str:
-    return "—" if not np.isfinite(value) else f"{value:.2f}%"
-
-
 def table_one_markdown(table: TableI) -> str:
     head = ["Dataset"] + [f"{ALGORITHM_LABELS[a]} ({VARIANT_LABELS[v]})" for a, v in table.columns]
-    lines = [_md_row(head), _md_row(["---"] + ["---:"] * len(table.columns))]
+    lines = [md_row(head), md_row(["---"] + ["---:"] * len(table.columns))]
     for row, values in zip(table.rows, table.percent):
-        cells = [_bold_best(_percent(x), x) for x in values]
-        lines.append(_md_row([_label(row)] + cells))
+        cells = [_bold_best(percent_text(x), x) for x in values]
+        lines.append(md_row([row_label(row)] + cells))
     return "\n".join(lines) + "\n"
 
 
 def table_one_latex(table: TableI) -> str:
     blocks = list(dict.fromkeys(v for _, v in table.columns))
-    spec = "c " * (1 + len(table.columns))
-    out = [
-        r"\begin{tabular}{" + spec.strip() + "}",
-        r"\hline",
+    head = [
         "".join(
             rf"& \multicolumn{{{sum(v == b for _, v in table.columns)}}}{{c}}{{{_block_label(b)}}} " for b in blocks
         )
         + r"\\",
         rf"\cline{{2-{1 + len(table.columns)}}}",
         "Dataset & " + " & ".join(ALGORITHM_LABELS[a] for a, _ in table.columns) + r" \\",
-        r"\hline",
     ]
-    previous = None
-    for row, values in zip(table.rows, table.percent):
-        if previous is not None and row.group != previous:
-            out.append(r"\hline")
-        previous = row.group
-        cells = [_percent(x).replace("%", r"\%").replace("—", "--") for x in values]
-        label = row.label + (r"$^\dagger$" if row.generated else r"$^\ddagger$" if row.reconstructed else "")
-        out.append(" & ".join([label] + cells) + r" \\")
-    out += [r"\hline", r"\end{tabular}"]
-    return "\n".join(out) + "\n"
+    body = [
+        (row.group, " & ".join([latex_row_label(row)] + [latex_text(percent_text(x)) for x in values]) + r" \\")
+        for row, values in zip(table.rows, table.percent)
+    ]
+    return "\n".join(latex_tabular("c " * (1 + len(table.columns)), head, body)) + "\n"
 
 
 def _block_label(variant: str) -> str:
@@ -103,9 +90,7 @@ def _block_label(variant: str) -> str:
 
 
 def table_one_csv(table: TableI) -> str:
-    buffer = io.StringIO()
-    writer = csv.writer(buffer, lineterminator="\n")
-    writer.writerow(
+    return csv_text(
         [
             "instance",
             "label",
@@ -116,24 +101,23 @@ def table_one_csv(table: TableI) -> str:
             "median_hv",
             "runs",
             "reconstructed",
-        ]
+        ],
+        (
+            [
+                row.instance,
+                row.label,
+                int(row.generated),
+                algorithm,
+                variant,
+                csv_number(table.percent[i, j]),
+                csv_number(table.median_hv[i, j]),
+                table.runs[i, j],
+                int(row.reconstructed),
+            ]
+            for i, row in enumerate(table.rows)
+            for j, (algorithm, variant) in enumerate(table.columns)
+        ),
     )
-    for i, row in enumerate(table.rows):
-        for j, (algorithm, variant) in enumerate(table.columns):
-            writer.writerow(
-                [
-                    row.instance,
-                    row.label,
-                    int(row.generated),
-                    algorithm,
-                    variant,
-                    _csv_number(table.percent[i, j]),
-                    _csv_number(table.median_hv[i, j]),
-                    table.runs[i, j],
-                    int(row.reconstructed),
-                ]
-            )
-    return buffer.getvalue()
 
 
 # ---- Table II -----------------------------------------------------------------------------------
@@ -197,9 +181,11 @@ def table_two(
     return out
 
 
-def _iqr(s: Summary, digits: int, unit: str = "") -> str:
+def iqr_text(s: Summary, digits: int, unit: str = "", missing: str = "—") -> str:
+    """``median [q25, q75]`` with ``digits`` decimals (the unit after the median), ``missing`` for
+    an empty sample."""
     if not s.n:
-        return "—"
+        return missing
     return f"{s.median:.{digits}f}{unit} [{s.q25:.{digits}f}, {s.q75:.{digits}f}]"
 
 
@@ -232,7 +218,7 @@ def _hv_cell(r: TableIIRow, variant: str) -> str:
     """HV % (median [IQR]); where the reference is not exact and rho bounds its HV
     (:func:`reports.scoring.hv_true_factor`), also the interval of the true median."""
     s = r.hv_percent[variant]
-    cell = _iqr(s, 1, "%")
+    cell = iqr_text(s, 1, "%")
     if s.n and r.hv_true_factor is not None and np.isfinite(r.hv_true_factor):
         cell += f", true {r.hv_true_factor * s.median:.1f}–{s.median:.1f}%"
     return cell
@@ -242,14 +228,14 @@ def _table_two_cells(r: TableIIRow) -> list[str]:
     verdicts = {r.hv_test.verdict, r.igd_test.verdict} - {"none"}
     better = "/".join(sorted(verdicts)) if verdicts else "no difference"
     return [
-        _label(r.row),
+        row_label(r.row),
         _reference_kind(r),
         ALGORITHM_LABELS[r.algorithm],
         r.operators,
         _hv_cell(r, "tuned"),
         _hv_cell(r, "default"),
-        _iqr(r.igd_plus["tuned"], 3),
-        _iqr(r.igd_plus["default"], 3),
+        iqr_text(r.igd_plus["tuned"], 3),
+        iqr_text(r.igd_plus["default"], 3),
         _p(r.hv_test.p_holm),
         _p(r.igd_test.p_holm),
         better,
@@ -257,33 +243,19 @@ def _table_two_cells(r: TableIIRow) -> list[str]:
 
 
 def table_two_markdown(rows: list[TableIIRow]) -> str:
-    lines = [_md_row(TABLE_TWO_HEAD), _md_row(["---"] * 4 + ["---:"] * 6 + ["---"])]
-    lines += [_md_row(_table_two_cells(r)) for r in rows]
+    lines = [md_row(TABLE_TWO_HEAD), md_row(["---"] * 4 + ["---:"] * 6 + ["---"])]
+    lines += [md_row(_table_two_cells(r)) for r in rows]
     return "\n".join(lines) + "\n"
 
 
 def table_two_latex(rows: list[TableIIRow]) -> str:
-    out = [
-        r"\begin{tabular}{l l l l r r r r r r l}",
-        r"\hline",
-        " & ".join(TABLE_TWO_HEAD).replace("%", r"\%") + r" \\",
-        r"\hline",
-    ]
-    previous = None
-    for r in rows:
-        if previous is not None and r.row.group != previous:
-            out.append(r"\hline")
-        previous = r.row.group
-        cells = [c.replace("%", r"\%").replace("—", "--").replace("<", "$<$") for c in _table_two_cells(r)]
-        out.append(" & ".join(cells) + r" \\")
-    out += [r"\hline", r"\end{tabular}"]
-    return "\n".join(out) + "\n"
+    head = [latex_text(" & ".join(TABLE_TWO_HEAD)) + r" \\"]
+    body = [(r.row.group, " & ".join(latex_text(c) for c in _table_two_cells(r)) + r" \\") for r in rows]
+    return "\n".join(latex_tabular("l l l l r r r r r r l", head, body)) + "\n"
 
 
 def table_two_csv(rows: list[TableIIRow]) -> str:
-    buffer = io.StringIO()
-    writer = csv.writer(buffer, lineterminator="\n")
-    writer.writerow(
+    return csv_text(
         [
             "instance",
             "label",
@@ -304,43 +276,81 @@ def table_two_csv(rows: list[TableIIRow]) -> str:
             "better",
             "reference_eps",
             "hv_true_factor",
-        ]
+        ],
+        (_table_two_csv_row(r, kind) for r in rows for kind in variant_names.KINDS),
     )
-    for r in rows:
-        for kind in variant_names.KINDS:
-            hv, igd = r.hv_percent[kind], r.igd_plus[kind]
-            verdicts = {r.hv_test.verdict, r.igd_test.verdict} - {"none"}
-            writer.writerow(
-                [
-                    r.row.instance,
-                    r.row.label,
-                    int(r.exact_reference),
-                    r.algorithm,
-                    variant_names.variant(r.operators, kind),
-                    *map(_csv_number, (hv.median, hv.q25, hv.q75, igd.median, igd.q25, igd.q75)),
-                    hv.n,
-                    *map(_csv_number, (r.hv_test.p, r.hv_test.p_holm, r.igd_test.p, r.igd_test.p_holm)),
-                    "/".join(sorted(verdicts)) or "none",
-                    *("" if v is None else _csv_number(v) for v in (r.reference_eps, r.hv_true_factor)),
-                ]
-            )
-    return buffer.getvalue()
 
 
-# ---- formatting helpers -------------------------------------------------------------------------
+def _table_two_csv_row(r: TableIIRow, kind: str) -> list:
+    hv, igd = r.hv_percent[kind], r.igd_plus[kind]
+    verdicts = {r.hv_test.verdict, r.igd_test.verdict} - {"none"}
+    return [
+        r.row.instance,
+        r.row.label,
+        int(r.exact_reference),
+        r.algorithm,
+        variant_names.variant(r.operators, kind),
+        *map(csv_number, (hv.median, hv.q25, hv.q75, igd.median, igd.q25, igd.q75)),
+        hv.n,
+        *map(csv_number, (r.hv_test.p, r.hv_test.p_holm, r.igd_test.p, r.igd_test.p_holm)),
+        "/".join(sorted(verdicts)) or "none",
+        *("" if v is None else csv_number(v) for v in (r.reference_eps, r.hv_true_factor)),
+    ]
 
 
-def _label(row: InstanceRow) -> str:
+# ---- formatting helpers (also the paper comparison's and the configurator table's) ----------------
+
+
+def row_label(row: InstanceRow) -> str:
+    """The row's label, marked † for a generated instance and ‡ for a reconstructed one."""
     return row.label + ("†" if row.generated else "‡" if row.reconstructed else "")
 
 
-def _md_row(cells) -> str:
+def latex_row_label(row: InstanceRow) -> str:
+    """:func:`row_label` in LaTeX."""
+    return row.label + (r"$^\dagger$" if row.generated else r"$^\ddagger$" if row.reconstructed else "")
+
+
+def percent_text(value: float, unit: str = "%") -> str:
+    """A percentage with two decimals, "—" when not finite."""
+    return "—" if not np.isfinite(value) else f"{value:.2f}{unit}"
+
+
+def md_row(cells) -> str:
     return "| " + " | ".join(cells) + " |"
+
+
+def latex_text(text: str) -> str:
+    """A cell's text in LaTeX: %, the em dash of a missing value, and <."""
+    return text.replace("%", r"\%").replace("—", "--").replace("<", "$<$")
+
+
+def latex_tabular(spec: str, head: list[str], body) -> list[str]:
+    """The lines of a tabular with column ``spec``: ruled, the ``head`` lines, ruled, then the
+    ``body``, (group, line) pairs in order with a rule between test cases, ruled."""
+    out = [r"\begin{tabular}{" + spec.strip() + "}", r"\hline", *head, r"\hline"]
+    previous = None
+    for group, line in body:
+        if previous is not None and group != previous:
+            out.append(r"\hline")
+        previous = group
+        out.append(line)
+    return out + [r"\hline", r"\end{tabular}"]
+
+
+def csv_text(header: list[str], rows) -> str:
+    """CSV text (``\\n`` line ends) of the header and the rows."""
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(header)
+    writer.writerows(rows)
+    return buffer.getvalue()
+
+
+def csv_number(value) -> str:
+    """Six significant digits; empty for None or a number that is not finite."""
+    return "" if value is None or not np.isfinite(value) else f"{float(value):.6g}"
 
 
 def _bold_best(text: str, value: float) -> str:
     return f"**{text}**" if np.isfinite(value) and abs(value - 100.0) < 1e-9 else text
-
-
-def _csv_number(value) -> str:
-    return "" if value is None or not np.isfinite(value) else f"{float(value):.6g}"
