@@ -66,18 +66,23 @@ class ResumingSMBO(SMBO):
             self.tell_seconds += time.perf_counter() - started
 
 
+def _resuming_optimizer(facade) -> SMBO:
+    """A facade's SMAC3 loop as a ``ResumingSMBO``, over the facade's own parts."""
+    return ResumingSMBO(
+        scenario=facade._scenario,
+        runner=facade._runner,
+        runhistory=facade._runhistory,
+        intensifier=facade._intensifier,
+        overwrite=facade._overwrite,
+    )
+
+
 class Facade(AlgorithmConfigurationFacade):
     """SMAC3's algorithm-configuration facade (random forest, racing intensifier over instances)
     running on ``ResumingSMBO``."""
 
     def _get_optimizer(self) -> SMBO:
-        return ResumingSMBO(
-            scenario=self._scenario,
-            runner=self._runner,
-            runhistory=self._runhistory,
-            intensifier=self._intensifier,
-            overwrite=self._overwrite,
-        )
+        return _resuming_optimizer(self)
 
 
 class RandomConfigurator(RandomFacade):
@@ -86,13 +91,7 @@ class RandomConfigurator(RandomFacade):
     hands it the intensifier and multi-objective handling of ``Facade``."""
 
     def _get_optimizer(self) -> SMBO:
-        return ResumingSMBO(
-            scenario=self._scenario,
-            runner=self._runner,
-            runhistory=self._runhistory,
-            intensifier=self._intensifier,
-            overwrite=self._overwrite,
-        )
+        return _resuming_optimizer(self)
 
 
 class OrderedLocalSearch(LocalSearch):
