@@ -50,7 +50,7 @@ class InstanceSetup:
     """What every run on one instance shares: the instance, its exact box and its reference."""
 
     instance: Instance
-    box: Box
+    box: Box  # the exact box (SPEC §7): ideal to the exact front's nadir, else to the payoff nadir
     exact_front: np.ndarray | None
     hv_reference: float
     payoff: Box | None = None  # the ideal and payoff nadir (the operators' box)
@@ -67,25 +67,16 @@ def target(
     evaluations: int,
     exact_front: str | None = None,
     reference: str | None = None,
-    seen_fronts: str | None = None,
-    known_box=None,
-    tuning_box=None,
+    **options,
 ) -> dict:
     """Run the RunConfig-shaped ``config`` on the instance file ``instance`` with ``seed`` for
     ``evaluations`` evaluations; return its indicators (see the module's docstring). The tuner's
-    target: IGD+ is a cost, so a fixed reference (``exact_front`` or ``reference``) is required."""
+    target: IGD+ is a cost, so a fixed reference (``exact_front`` or ``reference``) is required.
+    ``options`` are :func:`scored_run`'s other keywords (``seen_fronts``, ``known_box``, ``tuning_box``)."""
     if exact_front is None and reference is None:
         raise InputError("no exact front is given, so IGD+ needs a fixed reference-points file", where=str(instance))
     return scored_run(
-        config,
-        instance,
-        seed,
-        evaluations=evaluations,
-        exact_front=exact_front,
-        reference=reference,
-        seen_fronts=seen_fronts,
-        known_box=known_box,
-        tuning_box=tuning_box,
+        config, instance, seed, evaluations=evaluations, exact_front=exact_front, reference=reference, **options
     )[0]
 
 
@@ -147,9 +138,12 @@ def scored_run(
     if tuning_box is not None:
         from flyover.tuning.box import TuningBox
 
-        box = tuning_box if isinstance(tuning_box, TuningBox) else TuningBox.from_tuple(tuning_box)
-        indicators["tuning_hv"] = box.hv(F)
-        indicators["tuning_hv_ratio"] = indicators["tuning_hv"] / box.reference_hv if box.reference_hv > 0 else 0.0
+        if not isinstance(tuning_box, TuningBox):
+            tuning_box = TuningBox.from_tuple(tuning_box)
+        indicators["tuning_hv"] = tuning_box.hv(F)
+        indicators["tuning_hv_ratio"] = (
+            indicators["tuning_hv"] / tuning_box.reference_hv if tuning_box.reference_hv > 0 else 0.0
+        )
     return indicators, result
 
 
@@ -223,9 +217,9 @@ def _cached_setup(path: str, _path_stamp, exact_front: str | None, _front_stamp,
         if not front.exact:
             raise InputError("is not an exact (length, energy, risk) front", where=exact_front)
         points = front.points
-    box = box_for(instance, points, payoff=payoff)
-    hv_reference = float(hypervolume(points, box)) if points is not None else 1.1**3
-    return InstanceSetup(instance, box, points, hv_reference, payoff)
+    exact_box = box_for(instance, points, payoff=payoff)
+    hv_reference = float(hypervolume(points, exact_box)) if points is not None else 1.1**3
+    return InstanceSetup(instance, exact_box, points, hv_reference, payoff)
 
 
 # ---- the SMAC3 target ---------------------------------------------------------------------------
