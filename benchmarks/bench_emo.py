@@ -24,7 +24,7 @@ from pymoo.core.survival import Survival
 import flyover.solvers.emo.run as run_module
 from flyover.instances import load
 from flyover.instances.generator import generate
-from flyover.solvers.emo.operators import ChromosomeDuplicates, LevelMutation, RandomWalkSampling, ShiftCrossover
+from flyover.solvers.emo.operators import ChromosomeDuplicates, LevelMutation, PairCrossover, RandomWalkSampling
 from flyover.solvers.emo.run import default_config, solve
 from flyover.solvers.indicators import box_for
 
@@ -34,7 +34,7 @@ PUBLIC = Path(__file__).resolve().parents[1].parent / "shared" / "instances" / "
 PARTS = [
     ("sampling", RandomWalkSampling, "_do"),
     ("selection", Selection, "do"),
-    ("crossover", ShiftCrossover, "_do"),
+    ("crossover", PairCrossover, "_do"),  # the mating loop of ShiftCrossover (and RelinkCrossover)
     ("mutation", LevelMutation, "_do"),
     ("duplicates", ChromosomeDuplicates, "_do"),
     ("evaluation", Problem, "evaluate"),

@@ -173,14 +173,18 @@ def cross_pair(table: MoveTable, head: Chromosome, tail: Chromosome, cut: int, c
     )
 
 
-class ShiftCrossover(Crossover):
-    """Two parents -> two children (A's head + B's tail, B's head + A's tail) with probability CR;
-    otherwise the children are the parents. CR is applied here, not by pymoo's Crossover.do,
-    so that the counters count only crossovers that happen."""
+class PairCrossover(Crossover):
+    """Two parents -> two children: each mating is crossed by :meth:`cross` with probability CR
+    (one draw per mating, all drawn first); otherwise the children are the parents. CR is applied
+    here, not by pymoo's Crossover.do, so that the counters count only crossovers that happen.
+    The mating loop of both operator sets' crossovers."""
 
     def __init__(self, cr: float):
         super().__init__(n_parents=2, n_offsprings=2, prob=1.0)
         self.cr = cr
+
+    def cross(self, problem, a: Chromosome, b: Chromosome, rng: np.random.Generator) -> tuple[Chromosome, Chromosome]:
+        raise NotImplementedError
 
     def _do(self, problem, X, *args, random_state=None, **kwargs):
         n_matings = X.shape[1]
@@ -188,15 +192,23 @@ class ShiftCrossover(Crossover):
         crossing = random_state.random(n_matings) < self.cr
         for k in range(n_matings):
             a, b = X[0, k, 0], X[1, k, 0]
-            shortest = min(len(a.cells), len(b.cells))
-            if crossing[k] and shortest >= 3:
-                cut = int(random_state.integers(1, shortest - 1))  # heads keep >= 2 cells, tails >= 1
-                a, b = (
-                    cross_pair(problem.table, a, b, cut, problem.counters),
-                    cross_pair(problem.table, b, a, cut, problem.counters),
-                )
+            if crossing[k]:
+                a, b = self.cross(problem, a, b, random_state)
             out[0, k, 0], out[1, k, 0] = a, b
         return out
+
+
+class ShiftCrossover(PairCrossover):
+    """Two parents -> two children (A's head + B's tail, B's head + A's tail) with probability CR;
+    otherwise the children are the parents (also when a parent has fewer than three cells)."""
+
+    def cross(self, problem, a: Chromosome, b: Chromosome, rng: np.random.Generator) -> tuple[Chromosome, Chromosome]:
+        shortest = min(len(a.cells), len(b.cells))
+        if shortest < 3:
+            return a, b
+        cut = int(rng.integers(1, shortest - 1))  # heads keep >= 2 cells, tails >= 1
+        table, counters = problem.table, problem.counters
+        return cross_pair(table, a, b, cut, counters), cross_pair(table, b, a, cut, counters)
 
 
 # -- mutation -------------------------------------------------------------------------------

@@ -25,7 +25,6 @@ from __future__ import annotations
 from functools import cached_property
 
 import numpy as np
-from pymoo.core.crossover import Crossover
 from pymoo.core.mutation import Mutation
 from pymoo.core.sampling import Sampling
 
@@ -40,7 +39,7 @@ from flyover.solvers.emo.kernels import (
     window_dijkstra,
 )
 from flyover.solvers.emo.kernels import guided_walk as kernel_guided_walk
-from flyover.solvers.emo.operators import LevelMutation
+from flyover.solvers.emo.operators import LevelMutation, PairCrossover
 from flyover.solvers.emo.search_graph import search_graph
 
 NORTH, SOUTH = 0, 1  # move numbers in instances.model.MOVES
@@ -469,24 +468,14 @@ def relink_pair(a: Chromosome, b: Chromosome, rng: np.random.Generator, tries: i
     return None
 
 
-class RelinkCrossover(Crossover):
+class RelinkCrossover(PairCrossover):
     """Path relinking with probability CR per mating; a mating without two usable shared cells
     keeps the parents (counted as ``relink_failed``)."""
 
     def __init__(self, cr: float = 0.9):
-        super().__init__(n_parents=2, n_offsprings=2, prob=1.0)
-        self.cr = cr
+        super().__init__(cr)
 
-    def _do(self, problem, X, *args, random_state=None, **kwargs):
-        n_matings = X.shape[1]
-        out = np.empty((2, n_matings, 1), dtype=object)
-        crossing = random_state.random(n_matings) < self.cr
-        for k in range(n_matings):
-            a, b = X[0, k, 0], X[1, k, 0]
-            if crossing[k]:
-                children = relink_pair(a, b, random_state)
-                problem.counters.add("relinks" if children is not None else "relink_failed")
-                if children is not None:
-                    a, b = children
-            out[0, k, 0], out[1, k, 0] = a, b
-        return out
+    def cross(self, problem, a: Chromosome, b: Chromosome, rng: np.random.Generator) -> tuple[Chromosome, Chromosome]:
+        children = relink_pair(a, b, rng)
+        problem.counters.add("relinks" if children is not None else "relink_failed")
+        return children if children is not None else (a, b)
