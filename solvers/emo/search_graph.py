@@ -18,62 +18,40 @@ from dataclasses import dataclass
 import numpy as np
 
 from flyover.instances.model import MOVES, Instance
-from flyover.solvers.exact.graph import cell_moves, plain_states
+from flyover.solvers.exact.graph import PlainStates, states_and_moves
 from flyover.solvers.objective_kernels import climb_table
 from flyover.solvers.objectives import Objectives
 
-HEADINGS = 3  # as solvers.exact.graph: augmented node = 3 x state + heading
-
 
 @dataclass(frozen=True, eq=False)
-class SearchGraph:
-    """Plain states, the cells each move enters, and the tables that cost an edge."""
+class SearchGraph(PlainStates):
+    """Plain states (solvers.exact's, augmented node = 3 x state + heading), the cells each move
+    enters, and the tables that cost an edge."""
 
-    instance: Instance
-    state_cell: np.ndarray  # (states,) int32
-    state_level: np.ndarray  # (states,) int16
-    cell_offset: np.ndarray  # (cells + 1,) first state of each cell
-    start_state: int
-    goal_states: np.ndarray
     succ: np.ndarray  # (cells, moves): the cell move m enters from c, -1 if none
     climb: np.ndarray  # (3, levels, levels, 2): length and energy by move kind and levels
     risk: np.ndarray  # (cells, levels) float64: the instance's risk
-
-    @property
-    def n_states(self) -> int:
-        return len(self.state_cell)
-
-    @property
-    def n_nodes(self) -> int:
-        return HEADINGS * self.n_states
-
-    @property
-    def start_node(self) -> int:
-        return HEADINGS * self.start_state
 
     @property
     def costing(self) -> tuple:
         """What a kernel needs to cost an edge: (climb, risk, state_level, rows)."""
         return self.climb, self.risk, self.state_level, int(self.instance.shape[0])
 
-    def node_cells_levels(self, nodes) -> tuple[np.ndarray, np.ndarray]:
-        states = np.asarray(nodes, dtype=np.int64) // HEADINGS
-        return self.state_cell[states].astype(np.int64), self.state_level[states].astype(np.int64)
+    def weighted_search(self, weights: np.ndarray) -> tuple:
+        """The first arguments of the weighted searches (kernels.astar, kernels.window_dijkstra):
+        (climb, risk, weights, state_cell, state_level, cell_offset, succ, rows)."""
+        rows = self.instance.shape[0]
+        return self.climb, self.risk, weights, self.state_cell, self.state_level, self.cell_offset, self.succ, rows
 
 
 def build(instance: Instance, objectives: Objectives) -> SearchGraph:
-    _, count, offset, state_cell, state_level = plain_states(instance)
-    pairs = cell_moves(instance, count).astype(np.int64)
+    states, _, pairs = states_and_moves(instance)
+    pairs = pairs.astype(np.int64)
     succ = np.full((instance.n_cells, len(MOVES)), -1, np.int64)
     succ[pairs[:, 0], pairs[:, 1]] = pairs[:, 2]
     _, cell_sq, speed, mg, altitude, power, table = objectives._kernel_tables
     return SearchGraph(
-        instance=instance,
-        state_cell=state_cell,
-        state_level=state_level,
-        cell_offset=offset,
-        start_state=int(offset[instance.start_cell]),
-        goal_states=np.arange(offset[instance.goal_cell], offset[instance.goal_cell + 1]),
+        **states,
         succ=succ,
         climb=climb_table(cell_sq, speed, mg, altitude, power),
         risk=np.ascontiguousarray(table[0]),

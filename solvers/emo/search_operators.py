@@ -241,14 +241,7 @@ def weighted_optimum(problem, weights: np.ndarray) -> Chromosome:
     weights = np.ascontiguousarray(weights, dtype=np.float64)
     dist, pred, scratch = dom.search_scratch()
     nodes, relaxed = astar(
-        graph.climb,
-        graph.risk,
-        weights,
-        graph.state_cell,
-        graph.state_level,
-        graph.cell_offset,
-        graph.succ,
-        problem.instance.shape[0],
+        *graph.weighted_search(weights),
         *dom.goal_bound(weights),
         graph.start_node,
         problem.instance.goal_cell,
@@ -311,14 +304,7 @@ def reroute(problem, x: Chromosome, i: int, j: int, weights: np.ndarray, margin:
     seg_levels = levels[i : j + 1]
     dist, pred, scratch = dom.search_scratch()
     nodes, relaxed = window_dijkstra(
-        graph.climb,
-        graph.risk,
-        weights,
-        graph.state_cell,
-        graph.state_level,
-        graph.cell_offset,
-        graph.succ,
-        rows,
+        *graph.weighted_search(weights),
         HEADINGS * first + heading,
         last,
         allowed,

@@ -31,8 +31,10 @@ HEADINGS = 3
 
 
 @dataclass(frozen=True, eq=False)
-class StateGraph:
-    """Plain states and edges (with costs) and the heading-augmented search graph."""
+class PlainStates:
+    """The plain states and the heading-augmented nodes (3 x state + heading) over them: what this
+    module's :class:`StateGraph` and the flyover operators' graph (solvers.emo.search_graph) share,
+    built by :func:`states_and_moves`."""
 
     instance: Instance
     state_cell: np.ndarray  # (states,) int32
@@ -40,6 +42,32 @@ class StateGraph:
     cell_offset: np.ndarray  # (cells + 1,) first state of each cell (unused cells have none)
     start_state: int
     goal_states: np.ndarray  # states of the goal cell
+
+    @property
+    def n_states(self) -> int:
+        return len(self.state_cell)
+
+    @property
+    def n_nodes(self) -> int:
+        return HEADINGS * self.n_states
+
+    @property
+    def start_node(self) -> int:
+        return HEADINGS * self.start_state
+
+    @property
+    def goal_nodes(self) -> np.ndarray:
+        return (HEADINGS * self.goal_states[:, None] + np.arange(HEADINGS)).ravel()
+
+    def node_cells_levels(self, nodes) -> tuple[np.ndarray, np.ndarray]:
+        states = np.asarray(nodes, dtype=np.int64) // HEADINGS
+        return self.state_cell[states].astype(np.int64), self.state_level[states].astype(np.int64)
+
+
+@dataclass(frozen=True, eq=False)
+class StateGraph(PlainStates):
+    """Plain states and edges (with costs) and the heading-augmented search graph."""
+
     # plain graph, CSR by source state
     indptr: np.ndarray  # (states + 1,) int64
     target: np.ndarray  # (edges,) int32
@@ -51,38 +79,18 @@ class StateGraph:
     aug_edge: np.ndarray  # (aug edges,) int32: the plain edge each augmented edge copies
 
     @property
-    def n_states(self) -> int:
-        return len(self.state_cell)
-
-    @property
     def n_edges(self) -> int:
         return len(self.target)
 
     @property
-    def n_nodes(self) -> int:
-        return HEADINGS * self.n_states
-
-    @property
     def n_aug_edges(self) -> int:
         return len(self.aug_target)
-
-    @property
-    def start_node(self) -> int:
-        return HEADINGS * self.start_state
-
-    @property
-    def goal_nodes(self) -> np.ndarray:
-        return (HEADINGS * self.goal_states[:, None] + np.arange(HEADINGS)).ravel()
 
     def aug_costs(self, weights=None) -> np.ndarray:
         """Costs of the augmented edges: (aug edges, 3), or (aug edges,) for a weight vector."""
         if weights is None:
             return self.costs[self.aug_edge]
         return (self.costs @ np.asarray(weights, dtype=np.float64))[self.aug_edge]
-
-    def node_cells_levels(self, nodes) -> tuple[np.ndarray, np.ndarray]:
-        states = np.asarray(nodes, dtype=np.int64) // HEADINGS
-        return self.state_cell[states].astype(np.int64), self.state_level[states].astype(np.int64)
 
     @classmethod
     def build(cls, instance: Instance, objectives: Objectives | None = None) -> StateGraph:
@@ -122,6 +130,21 @@ def cell_moves(instance: Instance, count: np.ndarray):
     return pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
 
 
+def states_and_moves(instance: Instance) -> tuple[dict, np.ndarray, np.ndarray]:
+    """The fields of :class:`PlainStates` for ``instance``, the number of states of each cell and
+    the moves between cells (:func:`cell_moves`): where both state graphs start."""
+    _, count, offset, state_cell, state_level = plain_states(instance)
+    states = dict(
+        instance=instance,
+        state_cell=state_cell,
+        state_level=state_level,
+        cell_offset=offset,
+        start_state=int(offset[instance.start_cell]),
+        goal_states=np.arange(offset[instance.goal_cell], offset[instance.goal_cell + 1]),
+    )
+    return states, count, cell_moves(instance, count)
+
+
 def _segments(lengths: np.ndarray):
     """For segments of the given lengths laid end to end: (segment of each item, rank in it)."""
     owner = np.repeat(np.arange(len(lengths)), lengths)
@@ -131,9 +154,9 @@ def _segments(lengths: np.ndarray):
 
 
 def build(instance: Instance, objectives: Objectives) -> StateGraph:
-    low, count, offset, state_cell, state_level = plain_states(instance)
+    states, count, pairs = states_and_moves(instance)
+    offset, state_cell, state_level = states["cell_offset"], states["state_cell"], states["state_level"]
     n_cells = instance.n_cells
-    pairs = cell_moves(instance, count)
     # per source cell, the list of (target state, move) over its moves: every state of the cell
     # shares it; edges of state (c, a) are that list, so the plain CSR is ordered (c, a, list).
     entry_pair, entry_rank = _segments(count[pairs[:, 2]])
@@ -164,12 +187,7 @@ def build(instance: Instance, objectives: Objectives) -> StateGraph:
         count, offset, list_len, list_start, entry_state, entry_move, plain_block_start, state_cell
     )
     return StateGraph(
-        instance=instance,
-        state_cell=state_cell,
-        state_level=state_level,
-        cell_offset=offset,
-        start_state=int(offset[instance.start_cell]),
-        goal_states=np.arange(offset[instance.goal_cell], offset[instance.goal_cell + 1]),
+        **states,
         indptr=indptr,
         target=target,
         move=move,
