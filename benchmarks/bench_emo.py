@@ -61,8 +61,8 @@ def instrumented(totals):
     for label, owner, name in PARTS:
         saved.append((owner, name, owner.__dict__[name]))
         setattr(owner, name, wrap(label, owner.__dict__[name]))
-    saved.append((run_module, "_front", run_module._front))
-    run_module._front = wrap("history (front, HV)", run_module._front)
+    saved.append((run_module, "nondominated_front", run_module.nondominated_front))
+    run_module.nondominated_front = wrap("history (front, HV)", run_module.nondominated_front)
     saved.append((run_module, "hypervolume", run_module.hypervolume))
     run_module.hypervolume = wrap("history (front, HV)", run_module.hypervolume)
     try:

@@ -41,7 +41,7 @@ def measure(name: str, instance, eps: float, time_limit: float | None) -> str:
     before = peak_mb()
     cpu, began = time.process_time(), time.perf_counter()
     heuristics = np.ascontiguousarray(search.heuristics(columns))
-    state, complete = pareto._run(search, columns, heuristics, began, time_limit, None, False, 1.0 + eps)
+    state, complete = pareto.label_search(search, columns, heuristics, began, time_limit, eps_scale=1.0 + eps)
     cpu = time.process_time() - cpu
     c = state.counters
 

@@ -112,8 +112,9 @@ class RunResult:
 # -- the run --------------------------------------------------------------------------------
 
 
-def _front(xs) -> tuple[list, np.ndarray]:
-    """Non-dominated chromosomes by their three objectives, one per objective vector, sorted."""
+def nondominated_front(xs) -> tuple[list, np.ndarray]:
+    """Non-dominated chromosomes by their three objectives, one per objective vector, sorted
+    lexicographically, and their objective vectors: the front a run records each generation."""
     F = np.array([x.objectives for x in xs])
     keep = np.flatnonzero(nondominated(F))
     keep = keep[np.lexsort(F[keep].T[::-1])]
@@ -139,7 +140,7 @@ class _Recorder:
         self.F = np.zeros((0, 3))
 
     def record(self, population, n_evaluated: int) -> GenerationRecord:
-        self.front, self.F = _front(chromosomes(population))
+        self.front, self.F = nondominated_front(chromosomes(population))
         igd = None if self.reference_F is None else igd_plus(self.F, self.reference_F, self.box)
         record = GenerationRecord(n_evaluated, hypervolume(self.F, self.box), igd)
         self.history.append(record)

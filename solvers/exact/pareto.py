@@ -101,7 +101,7 @@ def pareto_front(
         return _boba_front(instance, search, objectives, columns, began, time_limit, max_labels, progress)
     heuristics = np.ascontiguousarray(search.heuristics(columns))
     prepared = time.perf_counter()
-    state, complete = _run(search, columns, heuristics, began, time_limit, max_labels, progress, 1.0 + eps)
+    state, complete = label_search(search, columns, heuristics, began, time_limit, max_labels, progress, 1.0 + eps)
     labels = state.sol_label[: state.n_solutions]
     solutions = _solutions(search, *L.trace(state.lnode, state.lparent, labels))
     raw = len(solutions)
@@ -230,7 +230,22 @@ def open_bound(state: L.SearchState, heuristics: np.ndarray, objectives) -> dict
     return {"open_labels": int(len(owner)), "least_f": f.min(axis=0).tolist()}
 
 
-def _run(search: Search, columns, heuristics, began, time_limit, max_labels, progress, eps_scale):
+def label_search(
+    search: Search,
+    columns,
+    heuristics: np.ndarray,
+    began: float,
+    time_limit: float | None = None,
+    max_labels: int | None = None,
+    progress: bool = False,
+    eps_scale: float = 1.0,
+) -> tuple[L.SearchState, bool]:
+    """The label search of :func:`pareto_front` without the front: BOA* over two cost
+    ``columns``, NAMOA*dr over three, the apex-path search when ``eps_scale`` (1 + eps) > 1, with
+    ``heuristics`` the columns' distances to the goal (``search.heuristics(columns)``). Runs in
+    kernel calls of ``CHUNK`` labels, growing the state's arrays between them, until the search
+    ends, ``time_limit`` seconds have passed since ``began`` (a ``time.perf_counter()`` value) or
+    ``max_labels`` labels are popped. Returns (the search state, whether the search ended)."""
     graph = search.graph
     costs = np.ascontiguousarray(graph.costs[:, columns])
     is_goal = np.zeros(graph.n_nodes, dtype=bool)
