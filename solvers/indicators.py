@@ -3,6 +3,11 @@
 Normalisation: f~_i = (Z_i - z*_i) / (z^nad_i - z*_i) with z* the ideal (exact single-objective
 optima) and z^nad the exact front's nadir when a front is known, else the payoff-table nadir.
 Reference point 1.1 in every normalised coordinate; points that do not dominate it add nothing.
+
+A :class:`Box` is any ideal and nadir; the project names each by what it is: ``exact_box`` (this
+one, :func:`box_for`: ideal to the exact front's nadir, else to the payoff nadir; the runs' and
+Table II's), ``payoff`` (ideal to the payoff nadir, :func:`payoff_box`: the operators' box),
+``study_box`` (Table I's, ``reports.scoring``) and ``tuning_box`` (the tuning HV's, ``tuning.box``).
 """
 
 from __future__ import annotations
@@ -137,7 +142,7 @@ def nondominated(F) -> np.ndarray:
 # -- an upper bound on the true front's HV -------------------------------------------------------
 
 
-def hypervolume_upper_bound(weighted_optima, box: Box) -> float:
+def hypervolume_upper_bound(weighted_optima, exact_box: Box) -> float:
     """An upper bound on the HV of the true Pareto front (same normalised space and reference point
     as :func:`hypervolume`), from weighted-sum optima: rows ``[w_length, w_energy, w_risk, c]`` with
     w >= 0 in objective units and c <= min over all feasible paths f of w.f (as
@@ -148,15 +153,15 @@ def hypervolume_upper_bound(weighted_optima, box: Box) -> float:
     reads (w * scale).y >= c - w.ideal. The dominated region up to the reference point therefore
     lies in the convex polytope U = {y in [0, 1.1]^d : (w * scale).y >= c - w.ideal for every row},
     and HV(true front) <= vol(U). An empty or flat U gives 0.0."""
-    rows = np.asarray(weighted_optima, dtype=float).reshape(-1, len(box.ideal) + 1)
+    rows = np.asarray(weighted_optima, dtype=float).reshape(-1, len(exact_box.ideal) + 1)
     weights, c = rows[:, :-1], rows[:, -1]
     # scipy's form: A y + b <= 0 for each row [A, b]
-    cuts = np.column_stack([-weights * box.scale, c - weights @ box.ideal])
+    cuts = np.column_stack([-weights * exact_box.scale, c - weights @ exact_box.ideal])
     norms = np.linalg.norm(cuts[:, :-1], axis=1)
     if np.any((norms == 0) & (cuts[:, -1] > 0)):  # 0 >= c > 0: nothing is feasible
         return 0.0
     cuts = cuts[norms > 0] / norms[norms > 0, None]  # unit normals: the same scale for every cut
-    halfspaces = np.vstack([cuts, _cube_faces(len(box.ideal))])
+    halfspaces = np.vstack([cuts, _cube_faces(len(exact_box.ideal))])
     centre = _chebyshev_centre(halfspaces)
     if centre is None:
         return 0.0
@@ -201,7 +206,7 @@ def _chebyshev_centre(halfspaces: np.ndarray, min_radius: float = 1e-9) -> np.nd
 LOWER_SLACK = 1e-9
 
 
-def hypervolume_grid_bound(lower_set, weighted_optima, box: Box, cells: int = 1024) -> float:
+def hypervolume_grid_bound(lower_set, weighted_optima, exact_box: Box, cells: int = 1024) -> float:
     """An upper bound on the HV of the true front (normalised space, reference point 1.1) from a
     lower-bound set L (every Pareto-optimal point is no less than a row of L) **and** weighted-sum
     optima (rows ``[w, c]`` as in :func:`hypervolume_upper_bound`) at once: the volume of
@@ -214,14 +219,14 @@ def hypervolume_grid_bound(lower_set, weighted_optima, box: Box, cells: int = 10
     there; both are no greater at the far corner than anywhere in the column (they fall with y1
     and y2), so the column's height taken there is no less than anywhere in it, and the sum is an
     upper bound (the grid's excess is about the region's surface over ``cells``)."""
-    d = len(box.ideal)
+    d = len(exact_box.ideal)
     if d != 3:
         raise ValueError("the grid bound is three-objective")
     step = REFERENCE_POINT / cells
     far = step * np.arange(1, cells + 1)  # each column's far corner, per axis
     zl = np.full((cells, cells), np.inf)
     if lower_set is not None:
-        L = box.normalise(np.asarray(lower_set, dtype=float) * (1 - LOWER_SLACK))
+        L = exact_box.normalise(np.asarray(lower_set, dtype=float) * (1 - LOWER_SLACK))
         L = L[np.all(L < REFERENCE_POINT, axis=1)]
         if len(L):
             i = np.clip(np.ceil(L[:, 0] / step).astype(np.int64) - 1, 0, cells - 1)
@@ -234,8 +239,8 @@ def hypervolume_grid_bound(lower_set, weighted_optima, box: Box, cells: int = 10
     empty = np.zeros((cells, cells), dtype=bool)
     if weighted_optima is not None and len(weighted_optima):
         rows = np.asarray(weighted_optima, dtype=float).reshape(-1, d + 1)
-        a = rows[:, :-1] * box.scale  # (w * scale).y >= c - w.ideal
-        b = rows[:, -1] - rows[:, :-1] @ box.ideal
+        a = rows[:, :-1] * exact_box.scale  # (w * scale).y >= c - w.ideal
+        b = rows[:, -1] - rows[:, :-1] @ exact_box.ideal
         for (a1, a2, a3), bk in zip(a, b):
             rest = bk - a1 * far[:, None] - a2 * far[None, :]  # what y3 must make up at the far corner
             if a3 > 0:
@@ -249,15 +254,15 @@ def hypervolume_grid_bound(lower_set, weighted_optima, box: Box, cells: int = 10
 
 def hypervolume_bounds(
     reference_F,
-    box: Box,
+    exact_box: Box,
     eps: float | None = None,
     lower_set=None,
     weighted_optima=None,
     feasible=(),
     cells: int = 1024,
 ) -> tuple[float, float]:
-    """(lower, upper) with lower <= HV(true front) <= upper, for a front A of feasible points
-    (``reference_F``) that is not known to be exact:
+    """(lower, upper) with lower <= HV(true front) <= upper in ``exact_box``, for a front A of
+    feasible points (``reference_F``) that is not known to be exact:
 
     - lower: HV(A ∪ every set in ``feasible``) — every point is a feasible path's, so the true
       front dominates all of it;
@@ -269,20 +274,20 @@ def hypervolume_bounds(
 
     upper is inf when nothing bounds the front."""
     A = as_points(reference_F, 3)
-    lower = hypervolume(np.vstack([A] + [as_points(F, 3) for F in feasible]), box)
+    lower = hypervolume(np.vstack([A] + [as_points(F, 3) for F in feasible]), exact_box)
     uppers = []
     L = None
     if lower_set is not None and len(lower_set):
         L = as_points(lower_set, 3) * (1 - LOWER_SLACK)
-        uppers.append(hypervolume(L, box))
+        uppers.append(hypervolume(L, exact_box))
     if eps is not None:
         shrunk = A / (1.0 + eps)
-        uppers.append(hypervolume(shrunk, box))
+        uppers.append(hypervolume(shrunk, exact_box))
         if L is None:
             L = shrunk
     has_optima = weighted_optima is not None and len(weighted_optima)
     if has_optima:
-        uppers.append(hypervolume_upper_bound(weighted_optima, box))
+        uppers.append(hypervolume_upper_bound(weighted_optima, exact_box))
         if L is not None:
-            uppers.append(hypervolume_grid_bound(L, weighted_optima, box, cells))
+            uppers.append(hypervolume_grid_bound(L, weighted_optima, exact_box, cells))
     return lower, min(uppers, default=float("inf"))
