@@ -25,8 +25,8 @@ __all__ = [
     "build_algorithm",
     "build_operators",
     "das_dennis_partitions",
+    "nsga3_ref_dirs",
     "paper_algorithm",
-    "reference_directions",
 ]
 
 
@@ -39,7 +39,9 @@ def das_dennis_partitions(n_obj: int, pop_size: int) -> int:
     return p
 
 
-def reference_directions(n_obj: int, pop_size: int):
+def nsga3_ref_dirs(n_obj: int, pop_size: int):
+    """NSGA-III's reference directions (pymoo's ``ref_dirs``): the Das-Dennis lattice of
+    :func:`das_dennis_partitions` partitions."""
     return get_reference_directions("das-dennis", n_obj, n_partitions=das_dennis_partitions(n_obj, pop_size))
 
 
@@ -96,7 +98,7 @@ def _extra_arguments(config, n_obj: int) -> dict:
     """What an algorithm's pymoo class needs besides the operators (NSGA-III with the flyover set:
     :class:`DistinctReferenceDirectionSurvival`)."""
     if config.algorithm == "nsga3":
-        ref_dirs = reference_directions(n_obj, config.pop_size)
+        ref_dirs = nsga3_ref_dirs(n_obj, config.pop_size)
         if config.operators == FLYOVER:
             return {"ref_dirs": ref_dirs, "survival": DistinctReferenceDirectionSurvival(ref_dirs)}
         return {"ref_dirs": ref_dirs}

@@ -35,10 +35,10 @@ def test_default_nsga3_uses_91_reference_directions_for_92_individuals(t1):
     config = default_config("nsga3")
     algorithm = build_algorithm(config, n_obj=3)
     assert config.pop_size == algorithm.pop_size == 92 and das_dennis_partitions(3, 92) == 12
-    directions = algorithm.ref_dirs
-    assert directions.shape == (91, 3) and np.allclose(directions.sum(axis=1), 1.0)
-    assert np.allclose(directions * 12, np.round(directions * 12))
-    assert len({tuple(np.round(d * 12).astype(int)) for d in directions}) == 91  # the 12-partition lattice
+    ref_dirs = algorithm.ref_dirs
+    assert ref_dirs.shape == (91, 3) and np.allclose(ref_dirs.sum(axis=1), 1.0)
+    assert np.allclose(ref_dirs * 12, np.round(ref_dirs * 12))
+    assert len({tuple(np.round(d * 12).astype(int)) for d in ref_dirs}) == 91  # the 12-partition lattice
 
 
 def test_nsga3_with_the_flyover_set_keeps_distinct_objective_vectors_first():
