@@ -27,7 +27,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from flyover.solvers.exact.open_lists import covered_before, drop_covered_after, lex_less3, lex_position, open_slot
+from flyover.solvers.exact.open_lists import covered_at, drop_covered_after, lex_less3, lex_position, open_slot
 
 WIDTH = 6
 
@@ -71,9 +71,7 @@ def apex_insert(opool, opar, ostart, osize, ocap, c, node, new, parent, eps_scal
     a, b, d = new[0], new[1], new[2]
     start, size = ostart[node], osize[node]
     p = lex_position(opool, start, size, a, b, d)
-    if covered_before(opool, start, p, b, d):
-        return 0
-    if p < size and opool[start + p, 0] == a and opool[start + p, 1] == b and opool[start + p, 2] == d:
+    if covered_at(opool, start, size, p, a, b, d):
         return 0
     for q in (p - 1, p):
         if 0 <= q < size and _try_merge(opool, opar, start + q, new, parent, eps_scale):

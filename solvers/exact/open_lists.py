@@ -14,6 +14,7 @@ from __future__ import annotations
 from numba import njit
 
 from flyover.solvers.exact.search_state import OMAX_CAP, OPOOL_USED
+from flyover.solvers.exact.staircase import first_not_below, place
 
 
 @njit(cache=True)
@@ -22,13 +23,7 @@ def open_insert(opool, opar, ostart, osize, ocap, c, node, a, b, parent):
     the open labels it dominates. Returns 1 if inserted at the front of the segment, 2 if
     inserted elsewhere, 0 if dominated."""
     start, size = ostart[node], osize[node]
-    lo, hi = 0, size  # first element with first coordinate >= a
-    while lo < hi:
-        mid = (lo + hi) >> 1
-        if opool[start + mid, 0] < a:
-            lo = mid + 1
-        else:
-            hi = mid
+    lo = first_not_below(opool, start, size, a)
     if lo > 0 and opool[start + lo - 1, 1] <= b:
         return 0
     if lo < size and opool[start + lo, 0] == a and opool[start + lo, 1] <= b:
@@ -40,36 +35,9 @@ def open_insert(opool, opar, ostart, osize, ocap, c, node, a, b, parent):
 def place2(opool, opar, ostart, osize, ocap, c, node, start, size, lo, a, b, parent):
     """Put the open label (a, b) at row ``lo`` of ``node``'s segment (the first row whose first
     coordinate is >= a, the label not dominated there), dropping the rows after it that it
-    dominates and doubling the segment when it is full. Returns 1 if placed at the front, else 2."""
-    q = lo
-    while q < size and opool[start + q, 1] >= b:
-        q += 1
-    removed = q - lo
-    if removed == 0 and size == ocap[node]:
-        cap = max(4, 2 * ocap[node])
-        new = c[OPOOL_USED]
-        for i in range(size):
-            opool[new + i, 0] = opool[start + i, 0]
-            opool[new + i, 1] = opool[start + i, 1]
-            opar[new + i] = opar[start + i]
-        c[OPOOL_USED] += cap
-        c[OMAX_CAP] = max(c[OMAX_CAP], cap)
-        ostart[node], ocap[node], start = new, cap, new
-    if removed == 0:
-        for i in range(size, lo, -1):
-            opool[start + i, 0] = opool[start + i - 1, 0]
-            opool[start + i, 1] = opool[start + i - 1, 1]
-            opar[start + i] = opar[start + i - 1]
-    elif removed > 1:
-        for i in range(q, size):
-            opool[start + i - removed + 1, 0] = opool[start + i, 0]
-            opool[start + i - removed + 1, 1] = opool[start + i, 1]
-            opar[start + i - removed + 1] = opar[start + i]
-    opool[start + lo, 0] = a
-    opool[start + lo, 1] = b
-    opar[start + lo] = parent
-    osize[node] = size - removed + 1
-    return 1 if lo == 0 else 2
+    dominates and doubling the segment when it is full (staircase.place, with the parents).
+    Returns 1 if placed at the front, else 2."""
+    return place(opool, opar, ostart, osize, ocap, c, OPOOL_USED, OMAX_CAP, node, start, size, lo, a, b, parent, True)
 
 
 @njit(cache=True, _nrt=False, inline="always")
@@ -149,15 +117,21 @@ def open_slot(opool, opar, ostart, osize, ocap, c, node, size, p):
     return start + p
 
 
+@njit(cache=True, _nrt=False, inline="always")
+def covered_at(opool, start, size, p, a, b, d):
+    """Is (a, b, d), whose lexicographic place among the ``size`` rows from ``start`` is p, no
+    better than one of the SCAN rows before p (:func:`covered_before`) or equal to the row at p?"""
+    if covered_before(opool, start, p, b, d):
+        return True
+    return p < size and opool[start + p, 0] == a and opool[start + p, 1] == b and opool[start + p, 2] == d
+
+
 @njit(cache=True, _nrt=False)
 def open_dominated3(opool, ostart, osize, node, a, b, d):
     """Is one of the SCAN open labels of ``node`` just before (a, b, d) in lexicographic order
     no worse than it? (Only labels lexicographically no greater can be.)"""
     start = ostart[node]
-    p = lex_position(opool, start, osize[node], a, b, d)
-    if covered_before(opool, start, p, b, d):
-        return True
-    return p < osize[node] and opool[start + p, 0] == a and opool[start + p, 1] == b and opool[start + p, 2] == d
+    return covered_at(opool, start, osize[node], lex_position(opool, start, osize[node], a, b, d), a, b, d)
 
 
 @njit(cache=True, _nrt=False)
@@ -169,9 +143,7 @@ def open_insert3(opool, opar, ostart, osize, ocap, c, node, a, b, d, parent):
     when popped instead (the labels that cover them pop first)."""
     start, size = ostart[node], osize[node]
     p = lex_position(opool, start, size, a, b, d)
-    if covered_before(opool, start, p, b, d):
-        return 0
-    if p < size and opool[start + p, 0] == a and opool[start + p, 1] == b and opool[start + p, 2] == d:
+    if covered_at(opool, start, size, p, a, b, d):
         return 0
     size = drop_covered_after(opool, opar, start, size, p, b, d)
     row = open_slot(opool, opar, ostart, osize, ocap, c, node, size, p)

@@ -6,6 +6,9 @@ node and one of the goal's (f2, f3). Membership tests and insertions are binary 
 segment that is full moves to the end of the pool with twice the room (the caller grows the
 pool between kernel calls, see search_state.py). NAMOA*dr also keeps each staircase's corners
 in a row of ``fmeta`` (``_c`` variants), which decides most tests without the segment.
+
+BOA*'s open lists (open_lists.py) are such staircases too, with a parent per row: :func:`place`
+is the one insertion of both.
 """
 
 from __future__ import annotations
@@ -15,7 +18,7 @@ from numba import njit
 from flyover.solvers.exact.search_state import MAX_CAP, POOL_USED
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, inline="always")
 def _upper(pool, start, size, a):
     """Number of elements with first coordinate <= a (they are sorted by it)."""
     lo, hi = 0, size
@@ -47,14 +50,7 @@ def dominated_c(pool, fstart, fsize, fmeta, node, a, b):
     if a >= fmeta[node, 2]:  # the last element (least b) has a no greater
         return True
     start = fstart[node]
-    lo, hi = 0, fsize[node]  # _upper written out: a call here would cost one per relaxation
-    while lo < hi:
-        mid = (lo + hi) >> 1
-        if pool[start + mid, 0] <= a:
-            lo = mid + 1
-        else:
-            hi = mid
-    return pool[start + lo - 1, 1] <= b
+    return pool[start + _upper(pool, start, fsize[node], a) - 1, 1] <= b  # (_upper is inlined: no call)
 
 
 @njit(cache=True, _nrt=False, inline="always")
@@ -65,38 +61,66 @@ def insert_c(pool, fstart, fsize, fcap, fmeta, c, node, a, b):
     fmeta[node, 1], fmeta[node, 2], fmeta[node, 3] = pool[start, 0], pool[last, 0], pool[last, 1]
 
 
-@njit(cache=True, _nrt=False)
-def insert(pool, fstart, fsize, fcap, c, node, a, b):
-    """Insert (a, b), known not to be dominated, removing the elements it dominates."""
-    start, size = fstart[node], fsize[node]
-    lo, hi = 0, size  # first element with first coordinate >= a
+@njit(cache=True, _nrt=False, inline="always")
+def first_not_below(pool, start, size, a):
+    """The first of the ``size`` rows from ``start`` (sorted by the first coordinate) whose first
+    coordinate is >= a (``size`` if none)."""
+    lo, hi = 0, size
     while lo < hi:
         mid = (lo + hi) >> 1
         if pool[start + mid, 0] < a:
             lo = mid + 1
         else:
             hi = mid
+    return lo
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def place(pool, par, fstart, fsize, fcap, c, used, max_cap, node, start, size, lo, a, b, parent, parents):
+    """Put (a, b) at row ``lo`` of ``node``'s segment of ``size`` rows from ``start`` (the first
+    row whose first coordinate is >= a; (a, b) is not dominated there), dropping the rows after it
+    that it dominates. A full segment first moves to the end of the pool (counter ``c[used]``)
+    with twice the room (``c[max_cap]``: the largest room). With ``parents`` (a constant of the
+    caller), ``par`` holds a parent per row, moved with the rows, and the new row's is ``parent``;
+    else ``par`` is not read. Returns 1 if placed at the front, else 2."""
     q = lo
     while q < size and pool[start + q, 1] >= b:
         q += 1
     removed = q - lo
     if removed == 0 and size == fcap[node]:
         cap = max(4, 2 * fcap[node])
-        new = c[POOL_USED]
+        new = c[used]
         for i in range(size):
             pool[new + i, 0] = pool[start + i, 0]
             pool[new + i, 1] = pool[start + i, 1]
-        c[POOL_USED] += cap
-        c[MAX_CAP] = max(c[MAX_CAP], cap)
+            if parents:
+                par[new + i] = par[start + i]
+        c[used] += cap
+        c[max_cap] = max(c[max_cap], cap)
         fstart[node], fcap[node], start = new, cap, new
     if removed == 0:
         for i in range(size, lo, -1):
             pool[start + i, 0] = pool[start + i - 1, 0]
             pool[start + i, 1] = pool[start + i - 1, 1]
+            if parents:
+                par[start + i] = par[start + i - 1]
     elif removed > 1:
         for i in range(q, size):
             pool[start + i - removed + 1, 0] = pool[start + i, 0]
             pool[start + i - removed + 1, 1] = pool[start + i, 1]
+            if parents:
+                par[start + i - removed + 1] = par[start + i]
     pool[start + lo, 0] = a
     pool[start + lo, 1] = b
+    if parents:
+        par[start + lo] = parent
     fsize[node] = size - removed + 1
+    return 1 if lo == 0 else 2
+
+
+@njit(cache=True, _nrt=False)
+def insert(pool, fstart, fsize, fcap, c, node, a, b):
+    """Insert (a, b), known not to be dominated, removing the elements it dominates."""
+    start, size = fstart[node], fsize[node]
+    lo = first_not_below(pool, start, size, a)
+    place(pool, fcap, fstart, fsize, fcap, c, POOL_USED, MAX_CAP, node, start, size, lo, a, b, 0, False)
