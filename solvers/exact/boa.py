@@ -14,23 +14,19 @@ import numpy as np
 from numba import njit
 
 from flyover.solvers.exact.heap import pop_top2, push_or_lower2, raise_top2
-from flyover.solvers.exact.open_lists import place2
+from flyover.solvers.exact.open_lists import place2, take_open
 from flyover.solvers.exact.search_state import (
     BUDGET,
     DONE,
-    GROW_CLOSED,
-    GROW_OPEN,
-    GROW_POOL,
-    GROW_SOLUTIONS,
     HEAP_SIZE,
     MAX_CAP,
-    N_CLOSED,
     N_SOL,
     OMAX_CAP,
-    OPOOL_USED,
-    POOL_USED,
     POPS,
     PUSHES,
+    ROOM,
+    close_label,
+    growth,
 )
 from flyover.solvers.exact.staircase import insert
 
@@ -162,14 +158,11 @@ def boa_star(
     while c[HEAP_SIZE] > 0:
         if c[POPS] >= max_pops:
             return BUDGET
-        if c[N_CLOSED] >= len(lnode):
-            return GROW_CLOSED
-        if c[N_SOL] >= len(sol_label):
-            return GROW_SOLUTIONS
-        if c[POOL_USED] + 2 * max(c[MAX_CAP], 4) + 8 > len(pool):
-            return GROW_POOL
-        if c[OPOOL_USED] + max_degree * 2 * max(c[OMAX_CAP], 4) + 8 > len(opool):
-            return GROW_OPEN
+        grow = growth(
+            c, lnode, sol_label, pool, 2 * max(c[MAX_CAP], 4) + 8, opool, max_degree * 2 * max(c[OMAX_CAP], 4) + 8
+        )
+        if grow != ROOM:
+            return grow
         node = nheap[0]
         if keys[0, 0] >= bound1:
             return DONE
@@ -184,10 +177,7 @@ def boa_star(
         last = min(end, i + max_pops - c[POPS])
         while k < last and opool[k, 1] + h2 >= g2_goal:
             k += 1
-        ostart[node] = k
-        ocap[node] -= k - i
-        osize[node] = end - k
-        c[POPS] += k - i
+        take_open(ostart, ocap, osize, c, node, k - i)
         if k < end:
             raise_top2(nheap, npos, keys, opool[k, 0] + h[node, 0], opool[k, 1] + h2, c[HEAP_SIZE])
         else:
@@ -197,9 +187,7 @@ def boa_star(
         g2min[node] = g2
         if twins and node % 3 == 0:
             insert(pool, fstart, fsize, fcap, c, node, g1, g2)
-        label = c[N_CLOSED]
-        lnode[label], lparent[label] = node, parent
-        c[N_CLOSED] += 1
+        label = close_label(c, lnode, lparent, node, parent)
         if early:
             unique = ub[node, 0] == h[node, 0]
             s1 = g1 + h[node, 0]

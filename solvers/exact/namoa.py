@@ -25,26 +25,22 @@ from numba import njit
 
 from flyover.solvers.exact.apex import apex_insert
 from flyover.solvers.exact.heap import pop_top, push_or_lower, sift_down
-from flyover.solvers.exact.open_lists import open_dominated3, open_insert3
+from flyover.solvers.exact.open_lists import open_dominated3, open_insert3, take_open
 from flyover.solvers.exact.search_state import (
     BUDGET,
     DONE,
     GROW_BOUND,
-    GROW_CLOSED,
-    GROW_OPEN,
-    GROW_POOL,
-    GROW_SOLUTIONS,
     HEAP_SIZE,
     MAX_CAP,
-    N_CLOSED,
     N_LOWER,
     N_SOL,
     OMAX_CAP,
-    OPOOL_USED,
-    POOL_USED,
     POPS,
     PUSHES,
     RECENT,
+    ROOM,
+    close_label,
+    growth,
 )
 from flyover.solvers.exact.staircase import dominated_c, insert_c
 
@@ -106,10 +102,7 @@ def drop_dominated_open(
             or (twin != node and a1 >= fmeta[twin, 0] and dominated_c(pool, fstart, fsize, fmeta, twin, a2, a3))
         ):
             break
-        ostart[node] += 1
-        ocap[node] -= 1
-        osize[node] -= 1
-        c[POPS] += 1
+        take_open(ostart, ocap, osize, c, node, 1)
     if osize[node] > 0:
         j = ostart[node]
         for x in range(3):
@@ -162,14 +155,11 @@ def _label_search(apex: bool):
                 return BUDGET
             if apex and c[N_LOWER] + max_degree + 2 > len(lower):
                 return GROW_BOUND
-            if c[N_CLOSED] >= len(lnode):
-                return GROW_CLOSED
-            if c[N_SOL] >= len(sol_label):
-                return GROW_SOLUTIONS
-            if c[POOL_USED] + 4 * max(c[MAX_CAP], 4) + 8 > len(pool):  # room for two relocations
-                return GROW_POOL
-            if c[OPOOL_USED] + max_degree * 2 * max(c[OMAX_CAP], 4) + 8 > len(opool):
-                return GROW_OPEN
+            grow = growth(  # the staircases' pool: room for two relocations
+                c, lnode, sol_label, pool, 4 * max(c[MAX_CAP], 4) + 8, opool, max_degree * 2 * max(c[OMAX_CAP], 4) + 8
+            )
+            if grow != ROOM:
+                return grow
             node = nheap[0]
             twin = node - node % 3
             i = ostart[node]
@@ -178,10 +168,7 @@ def _label_search(apex: bool):
                 r1, r2, r3 = opool[i, 3], opool[i, 4], opool[i, 5]
             else:
                 r1, r2, r3 = g1, g2, g3
-            ostart[node] += 1
-            ocap[node] -= 1
-            osize[node] -= 1
-            c[POPS] += 1
+            take_open(ostart, ocap, osize, c, node, 1)
             h1, h2 = h[node, 1], h[node, 2]
             a2, a3 = ((g2 + h1) * eps_scale, (g3 + h2) * eps_scale) if apex else (g2 + h1, g3 + h2)
             goal_drops = dominated_c(pool, fstart, fsize, fmeta, goal, a2, a3)
@@ -224,9 +211,7 @@ def _label_search(apex: bool):
             )
             if not expand:
                 continue
-            label = c[N_CLOSED]
-            lnode[label], lparent[label] = node, parent
-            c[N_CLOSED] += 1
+            label = close_label(c, lnode, lparent, node, parent)
             if is_goal[node]:
                 sol_label[c[N_SOL]] = label
                 sol_g[c[N_SOL], 0], sol_g[c[N_SOL], 1], sol_g[c[N_SOL], 2] = r1, r2, r3

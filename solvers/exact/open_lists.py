@@ -13,8 +13,17 @@ from __future__ import annotations
 
 from numba import njit
 
-from flyover.solvers.exact.search_state import OMAX_CAP, OPOOL_USED
+from flyover.solvers.exact.search_state import OMAX_CAP, OPOOL_USED, POPS
 from flyover.solvers.exact.staircase import first_not_below, place
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def take_open(ostart, ocap, osize, c, node, n):
+    """Take the first ``n`` open labels off ``node``'s segment, counted as popped."""
+    ostart[node] += n
+    ocap[node] -= n
+    osize[node] -= n
+    c[POPS] += n
 
 
 @njit(cache=True)

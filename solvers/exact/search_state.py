@@ -20,6 +20,7 @@ DONE, BUDGET, GROW_OPEN, GROW_CLOSED, GROW_SOLUTIONS, GROW_POOL, GROW_BOUND = 0,
 # N_LOWER: rows of the apex search's lower-bound set in use)
 HEAP_SIZE, N_CLOSED, N_SOL, POPS, PUSHES, POOL_USED, MAX_CAP, OPOOL_USED, OMAX_CAP, N_LOWER = range(10)
 N_COUNTERS = 10
+ROOM = -1  # (no status) what :func:`growth` returns when every array has room for the next pop
 
 
 class SearchState:
@@ -187,6 +188,32 @@ def _resize(array: np.ndarray, rows: int):
     never both resident (a copy into a fresh array briefly holds both). The state's arrays have no
     views (the kernels hold none after they return), as ``refcheck=False`` requires."""
     array.resize((rows,) + array.shape[1:], refcheck=False)
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def growth(c, lnode, sol_label, pool, pool_reserve, opool, open_reserve):
+    """The status asking for the first array without room for the next pop, in this order: the
+    closed labels, the solutions, the staircases' pool (``pool_reserve`` rows to spare), the open
+    pool (``open_reserve``); ROOM when all have room. The kernels' check before each pop."""
+    if c[N_CLOSED] >= len(lnode):
+        return GROW_CLOSED
+    if c[N_SOL] >= len(sol_label):
+        return GROW_SOLUTIONS
+    if c[POOL_USED] + pool_reserve > len(pool):
+        return GROW_POOL
+    if c[OPOOL_USED] + open_reserve > len(opool):
+        return GROW_OPEN
+    return ROOM
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def close_label(c, lnode, lparent, node, parent):
+    """Record a closed label of ``node`` with ``parent`` (a closed label, -1 for the start's);
+    returns its number. The kernels' check before the pop has made room (GROW_CLOSED)."""
+    label = c[N_CLOSED]
+    lnode[label], lparent[label] = node, parent
+    c[N_CLOSED] += 1
+    return label
 
 
 @njit(cache=True)
