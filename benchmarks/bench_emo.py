@@ -24,7 +24,7 @@ from pymoo.core.survival import Survival
 import flyover.solvers.emo.run as run_module
 from flyover.instances import load
 from flyover.instances.generator import generate
-from flyover.solvers.emo.operators import ChromosomeDuplicates, LevelMutation, PairCrossover, RandomWalkSampling
+from flyover.solvers.emo.operators import ChromosomeDuplicates, OffspringMutation, PairCrossover, RandomWalkSampling
 from flyover.solvers.emo.run import default_config, solve
 from flyover.solvers.indicators import box_for
 
@@ -35,7 +35,7 @@ PARTS = [
     ("sampling", RandomWalkSampling, "_do"),
     ("selection", Selection, "do"),
     ("crossover", PairCrossover, "_do"),  # the mating loop of ShiftCrossover (and RelinkCrossover)
-    ("mutation", LevelMutation, "_do"),
+    ("mutation", OffspringMutation, "_do"),  # the loop of LevelMutation (and SearchMutation)
     ("duplicates", ChromosomeDuplicates, "_do"),
     ("evaluation", Problem, "evaluate"),
     ("survival", Survival, "do"),

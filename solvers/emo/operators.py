@@ -214,14 +214,17 @@ class ShiftCrossover(PairCrossover):
 # -- mutation -------------------------------------------------------------------------------
 
 
-class LevelMutation(Mutation):
-    """With probability MP an offspring is mutated: each of its level genes after the start is
-    redrawn by the initialisation rule with probability mu (None: 1 / number of cells). In the
-    weighted mode the weight is one more gene, redrawn uniformly in [0, 1] with probability mu."""
+class OffspringMutation(Mutation):
+    """Each offspring is mutated by :meth:`mutate` with probability MP (one draw per offspring,
+    all drawn first), else kept. MP is applied here, not by pymoo's Mutation.do, so that the
+    counters stay exact. The loop of both operator sets' mutations."""
 
-    def __init__(self, mp: float, mu: float | None):
-        super().__init__(prob=1.0)  # MP is applied in _do so the counters stay exact
-        self.mp, self.mu = mp, mu
+    def __init__(self, mp: float):
+        super().__init__(prob=1.0)
+        self.mp = mp
+
+    def mutate(self, problem, x: Chromosome, rng: np.random.Generator) -> Chromosome:
+        raise NotImplementedError
 
     def _do(self, problem, X, *args, random_state=None, **kwargs):
         rng = random_state
@@ -230,6 +233,16 @@ class LevelMutation(Mutation):
         for n, x in enumerate(chromosomes(X)):
             out[n, 0] = self.mutate(problem, x, rng) if mutate[n] else x
         return out
+
+
+class LevelMutation(OffspringMutation):
+    """With probability MP an offspring is mutated: each of its level genes after the start is
+    redrawn by the initialisation rule with probability mu (None: 1 / number of cells). In the
+    weighted mode the weight is one more gene, redrawn uniformly in [0, 1] with probability mu."""
+
+    def __init__(self, mp: float, mu: float | None):
+        super().__init__(mp)
+        self.mu = mu
 
     def mutate(self, problem, x: Chromosome, rng: np.random.Generator) -> Chromosome:
         mu = 1.0 / len(x.cells) if self.mu is None else self.mu

@@ -25,10 +25,9 @@ from __future__ import annotations
 from functools import cached_property
 
 import numpy as np
-from pymoo.core.mutation import Mutation
 from pymoo.core.sampling import Sampling
 
-from flyover.solvers.emo.chromosome import Chromosome, as_X, chromosomes, draw_levels
+from flyover.solvers.emo.chromosome import Chromosome, as_X, draw_levels
 from flyover.solvers.emo.kernels import (
     HEADINGS,
     alive_mask,
@@ -39,7 +38,7 @@ from flyover.solvers.emo.kernels import (
     window_dijkstra,
 )
 from flyover.solvers.emo.kernels import guided_walk as kernel_guided_walk
-from flyover.solvers.emo.operators import LevelMutation, PairCrossover
+from flyover.solvers.emo.operators import LevelMutation, OffspringMutation, PairCrossover
 from flyover.solvers.emo.search_graph import search_graph
 
 NORTH, SOUTH = 0, 1  # move numbers in instances.model.MOVES
@@ -369,7 +368,7 @@ REROUTE, ALTITUDE, LEVELS = "reroute", "altitude", "levels"
 KINDS = (REROUTE, ALTITUDE, LEVELS)
 
 
-class SearchMutation(Mutation):
+class SearchMutation(OffspringMutation):
     """With probability MP an offspring is mutated by one of ``kinds``: the first with probability
     ``share`` when there are two, else the only one. ``reroute`` takes a segment of 2..``segment``
     steps at a uniform position and a window of ``window`` rows either side; ``levels`` is the
@@ -384,20 +383,12 @@ class SearchMutation(Mutation):
         window: int = 3,
         mu: float | None = None,
     ):
-        super().__init__(prob=1.0)
+        super().__init__(mp)
         unknown = [k for k in kinds if k not in KINDS]
         if unknown or not 1 <= len(kinds) <= 2:
             raise ValueError(f"mutation kinds must be one or two of {', '.join(KINDS)}, got {kinds}")
-        self.mp, self.kinds, self.share, self.segment, self.window = mp, tuple(kinds), share, segment, window
+        self.kinds, self.share, self.segment, self.window = tuple(kinds), share, segment, window
         self.levels = LevelMutation(1.0, mu)
-
-    def _do(self, problem, X, *args, random_state=None, **kwargs):
-        rng = random_state
-        out = np.empty_like(X)
-        mutate = rng.random(len(X)) < self.mp
-        for n, x in enumerate(chromosomes(X)):
-            out[n, 0] = self.mutate(problem, x, rng) if mutate[n] else x
-        return out
 
     def mutate(self, problem, x: Chromosome, rng: np.random.Generator) -> Chromosome:
         kind = self.kinds[0] if len(self.kinds) == 1 or rng.random() < self.share else self.kinds[1]
