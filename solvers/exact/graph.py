@@ -167,25 +167,17 @@ def build(instance: Instance, objectives: Objectives) -> StateGraph:
     list_start = np.zeros(n_cells + 1, dtype=np.int64)
     np.cumsum(list_len, out=list_start[1:])
 
+    # the cells' lists, as both kernels take them
+    lists = (count, offset, list_len, list_start, entry_state.astype(np.int64), entry_move.astype(np.int64))
+
     # plain edges: cell c contributes count[c] * list_len[c] edges, ordered (c, a, list entry)
-    indptr, target, move, costs = _plain_kernel(
-        count,
-        offset,
-        list_len,
-        list_start,
-        entry_state.astype(np.int64),
-        entry_move.astype(np.int64),
-        state_cell,
-        state_level,
-        *objectives._kernel_tables,
-    )
+    indptr, target, move, costs = _plain_kernel(*lists, state_cell, state_level, *objectives._kernel_tables)
     block = count * list_len
     plain_block_start = np.zeros(n_cells, dtype=np.int64)
     np.cumsum(block[:-1], out=plain_block_start[1:])
 
-    aug_indptr, aug_target, aug_edge = _augment(
-        count, offset, list_len, list_start, entry_state, entry_move, plain_block_start, state_cell
-    )
+    # heading-augmented CSR: node (s, h) has the entries of its cell's list allowed from h
+    aug_indptr, aug_target, aug_edge = _augment_kernel(*lists, plain_block_start, len(state_cell))
     return StateGraph(
         **states,
         indptr=indptr,
@@ -252,20 +244,6 @@ def _plain_kernel(
                 costs[e, 2] = row[k_to]
                 e += 1
     return indptr, target, move, costs
-
-
-def _augment(count, offset, list_len, list_start, entry_state, entry_move, plain_block_start, state_cell):
-    """Heading-augmented CSR: node (s, h) has the entries of its cell's list allowed from h."""
-    return _augment_kernel(
-        count,
-        offset,
-        list_len,
-        list_start,
-        entry_state.astype(np.int64),
-        entry_move.astype(np.int64),
-        plain_block_start,
-        len(state_cell),
-    )
 
 
 @njit(cache=True)
