@@ -59,25 +59,14 @@ class InstanceSetup:
 # ---- the runner ---------------------------------------------------------------------------------
 
 
-def target(
-    config: dict,
-    instance: str,
-    seed: int,
-    *,
-    evaluations: int,
-    exact_front: str | None = None,
-    reference: str | None = None,
-    **options,
-) -> dict:
-    """Run the RunConfig-shaped ``config`` on the instance file ``instance`` with ``seed`` for
-    ``evaluations`` evaluations; return its indicators (see the module's docstring). The tuner's
-    target: IGD+ is a cost, so a fixed reference (``exact_front`` or ``reference``) is required.
-    ``options`` are :func:`scored_run`'s other keywords (``seen_fronts``, ``known_box``, ``tuning_box``)."""
-    if exact_front is None and reference is None:
+def target(config: dict, instance: str, seed: int, **options) -> dict:
+    """Run the RunConfig-shaped ``config`` on the instance file ``instance`` with ``seed``; return
+    its indicators (see the module's docstring). ``options`` are :func:`scored_run`'s keywords
+    (``evaluations`` required). The tuner's target: IGD+ is a cost, so a fixed reference
+    (``exact_front`` or ``reference``) is required."""
+    if options.get("exact_front") is None and options.get("reference") is None:
         raise InputError("no exact front is given, so IGD+ needs a fixed reference-points file", where=str(instance))
-    return scored_run(
-        config, instance, seed, evaluations=evaluations, exact_front=exact_front, reference=reference, **options
-    )[0]
+    return scored_run(config, instance, seed, **options)[0]
 
 
 def scored_run(
