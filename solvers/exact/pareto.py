@@ -108,7 +108,7 @@ def pareto_front(
     solutions = sort_and_filter(solutions, objectives)
     seconds = time.perf_counter() - began
     graph = search.graph
-    stats = {
+    stats: dict = {
         "states": graph.n_states,
         "edges": graph.n_edges,
         "search_edges": graph.n_aug_edges,
