@@ -116,6 +116,26 @@ def test_each_boba_direction_alone_gives_the_brute_force_front(seed, rows, cols)
             assert_same_front(found[np.lexsort(found.T[::-1])], expected)
 
 
+@pytest.mark.parametrize("objs,eps", [(("length", "risk"), 0.0), (TRIPLE, 0.0), (TRIPLE, 0.05)])
+def test_label_search_alone_is_the_search_of_the_front(objs, eps):
+    """pareto.label_search (the benchmarks' entry point) runs the search pareto_front runs: the
+    same labels popped and expanded, as many raw solutions, the search ended."""
+    import time
+
+    from flyover.solvers.exact import search_state
+    from flyover.solvers.exact.pareto import label_search
+
+    instance = tiny_instance(3, 4, 5, levels=3, obstacle_share=0.4)
+    front = pareto_front(instance, objs, eps=eps, method="auto" if eps else ("boa*" if len(objs) == 2 else "namoa*dr"))
+    search = search_for(instance)
+    columns = [OBJECTIVES.index(o) for o in objs]
+    heuristics = np.ascontiguousarray(search.heuristics(columns))
+    state, complete = label_search(search, columns, heuristics, time.perf_counter(), eps_scale=1.0 + eps)
+    assert complete and state.n_solutions == front.stats["raw_points"]
+    assert int(state.counters[search_state.POPS]) == front.stats["labels_popped"]
+    assert state.n_closed == front.stats["labels_expanded"]
+
+
 def same_fronts(a: Front, b: Front):
     """Front for front: the same objective vectors, bit for bit."""
     assert np.array_equal(a.points(), b.points())
