@@ -24,7 +24,7 @@ from pymoo.core.survival import Survival
 import flyover.solvers.emo.run as run_module
 from flyover.instances import load
 from flyover.instances.generator import generate
-from flyover.solvers.emo.operators import ChromosomeDuplicates, LevelMutation, RandomWalkSampling, ShiftCrossover
+from flyover.solvers.emo.operators import ChromosomeDuplicates, OffspringMutation, PairCrossover, RandomWalkSampling
 from flyover.solvers.emo.run import default_config, solve
 from flyover.solvers.indicators import box_for
 
@@ -34,8 +34,8 @@ PUBLIC = Path(__file__).resolve().parents[1].parent / "shared" / "instances" / "
 PARTS = [
     ("sampling", RandomWalkSampling, "_do"),
     ("selection", Selection, "do"),
-    ("crossover", ShiftCrossover, "_do"),
-    ("mutation", LevelMutation, "_do"),
+    ("crossover", PairCrossover, "_do"),  # the mating loop of ShiftCrossover (and RelinkCrossover)
+    ("mutation", OffspringMutation, "_do"),  # the loop of LevelMutation (and SearchMutation)
     ("duplicates", ChromosomeDuplicates, "_do"),
     ("evaluation", Problem, "evaluate"),
     ("survival", Survival, "do"),
@@ -61,8 +61,8 @@ def instrumented(totals):
     for label, owner, name in PARTS:
         saved.append((owner, name, owner.__dict__[name]))
         setattr(owner, name, wrap(label, owner.__dict__[name]))
-    saved.append((run_module, "_front", run_module._front))
-    run_module._front = wrap("history (front, HV)", run_module._front)
+    saved.append((run_module, "nondominated_front", run_module.nondominated_front))
+    run_module.nondominated_front = wrap("history (front, HV)", run_module.nondominated_front)
     saved.append((run_module, "hypervolume", run_module.hypervolume))
     run_module.hypervolume = wrap("history (front, HV)", run_module.hypervolume)
     try:

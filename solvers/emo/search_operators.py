@@ -25,11 +25,9 @@ from __future__ import annotations
 from functools import cached_property
 
 import numpy as np
-from pymoo.core.crossover import Crossover
-from pymoo.core.mutation import Mutation
 from pymoo.core.sampling import Sampling
 
-from flyover.solvers.emo.chromosome import Chromosome, as_X, chromosomes, draw_levels
+from flyover.solvers.emo.chromosome import Chromosome, as_X, draw_levels
 from flyover.solvers.emo.kernels import (
     HEADINGS,
     alive_mask,
@@ -40,7 +38,7 @@ from flyover.solvers.emo.kernels import (
     window_dijkstra,
 )
 from flyover.solvers.emo.kernels import guided_walk as kernel_guided_walk
-from flyover.solvers.emo.operators import LevelMutation
+from flyover.solvers.emo.operators import LevelMutation, OffspringMutation, PairCrossover
 from flyover.solvers.emo.search_graph import search_graph
 
 NORTH, SOUTH = 0, 1  # move numbers in instances.model.MOVES
@@ -242,14 +240,7 @@ def weighted_optimum(problem, weights: np.ndarray) -> Chromosome:
     weights = np.ascontiguousarray(weights, dtype=np.float64)
     dist, pred, scratch = dom.search_scratch()
     nodes, relaxed = astar(
-        graph.climb,
-        graph.risk,
-        weights,
-        graph.state_cell,
-        graph.state_level,
-        graph.cell_offset,
-        graph.succ,
-        problem.instance.shape[0],
+        *graph.weighted_search(weights),
         *dom.goal_bound(weights),
         graph.start_node,
         problem.instance.goal_cell,
@@ -312,14 +303,7 @@ def reroute(problem, x: Chromosome, i: int, j: int, weights: np.ndarray, margin:
     seg_levels = levels[i : j + 1]
     dist, pred, scratch = dom.search_scratch()
     nodes, relaxed = window_dijkstra(
-        graph.climb,
-        graph.risk,
-        weights,
-        graph.state_cell,
-        graph.state_level,
-        graph.cell_offset,
-        graph.succ,
-        rows,
+        *graph.weighted_search(weights),
         HEADINGS * first + heading,
         last,
         allowed,
@@ -384,7 +368,7 @@ REROUTE, ALTITUDE, LEVELS = "reroute", "altitude", "levels"
 KINDS = (REROUTE, ALTITUDE, LEVELS)
 
 
-class SearchMutation(Mutation):
+class SearchMutation(OffspringMutation):
     """With probability MP an offspring is mutated by one of ``kinds``: the first with probability
     ``share`` when there are two, else the only one. ``reroute`` takes a segment of 2..``segment``
     steps at a uniform position and a window of ``window`` rows either side; ``levels`` is the
@@ -399,20 +383,12 @@ class SearchMutation(Mutation):
         window: int = 3,
         mu: float | None = None,
     ):
-        super().__init__(prob=1.0)
+        super().__init__(mp)
         unknown = [k for k in kinds if k not in KINDS]
         if unknown or not 1 <= len(kinds) <= 2:
             raise ValueError(f"mutation kinds must be one or two of {', '.join(KINDS)}, got {kinds}")
-        self.mp, self.kinds, self.share, self.segment, self.window = mp, tuple(kinds), share, segment, window
+        self.kinds, self.share, self.segment, self.window = tuple(kinds), share, segment, window
         self.levels = LevelMutation(1.0, mu)
-
-    def _do(self, problem, X, *args, random_state=None, **kwargs):
-        rng = random_state
-        out = np.empty_like(X)
-        mutate = rng.random(len(X)) < self.mp
-        for n, x in enumerate(chromosomes(X)):
-            out[n, 0] = self.mutate(problem, x, rng) if mutate[n] else x
-        return out
 
     def mutate(self, problem, x: Chromosome, rng: np.random.Generator) -> Chromosome:
         kind = self.kinds[0] if len(self.kinds) == 1 or rng.random() < self.share else self.kinds[1]
@@ -469,24 +445,14 @@ def relink_pair(a: Chromosome, b: Chromosome, rng: np.random.Generator, tries: i
     return None
 
 
-class RelinkCrossover(Crossover):
+class RelinkCrossover(PairCrossover):
     """Path relinking with probability CR per mating; a mating without two usable shared cells
     keeps the parents (counted as ``relink_failed``)."""
 
     def __init__(self, cr: float = 0.9):
-        super().__init__(n_parents=2, n_offsprings=2, prob=1.0)
-        self.cr = cr
+        super().__init__(cr)
 
-    def _do(self, problem, X, *args, random_state=None, **kwargs):
-        n_matings = X.shape[1]
-        out = np.empty((2, n_matings, 1), dtype=object)
-        crossing = random_state.random(n_matings) < self.cr
-        for k in range(n_matings):
-            a, b = X[0, k, 0], X[1, k, 0]
-            if crossing[k]:
-                children = relink_pair(a, b, random_state)
-                problem.counters.add("relinks" if children is not None else "relink_failed")
-                if children is not None:
-                    a, b = children
-            out[0, k, 0], out[1, k, 0] = a, b
-        return out
+    def cross(self, problem, a: Chromosome, b: Chromosome, rng: np.random.Generator) -> tuple[Chromosome, Chromosome]:
+        children = relink_pair(a, b, rng)
+        problem.counters.add("relinks" if children is not None else "relink_failed")
+        return children if children is not None else (a, b)
