@@ -90,7 +90,7 @@ def child_run(folder: Path, size: int, operators: str, evaluations: int, algorit
     walls, cpus, indicator_cpus = [], [], []
     for seed in range(runs):
         wall, cpu = time.perf_counter(), time.process_time()
-        indicators, result = scored_run(config, file, seed, evaluations=evaluations, known_box=known)
+        indicators, result = scored_run(config, file, seed, evaluations=evaluations, known_payoff=known)
         walls.append(time.perf_counter() - wall)
         cpus.append(time.process_time() - cpu)
         indicator_cpus.append(cpus[-1] - result.cpu_seconds)
@@ -208,9 +208,9 @@ def profiled(args) -> None:
     known = (box["ideal"], box["payoff_nadir"])
     file = str(instance_file(folder, size))
     config = default_config(args.algorithm, operators=args.operators[0]).to_json()
-    scored_run(config, file, 1, evaluations=args.pop_warm, known_box=known)  # compilation and set-up
+    scored_run(config, file, 1, evaluations=args.pop_warm, known_payoff=known)  # compilation and set-up
     cProfile.runctx(
-        "scored_run(config, file, 0, evaluations=evaluations, known_box=known)",
+        "scored_run(config, file, 0, evaluations=evaluations, known_payoff=known)",
         globals(),
         dict(scored_run=scored_run, config=config, file=file, evaluations=args.evaluations, known=known),
         args.profile,

@@ -75,7 +75,7 @@ def make_box(ideal, pilot_fronts, reference_F) -> TuningBox:
     return TuningBox(box.ideal, box.nadir, box.hv(reference_F))
 
 
-def pilot_front(config: dict, instance: str, seed: int, evaluations: int, known_box=None) -> dict:
+def pilot_front(config: dict, instance: str, seed: int, evaluations: int, known_payoff=None) -> dict:
     """One pilot run: ``final``, its distinct non-dominated final points, and ``span``, the points
     of its non-dominated sets at the checkpoints from ``PILOT_FROM`` of the budget on and at the
     end (lists of rows: they cross to and from Dask workers)."""
@@ -83,8 +83,8 @@ def pilot_front(config: dict, instance: str, seed: int, evaluations: int, known_
     from flyover.tuning.reference import nondominated_points
     from flyover.tuning.runner import instance_setup
 
-    setup = instance_setup(str(instance), None, known_box)
-    result = solve(setup.instance, RunConfig(**config).validate(), evaluations, int(seed), exact_box=setup.box)
+    setup = instance_setup(str(instance), None, known_payoff)
+    result = solve(setup.instance, RunConfig(**config).validate(), evaluations, int(seed), exact_box=setup.exact_box)
     final = nondominated_points(result.F)
     later = [c.points for c in result.checkpoints if c.evaluations >= PILOT_FROM * evaluations]
     span = np.vstack([np.asarray(F, dtype=float).reshape(-1, 3) for F in later] + [final])

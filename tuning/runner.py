@@ -50,7 +50,7 @@ class InstanceSetup:
     """What every run on one instance shares: the instance, its exact box and its reference."""
 
     instance: Instance
-    box: Box  # the exact box (SPEC §7): ideal to the exact front's nadir, else to the payoff nadir
+    exact_box: Box  # SPEC §7: ideal to the exact front's nadir, else to the payoff nadir
     exact_front: np.ndarray | None
     hv_reference: float
     payoff: Box | None = None  # the ideal and payoff nadir (the operators' box)
@@ -78,12 +78,12 @@ def scored_run(
     exact_front: str | None = None,
     reference: str | None = None,
     seen_fronts: str | None = None,
-    known_box=None,
+    known_payoff=None,
     tuning_box=None,
 ):
     """The indicators together with the solver's RunResult. ``reference`` is a file of fixed
     reference points (``tuning.reference.write_points``), used for IGD+ when no exact front is.
-    ``known_box``: the instance's (ideal, payoff nadir) when already computed (see ``instance_setup``).
+    ``known_payoff``: the instance's (ideal, payoff nadir) when already computed (see ``instance_setup``).
     ``tuning_box``: a ``tuning.box.TuningBox`` (or its ``as_tuple``) scoring ``tuning_hv``."""
     from flyover.solvers.emo.run import RunConfig, solve
     from flyover.solvers.indicators import hypervolume, igd_plus
@@ -93,7 +93,7 @@ def scored_run(
     except TypeError as error:
         raise InputError(f"not a run configuration: {error}") from None
     run_config.validate()
-    setup = instance_setup(str(instance), exact_front, known_box)
+    setup = instance_setup(str(instance), exact_front, known_payoff)
     reference_F, kind = setup.exact_front, "exact"
     if reference_F is None and reference is not None:
         reference_F, kind = _reference_points(reference, setup.instance.name), "fixed"
@@ -105,17 +105,17 @@ def scored_run(
         run_config,
         evaluations,
         int(seed),
-        exact_box=setup.box,
+        exact_box=setup.exact_box,
         reference_front=setup.exact_front,
         payoff=setup.payoff,
     )
     F = nondominated_points(result.F)
     if seen_fronts is not None:
         SeenFronts(seen_fronts).merge(setup.instance.name, F)  # a report, never a cost
-    hv = float(hypervolume(F, setup.box)) if len(F) else 0.0
+    hv = float(hypervolume(F, setup.exact_box)) if len(F) else 0.0
     igd = None
     if reference_F is not None:
-        igd = float(igd_plus(F, reference_F, setup.box)) if len(F) else float("inf")
+        igd = float(igd_plus(F, reference_F, setup.exact_box)) if len(F) else float("inf")
     indicators: dict = {
         "hv": hv,
         "hv_ratio": hv / setup.hv_reference,
@@ -181,17 +181,17 @@ def _file_identity(path: str | None) -> tuple:
     return (path, (stat.st_size, stat.st_mtime_ns))
 
 
-def instance_setup(path: str, exact_front: str | None = None, known_box=None) -> InstanceSetup:
+def instance_setup(path: str, exact_front: str | None = None, known_payoff=None) -> InstanceSetup:
     """The setup of an instance file (and its exact front file), cached per process while neither
-    file changes (size and modification time). ``known_box`` is the instance's (ideal, payoff
+    file changes (size and modification time). ``known_payoff`` is the instance's (ideal, payoff
     nadir) of ``solvers.exact.dijkstra.reference_box`` when already computed (the study's
     reference stage stores it): on a 250x250 grid it costs far more than a run."""
-    known = None if known_box is None else tuple(tuple(map(float, v)) for v in known_box)
+    known = None if known_payoff is None else tuple(tuple(map(float, v)) for v in known_payoff)
     return _cached_setup(*_file_identity(path), *_file_identity(exact_front), known)
 
 
 @functools.lru_cache(maxsize=16)
-def _cached_setup(path: str, _path_stamp, exact_front: str | None, _front_stamp, known_box=None) -> InstanceSetup:
+def _cached_setup(path: str, _path_stamp, exact_front: str | None, _front_stamp, known_payoff=None) -> InstanceSetup:
     from flyover.instances.matfile import load
     from flyover.solvers.indicators import Box, box_for, hypervolume, payoff_box
 
@@ -199,7 +199,7 @@ def _cached_setup(path: str, _path_stamp, exact_front: str | None, _front_stamp,
         instance = load(path)
     except InputError as error:
         raise error.at(path) from None
-    payoff = payoff_box(instance) if known_box is None else Box(*known_box)
+    payoff = payoff_box(instance) if known_payoff is None else Box(*known_payoff)
     points = None
     if exact_front is not None:
         front = read_front(exact_front, instance.name)
@@ -257,7 +257,7 @@ def smac_trial(config, instance: str, seed: int, settings: TrialSettings):
         exact_front=dict(settings.exact_fronts).get(path),
         reference=dict(settings.references).get(path),
         seen_fronts=settings.seen_fronts,
-        known_box=dict(settings.boxes).get(path),
+        known_payoff=dict(settings.boxes).get(path),
         tuning_box=dict(settings.tuning_boxes).get(path),
     )
     return costs(indicators, settings.objectives), {"indicators": indicators, "pid": os.getpid()}

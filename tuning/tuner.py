@@ -194,7 +194,7 @@ def _tuning_boxes(settings: TuningSettings, exact_fronts: dict, fixed: dict, cli
     for path in settings.instances:
         setup = instance_setup(path, exact_fronts.get(path), known.get(path))
         reference = setup.exact_front if setup.exact_front is not None else read_points(fixed[path])[1]
-        instances[path] = (setup.instance.name, setup.box.ideal, reference)
+        instances[path] = (setup.instance.name, setup.exact_box.ideal, reference)
     return tuning_boxes(
         settings.run_dir,
         instances,

@@ -56,7 +56,7 @@ class RunSpec:
     config: dict  # RunConfig fields
     exact_front: str | None
     key: str
-    known_box: tuple | None = None  # (ideal, payoff nadir) from the reference stage: not recomputed per process
+    known_payoff: tuple | None = None  # (ideal, payoff nadir) from the reference stage: not recomputed per process
 
     @property
     def file(self) -> Path:
@@ -169,7 +169,7 @@ def stored(spec: RunSpec) -> Stored:
     try:
         if read_record(spec.file).get("key") != spec.key:
             return Stored(False)
-        run = StoredRun.verified(spec.file, _instance(spec.instance_file), spec.known_box and spec.known_box[0])
+        run = StoredRun.verified(spec.file, _instance(spec.instance_file), spec.known_payoff and spec.known_payoff[0])
     except InputError as error:
         return Stored(False, str(error) if error.where else f"{spec.file}: {error}")
     return Stored(True, seconds=run.seconds)
@@ -214,9 +214,9 @@ def compute(spec: RunSpec) -> dict:
             spec.seed,
             evaluations=spec.evaluations,
             exact_front=spec.exact_front,
-            known_box=spec.known_box,
+            known_payoff=spec.known_payoff,
         )
-        instance = instance_setup(spec.instance_file, spec.exact_front, spec.known_box).instance
+        instance = instance_setup(spec.instance_file, spec.exact_front, spec.known_payoff).instance
         run = dict(result.to_json(instance), key=spec.key, variant=spec.variant, indicators=indicators)
     except Exception as error:  # noqa: BLE001 - a failed run is recorded, the study goes on
         message = " ".join(f"{type(error).__name__}: {error}".split())

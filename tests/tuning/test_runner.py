@@ -194,7 +194,7 @@ def test_a_known_box_is_used_as_is_and_gives_the_same_run(tiny, tmp_path, monkey
     copy = str(save(instance, tmp_path / "b" / f"{instance.name}.mat"))
     monkeypatch.setattr(dijkstra, "reference_box", lambda _: pytest.fail("the box was computed again"))
     given, given_run = scored_run(
-        config, copy, 3, evaluations=200, exact_front=front_file, known_box=(ideal.tolist(), payoff_nadir.tolist())
+        config, copy, 3, evaluations=200, exact_front=front_file, known_payoff=(ideal.tolist(), payoff_nadir.tolist())
     )
     assert {k: v for k, v in given.items() if k != "seconds"} == {k: v for k, v in computed.items() if k != "seconds"}
     assert np.array_equal(given_run.F, computed_run.F)
