@@ -15,7 +15,7 @@ EVALUATION = DATA / "evaluation"  # EVALUATION/ALGORITHM.json: the runs' summary
 RUNS = DATA / "runs"  # RUNS/ALGORITHM/INSTANCE/VARIANT-sSEED.json, one per finished run
 CACHE = DATA / "cache"
 REFERENCE_CACHE = CACHE / "reference"  # one file per finished instance (kept across reruns)
-TUNING_CACHE = CACHE / "tuning"  # SMAC3's run folders, TUNING_CACHE/ALGORITHM/GROUP-KEY/
+TUNING_CACHE = CACHE / "tuning"  # SMAC3's run folders ALG/GROUP-KEY/, shared boxes ALG/GROUP-box-KEY.json
 PROGRESS = DATA / "progress.json"  # the running study's progress (flyover.pipeline.progress), no DVC output
 
 REPORTS = Path("results")  # the generated report; the code that writes it is reports/

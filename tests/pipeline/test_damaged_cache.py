@@ -229,7 +229,7 @@ def test_the_reference_stage_keeps_its_outputs_until_its_inputs_are_read(study):
 
 
 def _run_folder() -> Path:
-    (folder,) = Path("data/cache/tuning", ALGORITHM).iterdir()
+    (folder,) = [p for p in Path("data/cache/tuning", ALGORITHM).iterdir() if p.is_dir()]  # beside: the shared box
     return folder
 
 

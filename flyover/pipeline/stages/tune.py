@@ -6,8 +6,10 @@ with the tuning seeds of ``tuning.seeds.tuning_seeds`` (never used by the evalua
 
 SMAC3's run folder lives in ``data/cache/tuning/ALGORITHM/GROUP-KEY/`` (a persistent DVC
 output): KEY hashes the settings and the instances' content, so an interrupted tuning resumes from
-its run history, and a finished one is reused as long as nothing it depends on changed. The
-stage's output is ``data/tuning/ALGORITHM/GROUP.json`` (TUNED.json) plus ``index.json``.
+its run history, and a finished one is reused as long as nothing it depends on changed. Beside
+the run folders, ``GROUP[-OPERATORS]-box-KEY.json`` keeps the tuning box that the MAC and the random
+tuning of one training set share (KEY: what the pilot runs depend on). The stage's output is
+``data/tuning/ALGORITHM/GROUP.json`` (TUNED.json) plus ``index.json``.
 
 Each operator set of params.yaml's ``operators`` is tuned in turn: the paper's operators as
 above (their keys are what they were before operator sets existed, so their finished tunings are
