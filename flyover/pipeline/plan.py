@@ -7,12 +7,9 @@ benchmarks/bench_study_run.py, docs/pipeline.md "Where the time goes"):
   evaluations is mostly per-generation work that does not grow with the grid (NSGA-II, CPU at
   load 8-10: 1.7-2.2 s at 50x50, 2.2 s at 100x100, 2.9 s at 150x150 and 200x200, 2.0-2.8 s at
   250x250); the rate at n = 50 is calibrated on the runs already stored in data/runs/ when there
-  are some (it includes the load of the machine), else 0.14 ms times the mean of the algorithms'
-  factors (SPEA-II's runs cost 1.4 to 2.3 times NSGA-II's, modelled as 1.8; NSGA-III's cost
-  NSGA-II's): a run's own CPU is about 0.08 ms (1.67 s for 20,000 evaluations at load 7.5), and
-  a stage's wall time per evaluation more (its indicators at every checkpoint, its files, the
-  workers' start); 0.14 ms is what a fresh clone's quick study calibrated to on the 2-core
-  machine at load 2-3 (0.18 ms with its three algorithms' mix; 2026-12-21, docs/tuning.md);
+  are some (it includes the load of the machine), else 0.08 ms (1.67 s of CPU for 20,000
+  evaluations at load 7.5: the lowest load measured) times the mean of the algorithms' factors
+  (SPEA-II's runs cost 1.4 to 2.3 times NSGA-II's, modelled as 1.8; NSGA-III's cost NSGA-II's);
 - a run of the flyover operator set costs 2.2 x (n / 50) ** 0.04 times a paper run of the same
   evaluations (its searches on the state graph, the graph's build included; NSGA-II, 20,000
   evaluations, box known, CPU time, seeds 0 and 1, load 7-8: 2.18-2.23x on TestCase1_1,
@@ -63,7 +60,7 @@ from flyover.reports import variants
 from flyover.solvers.emo.components import ORIGINAL, operator_set
 from flyover.tuning.box import PILOT_RUNS
 
-SECONDS_PER_EVALUATION_50 = 1.4e-4
+SECONDS_PER_EVALUATION_50 = 8e-5
 SIZE_EXPONENT = 0.2
 BOX_SECONDS_50 = 0.8
 BOX_EXPONENT = 1.05
