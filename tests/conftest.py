@@ -91,7 +91,7 @@ def vectors(name: str) -> dict:
     path = VECTORS / f"{name}.json"
     if path.exists():
         return json.loads(path.read_text())
-    return _Recomputed(name)
+    return _Recomputed(name, _recompute)
 
 
 def step_objectives(instance: Instance, cell_from, k_from, cell_to, k_to) -> np.ndarray:
@@ -110,23 +110,16 @@ def step_objectives(instance: Instance, cell_from, k_from, cell_to, k_to) -> np.
 
 
 class _Recomputed(dict):
-    """The fields of a vectors file, each computed when first read (once per process)."""
+    """The fields of a vectors file (or its fronts), each computed by ``compute(name, key)`` when
+    first read (once per process)."""
 
-    def __init__(self, name: str):
+    def __init__(self, name: str, compute):
         super().__init__()
         self.name = name
+        self.compute = compute
 
     def __missing__(self, key):
-        return _recompute(self.name, key)
-
-
-class _Fronts(dict):
-    def __init__(self, name: str):
-        super().__init__()
-        self.name = name
-
-    def __missing__(self, key):
-        return _front(self.name, key)
+        return self.compute(self.name, key)
 
 
 @cache
@@ -147,7 +140,7 @@ def _recompute(name: str, key: str):
 
     instance = _instance(name)
     if key == "fronts":
-        return _Fronts(name)
+        return _Recomputed(name, _front)
     if key in ("ideal", "payoff_nadir"):
         return reference_box(instance)[key == "payoff_nadir"].tolist()
     if key == "paths":  # feasible paths of the weighted-sum optima, valued step by step
