@@ -319,3 +319,37 @@ def reversed_headings(indptr, target, move):
                 r_edge[fill[node + h]] = e
                 fill[node + h] += 1
     return out, r_target, r_edge
+
+
+# how far apart the states of a cell may be for a label at one to cover a label at the other
+# (namoa.covered_elsewhere); the test runs at every pop, two nodes per offset
+LEVEL_OFFSET_DEPTH = 3
+
+
+@njit(cache=True)
+def level_offsets(indptr, state_cell, costs, depth=LEVEL_OFFSET_DEPTH):
+    """For each plain state s and d = 1..depth, the most a step from the state d levels up
+    (row 2(d - 1)) or down (row 2(d - 1) + 1) in the same cell costs more than the same step from
+    s, per cost column (inf where there is no such state). Every state of a cell has the cell's
+    list of (target state, move) in the same order (:func:`build`), so step i of one state and
+    step i of another lead to the same state. Then a label with cost g at the other state covers
+    one with cost g' >= g + offset at s: each path continuing the latter, continued the same way
+    from the former, costs no more. The offsets are raised by 1e-9 (plus 1e-12 of themselves) so
+    that rounding in g' - offset never drops a label the exact comparison would keep."""
+    n = len(indptr) - 1
+    offsets = np.full((n, 2 * depth, costs.shape[1]), np.inf)
+    for s in range(n):
+        steps = indptr[s + 1] - indptr[s]
+        if steps == 0:  # (the goal's states: nothing continues them)
+            continue
+        for d in range(1, depth + 1):
+            for side in range(2):
+                r = s + d if side == 0 else s - d
+                if r < 0 or r >= n or state_cell[r] != state_cell[s]:
+                    continue
+                for x in range(costs.shape[1]):
+                    most = -np.inf
+                    for i in range(steps):
+                        most = max(most, costs[indptr[r] + i, x] - costs[indptr[s] + i, x])
+                    offsets[s, 2 * (d - 1) + side, x] = most + 1e-9 + 1e-12 * abs(most)
+    return offsets

@@ -42,7 +42,7 @@ from flyover.solvers.exact.search_state import (
     close_label,
     growth,
 )
-from flyover.solvers.exact.staircase import dominated_c, insert_c
+from flyover.solvers.exact.staircase import dominated3, dominated_c, insert_c3
 
 
 @njit(cache=True, _nrt=False, inline="always")
@@ -62,6 +62,30 @@ def record_lower(lower, c, a, b, d):
 
 
 @njit(cache=True, _nrt=False, inline="always")
+def covered_elsewhere(node, g1, g2, g3, pool, pg1, fstart, fsize, fmeta, offs):
+    """Is a label at ``node`` with cost g no better than a label expanded at another node of its
+    cell whose continuations include all of its own? At its heading-0 twin (the same state, every
+    move) with the same cost, or at a state ``d`` levels up or down, heading the same or 0, with
+    the cost plus ``offs`` (graph.level_offsets: the most a step from that state costs more than
+    the same step from this one): then every path through this label is no better than the one
+    through that label with the same steps after it."""
+    s = node // 3
+    heading = node - 3 * s
+    for j in range(offs.shape[1]):
+        o1 = offs[s, j, 0]
+        if o1 == np.inf:
+            continue
+        d = j // 2 + 1
+        other = 3 * (s + d if j % 2 == 0 else s - d)
+        x1, x2, x3 = g1 - o1, g2 - offs[s, j, 1], g3 - offs[s, j, 2]
+        if dominated3(pool, pg1, fstart, fsize, fmeta, other + heading, x1, x2, x3):
+            return True
+        if heading != 0 and dominated3(pool, pg1, fstart, fsize, fmeta, other, x1, x2, x3):
+            return True
+    return False
+
+
+@njit(cache=True, _nrt=False, inline="always")
 def drop_dominated_open(
     node,
     twin,
@@ -72,9 +96,11 @@ def drop_dominated_open(
     max_pops,
     c,
     pool,
+    pg1,
     fstart,
     fsize,
     fmeta,
+    offs,
     opool,
     ostart,
     ocap,
@@ -99,7 +125,7 @@ def drop_dominated_open(
                 record_lower(lower, c, a1 + h[node, 0], a2 + h1, a3 + h2)
         elif not (
             dominated_c(pool, fstart, fsize, fmeta, node, a2, a3)
-            or (twin != node and a1 >= fmeta[twin, 0] and dominated_c(pool, fstart, fsize, fmeta, twin, a2, a3))
+            or (twin != node and dominated3(pool, pg1, fstart, fsize, fmeta, twin, a1, a2, a3))
         ):
             break
         take_open(ostart, ocap, osize, c, node, 1)
@@ -140,6 +166,7 @@ def _label_search(apex: bool):
         fcap,
         fmeta,
         pool,
+        pg1,
         recent,
         opool,
         opar,
@@ -148,6 +175,7 @@ def _label_search(apex: bool):
         ocap,
         new,
         lower,
+        offs,
     ):
         goal = len(fstart) - 1
         while c[HEAP_SIZE] > 0:
@@ -177,14 +205,19 @@ def _label_search(apex: bool):
             expand = not (
                 goal_drops
                 or dominated_c(pool, fstart, fsize, fmeta, node, g2, g3)
-                or (twin != node and g1 >= fmeta[twin, 0] and dominated_c(pool, fstart, fsize, fmeta, twin, g2, g3))
+                or (twin != node and dominated3(pool, pg1, fstart, fsize, fmeta, twin, g1, g2, g3))
             )
-            if expand:
+            if expand and not is_goal[node] and covered_elsewhere(node, g1, g2, g3, pool, pg1, fstart, fsize, fmeta, offs):
+                # covered at another level: not expanded, but it still covers what it dominates here
                 fmeta[node, 0] = g1
-                insert_c(pool, fstart, fsize, fcap, fmeta, c, node, g2, g3)
+                insert_c3(pool, pg1, fstart, fsize, fcap, fmeta, c, node, g2, g3, g1)
+                expand = False
+            elif expand:
+                fmeta[node, 0] = g1
+                insert_c3(pool, pg1, fstart, fsize, fcap, fmeta, c, node, g2, g3, g1)
                 # (exact: the goal test above has shown (g2, g3) not dominated there, h being 0)
                 if is_goal[node] and (not apex or not dominated_c(pool, fstart, fsize, fmeta, goal, r2, r3)):
-                    insert_c(pool, fstart, fsize, fcap, fmeta, c, goal, r2, r3)
+                    insert_c3(pool, pg1, fstart, fsize, fcap, fmeta, c, goal, r2, r3, r1)
             # the next open labels of the node that would be dropped when popped leave now
             drop_dominated_open(
                 node,
@@ -196,9 +229,11 @@ def _label_search(apex: bool):
                 max_pops,
                 c,
                 pool,
+                pg1,
                 fstart,
                 fsize,
                 fmeta,
+                offs,
                 opool,
                 ostart,
                 ocap,
@@ -239,9 +274,11 @@ def _label_search(apex: bool):
                         continue
                     if open_dominated3(opool, ostart, osize, t0, n1, n2, n3):
                         continue
-                    if n1 >= fmeta[t0, 0] and dominated_c(pool, fstart, fsize, fmeta, t0, n2, n3):
+                    if dominated3(pool, pg1, fstart, fsize, fmeta, t0, n1, n2, n3):
                         continue
                 if recent_dominates(recent, t, n1, n2, n3):
+                    continue
+                if not is_goal[t] and covered_elsewhere(t, n1, n2, n3, pool, pg1, fstart, fsize, fmeta, offs):
                     continue
                 if apex:
                     new[0], new[1], new[2] = n1, n2, n3

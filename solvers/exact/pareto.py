@@ -41,6 +41,7 @@ from flyover.solvers.exact.boa import boa_star
 from flyover.solvers.exact.boba import prepare as boba_prepare
 from flyover.solvers.exact.boba import run_boba
 from flyover.solvers.exact.dijkstra import Search, search_for
+from flyover.solvers.exact.graph import level_offsets
 from flyover.solvers.exact.front import Front, Solution, sort_and_filter
 from flyover.solvers.exact.namoa import namoa_apex, namoa_dr
 from flyover.solvers.objectives import OBJECTIVES, violations
@@ -266,6 +267,7 @@ def label_search(
     )
     if state.dims == 2:
         state.keys[0] = heuristics[graph.start_node]  # BOA*'s heap keeps the keys in heap order
+    offsets = level_offsets(graph.indptr, graph.state_cell, costs) if state.dims == 3 else None
     bar = tqdm(
         desc=f"{search.graph.instance.name} front", unit=" labels", disable=not progress, leave=False, mininterval=0.5
     )
@@ -278,7 +280,7 @@ def label_search(
             limit = state.counters[L.POPS] + CHUNK
             if max_labels is not None:
                 limit = min(limit, int(max_labels))
-            status = _kernel_call(graph, costs, heuristics, is_goal, max_degree, limit, eps_scale, state)
+            status = _kernel_call(graph, costs, heuristics, is_goal, max_degree, limit, eps_scale, state, offsets)
             bar.update(int(state.counters[L.POPS]) - bar.n)
             bar.set_postfix(points=state.n_solutions, open_nodes=int(state.counters[L.HEAP_SIZE]), refresh=False)
             if status == L.DONE:
@@ -294,7 +296,7 @@ def label_search(
     return state, complete
 
 
-def _kernel_call(graph, costs, heuristics, is_goal, max_degree, limit, eps_scale, s: L.SearchState) -> int:
+def _kernel_call(graph, costs, heuristics, is_goal, max_degree, limit, eps_scale, s: L.SearchState, offsets) -> int:
     head = (graph.aug_indptr, graph.aug_target, graph.aug_edge, costs, heuristics, is_goal, max_degree, limit)
     if s.dims == 2:
         return boa_star(
@@ -323,6 +325,7 @@ def _kernel_call(graph, costs, heuristics, is_goal, max_degree, limit, eps_scale
         s.fcap,
         s.fmeta,
         s.pool,
+        s.pg1,
         s.recent,
         s.opool,
         s.opar,
@@ -331,6 +334,7 @@ def _kernel_call(graph, costs, heuristics, is_goal, max_degree, limit, eps_scale
         s.ocap,
         np.zeros(WIDTH if apex else 0),
         s.lower,
+        offsets,
     )
 
 

@@ -56,6 +56,8 @@ class SearchState:
         self.fsize = np.zeros(n_nodes + 1, dtype=np.int64)
         self.fcap = np.zeros(n_nodes + 1, dtype=np.int64)
         self.pool = np.zeros((pool_cap, 2))
+        # NAMOA*dr: beside each staircase row, the first objective of the label it came from
+        self.pg1 = np.zeros(pool_cap if dims == 3 else 0)
         self.recent = np.full((n_nodes * RECENT, 3), np.inf) if dims == 3 else np.zeros((0, 3))
         # NAMOA*dr, per node (the last row the goal's): the g1 of the last label expanded there
         # and the staircase's corners (least a, greatest a, least b), so most dominance tests
@@ -97,11 +99,14 @@ class SearchState:
     def _grow_staircase_pool(self):
         """The same for the staircases' pool (the kernels ask for room for two relocations)."""
         reserve = 4 * max(int(self.counters[MAX_CAP]), 4) + 8
-        self.counters[POOL_USED] = compact_segments(self.pool, NO_PARENTS, self.fstart, self.fsize, self.fcap)
+        beside = self.pg1 if self.dims == 3 else NO_PARENTS
+        self.counters[POOL_USED] = compact_segments(self.pool, beside, self.fstart, self.fsize, self.fcap)
         self.counters[MAX_CAP] = int(self.fcap.max())
         need = _room(int(self.counters[POOL_USED]), reserve)
         if need > len(self.pool):
             _resize(self.pool, need)
+            if self.dims == 3:
+                _resize(self.pg1, need)
 
     def grow(self, status: int):
         if status == GROW_OPEN:

@@ -62,6 +62,33 @@ def insert_c(pool, fstart, fsize, fcap, fmeta, c, node, a, b):
 
 
 @njit(cache=True, _nrt=False, inline="always")
+def insert_c3(pool, pg1, fstart, fsize, fcap, fmeta, c, node, a, b, g1):
+    """:func:`insert_c` that also keeps, in ``pg1`` beside each row, the first objective of the
+    label the row came from (for :func:`dominated3`)."""
+    start, size = fstart[node], fsize[node]
+    lo = first_not_below(pool, start, size, a)
+    place(pool, pg1, fstart, fsize, fcap, c, POOL_USED, MAX_CAP, node, start, size, lo, a, b, g1, True)
+    start, last = fstart[node], fstart[node] + fsize[node] - 1
+    fmeta[node, 1], fmeta[node, 2], fmeta[node, 3] = pool[start, 0], pool[last, 0], pool[last, 1]
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def dominated3(pool, pg1, fstart, fsize, fmeta, node, x1, a, b):
+    """Is (x1, a, b) no better than a row of ``node``'s staircase, its first objective from
+    ``pg1``? The rows no worse in (a, b) are those with a first coordinate <= a and a second
+    <= b: a run of the segment ending at the last row with a first coordinate <= a."""
+    if a < fmeta[node, 1] or b < fmeta[node, 3]:
+        return False
+    start = fstart[node]
+    i = start + _upper(pool, start, fsize[node], a) - 1
+    while i >= start and pool[i, 1] <= b:
+        if pg1[i] <= x1:
+            return True
+        i -= 1
+    return False
+
+
+@njit(cache=True, _nrt=False, inline="always")
 def first_not_below(pool, start, size, a):
     """The first of the ``size`` rows from ``start`` (sorted by the first coordinate) whose first
     coordinate is >= a (``size`` if none)."""
