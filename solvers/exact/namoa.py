@@ -7,6 +7,12 @@ greater, so dominance needs only the last two objectives: each node keeps the 2-
 set of (g2, g3) popped there and the goal one of (f2, f3) (staircase.py), both checked by binary
 search after a test of the staircase's corners. Equal vectors count as dominated.
 
+A label is also dropped when a label expanded at another node of its cell covers it: at its
+heading-0 twin with a cost no worse, or up to ``graph.LEVEL_OFFSET_DEPTH`` levels up or down with a
+cost that stays no worse after the offsets of ``graph.level_offsets`` (:func:`covered_elsewhere`;
+docs/exact.md, "Cover across levels"). Those tests need all three objectives of the expanded
+labels: each staircase row keeps the first one beside it (``pg1``, :func:`staircase.dominated3`).
+
 One search loop serves both tri-objective kernels: :data:`namoa_dr` (exact, over labels) and
 :data:`namoa_apex` (the (1+ε)-approximate search over apex-path pairs of apex.py, whose open
 rows and merging apex.py defines). ``_label_search`` compiles the loop once for each, the
@@ -207,17 +213,17 @@ def _label_search(apex: bool):
                 or dominated_c(pool, fstart, fsize, fmeta, node, g2, g3)
                 or (twin != node and dominated3(pool, pg1, fstart, fsize, fmeta, twin, g1, g2, g3))
             )
-            if expand and not is_goal[node] and covered_elsewhere(node, g1, g2, g3, pool, pg1, fstart, fsize, fmeta, offs):
-                # covered at another level: not expanded, but it still covers what it dominates here
+            if expand:
                 fmeta[node, 0] = g1
                 insert_c3(pool, pg1, fstart, fsize, fcap, fmeta, c, node, g2, g3, g1)
-                expand = False
-            elif expand:
-                fmeta[node, 0] = g1
-                insert_c3(pool, pg1, fstart, fsize, fcap, fmeta, c, node, g2, g3, g1)
-                # (exact: the goal test above has shown (g2, g3) not dominated there, h being 0)
-                if is_goal[node] and (not apex or not dominated_c(pool, fstart, fsize, fmeta, goal, r2, r3)):
-                    insert_c3(pool, pg1, fstart, fsize, fcap, fmeta, c, goal, r2, r3, r1)
+                if is_goal[node]:
+                    # (exact: the goal test above has shown (g2, g3) not dominated there, h being 0)
+                    if not apex or not dominated_c(pool, fstart, fsize, fmeta, goal, r2, r3):
+                        insert_c3(pool, pg1, fstart, fsize, fcap, fmeta, c, goal, r2, r3, r1)
+                elif covered_elsewhere(node, g1, g2, g3, pool, pg1, fstart, fsize, fmeta, offs):
+                    # covered at another level: not expanded, yet in the staircase (what it
+                    # dominates here, the label covering it covers too)
+                    expand = False
             # the next open labels of the node that would be dropped when popped leave now
             drop_dominated_open(
                 node,
@@ -302,22 +308,22 @@ def _label_search(apex: bool):
 
 
 namoa_dr = _label_search(False)
-namoa_dr.__doc__ = """Tri-objective NAMOA* with dimensionality reduction and one heap entry per node. Returns
-a status; ``eps_scale`` (1) and ``new`` are unused (the arguments are :data:`namoa_apex`'s).
-
-A generated label is dropped when the 2-D (g2, g3) set of the labels expanded at its node
-or the goal's (f2, f3) set covers it, when an open label of its node is no worse (open
-labels it dominates are removed), and, for a state entered northwards or southwards, when
-an open label of the same state with heading 0 (which has every continuation) or one of
-the last RECENT labels generated there is no worse, or when a label expanded there is (only
-tested when the label's g1 is no less than that of the twin's last expanded label, so that
-the twin's 2-D staircase decides it: its labels all have a g1 no greater). A popped label is
-tested again in the same ways. Before the node's open segment is searched, the last RECENT
-labels generated at the node itself are compared with the new one (a label among them that
-has left the open list was expanded or is dominated by one that was or is open, so this
-drops nothing the open-list test would keep). After a pop, the labels now first in the
-node's segment that these tests drop (the staircases only grow) are taken out before the
-heap is updated, so they cost no heap operation each.
+namoa_dr.__doc__ = """Tri-objective NAMOA* with dimensionality reduction and one heap entry per node. Returns a
+status; ``eps_scale`` (1) and ``new`` are unused (the arguments are :data:`namoa_apex`'s). A
+generated label is dropped when the 2-D (g2, g3) set of the labels expanded at its node or
+the goal's (f2, f3) set covers it, when an open label of its node is no worse (open labels
+it dominates are removed), and, for a state entered northwards or southwards, when an open
+label of the same state with heading 0 (which has every continuation) or one of the last
+RECENT labels generated there is no worse, or when a label expanded there is (the twin's
+staircase with the first objective of each row), and when a label expanded at another level
+of the cell covers it (:func:`covered_elsewhere`). A popped label is tested again in the
+same ways; one covered at another level still enters its node's staircase. Before the node's
+open segment is searched, the last RECENT labels generated at the node itself are compared
+with the new one (a label among them that has left the open list was expanded or is
+dominated by one that was or is open, so this drops nothing the open-list test would keep).
+After a pop, the labels now first in the node's segment that these tests drop (the
+staircases only grow) are taken out before the heap is updated, so they cost no heap
+operation each.
 
 The goal's staircase is tested before the node's: it is in cache and rejects more
 (on TestCase2_1 it rejects 51 % of the relaxations, the node's 40 %)."""

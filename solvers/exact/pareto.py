@@ -41,8 +41,8 @@ from flyover.solvers.exact.boa import boa_star
 from flyover.solvers.exact.boba import prepare as boba_prepare
 from flyover.solvers.exact.boba import run_boba
 from flyover.solvers.exact.dijkstra import Search, search_for
-from flyover.solvers.exact.graph import level_offsets
 from flyover.solvers.exact.front import Front, Solution, sort_and_filter
+from flyover.solvers.exact.graph import level_offsets
 from flyover.solvers.exact.namoa import namoa_apex, namoa_dr
 from flyover.solvers.objectives import OBJECTIVES, violations
 from flyover.solvers.paths import Path
