@@ -13,28 +13,28 @@ from __future__ import annotations
 
 from types import SimpleNamespace
 
-from flyover.pipeline import layout
-from flyover.pipeline.study import read_json, reference_bound
+from flyover.pipeline.records import InstanceIndex, ReferenceIndex
+from flyover.pipeline.study import reference_bound
 from flyover.reports.readme import reference_table
 from flyover.solvers.exact.front import read_front
 
 
 def main() -> None:
-    instances = [i for i in read_json(layout.index(layout.INSTANCES))["instances"] if i.get("studied", True)]
-    index = read_json(layout.index(layout.REFERENCE))
-    reference = {i["name"]: index["instances"][i["name"]] for i in instances}
+    instances = InstanceIndex.read().studied
+    index = ReferenceIndex.read()
+    reference = {i.name: index[i.name] for i in instances}
     bounds = {}
     for name, entry in reference.items():
-        bound = reference_bound(entry, read_front(entry["file"], name).points)
+        bound = reference_bound(entry, read_front(entry.file, name).points)
         if bound is not None:
             bounds[name] = bound
     print("\n".join(reference_table(SimpleNamespace(instances=instances, reference=reference), bounds)))
     by_kind: dict = {}
     for entry in reference.values():
-        kind = "exact" if entry["exact"] else f"eps {entry['eps']:g}" if entry.get("eps") else "supported"
-        by_kind.setdefault(kind, []).append(entry["seconds"])
+        kind = "exact" if entry.exact else f"eps {entry.eps:g}" if entry.eps else "supported"
+        by_kind.setdefault(kind, []).append(entry.seconds)
     print(
-        f"\nstage: {index['seconds']:.0f} s; "
+        f"\nstage: {index.seconds:.0f} s; "
         + "; ".join(f"{k}: {len(v)} fronts, {sum(v):.0f} s" for k, v in by_kind.items())
     )
 

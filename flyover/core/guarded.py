@@ -32,6 +32,9 @@ def guarded_run(name: str, work: Callable[[], int | None], interrupted: str = "i
     take_interrupts_back()
     # joblib's note when a stage stops while its workers hold tasks: the stop has its own line
     warnings.filterwarnings("ignore", message=r".*tasks which were still being processed by the workers have been")
+    # loky's note when it replaces a worker whose memory grew past its limit (a reference search
+    # of a few GB): between two tasks, on purpose, nothing lost (joblib/joblib#883)
+    warnings.filterwarnings("ignore", message=r"A worker stopped while some jobs were given to the executor")
     code = EXIT_INTERRUPTED
     try:
         code = _run(name, work, interrupted)

@@ -295,3 +295,27 @@ def test_the_command_gives_ctrl_c_back_after_its_imports(capsys):
     assert main(["exact", "--instance", "nowhere.mat", "--out", "f.json"]) == 2
     assert signal.getsignal(signal.SIGINT) is before
     capsys.readouterr()
+
+
+def test_a_worker_replaced_for_its_memory_prints_nothing():
+    """loky replaces a worker whose memory grew past its limit between two tasks and says so in a
+    warning that reads like a failure (a reference search holds a few GB): not shown."""
+    import warnings
+
+    shown = []
+
+    def work():
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.warn(
+                "A worker stopped while some jobs were given to the executor. This can be caused by a too "
+                "short worker timeout or by a memory leak.",
+                UserWarning,
+                stacklevel=1,
+            )
+            warnings.warn("another warning", UserWarning, stacklevel=1)
+        shown.extend(str(w.message) for w in caught)
+        return 0
+
+    with warnings.catch_warnings():
+        assert guarded_run("reference", work) == 0
+    assert shown == ["another warning"]
