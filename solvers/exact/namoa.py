@@ -69,12 +69,11 @@ def record_lower(lower, c, a, b, d):
 
 @njit(cache=True, _nrt=False, inline="always")
 def covered_elsewhere(node, g1, g2, g3, pool, pg1, fstart, fsize, fmeta, offs):
-    """Is a label at ``node`` with cost g no better than a label expanded at another node of its
-    cell whose continuations include all of its own? At its heading-0 twin (the same state, every
-    move) with the same cost, or at a state ``d`` levels up or down, heading the same or 0, with
-    the cost plus ``offs`` (graph.level_offsets: the most a step from that state costs more than
-    the same step from this one): then every path through this label is no better than the one
-    through that label with the same steps after it."""
+    """Is a label at ``node`` with cost g covered by a label expanded at a state ``d`` = 1, 2, ...
+    levels up or down in the same cell, heading the same or 0 (so its moves include this node's),
+    whose cost plus ``offs`` (graph.level_offsets: the most a step from there costs more than the
+    same step from here) is no worse? Then every path through this label costs no less than the
+    one through that label with the same steps after it."""
     s = node // 3
     heading = node - 3 * s
     for j in range(offs.shape[1]):
@@ -106,7 +105,6 @@ def drop_dominated_open(
     fstart,
     fsize,
     fmeta,
-    offs,
     opool,
     ostart,
     ocap,
@@ -239,7 +237,6 @@ def _label_search(apex: bool):
                 fstart,
                 fsize,
                 fmeta,
-                offs,
                 opool,
                 ostart,
                 ocap,
