@@ -201,6 +201,18 @@ def start_workers_deaf_to_interrupts(n_jobs: int) -> None:
 _watching = False
 
 
+def as_stage_worker(stage_pid: int) -> None:
+    """What a stage's task calls first: in a worker process (any process but the stage's, whose
+    pid is ``stage_pid``), ignore Ctrl-C (the stage takes it and stops its workers; one
+    interrupted mid-compilation would print a traceback) and end once the stage is gone
+    (:func:`end_with_parent`). With one job joblib runs the task in the stage's own process,
+    which keeps both. The task must say so itself: a stage run as ``python -m`` hands its workers
+    functions of ``__main__``, pickled by value, so they import nothing that could arm this."""
+    if os.getpid() != stage_pid:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        end_with_parent()
+
+
 def end_with_parent(interval: float = 1.0) -> None:
     """In a worker process (joblib's loky): exit once the process that started it is gone, so that
     a killed stage leaves no worker behind (loky's own idle timeout is 5 minutes)."""

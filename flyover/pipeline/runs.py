@@ -13,7 +13,6 @@ a record, not an exception.
 from __future__ import annotations
 
 import os
-import signal
 import time
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -21,7 +20,7 @@ from pathlib import Path
 from joblib import Parallel, delayed
 
 from flyover.core.errors import InputError
-from flyover.core.guarded import start_workers_deaf_to_interrupts
+from flyover.core.guarded import as_stage_worker, start_workers_deaf_to_interrupts
 from flyover.core.io import write_json
 from flyover.pipeline import layout
 from flyover.pipeline.cache import code_digest, instance_digest, key
@@ -266,9 +265,5 @@ def records_in_order(params: StudyParams, specs: list[RunSpec], progress, found=
 
 
 def _numbered(position: int, spec: RunSpec, stage_pid: int) -> tuple[int, dict]:
-    # a Ctrl-C reaches every process of the terminal: the stage's own process stops the study
-    # (and its workers); a worker interrupted mid-compilation would print a traceback instead.
-    # With one job joblib runs this in the stage's own process, which must keep its Ctrl-C.
-    if os.getpid() != stage_pid:
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
+    as_stage_worker(stage_pid)
     return position, compute(spec)

@@ -102,27 +102,46 @@ def test_a_message_of_many_lines_or_characters_is_one_bounded_line(capsys):
 
 
 def test_a_stage_worker_ends_when_its_stage_is_killed(tmp_path):
-    """Killing only the evaluate process left its two loky workers for about 5 minutes."""
+    """Killing only the evaluate process left its two loky workers for about 5 minutes; killing
+    the reference stage left its workers computing (a stage run as ``python -m`` hands them
+    functions of ``__main__``, pickled by value: they never import the stages package)."""
     script = tmp_path / "stage.py"
     script.write_text(
         "import os, sys, time\n"
         "from joblib import Parallel, delayed\n"
-        "def pid(_):\n"
-        "    import flyover.pipeline.stages  # what a stage's worker imports with its task\n"
-        "    return os.getpid()\n"
-        "pids = set(Parallel(n_jobs=2)(delayed(pid)(i) for i in range(8)))\n"
-        "print(' '.join(map(str, pids)), flush=True)\n"
+        "def task(_, stage_pid):\n"
+        "    from flyover.core.guarded import as_stage_worker\n"
+        "    as_stage_worker(stage_pid)  # what a stage's task does first\n"
+        "    return os.getpid(), 'flyover.pipeline.stages' in sys.modules\n"
+        "done = Parallel(n_jobs=2)(delayed(task)(i, os.getpid()) for i in range(8))\n"
+        "print(' '.join(str(p) for p, _ in set(done)), any(s for _, s in done), flush=True)\n"
         "time.sleep(60)\n"
     )
     stage = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True)
-    workers = [int(p) for p in stage.stdout.readline().split()]
-    assert workers
+    *pids, imported = stage.stdout.readline().split()
+    workers = [int(p) for p in pids]
+    assert workers and imported == "False"  # (nothing imported on the way arms the workers)
     stage.kill()
     stage.wait()
     deadline = time.time() + 20
     while time.time() < deadline and any(_alive(p) for p in workers):
         time.sleep(0.2)
     assert not any(_alive(p) for p in workers)
+
+
+def test_the_stages_tasks_start_as_stage_workers(monkeypatch):
+    import flyover.core.guarded as guarded
+    import flyover.pipeline.runs as runs
+    import flyover.pipeline.stages.reference as reference
+
+    seen = []
+    monkeypatch.setattr(guarded, "as_stage_worker", seen.append)
+    monkeypatch.setattr(runs, "as_stage_worker", seen.append)
+    monkeypatch.setattr(reference, "computed", lambda instance, params: "record")
+    monkeypatch.setattr(runs, "compute", lambda spec: "run")
+    assert reference._indexed(3, None, None, 1234) == (3, "record")
+    assert runs._numbered(5, None, 4321) == (5, "run")
+    assert seen == [1234, 4321]
 
 
 def _alive(pid: int) -> bool:

@@ -25,6 +25,7 @@ in 10 minutes, its (1 + 0.1)-approximate one in about 1.5; docs/exact.md).
 
 from __future__ import annotations
 
+import os
 import shutil
 import sys
 import time
@@ -153,7 +154,7 @@ def compute_missing(params: StudyParams, todo: list[int], instances: list, cache
         todo = sorted(todo, key=lambda i: -instances[i].n_cells)  # the largest first: the workers end together
         start_workers_deaf_to_interrupts(params.reference.n_jobs)
         arrived = Parallel(n_jobs=params.reference.n_jobs, return_as="generator_unordered")(
-            delayed(_indexed)(i, instances[i], params) for i in todo
+            delayed(_indexed)(i, instances[i], params, os.getpid()) for i in todo
         )
         done = ((i, record) for i, record in arrived)
     else:
@@ -168,7 +169,10 @@ def _computed(job):
     return computed(*job)
 
 
-def _indexed(i, instance, params):
+def _indexed(i, instance, params, stage_pid):
+    from flyover.core.guarded import as_stage_worker
+
+    as_stage_worker(stage_pid)
     return i, computed(instance, params)
 
 
