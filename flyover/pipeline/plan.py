@@ -83,9 +83,10 @@ EXACT_EXPONENT = 1.85
 # docs/results/paper/: reference table); generated 250x250 was not done after 962 s of CPU: 1,000 s stands for it
 APPROX_MEASURED = ((2500, 0.7), (10000, 3.1), (22500, 158.0), (40000, 479.0), (62500, 1000.0))
 APPROX_EXPONENT = 2.25  # beyond the measured sizes
-# a (1 + 0.05)-approximate front (``coarse_eps``): the reconstructed T5-1 (250x250) in 94 s of wall
-# time, the machine shared with a study (docs/exact.md), scaled as cells ** APPROX_EXPONENT below
-COARSE_APPROX_MEASURED = (62500, 94.0)  # at eps 0.1: 92 s
+# a (1 + 0.02)-approximate front (``coarse_eps``): the reconstructed T5-1, T5-3 and T5-4 (250x250) in
+# 335, 665 and 614 s, two at a time on 2 cores (docs/exact.md, "Issue 22, second pass"), scaled as
+# cells ** APPROX_EXPONENT below
+COARSE_APPROX_MEASURED = (62500, 538.0)
 PUBLIC_NAME = re.compile(r"TestCase(\d+)_(\d+)$")
 
 

@@ -190,6 +190,8 @@ def test_plan_reference_stage_follows_approx_max_cells_and_n_jobs(monkeypatch):
 
     params = _params("paper", monkeypatch)
     assert params.reference.approx_max_cells == 200 * 200 and params.reference.n_jobs == 2
+    # (a time limit short of the plan's 250x250 (1 + eps) front, whatever the profile's)
+    params = replace(params, reference=replace(params.reference, time_limit=900.0))
     plan = make_plan(params)
     assert plan.approximate_references == 8 and plan.references - plan.exact_references - 8 == 4
     unlimited = make_plan(replace(params, reference=replace(params.reference, approx_max_cells=None)))
@@ -201,8 +203,15 @@ def test_plan_reference_stage_follows_approx_max_cells_and_n_jobs(monkeypatch):
     coarse = make_plan(replace(params, reference=replace(params.reference, coarse_eps=0.1)))
     assert coarse.coarse_references == 4 and coarse.approximate_references == 8  # T5 at the coarse eps
     assert coarse.references - coarse.exact_references - 8 - 4 == 0
-    # a time limit just short of T5's coarse front: T3 and T4 fall back to it too, T5 to the supported points
+    # a time limit just short of T5's coarse front (and longer than T3's and T4's (1 + eps) ones):
+    # T5 falls back to the supported points
     short = replace(params.reference, coarse_eps=0.1, time_limit=0.99 * plan_module.coarse_seconds(250 * 250))
+    assert plan_module.approximate_seconds(200 * 200) < short.time_limit
     cut = make_plan(replace(params, reference=short))
-    assert (cut.approximate_references, cut.coarse_references) == (0, 8)
+    assert (cut.approximate_references, cut.coarse_references) == (8, 0)
     assert cut.references - cut.exact_references - 8 == 4
+    # and one short of T4's (1 + eps) front too: T4 falls back to the coarse one, T3 keeps its own
+    shorter = replace(short, time_limit=0.99 * plan_module.approximate_seconds(200 * 200))
+    assert plan_module.coarse_seconds(200 * 200) < shorter.time_limit
+    cut = make_plan(replace(params, reference=shorter))
+    assert (cut.approximate_references, cut.coarse_references) == (4, 4)
