@@ -5,7 +5,8 @@ the (g1, g2) expanded at each heading-0 node; NAMOA*dr one of the (g2, g3) expan
 node and one of the goal's (f2, f3). Membership tests and insertions are binary searches; a
 segment that is full moves to the end of the pool with twice the room (the caller grows the
 pool between kernel calls, see search_state.py). NAMOA*dr also keeps each staircase's corners
-in a row of ``fmeta`` (``_c`` variants), which decides most tests without the segment.
+in a row of ``fmeta`` (``dominated_c``, ``insert_c3``), which decides most tests without the
+segment, and beside each row the first objective of its label (``pg1``, for ``dominated3``).
 
 BOA*'s open lists (open_lists.py) are such staircases too, with a parent per row: :func:`place`
 is the one insertion of both.
@@ -54,17 +55,10 @@ def dominated_c(pool, fstart, fsize, fmeta, node, a, b):
 
 
 @njit(cache=True, _nrt=False, inline="always")
-def insert_c(pool, fstart, fsize, fcap, fmeta, c, node, a, b):
-    """:func:`_insert` that keeps the staircase's corners in ``fmeta`` up to date."""
-    insert(pool, fstart, fsize, fcap, c, node, a, b)
-    start, last = fstart[node], fstart[node] + fsize[node] - 1
-    fmeta[node, 1], fmeta[node, 2], fmeta[node, 3] = pool[start, 0], pool[last, 0], pool[last, 1]
-
-
-@njit(cache=True, _nrt=False, inline="always")
 def insert_c3(pool, pg1, fstart, fsize, fcap, fmeta, c, node, a, b, g1):
-    """:func:`insert_c` that also keeps, in ``pg1`` beside each row, the first objective of the
-    label the row came from (for :func:`dominated3`)."""
+    """Insert (a, b), known not to be dominated, removing the rows it dominates, and keep the
+    staircase's corners in ``fmeta`` up to date and, in ``pg1`` beside each row, the first
+    objective of the label the row came from (for :func:`dominated3`)."""
     start, size = fstart[node], fsize[node]
     lo = first_not_below(pool, start, size, a)
     place(pool, pg1, fstart, fsize, fcap, c, POOL_USED, MAX_CAP, node, start, size, lo, a, b, g1, True)
