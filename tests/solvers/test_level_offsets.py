@@ -62,7 +62,7 @@ def test_the_cover_changes_no_front_and_expands_fewer_labels(seed, eps, monkeypa
     if eps == 0:
         np.testing.assert_array_equal(_points(with_cover), _points(without))
     else:  # the cover changes which pairs merge: check the guarantee against the exact front instead
-        exact = _points(without if eps == 0 else pareto.pareto_front(instance, TRIPLE))
+        exact = _points(pareto.pareto_front(instance, TRIPLE))
         found = _points(with_cover)
         assert np.all(np.any(np.all(found[None, :, :] <= (1 + eps) * exact[:, None, :], axis=2), axis=1))
         lower = with_cover.lower
