@@ -29,6 +29,10 @@ COMMANDS = {
         "flyover.tuning.cli",
         "tune pop, CR, MP, mu (and flyover's operator components) with SMAC3, or at random as a baseline",
     ),
+    "references": (
+        "flyover.pipeline.references",
+        "check, export or compute the published reference fronts of the paper's 20 instances",
+    ),
     "study": ("flyover.pipeline.cli", "run the whole study (dvc repro) with a profile"),
     "plan": ("flyover.pipeline.cli", "how many runs a profile makes and roughly how long"),
     "publish": ("flyover.pipeline.publish", "copy the study's up-to-date report into a folder to commit"),

@@ -209,9 +209,12 @@ TABLE_TWO_HEAD = [
 
 
 def _reference_kind(r: TableIIRow) -> str:
+    """exact, or the kind of reference with its rho (the row's true HV % lies within [rho p, p])."""
     if r.exact_reference:
         return "exact"
-    return f"(1+{r.reference_eps:g})-approximate" if r.reference_eps is not None else "supported"
+    kind = f"(1+{r.reference_eps:g})-approximate" if r.reference_eps is not None else "supported"
+    known = r.hv_true_factor is not None and np.isfinite(r.hv_true_factor)
+    return f"{kind}, ρ {r.hv_true_factor:.3f}" if known else kind
 
 
 def _hv_cell(r: TableIIRow, variant: str) -> str:
@@ -321,8 +324,8 @@ def md_row(cells) -> str:
 
 
 def latex_text(text: str) -> str:
-    """A cell's text in LaTeX: %, the em dash of a missing value, and <."""
-    return text.replace("%", r"\%").replace("—", "--").replace("<", "$<$")
+    """A cell's text in LaTeX: %, the em dash of a missing value, <, and rho."""
+    return text.replace("%", r"\%").replace("—", "--").replace("<", "$<$").replace("ρ", r"$\rho$")
 
 
 def latex_tabular(spec: str, head: list[str], body) -> list[str]:

@@ -35,6 +35,12 @@ def register(subparsers) -> None:
     study.add_argument("--only", metavar="NAMES", help=ONLY_HELP)
     study.add_argument("--force", action="store_true", help="rerun every stage (cached runs are still reused)")
     study.add_argument("--dry", action="store_true", help="only print the plan and what dvc would run")
+    study.add_argument(
+        "--recompute-references",
+        action="store_true",
+        help="compute every reference front instead of taking the published ones (references/; a T5 front "
+        "takes about 35 min of CPU)",
+    )
     study.set_defaults(run=run_study)
     plan = subparsers.add_parser(
         "plan",
@@ -162,7 +168,12 @@ def run_study(args) -> int:
     if args.force:
         command.append("--force")
     env = dict(os.environ, PATH=os.pathsep.join([str(Path(sys.executable).parent), os.environ.get("PATH", "")]))
-    returncode = _run_dvc(command, env)
+    returncode = 0
+    if args.recompute_references:  # the reference stage (and the instances it reads) run again first
+        from flyover.pipeline.references import RECOMPUTE_REFERENCES
+
+        returncode = _run_dvc([*command[:4], "--force", "reference"], dict(env, **{RECOMPUTE_REFERENCES: "1"}))
+    returncode = returncode or _run_dvc(command, env)
     if returncode:
         print(
             f"flyover study: dvc repro failed (exit {returncode}); rerun to continue where it stopped", file=sys.stderr

@@ -52,6 +52,9 @@ class ReferenceParams:
     # finish, within time_limit too (None: the supported points at once)
     coarse_eps: float | None = None
     n_jobs: int = 1  # instances computed at a time (processes); never changes a front
+    # take the published reference of a paper instance (references/) when it is what these
+    # settings compute (flyover.pipeline.references.matches); false: compute every one
+    published: bool = True
 
 
 @dataclass(frozen=True)
@@ -230,7 +233,16 @@ def _reconstructed(section) -> tuple[tuple[int, ...], tuple[int, ...]]:
 def _reference(section: dict) -> ReferenceParams:
     _no_unknown(
         section,
-        {"exact_max_cells", "approx_max_cells", "time_limit", "supported_weights", "eps", "coarse_eps", "n_jobs"},
+        {
+            "exact_max_cells",
+            "approx_max_cells",
+            "time_limit",
+            "supported_weights",
+            "eps",
+            "coarse_eps",
+            "n_jobs",
+            "published",
+        },
         "reference.",
     )
     approx, coarse = section.get("approx_max_cells"), section.get("coarse_eps")
@@ -242,6 +254,7 @@ def _reference(section: dict) -> ReferenceParams:
         time_limit=_number(section.get("time_limit", 120), "reference.time_limit"),
         supported_weights=_integer(section.get("supported_weights", 66), "reference.supported_weights", 1),
         eps=_number(section.get("eps", 0.01), "reference.eps"),
+        published=_flag(section.get("published", True), "reference.published"),
     )
 
 

@@ -77,6 +77,8 @@ ALGORITHM_FACTOR = {"nsga2": 1.0, "nsga3": 1.0, "spea2": 1.8}
 TUNE_SECONDS_PER_TUNING = 20.0  # Dask cluster start, SMAC3 set-up, numba compilation
 EVALUATE_SECONDS_PER_STAGE = 15.0  # process start and compilation in each joblib worker
 EXACT_SECONDS_50 = 1.0  # tri-objective exact front of a 50x50 case, graph included
+# verifying a published reference (paths re-costed, certificate recomputed), per 50x50 of cells
+VERIFY_SECONDS_50 = 0.1
 EXACT_EXPONENT = 1.85
 # (1 + 0.01)-approximate tri-objective fronts measured (cells, CPU seconds, graph included):
 # TestCase1_1, TestCase2_1 (idle; docs/exact.md), the mean of the paper profile's T3 and T4 (its whole run,
@@ -245,6 +247,17 @@ def approximate_seconds(cells: int) -> float:
     return float(np.exp(np.interp(x, sizes, seconds)))
 
 
+def published_references(trained, settings, cells: dict) -> set[str]:
+    """The instances whose published reference the reference stage takes (as far as the files'
+    claims tell: the stage verifies them)."""
+    if not settings.published:
+        return set()
+    from flyover.pipeline.references import matches, published_kind
+
+    kinds = {i.name: published_kind(i.name) for i in trained}
+    return {name for name, kind in kinds.items() if kind is not None and matches(*kind, settings, cells[name])}
+
+
 def make_plan(params: StudyParams) -> Plan:
     everything, missing = planned_instances(params)
     studied, kept = select([(i.name, i.group, i.label) for i in everything], params.only)
@@ -275,7 +288,11 @@ def make_plan(params: StudyParams) -> Plan:
     ]
     front_seconds = {i.name: box[i.name] + min(exact_search[i.name], r.time_limit) for i in exact}
     front_seconds.update({i.name: box[i.name] + search[i.name] for i in approximate})
+    taken = published_references(trained, r, cells)
     for i in trained:
+        if i.name in taken:
+            front_seconds[i.name] = VERIFY_SECONDS_50 * cells[i.name] / 2500
+            continue
         failed = r.time_limit if i in tried and i not in approximate else 0.0  # an eps attempt cut off
         if i in coarse:
             front_seconds[i.name] = box[i.name] + failed + coarse_search[i.name]

@@ -265,6 +265,7 @@ class ReferenceEntry:
     file: str | None = None  # the front file in data/reference/
     cached: bool = False
     supported: str | None = None  # the tuner's supported points (NAME.supported.json)
+    published: str | None = None  # taken from this published reference (references/), not computed
 
     @property
     def kind(self) -> str:
@@ -295,6 +296,8 @@ class ReferenceEntry:
         }
         if self.bound is not None:
             out["weighted_optima"] = _listed(self.bound)
+        if self.published is not None:
+            out["published"] = self.published
         return out
 
     def to_json(self) -> dict:
@@ -323,6 +326,7 @@ class ReferenceEntry:
             file=f.text("file", None),
             cached=f.flag("cached", False),
             supported=f.text("supported", None),
+            published=f.text("published", None),
         )
 
 
@@ -373,34 +377,54 @@ class ReferenceResult:
 
     @classmethod
     def read(cls, path) -> ReferenceResult:
-        f = _Fields(read_record(path), path)
+        return cls.from_json(read_record(path), path)
+
+    @classmethod
+    def from_json(cls, data, where, what: str = "") -> ReferenceResult:
+        f = _Fields(data, where, what)
         front = f.mapping("front")
         if not isinstance(front.get("solutions"), list):
             f.fail('must hold a "solutions" list', "front")
-        return cls(ReferenceEntry.from_json(f.get("entry"), path, "entry"), front, f.rows("supported", 3, None))
+        entry = ReferenceEntry.from_json(f.get("entry"), where, ".".join(p for p in (what, "entry") if p))
+        return cls(entry, front, f.rows("supported", 3, None))
 
     @classmethod
     def verified(cls, path, instance) -> ReferenceResult:
-        """The cache file read strictly and checked against what it claims: the instance's front,
-        each solution's objectives recomputed from its path (:func:`check_objectives`), as many
-        points as the entry says, none (nor a supported point) below the entry's ideal, the
-        payoff nadir above it, and an exact front's minima the ideal."""
-        result = cls.read(path)
-        entry, front, f = result.entry, result.front, _Fields(result.front, path, "front")
+        """The cache file read strictly and checked against what it claims (:meth:`check`)."""
+        return cls.read(path).check(instance, path)
+
+    def check(self, instance, path, what: str = "") -> ReferenceResult:
+        """This record checked against what it claims: the instance's front, each solution's
+        objectives recomputed from its path (:func:`check_objectives`), as many points as the
+        entry says, none (nor a supported point) below the entry's ideal, the payoff nadir above
+        it, an exact front's minima the ideal, and exact only from a method that can be."""
+        from flyover.solvers.exact.front import INCOMPLETE_METHODS
+
+        def at(name: str) -> str:
+            return ".".join(p for p in (what, name) if p)
+
+        result, entry, front, f = self, self.entry, self.front, _Fields(self.front, path, at("front"))
         if f.text("instance") != instance.name:
             f.fail(f"is the front of {front['instance']!r}, not of {instance.name!r}", "instance")
         if front.get("exact", False) is not entry.exact:
             f.fail(f"says exact {front.get('exact')!r}, its entry {entry.exact!r}", "exact")
-        points = check_objectives(front["solutions"], instance, path, "front.solutions", ideal=entry.ideal)
+        points = check_objectives(front["solutions"], instance, path, at("front.solutions"), ideal=entry.ideal)
         if len(points) != entry.points:
             f.fail(f"holds {len(points)} solutions, its entry says {entry.points}", "solutions")
         ideal = np.asarray(entry.ideal, dtype=float)
         if np.any(np.asarray(entry.payoff_nadir) < ideal):
-            _Fields({}, path, "entry").fail("is below the ideal", "payoff_nadir")
+            _Fields({}, path, at("entry")).fail("is below the ideal", "payoff_nadir")
         if result.supported is not None and np.any(np.asarray(result.supported).reshape(-1, 3) < ideal * (1 - 1e-9)):
-            _Fields({}, path).fail("a point lies below the ideal", "supported")
+            _Fields({}, path, what).fail("a point lies below the ideal", "supported")
         if entry.exact and len(points) and not np.allclose(points.min(axis=0), ideal, rtol=1e-7, atol=1e-9):
-            _Fields({}, path, "entry").fail("is not the exact front's minima", "ideal")
+            _Fields({}, path, at("entry")).fail("is not the exact front's minima", "ideal")
+        if entry.exact and (entry.method in INCOMPLETE_METHODS or entry.eps is not None):
+            _Fields({}, path, at("entry")).fail(
+                f"says exact, but its method is {entry.method} (eps {entry.eps})", "exact"
+            )
+        if not entry.exact and entry.method not in INCOMPLETE_METHODS:
+            problem = f"says not exact, but its method {entry.method} computes the exact front"
+            _Fields({}, path, at("entry")).fail(problem, "exact")
         return result
 
 

@@ -11,14 +11,18 @@ labels) says how it was made; its digest, over everything else, catches an edit.
 
 from __future__ import annotations
 
+import argparse
 import gzip
 import hashlib
 import json
+import math
 import os
+import re
 import resource
 import subprocess
 import sys
 import time
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -26,10 +30,13 @@ import numpy as np
 from flyover.core.errors import InputError
 from flyover.instances import dataset
 from flyover.instances.generator import PAPER_SIZES, PAPER_VERSIONS
+from flyover.solvers.objectives import OBJECTIVES
 
 FORMAT = "flyover-reference/1"
 FOLDER = Path(__file__).resolve().parents[2] / "references"
 SUFFIX = ".json.gz"
+# Set for the reference stage by `flyover study --recompute-references` (reference.published: false).
+RECOMPUTE_REFERENCES = "FLYOVER_RECOMPUTE_REFERENCES"
 REFERENCE_POINT = 1.1  # of the normalised box, as every HV of the study
 # T1 and T2 (at most 100x100 cells): the exact front; T3-T5 a (1 + eps)-approximate one.
 EXACT_MAX_CELLS = 10_000
@@ -56,13 +63,14 @@ def instance_of(label: str):
     return dataset.rebuild(name) if name in dataset.PUBLISHED else dataset.reconstructed(size, version)
 
 
-def file_of(label: str, folder: Path = FOLDER) -> Path:
-    return Path(folder) / f"{instance_of(label).name}{SUFFIX}"
+def file_of(label: str, folder: Path | None = None) -> Path:
+    return Path(folder or FOLDER) / f"{instance_of(label).name}{SUFFIX}"
 
 
-def compute(label: str, eps: float | None = None) -> dict:
+def compute(label: str, eps: float | None = None, command: str | None = None) -> dict:
     """The published record of ``label``, computed now: exact for T1 and T2, else
-    (1 + eps)-approximate (``EPS`` of its test case unless given), with no time limit."""
+    (1 + eps)-approximate (``EPS`` of its test case unless given), with no time limit;
+    ``command`` is what its provenance says made it."""
     from flyover.pipeline.cache import instance_digest
     from flyover.pipeline.params import ReferenceParams
     from flyover.pipeline.stages.reference import computed
@@ -73,7 +81,7 @@ def compute(label: str, eps: float | None = None) -> dict:
     settings = ReferenceParams(
         exact_max_cells=EXACT_MAX_CELLS, time_limit=None, supported_weights=SUPPORTED_WEIGHTS, eps=eps
     )
-    began, cpu = time.perf_counter(), _cpu_seconds()
+    commit, began, cpu = _commit(), time.perf_counter(), _cpu_seconds()
     result = computed(instance, _Params(settings))
     cpu, wall = _cpu_seconds() - cpu, time.perf_counter() - began
     record = {
@@ -83,8 +91,9 @@ def compute(label: str, eps: float | None = None) -> dict:
         "instance_key": instance_digest(instance),
         "result": result.to_json(),
         "provenance": {
-            "commit": _commit(),
-            "command": f"flyover references compute {label}" + ("" if eps == default_eps else f" --eps {eps:g}"),
+            "commit": commit,
+            "command": command
+            or f"flyover references compute {label}" + ("" if eps == default_eps else f" --eps {eps:g}"),
             "cpu_seconds": round(cpu, 1),
             "wall_seconds": round(wall, 1),
             "peak_gb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20, 2),
@@ -94,6 +103,10 @@ def compute(label: str, eps: float | None = None) -> dict:
         },
     }
     return seal(record)
+
+
+def _command(label: str, eps: float | None) -> str:
+    return f"flyover references compute {label}" + ("" if eps is None else f" --eps {eps:g}")
 
 
 class _Params:
@@ -127,7 +140,7 @@ def certificate(record: dict) -> dict:
 
     result = record["result"]
     entry, front = result["entry"], result["front"]
-    points = np.array([[s[o] for o in ("length", "energy", "risk")] for s in front["solutions"]], dtype=float)
+    points = _points(front)
     ideal = np.asarray(entry["ideal"], dtype=float)
     nadir = points.max(axis=0) if entry["exact"] else np.asarray(entry["payoff_nadir"], dtype=float)
     lower = points if entry["exact"] else np.maximum(np.asarray(front["lower_bound_set"], dtype=float), ideal)
@@ -143,23 +156,27 @@ def certificate(record: dict) -> dict:
     }
 
 
+def _points(front: dict) -> np.ndarray:
+    return np.array([[s[o] for o in OBJECTIVES] for s in front["solutions"]], dtype=float).reshape(-1, 3)
+
+
 def seal(record: dict) -> dict:
     """``record`` with its certificate (recomputed) and the digest of everything else."""
-    body = {k: v for k, v in record.items() if k not in ("certificate", "digest")}
+    body = {k: v for k, v in record.items() if k not in ("certificate", "digest") and not k.startswith("_")}
     body["certificate"] = certificate(body)
     return dict(body, digest=digest(body))
 
 
 def digest(body: dict) -> str:
-    text = json.dumps({k: v for k, v in body.items() if k != "digest"}, sort_keys=True, allow_nan=False)
+    text = json.dumps({k: v for k, v in body.items() if k != "digest" and not k.startswith("_")}, sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-def write(record: dict, folder: Path = FOLDER) -> Path:
+def write(record: dict, folder: Path | None = None) -> Path:
     """``folder/NAME.json.gz``, written whole (a temporary file renamed over it)."""
     from flyover.core.io import atomic_path
 
-    target = Path(folder) / f"{record['instance']}{SUFFIX}"
+    target = Path(folder or FOLDER) / f"{record['instance']}{SUFFIX}"
     target.parent.mkdir(parents=True, exist_ok=True)
     data = gzip.compress(json.dumps(record, allow_nan=False).encode(), mtime=0)
     with atomic_path(target, follow_links=False) as tmp:
@@ -167,22 +184,278 @@ def write(record: dict, folder: Path = FOLDER) -> Path:
     return target
 
 
-def main(argv=None) -> int:
-    """``python -m flyover.pipeline.references LABEL [EPS] [FOLDER]``: compute and write one."""
-    argv = sys.argv[1:] if argv is None else argv
-    label = argv[0]
-    eps = float(argv[1]) if len(argv) > 1 and argv[1] != "-" else None
-    folder = Path(argv[2]) if len(argv) > 2 else FOLDER
-    record = compute(label, eps)
-    path = write(record, folder)
-    p, c = record["provenance"], record["certificate"]
-    print(
-        f"{label}: {record['result']['entry']['points']} points, rho {c['rho']:.4f}, "
-        f"{p['cpu_seconds']} s CPU, {p['peak_gb']} GB -> {path}",
-        flush=True,
+# ---- reading and verifying ------------------------------------------------------------------
+
+
+def read(path) -> dict:
+    """The record in ``path`` as written: a complete gzip file of one JSON object of this format
+    whose digest matches its content; else one line naming the file."""
+    path = Path(path)
+    try:
+        data = gzip.decompress(path.read_bytes())
+    except FileNotFoundError:
+        raise InputError("no such file", str(path)) from None
+    except (OSError, EOFError, zlib.error) as error:
+        raise InputError(f"not a complete gzip file ({error})", str(path)) from None
+    try:
+        record = json.loads(data)
+    except (ValueError, RecursionError):
+        raise InputError("not a JSON reference", str(path)) from None
+    if not isinstance(record, dict) or record.get("format") != FORMAT:
+        raise InputError(f"not a reference of format {FORMAT}", str(path))
+    if record.get("digest") != digest(record):
+        raise InputError("its content does not match its digest (edited or damaged)", str(path))
+    return record
+
+
+def verified(path, instance=None) -> dict:
+    """The record in ``path`` once everything it claims is checked: its digest, its instance (the
+    file's name, the label's instance and that instance's content key), every point's objectives
+    against its path (``ReferenceResult.check``), every point no better than the lower-bound set
+    allows, and the certificate (box, lower bound, both hypervolumes, rho) recomputed from the
+    stored sets."""
+    from flyover.pipeline.cache import instance_digest
+    from flyover.pipeline.records import ReferenceResult
+
+    path = Path(path)
+    record = read(path)
+    try:
+        name, label = str(record["instance"]), str(record["label"])
+        instance = instance_of(label) if instance is None else instance
+        if path.name != f"{name}{SUFFIX}" or name != instance.name:
+            raise InputError(f"holds the reference of {name} ({label}), not of {path.name.removesuffix(SUFFIX)}")
+        if record["instance_key"] != instance_digest(instance):
+            raise InputError(f"was computed on another {name} (content key {record['instance_key']})")
+        result = ReferenceResult.from_json(record["result"], path, "result").check(instance, path, "result")
+        _check_certificate(record, path)
+    except InputError as error:
+        raise error.at(path) from None
+    except (KeyError, TypeError, ValueError) as error:
+        raise InputError(f"not a reference record ({type(error).__name__}: {error})", str(path)) from None
+    record["_result"] = result
+    return record
+
+
+def _check_certificate(record: dict, path: Path) -> None:
+    stored, again = record["certificate"], certificate(record)
+    for name in ("box", "reference_point", "lower_bound"):
+        if stored[name] != again[name]:
+            raise InputError(f"certificate.{name} is not what its front and lower-bound set give")
+    for name in ("hv_front", "hv_lower_bound", "rho"):
+        if not np.isclose(stored[name], again[name], rtol=1e-12, atol=0):
+            raise InputError(f"certificate.{name} {stored[name]!r} is not the {again[name]!r} its sets give")
+    points = _points(record["result"]["front"])
+    lower = np.asarray(again["lower_bound"], dtype=float)
+    slack = 1e-9 * np.abs(points)
+    bounded = np.array([np.any(np.all(lower <= p + s, axis=1)) for p, s in zip(points, slack)])
+    if not bounded.all():
+        i = int(np.flatnonzero(~bounded)[0])
+        raise InputError(f"front point {i} {points[i].tolist()} beats every row of its lower-bound set")
+
+
+def check(folder: Path | None = None) -> list[dict]:
+    """One row per paper label: its published reference verified (``ok``) or the one-line
+    problem (``error``): a missing file is a problem too."""
+    rows = []
+    for label in labels():
+        path = file_of(label, folder)
+        try:
+            record = verified(path)
+        except InputError as error:
+            rows.append({"label": label, "instance": path.name.removesuffix(SUFFIX), "ok": False, "error": str(error)})
+            continue
+        entry, p = record["result"]["entry"], record["provenance"]
+        rows.append(
+            {
+                "label": label,
+                "instance": record["instance"],
+                "ok": True,
+                "exact": entry["exact"],
+                "eps": entry["eps"],
+                "rho": record["certificate"]["rho"],
+                "points": entry["points"],
+                "cpu_seconds": p["cpu_seconds"],
+                "peak_gb": p["peak_gb"],
+                "labels_popped": p["labels_popped"],
+                "commit": p["commit"],
+            }
+        )
+    return rows
+
+
+def exported(record: dict) -> dict:
+    """The record as plain numbers anyone can check: the front, the lower-bound set, the box and
+    rho (HV of the front over HV of the lower bound, both normalised by the box, reference point
+    ``REFERENCE_POINT`` in every objective)."""
+    c = record["certificate"]
+    return {
+        "label": record["label"],
+        "instance": record["instance"],
+        "objectives": list(OBJECTIVES),
+        "exact": record["result"]["entry"]["exact"],
+        "eps": record["result"]["entry"]["eps"],
+        "front": _points(record["result"]["front"]).tolist(),
+        "lower_bound": c["lower_bound"],
+        "box": c["box"],
+        "reference_point": c["reference_point"],
+        "hv_front": c["hv_front"],
+        "hv_lower_bound": c["hv_lower_bound"],
+        "rho": c["rho"],
+    }
+
+
+# ---- what the reference stage takes ----------------------------------------------------------
+
+
+def matches(exact: bool, eps: float | None, settings, n_cells: int) -> bool:
+    """Whether a published reference (exact, or (1 + eps)-approximate) is what the reference
+    stage's ``settings`` compute on an instance of ``n_cells`` cells: the exact front where they
+    ask for it, else a (1 + eps)-approximate front of their ``eps`` (a coarser fallback or the
+    supported points are never what they ask for first)."""
+    if n_cells <= settings.exact_max_cells:
+        return exact
+    tried = settings.approx_max_cells is None or n_cells <= settings.approx_max_cells
+    return tried and not exact and eps is not None and math.isclose(eps, settings.eps)
+
+
+def published_kind(name: str, folder: Path | None = None) -> tuple[bool, float | None] | None:
+    """(exact, eps) that the published reference of instance ``name`` claims (its digest checked,
+    nothing else: what the plan needs), or None when there is none or it is unreadable."""
+    path = Path(folder or FOLDER) / f"{name}{SUFFIX}"
+    if not path.is_file():
+        return None
+    try:
+        entry = read(path)["result"]["entry"]
+        return bool(entry["exact"]), entry["eps"]
+    except (InputError, KeyError, TypeError):
+        return None
+
+
+def published_result(instance, settings, folder: Path | None = None):
+    """The published ``ReferenceResult`` of ``instance`` when there is one for it (same name and
+    content key) that these settings would compute (:func:`matches`), verified; None otherwise.
+    A published file that fails verification is an InputError naming it; where computing it
+    instead would take long (a T5 front), the error says how long and how to go on."""
+    from dataclasses import replace
+
+    from flyover.pipeline.cache import instance_digest
+
+    path = Path(folder or FOLDER) / f"{instance.name}{SUFFIX}"
+    if not path.exists() and not path.is_symlink():
+        return None
+    try:
+        record = read(path)
+        if record.get("instance_key") != instance_digest(instance):
+            return None  # another instance of that name (a user's own file): not ours to judge
+        record = verified(path, instance)
+    except InputError as error:
+        minutes = COMPUTE_MINUTES.get(_test_case(instance), 0)
+        if minutes > LONG_MINUTES:
+            raise LongRecompute(
+                f"{error.problem}; computing it instead takes about {minutes} min of CPU: restore it "
+                f"(git checkout -- references/{path.name}), or compute it with `flyover references compute "
+                f"{_label(instance)}` or `flyover study --recompute-references`",
+                error.where,
+            ) from None
+        raise
+    result = record["_result"]
+    if not matches(result.entry.exact, result.entry.eps, settings, instance.n_cells):
+        return None
+    commit = (record["provenance"].get("commit") or "")[:7]
+    entry = replace(result.entry, published=str(path), note=f"published reference ({result.entry.note}; {commit})")
+    return replace(result, entry=entry)
+
+
+class LongRecompute(InputError):
+    """A damaged published reference whose front takes too long to compute unasked."""
+
+
+# CPU minutes of one reference front per test case as measured for the published set (docs/exact.md);
+# past LONG_MINUTES, a damaged published front is not computed without being asked to.
+COMPUTE_MINUTES = {"T1": 1, "T2": 1, "T3": 4, "T4": 12, "T5": 35}
+LONG_MINUTES = 15
+
+
+def _test_case(instance) -> str | None:
+    rows = instance.shape[0]
+    return f"T{PAPER_SIZES.index(rows) + 1}" if rows in PAPER_SIZES else None
+
+
+def _label(instance) -> str:
+    """T5-1 for TestCase5_1_reconstructed (a paper instance's name), else the name."""
+    match = re.match(r"TestCase(\d+)_(\d+)", instance.name)
+    return f"T{match.group(1)}-{match.group(2)}" if match else instance.name
+
+
+# ---- the command ----------------------------------------------------------------------------
+
+
+def register(subparsers) -> None:
+    command = subparsers.add_parser(
+        "references",
+        help="check, export or compute the published reference fronts of the paper's 20 instances",
+        description="The paper profile's reference fronts, published in references/ with their "
+        "certificate: the lower-bound set and rho = HV(front) / HV(lower bound) in Table II's box "
+        "(the true HV %% lies within [rho p, p] of a p measured against the front).",
     )
+    actions = command.add_subparsers(dest="action", required=True)
+    checking = actions.add_parser("check", help="verify every published reference (exit 0 only if all do)")
+    checking.add_argument("--json", action="store_true", help="print the rows as JSON")
+    checking.add_argument("--folder", type=Path, help=argparse.SUPPRESS)
+    checking.set_defaults(run=run_check)
+    export = actions.add_parser("export", help="write one reference's front, lower bound, box and rho as JSON")
+    export.add_argument("label", help="T1-1 ... T5-4")
+    export.add_argument("--out", required=True, help="JSON file to write")
+    export.add_argument("--folder", type=Path, help=argparse.SUPPRESS)
+    export.set_defaults(run=run_export)
+    computing = actions.add_parser(
+        "compute", help="compute one reference again (no time limit: a T5 front takes about 35 min and 11 GB)"
+    )
+    computing.add_argument("label", help="T1-1 ... T5-4")
+    computing.add_argument("--eps", type=float, help="(1+eps)-approximate (default: the published one's)")
+    computing.add_argument("--folder", type=Path, help="folder to write (default: references/)")
+    computing.set_defaults(run=run_compute)
+
+
+def run_check(args) -> int:
+    rows = check(args.folder)
+    if args.json:
+        print(json.dumps(rows, indent=1))
+    else:
+        print(f"{'label':<6} {'instance':<27} {'exact':<5} {'eps':>6} {'rho':>7} {'points':>6} {'CPU s':>7} {'GB':>5}")
+        for r in rows:
+            if not r["ok"]:
+                print(f"{r['label']:<6} {r['error']}")
+                continue
+            eps = "-" if r["eps"] is None else f"{r['eps']:g}"
+            print(
+                f"{r['label']:<6} {r['instance']:<27} {str(r['exact']).lower():<5} {eps:>6} {r['rho']:7.4f} "
+                f"{r['points']:6d} {r['cpu_seconds']:7.1f} {r['peak_gb']:5.2f}"
+            )
+    bad = sum(not r["ok"] for r in rows)
+    summary = f"flyover references: {len(rows) - bad} of {len(rows)} verified"
+    print(summary, file=sys.stderr if args.json else sys.stdout)
+    return 0 if not bad else 2
+
+
+def run_export(args) -> int:
+    from flyover.core.io import write_json
+
+    record = verified(file_of(args.label, args.folder))
+    out = write_json(args.out, exported(record))
+    print(f"flyover references: {args.label} ({len(record['result']['front']['solutions'])} points) -> {out}")
     return 0
 
 
-if __name__ == "__main__":
-    sys.exit(main())
+def run_compute(args) -> int:
+    if args.eps is not None and not (0 < args.eps < 1):
+        raise InputError(f"--eps must lie in (0, 1), got {args.eps:g}")
+    instance_of(args.label)  # a bad label is refused before any work
+    record = compute(args.label, args.eps)
+    path = write(record, args.folder)
+    p, c = record["provenance"], record["certificate"]
+    print(
+        f"flyover references: {args.label}: {record['result']['entry']['points']} points, rho {c['rho']:.4f}, "
+        f"{p['cpu_seconds']:.0f} s of CPU, {p['peak_gb']:.1f} GB -> {path}"
+    )
+    return 0

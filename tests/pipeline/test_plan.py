@@ -189,9 +189,11 @@ def test_plan_reference_stage_follows_approx_max_cells_and_n_jobs(monkeypatch):
     from flyover.pipeline import plan as plan_module
 
     params = _params("paper", monkeypatch)
-    assert params.reference.approx_max_cells == 200 * 200 and params.reference.n_jobs == 2
-    # (a time limit short of the plan's 250x250 (1 + eps) front, whatever the profile's)
-    params = replace(params, reference=replace(params.reference, time_limit=900.0))
+    assert params.reference.n_jobs == 2
+    # the fronts computed (not the published ones), T5 beyond approx_max_cells, and a time limit
+    # short of the plan's 250x250 (1 + eps) front, whatever the profile's
+    computed = replace(params.reference, published=False, approx_max_cells=200 * 200, time_limit=900.0)
+    params = replace(params, reference=computed)
     plan = make_plan(params)
     assert plan.approximate_references == 8 and plan.references - plan.exact_references - 8 == 4
     unlimited = make_plan(replace(params, reference=replace(params.reference, approx_max_cells=None)))

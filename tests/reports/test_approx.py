@@ -69,7 +69,7 @@ def test_table_two_names_an_approximate_reference_and_bounds_the_median():
     )
     markdown = table_two_markdown([row])
     median = row.hv_percent["tuned"].median
-    assert "(1+0.05)-approximate" in markdown
+    assert f"(1+0.05)-approximate, ρ {factor:.3f}" in markdown  # the row's rho beside its reference
     assert f"true {factor * median:.1f}–{median:.1f}%" in markdown
     assert table_two_csv([row]).splitlines()[1].split(",")[-2:] == ["0.05", f"{factor:.6g}"]
     (plain,) = table_two(instance_rows(study), ("nsga2",), scores.hv_percent, scores.igd_plus, {"X": False})

@@ -12,6 +12,10 @@ weighted optima (and, for supported points, the reference sweep's own) go into t
 ``"weighted_optima"``: half-spaces every feasible point satisfies, which bound the true front's HV
 from above (``solvers.indicators.hypervolume_upper_bound``) and so the true HV % of Table II.
 
+A paper instance's published reference (``references/``, ``flyover.pipeline.references``) is
+taken, once verified, where it is what the settings compute (``reference.published: false``, or
+``flyover study --recompute-references``, computes every one instead).
+
 Each instance's result is cached in ``data/cache/reference/NAME-KEY.json`` (a persistent DVC
 output): KEY hashes the instance's content, the ``reference`` parameters, the sources that compute
 the front and the vehicle constants. ``data/reference/`` is rebuilt from the cache on every run,
@@ -94,8 +98,9 @@ REFERENCE_CODE = code_of(computed)
 
 
 def policy_settings(reference) -> dict:
-    """The ``reference`` parameters the exact solvers' policy reads (not n_jobs: how, not what)."""
-    return {k: v for k, v in asdict(reference).items() if k != "n_jobs"}
+    """The ``reference`` parameters the exact solvers' policy reads (not n_jobs: how, not what;
+    not published: a published reference is what these settings compute)."""
+    return {k: v for k, v in asdict(reference).items() if k not in ("n_jobs", "published")}
 
 
 def build(params: StudyParams, out: Path = OUT, cache: Path = CACHE) -> dict[str, ReferenceEntry]:
@@ -113,10 +118,19 @@ def build(params: StudyParams, out: Path = OUT, cache: Path = CACHE) -> dict[str
                 records[i] = ReferenceResult.verified(file, instances[i])
             except InputError as error:  # never trusted: computed again
                 print(f"reference: {error} (damaged: recomputed)", flush=True)
+                continue
+            if records[i].entry.published and not params.reference.published:
+                del records[i]  # asked to compute what was taken from the published set
     was_cached = [i in records for i in range(len(items))]
+    if params.reference.published:
+        for i in (i for i, hit in enumerate(was_cached) if not hit):
+            taken = published(instances[i], params)
+            if taken is not None:
+                records[i] = taken
+                taken.write(stored[i])
     with stage_progress(params, "reference", len(items)) as progress:
-        progress.advance(sum(was_cached))
-        for i in compute_missing(params, [i for i, hit in enumerate(was_cached) if not hit], instances, cache):
+        progress.advance(len(records))
+        for i in compute_missing(params, [i for i in range(len(items)) if i not in records], instances, cache):
             records[i] = ReferenceResult.read(stored[i])
             progress.advance()
     if out.exists():
@@ -133,10 +147,25 @@ def build(params: StudyParams, out: Path = OUT, cache: Path = CACHE) -> dict[str
         entry = index[item.name] = replace(record.entry, file=str(front_file), cached=hit, supported=supported_file)
         print(
             f"reference: {item.label:>10}  {entry.points:5d} points  "
-            f"{entry.seconds:6.1f} s{' (cached)' if hit else ''}  {entry.note}"
+            f"{entry.seconds:6.1f} s{' (cached)' if hit else ' (published)' if entry.published else ''}  {entry.note}"
         )
     ReferenceIndex(index, time.perf_counter() - started).write(out)
     return index
+
+
+def published(instance, params: StudyParams) -> ReferenceResult | None:
+    """The instance's published reference (``references/``) when it is what the settings compute,
+    verified; a damaged one is named in one line and computed instead (or, for a front that takes
+    long, refused with the way out: ``flyover.pipeline.references.published_result``)."""
+    from flyover.pipeline.references import LongRecompute, published_result
+
+    try:
+        return published_result(instance, params.reference)
+    except LongRecompute:
+        raise
+    except InputError as error:
+        print(f"reference: {error} (damaged: computed instead)", flush=True)
+        return None
 
 
 def compute_missing(params: StudyParams, todo: list[int], instances: list, cache: Path = CACHE):
@@ -177,6 +206,10 @@ def _indexed(i, instance, params, stage_pid):
 
 
 def main(params: StudyParams, argv) -> None:
+    from flyover.pipeline.references import RECOMPUTE_REFERENCES
+
+    if os.environ.get(RECOMPUTE_REFERENCES):
+        params = replace(params, reference=replace(params.reference, published=False))
     build(params)
 
 
