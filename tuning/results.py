@@ -5,6 +5,7 @@ from its Pareto set, and the result written as TUNED.json. Read from SMAC3's run
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -238,7 +239,7 @@ def collect(facade, settings, names: list[str]) -> TuningResult:
             "mean": float(np.mean(counts)),
             "histogram": {str(n): counts.count(n) for n in sorted(set(counts))},
         },
-        trajectory=_trajectory(facade.scenario.output_directory / TRAJECTORY),
+        trajectory=read_trajectory(facade.scenario.output_directory / TRAJECTORY),
         tuning_box=read_boxes(settings.run_dir),
         smac={
             "version": _smac_version(),
@@ -257,14 +258,48 @@ def _share(trials: list[dict], test) -> float | None:
     return None if not trials else sum(1 for t in trials if test(t)) / len(trials)
 
 
-def _trajectory(path) -> list[dict]:
-    """The tuning curve as recorded by ``smac_parts.Trajectory`` (one point per finished trial)."""
+def read_trajectory(path) -> list[dict]:
+    """The tuning curve as recorded by ``smac_parts.Trajectory`` (one point per finished trial).
+    A line that is not such a point is dropped: silently the last one when it is cut short (what a
+    kill during its append leaves), with one line naming the file for any other."""
     import json
+    import sys
 
     try:
-        return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
-    except OSError:
+        lines = path.read_text().split("\n")
+    except (OSError, UnicodeDecodeError):
         return []
+    points = []
+    for number, line in enumerate(lines, 1):
+        if not line.strip():
+            continue
+        try:
+            point = json.loads(line)
+        except (ValueError, RecursionError):
+            point = None
+        if is_curve_point(point):
+            points.append(point)
+        elif number < len(lines):  # a complete line (the last, cut short, has no newline)
+            print(f"tuning: {path}: line {number} is not a point of the tuning curve (dropped)", file=sys.stderr)
+    return points
+
+
+def is_curve_point(point) -> bool:
+    """Whether ``point`` is what ``incumbent_point`` writes: whole trial counts, finite indicators."""
+
+    def number(value) -> bool:
+        return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+    def whole(value) -> bool:
+        return isinstance(value, int) and not isinstance(value, bool) and value >= 0
+
+    return (
+        isinstance(point, dict)
+        and whole(point.get("trials"))
+        and whole(point.get("config_trials"))
+        and all(number(point.get(name)) for name in ("hv_ratio", "igd_plus", "count"))
+        and isinstance(point.get("config"), dict)
+    )
 
 
 def _pareto_now(smbo, settings) -> list[ConfigSummary]:

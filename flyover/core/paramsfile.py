@@ -41,7 +41,9 @@ def read_yaml(path) -> object:
     except (OSError, UnicodeDecodeError) as error:
         raise InputError(f"cannot read: {getattr(error, 'strerror', None) or error}", str(path)) from None
     try:
-        document = yaml.safe_load(text)
+        document = yaml.load(text, Loader=_UniqueKeys)  # noqa: S506 (a SafeLoader)
+    except _DuplicateKey as duplicate:
+        raise InputError(str(duplicate), str(path)) from None
     except yaml.YAMLError as error:
         raise InputError(f"not valid YAML ({str(error).strip().splitlines()[0]})", str(path)) from None
     except RecursionError:
@@ -51,6 +53,29 @@ def read_yaml(path) -> object:
     except InputError as error:
         raise error.at(path) from None
     return document
+
+
+class _DuplicateKey(Exception):
+    pass
+
+
+class _UniqueKeys(yaml.SafeLoader):
+    """YAML's safe loader, refusing a mapping that names a key twice (where PyYAML keeps the last
+    silently, and DVC, reading the same file, refuses it with a message of its own)."""
+
+    def construct_mapping(self, node, deep=False):
+        if isinstance(node, yaml.MappingNode):
+            seen: dict = {}
+            for key_node, _ in node.value:
+                if key_node.tag == "tag:yaml.org,2002:merge":
+                    continue
+                key, line = self.construct_object(key_node, deep=True), key_node.start_mark.line + 1
+                if not isinstance(key, (str, int, float, bool)):
+                    continue  # a key that is a list or mapping: the loader's own error
+                if key in seen:
+                    raise _DuplicateKey(f"key {key!r} appears twice in one mapping (lines {seen[key]} and {line})")
+                seen[key] = line
+        return super().construct_mapping(node, deep)
 
 
 def _count_values(document) -> int:

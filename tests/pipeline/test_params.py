@@ -97,6 +97,28 @@ def test_unreadable_files_name_the_file(tmp_path):
         load(tmp_path / "missing.yaml")
 
 
+def test_a_key_written_twice_is_refused_with_both_lines(tmp_path):
+    """PyYAML keeps the last of two equal keys silently (DVC refuses the file later, in 11 lines):
+    the project's reader names both lines, at the top level and inside a profile; YAML's merge key
+    (<<) may still override what it merges."""
+    text = PARAMS.read_text()
+    bad = tmp_path / "params.yaml"
+    bad.write_text(text + "\nmode: weighted\n")
+    line = text.count("\n") + 2
+    with pytest.raises(
+        InputError, match=rf"params.yaml: key 'mode' appears twice in one mapping \(lines \d+ and {line}\)"
+    ):
+        load(bad)
+    bad.write_text(text.replace("      trials: 100\n", "      trials: 100\n      trials: 5\n", 1))
+    with pytest.raises(InputError, match="key 'trials' appears twice"):
+        load(bad)
+    merged = tmp_path / "merged.yaml"
+    merged.write_text("base: &b {x: 1, y: 2}\nother:\n  <<: *b\n  y: 3\n")
+    from flyover.core.paramsfile import read_yaml
+
+    assert read_yaml(merged)["other"] == {"x": 1, "y": 3}
+
+
 def test_a_stage_with_a_bad_params_file_stops_with_one_line(tmp_path, monkeypatch, capsys):
     from flyover.pipeline.stage import run_stage
 

@@ -128,3 +128,18 @@ def test_a_run_history_not_of_smac3s_shape_is_rebuilt_from_the_journal(tmp_path)
     repair(folder, journal)
     history = json.loads((folder / "runhistory.json").read_text())
     assert history["configs"] == {"1": A} and history["stats"]["finished"] == 1
+
+
+def test_a_cut_or_malformed_tuning_curve_line_is_dropped(tmp_path, capsys):
+    """A kill during the trajectory's append leaves its last line cut: dropped without a word (it
+    used to stop every rerun with a traceback); a complete line that is no curve point (a value
+    edited to a string) is dropped with one line naming the file, never copied into TUNED.json."""
+    from flyover.tuning.results import read_trajectory
+
+    point = {"trials": 3, "hv_ratio": 0.5, "igd_plus": 0.1, "count": 7.0, "config_trials": 2, "config": {"a": 1}}
+    path = tmp_path / "trajectory.jsonl"
+    good = json.dumps(point)
+    path.write_text(good + "\n" + json.dumps(dict(point, trials="3")) + "\n" + good + "\n" + good[:20])
+    assert read_trajectory(path) == [point, point]
+    err = capsys.readouterr().err
+    assert err == f"tuning: {path}: line 2 is not a point of the tuning curve (dropped)\n"
