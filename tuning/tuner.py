@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from flyover.core.errors import InputError
-from flyover.core.guarded import children_deaf_to_interrupts
+from flyover.core.guarded import children_deaf_to_interrupts, local_processes
 from flyover.core.io import locked_folder, write_json
 from flyover.solvers.emo.components import ORIGINAL, operator_set
 from flyover.solvers.exact.front import read_front
@@ -365,7 +365,7 @@ def _client(settings: TuningSettings, dask_client):
         return client, [client]
     with children_deaf_to_interrupts():  # a Ctrl-C meanwhile waits for the cluster, then stops it
         cluster = LocalCluster(
-            n_workers=settings.workers,
+            n_workers=max(1, local_processes(settings.workers, settings.trials)),
             threads_per_worker=1,
             processes=True,
             host="127.0.0.1",

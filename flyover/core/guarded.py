@@ -187,6 +187,13 @@ def children_deaf_to_interrupts():
             os.environ["PYTHONWARNINGS"] = warnings_before
 
 
+def local_processes(requested: int, work: int) -> int:
+    """How many local worker processes to start for ``work`` tasks: at most ``requested``, the
+    cores this process may use, and the work (none for none)."""
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    return max(0, min(requested, cores, work))
+
+
 def start_workers_deaf_to_interrupts(n_jobs: int) -> None:
     """Start joblib's reusable worker processes now, deaf to Ctrl-C (``children_deaf_to_interrupts``);
     the Parallel calls after this reuse them."""

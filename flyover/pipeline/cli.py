@@ -22,6 +22,9 @@ ONLY_HELP = (
 )
 
 
+LONG_STUDY_SECONDS = 24 * 3600  # a plan beyond this starts only with --yes
+
+
 def register(subparsers) -> None:
     study = subparsers.add_parser(
         "study",
@@ -41,6 +44,7 @@ def register(subparsers) -> None:
         help="compute every reference front instead of taking the published ones (references/; a T5 front "
         "takes about 35 min of CPU)",
     )
+    study.add_argument("--yes", action="store_true", help="start a study whose plan says more than a day")
     study.set_defaults(run=run_study)
     plan = subparsers.add_parser(
         "plan",
@@ -146,6 +150,11 @@ def run_study(args) -> int:
     os.chdir(root)
     params = with_only(load(root / "params.yaml", args.profile), args.only)  # a bad file stops here
     plan = planned(params, args.only, root / "params.yaml")  # so does an unknown name in only
+    if plan.total_seconds > LONG_STUDY_SECONDS and not args.yes and not args.dry:
+        raise InputError(
+            f"the plan says about {plan.total_seconds / 3600:,.0f} h of this machine, more than a day: "
+            "check tuning.trials, the seeds and the evaluations in params.yaml, or add --yes to start it"
+        )
     if args.profile and not args.dry:
         select_profile(root / "params.yaml", params.profile)
     if args.only is not None and not args.dry:

@@ -249,10 +249,10 @@ def _reference(section: dict) -> ReferenceParams:
     return ReferenceParams(
         approx_max_cells=None if approx is None else _integer(approx, "reference.approx_max_cells", 0),
         coarse_eps=None if coarse is None else _number(coarse, "reference.coarse_eps"),
-        n_jobs=_integer(section.get("n_jobs", 1), "reference.n_jobs", 1),
+        n_jobs=_integer(section.get("n_jobs", 1), "reference.n_jobs", 1, MAX_PROCESSES),
         exact_max_cells=_integer(section.get("exact_max_cells", 2500), "reference.exact_max_cells", 0),
         time_limit=_number(section.get("time_limit", 120), "reference.time_limit"),
-        supported_weights=_integer(section.get("supported_weights", 66), "reference.supported_weights", 1),
+        supported_weights=_integer(section.get("supported_weights", 66), "reference.supported_weights", 1, MAX_WEIGHTS),
         eps=_number(section.get("eps", 0.01), "reference.eps"),
         published=_flag(section.get("published", True), "reference.published"),
     )
@@ -283,12 +283,12 @@ def _tuning(section: dict) -> TuningParams:
     _as_setting("tuning.ranges", check_ranges, ranges)
     configurators = _as_setting("tuning.configurators", check_configurators, section.get("configurators", ["mac"]))
     return TuningParams(
-        trials=_integer(section.get("trials"), "tuning.trials"),
-        evaluations=_integer(section.get("evaluations"), "tuning.evaluations"),
+        trials=_integer(section.get("trials"), "tuning.trials", 1, MAX_TRIALS),
+        evaluations=_integer(section.get("evaluations"), "tuning.evaluations", 1, MAX_EVALUATIONS),
         per=per,
         objectives=objectives,
-        seeds=_integer(section.get("seeds", 5), "tuning.seeds"),
-        workers=_integer(section.get("workers", 1), "tuning.workers"),
+        seeds=_integer(section.get("seeds", 5), "tuning.seeds", 1, MAX_SEEDS),
+        workers=_integer(section.get("workers", 1), "tuning.workers", 1, MAX_PROCESSES),
         dask_scheduler=scheduler,
         ranges={k: list(v) for k, v in ranges.items()},
         configurators=configurators,
@@ -298,9 +298,9 @@ def _tuning(section: dict) -> TuningParams:
 def _evaluation(section: dict) -> EvaluationParams:
     _no_unknown(section, {"seeds", "evaluations", "n_jobs"}, "evaluation.")
     return EvaluationParams(
-        seeds=_integer(section.get("seeds"), "evaluation.seeds"),
-        evaluations=_integer(section.get("evaluations"), "evaluation.evaluations"),
-        n_jobs=_integer(section.get("n_jobs", 1), "evaluation.n_jobs"),
+        seeds=_integer(section.get("seeds"), "evaluation.seeds", 1, MAX_SEEDS),
+        evaluations=_integer(section.get("evaluations"), "evaluation.evaluations", 1, MAX_EVALUATIONS),
+        n_jobs=_integer(section.get("n_jobs", 1), "evaluation.n_jobs", 1, MAX_PROCESSES),
     )
 
 
@@ -364,10 +364,21 @@ def _no_unknown(mapping, known: set, prefix: str):
         _require(key in known, f"unknown key {prefix}{key} (known: {', '.join(sorted(known))})")
 
 
-def _integer(value, name: str, minimum: int = 1) -> int:
+# Upper bounds of the settings that size work or memory: far beyond any study (the paper's uses
+# 10 seeds, 100 trials, 20,000 evaluations), close enough that a typo is caught before any work.
+MAX_SEEDS = 1_000
+MAX_TRIALS = 100_000
+MAX_EVALUATIONS = 10_000_000
+MAX_WEIGHTS = 10_000
+MAX_PROCESSES = 256  # local processes; a stage starts at most as many as it has cores and work
+
+
+def _integer(value, name: str, minimum: int = 1, maximum: int | None = None) -> int:
     _require(value is not None, f"{name}: missing")
     ok = isinstance(value, int) and not isinstance(value, bool) and value >= minimum
     _require(ok, f"{name}: must be an integer >= {minimum}, got {value!r}")
+    if maximum is not None:
+        _require(value <= maximum, f"{name}: must be at most {maximum:,}, got {value:,}")
     return int(value)
 
 

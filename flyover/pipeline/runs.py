@@ -20,7 +20,7 @@ from pathlib import Path
 from joblib import Parallel, delayed
 
 from flyover.core.errors import InputError
-from flyover.core.guarded import as_stage_worker, start_workers_deaf_to_interrupts
+from flyover.core.guarded import as_stage_worker, local_processes, start_workers_deaf_to_interrupts
 from flyover.core.io import write_json
 from flyover.pipeline import layout
 from flyover.pipeline.cache import code_digest, instance_digest, key
@@ -251,9 +251,12 @@ def records_in_order(params: StudyParams, specs: list[RunSpec], progress, found=
     progress.advance(sum(r is not None for r in records))
     todo = [i for i, r in enumerate(records) if r is None]
     portable = [_portable(specs[i]) for i in todo]
-    if params.tuning.dask_scheduler is None:
-        start_workers_deaf_to_interrupts(params.evaluation.n_jobs)
-        outcomes = Parallel(n_jobs=params.evaluation.n_jobs, return_as="generator_unordered")(
+    n_jobs = local_processes(params.evaluation.n_jobs, len(todo))
+    if not todo:
+        outcomes = iter(())
+    elif params.tuning.dask_scheduler is None:
+        start_workers_deaf_to_interrupts(n_jobs)
+        outcomes = Parallel(n_jobs=n_jobs, return_as="generator_unordered")(
             delayed(_numbered)(position, spec, os.getpid()) for position, spec in enumerate(portable)
         )
     else:

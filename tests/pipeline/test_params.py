@@ -130,3 +130,47 @@ def test_a_stage_with_a_bad_params_file_stops_with_one_line(tmp_path, monkeypatc
     assert run_stage("tune", lambda params, argv: worked.append(1), argv=[]) == 2
     err = capsys.readouterr().err
     assert not worked and err.count("\n") == 1 and "tune: error: params.yaml: unknown profile" in err
+
+
+@pytest.mark.parametrize(
+    "section, key, value",
+    [
+        ("tuning", "seeds", 100_000_000),
+        ("tuning", "trials", 1_000_000_000),
+        ("tuning", "workers", 1000),
+        ("evaluation", "n_jobs", 1000),
+        ("evaluation", "evaluations", 10**9),
+        ("reference", "supported_weights", 10**6),
+    ],
+)
+def test_settings_that_size_work_are_bounded_where_read(section, key, value):
+    raw = copy.deepcopy(RAW)
+    raw["profiles"]["quick"].setdefault(section, {})[key] = value
+    with pytest.raises(InputError, match=rf"{section}.{key}: must be at most [\d,]+, got {value:,}"):
+        parse(raw, "quick")
+
+
+def test_processes_are_bounded_by_the_cores_and_the_work():
+    import os
+
+    from flyover.core.guarded import local_processes
+
+    cores = len(os.sched_getaffinity(0))
+    assert local_processes(1000, 10**6) == cores and local_processes(1000, 1) == 1
+    assert local_processes(2, 0) == 0 and local_processes(1, 5) == 1
+
+
+def test_a_plan_beyond_a_day_starts_only_with_yes(tmp_path):
+    import subprocess
+    import sys
+
+    for name in ("params.yaml", "dvc.yaml"):
+        (tmp_path / name).write_text((PARAMS.parent / name).read_text())
+    text = PARAMS.read_text().replace("      trials: 100\n", "      trials: 90000\n", 1)
+    (tmp_path / "params.yaml").write_text(text)
+    done = subprocess.run(
+        [sys.executable, "-m", "flyover", "study", "--profile", "paper"], cwd=tmp_path, capture_output=True, text=True
+    )
+    assert done.returncode == 2 and "Traceback" not in done.stderr
+    assert done.stderr.count("\n") == 1 and "more than a day" in done.stderr and "--yes" in done.stderr
+    assert (tmp_path / "params.yaml").read_text() == text  # nothing written: the profile not switched

@@ -172,8 +172,10 @@ def compute_missing(params: StudyParams, todo: list[int], instances: list, cache
     """Compute and cache the records of ``instances[i]`` for i in ``todo``, yielding each i once
     its record is stored (atomically: a killed stage keeps it): one after another here, or on the
     Dask cluster of ``tuning.dask_scheduler``."""
-    code = code_digest(REFERENCE_CODE)
-    if params.tuning.dask_scheduler is None and (params.reference.n_jobs == 1 or len(todo) < 2):
+    from flyover.core.guarded import local_processes
+
+    code, n_jobs = code_digest(REFERENCE_CODE), local_processes(params.reference.n_jobs, len(todo))
+    if params.tuning.dask_scheduler is None and n_jobs < 2:
         done = ((i, computed(instances[i], params)) for i in todo)
     elif params.tuning.dask_scheduler is None:
         from joblib import Parallel, delayed
@@ -181,8 +183,8 @@ def compute_missing(params: StudyParams, todo: list[int], instances: list, cache
         from flyover.core.guarded import start_workers_deaf_to_interrupts
 
         todo = sorted(todo, key=lambda i: -instances[i].n_cells)  # the largest first: the workers end together
-        start_workers_deaf_to_interrupts(params.reference.n_jobs)
-        arrived = Parallel(n_jobs=params.reference.n_jobs, return_as="generator_unordered")(
+        start_workers_deaf_to_interrupts(n_jobs)
+        arrived = Parallel(n_jobs=n_jobs, return_as="generator_unordered")(
             delayed(_indexed)(i, instances[i], params, os.getpid()) for i in todo
         )
         done = ((i, record) for i, record in arrived)
