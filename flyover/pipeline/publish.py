@@ -28,7 +28,8 @@ FIGURE_SUFFIXES = (".png",)
 # What a study run changes in the work tree besides its outputs: not a change of the code.
 RUN_FILES = ("params.yaml", "dvc.lock")
 # The file that marks a folder as one `flyover publish` wrote, so that it may replace it whole.
-MARKER = ".flyover-publish"
+MARKER = ".flyover-publish"  # its manifest: a head line, then every file it wrote, one a line
+MANIFEST_HEAD = "written by `flyover publish`, which replaces these files (and refuses a folder holding others):"
 # Folders of the project a published study never goes into: the code, the tests, git's and DVC's own.
 CODE_FOLDERS = ("flyover", "instances", "solvers", "tuning", "reports", "tests", "benchmarks", ".git", ".dvc")
 NAME_ROOM = 200  # bytes of the folder's name kept in its temporary siblings' names (limit 255)
@@ -58,9 +59,10 @@ def run_publish(args) -> int:
 
 
 def check_target(root: Path, folder) -> Path:
-    """The folder to publish into, resolved, or an InputError: ``publish`` replaces its target
-    whole, so it writes only a new or empty folder or one it wrote itself, never a symbolic link,
-    the project, a folder above it, or one inside the code or ``.git``."""
+    """The folder to publish into, resolved, or an InputError: ``publish`` replaces the files it
+    wrote there, so it writes only a new or empty folder or one holding nothing but what it wrote
+    (:func:`not_written_by_publish`), never a symbolic link, the project, a folder above it, or one
+    inside the code or ``.git``."""
     where = str(folder)
     given = Path(os.path.abspath(folder))
     if given.is_symlink():
@@ -76,37 +78,46 @@ def check_target(root: Path, folder) -> Path:
     if target.exists() or target.is_symlink():
         if not target.is_dir():
             raise InputError("is not a folder", where=where)
-        if any(target.iterdir()) and not written_by_publish(target):
+        foreign = not_written_by_publish(target)
+        if foreign:
+            more = f" and {len(foreign) - 1} more" if len(foreign) > 1 else ""
             raise InputError(
-                f"holds files `flyover publish` did not write (no {MARKER}): name a new or empty folder", where=where
+                f"holds {foreign[0]}{more}, which `flyover publish` did not write: move it out, or name a new "
+                "or empty folder",
+                where=where,
             )
     return target
 
 
-def written_by_publish(folder: Path) -> bool:
-    """The folder holds the marker of ``publish``, or (written before the marker) only what
-    ``publish`` writes under a README.md headed as it heads it."""
+def not_written_by_publish(folder: Path) -> list[str]:
+    """The files in ``folder`` (paths relative to it) that ``publish`` did not write there: those
+    its manifest (``MARKER``) does not list; for a folder published before the manifest, those its
+    layout does not hold (README.md headed as it heads it, tables in out/, figures in out/figures/);
+    for any other folder, all of them."""
+    files = sorted(p.relative_to(folder).as_posix() for p in folder.rglob("*") if p.is_file() or p.is_symlink())
     marker = folder / MARKER
     if marker.is_file() and not marker.is_symlink():
-        return True
+        listed = set(marker.read_text(errors="replace").splitlines()[1:])
+        if listed:
+            return [name for name in files if name not in listed | {MARKER} or (folder / name).is_symlink()]
+        return [name for name in files if name != MARKER and not _in_publish_layout(folder, name)]
     readme = folder / "README.md"
     try:
-        if readme.is_symlink() or not readme.read_text(errors="replace").startswith("# Published study:"):
-            return False
+        headed = not readme.is_symlink() and readme.read_text(errors="replace").startswith("# Published study:")
     except OSError:
+        headed = False
+    return [name for name in files if not headed or not _in_publish_layout(folder, name)]
+
+
+def _in_publish_layout(folder: Path, name: str) -> bool:
+    path = folder / name
+    if path.is_symlink():
         return False
-    allowed = {"README.md", "metrics.json", "params.yaml", "out", "out/figures"}
-    for path in folder.rglob("*"):
-        name = path.relative_to(folder).as_posix()
-        if path.is_symlink():
-            return False
-        if name in allowed:
-            continue
-        parent, _, _ = name.rpartition("/")
-        suffixes = FIGURE_SUFFIXES if parent == "out/figures" else TABLE_SUFFIXES if parent == "out" else ()
-        if not (path.is_file() and path.suffix in suffixes):
-            return False
-    return True
+    if name in ("README.md", "metrics.json", "params.yaml"):
+        return True
+    parent, _, _ = name.rpartition("/")
+    suffixes = FIGURE_SUFFIXES if parent == "out/figures" else TABLE_SUFFIXES if parent == "out" else ()
+    return path.suffix in suffixes
 
 
 def published_header(root: Path) -> str:
@@ -246,7 +257,7 @@ def publish(root: Path, target: Path, header: str) -> Path:
     partial = Path(tempfile.mkdtemp(prefix=f".{short}.", dir=target.parent))
     try:
         partial.chmod(0o777 & ~_umask())  # mkdtemp makes it private; a published folder is not
-        (partial / MARKER).write_text("written by `flyover publish`: it replaces this folder whole\n")
+
         readme = (root / layout.README).read_text()
         (partial / "README.md").write_text(header + readme)
         (partial / "out" / "figures").mkdir(parents=True)
@@ -259,6 +270,8 @@ def publish(root: Path, target: Path, header: str) -> Path:
         if (root / layout.METRICS).exists():
             shutil.copy2(root / layout.METRICS, partial / "metrics.json")
         shutil.copy2(root / "params.yaml", partial / "params.yaml")
+        written = sorted(p.relative_to(partial).as_posix() for p in partial.rglob("*") if p.is_file())
+        (partial / MARKER).write_text(MANIFEST_HEAD + "\n" + "\n".join(written) + "\n")
         old = None
         if target.exists():
             old = Path(tempfile.mkdtemp(prefix=f".{short}.old.", dir=target.parent))

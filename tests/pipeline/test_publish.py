@@ -82,14 +82,23 @@ def test_the_published_folder_holds_the_report_tables_png_figures_and_a_header(p
     ]
 
 
-def test_publishing_again_replaces_the_folder_whole(project):
+def test_publishing_again_replaces_only_what_it_wrote_and_refuses_what_the_user_added(project):
     _report(project)
     _finished(project)
     target = project / "docs/results/tiny"
     publish.publish(project, target, publish.published_header(project))
-    (target / "stale.csv").write_text("old")
+    assert "out/table1.csv" in (target / publish.MARKER).read_text().splitlines()
+    (project / "results/out/table1.csv").unlink()  # no longer in the report: removed with the rest
+    (target / "README.md").write_text("edited by hand")  # its own file: replaced
     publish.publish(project, target, publish.published_header(project))
-    assert not (target / "stale.csv").exists() and (target / "README.md").exists()
+    assert not (target / "out" / "table1.csv").exists() and (target / "README.md").read_text() != "edited by hand"
+    for added in ("thesis.tex", "out/notes.md"):
+        (target / added).write_text("mine")
+        code, err = _publish_into(target)
+        assert code == 2 and len(err.splitlines()) == 1 and f"holds {added}, which `flyover publish` did not" in err
+        assert (target / added).read_text() == "mine"
+        (target / added).unlink()
+    assert _publish_into(target)[0] == 0
     assert target.stat().st_mode & 0o777 == 0o777 & ~publish._umask()  # not private, as the files in it
     assert [p.name for p in target.parent.iterdir()] == ["tiny"]  # no temporary folder left behind
 
