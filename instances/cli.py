@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 from functools import partial
 from pathlib import Path
 
@@ -123,10 +124,23 @@ def run_dataset(args):
     out = Path(args.out_dir)
     if out.exists() and not out.is_dir():
         raise InputError("is not a folder", str(out))
+    _check_data_folder(out)
     for name in dataset.dataset(args.with_reconstructed):
         target = out / f"{name}.mat"
         _write(target, partial(dataset.write, out, [name]))
         print(f"wrote {target}")
+
+
+def _check_data_folder(out: Path) -> None:
+    """Refuse a folder no data belongs in: the file system's root, or a Python package or a folder
+    inside one (a code folder: it holds ``__init__.py``)."""
+    folder = Path(os.path.abspath(out))
+    if folder == Path(folder.anchor):
+        raise InputError("is the file system's root: name a folder for the data", str(out))
+    for place in (folder, *folder.parents):
+        if (place / "__init__.py").is_file():
+            problem = f"is inside the Python package {place} (a code folder): name a folder for the data"
+            raise InputError(problem, str(out))
 
 
 # -- info -------------------------------------------------------------------------------------

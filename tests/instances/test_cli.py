@@ -394,3 +394,18 @@ def test_real_process(tmp_path, base_file):
     assert done.returncode == 2 and done.stdout == ""
     assert done.stderr.count("\n") == 1 and "Traceback" not in done.stderr
     assert done.stderr.startswith(f"flyover instances: error: {bad}: cell (4, 5)")
+
+
+def test_dataset_refuses_the_root_and_code_folders_before_writing(capsys, tmp_path):
+    package = tmp_path / "code"
+    package.mkdir()
+    (package / "__init__.py").write_text("")
+    for folder, words in [
+        ("/", "the file system's root"),
+        (package, "Python package"),
+        (package / "x", "Python package"),
+    ]:
+        code, out, err = run(capsys, "instances", "dataset", "--out", folder)
+        assert_one_line_error(code, out, err, words)
+    assert sorted(p.name for p in package.iterdir()) == ["__init__.py"]
+    assert not [name for name in os.listdir("/") if name.startswith("TestCase")]
