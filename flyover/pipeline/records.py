@@ -848,13 +848,16 @@ def check_objectives(solutions, instance, where, what: str = "solutions", ideal=
     if wrong.any():
         i, j = np.argwhere(wrong)[0]
         raise DamagedRecord(
-            f"{what}[{i}]: {OBJECTIVES[j]} {values_of[i, j]!r} is not its path's ({computed[i, j]!r})", str(where)
+            f"{what}[{i}]: {OBJECTIVES[j]} {float(values_of[i, j])!r} is not its path's ({float(computed[i, j])!r})",
+            str(where),
         )
     if ideal is not None:
         below = values_of < np.asarray(ideal, dtype=float) * (1 - OBJECTIVES_RTOL) - 1e-12
         if below.any():
             i, j = np.argwhere(below)[0]
-            raise DamagedRecord(f"{what}[{i}]: {OBJECTIVES[j]} {values_of[i, j]!r} is below the ideal", str(where))
+            raise DamagedRecord(
+                f"{what}[{i}]: {OBJECTIVES[j]} {float(values_of[i, j])!r} is below the ideal", str(where)
+            )
     return values_of
 
 

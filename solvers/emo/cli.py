@@ -116,7 +116,7 @@ def check_reference_ideal(file, points: np.ndarray, ideal: np.ndarray) -> None:
     if below.any():
         i, j = np.argwhere(below)[0]
         raise InputError(
-            f"solution {i} has {OBJECTIVES[j]} {points[i, j]!r}, below the least "
+            f"solution {i} has {OBJECTIVES[j]} {float(points[i, j])!r}, below the least "
             f"{OBJECTIVES[j]} of any path of the instance ({ideal[j]!r})",
             str(file),
         )

@@ -165,3 +165,12 @@ def test_a_full_stdout_is_one_line(tiny_file):
         )
     assert done.returncode == 2, done.stderr
     assert done.stderr.splitlines() == ["flyover instances: error: standard output: No space left on device"]
+
+
+def test_error_messages_show_plain_numbers_not_numpy_reprs():
+    import numpy as np
+
+    from flyover.core.errors import InputError
+
+    error = InputError(f"nadir {np.float64(4.43)!r} below ideal {np.float32(5.5)!r} at {np.int64(3)!r}", "box.json")
+    assert str(error) == "box.json: nadir 4.43 below ideal 5.5 at 3"
