@@ -137,7 +137,9 @@ def repair(smac_folder: Path, journal: Path) -> Repair:
         report.dropped_lines = tuple(bad)
     if not history_path.exists() and not entries:
         return report
-    history = _history(history_path) or {"stats": {}, "data": [], "configs": {}, "config_origins": {}}
+    history = _history(history_path)
+    rebuilt = history is None  # from the journal alone: its configurations numbered anew
+    history = history or {"stats": {}, "data": [], "configs": {}, "config_origins": {}}
     finished = [e for e in history["data"] if e["status"] != RUNNING]
     report.dropped_running = len(history["data"]) - len(finished)
     keys = {_key(e) for e in finished}
@@ -153,11 +155,23 @@ def repair(smac_folder: Path, journal: Path) -> Repair:
     n = len(finished)
     history.update(data=finished, stats={"submitted": n, "finished": n, "running": 0})
     write_json(history_path, history, indent=None)
-    report.replaced = _replace_unreadable(smac_folder)
+    report.replaced = _replace_unreadable(smac_folder, stale_ids=rebuilt or not _ids_known(smac_folder, history))
     return report
 
 
-def _replace_unreadable(smac_folder: Path) -> tuple[str, ...]:
+def _ids_known(smac_folder: Path, history: dict) -> bool:
+    """Whether every configuration id the intensifier's state names is one of the run history's."""
+    state = _read(smac_folder / "intensifier.json")
+    if not isinstance(state, dict):
+        return True  # unreadable: replaced anyway
+    named = [*(state.get("incumbent_ids") or []), *(state.get("rejected_config_ids") or [])]
+    return all(str(i) in history["configs"] for i in named)
+
+
+def _replace_unreadable(smac_folder: Path, stale_ids: bool = False) -> tuple[str, ...]:
+    """Replace the unreadable state files by empty states, and the intensifier's when its
+    configuration ids no longer name the run history's (``stale_ids``): it then rebuilds its
+    incumbents from the run history, where a stale id would silently name another configuration."""
     empty = {
         "intensifier.json": {
             "incumbent_ids": [],
@@ -176,7 +190,7 @@ def _replace_unreadable(smac_folder: Path) -> tuple[str, ...]:
     }
     replaced = []
     for name, state in empty.items():
-        if _read(smac_folder / name) is None:
+        if _read(smac_folder / name) is None or (stale_ids and name == "intensifier.json"):
             write_json(smac_folder / name, state)
             replaced.append(name)
     return tuple(replaced)

@@ -143,3 +143,25 @@ def test_a_cut_or_malformed_tuning_curve_line_is_dropped(tmp_path, capsys):
     assert read_trajectory(path) == [point, point]
     err = capsys.readouterr().err
     assert err == f"tuning: {path}: line 2 is not a point of the tuning curve (dropped)\n"
+
+
+def test_a_rebuilt_run_history_resets_the_intensifier_whose_ids_it_renumbered(tmp_path):
+    """An emptied runhistory.json is rebuilt from the journal with its configurations numbered in
+    the journal's order; a kept intensifier.json naming the old numbers would make another
+    configuration the incumbent (the default, in the case found), so it is replaced and rebuilds
+    its incumbents from the history. An intact history keeps a consistent intensifier."""
+    folder = _folder(tmp_path)
+    journal = folder / "trials.jsonl"
+    value = SimpleNamespace(cost=[0.4, 0.2, -2.0], time=2.0, cpu_time=2.0, status=1, starttime=0.0, endtime=2.0)
+    value.additional_info = {}
+    for config in (A, B, C):
+        append_journal(journal, journal_entry(config, "a::1", 7, value))
+    state = {"incumbent_ids": [3], "rejected_config_ids": [1], "incumbents_changed": 2, "trajectory": []}
+    write_json(folder / "intensifier.json", dict(state, state={"queue": []}))
+    write_json(folder / "optimization.json", {"used_walltime": 1.0, "finished": False})
+    assert "intensifier.json" not in repair(folder, journal).replaced  # ids 1..3 are the history's
+    (folder / "runhistory.json").write_text("")
+    report = repair(folder, journal)
+    intensifier = json.loads((folder / "intensifier.json").read_text())
+    assert "intensifier.json" in report.replaced and intensifier["incumbent_ids"] == []
+    assert json.loads((folder / "runhistory.json").read_text())["configs"] == {"1": A, "2": B, "3": C}
