@@ -21,7 +21,9 @@ there on every resume, so a resumed tuning scores in the same box.
 
 from __future__ import annotations
 
+import hashlib
 import json
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -117,22 +119,24 @@ def tuning_boxes(
     ``instances``: {instance file: (instance name, ideal, (n, 3) reference front)}."""
     path = Path(run_dir) / BOX_FILE
     pilot = {"config": config, "seeds": list(seeds), "evaluations": int(evaluations), "from": PILOT_FROM}
-    stored = _matching(_read(path), pilot, instances)
+    stored = _matching(_read(path), pilot, instances, path)
     if stored is not None:
         return _boxes(stored)
-    made = _matching(_read(Path(shared)), pilot, instances) if shared is not None else None
+    made = _matching(_read(Path(shared)), pilot, instances, Path(shared)) if shared is not None else None
     if made is None:
-        made = {"space": SPACE, "pilot": pilot, "instances": _pilot_entries(instances, pilot, known_boxes, client)}
+        entries = _pilot_entries(instances, pilot, known_boxes, client)
+        made = {"space": SPACE, "pilot": pilot, "instances": entries, "digest": _digest(entries)}
         if shared is not None:
-            write_json(shared, made)
-    write_json(path, made)
+            write_json(shared, made, follow_links=False)
+    write_json(path, made, follow_links=False)
     stored = _read(path)  # the trials use the numbers as stored (the same on every resume)
     assert stored is not None, path
     return _boxes(stored)
 
 
-def _matching(stored: dict | None, pilot: dict, instances: dict) -> dict | None:
-    """``stored`` when it is a box file of these pilot settings and instances, else None."""
+def _matching(stored: dict | None, pilot: dict, instances: dict, path: Path) -> dict | None:
+    """``stored`` when it is a box file of these pilot settings and instances, and not damaged
+    (:func:`_damage`: named in one line), else None."""
     if stored is None or stored.get("pilot") != json.loads(json.dumps(pilot)):
         return None
     entries = stored.get("instances")
@@ -143,7 +147,37 @@ def _matching(stored: dict | None, pilot: dict, instances: dict) -> dict | None:
         return None
     if any(entries[f]["instance"] != instances[f][0] for f in instances):
         return None
+    problem = _damage(stored, instances)
+    if problem is not None:
+        print(f"tuning: {path}: {problem} (damaged: made again)", file=sys.stderr, flush=True)
+        return None
     return stored
+
+
+def _digest(entries: dict) -> str:
+    return hashlib.sha256(json.dumps(entries, sort_keys=True).encode()).hexdigest()
+
+
+def _damage(stored: dict, instances: dict) -> str | None:
+    """What is wrong with a box file's numbers, or None: its digest (written with it), then each
+    box against what it must be: the instance's ideal, a finite nadir no better than it, and the
+    reference front's HV in the box."""
+    if "digest" in stored and stored["digest"] != _digest(stored["instances"]):
+        return "its boxes do not match its digest"
+    for file, (name, ideal, reference_F) in instances.items():
+        entry = stored["instances"][file]
+        try:
+            box = TuningBox.from_tuple(_fields(entry))
+        except (TypeError, ValueError):
+            return f"the box of {name} is not numbers"
+        if not np.allclose(box.ideal, np.asarray(ideal, dtype=float), rtol=1e-12, atol=0):
+            return f"the box of {name} does not start at its ideal"
+        if not (np.all(np.isfinite(box.nadir)) and np.all(np.asarray(box.nadir) >= np.asarray(box.ideal))):
+            return f"the box of {name} has nadir {list(box.nadir)}, not a finite point no better than its ideal"
+        reference_hv = box.hv(reference_F)
+        if not np.isclose(box.reference_hv, reference_hv, rtol=1e-9, atol=0):
+            return f"the box of {name} says reference HV {box.reference_hv}, its reference front gives {reference_hv}"
+    return None
 
 
 def _boxes(stored: dict) -> dict[str, TuningBox]:

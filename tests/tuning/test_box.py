@@ -269,3 +269,39 @@ def test_a_full_disk_while_smac3_saves_names_the_file_and_leaves_no_cut_history(
     monkeypatch.setattr(RunHistory, "save", save)
     tuned = tune(settings, progress=False)  # the disk has room again: the tuning runs from the start
     assert tuned.trials == 2 and len(json.loads(history.read_text())["data"]) == 2
+
+
+@pytest.mark.parametrize(
+    "edit, words",
+    [
+        (lambda e: e.update(nadir=[e["nadir"][0] * 1.5, *e["nadir"][1:]]), "do not match its digest"),
+        (lambda e: e.update(nadir=[float("nan"), *e["nadir"][1:]]), "do not match its digest"),
+        (lambda e: e.update(nadir=[1.0, 1.0, 1.0]), "not a finite point no better than its ideal"),
+        (lambda e: e.update(reference_hv=e["reference_hv"] / 2), "says reference HV"),
+        (lambda e: e.update(ideal=[0.0, 0.0, 0.0]), "does not start at its ideal"),
+    ],
+)
+def test_an_edited_box_is_named_and_made_again_from_its_pilots(tmp_path, monkeypatch, capsys, edit, words):
+    """A number edited in a box file (the run folder's copy, or the shared file it came from) is
+    damage: named in one line, the box made again by its pilots, the same box as before. Past the
+    digest (rewritten too, as an editor of the numbers might), each box is checked against its ideal,
+    its order and its reference front's HV."""
+    import flyover.tuning.box as box_module
+
+    rng = np.random.default_rng(3)
+    fronts = {f"i{k}.mat": rng.uniform(10, 20, (8, 3)) for k in range(2)}
+    instances = {file: (file[:-4], (5.0, 6.0, 7.0), F * 0.9) for file, F in fronts.items()}
+    monkeypatch.setattr(box_module, "pilot_front", lambda config, file, *a: {"final": [], "span": fronts[file].tolist()})
+    made = dict(config={"a": 1}, seeds=[1], evaluations=10, known_boxes={})
+    shared = tmp_path / "shared.json"
+    first = box_module.tuning_boxes(tmp_path / "run", instances, shared=shared, **made)
+    for damaged in (tmp_path / "run" / BOX_FILE, shared):
+        stored = json.loads(damaged.read_text())
+        edit(stored["instances"]["i1.mat"])
+        if "digest" not in words:
+            stored["digest"] = box_module._digest(stored["instances"])
+        damaged.write_text(json.dumps(stored))
+    assert box_module.tuning_boxes(tmp_path / "run", instances, shared=shared, **made) == first
+    lines = capsys.readouterr().err.splitlines()
+    assert len(lines) == 2 and all(words in line and "(damaged: made again)" in line for line in lines)
+    assert str(tmp_path / "run" / BOX_FILE) in lines[0] and str(shared) in lines[1]
