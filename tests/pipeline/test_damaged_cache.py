@@ -285,3 +285,25 @@ def test_the_tune_stage_keeps_its_outputs_until_its_inputs_are_read(study):
     with pytest.raises(InputError, match="index.json"):
         run_all(params, ALGORITHM)
     assert sorted(p.name for p in Path("data/tuning", ALGORITHM).iterdir()) == before
+
+
+@pytest.mark.parametrize(
+    "change, words",
+    [
+        (lambda t: t["incumbent"].update(pop_size=t["incumbent"]["pop_size"] + 1), "none of the configurations"),
+        (lambda t: t.update(smac_seed=t["smac_seed"] + 1), "with SMAC3 seed"),
+        (lambda t: t.update(configurator="random"), "is the tuning of random"),
+    ],
+)
+def test_a_tuned_file_of_another_incumbent_or_tuning_is_made_again(study, capsys, change, words):
+    """An incumbent no trial ran (an edited value), or TUNED.json of another tuning copied over
+    (the MAC tuning's over the random one's: another configurator and SMAC3 seed) is named in one
+    line and made again from the run folder: Table I is the undamaged one."""
+    params, table = study
+    file = _run_folder() / "TUNED.json"
+    incumbent = _tuned()["incumbent"]
+    _edit(file, change)
+    assert _stages(params, "tune") == table
+    out = capsys.readouterr().out
+    _named_once(out, file)
+    assert words in out and _tuned()["incumbent"] == incumbent

@@ -148,7 +148,7 @@ def tune_group(
     settings = settings_for(params, algorithm, group, items, operators, configurator)
     finished = Path(settings.run_dir) / "TUNED.json"
     started = time.perf_counter()
-    tuned = _finished(finished, algorithm, progress)
+    tuned = _finished(finished, settings, progress)
     cached = tuned is not None
     if not cached:
         Path(settings.run_dir).mkdir(parents=True, exist_ok=True)
@@ -183,9 +183,12 @@ def tune_group(
     )
 
 
-def _finished(path: Path, algorithm: str, progress=None) -> TunedConfiguration | None:
+def _finished(path: Path, settings, progress=None) -> TunedConfiguration | None:
     """The finished tuning's TUNED.json, or None when there is none or it is damaged (named in
-    one line, then made again: a rerun of the tuning continues from its run history)."""
+    one line, then made again: a rerun of the tuning continues from its run history). Damaged is
+    also a file of another tuning (algorithm, configurator, SMAC3 seed) and an incumbent that is
+    none of the configurations its trial journal ran."""
+    algorithm = settings.algorithm
     if not path.exists() and not path.is_symlink():
         return None
     try:
@@ -193,10 +196,34 @@ def _finished(path: Path, algorithm: str, progress=None) -> TunedConfiguration |
     except InputError as error:
         say(progress, f"tune@{algorithm}: {error} (damaged: made again from the run folder)")
         return None
-    if tuned.incumbent.get("algorithm") != algorithm or tuned.trials is None or tuned.trials < 1:
-        say(progress, f"tune@{algorithm}: {path}: not a finished tuning of {algorithm} (damaged: made again)")
+    problem = _not_this_tuning(tuned, settings)
+    if problem is not None:
+        say(progress, f"tune@{algorithm}: {path}: {problem} (damaged: made again from the run folder)")
         return None
     return tuned
+
+
+def _not_this_tuning(tuned: TunedConfiguration, settings) -> str | None:
+    from flyover.tuning.resume import JOURNAL, read_journal
+    from flyover.tuning.space import to_run_values
+    from flyover.tuning.tuner import SMAC_FOLDER
+
+    if tuned.incumbent.get("algorithm") != settings.algorithm or tuned.trials is None or tuned.trials < 1:
+        return f"not a finished tuning of {settings.algorithm}"
+    if tuned.configurator != settings.configurator or tuned.smac_seed != settings.resolved_smac_seed:
+        return (
+            f"is the tuning of {tuned.configurator} with SMAC3 seed {tuned.smac_seed}, not of "
+            f"{settings.configurator} with seed {settings.resolved_smac_seed}"
+        )
+    journal = Path(settings.run_dir) / SMAC_FOLDER / str(settings.resolved_smac_seed) / JOURNAL
+    ran = [to_run_values(e["config"], settings.algorithm, settings.mode) for e in read_journal(journal)]
+    if not any(_same_configuration(tuned.incumbent, config) for config in ran):
+        return "its incumbent is none of the configurations its trials ran"
+    return None
+
+
+def _same_configuration(incumbent: dict, ran: dict) -> bool:
+    return all(incumbent.get(name) == value for name, value in ran.items())
 
 
 def _tune(settings, finished: Path, progress) -> None:
