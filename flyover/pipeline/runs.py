@@ -166,12 +166,30 @@ def stored(spec: RunSpec) -> Stored:
     if not spec.file.exists() and not spec.file.is_symlink():
         return Stored(False)
     try:
-        if read_record(spec.file).get("key") != spec.key:
+        data = read_record(spec.file)
+        if data.get("key") != spec.key:
             return Stored(False)
         run = StoredRun.verified(spec.file, _instance(spec.instance_file), spec.known_payoff and spec.known_payoff[0])
+        problem = not_the_specs_run(data, run, spec)
+        if problem is not None:
+            raise InputError(problem, str(spec.file))
     except InputError as error:
         return Stored(False, str(error) if error.where else f"{spec.file}: {error}")
     return Stored(True, seconds=run.seconds)
+
+
+def not_the_specs_run(data: dict, run: StoredRun, spec: RunSpec) -> str | None:
+    """What in a run file of the spec's key is not the spec's run, or None: its seed, its
+    configuration, and its budget (at most the spec's, and the one its history counted)."""
+    if data.get("seed") != spec.seed:
+        return f"holds the run of seed {data.get('seed')!r}, its key's is {spec.seed}"
+    config = data.get("config")
+    if not isinstance(config, dict) or any(config.get(name) != value for name, value in spec.config.items()):
+        return "holds another configuration than its key's"
+    counted = run.checkpoints[-1]["evaluations"] if run.checkpoints else None  # the last one: at the end
+    if run.evaluations > spec.evaluations or (counted is not None and run.evaluations != counted):
+        return f"says {run.evaluations} evaluations: its key's budget is {spec.evaluations}, its history {counted}"
+    return None
 
 
 def _instance(file: str):

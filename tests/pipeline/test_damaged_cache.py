@@ -307,3 +307,23 @@ def test_a_tuned_file_of_another_incumbent_or_tuning_is_made_again(study, capsys
     out = capsys.readouterr().out
     _named_once(out, file)
     assert words in out and _tuned()["incumbent"] == incumbent
+
+
+@pytest.mark.parametrize(
+    "change, words",
+    [
+        (lambda run: run.update(evaluations=run["evaluations"] - 100), "evaluations"),
+        (lambda run: run.update(seed=run["seed"] + 1), "seed"),
+        (lambda run: run["config"].update(cr=0.123), "another configuration"),
+    ],
+)
+def test_a_run_file_whose_budget_seed_or_configuration_is_not_its_keys_is_recomputed(study, change, words, capsys):
+    """An edited count of evaluations changed the convergence data silently: a run's budget, seed
+    and configuration must be its key's (and its budget what its history counted)."""
+    params, table = study
+    file = _run()
+    _edit(file, change)
+    assert _stages(params, "evaluate") == table
+    out = capsys.readouterr().out
+    _named_once(out, file)
+    assert words in out
