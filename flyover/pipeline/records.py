@@ -17,6 +17,7 @@ the file. The records:
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 from dataclasses import dataclass, field, fields
@@ -39,6 +40,13 @@ class DamagedRecord(InputError):
 
 
 # ---- reading and checking -----------------------------------------------------------------------
+
+
+def content_digest(record: dict) -> str:
+    """SHA-256 of a record's fields but its ``digest`` (written with it: an edited number of a
+    cache file is damage, not a value to use)."""
+    body = {k: v for k, v in record.items() if k != "digest"}
+    return hashlib.sha256(json.dumps(body, sort_keys=True).encode()).hexdigest()
 
 
 def read_record(path) -> dict:
@@ -370,14 +378,18 @@ class ReferenceResult:
     supported: tuple[tuple[float, ...], ...] | None = None
 
     def to_json(self) -> dict:
-        return {"entry": self.entry.computed_json(), "front": self.front, "supported": _listed(self.supported)}
+        body = {"entry": self.entry.computed_json(), "front": self.front, "supported": _listed(self.supported)}
+        return dict(body, digest=content_digest(body))
 
     def write(self, path) -> Path:
-        return write_json(path, self.to_json(), indent=None)
+        return write_json(path, self.to_json(), indent=None, follow_links=False)
 
     @classmethod
     def read(cls, path) -> ReferenceResult:
-        return cls.from_json(read_record(path), path)
+        data = read_record(path)
+        if "digest" in data and data["digest"] != content_digest(data):
+            raise DamagedRecord("its content does not match its digest (edited or damaged)", str(path))
+        return cls.from_json(data, path)
 
     @classmethod
     def from_json(cls, data, where, what: str = "") -> ReferenceResult:

@@ -198,8 +198,12 @@ def _reference_cache() -> Path:
         lambda file: _edit(file, lambda r: r["front"]["solutions"][0].update(risk=0.5)),
         lambda file: _edit(file, lambda r: r["entry"].update(ideal=[1.0, 1.0, 1.0])),
         lambda file: _edit(file, lambda r: r["front"]["solutions"].pop()),
+        lambda file: _edit(
+            file, lambda r: r["entry"].update(payoff_nadir=[x * 1.1 for x in r["entry"]["payoff_nadir"]])
+        ),
+        lambda file: _edit(file, lambda r: r["entry"].update(exact=False) or r["front"].update(exact=False)),
     ],
-    ids=["truncated", "an edited risk", "an edited ideal", "a solution removed"],
+    ids=["truncated", "an edited risk", "an edited ideal", "a solution removed", "a payoff nadir", "not exact"],
 )
 def test_a_damaged_reference_cache_file_is_recomputed(study, damage, capsys):
     params, table = study
