@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from flyover.core.errors import InputError
-from flyover.core.io import write_json
+from flyover.core.io import open_to_append, write_json
 
 # ---- fixed reference points ---------------------------------------------------------------------
 
@@ -73,7 +73,7 @@ class SeenFronts:
     @contextmanager
     def _locked(self, name: str):
         self.folder.mkdir(parents=True, exist_ok=True)
-        with open(self.folder / f".{name}.lock", "w") as lock:
+        with open_to_append(self.folder / f".{name}.lock") as lock:  # never truncating through a link
             fcntl.flock(lock, fcntl.LOCK_EX)
             try:
                 yield

@@ -18,7 +18,7 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
-from flyover.core.io import atomic_path, write_json
+from flyover.core.io import atomic_path, open_to_append, write_json
 
 RUNNING = 0  # smac.runhistory.StatusType.RUNNING
 JOURNAL = "trials.jsonl"
@@ -44,7 +44,7 @@ def journal_entry(config: dict, instance: str, seed: int, value) -> dict:
 
 
 def append_journal(path: Path, entry: dict) -> None:
-    with open(path, "a") as journal:
+    with open_to_append(path) as journal:
         journal.write(json.dumps(entry) + "\n")
         journal.flush()
         os.fsync(journal.fileno())

@@ -15,7 +15,7 @@ from smac.main.smbo import SMBO
 from smac.runhistory import StatusType
 
 from flyover.core.errors import InputError
-from flyover.core.io import atomic_path
+from flyover.core.io import atomic_path, open_to_append
 from flyover.tuning.resume import append_journal, journal_entry
 
 # ---- optimiser and facade -----------------------------------------------------------------------
@@ -174,7 +174,7 @@ class Trajectory(Callback):
         point = self.point(smbo)
         if point is not None:
             self.path.parent.mkdir(parents=True, exist_ok=True)
-            with self.path.open("a") as lines:
+            with open_to_append(self.path) as lines:
                 lines.write(json.dumps(point) + "\n")
         return None
 

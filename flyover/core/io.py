@@ -60,15 +60,40 @@ NAME_MAX = 255
 _RANDOM = 8
 
 
+# Folders whose files the project writes itself (the study's data and results: flyover.pipeline.layout
+# names them), relative to the current folder when relative: a symbolic link there is replaced,
+# never followed, whatever the writer asks.
+_OWN_FOLDERS: set[str] = set()
+
+
+def own_folders(*folders) -> None:
+    _OWN_FOLDERS.update(str(f) for f in folders)
+
+
+def in_own_folder(name) -> bool:
+    path = Path(os.path.abspath(name))
+    return any(path.is_relative_to(os.path.abspath(folder)) for folder in _OWN_FOLDERS)
+
+
+def open_to_append(path):
+    """``path`` opened to append text: a symbolic link there is replaced by a new file (said in one
+    line), never appended through."""
+    if os.path.islink(path):
+        os.unlink(path)
+        print(f"{path}: a symbolic link: replaced by the file, its target left alone", file=sys.stderr, flush=True)
+    return open(path, "a")
+
+
 def _target(path, follow_links: bool = True) -> _Target:
     name = str(path)
     if not name:
         raise InputError("an empty output file name")
     if _STREAM_NAME.match(name):
         return _stream(name)
-    if not follow_links and os.path.islink(name):  # a link planted in a folder: replaced, not followed
+    if (not follow_links or in_own_folder(name)) and os.path.islink(name):  # a planted link: replaced
         own = Path(os.path.abspath(name))
         _check_folder(own, name)
+        print(f"{name}: a symbolic link: replaced by the file, its target left alone", file=sys.stderr, flush=True)
         return _Target("file", own)
     real = Path(os.path.realpath(name))
     try:
@@ -222,6 +247,8 @@ def locked_folder(folder):
     folder = Path(folder)
     try:
         folder.mkdir(parents=True, exist_ok=True)
+        if os.path.islink(folder / LOCK_FILE):  # planted: never written through
+            os.unlink(folder / LOCK_FILE)
         lock = open(folder / LOCK_FILE, "a+")
     except OSError as error:
         raise InputError(f"cannot use the folder: {error.strerror or error}", str(folder)) from None

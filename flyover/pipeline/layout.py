@@ -7,6 +7,8 @@ that the two agree.
 
 from pathlib import Path
 
+from flyover.core.io import own_folders
+
 DATA = Path("data")
 INSTANCES = DATA / "instances"  # the study's .mat files and index.json
 REFERENCE = DATA / "reference"  # one reference front per instance and index.json
@@ -26,6 +28,8 @@ METRICS = REPORTS / "metrics.json"
 README = REPORTS / "README.md"
 
 INDEX = "index.json"
+
+own_folders(DATA, REPORTS)  # a symbolic link planted there is replaced when written, never followed
 
 
 def index(folder: Path) -> Path:

@@ -331,3 +331,35 @@ def test_a_run_file_whose_budget_seed_or_configuration_is_not_its_keys_is_recomp
     out = capsys.readouterr().out
     _named_once(out, file)
     assert words in out
+
+
+# ---- links planted where the stages write ----------------------------------------------------
+
+
+def test_a_link_planted_at_every_file_of_the_study_is_replaced_never_followed(study, tmp_path, capsys):
+    """Every file a finished study holds under data/ and results/ (found there, not listed by
+    hand) replaced by a symbolic link to a file outside the project: the stages, rerun, read
+    each as damaged, write their files in the links' places, and leave every outside file as it
+    was; the tables are the undamaged study's."""
+    from flyover.pipeline.stages import instances
+    from flyover.pipeline.stages.report import build
+
+    params, table = study
+    outside = tmp_path / "outside"
+    outside.mkdir()
+    files = sorted(p for folder in ("data", "results") for p in Path(folder).rglob("*") if p.is_file())
+    assert len(files) > 50
+    for i, path in enumerate(files):
+        target = outside / str(i)
+        target.write_text("not the study's\n")
+        path.unlink()
+        path.symlink_to(target)
+    instances.build(params)
+    assert _stages(params) == table
+    build(params)
+    changed = [str(files[int(p.name)]) for p in outside.iterdir() if p.read_text() != "not the study's\n"]
+    assert changed == [] and len(list(outside.iterdir())) == len(files)
+    linked = [str(p) for p in files if p.is_symlink()]
+    assert linked == [], linked[:5]
+    said = capsys.readouterr()
+    assert "a symbolic link: replaced by the file" in said.out + said.err
