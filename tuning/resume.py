@@ -123,7 +123,9 @@ class Repair:
     restored: int = 0
     replaced: tuple[str, ...] = ()
     dropped_lines: tuple[int, ...] = ()  # journal lines that were not a finished trial (removed)
-    restored_configs: tuple[dict, ...] = ()  # the configurations of the restored trials, in order
+    # the configurations whose trials the intensifier is to be told of, in order: the restored
+    # trials', or every trial's when its state was replaced
+    restored_configs: tuple[dict, ...] = ()
 
 
 def repair(smac_folder: Path, journal: Path) -> Repair:
@@ -156,6 +158,8 @@ def repair(smac_folder: Path, journal: Path) -> Repair:
     history.update(data=finished, stats={"submitted": n, "finished": n, "running": 0})
     write_json(history_path, history, indent=None)
     report.replaced = _replace_unreadable(smac_folder, stale_ids=rebuilt or not _ids_known(smac_folder, history))
+    if "intensifier.json" in report.replaced:  # its incumbents rebuilt from every trial, in the history's order
+        report.restored_configs = tuple(history["configs"][str(e["config_id"])] for e in finished)
     return report
 
 

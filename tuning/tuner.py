@@ -70,6 +70,11 @@ class DamagedRunFolder(InputError):
     to be of these settings (the study's tune stage starts such a tuning again)."""
 
 
+class OtherSettings(InputError):
+    """A run folder whose settings file names another tuning: a user's folder given twice, or,
+    for a folder named by its settings' key (the study's), an edited settings file."""
+
+
 @dataclass(frozen=True)
 class TuningSettings:
     """One tuning: what is tuned, on what, under which budget. ``run_dir`` holds SMAC3's run folder
@@ -319,7 +324,7 @@ def _check_same_tuning(run_dir: Path, settings: TuningSettings) -> tuple[dict, .
             changed = sorted(
                 k for k in set(stored) | set(settings.identity()) if stored.get(k) != settings.identity().get(k)
             )
-            raise InputError(
+            raise OtherSettings(
                 f"holds a tuning with other settings ({', '.join(changed)} differ); "
                 "use another run folder or the same settings",
                 where=str(run_dir),

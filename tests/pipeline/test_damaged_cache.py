@@ -363,3 +363,24 @@ def test_a_link_planted_at_every_file_of_the_study_is_replaced_never_followed(st
     assert linked == [], linked[:5]
     said = capsys.readouterr()
     assert "a symbolic link: replaced by the file" in said.out + said.err
+
+
+@pytest.mark.parametrize("damage", ["settings edited", "intensifier truncated"])
+def test_a_run_folder_with_edited_settings_or_a_cut_intensifier_heals_on_the_first_rerun(study, capsys, damage):
+    """Settings that disagree with the folder's key (an edited settings.json) are damage: the
+    tuning starts again, saying so; a cut intensifier.json is replaced and rebuilt from the run
+    history. Either way the tuning's incumbent and Table I are the undamaged ones."""
+    params, table = study
+    folder = _run_folder()
+    (folder / "TUNED.json").unlink()  # the tuning was interrupted: its folder is read again
+    incumbent = _tuned()["incumbent"]
+    if damage == "settings edited":
+        _edit(folder / "settings.json", lambda s: s.update(trials=s["trials"] + 1))
+    else:
+        (intensifier,) = folder.glob("smac/*/intensifier.json")
+        intensifier.write_text(intensifier.read_text()[:40])
+    assert _stages(params, "tune") == table
+    out = capsys.readouterr()
+    if damage == "settings edited":
+        _named_once(out.out, folder)
+    assert _tuned()["incumbent"] == incumbent

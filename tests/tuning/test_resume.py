@@ -112,6 +112,7 @@ def test_a_journal_line_that_is_not_a_trial_is_dropped_and_named(tmp_path):
     with open(journal, "a") as file:
         file.write('{"x": 1}\n[]\n{"config": {}, "instance": 3}\n')
     append_journal(journal, journal_entry(C, "b::1", 7, value))
+    write_json(folder / "intensifier.json", {"incumbent_ids": [1], "rejected_config_ids": [], "state": {}})
     report = repair(folder, journal)
     assert report.dropped_lines == (2, 3, 4) and report.restored == 2
     assert report.restored_configs == (B, C)
@@ -164,4 +165,5 @@ def test_a_rebuilt_run_history_resets_the_intensifier_whose_ids_it_renumbered(tm
     report = repair(folder, journal)
     intensifier = json.loads((folder / "intensifier.json").read_text())
     assert "intensifier.json" in report.replaced and intensifier["incumbent_ids"] == []
+    assert report.restored_configs == (A, B, C)  # every trial told again: the incumbents rebuilt
     assert json.loads((folder / "runhistory.json").read_text())["configs"] == {"1": A, "2": B, "3": C}

@@ -143,7 +143,7 @@ def tune_group(
     configurator: str = variants.MAC.name,
 ) -> TuningEntry:
     from flyover.core.io import atomic_path
-    from flyover.tuning.tuner import DamagedRunFolder
+    from flyover.tuning.tuner import DamagedRunFolder, OtherSettings
 
     settings = settings_for(params, algorithm, group, items, operators, configurator)
     finished = Path(settings.run_dir) / "TUNED.json"
@@ -154,7 +154,8 @@ def tune_group(
         Path(settings.run_dir).mkdir(parents=True, exist_ok=True)
         try:
             _tune(settings, finished, progress)
-        except DamagedRunFolder as error:  # its trials cannot be trusted: the tuning starts again
+        except (DamagedRunFolder, OtherSettings) as error:  # its trials cannot be trusted: the tuning starts again
+            # (the folder is named by the settings' key: settings of another tuning in it were edited)
             say(progress, f"tune@{algorithm}: {error} (damaged: the tuning starts again)")
             shutil.rmtree(settings.run_dir)
             Path(settings.run_dir).mkdir(parents=True)
