@@ -18,10 +18,12 @@ stages:
       - flyover/core/io.py
       - flyover/core/paramsfile.py
       - flyover/pipeline/__init__.py
+      - flyover/pipeline/cache.py
       - flyover/pipeline/layout.py
       - flyover/pipeline/params.py
       - flyover/pipeline/plan.py
       - flyover/pipeline/records.py
+      - flyover/pipeline/references.py
       - flyover/pipeline/stage.py
       - flyover/pipeline/stages/__init__.py
       - flyover/pipeline/stages/instances.py
@@ -85,6 +87,7 @@ stages:
       - profiles.${profile}.reference
     deps:
       - data/instances
+      - references  # the published reference fronts the stage takes (flyover references check)
       # the stage's code: its import closure (tests/pipeline/test_dependencies.py)
       - flyover/__init__.py
       - flyover/core/__init__.py
@@ -100,6 +103,7 @@ stages:
       - flyover/pipeline/plan.py
       - flyover/pipeline/progress.py
       - flyover/pipeline/records.py
+      - flyover/pipeline/references.py
       - flyover/pipeline/sources.py
       - flyover/pipeline/stage.py
       - flyover/pipeline/stages/__init__.py
@@ -188,6 +192,7 @@ stages:
         - flyover/pipeline/plan.py
         - flyover/pipeline/progress.py
         - flyover/pipeline/records.py
+        - flyover/pipeline/references.py
         - flyover/pipeline/sources.py
         - flyover/pipeline/stage.py
         - flyover/pipeline/stages/__init__.py
@@ -282,6 +287,7 @@ stages:
         - flyover/pipeline/plan.py
         - flyover/pipeline/progress.py
         - flyover/pipeline/records.py
+        - flyover/pipeline/references.py
         - flyover/pipeline/runs.py
         - flyover/pipeline/sources.py
         - flyover/pipeline/stage.py
@@ -368,11 +374,13 @@ stages:
       - flyover/core/io.py
       - flyover/core/paramsfile.py
       - flyover/pipeline/__init__.py
+      - flyover/pipeline/cache.py
       - flyover/pipeline/layout.py
       - flyover/pipeline/params.py
       - flyover/pipeline/plan.py
       - flyover/pipeline/progress.py
       - flyover/pipeline/records.py
+      - flyover/pipeline/references.py
       - flyover/pipeline/stage.py
       - flyover/pipeline/stages/__init__.py
       - flyover/pipeline/stages/report.py

@@ -30,7 +30,7 @@ COMMANDS = {
         "tune pop, CR, MP, mu (and flyover's operator components) with SMAC3, or at random as a baseline",
     ),
     "references": (
-        "flyover.pipeline.references",
+        "flyover.pipeline.references_cli",
         "check, export or compute the published reference fronts of the paper's 20 instances",
     ),
     "study": ("flyover.pipeline.cli", "run the whole study (dvc repro) with a profile"),
