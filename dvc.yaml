@@ -442,12 +442,18 @@ stages:
       - tuning/reference.py
       - tuning/runner.py
       - tuning/space.py
+    # persist: DVC leaves the previous report in place; the stage keeps it until the new one is
+    # complete (flyover.pipeline.stages.report.build)
     outs:
-      - results/out
-      - results/plots
-      - results/README.md
+      - results/out:
+          persist: true
+      - results/plots:
+          persist: true
+      - results/README.md:
+          persist: true
     metrics:
-      - results/metrics.json
+      - results/metrics.json:
+          persist: true
 
 # `dvc plots show`: median study-box HV over instances and seeds, per algorithm and variant (add a
 # new algorithm's columns here). The file also holds each column's median CPU seconds (NAME_cpu);

@@ -91,7 +91,13 @@ def load_study(params: StudyParams) -> Study:
                 )
             if record.instance not in loaded:
                 loaded[record.instance] = load(files[record.instance])
-            run = _verified_run(record, loaded[record.instance], study.reference[record.instance])
+            try:
+                run = _verified_run(record, loaded[record.instance], study.reference[record.instance])
+            except DamagedRecord:
+                # the evaluate stage's summary goes with it, so that `dvc repro` runs that stage
+                # again (it recomputes the damaged run), where DVC saw it up to date
+                layout.evaluation_of(algorithm).unlink(missing_ok=True)
+                raise
             study.runs.setdefault(record.instance, []).append(
                 Run(
                     algorithm,
@@ -116,7 +122,8 @@ def _verified_run(record, instance, reference: ReferenceEntry) -> StoredRun:
         if run.key != record.key:
             raise DamagedRecord(f"holds the run of key {run.key}, not {record.key}", record.file)
     except InputError as error:
-        raise DamagedRecord(f"{error.problem} (rerun the evaluate stage)", error.where or record.file) from None
+        problem = f"{error.problem} (rerun `flyover study`: the run is made again)"
+        raise DamagedRecord(problem, error.where or record.file) from None
     return run
 
 

@@ -166,9 +166,39 @@ def test_an_edited_objective_is_refused_by_the_report_stage_alone(study):
     _edit(file, lambda run: run["solutions"][0].update(energy=run["solutions"][0]["energy"] * 1.01))
     with pytest.raises(InputError) as error:
         build(params)
-    assert str(file) in str(error.value) and "rerun the evaluate stage" in str(error.value)
+    assert str(file) in str(error.value) and "the run is made again" in str(error.value)
     assert "\n" not in str(error.value)
     assert TABLE.read_text() == before
+    # the evaluate stage's summary is gone, so `dvc repro` runs that stage (and it heals the run)
+    assert not Path(f"data/evaluation/{ALGORITHM}.json").exists()
+    assert _stages(params, "evaluate") == before
+
+
+@pytest.mark.parametrize("when", ["interrupted", "killed"])
+def test_the_previous_report_stays_until_the_new_one_is_complete(study, monkeypatch, when):
+    """A Ctrl-C while the report is written puts the previous report back at once; after a kill
+    (nothing could put it back) the next run does, before anything else."""
+    import flyover.pipeline.stages.report as report
+
+    params, _ = study
+    before = {p: p.read_bytes() for p in Path("results").rglob("*") if p.is_file()}
+
+    def stop(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(report, "write_plots", stop)  # the tables and figures written, not the rest
+    if when == "interrupted":
+        with pytest.raises(KeyboardInterrupt):
+            report.build(params)
+    else:
+        restore = report.restore_previous
+        monkeypatch.setattr(report, "restore_previous", lambda: None)  # what a SIGKILL skips
+        with pytest.raises(KeyboardInterrupt):
+            report.build(params)
+        assert report.PREVIOUS.is_dir() and not Path("results/README.md").exists()
+        restore()  # what the next run of the stage does first
+    after = {p: p.read_bytes() for p in Path("results").rglob("*") if p.is_file()}
+    assert after == before and not report.PREVIOUS.exists()
 
 
 def test_the_report_stage_keeps_its_outputs_when_a_run_lacks_seconds(study):

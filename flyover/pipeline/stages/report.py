@@ -9,6 +9,7 @@ edit it.
 
 from __future__ import annotations
 
+import os
 import shutil
 import sys
 import time
@@ -341,13 +342,52 @@ def _number(value):
     return round(value, 6) if np.isfinite(value) else None
 
 
+REPORT_FILES = (OUT, PLOTS, METRICS, README)
+PREVIOUS = layout.REPORTS / ".previous"  # the last complete report while a new one is written
+
+
 def build(params: StudyParams) -> dict:
+    """The report, written in the place of the previous one, which is kept aside (``PREVIOUS``)
+    until the new one is complete and put back if writing it fails or is interrupted (and, after
+    a kill, by the next run)."""
     started = time.perf_counter()
+    restore_previous()  # a stage killed while writing: its previous report first
     study = load_study(params)  # every input read and checked before the old report goes
     scores = score(study)
-    for path in (OUT, PLOTS):
-        if path.exists():
-            shutil.rmtree(path)
+    set_previous_aside()
+    try:
+        result = _write_report(study, scores, started)
+    except BaseException:
+        restore_previous()
+        raise
+    shutil.rmtree(PREVIOUS, ignore_errors=True)
+    return result
+
+
+def set_previous_aside() -> None:
+    PREVIOUS.mkdir(parents=True, exist_ok=True)
+    for path in REPORT_FILES:
+        if path.exists() or path.is_symlink():
+            os.replace(path, PREVIOUS / path.name)
+
+
+def restore_previous() -> None:
+    """Put the previous report back in place of whatever a new one had written of itself."""
+    if not PREVIOUS.is_dir():
+        return
+    for path in REPORT_FILES:
+        kept = PREVIOUS / path.name
+        if kept.exists() or kept.is_symlink():
+            if path.is_dir() and not path.is_symlink():
+                shutil.rmtree(path)
+            elif path.exists() or path.is_symlink():
+                path.unlink()
+            os.replace(kept, path)
+    shutil.rmtree(PREVIOUS, ignore_errors=True)
+
+
+def _write_report(study, scores, started: float) -> dict:
+    params = study.params
     one, two = write_tables(study, scores)
     written = write_figures(study, scores)
     table, tunings = write_configurators(study, scores)
