@@ -142,36 +142,53 @@ def select_only(params_file: Path, only: tuple[str, ...]) -> None:
 
 
 def run_study(args) -> int:
-    from flyover.pipeline import progress
     from flyover.pipeline.params import load
-    from flyover.pipeline.plan import describe
 
     root = project_root()
     os.chdir(root)
     params = with_only(load(root / "params.yaml", args.profile), args.only)  # a bad file stops here
     plan = planned(params, args.only, root / "params.yaml")  # so does an unknown name in only
-    if plan.total_seconds > LONG_STUDY_SECONDS and not args.yes and not args.dry:
+    if args.dry:
+        return _dry_study(args, params, plan, root)
+    if plan.total_seconds > LONG_STUDY_SECONDS and not args.yes:
         raise InputError(
             f"the plan says about {plan.total_seconds / 3600:,.0f} h of this machine, more than a day: "
             "check tuning.trials, the seeds and the evaluations in params.yaml, or add --yes to start it"
         )
-    if args.profile and not args.dry:
-        select_profile(root / "params.yaml", params.profile)
-    if args.only is not None and not args.dry:
-        select_only(root / "params.yaml", params.only)
+    from flyover.core.io import locked_folder
+    from flyover.pipeline.plan import describe
+    from flyover.pipeline.publish import check_lock
+
+    with locked_folder(root / layout.DATA):  # a second study here is refused before it writes anything
+        if args.profile:
+            select_profile(root / "params.yaml", params.profile)
+        if args.only is not None:
+            select_only(root / "params.yaml", params.only)
+        print(describe(params, plan), flush=True)
+        check_lock(root)  # a damaged dvc.lock: its own one line, not dvc's error and a rerun hint
+        return _repro(args, params, plan)
+
+
+def _dry_study(args, params, plan, root: Path) -> int:
+    """What ``--dry`` prints, changing nothing: the plan, and the stages DVC would run."""
+    from flyover.pipeline.plan import describe
+    from flyover.pipeline.publish import check_lock
+
     print(describe(params, plan), flush=True)
-    if args.dry and params.profile != selected_profile(root / "params.yaml"):
+    if params.profile != selected_profile(root / "params.yaml"):
         # a dry run changes nothing, and DVC's own dry run reads the profile params.yaml selects
         print(
             f"flyover study: dry run: params.yaml left as it is (it selects "
             f"{selected_profile(root / 'params.yaml')}); rerun without --dry to switch to {params.profile}"
         )
         return 0
-    from flyover.pipeline.publish import check_lock
+    check_lock(root)
+    return _dry_run(args.force)
 
-    check_lock(root)  # a damaged dvc.lock: its own one line, not dvc's error and a rerun hint
-    if args.dry:
-        return _dry_run(args.force)
+
+def _repro(args, params, plan) -> int:
+    from flyover.pipeline import progress
+
     progress.start(params, plan)
     command = [sys.executable, "-m", "dvc", "repro"]
     if args.force:
@@ -188,10 +205,7 @@ def run_study(args) -> int:
             f"flyover study: dvc repro failed (exit {returncode}); rerun to continue where it stopped", file=sys.stderr
         )
         return 1
-    if not args.dry:
-        print(
-            f"flyover study: report in {layout.README} (tables in {layout.REPORT_OUT}/, figures in {layout.FIGURES}/)"
-        )
+    print(f"flyover study: report in {layout.README} (tables in {layout.REPORT_OUT}/, figures in {layout.FIGURES}/)")
     return 0
 
 

@@ -174,3 +174,25 @@ def test_a_plan_beyond_a_day_starts_only_with_yes(tmp_path):
     assert done.returncode == 2 and "Traceback" not in done.stderr
     assert done.stderr.count("\n") == 1 and "more than a day" in done.stderr and "--yes" in done.stderr
     assert (tmp_path / "params.yaml").read_text() == text  # nothing written: the profile not switched
+
+
+def test_a_second_study_in_one_folder_is_refused_before_it_writes_anything(tmp_path):
+    """While a study runs (it holds data/), another `flyover study` there says so in one line and
+    leaves params.yaml and the running study's progress file as they were."""
+    import subprocess
+    import sys
+
+    from flyover.core.io import locked_folder
+
+    for name in ("params.yaml", "dvc.yaml"):
+        (tmp_path / name).write_text((PARAMS.parent / name).read_text())
+    (tmp_path / "data").mkdir()
+    progress = tmp_path / "data" / "progress.json"
+    progress.write_text('{"started": 1}')
+    with locked_folder(tmp_path / "data"):
+        done = subprocess.run(
+            [sys.executable, "-m", "flyover", "study", "--profile", "tiny"], cwd=tmp_path, capture_output=True, text=True
+        )
+    assert done.returncode == 2 and done.stderr.count("\n") == 1, done.stderr
+    assert "in use by PID" in done.stderr and "data" in done.stderr
+    assert progress.read_text() == '{"started": 1}' and (tmp_path / "params.yaml").read_text() == PARAMS.read_text()
