@@ -18,6 +18,17 @@ def register(subparsers):
     cmd.set_defaults(run=run_evaluate)
 
 
+MAX_VIOLATIONS = 20  # listed per path; the rest counted in one more line
+
+
+def summarised(problems: list[str]) -> list[str]:
+    """The first ``MAX_VIOLATIONS`` problems, then how many more (a 2-million-cell path once
+    printed 206 MB, one line per violation)."""
+    if len(problems) <= MAX_VIOLATIONS:
+        return problems
+    return [*problems[:MAX_VIOLATIONS], f"... and {len(problems) - MAX_VIOLATIONS:,} more violations"]
+
+
 def check_paths(instance, parsed) -> list[dict]:
     """One record per parsed path; objectives are null where a step cannot be costed."""
     import numpy as np
@@ -31,6 +42,7 @@ def check_paths(instance, parsed) -> list[dict]:
         if path is not None:
             record["violations"] += violations(instance, path)
             record["feasible"] = not record["violations"]
+        record["violations"] = summarised(record["violations"])
         costable = (
             path is not None
             and len(path) >= 2

@@ -409,3 +409,18 @@ def test_dataset_refuses_the_root_and_code_folders_before_writing(capsys, tmp_pa
         assert_one_line_error(code, out, err, words)
     assert sorted(p.name for p in package.iterdir()) == ["__init__.py"]
     assert not [name for name in os.listdir("/") if name.startswith("TestCase")]
+
+
+def test_evaluate_summarises_a_path_with_many_violations(capsys, tmp_path, base_file):
+    """A long path that jumps everywhere: the first violations listed, the rest counted."""
+    from flyover.solvers.cli import MAX_VIOLATIONS
+
+    instance = load(base_file)
+    rows, cols = instance.shape
+    cells = [[1 + (i * 7) % rows, 1 + (i * 5) % cols] for i in range(400)]  # 1-based, not adjacent
+    path_json = tmp_path / "p.json"
+    path_json.write_text(json.dumps({"cells": cells, "levels": [1] * len(cells)}))
+    code, out, err = run(capsys, "evaluate", "--instance", base_file, "--path", path_json)
+    (record,) = json.loads(out)
+    assert code == 0 and not record["feasible"] and len(record["violations"]) == MAX_VIOLATIONS + 1
+    assert record["violations"][-1].startswith("... and ") and record["violations"][-1].endswith(" more violations")
