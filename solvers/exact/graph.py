@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from flyover.core.errors import InputError
 from flyover.instances.model import MOVES, Instance
 from flyover.solvers.objective_kernels import climb_table, risk_row
 from flyover.solvers.objectives import Objectives
@@ -153,8 +154,38 @@ def _segments(lengths: np.ndarray):
     return owner, np.arange(owner.size, dtype=np.int64) - starts[owner]
 
 
+# Bytes per plain edge of the built graph: its target, move and three costs, and the heading-
+# augmented CSR's up to three entries of (target, edge) each.
+BYTES_PER_EDGE = 90
+
+
+def check_memory(instance: Instance, count: np.ndarray, pairs: np.ndarray) -> None:
+    """Refuse, before any of it is allocated, a state graph that the memory available cannot hold
+    (a 1000x1000 grid took 6 GB within seconds before failing)."""
+    edges = int(np.sum(count[pairs[:, 0]] * count[pairs[:, 2]]))
+    needed, available = edges * BYTES_PER_EDGE, available_memory()
+    if available is not None and needed > available:
+        raise InputError(
+            f"{instance.name}: its state graph needs about {needed / 2**30:.1f} GB ({edges:,} edges), "
+            f"more than the {available / 2**30:.1f} GB of memory available"
+        )
+
+
+def available_memory() -> int | None:
+    """Bytes of memory available to a new allocation (Linux's MemAvailable), None where unknown."""
+    try:
+        with open("/proc/meminfo") as info:
+            for line in info:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        return None
+    return None
+
+
 def build(instance: Instance, objectives: Objectives) -> StateGraph:
     states, count, pairs = states_and_moves(instance)
+    check_memory(instance, count, pairs)
     offset, state_cell, state_level = states["cell_offset"], states["state_cell"], states["state_level"]
     n_cells = instance.n_cells
     # per source cell, the list of (target state, move) over its moves: every state of the cell

@@ -92,3 +92,21 @@ def test_narrow_parent_indices_refuse_to_overflow():
     state = L.SearchState(10, 3, 0, np.zeros(3), closed_cap=32, parents=np.int8)
     state.grow(L.GROW_CLOSED)
     assert len(state.lparent) == 64 and state.lparent.dtype == np.int8
+
+
+def test_a_graph_the_memory_cannot_hold_is_refused_before_it_is_built(monkeypatch):
+    """The edge count (and so the bytes) is known from the cells' levels before any array of the
+    graph exists: more than the memory available is one line naming both."""
+    import flyover.solvers.exact.graph as graph
+    from flyover.core.errors import InputError
+    from flyover.solvers.exact.graph import StateGraph
+    from tests.conftest import tiny_instance
+
+    instance = tiny_instance(5, rows=6, cols=6, levels=5)
+    built = StateGraph.build(instance)
+    edges = len(built.target)
+    monkeypatch.setattr(graph, "available_memory", lambda: edges * graph.BYTES_PER_EDGE - 1)
+    with pytest.raises(InputError, match=rf"its state graph needs about .* GB \({edges:,} edges\), more than"):
+        StateGraph.build(instance)
+    monkeypatch.setattr(graph, "available_memory", lambda: edges * graph.BYTES_PER_EDGE)
+    assert len(StateGraph.build(instance).target) == edges
