@@ -89,7 +89,7 @@ def register(subparsers):
 
 def run_tune(args) -> int:
     from flyover.tuning.runner import hv_ratio
-    from flyover.tuning.seeds import tuning_seeds
+    from flyover.tuning.seeds import SMAC_SEED_RANGE, tuning_seeds
     from flyover.tuning.space import check_objectives
     from flyover.tuning.tuner import TuningSettings, tune
 
@@ -99,8 +99,8 @@ def run_tune(args) -> int:
         raise InputError(f"--objectives must be hv,igd+,count or hv, not {args.objectives!r}") from None
     if args.seeds < 1:
         raise InputError(f"--seeds must be at least 1, not {args.seeds}")
-    if args.smac_seed is not None and not 0 <= args.smac_seed < 2**31:
-        raise InputError(f"--smac-seed must be between 0 and 2**31 - 1, not {args.smac_seed}")
+    if args.smac_seed is not None and not 0 <= args.smac_seed < SMAC_SEED_RANGE:
+        raise InputError(f"--smac-seed must be between 0 and {SMAC_SEED_RANGE - 1}, not {args.smac_seed}")
     if args.configurator not in ("mac", "random"):
         raise InputError(f"--configurator must be mac or random, not {args.configurator!r}")
     if args.pilot_runs < 1:

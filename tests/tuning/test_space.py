@@ -131,8 +131,8 @@ def test_command_line_errors_are_one_line(tmp_path, capsys):
         (["--objectives", "igd+"], "--objectives must be hv,igd+,count or hv"),
         (["--evaluations", "100"], "evaluations (100) must cover the largest population"),
         (["--trials", "0"], "trials must be an integer >= 1"),
-        (["--smac-seed", "-1"], "--smac-seed must be between 0 and 2**31 - 1"),
-        (["--smac-seed", str(2**31)], "--smac-seed must be between 0 and 2**31 - 1"),
+        (["--smac-seed", "-1"], "--smac-seed must be between 0 and 2147483647"),
+        (["--smac-seed", str(2**31)], "--smac-seed must be between 0 and 2147483647"),
         (["--instances", str(tmp_path / "missing.mat")], "no such instance file"),
     ]
     for change, words in cases:
