@@ -14,12 +14,12 @@ algorithm but not the problem, so the counters of a run are ``problem.counters``
 
 from __future__ import annotations
 
-import weakref
 from functools import cached_property
 
 import numpy as np
 from pymoo.core.problem import Problem
 
+from flyover.core.cache import PerObject
 from flyover.instances.model import Instance
 from flyover.solvers.emo.chromosome import MoveTable, chromosomes
 from flyover.solvers.emo.counters import Counters
@@ -32,7 +32,7 @@ __all__ = ["MODES", "THREE", "WEIGHTED", "ElementwisePathProblem", "PathProblem"
 
 
 TABLES_KEPT = 8  # instances whose tables a process keeps (a tuning trains on 4 at a time)
-_TABLES: dict[int, tuple] = {}
+_TABLES: PerObject[Instance, tuple[Objectives, MoveTable]] = PerObject(TABLES_KEPT)
 
 
 def instance_tables(instance: Instance) -> tuple[Objectives, MoveTable]:
@@ -40,14 +40,7 @@ def instance_tables(instance: Instance) -> tuple[Objectives, MoveTable]:
     per process for the last ``TABLES_KEPT`` instance objects: every run of a worker on the same
     instance shares them (both are pure functions of the instance; the move table's scratch is
     left all False after every use). On a 250x250 grid they cost about a sixth of a paper run."""
-    hit = _TABLES.get(id(instance))
-    if hit is not None and hit[0]() is instance:
-        return hit[1], hit[2]
-    tables = Objectives(instance), MoveTable.build(instance)
-    while len(_TABLES) >= TABLES_KEPT:
-        _TABLES.pop(next(iter(_TABLES)))
-    _TABLES[id(instance)] = (weakref.ref(instance), *tables)
-    return tables
+    return _TABLES.get(instance, lambda i: (Objectives(i), MoveTable.build(i)))
 
 
 def weighted_objectives(F3: np.ndarray, weights: np.ndarray, box: Box) -> np.ndarray:

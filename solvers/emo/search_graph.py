@@ -12,11 +12,11 @@ moves and every edge's looked-up costs, bit for bit, against solvers.exact's gra
 
 from __future__ import annotations
 
-import weakref
 from dataclasses import dataclass
 
 import numpy as np
 
+from flyover.core.cache import PerObject
 from flyover.instances.model import MOVES, Instance
 from flyover.solvers.exact.graph import PlainStates, states_and_moves
 from flyover.solvers.objective_kernels import climb_table
@@ -59,17 +59,10 @@ def build(instance: Instance, objectives: Objectives) -> SearchGraph:
 
 
 GRAPHS_KEPT = 2  # instances whose search graph a process keeps
-_GRAPHS: dict[int, tuple] = {}
+_GRAPHS: PerObject[Instance, SearchGraph] = PerObject(GRAPHS_KEPT)
 
 
 def search_graph(instance: Instance, objectives: Objectives) -> SearchGraph:
     """The instance's :class:`SearchGraph`, built once per process for the last ``GRAPHS_KEPT``
     instance objects (every run of a worker on the same instance shares it)."""
-    hit = _GRAPHS.get(id(instance))
-    if hit is not None and hit[0]() is instance:
-        return hit[1]
-    graph = build(instance, objectives)
-    while len(_GRAPHS) >= GRAPHS_KEPT:
-        _GRAPHS.pop(next(iter(_GRAPHS)))
-    _GRAPHS[id(instance)] = (weakref.ref(instance), graph)
-    return graph
+    return _GRAPHS.get(instance, lambda i: build(i, objectives))

@@ -10,12 +10,12 @@ before, up to a relative tolerance). The payoff nadir of SPEC §7 is taken over 
 
 from __future__ import annotations
 
-import weakref
 from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
 
+from flyover.core.cache import PerObject
 from flyover.core.errors import InputError
 from flyover.instances.model import Instance
 from flyover.solvers.exact import sssp
@@ -119,20 +119,17 @@ class Search:
         return np.stack([self.to_goal(c) for c in columns], axis=1)
 
 
-_CACHE: dict[int, tuple] = {}
+_CACHE: PerObject[Instance, Search] = PerObject(2)
 
 
 def search_for(instance: Instance) -> Search:
     """The cached Search of an instance (the last two instances are kept)."""
-    hit = _CACHE.get(id(instance))
-    if hit is not None and hit[0]() is instance:
-        return hit[1]
+    return _CACHE.get(instance, _search)
+
+
+def _search(instance: Instance) -> Search:
     objectives = Objectives(instance)
-    search = Search(StateGraph.build(instance, objectives), objectives)
-    while len(_CACHE) >= 2:
-        _CACHE.pop(next(iter(_CACHE)))
-    _CACHE[id(instance)] = (weakref.ref(instance), search)
-    return search
+    return Search(StateGraph.build(instance, objectives), objectives)
 
 
 # -- Dijkstra on the augmented graph ------------------------------------------------------------

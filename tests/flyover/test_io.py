@@ -174,3 +174,27 @@ def test_error_messages_show_plain_numbers_not_numpy_reprs():
 
     error = InputError(f"nadir {np.float64(4.43)!r} below ideal {np.float32(5.5)!r} at {np.int64(3)!r}", "box.json")
     assert str(error) == "box.json: nadir 4.43 below ideal 5.5 at 3"
+
+
+def test_a_per_object_value_is_made_once_and_never_taken_for_another_object():
+    import gc
+
+    from flyover.core.cache import PerObject
+
+    class Key:
+        pass
+
+    made = []
+    cache = PerObject(2)
+    a, b = Key(), Key()
+    assert cache.get(a, lambda k: made.append(k) or len(made)) == 1
+    assert cache.get(a, lambda k: made.append(k) or len(made)) == 1 and len(made) == 1
+    assert cache.get(b, lambda k: made.append(k) or len(made)) == 2
+    address = id(a)
+    del a
+    gc.collect()
+    c = Key()  # may reuse a's address: it is another object
+    value = cache.get(c, lambda k: made.append(k) or len(made))
+    assert value == 3 and (id(c) != address or len(made) == 3)
+    cache.get(Key(), lambda k: 0)  # a third key: the oldest goes (at most 2 kept)
+    assert len(cache._values) == 2
