@@ -47,8 +47,8 @@ def labels() -> list[str]:
 def instance_of(label: str):
     """The paper-profile instance with this label (the published files rebuilt, T3-T5 reconstructed)."""
     try:
-        test_case, version = label.split("-")
-        size, version = PAPER_SIZES[int(test_case[1:]) - 1], int(version)
+        test_case, written_version = label.split("-")
+        size, version = PAPER_SIZES[int(test_case[1:]) - 1], int(written_version)
         if not test_case.startswith("T") or version not in PAPER_VERSIONS:
             raise ValueError
     except (ValueError, IndexError):
@@ -279,7 +279,7 @@ def published_result(instance, settings, folder: Path | None = None):
             return None  # another instance of that name (a user's own file): not ours to judge
         record = verified(path, instance)
     except InputError as error:
-        minutes = COMPUTE_MINUTES.get(_test_case(instance), 0)
+        minutes = COMPUTE_MINUTES.get(_test_case(instance) or "", 0)
         if minutes > LONG_MINUTES:
             raise LongRecompute(
                 f"{error.problem}; computing it instead takes about {minutes} min of CPU: restore it "

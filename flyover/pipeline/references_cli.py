@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import resource
 import subprocess
@@ -41,11 +42,12 @@ def compute(label: str, eps: float | None = None, command: str | None = None) ->
     instance = instance_of(label)
     default_eps = EPS.get(label.split("-")[0], 0.0)
     eps = default_eps if eps is None else eps
+    no_limit = math.inf  # the searches run to their end
     settings = ReferenceParams(
-        exact_max_cells=EXACT_MAX_CELLS, time_limit=None, supported_weights=SUPPORTED_WEIGHTS, eps=eps
+        exact_max_cells=EXACT_MAX_CELLS, time_limit=no_limit, supported_weights=SUPPORTED_WEIGHTS, eps=eps
     )
     commit, began, cpu = _commit(), time.perf_counter(), _cpu_seconds()
-    result = computed(instance, _Params(settings))
+    result = computed(instance, _Params(settings))  # type: ignore[arg-type]  # its reference section is all it reads
     cpu, wall = _cpu_seconds() - cpu, time.perf_counter() - began
     record = {
         "format": FORMAT,

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import os
 import time
+from collections.abc import Iterable
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -270,6 +271,7 @@ def records_in_order(params: StudyParams, specs: list[RunSpec], progress, found=
     todo = [i for i, r in enumerate(records) if r is None]
     portable = [_portable(specs[i]) for i in todo]
     n_jobs = local_processes(params.evaluation.n_jobs, len(todo))
+    outcomes: Iterable[tuple[int, dict]]
     if not todo:
         outcomes = iter(())
     elif params.tuning.dask_scheduler is None:

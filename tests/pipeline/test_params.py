@@ -190,9 +190,8 @@ def test_a_second_study_in_one_folder_is_refused_before_it_writes_anything(tmp_p
     progress = tmp_path / "data" / "progress.json"
     progress.write_text('{"started": 1}')
     with locked_folder(tmp_path / "data"):
-        done = subprocess.run(
-            [sys.executable, "-m", "flyover", "study", "--profile", "tiny"], cwd=tmp_path, capture_output=True, text=True
-        )
+        command = [sys.executable, "-m", "flyover", "study", "--profile", "tiny"]
+        done = subprocess.run(command, cwd=tmp_path, capture_output=True, text=True)
     assert done.returncode == 2 and done.stderr.count("\n") == 1, done.stderr
     assert "in use by PID" in done.stderr and "data" in done.stderr
     assert progress.read_text() == '{"started": 1}' and (tmp_path / "params.yaml").read_text() == PARAMS.read_text()

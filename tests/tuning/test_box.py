@@ -291,7 +291,8 @@ def test_an_edited_box_is_named_and_made_again_from_its_pilots(tmp_path, monkeyp
     rng = np.random.default_rng(3)
     fronts = {f"i{k}.mat": rng.uniform(10, 20, (8, 3)) for k in range(2)}
     instances = {file: (file[:-4], (5.0, 6.0, 7.0), F * 0.9) for file, F in fronts.items()}
-    monkeypatch.setattr(box_module, "pilot_front", lambda config, file, *a: {"final": [], "span": fronts[file].tolist()})
+    pilot = {file: {"final": [], "span": F.tolist()} for file, F in fronts.items()}
+    monkeypatch.setattr(box_module, "pilot_front", lambda config, file, *a: pilot[file])
     made = dict(config={"a": 1}, seeds=[1], evaluations=10, known_boxes={})
     shared = tmp_path / "shared.json"
     first = box_module.tuning_boxes(tmp_path / "run", instances, shared=shared, **made)
