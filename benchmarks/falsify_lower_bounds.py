@@ -26,8 +26,7 @@ from flyover.solvers.objectives import OBJECTIVES
 
 def uncovered(points: np.ndarray, lower: np.ndarray) -> int:
     """How many points are better than every row of ``lower`` somewhere (1e-9 relative slack)."""
-    slack = 1e-9 * np.abs(points)
-    return int(sum(not np.any(np.all(lower <= p + s, axis=1)) for p, s in zip(points, slack)))
+    return int((~references.lower_bounded(points, lower)).sum())
 
 
 def main(argv=None) -> int:

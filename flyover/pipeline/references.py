@@ -175,9 +175,7 @@ def _check_certificate(record: dict, path: Path) -> None:
         if not np.isclose(stored[name], again[name], rtol=1e-12, atol=0):
             raise InputError(f"certificate.{name} {stored[name]!r} is not the {again[name]!r} its sets give")
     points = _points(record["result"]["front"])
-    lower = np.asarray(again["lower_bound"], dtype=float)
-    slack = 1e-9 * np.abs(points)
-    bounded = np.array([np.any(np.all(lower <= p + s, axis=1)) for p, s in zip(points, slack)])
+    bounded = lower_bounded(points, np.asarray(again["lower_bound"], dtype=float))
     if not bounded.all():
         i = int(np.flatnonzero(~bounded)[0])
         raise InputError(f"front point {i} {points[i].tolist()} beats every row of its lower-bound set")
@@ -315,3 +313,14 @@ def _label(instance) -> str:
     """T5-1 for TestCase5_1_reconstructed (a paper instance's name), else the name."""
     match = re.match(r"TestCase(\d+)_(\d+)", instance.name)
     return f"T{match.group(1)}-{match.group(2)}" if match else instance.name
+
+
+def lower_bounded(points: np.ndarray, lower: np.ndarray, chunk: int = 64) -> np.ndarray:
+    """Mask of the points no better than some row of ``lower`` in every objective (1e-9 relative
+    slack): what every feasible point must be, if ``lower`` is a lower-bound set."""
+    bounded = np.zeros(len(points), dtype=bool)
+    for start in range(0, len(points), chunk):
+        block = points[start : start + chunk]
+        limit = block + 1e-9 * np.abs(block)
+        bounded[start : start + chunk] = np.all(lower[None, :, :] <= limit[:, None, :], axis=2).any(axis=1)
+    return bounded

@@ -20,7 +20,7 @@ import yaml
 
 from flyover.core.errors import InputError
 from flyover.pipeline import references
-from flyover.pipeline.references import FOLDER, SUFFIX, file_of, labels, seal, verified
+from flyover.pipeline.references import FOLDER, SUFFIX, file_of, labels, lower_bounded, seal, verified
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -33,12 +33,6 @@ def _write(record: dict, folder: Path) -> Path:
     path = folder / f"{record['instance']}{SUFFIX}"
     path.write_bytes(gzip.compress(json.dumps(record).encode()))
     return path
-
-
-def _lower_bounded(points: np.ndarray, lower: np.ndarray) -> np.ndarray:
-    """Mask of the points no better than some row of ``lower`` in every objective (1e-9 relative)."""
-    slack = 1e-9 * np.abs(points)
-    return np.array([np.any(np.all(lower <= p + s, axis=1)) for p, s in zip(points, slack)])
 
 
 # ---- the published set ----------------------------------------------------------------------
@@ -179,10 +173,10 @@ def test_fresh_runs_of_both_operator_sets_are_bounded_by_the_lower_bound(label):
         run = solve(instance, default_config(algorithm, operators=operators), 1500, seed)
         found.append(run.F)
     points = np.vstack(found)
-    assert _lower_bounded(points, lower).all()
+    assert lower_bounded(points, lower).all()
     # the same test finds a lower bound 2 % too high (the flyover runs start from weighted-sum
     # optima, Pareto-optimal points where the bound is tight)
-    assert not _lower_bounded(points, lower * 1.02).all()
+    assert not lower_bounded(points, lower * 1.02).all()
 
 
 # ---- the reference stage takes them ----------------------------------------------------------
