@@ -13,6 +13,7 @@ stages:
       # the stage's code: its import closure (tests/pipeline/test_dependencies.py)
       - flyover/__init__.py
       - flyover/core/__init__.py
+      - flyover/core/cache.py
       - flyover/core/errors.py
       - flyover/core/guarded.py
       - flyover/core/io.py
@@ -91,6 +92,7 @@ stages:
       # the stage's code: its import closure (tests/pipeline/test_dependencies.py)
       - flyover/__init__.py
       - flyover/core/__init__.py
+      - flyover/core/cache.py
       - flyover/core/errors.py
       - flyover/core/guarded.py
       - flyover/core/io.py
@@ -181,6 +183,7 @@ stages:
         # the stage's code: its import closure (tests/pipeline/test_dependencies.py)
         - flyover/__init__.py
         - flyover/core/__init__.py
+        - flyover/core/cache.py
         - flyover/core/errors.py
         - flyover/core/guarded.py
         - flyover/core/io.py
@@ -275,6 +278,7 @@ stages:
         # the stage's code: its import closure (tests/pipeline/test_dependencies.py)
         - flyover/__init__.py
         - flyover/core/__init__.py
+        - flyover/core/cache.py
         - flyover/core/errors.py
         - flyover/core/guarded.py
         - flyover/core/io.py
@@ -369,6 +373,7 @@ stages:
       # the stage's code: its import closure (tests/pipeline/test_dependencies.py)
       - flyover/__init__.py
       - flyover/core/__init__.py
+      - flyover/core/cache.py
       - flyover/core/errors.py
       - flyover/core/guarded.py
       - flyover/core/io.py

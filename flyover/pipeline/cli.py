@@ -12,6 +12,7 @@ from pathlib import Path
 
 from flyover.core.errors import InputError
 from flyover.pipeline import layout
+from flyover.pipeline.dvc import project_root
 
 PROFILE_LINE = re.compile(r"^profile:\s*\S+.*$", re.MULTILINE)
 ONLY_LINE = re.compile(r"^only:.*$", re.MULTILINE)
@@ -55,15 +56,6 @@ def register(subparsers) -> None:
     plan.add_argument("--only", metavar="NAMES", help="plan a part of the study: test cases or instances (T1,T2)")
     plan.add_argument("--json", action="store_true", help="print the plan as JSON")
     plan.set_defaults(run=run_plan)
-
-
-def project_root() -> Path:
-    """The folder holding dvc.yaml and params.yaml: the current one or a parent."""
-    here = Path.cwd()
-    for folder in (here, *here.parents):
-        if (folder / "dvc.yaml").exists() and (folder / "params.yaml").exists():
-            return folder
-    raise InputError("no dvc.yaml and params.yaml here or above: run inside the flyover repository")
 
 
 def planned(params, only: str | None, params_file: Path):
@@ -156,8 +148,8 @@ def run_study(args) -> int:
             "check tuning.trials, the seeds and the evaluations in params.yaml, or add --yes to start it"
         )
     from flyover.core.io import locked_folder
+    from flyover.pipeline.dvc import check_lock
     from flyover.pipeline.plan import describe
-    from flyover.pipeline.publish import check_lock
 
     with locked_folder(root / layout.DATA):  # a second study here is refused before it writes anything
         if args.profile:
@@ -171,8 +163,8 @@ def run_study(args) -> int:
 
 def _dry_study(args, params, plan, root: Path) -> int:
     """What ``--dry`` prints, changing nothing: the plan, and the stages DVC would run."""
+    from flyover.pipeline.dvc import check_lock
     from flyover.pipeline.plan import describe
-    from flyover.pipeline.publish import check_lock
 
     print(describe(params, plan), flush=True)
     if params.profile != selected_profile(root / "params.yaml"):
@@ -231,7 +223,7 @@ def _stage_names() -> list[str]:
 
 
 def _last_line(text: str) -> str:
-    from flyover.pipeline.publish import dvc_problem
+    from flyover.pipeline.dvc import dvc_problem
 
     return dvc_problem(text)
 

@@ -163,12 +163,12 @@ DVC_STDERR = (
 
 def test_dvc_status_failing_names_the_cause(monkeypatch):
     """`publish` in a read-only checkout said "dvc status failed: Having any troubles? ..."."""
-    from flyover.pipeline import publish
+    from flyover.pipeline import dvc
 
     failed = subprocess.CompletedProcess([], 1, "", DVC_STDERR.replace("unable to read", "Permission denied"))
-    monkeypatch.setattr(publish.subprocess, "run", lambda *a, **k: failed)
+    monkeypatch.setattr(dvc.subprocess, "run", lambda *a, **k: failed)
     with pytest.raises(InputError) as caught:
-        publish.out_of_date_stages(ROOT)
+        dvc.out_of_date_stages(ROOT)
     assert str(caught.value).startswith("dvc status failed: Permission denied: 'dvc.lock'")
     assert "troubles" not in str(caught.value)
 
@@ -192,7 +192,7 @@ def test_a_damaged_dvc_lock_stops_the_study_in_one_line_naming_it(tmp_path, monk
 
 
 def test_a_good_dvc_lock_passes_the_check(tmp_path):
-    from flyover.pipeline.publish import check_lock
+    from flyover.pipeline.dvc import check_lock
 
     (tmp_path / "dvc.lock").write_text("schema: '2.0'\nstages:\n  instances:\n    cmd: x\n")
     check_lock(tmp_path)
