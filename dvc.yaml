@@ -77,6 +77,7 @@ stages:
       - tuning/reference.py
       - tuning/runner.py
       - tuning/space.py
+      - tuning/tuning_box.py
     outs:
       - data/instances
 
@@ -160,6 +161,7 @@ stages:
       - tuning/reference.py
       - tuning/runner.py
       - tuning/space.py
+      - tuning/tuning_box.py
     outs:
       - data/reference
       # one file per finished instance: kept across reruns so an interrupted stage loses nothing
@@ -254,6 +256,7 @@ stages:
         - tuning/smac_parts.py
         - tuning/space.py
         - tuning/tuner.py
+        - tuning/tuning_box.py
       outs:
         - data/tuning/${item}
         # SMAC3's run folders: kept across reruns so an interrupted tuning resumes
@@ -347,6 +350,7 @@ stages:
         - tuning/runner.py
         - tuning/seeds.py
         - tuning/space.py
+        - tuning/tuning_box.py
       outs:
         - data/evaluation/${item}.json
         # one file per finished run: kept across reruns so an interrupted stage loses nothing
@@ -447,6 +451,7 @@ stages:
       - tuning/reference.py
       - tuning/runner.py
       - tuning/space.py
+      - tuning/tuning_box.py
     # persist: DVC leaves the previous report in place; the stage keeps it until the new one is
     # complete (flyover.pipeline.stages.report.build)
     outs:

@@ -24,57 +24,18 @@ from __future__ import annotations
 import hashlib
 import json
 import sys
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from flyover.core.errors import InputError
 from flyover.core.io import write_json
+from flyover.tuning.tuning_box import TuningBox, make_box
 
 BOX_FILE = "tuning-box.json"
 PILOT_RUNS = 3  # default-configuration runs per instance that fix its box
 PILOT_FROM = 0.25  # a pilot run's fronts from this share of its budget on span the box
 SPACE = "2-D (0.5 length~ + 0.5 energy~, risk~), reference point 1.1 (Table I's space)"
-
-
-@dataclass(frozen=True)
-class TuningBox:
-    """One instance's tuning box: (length, energy, risk) ideal and nadir, and the reference front's
-    HV in it (the denominator of the HV ratio)."""
-
-    ideal: tuple[float, ...]
-    nadir: tuple[float, ...]
-    reference_hv: float
-
-    def hv(self, F) -> float:
-        """HV of (n, 3) objective vectors in the tuning box: Table I's two-objective space."""
-        from flyover.solvers.indicators import Box, as_points, combined_space, hypervolume_normalised
-
-        F = as_points(F, 3)
-        if not len(F):
-            return 0.0
-        return hypervolume_normalised(combined_space(Box(np.array(self.ideal), np.array(self.nadir)).normalise(F)))
-
-    def as_tuple(self) -> tuple:
-        """A tuple of floats (part of the trials' settings, whose repr must be the same on resume)."""
-        return (tuple(self.ideal), tuple(self.nadir), float(self.reference_hv))
-
-    @classmethod
-    def from_tuple(cls, value) -> TuningBox:
-        ideal, nadir, reference_hv = value
-        return cls(tuple(map(float, ideal)), tuple(map(float, nadir)), float(reference_hv))
-
-
-def make_box(ideal, pilot_fronts, reference_F) -> TuningBox:
-    """The box from the ideal to the worst of the pilot fronts and the reference front; the
-    reference front's HV in it."""
-    from flyover.solvers.indicators import as_points
-
-    reference_F = as_points(reference_F, 3)
-    stacked = np.vstack([as_points(F, 3) for F in pilot_fronts] + [reference_F, np.asarray(ideal, float).reshape(1, 3)])
-    box = TuningBox(tuple(map(float, ideal)), tuple(map(float, stacked.max(axis=0))), 0.0)
-    return TuningBox(box.ideal, box.nadir, box.hv(reference_F))
 
 
 def pilot_front(config: dict, instance: str, seed: int, evaluations: int, known_payoff=None) -> dict:

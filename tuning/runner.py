@@ -125,7 +125,7 @@ def scored_run(
         "seconds": time.perf_counter() - started,
     }
     if tuning_box is not None:
-        from flyover.tuning.box import TuningBox
+        from flyover.tuning.tuning_box import TuningBox
 
         if not isinstance(tuning_box, TuningBox):
             tuning_box = TuningBox.from_tuple(tuning_box)
