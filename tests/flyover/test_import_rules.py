@@ -147,3 +147,67 @@ def assert_scan(root: Path, source: str, rel: str, expected: str | None):
         assert found == []
     else:
         assert len(found) == 1 and expected in found[0], found
+
+
+def _all_imports(file: Path, module: str, known: set[str]) -> set[str]:
+    """The project modules ``file`` imports anywhere: at its top or inside a function."""
+    package = module if file.name == "__init__.py" else module.rsplit(".", 1)[0]
+    found = set()
+    for node in ast.walk(ast.parse(file.read_text())):
+        if isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                parts = package.split(".")
+                base = ".".join(parts[: len(parts) - node.level + 1] + ([node.module] if node.module else []))
+            found |= {f"{base}.{a.name}" if f"{base}.{a.name}" in known else base for a in node.names}
+        elif isinstance(node, ast.Import):
+            found |= {a.name for a in node.names}
+    return (found & known) - {module}
+
+
+def import_cycles(files) -> list[list[str]]:
+    """The groups of modules that import each other, through any chain of imports (Tarjan)."""
+    modules = {module_name(f): f for f in files if module_name(f)}
+    graph = {m: _all_imports(f, m, set(modules)) for m, f in modules.items()}
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    cycles = []
+
+    def visit(v):
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        for w in graph[v]:
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            group = stack[stack.index(v) :]
+            del stack[stack.index(v) :]
+            if len(group) > 1:
+                cycles.append(sorted(group))
+
+    for v in graph:
+        if v not in index:
+            visit(v)
+    return cycles
+
+
+def test_no_two_modules_import_each_other_through_any_import():
+    assert import_cycles(project_files()) == []
+
+
+def test_a_cycle_through_a_function_level_import_is_found(tmp_path, monkeypatch):
+    import tests.flyover.test_import_rules as rules
+
+    (tmp_path / "solvers").mkdir()
+    a, b = tmp_path / "solvers" / "a.py", tmp_path / "solvers" / "b.py"
+    a.write_text("from flyover.solvers import b\n")
+    b.write_text("def f():\n    from flyover.solvers.a import x\n")
+    names = {a: "flyover.solvers.a", b: "flyover.solvers.b"}
+    monkeypatch.setattr(rules, "module_name", lambda file, root=ROOT: names[file])
+    assert import_cycles([a, b]) == [["flyover.solvers.a", "flyover.solvers.b"]]
+    b.write_text("def f():\n    pass\n")
+    assert import_cycles([a, b]) == []
