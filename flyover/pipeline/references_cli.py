@@ -106,6 +106,7 @@ def register(subparsers) -> None:
     actions = command.add_subparsers(dest="action", required=True)
     checking = actions.add_parser("check", help="verify every published reference (exit 0 only if all do)")
     checking.add_argument("--json", action="store_true", help="print the rows as JSON")
+    checking.add_argument("--markdown", action="store_true", help="print the rows as a Markdown table")
     checking.add_argument("--folder", type=Path, help=argparse.SUPPRESS)
     checking.set_defaults(run=run_check)
     export = actions.add_parser("export", help="write one reference's front, lower bound, box and rho as JSON")
@@ -126,6 +127,8 @@ def run_check(args) -> int:
     rows = check(args.folder)
     if args.json:
         print(json.dumps(rows, indent=1))
+    elif args.markdown:
+        print("\n".join(markdown_table(rows)))
     else:
         print(f"{'label':<6} {'instance':<27} {'exact':<5} {'eps':>6} {'rho':>7} {'points':>6} {'CPU s':>7} {'GB':>5}")
         for r in rows:
@@ -139,8 +142,26 @@ def run_check(args) -> int:
             )
     bad = sum(not r["ok"] for r in rows)
     summary = f"flyover references: {len(rows) - bad} of {len(rows)} verified"
-    print(summary, file=sys.stderr if args.json else sys.stdout)
+    print(summary, file=sys.stderr if args.json or args.markdown else sys.stdout)
     return 0 if not bad else 2
+
+
+def markdown_table(rows: list[dict]) -> list[str]:
+    out = [
+        "| Dataset | instance | reference | ρ | points | CPU s | peak GB | labels popped |",
+        "|---|---|---|---:|---:|---:|---:|---:|",
+    ]
+    for r in rows:
+        if not r["ok"]:
+            out.append(f"| {r['label']} | {r['instance']} | not verified: {r['error']} | | | | | |")
+            continue
+        kind = "exact" if r["exact"] else f"(1+{r['eps']:g})-approximate"
+        popped = "–" if r["labels_popped"] is None else f"{r['labels_popped']:,}"
+        out.append(
+            f"| {r['label']} | {r['instance']} | {kind} | {r['rho']:.4f} | {r['points']:,} | "
+            f"{r['cpu_seconds']:,.0f} | {r['peak_gb']:.2f} | {popped} |"
+        )
+    return out
 
 
 def run_export(args) -> int:
