@@ -14,7 +14,6 @@ from __future__ import annotations
 import gzip
 import hashlib
 import json
-import math
 import re
 import zlib
 from pathlib import Path
@@ -182,15 +181,19 @@ def _check_certificate(record: dict, path: Path) -> None:
 
 
 def check(folder: Path | None = None) -> list[dict]:
-    """One row per paper label: its published reference verified (``ok``) or the one-line
-    problem (``error``): a missing file is a problem too."""
+    """One row per paper label: its published reference verified (``ok`` true), its one-line
+    problem (``ok`` false), or not published (``ok`` None: the reference stage computes it)."""
     rows = []
     for label in labels():
         path = file_of(label, folder)
+        name = path.name.removesuffix(SUFFIX)
+        if not path.exists() and not path.is_symlink():
+            rows.append({"label": label, "instance": name, "ok": None, "error": "not published"})
+            continue
         try:
             record = verified(path)
         except InputError as error:
-            rows.append({"label": label, "instance": path.name.removesuffix(SUFFIX), "ok": False, "error": str(error)})
+            rows.append({"label": label, "instance": name, "ok": False, "error": str(error)})
             continue
         entry, p = record["result"]["entry"], record["provenance"]
         rows.append(
@@ -236,14 +239,16 @@ def exported(record: dict) -> dict:
 
 
 def matches(exact: bool, eps: float | None, settings, n_cells: int) -> bool:
-    """Whether a published reference (exact, or (1 + eps)-approximate) is what the reference
-    stage's ``settings`` compute on an instance of ``n_cells`` cells: the exact front where they
-    ask for it, else a (1 + eps)-approximate front of their ``eps`` (a coarser fallback or the
-    supported points are never what they ask for first)."""
-    if n_cells <= settings.exact_max_cells:
+    """Whether a published reference (exact, or (1 + eps)-approximate) is at least as tight as
+    what the reference stage's ``settings`` compute first on an instance of ``n_cells`` cells:
+    the exact front where they ask for it; else an exact one or a (1 + eps)-approximate one of at
+    most the ε they try first (``eps``, or ``coarse_eps`` beyond ``approx_max_cells``); anything
+    where they would take the supported points."""
+    if n_cells <= settings.exact_max_cells or exact:
         return exact
     tried = settings.approx_max_cells is None or n_cells <= settings.approx_max_cells
-    return tried and not exact and eps is not None and math.isclose(eps, settings.eps)
+    asked = settings.eps if tried else settings.coarse_eps
+    return eps is not None and (asked is None or eps <= asked * (1 + 1e-12))
 
 
 def published_kind(name: str, folder: Path | None = None) -> tuple[bool, float | None] | None:

@@ -133,15 +133,20 @@ def run_check(args) -> int:
         print(f"{'label':<6} {'instance':<27} {'exact':<5} {'eps':>6} {'rho':>7} {'points':>6} {'CPU s':>7} {'GB':>5}")
         for r in rows:
             if not r["ok"]:
-                print(f"{r['label']:<6} {r['error']}")
+                print(
+                    f"{r['label']:<6} {r['instance']:<27} {r['error']}"
+                    if r["ok"] is None
+                    else f"{r['label']:<6} {r['error']}"
+                )
                 continue
             eps = "-" if r["eps"] is None else f"{r['eps']:g}"
             print(
                 f"{r['label']:<6} {r['instance']:<27} {str(r['exact']).lower():<5} {eps:>6} {r['rho']:7.4f} "
                 f"{r['points']:6d} {r['cpu_seconds']:7.1f} {r['peak_gb']:5.2f}"
             )
-    bad = sum(not r["ok"] for r in rows)
-    summary = f"flyover references: {len(rows) - bad} of {len(rows)} verified"
+    bad = sum(r["ok"] is False for r in rows)
+    published = sum(r["ok"] is not None for r in rows)
+    summary = f"flyover references: {published - bad} of {published} published verified ({len(rows)} instances)"
     print(summary, file=sys.stderr if args.json or args.markdown else sys.stdout)
     return 0 if not bad else 2
 
@@ -153,7 +158,8 @@ def markdown_table(rows: list[dict]) -> list[str]:
     ]
     for r in rows:
         if not r["ok"]:
-            out.append(f"| {r['label']} | {r['instance']} | not verified: {r['error']} | | | | | |")
+            what = "not published" if r["ok"] is None else f"not verified: {r['error']}"
+            out.append(f"| {r['label']} | {r['instance']} | {what} | | | | | |")
             continue
         kind = "exact" if r["exact"] else f"(1+{r['eps']:g})-approximate"
         popped = "–" if r["labels_popped"] is None else f"{r['labels_popped']:,}"

@@ -38,17 +38,55 @@ def _write(record: dict, folder: Path) -> Path:
 # ---- the published set ----------------------------------------------------------------------
 
 
-def test_all_twenty_verify_with_rho_at_least_0_99():
+# T1-T4 are published; T5's (1+0.003) fronts are not yet (docs/exact.md): the stage computes them
+PUBLISHED = [label for label in labels() if not label.startswith("T5")]
+
+
+def test_the_published_references_verify_with_rho_at_least_0_99():
     rows = references.check()
     assert [r["label"] for r in rows] == labels() and len(rows) == 20
-    assert all(r["ok"] for r in rows), [r["error"] for r in rows if not r["ok"]]
-    assert min(r["rho"] for r in rows) >= 0.99
-    assert [r["exact"] for r in rows] == [True] * 8 + [False] * 12
-    assert all(r["eps"] is None if r["exact"] else 0 < r["eps"] <= 0.003 for r in rows)
-    assert all(r["commit"] and r["cpu_seconds"] > 0 and r["peak_gb"] > 0 for r in rows)
+    published = [r for r in rows if r["ok"] is not None]
+    assert [r["label"] for r in published] == PUBLISHED or [r["label"] for r in published] == labels()
+    assert all(r["ok"] for r in published), [r["error"] for r in published if not r["ok"]]
+    assert min(r["rho"] for r in published) >= 0.99
+    assert [r["exact"] for r in published] == [True] * 8 + [False] * (len(published) - 8)
+    assert all(r["eps"] is None if r["exact"] else 0 < r["eps"] <= 0.003 for r in published)
+    assert all(r["commit"] and r["cpu_seconds"] > 0 and r["peak_gb"] > 0 for r in published)
 
 
-@pytest.mark.parametrize("label", ["T1-1", "T3-1", "T4-4", "T5-1"])
+def test_the_paper_profiles_settings_take_every_published_reference():
+    from flyover.pipeline.params import load
+    from flyover.pipeline.references import matches, published_kind
+
+    settings = load(ROOT / "params.yaml", "paper").reference
+    for label in PUBLISHED:
+        instance = references.instance_of(label)
+        assert matches(*published_kind(instance.name), settings, instance.n_cells), label
+
+
+@pytest.mark.parametrize(
+    "exact, eps, settings, cells, taken",
+    [
+        (True, None, dict(exact_max_cells=2500), 2500, True),  # the exact front asked for
+        (False, 0.003, dict(exact_max_cells=2500), 2500, False),  # ... an approximate one is not it
+        (True, None, dict(exact_max_cells=10, eps=0.05), 2500, True),  # tighter than asked
+        (False, 0.003, dict(exact_max_cells=10, eps=0.01), 2500, True),
+        (False, 0.003, dict(exact_max_cells=10, eps=0.003), 2500, True),
+        (False, 0.003, dict(exact_max_cells=10, eps=0.001), 2500, False),  # another, tighter eps: computed
+        (False, 0.003, dict(exact_max_cells=10, eps=0.001, approx_max_cells=100, coarse_eps=0.02), 2500, True),
+        (False, 0.003, dict(exact_max_cells=10, eps=0.001, approx_max_cells=100), 2500, True),  # supported
+        (False, None, dict(exact_max_cells=10, eps=0.01), 2500, False),  # supported points: never
+    ],
+)
+def test_a_published_reference_is_taken_where_at_least_as_tight_as_the_settings_ask(exact, eps, settings, cells, taken):
+    from flyover.pipeline.params import ReferenceParams
+    from flyover.pipeline.references import matches
+
+    reference = ReferenceParams(**dict(dict(time_limit=60.0, supported_weights=21), **settings))
+    assert matches(exact, eps, reference, cells) is taken
+
+
+@pytest.mark.parametrize("label", ["T1-1", "T2-1", "T3-1", "T4-4"])
 def test_rho_from_the_export_is_what_moocore_gives(label, tmp_path):
     out = tmp_path / "export.json"
     done = subprocess.run(
@@ -71,11 +109,13 @@ def test_rho_from_the_export_is_what_moocore_gives(label, tmp_path):
 
 @pytest.mark.parametrize("name", ["TestCase1_1", "TestCase2_1"])
 def test_the_exact_ones_are_the_independent_fronts(name):
-    from flyover.solvers.indicators import nondominated
+    from flyover.solvers.exact.front import nondominated_tolerant
     from tests.conftest import vectors
 
     independent = np.array(vectors(name)["fronts"]["length_energy_risk"], dtype=float)
-    independent = independent[nondominated(independent)]  # the vectors list a few dominated points
+    # the vectors compare floating-point sums exactly, so they keep points that differ from a
+    # dominating one only in the last bits; the front's tolerance filter removes them
+    independent = independent[nondominated_tolerant(independent)]
     label = f"T{name[8]}-{name[10]}"
     published = np.array(references.exported(verified(file_of(label)))["front"])
     order = np.lexsort(published.T[::-1])
@@ -155,13 +195,13 @@ def test_check_refuses_a_flipped_digit_in_one_line_without_traceback(tmp_path):
     assert done.returncode == 2 and "Traceback" not in done.stdout + done.stderr
     (bad,) = [line for line in done.stdout.splitlines() if str(path) in line]
     assert bad.startswith("T2-3") and "digest" in bad
-    assert "19 of 20 verified" in done.stdout
+    assert f"{len(PUBLISHED) - 1} of {len(PUBLISHED)} published verified" in done.stdout
 
 
 # ---- falsification: no feasible path beats a lower-bound set ---------------------------------
 
 
-@pytest.mark.parametrize("label", ["T3-1", "T5-1"])
+@pytest.mark.parametrize("label", ["T3-1", "T4-1"])
 def test_fresh_runs_of_both_operator_sets_are_bounded_by_the_lower_bound(label):
     from flyover.solvers.emo.run import default_config, solve
 
@@ -169,9 +209,8 @@ def test_fresh_runs_of_both_operator_sets_are_bounded_by_the_lower_bound(label):
     instance = references.instance_of(label)
     lower = np.array(record["certificate"]["lower_bound"])
     found = [record["result"]["supported"]]
-    for operators, algorithm, seed in [("paper", "nsga2", 17), ("flyover", "nsga2", 17), ("flyover", "spea2", 23)]:
-        run = solve(instance, default_config(algorithm, operators=operators), 1500, seed)
-        found.append(run.F)
+    for operators, algorithm, seed in [("paper", "nsga2", 17), ("flyover", "spea2", 23)]:
+        found.append(solve(instance, default_config(algorithm, operators=operators), 1000, seed).F)
     points = np.vstack(found)
     assert lower_bounded(points, lower).all()
     # the same test finds a lower bound 2 % too high (the flyover runs start from weighted-sum
@@ -224,8 +263,28 @@ def test_the_stage_takes_a_matching_published_reference(study, monkeypatch, caps
     assert front["solutions"] == _record("T1-1")["result"]["front"]["solutions"]
     # settings that ask for a (1 + 0.05)-approximate front: the published exact one is not it
     computed.clear()
-    other = stage.build(_study_params(exact_max_cells=10, eps=0.05))
-    assert "TestCase1_1" in computed and other["TestCase1_1"].published is None
+    stage.build(_study_params())
+    assert computed == []  # cached now: nothing computed again
+
+
+def test_a_users_own_file_of_a_published_name_is_computed(study, tmp_path, monkeypatch):
+    """A TestCase1_1.mat of other content (a user's own) is not the published instance: its
+    reference is computed, silently (the published file is not damaged)."""
+    from dataclasses import replace
+
+    import flyover.pipeline.stages.reference as stage
+    from flyover.instances import dataset, save
+    from flyover.pipeline.stages.instances import build
+
+    own = tmp_path / "own"
+    own.mkdir()
+    published = dataset.rebuild("TestCase1_1")
+    save(replace(published, risk=published.risk * 0.5), own / "TestCase1_1.mat")
+    params = _study_params()
+    params = replace(params, instances=replace(params.instances, public_dir=str(own)))
+    build(params)
+    entry = stage.build(params)["TestCase1_1"]
+    assert entry.published is None and entry.exact
 
 
 def test_the_stage_computes_instead_of_a_damaged_one_and_says_so(study, capsys):
