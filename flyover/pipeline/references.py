@@ -183,7 +183,7 @@ def _check_certificate(record: dict, path: Path) -> None:
 def check(folder: Path | None = None) -> list[dict]:
     """One row per paper label: its published reference verified (``ok`` true), its one-line
     problem (``ok`` false), or not published (``ok`` None: the reference stage computes it)."""
-    rows = []
+    rows: list[dict] = []
     for label in labels():
         path = file_of(label, folder)
         name = path.name.removesuffix(SUFFIX)

@@ -114,18 +114,20 @@ def drop_dominated_open(
     nheap,
     npos,
     lower,
+    lower_room,
 ):
     """After a pop: the node's next open labels that would be dropped when popped leave now (the goal test
     on f scaled by ``scale``: 1 for an exact search, 1 + eps for A*pex), then the node is re-keyed by its
     new first open label or leaves the heap. ``lower`` (apex searches; empty otherwise): the f of
-    each label the goal test drops goes into the lower-bound set (no more once it is full)."""
+    each label the goal test drops goes into the lower-bound set, as long as ``lower_room`` rows
+    stay free in it (the pop's children may each add one: those rows are theirs)."""
     while osize[node] > 0 and c[POPS] < max_pops:
         j = ostart[node]
         a1, a2, a3 = opool[j, 0], opool[j, 1], opool[j, 2]
         if dominated_c(pool, fstart, fsize, fmeta, goal, (a2 + h1) * scale, (a3 + h2) * scale):
             if len(lower) > 0:
-                if c[N_LOWER] >= len(lower):
-                    break
+                if c[N_LOWER] + lower_room >= len(lower):
+                    break  # (the label stays open: it is dropped when popped)
                 record_lower(lower, c, a1 + h[node, 0], a2 + h1, a3 + h2)
         elif not (
             dominated_c(pool, fstart, fsize, fmeta, node, a2, a3)
@@ -246,6 +248,7 @@ def _label_search(apex: bool):
                 nheap,
                 npos,
                 lower,
+                max_degree + 1,
             )
             if not expand:
                 continue

@@ -281,6 +281,7 @@ def label_search(
             if max_labels is not None:
                 limit = min(limit, int(max_labels))
             status = _kernel_call(graph, costs, heuristics, is_goal, max_degree, limit, eps_scale, state, offsets)
+            state.check_lower()
             bar.update(int(state.counters[L.POPS]) - bar.n)
             bar.set_postfix(points=state.n_solutions, open_nodes=int(state.counters[L.HEAP_SIZE]), refresh=False)
             if status == L.DONE:

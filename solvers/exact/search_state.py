@@ -20,6 +20,7 @@ DONE, BUDGET, GROW_OPEN, GROW_CLOSED, GROW_SOLUTIONS, GROW_POOL, GROW_BOUND = 0,
 # N_LOWER: rows of the apex search's lower-bound set in use)
 HEAP_SIZE, N_CLOSED, N_SOL, POPS, PUSHES, POOL_USED, MAX_CAP, OPOOL_USED, OMAX_CAP, N_LOWER = range(10)
 N_COUNTERS = 10
+LOWER_ROWS = 1 << 16  # the lower-bound set's first room (apex searches), doubled as it fills
 ROOM = -1  # (no status) what :func:`growth` returns when every array has room for the next pop
 
 
@@ -77,7 +78,7 @@ class SearchState:
         # apex searches: the lower-bound set, the f of every pair dropped by the goal test and the
         # apex of every pair popped at the goal (every Pareto-optimal point is no less than one
         # row); the rows are filtered to their non-dominated ones whenever the array is full
-        self.lower = np.zeros((1 << 16 if open_columns else 0, 3))
+        self.lower = np.zeros((LOWER_ROWS if open_columns else 0, 3))
         # the start label
         self.heap[0], self.npos[start_node] = start_node, 0
         self.keys[start_node] = start_f
@@ -130,8 +131,15 @@ class SearchState:
         lower = nondominated_rows(self.lower[: int(self.counters[N_LOWER])])
         self.lower[: len(lower)] = lower
         self.counters[N_LOWER] = len(lower)
-        if 2 * len(lower) > len(self.lower):
-            _resize(self.lower, 2 * len(self.lower))
+        room = len(lower) + self.max_degree + 2  # what the kernel asks for before a pop
+        if 2 * len(lower) > len(self.lower) or room > len(self.lower):
+            _resize(self.lower, max(2 * len(self.lower), room))
+
+    def check_lower(self) -> None:
+        """The lower-bound set never holds more rows than its array: a kernel that wrote past it
+        would have corrupted memory (and lost the rows that bound the front)."""
+        if self.counters[N_LOWER] > len(self.lower):
+            raise RuntimeError(f"the lower-bound set overflowed: {self.counters[N_LOWER]} rows in {len(self.lower)}")
 
     def lower_set(self) -> np.ndarray:
         """The non-dominated rows of the lower-bound set (apex searches)."""

@@ -197,3 +197,24 @@ def test_cli_says_where_a_cut_off_front_is_complete(tiny_file, tmp_path, capsys)
     obj = json.loads(out.read_text())
     bound = obj["stats"]["open_bound"]["least_f"][0]
     assert obj["exact"] is False and f"nothing missing below length = {bound:.6g}" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("eps", [0.01, 0.1])
+def test_the_lower_bound_set_never_overflows_its_array(monkeypatch, eps):
+    """A pop records one row for the popped pair, one per label the goal test drops among the
+    node's next open labels, and one per child the goal test drops: the drops after the pop once
+    took the room the pre-pop check keeps for the children, and the children's rows were written
+    past the array (a heap corruption that aborted the T5-1 search after 26 min). With the array
+    at its least (the kernel's pre-pop room), every search keeps its rows inside it, and the
+    front and the lower-bound set are those of a roomy array."""
+    from flyover.solvers.exact import search_state
+    from flyover.solvers.exact.pareto import pareto_front
+    from flyover.solvers.objectives import OBJECTIVES
+    from tests.conftest import tiny_instance
+
+    instance = tiny_instance(7, rows=9, cols=9, levels=6)
+    roomy = pareto_front(instance, OBJECTIVES, eps=eps)
+    monkeypatch.setattr(search_state, "LOWER_ROWS", 1)
+    tight = pareto_front(instance, OBJECTIVES, eps=eps)  # SearchState.check_lower raises on an overflow
+    assert np.array_equal(tight.points(), roomy.points())
+    assert np.array_equal(tight.lower, roomy.lower)
