@@ -262,25 +262,16 @@ def read_trajectory(path) -> list[dict]:
     """The tuning curve as recorded by ``smac_parts.Trajectory`` (one point per finished trial).
     A line that is not such a point is dropped: silently the last one when it is cut short (what a
     kill during its append leaves), with one line naming the file for any other."""
-    import json
     import sys
 
+    from flyover.tuning.resume import json_lines
+
     try:
-        lines = path.read_text().split("\n")
+        points, bad = json_lines(path.read_text(), is_curve_point)
     except (OSError, UnicodeDecodeError):
         return []
-    points = []
-    for number, line in enumerate(lines, 1):
-        if not line.strip():
-            continue
-        try:
-            point = json.loads(line)
-        except (ValueError, RecursionError):
-            point = None
-        if is_curve_point(point):
-            points.append(point)
-        elif number < len(lines):  # a complete line (the last, cut short, has no newline)
-            print(f"tuning: {path}: line {number} is not a point of the tuning curve (dropped)", file=sys.stderr)
+    for number in bad:
+        print(f"tuning: {path}: line {number} is not a point of the tuning curve (dropped)", file=sys.stderr)
     return points
 
 

@@ -66,6 +66,12 @@ def checked_journal(path: Path) -> tuple[list[dict], list[int]]:
         return [], []
     except (OSError, UnicodeDecodeError):
         return [], [0]
+    return json_lines(text, is_trial)
+
+
+def json_lines(text: str, accept) -> tuple[list, list[int]]:
+    """(the JSON values of ``text``'s lines that ``accept`` takes, the numbers of its complete
+    lines that are not one): a last line cut short by a kill (no newline at its end) is neither."""
     entries, bad = [], []
     lines = text.split("\n")
     for number, line in enumerate(lines, 1):
@@ -75,7 +81,7 @@ def checked_journal(path: Path) -> tuple[list[dict], list[int]]:
             entry = json.loads(line)
         except (ValueError, RecursionError):
             entry = None
-        if is_trial(entry):
+        if accept(entry):
             entries.append(entry)
         elif number < len(lines):  # a complete line (the last, cut short, has no newline)
             bad.append(number)
