@@ -205,8 +205,11 @@ def test_the_lower_bound_set_never_overflows_its_array(monkeypatch, eps):
     node's next open labels, and one per child the goal test drops: the drops after the pop once
     took the room the pre-pop check keeps for the children, and the children's rows were written
     past the array (a heap corruption that aborted the T5-1 search after 26 min). With the array
-    at its least (the kernel's pre-pop room), every search keeps its rows inside it, and the
-    front and the lower-bound set are those of a roomy array."""
+    at its least (the kernel's pre-pop room: a growth every few pops), the search ends (with a
+    1-row start the growth used to loop forever), ``SearchState.check_lower`` sees no overflow,
+    and the front and the lower-bound set are those of a roomy array. (This tiny instance does
+    not reach the drops-then-children case itself; that one was shown on T5-1 under
+    NUMBA_BOUNDSCHECK=1: an IndexError after 312 s of CPU before the fix, none past it after.)"""
     from flyover.solvers.exact import search_state
     from flyover.solvers.exact.pareto import pareto_front
     from flyover.solvers.objectives import OBJECTIVES
