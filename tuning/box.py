@@ -145,14 +145,21 @@ def _boxes(stored: dict) -> dict[str, TuningBox]:
     return {file: TuningBox.from_tuple(_fields(entry)) for file, entry in stored["instances"].items()}
 
 
+def results_of(client, function, args: list) -> list:
+    """``[function(*a) for a in args]`` computed on the Dask cluster of ``client``, in order. One
+    result at a time: Ctrl-C during ``client.gather`` left its waiting tasks failed with nobody
+    to see it, and asyncio printed a traceback of each as they were collected."""
+    futures = [client.submit(function, *a, pure=False) for a in args]
+    return [future.result() for future in futures]
+
+
 def _pilot_entries(instances: dict, pilot: dict, known_boxes: dict, client) -> dict:
     """The pilot runs of every instance, and each instance's box entry made from them."""
     config, seeds, evaluations = pilot["config"], pilot["seeds"], pilot["evaluations"]
     jobs = [(file, seed) for file in instances for seed in seeds]
     args = [(config, file, seed, evaluations, known_boxes.get(file)) for file, seed in jobs]
     if client is not None:
-        futures = [client.submit(pilot_front, *a, pure=False) for a in args]
-        fronts = client.gather(futures)
+        fronts = results_of(client, pilot_front, args)
     else:
         fronts = [pilot_front(*a) for a in args]
     entries = {}

@@ -19,7 +19,11 @@ from flyover.core.errors import InputError
 EXIT_INPUT, EXIT_INTERRUPTED, EXIT_PIPE = 2, 130, 141
 
 
-QUIET_TRACKERS = "ignore::UserWarning:multiprocessing.resource_tracker"
+# the standard library's resource tracker and loky's (the stages' workers), each named in full
+QUIET_TRACKERS = ",".join(
+    f"ignore::UserWarning:{module}"
+    for module in ("multiprocessing.resource_tracker", "joblib.externals.loky.backend.resource_tracker")
+)
 MAX_MESSAGE = 1000  # characters of a problem's line: a message never carries a whole value
 
 
@@ -69,6 +73,23 @@ def _run(name: str, work: Callable[[], int | None], interrupted: str) -> int:
     except KeyboardInterrupt:
         _say(f"{name}: {interrupted}")
         return EXIT_INTERRUPTED
+    except SystemError as error:
+        if not _caused_by_interrupt(error):
+            raise
+        _say(f"{name}: {interrupted}")
+        return EXIT_INTERRUPTED
+
+
+def _caused_by_interrupt(error: BaseException) -> bool:
+    """Whether a Ctrl-C is behind ``error``: one that lands while numba loads a compiled function
+    from its cache surfaces as a SystemError ("returned a result with an exception set") caused
+    by the KeyboardInterrupt."""
+    seen: BaseException | None = error
+    while seen is not None:
+        if isinstance(seen, KeyboardInterrupt):
+            return True
+        seen = seen.__cause__ or seen.__context__
+    return False
 
 
 def _stop_workers(kill: bool) -> None:

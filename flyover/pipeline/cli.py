@@ -148,7 +148,7 @@ def run_study(args) -> int:
             "check tuning.trials, the seeds and the evaluations in params.yaml, or add --yes to start it"
         )
     from flyover.core.io import locked_folder
-    from flyover.pipeline.dvc import check_lock
+    from flyover.pipeline.dvc import check_lock, release_killed_locks
     from flyover.pipeline.plan import describe
 
     with locked_folder(root / layout.DATA):  # a second study here is refused before it writes anything
@@ -158,6 +158,9 @@ def run_study(args) -> int:
             select_only(root / "params.yaml", params.only)
         print(describe(params, plan), flush=True)
         check_lock(root)  # a damaged dvc.lock: its own one line, not dvc's error and a rerun hint
+        killed = ", ".join(map(str, release_killed_locks(root)))
+        if killed:
+            print(f"flyover study: the last run was stopped (process {killed}); going on from its finished work")
         return _repro(args, params, plan)
 
 

@@ -4,6 +4,7 @@ stages are out of date, DVC's own error line, and whether ``dvc.lock`` can be re
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -56,3 +57,43 @@ def check_lock(root: Path) -> None:
         raise InputError(
             "is damaged (DVC cannot read it): remove it and rerun; finished work in data/ is kept", where=lock
         )
+
+
+def release_killed_locks(root: Path) -> list[int]:
+    """Drop from DVC's lock file the locks of the processes that are gone (a study killed with its
+    stage leaves them), returning their ids. DVC would drop them too, but with a warning per path
+    (``had been killed. Auto removed it from the lock file``); a lock file DVC cannot read, which
+    would stop every ``dvc repro``, is removed. The study holds ``data/`` meanwhile, so no other
+    study of this folder is starting; DVC's own guard of the file keeps a bare ``dvc`` out."""
+    from dvc.exceptions import DvcException
+    from dvc.fs import localfs
+    from dvc.rwlock import RWLOCK_FILE, _edit_rwlock
+
+    lock_dir = root / ".dvc" / "tmp"
+    if not (lock_dir / RWLOCK_FILE).exists():
+        return []
+    gone: set[int] = set()
+    try:
+        with _edit_rwlock(str(lock_dir), localfs, False) as lock:
+            for path, holder in list(lock["write"].items()):
+                if not _alive(holder["pid"]):
+                    gone.add(holder["pid"])
+                    del lock["write"][path]
+            for path, holders in list(lock["read"].items()):
+                gone |= {holder["pid"] for holder in holders if not _alive(holder["pid"])}
+                lock["read"][path] = [holder for holder in holders if _alive(holder["pid"])]
+                if not lock["read"][path]:
+                    del lock["read"][path]
+    except DvcException:  # unreadable: it holds no lock anyone can release
+        (lock_dir / RWLOCK_FILE).unlink(missing_ok=True)
+    return sorted(gone)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's process
+        return True
+    return True

@@ -64,6 +64,7 @@ class Direction:
         self.max_degree = int(np.diff(indptr).max())
         self.twins, self.early = twins, early
         self.done = False
+        self.name = "the search"  # what an error names (the instance)
         self.cpu = 0.0  # CPU seconds of this direction's kernel calls (the thread's)
         reachable = [int(s) for s in sources if np.all(np.isfinite(self.h[s]))]
         reachable.sort(key=lambda s: (self.h[s, 0], self.h[s, 1]))  # a sorted array is a heap
@@ -125,7 +126,7 @@ class Direction:
                 return status
             if status == L.GROW_SOLUTIONS:
                 self.sol_kind = np.concatenate([self.sol_kind, np.zeros_like(self.sol_kind)])
-            s.grow(status)
+            s.grow(status, self.name)
 
     def paths(self) -> tuple[np.ndarray, np.ndarray]:
         """The solutions' node sequences, each from this direction's start to its goal: the
@@ -200,6 +201,7 @@ def make_directions(search, columns, workers=2, early=True) -> tuple[Direction, 
     backward = Direction(
         indptr, target, plain_edge, costs[:, ::-1], ba, bb, goals, graph.start_node + np.arange(3), True, early
     )
+    forward.name = backward.name = graph.instance.name
     return forward, backward
 
 

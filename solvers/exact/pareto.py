@@ -287,7 +287,7 @@ def label_search(
             if status == L.DONE:
                 break
             if status != L.BUDGET:
-                state.grow(status)
+                state.grow(status, graph.instance.name)
                 continue
             if max_labels is not None and state.counters[L.POPS] >= max_labels:
                 complete = False

@@ -13,6 +13,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from flyover.core.errors import InputError
+from flyover.solvers.exact.graph import available_memory
+
 RECENT = 4  # generated labels remembered per node by NAMOA*dr's cheap dominance filter
 DONE, BUDGET, GROW_OPEN, GROW_CLOSED, GROW_SOLUTIONS, GROW_POOL, GROW_BOUND = 0, 1, 2, 3, 4, 5, 6
 # counters: indices into the int64 array that holds the scalar search state
@@ -109,7 +112,18 @@ class SearchState:
             if self.dims == 3:
                 _resize(self.pg1, need)
 
-    def grow(self, status: int):
+    def grow(self, status: int, name: str = "the search"):
+        """Make the room ``status`` asks for; InputError naming ``name`` where the memory cannot."""
+        try:
+            self._grow(status)
+        except OutOfMemory as error:
+            raise InputError(
+                f"{name}: the search holds {self.nbytes / 2**30:.1f} GB of labels and wants "
+                f"{error.wanted / 2**30:.1f} GB more, more than the {error.available / 2**30:.1f} GB of memory "
+                "available (a time limit, or a larger eps, ends it sooner)"
+            ) from None
+
+    def _grow(self, status: int):
         if status == GROW_OPEN:
             self._grow_open_pool()
         elif status == GROW_CLOSED:
@@ -169,6 +183,11 @@ class SearchState:
         )
 
     @property
+    def nbytes(self) -> int:
+        """Bytes the state's arrays hold."""
+        return sum(value.nbytes for value in vars(self).values() if isinstance(value, np.ndarray))
+
+    @property
     def n_closed(self) -> int:
         return int(self.counters[N_CLOSED])
 
@@ -195,11 +214,26 @@ def _room(used: int, reserve: int) -> int:
     return used + used // 2 + 2 * reserve
 
 
+class OutOfMemory(MemoryError):
+    """A growth of the search's arrays that the memory available cannot hold."""
+
+    def __init__(self, wanted: int, available: int):
+        self.wanted, self.available = wanted, available
+        super().__init__(f"{wanted / 2**30:.1f} GB more wanted, {available / 2**30:.1f} GB available")
+
+
 def _resize(array: np.ndarray, rows: int):
-    """Grow ``array`` to ``rows`` rows in place, new rows zero. ``ndarray.resize`` reallocates, which
-    for arrays this large moves pages instead of copying them, so the old and the new array are
-    never both resident (a copy into a fresh array briefly holds both). The state's arrays have no
-    views (the kernels hold none after they return), as ``refcheck=False`` requires."""
+    """Grow ``array`` to ``rows`` rows in place, new rows zero; OutOfMemory, before any of it is
+    allocated, when the memory available cannot hold the new rows (a tri-objective search on a
+    250x250 grid passes 5 GB in minutes, and the kernel would be killed with no word).
+    ``ndarray.resize`` reallocates, which for arrays this large moves pages instead of copying
+    them, so the old and the new array are never both resident (a copy into a fresh array briefly
+    holds both). The state's arrays have no views (the kernels hold none after they return), as
+    ``refcheck=False`` requires."""
+    wanted = (rows - len(array)) * array.itemsize * int(np.prod(array.shape[1:]))
+    available = available_memory()
+    if available is not None and wanted > available:
+        raise OutOfMemory(wanted, available)
     array.resize((rows,) + array.shape[1:], refcheck=False)
 
 

@@ -200,6 +200,57 @@ def test_a_good_dvc_lock_passes_the_check(tmp_path):
     check_lock(tmp_path)
 
 
+def _gone_pid() -> int:
+    import subprocess
+
+    process = subprocess.Popen(["true"])
+    process.wait()
+    return process.pid
+
+
+def test_locks_of_a_killed_study_are_released_in_one_line_not_a_warning_per_path(tmp_path, monkeypatch, capsys):
+    """A study killed with its stage leaves DVC's locks of its outputs behind; DVC's next run
+    dropped them with a warning per path ("had been killed. Auto removed it from the lock
+    file"): the study drops them first, in one line, and keeps a live process's."""
+    import json
+
+    from flyover.cli import main
+    from flyover.pipeline import cli
+
+    for name in ("params.yaml", "dvc.yaml"):
+        (tmp_path / name).write_text((ROOT / name).read_text())
+    lock_dir = tmp_path / ".dvc" / "tmp"
+    lock_dir.mkdir(parents=True)
+    gone, live = _gone_pid(), os.getpid()
+    held = {
+        "write": {"data/tuning": {"pid": gone, "cmd": "dvc repro"}, "data/runs": {"pid": live, "cmd": "dvc repro"}},
+        "read": {"data/instances": [{"pid": gone, "cmd": "dvc repro"}, {"pid": live, "cmd": "dvc repro"}]},
+    }
+    (lock_dir / "rwlock").write_text(json.dumps(held))
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(cli, "_run_dvc", lambda *a: 0)
+    assert main(["study"]) == 0
+    out = capsys.readouterr().out
+    assert [line for line in out.splitlines() if "stopped" in line] == [
+        f"flyover study: the last run was stopped (process {gone}); going on from its finished work"
+    ]
+    kept = json.loads((lock_dir / "rwlock").read_text())
+    assert kept == {
+        "write": {"data/runs": {"pid": live, "cmd": "dvc repro"}},
+        "read": {"data/instances": [{"pid": live, "cmd": "dvc repro"}]},
+    }
+
+
+def test_a_lock_file_dvc_cannot_read_is_removed(tmp_path):
+    from flyover.pipeline.dvc import release_killed_locks
+
+    (tmp_path / ".dvc" / "tmp").mkdir(parents=True)
+    (tmp_path / ".dvc" / "tmp" / "rwlock").write_text('{"write": {"data": ')
+    assert release_killed_locks(tmp_path) == []
+    assert not (tmp_path / ".dvc" / "tmp" / "rwlock").exists()
+    assert release_killed_locks(tmp_path) == []  # (none: nothing to do)
+
+
 # -- small things a new user meets (class 8) -------------------------------------------------
 
 
@@ -280,6 +331,135 @@ def test_ctrl_c_to_a_stage_and_its_workers_is_one_line_and_a_finished_one_says_n
         assert stage.returncode == 0 and err == ""
     else:
         assert stage.returncode == 130 and err.splitlines() == ["evaluate: interrupted"], err
+
+
+def test_a_stage_killed_while_its_workers_hold_shared_memory_leaves_no_tracker_warnings(tmp_path):
+    """After a SIGKILL of a stage, loky's resource tracker unlinked the semaphores and memory-mapped
+    folders its workers held, and said so in three warnings of "leaked semlock / folder objects"
+    (the standard library's tracker was quiet already): both are now."""
+    import psutil
+
+    script = tmp_path / "stage.py"
+    script.write_text(
+        "import os, sys, time\n"
+        "import numpy as np\n"
+        "from joblib import Parallel, delayed\n"
+        "from flyover.core.guarded import guarded_run, start_workers_deaf_to_interrupts\n"
+        "def slow(array, i):\n"
+        "    if i >= 2:\n"
+        "        time.sleep(60)\n"
+        "    return os.getpid()\n"
+        "def work():\n"
+        "    start_workers_deaf_to_interrupts(2)\n"
+        "    big = np.zeros(10**6)  # past joblib's threshold: shared with the workers as a mapped file\n"
+        "    for pid in Parallel(n_jobs=2, return_as='generator_unordered')(delayed(slow)(big, i) for i in range(4)):\n"
+        "        print(pid, flush=True)\n"
+        "sys.exit(guarded_run('evaluate', work))\n"
+    )
+    stage = subprocess.Popen(
+        [sys.executable, str(script)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True
+    )
+    try:
+        stage.stdout.readline()
+        time.sleep(0.5)  # the workers hold their next tasks (and their arrays)
+        workers = [
+            child.pid for child in psutil.Process(stage.pid).children() if "loky_posix" in " ".join(child.cmdline())
+        ]
+        os.kill(stage.pid, signal.SIGKILL)
+        stage.wait(timeout=30)
+        for pid in workers:
+            os.kill(pid, signal.SIGKILL)
+        _, err = stage.communicate(timeout=60)  # the trackers, which share stderr, have cleaned up
+    finally:
+        os.killpg(stage.pid, signal.SIGKILL) if _group_alive(stage.pid) else None
+    assert "leaked" not in err and "Traceback" not in err, err
+
+
+def _group_alive(group: int) -> bool:
+    try:
+        os.killpg(group, 0)
+    except ProcessLookupError:
+        return False
+    return True
+
+
+@pytest.mark.parametrize("collect", ["results_of", "gather"])
+def test_ctrl_c_while_the_pilot_runs_compute_on_dask_is_one_line(tmp_path, collect):
+    """Ctrl-C while the tuning box's pilot runs computed on the Dask cluster printed three asyncio
+    tracebacks ("Task exception was never retrieved ... AllExit") after the interrupt's line:
+    ``client.gather``'s waiting tasks, failed when the client closed. The pilots' results are
+    now taken one at a time (``tuning.box.results_of``); ``gather`` shows the defect is still
+    there to avoid."""
+    script = tmp_path / "tune.py"
+    script.write_text(
+        "import logging, sys, time\n"
+        "from distributed import Client, LocalCluster\n"
+        "from flyover.core.guarded import children_deaf_to_interrupts, guarded_run\n"
+        "from flyover.tuning.box import results_of\n"
+        "def slow(i):\n"
+        "    time.sleep(60)\n"
+        "def work():\n"
+        "    with children_deaf_to_interrupts():\n"
+        "        cluster = LocalCluster(n_workers=1, threads_per_worker=3, dashboard_address=':0',\n"
+        "                               host='127.0.0.1', silence_logs=logging.CRITICAL)\n"
+        "    client = Client(cluster)\n"
+        "    try:\n"
+        "        print('computing', flush=True)\n"
+        "        if sys.argv[1] == 'gather':\n"
+        "            client.gather([client.submit(slow, i, pure=False) for i in range(3)])\n"
+        "        else:\n"
+        "            results_of(client, slow, [(i,) for i in range(3)])\n"
+        "    finally:\n"
+        "        client.close()\n"
+        "        cluster.close()\n"
+        "if __name__ == '__main__':  # (the cluster's worker process imports this file)\n"
+        "    sys.exit(guarded_run('flyover tune', work))\n"
+    )
+    tune = subprocess.Popen(
+        [sys.executable, str(script), collect],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    try:
+        assert tune.stdout.readline().strip() == "computing"
+        time.sleep(1.0)  # the tasks are on the worker
+        os.killpg(tune.pid, signal.SIGINT)
+        _, err = tune.communicate(timeout=120)
+    finally:
+        if _group_alive(tune.pid):
+            os.killpg(tune.pid, signal.SIGKILL)
+    assert tune.returncode == 130
+    if collect == "gather":
+        assert "never retrieved" in err
+    else:
+        assert err.splitlines() == ["flyover tune: interrupted"], err
+
+
+def test_ctrl_c_while_numba_loads_a_compiled_function_is_one_line(capsys):
+    """Ctrl-C while numba unpickled a function from its cache (the first seconds of `flyover
+    tune`) surfaced as a SystemError ("returned a result with an exception set") caused by the
+    KeyboardInterrupt, and printed both tracebacks with exit 1. Any other SystemError is a bug
+    and still shows as one."""
+    from flyover.core.guarded import guarded_run
+
+    def loading():
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt as interrupt:
+            raise SystemError(
+                "CPUDispatcher(<function dijkstra>) returned a result with an exception set"
+            ) from interrupt
+
+    assert guarded_run("flyover tune", loading) == 130
+    assert capsys.readouterr().err.splitlines() == ["flyover tune: interrupted"]
+
+    def broken():
+        raise SystemError("a bug")
+
+    with pytest.raises(SystemError, match="a bug"):
+        guarded_run("flyover tune", broken)
 
 
 def test_children_started_deaf_to_ctrl_c_and_the_ctrl_c_meanwhile_is_not_lost():

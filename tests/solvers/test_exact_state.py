@@ -72,9 +72,9 @@ def test_growth_from_tiny_capacities_changes_nothing(t1_instance, monkeypatch, o
     def tiny(self, *args, **kwargs):
         init(self, *args, **dict(kwargs, closed_cap=8, sol_cap=2, pool_cap=64, open_cap=64))
 
-    def counted(self, status):
+    def counted(self, status, name="the search"):
         grown.append(status)
-        grow(self, status)
+        grow(self, status, name)
 
     monkeypatch.setattr(L.SearchState, "__init__", tiny)
     monkeypatch.setattr(L.SearchState, "grow", counted)
@@ -110,3 +110,37 @@ def test_a_graph_the_memory_cannot_hold_is_refused_before_it_is_built(monkeypatc
         StateGraph.build(instance)
     monkeypatch.setattr(graph, "available_memory", lambda: edges * graph.BYTES_PER_EDGE)
     assert len(StateGraph.build(instance).target) == edges
+
+
+def test_a_search_whose_labels_the_memory_cannot_hold_stops_in_one_line(monkeypatch):
+    """The labels are not known before the search: each growth of its arrays is weighed against
+    the memory available first, and one the memory cannot hold ends the search in one line naming
+    the instance (a tri-objective search on a 250x250 grid passed 5 GB in minutes with no word)."""
+    from flyover.core.errors import InputError
+    from flyover.solvers.exact import search_state
+    from flyover.solvers.exact.pareto import pareto_front
+    from flyover.solvers.objectives import OBJECTIVES
+    from tests.conftest import tiny_instance
+
+    instance = tiny_instance(7, rows=9, cols=9, levels=6)
+    monkeypatch.setattr(search_state, "LOWER_ROWS", 1)  # the lower-bound set grows within a tiny search
+    roomy = pareto_front(instance, OBJECTIVES, eps=0.05)
+    monkeypatch.setattr(search_state, "available_memory", lambda: 0)
+    with pytest.raises(InputError, match=rf"^{instance.name}: the search holds .* GB of labels and wants .* more"):
+        pareto_front(instance, OBJECTIVES, eps=0.05)
+    monkeypatch.setattr(search_state, "available_memory", lambda: None)  # (unknown: no check)
+    assert np.array_equal(pareto_front(instance, OBJECTIVES, eps=0.05).points(), roomy.points())
+
+
+def test_a_growth_is_weighed_in_bytes_of_the_rows_it_adds(monkeypatch):
+    from flyover.core.errors import InputError
+    from flyover.solvers.exact import search_state as L
+
+    state = L.SearchState(10, 3, 0, np.zeros(3), closed_cap=1000, parents=np.int32)
+    added = 1000 * (4 + 4)  # the closed labels double: an int32 node and an int32 parent per row
+    monkeypatch.setattr(L, "available_memory", lambda: added // 2 - 1)  # the first of the two arrays fails
+    with pytest.raises(InputError, match="^T: the search holds"):
+        state.grow(L.GROW_CLOSED, "T")
+    monkeypatch.setattr(L, "available_memory", lambda: added // 2)
+    state.grow(L.GROW_CLOSED, "T")
+    assert len(state.lnode) == len(state.lparent) == 2000
