@@ -27,6 +27,7 @@ from functools import cached_property
 import numpy as np
 from pymoo.core.sampling import Sampling
 
+from flyover.core.cache import PerObject
 from flyover.solvers.emo.chromosome import Chromosome, as_X, draw_levels
 from flyover.solvers.emo.kernels import (
     HEADINGS,
@@ -39,7 +40,7 @@ from flyover.solvers.emo.kernels import (
 )
 from flyover.solvers.emo.kernels import guided_walk as kernel_guided_walk
 from flyover.solvers.emo.operators import LevelMutation, OffspringMutation, PairCrossover
-from flyover.solvers.emo.search_graph import search_graph
+from flyover.solvers.emo.search_graph import GRAPHS_KEPT, search_graph
 
 NORTH, SOUTH = 0, 1  # move numbers in instances.model.MOVES
 
@@ -61,13 +62,7 @@ class Domain:
     def __init__(self, problem):
         inst, table = problem.instance, problem.table
         self.instance, self.table = inst, table
-        rows = inst.shape[0]
-        cells = np.arange(inst.n_cells)
-        d_row = np.abs(cells % rows - inst.goal_cell % rows)
-        d_col = np.abs(cells // rows - inst.goal_cell // rows)
-        self.steps_to_goal = d_col + np.maximum(0, d_row - d_col)
-        self.successors = np.ascontiguousarray(table.successors, dtype=np.int64)
-        self.alive = alive_mask(self.successors, int(inst.goal_cell))
+        self.steps_to_goal, self.successors, self.alive = _GOAL_TABLES.get(inst, lambda i: _goal_tables(i, table))
         self.problem = problem
         self._dist = self._pred = None
 
@@ -111,7 +106,18 @@ class Domain:
     @cached_property
     def to_goal(self) -> np.ndarray:
         """(augmented nodes, grid points): each node's least cost to the goal under the weight
-        vector g / span of each grid point g (:func:`kernels.dag_to_goal`, one sweep for all)."""
+        vector g / span of each grid point g (:func:`kernels.dag_to_goal`, one sweep for all);
+        computed once per process for the instance and span (a whole run of the flyover set costs
+        a few times this sweep, and a worker runs many on one instance)."""
+        by_span = _TO_GOAL.get(self.instance, lambda i: {})
+        key = self.span.tobytes()
+        if key not in by_span:
+            if len(by_span) >= SPANS_KEPT:
+                by_span.pop(next(iter(by_span)))
+            by_span[key] = self._sweep_to_goal()
+        return by_span[key]
+
+    def _sweep_to_goal(self) -> np.ndarray:
         points, _ = self.grid
         graph, inst = self.graph, self.instance
         dist, _ = dag_to_goal(
@@ -171,6 +177,27 @@ class Domain:
 
 def domain(problem) -> Domain:
     return problem.search_domain
+
+
+def _goal_tables(inst, table) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(steps to the goal per cell, successors per (cell, heading), the dead-end mask): pure
+    functions of the instance, which the operators only read."""
+    rows = inst.shape[0]
+    cells = np.arange(inst.n_cells)
+    d_row = np.abs(cells % rows - inst.goal_cell % rows)
+    d_col = np.abs(cells // rows - inst.goal_cell // rows)
+    steps_to_goal = d_col + np.maximum(0, d_row - d_col)
+    successors = np.ascontiguousarray(table.successors, dtype=np.int64)
+    return steps_to_goal, successors, alive_mask(successors, int(inst.goal_cell))
+
+
+# Built once per process for the last instances used, as their search graphs are (search_graph.py):
+# every run of a worker on one instance shares them; the bounds per box span too (a study gives an
+# instance one box)
+DOMAINS_KEPT = GRAPHS_KEPT
+SPANS_KEPT = 2
+_GOAL_TABLES: PerObject = PerObject(DOMAINS_KEPT)
+_TO_GOAL: PerObject = PerObject(DOMAINS_KEPT)
 
 
 def headings(instance, cells: np.ndarray) -> np.ndarray:
