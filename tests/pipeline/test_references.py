@@ -38,8 +38,9 @@ def _write(record: dict, folder: Path) -> Path:
 # ---- the published set ----------------------------------------------------------------------
 
 
-# T1-T4 are published; T5's (1+0.003) fronts are not yet (docs/exact.md): the stage computes them
-PUBLISHED = [label for label in labels() if not label.startswith("T5")]
+# T1-T4 and T5-1 are published; the other T5 fronts are not yet (docs/exact.md): the stage computes them
+NOT_YET = ("T5-2", "T5-3", "T5-4")  # computed one at a time (25 min and 9 GB each), published as each ends
+PUBLISHED = [label for label in labels() if label not in NOT_YET]
 
 
 def test_the_published_references_verify_with_rho_at_least_0_99():
@@ -201,7 +202,7 @@ def test_check_refuses_a_flipped_digit_in_one_line_without_traceback(tmp_path):
 # ---- falsification: no feasible path beats a lower-bound set ---------------------------------
 
 
-@pytest.mark.parametrize("label", ["T3-1", "T4-1"])
+@pytest.mark.parametrize("label", ["T3-1", "T4-1", "T5-1"])
 def test_fresh_runs_of_both_operator_sets_are_bounded_by_the_lower_bound(label):
     from flyover.solvers.emo.run import default_config, solve
 
