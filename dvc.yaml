@@ -477,6 +477,8 @@ plots:
                                         nsga2_tuned, nsga2_default, nsga2_random, nsga2_flyover_tuned,
                                         nsga2_flyover_default, nsga2_flyover_random,
                                         nsga3_tuned, nsga3_default, nsga3_random, nsga3_flyover_tuned,
-                                        nsga3_flyover_default, nsga3_flyover_random]
+                                        nsga3_flyover_default, nsga3_flyover_random,
+                                        smsemoa_tuned, smsemoa_default, smsemoa_random, smsemoa_flyover_tuned,
+                                        smsemoa_flyover_default, smsemoa_flyover_random]
       x_label: function evaluations
       y_label: HV (study box)

@@ -2,12 +2,13 @@
 
     OMP_NUM_THREADS=1 python benchmarks/bench_run_cost.py [--sizes 50 100 150 200 250]
         [--algorithms nsga2 nsga3 spea2] [--operators paper flyover] [--evaluations 20000]
-        [--seed 5] [--split] [--json]
+        [--seed 5] [--repeats 2] [--split] [--json]
 
 Each run is what ``flyover solve`` runs (default parameters, the three objectives, the payoff box
 known as the study gives it), on the dataset's instance of that size (version 1: the published
 TestCase1_1 and TestCase2_1, the reconstructed T3-T5), after one short warm-up run per process.
-One row per run: the process CPU seconds of the run alone (``RunResult.cpu_seconds``). With
+One row per run: the process CPU seconds of the run alone (``RunResult.cpu_seconds``), the least
+of ``--repeats`` runs of the same seed (a run's own CPU varies with what else the machine runs). With
 ``--split``, the run again under cProfile and its CPU by part (cumulative seconds of each part's
 entry points, scaled to the unprofiled run's CPU; the parts nest in pymoo's loop, so they need
 not add up to the whole): initialisation (sampling and its evaluation), mating (selection,
@@ -66,6 +67,7 @@ def main(argv=None) -> int:
     parser.add_argument("--operators", nargs="+", default=["paper", "flyover"])
     parser.add_argument("--evaluations", type=int, default=20_000)
     parser.add_argument("--seed", type=int, default=5)
+    parser.add_argument("--repeats", type=int, default=2, help="runs of the same seed; the least CPU counts")
     parser.add_argument("--split", action="store_true", help="also the CPU by part (a profiled run)")
     parser.add_argument("--json", action="store_true", help="one JSON object a line")
     args = parser.parse_args(argv)
@@ -76,7 +78,10 @@ def main(argv=None) -> int:
             for algorithm in args.algorithms:
                 config = default_config(algorithm, operators=operators)
                 solve(instance, config, 600, 1, payoff=payoff)  # the kernels compiled, the tables built
-                run = solve(instance, config, args.evaluations, args.seed, payoff=payoff)
+                runs = [
+                    solve(instance, config, args.evaluations, args.seed, payoff=payoff) for _ in range(args.repeats)
+                ]
+                run = min(runs, key=lambda r: r.cpu_seconds)
                 row = {
                     "size": size,
                     "instance": instance.name,

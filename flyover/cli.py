@@ -8,6 +8,7 @@ import sys
 
 from flyover.core.guarded import guarded_run, quiet_interrupts, take_interrupts_back
 from flyover.core.io import check_output
+from flyover.solvers.emo.table import spelled_out
 
 DESCRIPTION = (
     "Multi-objective UAV path planning: test cases, exact and evolutionary solvers, tuning "
@@ -23,7 +24,7 @@ COMMANDS = {
     "exact": ("flyover.solvers.exact.cli", "exact Pareto front, supported points or a MILP optimum"),
     "solve": (
         "flyover.solvers.emo.cli",
-        "run NSGA-II, NSGA-III or SPEA-II with the paper's or flyover's operators, or chosen components",
+        f"run {spelled_out()} with the paper's or flyover's operators, or chosen components",
     ),
     "tune": (
         "flyover.tuning.cli",

@@ -24,6 +24,8 @@ SIZE = 16  # cells per side of the warm-up instance: every kernel runs, in well 
 
 def commands(folder: Path) -> list[list[str]]:
     """The command lines that reach every compiled kernel, on ``folder``/warm.mat."""
+    from flyover.solvers.emo.table import ALGORITHMS
+
     mat = str(folder / "warm.mat")
     out = str(folder / "out.json")
     exact = ["exact", "--instance", mat, "--out", out, "--quiet"]
@@ -37,7 +39,7 @@ def commands(folder: Path) -> list[list[str]]:
         [*exact, "--objectives", "length,energy,risk", "--method", "supported", "--n-weights", "3"],
     ]
     for operators in ("paper", "flyover"):
-        for algorithm in ("nsga2", "nsga3", "spea2"):
+        for algorithm in ALGORITHMS:
             for mode in ("three", "weighted"):
                 runs.append(
                     ["solve", "--instance", mat, "--algorithm", algorithm, "--evaluations", "40", "--pop", "20"]

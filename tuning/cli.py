@@ -10,6 +10,7 @@ from pathlib import Path
 from flyover.core.errors import InputError
 from flyover.core.io import FolderInUse
 from flyover.solvers.emo.components import OPERATOR_SETS, ORIGINAL
+from flyover.solvers.emo.table import ALGORITHMS
 
 HELP = "tune pop, CR, MP, mu (and flyover's operator components) with SMAC3, or at random as a baseline"
 
@@ -29,7 +30,7 @@ def register(subparsers):
         "what the tuning did (configurations, seed, HV-0 share, tuning curve). Rerun with the "
         "same --run-dir to continue an interrupted tuning.",
     )
-    cmd.add_argument("--algorithm", required=True, help="nsga2|nsga3|spea2")
+    cmd.add_argument("--algorithm", required=True, help="|".join(ALGORITHMS))
     cmd.add_argument("--instances", required=True, nargs="+", metavar="FILE", help="training instance .mat files")
     cmd.add_argument("--trials", type=int, default=100, help="budget in target runs (default 100)")
     cmd.add_argument("--evaluations", type=int, required=True, help="function evaluations per target run")

@@ -17,7 +17,9 @@ from flyover.core.paramsfile import SECTIONS, merged_sections, read_yaml  # noqa
 from flyover.instances.dataset import RECONSTRUCTED_SIZES
 from flyover.instances.generator import PAPER_VERSIONS, check_generate
 from flyover.solvers.emo.components import ORIGINAL, operator_set
-from flyover.solvers.emo.table import ALGORITHMS, MODES, TABLE, check_evaluations  # the algorithm table, as it is
+
+# the algorithm table, as it is
+from flyover.solvers.emo.table import ALGORITHMS, MODES, PAPER_ALGORITHMS, TABLE, check_evaluations
 from flyover.tuning.space import PARAMETERS as TUNED_PARAMETERS
 from flyover.tuning.space import PER as TUNING_PER
 from flyover.tuning.space import check_configurators, check_objectives, check_ranges, check_trial_budget
@@ -123,7 +125,7 @@ def load(path="params.yaml", profile: str | None = None) -> StudyParams:
 def parse(raw, profile: str | None = None) -> StudyParams:
     name, merged = merged_sections(raw, profile)
     _require(name is not None, "profiles: must map profile names to sections")
-    algorithms = raw.get("algorithms", list(ALGORITHMS))
+    algorithms = raw.get("algorithms", list(PAPER_ALGORITHMS))
     _require(isinstance(algorithms, list) and algorithms, "algorithms: must be a non-empty list")
     for algorithm in algorithms:
         _require(

@@ -58,6 +58,7 @@ from flyover.pipeline.params import StudyParams
 from flyover.pipeline.records import DamagedRecord, InstanceIndex, StoredRun
 from flyover.reports import variants
 from flyover.solvers.emo.components import ORIGINAL, operator_set
+from flyover.solvers.emo.table import algorithm
 from flyover.tuning.box import PILOT_RUNS
 
 SECONDS_PER_EVALUATION_50 = 8e-5
@@ -69,11 +70,6 @@ FIXED_REFERENCE_BOXES = 2.4  # the tuner's supported points of an instance after
 INSTANCE_SECONDS_PUBLIC = 0.2  # a public file copied and read
 INSTANCE_SECONDS_PER_CELL = 3.5 / 62500  # a built instance written as a MAT file: 3.5 s CPU at 250x250
 SMAC_SECONDS_PER_TRIAL = 0.3
-# a run's cost relative to NSGA-II's default (20,000 evaluations at 50x50, load 10-12;
-# benchmarks/bench_study_run.py --sizes 50 --algorithm A --runs 3): NSGA-III 2.63 s of CPU and
-# SPEA-II 3.01 s against NSGA-II's 2.30 s; SPEA-II's tuning trials, with larger populations (its
-# survival's distances grow with them), 7.1 s on average (24 T1 trials, the journal's cpu_time)
-ALGORITHM_FACTOR = {"nsga2": 1.0, "nsga3": 1.0, "spea2": 1.8}
 TUNE_SECONDS_PER_TUNING = 20.0  # Dask cluster start, SMAC3 set-up, numba compilation
 EVALUATE_SECONDS_PER_STAGE = 15.0  # process start and compilation in each joblib worker
 EXACT_SECONDS_50 = 1.0  # tri-objective exact front of a 50x50 case, graph included
@@ -265,7 +261,7 @@ def make_plan(params: StudyParams) -> Plan:
     trained = [i for i in everything if i.name in kept]  # their test cases: reference fronts, tuning
     rate, calibrated = seconds_per_evaluation()
     if not calibrated:  # stored runs already hold their algorithms' mix
-        rate *= float(np.mean([ALGORITHM_FACTOR.get(a, 1.0) for a in params.algorithms]))
+        rate *= float(np.mean([algorithm(a).cost_factor for a in params.algorithms]))
     scale = {i.name: (i.size / 50) ** SIZE_EXPONENT for i in trained}
     cells = {i.name: i.size * i.size for i in trained}
     r = params.reference

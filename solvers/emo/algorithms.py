@@ -1,5 +1,6 @@
-"""pymoo's NSGA-II, NSGA-III and SPEA-II wired with an operator set (solvers.emo.components):
-the operators of resolved components, and the algorithm of a run's configuration.
+"""The algorithms of the table (pymoo's NSGA-II, NSGA-III, SPEA-II, SMS-EMOA) wired with an
+operator set (solvers.emo.components): the operators of resolved components, the algorithm of a
+run's configuration, and the further arguments some of their pymoo classes take.
 
 Which algorithms there are, and their pymoo classes, is :mod:`flyover.solvers.emo.table`'s."""
 
@@ -10,6 +11,7 @@ from math import comb
 
 import numpy as np
 from pymoo.algorithms.moo.nsga3 import ReferenceDirectionSurvival
+from pymoo.algorithms.moo.sms import LeastHypervolumeContributionSurvival
 from pymoo.algorithms.moo.spea2 import SPEA2Survival
 from pymoo.core.population import Population
 from pymoo.util.ref_dirs import get_reference_directions
@@ -71,7 +73,7 @@ def build_operators(chosen: dict, values: dict, cr: float, mp: float, mu):
 
 
 def paper_algorithm(name: str, operators: str = ORIGINAL, **params):
-    """The pymoo algorithm ``name`` (nsga2, nsga3, spea2) with SPEC §6's defaults and the operator
+    """The pymoo algorithm ``name`` (an entry of the algorithm table) with SPEC §6's defaults and the operator
     set ``operators``; ``params`` are any RunConfig fields (pop_size, cr, mp, mu, mode, init,
     mutation, crossover and the components' parameters). Pass it with a :class:`PathProblem` of
     the same mode to ``pymoo.optimize.minimize``."""
@@ -91,21 +93,29 @@ def build_algorithm(config, n_obj: int):
         mutation=mutation,
         eliminate_duplicates=ChromosomeDuplicates(),
     )
-    return algorithm(config.algorithm).pymoo_type()(**_extra_arguments(config, n_obj), **operators)
+    entry = algorithm(config.algorithm)
+    return entry.pymoo_type()(**entry.extra_arguments(config, n_obj), **operators)
 
 
-def _extra_arguments(config, n_obj: int) -> dict:
-    """What an algorithm's pymoo class needs besides the operators (NSGA-III with the flyover set:
-    :class:`DistinctReferenceDirectionSurvival`)."""
-    if config.algorithm == "nsga3":
-        ref_dirs = nsga3_ref_dirs(n_obj, config.pop_size)
-        if config.operators == FLYOVER:
-            return {"ref_dirs": ref_dirs, "survival": DistinctReferenceDirectionSurvival(ref_dirs)}
-        return {"ref_dirs": ref_dirs}
-    if config.algorithm == "spea2":
-        # a fresh survival: pymoo's default instance keeps its normalisation between runs
-        return {"survival": SPEA2Survival(normalize=True)}
-    return {}
+# -- what the table's algorithms take besides the operators (table.Algorithm.arguments) -------
+
+
+def nsga3_arguments(config, n_obj: int) -> dict:
+    """The reference directions; with the flyover set, :class:`DistinctReferenceDirectionSurvival`."""
+    ref_dirs = nsga3_ref_dirs(n_obj, config.pop_size)
+    if config.operators == FLYOVER:
+        return {"ref_dirs": ref_dirs, "survival": DistinctReferenceDirectionSurvival(ref_dirs)}
+    return {"ref_dirs": ref_dirs}
+
+
+def spea2_arguments(config, n_obj: int) -> dict:
+    # a fresh survival: pymoo's default instance keeps its normalisation between runs
+    return {"survival": SPEA2Survival(normalize=True)}
+
+
+def smsemoa_arguments(config, n_obj: int) -> dict:
+    # a fresh survival, not the instance pymoo's signature shares between all its runs
+    return {"survival": LeastHypervolumeContributionSurvival()}
 
 
 class DistinctReferenceDirectionSurvival(ReferenceDirectionSurvival):

@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING
 from flyover.core.errors import InputError
 from flyover.solvers.emo.components import CROSSOVERS, FLYOVER, INITS, MUTATIONS, OPERATOR_SETS, PAPER, SETS
 from flyover.solvers.emo.components import PARAMETERS as COMPONENT_PARAMETERS
-from flyover.solvers.emo.table import ALGORITHMS, MODES
+from flyover.solvers.emo.table import ALGORITHMS, MODES, spelled_out
 
 if TYPE_CHECKING:
     import numpy as np
@@ -22,7 +22,7 @@ if TYPE_CHECKING:
 def register(subparsers):
     cmd = subparsers.add_parser(
         "solve",
-        help="run NSGA-II, NSGA-III or SPEA-II with the paper's or flyover's operators, or chosen components",
+        help=f"run {spelled_out()} with the paper's or flyover's operators, or chosen components",
         description="Run one evolutionary algorithm (pop, CR, MP, mu) with an operator set (the "
         "paper's operators, or flyover's initialisation, mutation and crossover components, "
         "each of which can be chosen and parameterised) for a budget of function evaluations "

@@ -20,7 +20,8 @@ ROOT = Path(__file__).resolve().parents[2]
 
 def test_spec_defaults_are_the_tables():
     # SPEC §6: population and crossover probability per algorithm, MP = 1, mu = 1/(path length)
-    spec = {"nsga2": (100, 0.9), "nsga3": (92, 1.0), "spea2": (100, 0.8)}
+    # SMS-EMOA, not the paper's: NSGA-II's values
+    spec = {"nsga2": (100, 0.9), "nsga3": (92, 1.0), "spea2": (100, 0.8), "smsemoa": (100, 0.9)}
     assert set(TABLE) == set(spec)
     for name, (pop_size, cr) in spec.items():
         config = default_config(name)

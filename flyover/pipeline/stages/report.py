@@ -55,7 +55,8 @@ from flyover.reports.tables import (
     table_two_latex,
     table_two_markdown,
 )
-from flyover.solvers.emo.components import ORIGINAL, operator_set
+from flyover.solvers.emo.components import OPERATOR_SETS, ORIGINAL, operator_set
+from flyover.solvers.emo.table import ALGORITHMS
 
 OUT = layout.REPORT_OUT
 FIGURES = layout.FIGURES
@@ -241,7 +242,8 @@ def _path_figure(study: Study, scores: Scores, item: InstanceEntry) -> Path:
 
 def plot_columns(algorithms, operator_sets, configurators=variants.CONFIGURATORS) -> list[str]:
     """The columns of results/plots/convergence.csv (and dvc.yaml's plots) after the x columns:
-    every variant of every configurator (a study without one leaves its columns empty)."""
+    every variant of every configurator (a study without an algorithm, a set or a configurator
+    leaves its columns empty)."""
     return [v.column(a) for a in algorithms for v in variants.of_sets(operator_sets, configurators)]
 
 
@@ -387,7 +389,6 @@ def restore_previous() -> None:
 
 
 def _write_report(study, scores, started: float) -> dict:
-    params = study.params
     one, two = write_tables(study, scores)
     written = write_figures(study, scores)
     table, tunings = write_configurators(study, scores)
@@ -395,7 +396,7 @@ def _write_report(study, scores, started: float) -> dict:
         written["configurators"] = configurator_markdown(table)
     written["tunings"] = tunings_markdown(tunings)
     written["repeated_incumbents"] = [f"{_named(a)} = {_named(b)}" for a, b in repeated_incumbents(tunings)]
-    write_plots(scores, params.algorithms, params.operators)
+    write_plots(scores, ALGORITHMS, OPERATOR_SETS)  # dvc.yaml's columns: every algorithm's and set's
     study.stage_seconds["report"] = time.perf_counter() - started
     result = metrics(study, one, two, written, table, tunings)
     write_json(METRICS, result)
