@@ -74,6 +74,7 @@ stages:
       - solvers/paths.py
       - tuning/__init__.py
       - tuning/box.py
+      - tuning/configurators.py
       - tuning/reference.py
       - tuning/runner.py
       - tuning/space.py
@@ -158,6 +159,7 @@ stages:
       - solvers/paths.py
       - tuning/__init__.py
       - tuning/box.py
+      - tuning/configurators.py
       - tuning/reference.py
       - tuning/runner.py
       - tuning/space.py
@@ -248,6 +250,7 @@ stages:
         - solvers/paths.py
         - tuning/__init__.py
         - tuning/box.py
+        - tuning/configurators.py
         - tuning/reference.py
         - tuning/results.py
         - tuning/resume.py
@@ -346,6 +349,7 @@ stages:
         - solvers/paths.py
         - tuning/__init__.py
         - tuning/box.py
+        - tuning/configurators.py
         - tuning/reference.py
         - tuning/runner.py
         - tuning/seeds.py
@@ -448,6 +452,7 @@ stages:
       - solvers/paths.py
       - tuning/__init__.py
       - tuning/box.py
+      - tuning/configurators.py
       - tuning/reference.py
       - tuning/runner.py
       - tuning/space.py

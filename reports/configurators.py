@@ -10,14 +10,16 @@ configurations, trials per configuration, the share of trials with HV 0, SMAC3's
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 
 from flyover.reports import variants as variant_names
 from flyover.reports.stats import Comparison, Summary, compare_all, summary
 from flyover.reports.tables import ALGORITHM_LABELS, InstanceRow, csv_text, iqr_text, md_row
 
-SOURCES = ("mac", "random", "default")  # the table's columns, by configuration source
-PAIRS = (("mac", "random"), ("mac", "default"), ("random", "default"))  # the tests of a row
+# the table's columns, by configuration source: every configurator, SMAC3's first, then the default
+SOURCES = (*variant_names.CONFIGURATORS, variant_names.DEFAULT.name)
+PAIRS = tuple(itertools.combinations(SOURCES, 2))  # the tests of a row: each pair of columns, in order
 
 
 @dataclass(frozen=True)

@@ -17,13 +17,14 @@ import seaborn as sns
 
 from flyover.core.io import atomic_path
 from flyover.reports.tables import ALGORITHM_LABELS, VARIANT_LABELS
+from flyover.tuning.configurators import TABLE as CONFIGURATOR_TABLE
 
 PALETTE = {
     "tuned": "tab:blue",
     "default": "tab:red",
     "flyover_tuned": "tab:green",
     "flyover_default": "tab:orange",
-    "random": "tab:purple",  # the random configurator's (the baseline)
+    "random": CONFIGURATOR_TABLE["random"].colour,  # the random configurator's (the baseline)
     "flyover_random": "tab:brown",
 }
 SIZES = {"default": 30, "tuned": 10, "flyover_default": 22, "flyover_tuned": 8, "random": 10, "flyover_random": 8}
@@ -131,7 +132,7 @@ def convergence_figure(curves: pd.DataFrame, algorithms, x: str = "evaluations")
 
 # ---- tuning curves ------------------------------------------------------------------------------
 
-CONFIGURATOR_COLOURS = {"mac": "tab:blue", "random": "tab:purple"}
+CONFIGURATOR_COLOURS = {name: entry.colour for name, entry in CONFIGURATOR_TABLE.items()}
 
 
 def tuning_curve_figure(curves: pd.DataFrame, algorithms):

@@ -13,6 +13,7 @@ import yaml
 from flyover.core.io import atomic_path
 from flyover.reports.paper import paper_tables
 from flyover.reports.tables import ALGORITHM_LABELS, table_one_markdown, table_two_markdown
+from flyover.reports.variants import source
 
 
 def _rel(path, readme: Path) -> str:
@@ -61,7 +62,7 @@ def _tuning_table(study) -> list[str]:
         for configurator, operators, group, g in index.entries():
             c = g.incumbent or {}
             mu = "1/len" if c.get("mu") is None else f"{c['mu']:.3g}"
-            by = operators if configurator == "mac" else f"{operators} ({configurator} configurator)"
+            by = operators if source(configurator).original else f"{operators} ({configurator} configurator)"
             lines.append(
                 f"| {ALGORITHM_LABELS[algorithm]} | {by} | {group}: {', '.join(g.instances)} | "
                 f"{g.trials} | {c.get('pop_size')} | {c.get('cr', float('nan')):.3g} | "

@@ -13,6 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from flyover.solvers.emo.components import REGISTRY, OperatorSet, operator_set
+from flyover.tuning.configurators import TABLE as CONFIGURATOR_TABLE
 
 
 @dataclass(frozen=True)
@@ -26,11 +27,15 @@ class Source:
     original: bool = False  # SMAC3's: its tunings' files and keys predate configurators
 
 
-MAC = Source("mac", "tuned", "tuned", configurator=True, original=True)  # SMAC3, tuning.tuner
-RANDOM = Source("random", "random", "random-tuned", configurator=True)  # the baseline at the same budget
+# a source per configurator of tuning.configurators (SMAC3's first), and the algorithm's default
+TUNED = [
+    Source(entry.name, entry.suffix, entry.label, configurator=True, original=entry.original)
+    for entry in sorted(CONFIGURATOR_TABLE.values(), key=lambda entry: not entry.original)
+]
+MAC = TUNED[0]  # SMAC3's: the study's tuned variants
 DEFAULT = Source("default", "default", "default", configurator=False)
-SOURCES = (MAC, DEFAULT, RANDOM)
-CONFIGURATORS = tuple(s.name for s in SOURCES if s.configurator)  # the names tuning.tuner.CONFIGURATORS knows
+SOURCES = (MAC, DEFAULT, *TUNED[1:])
+CONFIGURATORS = tuple(s.name for s in SOURCES if s.configurator)
 KINDS = (MAC.suffix, DEFAULT.suffix)  # each set's tuned then default: Table II's pair
 ORIGINAL_BLOCKS = {"tuned": "Algorithms + tuning", "default": "Algorithms (default)"}  # the paper's Table I
 

@@ -11,6 +11,8 @@ from flyover.core.errors import InputError
 from flyover.core.io import FolderInUse
 from flyover.solvers.emo.components import OPERATOR_SETS, ORIGINAL
 from flyover.solvers.emo.table import ALGORITHMS
+from flyover.tuning.configurators import CONFIGURATORS, DEFAULT_CONFIGURATOR
+from flyover.tuning.configurators import help_text as configurators_help
 
 HELP = "tune pop, CR, MP, mu (and flyover's operator components) with SMAC3, or at random as a baseline"
 
@@ -48,9 +50,8 @@ def register(subparsers):
     )
     cmd.add_argument(
         "--configurator",
-        default="mac",
-        help="mac: SMAC3's algorithm-configuration facade (default); random: configurations sampled "
-        "at random (SMAC3's random facade) with the same intensifier, runs and budget",
+        default=DEFAULT_CONFIGURATOR,
+        help=configurators_help(),
     )
     cmd.add_argument(
         "--pilot-runs",
@@ -102,8 +103,8 @@ def run_tune(args) -> int:
         raise InputError(f"--seeds must be at least 1, not {args.seeds}")
     if args.smac_seed is not None and not 0 <= args.smac_seed < SMAC_SEED_RANGE:
         raise InputError(f"--smac-seed must be between 0 and {SMAC_SEED_RANGE - 1}, not {args.smac_seed}")
-    if args.configurator not in ("mac", "random"):
-        raise InputError(f"--configurator must be mac or random, not {args.configurator!r}")
+    if args.configurator not in CONFIGURATORS:
+        raise InputError(f"--configurator must be {' or '.join(CONFIGURATORS)}, not {args.configurator!r}")
     if args.pilot_runs < 1:
         raise InputError(f"--pilot-runs must be at least 1, not {args.pilot_runs}")
     if args.dask_scheduler is not None and not args.dask_scheduler.strip():

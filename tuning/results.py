@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from flyover.core.errors import InputError
+from flyover.tuning.configurators import DEFAULT_CONFIGURATOR, configurator
 from flyover.tuning.runner import hv_ratio, split_key
 from flyover.tuning.space import to_run_values
 
@@ -73,7 +74,7 @@ class TuningResult:
     evaluations: int
     smac: dict
     hv_all_zero: bool = False  # every successful trial had HV 0 (tuning box)
-    configurator: str = "mac"
+    configurator: str = DEFAULT_CONFIGURATOR
     smac_seed: int | None = None
     hv_zero_share: float | None = None  # share of successful trials with HV 0 in the tuning box
     exact_hv_zero_share: float | None = None  # the same in the exact box (Table II's)
@@ -243,7 +244,7 @@ def collect(facade, settings, names: list[str]) -> TuningResult:
         tuning_box=read_boxes(settings.run_dir),
         smac={
             "version": _smac_version(),
-            "facade": "RandomFacade" if settings.configurator == "random" else "AlgorithmConfigurationFacade",
+            "facade": configurator(settings.configurator).facade_name,
             "multi_objective": "ParEGO" if len(settings.objectives) > 1 else None,
             "configurations": len(set(by_config) | {f["config_id"] for f in failed}),
             "ask_seconds": optimizer.ask_seconds,

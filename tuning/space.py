@@ -23,6 +23,8 @@ import math
 from flyover.core.errors import InputError
 from flyover.solvers.emo.components import ORIGINAL, operator_set
 from flyover.solvers.emo.table import ALGORITHMS, MIN_POPULATION, MODES  # adding an algorithm there adds it here
+from flyover.tuning.configurators import CONFIGURATORS as configurator_names
+from flyover.tuning.configurators import DEFAULT_CONFIGURATOR
 
 PARAMETERS = ("pop_size", "cr", "mp", "mu")
 # What a tuning minimises: HV, IGD+ and the count together (MAC-style, ParEGO), or HV alone.
@@ -47,7 +49,8 @@ FIXED_MU_START = 0.02
 
 # ---- configurators -------------------------------------------------------------------------------
 
-CONFIGURATORS = ("mac", "random")  # SMAC3's algorithm-configuration facade; its random facade (the baseline)
+# the configurator table's names (re-exported: the check below is the params check's)
+CONFIGURATORS = configurator_names
 
 
 def check_configurators(configurators) -> tuple[str, ...]:
@@ -60,8 +63,10 @@ def check_configurators(configurators) -> tuple[str, ...]:
             raise InputError(f"configurators: {name!r} is not one of {', '.join(CONFIGURATORS)}")
     if len(set(configurators)) != len(configurators):
         raise InputError("configurators: one is listed twice")
-    if "mac" not in configurators:
-        raise InputError("configurators must include mac (the study's tuned variants; random is its baseline)")
+    if DEFAULT_CONFIGURATOR not in configurators:
+        raise InputError(
+            f"configurators must include {DEFAULT_CONFIGURATOR} (the study's tuned variants; the others are baselines)"
+        )
     return tuple(configurators)
 
 

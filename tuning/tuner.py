@@ -2,9 +2,10 @@
 objectives (ParEGO scalarisation), racing over (training instance, tuning seed) pairs, a budget of
 target runs (and optionally wall-clock), 2 Dask workers, resume from the run folder.
 
-``configurator="mac"`` is SMAC3's algorithm-configuration facade (random forest, EI);
-``configurator="random"`` is the baseline at the same budget: SMAC3's random facade (configurations
-sampled from the same space) with the same intensifier, target runs, pairs and incumbent rule. The
+The configurators are ``tuning.configurators``'s (their facades are built here): ``mac`` is
+SMAC3's algorithm-configuration facade (random forest, EI); ``random`` is the baseline at the same
+budget: SMAC3's random facade (configurations sampled from the same space) with the same
+intensifier, target runs, pairs and incumbent rule. The
 HV objective is scored in the tuning box of ``tuning.box``, fixed before the first trial. SMAC3's
 seed is derived from what the tuning is (``tuning.seeds.smac_seed``) unless given.
 
@@ -32,6 +33,7 @@ from flyover.core.io import locked_folder, write_json
 from flyover.solvers.emo.components import ORIGINAL, operator_set
 from flyover.solvers.exact.front import read_front
 from flyover.tuning.box import PILOT_RUNS, pilot_config, tuning_boxes
+from flyover.tuning.configurators import DEFAULT_CONFIGURATOR, configurator
 from flyover.tuning.reference import SeenFronts, read_points, supported_points, write_points
 from flyover.tuning.results import (  # noqa: F401 (RULE, HV_ZERO_WARNING, pick, ConfigSummary: the public names)
     HV_ZERO_LIMIT,
@@ -117,7 +119,7 @@ class TuningSettings:
     challengers: int = 1000
     local_searches: int = 5
     operators: str = ORIGINAL  # paper: pop, CR, MP, mu; flyover: the components too (tuning.space)
-    configurator: str = "mac"
+    configurator: str = DEFAULT_CONFIGURATOR
     tag: str = ""
     pilot_runs: int = PILOT_RUNS
     # a file that keeps the tuning box for every tuning with the same pilot settings (the MAC and
@@ -464,17 +466,16 @@ def _facade(
         overwrite=False,
         dask_client=client,
     )
-    if settings.configurator == "random":
-        from smac.acquisition.maximizer import RandomSearch
+    return configurator(settings.configurator).build(settings, scenario, trial, common)
 
-        return smac_parts.RandomConfigurator(
-            scenario,
-            trial,
-            acquisition_maximizer=RandomSearch(
-                scenario.configspace, challengers=settings.challengers, seed=scenario.seed
-            ),
-            **common,
-        )
+
+# -- the configurators' facades (tuning.configurators names them) -------------------------------
+
+
+def mac_facade(settings: TuningSettings, scenario, trial, common: dict):
+    """SMAC3's algorithm-configuration facade, its challengers tried in the acquisition's order."""
+    from flyover.tuning import smac_parts
+
     return smac_parts.Facade(
         scenario,
         trial,
@@ -484,6 +485,20 @@ def _facade(
             local_search_iterations=settings.local_searches,
             seed=scenario.seed,
         ),
+        **common,
+    )
+
+
+def random_facade(settings: TuningSettings, scenario, trial, common: dict):
+    """The baseline: configurations drawn at random, with the intensifier and budget of the others."""
+    from smac.acquisition.maximizer import RandomSearch
+
+    from flyover.tuning import smac_parts
+
+    return smac_parts.RandomConfigurator(
+        scenario,
+        trial,
+        acquisition_maximizer=RandomSearch(scenario.configspace, challengers=settings.challengers, seed=scenario.seed),
         **common,
     )
 

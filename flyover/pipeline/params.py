@@ -20,6 +20,7 @@ from flyover.solvers.emo.components import ORIGINAL, operator_set
 
 # the algorithm table, as it is
 from flyover.solvers.emo.table import ALGORITHMS, MODES, PAPER_ALGORITHMS, TABLE, check_evaluations
+from flyover.tuning.configurators import DEFAULT_CONFIGURATOR
 from flyover.tuning.space import PARAMETERS as TUNED_PARAMETERS
 from flyover.tuning.space import PER as TUNING_PER
 from flyover.tuning.space import check_configurators, check_objectives, check_ranges, check_trial_budget
@@ -69,7 +70,7 @@ class TuningParams:
     workers: int
     dask_scheduler: str | None
     ranges: dict
-    configurators: tuple[str, ...] = ("mac",)  # SMAC3's (mac), and the random baseline at the same budget
+    configurators: tuple[str, ...] = (DEFAULT_CONFIGURATOR,)  # SMAC3's, and the baselines listed (tuning.configurators)
 
 
 @dataclass(frozen=True)
@@ -283,7 +284,9 @@ def _tuning(section: dict) -> TuningParams:
     # the tuner's own checks, so that what it would refuse stops the study before any work
     objectives = _as_setting("tuning.objectives", check_objectives, objectives)
     _as_setting("tuning.ranges", check_ranges, ranges)
-    configurators = _as_setting("tuning.configurators", check_configurators, section.get("configurators", ["mac"]))
+    configurators = _as_setting(
+        "tuning.configurators", check_configurators, section.get("configurators", [DEFAULT_CONFIGURATOR])
+    )
     return TuningParams(
         trials=_integer(section.get("trials"), "tuning.trials", 1, MAX_TRIALS),
         evaluations=_integer(section.get("evaluations"), "tuning.evaluations", 1, MAX_EVALUATIONS),

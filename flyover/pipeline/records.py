@@ -29,6 +29,7 @@ import numpy as np
 from flyover.core.errors import InputError
 from flyover.core.io import write_json
 from flyover.pipeline import layout
+from flyover.tuning.configurators import DEFAULT_CONFIGURATOR
 
 INSTANCE_INDEX = layout.index(layout.INSTANCES)
 REFERENCE_INDEX = layout.index(layout.REFERENCE)
@@ -452,7 +453,7 @@ class TunedConfiguration:
     trials: int | None = None
     hv_all_zero: bool = False
     seconds: float | None = None
-    configurator: str = "mac"
+    configurator: str = DEFAULT_CONFIGURATOR
     smac_seed: int | None = None
     hv_zero_share: float | None = None  # successful trials with HV 0 in the tuning box
     exact_hv_zero_share: float | None = None  # the same in the exact box
@@ -474,7 +475,7 @@ class TunedConfiguration:
             f.integer("trials", None),
             f.flag("hv_all_zero", False),
             f.number("seconds", None),
-            f.text("configurator", "mac"),
+            f.text("configurator", DEFAULT_CONFIGURATOR),
             f.integer("smac_seed", None),
             f.number("hv_zero_share", None),
             f.number("exact_hv_zero_share", None),
@@ -521,7 +522,7 @@ class TuningEntry:
     hv_all_zero: bool
     tuning_seconds: float | None
     seconds: float
-    configurator: str = "mac"
+    configurator: str = DEFAULT_CONFIGURATOR
     smac_seed: int | None = None
     hv_zero_share: float | None = None
     configurations: int | None = None
@@ -546,7 +547,7 @@ class TuningEntry:
             f.flag("hv_all_zero"),
             f.number("tuning_seconds", None),
             f.number("seconds"),
-            f.text("configurator", "mac"),
+            f.text("configurator", DEFAULT_CONFIGURATOR),
             f.integer("smac_seed", None),
             f.number("hv_zero_share", None),
             f.integer("configurations", None),
@@ -568,9 +569,9 @@ class TuningIndex:
     seconds: float = 0.0
     configurators: dict = field(default_factory=dict)  # e.g. {"random": {"paper": {group: entry}}}
 
-    def tunings(self, operators: str, configurator: str = "mac") -> dict:
+    def tunings(self, operators: str, configurator: str = DEFAULT_CONFIGURATOR) -> dict:
         """Training set -> TuningEntry of one operator set and configurator."""
-        by_set = self.operators if configurator == "mac" else self.configurators.get(configurator, {})
+        by_set = self.operators if configurator == DEFAULT_CONFIGURATOR else self.configurators.get(configurator, {})
         if operators not in by_set:
             raise DamagedRecord(
                 f"no tuning of the {operators} operators by the {configurator} configurator "
@@ -579,7 +580,7 @@ class TuningIndex:
             )
         return by_set[operators]
 
-    def groups(self, operators: str, configurator: str = "mac") -> dict[str, str]:
+    def groups(self, operators: str, configurator: str = DEFAULT_CONFIGURATOR) -> dict[str, str]:
         """Instance name -> the training set whose tuning configures it, for one operator set."""
         return {
             name: group for group, entry in self.tunings(operators, configurator).items() for name in entry.instances
@@ -587,7 +588,7 @@ class TuningIndex:
 
     def entries(self):
         """Every tuning: (configurator, operator set, training set, TuningEntry)."""
-        for configurator, by_set in {"mac": self.operators, **self.configurators}.items():
+        for configurator, by_set in {DEFAULT_CONFIGURATOR: self.operators, **self.configurators}.items():
             for operators, groups in by_set.items():
                 for group, entry in groups.items():
                     yield configurator, operators, group, entry

@@ -49,10 +49,30 @@ def test_the_params_check_refuses_a_configurator_list_the_tuner_would_not_take(v
     assert "tuning.configurators" in str(refused.value) and said in str(refused.value)
 
 
-def test_the_study_and_the_tuner_know_the_same_configurators():
-    from flyover.tuning.tuner import CONFIGURATORS
+def test_every_consumer_follows_the_configurator_table():
+    """One entry per configurator (tuning.configurators): the tuner's facade, TUNED.json's facade
+    name, the command line's help and check, the params check, the variants, the configurator
+    table's columns and the figures' colours all read it."""
+    from flyover.reports import configurators as table
+    from flyover.reports.figures import CONFIGURATOR_COLOURS
+    from flyover.tuning import tuner
+    from flyover.tuning.cli import register
+    from flyover.tuning.configurators import CONFIGURATORS, DEFAULT_CONFIGURATOR, TABLE
 
-    assert variants.CONFIGURATORS == CONFIGURATORS
+    assert DEFAULT_CONFIGURATOR == "mac" and CONFIGURATORS == ("mac", "random")
+    assert variants.CONFIGURATORS == tuner.CONFIGURATORS == CONFIGURATORS
+    assert table.SOURCES == (*CONFIGURATORS, "default") and len(table.PAIRS) == 3
+    assert CONFIGURATOR_COLOURS == {name: entry.colour for name, entry in TABLE.items()}
+    assert [variants.source(name).label for name in CONFIGURATORS] == ["tuned", "random-tuned"]
+    for entry in TABLE.values():  # each names a facade function of the tuner
+        assert callable(getattr(tuner, entry.facade.rpartition(":")[2]))
+    import argparse
+
+    parser = argparse.ArgumentParser()
+    register(parser.add_subparsers())
+    [tune] = parser._subparsers._group_actions[0].choices.values()
+    [option] = [a for a in tune._actions if "--configurator" in a.option_strings]
+    assert option.default == "mac" and all(f"{name}: " in option.help for name in CONFIGURATORS)
 
 
 # ---- the variants --------------------------------------------------------------------------------
@@ -60,8 +80,8 @@ def test_the_study_and_the_tuner_know_the_same_configurators():
 
 def test_random_variants_are_derived_by_variant_and_source():
     paper, flyover = (
-        variants.Variant(variants.operator_set("paper"), variants.RANDOM),
-        variants.Variant(variants.operator_set("flyover"), variants.RANDOM),
+        variants.Variant(variants.operator_set("paper"), variants.source("random")),
+        variants.Variant(variants.operator_set("flyover"), variants.source("random")),
     )
     assert (paper.name, flyover.name) == ("random", "flyover_random")
     assert paper.column("nsga2") == "nsga2_random" and paper.run_file(3) == "random-s3.json"
