@@ -22,7 +22,7 @@ import math
 
 from flyover.core.errors import InputError
 from flyover.solvers.emo.components import ORIGINAL, operator_set
-from flyover.solvers.emo.table import ALGORITHMS, MIN_POPULATION, MODES  # adding an algorithm there adds it here
+from flyover.solvers.emo.table import MIN_POPULATION, THREE, algorithm, check_mode  # adding one there adds it here
 from flyover.tuning.configurators import CONFIGURATORS as configurator_names
 from flyover.tuning.configurators import DEFAULT_CONFIGURATOR
 
@@ -219,11 +219,9 @@ def _add_components(space, ranges: dict, mu_rule, chosen: dict) -> None:
     space.add(InCondition(mu_rule, slots["mutation"], with_levels))
 
 
-def check_algorithm(algorithm: str, mode: str = "three") -> None:
-    if algorithm not in ALGORITHMS:
-        raise InputError(f"unknown algorithm {algorithm!r} (expected {', '.join(ALGORITHMS)})")
-    if mode not in MODES:
-        raise InputError(f"unknown mode {mode!r} (expected {', '.join(MODES)})")
+def check_algorithm(name: str, mode: str = THREE) -> None:
+    algorithm(name)
+    check_mode(mode)
 
 
 def default_values(algorithm: str, mode: str = "three") -> dict:

@@ -19,7 +19,7 @@ from flyover.instances.generator import PAPER_VERSIONS, check_generate
 from flyover.solvers.emo.components import ORIGINAL, operator_set
 
 # the algorithm table, as it is
-from flyover.solvers.emo.table import ALGORITHMS, MODES, PAPER_ALGORITHMS, TABLE, check_evaluations
+from flyover.solvers.emo.table import PAPER_ALGORITHMS, TABLE, THREE, algorithm, check_evaluations, check_mode
 from flyover.tuning.configurators import DEFAULT_CONFIGURATOR
 from flyover.tuning.space import PARAMETERS as TUNED_PARAMETERS
 from flyover.tuning.space import PER as TUNING_PER
@@ -128,15 +128,11 @@ def parse(raw, profile: str | None = None) -> StudyParams:
     _require(name is not None, "profiles: must map profile names to sections")
     algorithms = raw.get("algorithms", list(PAPER_ALGORITHMS))
     _require(isinstance(algorithms, list) and algorithms, "algorithms: must be a non-empty list")
-    for algorithm in algorithms:
-        _require(
-            isinstance(algorithm, str) and algorithm in ALGORITHMS,
-            f"unknown algorithm {algorithm!r} in algorithms (known: {', '.join(ALGORITHMS)})",
-        )
+    for listed in algorithms:
+        _as_setting("algorithms", algorithm, listed)
     _require(len(set(algorithms)) == len(algorithms), "algorithms: listed twice")
     operators = _operators(raw.get("operators", [ORIGINAL]))
-    mode = raw.get("mode", "three")
-    _require(isinstance(mode, str) and mode in MODES, f"mode: must be one of {', '.join(MODES)}, got {mode!r}")
+    mode = _as_setting("mode", check_mode, raw.get("mode", THREE))
     tuning, evaluation = _tuning(merged["tuning"]), _evaluation(merged["evaluation"])
     _check_budgets(algorithms, tuning, evaluation)
     return StudyParams(

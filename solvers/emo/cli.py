@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING
 from flyover.core.errors import InputError
 from flyover.solvers.emo.components import CROSSOVERS, FLYOVER, INITS, MUTATIONS, OPERATOR_SETS, PAPER, SETS
 from flyover.solvers.emo.components import PARAMETERS as COMPONENT_PARAMETERS
-from flyover.solvers.emo.table import ALGORITHMS, MODES, spelled_out
+from flyover.solvers.emo.table import ALGORITHMS, MODES, algorithm, check_mode, spelled_out
 
 if TYPE_CHECKING:
     import numpy as np
@@ -69,10 +69,8 @@ def register(subparsers):
 
 
 def _config(args):
-    if args.algorithm not in ALGORITHMS:
-        raise InputError(f"unknown algorithm {args.algorithm!r} (choose from {', '.join(ALGORITHMS)})")
-    if args.mode not in MODES:
-        raise InputError(f"unknown mode {args.mode!r} (choose from {', '.join(MODES)})")
+    algorithm(args.algorithm)
+    check_mode(args.mode)
     if not 0 <= args.seed < 2**32:
         raise InputError(f"--seed must be between 0 and 2**32 - 1, got {args.seed}")
     from flyover.solvers.emo.run import default_config

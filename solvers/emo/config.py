@@ -13,7 +13,7 @@ import numpy as np
 from flyover.core.errors import InputError
 from flyover.solvers.emo.components import COMPONENTS, PAPER, SETS, resolve
 from flyover.solvers.emo.components import PARAMETERS as COMPONENT_PARAMETERS
-from flyover.solvers.emo.table import ALGORITHMS, MIN_POPULATION, MODES, THREE
+from flyover.solvers.emo.table import MIN_POPULATION, THREE, check_mode
 from flyover.solvers.emo.table import algorithm as table_entry
 
 
@@ -37,10 +37,8 @@ class RunConfig:
     share: float | None = None
 
     def validate(self) -> RunConfig:
-        if self.algorithm not in ALGORITHMS:
-            raise InputError(f"unknown algorithm {self.algorithm!r} (choose from {', '.join(ALGORITHMS)})")
-        if self.mode not in MODES:
-            raise InputError(f"unknown mode {self.mode!r} (choose from {', '.join(MODES)})")
+        table_entry(self.algorithm)
+        check_mode(self.mode)
         whole = isinstance(self.pop_size, (int, np.integer)) and not isinstance(self.pop_size, bool)
         if not whole or self.pop_size < MIN_POPULATION:
             raise InputError(f"population size must be a whole number >= {MIN_POPULATION}, got {self.pop_size}")

@@ -23,7 +23,7 @@ from flyover.core.cache import PerObject
 from flyover.instances.model import Instance
 from flyover.solvers.emo.chromosome import MoveTable, chromosomes
 from flyover.solvers.emo.counters import Counters
-from flyover.solvers.emo.table import MODES, THREE, WEIGHTED
+from flyover.solvers.emo.table import MODES, THREE, WEIGHTED, check_mode
 from flyover.solvers.indicators import Box, box_for, weighted_sum
 from flyover.solvers.objectives import Objectives
 from flyover.solvers.paths import flatten
@@ -54,8 +54,7 @@ class PathProblem(Problem):
     population once and calls :meth:`Objectives.evaluate_flat` once."""
 
     def __init__(self, instance: Instance, mode: str = THREE, box: Box | None = None, **kwargs):
-        if mode not in MODES:
-            raise ValueError(f"unknown mode {mode!r} (choose from {', '.join(MODES)})")
+        check_mode(mode)
         super().__init__(n_var=1, n_obj=3 if mode == THREE else 2, vtype=object, **kwargs)
         self.instance, self.mode, self._box = instance, mode, box
         self.objectives, self.table = instance_tables(instance)

@@ -115,8 +115,17 @@ def spelled_out() -> str:
     return labels[0] if len(labels) == 1 else f"{', '.join(labels[:-1])} or {labels[-1]}"
 
 
-def algorithm(name: str) -> Algorithm:
-    """The entry of ``name``; a one-line InputError naming the known ones otherwise."""
-    if name not in TABLE:
-        raise InputError(f"unknown algorithm {name!r} (choose from {', '.join(ALGORITHMS)})")
+def algorithm(name) -> Algorithm:
+    """The entry of ``name``; a one-line InputError naming the known ones otherwise (the one
+    check of an algorithm's name: the command line, the params check, the tuning space and a
+    run's configuration call it)."""
+    if not isinstance(name, str) or name not in TABLE:
+        raise InputError(f"unknown algorithm {name!r} (choose from {', '.join(TABLE)})")
     return TABLE[name]
+
+
+def check_mode(mode) -> str:
+    """``mode`` when it is one of MODES; a one-line InputError otherwise (the one check of it)."""
+    if not isinstance(mode, str) or mode not in MODES:
+        raise InputError(f"unknown mode {mode!r} (choose from {', '.join(MODES)})")
+    return mode

@@ -68,7 +68,7 @@ def _broken(edit):
             lambda r: r["profiles"]["quick"]["instances"].update(reconstructed={"sizes": [100], "versions": [1]}),
             "reconstructed: sizes must be among",
         ),
-        (lambda r: r.update(mode="both"), "mode: must be one of three, weighted"),
+        (lambda r: r.update(mode="both"), "mode: unknown mode 'both' (choose from three, weighted)"),
         (lambda r: r.update(operators=["paper", "genetic"]), "operators: unknown operator set 'genetic'"),
         (lambda r: r.update(operators=["flyover", "flyover"]), "operators: listed twice"),
         (lambda r: r.update(operators=[]), "operators: must be a non-empty list"),

@@ -136,7 +136,7 @@ def test_the_package_exports_the_names_others_import():
     import flyover.solvers.emo as emo
     from flyover.core.errors import InputError
 
-    assert emo.ALGORITHMS == ("nsga2", "nsga3", "spea2") and emo.MODES == ("three", "weighted")
+    assert emo.ALGORITHMS == ("nsga2", "nsga3", "spea2", "smsemoa") and emo.MODES == ("three", "weighted")
     assert emo.MIN_POPULATION == 4
     assert RunConfig(pop_size=emo.MIN_POPULATION).validate().pop_size == 4
     for bad in (emo.MIN_POPULATION - 1, 4.0, True):

@@ -107,12 +107,18 @@ def test_population_bound_is_the_solvers_own():
         RunConfig("nsga2", MIN_POPULATION - 1, 0.9, 1.0, None, "three").validate()
 
 
-def test_algorithms_and_modes_are_the_solvers_lists():
-    from flyover.solvers.emo.algorithms import ALGORITHMS as SOLVER_ALGORITHMS
-    from flyover.solvers.emo.config import MODES as SOLVER_MODES
-    from flyover.tuning import space
+def test_the_space_takes_every_algorithm_and_mode_of_the_table_and_nothing_else():
+    """The space's check is the table's (no copy of the names to drift from it)."""
+    from flyover.core.errors import InputError
+    from flyover.solvers.emo.table import ALGORITHMS, MODES
+    from flyover.tuning.space import check_algorithm
 
-    assert space.ALGORITHMS is SOLVER_ALGORITHMS and space.MODES is SOLVER_MODES
+    for name in ALGORITHMS:
+        for mode in MODES:
+            check_algorithm(name, mode)
+    for name, mode in (("moead", "three"), ("nsga2", "both"), (None, "three")):
+        with pytest.raises(InputError, match="unknown"):
+            check_algorithm(name, mode)
 
 
 def test_default_outside_the_ranges_is_refused():
