@@ -1,11 +1,10 @@
-"""The flight path as the solvers name it: ``Path`` is :class:`flyover.instances.paths.FlightPath`.
+"""The flight path as the solvers use it: :class:`flyover.instances.paths.FlightPath`, its readers
+and :func:`flatten`.
 
-The type lives next to the instance model (a path is read and checked against an instance); this
-module keeps the solvers' short name for it.
+The type lives next to the instance model (a path is read and checked against an instance); the
+solvers import it from here.
 """
 
 from flyover.instances.paths import FlightPath, flatten, path_from_json, read_paths
 
-Path = FlightPath
-
-__all__ = ["FlightPath", "Path", "flatten", "path_from_json", "read_paths"]
+__all__ = ["FlightPath", "flatten", "path_from_json", "read_paths"]

@@ -13,7 +13,7 @@ import numpy as np
 from numba import njit
 
 from flyover.instances.model import MOVES, Instance
-from flyover.solvers.paths import Path
+from flyover.solvers.paths import FlightPath
 
 
 @dataclass(eq=False)
@@ -27,8 +27,8 @@ class Chromosome:
     _key: bytes | None = field(default=None, repr=False)
 
     @property
-    def path(self) -> Path:
-        return Path(self.cells, self.levels)
+    def path(self) -> FlightPath:
+        return FlightPath(self.cells, self.levels)
 
     @property
     def key(self) -> bytes:

@@ -27,7 +27,7 @@ from flyover.solvers.emo.problem import ElementwisePathProblem, PathProblem
 from flyover.solvers.emo.table import check_evaluations
 from flyover.solvers.indicators import Box, hypervolume, igd_plus, nondominated, payoff_box, reference_points
 from flyover.solvers.objectives import OBJECTIVES
-from flyover.solvers.paths import Path
+from flyover.solvers.paths import FlightPath
 
 __all__ = ["RunConfig", "RunResult", "default_config", "solve"]  # RunConfig: solvers.emo.config's
 
@@ -73,7 +73,7 @@ class RunResult:
     seed: int
     evaluations: int  # function evaluations used
     box: Box
-    paths: list[Path]
+    paths: list[FlightPath]
     F: np.ndarray  # (n, 3) length, energy, risk of the final non-dominated set
     history: list[GenerationRecord] = field(default_factory=list)
     checkpoints: list[Checkpoint] = field(default_factory=list)

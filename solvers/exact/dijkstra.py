@@ -22,7 +22,7 @@ from flyover.solvers.exact import sssp
 from flyover.solvers.exact.front import Solution
 from flyover.solvers.exact.graph import StateGraph, reversed_headings
 from flyover.solvers.objectives import Objectives, violations
-from flyover.solvers.paths import Path
+from flyover.solvers.paths import FlightPath
 
 TIE_RTOL = 1e-9  # edges within this relative slack of an optimal value count as optimal
 
@@ -146,7 +146,7 @@ def forward_distances(graph: StateGraph, plain_cost: np.ndarray):
     )
 
 
-def trace_path(graph: StateGraph, predecessors: np.ndarray, node: int, names=None) -> Path:
+def trace_path(graph: StateGraph, predecessors: np.ndarray, node: int, names=None) -> FlightPath:
     """The path to ``node`` by the predecessor tree; ``names`` maps tree nodes to graph nodes."""
     start = graph.start_node if names is None else int(np.searchsorted(names, graph.start_node))
     nodes = [node]
@@ -156,10 +156,10 @@ def trace_path(graph: StateGraph, predecessors: np.ndarray, node: int, names=Non
             raise RuntimeError("broken predecessor chain")
     nodes = nodes[::-1] if names is None else names[nodes[::-1]]
     cells, levels = graph.node_cells_levels(nodes)
-    return Path(cells, levels)
+    return FlightPath(cells, levels)
 
 
-def solution_of(search: Search, path: Path) -> Solution:
+def solution_of(search: Search, path: FlightPath) -> Solution:
     problems = violations(search.graph.instance, path)
     if problems:  # the graph admits only feasible paths: this would be a bug in the build
         raise RuntimeError(f"Dijkstra returned an infeasible path: {problems[0]}")

@@ -4,14 +4,14 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass, field
-from pathlib import Path as FilePath
+from pathlib import Path
 
 import numpy as np
 
 from flyover.core.errors import InputError
 from flyover.instances.model import Instance
 from flyover.solvers.objectives import OBJECTIVES
-from flyover.solvers.paths import Path, path_from_json
+from flyover.solvers.paths import FlightPath, path_from_json
 
 # Paths whose objective values agree to this relative tolerance are the same point: sums of the
 # same step costs in another order differ in the last bits (see docs/exact.md).
@@ -20,7 +20,7 @@ FRONT_RTOL = 1e-9
 
 @dataclass(frozen=True, eq=False)
 class Solution:
-    path: Path
+    path: FlightPath
     objectives: np.ndarray  # (3,) length, energy, risk from the evaluator
 
 
@@ -121,7 +121,7 @@ def read_front(file, instance_name: str | None = None) -> FrontFile:
     true only for a file that says so, of all three objectives, from a method that can be
     complete; ``instance_name``, when given, must be the file's instance."""
     try:
-        obj = json.loads(FilePath(file).read_text())
+        obj = json.loads(Path(file).read_text())
     except FileNotFoundError:
         raise InputError("no such file", str(file)) from None
     except (OSError, ValueError) as error:

@@ -36,7 +36,7 @@ from flyover.core.errors import InputError
 from flyover.instances.model import Instance
 from flyover.solvers.exact.front import Solution
 from flyover.solvers.objectives import OBJECTIVES, Objectives, violations
-from flyover.solvers.paths import Path
+from flyover.solvers.paths import FlightPath
 
 MAX_VARIABLES = 50_000  # the MILP is a cross-check for tiny instances (5x5 cells, 4 levels: ~6,500)
 
@@ -378,7 +378,7 @@ def solve_milp(
     return MilpResult(solution, status, value, size, time.perf_counter() - began)
 
 
-def _decode(instance: Instance, x: np.ndarray, decode) -> Path:
+def _decode(instance: Instance, x: np.ndarray, decode) -> FlightPath:
     src, dst, x0, L, n_arc = decode
     used = x[x0 : x0 + n_arc * L].reshape(n_arc, L) > 0.5
     arc_used = np.flatnonzero(used.any(axis=1))
@@ -388,4 +388,4 @@ def _decode(instance: Instance, x: np.ndarray, decode) -> Path:
         cell, level = nxt[cells[-1]]
         cells.append(cell)
         levels.append(level)
-    return Path(np.array(cells), np.array(levels))
+    return FlightPath(np.array(cells), np.array(levels))

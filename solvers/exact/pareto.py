@@ -45,7 +45,7 @@ from flyover.solvers.exact.front import Front, Solution, sort_and_filter
 from flyover.solvers.exact.graph import level_offsets
 from flyover.solvers.exact.namoa import namoa_apex, namoa_dr
 from flyover.solvers.objectives import OBJECTIVES, violations
-from flyover.solvers.paths import Path
+from flyover.solvers.paths import FlightPath
 
 CHUNK = 1 << 18  # labels per kernel call between budget checks
 EXACT_METHODS = ("auto", "boba*", "boa*", "namoa*dr")
@@ -349,7 +349,7 @@ def _solutions(search: Search, nodes, offsets, reverse: bool = False) -> list[So
     values = search.objectives.evaluate_flat(cells, levels, offsets) if count else np.zeros((0, 3))
     out = []
     for i in range(count):
-        path = Path(cells[offsets[i] : offsets[i + 1]], levels[offsets[i] : offsets[i + 1]])
+        path = FlightPath(cells[offsets[i] : offsets[i + 1]], levels[offsets[i] : offsets[i + 1]])
         problems = violations(search.graph.instance, path)
         if problems:  # cannot happen for paths of the augmented graph; never return one
             raise RuntimeError(f"label setting produced an infeasible path: {problems[0]}")

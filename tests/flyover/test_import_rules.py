@@ -131,7 +131,7 @@ def test_scan_reports_a_backward_import(tmp_path, source, rel, expected):
         ("from flyover.core.errors import InputError\n", "instances/x.py"),
         ("from flyover.tuning.space import PARAMETERS\n", "flyover/pipeline/params.py"),
         ("from flyover.solvers.emo import ALGORITHMS\n", "reports/x.py"),
-        ("from flyover.solvers.paths import Path\n", "tests/x.py"),
+        ("from flyover.solvers.paths import FlightPath\n", "tests/x.py"),
     ],
 )
 def test_scan_accepts_a_downward_import(tmp_path, source, rel):

@@ -13,7 +13,7 @@ import scipy.io
 from flyover.cli import main
 from flyover.instances import load, save
 from flyover.instances.generator import generate
-from flyover.solvers.paths import Path
+from flyover.solvers.paths import FlightPath
 from tests.conftest import public_file
 
 ROWS, COLS, LEVELS = 8, 10, 6
@@ -58,7 +58,7 @@ def assert_one_line_error(code, out, err, *fragments):
         assert fragment in lines[0], (fragment, lines[0])
 
 
-def straight_path(inst) -> Path:
+def straight_path(inst) -> FlightPath:
     """Along the start row to the goal's column, then along that column; each cell at its
     obstacle level (always allowed)."""
     (sr, sc), (gr, gc) = inst.start, inst.goal
@@ -66,7 +66,7 @@ def straight_path(inst) -> Path:
     step = 1 if gr > sr else -1
     cells += [inst.cell(r, gc) for r in range(sr + step, gr + step, step)] if gr != sr else []
     levels = [inst.start_level] + [int(inst.obstacle[c]) for c in cells[1:]]
-    return Path(cells, levels)
+    return FlightPath(cells, levels)
 
 
 # -- generate ---------------------------------------------------------------------------------

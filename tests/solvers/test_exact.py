@@ -21,7 +21,7 @@ from flyover.solvers.exact.graph import StateGraph
 from flyover.solvers.exact.pareto import pareto_front
 from flyover.solvers.exact.supported import supported_front
 from flyover.solvers.objectives import OBJECTIVES, Objectives, violations
-from flyover.solvers.paths import Path, flatten
+from flyover.solvers.paths import FlightPath, flatten
 from tests.conftest import public_file, tiny_instance, vectors
 
 PAIRS = [("length", "risk"), ("energy", "risk"), ("length", "energy")]
@@ -50,7 +50,7 @@ def brute_force_points(instance: Instance) -> np.ndarray:
     for cells in elementary_cell_paths(instance):
         choices = [instance.allowed_levels(c) for c in cells[1:]]
         for levels in itertools.product(*choices):
-            paths.append(Path(cells, [instance.start_level, *levels]))
+            paths.append(FlightPath(cells, [instance.start_level, *levels]))
     return Objectives(instance).evaluate_flat(*flatten(paths))
 
 

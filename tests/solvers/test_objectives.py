@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from flyover.instances import load
 from flyover.instances.constants import DEFAULT, Constants
 from flyover.solvers.objectives import Objectives, violations
-from flyover.solvers.paths import Path, path_from_json
+from flyover.solvers.paths import FlightPath, path_from_json
 from tests.conftest import public_file, tiny_instance, vectors
 
 
@@ -53,16 +53,16 @@ def test_two_and_three_step_paths_by_hand():
     ks = [0, 4, 2, 2]
     expected = sum(hand_step(inst, rcs[t], ks[t], rcs[t + 1], ks[t + 1]) for t in range(3))
     cells = [inst.cell(*rc) for rc in rcs]
-    np.testing.assert_allclose(obj.evaluate(Path(cells, ks)), expected, rtol=1e-12)
+    np.testing.assert_allclose(obj.evaluate(FlightPath(cells, ks)), expected, rtol=1e-12)
     two = sum(hand_step(inst, rcs[t], ks[t], rcs[t + 1], ks[t + 1]) for t in range(2))
-    np.testing.assert_allclose(obj.evaluate(Path(cells[:3], ks[:3])), two, rtol=1e-12)
+    np.testing.assert_allclose(obj.evaluate(FlightPath(cells[:3], ks[:3])), two, rtol=1e-12)
     # a 5 m climb at 5 m horizontal: length 5*sqrt(2) exactly
-    assert obj.evaluate(Path(cells[:2], [0, 1]))[0] == pytest.approx(5 * math.sqrt(2), rel=1e-15)
+    assert obj.evaluate(FlightPath(cells[:2], [0, 1]))[0] == pytest.approx(5 * math.sqrt(2), rel=1e-15)
 
 
 def test_constants_are_overridable():
     inst = tiny_instance(1)
-    walk = Path([inst.start_cell, inst.cell(inst.start[0], inst.start[1] + inst.east)], [0, 3])
+    walk = FlightPath([inst.start_cell, inst.cell(inst.start[0], inst.start[1] + inst.east)], [0, 3])
     base = Objectives(inst).evaluate(walk)
     heavy = Objectives(inst, Constants(mass_kg=6.0)).evaluate(walk)
     assert heavy[0] == base[0] and heavy[2] == base[2] and heavy[1] > base[1]
@@ -84,4 +84,4 @@ def test_objectives_are_the_sum_of_steps(seed, data):
     steps = sum(
         hand_step(inst, (rows[t], cols[t]), levels[t], (rows[t + 1], cols[t + 1]), levels[t + 1]) for t in range(m - 1)
     )
-    np.testing.assert_allclose(obj.evaluate(Path(cells, levels)), steps, rtol=1e-12)
+    np.testing.assert_allclose(obj.evaluate(FlightPath(cells, levels)), steps, rtol=1e-12)

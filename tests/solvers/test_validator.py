@@ -9,7 +9,7 @@ from flyover.cli import main
 from flyover.instances.model import MOVES
 from flyover.solvers.exact.dijkstra import single_objective_optima
 from flyover.solvers.objectives import violations
-from flyover.solvers.paths import Path
+from flyover.solvers.paths import FlightPath
 
 
 @pytest.fixture(scope="module")
@@ -23,7 +23,7 @@ def _replace(path, t, cell=None, level=None):
         cells[t] = cell
     if level is not None:
         levels[t] = level
-    return Path(cells, levels)
+    return FlightPath(cells, levels)
 
 
 def test_a_feasible_path_has_no_violation(t1, shortest):
@@ -32,13 +32,13 @@ def test_a_feasible_path_has_no_violation(t1, shortest):
 
 def test_wrong_start_goal_and_start_level(t1, shortest):
     cells, levels = shortest.cells, shortest.levels
-    assert any("not at Start" in v for v in violations(t1, Path(cells[1:], levels[1:])))
-    assert any("not at Goal" in v for v in violations(t1, Path(cells[:-1], levels[:-1])))
+    assert any("not at Start" in v for v in violations(t1, FlightPath(cells[1:], levels[1:])))
+    assert any("not at Goal" in v for v in violations(t1, FlightPath(cells[:-1], levels[:-1])))
     assert any("not at StartAltitude" in v for v in violations(t1, _replace(shortest, 0, level=levels[0] + 1)))
 
 
 def test_a_step_that_is_not_one_of_the_moves(t1, shortest):
-    jumped = Path(np.delete(shortest.cells, 2), np.delete(shortest.levels, 2))
+    jumped = FlightPath(np.delete(shortest.cells, 2), np.delete(shortest.levels, 2))
     found = violations(t1, jumped)
     assert any("step 1:" in v and "is not one of the 5 moves" in v for v in found)
     west = _replace(shortest, 1, cell=t1.cell(t1.start[0], t1.start[1] - t1.east))
@@ -52,12 +52,12 @@ def test_a_repeated_cell(t1, shortest):
     north = t1.cell(row + MOVES[0][0], col)
     cells = np.concatenate([shortest.cells[:2], [north, c], shortest.cells[2:]])
     levels = np.concatenate([shortest.levels[:2], [t1.ceiling[north]] * 1, [shortest.levels[1]], shortest.levels[2:]])
-    assert any("repeats cell 1" in v for v in violations(t1, Path(cells, levels)))
+    assert any("repeats cell 1" in v for v in violations(t1, FlightPath(cells, levels)))
 
 
 def test_an_unused_column(t1):
     unused = int(np.flatnonzero(t1.unused)[0])
-    path = Path([t1.start_cell, unused, t1.goal_cell], [t1.start_level, 0, 0])
+    path = FlightPath([t1.start_cell, unused, t1.goal_cell], [t1.start_level, 0, 0])
     assert any("is in an unused column" in v for v in violations(t1, path))
 
 
@@ -78,7 +78,7 @@ def test_levels_below_the_obstacle_above_the_ceiling_and_off_the_grid(t1, shorte
 
 
 def test_cells_and_levels_of_different_length(t1, shortest):
-    assert violations(t1, Path(shortest.cells, shortest.levels[:-1])) == [
+    assert violations(t1, FlightPath(shortest.cells, shortest.levels[:-1])) == [
         f"{len(shortest)} cells but {len(shortest) - 1} levels"
     ]
 
