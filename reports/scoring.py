@@ -16,10 +16,11 @@ import numpy as np
 from flyover.solvers.indicators import (
     Box,
     as_points,
+    box_for,
+    combined_hv,
     combined_space,
     hypervolume,
     hypervolume_bounds,
-    hypervolume_normalised,
     igd_plus,
     nondominated,
 )
@@ -39,8 +40,8 @@ def study_space(F, box: Box) -> np.ndarray:
 
 
 def study_hv(F, box: Box) -> float:
-    F = as_points(F, 3)
-    return hypervolume_normalised(study_space(F, box)) if len(F) else 0.0
+    """Table I's HV of F in the study box."""
+    return combined_hv(F, box)
 
 
 def front_2d(F, box: Box) -> np.ndarray:
@@ -64,8 +65,11 @@ def convergence(checkpoints, box: Box, grid) -> np.ndarray:
 
 
 def exact_box(ideal, payoff_nadir, reference_F, exact: bool) -> Box:
-    nadir = as_points(reference_F, 3).max(axis=0) if exact and len(as_points(reference_F, 3)) else payoff_nadir
-    return Box(np.asarray(ideal, float), np.asarray(nadir, float))
+    """Table II's box: :func:`flyover.solvers.indicators.box_for`'s rule (the ideal; the nadir of an
+    exact front, else the payoff nadir) from the values the stages stored."""
+    payoff = Box(np.asarray(ideal, float), np.asarray(payoff_nadir, float))
+    points = as_points(reference_F, 3)
+    return box_for(None, points if exact and len(points) else None, payoff=payoff)
 
 
 def hv_percent(F, reference_F, box: Box) -> float:

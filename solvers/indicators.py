@@ -131,6 +131,13 @@ def combined_space(Fn) -> np.ndarray:
     return weighted_sum(Fn, 0.5)
 
 
+def combined_hv(F, box: Box) -> float:
+    """HV of (n, 3) objective vectors in ``box``'s two-objective space (:func:`combined_space` of
+    the normalised points): Table I's measure, in the study box and in a tuning box alike."""
+    F = as_points(F, 3)
+    return hypervolume_normalised(combined_space(box.normalise(F))) if len(F) else 0.0
+
+
 def nondominated(F) -> np.ndarray:
     """Mask of the non-dominated rows (minimisation); of equal rows only the first is kept."""
     F = as_points(F, _columns(F))

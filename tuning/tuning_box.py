@@ -19,12 +19,9 @@ class TuningBox:
 
     def hv(self, F) -> float:
         """HV of (n, 3) objective vectors in the tuning box: Table I's two-objective space."""
-        from flyover.solvers.indicators import Box, as_points, combined_space, hypervolume_normalised
+        from flyover.solvers.indicators import Box, combined_hv
 
-        F = as_points(F, 3)
-        if not len(F):
-            return 0.0
-        return hypervolume_normalised(combined_space(Box(np.array(self.ideal), np.array(self.nadir)).normalise(F)))
+        return combined_hv(F, Box(np.array(self.ideal), np.array(self.nadir)))
 
     def as_tuple(self) -> tuple:
         """A tuple of floats (part of the trials' settings, whose repr must be the same on resume)."""
