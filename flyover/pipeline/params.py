@@ -153,7 +153,7 @@ def parse(raw, profile: str | None = None) -> StudyParams:
 def parse_only(value) -> tuple[str, ...]:
     """``only``: ``all`` (or nothing) for the whole study, else test cases or instance names, as a
     list or one comma-separated string (``T1,T2``). Which names exist is checked against the
-    profile's instances by ``flyover.pipeline.plan.select``."""
+    profile's instances by :func:`selection`."""
     if value is None or value == "all" or value == []:
         return ()
     names = value.split(",") if isinstance(value, str) else value
@@ -162,6 +162,31 @@ def parse_only(value) -> tuple[str, ...]:
         f"only: must be all, or test cases or instance names (T1,T2 or [T1, TestCase2_1]), got {value!r}",
     )
     return tuple(dict.fromkeys(n.strip() for n in names))
+
+
+def selection(entries, only: tuple[str, ...]) -> tuple[set[str], set[str]]:
+    """(studied, kept): the names of the instances ``only`` asks for, each test case (``T1``),
+    instance name or label (``T1-2``) matching, and of every instance of their test cases, which
+    the tuning of a test case trains on (and the reference stage therefore computes). ``entries``
+    are (name, group, label) triples; no ``only`` selects all. An unknown name is an InputError."""
+    names = {name for name, _, _ in entries}
+    if not only:
+        return names, names
+    studied, unknown = set(), []
+    for token in only:
+        hits = {name for name, group, label in entries if token in (name, group, label)}
+        studied |= hits
+        if not hits:
+            unknown.append(token)
+    if unknown:
+        groups = sorted({group for _, group, _ in entries})
+        raise InputError(
+            f"only: no test case or instance {', '.join(unknown)} in this profile "
+            f"(test cases: {', '.join(groups)}; or an instance name or label such as "
+            f"{entries[0][0]} or {entries[0][2]})"
+        )
+    chosen = {group for name, group, _ in entries if name in studied}
+    return studied, {name for name, group, _ in entries if group in chosen}
 
 
 def _operators(operators) -> tuple[str, ...]:

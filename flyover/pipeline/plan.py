@@ -54,7 +54,7 @@ import numpy as np
 
 from flyover.core.errors import InputError
 from flyover.pipeline import layout
-from flyover.pipeline.params import StudyParams
+from flyover.pipeline.params import StudyParams, selection
 from flyover.pipeline.records import DamagedRecord, InstanceIndex, StoredRun
 from flyover.reports import variants
 from flyover.solvers.emo.components import ORIGINAL, operator_set
@@ -157,31 +157,6 @@ def planned_instances(params: StudyParams) -> tuple[list[PlannedInstance], list[
     return out, missing
 
 
-def select(entries, only: tuple[str, ...]) -> tuple[set[str], set[str]]:
-    """(studied, kept): the names of the instances ``only`` asks for, each test case (``T1``),
-    instance name or label (``T1-2``) matching, and of every instance of their test cases, which
-    the tuning of a test case trains on (and the reference stage therefore computes). ``entries``
-    are (name, group, label) triples; no ``only`` selects all. An unknown name is an InputError."""
-    names = {name for name, _, _ in entries}
-    if not only:
-        return names, names
-    studied, unknown = set(), []
-    for token in only:
-        hits = {name for name, group, label in entries if token in (name, group, label)}
-        studied |= hits
-        if not hits:
-            unknown.append(token)
-    if unknown:
-        groups = sorted({group for _, group, _ in entries})
-        raise InputError(
-            f"only: no test case or instance {', '.join(unknown)} in this profile "
-            f"(test cases: {', '.join(groups)}; or an instance name or label such as "
-            f"{entries[0][0]} or {entries[0][2]})"
-        )
-    chosen = {group for name, group, _ in entries if name in studied}
-    return studied, {name for name, group, _ in entries if group in chosen}
-
-
 def _size_of(file: Path) -> int:
     from flyover.instances.matfile import load
 
@@ -256,7 +231,7 @@ def published_references(trained, settings, cells: dict) -> set[str]:
 
 def make_plan(params: StudyParams) -> Plan:
     everything, missing = planned_instances(params)
-    studied, kept = select([(i.name, i.group, i.label) for i in everything], params.only)
+    studied, kept = selection([(i.name, i.group, i.label) for i in everything], params.only)
     instances = [i for i in everything if i.name in studied]
     trained = [i for i in everything if i.name in kept]  # their test cases: reference fronts, tuning
     rate, calibrated = seconds_per_evaluation()

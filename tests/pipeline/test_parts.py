@@ -87,7 +87,8 @@ def test_parts_add_up_to_the_whole_study_and_its_report(tmp_path, monkeypatch):
 
 
 def test_only_names_test_cases_instances_or_labels_and_refuses_others():
-    from flyover.pipeline.plan import make_plan, select
+    from flyover.pipeline.params import selection as select
+    from flyover.pipeline.plan import make_plan
 
     entries = [("a1", "T1", "T1-1"), ("a2", "T1", "T1-2"), ("b1", "T2", "T2-1")]
     assert select(entries, ()) == ({"a1", "a2", "b1"}, {"a1", "a2", "b1"})

@@ -27,7 +27,7 @@ from flyover.instances import dataset
 from flyover.instances.generator import PAPER_SIZES, generate
 from flyover.instances.matfile import load, save
 from flyover.pipeline import layout
-from flyover.pipeline.params import StudyParams
+from flyover.pipeline.params import StudyParams, selection
 from flyover.pipeline.records import InstanceEntry, InstanceIndex
 from flyover.pipeline.stage import run_stage
 
@@ -101,10 +101,8 @@ def unique_labels(entries: list[InstanceEntry]) -> list[InstanceEntry]:
 def selected(entries: list[InstanceEntry], only: tuple[str, ...]) -> list[InstanceEntry]:
     """The instances of ``only``'s test cases (each marked ``studied`` or not: the others are their
     test case's training instances); the other files are removed again."""
-    from flyover.pipeline.plan import select
-
     try:
-        studied, kept = select([(e.name, e.group, e.label) for e in entries], only)
+        studied, kept = selection([(e.name, e.group, e.label) for e in entries], only)
     except InputError as error:
         raise error.at("params.yaml") from None
     for e in entries:
