@@ -7,10 +7,12 @@ import os
 import re
 import subprocess
 import sys
+import threading
 from dataclasses import asdict
 from pathlib import Path
 
 from flyover.core.errors import InputError
+from flyover.core.guarded import EXIT_INPUT, EXIT_INTERRUPTED
 from flyover.pipeline import layout
 from flyover.pipeline.dvc import project_root
 
@@ -189,12 +191,15 @@ def _repro(args, params, plan) -> int:
     if args.force:
         command.append("--force")
     env = dict(os.environ, PATH=os.pathsep.join([str(Path(sys.executable).parent), os.environ.get("PATH", "")]))
-    returncode = 0
+    returncode, said = 0, False
     if args.recompute_references:  # the reference stage (and the instances it reads) run again first
         from flyover.pipeline.references import RECOMPUTE_REFERENCES
 
-        returncode = _run_dvc([*command[:4], "--force", "reference"], dict(env, **{RECOMPUTE_REFERENCES: "1"}))
-    returncode = returncode or _run_dvc(command, env)
+        returncode, said = _run_dvc([*command[:4], "--force", "reference"], dict(env, **{RECOMPUTE_REFERENCES: "1"}))
+    if not returncode:
+        returncode, said = _run_dvc(command, env)
+    if said:  # the stage's own line said what happened
+        return returncode
     if returncode:
         print(
             f"flyover study: dvc repro failed (exit {returncode}); rerun to continue where it stopped", file=sys.stderr
@@ -231,15 +236,71 @@ def _last_line(text: str) -> str:
     return dvc_problem(text)
 
 
-def _run_dvc(command, env) -> int:
-    """dvc repro's exit status. On Ctrl-C (which reaches dvc and its stage too) wait for dvc to
-    finish: the stage stops, and dvc records what finished and releases its locks."""
-    process = subprocess.Popen(command, env=env)
+def _run_dvc(command, env) -> tuple[int, bool]:
+    """(exit status, whether a stage said why in its own line): dvc repro's status, or the status
+    of the stage that stopped it when the stage said why (an input it refused: 2, an interrupt:
+    130), whose line is then the only one: DVC's "failed to reproduce" line after it is dropped.
+    On Ctrl-C (which reaches dvc and its stage too) wait for dvc to finish: the stage stops, and
+    dvc records what finished and releases its locks; an interrupt the stage did not say is raised
+    (the study says it)."""
+    process = subprocess.Popen(command, env=env, stderr=subprocess.PIPE)
+    relay = StageErrors(process.stderr, sys.stderr.buffer)
+    relay.start()
     try:
-        return process.wait()
+        code = process.wait()
     except KeyboardInterrupt:
         try:
             process.wait(timeout=60)
         except subprocess.TimeoutExpired:
             process.kill()
+        relay.join(timeout=10)
+        if relay.stage_said == EXIT_INTERRUPTED:
+            return EXIT_INTERRUPTED, True
         raise
+    relay.join(timeout=10)
+    if code and relay.stage_said is not None:
+        return relay.stage_said, True
+    return code, False
+
+
+class StageErrors(threading.Thread):
+    """Copies DVC's standard error (the stages' progress and messages included) as it comes,
+    except DVC's own line about a stage that exited with a status of the project's (2 or 130:
+    the stage has said what happened in one line), whose status it keeps in ``stage_said``."""
+
+    FAILED = re.compile(rb"^ERROR: failed to reproduce .*exited with (-?\d+)\s*$")
+    PREFIX = b"ERROR: failed to reproduce"
+
+    def __init__(self, source, sink):
+        super().__init__(daemon=True)
+        self.source, self.sink = source, sink
+        self.stage_said: int | None = None
+
+    def run(self) -> None:
+        pending = b""
+        for chunk in iter(lambda: os.read(self.source.fileno(), 65536), b""):
+            pending = self._lines(pending + chunk)
+        if pending:
+            self._write(pending)
+
+    def _lines(self, text: bytes) -> bytes:
+        """Write the complete lines of ``text`` (but the one dropped) and what cannot begin DVC's
+        line (a progress bar's update); return what is held back."""
+        *lines, rest = text.split(b"\n")
+        for line in lines:
+            said = self.FAILED.match(line)
+            if said and int(said.group(1)) in (EXIT_INPUT, EXIT_INTERRUPTED):
+                self.stage_said = int(said.group(1))
+                continue
+            self._write(line + b"\n")
+        if rest and not (rest.startswith(self.PREFIX) or self.PREFIX.startswith(rest)):
+            self._write(rest)
+            return b""
+        return rest
+
+    def _write(self, data: bytes) -> None:
+        try:
+            self.sink.write(data)
+            self.sink.flush()
+        except (OSError, ValueError):  # the terminal went away: the study goes on
+            pass

@@ -53,6 +53,7 @@ from pathlib import Path
 import numpy as np
 
 from flyover.core.errors import InputError
+from flyover.core.guarded import local_processes
 from flyover.pipeline import layout
 from flyover.pipeline.params import StudyParams, selection
 from flyover.pipeline.records import DamagedRecord, InstanceIndex, StoredRun
@@ -229,6 +230,19 @@ def published_references(trained, settings, cells: dict) -> set[str]:
     return {name for name, kind in kinds.items() if kind is not None and matches(*kind, settings, cells[name])}
 
 
+def tuning_workers(params: StudyParams) -> int:
+    """The trials a tuning runs at once: the local cluster's processes (at most the cores and the
+    trials; what the tuner starts) or, on a Dask cluster, ``tuning.workers`` as given."""
+    t = params.tuning
+    return max(1, t.workers if t.dask_scheduler else local_processes(t.workers, t.trials))
+
+
+def evaluation_workers(params: StudyParams) -> int:
+    """The runs the evaluate stage computes at once (at most the cores: what the stage starts)."""
+    e = params.evaluation
+    return max(1, e.n_jobs if params.tuning.dask_scheduler else local_processes(e.n_jobs, e.n_jobs))
+
+
 def make_plan(params: StudyParams) -> Plan:
     everything, missing = planned_instances(params)
     studied, kept = selection([(i.name, i.group, i.label) for i in everything], params.only)
@@ -272,7 +286,8 @@ def make_plan(params: StudyParams) -> Plan:
             front_seconds[i.name] = box[i.name] * (1 + r.supported_weights / WEIGHTS_PER_BOX) + failed + coarse_failed
         if i not in exact:  # the tuner's supported points (its fixed IGD+ reference), once per instance
             front_seconds[i.name] += FIXED_REFERENCE_BOXES * box[i.name]
-    workers = 1 if params.tuning.dask_scheduler else r.n_jobs  # on a cluster: as many as it has, unknown
+    # on a cluster: as many as it has, unknown; here: the processes the stage starts (guarded.local_processes)
+    workers = 1 if params.tuning.dask_scheduler else max(1, local_processes(r.n_jobs, len(front_seconds)))
     reference_seconds = max([sum(front_seconds.values()) / workers, *front_seconds.values(), 0.0])
     t = params.tuning
     groups: dict[str, list[PlannedInstance]] = {}
@@ -296,7 +311,7 @@ def make_plan(params: StudyParams) -> Plan:
     )
     trained_here = [i for members in groups.values() for i in members]
     pilot_seconds = PILOT_RUNS * sum(run_seconds(operators, i) for i in trained_here for operators in params.operators)
-    tuning_seconds = len(params.algorithms) * (trial_seconds + pilot_seconds) / max(1, t.workers)
+    tuning_seconds = len(params.algorithms) * (trial_seconds + pilot_seconds) / tuning_workers(params)
     tuning_seconds += TUNE_SECONDS_PER_TUNING * tunings * len(groups)
     e = params.evaluation
     compared = variants.of_sets(params.operators, t.configurators)
@@ -310,7 +325,7 @@ def make_plan(params: StudyParams) -> Plan:
         * operator_factor(v.operators.name, i.size)
         for i in instances
         for v in compared
-    ) / max(1, e.n_jobs)
+    ) / evaluation_workers(params)
     evaluation_seconds += EVALUATE_SECONDS_PER_STAGE * len(params.algorithms)
     report_seconds = 5.0 + 1.0 * len(instances) + 0.002 * per_instance * len(instances)
     return Plan(
@@ -370,11 +385,11 @@ def describe(params: StudyParams, plan: Plan) -> str:
         f"~{hours(plan.seconds['reference'])}",
         f"  tuning: {plan.tunings} tunings ({', '.join(t.configurators)}): {plan.tuning_runs} target runs "
         f"and {plan.pilot_runs} pilot runs x {t.evaluations} evaluations "
-        f"on {t.workers} workers  ~{hours(plan.seconds['tuning'])}",
+        f"on {tuning_workers(params)} workers  ~{hours(plan.seconds['tuning'])}",
         f"  evaluation: {plan.evaluation_runs} runs "
         f"({', '.join(dict.fromkeys(v.source.suffix for v in variants.of_sets(params.operators, t.configurators)))}, "
         f"{e.seeds} seeds) x "
-        f"{e.evaluations} evaluations on {e.n_jobs} workers  ~{hours(plan.seconds['evaluation'])}",
+        f"{e.evaluations} evaluations on {evaluation_workers(params)} workers  ~{hours(plan.seconds['evaluation'])}",
         f"  report  ~{hours(plan.seconds['report'])}",
         f"  total from nothing  ~{hours(plan.total_seconds)} "
         f"({plan.rate_50 * 1e3:.2f} ms per evaluation at 50x50, "

@@ -20,6 +20,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import os
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any, NoReturn, TypeVar, overload
@@ -27,7 +28,7 @@ from typing import Any, NoReturn, TypeVar, overload
 import numpy as np
 
 from flyover.core.errors import InputError
-from flyover.core.io import write_json
+from flyover.core.io import in_own_folder, write_json
 from flyover.pipeline import layout
 from flyover.tuning.configurators import DEFAULT_CONFIGURATOR
 
@@ -51,7 +52,12 @@ def content_digest(record: dict) -> str:
 
 
 def read_record(path) -> dict:
-    """The JSON object in ``path``; DamagedRecord when it is missing, unreadable or not an object."""
+    """The JSON object in ``path``; DamagedRecord when it is missing, unreadable or not an object.
+    A symbolic link in the study's own folders is damage too, removed here (never read through:
+    the record is made again, and its writer then finds no link to say it replaced)."""
+    if in_own_folder(path) and os.path.islink(path):
+        os.unlink(path)
+        raise DamagedRecord("a symbolic link: removed, its target left alone", str(path))
     try:
         data = json.loads(Path(path).read_text())
     except FileNotFoundError:

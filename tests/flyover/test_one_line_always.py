@@ -228,7 +228,7 @@ def test_locks_of_a_killed_study_are_released_in_one_line_not_a_warning_per_path
     }
     (lock_dir / "rwlock").write_text(json.dumps(held))
     monkeypatch.chdir(tmp_path)
-    monkeypatch.setattr(cli, "_run_dvc", lambda *a: 0)
+    monkeypatch.setattr(cli, "_run_dvc", lambda *a: (0, False))
     assert main(["study"]) == 0
     out = capsys.readouterr().out
     assert [line for line in out.splitlines() if "stopped" in line] == [
@@ -239,6 +239,43 @@ def test_locks_of_a_killed_study_are_released_in_one_line_not_a_warning_per_path
         "write": {"data/runs": {"pid": live, "cmd": "dvc repro"}},
         "read": {"data/instances": [{"pid": live, "cmd": "dvc repro"}]},
     }
+
+
+def _dvc_like(tmp_path, stage_exit: int, extra: str = "") -> list[str]:
+    """A stand-in for `dvc repro` whose stage says its own line and exits ``stage_exit``: the
+    stage's progress, its line, then DVC's error line about it, and dvc's exit 255."""
+    script = tmp_path / "dvc_like.py"
+    script.write_text(
+        "import sys\n"
+        "sys.stderr.write('study 1/2 runs\\rstudy 2/2 runs\\n')\n"
+        f"sys.stderr.write('report: error: data/runs/x.json: damaged (rerun `flyover study`)\\n{extra}')\n"
+        "sys.stderr.write(\"ERROR: failed to reproduce 'report': failed to run: python -m "
+        f'flyover.pipeline.stages.report, exited with {stage_exit}\\n")\n'
+        "sys.exit(255)\n"
+    )
+    return [sys.executable, str(script)]
+
+
+@pytest.mark.parametrize("stage_exit", [2, 130])
+def test_a_stage_that_said_why_it_stopped_is_the_studys_only_line(tmp_path, capfd, stage_exit):
+    """A report stage refusing a run file (or an interrupted stage) printed its line, DVC's "failed
+    to reproduce ... exited with 2" and the study's "dvc repro failed (exit 255)", and the study
+    exited 1: now the stage's line alone, and its status."""
+    from flyover.pipeline.cli import _run_dvc
+
+    assert _run_dvc(_dvc_like(tmp_path, stage_exit), dict(os.environ)) == (stage_exit, True)
+    err = capfd.readouterr().err
+    assert err == "study 1/2 runs\rstudy 2/2 runs\nreport: error: data/runs/x.json: damaged (rerun `flyover study`)\n"
+
+
+def test_a_stage_that_failed_otherwise_keeps_dvcs_line(tmp_path, capfd):
+    from flyover.pipeline.cli import _run_dvc
+
+    assert _run_dvc(_dvc_like(tmp_path, 1, extra="Traceback (most recent call last):\\n"), dict(os.environ)) == (
+        255,
+        False,
+    )
+    assert "ERROR: failed to reproduce 'report'" in capfd.readouterr().err
 
 
 def test_a_lock_file_dvc_cannot_read_is_removed(tmp_path):

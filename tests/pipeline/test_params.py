@@ -160,6 +160,31 @@ def test_processes_are_bounded_by_the_cores_and_the_work():
     assert local_processes(2, 0) == 0 and local_processes(1, 5) == 1
 
 
+def test_the_plan_counts_and_names_the_processes_the_stages_start(monkeypatch):
+    """``workers: 200`` planned and said "on 200 workers" while the stages start at most the
+    cores' number: the plan divides by, and says, what the stages start."""
+    import copy
+
+    import yaml
+
+    from flyover.core import guarded
+    from flyover.pipeline.plan import describe, make_plan
+
+    monkeypatch.setattr(guarded.os, "sched_getaffinity", lambda pid: {0, 1}, raising=False)
+    raw = yaml.safe_load((Path(__file__).resolve().parents[2] / "params.yaml").read_text())
+    asked = {}
+    for n in (2, 200):
+        edited = copy.deepcopy(raw)
+        edited["tuning"]["workers"] = edited["evaluation"]["n_jobs"] = n
+        edited["profiles"]["paper"]["tuning"].pop("workers", None)
+        params = parse(edited, "paper")
+        plan = make_plan(params)
+        asked[n] = plan.seconds
+        text = describe(params, plan)
+        assert "on 2 workers" in text and "on 200 workers" not in text
+    assert asked[200] == asked[2]
+
+
 def test_a_plan_beyond_a_day_starts_only_with_yes(tmp_path):
     import subprocess
     import sys

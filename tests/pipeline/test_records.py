@@ -96,3 +96,23 @@ def test_a_file_that_is_no_record_is_refused(scratch, text):
         InstanceIndex.read(scratch / "index.json")
     with pytest.raises(DamagedRecord, match="no such file"):
         InstanceIndex.read(scratch / "missing.json")
+
+
+def test_a_link_at_a_record_in_the_studys_folders_is_damage_removed_not_read(tmp_path, monkeypatch):
+    """A link planted at a cached record was read through ("not a JSON record ...") and then
+    replaced by its writer (a second line): it is one line, and never read."""
+    from flyover.core import io
+    from flyover.pipeline.records import DamagedRecord, read_record
+
+    monkeypatch.setattr(io, "_OWN_FOLDERS", {str(tmp_path / "data")})
+    (tmp_path / "data").mkdir()
+    outside = tmp_path / "victim.txt"
+    outside.write_text('{"a": 1}')
+    link = tmp_path / "data" / "TUNED.json"
+    link.symlink_to(outside)
+    with pytest.raises(DamagedRecord, match="TUNED.json: a symbolic link: removed, its target left alone"):
+        read_record(link)
+    assert not link.exists() and not link.is_symlink() and outside.read_text() == '{"a": 1}'
+    elsewhere = tmp_path / "mine.json"  # outside the study's folders a link is the user's: followed
+    elsewhere.symlink_to(outside)
+    assert read_record(elsewhere) == {"a": 1}

@@ -19,6 +19,7 @@ import sys
 import time
 
 from flyover.core.errors import InputError
+from flyover.core.guarded import local_processes
 from flyover.pipeline.params import StudyParams
 from flyover.pipeline.progress import stage_progress
 from flyover.pipeline.records import EvaluationSummary
@@ -37,7 +38,7 @@ def run_all(params: StudyParams, algorithm: str) -> EvaluationSummary:
     where = (
         f"the Dask scheduler {params.tuning.dask_scheduler}"
         if params.tuning.dask_scheduler
-        else f"{params.evaluation.n_jobs} workers"
+        else f"{local_processes(params.evaluation.n_jobs, todo)} workers"
     )
     print(f"evaluate@{algorithm}: {len(specs)} runs, {len(specs) - todo} cached, {todo} to run on {where}", flush=True)
     with stage_progress(params, f"evaluate@{algorithm}", len(specs)) as progress:

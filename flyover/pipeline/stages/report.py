@@ -417,4 +417,4 @@ def main(params: StudyParams, argv) -> None:
 
 
 if __name__ == "__main__":
-    sys.exit(run_stage("report", main))
+    sys.exit(run_stage("report", main, kept="the previous report is kept"))
