@@ -244,6 +244,8 @@ stages:
         - operators
         - evaluation
         - profiles.${profile}.evaluation
+        - tuning  # tuning.configurators: the variants it runs (and dask_scheduler: where)
+        - profiles.${profile}.tuning
       deps:
         - data/instances
         - data/reference
