@@ -75,12 +75,28 @@ def in_own_folder(name) -> bool:
     return any(path.is_relative_to(os.path.abspath(folder)) for folder in _OWN_FOLDERS)
 
 
+# links a reader has already named as damage (in its own line): their replacement says nothing more
+_LINKS_SAID: set[str] = set()
+
+
+def link_said(path) -> None:
+    """Note that the link at ``path`` was named by whoever read it: its writer replaces it quietly."""
+    _LINKS_SAID.add(os.path.abspath(path))
+
+
+def _say_replaced(name) -> None:
+    if os.path.abspath(name) in _LINKS_SAID:
+        _LINKS_SAID.discard(os.path.abspath(name))
+        return
+    print(f"{name}: a symbolic link: replaced by the file, its target left alone", file=sys.stderr, flush=True)
+
+
 def open_to_append(path):
     """``path`` opened to append text: a symbolic link there is replaced by a new file (said in one
     line), never appended through."""
     if os.path.islink(path):
         os.unlink(path)
-        print(f"{path}: a symbolic link: replaced by the file, its target left alone", file=sys.stderr, flush=True)
+        _say_replaced(path)
     return open(path, "a")
 
 
@@ -93,7 +109,7 @@ def _target(path, follow_links: bool = True) -> _Target:
     if (not follow_links or in_own_folder(name)) and os.path.islink(name):  # a planted link: replaced
         own = Path(os.path.abspath(name))
         _check_folder(own, name)
-        print(f"{name}: a symbolic link: replaced by the file, its target left alone", file=sys.stderr, flush=True)
+        _say_replaced(name)
         return _Target("file", own)
     real = Path(os.path.realpath(name))
     try:

@@ -28,7 +28,7 @@ from typing import Any, NoReturn, TypeVar, overload
 import numpy as np
 
 from flyover.core.errors import InputError
-from flyover.core.io import in_own_folder, write_json
+from flyover.core.io import in_own_folder, link_said, write_json
 from flyover.pipeline import layout
 from flyover.tuning.configurators import DEFAULT_CONFIGURATOR
 
@@ -53,11 +53,11 @@ def content_digest(record: dict) -> str:
 
 def read_record(path) -> dict:
     """The JSON object in ``path``; DamagedRecord when it is missing, unreadable or not an object.
-    A symbolic link in the study's own folders is damage too, removed here (never read through:
-    the record is made again, and its writer then finds no link to say it replaced)."""
+    A symbolic link in the study's own folders is damage too, never read through: the record is
+    made again, and its writer replaces the link without a second line."""
     if in_own_folder(path) and os.path.islink(path):
-        os.unlink(path)
-        raise DamagedRecord("a symbolic link: removed, its target left alone", str(path))
+        link_said(path)
+        raise DamagedRecord("a symbolic link (not followed: replaced, its target left alone)", str(path))
     try:
         data = json.loads(Path(path).read_text())
     except FileNotFoundError:

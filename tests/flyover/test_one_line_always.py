@@ -278,6 +278,21 @@ def test_a_stage_that_failed_otherwise_keeps_dvcs_line(tmp_path, capfd):
     assert "ERROR: failed to reproduce 'report'" in capfd.readouterr().err
 
 
+def test_a_killed_process_not_yet_reaped_holds_no_lock():
+    """After a SIGKILL of a study's process group its dvc can stay a zombie for a while (nobody
+    reaps it at once): it counted as alive, and DVC's next run warned about each of its locks."""
+    import time
+
+    from flyover.pipeline.dvc import _alive
+
+    zombie = subprocess.Popen(["true"])  # ends at once; not waited for, so a zombie of this process
+    try:
+        time.sleep(0.5)
+        assert not _alive(zombie.pid) and _alive(os.getpid())
+    finally:
+        zombie.wait()
+
+
 def test_a_lock_file_dvc_cannot_read_is_removed(tmp_path):
     from flyover.pipeline.dvc import release_killed_locks
 

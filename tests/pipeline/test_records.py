@@ -98,10 +98,13 @@ def test_a_file_that_is_no_record_is_refused(scratch, text):
         InstanceIndex.read(scratch / "missing.json")
 
 
-def test_a_link_at_a_record_in_the_studys_folders_is_damage_removed_not_read(tmp_path, monkeypatch):
+def test_a_link_at_a_record_in_the_studys_folders_is_one_line_of_damage_never_read(tmp_path, monkeypatch, capsys):
     """A link planted at a cached record was read through ("not a JSON record ...") and then
-    replaced by its writer (a second line): it is one line, and never read."""
+    replaced by its writer (a second line); a reader that swallowed the error removed it without
+    a word. Now the reader names it (not followed, not removed) and the writer replaces it quietly;
+    a link no reader named is still replaced in one line."""
     from flyover.core import io
+    from flyover.core.io import write_json
     from flyover.pipeline.records import DamagedRecord, read_record
 
     monkeypatch.setattr(io, "_OWN_FOLDERS", {str(tmp_path / "data")})
@@ -110,9 +113,18 @@ def test_a_link_at_a_record_in_the_studys_folders_is_damage_removed_not_read(tmp
     outside.write_text('{"a": 1}')
     link = tmp_path / "data" / "TUNED.json"
     link.symlink_to(outside)
-    with pytest.raises(DamagedRecord, match="TUNED.json: a symbolic link: removed, its target left alone"):
+    with pytest.raises(
+        DamagedRecord, match=r"TUNED.json: a symbolic link \(not followed: replaced, its target left alone\)"
+    ):
         read_record(link)
-    assert not link.exists() and not link.is_symlink() and outside.read_text() == '{"a": 1}'
+    assert link.is_symlink()  # a reader changes nothing
+    write_json(link, {"b": 2})
+    assert capsys.readouterr().err == "" and not link.is_symlink() and read_record(link) == {"b": 2}
+    assert outside.read_text() == '{"a": 1}'
+    other = tmp_path / "data" / "runhistory.json"
+    other.symlink_to(outside)
+    write_json(other, {"c": 3})
+    assert capsys.readouterr().err == f"{other}: a symbolic link: replaced by the file, its target left alone\n"
     elsewhere = tmp_path / "mine.json"  # outside the study's folders a link is the user's: followed
     elsewhere.symlink_to(outside)
     assert read_record(elsewhere) == {"a": 1}
