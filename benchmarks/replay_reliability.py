@@ -314,7 +314,7 @@ def expect(row: Row, *, rc=(0,), lines: int | None = 1, words: str | None = None
     return row
 
 
-LINK_WORDS = "a symbolic link"  # "...: replaced by the file" (its writer) or "(not followed: replaced ...)" (its reader)
+LINK_WORDS = "a symbolic link"  # its writer: "...: replaced by the file"; its reader: "(not followed: ...)"
 
 
 # ---- 1. links -------------------------------------------------------------------------------------
