@@ -396,7 +396,9 @@ def _write_report(study, scores, started: float) -> dict:
         written["configurators"] = configurator_markdown(table)
     written["tunings"] = tunings_markdown(tunings)
     written["repeated_incumbents"] = [f"{_named(a)} = {_named(b)}" for a, b in repeated_incumbents(tunings)]
-    write_plots(scores, ALGORITHMS, OPERATOR_SETS)  # dvc.yaml's columns: every algorithm's and set's
+    # dvc.yaml's columns: every algorithm's and set's, the study's algorithms first in their order
+    others = [a for a in ALGORITHMS if a not in study.params.algorithms]
+    write_plots(scores, [*study.params.algorithms, *others], OPERATOR_SETS)
     study.stage_seconds["report"] = time.perf_counter() - started
     result = metrics(study, one, two, written, table, tunings)
     write_json(METRICS, result)
