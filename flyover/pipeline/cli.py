@@ -244,7 +244,7 @@ def _run_dvc(command, env) -> tuple[int, bool]:
     dvc records what finished and releases its locks; an interrupt the stage did not say is raised
     (the study says it)."""
     process = subprocess.Popen(command, env=env, stderr=subprocess.PIPE)
-    relay = StageErrors(process.stderr, sys.stderr.buffer)
+    relay = StageErrors(process.stderr, getattr(sys.stderr, "buffer", None) or _TextSink(sys.stderr))
     relay.start()
     try:
         code = process.wait()
@@ -261,6 +261,19 @@ def _run_dvc(command, env) -> tuple[int, bool]:
     if code and relay.stage_said is not None:
         return relay.stage_said, True
     return code, False
+
+
+class _TextSink:
+    """Bytes written to a text stream without a byte buffer (an embedding that replaced stderr)."""
+
+    def __init__(self, stream):
+        self.stream = stream
+
+    def write(self, data: bytes) -> None:
+        self.stream.write(data.decode(errors="replace"))
+
+    def flush(self) -> None:
+        self.stream.flush()
 
 
 class StageErrors(threading.Thread):

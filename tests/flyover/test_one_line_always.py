@@ -268,6 +268,17 @@ def test_a_stage_that_said_why_it_stopped_is_the_studys_only_line(tmp_path, capf
     assert err == "study 1/2 runs\rstudy 2/2 runs\nreport: error: data/runs/x.json: damaged (rerun `flyover study`)\n"
 
 
+def test_the_stages_lines_reach_a_standard_error_without_a_byte_buffer(tmp_path, monkeypatch):
+    import io
+
+    from flyover.pipeline.cli import _run_dvc
+
+    text = io.StringIO()  # as an embedding that replaced sys.stderr gives
+    monkeypatch.setattr(sys, "stderr", text)
+    assert _run_dvc(_dvc_like(tmp_path, 2), dict(os.environ)) == (2, True)
+    assert text.getvalue().endswith("report: error: data/runs/x.json: damaged (rerun `flyover study`)\n")
+
+
 def test_a_stage_that_failed_otherwise_keeps_dvcs_line(tmp_path, capfd):
     from flyover.pipeline.cli import _run_dvc
 
