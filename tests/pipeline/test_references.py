@@ -38,8 +38,8 @@ def _write(record: dict, folder: Path) -> Path:
 # ---- the published set ----------------------------------------------------------------------
 
 
-# T1-T4 and T5-1 are published; the other T5 fronts are not yet (docs/exact.md): the stage computes them
-NOT_YET = ("T5-2", "T5-3", "T5-4")  # computed one at a time (25 min and 9 GB each), published as each ends
+# T1-T4, T5-1 and T5-3 are published; the other T5 fronts are not yet (docs/exact.md): the stage computes them
+NOT_YET = ("T5-2", "T5-4")  # computed one at a time (25-58 min and 8-20 GB each), published as each ends
 PUBLISHED = [label for label in labels() if label not in NOT_YET]
 
 
