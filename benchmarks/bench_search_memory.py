@@ -2,8 +2,8 @@
 the search state's arrays at the end and the process's peak resident memory, after and before
 the search, on the public files and generated instances.
 
-    python benchmarks/bench_search_memory.py [--public TestCase2_1] [--sizes 150] [--eps 0,0.01]
-        [--time-limit S]
+    python benchmarks/bench_search_memory.py [--public TestCase2_1] [--sizes 150] [--labels T3-1]
+        [--eps 0,0.01] [--time-limit S]
 
 One line per (instance, eps): points, labels popped and expanded, CPU seconds of the search
 (time.process_time, heuristics included, graph built before), the load average, the state's
@@ -24,6 +24,7 @@ import numpy as np
 
 from flyover.instances import load
 from flyover.instances.generator import generate
+from flyover.pipeline.references import instance_of
 from flyover.solvers.exact import pareto
 from flyover.solvers.exact import search_state as L
 from flyover.solvers.exact.dijkstra import search_for
@@ -62,11 +63,13 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--public", default="TestCase2_1")
     parser.add_argument("--sizes", default="")
+    parser.add_argument("--labels", default="", help="paper instances rebuilt from the dataset's stream (T3-1, ...)")
     parser.add_argument("--eps", default="0,0.01")
     parser.add_argument("--time-limit", type=float)
     args = parser.parse_args(argv)
     runs = [(n, lambda n=n: load(PUBLIC / f"{n}.mat")) for n in args.public.split(",") if n]
     runs += [(f"generated_{s}", lambda s=s: generate(int(s), version=1, seed=0)) for s in args.sizes.split(",") if s]
+    runs += [(label, lambda label=label: instance_of(label)) for label in args.labels.split(",") if label]
     for name, make in runs:
         instance = make()
         for eps in [float(e) for e in args.eps.split(",")]:

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from flyover.solvers.exact.search_state import OMAX_CAP, OPOOL_USED, POPS
+from flyover.solvers.exact.search_state import OMAX_CAP, OPOOL_USED, POPS, grown
 from flyover.solvers.exact.staircase import first_not_below, place
 
 
@@ -44,7 +44,7 @@ def open_insert(opool, opar, ostart, osize, ocap, c, node, a, b, parent):
 def place2(opool, opar, ostart, osize, ocap, c, node, start, size, lo, a, b, parent):
     """Put the open label (a, b) at row ``lo`` of ``node``'s segment (the first row whose first
     coordinate is >= a, the label not dominated there), dropping the rows after it that it
-    dominates and doubling the segment when it is full (staircase.place, with the parents).
+    dominates and growing the segment when it is full (staircase.place, with the parents).
     Returns 1 if placed at the front, else 2."""
     return place(opool, opar, ostart, osize, ocap, c, OPOOL_USED, OMAX_CAP, node, start, size, lo, a, b, parent, True)
 
@@ -109,11 +109,11 @@ def drop_covered_after(opool, opar, start, size, p, b, d):
 @njit(cache=True, _nrt=False, inline="always")
 def open_slot(opool, opar, ostart, osize, ocap, c, node, size, p):
     """Make place p free in the node's segment of ``size`` rows (relocating the segment to the end
-    of the pool with twice the room when it is full); returns the row to write, and the segment
+    of the pool with half as much room again when it is full); returns the row to write, and the segment
     then has size + 1 rows."""
     start = ostart[node]
     if size == ocap[node]:
-        cap = max(4, 2 * ocap[node])
+        cap = grown(ocap[node])
         moved = c[OPOOL_USED]
         for i in range(size):
             copy_row(opool, opar, start + i, moved + i)

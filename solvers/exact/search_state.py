@@ -127,10 +127,11 @@ class SearchState:
         if status == GROW_OPEN:
             self._grow_open_pool()
         elif status == GROW_CLOSED:
-            if 2 * len(self.lparent) > np.iinfo(self.lparent.dtype).max:
+            if grown(len(self.lparent)) > np.iinfo(self.lparent.dtype).max:
                 raise OverflowError(f"more closed labels than {self.lparent.dtype} indices can number")
-            _resize(self.lnode, 2 * len(self.lnode))
-            _resize(self.lparent, 2 * len(self.lparent))
+            rows = grown(len(self.lnode))
+            _resize(self.lnode, rows)
+            _resize(self.lparent, rows)
         elif status == GROW_SOLUTIONS:
             _resize(self.sol_label, 2 * len(self.sol_label))
             _resize(self.sol_g, 2 * len(self.sol_g))
@@ -209,9 +210,17 @@ def nondominated_rows(F: np.ndarray) -> np.ndarray:
 
 
 def _room(used: int, reserve: int) -> int:
-    """Pool rows wanted after a compaction to ``used`` rows: half as much again, and the kernels'
-    reserve twice, so that compactions stay rare (each copies the live rows once)."""
-    return used + used // 2 + 2 * reserve
+    """Pool rows wanted after a compaction to ``used`` rows: a quarter as much again, and the
+    kernels' reserve twice. (Half as much again made the pools of a 250x250 apex search about
+    2.2 times their live rows, and the search 19.7 GB; a compaction copies the live rows once, a
+    small part of the time the quarter lasts.)"""
+    return used + used // 4 + 2 * reserve
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def grown(rows):
+    """The room of an array or a segment that is full: half as much again, at least 4."""
+    return max(4, rows + (rows >> 1))
 
 
 class OutOfMemory(MemoryError):
@@ -290,7 +299,7 @@ def trace(lnode, lparent, labels):
 def compact_segments(rows, parents, start, size, cap):
     """Move every node's segment of ``rows`` (and of ``parents`` unless it is empty) down to the
     front of the pool, in the order of the segments, leaving each min(its capacity, its size plus
-    a half) of room; empty segments get none. In place: a segment never moves up, so it never
+    a quarter) of room; empty segments get none. In place: a segment never moves up, so it never
     overwrites one not yet moved. Returns the rows used."""
     live = np.flatnonzero(size)
     for node in np.flatnonzero(size == 0):
@@ -305,7 +314,7 @@ def compact_segments(rows, parents, start, size, cap):
                     rows[used + i, d] = rows[s + i, d]
                 if len(parents) > 0:
                     parents[used + i] = parents[s + i]
-        room = min(cap[node], n + max(4, n >> 1))
+        room = min(cap[node], n + max(4, n >> 2))
         start[node], cap[node] = used, room
         used += room
     return used

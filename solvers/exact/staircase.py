@@ -3,7 +3,7 @@
 A node's staircase holds points (a, b) sorted by a, b strictly decreasing. BOA* keeps one of
 the (g1, g2) expanded at each heading-0 node; NAMOA*dr one of the (g2, g3) expanded at every
 node and one of the goal's (f2, f3). Membership tests and insertions are binary searches; a
-segment that is full moves to the end of the pool with twice the room (the caller grows the
+segment that is full moves to the end of the pool with half as much room again (the caller grows the
 pool between kernel calls, see search_state.py). NAMOA*dr also keeps each staircase's corners
 in a row of ``fmeta`` (``dominated_c``, ``insert_c3``), which decides most tests without the
 segment, and beside each row the first objective of its label (``pg1``, for ``dominated3``).
@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from flyover.solvers.exact.search_state import MAX_CAP, POOL_USED
+from flyover.solvers.exact.search_state import MAX_CAP, POOL_USED, grown
 
 
 @njit(cache=True, _nrt=False, inline="always")
@@ -101,7 +101,7 @@ def place(pool, par, fstart, fsize, fcap, c, used, max_cap, node, start, size, l
     """Put (a, b) at row ``lo`` of ``node``'s segment of ``size`` rows from ``start`` (the first
     row whose first coordinate is >= a; (a, b) is not dominated there), dropping the rows after it
     that it dominates. A full segment first moves to the end of the pool (counter ``c[used]``)
-    with twice the room (``c[max_cap]``: the largest room). With ``parents`` (a constant of the
+    with half as much room again (``c[max_cap]``: the largest room). With ``parents`` (a constant of the
     caller), ``par`` holds a parent per row, moved with the rows, and the new row's is ``parent``;
     else ``par`` is not read. Returns 1 if placed at the front, else 2."""
     q = lo
@@ -109,7 +109,7 @@ def place(pool, par, fstart, fsize, fcap, c, used, max_cap, node, start, size, l
         q += 1
     removed = q - lo
     if removed == 0 and size == fcap[node]:
-        cap = max(4, 2 * fcap[node])
+        cap = grown(fcap[node])
         new = c[used]
         for i in range(size):
             pool[new + i, 0] = pool[start + i, 0]

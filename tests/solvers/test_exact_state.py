@@ -86,12 +86,12 @@ def test_growth_from_tiny_capacities_changes_nothing(t1_instance, monkeypatch, o
 
 
 def test_narrow_parent_indices_refuse_to_overflow():
-    state = L.SearchState(10, 3, 0, np.zeros(3), closed_cap=64, parents=np.int8)
+    state = L.SearchState(10, 3, 0, np.zeros(3), closed_cap=96, parents=np.int8)
     with pytest.raises(OverflowError, match="int8"):
-        state.grow(L.GROW_CLOSED)
-    state = L.SearchState(10, 3, 0, np.zeros(3), closed_cap=32, parents=np.int8)
+        state.grow(L.GROW_CLOSED)  # 144 rows
+    state = L.SearchState(10, 3, 0, np.zeros(3), closed_cap=64, parents=np.int8)
     state.grow(L.GROW_CLOSED)
-    assert len(state.lparent) == 64 and state.lparent.dtype == np.int8
+    assert len(state.lparent) == 96 and state.lparent.dtype == np.int8
 
 
 def test_a_graph_the_memory_cannot_hold_is_refused_before_it_is_built(monkeypatch):
@@ -137,10 +137,10 @@ def test_a_growth_is_weighed_in_bytes_of_the_rows_it_adds(monkeypatch):
     from flyover.solvers.exact import search_state as L
 
     state = L.SearchState(10, 3, 0, np.zeros(3), closed_cap=1000, parents=np.int32)
-    added = 1000 * (4 + 4)  # the closed labels double: an int32 node and an int32 parent per row
+    added = 500 * (4 + 4)  # the closed labels grow by half: an int32 node and an int32 parent per row
     monkeypatch.setattr(L, "available_memory", lambda: added // 2 - 1)  # the first of the two arrays fails
     with pytest.raises(InputError, match="^T: the search holds"):
         state.grow(L.GROW_CLOSED, "T")
     monkeypatch.setattr(L, "available_memory", lambda: added // 2)
     state.grow(L.GROW_CLOSED, "T")
-    assert len(state.lnode) == len(state.lparent) == 2000
+    assert len(state.lnode) == len(state.lparent) == 1500
