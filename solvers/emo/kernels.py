@@ -159,6 +159,72 @@ def _finish(found, pred, dist, pos, touched, n_touched):
 
 
 @njit(cache=True)
+def reroute_segment(
+    climb, risk, weights, state_cell, state_level, cell_offset, succ, rows, cells, levels, i, j, margin, *search
+):
+    """The least weighted sub-path between the states of cells[i] and cells[j] in the window of
+    search_operators.reroute: states within ``margin`` rows and levels of the segment's rows and
+    levels, between its end columns, arriving at cells[j] so that the path's move out of it does
+    not turn back, leaving cells[i] with the heading the path arrived there with. Returns (the
+    path's cells and levels with the segment replaced, or empty arrays when the best sub-path is
+    the segment itself or none was found; whether one was found; edges relaxed). ``search``:
+    window_dijkstra's dist, pred and scratch."""
+    first = cell_offset[cells[i]] + levels[i] - state_level[cell_offset[cells[i]]]
+    last = cell_offset[cells[j]] + levels[j] - state_level[cell_offset[cells[j]]]
+    allowed = np.ones(HEADINGS, dtype=np.bool_)
+    if j + 1 < len(cells) and cells[j + 1] // rows == cells[j] // rows:
+        allowed[2 if cells[j + 1] < cells[j] else 1] = False
+    heading = 0
+    if i > 0 and cells[i] // rows == cells[i - 1] // rows:
+        heading = 1 if cells[i] < cells[i - 1] else 2
+    row_lo = row_hi = cells[i] % rows
+    level_lo = level_hi = levels[i]
+    for k in range(i + 1, j + 1):
+        row_lo, row_hi = min(row_lo, cells[k] % rows), max(row_hi, cells[k] % rows)
+        level_lo, level_hi = min(level_lo, levels[k]), max(level_hi, levels[k])
+    col_i, col_j = cells[i] // rows, cells[j] // rows
+    nodes, relaxed = window_dijkstra(
+        climb,
+        risk,
+        weights,
+        state_cell,
+        state_level,
+        cell_offset,
+        succ,
+        rows,
+        HEADINGS * first + heading,
+        last,
+        allowed,
+        row_lo - margin,
+        row_hi + margin,
+        min(col_i, col_j),
+        max(col_i, col_j),
+        level_lo - margin,
+        level_hi + margin,
+        *search,
+    )
+    none = np.empty(0, np.int64)
+    if len(nodes) == 0:
+        return none, none, False, relaxed
+    same = len(nodes) == j + 1 - i
+    for k in range(len(nodes)):
+        if not same:
+            break
+        state = nodes[k] // HEADINGS
+        same = state_cell[state] == cells[i + k] and state_level[state] == levels[i + k]
+    if same:
+        return none, none, True, relaxed
+    n = len(cells) - (j + 1 - i) + len(nodes)
+    new_cells, new_levels = np.empty(n, np.int64), np.empty(n, np.int64)  # as np.concatenate made them
+    new_cells[:i], new_levels[:i] = cells[:i], levels[:i]
+    for k in range(len(nodes)):
+        state = nodes[k] // HEADINGS
+        new_cells[i + k], new_levels[i + k] = state_cell[state], state_level[state]
+    new_cells[i + len(nodes) :], new_levels[i + len(nodes) :] = cells[j + 1 :], levels[j + 1 :]
+    return new_cells, new_levels, True, relaxed
+
+
+@njit(cache=True)
 def level_profile(climb, risk, state_level, rows, weights, cell_offset, succ, cells, first_state, last_state):
     """The states of the least weighted path over the fixed cell row ``cells`` (the first cell in
     state ``first_state``; the last in ``last_state``, or free when it is -1): a dynamic programme
@@ -319,6 +385,42 @@ def alive_mask(successors, goal):
                         changed = True
                         break
     return alive
+
+
+@njit(cache=True)
+def shared_cells(a, b):
+    """The positions in a and in b of the cells both visit, in a's order (each path visits a cell
+    at most once): what ``np.intersect1d(a, b, assume_unique=True, return_indices=True)`` gives,
+    ordered by the positions in a, in one pass over a and a binary search of b's sorted cells."""
+    order = np.argsort(b)
+    sorted_b = b[order]
+    in_a = np.empty(min(len(a), len(b)), np.int64)
+    in_b = np.empty(min(len(a), len(b)), np.int64)
+    n = 0
+    for k in range(len(a)):
+        j = np.searchsorted(sorted_b, a[k])
+        if j < len(sorted_b) and sorted_b[j] == a[k]:
+            in_a[n], in_b[n] = k, order[j]
+            n += 1
+    return in_a[:n], in_b[:n]
+
+
+@njit(cache=True)
+def relink_usable(a_cells, a_levels, b_cells, b_levels, in_a, in_b, p, q):
+    """Do the shared cells number p < q give two relinked children that are elementary and not
+    the parents themselves? (b's part must run forwards and differ from a's.)"""
+    pa, qa, pb, qb = in_a[p], in_a[q], in_b[p], in_b[q]
+    if pb >= qb:
+        return False
+    if qa - pa == qb - pb:
+        same = True
+        for k in range(qa - pa):
+            if a_cells[pa + k] != b_cells[pb + k] or a_levels[pa + k] != b_levels[pb + k]:
+                same = False
+                break
+        if same:
+            return False
+    return relink_elementary(in_a, in_b, pa, qa, pb, qb)
 
 
 @njit(cache=True)

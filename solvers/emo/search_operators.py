@@ -30,13 +30,13 @@ from pymoo.core.sampling import Sampling
 from flyover.core.cache import PerObject
 from flyover.solvers.emo.chromosome import Chromosome, as_X, draw_levels
 from flyover.solvers.emo.kernels import (
-    HEADINGS,
     alive_mask,
     astar,
     dag_to_goal,
     level_profile,
-    relink_elementary,
-    window_dijkstra,
+    relink_usable,
+    reroute_segment,
+    shared_cells,
 )
 from flyover.solvers.emo.kernels import guided_walk as kernel_guided_walk
 from flyover.solvers.emo.operators import LevelMutation, OffspringMutation, PairCrossover
@@ -317,46 +317,18 @@ def reroute(problem, x: Chromosome, i: int, j: int, weights: np.ndarray, margin:
     levels of the segment's rows and levels, between its end columns; x itself when the best
     sub-path is the segment (which always lies in the window)."""
     dom = domain(problem)
-    graph, rows = dom.graph, problem.instance.shape[0]
-    cells, levels = x.cells, x.levels
-    segment = cells[i : j + 1]
-    first, last = dom.state_of(cells[[i, j]], levels[[i, j]])
-    allowed = np.ones(HEADINGS, dtype=np.bool_)
-    if j + 1 < len(cells) and cells[j + 1] // rows == cells[j] // rows:
-        # the move out of cells[j] stays in its column: arriving must not turn back
-        allowed[2 if cells[j + 1] < cells[j] else 1] = False
-    heading = 0 if i == 0 or cells[i] // rows != cells[i - 1] // rows else (1 if cells[i] < cells[i - 1] else 2)
-    seg_rows, seg_cols = segment % rows, segment // rows
-    seg_levels = levels[i : j + 1]
     dist, pred, scratch = dom.search_scratch()
-    nodes, relaxed = window_dijkstra(
-        *graph.weighted_search(weights),
-        HEADINGS * first + heading,
-        last,
-        allowed,
-        seg_rows.min() - margin,
-        seg_rows.max() + margin,
-        min(seg_cols[0], seg_cols[-1]),
-        max(seg_cols[0], seg_cols[-1]),
-        seg_levels.min() - margin,
-        seg_levels.max() + margin,
-        dist,
-        pred,
-        scratch,
+    cells, levels, found, relaxed = reroute_segment(
+        *dom.graph.weighted_search(weights), x.cells, x.levels, i, j, margin, dist, pred, scratch
     )
     problem.counters.add("relaxed_edges", relaxed)
     problem.counters.add("reroutes")
-    if len(nodes) == 0:  # cannot happen: the segment itself lies in the window
+    if not found:  # cannot happen: the segment itself lies in the window
         raise RuntimeError("the windowed search lost the path's own segment")
-    cells, levels = graph.node_cells_levels(nodes)
-    if np.array_equal(cells, segment) and np.array_equal(levels, x.levels[i : j + 1]):
+    if len(cells) == 0:
         return x
     problem.counters.add("reroutes_changed")
-    return Chromosome(
-        np.concatenate([x.cells[:i], cells, x.cells[j + 1 :]]),
-        np.concatenate([x.levels[:i], levels, x.levels[j + 1 :]]),
-        x.weight,
-    )
+    return Chromosome(cells, levels, x.weight)
 
 
 def best_levels(problem, cells: np.ndarray, weights: np.ndarray) -> np.ndarray:
@@ -444,22 +416,14 @@ def relink_pair(a: Chromosome, b: Chromosome, rng: np.random.Generator, tries: i
     """Two children exchanging the parts between two cells p, q visited by both parents in the
     same order: a[..p) + b[p..q) + a[q..] and b[..p) + a[p..q) + b[q..]; None when no pair of
     shared cells gives two elementary children within ``tries`` draws."""
-    common, in_a, in_b = np.intersect1d(a.cells, b.cells, assume_unique=True, return_indices=True)
-    if len(common) < 3:  # start and goal only: the exchange would swap the parents
+    in_a, in_b = shared_cells(a.cells, b.cells)
+    if len(in_a) < 3:  # start and goal only: the exchange would swap the parents
         return None
-    order = np.argsort(in_a)
-    in_a, in_b = in_a[order], in_b[order]
     for _ in range(tries):
         p, q = np.sort(rng.choice(len(in_a), size=2, replace=False))
+        if not relink_usable(a.cells, a.levels, b.cells, b.levels, in_a, in_b, p, q):
+            continue
         pa, qa, pb, qb = in_a[p], in_a[q], in_b[p], in_b[q]
-        if pb >= qb or (
-            qa - pa == qb - pb
-            and np.array_equal(a.cells[pa:qa], b.cells[pb:qb])
-            and np.array_equal(a.levels[pa:qa], b.levels[pb:qb])
-        ):
-            continue
-        if not relink_elementary(in_a, in_b, pa, qa, pb, qb):
-            continue
         first = (
             np.concatenate([a.cells[:pa], b.cells[pb:qb], a.cells[qa:]]),
             np.concatenate([a.levels[:pa], b.levels[pb:qb], a.levels[qa:]]),
