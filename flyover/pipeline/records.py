@@ -347,7 +347,7 @@ class ReferenceEntry:
 
 @dataclass(frozen=True)
 class ReferenceIndex:
-    instances: dict  # name -> ReferenceEntry
+    instances: dict[str, ReferenceEntry]  # by instance name
     seconds: float = 0.0
 
     def __getitem__(self, name: str) -> ReferenceEntry:
@@ -464,15 +464,15 @@ class TunedConfiguration:
     hv_zero_share: float | None = None  # successful trials with HV 0 in the tuning box
     exact_hv_zero_share: float | None = None  # the same in the exact box
     configurations: int | None = None  # distinct configurations evaluated
-    trials_per_configuration: dict | None = None  # min, median, max, mean, histogram
+    trials_per_configuration: TrialsPerConfiguration | None = None
     trajectory: tuple = ()  # TrajectoryPoint per finished trial: the tuning curve
 
     @classmethod
     def read(cls, path) -> TunedConfiguration:
         f = _Fields(read_record(path), path)
         per = f.get("trials_per_configuration", None)
-        if per is not None and not isinstance(per, dict):
-            f.fail("must be an object", "trials_per_configuration")
+        if per is not None:
+            per = TrialsPerConfiguration.from_json(per, path, "trials_per_configuration")
         points = f.get("trajectory", None) or []
         if not isinstance(points, list):
             f.fail("must be a list", "trajectory")
@@ -488,6 +488,31 @@ class TunedConfiguration:
             f.integer("configurations", None),
             per,
             tuple(TrajectoryPoint.from_json(p, path, f"trajectory.{i}") for i, p in enumerate(points)),
+        )
+
+
+@dataclass(frozen=True)
+class TrialsPerConfiguration:
+    """How many trials a tuning gave each configuration it evaluated (SMAC3's intensifier
+    repeats the promising ones): least, median, most, mean, and trials -> configurations."""
+
+    min: int
+    median: float
+    max: int
+    mean: float
+    histogram: dict[str, int]
+
+    @classmethod
+    def from_json(cls, data, where, what: str = "") -> TrialsPerConfiguration:
+        f = _Fields(data, where, what)
+        histogram = f.mapping("histogram", {})
+        bars = _Fields(histogram, where, f"{what}.histogram")
+        return cls(
+            f.integer("min"),
+            f.number("median"),
+            f.integer("max"),
+            f.number("mean"),
+            {trials: bars.integer(trials) for trials in histogram},
         )
 
 
@@ -561,6 +586,9 @@ class TuningEntry:
         )
 
 
+BySet = dict[str, dict[str, TuningEntry]]  # operator set -> training set -> its tuning
+
+
 @dataclass(frozen=True)
 class TuningIndex:
     """The tuning stage's index of one algorithm: operator set -> training set -> TuningEntry, for
@@ -571,11 +599,11 @@ class TuningIndex:
     per: str
     mode: str
     tuning: dict  # params.yaml's tuning section as used
-    operators: dict
+    operators: BySet  # SMAC3's tunings
     seconds: float = 0.0
-    configurators: dict = field(default_factory=dict)  # e.g. {"random": {"paper": {group: entry}}}
+    configurators: dict[str, BySet] = field(default_factory=dict)  # e.g. {"random": {"paper": {group: entry}}}
 
-    def tunings(self, operators: str, configurator: str = DEFAULT_CONFIGURATOR) -> dict:
+    def tunings(self, operators: str, configurator: str = DEFAULT_CONFIGURATOR) -> dict[str, TuningEntry]:
         """Training set -> TuningEntry of one operator set and configurator."""
         by_set = self.operators if configurator == DEFAULT_CONFIGURATOR else self.configurators.get(configurator, {})
         if operators not in by_set:

@@ -248,7 +248,8 @@ def label_search(
     ends, ``time_limit`` seconds have passed since ``began`` (a ``time.perf_counter()`` value) or
     ``max_labels`` labels are popped. Returns (the search state, whether the search ended)."""
     graph = search.graph
-    costs = np.ascontiguousarray(graph.costs[:, columns])
+    # all three columns in order: the graph's own array (a copy is 0.7 GB on a 250x250 grid)
+    costs = graph.costs if list(columns) == [0, 1, 2] else np.ascontiguousarray(graph.costs[:, columns])
     is_goal = np.zeros(graph.n_nodes, dtype=bool)
     is_goal[graph.goal_nodes] = True
     max_degree = int(np.diff(graph.aug_indptr).max())

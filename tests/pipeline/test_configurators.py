@@ -193,13 +193,18 @@ def test_a_tuned_file_reads_with_what_the_tuning_did_and_an_old_one_as_smac3s(sc
         hv_zero_share=0.0,
         exact_hv_zero_share=1.0,
         configurations=3,
-        trials_per_configuration={"mean": 1.33},
+        trials_per_configuration={"min": 1, "median": 1.0, "max": 2, "mean": 1.33, "histogram": {"1": 2, "2": 1}},
         trajectory=TRAJECTORY,
     )
     Path("new.json").write_text(json.dumps(new))
     read = TunedConfiguration.read("new.json")
     assert (read.configurator, read.smac_seed, read.configurations) == ("random", 123, 3)
     assert [p.trials for p in read.trajectory] == [1, 4] and read.trajectory[1].hv_ratio == 0.7
+    assert read.trials_per_configuration.mean == 1.33 and read.trials_per_configuration.histogram == {"1": 2, "2": 1}
+    per = dict(new["trials_per_configuration"], histogram={"1": "two"})
+    Path("bad.json").write_text(json.dumps(dict(new, trials_per_configuration=per)))
+    with pytest.raises(DamagedRecord, match="trials_per_configuration.histogram.1"):
+        TunedConfiguration.read("bad.json")
     Path("bad.json").write_text(json.dumps(dict(new, trajectory=[{"trials": "x"}])))
     with pytest.raises(DamagedRecord, match="trajectory.0"):
         TunedConfiguration.read("bad.json")

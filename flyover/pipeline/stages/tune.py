@@ -180,7 +180,9 @@ def tune_group(
         smac_seed=tuned.smac_seed,
         hv_zero_share=tuned.hv_zero_share,
         configurations=tuned.configurations,
-        trials_per_configuration=(tuned.trials_per_configuration or {}).get("mean"),
+        trials_per_configuration=None
+        if tuned.trials_per_configuration is None
+        else tuned.trials_per_configuration.mean,
     )
 
 
