@@ -39,7 +39,7 @@ def _write(record: dict, folder: Path) -> Path:
 
 
 # T1-T4, T5-1 and T5-3 are published; the other T5 fronts are not yet (docs/exact.md): the stage computes them
-NOT_YET = ("T5-2", "T5-4")  # computed one at a time (25-58 min and 8-20 GB each), published as each ends
+NOT_YET = ("T5-2",)  # computed one at a time (25-58 min and 8-20 GB each), published as each ends
 PUBLISHED = [label for label in labels() if label not in NOT_YET]
 
 
