@@ -3,19 +3,18 @@
 The model, from measurements on the development machine (2 cores, shared, 2026-12;
 benchmarks/bench_study_run.py, docs/pipeline.md "Where the time goes"):
 - a run costs evaluations x seconds per evaluation, the latter growing with the grid side n as
-  (n / 50) ** 0.2: with the box known (the study's case) a paper-operator run of 20,000
-  evaluations is mostly per-generation work that does not grow with the grid (NSGA-II, CPU at
-  load 8-10: 1.7-2.2 s at 50x50, 2.2 s at 100x100, 2.9 s at 150x150 and 200x200, 2.0-2.8 s at
-  250x250); the rate at n = 50 is calibrated on the runs already stored in data/runs/ when there
-  are some (it includes the load of the machine), else 0.08 ms (1.67 s of CPU for 20,000
-  evaluations at load 7.5: the lowest load measured) times the mean of the algorithms' factors
-  (SPEA-II's runs cost 1.4 to 2.3 times NSGA-II's, modelled as 1.8; NSGA-III's cost NSGA-II's);
-- a run of the flyover operator set costs 2.2 x (n / 50) ** 0.04 times a paper run of the same
-  evaluations (its searches on the state graph, the graph's build included; NSGA-II, 20,000
-  evaluations, box known, CPU time, seeds 0 and 1, load 7-8: 2.18-2.23x on TestCase1_1,
-  2.25-2.39x on TestCase2_1, 2.14-2.53x on a generated 250x250 grid;
-  benchmarks/bench_operator_cpu.py, docs/emo.md); the stored runs calibrate the paper rate after
-  dividing each run by its set's factor;
+  (n / 50) ** 0.08: with the box known (the study's case) a paper-operator run of 20,000
+  evaluations is mostly per-generation work that hardly grows with the grid (NSGA-II, CPU of one
+  run on its own core, 2026-12-24: 2.20 s at 50x50, 2.22 s at 100x100, 2.28 s at 150x150, 2.60 s
+  at 200x200, 2.40 s at 250x250; benchmarks/bench_run_cost.py, docs/emo.md); the rate at n = 50
+  is calibrated on the runs already stored in data/runs/ when there are some (it includes the
+  load of the machine), else 0.108 ms (the least-squares fit of those five) times the mean of the
+  algorithms' factors (solvers.emo.table: SPEA-II's tuning trials, with larger populations, cost
+  about 1.8 times NSGA-II's runs; NSGA-III's about NSGA-II's);
+- a run of the flyover operator set costs 1.73 x (n / 50) ** 0.08 times a paper run of the same
+  algorithm and evaluations (its searches on the state graph; the least-squares fit of the three
+  algorithms' ratios at the five sizes above, 1.46-2.19, in the same benchmark); the stored runs
+  calibrate the paper rate after dividing each run by its set's factor;
 - an instance's box (graph, three exact single-objective optima; idle machine, 2026-12-15):
   0.6 s at 50x50, 2.3 s at 100x100, 6.8 s at 150x150, 17 s at 250x250, modelled as
   0.8 s x (cells / 2,500) ** 1.05, is computed once, by the reference stage, which hands it to
@@ -62,8 +61,8 @@ from flyover.solvers.emo.components import ORIGINAL, operator_set
 from flyover.solvers.emo.table import algorithm
 from flyover.tuning.box import PILOT_RUNS
 
-SECONDS_PER_EVALUATION_50 = 8e-5
-SIZE_EXPONENT = 0.2
+SECONDS_PER_EVALUATION_50 = 1.08e-4
+SIZE_EXPONENT = 0.08
 BOX_SECONDS_50 = 0.8
 BOX_EXPONENT = 1.05
 WEIGHTS_PER_BOX = 4  # supported points: weight vectors solved in the time of one box

@@ -39,13 +39,13 @@ REGISTRY = {
     PAPER: OperatorSet(
         PAPER, {"init": "walk", "mutation": "levels", "crossover": "shift"}, False, "Paper", original=True
     ),
-    # CPU: benchmarks/bench_operator_cpu.py, docs/emo.md
+    # CPU against a paper run: benchmarks/bench_run_cost.py, docs/emo.md ("One run's CPU")
     FLYOVER: OperatorSet(
         FLYOVER,
         {"init": "seeded", "mutation": "reroute+altitude", "crossover": "relink"},
         True,
         "Flyover",
-        cpu=(2.2, 0.04),
+        cpu=(1.73, 0.08),
     ),
 }
 OPERATOR_SETS = tuple(REGISTRY)
