@@ -35,6 +35,7 @@ stages:
       - instances/published.py
       - solvers/__init__.py
       - solvers/emo/__init__.py
+      - solvers/emo/checkpoint.py
       - solvers/emo/components.py
       - solvers/emo/config.py
       - solvers/emo/table.py
@@ -93,6 +94,7 @@ stages:
       - solvers/__init__.py
       - solvers/emo/__init__.py
       - solvers/emo/algorithms.py
+      - solvers/emo/checkpoint.py
       - solvers/emo/chromosome.py
       - solvers/emo/components.py
       - solvers/emo/config.py
@@ -185,6 +187,7 @@ stages:
         - solvers/__init__.py
         - solvers/emo/__init__.py
         - solvers/emo/algorithms.py
+        - solvers/emo/checkpoint.py
         - solvers/emo/chromosome.py
         - solvers/emo/components.py
         - solvers/emo/config.py
@@ -286,6 +289,7 @@ stages:
         - solvers/__init__.py
         - solvers/emo/__init__.py
         - solvers/emo/algorithms.py
+        - solvers/emo/checkpoint.py
         - solvers/emo/chromosome.py
         - solvers/emo/components.py
         - solvers/emo/config.py
@@ -389,6 +393,7 @@ stages:
       - solvers/__init__.py
       - solvers/emo/__init__.py
       - solvers/emo/algorithms.py
+      - solvers/emo/checkpoint.py
       - solvers/emo/chromosome.py
       - solvers/emo/components.py
       - solvers/emo/config.py

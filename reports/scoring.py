@@ -52,8 +52,8 @@ def front_2d(F, box: Box) -> np.ndarray:
 
 def convergence(checkpoints, box: Box, grid) -> np.ndarray:
     """Study-box HV on ``grid`` (evaluations): the HV of the last checkpoint reached (0 before
-    the first)."""
-    reached = [(c["evaluations"], study_hv(c["points"], box)) for c in checkpoints]
+    the first); ``checkpoints``: a run's :class:`~flyover.solvers.emo.checkpoint.Checkpoint` s."""
+    reached = [(c.evaluations, study_hv(c.points, box)) for c in checkpoints]
     reached.sort()
     evaluations = np.array([e for e, _ in reached])
     values = np.array([h for _, h in reached])

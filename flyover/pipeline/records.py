@@ -30,6 +30,7 @@ import numpy as np
 from flyover.core.errors import InputError
 from flyover.core.io import in_own_folder, link_said, write_json
 from flyover.pipeline import layout
+from flyover.solvers.emo.checkpoint import Checkpoint
 from flyover.tuning.configurators import DEFAULT_CONFIGURATOR
 
 INSTANCE_INDEX = layout.index(layout.INSTANCES)
@@ -795,7 +796,7 @@ class StoredRun:
     seconds: float | None
     F: np.ndarray  # (n, 3) length, energy, risk
     solutions: list  # the front file's solutions (paths and objectives)
-    checkpoints: list
+    checkpoints: tuple[Checkpoint, ...]
     config: dict
     cpu_curve: tuple = ((), ())  # (evaluations, CPU seconds) after each generation, where recorded
 
@@ -851,8 +852,7 @@ class StoredRun:
         if ideal is not None:
             floor = np.asarray(ideal, dtype=float) * (1 - OBJECTIVES_RTOL) - 1e-12
             for i, checkpoint in enumerate(run.checkpoints):
-                points = np.asarray(checkpoint["points"], dtype=float).reshape(-1, 3)
-                if np.any(points < floor):
+                if np.any(checkpoint.points < floor):
                     f.fail("a point lies below the ideal", f"checkpoints[{i}]")
         return run
 
@@ -916,15 +916,16 @@ def front_solutions(path, instance: str | None = None) -> list:
     return read_record(path)["solutions"]
 
 
-def _checkpoints(f: _Fields) -> list:
+def _checkpoints(f: _Fields) -> tuple[Checkpoint, ...]:
     checkpoints = f.get("checkpoints", [])
     if not isinstance(checkpoints, list):
         f.fail("must be a list", "checkpoints")
+    out = []
     for i, c in enumerate(checkpoints):
         inner = _Fields(c, f.where, f"checkpoints[{i}]")
-        inner.integer("evaluations")
-        inner.rows("points", 3)
-    return checkpoints
+        points = np.array(inner.rows("points", 3), dtype=float).reshape(-1, 3)
+        out.append(Checkpoint(inner.integer("evaluations"), points))
+    return tuple(out)
 
 
 __all__ = [

@@ -187,7 +187,7 @@ def not_the_specs_run(data: dict, run: StoredRun, spec: RunSpec) -> str | None:
     config = data.get("config")
     if not isinstance(config, dict) or any(config.get(name) != value for name, value in spec.config.items()):
         return "holds another configuration than its key's"
-    counted = run.checkpoints[-1]["evaluations"] if run.checkpoints else None  # the last one: at the end
+    counted = run.checkpoints[-1].evaluations if run.checkpoints else None  # the last one: at the end
     if run.evaluations > spec.evaluations or (counted is not None and run.evaluations != counted):
         return f"says {run.evaluations} evaluations: its key's budget is {spec.evaluations}, its history {counted}"
     return None

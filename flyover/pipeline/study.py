@@ -23,6 +23,7 @@ from flyover.pipeline.records import (
 )
 from flyover.reports import scoring
 from flyover.reports.tables import InstanceRow
+from flyover.solvers.emo.checkpoint import Checkpoint
 from flyover.solvers.exact.front import read_front
 
 GRID_POINTS = 21  # evaluation counts at which each run's HV convergence is read
@@ -40,7 +41,7 @@ class Run:
     evaluations: int
     F: np.ndarray
     solutions: list
-    checkpoints: list
+    checkpoints: tuple[Checkpoint, ...]
     cpu_curve: tuple = ((), ())  # (evaluations, CPU seconds) after each generation, where recorded
 
     def cpu_seconds_at(self, evaluations) -> np.ndarray:

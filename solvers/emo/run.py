@@ -20,6 +20,7 @@ from tqdm import tqdm
 
 from flyover.instances.model import Instance
 from flyover.solvers.emo.algorithms import build_algorithm
+from flyover.solvers.emo.checkpoint import Checkpoint
 from flyover.solvers.emo.chromosome import chromosomes
 from flyover.solvers.emo.config import RunConfig, default_config
 from flyover.solvers.emo.counters import Counters
@@ -44,17 +45,6 @@ class GenerationRecord:
     evaluations: int
     hv: float
     igd_plus: float | None
-
-
-@dataclass(frozen=True)
-class Checkpoint:
-    """The population's non-dominated objective vectors (n, 3) after ``evaluations``."""
-
-    evaluations: int
-    points: np.ndarray
-
-    def to_json(self) -> dict:
-        return {"evaluations": self.evaluations, "points": _points(self.points)}
 
 
 @dataclass
@@ -119,10 +109,6 @@ def nondominated_front(xs) -> tuple[list, np.ndarray]:
     keep = np.flatnonzero(nondominated(F))
     keep = keep[np.lexsort(F[keep].T[::-1])]
     return [xs[i] for i in keep], F[keep]
-
-
-def _points(F: np.ndarray) -> list[list[float]]:
-    return [[float(v) for v in f] for f in F]
 
 
 class _Recorder:

@@ -10,6 +10,7 @@ import pytest
 from flyover.pipeline.records import InstanceEntry, ReferenceEntry
 from flyover.pipeline.stages.report import Run, Study, instance_rows, score
 from flyover.reports.tables import table_one, table_two
+from flyover.solvers.emo.checkpoint import Checkpoint
 
 IDEAL = np.array([10.0, 100.0, 1.0])
 PAYOFF_NADIR = np.array([40.0, 600.0, 9.0])
@@ -28,7 +29,7 @@ DEFAULT = {
 
 def _study() -> Study:
     runs = [
-        Run("nsga2", variant, "X", seed, 100, F, [], [{"evaluations": 100, "points": F.tolist()}])
+        Run("nsga2", variant, "X", seed, 100, F, [], (Checkpoint(100, F),))
         for variant, fronts in (("tuned", TUNED), ("default", DEFAULT))
         for seed, F in fronts.items()
     ]

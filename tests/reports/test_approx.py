@@ -8,6 +8,7 @@ from flyover.pipeline.records import InstanceEntry, ReferenceEntry
 from flyover.pipeline.stages.report import Run, Study, instance_rows, score
 from flyover.reports.scoring import exact_box, hv_percent, hv_true_factor
 from flyover.reports.tables import table_two, table_two_csv, table_two_markdown
+from flyover.solvers.emo.checkpoint import Checkpoint
 from flyover.solvers.indicators import nondominated
 
 IDEAL = np.array([10.0, 100.0, 1.0])
@@ -51,7 +52,7 @@ def test_table_two_names_an_approximate_reference_and_bounds_the_median():
     approx = eps_cover(exact, 0.05)
     rng = np.random.default_rng(2)
     runs = [
-        Run("nsga2", variant, "X", seed, 100, F, [], [{"evaluations": 100, "points": F.tolist()}])
+        Run("nsga2", variant, "X", seed, 100, F, [], (Checkpoint(100, F),))
         for variant in ("tuned", "default")
         for seed in range(3)
         for F in [exact[rng.choice(len(exact), 15, replace=False)] * 1.02]

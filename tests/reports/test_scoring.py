@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from flyover.reports.scoring import convergence, exact_box, front_2d, hv_percent, igd_plus_to, study_box, study_hv
+from flyover.solvers.emo.checkpoint import Checkpoint
 
 IDEAL = np.array([0.0, 0.0, 0.0])
 
@@ -30,7 +31,7 @@ def test_front_2d_keeps_the_nondominated_points():
 
 def test_convergence_is_the_last_checkpoint_reached():
     box = study_box(IDEAL, [[[2, 2, 2]]])
-    checkpoints = [{"evaluations": 100, "points": [[2, 2, 2]]}, {"evaluations": 300, "points": [[1, 1, 0.5]]}]
+    checkpoints = [Checkpoint(100, np.array([[2.0, 2, 2]])), Checkpoint(300, np.array([[1.0, 1, 0.5]]))]
     curve = convergence(checkpoints, box, [0, 100, 200, 300, 400])
     assert curve == pytest.approx([0, 0.1 * 0.1, 0.1 * 0.1, 0.6 * 0.85, 0.6 * 0.85])
 
