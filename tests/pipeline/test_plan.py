@@ -188,6 +188,8 @@ def test_plan_reference_stage_follows_approx_max_cells_and_n_jobs(monkeypatch):
 
     from flyover.pipeline import plan as plan_module
 
+    # a machine of two cores, whatever this one is (the plan starts at most the cores it may use)
+    monkeypatch.setattr(plan_module, "local_processes", lambda requested, work: max(0, min(requested, 2, work)))
     params = _params("paper", monkeypatch)
     assert params.reference.n_jobs == 2
     # the fronts computed (not the published ones), T5 beyond approx_max_cells, and a time limit
