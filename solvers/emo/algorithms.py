@@ -6,7 +6,9 @@ Which algorithms there are, and their pymoo classes, is :mod:`flyover.solvers.em
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import replace
+from functools import partial
 from math import comb
 
 import numpy as np
@@ -47,29 +49,36 @@ def nsga3_ref_dirs(n_obj: int, pop_size: int):
     return get_reference_directions("das-dennis", n_obj, n_partitions=das_dennis_partitions(n_obj, pop_size))
 
 
+# component -> its operator, built from the component's parameters and the run's rates (cr, mp,
+# mu); every component of solvers.emo.components.COMPONENTS has one (tests/solvers/test_algorithm_table.py)
+def _search_mutation(values: dict, cr: float, mp: float, mu, kinds: str):
+    share, segment, window = values.get("share", 1.0), values.get("segment", 2), values.get("window", 0)
+    return SearchMutation(mp, kinds.split("+"), share, segment, window, mu)
+
+
+BUILDERS: dict[str, dict[str, Callable[..., object]]] = {
+    "init": {
+        "walk": lambda values, cr, mp, mu: RandomWalkSampling(),
+        "guided": lambda values, cr, mp, mu: GuidedSampling(values["bias"]),
+        "seeded": lambda values, cr, mp, mu: SeededSampling(values["seed_share"], values["bias"]),
+    },
+    "crossover": {
+        "shift": lambda values, cr, mp, mu: ShiftCrossover(cr),
+        "relink": lambda values, cr, mp, mu: RelinkCrossover(cr),
+    },
+    "mutation": {
+        "levels": lambda values, cr, mp, mu: LevelMutation(mp, mu),
+        **{
+            kinds: partial(_search_mutation, kinds=kinds)
+            for kinds in ("reroute", "altitude", "reroute+altitude", "reroute+levels", "altitude+levels")
+        },
+    },
+}
+
+
 def build_operators(chosen: dict, values: dict, cr: float, mp: float, mu):
     """(sampling, crossover, mutation) for resolved components."""
-    init = chosen["init"]
-    sampling = (
-        RandomWalkSampling()
-        if init == "walk"
-        else GuidedSampling(values["bias"])
-        if init == "guided"
-        else SeededSampling(values["seed_share"], values["bias"])
-    )
-    crossover = ShiftCrossover(cr) if chosen["crossover"] == "shift" else RelinkCrossover(cr)
-    if chosen["mutation"] == "levels":
-        mutation = LevelMutation(mp, mu)
-    else:
-        mutation = SearchMutation(
-            mp,
-            chosen["mutation"].split("+"),
-            values.get("share", 1.0),
-            values.get("segment", 2),
-            values.get("window", 0),
-            mu,
-        )
-    return sampling, crossover, mutation
+    return tuple(BUILDERS[slot][chosen[slot]](values, cr, mp, mu) for slot in ("init", "crossover", "mutation"))
 
 
 def paper_algorithm(name: str, operators: str = ORIGINAL, **params):

@@ -5,13 +5,20 @@ from pathlib import Path
 import pytest
 import yaml
 from pymoo.core.algorithm import Algorithm as PymooAlgorithm
+from pymoo.core.crossover import Crossover
+from pymoo.core.mutation import Mutation
+from pymoo.core.sampling import Sampling
 
 from flyover.cli import COMMANDS
 from flyover.core.errors import InputError
+from flyover.instances.generator import generate
 from flyover.pipeline.params import parse
 from flyover.reports.tables import ALGORITHM_LABELS
 from flyover.solvers.emo import problem
-from flyover.solvers.emo.run import default_config
+from flyover.solvers.emo.algorithms import BUILDERS
+from flyover.solvers.emo.components import COMPONENTS
+from flyover.solvers.emo.operators import RandomWalkSampling
+from flyover.solvers.emo.run import default_config, solve
 from flyover.solvers.emo.table import ALGORITHMS, LABELS, MODES, TABLE
 from flyover.tuning.space import default_values
 
@@ -35,8 +42,28 @@ def test_each_entry_names_a_pymoo_algorithm_class():
         assert issubclass(cls, PymooAlgorithm) and cls.__name__ == entry.pymoo_class.rpartition(":")[2]
 
 
-def test_modes_are_the_problems():
-    assert MODES == (problem.THREE, problem.WEIGHTED)
+@pytest.mark.parametrize("mode", MODES)
+def test_every_mode_of_the_table_is_a_run_the_solver_makes(mode):
+    """Each mode the table lists runs, with the objectives it names (three, or the weighted sum of
+    length and energy beside risk); any other is refused in one line."""
+    instance = generate(12, 1, 0)
+    path_problem = problem.PathProblem(instance, mode)
+    X = RandomWalkSampling()(path_problem, 6).get("X")
+    assert path_problem.evaluate(X, return_values_of=["F"]).shape == (6, 3 if mode == problem.THREE else 2)
+    assert len(solve(instance, default_config("nsga2", mode), 200, 1).F) > 0
+    with pytest.raises(InputError, match="unknown mode"):
+        default_config("nsga2", mode + "x").validate()
+
+
+def test_every_component_has_its_operator():
+    """The component table of build_operators covers every component a configuration may name,
+    and builds the operator class of its kind."""
+    kinds = {"init": Sampling, "crossover": Crossover, "mutation": Mutation}
+    for slot, names in COMPONENTS.items():
+        assert set(BUILDERS[slot]) == set(names), slot
+        for name in names:
+            operator = BUILDERS[slot][name]({"bias": 1.0, "seed_share": 0.4, "share": 0.5}, 0.9, 1.0, None)
+            assert isinstance(operator, kinds[slot]), (slot, name)
 
 
 def test_report_labels_and_dvc_plot_columns_follow_the_table():
