@@ -6,12 +6,13 @@ work without DVC rerunning it, a file listed that the stage no longer imports re
 nothing. The sources each cache key hashes are derived from the same closure.
 """
 
+import sys
 from pathlib import Path
 
 import pytest
 import yaml
 
-from flyover.pipeline.sources import closure, code_of
+from flyover.pipeline.sources import closure
 
 ROOT = Path(__file__).resolve().parents[2]
 STAGES = yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"]
@@ -54,12 +55,59 @@ def test_the_closure_follows_imports_inside_functions_and_packages(tmp_path):
     )
 
 
+def executed_files(work) -> set[str]:
+    """The project's files (relative to the root) whose Python code ran during ``work()``."""
+    ran: set[str] = set()
+
+    def seen(frame, event, arg):
+        if event == "call":
+            ran.add(frame.f_code.co_filename)
+
+    sys.setprofile(seen)
+    try:
+        work()
+    finally:
+        sys.setprofile(None)
+    out = set()
+    for name in ran:
+        path = Path(name).resolve()
+        if path.is_relative_to(ROOT) and path.relative_to(ROOT).parts[0] in SOURCE_FOLDERS:
+            out.add(path.relative_to(ROOT).as_posix())
+    return out
+
+
+def test_a_run_and_a_reference_execute_only_code_their_keys_hash(tmp_path):
+    """What a cached run and a cached reference front are computed by, traced as they compute,
+    lies within the code their keys hash (a module imported where the static closure cannot see
+    it would change results without invalidating them)."""
+    from flyover.instances.generator import generate
+    from flyover.instances.matfile import save
+    from flyover.pipeline import runs
+    from flyover.pipeline.params import ReferenceParams
+    from flyover.pipeline.stages import reference
+    from flyover.solvers.emo.run import default_config
+
+    instance = generate(12, 1, 3)
+    file = str(save(instance, tmp_path / "tiny.mat"))
+    config = default_config("nsga2", operators="flyover").to_json()
+    spec = runs.RunSpec("nsga2", "flyover_default", instance.name, file, 1, 300, config, None, "k")
+    assert "run" in runs.compute(spec)  # (runs.compute records a failure instead of raising)
+    ran = executed_files(lambda: runs.compute(spec))
+    assert {"tuning/runner.py", "solvers/emo/search_operators.py"} <= ran
+    assert ran <= set(runs.RUN_CODE), sorted(ran - set(runs.RUN_CODE))
+
+    class Params:
+        reference = ReferenceParams(exact_max_cells=200, time_limit=60.0, supported_weights=5, eps=0.01)
+
+    ran = executed_files(lambda: reference.computed(instance, Params()))  # type: ignore[arg-type]
+    assert {"solvers/exact/pareto.py"} <= ran
+    assert ran <= set(reference.REFERENCE_CODE), sorted(ran - set(reference.REFERENCE_CODE))
+
+
 def test_each_cache_key_hashes_the_code_its_result_comes_from():
     from flyover.pipeline import runs
     from flyover.pipeline.stages import reference, tune
 
-    assert runs.RUN_CODE == code_of(runs.compute)
-    assert reference.REFERENCE_CODE == code_of(reference.computed)
     assert tune.TUNING_CODE == closure("flyover.tuning.tuner")
     for stage, code in (
         ("evaluate", runs.RUN_CODE),
