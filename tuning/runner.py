@@ -25,8 +25,9 @@ from __future__ import annotations
 import functools
 import os
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -70,7 +71,7 @@ def target(config: dict, instance: str, seed: int, **options) -> dict:
 
 
 def scored_run(
-    config: dict,
+    config: Mapping[str, Any],
     instance: str,
     seed: int,
     *,

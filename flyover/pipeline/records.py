@@ -23,7 +23,7 @@ import math
 import os
 from dataclasses import dataclass, field, fields
 from pathlib import Path
-from typing import Any, NoReturn, TypeVar, overload
+from typing import Any, NoReturn, TypeVar, cast, overload
 
 import numpy as np
 
@@ -31,6 +31,8 @@ from flyover.core.errors import InputError
 from flyover.core.io import in_own_folder, link_said, write_json
 from flyover.pipeline import layout
 from flyover.solvers.emo.checkpoint import Checkpoint
+from flyover.solvers.emo.config import FIELDS as CONFIG_FIELDS
+from flyover.solvers.emo.config import RunConfigJSON
 from flyover.tuning.configurators import DEFAULT_CONFIGURATOR
 
 INSTANCE_INDEX = layout.index(layout.INSTANCES)
@@ -170,6 +172,23 @@ class _Fields:
         if not isinstance(value, dict):
             self.fail(f"must be an object, got {value!r}", name)
         return value
+
+    @overload
+    def config(self, name: str) -> RunConfigJSON: ...
+    @overload
+    def config(self, name: str, default: _D) -> RunConfigJSON | _D: ...
+    def config(self, name, default=...):
+        """A run's configuration (RunConfig's fields, by name; RunConfig.validate checks the values
+        when the run is made)."""
+        value = self.get(name, default)
+        if value is None and default is None:
+            return None
+        if not isinstance(value, dict):
+            self.fail(f"must be an object, got {value!r}", name)
+        unknown = sorted(set(value) - set(CONFIG_FIELDS))
+        if unknown:
+            self.fail(f"{unknown[0]!r} is not a field of a run's configuration", name)
+        return cast(RunConfigJSON, value)
 
     def inner(self, name: str) -> _Fields:
         return _Fields(self.get(name), self.where, f"{self.what}.{name}".lstrip("."))
@@ -456,7 +475,7 @@ class TunedConfiguration:
     """The tuner's file of one tuning (tuning.results.TuningResult.to_json), as the study reads it.
     A file written before configurators existed reads as SMAC3's (mac) with the rest unknown."""
 
-    incumbent: dict  # RunConfig fields and, with components, the components
+    incumbent: RunConfigJSON  # RunConfig fields and, with components, the components
     trials: int | None = None
     hv_all_zero: bool = False
     seconds: float | None = None
@@ -478,7 +497,7 @@ class TunedConfiguration:
         if not isinstance(points, list):
             f.fail("must be a list", "trajectory")
         return cls(
-            f.mapping("incumbent"),
+            f.config("incumbent"),
             f.integer("trials", None),
             f.flag("hv_all_zero", False),
             f.number("seconds", None),
@@ -550,7 +569,7 @@ class TuningEntry:
     run_dir: str
     cached: bool
     trials: int | None
-    incumbent: dict | None
+    incumbent: RunConfigJSON | None
     hv_all_zero: bool
     tuning_seconds: float | None
     seconds: float
@@ -566,9 +585,7 @@ class TuningEntry:
     @classmethod
     def from_json(cls, data, where, what: str = "") -> TuningEntry:
         f = _Fields(data, where, what)
-        incumbent = f.get("incumbent")
-        if incumbent is not None and not isinstance(incumbent, dict):
-            f.fail("must be an object", "incumbent")
+        incumbent = f.config("incumbent", None)
         return cls(
             f.strings("instances"),
             f.text("file"),
@@ -692,7 +709,7 @@ class RunRecord:
     instance: str
     variant: str
     seed: int
-    config: dict  # RunConfig fields
+    config: RunConfigJSON
     file: str
     key: str
     status: str = "ok"
@@ -728,7 +745,7 @@ class RunRecord:
             f.text("instance"),
             f.text("variant"),
             f.integer("seed"),
-            f.mapping("config"),
+            f.config("config"),
             f.text("file"),
             f.text("key"),
             status,
@@ -797,7 +814,7 @@ class StoredRun:
     F: np.ndarray  # (n, 3) length, energy, risk
     solutions: list  # the front file's solutions (paths and objectives)
     checkpoints: tuple[Checkpoint, ...]
-    config: dict
+    config: RunConfigJSON
     cpu_curve: tuple = ((), ())  # (evaluations, CPU seconds) after each generation, where recorded
 
     @staticmethod
@@ -833,7 +850,7 @@ class StoredRun:
             front.points,
             data["solutions"],
             _checkpoints(f),
-            f.mapping("config", {}),
+            f.config("config", {}),
             (done, tuple(cpu)) if len(done) == len(cpu) else ((), ()),
         )
 

@@ -17,6 +17,7 @@ import time
 from collections.abc import Iterable
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Any, cast
 
 from joblib import Parallel, delayed
 
@@ -39,6 +40,7 @@ from flyover.pipeline.records import (
 from flyover.pipeline.sources import code_of
 from flyover.reports import variants
 from flyover.reports.variants import Variant
+from flyover.solvers.emo.config import RunConfigJSON
 
 INSTANCES = layout.index(layout.INSTANCES)
 REFERENCE = layout.index(layout.REFERENCE)
@@ -53,7 +55,7 @@ class RunSpec:
     instance_file: str
     seed: int
     evaluations: int
-    config: dict  # RunConfig fields
+    config: RunConfigJSON
     exact_front: str | None
     key: str
     known_payoff: tuple | None = None  # (ideal, payoff nadir) from the reference stage: not recomputed per process
@@ -69,20 +71,20 @@ class RunSpec:
 # ---- what to run --------------------------------------------------------------------------------
 
 
-def configuration(variant: Variant, algorithm: str, mode: str, tuned_file: str | None) -> dict:
+def configuration(variant: Variant, algorithm: str, mode: str, tuned_file: str | None) -> RunConfigJSON:
     """The RunConfig fields of a variant: its tuning's incumbent or the algorithm's default."""
     if not variant.tuned:
         from flyover.solvers.emo.run import default_config
 
         return default_config(algorithm, mode, variant.operators.name).to_json()
-    incumbent = TunedConfiguration.read(tuned_file).incumbent
+    incumbent: dict[str, Any] = dict(TunedConfiguration.read(tuned_file).incumbent)
     if variant.operators.tuned_components:  # the components and their active parameters, as tuned
         config = {name: value for name, value in incumbent.items() if name not in ("algorithm", "mode")}
     else:
         config = {name: incumbent[name] for name in TUNED_PARAMETERS if name in incumbent}
         if not variant.operators.original:
             config["operators"] = variant.operators.name
-    return {"algorithm": algorithm, "mode": mode, **config}
+    return cast(RunConfigJSON, {"algorithm": algorithm, "mode": mode, **config})
 
 
 def tuned_files(algorithm: str, tuned: tuple[Variant, ...]) -> dict[str, dict[str, str]]:

@@ -6,7 +6,7 @@ starts, so that ``flyover solve --help`` answers at once.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from flyover.core.errors import InputError
 from flyover.solvers.emo.components import CROSSOVERS, FLYOVER, INITS, MUTATIONS, OPERATOR_SETS, PAPER, SETS
@@ -84,7 +84,8 @@ def _config(args):
     changes.update(
         {name: getattr(args, name) for name in ("operators", "init", "mutation", "crossover", *COMPONENT_PARAMETERS)}
     )
-    return type(config)(**dict(config.to_json(), **changes)).validate()
+    fields: dict[str, Any] = {**config.to_json(), **changes}
+    return type(config)(**fields).validate()
 
 
 def read_reference(file, instance: Instance) -> tuple[np.ndarray, bool]:

@@ -6,7 +6,8 @@ without loading the algorithms (:mod:`flyover.solvers.emo.run` runs one)."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
+from typing import TypedDict
 
 import numpy as np
 
@@ -62,15 +63,39 @@ class RunConfig:
         chosen, values = self.components()
         return chosen == SETS[PAPER] and not values
 
-    def to_json(self) -> dict:
+    def to_json(self) -> RunConfigJSON:
         """Every parameter used; a run of the paper's operators writes the six fields it always
         wrote (so its files are unchanged), any other run also its set, components and their
         active parameters."""
         core = {name: getattr(self, name) for name in ("algorithm", "pop_size", "cr", "mp", "mu", "mode")}
         if self.is_paper:
-            return core
+            return RunConfigJSON(**core)  # type: ignore[typeddict-item]  # (the names are RunConfig's)
         chosen, values = self.components()
-        return dict(core, operators=self.operators, **chosen, **values)
+        return RunConfigJSON(**core, operators=self.operators, **chosen, **values)  # type: ignore[typeddict-item]
+
+
+class RunConfigJSON(TypedDict, total=False):
+    """A run's configuration as the files hold it (:meth:`RunConfig.to_json`; RunConfig's fields)."""
+
+    algorithm: str
+    pop_size: int
+    cr: float
+    mp: float
+    mu: float | None
+    mode: str
+    operators: str
+    init: str | None
+    mutation: str | None
+    crossover: str | None
+    bias: float | None
+    seed_share: float | None
+    segment: int | None
+    window: int | None
+    share: float | None
+
+
+FIELDS = tuple(f.name for f in fields(RunConfig))
+assert set(RunConfigJSON.__annotations__) == set(FIELDS)  # one list of the fields
 
 
 def default_config(algorithm: str, mode: str = THREE, operators: str = PAPER) -> RunConfig:

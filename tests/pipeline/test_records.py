@@ -89,6 +89,24 @@ def test_a_damaged_reference_index_is_one_error_naming_its_file(scratch, damage,
     assert "\n" not in str(caught.value)
 
 
+@pytest.mark.parametrize(
+    "config, problem",
+    [
+        (dict(CONFIG, popsize=20), r"runs\[0\]\.config: 'popsize' is not a field of a run's configuration"),
+        ([20, 0.9], r"runs\[0\]\.config: must be an object"),
+    ],
+)
+def test_a_run_configuration_holds_only_a_configurations_fields(scratch, config, problem):
+    run = RunRecord(INSTANCE.name, "tuned", 1, CONFIG, "data/runs/a.json", "k", "ok", cached=True, seconds=2.0)
+    EvaluationSummary("nsga2", 400, 1, "three", (run,), 5.0).write()
+    path = records.layout.evaluation_of("nsga2")
+    data = json.loads(path.read_text())
+    data["runs"][0]["config"] = config
+    path.write_text(json.dumps(data))
+    with pytest.raises(DamagedRecord, match=problem):
+        EvaluationSummary.read("nsga2")
+
+
 @pytest.mark.parametrize("text", ["", "{not json", "[1, 2]"])
 def test_a_file_that_is_no_record_is_refused(scratch, text):
     (scratch / "index.json").write_text(text)

@@ -24,9 +24,11 @@ import shutil
 import sys
 import threading
 import time
+from collections.abc import Mapping
 from contextlib import contextmanager
 from dataclasses import asdict
 from pathlib import Path
+from typing import Any
 
 from flyover.core.errors import InputError
 from flyover.pipeline import layout
@@ -225,7 +227,7 @@ def _not_this_tuning(tuned: TunedConfiguration, settings) -> str | None:
     return None
 
 
-def _same_configuration(incumbent: dict, ran: dict) -> bool:
+def _same_configuration(incumbent: Mapping[str, Any], ran: Mapping[str, Any]) -> bool:
     return all(incumbent.get(name) == value for name, value in ran.items())
 
 
