@@ -23,7 +23,7 @@ import math
 import os
 from dataclasses import dataclass, field, fields
 from pathlib import Path
-from typing import Any, NoReturn, TypeVar, cast, overload
+from typing import TYPE_CHECKING, Any, NoReturn, TypeVar, cast, overload
 
 import numpy as np
 
@@ -34,6 +34,9 @@ from flyover.solvers.emo.checkpoint import Checkpoint
 from flyover.solvers.emo.config import FIELDS as CONFIG_FIELDS
 from flyover.solvers.emo.config import RunConfigJSON
 from flyover.tuning.configurators import DEFAULT_CONFIGURATOR
+
+if TYPE_CHECKING:  # (the front module loads the objectives: a record reader needs only the name)
+    from flyover.solvers.exact.front import FrontJSON
 
 INSTANCE_INDEX = layout.index(layout.INSTANCES)
 REFERENCE_INDEX = layout.index(layout.REFERENCE)
@@ -401,7 +404,7 @@ class ReferenceResult:
     front file's content and the tuner's supported points (None with an exact front)."""
 
     entry: ReferenceEntry
-    front: dict  # solvers.exact.front.Front.to_json
+    front: FrontJSON
     supported: tuple[tuple[float, ...], ...] | None = None
 
     def to_json(self) -> dict:
@@ -421,7 +424,7 @@ class ReferenceResult:
     @classmethod
     def from_json(cls, data, where, what: str = "") -> ReferenceResult:
         f = _Fields(data, where, what)
-        front = f.mapping("front")
+        front = cast("FrontJSON", f.mapping("front"))
         if not isinstance(front.get("solutions"), list):
             f.fail('must hold a "solutions" list', "front")
         entry = ReferenceEntry.from_json(f.get("entry"), where, ".".join(p for p in (what, "entry") if p))

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import sys
 import time
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 
@@ -144,7 +146,7 @@ def run_exact(args):
     return 0
 
 
-def _without_timing(obj: dict) -> dict:
+def _without_timing(obj: Mapping[str, Any]) -> dict:
     """The front file with every time (``seconds``, ``stats.*_seconds``) as null."""
     stats = {k: None if k.endswith("seconds") else v for k, v in obj.get("stats", {}).items()}
     return dict(obj, seconds=None, **({"stats": stats} if "stats" in obj else {}))

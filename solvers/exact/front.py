@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any, TypedDict
 
 import numpy as np
 
@@ -22,6 +23,21 @@ FRONT_RTOL = 1e-9
 class Solution:
     path: FlightPath
     objectives: np.ndarray  # (3,) length, energy, risk from the evaluator
+
+
+class FrontJSON(TypedDict, total=False):
+    """A front file's content (:meth:`Front.to_json`; an EMO run's file adds its own fields)."""
+
+    instance: str
+    objectives: list[str]
+    exact: bool
+    method: str
+    seconds: float | None
+    eps: float
+    note: str
+    stats: dict[str, Any]
+    lower_bound_set: list[list[float]]
+    solutions: list[dict[str, Any]]  # a path's fields (paths.FlightPath.to_json) and its objectives
 
 
 @dataclass(eq=False)
@@ -45,8 +61,8 @@ class Front:
             return np.zeros((0, len(columns)))
         return np.array([s.objectives for s in self.solutions])[:, columns]
 
-    def to_json(self, instance: Instance) -> dict:
-        out = {
+    def to_json(self, instance: Instance) -> FrontJSON:
+        out: FrontJSON = {
             "instance": self.instance_name,
             "objectives": list(self.objectives),
             "exact": bool(self.exact),
