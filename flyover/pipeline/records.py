@@ -488,7 +488,7 @@ class TunedConfiguration:
     exact_hv_zero_share: float | None = None  # the same in the exact box
     configurations: int | None = None  # distinct configurations evaluated
     trials_per_configuration: TrialsPerConfiguration | None = None
-    trajectory: tuple = ()  # TrajectoryPoint per finished trial: the tuning curve
+    trajectory: tuple[TrajectoryPoint, ...] = ()  # one per finished trial: the tuning curve
 
     @classmethod
     def read(cls, path) -> TunedConfiguration:
@@ -619,7 +619,7 @@ class TuningIndex:
     algorithm: str
     per: str
     mode: str
-    tuning: dict  # params.yaml's tuning section as used
+    tuning: dict[str, object]  # params.yaml's tuning section as used (TuningParams' fields)
     operators: BySet  # SMAC3's tunings
     seconds: float = 0.0
     configurators: dict[str, BySet] = field(default_factory=dict)  # e.g. {"random": {"paper": {group: entry}}}
@@ -815,10 +815,10 @@ class StoredRun:
     evaluations: int
     seconds: float | None
     F: np.ndarray  # (n, 3) length, energy, risk
-    solutions: list  # the front file's solutions (paths and objectives)
+    solutions: list[dict[str, Any]]  # the front file's solutions (a path's fields and its objectives)
     checkpoints: tuple[Checkpoint, ...]
     config: RunConfigJSON
-    cpu_curve: tuple = ((), ())  # (evaluations, CPU seconds) after each generation, where recorded
+    cpu_curve: tuple[tuple[int, ...], tuple[float, ...]] = ((), ())  # (evaluations, CPU s) per generation, if recorded
 
     @staticmethod
     def key_of(path) -> str | None:
