@@ -17,6 +17,7 @@ stages:
       - flyover/core/guarded.py
       - flyover/core/io.py
       - flyover/core/paramsfile.py
+      - flyover/core/records.py
       - flyover/pipeline/__init__.py
       - flyover/pipeline/layout.py
       - flyover/pipeline/params.py
@@ -47,6 +48,7 @@ stages:
       - tuning/__init__.py
       - tuning/configurators.py
       - tuning/space.py
+      - tuning/tuned.py
     outs:
       - data/instances
 
@@ -67,6 +69,7 @@ stages:
       - flyover/core/guarded.py
       - flyover/core/io.py
       - flyover/core/paramsfile.py
+      - flyover/core/records.py
       - flyover/pipeline/__init__.py
       - flyover/pipeline/cache.py
       - flyover/pipeline/cluster.py
@@ -132,6 +135,7 @@ stages:
       - tuning/reference.py
       - tuning/runner.py
       - tuning/space.py
+      - tuning/tuned.py
       - tuning/tuning_box.py
     outs:
       - data/reference
@@ -161,6 +165,7 @@ stages:
         - flyover/core/guarded.py
         - flyover/core/io.py
         - flyover/core/paramsfile.py
+        - flyover/core/records.py
         - flyover/pipeline/__init__.py
         - flyover/pipeline/cache.py
         - flyover/pipeline/layout.py
@@ -228,6 +233,7 @@ stages:
         - tuning/seeds.py
         - tuning/smac_parts.py
         - tuning/space.py
+        - tuning/tuned.py
         - tuning/tuner.py
         - tuning/tuning_box.py
       outs:
@@ -261,6 +267,7 @@ stages:
         - flyover/core/guarded.py
         - flyover/core/io.py
         - flyover/core/paramsfile.py
+        - flyover/core/records.py
         - flyover/pipeline/__init__.py
         - flyover/pipeline/cache.py
         - flyover/pipeline/cluster.py
@@ -327,6 +334,7 @@ stages:
         - tuning/runner.py
         - tuning/seeds.py
         - tuning/space.py
+        - tuning/tuned.py
         - tuning/tuning_box.py
       outs:
         - data/evaluation/${item}.json
@@ -359,6 +367,7 @@ stages:
       - flyover/core/guarded.py
       - flyover/core/io.py
       - flyover/core/paramsfile.py
+      - flyover/core/records.py
       - flyover/pipeline/__init__.py
       - flyover/pipeline/cache.py
       - flyover/pipeline/layout.py
@@ -430,6 +439,7 @@ stages:
       - tuning/reference.py
       - tuning/runner.py
       - tuning/space.py
+      - tuning/tuned.py
       - tuning/tuning_box.py
     # persist: DVC leaves the previous report in place; the stage keeps it until the new one is
     # complete (flyover.pipeline.stages.report.build)

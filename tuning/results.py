@@ -1,6 +1,7 @@
 """What a tuning yields: the summaries of SMAC3's configurations, the incumbent ``RULE`` picks
-from its Pareto set, and the result written as TUNED.json. Read from SMAC3's run history after
-(or during) :func:`flyover.tuning.tuner.tune`; nothing here drives SMAC3.
+from its Pareto set, and the result written as TUNED.json (read by :mod:`flyover.tuning.tuned`).
+Read from SMAC3's run history after (or during) :func:`flyover.tuning.tuner.tune`; nothing here
+drives SMAC3.
 """
 
 from __future__ import annotations

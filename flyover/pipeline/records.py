@@ -9,7 +9,8 @@ the file. The records:
 - :class:`ReferenceEntry` in ``data/reference/index.json`` (:class:`ReferenceIndex`), and the
   reference stage's cache file of one instance (:class:`ReferenceResult`);
 - :class:`TuningEntry` in ``data/tuning/ALGORITHM/index.json`` (:class:`TuningIndex`), and the
-  tuner's configuration file it points to (:class:`TunedConfiguration`);
+  tuner's configuration file it points to (:class:`TunedConfiguration`, read by
+  ``flyover.tuning.tuned``, beside the tuner that writes it);
 - :class:`RunRecord` in ``data/evaluation/ALGORITHM.json`` (:class:`EvaluationSummary`), and the
   run's own file in ``data/runs/`` (:class:`StoredRun`; its front through the front reader,
   ``solvers.exact.front.read_front``).
@@ -17,184 +18,26 @@ the file. The records:
 
 from __future__ import annotations
 
-import hashlib
-import json
-import math
-import os
 from dataclasses import dataclass, field, fields
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, NoReturn, TypeVar, cast, overload
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
 from flyover.core.errors import InputError
-from flyover.core.io import in_own_folder, link_said, write_json
+from flyover.core.io import write_json
+from flyover.core.records import DamagedRecord, Fields, content_digest, read_record
 from flyover.pipeline import layout
 from flyover.solvers.emo.checkpoint import Checkpoint
-from flyover.solvers.emo.config import FIELDS as CONFIG_FIELDS
-from flyover.solvers.emo.config import RunConfigJSON
+from flyover.solvers.emo.config import RunConfigJSON, run_config
 from flyover.tuning.configurators import DEFAULT_CONFIGURATOR
+from flyover.tuning.tuned import TrajectoryPoint, TrialsPerConfiguration, TunedConfiguration
 
 if TYPE_CHECKING:  # (the front module loads the objectives: a record reader needs only the name)
     from flyover.solvers.exact.front import FrontJSON
 
 INSTANCE_INDEX = layout.index(layout.INSTANCES)
 REFERENCE_INDEX = layout.index(layout.REFERENCE)
-_D = TypeVar("_D")  # a reader's default
-
-
-class DamagedRecord(InputError):
-    """A study record that is missing, not JSON, or not of its schema."""
-
-
-# ---- reading and checking -----------------------------------------------------------------------
-
-
-def content_digest(record: dict) -> str:
-    """SHA-256 of a record's fields but its ``digest`` (written with it: an edited number of a
-    cache file is damage, not a value to use)."""
-    body = {k: v for k, v in record.items() if k != "digest"}
-    return hashlib.sha256(json.dumps(body, sort_keys=True).encode()).hexdigest()
-
-
-def read_record(path) -> dict:
-    """The JSON object in ``path``; DamagedRecord when it is missing, unreadable or not an object.
-    A symbolic link in the study's own folders is damage too, never read through: the record is
-    made again, and its writer replaces the link without a second line."""
-    if in_own_folder(path) and os.path.islink(path):
-        link_said(path)
-        raise DamagedRecord("a symbolic link (not followed: replaced, its target left alone)", str(path))
-    try:
-        data = json.loads(Path(path).read_text())
-    except FileNotFoundError:
-        raise DamagedRecord("no such file (run the stage that writes it)", str(path)) from None
-    except (OSError, ValueError, RecursionError) as error:
-        raise DamagedRecord(f"not a JSON record ({' '.join(str(error).split())})", str(path)) from None
-    if not isinstance(data, dict):
-        raise DamagedRecord("not a JSON object", str(path))
-    return data
-
-
-class _Fields:
-    """Typed access to one JSON object of a record; every refusal names the field and the file."""
-
-    def __init__(self, data, where, what: str = ""):
-        self.where, self.what = str(where), what
-        if not isinstance(data, dict):
-            self.fail("must be an object")
-        self.data = data
-
-    def fail(self, problem: str, name: str | int | None = None) -> NoReturn:
-        at = ".".join(str(p) for p in (self.what, name) if p is not None and p != "")
-        raise DamagedRecord(f"{at}: {problem}" if at else problem, self.where)
-
-    def get(self, name: str | int, default: Any = ...) -> Any:
-        if name not in self.data:
-            if default is ...:
-                self.fail("missing", name)
-            return default
-        return self.data[name]
-
-    # each reader returns its type, or the default's when the field is missing (None: optional)
-    @overload
-    def text(self, name: str) -> str: ...
-    @overload
-    def text(self, name: str, default: _D) -> str | _D: ...
-    def text(self, name, default=...):
-        value = self.get(name, default)
-        if value is None and default is None:
-            return None
-        if not isinstance(value, str):
-            self.fail(f"must be a string, got {value!r}", name)
-        return value
-
-    def flag(self, name: str, default: Any = ...) -> bool:
-        value = self.get(name, default)
-        if not isinstance(value, bool):
-            self.fail(f"must be true or false, got {value!r}", name)
-        return value
-
-    @overload
-    def integer(self, name: str) -> int: ...
-    @overload
-    def integer(self, name: str, default: _D) -> int | _D: ...
-    def integer(self, name, default=...):
-        value = self.get(name, default)
-        if value is None and default is None:
-            return None
-        if isinstance(value, bool) or not isinstance(value, int):
-            self.fail(f"must be an integer, got {value!r}", name)
-        return value
-
-    @overload
-    def number(self, name: str | int) -> float: ...
-    @overload
-    def number(self, name: str | int, default: _D) -> float | _D: ...
-    def number(self, name, default=...):
-        value = self.get(name, default)
-        if value is None and default is None:
-            return None
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-            self.fail(f"must be a finite number, got {value!r}", name)
-        return value
-
-    @overload
-    def vector(self, name: str | int, length: int | None = None) -> tuple[float, ...]: ...
-    @overload
-    def vector(self, name: str | int, length: int | None, default: _D) -> tuple[float, ...] | _D: ...
-    def vector(self, name, length=None, default=...):
-        value = self.get(name, default)
-        if value is None and default is None:
-            return None
-        if not isinstance(value, list) or (length is not None and len(value) != length):
-            self.fail(f"must be a list of {length or 'some'} numbers, got {value!r}", name)
-        inner = _Fields(dict(enumerate(value)), self.where, f"{self.what}.{name}".lstrip("."))
-        return tuple(inner.number(i) for i in range(len(value)))
-
-    @overload
-    def rows(self, name: str, width: int) -> tuple[tuple[float, ...], ...]: ...
-    @overload
-    def rows(self, name: str, width: int, default: _D) -> tuple[tuple[float, ...], ...] | _D: ...
-    def rows(self, name, width, default=...):
-        value = self.get(name, default)
-        if value is None and default is None:
-            return None
-        if not isinstance(value, list):
-            self.fail("must be a list", name)
-        inner = _Fields(dict(enumerate(value)), self.where, f"{self.what}.{name}".lstrip("."))
-        return tuple(inner.vector(i, width) for i in range(len(value)))
-
-    def strings(self, name: str, default: Any = ...) -> tuple[str, ...]:
-        value = self.get(name, default)
-        if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
-            self.fail(f"must be a list of strings, got {value!r}", name)
-        return tuple(value)
-
-    def mapping(self, name: str, default: Any = ...) -> dict:
-        value = self.get(name, default)
-        if not isinstance(value, dict):
-            self.fail(f"must be an object, got {value!r}", name)
-        return value
-
-    @overload
-    def config(self, name: str) -> RunConfigJSON: ...
-    @overload
-    def config(self, name: str, default: _D) -> RunConfigJSON | _D: ...
-    def config(self, name, default=...):
-        """A run's configuration (RunConfig's fields, by name; RunConfig.validate checks the values
-        when the run is made)."""
-        value = self.get(name, default)
-        if value is None and default is None:
-            return None
-        if not isinstance(value, dict):
-            self.fail(f"must be an object, got {value!r}", name)
-        unknown = sorted(set(value) - set(CONFIG_FIELDS))
-        if unknown:
-            self.fail(f"{unknown[0]!r} is not a field of a run's configuration", name)
-        return cast(RunConfigJSON, value)
-
-    def inner(self, name: str) -> _Fields:
-        return _Fields(self.get(name), self.where, f"{self.what}.{name}".lstrip("."))
 
 
 def _listed(values):
@@ -228,7 +71,7 @@ class InstanceEntry:
 
     @classmethod
     def from_json(cls, data, where, what: str = "") -> InstanceEntry:
-        f = _Fields(data, where, what)
+        f = Fields(data, where, what)
         return cls(
             f.text("name"),
             f.text("file"),
@@ -267,7 +110,7 @@ class InstanceIndex:
 
     @classmethod
     def read(cls, path=INSTANCE_INDEX) -> InstanceIndex:
-        f = _Fields(read_record(path), path)
+        f = Fields(read_record(path), path)
         entries = f.get("instances")
         if not isinstance(entries, list):
             f.fail("must be a list", "instances")
@@ -346,7 +189,7 @@ class ReferenceEntry:
 
     @classmethod
     def from_json(cls, data, where, what: str = "") -> ReferenceEntry:
-        f = _Fields(data, where, what)
+        f = Fields(data, where, what)
         ideal = f.vector("ideal", 3)
         eps = f.number("eps", None)
         if eps is not None and eps <= 0:
@@ -391,7 +234,7 @@ class ReferenceIndex:
 
     @classmethod
     def read(cls, path=REFERENCE_INDEX) -> ReferenceIndex:
-        f = _Fields(read_record(path), path)
+        f = Fields(read_record(path), path)
         entries = f.mapping("instances")
         return cls(
             {n: ReferenceEntry.from_json(e, path, f"instances.{n}") for n, e in entries.items()}, f.number("seconds")
@@ -423,7 +266,7 @@ class ReferenceResult:
 
     @classmethod
     def from_json(cls, data, where, what: str = "") -> ReferenceResult:
-        f = _Fields(data, where, what)
+        f = Fields(data, where, what)
         front = cast("FrontJSON", f.mapping("front"))
         if not isinstance(front.get("solutions"), list):
             f.fail('must hold a "solutions" list', "front")
@@ -445,7 +288,7 @@ class ReferenceResult:
         def at(name: str) -> str:
             return ".".join(p for p in (what, name) if p)
 
-        result, entry, front, f = self, self.entry, self.front, _Fields(self.front, path, at("front"))
+        result, entry, front, f = self, self.entry, self.front, Fields(self.front, path, at("front"))
         if f.text("instance") != instance.name:
             f.fail(f"is the front of {front['instance']!r}, not of {instance.name!r}", "instance")
         if front.get("exact", False) is not entry.exact:
@@ -455,111 +298,22 @@ class ReferenceResult:
             f.fail(f"holds {len(points)} solutions, its entry says {entry.points}", "solutions")
         ideal = np.asarray(entry.ideal, dtype=float)
         if np.any(np.asarray(entry.payoff_nadir) < ideal):
-            _Fields({}, path, at("entry")).fail("is below the ideal", "payoff_nadir")
+            Fields({}, path, at("entry")).fail("is below the ideal", "payoff_nadir")
         if result.supported is not None and np.any(np.asarray(result.supported).reshape(-1, 3) < ideal * (1 - 1e-9)):
-            _Fields({}, path, what).fail("a point lies below the ideal", "supported")
+            Fields({}, path, what).fail("a point lies below the ideal", "supported")
         if entry.exact and len(points) and not np.allclose(points.min(axis=0), ideal, rtol=1e-7, atol=1e-9):
-            _Fields({}, path, at("entry")).fail("is not the exact front's minima", "ideal")
+            Fields({}, path, at("entry")).fail("is not the exact front's minima", "ideal")
         if entry.exact and (entry.method in INCOMPLETE_METHODS or entry.eps is not None):
-            _Fields({}, path, at("entry")).fail(
+            Fields({}, path, at("entry")).fail(
                 f"says exact, but its method is {entry.method} (eps {entry.eps})", "exact"
             )
         if not entry.exact and entry.method not in INCOMPLETE_METHODS:
             problem = f"says not exact, but its method {entry.method} computes the exact front"
-            _Fields({}, path, at("entry")).fail(problem, "exact")
+            Fields({}, path, at("entry")).fail(problem, "exact")
         return result
 
 
 # ---- tunings ------------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class TunedConfiguration:
-    """The tuner's file of one tuning (tuning.results.TuningResult.to_json), as the study reads it.
-    A file written before configurators existed reads as SMAC3's (mac) with the rest unknown."""
-
-    incumbent: RunConfigJSON  # RunConfig fields and, with components, the components
-    trials: int | None = None
-    hv_all_zero: bool = False
-    seconds: float | None = None
-    configurator: str = DEFAULT_CONFIGURATOR
-    smac_seed: int | None = None
-    hv_zero_share: float | None = None  # successful trials with HV 0 in the tuning box
-    exact_hv_zero_share: float | None = None  # the same in the exact box
-    configurations: int | None = None  # distinct configurations evaluated
-    trials_per_configuration: TrialsPerConfiguration | None = None
-    trajectory: tuple[TrajectoryPoint, ...] = ()  # one per finished trial: the tuning curve
-
-    @classmethod
-    def read(cls, path) -> TunedConfiguration:
-        f = _Fields(read_record(path), path)
-        per = f.get("trials_per_configuration", None)
-        if per is not None:
-            per = TrialsPerConfiguration.from_json(per, path, "trials_per_configuration")
-        points = f.get("trajectory", None) or []
-        if not isinstance(points, list):
-            f.fail("must be a list", "trajectory")
-        return cls(
-            f.config("incumbent"),
-            f.integer("trials", None),
-            f.flag("hv_all_zero", False),
-            f.number("seconds", None),
-            f.text("configurator", DEFAULT_CONFIGURATOR),
-            f.integer("smac_seed", None),
-            f.number("hv_zero_share", None),
-            f.number("exact_hv_zero_share", None),
-            f.integer("configurations", None),
-            per,
-            tuple(TrajectoryPoint.from_json(p, path, f"trajectory.{i}") for i, p in enumerate(points)),
-        )
-
-
-@dataclass(frozen=True)
-class TrialsPerConfiguration:
-    """How many trials a tuning gave each configuration it evaluated (SMAC3's intensifier
-    repeats the promising ones): least, median, most, mean, and trials -> configurations."""
-
-    min: int
-    median: float
-    max: int
-    mean: float
-    histogram: dict[str, int]
-
-    @classmethod
-    def from_json(cls, data, where, what: str = "") -> TrialsPerConfiguration:
-        f = _Fields(data, where, what)
-        histogram = f.mapping("histogram", {})
-        bars = _Fields(histogram, where, f"{what}.histogram")
-        return cls(
-            f.integer("min"),
-            f.number("median"),
-            f.integer("max"),
-            f.number("mean"),
-            {trials: bars.integer(trials) for trials in histogram},
-        )
-
-
-@dataclass(frozen=True)
-class TrajectoryPoint:
-    """One point of a tuning curve: after ``trials`` target runs, the incumbent's mean training
-    indicators (HV as a share of the tuning box's reference, IGD+, point count)."""
-
-    trials: int
-    hv_ratio: float
-    igd_plus: float
-    count: float
-    config_trials: int
-
-    @classmethod
-    def from_json(cls, data, where, what: str = "") -> TrajectoryPoint:
-        f = _Fields(data, where, what)
-        return cls(
-            f.integer("trials"),
-            f.number("hv_ratio"),
-            f.number("igd_plus"),
-            f.number("count"),
-            f.integer("config_trials"),
-        )
 
 
 @dataclass(frozen=True)
@@ -587,8 +341,8 @@ class TuningEntry:
 
     @classmethod
     def from_json(cls, data, where, what: str = "") -> TuningEntry:
-        f = _Fields(data, where, what)
-        incumbent = f.config("incumbent", None)
+        f = Fields(data, where, what)
+        incumbent = run_config(f, "incumbent", None)
         return cls(
             f.strings("instances"),
             f.text("file"),
@@ -674,7 +428,7 @@ class TuningIndex:
     @classmethod
     def read(cls, algorithm: str) -> TuningIndex:
         path = cls.path(algorithm)
-        f = _Fields(read_record(path), path)
+        f = Fields(read_record(path), path)
 
         def by_set(mapping, where):
             out = {}
@@ -740,7 +494,7 @@ class RunRecord:
 
     @classmethod
     def from_json(cls, data, where, what: str = "") -> RunRecord:
-        f = _Fields(data, where, what)
+        f = Fields(data, where, what)
         status = f.text("status")
         if status not in ("ok", "failed"):
             f.fail(f'must be "ok" or "failed", got {status!r}', "status")
@@ -748,7 +502,7 @@ class RunRecord:
             f.text("instance"),
             f.text("variant"),
             f.integer("seed"),
-            f.config("config"),
+            run_config(f, "config"),
             f.text("file"),
             f.text("key"),
             status,
@@ -791,7 +545,7 @@ class EvaluationSummary:
     @classmethod
     def read(cls, algorithm: str) -> EvaluationSummary:
         path = layout.evaluation_of(algorithm)
-        f = _Fields(read_record(path), path)
+        f = Fields(read_record(path), path)
         runs = f.get("runs")
         if not isinstance(runs, list):
             f.fail("must be a list", "runs")
@@ -831,7 +585,7 @@ class StoredRun:
     @staticmethod
     def seconds_of(path) -> float | None:
         """The stored run's seconds (without reading its front)."""
-        return _Fields(read_record(path), path).number("seconds", None)
+        return Fields(read_record(path), path).number("seconds", None)
 
     @classmethod
     def read(cls, path, instance: str | None = None) -> StoredRun:
@@ -839,12 +593,12 @@ class StoredRun:
 
         front = read_front(path, instance)
         data = read_record(path)
-        f = _Fields(data, path)
+        f = Fields(data, path)
         history = f.get("history", [])
         cpu = f.get("history_cpu_seconds", None) or []
         if not isinstance(history, list) or not isinstance(cpu, list):
             f.fail("must be lists", "history")
-        done = tuple(_Fields(g, path, "history").integer("evaluations") for g in history)
+        done = tuple(Fields(g, path, "history").integer("evaluations") for g in history)
         return cls(
             f.text("key"),
             f.text("variant"),
@@ -853,7 +607,7 @@ class StoredRun:
             front.points,
             data["solutions"],
             _checkpoints(f),
-            f.config("config", {}),
+            run_config(f, "config", {}),
             (done, tuple(cpu)) if len(done) == len(cpu) else ((), ()),
         )
 
@@ -863,7 +617,7 @@ class StoredRun:
         solution's objectives recomputed from its path on ``instance`` (:func:`check_objectives`),
         and, with ``ideal`` (the reference stage's), no final or checkpoint point below it."""
         run = cls.read(path, instance.name)
-        f = _Fields({}, path)
+        f = Fields({}, path)
         if run.seconds is None:
             f.fail("missing (a study run is timed)", "seconds")
         if run.evaluations < 1:
@@ -896,7 +650,7 @@ def check_objectives(solutions, instance, where, what: str = "solutions", ideal=
     paths, stored = [], []
     for i, item in enumerate(solutions):
         at = f"{what}[{i}]"
-        inner = _Fields(item, where, at)
+        inner = Fields(item, where, at)
         values = tuple(inner.number(name) for name in OBJECTIVES)
         try:
             path, problems = path_from_json(item, instance, at)
@@ -936,13 +690,13 @@ def front_solutions(path, instance: str | None = None) -> list:
     return read_record(path)["solutions"]
 
 
-def _checkpoints(f: _Fields) -> tuple[Checkpoint, ...]:
+def _checkpoints(f: Fields) -> tuple[Checkpoint, ...]:
     checkpoints = f.get("checkpoints", [])
     if not isinstance(checkpoints, list):
         f.fail("must be a list", "checkpoints")
     out = []
     for i, c in enumerate(checkpoints):
-        inner = _Fields(c, f.where, f"checkpoints[{i}]")
+        inner = Fields(c, f.where, f"checkpoints[{i}]")
         points = np.array(inner.rows("points", 3), dtype=float).reshape(-1, 3)
         out.append(Checkpoint(inner.integer("evaluations"), points))
     return tuple(out)
@@ -959,6 +713,7 @@ __all__ = [
     "RunRecord",
     "StoredRun",
     "TrajectoryPoint",
+    "TrialsPerConfiguration",
     "TunedConfiguration",
     "TuningEntry",
     "TuningIndex",

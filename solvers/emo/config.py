@@ -7,11 +7,12 @@ without loading the algorithms (:mod:`flyover.solvers.emo.run` runs one)."""
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
-from typing import TypedDict
+from typing import Any, TypedDict, cast
 
 import numpy as np
 
 from flyover.core.errors import InputError
+from flyover.core.records import Fields
 from flyover.solvers.emo.components import COMPONENTS, PAPER, SETS, resolve
 from flyover.solvers.emo.components import PARAMETERS as COMPONENT_PARAMETERS
 from flyover.solvers.emo.table import MIN_POPULATION, THREE, check_mode
@@ -102,3 +103,18 @@ def default_config(algorithm: str, mode: str = THREE, operators: str = PAPER) ->
     """SPEC §6's configuration of ``algorithm``, from the algorithm table, with the operator set
     ``operators`` (its components' defaults)."""
     return RunConfig(algorithm, **table_entry(algorithm).defaults, mode=mode, operators=operators).validate()
+
+
+def run_config(record: Fields, name: str, default: Any = ...) -> Any:
+    """A run's configuration in a record (RunConfig's fields, by name; ``RunConfig.validate``
+    checks the values when the run is made): ``default`` when missing, one line naming the field
+    when it is no object or holds a name that is no field of a configuration."""
+    value = record.get(name, default)
+    if value is None and default is None:
+        return None
+    if not isinstance(value, dict):
+        record.fail(f"must be an object, got {value!r}", name)
+    unknown = sorted(set(value) - set(FIELDS))
+    if unknown:
+        record.fail(f"{unknown[0]!r} is not a field of a run's configuration", name)
+    return cast(RunConfigJSON, value)
