@@ -24,7 +24,8 @@ SIZE = 16  # cells per side of the warm-up instance: every kernel runs, in well 
 
 def commands(folder: Path) -> list[list[str]]:
     """The command lines that reach every compiled kernel, on ``folder``/warm.mat."""
-    from flyover.solvers.emo.table import ALGORITHMS
+    from flyover.solvers.emo.components import OPERATOR_SETS
+    from flyover.solvers.emo.table import ALGORITHMS, MODES
 
     mat = str(folder / "warm.mat")
     out = str(folder / "out.json")
@@ -38,9 +39,9 @@ def commands(folder: Path) -> list[list[str]]:
         [*exact, "--objectives", "length,risk", "--method", "approx"],
         [*exact, "--objectives", "length,energy,risk", "--method", "supported", "--n-weights", "3"],
     ]
-    for operators in ("paper", "flyover"):
+    for operators in OPERATOR_SETS:
         for algorithm in ALGORITHMS:
-            for mode in ("three", "weighted"):
+            for mode in MODES:
                 runs.append(
                     ["solve", "--instance", mat, "--algorithm", algorithm, "--evaluations", "40", "--pop", "20"]
                     + ["--seed", "1", "--operators", operators, "--mode", mode, "--quiet", "--out", out]
