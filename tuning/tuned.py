@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from flyover.core.records import Fields, read_record
+from flyover.core.records import Fields, read_fields, read_record
 from flyover.solvers.emo.config import RunConfigJSON, run_config
 from flyover.tuning.configurators import DEFAULT_CONFIGURATOR
 
@@ -91,11 +91,4 @@ class TrajectoryPoint:
 
     @classmethod
     def from_json(cls, data, where, what: str = "") -> TrajectoryPoint:
-        f = Fields(data, where, what)
-        return cls(
-            f.integer("trials"),
-            f.number("hv_ratio"),
-            f.number("igd_plus"),
-            f.number("count"),
-            f.integer("config_trials"),
-        )
+        return read_fields(cls, data, where, what)

@@ -4,17 +4,20 @@ line naming the file and the field (:class:`DamagedRecord`, an InputError). The 
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 import math
 import os
 from pathlib import Path
-from typing import Any, NoReturn, TypeVar, overload
+from types import UnionType
+from typing import Any, NoReturn, TypeVar, Union, get_args, get_origin, get_type_hints, overload
 
 from flyover.core.errors import InputError
 from flyover.core.io import in_own_folder, link_said
 
 _D = TypeVar("_D")  # a reader's default
+_R = TypeVar("_R")  # a record read by its fields
 
 
 class DamagedRecord(InputError):
@@ -149,3 +152,53 @@ class Fields:
 
     def inner(self, name: str) -> Fields:
         return Fields(self.get(name), self.where, f"{self.what}.{name}".lstrip("."))
+
+
+def read_fields(cls: type[_R], data, where, what: str = "", readers: dict | None = None) -> _R:
+    """The dataclass ``cls`` read from the JSON object ``data`` field by field, each by its
+    annotation: ``str``, ``int``, ``float``, ``bool``, ``tuple[str, ...]``, ``tuple[float, ...]``,
+    any of them ``| None`` (missing or null: None), or a type named in ``readers`` (name ->
+    ``reader(fields, name, default)``); a field missing from ``data`` takes its default, and one
+    without a default must be there. Refusals as :class:`Fields` words them."""
+    f = Fields(data, where, what)
+    hints = get_type_hints(cls)
+    values = {}
+    for field in dataclasses.fields(cls):  # type: ignore[arg-type]  # (cls is a dataclass)
+        kind, optional = _without_none(hints[field.name])
+        default: Any = ...
+        if field.default is not dataclasses.MISSING:
+            default = field.default
+        elif field.default_factory is not dataclasses.MISSING:
+            default = field.default_factory()
+        elif optional:
+            default = None
+        if field.name not in f.data and default is not ...:
+            values[field.name] = default
+            continue
+        values[field.name] = _reader(f, kind, readers or {})(field.name, *(() if default is ... else (None,)))
+    return cls(**values)
+
+
+_READERS = {str: "text", int: "integer", float: "number", bool: "flag"}
+
+
+def _without_none(kind) -> tuple[Any, bool]:
+    """(the type, whether None is allowed) of an annotation ``X`` or ``X | None``."""
+    args = get_args(kind)
+    if get_origin(kind) in (Union, UnionType) and type(None) in args:
+        (rest,) = (a for a in args if a is not type(None))  # one type or None
+        return rest, True
+    return kind, False
+
+
+def _reader(f: Fields, kind, readers: dict):
+    if kind in _READERS:
+        return getattr(f, _READERS[kind])
+    if get_origin(kind) is tuple and get_args(kind) == (str, ...):
+        return f.strings
+    if get_origin(kind) is tuple and get_args(kind) == (float, ...):
+        return f.vector
+    name = getattr(kind, "__name__", str(kind))
+    if name in readers:
+        return lambda field, *default: readers[name](f, field, *default)
+    raise TypeError(f"no reader for a field of type {kind!r}")

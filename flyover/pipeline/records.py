@@ -26,7 +26,7 @@ import numpy as np
 
 from flyover.core.errors import InputError
 from flyover.core.io import write_json
-from flyover.core.records import DamagedRecord, Fields, content_digest, read_record
+from flyover.core.records import DamagedRecord, Fields, content_digest, read_fields, read_record
 from flyover.pipeline import layout
 from flyover.solvers.emo.checkpoint import Checkpoint
 from flyover.solvers.emo.config import RunConfigJSON, run_config
@@ -71,19 +71,7 @@ class InstanceEntry:
 
     @classmethod
     def from_json(cls, data, where, what: str = "") -> InstanceEntry:
-        f = Fields(data, where, what)
-        return cls(
-            f.text("name"),
-            f.text("file"),
-            f.text("label"),
-            f.text("group"),
-            f.text("source"),
-            f.text("origin", None),
-            f.integer("size"),
-            f.integer("version", None),
-            f.integer("seed", None),
-            f.flag("studied", True),
-        )
+        return read_fields(cls, data, where, what)
 
 
 @dataclass(frozen=True)
@@ -341,24 +329,7 @@ class TuningEntry:
 
     @classmethod
     def from_json(cls, data, where, what: str = "") -> TuningEntry:
-        f = Fields(data, where, what)
-        incumbent = run_config(f, "incumbent", None)
-        return cls(
-            f.strings("instances"),
-            f.text("file"),
-            f.text("run_dir"),
-            f.flag("cached"),
-            f.integer("trials", None),
-            incumbent,
-            f.flag("hv_all_zero"),
-            f.number("tuning_seconds", None),
-            f.number("seconds"),
-            f.text("configurator", DEFAULT_CONFIGURATOR),
-            f.integer("smac_seed", None),
-            f.number("hv_zero_share", None),
-            f.integer("configurations", None),
-            f.number("trials_per_configuration", None),
-        )
+        return read_fields(cls, data, where, what, {"RunConfigJSON": run_config})
 
 
 BySet = dict[str, dict[str, TuningEntry]]  # operator set -> training set -> its tuning
